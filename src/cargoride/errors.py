@@ -1,0 +1,83 @@
+"""The exceptions cargoride raises on purpose.
+
+Every error a user can cause is a :class:`CargorideError`; the CLI turns it into a message on
+stderr and an exit code (2 for bad input, 1 for a run that failed) instead of a traceback.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class CargorideError(Exception):
+    """Base class of every error cargoride raises on purpose."""
+
+
+class InputError(CargorideError, ValueError):
+    """A value given by the user is not allowed: the message names the field, value and range."""
+
+    def __init__(self, field: str, value: object, allowed: str, source: str | None = None):
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        self.source = source
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}{field} = {value!r} is not allowed: {allowed}")
+
+
+class UnknownNameError(InputError, KeyError):
+    """A name (preset, key, channel) that does not exist; suggests the closest valid ones."""
+
+    def __init__(self, field: str, value: str, valid: Iterable[str], source: str | None = None):
+        valid = sorted(valid)
+        close = difflib.get_close_matches(str(value), valid, n=3, cutoff=0.5)
+        hint = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
+        super().__init__(field, value, f"{hint}valid names: {', '.join(valid)}", source)
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return Exception.__str__(self)
+
+
+class SimulationError(CargorideError, RuntimeError):
+    """The integration failed (non-finite or diverging state, step size underflow).
+
+    ``partial`` holds what was computed up to the failure (a :class:`cargoride.results.Result`
+    or None), ``time`` the simulated time of the failure [s] and ``state`` the name of the
+    state that failed.
+    """
+
+    def __init__(self, message: str, time: float, state: str, partial: object = None):
+        self.time = time
+        self.state = state
+        self.partial = partial
+        super().__init__(message)
+
+
+def check_positive(field: str, value: float, source: str | None = None) -> float:
+    """Return ``value`` if it is a finite number > 0, else raise :class:`InputError`."""
+    if not _finite(value) or value <= 0:
+        raise InputError(field, value, "a finite number > 0", source)
+    return float(value)
+
+
+def check_non_negative(field: str, value: float, source: str | None = None) -> float:
+    """Return ``value`` if it is a finite number >= 0, else raise :class:`InputError`."""
+    if not _finite(value) or value < 0:
+        raise InputError(field, value, "a finite number >= 0", source)
+    return float(value)
+
+
+def check_finite(field: str, value: float, source: str | None = None) -> float:
+    """Return ``value`` if it is a finite number, else raise :class:`InputError`."""
+    if not _finite(value):
+        raise InputError(field, value, "a finite number", source)
+    return float(value)
+
+
+def _finite(value: object) -> bool:
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return False
+    return v == v and abs(v) != float("inf")
