@@ -1,0 +1,748 @@
+"""The MR damper design model: seed paper §2, eqs. (1)-(13), MODEL.md §5.
+
+The paper sizes its double-ended damper with a quasi-static model: the force is the sum of a
+field-dependent yield force ``F_MR`` (a Bingham plastic in the annular valve between piston and
+bore) and a passive force ``F_V`` from the pressure drops of the carrier fluid flowing through
+the valve, past the coils and in and out of the valve::
+
+    F_D  = (F_MR + F_V) sgn(v_p)                                  eq. (1)
+    F_MR = n A_p dP_MR,   dP_MR = 2 L_a tau_y / d                 eqs. (2), (3)
+    tau_y = a1 B^2 + a2 B + a3   (kPa, B in gauss; >= 0)          eq. (4), MODEL.md §8 E13
+    B = mu N I / (2 h)                                            eq. (6)
+    F_V = A_p [n (dp_eta + dp_ml + dp_coil) + dp_E]               eqs. (7)-(13)
+
+The force depends on the piston velocity only, so its force-velocity curve has no hysteresis:
+the loops it draws (paper Fig. 2) are those of an ideal Bingham damper.
+
+:class:`DamperGeometry` holds what the paper's Table 1 gives; the dimensions it does not give
+(MODEL.md §8 E12) are assumptions, made in :func:`paper_geometry` and documented there.
+Everything is SI inside; the paper's units (kPa, gauss) appear only inside :func:`yield_stress`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, replace
+from typing import NamedTuple
+
+import numpy as np
+import xarray as xr
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
+
+from cargoride.errors import InputError, check_finite, check_positive
+
+VACUUM_PERMEABILITY = 4e-7 * math.pi  # [H/m]
+GAUSS_PER_TESLA = 1e4
+PASCAL_PER_KILOPASCAL = 1e3
+
+LAMINAR_REYNOLDS = 2300.0
+TURBULENT_REYNOLDS = 4000.0
+
+# The paper's design condition (§2, Fig. 2): a 1 Hz, +-15 mm sinusoid, and its force targets.
+DESIGN_FREQUENCY = 1.0  # [Hz]
+DESIGN_AMPLITUDE = 0.015  # [m]
+OFF_STATE_TARGET = 3000.0  # [N] at 0 A
+ON_STATE_TARGET = 6500.0  # [N] at 2 A
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, kw_only=True)
+class DamperGeometry:
+    """Dimensions and fluid of a double-ended MR damper with an annular valve (SI units).
+
+    Defaults are the paper's Table 1 and eq. (4); the other fields have no default because the
+    paper does not give them (MODEL.md §8 E12): :func:`paper_geometry` supplies them.
+
+    Parameters
+    ----------
+    bore_diameter : inner diameter of the hydraulic cylinder, ``D_in``. [m]
+    piston_diameter : piston diameter, ``D_p``. [m]
+    gap : radial width of the annular valve between piston and bore, ``d``; must equal
+        ``(bore_diameter - piston_diameter) / 2``. [m]
+    coils : number of electromagnetic coils (valve stages), ``n``. [-]
+    coil_length : axial length of one coil, ``L_c``. [m]
+    wire_diameter : diameter of the copper winding wire. [m]
+    rod_diameter : piston rod diameter; the rod passes through both chambers. [m]
+    active_length : axial length of the valve under one magnetic pole, ``L_a``. [m]
+    turns : number of turns of one coil, ``N``. [-]
+    relative_permeability : relative magnetic permeability of the MR fluid, ``mu / mu_0``. [-]
+    magnetic_path_width : width ``h`` of the magnetic path in eqs. (5)-(6). [m]
+    coil_gap : radial distance between the coil surface and the cylinder, ``d_c``; the coil
+        sits in a groove, so ``coil_gap >= gap``. [m]
+    fluid_density : density of the MR fluid, ``rho``. [kg/m^3]
+    fluid_viscosity : dynamic (off-state) viscosity of the MR fluid. [Pa s]
+    yield_coefficients : ``(a1, a2, a3)`` of eq. (4), in the paper's units: tau_y in kPa with
+        B in gauss, i.e. [kPa/G^2], [kPa/G], [kPa].
+    max_current : largest coil current the damper tolerates (paper §2: 2 A). [A]
+    """
+
+    bore_diameter: float = 0.095
+    piston_diameter: float = 0.093
+    gap: float = 0.001
+    coils: int = 3
+    coil_length: float = 0.022
+    wire_diameter: float = 0.0008
+    rod_diameter: float
+    active_length: float
+    turns: float
+    relative_permeability: float
+    magnetic_path_width: float
+    coil_gap: float
+    fluid_density: float
+    fluid_viscosity: float
+    yield_coefficients: tuple[float, float, float] = (1.43e-6, 4.74e-4, -1.0)
+    max_current: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "bore_diameter",
+            "piston_diameter",
+            "gap",
+            "coil_length",
+            "wire_diameter",
+            "rod_diameter",
+            "active_length",
+            "turns",
+            "magnetic_path_width",
+            "coil_gap",
+            "fluid_density",
+            "fluid_viscosity",
+            "max_current",
+        ):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        if not isinstance(self.coils, int | np.integer) or self.coils < 1:
+            raise InputError("coils", self.coils, "a whole number >= 1")
+        check_finite("relative_permeability", self.relative_permeability)
+        if self.relative_permeability < 1.0:
+            raise InputError(
+                "relative_permeability", self.relative_permeability, ">= 1 (MR fluid is magnetic)"
+            )
+        if self.piston_diameter >= self.bore_diameter:
+            raise InputError(
+                "piston_diameter",
+                self.piston_diameter,
+                f"< bore_diameter = {self.bore_diameter} m",
+            )
+        radial_gap = 0.5 * (self.bore_diameter - self.piston_diameter)
+        if not math.isclose(self.gap, radial_gap, rel_tol=1e-6):
+            raise InputError(
+                "gap",
+                self.gap,
+                f"(bore_diameter - piston_diameter) / 2 = {radial_gap:.6g} m: the annular valve "
+                "lies between piston and bore",
+            )
+        if self.rod_diameter >= self.piston_diameter:
+            raise InputError(
+                "rod_diameter", self.rod_diameter, f"< piston_diameter = {self.piston_diameter} m"
+            )
+        coil_room = 0.5 * (self.bore_diameter - self.rod_diameter)
+        if not self.gap <= self.coil_gap < coil_room:
+            raise InputError(
+                "coil_gap",
+                self.coil_gap,
+                f"gap = {self.gap} m to (bore_diameter - rod_diameter) / 2 = {coil_room:.6g} m",
+            )
+        winding_room = 0.5 * (self.bore_diameter - self.rod_diameter) - self.coil_gap
+        if self.winding_depth >= winding_room:
+            raise InputError(
+                "turns",
+                self.turns,
+                f"a winding of {self.wire_diameter} m wire over coil_length = {self.coil_length} m "
+                f"that fits between rod and coil surface: at most "
+                f"{winding_room * self.coil_length / self.wire_diameter**2:.0f} turns",
+            )
+        coefficients = tuple(float(a) for a in self.yield_coefficients)
+        if len(coefficients) != 3:
+            raise InputError("yield_coefficients", self.yield_coefficients, "three numbers")
+        for a in coefficients:
+            check_finite("yield_coefficients", a)
+        object.__setattr__(self, "yield_coefficients", coefficients)
+
+    @property
+    def piston_area(self) -> float:
+        """Effective piston area ``A_p``: the annulus between piston and rod. [m^2]"""
+        return 0.25 * math.pi * (self.piston_diameter**2 - self.rod_diameter**2)
+
+    @property
+    def valve_diameter(self) -> float:
+        """Mean diameter of the annular valve, ``D_b`` of eq. (11). [m]"""
+        return 0.5 * (self.bore_diameter + self.piston_diameter)
+
+    @property
+    def valve_area(self) -> float:
+        """Flow area of the annular valve, ``A_d = pi D_b d`` (eq. 11). [m^2]"""
+        return math.pi * self.valve_diameter * self.gap
+
+    @property
+    def coil_gap_area(self) -> float:
+        """Flow area of the annulus over a coil, ``A_c``, from ``d_c`` and the bore. [m^2]
+
+        Derived, not a field, so that it cannot disagree with ``coil_gap``.
+        """
+        return math.pi * (self.bore_diameter - self.coil_gap) * self.coil_gap
+
+    @property
+    def permeability(self) -> float:
+        """Magnetic permeability of the MR fluid, ``mu``. [H/m]"""
+        return self.relative_permeability * VACUUM_PERMEABILITY
+
+    @property
+    def winding_depth(self) -> float:
+        """Radial depth of one coil's winding (square packing of round wire). [m]"""
+        return self.turns * self.wire_diameter**2 / self.coil_length
+
+
+class MinorLossCoefficients(NamedTuple):
+    """The experimental loss coefficients of eq. (12). [-]"""
+
+    sudden_expansion: float
+    sudden_contraction: float
+    entry: float
+    exit: float
+
+
+def magnetic_induction(current: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Magnetic flux density in the valve, eq. (6).
+
+    Parameters
+    ----------
+    current : coil current, ``I``. [A]
+    geometry : the damper.
+
+    Returns
+    -------
+    Flux density ``B``. [T]
+
+    Examples
+    --------
+    >>> round(float(magnetic_induction(2.0, paper_geometry())), 4)
+    0.1533
+    """
+    i = _check_current(current, geometry)
+    g = geometry
+    return g.permeability * g.turns * i / (2.0 * g.magnetic_path_width)  # eq. (6)
+
+
+def yield_stress(flux_density: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Field-dependent yield stress of the MR fluid, eq. (4), clamped at 0.
+
+    With the paper's ``a3 = -1 kPa`` the quadratic is negative below about 0.069 T; a fluid
+    has no negative yield stress, so it is taken as 0 there (MODEL.md §8 E13). The fluid does
+    not know the sign of the field: the quadratic is evaluated at ``|B|``.
+
+    Parameters
+    ----------
+    flux_density : magnetic flux density, ``B``. [T]
+    geometry : the damper (for the coefficients ``a1, a2, a3``).
+
+    Returns
+    -------
+    Yield stress ``tau_y``. [Pa]
+
+    Examples
+    --------
+    >>> round(float(yield_stress(0.2, paper_geometry())), 1)
+    5668.0
+    """
+    b = np.abs(np.asarray(flux_density, dtype=float)) * GAUSS_PER_TESLA
+    a1, a2, a3 = geometry.yield_coefficients
+    tau_kpa = a1 * b**2 + a2 * b + a3  # eq. (4), kPa with B in gauss
+    return np.maximum(tau_kpa, 0.0) * PASCAL_PER_KILOPASCAL
+
+
+def mr_pressure_drop(current: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Field-induced pressure drop over one valve stage, eq. (3).
+
+    Parameters
+    ----------
+    current : coil current. [A]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``dP_MR = 2 L_a tau_y / d``. [Pa]
+    """
+    tau_y = yield_stress(magnetic_induction(current, geometry), geometry)
+    return 2.0 * geometry.active_length * tau_y / geometry.gap  # eq. (3)
+
+
+def mr_force(current: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Field-induced (yield) force of the damper, eq. (2); it does not depend on speed.
+
+    Parameters
+    ----------
+    current : coil current. [A]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``F_MR = n A_p dP_MR``, a magnitude. [N]
+    """
+    return geometry.coils * geometry.piston_area * mr_pressure_drop(current, geometry)  # eq. (2)
+
+
+def valve_velocity(piston_velocity: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Mean fluid velocity in the annular valve, eq. (11).
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity relative to the cylinder, ``V_p``. [m/s]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``V_d = A_p V_p / (pi D_b d)``. [m/s]
+    """
+    v = _check_velocity(piston_velocity)
+    return geometry.piston_area * v / geometry.valve_area  # eq. (11)
+
+
+def coil_gap_velocity(piston_velocity: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Mean fluid velocity in the annulus over a coil, eq. (11).
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity relative to the cylinder, ``V_p``. [m/s]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``V_c = A_p V_p / A_c``. [m/s]
+    """
+    v = _check_velocity(piston_velocity)
+    return geometry.piston_area * v / geometry.coil_gap_area  # eq. (11)
+
+
+def reynolds_number(
+    velocity: ArrayLike, hydraulic_diameter: float, geometry: DamperGeometry
+) -> FloatArray:
+    """Reynolds number of the MR fluid in a passage.
+
+    Parameters
+    ----------
+    velocity : mean fluid velocity in the passage (its sign is ignored). [m/s]
+    hydraulic_diameter : hydraulic diameter of the passage; ``2 d`` for an annular gap. [m]
+    geometry : the damper (for the fluid).
+
+    Returns
+    -------
+    ``Re = rho |V| D_h / mu``. [-]
+    """
+    v = np.abs(np.asarray(velocity, dtype=float))
+    return geometry.fluid_density * v * hydraulic_diameter / geometry.fluid_viscosity
+
+
+def darcy_friction_factor(reynolds: ArrayLike) -> FloatArray:
+    """Darcy friction factor of a smooth passage, continuous in the Reynolds number.
+
+    Laminar ``64 / Re`` below Re = 2300, Blasius ``0.316 Re^-0.25`` (smooth wall) from
+    Re = 4000, and linear in Re between the two, so that the factor and the pressure drop are
+    continuous and increase with speed. ``64 / Re`` is the circular-duct value the paper's
+    sources use with ``D_h = 2 d``; an ideal parallel-plate slit would give ``96 / Re``.
+
+    Parameters
+    ----------
+    reynolds : Reynolds number on the hydraulic diameter, >= 0. [-]
+
+    Returns
+    -------
+    Darcy friction factor ``f``; infinite at Re = 0. [-]
+
+    Examples
+    --------
+    >>> float(darcy_friction_factor(64.0))
+    1.0
+    """
+    re = np.asarray(reynolds, dtype=float)
+    if not np.all(re >= 0.0):
+        raise InputError("reynolds", float(re[~(re >= 0.0)].flat[0]), ">= 0")
+    with np.errstate(divide="ignore"):
+        laminar = 64.0 / re
+    turbulent = 0.316 * re**-0.25
+    f_low = 64.0 / LAMINAR_REYNOLDS
+    f_high = 0.316 * TURBULENT_REYNOLDS**-0.25
+    share = (re - LAMINAR_REYNOLDS) / (TURBULENT_REYNOLDS - LAMINAR_REYNOLDS)
+    transition = f_low + share * (f_high - f_low)
+    return np.where(
+        re < LAMINAR_REYNOLDS, laminar, np.where(re < TURBULENT_REYNOLDS, transition, turbulent)
+    )
+
+
+def minor_loss_coefficients(geometry: DamperGeometry) -> MinorLossCoefficients:
+    """Sudden-expansion, sudden-contraction, entry and exit loss coefficients, eq. (12).
+
+    Parameters
+    ----------
+    geometry : the damper.
+
+    Returns
+    -------
+    ``K_SE = K_exit = (1 - A_d/A_c)^2`` and ``K_SC = K_entry = 0.42 (1 - A_d/A_c)``. [-]
+    """
+    opening = 1.0 - geometry.valve_area / geometry.coil_gap_area
+    expansion = opening**2  # eq. (12)
+    contraction = 0.42 * opening  # eq. (12)
+    return MinorLossCoefficients(expansion, contraction, contraction, expansion)
+
+
+def channel_pressure_drop(piston_velocity: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Friction pressure drop along one active length of the valve, eq. (7).
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity. [m/s]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``dp_eta = rho/2 V_d^2 f L_a / (2 d)``, a magnitude. [Pa]
+    """
+    g = geometry
+    v_d = valve_velocity(piston_velocity, g)
+    return _friction_pressure_drop(v_d, 2.0 * g.gap, g.active_length, g)  # eq. (7)
+
+
+def minor_pressure_drop(piston_velocity: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Contraction and expansion loss of one valve stage, eq. (8).
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity. [m/s]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``dp_ml = rho/2 V_d^2 (K_SC + K_SE)``, a magnitude. [Pa]
+    """
+    k = minor_loss_coefficients(geometry)
+    v_d = valve_velocity(piston_velocity, geometry)
+    return 0.5 * geometry.fluid_density * v_d**2 * (k.sudden_contraction + k.sudden_expansion)
+
+
+def coil_pressure_drop(piston_velocity: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Friction pressure drop along the annulus over one coil, eq. (9).
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity. [m/s]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``dp_coil = rho/2 V_c^2 f_c L_c / (2 d_c)``, a magnitude. [Pa]
+    """
+    g = geometry
+    v_c = coil_gap_velocity(piston_velocity, g)
+    return _friction_pressure_drop(v_c, 2.0 * g.coil_gap, g.coil_length, g)  # eq. (9)
+
+
+def entry_exit_pressure_drop(piston_velocity: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Loss where the fluid enters and leaves the valve, eq. (10).
+
+    Written as the paper prints it, ``rho V_d^2 (K_entry + K_exit)``, without the ``1/2`` of
+    eqs. (7)-(9).
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity. [m/s]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``dp_E``, a magnitude. [Pa]
+    """
+    k = minor_loss_coefficients(geometry)
+    v_d = valve_velocity(piston_velocity, geometry)
+    return geometry.fluid_density * v_d**2 * (k.entry + k.exit)  # eq. (10)
+
+
+def viscous_force(piston_velocity: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    """Passive (off-state) force of the damper, eq. (13).
+
+    The paper writes eq. (13) for its three coils; ``n`` is ``geometry.coils`` here.
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity. [m/s]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``F_V = A_p [n (dp_eta + dp_ml + dp_coil) + dp_E]``, a magnitude. [N]
+    """
+    g = geometry
+    stage = (
+        channel_pressure_drop(piston_velocity, g)
+        + minor_pressure_drop(piston_velocity, g)
+        + coil_pressure_drop(piston_velocity, g)
+    )
+    return g.piston_area * (g.coils * stage + entry_exit_pressure_drop(piston_velocity, g))
+
+
+def damper_force(
+    piston_velocity: ArrayLike, current: ArrayLike, geometry: DamperGeometry
+) -> FloatArray:
+    """Damper force of the design model, eq. (1).
+
+    Parameters
+    ----------
+    piston_velocity : piston velocity relative to the cylinder (extension positive). [m/s]
+    current : coil current; broadcast against ``piston_velocity``. [A]
+    geometry : the damper.
+
+    Returns
+    -------
+    ``F_D = (F_MR + F_V) sgn(v_p)``: it has the sign of the velocity and is 0 at rest. [N]
+
+    Examples
+    --------
+    >>> g = paper_geometry()
+    >>> [round(float(damper_force(2 * 3.141592653589793 * 0.015, i, g))) for i in (0, 2)]
+    [3000, 6500]
+    """
+    v = _check_velocity(piston_velocity)
+    return (mr_force(current, geometry) + viscous_force(v, geometry)) * np.sign(v)  # eq. (1)
+
+
+def peak_forces(
+    geometry: DamperGeometry,
+    currents: ArrayLike,
+    frequency: float = DESIGN_FREQUENCY,
+    amplitude: float = DESIGN_AMPLITUDE,
+) -> FloatArray:
+    """Peak force of a sinusoidal test ``x = amplitude sin(2 pi f t)`` at each current.
+
+    The design force grows with speed, so the peak is the force at the peak speed
+    ``2 pi f amplitude``.
+
+    Parameters
+    ----------
+    geometry : the damper.
+    currents : coil currents. [A]
+    frequency : test frequency. [Hz]
+    amplitude : displacement amplitude. [m]
+
+    Returns
+    -------
+    Peak force at each current. [N]
+    """
+    speed = 2.0 * math.pi * check_positive("frequency", frequency)
+    speed *= check_positive("amplitude", amplitude)
+    return damper_force(speed, np.asarray(currents, dtype=float), geometry)
+
+
+def design_test(
+    geometry: DamperGeometry,
+    frequency: float = DESIGN_FREQUENCY,
+    amplitude: float = DESIGN_AMPLITUDE,
+    currents: ArrayLike = (0.0, 0.5, 1.0, 1.5, 2.0),
+    cycles: float = 2.0,
+    sample_rate: float = 1000.0,
+) -> xr.Dataset:
+    """Simulate the paper's design test (Fig. 2): a sinusoid at several constant currents.
+
+    Parameters
+    ----------
+    geometry : the damper.
+    frequency : test frequency. [Hz]
+    amplitude : displacement amplitude. [m]
+    currents : coil currents, one loop each. [A]
+    cycles : number of cycles. [-]
+    sample_rate : samples per second. [1/s]
+
+    Returns
+    -------
+    Dataset with coordinates ``current`` [A] and ``time`` [s] and variables ``displacement``
+    (time) [m], ``velocity`` (time) [m/s] and ``force`` (current, time) [N].
+    """
+    check_positive("frequency", frequency)
+    check_positive("amplitude", amplitude)
+    check_positive("cycles", cycles)
+    check_positive("sample_rate", sample_rate)
+    current = np.atleast_1d(_check_current(currents, geometry))
+    if current.ndim != 1:
+        raise InputError("currents", currents, "a number or a 1-D sequence of currents")
+    samples = round(cycles * sample_rate / frequency) + 1
+    time = np.arange(samples) / sample_rate
+    omega = 2.0 * math.pi * frequency
+    displacement = amplitude * np.sin(omega * time)
+    velocity = amplitude * omega * np.cos(omega * time)
+    force = damper_force(velocity[np.newaxis, :], current[:, np.newaxis], geometry)
+    return xr.Dataset(
+        {
+            "displacement": ("time", displacement, {"units": "m", "long_name": "displacement"}),
+            "velocity": ("time", velocity, {"units": "m/s", "long_name": "piston velocity"}),
+            "force": (("current", "time"), force, {"units": "N", "long_name": "damper force"}),
+        },
+        coords={
+            "current": ("current", current, {"units": "A", "long_name": "coil current"}),
+            "time": ("time", time, {"units": "s", "long_name": "time"}),
+        },
+        attrs={
+            "model": "MR damper design model, seed paper eqs. (1)-(13)",
+            "frequency": frequency,
+            "amplitude": amplitude,
+        },
+    )
+
+
+def size_to_targets(
+    geometry: DamperGeometry,
+    off_state_force: float = OFF_STATE_TARGET,
+    on_state_force: float = ON_STATE_TARGET,
+    frequency: float = DESIGN_FREQUENCY,
+    amplitude: float = DESIGN_AMPLITUDE,
+) -> DamperGeometry:
+    """Solve the active length and the magnetic path width for two peak-force targets.
+
+    ``active_length`` is solved for ``off_state_force`` at 0 A (where only the passive force
+    acts), then ``magnetic_path_width`` for ``on_state_force`` at ``geometry.max_current``;
+    the other fields are kept.
+
+    Parameters
+    ----------
+    geometry : the damper; its ``active_length`` and ``magnetic_path_width`` are replaced.
+    off_state_force : peak force of the sinusoidal test at 0 A. [N]
+    on_state_force : peak force at ``geometry.max_current``. [N]
+    frequency : test frequency. [Hz]
+    amplitude : test amplitude. [m]
+
+    Returns
+    -------
+    The sized geometry.
+    """
+    check_positive("off_state_force", off_state_force)
+    if not on_state_force > off_state_force:
+        raise InputError("on_state_force", on_state_force, f"> off_state_force = {off_state_force}")
+    speed = 2.0 * math.pi * check_positive("frequency", frequency)
+    speed *= check_positive("amplitude", amplitude)
+
+    def off_state_excess(active_length: float) -> float:
+        sized = replace(geometry, active_length=active_length)
+        return float(viscous_force(speed, sized)) - off_state_force
+
+    shortest = 1e-3 * geometry.gap
+    if off_state_excess(shortest) >= 0.0:
+        raise InputError(
+            "off_state_force",
+            off_state_force,
+            f"> {off_state_excess(shortest) + off_state_force:.0f} N, the minor losses alone",
+        )
+    active_length = brentq(off_state_excess, shortest, 10.0, xtol=1e-12)
+    geometry = replace(geometry, active_length=active_length)
+
+    def on_state_excess(path_width: float) -> float:
+        sized = replace(geometry, magnetic_path_width=path_width)
+        return float(damper_force(speed, sized.max_current, sized)) - on_state_force
+
+    path_width = brentq(on_state_excess, 1e-3 * geometry.gap, 10.0, xtol=1e-12)
+    return replace(geometry, magnetic_path_width=path_width)
+
+
+@functools.cache
+def paper_geometry() -> DamperGeometry:
+    """The paper's damper: Table 1, plus assumptions sized to the paper's force targets.
+
+    From the paper (Table 1, eq. 4, §2): bore 95 mm, piston 93 mm, annular gap 1 mm, 3 coils
+    of 22 mm wound with 0.8 mm wire, ``a1, a2, a3 = 1.43e-6, 4.74e-4, -1``, 2 A maximum.
+
+    Assumed (the paper does not give them, MODEL.md §8 E12):
+
+    - rod diameter 25 mm: a rod for a 6.5 kN damper, which leaves an effective piston area
+      (the annulus of a double-ended damper) of 63.0 cm^2.
+    - relative permeability of the fluid 4: 25 vol% iron spheres give 2.0 by Maxwell-Garnett
+      mixing; chain formation in the field raises it, and commercial fluids of 20-30 vol%
+      quote about 3 to 5.
+    - 250 turns per coil: 25 turns of 0.8 mm wire per layer over 22 mm, 10 layers (a winding
+      7.3 mm deep, well inside the piston).
+    - coil gap 2 mm: the winding sits 1 mm below the pole surface (potting), so the annulus over
+      the coil is twice the valve gap, which makes eq. (12)'s coefficients positive.
+    - fluid density 2620 kg/m^3: the volume-weighted mean of 25 % carbonyl iron
+      (7860 kg/m^3), 67 % H-68 oil (870 kg/m^3) and 8 % lithium grease (900 kg/m^3).
+    - fluid viscosity 0.294 Pa s: the H-68 oil at 25 C (a laboratory test), 152.8 cSt by
+      the ASTM D341 (Walther) line through the paper's 68 cSt at 40 C and 9 cSt at 100 C,
+      times 870 kg/m^3, times 2.21 for 25 vol% spheres (Krieger-Dougherty, maximum packing
+      0.64, intrinsic viscosity 2.5). The grease's thickening is not counted.
+
+    Solved (with :func:`size_to_targets`) so that the peak force of the 1 Hz, +-15 mm design
+    test is 3000 N at 0 A and 6500 N at 2 A:
+
+    - active length ``L_a`` = 30.0 mm (the passive force fixes it at 0 A);
+    - magnetic path width ``h`` = 8.19 mm (the field at 2 A: B = 0.153 T). Read as the fluid
+      gap of eq. (5) (``h = d``), the same field would need about 31 turns; with a few hundred
+      turns ``h`` is an effective length that also carries the steel's reluctance and leakage.
+      Only ``mu N / h`` enters the force.
+
+    With these values eq. (4)'s yield stress is zero below 0.90 A (B < 0.069 T), so the
+    design model gives no field force at 0.5 A (the paper's Table 2 measures 1.41 times the
+    off-state force there).
+
+    Returns
+    -------
+    The geometry (cached; it is immutable).
+    """
+    density = 0.25 * 7860.0 + 0.67 * 870.0 + 0.08 * 900.0
+    carrier_viscosity = _walther_viscosity(25.0, (40.0, 68.0), (100.0, 9.0)) * 870.0
+    start = DamperGeometry(
+        rod_diameter=0.025,
+        active_length=0.02,
+        turns=250.0,
+        relative_permeability=4.0,
+        magnetic_path_width=0.01,
+        coil_gap=0.002,
+        fluid_density=density,
+        fluid_viscosity=carrier_viscosity * _krieger_dougherty(0.25),
+    )
+    return size_to_targets(start)
+
+
+def _walther_viscosity(
+    temperature: float, first: tuple[float, float], second: tuple[float, float]
+) -> float:
+    """Kinematic viscosity of a mineral oil at ``temperature`` [C], by ASTM D341. [m^2/s]
+
+    ``first`` and ``second`` are two (temperature [C], viscosity [cSt]) points of the oil.
+    """
+
+    def line(point: tuple[float, float]) -> tuple[float, float]:
+        t, nu = point
+        return math.log10(t + 273.15), math.log10(math.log10(nu + 0.7))
+
+    (x1, y1), (x2, y2) = line(first), line(second)
+    x = math.log10(temperature + 273.15)
+    y = y1 + (y2 - y1) * (x - x1) / (x2 - x1)
+    return (10.0 ** (10.0**y) - 0.7) * 1e-6
+
+
+def _krieger_dougherty(volume_fraction: float, max_fraction: float = 0.64) -> float:
+    """Relative viscosity of a suspension of hard spheres (intrinsic viscosity 2.5). [-]"""
+    return (1.0 - volume_fraction / max_fraction) ** (-2.5 * max_fraction)
+
+
+def _friction_pressure_drop(
+    velocity: FloatArray, hydraulic_diameter: float, length: float, geometry: DamperGeometry
+) -> FloatArray:
+    """Darcy-Weisbach ``rho/2 V^2 f L / D_h`` of eqs. (7) and (9); 0 at rest. [Pa]"""
+    reynolds = reynolds_number(velocity, hydraulic_diameter, geometry)
+    moving = reynolds > 0.0
+    f = darcy_friction_factor(np.where(moving, reynolds, 1.0))
+    drop = 0.5 * geometry.fluid_density * velocity**2 * f * length / hydraulic_diameter
+    return np.where(moving, drop, 0.0)
+
+
+def _check_current(current: ArrayLike, geometry: DamperGeometry) -> FloatArray:
+    i = np.asarray(current, dtype=float)
+    if not np.all(np.isfinite(i)) or np.any(i < 0.0) or np.any(i > geometry.max_current):
+        bad = i[~(np.isfinite(i) & (i >= 0.0) & (i <= geometry.max_current))]
+        raise InputError("current", float(bad.flat[0]), f"0 to {geometry.max_current} A")
+    return i
+
+
+def _check_velocity(piston_velocity: ArrayLike) -> FloatArray:
+    v = np.asarray(piston_velocity, dtype=float)
+    if not np.all(np.isfinite(v)):
+        raise InputError("piston_velocity", float(v[~np.isfinite(v)].flat[0]), "finite [m/s]")
+    return v

@@ -1,0 +1,1 @@
+"""Figures and reports; they plot results and compute nothing of their own."""
