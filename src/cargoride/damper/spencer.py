@@ -221,25 +221,23 @@ def law_value(p: np.ndarray, index: int, u: float) -> float:
     return p[base + 1] + p[base + 2] * (1.0 - math.exp(-p[base + 3] * u))
 
 
-@njit(cache=True)
-def spencer_rates(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: float):
-    """Force and internal-state rates of packed damper ``p``.
+@njit(cache=True, inline="always")
+def evaluate_laws(p: np.ndarray, u: float, out: np.ndarray, offset: int) -> None:
+    """Write ``u, alpha, c0, c1, k0, gamma, beta, A`` of damper ``p`` at ``u`` to out[offset:]."""
+    out[offset] = u
+    for i in range(7):
+        out[offset + 1 + i] = law_value(p, i, u)
 
-    Returns ``(F, y_dot, z_dot)``: damper tension [N] (positive when it resists extension),
-    and the rates of ``y`` [m/s] and ``z`` [m/s]. ``u`` is the current [A].
+
+@njit(cache=True, inline="always")
+def spencer_core(kind, n, k1, x0, alpha, c0, c1, k0, gamma, beta, a, x, x_dot, y, z):
+    """MODEL.md §4 for evaluated parameters: returns ``(F, y_dot, z_dot)``.
+
+    ``F`` is the damper tension [N] (positive when it resists extension); ``y_dot`` and
+    ``z_dot`` the rates of the internal states [m/s]. ``kind`` 1 is a linear dashpot ``c0``.
     """
-    k1 = p[2]
-    x0 = p[3]
-    if p[0] == 1.0:  # linear dashpot
-        return law_value(p, 1, u) * x_dot + k1 * (x - x0), x_dot, 0.0
-    alpha = law_value(p, 0, u)
-    c0 = law_value(p, 1, u)
-    c1 = law_value(p, 2, u)
-    k0 = law_value(p, 3, u)
-    gamma = law_value(p, 4, u)
-    beta = law_value(p, 5, u)
-    a = law_value(p, 6, u)
-    n = p[1]
+    if kind == 1.0:
+        return c0 * x_dot + k1 * (x - x0), x_dot, 0.0
     y_dot = (alpha * z + c0 * x_dot + k0 * (x - y)) / (c0 + c1)
     v = x_dot - y_dot
     az = abs(z)
@@ -253,8 +251,20 @@ def spencer_rates(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: 
         zn1 = az ** (n - 1.0)
         zn = zn1 * az
     z_dot = -gamma * abs(v) * z * zn1 - beta * v * zn + a * v
-    force = c1 * y_dot + k1 * (x - x0)
-    return force, y_dot, z_dot
+    return c1 * y_dot + k1 * (x - x0), y_dot, z_dot
+
+
+@njit(cache=True)
+def spencer_rates(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: float):
+    """Force and internal-state rates of packed damper ``p`` at current ``u`` [A].
+
+    Returns ``(F, y_dot, z_dot)`` as :func:`spencer_core`.
+    """
+    return spencer_core(
+        p[0], p[1], p[2], p[3], law_value(p, 0, u), law_value(p, 1, u), law_value(p, 2, u),
+        law_value(p, 3, u), law_value(p, 4, u), law_value(p, 5, u), law_value(p, 6, u),
+        x, x_dot, y, z,
+    )  # fmt: skip
 
 
 @njit(cache=True)

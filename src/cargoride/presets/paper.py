@@ -1,0 +1,65 @@
+"""The seed paper's truck, pallet and cargo (paper Table 3 and §4.2; MODEL.md §2).
+
+Given by the paper (Table 3): wheel mass 225 kg, tyre 75 kN/m, primary spring 25 kN/m and damper
+1224.745 N s/m per corner, chassis 1800 kg, axles at +1.52 / -2.28 m, wheels at +-0.82 m, pallet
+frame 321 kg with corners at x = +-1.52 m, y = +-0.61 m, secondary springs 25 kN/m per corner,
+cargo masses m5 = 1200 kg (pallet centre), m3 = 400 kg (front, co-driver = right side) and
+m4 = 700 kg (rear, driver = left side) as §4.2 states (Table 3 swaps m3 and m4: MODEL.md E8).
+
+Assumptions (the paper gives none of these, MODEL.md E8, E9):
+- inertias: chassis a uniform plate over wheelbase x track, pallet frame a uniform
+  3.04 m x 1.22 m plate, cargo items uniform boxes standing on the deck;
+- item boxes and positions: m5 a 1.2 x 1.0 x 1.0 m box at the pallet centre; m3 a
+  0.8 x 0.6 x 0.8 m box centred at (+1.0, -0.3) m; m4 a 0.8 x 0.6 x 0.8 m box at (-1.0, +0.3) m
+  (front-right and rear-left quarters, as far out as the boxes allow);
+- geometry "paper-table3" puts the loaded pallet's centre of mass at Table 3's point
+  (-0.76, +0.305) m for every layout, as the paper's Tables 4 and 5 do; "layout" uses the items;
+- the four dampers: the paper-prototype MR damper (see :mod:`cargoride.presets.paper_damper`).
+"""
+
+from __future__ import annotations
+
+from cargoride.errors import UnknownNameError
+from cargoride.presets import paper_damper
+from cargoride.vehicle.parameters import (
+    CargoItem,
+    Pallet,
+    SecondarySuspension,
+    Truck,
+    TruckConfiguration,
+)
+
+M5 = CargoItem("m5", 1200.0, x=0.0, y=0.0, length=1.2, width=1.0, height=1.0)
+M3 = CargoItem("m3", 400.0, x=1.0, y=-0.3, length=0.8, width=0.6, height=0.8)
+M4 = CargoItem("m4", 700.0, x=-1.0, y=0.3, length=0.8, width=0.6, height=0.8)
+
+LAYOUTS: dict[str, tuple[CargoItem, ...]] = {
+    "A": (M5, M3, M4),  # 2300 kg of cargo, 2621 kg on the springs
+    "B": (M5, M3),  # A without m4: 1600 kg
+    "C": (M5,),  # m5 only: 1200 kg, balanced
+}
+
+
+def paper_damper_preset():  # type: ignore[no-untyped-def]
+    """The damper the paper preset uses by default."""
+    for name in ("paper_prototype_damper", "provisional_paper_damper"):
+        if hasattr(paper_damper, name):
+            return getattr(paper_damper, name)()
+    raise RuntimeError("no paper damper preset")  # pragma: no cover
+
+
+def paper_configuration(
+    layout: str = "A", geometry: str = "paper-table3", damper=None
+) -> TruckConfiguration:  # type: ignore[no-untyped-def]
+    """The paper's truck with cargo layout ``layout`` (A, B or C) and geometry mode ``geometry``."""
+    if layout not in LAYOUTS:
+        raise UnknownNameError("layout", layout, LAYOUTS)
+    d = damper if damper is not None else paper_damper_preset()
+    return TruckConfiguration(
+        truck=Truck(),
+        pallet=Pallet(),
+        secondary=SecondarySuspension(dampers=(d, d, d, d)),
+        cargo=LAYOUTS[layout],
+        geometry=geometry,  # type: ignore[arg-type]
+        name=f"paper-{layout}",
+    )

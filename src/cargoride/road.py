@@ -1,0 +1,373 @@
+"""Road inputs (MODEL.md §3): harmonic, half-sine bump, ISO 8608 random, measured, four-post rig.
+
+A road gives the height under each wheel as a function of time. On a road the front wheels at
+time t see ``h(s0 + V t)`` and the rear wheels ``h(s0 + V t - wheelbase)``; a four-post rig moves
+all four posts with the same signal of time and no delay. Every road compiles to a
+:class:`CompiledRoad`: a small set of arrays the compiled kernel evaluates without calling back
+into Python, plus the times of the road's kinks so that the integrator stops at them.
+
+Compiled representation (``kind``): 0 sine ``H sin(2 pi s / lambda + phase)``; 1 half-sine bump
+``H sin(pi (s - s_b) / L)`` on ``s_b <= s <= s_b + L``; 2 cubic spline tables, one per track,
+on a uniform grid of spacing ``ds`` starting at ``s_first``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import scipy.interpolate
+
+from cargoride.errors import InputError, UnknownNameError, check_finite, check_positive
+
+SINE, BUMP, SPLINE = 0, 1, 2
+ISO_N0 = 0.1  # reference spatial frequency [cycles/m]
+ISO_BAND = (0.011, 2.83)  # ISO 8608 band [cycles/m]
+ISO_CLASS_MEAN = {  # geometric-mean Gd(n0) [m^3], REFERENCES.md R2
+    letter: 16e-6 * 4**i for i, letter in enumerate("ABCDEFGH")
+}
+LEFT, RIGHT = 0, 1
+WHEEL_TRACKS = np.array([LEFT, RIGHT, LEFT, RIGHT], dtype=np.int64)  # fl, fr, rl, rr
+
+
+@dataclass(frozen=True)
+class CompiledRoad:
+    """What the compiled kernel reads (see the module docstring).
+
+    Attributes
+    ----------
+    kind : SINE, BUMP or SPLINE.
+    params : sine (H, lambda, phase); bump (H, L, s_b); spline (s_first, ds).
+    table : spline coefficients, shape (2 tracks, n_segments, 4), highest power first.
+    speed : ds/dt. [m/s] (1 for a four-post rig, whose "distance" is time)
+    start : distance of the front axle at t = 0. [m]
+    offsets : distance offset of each wheel from the front axle (0 or -wheelbase). [m]
+    breakpoints : times where the input has a kink. [s]
+    shortest_feature : length of the shortest feature in time units, for the maximum step. [s]
+    """
+
+    kind: int
+    params: np.ndarray
+    table: np.ndarray
+    speed: float
+    start: float
+    offsets: np.ndarray
+    breakpoints: np.ndarray
+    shortest_feature: float
+    description: str
+
+    def heights(self, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Heights [m] and height rates [m/s] under fl, fr, rl, rr at ``time``: (n, 4) each."""
+        from cargoride.solver.kernel import road_inputs
+
+        t = np.atleast_1d(np.asarray(time, dtype=float))
+        out = np.empty((t.size, 8))
+        for i, ti in enumerate(t):
+            road_inputs(ti, self.kind, self.params, self.table, self.speed, self.start,
+                        self.offsets, WHEEL_TRACKS, out[i], 0)  # fmt: skip
+        return out[:, :4], out[:, 4:]
+
+
+def _offsets(wheelbase: float) -> np.ndarray:
+    return np.array([0.0, 0.0, -wheelbase, -wheelbase])
+
+
+_EMPTY_TABLE = np.zeros((2, 1, 4))
+
+
+@dataclass(frozen=True)
+class HarmonicRoad:
+    """A sinusoidal road ``h(s) = height sin(2 pi s / wavelength)`` (paper eq. 27, §8 E6).
+
+    Both tracks are the same; the rear axle sees it ``wheelbase / speed`` later.
+    Paper: height 0.10 m, wavelength 5 m, speed 4 m/s.
+    """
+
+    height: float = 0.10
+    wavelength: float = 5.0
+    speed: float = 4.0
+
+    def __post_init__(self) -> None:
+        check_positive("road.height", self.height)
+        check_positive("road.wavelength", self.wavelength)
+        check_positive("road.speed", self.speed)
+
+    def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
+        return CompiledRoad(
+            SINE, np.array([self.height, self.wavelength, 0.0]), _EMPTY_TABLE, self.speed, 0.0,
+            _offsets(wheelbase), np.zeros(0), self.wavelength / self.speed / 2.0,
+            f"harmonic road: {self.height} m, {self.wavelength} m wavelength at {self.speed} m/s",
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class BumpRoad:
+    """A half-sine speed bump of ``height`` and ``length`` (paper eq. 28, §8 E7).
+
+    The front axle reaches the bump's leading edge ``distance`` metres after t = 0.
+    Paper: 0.15 m high, 1.2 m long, crossed at 1.5 m/s.
+    """
+
+    height: float = 0.15
+    length: float = 1.2
+    speed: float = 1.5
+    distance: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_positive("road.height", self.height)
+        check_positive("road.length", self.length)
+        check_positive("road.speed", self.speed)
+        check_finite("road.distance", self.distance)
+        if self.distance < 0:
+            raise InputError("road.distance", self.distance, ">= 0 (bump ahead of the truck)")
+
+    def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
+        edges = [self.distance, self.distance + self.length]
+        times = sorted({(e + off) / self.speed for e in edges for off in (0.0, wheelbase)})
+        return CompiledRoad(
+            BUMP, np.array([self.height, self.length, self.distance]), _EMPTY_TABLE, self.speed,
+            0.0, _offsets(wheelbase), np.array([t for t in times if 0 < t < duration]),
+            self.length / self.speed, f"speed bump: {self.height} m high, {self.length} m long "
+            f"at {self.speed} m/s",
+        )  # fmt: skip
+
+
+def iso8608_gd0(road_class: str | None = None, k: float | None = None) -> float:
+    """Displacement PSD at n0 = 0.1 cycles/m, ``Gd(n0)`` [m^3], from a class letter or ``k``.
+
+    ``k`` follows the paper's eq. 29 (Agostinacchio et al. 2014): amplitude
+    ``sqrt(dn) 2^k 1e-3 n0 / n`` equals a one-sided PSD ``2^(2k-1) 1e-6`` (REFERENCES.md R2):
+    k = 3 .. 9 are the upper limits of classes A .. G. A letter gives the class's geometric mean.
+
+    >>> iso8608_gd0(k=7)
+    0.008192
+    >>> iso8608_gd0("A")
+    1.6e-05
+    """
+    if (road_class is None) == (k is None):
+        raise InputError("road.class/road.k", (road_class, k), "exactly one of class or k")
+    if road_class is not None:
+        if road_class not in ISO_CLASS_MEAN:
+            raise UnknownNameError("road.class", road_class, ISO_CLASS_MEAN)
+        return ISO_CLASS_MEAN[road_class]
+    check_finite("road.k", k)  # type: ignore[arg-type]
+    if not 0 <= float(k) <= 12:  # type: ignore[arg-type]
+        raise InputError("road.k", k, "a number from 0 to 12 (3..9 are the ISO class limits)")
+    return 2.0 ** (2.0 * float(k) - 1.0) * 1e-6  # type: ignore[arg-type]
+
+
+def iso8608_profile(
+    length: float,
+    gd0: float,
+    seed: int,
+    spacing: float = 0.02,
+    band: tuple[float, float] = ISO_BAND,
+    tracks: int = 2,
+    coherence: Literal["independent", "identical"] = "independent",
+) -> tuple[np.ndarray, np.ndarray]:
+    """A periodic ISO 8608 profile by harmonic superposition with random phases (inverse FFT).
+
+    ``h(s) = sum_i a_i cos(2 pi n_i s + phi_i)`` with ``n_i = i / length`` and each harmonic
+    carrying the PSD of its band: ``a_i^2 / 2 = integral of Gd(n) = Gd(n0) (n/n0)^-2`` over
+    ``[n_i - dn/2, n_i + dn/2]`` clipped to ``band``. This is eq. 29 with its amplitude taken
+    from the band around each harmonic instead of its centre (so the variance equals
+    ``Gd(n0) n0^2 (1/n1 - 1/n2)`` exactly, REFERENCES.md R2) and from i = 1 (erratum E15).
+
+    Returns ``(s [m], heights [m])`` with heights of shape (tracks, n_points).
+    """
+    check_positive("road.length", length)
+    check_positive("Gd(n0)", gd0)
+    check_positive("road.spacing", spacing)
+    n1, n2 = band
+    if not 0 < n1 < n2:
+        raise InputError("road.band", band, "0 < n1 < n2 [cycles/m]")
+    if n2 > 0.5 / spacing:
+        raise InputError("road.spacing", spacing, f"<= 1/(2 n2) = {0.5 / n2:g} m (Nyquist)")
+    n_points = int(math.ceil(length / spacing))
+    n_points += n_points % 2
+    true_length = n_points * spacing
+    dn = 1.0 / true_length
+    i = np.arange(n_points // 2 + 1)
+    lo = np.clip((i - 0.5) * dn, n1, n2)
+    hi = np.clip((i + 0.5) * dn, n1, n2)
+    band_variance = gd0 * ISO_N0**2 * (1.0 / np.where(lo > 0, lo, 1.0) - 1.0 / np.where(hi > 0, hi, 1.0))
+    band_variance[hi <= lo] = 0.0
+    amplitude = np.sqrt(2.0 * band_variance)
+    rng = np.random.default_rng(seed)
+    n_draw = 1 if coherence == "identical" else tracks
+    phases = rng.uniform(0.0, 2.0 * np.pi, size=(n_draw, i.size))
+    spectrum = 0.5 * n_points * amplitude * np.exp(1j * phases)
+    heights = np.fft.irfft(spectrum, n=n_points, axis=-1)
+    if coherence == "identical":
+        heights = np.repeat(heights, tracks, axis=0)
+    s = np.arange(n_points) * spacing
+    return s, heights
+
+
+def _spline_table(s: np.ndarray, heights: np.ndarray, periodic: bool) -> np.ndarray:
+    """Cubic-spline coefficients (tracks, segments, 4) on the uniform grid ``s``."""
+    if periodic:
+        s_ext = np.append(s, s[-1] + (s[1] - s[0]))
+        h_ext = np.concatenate([heights, heights[:, :1]], axis=1)
+        spline = scipy.interpolate.CubicSpline(s_ext, h_ext, axis=1, bc_type="periodic")
+    else:
+        spline = scipy.interpolate.CubicSpline(s, heights, axis=1, bc_type="not-a-knot")
+    return np.ascontiguousarray(np.transpose(spline.c, (2, 1, 0)))
+
+
+@dataclass(frozen=True)
+class ISO8608Road:
+    """A random road of ISO 8608 class ``road_class`` (A..H) or roughness index ``k``.
+
+    Left and right tracks are independent realisations by default (``coherence``), drawn from
+    ``seed``. The profile is faded in with a half-cosine over the first ``fade_in`` metres that
+    the rear axle crosses, so that the truck starts at rest on a level road. Paper: k = 7,
+    12 m/s, 125 m.
+    """
+
+    speed: float = 12.0
+    k: float | None = 7.0
+    road_class: str | None = None
+    seed: int = 0
+    spacing: float = 0.02
+    fade_in: float = 5.0
+    coherence: Literal["independent", "identical"] = "independent"
+    band: tuple[float, float] = ISO_BAND
+
+    def __post_init__(self) -> None:
+        check_positive("road.speed", self.speed)
+        iso8608_gd0(self.road_class, self.k if self.road_class is None else None)
+        if self.coherence not in ("independent", "identical"):
+            raise UnknownNameError("road.coherence", self.coherence, ("independent", "identical"))
+        if self.fade_in < 0:
+            raise InputError("road.fade_in", self.fade_in, ">= 0 m")
+
+    @property
+    def gd0(self) -> float:
+        return iso8608_gd0(self.road_class, self.k if self.road_class is None else None)
+
+    def profile(self, length: float) -> tuple[np.ndarray, np.ndarray]:
+        """Distance [m] and (2, n) track heights [m], fade-in applied, starting at s = 0."""
+        s, h = iso8608_profile(
+            length, self.gd0, self.seed, self.spacing, self.band, 2, self.coherence
+        )
+        if self.fade_in > 0:
+            ramp = s < self.fade_in
+            h[:, ramp] *= 0.5 * (1.0 - np.cos(np.pi * s[ramp] / self.fade_in))
+        return s, h
+
+    def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
+        needed = self.speed * duration + wheelbase + 4 * self.spacing
+        s, h = self.profile(needed)
+        return CompiledRoad(
+            SPLINE, np.array([-wheelbase, self.spacing]), _spline_table(s, h, periodic=True),
+            self.speed, 0.0, _offsets(wheelbase), np.zeros(0),
+            1.0 / self.band[1] / self.speed / 2.0,
+            f"ISO 8608 road: Gd(n0) = {self.gd0 * 1e6:g}e-6 m^3, seed {self.seed}, "
+            f"{self.speed} m/s",
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class MeasuredRoad:
+    """A measured profile: distance [m] and left and right heights [m] (CSV or arrays).
+
+    The profile is resampled onto a uniform grid if it is not uniform and interpolated with a
+    cubic spline. The rear axle starts at the first distance, so the file must cover
+    ``wheelbase + speed * duration`` metres.
+    """
+
+    distance: tuple[float, ...]
+    left: tuple[float, ...]
+    right: tuple[float, ...]
+    speed: float = 10.0
+    source: str = "arrays"
+
+    def __post_init__(self) -> None:
+        check_positive("road.speed", self.speed)
+        d = np.asarray(self.distance, dtype=float)
+        if not (d.size == len(self.left) == len(self.right)) or d.size < 4:
+            raise InputError("road profile", self.source,
+                             "columns distance, left, right of one length >= 4")  # fmt: skip
+        for name, col in (("distance", d), ("left", self.left), ("right", self.right)):
+            if not np.all(np.isfinite(col)):
+                bad = int(np.flatnonzero(~np.isfinite(np.asarray(col, dtype=float)))[0])
+                raise InputError(f"{self.source}: {name}[{bad}]", col[bad], "a finite number")
+        if np.any(np.diff(d) <= 0):
+            bad = int(np.flatnonzero(np.diff(d) <= 0)[0]) + 1
+            raise InputError(f"{self.source}: distance[{bad}]", float(d[bad]),
+                             "strictly increasing distances")  # fmt: skip
+
+    @classmethod
+    def from_csv(cls, path: str | Path, speed: float = 10.0) -> MeasuredRoad:
+        """Read a CSV with columns distance, left, right (a header line is allowed)."""
+        path = Path(path)
+        if not path.is_file():
+            raise InputError("road.file", str(path), "an existing CSV file")
+        rows: list[list[float]] = []
+        with path.open(newline="") as handle:
+            for number, row in enumerate(csv.reader(handle), start=1):
+                if not row or row[0].lstrip().startswith("#"):
+                    continue
+                try:
+                    values = [float(v) for v in row]
+                except ValueError:
+                    if not rows:
+                        continue  # a header line
+                    raise InputError(f"{path}: line {number}", row, "three numbers") from None
+                if len(values) != 3:
+                    raise InputError(f"{path}: line {number}", row,
+                                     "three columns: distance, left, right")  # fmt: skip
+                rows.append(values)
+        if not rows:
+            raise InputError("road.file", str(path), "a CSV with rows distance, left, right")
+        data = np.array(rows)
+        return cls(tuple(data[:, 0]), tuple(data[:, 1]), tuple(data[:, 2]), speed, str(path))
+
+    def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
+        d = np.asarray(self.distance)
+        h = np.array([self.left, self.right], dtype=float)
+        needed = wheelbase + self.speed * duration
+        if d[-1] - d[0] < needed:
+            raise InputError(
+                f"{self.source}: profile length", float(d[-1] - d[0]),
+                f">= wheelbase + speed * duration = {needed:g} m",
+            )  # fmt: skip
+        steps = np.diff(d)
+        spacing = float(np.median(steps))
+        if np.ptp(steps) > 1e-6 * spacing:
+            grid = np.arange(d[0], d[-1] + 0.5 * spacing, spacing)
+            grid = grid[grid <= d[-1]]
+            h = scipy.interpolate.CubicSpline(d, h, axis=1)(grid)
+            d = grid
+        return CompiledRoad(
+            SPLINE, np.array([d[0], spacing]), _spline_table(d, h, periodic=False), self.speed,
+            d[0] + wheelbase, _offsets(wheelbase), np.zeros(0), spacing / self.speed,
+            f"measured road {self.source} at {self.speed} m/s",
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FourPostRig:
+    """A four-post rig: ``h(t) = amplitude sin(2 pi frequency t)`` under all four tyres."""
+
+    amplitude: float = 0.01
+    frequency: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_positive("road.amplitude", self.amplitude)
+        check_positive("road.frequency", self.frequency)
+
+    def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
+        return CompiledRoad(
+            SINE, np.array([self.amplitude, 1.0 / self.frequency, 0.0]), _EMPTY_TABLE, 1.0, 0.0,
+            np.zeros(4), np.zeros(0), 0.5 / self.frequency,
+            f"four-post rig: {self.amplitude} m at {self.frequency} Hz",
+        )  # fmt: skip
+
+
+Road = HarmonicRoad | BumpRoad | ISO8608Road | MeasuredRoad | FourPostRig

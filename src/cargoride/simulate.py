@@ -1,0 +1,229 @@
+"""One scenario -> one result: build the model, compile the road, integrate, measure.
+
+>>> from cargoride.presets.paper import paper_configuration
+>>> from cargoride.road import BumpRoad
+>>> result = simulate(paper_configuration("A"), BumpRoad(), current=0.5, duration=4.0)
+>>> result.ok
+True
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from cargoride import __version__
+from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
+from cargoride.results import Result, build_dataset
+from cargoride.road import Road
+from cargoride.solver.dopri5 import N_STATS, STATUS_MESSAGES, SUCCESS, integrate
+from cargoride.solver.kernel import N_STATE, outputs
+from cargoride.solver.reference import SCIPY_METHODS, solve_scipy
+from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
+from cargoride.vehicle.assembly import VehicleModel, build_model
+from cargoride.vehicle.parameters import TruckConfiguration
+
+METHODS = ("dopri5", *[f"scipy-{m}" for m in SCIPY_METHODS])
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Integrator settings.
+
+    Parameters
+    ----------
+    method : ``"dopri5"`` (compiled, default) or ``"scipy-RK45"``, ``"scipy-Radau"``, ...
+    rtol : relative tolerance.
+    atol_scale : multiplies the per-state absolute tolerances of
+        :func:`cargoride.solver.system.default_atol` (1e-9 m, 1e-8 m/s, ...).
+    max_step : longest step [s]; ``None`` takes 5 ms or a quarter of the road's shortest
+        feature, whichever is shorter.
+    first_step : first trial step. [s]
+    fixed_step : take every step at ``max_step`` without error control (convergence studies).
+    divergence_limit : a state beyond this magnitude stops the run as diverged. [SI]
+    max_steps : step budget.
+    rhs : ``"compiled"`` or ``"numpy"`` (scipy methods only: the readable reference).
+    """
+
+    method: str = "dopri5"
+    rtol: float = 1e-7
+    atol_scale: float = 1.0
+    max_step: float | None = None
+    first_step: float = 1e-4
+    fixed_step: bool = False
+    divergence_limit: float = 1e3
+    max_steps: int = 50_000_000
+    rhs: str = "compiled"
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise UnknownNameError("solver.method", self.method, METHODS)
+        check_positive("solver.rtol", self.rtol)
+        check_positive("solver.atol_scale", self.atol_scale)
+        if self.max_step is not None:
+            check_positive("solver.max_step", self.max_step)
+        check_positive("solver.first_step", self.first_step)
+        check_positive("solver.divergence_limit", self.divergence_limit)
+        if self.rhs not in ("compiled", "numpy"):
+            raise UnknownNameError("solver.rhs", self.rhs, ("compiled", "numpy"))
+
+    def step_limit(self, shortest_feature: float) -> float:
+        limit = min(5e-3, 0.25 * shortest_feature)
+        return limit if self.max_step is None else min(self.max_step, limit)
+
+
+def damper_commands(current: float | list[float] | tuple[float, ...], model: VehicleModel) -> np.ndarray:
+    """Commanded current of each damper, corner order, checked against the dampers' range. [A]"""
+    values = np.broadcast_to(np.asarray(current, dtype=float), (4,)).copy()
+    for corner, value, damper in zip(("fl", "fr", "rl", "rr"), values, model.dampers, strict=True):
+        if not np.isfinite(value) or value < 0 or value > damper.max_input:
+            raise InputError(
+                f"current[{corner}]", float(value),
+                f"0 .. {damper.max_input} {damper.input_unit} (the damper's max_input)",
+            )  # fmt: skip
+    return values
+
+
+def simulate(
+    configuration: TruckConfiguration | VehicleModel,
+    road: Road,
+    current: float | list[float] | tuple[float, ...] = 0.0,
+    duration: float = 10.0,
+    sample_rate: float = 1000.0,
+    solver: SolverOptions | None = None,
+    scenario: dict[str, Any] | None = None,
+    throw: bool = True,
+) -> Result:
+    """Simulate the truck on ``road`` with constant damper ``current`` [A] for ``duration`` [s].
+
+    Outputs are sampled at ``sample_rate`` [Hz]. On a numerical failure a
+    :class:`~cargoride.errors.SimulationError` carrying the partial result is raised, or with
+    ``throw=False`` the partial result is returned with ``status = "failed"``.
+    """
+    solver = solver or SolverOptions()
+    check_positive("duration", duration)
+    check_positive("sample_rate", sample_rate)
+    model = configuration if isinstance(configuration, VehicleModel) else build_model(configuration)
+    command = damper_commands(current, model)
+    compiled = road.compile(model.wheelbase, duration)
+    system = pack_system(model, compiled, command)
+    x0 = initial_state(command)
+    n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
+    t_out = np.arange(n_out) / sample_rate
+    atol = default_atol(solver.atol_scale)
+    h_max = solver.step_limit(compiled.shortest_feature)
+    if solver.method == "dopri5":
+        x_out, stats, filled = integrate(
+            system, x0, t_out, float(duration), solver.rtol, atol, h_max, solver.first_step,
+            np.ascontiguousarray(compiled.breakpoints, dtype=float), solver.fixed_step,
+            solver.divergence_limit, solver.max_steps,
+        )  # fmt: skip
+    else:
+        x_out, stats, filled = _run_scipy(system, x0, t_out, duration, solver, atol, h_max,
+                                          compiled.breakpoints)  # fmt: skip
+    status = int(stats[0])
+    keep = slice(0, filled)
+    t_kept, x_kept = t_out[keep], np.ascontiguousarray(x_out[keep])
+    n = t_kept.size
+    acc, force = np.empty((n, 10)), np.empty((n, 4))
+    stroke, velocity = np.empty((n, 4)), np.empty((n, 4))
+    h, hd = np.empty((n, 4)), np.empty((n, 4))
+    outputs(t_kept, x_kept, system, acc, force, stroke, velocity, h, hd)
+    warnings = _warnings(model, stroke, h, x_kept)
+    attrs = {
+        "cargoride_version": __version__,
+        "scenario": json.dumps(scenario or {}, default=str),
+        "configuration": configuration_summary(model),
+        "road": compiled.description,
+        "solver": json.dumps(asdict(solver)),
+        "status": "success" if status == SUCCESS else "failed",
+        "message": STATUS_MESSAGES[status] if status == SUCCESS else _failure(stats, status),
+        "steps": int(stats[1]),
+        "rejected_steps": int(stats[2]),
+        "rhs_calls": int(stats[3]),
+        "min_step": float(stats[4]) if n > 1 else 0.0,
+        "max_step_taken": float(stats[5]),
+        "max_step_allowed": h_max,
+        "warnings": json.dumps(warnings),
+        "notes": json.dumps(model.notes),
+        "tyre_stiffness": model.config.truck.tyre_stiffness,
+    }
+    data = build_dataset(
+        t_kept, x_kept, acc, force, stroke, velocity, h, hd, model.item_rows(),
+        list(model.items), model.static_tyre_load(), attrs,
+    )  # fmt: skip
+    result = Result(data)
+    if status != SUCCESS and throw:
+        raise SimulationError(str(attrs["message"]), float(stats[6]), _state_name(stats), result)
+    return result
+
+
+def _state_name(stats: np.ndarray) -> str:
+    index = int(stats[7])
+    return STATE_NAMES[index] if 0 <= index < N_STATE else "unknown"
+
+
+def _failure(stats: np.ndarray, status: int) -> str:
+    return (
+        f"{STATUS_MESSAGES[status]} at t = {stats[6]:.6g} s (state {_state_name(stats)}); "
+        "the result holds the samples computed before the failure"
+    )
+
+
+def _run_scipy(system, x0, t_out, duration, solver, atol, h_max, breakpoints):  # type: ignore[no-untyped-def]
+    sol = solve_scipy(
+        system, x0, t_out, float(duration), method=solver.method.removeprefix("scipy-"),
+        rtol=solver.rtol, atol=atol, max_step=h_max, breakpoints=breakpoints, rhs_kind=solver.rhs,
+    )  # fmt: skip
+    x_out = np.full((t_out.size, N_STATE), np.nan)
+    x_out[: sol.y.shape[1]] = sol.y.T
+    stats = np.zeros(N_STATS)
+    stats[0] = SUCCESS if sol.status == 0 else 1
+    stats[3] = sol.nfev
+    stats[6] = sol.t[-1] if sol.t.size else 0.0
+    stats[7] = -1
+    return x_out, stats, sol.y.shape[1]
+
+
+def _warnings(model: VehicleModel, stroke: np.ndarray, h: np.ndarray, x: np.ndarray) -> list[str]:
+    out = []
+    for k, (corner, damper) in enumerate(zip(("fl", "fr", "rl", "rr"), model.dampers, strict=True)):
+        peak = float(np.max(np.abs(stroke[:, k]))) if stroke.size else 0.0
+        if peak > damper.stroke:
+            out.append(
+                f"damper {corner}: stroke {peak * 1000:.1f} mm exceeds its +-"
+                f"{damper.stroke * 1000:.0f} mm"
+            )
+    static = model.static_tyre_load()
+    kt = model.config.truck.tyre_stiffness
+    for w, corner in enumerate(("fl", "fr", "rl", "rr")):
+        if x.size and np.any(static[w] - kt * (x[:, w] - h[:, w]) < 0):
+            first = int(np.flatnonzero(static[w] - kt * (x[:, w] - h[:, w]) < 0)[0])
+            out.append(
+                f"tyre {corner}: the tyre force would be tensile (wheel leaves the road) "
+                f"from sample {first}; the linear tyre model does not represent lift-off"
+            )
+    return out
+
+
+def configuration_summary(model: VehicleModel) -> str:
+    """A JSON summary of the assembled model (masses, centre of mass, dampers' provenance)."""
+    cfg = model.config
+    return json.dumps(
+        {
+            "name": cfg.name,
+            "geometry": cfg.geometry,
+            "pallet_mass": model.pallet_mass.mass,
+            "pallet_centre_of_mass": model.pallet_centre_of_mass,
+            "cargo": [asdict(item) for item in cfg.cargo],
+            "damper": cfg.secondary.dampers[0].provenance,
+            "static_sag": model.static_sag(),
+        },
+        default=str,
+    )
+
+
+__all__ = ["METHODS", "SolverOptions", "simulate"]

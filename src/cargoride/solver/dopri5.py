@@ -1,0 +1,203 @@
+"""Dormand-Prince 5(4) with error control and dense output, compiled with the right-hand side.
+
+Coefficients: Dormand and Prince (1980); the quartic dense output is Shampine's (1986), the
+one scipy's ``RK45`` uses. Step-size control is Hairer's PI controller (``beta = 0.04``) of
+DOPRI5 (Hairer, Norsett, Wanner, *Solving ODEs I*, §II.4): the scaled error is the RMS of
+``err_i / (atol_i + rtol max(|x_i|, |x_new_i|))``. The integration stops at every breakpoint
+(a kink of the road input) and never takes a step longer than ``h_max``.
+
+The whole loop runs compiled: no Python call per step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cargoride.solver.kernel import N_STATE, new_work, rhs
+
+C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
+A21 = 1 / 5
+A31, A32 = 3 / 40, 9 / 40
+A41, A42, A43 = 44 / 45, -56 / 15, 32 / 9
+A51, A52, A53, A54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
+A61, A62, A63, A64, A65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
+B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
+E1, E3, E4, E5, E6, E7 = (
+    -71 / 57600, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40,
+)  # fmt: skip
+DENSE = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933,
+         87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+         701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)  # fmt: skip
+
+SUCCESS, NON_FINITE, DIVERGED, STEP_UNDERFLOW, TOO_MANY_STEPS = 0, 1, 2, 3, 4
+STATUS_MESSAGES = {
+    SUCCESS: "the integration reached the end time",
+    NON_FINITE: "a state became non-finite (NaN or inf)",
+    DIVERGED: "a state exceeded the divergence limit",
+    STEP_UNDERFLOW: "the step size fell below the minimum step",
+    TOO_MANY_STEPS: "the maximum number of steps was reached",
+}
+# stats vector: status, steps, rejected, rhs calls, min step, max step, fail time, fail state
+N_STATS = 8
+
+SAFETY, FAC_MIN, FAC_MAX, BETA = 0.9, 0.2, 10.0, 0.04
+
+
+@njit(cache=True)
+def integrate(system, x0, t_out, t_end, rtol, atol, h_max, h_first, breakpoints, fixed_step,
+              divergence_limit, max_steps):  # fmt: skip
+    """Integrate from t = 0 to ``t_end``; return (states at ``t_out``, stats, last filled row).
+
+    ``x_out`` rows after the last filled one are NaN if the integration stopped early.
+    ``fixed_step`` takes every step at ``h_max`` without error control (for convergence tests).
+    """
+    n = N_STATE
+    n_out = t_out.shape[0]
+    x_out = np.full((n_out, n), np.nan)
+    stats = np.zeros(N_STATS)
+    stats[4] = np.inf
+    stats[7] = -1.0
+    work = new_work()
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    k5 = np.empty(n)
+    k6 = np.empty(n)
+    k7 = np.empty(n)
+    xs = np.empty(n)
+    x_new = np.empty(n)
+    dq = np.empty(4)
+    x = x0.copy()
+    t = 0.0
+    i_out = 0
+    while i_out < n_out and t_out[i_out] <= 0.0:
+        x_out[i_out] = x
+        i_out += 1
+    rhs(t, x, k1, system, work)
+    n_rhs = 1
+    h = min(h_first, h_max)
+    err_old = 1e-4
+    i_bp = 0
+    while i_bp < breakpoints.shape[0] and breakpoints[i_bp] <= 0.0:
+        i_bp += 1
+    steps = 0
+    rejected = 0
+    status = SUCCESS
+    h_min_allowed = 1e-14 * max(1.0, t_end)
+    while t < t_end:
+        t_stop = t_end
+        if i_bp < breakpoints.shape[0] and breakpoints[i_bp] < t_end:
+            t_stop = breakpoints[i_bp]
+        if steps >= max_steps:
+            status = TOO_MANY_STEPS
+            break
+        last = False
+        if t + h >= t_stop - 1e-12 * max(1.0, abs(t_stop)):
+            h = t_stop - t
+            last = True
+        for i in range(n):
+            xs[i] = x[i] + h * A21 * k1[i]
+        rhs(t + C2 * h, xs, k2, system, work)
+        for i in range(n):
+            xs[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i])
+        rhs(t + C3 * h, xs, k3, system, work)
+        for i in range(n):
+            xs[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+        rhs(t + C4 * h, xs, k4, system, work)
+        for i in range(n):
+            xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+        rhs(t + C5 * h, xs, k5, system, work)
+        for i in range(n):
+            xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
+                                + A65 * k5[i])  # fmt: skip
+        rhs(t + h, xs, k6, system, work)
+        for i in range(n):
+            x_new[i] = x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i]
+                                   + B6 * k6[i])  # fmt: skip
+        rhs(t + h, x_new, k7, system, work)
+        n_rhs += 6
+        err = 0.0
+        worst = 0
+        worst_value = -1.0
+        for i in range(n):
+            e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
+                     + E7 * k7[i])  # fmt: skip
+            r = (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
+            if worst_value == worst_value and not r <= worst_value:  # stops at a NaN
+                worst = i
+                worst_value = r
+            err += r
+        err = math.sqrt(err / n)
+        finite = err < np.inf
+        if fixed_step and finite:
+            err = 0.0
+        if not err <= 1.0:  # rejected (also when err is NaN)
+            rejected += 1
+            h = h * (max(FAC_MIN, SAFETY * err**-0.2) if finite else FAC_MIN)
+            if fixed_step or h < h_min_allowed:
+                status = STEP_UNDERFLOW if finite else NON_FINITE
+                stats[7] = worst
+                break
+            continue
+        # accepted: dense output for the samples inside (t, t + h]
+        t_new = t_stop if last else t + h
+        while i_out < n_out and t_out[i_out] <= t_new:
+            theta = (t_out[i_out] - t) / h
+            for i in range(n):
+                for c in range(4):
+                    dq[c] = (k1[i] * DENSE[0, c] + k3[i] * DENSE[2, c] + k4[i] * DENSE[3, c]
+                            + k5[i] * DENSE[4, c] + k6[i] * DENSE[5, c] + k7[i] * DENSE[6, c])  # fmt: skip
+                x_out[i_out, i] = x[i] + h * theta * (dq[0] + theta * (dq[1] + theta * (dq[2] + theta * dq[3])))
+            i_out += 1
+        steps += 1
+        stats[4] = min(stats[4], h)
+        stats[5] = max(stats[5], h)
+        t = t_new
+        for i in range(n):
+            x[i] = x_new[i]
+        diverged = -1
+        for i in range(n):
+            if abs(x[i]) > divergence_limit:
+                diverged = i
+                break
+        if diverged >= 0:
+            status = DIVERGED
+            stats[7] = diverged
+            break
+        if last and t < t_end:
+            i_bp += 1
+            rhs(t, x, k1, system, work)  # the input has a kink here: no FSAL across it
+            n_rhs += 1
+        else:
+            for i in range(n):
+                k1[i] = k7[i]
+        if not fixed_step:
+            fac = err ** (0.2 - BETA * 0.75) / err_old**BETA / SAFETY
+            fac = max(1.0 / FAC_MAX, min(1.0 / FAC_MIN, fac))
+            h_next = h / fac
+            err_old = max(err, 1e-4)
+            if last:
+                h_next = max(h_next, h)
+            h = min(h_next, h_max)
+        else:
+            h = h_max
+    stats[0] = status
+    stats[1] = steps
+    stats[2] = rejected
+    stats[3] = n_rhs
+    stats[6] = t
+    return x_out, stats, i_out

@@ -1,0 +1,141 @@
+"""The readable reference: the same model as a numpy right-hand side, and scipy's solvers.
+
+:func:`numpy_rhs` is written independently of the compiled kernel, straight from MODEL.md
+(element rows, Spencer's equations, the road functions), so that the two check each other. Both
+can be handed to ``scipy.integrate.solve_ivp`` by :func:`solve_scipy`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import scipy.integrate
+
+from cargoride.damper.spencer import CURRENT_PARAMETERS, HEADER, LAW_ROW
+from cargoride.solver.kernel import N_STATE, new_work, rhs
+
+SCIPY_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+
+
+def _law(p: np.ndarray, index: int, u: float) -> float:
+    row = p[HEADER + index * LAW_ROW : HEADER + (index + 1) * LAW_ROW]
+    if row[0] == 0:
+        return float(np.polynomial.polynomial.polyval(u, row[1:]))
+    return float(row[1] + row[2] * (1.0 - np.exp(-row[3] * u)))
+
+
+def _spencer(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: float):
+    """MODEL.md §4, written out again (not the compiled version)."""
+    params = {name: _law(p, i, u) for i, name in enumerate(CURRENT_PARAMETERS)}
+    n, k1, x0 = p[1], p[2], p[3]
+    if p[0] == 1:
+        return params["c0"] * x_dot + k1 * (x - x0), x_dot, 0.0
+    alpha, c0, c1, k0 = params["alpha"], params["c0"], params["c1"], params["k0"]
+    y_dot = (alpha * z + c0 * x_dot + k0 * (x - y)) / (c0 + c1)
+    v = x_dot - y_dot
+    z_dot = (
+        -params["gamma"] * abs(v) * z * abs(z) ** (n - 1)
+        - params["beta"] * v * abs(z) ** n
+        + params["A"] * v
+    )
+    return c1 * y_dot + k1 * (x - x0), y_dot, z_dot
+
+
+def _road(t: float, system: tuple) -> tuple[np.ndarray, np.ndarray]:
+    kind, params, table, speed, start, offsets, tracks = system[5:]
+    s = start + speed * t + offsets
+    if kind == 0:
+        w = 2 * np.pi / params[1]
+        return params[0] * np.sin(w * s + params[2]), params[0] * w * np.cos(w * s + params[2])
+    if kind == 1:
+        inside = (s > params[2]) & (s < params[2] + params[1])
+        w = np.pi / params[1]
+        h = np.where(inside, params[0] * np.sin(w * (s - params[2])), 0.0)
+        return h, np.where(inside, params[0] * w * np.cos(w * (s - params[2])), 0.0) * speed
+    seg = np.clip(np.floor((s - params[0]) / params[1]).astype(int), 0, table.shape[1] - 1)
+    d = s - (params[0] + seg * params[1])
+    c = table[tracks, seg]
+    h = ((c[:, 0] * d + c[:, 1]) * d + c[:, 2]) * d + c[:, 3]
+    slope = (3 * c[:, 0] * d + 2 * c[:, 1]) * d + c[:, 2]
+    return h, slope * speed
+
+
+def numpy_rhs(t: float, x: np.ndarray, system: tuple) -> np.ndarray:
+    """dx/dt of the full model with numpy (see :mod:`cargoride.solver.kernel` for the layout)."""
+    lin_t, jd, minv_jdt_t, dampers, command = system[:5]
+    q, v = x[:10], x[10:20]
+    y, z, u = x[20:24], x[24:28], x[28:32]
+    h, hd = _road(t, system)
+    stroke, rate = jd @ q, jd @ v
+    force = np.empty(4)
+    y_dot = np.empty(4)
+    z_dot = np.empty(4)
+    for k in range(4):
+        u_eff = min(max(u[k], 0.0), dampers[k, 5])
+        force[k], y_dot[k], z_dot[k] = _spencer(dampers[k], stroke[k], rate[k], y[k], z[k], u_eff)
+    eta = dampers[:, 4]
+    u_dot = np.where(eta > 0, -eta * (u - command), 0.0)
+    acc = lin_t.T @ np.concatenate([q, v, h, hd]) - minv_jdt_t.T @ force
+    return np.concatenate([v, acc, y_dot, z_dot, u_dot])
+
+
+def compiled_rhs(system: tuple) -> Callable[[float, np.ndarray], np.ndarray]:
+    """The compiled right-hand side wrapped as ``f(t, x) -> dx/dt`` for scipy."""
+    work = new_work()
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        dx = np.empty(N_STATE)
+        rhs(t, np.ascontiguousarray(x), dx, system, work)
+        return dx
+
+    return f
+
+
+def solve_scipy(
+    system: tuple,
+    x0: np.ndarray,
+    t_out: np.ndarray,
+    t_end: float,
+    method: str = "Radau",
+    rtol: float = 1e-6,
+    atol: np.ndarray | float = 1e-9,
+    max_step: float = np.inf,
+    breakpoints: np.ndarray | None = None,
+    rhs_kind: str = "compiled",
+) -> scipy.integrate._ivp.ivp.OdeResult:
+    """Integrate with ``scipy.integrate.solve_ivp``, piecewise between the road's breakpoints.
+
+    ``rhs_kind`` is ``"compiled"`` (the numba kernel) or ``"numpy"`` (:func:`numpy_rhs`).
+    Returns an object with ``t``, ``y`` (n_state, n_out), ``nfev``, ``status``, ``message``.
+    """
+    if rhs_kind == "numpy":
+
+        def f(t: float, x: np.ndarray) -> np.ndarray:
+            return numpy_rhs(t, x, system)
+    else:
+        f = compiled_rhs(system)
+    edges = [0.0, *[b for b in (breakpoints if breakpoints is not None else []) if 0 < b < t_end]]
+    edges.append(t_end)
+    x = np.asarray(x0, dtype=float)
+    pieces = []
+    nfev = 0
+    status, message = 0, "The solver successfully reached the end of the integration interval."
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        mask = (t_out >= a) & ((t_out < b) if b < t_end else (t_out <= b))
+        t_eval = t_out[mask]
+        if not t_eval.size or t_eval[-1] < b:
+            t_eval = np.append(t_eval, b)
+        sol = scipy.integrate.solve_ivp(
+            f, (a, b), x, method=method, t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step
+        )
+        nfev += sol.nfev
+        pieces.append(sol.y[:, : int(mask.sum())])
+        if sol.status != 0:
+            status, message = sol.status, sol.message
+            break
+        x = sol.y[:, -1]
+    y = np.hstack(pieces)
+    return scipy.integrate._ivp.ivp.OdeResult(
+        t=t_out[: y.shape[1]], y=y, nfev=nfev, status=status, message=message
+    )

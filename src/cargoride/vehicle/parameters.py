@@ -1,0 +1,251 @@
+"""Parameter objects of the truck, the pallet and its cargo (MODEL.md §2).
+
+Plain frozen dataclasses in SI units that validate themselves: a value out of range raises
+:class:`cargoride.errors.InputError` naming the field, the value and what is allowed.
+Positions are plan positions (x forward, y left) in metres; the chassis frame has its origin at
+the chassis centre of mass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+from typing import Literal
+
+from cargoride.damper.spencer import SpencerDamper
+from cargoride.errors import (
+    InputError,
+    UnknownNameError,
+    check_finite,
+    check_non_negative,
+    check_positive,
+)
+
+CORNERS = ("fl", "fr", "rl", "rr")
+GEOMETRY_MODES = ("layout", "paper-table3")
+
+
+class _Validated:
+    """Mixin: ``with_(**changes)`` that names a misspelt field."""
+
+    def with_(self, **changes: object):  # type: ignore[no-untyped-def]
+        names = {f.name for f in fields(self)}  # type: ignore[arg-type]
+        for key in changes:
+            if key not in names:
+                raise UnknownNameError(f"{type(self).__name__} field", key, names)
+        return replace(self, **changes)  # type: ignore[type-var]
+
+
+@dataclass(frozen=True)
+class Truck(_Validated):
+    """The light truck: four wheels on tyres, primary suspension, rigid chassis.
+
+    Parameters
+    ----------
+    wheel_mass : unsprung mass of one wheel. [kg]
+    tyre_stiffness : vertical stiffness of one tyre. [N/m]
+    tyre_damping : vertical damping of one tyre. [N s/m]
+    primary_stiffness : one primary spring. [N/m]
+    primary_damping : one primary damper. [N s/m]
+    chassis_mass : primary sprung mass (paper "fs"). [kg]
+    front_axle : distance of the front axle ahead of the chassis centre of mass (paper a2). [m]
+    rear_axle : distance of the rear axle behind it (paper a1). [m]
+    half_track : lateral distance of the wheels from it (paper b1 = b2). [m]
+    chassis_pitch_inertia, chassis_roll_inertia : about the centre of mass; ``None`` takes a
+        uniform plate over wheelbase x track (MODEL.md §2, an assumption). [kg m^2]
+    """
+
+    wheel_mass: float = 225.0
+    tyre_stiffness: float = 75_000.0
+    tyre_damping: float = 0.0
+    primary_stiffness: float = 25_000.0
+    primary_damping: float = 1224.745
+    chassis_mass: float = 1800.0
+    front_axle: float = 1.52
+    rear_axle: float = 2.28
+    half_track: float = 0.82
+    chassis_pitch_inertia: float | None = None
+    chassis_roll_inertia: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("wheel_mass", "tyre_stiffness", "primary_stiffness", "chassis_mass"):
+            check_positive(f"truck.{name}", getattr(self, name))
+        for name in ("tyre_damping", "primary_damping"):
+            check_non_negative(f"truck.{name}", getattr(self, name))
+        for name in ("front_axle", "rear_axle", "half_track"):
+            check_positive(f"truck.{name}", getattr(self, name))
+        for name in ("chassis_pitch_inertia", "chassis_roll_inertia"):
+            if getattr(self, name) is not None:
+                check_positive(f"truck.{name}", getattr(self, name))
+
+    @property
+    def wheelbase(self) -> float:
+        """Distance between the axles. [m]"""
+        return self.front_axle + self.rear_axle
+
+    @property
+    def pitch_inertia(self) -> float:
+        """Chassis pitch inertia (default: uniform plate, ``m (a1 + a2)^2 / 12``). [kg m^2]"""
+        if self.chassis_pitch_inertia is not None:
+            return self.chassis_pitch_inertia
+        return self.chassis_mass * self.wheelbase**2 / 12.0
+
+    @property
+    def roll_inertia(self) -> float:
+        """Chassis roll inertia (default: uniform plate, ``m (2 b1)^2 / 12``). [kg m^2]"""
+        if self.chassis_roll_inertia is not None:
+            return self.chassis_roll_inertia
+        return self.chassis_mass * (2.0 * self.half_track) ** 2 / 12.0
+
+    def wheel_positions(self) -> dict[str, tuple[float, float]]:
+        """Plan position of each wheel in the chassis frame. [m]"""
+        a2, a1, b1 = self.front_axle, self.rear_axle, self.half_track
+        return {"fl": (a2, b1), "fr": (a2, -b1), "rl": (-a1, b1), "rr": (-a1, -b1)}
+
+
+@dataclass(frozen=True)
+class CargoItem(_Validated):
+    """One cargo item: a uniform box standing on the pallet deck.
+
+    Parameters
+    ----------
+    name : label used in results (acceleration at the item's position).
+    mass : [kg]
+    x, y : plan position of the box centre relative to the pallet centre. [m]
+    length, width, height : box size along x, y, z. [m]
+    """
+
+    name: str
+    mass: float
+    x: float = 0.0
+    y: float = 0.0
+    length: float = 0.5
+    width: float = 0.5
+    height: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not self.name or not str(self.name).replace("_", "").replace("-", "").isalnum():
+            raise InputError("cargo item name", self.name, "a non-empty name of letters, digits, _")
+        check_positive(f"cargo item {self.name!r} mass", self.mass)
+        check_finite(f"cargo item {self.name!r} x", self.x)
+        check_finite(f"cargo item {self.name!r} y", self.y)
+        for name in ("length", "width", "height"):
+            check_positive(f"cargo item {self.name!r} {name}", getattr(self, name))
+
+
+@dataclass(frozen=True)
+class Pallet(_Validated):
+    """The pallet frame: a rigid uniform plate carried by the secondary suspension.
+
+    Parameters
+    ----------
+    mass : frame mass (paper m_ss). [kg]
+    length, width : plate size (3.04 m x 1.22 m, the corner spacing of Table 3). [m]
+    """
+
+    mass: float = 321.0
+    length: float = 3.04
+    width: float = 1.22
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "length", "width"):
+            check_positive(f"pallet.{name}", getattr(self, name))
+
+
+@dataclass(frozen=True)
+class SecondarySuspension(_Validated):
+    """Springs and MR dampers between chassis and pallet, one of each at every pallet corner.
+
+    Parameters
+    ----------
+    corner_front, corner_rear : x of the front/rear corners ahead of/behind the chassis
+        centre of mass (paper a4, a3). [m]
+    corner_left, corner_right : y of the left/right corners (paper b4, b3). [m]
+    spring_stiffness : one secondary spring per corner, in corner order fl, fr, rl, rr. [N/m]
+    dampers : the four MR dampers, in corner order.
+    """
+
+    dampers: tuple[SpencerDamper, SpencerDamper, SpencerDamper, SpencerDamper]
+    corner_front: float = 1.52
+    corner_rear: float = 1.52
+    corner_left: float = 0.61
+    corner_right: float = 0.61
+    spring_stiffness: tuple[float, float, float, float] = (25_000.0,) * 4
+
+    def __post_init__(self) -> None:
+        for name in ("corner_front", "corner_rear", "corner_left", "corner_right"):
+            check_positive(f"secondary.{name}", getattr(self, name))
+        if len(self.spring_stiffness) != 4:
+            raise InputError("secondary.spring_stiffness", self.spring_stiffness, "4 values")
+        for corner, k in zip(CORNERS, self.spring_stiffness, strict=True):
+            check_positive(f"secondary.spring_stiffness[{corner}]", k)
+        if len(self.dampers) != 4 or not all(isinstance(d, SpencerDamper) for d in self.dampers):
+            raise InputError("secondary.dampers", self.dampers, "4 SpencerDamper objects")
+
+    def corner_positions(self) -> dict[str, tuple[float, float]]:
+        """Plan position of each pallet corner in the chassis frame. [m]"""
+        f, r = self.corner_front, -self.corner_rear
+        left, right = self.corner_left, -self.corner_right
+        return {"fl": (f, left), "fr": (f, right), "rl": (r, left), "rr": (r, right)}
+
+    @property
+    def pallet_centre(self) -> tuple[float, float]:
+        """Centre of the corner rectangle in the chassis frame. [m]"""
+        return (
+            0.5 * (self.corner_front - self.corner_rear),
+            0.5 * (self.corner_left - self.corner_right),
+        )
+
+
+@dataclass(frozen=True)
+class TruckConfiguration(_Validated):
+    """Everything the 10-DOF model is assembled from.
+
+    Parameters
+    ----------
+    truck, pallet, secondary : see their classes.
+    cargo : the cargo layout: items on the pallet.
+    geometry : ``"layout"`` (pallet centre of mass from the items) or ``"paper-table3"``
+        (centre of mass fixed at ``fixed_centre_of_mass``, masses and inertias from the layout;
+        MODEL.md §2, §8 E8).
+    fixed_centre_of_mass : plan position in the chassis frame used by ``"paper-table3"``. [m]
+    pallet_pitch_inertia, pallet_roll_inertia : overrides of the loaded pallet's inertias about
+        its centre of mass; ``None`` computes them from the layout. [kg m^2]
+    name : a label.
+    """
+
+    truck: Truck
+    pallet: Pallet
+    secondary: SecondarySuspension
+    cargo: tuple[CargoItem, ...] = ()
+    geometry: Literal["layout", "paper-table3"] = "layout"
+    fixed_centre_of_mass: tuple[float, float] = (-0.76, 0.305)
+    pallet_pitch_inertia: float | None = None
+    pallet_roll_inertia: float | None = None
+    name: str = "custom"
+    notes: tuple[str, ...] = field(default=(), compare=False)
+
+    def __post_init__(self) -> None:
+        if self.geometry not in GEOMETRY_MODES:
+            raise UnknownNameError("geometry", self.geometry, GEOMETRY_MODES)
+        names = [item.name for item in self.cargo]
+        duplicated = sorted({n for n in names if names.count(n) > 1})
+        if duplicated:
+            raise InputError("cargo item name", duplicated[0], "unique names within a layout")
+        half_l, half_w = 0.5 * self.pallet.length, 0.5 * self.pallet.width
+        tol = 1e-9
+        for item in self.cargo:
+            if (
+                abs(item.x) + 0.5 * item.length > half_l + tol
+                or abs(item.y) + 0.5 * item.width > half_w + tol
+            ):
+                raise InputError(
+                    f"cargo item {item.name!r} position",
+                    (item.x, item.y),
+                    f"a box inside the {self.pallet.length} m x {self.pallet.width} m pallet: "
+                    f"|x| + length/2 <= {half_l:g} and |y| + width/2 <= {half_w:g}",
+                )
+        for name in ("pallet_pitch_inertia", "pallet_roll_inertia"):
+            if getattr(self, name) is not None:
+                check_positive(name, getattr(self, name))
+        for v in self.fixed_centre_of_mass:
+            check_finite("fixed_centre_of_mass", v)
