@@ -1,0 +1,630 @@
+"""Damper test records: what a universal testing machine (UTM) gives, read, checked and written.
+
+A :class:`TestRecord` holds one sinusoidal displacement test at one coil current: sample times,
+displacement, velocity, force, and the test's current, frequency and amplitude, all in SI units
+and in cargoride's sign convention (MODEL.md §4): **displacement positive in extension, force
+positive in tension**, so that a damper resisting extension gives a positive force and every loop
+``integral F dx`` dissipates energy.
+
+Velocity is taken from the file when it has a velocity channel; otherwise it is derived from the
+displacement by a Savitzky-Golay filter (a cubic fitted over a window of about 1/20 of the test
+period, differentiated analytically, :func:`smooth_velocity`), which is smooth where a finite
+difference would amplify sensor noise and, unlike a spectral derivative, does not need a whole
+number of cycles.
+
+Files: CSV with a ``#`` metadata header (:func:`write_csv` writes it; :func:`read_csv` reads it
+and also plain CSV given a column mapping), and MATLAB ``.mat`` (:func:`read_mat`). Current and
+frequency come from the header (or the ``.mat`` variables), else from the file name
+(``..._0.5Hz_1.5A.csv``), else from the arguments.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+from scipy.io import loadmat
+from scipy.signal import savgol_filter
+
+from cargoride.damper.spencer import loop_energy
+from cargoride.errors import InputError, UnknownNameError
+
+CHANNELS = ("time", "displacement", "velocity", "force", "current")
+REQUIRED_CHANNELS = ("time", "displacement", "force")
+UNITS: dict[str, dict[str, float]] = {
+    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0},
+    "displacement": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "in": 0.0254},
+    "velocity": {"m/s": 1.0, "mm/s": 1e-3, "cm/s": 1e-2, "in/s": 0.0254},
+    "force": {"N": 1.0, "kN": 1e3, "daN": 10.0, "lbf": 4.4482216152605},
+    "current": {"A": 1.0, "mA": 1e-3},
+    "frequency": {"Hz": 1.0},
+    "amplitude": {"m": 1.0, "mm": 1e-3, "cm": 1e-2},
+}
+SI_UNITS = {name: next(iter(table)) for name, table in UNITS.items()}
+ALIASES = {
+    "time": ("time", "t"),
+    "displacement": ("displacement", "position", "x", "disp", "stroke"),
+    "velocity": ("velocity", "v", "xdot", "x_dot", "speed"),
+    "force": ("force", "f", "load"),
+    "current": ("current", "i", "coil_current"),
+}
+SIGN_WORDS = {"displacement_positive": ("extension", "compression"),
+              "force_positive": ("tension", "compression")}  # fmt: skip
+SIGN_CONVENTION = "displacement positive in extension, force positive in tension"
+MIN_SAMPLES_PER_CYCLE = 20
+
+_NUMBER = r"(\d+(?:[.p]\d+)?)"
+_FREQUENCY_IN_NAME = re.compile(_NUMBER + r"\s*hz(?![a-z])", re.IGNORECASE)
+_CURRENT_IN_NAME = re.compile(_NUMBER + r"\s*(ma|a)(?![a-z])", re.IGNORECASE)
+_HEADER_LINE = re.compile(r"^\s*#\s*([A-Za-z_][\w ]*?)\s*[=:]\s*(.*?)\s*$")
+_UNIT_IN_NAME = re.compile(r"^\s*(.*?)\s*[\[(]\s*([^\])]+?)\s*[\])]\s*$")
+
+
+@dataclass(frozen=True, eq=False)
+class TestRecord:
+    """One sinusoidal displacement test of a damper at one current (SI units).
+
+    Parameters
+    ----------
+    time : sample times, strictly increasing. [s]
+    displacement : extension of the damper. [m]
+    force : damper force, positive in tension. [N]
+    current : coil current during the test. [A]
+    frequency : excitation frequency. [Hz]
+    amplitude : displacement amplitude; estimated as half the peak-to-peak displacement when
+        not given. [m]
+    velocity : extension rate; derived with :func:`smooth_velocity` when not given. [m/s]
+    metadata : free text from the file header (units, sign convention, source).
+    source : the file the record came from (for error messages).
+    """
+
+    __test__: ClassVar[bool] = False  # not a pytest test class
+
+    time: np.ndarray
+    displacement: np.ndarray
+    force: np.ndarray
+    current: float
+    frequency: float
+    amplitude: float | None = None
+    velocity: np.ndarray | None = None
+    metadata: dict[str, str] = field(default_factory=dict)
+    source: str = "<memory>"
+    velocity_source: str = "measured"
+
+    def __post_init__(self) -> None:
+        for name in ("time", "displacement", "force"):
+            object.__setattr__(self, name, np.ascontiguousarray(getattr(self, name), dtype=float))
+        for name in ("current", "frequency"):
+            value = getattr(self, name)
+            try:
+                object.__setattr__(self, name, float(value))
+            except (TypeError, ValueError):
+                raise InputError(name, value, "a number", self.source) from None
+        if not self.time.shape == self.displacement.shape == self.force.shape:
+            raise InputError(
+                "time/displacement/force lengths",
+                (self.time.size, self.displacement.size, self.force.size),
+                "one length for every channel",
+                self.source,
+            )
+        if self.amplitude is None:
+            amplitude = 0.5 * float(np.ptp(self.displacement)) if self.displacement.size else 0.0
+            object.__setattr__(self, "amplitude", amplitude)
+        else:
+            object.__setattr__(self, "amplitude", float(self.amplitude))
+        if self.velocity is None:
+            velocity = np.full(self.time.shape, np.nan)
+            if (
+                self.time.size >= 5
+                and np.all(np.isfinite(self.time))
+                and np.all(np.diff(self.time) > 0)
+                and math.isfinite(self.frequency)
+                and self.frequency > 0
+            ):
+                velocity = smooth_velocity(self.time, self.displacement, self.frequency)
+            object.__setattr__(self, "velocity", velocity)
+            object.__setattr__(self, "velocity_source", "savitzky-golay")
+        else:
+            object.__setattr__(self, "velocity", np.ascontiguousarray(self.velocity, dtype=float))
+            if self.v.shape != self.time.shape:
+                raise InputError("velocity length", self.v.size, "the length of time", self.source)
+
+    @property
+    def v(self) -> np.ndarray:
+        """The velocity channel (never None after construction). [m/s]"""
+        assert self.velocity is not None
+        return self.velocity
+
+    @property
+    def period(self) -> float:
+        """Test period ``1 / frequency``. [s]"""
+        return 1.0 / self.frequency
+
+    @property
+    def cycles(self) -> float:
+        """Number of test periods the record covers. [-]"""
+        return float(self.time[-1] - self.time[0]) * self.frequency
+
+    @property
+    def sample_rate(self) -> float:
+        """Mean sample rate. [Hz]"""
+        return (self.time.size - 1) / float(self.time[-1] - self.time[0])
+
+    @property
+    def label(self) -> str:
+        """A short name: the file name, or frequency and current."""
+        if self.source != "<memory>":
+            return Path(self.source).name
+        return f"{self.frequency:g} Hz, {self.current:g} A"
+
+    def cycle_energies(self) -> np.ndarray:
+        """Energy ``integral F dx`` absorbed in each full test period from the start. [J]"""
+        t0 = self.time[0]
+        n_full = int(math.floor(self.cycles + 1e-9))
+        energies = []
+        for k in range(n_full):
+            inside = (self.time >= t0 + k * self.period) & (self.time <= t0 + (k + 1) * self.period)
+            energies.append(loop_energy(self.displacement[inside], self.force[inside]))
+        return np.asarray(energies)
+
+    def last_cycles(self, cycles: float = 1.0) -> np.ndarray:
+        """Boolean mask of the samples in the last ``cycles`` test periods."""
+        return self.time >= self.time[-1] - cycles * self.period - 1e-12
+
+    def with_(self, **changes: object) -> TestRecord:
+        """A copy with some fields changed."""
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+    def check(self, min_cycles: float = 1.5) -> TestRecord:
+        """Check that the record can be used for identification; return it.
+
+        Checks: one length for all channels, finite values, strictly increasing time, a positive
+        frequency and amplitude, a non-negative current, at least ``min_cycles`` periods and
+        20 samples per period, and that every full loop dissipates energy.
+
+        Raises
+        ------
+        InputError
+            naming the file, the problem, and what to change.
+        """
+        src = self.source
+        n = self.time.size
+        if n < 2 * MIN_SAMPLES_PER_CYCLE:
+            raise InputError("number of samples", n, f">= {2 * MIN_SAMPLES_PER_CYCLE}", src)
+        for name in ("time", "displacement", "velocity", "force"):
+            values = getattr(self, name)
+            bad = ~np.isfinite(values)
+            if np.any(bad) and not (name == "velocity" and self.velocity_source != "measured"):
+                i = int(np.argmax(bad))
+                raise InputError(
+                    f"{name} at sample {i}",
+                    float(values[i]),
+                    "finite values in every channel (remove or fill NaN/inf samples)",
+                    src,
+                )
+        steps = np.diff(self.time)
+        if np.any(steps <= 0):
+            i = int(np.argmax(steps <= 0)) + 1
+            raise InputError(
+                f"time at sample {i}",
+                float(self.time[i]),
+                f"strictly increasing time (sample {i - 1} is at {self.time[i - 1]!r} s): "
+                "the time column is not monotone",
+                src,
+            )
+        if not math.isfinite(self.frequency) or self.frequency <= 0:
+            raise InputError("frequency", self.frequency, "a finite number > 0 [Hz]", src)
+        if not self.amplitude or not math.isfinite(self.amplitude) or self.amplitude <= 0:
+            raise InputError("amplitude", self.amplitude, "a finite number > 0 [m]", src)
+        if not math.isfinite(self.current) or self.current < 0:
+            raise InputError("current", self.current, "a finite number >= 0 [A]", src)
+        bad_v = ~np.isfinite(self.v)
+        if np.any(bad_v):
+            i = int(np.argmax(bad_v))
+            raise InputError(f"velocity at sample {i}", float(self.v[i]), "finite values", src)
+        if self.cycles < min_cycles:
+            raise InputError(
+                "number of cycles",
+                round(self.cycles, 3),
+                f">= {min_cycles} periods of {self.frequency:g} Hz (record a longer test)",
+                src,
+            )
+        per_cycle = self.sample_rate / self.frequency
+        if per_cycle < MIN_SAMPLES_PER_CYCLE:
+            raise InputError(
+                "samples per cycle",
+                round(per_cycle, 1),
+                f">= {MIN_SAMPLES_PER_CYCLE} (sample faster than "
+                f"{MIN_SAMPLES_PER_CYCLE * self.frequency:g} Hz)",
+                src,
+            )
+        energies = self.cycle_energies()
+        if energies.size and np.any(energies <= 0):
+            k = int(np.argmin(energies))
+            raise InputError(
+                f"loop energy of cycle {k + 1} of {energies.size}",
+                f"{energies[k]:.4g} J",
+                "> 0: the loop generates energy instead of dissipating it; check the sign "
+                f"convention ({SIGN_CONVENTION}) and the delay between force and displacement "
+                "channels",
+                src,
+            )
+        return self
+
+
+def smooth_velocity(
+    time: np.ndarray, displacement: np.ndarray, frequency: float, window_fraction: float = 0.05
+) -> np.ndarray:
+    """Velocity from displacement by a Savitzky-Golay derivative. [m/s]
+
+    A cubic is fitted by least squares over a sliding window of about ``window_fraction`` of the
+    test period (at least 7 samples) and differentiated; the mean sample interval is used, so the
+    sampling should be close to uniform.
+
+    Parameters
+    ----------
+    time : sample times. [s]
+    displacement : displacement samples. [m]
+    frequency : test frequency, which sets the window. [Hz]
+    window_fraction : window length as a fraction of the period. [-]
+    """
+    t = np.asarray(time, dtype=float)
+    x = np.asarray(displacement, dtype=float)
+    dt = float(t[-1] - t[0]) / (t.size - 1)
+    window = int(round(window_fraction / (frequency * dt)))
+    window = max(7, window | 1)
+    window = min(window, t.size if t.size % 2 else t.size - 1)
+    polyorder = min(3, window - 1)
+    return savgol_filter(x, window, polyorder, deriv=1, delta=dt, mode="interp")
+
+
+def write_csv(
+    record: TestRecord,
+    path: str | Path,
+    displacement_unit: str = "mm",
+    force_unit: str = "N",
+    extra_metadata: Mapping[str, object] | None = None,
+) -> Path:
+    """Write ``record`` as CSV with a ``# key = value`` metadata header.
+
+    The header gives frequency, amplitude, current, units and the sign convention; the columns
+    are ``time [s]``, ``displacement [<unit>]`` and ``force [<unit>]`` (the velocity is not
+    written: a UTM measures displacement and load, and :func:`read_csv` derives it again).
+    """
+    path = Path(path)
+    d_scale = _unit_scale("displacement", displacement_unit, str(path))
+    f_scale = _unit_scale("force", force_unit, str(path))
+    meta: dict[str, object] = {
+        "format": "cargoride damper test record 1",
+        "frequency": f"{record.frequency:.10g} Hz",
+        "amplitude": f"{record.amplitude / 1e-3:.10g} mm",  # type: ignore[operator]
+        "current": f"{record.current:.10g} A",
+        "displacement_positive": "extension",
+        "force_positive": "tension",
+        "sign_convention": SIGN_CONVENTION,
+    }
+    for key, value in {**record.metadata, **(extra_metadata or {})}.items():
+        if key not in meta:
+            meta[key] = value
+    lines = [f"# {key} = {_one_line(value)}" for key, value in meta.items()]
+    lines.append(f"time [s],displacement [{displacement_unit}],force [{force_unit}]")
+    body = np.column_stack([record.time, record.displacement / d_scale, record.force / f_scale])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", encoding="utf-8", newline="") as handle:
+        handle.write("\n".join(lines) + "\n")
+        np.savetxt(handle, body, fmt="%.10g", delimiter=",")
+    return path
+
+
+def read_csv(
+    path: str | Path,
+    columns: Mapping[str, str] | None = None,
+    units: Mapping[str, str] | None = None,
+    current: float | None = None,
+    frequency: float | None = None,
+    amplitude: float | None = None,
+    displacement_sign: float | None = None,
+    force_sign: float | None = None,
+    delimiter: str | None = None,
+    check: bool = True,
+) -> TestRecord:
+    """Read one test record from a CSV file.
+
+    Parameters
+    ----------
+    path : the file: optional ``# key = value`` header lines, one row of column names, data.
+    columns : cargoride channel -> column name in the file, for columns not named ``time``,
+        ``displacement``, ``force`` (or an alias such as ``t``, ``x``, ``load``); ``velocity``
+        and ``current`` are optional.
+    units : channel -> unit, overriding a unit given in the column name (``force [kN]``);
+        without either, SI. Known units: see ``UNITS``.
+    current : coil current when neither the header nor the file name gives it. [A]
+    frequency : test frequency when neither the header nor the file name gives it. [Hz]
+    amplitude : displacement amplitude; default from the header, else from the data. [m]
+    displacement_sign, force_sign : +1 or -1 to flip a channel; default from the header's
+        ``displacement_positive`` / ``force_positive`` (extension / tension are +1).
+    delimiter : column separator; default guessed (comma, semicolon, tab).
+    check : run :meth:`TestRecord.check` before returning.
+    """
+    path = Path(path)
+    src = str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError("record file", src, f"a readable file ({exc.strerror})") from None
+    header: dict[str, str] = {}
+    data_lines: list[str] = []
+    for line in text.splitlines():
+        if not line.strip():
+            continue
+        if line.lstrip().startswith("#"):
+            match = _HEADER_LINE.match(line)
+            if match:
+                header[match.group(1).strip().lower().replace(" ", "_")] = match.group(2)
+            continue
+        data_lines.append(line)
+    if not data_lines:
+        raise InputError("record file", src, "a row of column names followed by data rows")
+    if delimiter is None:
+        counts = {d: data_lines[0].count(d) for d in (",", ";", "\t")}
+        delimiter = max(counts, key=lambda d: counts[d])
+        if counts[delimiter] == 0:
+            delimiter = None  # whitespace
+    rows = (
+        list(csv.reader(data_lines, delimiter=delimiter))
+        if delimiter
+        else [line.split() for line in data_lines]
+    )
+    names = [name.strip() for name in rows[0]]
+    try:
+        table = np.array([[_to_float(cell) for cell in row] for row in rows[1:]], dtype=float)
+    except ValueError as exc:
+        raise InputError("record data", str(exc), "numbers in every data cell", src) from None
+    if table.ndim != 2 or table.shape[0] == 0 or table.shape[1] != len(names):
+        raise InputError(
+            "record data",
+            f"{table.shape[0]} rows",
+            f"rows of {len(names)} numbers matching the column names {names}",
+            src,
+        )
+    file_columns = {}
+    file_units = {}
+    for index, name in enumerate(names):
+        match = _UNIT_IN_NAME.match(name)
+        bare, unit = (match.group(1), match.group(2)) if match else (name, None)
+        file_columns[bare] = index
+        file_units[bare] = unit
+    mapping = _map_channels(file_columns, columns, src)
+    channels = {}
+    for channel, column in mapping.items():
+        unit = (units or {}).get(channel) or file_units[column] or SI_UNITS[channel]
+        channels[channel] = table[:, file_columns[column]] * _unit_scale(channel, unit, src)
+    return _build_record(
+        channels, header, path, current, frequency, amplitude, displacement_sign, force_sign,
+        units, check,
+    )  # fmt: skip
+
+
+def read_mat(
+    path: str | Path,
+    variables: Mapping[str, str] | None = None,
+    units: Mapping[str, str] | None = None,
+    current: float | None = None,
+    frequency: float | None = None,
+    amplitude: float | None = None,
+    displacement_sign: float | None = None,
+    force_sign: float | None = None,
+    check: bool = True,
+) -> TestRecord:
+    """Read one test record from a MATLAB ``.mat`` file (``scipy.io.loadmat``, v4 to v7.2).
+
+    The channels are vectors named ``time``, ``displacement``, ``force`` (or an alias, or as
+    mapped by ``variables``); scalars ``current``, ``frequency`` and ``amplitude`` and strings
+    ``displacement_positive`` / ``force_positive`` play the part of the CSV header. Units default
+    to SI unless ``units`` says otherwise. Other arguments as in :func:`read_csv`.
+    """
+    path = Path(path)
+    src = str(path)
+    try:
+        contents = loadmat(str(path), squeeze_me=True)
+    except (OSError, ValueError, NotImplementedError) as exc:
+        raise InputError("record file", src, f"a MATLAB v4-v7.2 .mat file ({exc})") from None
+    arrays = {key: value for key, value in contents.items() if not key.startswith("__")}
+    vectors = {k: v for k, v in arrays.items() if isinstance(v, np.ndarray) and v.ndim == 1}
+    header: dict[str, str] = {}
+    for key, value in arrays.items():
+        if key in vectors:
+            continue
+        if isinstance(value, np.ndarray) and value.ndim == 0:
+            value = value.item()
+        header[key.lower()] = str(value)
+    mapping = _map_channels({k: k for k in vectors}, variables, src)
+    channels = {}
+    for channel, name in mapping.items():
+        unit = (units or {}).get(channel) or SI_UNITS[channel]
+        try:
+            values = np.asarray(vectors[name], dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"variable {name}", "not numeric", "a numeric vector", src) from None
+        channels[channel] = values * _unit_scale(channel, unit, src)
+    return _build_record(
+        channels, header, path, current, frequency, amplitude, displacement_sign, force_sign,
+        units, check,
+    )  # fmt: skip
+
+
+def read_record(path: str | Path, **options: object) -> TestRecord:
+    """Read a record from a ``.csv`` (or ``.txt``) or ``.mat`` file (see :func:`read_csv`)."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".mat":
+        if "columns" in options:
+            options["variables"] = options.pop("columns")
+        options.pop("delimiter", None)
+        return read_mat(path, **options)  # type: ignore[arg-type]
+    if suffix in (".csv", ".txt", ".dat"):
+        return read_csv(path, **options)  # type: ignore[arg-type]
+    raise InputError("record file type", suffix or "(none)", ".csv, .txt, .dat or .mat", str(path))
+
+
+def read_records(
+    paths: list[str | Path] | tuple[str | Path, ...], **options: object
+) -> list[TestRecord]:
+    """Read several records; a folder stands for all ``.csv`` and ``.mat`` files in it."""
+    files: list[Path] = []
+    for entry in paths:
+        entry = Path(entry)
+        if entry.is_dir():
+            found = sorted(p for p in entry.iterdir() if p.suffix.lower() in (".csv", ".mat"))
+            if not found:
+                raise InputError("records folder", str(entry), "a folder with .csv or .mat files")
+            files.extend(found)
+        else:
+            files.append(entry)
+    return [read_record(p, **options) for p in files]
+
+
+def _build_record(
+    channels: dict[str, np.ndarray],
+    header: dict[str, str],
+    path: Path,
+    current: float | None,
+    frequency: float | None,
+    amplitude: float | None,
+    displacement_sign: float | None,
+    force_sign: float | None,
+    units: Mapping[str, str] | None,
+    check: bool,
+) -> TestRecord:
+    src = str(path)
+    lengths = {name: values.size for name, values in channels.items()}
+    if len(set(lengths.values())) != 1:
+        raise InputError("channel lengths", lengths, "one length for every channel", src)
+    d_sign = _sign(displacement_sign, header, "displacement_positive", src)
+    f_sign = _sign(force_sign, header, "force_positive", src)
+    freq = _quantity("frequency", frequency, header, path, _FREQUENCY_IN_NAME)
+    if "current" in channels:
+        column_current = float(np.median(channels["current"]))
+        amps = current if current is not None else column_current
+    else:
+        amps = _quantity("current", current, header, path, _CURRENT_IN_NAME)
+    amp = amplitude
+    if amp is None and "amplitude" in header:
+        amp = _parse_value("amplitude", header["amplitude"], src)
+    velocity = channels.get("velocity")
+    record = TestRecord(
+        time=channels["time"],
+        displacement=d_sign * channels["displacement"],
+        force=f_sign * channels["force"],
+        current=amps,
+        frequency=freq,
+        amplitude=amp,
+        velocity=None if velocity is None else d_sign * velocity,
+        metadata=dict(header),
+        source=src,
+    )
+    return record.check() if check else record
+
+
+def _map_channels(
+    available: Mapping[str, object], columns: Mapping[str, str] | None, src: str
+) -> dict[str, str]:
+    """cargoride channel -> name in the file, from the user's mapping, else the aliases."""
+    mapping: dict[str, str] = {}
+    lower = {name.lower(): name for name in available}
+    for channel, name in (columns or {}).items():
+        if channel not in CHANNELS:
+            raise UnknownNameError("channel", channel, CHANNELS, src)
+        if name not in available:
+            raise UnknownNameError(f"column for {channel}", name, list(available), src)
+        mapping[channel] = name
+    for channel in CHANNELS:
+        if channel in mapping:
+            continue
+        for alias in ALIASES[channel]:
+            if alias in lower:
+                mapping[channel] = lower[alias]
+                break
+    missing = [c for c in REQUIRED_CHANNELS if c not in mapping]
+    if missing:
+        raise InputError(
+            f"missing column {missing[0]!r}",
+            sorted(available),
+            f"columns for {', '.join(REQUIRED_CHANNELS)} (name them so, e.g. "
+            f"'{missing[0]} [unit]', or map them with columns={{'{missing[0]}': '<name>'}})",
+            src,
+        )
+    return mapping
+
+
+def _quantity(
+    name: str, given: float | None, header: dict[str, str], path: Path, pattern: re.Pattern[str]
+) -> float:
+    src = str(path)
+    if given is not None:
+        return float(given)
+    if name in header:
+        return _parse_value(name, header[name], src)
+    match = pattern.search(path.stem)
+    if match:
+        value = float(match.group(1).replace("p", "."))
+        if name == "current" and match.group(2).lower() == "ma":
+            value *= 1e-3
+        return value
+    example = "0.5Hz" if name == "frequency" else "1.5A"
+    raise InputError(
+        name,
+        None,
+        f"a '# {name} = ...' header line, a file name containing it (e.g. '..._{example}.csv') "
+        f"or the {name} argument",
+        src,
+    )
+
+
+def _parse_value(name: str, text: str, src: str) -> float:
+    parts = text.split()
+    try:
+        value = float(parts[0])
+    except (ValueError, IndexError):
+        raise InputError(f"header {name}", text, "a number, optionally with a unit", src) from None
+    unit = parts[1] if len(parts) > 1 else SI_UNITS[name]
+    return value * _unit_scale(name, unit, src)
+
+
+def _unit_scale(channel: str, unit: str, src: str) -> float:
+    table = UNITS[channel]
+    if unit not in table:
+        raise UnknownNameError(f"unit of {channel}", unit, table, src)
+    return table[unit]
+
+
+def _sign(given: float | None, header: dict[str, str], key: str, src: str) -> float:
+    if given is not None:
+        if given not in (1, -1):
+            raise InputError(key.replace("_positive", "_sign"), given, "+1 or -1", src)
+        return float(given)
+    if key not in header:
+        return 1.0
+    word = header[key].strip().lower()
+    positive, negative = SIGN_WORDS[key]
+    if word == positive:
+        return 1.0
+    if word == negative:
+        return -1.0
+    raise InputError(f"header {key}", header[key], f"'{positive}' or '{negative}'", src)
+
+
+def _to_float(cell: str) -> float:
+    cell = cell.strip()
+    if cell == "" or cell.lower() in ("nan", "na", "null"):
+        return math.nan
+    return float(cell)
+
+
+def _one_line(value: object) -> str:
+    return " ".join(str(value).split())
