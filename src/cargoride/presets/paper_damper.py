@@ -1,36 +1,47 @@
-"""The paper's double-ended MR damper (seed paper §2, Table 1, Table 2).
+"""The paper's double-ended MR damper (seed paper §2, Table 1, Table 2; MODEL.md §4, §8 E16).
 
 The paper publishes neither its test records nor its identified Spencer parameters (MODEL.md §8
-E16), only the design targets (3000 N at 0 A, 6500 N at 2 A) and Table 2's dynamic range.
+E16), only the design targets (3000 N at 0 A, 6500 N at 2 A) and Table 2's dynamic range, the
+peak force at a current over the peak force at 0 A in a 0.5 Hz, +-15 mm test: 1.414, 1.620,
+1.802, 1.920 at 0.5, 1, 1.5, 2 A. Two parameter sets are given here.
 
-:func:`provisional_paper_damper` is a *provisional* stand-in used until the identified prototype
-ships: Spencer et al.'s (1997) loop shape (gamma, beta, A, n kept) with alpha, c0, c1 and k0
-scaled by 15.6 so that the peak force of a 0.5 Hz, +-15 mm test is about 3 kN at 0 A, and all
-four multiplied by ``1 + 1.053 (1 - exp(-I))`` so that the peak force ratio is close to
-Table 2's dynamic range (1.41, 1.67, 1.82, 1.91 against 1.414, 1.620, 1.802, 1.920 at
-0.5 .. 2 A). k1 = x0 = 0 (no accumulator in a double-ended damper, MODEL.md §4).
+:func:`paper_reference_damper` is the *reference* set, an assumption chosen to meet those
+figures: Spencer et al.'s (1997) loop shape (``gamma = beta = 3.63e6 1/m^2``, ``A = 301``,
+``n = 2``: the Bouc-Wen variable saturates at 6.44 mm, REFERENCES.md R1) with their ``alpha``,
+``c0``, ``c1`` and ``k0`` at 0 V scaled by 15.35, so that the 0 A peak is 3000 N; the yield term
+``alpha`` saturates with current, ``alpha(I) = alpha(0) (1 + 1.177 (1 - exp(-1.913 I)))``, and the
+post-yield damping grows linearly, ``c0(I) = c0(0) (1 + 0.5 I)``, ``c1(I) = c1(0) (1 + 0.5 I)``
+(gain, rate and 0.5 1/A chosen by least squares on Table 2). It reproduces Table 2 within 1 %.
+No accumulator (``k1 = x0 = 0``, MODEL.md §4), no coil lag.
+
+:func:`paper_prototype_damper` is the damper cargoride ships for the paper (the default of the
+paper preset): the set *identified* by :func:`cargoride.damper.identify.fit_records` from
+synthetic records of the reference damper on the virtual test rig (paper §2's programme: 0.25
+and 0.5 Hz, +-15 mm, 0 / 0.5 / 1 / 1.5 / 2 A, 3 cycles at 200 Hz, 1 % load-cell noise, seed 0),
+as a laboratory would identify the real prototype. Its coefficients are the literals printed by
+``benchmarks/identify_paper_damper.py``, which regenerates them; it reproduces Table 2 within
+3 % (tests/test_paper_damper.py).
 """
 
 from cargoride.damper.spencer import CurrentLaw, SpencerDamper
 
-_SCALE = 15.6
-_GAIN = 1.053  # saturating current gain of every law
-_RATE = 1.0  # 1/A
+_SCALE = 15.35  # on Spencer et al. (1997) at 0 V, REFERENCES.md R1
+_ALPHA_GAIN = 1.177  # saturating gain of alpha [-]
+_ALPHA_RATE = 1.913  # [1/A]
+_DAMPING_SLOPE = 0.5  # post-yield damping growth [1/A]
 
 
-def _scaled(value: float) -> CurrentLaw:
-    base = _SCALE * value
-    return CurrentLaw("exponential", (base, _GAIN * base, _RATE))
-
-
-def provisional_paper_damper() -> SpencerDamper:
-    """Provisional paper damper: about 3 kN peak at 0 A, 0.5 Hz, +-15 mm (see module doc)."""
+def paper_reference_damper() -> SpencerDamper:
+    """The reference parameter set (an assumption meeting Table 2; see the module doc)."""
+    alpha0 = _SCALE * 14000.0  # 140 N/cm in R1
+    c00 = _SCALE * 2100.0  # 21.0 N s/cm
+    c10 = _SCALE * 28300.0  # 283 N s/cm
     return SpencerDamper(
-        alpha=_scaled(14000.0),
-        c0=_scaled(2100.0),
-        c1=_scaled(28300.0),
-        k0=_scaled(4690.0),
-        gamma=CurrentLaw.constant(3.63e6),
+        alpha=CurrentLaw("exponential", (alpha0, _ALPHA_GAIN * alpha0, _ALPHA_RATE)),
+        c0=CurrentLaw.linear(c00, _DAMPING_SLOPE * c00),
+        c1=CurrentLaw.linear(c10, _DAMPING_SLOPE * c10),
+        k0=CurrentLaw.constant(_SCALE * 4690.0),  # 46.9 N/cm
+        gamma=CurrentLaw.constant(3.63e6),  # 363 cm^-2
         beta=CurrentLaw.constant(3.63e6),
         A=CurrentLaw.constant(301.0),
         n=2.0,
@@ -40,8 +51,50 @@ def provisional_paper_damper() -> SpencerDamper:
         max_input=2.0,
         stroke=0.15,
         provenance=(
-            "PROVISIONAL: Spencer et al. (1997) loop shape scaled to about 3 kN at 0 A "
-            "(0.5 Hz, +-15 mm) with a saturating current gain fitted to the paper's Table 2; "
-            "to be replaced by the damper identified from test records."
+            "Reference paper damper (assumed): Spencer et al. (1997) loop shape scaled to 3000 N "
+            "at 0 A (0.5 Hz, +-15 mm), current laws fitted to the paper's Table 2."
+        ),
+    )
+
+
+PROTOTYPE_RECORDS = {
+    "frequencies": (0.25, 0.5),
+    "currents": (0.0, 0.5, 1.0, 1.5, 2.0),
+    "amplitude": 0.015,
+    "cycles": 3.0,
+    "sample_rate": 200.0,
+    "relative_noise": 0.01,
+    "seed": 0,
+}
+"""The synthetic test programme the prototype was identified from (``run_programme`` options)."""
+
+_IDENTIFIED: dict[str, tuple[str, tuple[float, ...]]] = {
+    "alpha": ("exponential", (217576.9524807464, 256463.25336892126, 1.915245542913023)),
+    "c0": ("polynomial", (32284.09889501771, 16084.31072063537)),
+    "c1": ("polynomial", (434910.9091471757, 217264.62045577617)),
+    "k0": ("polynomial", (72027.19304472858,)),
+    "gamma": ("polynomial", (3648846.517769021,)),
+    "beta": ("polynomial", (3804329.473987193,)),
+    "A": ("polynomial", (301.0,)),
+}
+_IDENTIFIED_NRMSE = (1.23, 1.34)  # mean and largest record NRMSE of the fit [%]
+
+
+def paper_prototype_damper() -> SpencerDamper:
+    """The shipped paper damper, identified from noisy synthetic records (see the module doc)."""
+    return SpencerDamper(
+        **{name: CurrentLaw(kind, c) for name, (kind, c) in _IDENTIFIED.items()},  # type: ignore[arg-type]
+        n=2.0,
+        k1=0.0,
+        x0=0.0,
+        eta=0.0,
+        max_input=2.0,
+        stroke=0.15,
+        provenance=(
+            "Paper prototype damper: identified by cargoride.damper.identify.fit_records from "
+            "synthetic virtual-UTM records of the reference damper (0.25 and 0.5 Hz, +-15 mm, "
+            "0..2 A in 0.5 A steps, 1 % load-cell noise; force NRMSE mean "
+            f"{_IDENTIFIED_NRMSE[0]:.2f} %, max {_IDENTIFIED_NRMSE[1]:.2f} %), "
+            "generated by benchmarks/identify_paper_damper.py."
         ),
     )

@@ -1,0 +1,164 @@
+"""Damper files: a :class:`~cargoride.damper.spencer.SpencerDamper` as plain TOML data.
+
+A damper file holds numbers and strings only (no code is run to read it), in SI units, with
+each current-dependent parameter as a law ``{kind = "polynomial" | "exponential",
+coefficients = [...]}`` (or a bare number for a constant)::
+
+    # cargoride damper (SI units: N, m, s, A)
+    format = "cargoride-damper"
+    version = 1
+    kind = "spencer"
+    input_name = "current"
+    n = 2.0
+    k1 = 0.0
+    x0 = 0.0
+    eta = 0.0
+    max_input = 2.0
+    stroke = 0.15
+    provenance = "Identified by ..."
+
+    [laws]
+    alpha = { kind = "exponential", coefficients = [214900.0, 252937.3, 1.913] }
+    c0 = { kind = "polynomial", coefficients = [32235.0, 16117.5] }
+    c1 = { kind = "polynomial", coefficients = [434405.0, 217202.5] }
+    k0 = 71991.5
+    gamma = 3630000.0
+    beta = 3630000.0
+    A = 301.0
+
+Unknown keys are rejected with the closest valid name (:class:`cargoride.errors.UnknownNameError`).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from cargoride.damper.spencer import CURRENT_PARAMETERS, LAW_KINDS, CurrentLaw, SpencerDamper
+from cargoride.errors import InputError, UnknownNameError
+
+FORMAT = "cargoride-damper"
+VERSION = 1
+SCALARS = ("n", "k1", "x0", "eta", "max_input", "stroke")
+STRINGS = ("kind", "input_name", "provenance")
+TOP_KEYS = ("format", "version", *STRINGS, *SCALARS, "laws")
+LAW_KEYS = ("kind", "coefficients")
+HEADER = "# cargoride damper (SI units: N, m, s, A)\n"
+
+
+def damper_to_dict(damper: SpencerDamper) -> dict[str, Any]:
+    """The damper as a TOML-ready dictionary (the file layout of this module)."""
+    out: dict[str, Any] = {"format": FORMAT, "version": VERSION}
+    for key in STRINGS[:2]:
+        out[key] = getattr(damper, key)
+    for key in SCALARS:
+        out[key] = float(getattr(damper, key))
+    out["provenance"] = damper.provenance
+    laws: dict[str, Any] = {}
+    for name in CURRENT_PARAMETERS:
+        law: CurrentLaw = getattr(damper, name)
+        if law.kind == "polynomial" and len(law.coefficients) == 1:
+            laws[name] = float(law.coefficients[0])
+        else:
+            laws[name] = {"kind": law.kind, "coefficients": [float(c) for c in law.coefficients]}
+    out["laws"] = laws
+    return out
+
+
+def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> SpencerDamper:
+    """Build a damper from the dictionary :func:`damper_to_dict` makes (strictly checked)."""
+    for key in data:
+        if key not in TOP_KEYS:
+            raise UnknownNameError("damper file key", key, TOP_KEYS, source)
+    if data.get("format", FORMAT) != FORMAT:
+        raise InputError("format", data["format"], f"{FORMAT!r}", source)
+    if data.get("version", VERSION) != VERSION:
+        raise InputError("version", data["version"], f"{VERSION}", source)
+    kwargs: dict[str, Any] = {}
+    for key in STRINGS:
+        if key in data:
+            if not isinstance(data[key], str):
+                raise InputError(key, data[key], "a string", source)
+            kwargs[key] = data[key]
+    for key in SCALARS:
+        if key in data:
+            value = data[key]
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(key, value, "a number", source)
+            kwargs[key] = float(value)
+    laws = data.get("laws")
+    if not isinstance(laws, dict):
+        raise InputError("laws", laws, "a table [laws] with one law per parameter", source)
+    for name in laws:
+        if name not in CURRENT_PARAMETERS:
+            raise UnknownNameError("law", name, CURRENT_PARAMETERS, source)
+    required = ("c0",) if kwargs.get("kind") == "dashpot" else CURRENT_PARAMETERS
+    for name in required:
+        if name not in laws:
+            raise InputError(
+                f"laws.{name}", None, "a number or {kind = ..., coefficients = [...]}", source
+            )
+    for name, entry in laws.items():
+        kwargs[name] = _law(name, entry, source)
+    try:
+        return SpencerDamper(**kwargs)
+    except InputError as exc:
+        if exc.source:
+            raise
+        raise InputError(exc.field, exc.value, exc.allowed, source) from None
+
+
+def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
+    """Write ``damper`` to a TOML file ``path`` (laws as inline tables); return the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = damper_to_dict(damper)
+    laws = data.pop("laws")
+    lines = [HEADER + tomli_w.dumps(data), "[laws]"]
+    for name, law in laws.items():
+        if isinstance(law, dict):
+            coefficients = ", ".join(repr(float(c)) for c in law["coefficients"])
+            lines.append(f'{name} = {{ kind = "{law["kind"]}", coefficients = [{coefficients}] }}')
+        else:
+            lines.append(f"{name} = {float(law)!r}")
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def load_damper(path: str | Path) -> SpencerDamper:
+    """Read a damper TOML file written by :func:`save_damper` (or by hand)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError("damper file", str(path), f"a readable file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("damper file", str(path), f"valid TOML ({exc})") from None
+    return damper_from_dict(data, str(path))
+
+
+def _law(name: str, entry: object, source: str) -> CurrentLaw:
+    if isinstance(entry, int | float) and not isinstance(entry, bool):
+        return CurrentLaw.constant(float(entry))
+    if not isinstance(entry, dict):
+        raise InputError(f"laws.{name}", entry, "a number or {kind, coefficients}", source)
+    for key in entry:
+        if key not in LAW_KEYS:
+            raise UnknownNameError(f"laws.{name} key", key, LAW_KEYS, source)
+    kind = entry.get("kind", "polynomial")
+    if kind not in LAW_KINDS:
+        raise UnknownNameError(f"laws.{name}.kind", str(kind), LAW_KINDS, source)
+    coefficients = entry.get("coefficients")
+    if not isinstance(coefficients, list) or not all(
+        isinstance(c, int | float) and not isinstance(c, bool) for c in coefficients
+    ):
+        raise InputError(f"laws.{name}.coefficients", coefficients, "a list of numbers", source)
+    try:
+        return CurrentLaw(kind, tuple(float(c) for c in coefficients))
+    except InputError as exc:
+        raise InputError(f"laws.{name}: {exc.field}", exc.value, exc.allowed, source) from None
