@@ -33,11 +33,17 @@ CORNERS = ["fl", "fr", "rl", "rr"]
 RATE_UNITS = {"m": "m/s", "rad": "rad/s"}
 ACC_UNITS = {"m": "m/s^2", "rad": "rad/s^2"}
 LONG_NAMES = {
-    "z_fl": "front-left wheel heave", "z_fr": "front-right wheel heave",
-    "z_rl": "rear-left wheel heave", "z_rr": "rear-right wheel heave",
-    "z_c": "chassis heave", "theta_c": "chassis pitch", "phi_c": "chassis roll",
-    "z_p": "pallet heave", "theta_p": "pallet pitch", "phi_p": "pallet roll",
-}  # fmt: skip
+    "z_fl": "front-left wheel heave",
+    "z_fr": "front-right wheel heave",
+    "z_rl": "rear-left wheel heave",
+    "z_rr": "rear-right wheel heave",
+    "z_c": "chassis heave",
+    "theta_c": "chassis pitch",
+    "phi_c": "chassis roll",
+    "z_p": "pallet heave",
+    "theta_p": "pallet pitch",
+    "phi_p": "pallet roll",
+}
 
 
 @dataclass
@@ -95,34 +101,69 @@ def build_dataset(
     for i, (name, unit) in enumerate(zip(COORDINATES, COORDINATE_UNITS, strict=True)):
         long = LONG_NAMES[name]
         data[name] = ("time", states[:, i], {"units": unit, "long_name": long})
-        data[f"{name}_rate"] = ("time", states[:, 10 + i],
-                                {"units": RATE_UNITS[unit], "long_name": f"{long} rate"})  # fmt: skip
-        data[f"{name}_acc"] = ("time", acceleration[:, i],
-                               {"units": ACC_UNITS[unit], "long_name": f"{long} acceleration"})  # fmt: skip
-    data["damper_force"] = (("time", "damper"), damper_force,
-                            {"units": "N", "long_name": "damper force (tension positive)"})  # fmt: skip
-    data["damper_stroke"] = (("time", "damper"), damper_stroke,
-                             {"units": "m", "long_name": "damper extension from static"})  # fmt: skip
-    data["damper_velocity"] = (("time", "damper"), damper_velocity,
-                               {"units": "m/s", "long_name": "damper extension rate"})  # fmt: skip
-    data["damper_current"] = (("time", "damper"), states[:, 28:32],
-                              {"units": "A", "long_name": "coil current"})  # fmt: skip
-    data["damper_z"] = (("time", "damper"), states[:, 24:28],
-                        {"units": "m", "long_name": "Bouc-Wen variable z"})  # fmt: skip
-    data["road_height"] = (("time", "wheel"), road_height,
-                           {"units": "m", "long_name": "road height under the tyre"})  # fmt: skip
-    data["road_rate"] = (("time", "wheel"), road_rate,
-                         {"units": "m/s", "long_name": "road height rate"})  # fmt: skip
+        data[f"{name}_rate"] = (
+            "time",
+            states[:, 10 + i],
+            {"units": RATE_UNITS[unit], "long_name": f"{long} rate"},
+        )
+        data[f"{name}_acc"] = (
+            "time",
+            acceleration[:, i],
+            {"units": ACC_UNITS[unit], "long_name": f"{long} acceleration"},
+        )
+    data["damper_force"] = (
+        ("time", "damper"),
+        damper_force,
+        {"units": "N", "long_name": "damper force (tension positive)"},
+    )
+    data["damper_stroke"] = (
+        ("time", "damper"),
+        damper_stroke,
+        {"units": "m", "long_name": "damper extension from static"},
+    )
+    data["damper_velocity"] = (
+        ("time", "damper"),
+        damper_velocity,
+        {"units": "m/s", "long_name": "damper extension rate"},
+    )
+    data["damper_current"] = (
+        ("time", "damper"),
+        states[:, 28:32],
+        {"units": "A", "long_name": "coil current"},
+    )
+    data["damper_z"] = (
+        ("time", "damper"),
+        states[:, 24:28],
+        {"units": "m", "long_name": "Bouc-Wen variable z"},
+    )
+    data["road_height"] = (
+        ("time", "wheel"),
+        road_height,
+        {"units": "m", "long_name": "road height under the tyre"},
+    )
+    data["road_rate"] = (
+        ("time", "wheel"),
+        road_rate,
+        {"units": "m/s", "long_name": "road height rate"},
+    )
     tyre_stiffness = float(attrs.get("tyre_stiffness", 0.0))
     tyre_force = static_tyre_load - tyre_stiffness * (states[:, :4] - road_height)
-    data["tyre_force"] = (("time", "wheel"), tyre_force,
-                          {"units": "N", "long_name": "tyre force, compression positive"})  # fmt: skip
+    data["tyre_force"] = (
+        ("time", "wheel"),
+        tyre_force,
+        {"units": "N", "long_name": "tyre force, compression positive"},
+    )
     rows = item_rows.reshape(-1, 10)
-    data["item_displacement"] = (("time", "item"), states[:, :10] @ rows.T,
-                                 {"units": "m", "long_name": "vertical displacement at item"})  # fmt: skip
-    data["item_acceleration"] = (("time", "item"), acceleration @ rows.T,
-                                 {"units": "m/s^2",
-                                  "long_name": "vertical acceleration at item"})  # fmt: skip
+    data["item_displacement"] = (
+        ("time", "item"),
+        states[:, :10] @ rows.T,
+        {"units": "m", "long_name": "vertical displacement at item"},
+    )
+    data["item_acceleration"] = (
+        ("time", "item"),
+        acceleration @ rows.T,
+        {"units": "m/s^2", "long_name": "vertical acceleration at item"},
+    )
     coords = {
         "time": ("time", time, {"units": "s", "long_name": "time"}),
         "damper": ("damper", CORNERS),

@@ -62,14 +62,14 @@ class CompiledRoad:
 
     def heights(self, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Heights [m] and height rates [m/s] under fl, fr, rl, rr at ``time``: (n, 4) each."""
-        from cargoride.solver.kernel import road_inputs
+        from cargoride.solver.kernel import road_history
+        from cargoride.solver.system import pack_road
 
-        t = np.atleast_1d(np.asarray(time, dtype=float))
-        out = np.empty((t.size, 8))
-        for i, ti in enumerate(t):
-            road_inputs(ti, self.kind, self.params, self.table, self.speed, self.start,
-                        self.offsets, WHEEL_TRACKS, out[i], 0)  # fmt: skip
-        return out[:, :4], out[:, 4:]
+        t = np.ascontiguousarray(np.atleast_1d(time), dtype=float)
+        h = np.empty((t.size, 4))
+        hd = np.empty((t.size, 4))
+        road_history(t, pack_road(self), h, hd)
+        return h, hd
 
 
 def _offsets(wheelbase: float) -> np.ndarray:
@@ -98,10 +98,16 @@ class HarmonicRoad:
 
     def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
         return CompiledRoad(
-            SINE, np.array([self.height, self.wavelength, 0.0]), _EMPTY_TABLE, self.speed, 0.0,
-            _offsets(wheelbase), np.zeros(0), self.wavelength / self.speed / 2.0,
+            SINE,
+            np.array([self.height, self.wavelength, 0.0]),
+            _EMPTY_TABLE,
+            self.speed,
+            0.0,
+            _offsets(wheelbase),
+            np.zeros(0),
+            self.wavelength / self.speed / 2.0,
             f"harmonic road: {self.height} m, {self.wavelength} m wavelength at {self.speed} m/s",
-        )  # fmt: skip
+        )
 
 
 @dataclass(frozen=True)
@@ -129,11 +135,16 @@ class BumpRoad:
         edges = [self.distance, self.distance + self.length]
         times = sorted({(e + off) / self.speed for e in edges for off in (0.0, wheelbase)})
         return CompiledRoad(
-            BUMP, np.array([self.height, self.length, self.distance]), _EMPTY_TABLE, self.speed,
-            0.0, _offsets(wheelbase), np.array([t for t in times if 0 < t < duration]),
-            self.length / self.speed, f"speed bump: {self.height} m high, {self.length} m long "
-            f"at {self.speed} m/s",
-        )  # fmt: skip
+            BUMP,
+            np.array([self.height, self.length, self.distance]),
+            _EMPTY_TABLE,
+            self.speed,
+            0.0,
+            _offsets(wheelbase),
+            np.array([t for t in times if 0 < t < duration]),
+            self.length / self.speed,
+            f"speed bump: {self.height} m high, {self.length} m long at {self.speed} m/s",
+        )
 
 
 def iso8608_gd0(road_class: str | None = None, k: float | None = None) -> float:
@@ -194,7 +205,9 @@ def iso8608_profile(
     i = np.arange(n_points // 2 + 1)
     lo = np.clip((i - 0.5) * dn, n1, n2)
     hi = np.clip((i + 0.5) * dn, n1, n2)
-    band_variance = gd0 * ISO_N0**2 * (1.0 / np.where(lo > 0, lo, 1.0) - 1.0 / np.where(hi > 0, hi, 1.0))
+    band_variance = (
+        gd0 * ISO_N0**2 * (1.0 / np.where(lo > 0, lo, 1.0) - 1.0 / np.where(hi > 0, hi, 1.0))
+    )
     band_variance[hi <= lo] = 0.0
     amplitude = np.sqrt(2.0 * band_variance)
     rng = np.random.default_rng(seed)
@@ -264,12 +277,17 @@ class ISO8608Road:
         needed = self.speed * duration + wheelbase + 4 * self.spacing
         s, h = self.profile(needed)
         return CompiledRoad(
-            SPLINE, np.array([-wheelbase, self.spacing]), _spline_table(s, h, periodic=True),
-            self.speed, 0.0, _offsets(wheelbase), np.zeros(0),
+            SPLINE,
+            np.array([-wheelbase, self.spacing]),
+            _spline_table(s, h, periodic=True),
+            self.speed,
+            0.0,
+            _offsets(wheelbase),
+            np.zeros(0),
             1.0 / self.band[1] / self.speed / 2.0,
             f"ISO 8608 road: Gd(n0) = {self.gd0 * 1e6:g}e-6 m^3, seed {self.seed}, "
             f"{self.speed} m/s",
-        )  # fmt: skip
+        )
 
 
 @dataclass(frozen=True)
@@ -291,16 +309,18 @@ class MeasuredRoad:
         check_positive("road.speed", self.speed)
         d = np.asarray(self.distance, dtype=float)
         if not (d.size == len(self.left) == len(self.right)) or d.size < 4:
-            raise InputError("road profile", self.source,
-                             "columns distance, left, right of one length >= 4")  # fmt: skip
+            raise InputError(
+                "road profile", self.source, "columns distance, left, right of one length >= 4"
+            )
         for name, col in (("distance", d), ("left", self.left), ("right", self.right)):
             if not np.all(np.isfinite(col)):
                 bad = int(np.flatnonzero(~np.isfinite(np.asarray(col, dtype=float)))[0])
                 raise InputError(f"{self.source}: {name}[{bad}]", col[bad], "a finite number")
         if np.any(np.diff(d) <= 0):
             bad = int(np.flatnonzero(np.diff(d) <= 0)[0]) + 1
-            raise InputError(f"{self.source}: distance[{bad}]", float(d[bad]),
-                             "strictly increasing distances")  # fmt: skip
+            raise InputError(
+                f"{self.source}: distance[{bad}]", float(d[bad]), "strictly increasing distances"
+            )
 
     @classmethod
     def from_csv(cls, path: str | Path, speed: float = 10.0) -> MeasuredRoad:
@@ -320,8 +340,9 @@ class MeasuredRoad:
                         continue  # a header line
                     raise InputError(f"{path}: line {number}", row, "three numbers") from None
                 if len(values) != 3:
-                    raise InputError(f"{path}: line {number}", row,
-                                     "three columns: distance, left, right")  # fmt: skip
+                    raise InputError(
+                        f"{path}: line {number}", row, "three columns: distance, left, right"
+                    )
                 rows.append(values)
         if not rows:
             raise InputError("road.file", str(path), "a CSV with rows distance, left, right")
@@ -334,9 +355,10 @@ class MeasuredRoad:
         needed = wheelbase + self.speed * duration
         if d[-1] - d[0] < needed:
             raise InputError(
-                f"{self.source}: profile length", float(d[-1] - d[0]),
+                f"{self.source}: profile length",
+                float(d[-1] - d[0]),
                 f">= wheelbase + speed * duration = {needed:g} m",
-            )  # fmt: skip
+            )
         steps = np.diff(d)
         spacing = float(np.median(steps))
         if np.ptp(steps) > 1e-6 * spacing:
@@ -345,10 +367,16 @@ class MeasuredRoad:
             h = scipy.interpolate.CubicSpline(d, h, axis=1)(grid)
             d = grid
         return CompiledRoad(
-            SPLINE, np.array([d[0], spacing]), _spline_table(d, h, periodic=False), self.speed,
-            d[0] + wheelbase, _offsets(wheelbase), np.zeros(0), spacing / self.speed,
+            SPLINE,
+            np.array([d[0], spacing]),
+            _spline_table(d, h, periodic=False),
+            self.speed,
+            d[0] + wheelbase,
+            _offsets(wheelbase),
+            np.zeros(0),
+            spacing / self.speed,
             f"measured road {self.source} at {self.speed} m/s",
-        )  # fmt: skip
+        )
 
 
 @dataclass(frozen=True)
@@ -364,10 +392,16 @@ class FourPostRig:
 
     def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
         return CompiledRoad(
-            SINE, np.array([self.amplitude, 1.0 / self.frequency, 0.0]), _EMPTY_TABLE, 1.0, 0.0,
-            np.zeros(4), np.zeros(0), 0.5 / self.frequency,
+            SINE,
+            np.array([self.amplitude, 1.0 / self.frequency, 0.0]),
+            _EMPTY_TABLE,
+            1.0,
+            0.0,
+            np.zeros(4),
+            np.zeros(0),
+            0.5 / self.frequency,
             f"four-post rig: {self.amplitude} m at {self.frequency} Hz",
-        )  # fmt: skip
+        )
 
 
 Road = HarmonicRoad | BumpRoad | ISO8608Road | MeasuredRoad | FourPostRig

@@ -49,7 +49,7 @@ class SolverOptions:
     """
 
     method: str = "dopri5"
-    rtol: float = 1e-7
+    rtol: float = 1e-6
     atol_scale: float = 1.0
     max_step: float | None = None
     first_step: float = 1e-4
@@ -75,15 +75,18 @@ class SolverOptions:
         return limit if self.max_step is None else min(self.max_step, limit)
 
 
-def damper_commands(current: float | list[float] | tuple[float, ...], model: VehicleModel) -> np.ndarray:
+def damper_commands(
+    current: float | list[float] | tuple[float, ...], model: VehicleModel
+) -> np.ndarray:
     """Commanded current of each damper, corner order, checked against the dampers' range. [A]"""
     values = np.broadcast_to(np.asarray(current, dtype=float), (4,)).copy()
     for corner, value, damper in zip(("fl", "fr", "rl", "rr"), values, model.dampers, strict=True):
         if not np.isfinite(value) or value < 0 or value > damper.max_input:
             raise InputError(
-                f"current[{corner}]", float(value),
+                f"current[{corner}]",
+                float(value),
                 f"0 .. {damper.max_input} {damper.input_unit} (the damper's max_input)",
-            )  # fmt: skip
+            )
     return values
 
 
@@ -117,13 +120,23 @@ def simulate(
     h_max = solver.step_limit(compiled.shortest_feature)
     if solver.method == "dopri5":
         x_out, stats, filled = integrate(
-            system, x0, t_out, float(duration), solver.rtol, atol, h_max, solver.first_step,
-            np.ascontiguousarray(compiled.breakpoints, dtype=float), solver.fixed_step,
-            solver.divergence_limit, solver.max_steps,
-        )  # fmt: skip
+            system,
+            x0,
+            t_out,
+            float(duration),
+            solver.rtol,
+            atol,
+            h_max,
+            solver.first_step,
+            np.ascontiguousarray(compiled.breakpoints, dtype=float),
+            solver.fixed_step,
+            solver.divergence_limit,
+            solver.max_steps,
+        )
     else:
-        x_out, stats, filled = _run_scipy(system, x0, t_out, duration, solver, atol, h_max,
-                                          compiled.breakpoints)  # fmt: skip
+        x_out, stats, filled = _run_scipy(
+            system, x0, t_out, duration, solver, atol, h_max, compiled.breakpoints
+        )
     status = int(stats[0])
     keep = slice(0, filled)
     t_kept, x_kept = t_out[keep], np.ascontiguousarray(x_out[keep])
@@ -152,9 +165,19 @@ def simulate(
         "tyre_stiffness": model.config.truck.tyre_stiffness,
     }
     data = build_dataset(
-        t_kept, x_kept, acc, force, stroke, velocity, h, hd, model.item_rows(),
-        list(model.items), model.static_tyre_load(), attrs,
-    )  # fmt: skip
+        t_kept,
+        x_kept,
+        acc,
+        force,
+        stroke,
+        velocity,
+        h,
+        hd,
+        model.item_rows(),
+        list(model.items),
+        model.static_tyre_load(),
+        attrs,
+    )
     result = Result(data)
     if status != SUCCESS and throw:
         raise SimulationError(str(attrs["message"]), float(stats[6]), _state_name(stats), result)
@@ -175,9 +198,17 @@ def _failure(stats: np.ndarray, status: int) -> str:
 
 def _run_scipy(system, x0, t_out, duration, solver, atol, h_max, breakpoints):  # type: ignore[no-untyped-def]
     sol = solve_scipy(
-        system, x0, t_out, float(duration), method=solver.method.removeprefix("scipy-"),
-        rtol=solver.rtol, atol=atol, max_step=h_max, breakpoints=breakpoints, rhs_kind=solver.rhs,
-    )  # fmt: skip
+        system,
+        x0,
+        t_out,
+        float(duration),
+        method=solver.method.removeprefix("scipy-"),
+        rtol=solver.rtol,
+        atol=atol,
+        max_step=h_max,
+        breakpoints=breakpoints,
+        rhs_kind=solver.rhs,
+    )
     x_out = np.full((t_out.size, N_STATE), np.nan)
     x_out[: sol.y.shape[1]] = sol.y.T
     stats = np.zeros(N_STATS)

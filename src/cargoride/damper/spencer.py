@@ -261,10 +261,22 @@ def spencer_rates(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: 
     Returns ``(F, y_dot, z_dot)`` as :func:`spencer_core`.
     """
     return spencer_core(
-        p[0], p[1], p[2], p[3], law_value(p, 0, u), law_value(p, 1, u), law_value(p, 2, u),
-        law_value(p, 3, u), law_value(p, 4, u), law_value(p, 5, u), law_value(p, 6, u),
-        x, x_dot, y, z,
-    )  # fmt: skip
+        p[0],
+        p[1],
+        p[2],
+        p[3],
+        law_value(p, 0, u),
+        law_value(p, 1, u),
+        law_value(p, 2, u),
+        law_value(p, 3, u),
+        law_value(p, 4, u),
+        law_value(p, 5, u),
+        law_value(p, 6, u),
+        x,
+        x_dot,
+        y,
+        z,
+    )
 
 
 @njit(cache=True)

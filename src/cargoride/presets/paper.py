@@ -42,7 +42,7 @@ LAYOUTS: dict[str, tuple[CargoItem, ...]] = {
 
 def paper_damper_preset():  # type: ignore[no-untyped-def]
     """The damper the paper preset uses by default."""
-    for name in ("paper_prototype_damper", "provisional_paper_damper"):
+    for name in ("paper_prototype_damper", "paper_reference_damper", "provisional_paper_damper"):
         if hasattr(paper_damper, name):
             return getattr(paper_damper, name)()
     raise RuntimeError("no paper damper preset")  # pragma: no cover

@@ -26,21 +26,24 @@ A51, A52, A53, A54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
 A61, A62, A63, A64, A65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
 B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
 E1, E3, E4, E5, E6, E7 = (
-    -71 / 57600, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40,
-)  # fmt: skip
+    -71 / 57600,
+    71 / 16695,
+    -71 / 1920,
+    17253 / 339200,
+    -22 / 525,
+    1 / 40,
+)
 DENSE = np.array(
     [
         [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
         [0.0, 0.0, 0.0, 0.0],
-        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933,
-         87487479700 / 32700410799],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
         [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
-         701980252875 / 199316789632],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
         [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
         [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
     ]
-)  # fmt: skip
+)
 
 SUCCESS, NON_FINITE, DIVERGED, STEP_UNDERFLOW, TOO_MANY_STEPS = 0, 1, 2, 3, 4
 STATUS_MESSAGES = {
@@ -57,8 +60,20 @@ SAFETY, FAC_MIN, FAC_MAX, BETA = 0.9, 0.2, 10.0, 0.04
 
 
 @njit(cache=True)
-def integrate(system, x0, t_out, t_end, rtol, atol, h_max, h_first, breakpoints, fixed_step,
-              divergence_limit, max_steps):  # fmt: skip
+def integrate(
+    system,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    fixed_step,
+    divergence_limit,
+    max_steps,
+):
     """Integrate from t = 0 to ``t_end``; return (states at ``t_out``, stats, last filled row).
 
     ``x_out`` rows after the last filled one are NaN if the integration stopped early.
@@ -122,20 +137,17 @@ def integrate(system, x0, t_out, t_end, rtol, atol, h_max, h_first, breakpoints,
             xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
         rhs(t + C5 * h, xs, k5, system, work)
         for i in range(n):
-            xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
-                                + A65 * k5[i])  # fmt: skip
+            xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i])
         rhs(t + h, xs, k6, system, work)
         for i in range(n):
-            x_new[i] = x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i]
-                                   + B6 * k6[i])  # fmt: skip
+            x_new[i] = x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
         rhs(t + h, x_new, k7, system, work)
         n_rhs += 6
         err = 0.0
         worst = 0
         worst_value = -1.0
         for i in range(n):
-            e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
-                     + E7 * k7[i])  # fmt: skip
+            e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
             r = (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
             if worst_value == worst_value and not r <= worst_value:  # stops at a NaN
                 worst = i
@@ -159,9 +171,17 @@ def integrate(system, x0, t_out, t_end, rtol, atol, h_max, h_first, breakpoints,
             theta = (t_out[i_out] - t) / h
             for i in range(n):
                 for c in range(4):
-                    dq[c] = (k1[i] * DENSE[0, c] + k3[i] * DENSE[2, c] + k4[i] * DENSE[3, c]
-                            + k5[i] * DENSE[4, c] + k6[i] * DENSE[5, c] + k7[i] * DENSE[6, c])  # fmt: skip
-                x_out[i_out, i] = x[i] + h * theta * (dq[0] + theta * (dq[1] + theta * (dq[2] + theta * dq[3])))
+                    dq[c] = (
+                        k1[i] * DENSE[0, c]
+                        + k3[i] * DENSE[2, c]
+                        + k4[i] * DENSE[3, c]
+                        + k5[i] * DENSE[4, c]
+                        + k6[i] * DENSE[5, c]
+                        + k7[i] * DENSE[6, c]
+                    )
+                x_out[i_out, i] = x[i] + h * theta * (
+                    dq[0] + theta * (dq[1] + theta * (dq[2] + theta * dq[3]))
+                )
             i_out += 1
         steps += 1
         stats[4] = min(stats[4], h)

@@ -8,11 +8,13 @@ State vector (``N_STATE = 32``), in this order::
     z[4]   Bouc-Wen evolutionary variable of each damper     [m]
     u[4]   coil current of each damper                       [A]
 
-The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``
-(stored transposed, ``lin_t``); each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2), with
-``M^-1 J_d^T`` also stored transposed. All functions take the model as one tuple
-``system`` (see :func:`cargoride.solver.system.pack_system`) so that they have one signature,
-``(t, x, system)``.
+The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``;
+each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2).
+
+The whole model travels as one flat float vector ``system`` (built by
+:func:`cargoride.solver.system.pack_system`; layout in the ``S_*`` constants below), so that
+every compiled function has the signature ``(t, x, dx, system, work)``. One array instead of a
+dozen keeps the per-call cost low: each array argument costs reference counting in numba.
 """
 
 from __future__ import annotations
@@ -22,15 +24,29 @@ import math
 import numpy as np
 from numba import njit
 
-from cargoride.damper.spencer import evaluate_laws, spencer_core
+from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core
 
 N_DOF = 10
 N_DAMPER = 4
 N_STATE = 2 * N_DOF + 3 * N_DAMPER
 Y0, Z0, U0 = 2 * N_DOF, 2 * N_DOF + N_DAMPER, 2 * N_DOF + 2 * N_DAMPER
+N_LIN = 2 * N_DOF + 8  # columns of lin: q, v, h (4), h' (4)
 N_LAWS = 7
 CACHE = 12  # work[CACHE + 8 k] = current of damper k, then its 7 evaluated parameters
 WORK_SIZE = CACHE + N_DAMPER * (1 + N_LAWS)
+
+# Layout of the flat system vector. Scalars first, then offsets of the blocks that follow.
+S_ROAD_KIND, S_SPEED, S_START = 0, 1, 2
+S_OFFSETS = 3  # 4 wheel distance offsets [m]
+S_TRACKS = 7  # 4 track indices (0 left, 1 right)
+S_ROAD_PARAMS = 11  # 3 road parameters
+S_N_SEGMENTS = 14  # spline segments per track
+S_LIN = 15  # offset of [lin, M^-1 J_d^T] transposed, (N_LIN + 4, N_DOF)
+S_JD = 16  # offset of the damper rows J_d, (4, N_DOF)
+S_DAMPERS = 17  # offset of the packed dampers, (4, PACK_SIZE)
+S_COMMAND = 18  # offset of the commanded currents, (4,)
+S_TABLE = 19  # offset of the spline table, (2, n_segments, 4)
+S_HEADER = 20
 
 
 @njit(cache=True)
@@ -43,86 +59,152 @@ def new_work():
 
 
 @njit(cache=True, inline="always")
-def track_height(kind, params, table, track, s):
+def track_height(system, track, s):
     """Height [m] and slope dh/ds [-] of one track at distance ``s`` [m]."""
-    if kind == 0:  # sine
-        w = 2.0 * math.pi / params[1]
-        return params[0] * math.sin(w * s + params[2]), params[0] * w * math.cos(w * s + params[2])
-    if kind == 1:  # half-sine bump
-        if s <= params[2] or s >= params[2] + params[1]:
+    kind = system[S_ROAD_KIND]
+    p0 = system[S_ROAD_PARAMS]
+    p1 = system[S_ROAD_PARAMS + 1]
+    p2 = system[S_ROAD_PARAMS + 2]
+    if kind == 0.0:  # sine: H sin(2 pi s / lambda + phase)
+        w = 2.0 * math.pi / p1
+        return p0 * math.sin(w * s + p2), p0 * w * math.cos(w * s + p2)
+    if kind == 1.0:  # half-sine bump: H, L, leading edge
+        if s <= p2 or s >= p2 + p1:
             return 0.0, 0.0
-        w = math.pi / params[1]
-        return params[0] * math.sin(w * (s - params[2])), params[0] * w * math.cos(
-            w * (s - params[2])
-        )
-    # cubic spline on a uniform grid
-    n_seg = table.shape[1]
-    r = (s - params[0]) / params[1]
-    i = int(math.floor(r))
+        w = math.pi / p1
+        return p0 * math.sin(w * (s - p2)), p0 * w * math.cos(w * (s - p2))
+    # cubic spline on a uniform grid: first knot p0, spacing p1
+    n_seg = int(system[S_N_SEGMENTS])
+    i = int(math.floor((s - p0) / p1))
     if i < 0:
         i = 0
     elif i > n_seg - 1:
         i = n_seg - 1
-    d = s - (params[0] + i * params[1])
-    c0 = table[track, i, 0]
-    c1 = table[track, i, 1]
-    c2 = table[track, i, 2]
-    return ((c0 * d + c1) * d + c2) * d + table[track, i, 3], (3.0 * c0 * d + 2.0 * c1) * d + c2
+    d = s - (p0 + i * p1)
+    o = int(system[S_TABLE]) + (track * n_seg + i) * 4
+    c0 = system[o]
+    c1 = system[o + 1]
+    c2 = system[o + 2]
+    return ((c0 * d + c1) * d + c2) * d + system[o + 3], (3.0 * c0 * d + 2.0 * c1) * d + c2
 
 
 @njit(cache=True, inline="always")
-def road_inputs(t, kind, params, table, speed, start, offsets, tracks, out, offset):
-    """Write heights [m] then rates [m/s] under fl, fr, rl, rr at ``t`` [s] to out[offset:]."""
+def road_inputs(t, system, out):
+    """Write heights [m] then rates [m/s] under fl, fr, rl, rr at ``t`` [s] into out[0:8]."""
+    speed = system[S_SPEED]
+    s0 = system[S_START] + speed * t
     for w in range(4):
-        height, slope = track_height(kind, params, table, tracks[w], start + speed * t + offsets[w])
-        out[offset + w] = height
-        out[offset + 4 + w] = slope * speed
+        height, slope = track_height(system, int(system[S_TRACKS + w]), s0 + system[S_OFFSETS + w])
+        out[w] = height
+        out[4 + w] = slope * speed
 
 
 @njit(cache=True, inline="always")
+def damper_motion(system, x):
+    """Extension [m] and extension rate [m/s] of the four dampers, ``J_d q`` and ``J_d v``."""
+    jd = int(system[S_JD])
+    d0 = d1 = d2 = d3 = 0.0
+    v0 = v1 = v2 = v3 = 0.0
+    # Eight independent sums in registers (see rhs).
+    for j in range(N_DOF):
+        q = x[j]
+        v = x[N_DOF + j]
+        r0 = system[jd + j]
+        r1 = system[jd + N_DOF + j]
+        r2 = system[jd + 2 * N_DOF + j]
+        r3 = system[jd + 3 * N_DOF + j]
+        d0 += r0 * q
+        d1 += r1 * q
+        d2 += r2 * q
+        d3 += r3 * q
+        v0 += r0 * v
+        v1 += r1 * v
+        v2 += r2 * v
+        v3 += r3 * v
+    return d0, d1, d2, d3, v0, v1, v2, v3
+
+
+@njit(cache=True)
 def rhs(t, x, dx, system, work):
-    """Write dx/dt of the full model into ``dx``; ``work`` is scratch space of WORK_SIZE."""
-    (lin_t, jd, minv_jdt_t, dampers, command, kind, params, table, speed, start, offsets,
-     tracks) = system  # fmt: skip
-    road_inputs(t, kind, params, table, speed, start, offsets, tracks, work, 0)
+    """Write dx/dt of the full model into ``dx``; ``work`` is scratch space of WORK_SIZE.
+
+    After the call ``work[0:8]`` holds the road input and ``work[8:12]`` minus the damper
+    forces (the inputs of the last four columns of ``lin``).
+    """
+    road_inputs(t, system, work)
+    dampers = int(system[S_DAMPERS])
+    command = int(system[S_COMMAND])
+    d0, d1, d2, d3, v0, v1, v2, v3 = damper_motion(system, x)
     for k in range(N_DAMPER):
-        d = 0.0
-        dd = 0.0
-        for j in range(N_DOF):
-            d += jd[k, j] * x[j]
-            dd += jd[k, j] * x[N_DOF + j]
+        if k == 0:
+            d, dd = d0, v0
+        elif k == 1:
+            d, dd = d1, v1
+        elif k == 2:
+            d, dd = d2, v2
+        else:
+            d, dd = d3, v3
+        p = dampers + k * PACK_SIZE
         u = x[U0 + k]
-        u_eff = min(max(u, 0.0), dampers[k, 5])
+        u_eff = min(max(u, 0.0), system[p + 5])
         o = CACHE + 8 * k
         if work[o] != u_eff:
-            evaluate_laws(dampers[k], u_eff, work, o)
+            evaluate_laws(system[p : p + PACK_SIZE], u_eff, work, o)
         f, y_dot, z_dot = spencer_core(
-            dampers[k, 0], dampers[k, 1], dampers[k, 2], dampers[k, 3], work[o + 1], work[o + 2],
-            work[o + 3], work[o + 4], work[o + 5], work[o + 6], work[o + 7], d, dd, x[Y0 + k],
+            system[p],
+            system[p + 1],
+            system[p + 2],
+            system[p + 3],
+            work[o + 1],
+            work[o + 2],
+            work[o + 3],
+            work[o + 4],
+            work[o + 5],
+            work[o + 6],
+            work[o + 7],
+            d,
+            dd,
+            x[Y0 + k],
             x[Z0 + k],
-        )  # fmt: skip
-        work[8 + k] = f
+        )
+        work[8 + k] = -f
         dx[Y0 + k] = y_dot
         dx[Z0 + k] = z_dot
-        eta = dampers[k, 4]
-        dx[U0 + k] = -eta * (u - command[k]) if eta > 0.0 else 0.0
-    # Column-wise products keep ten independent sums (a row-wise dot product is one long
-    # chain of dependent additions, several times slower).
+        eta = system[p + 4]
+        dx[U0 + k] = -eta * (u - system[command + k]) if eta > 0.0 else 0.0
+    # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers. Sums in
+    # memory (dx) or a row-wise dot product (one chain of dependent additions) are several
+    # times slower.
+    lin = int(system[S_LIN])
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
+    for j in range(N_LIN + N_DAMPER):
+        if j < 2 * N_DOF:
+            xj = x[j]
+        else:
+            xj = work[j - 2 * N_DOF]
+        c = lin + j * N_DOF
+        a0 += system[c] * xj
+        a1 += system[c + 1] * xj
+        a2 += system[c + 2] * xj
+        a3 += system[c + 3] * xj
+        a4 += system[c + 4] * xj
+        a5 += system[c + 5] * xj
+        a6 += system[c + 6] * xj
+        a7 += system[c + 7] * xj
+        a8 += system[c + 8] * xj
+        a9 += system[c + 9] * xj
     for i in range(N_DOF):
         dx[i] = x[N_DOF + i]
-        dx[N_DOF + i] = 0.0
-    for j in range(2 * N_DOF):
-        xj = x[j]
-        for i in range(N_DOF):
-            dx[N_DOF + i] += lin_t[j, i] * xj
-    for w in range(8):
-        rw = work[w]
-        for i in range(N_DOF):
-            dx[N_DOF + i] += lin_t[2 * N_DOF + w, i] * rw
-    for k in range(N_DAMPER):
-        fk = work[8 + k]
-        for i in range(N_DOF):
-            dx[N_DOF + i] -= minv_jdt_t[k, i] * fk
+    dx[10] = a0
+    dx[11] = a1
+    dx[12] = a2
+    dx[13] = a3
+    dx[14] = a4
+    dx[15] = a5
+    dx[16] = a6
+    dx[17] = a7
+    dx[18] = a8
+    dx[19] = a9
 
 
 @njit(cache=True)
@@ -131,28 +213,31 @@ def outputs(t_out, x_out, system, acc, force, stroke, velocity, h_out, hd_out):
 
     Fills ``acc`` (n, 10) [m/s^2, rad/s^2], ``force`` (n, 4) [N] (tension positive),
     ``stroke`` (n, 4) [m] (extension positive), ``velocity`` (n, 4) [m/s] and the road
-    ``h_out``, ``hd_out`` (n, 4).
+    ``h_out``, ``hd_out`` (n, 4) [m, m/s].
     """
-    (lin_t, jd, minv_jdt_t, dampers, command, kind, params, table, speed, start, offsets,
-     tracks) = system  # fmt: skip
     dx = np.empty(N_STATE)
     work = new_work()
-    road = np.empty(8)
     for n in range(t_out.shape[0]):
         x = x_out[n]
         rhs(t_out[n], x, dx, system, work)
-        road_inputs(t_out[n], kind, params, table, speed, start, offsets, tracks, road, 0)
         for i in range(N_DOF):
             acc[n, i] = dx[N_DOF + i]
         for w in range(4):
+            h_out[n, w] = work[w]
+            hd_out[n, w] = work[4 + w]
+        motion = damper_motion(system, x)
+        for k in range(N_DAMPER):
+            force[n, k] = -work[8 + k]
+            stroke[n, k] = motion[k]
+            velocity[n, k] = motion[4 + k]
+
+
+@njit(cache=True)
+def road_history(t_out, system, h_out, hd_out):
+    """Road heights [m] and rates [m/s] under the four wheels at ``t_out`` [s]."""
+    road = np.empty(8)
+    for n in range(t_out.shape[0]):
+        road_inputs(t_out[n], system, road)
+        for w in range(4):
             h_out[n, w] = road[w]
             hd_out[n, w] = road[4 + w]
-        for k in range(N_DAMPER):
-            d = 0.0
-            dd = 0.0
-            for j in range(N_DOF):
-                d += jd[k, j] * x[j]
-                dd += jd[k, j] * x[N_DOF + j]
-            force[n, k] = work[8 + k]
-            stroke[n, k] = d
-            velocity[n, k] = dd

@@ -14,6 +14,7 @@ import scipy.integrate
 
 from cargoride.damper.spencer import CURRENT_PARAMETERS, HEADER, LAW_ROW
 from cargoride.solver.kernel import N_STATE, new_work, rhs
+from cargoride.solver.system import unpack_system
 
 SCIPY_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
@@ -42,32 +43,36 @@ def _spencer(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: float
     return c1 * y_dot + k1 * (x - x0), y_dot, z_dot
 
 
-def _road(t: float, system: tuple) -> tuple[np.ndarray, np.ndarray]:
-    kind, params, table, speed, start, offsets, tracks = system[5:]
-    s = start + speed * t + offsets
-    if kind == 0:
+def _road(t: float, m: dict) -> tuple[np.ndarray, np.ndarray]:
+    """MODEL.md §3: heights and rates under fl, fr, rl, rr."""
+    params, speed = m["params"], m["speed"]
+    s = m["start"] + speed * t + m["offsets"]
+    if m["kind"] == 0:
         w = 2 * np.pi / params[1]
-        return params[0] * np.sin(w * s + params[2]), params[0] * w * np.cos(w * s + params[2])
-    if kind == 1:
+        return params[0] * np.sin(w * s + params[2]), params[0] * w * np.cos(
+            w * s + params[2]
+        ) * speed
+    if m["kind"] == 1:
         inside = (s > params[2]) & (s < params[2] + params[1])
         w = np.pi / params[1]
         h = np.where(inside, params[0] * np.sin(w * (s - params[2])), 0.0)
         return h, np.where(inside, params[0] * w * np.cos(w * (s - params[2])), 0.0) * speed
+    table = m["table"]
     seg = np.clip(np.floor((s - params[0]) / params[1]).astype(int), 0, table.shape[1] - 1)
     d = s - (params[0] + seg * params[1])
-    c = table[tracks, seg]
+    c = table[m["tracks"], seg]
     h = ((c[:, 0] * d + c[:, 1]) * d + c[:, 2]) * d + c[:, 3]
     slope = (3 * c[:, 0] * d + 2 * c[:, 1]) * d + c[:, 2]
     return h, slope * speed
 
 
-def numpy_rhs(t: float, x: np.ndarray, system: tuple) -> np.ndarray:
-    """dx/dt of the full model with numpy (see :mod:`cargoride.solver.kernel` for the layout)."""
-    lin_t, jd, minv_jdt_t, dampers, command = system[:5]
+def numpy_rhs(t: float, x: np.ndarray, model: dict) -> np.ndarray:
+    """dx/dt of the full model with numpy; ``model`` is ``unpack_system(system)``."""
+    dampers, command = model["dampers"], model["command"]
     q, v = x[:10], x[10:20]
     y, z, u = x[20:24], x[24:28], x[28:32]
-    h, hd = _road(t, system)
-    stroke, rate = jd @ q, jd @ v
+    h, hd = _road(t, model)
+    stroke, rate = model["jd"] @ q, model["jd"] @ v
     force = np.empty(4)
     y_dot = np.empty(4)
     z_dot = np.empty(4)
@@ -76,7 +81,8 @@ def numpy_rhs(t: float, x: np.ndarray, system: tuple) -> np.ndarray:
         force[k], y_dot[k], z_dot[k] = _spencer(dampers[k], stroke[k], rate[k], y[k], z[k], u_eff)
     eta = dampers[:, 4]
     u_dot = np.where(eta > 0, -eta * (u - command), 0.0)
-    acc = lin_t.T @ np.concatenate([q, v, h, hd]) - minv_jdt_t.T @ force
+    lin, minv_jdt = model["lin"][:, :28], model["lin"][:, 28:]
+    acc = lin @ np.concatenate([q, v, h, hd]) - minv_jdt @ force
     return np.concatenate([v, acc, y_dot, z_dot, u_dot])
 
 
@@ -110,9 +116,10 @@ def solve_scipy(
     Returns an object with ``t``, ``y`` (n_state, n_out), ``nfev``, ``status``, ``message``.
     """
     if rhs_kind == "numpy":
+        model = unpack_system(system)
 
         def f(t: float, x: np.ndarray) -> np.ndarray:
-            return numpy_rhs(t, x, system)
+            return numpy_rhs(t, x, model)
     else:
         f = compiled_rhs(system)
     edges = [0.0, *[b for b in (breakpoints if breakpoints is not None else []) if 0 < b < t_end]]

@@ -4,20 +4,47 @@ from __future__ import annotations
 
 import numpy as np
 
-from cargoride.damper.spencer import pack
+from cargoride.damper.spencer import PACK_SIZE, pack
 from cargoride.road import WHEEL_TRACKS, CompiledRoad
+from cargoride.solver import kernel as k
 from cargoride.solver.kernel import N_STATE, U0
 from cargoride.vehicle.assembly import VehicleModel
 
 STATE_NAMES = (
-    [f"q:{c}" for c in ("z_fl", "z_fr", "z_rl", "z_rr", "z_c", "theta_c", "phi_c", "z_p",
-                        "theta_p", "phi_p")]
-    + [f"v:{c}" for c in ("z_fl", "z_fr", "z_rl", "z_rr", "z_c", "theta_c", "phi_c", "z_p",
-                          "theta_p", "phi_p")]
+    [
+        f"q:{c}"
+        for c in (
+            "z_fl",
+            "z_fr",
+            "z_rl",
+            "z_rr",
+            "z_c",
+            "theta_c",
+            "phi_c",
+            "z_p",
+            "theta_p",
+            "phi_p",
+        )
+    ]
+    + [
+        f"v:{c}"
+        for c in (
+            "z_fl",
+            "z_fr",
+            "z_rl",
+            "z_rr",
+            "z_c",
+            "theta_c",
+            "phi_c",
+            "z_p",
+            "theta_p",
+            "phi_p",
+        )
+    ]
     + [f"damper_y:{c}" for c in ("fl", "fr", "rl", "rr")]
     + [f"damper_z:{c}" for c in ("fl", "fr", "rl", "rr")]
     + [f"damper_current:{c}" for c in ("fl", "fr", "rl", "rr")]
-)  # fmt: skip
+)
 
 
 def linear_matrix(model: VehicleModel) -> np.ndarray:
@@ -26,26 +53,70 @@ def linear_matrix(model: VehicleModel) -> np.ndarray:
     return np.ascontiguousarray(minv @ np.hstack([-model.K, -model.C, model.B_k, model.B_c]))
 
 
-def pack_system(model: VehicleModel, road: CompiledRoad, command: np.ndarray) -> tuple:
-    """The ``system`` tuple every compiled function takes (see :mod:`cargoride.solver.kernel`).
+def pack_system(model: VehicleModel, road: CompiledRoad, command: np.ndarray) -> np.ndarray:
+    """The flat ``system`` vector every compiled function takes (layout: ``kernel.S_*``).
 
     ``command`` holds the commanded current of each damper, corner order. [A]
     """
     minv = np.linalg.inv(model.M)
-    return (
-        np.ascontiguousarray(linear_matrix(model).T),
-        np.ascontiguousarray(model.damper_rows),
-        np.ascontiguousarray((minv @ model.damper_rows.T).T),
-        pack(list(model.dampers)),
-        np.ascontiguousarray(command, dtype=float),
-        np.int64(road.kind),
-        np.ascontiguousarray(road.params, dtype=float),
-        np.ascontiguousarray(road.table, dtype=float),
-        float(road.speed),
-        float(road.start),
-        np.ascontiguousarray(road.offsets, dtype=float),
-        WHEEL_TRACKS,
-    )
+    blocks = {
+        k.S_LIN: np.hstack([linear_matrix(model), minv @ model.damper_rows.T]).T,
+        k.S_JD: model.damper_rows,
+        k.S_DAMPERS: pack(list(model.dampers)),
+        k.S_COMMAND: np.asarray(command, dtype=float),
+        k.S_TABLE: np.asarray(road.table, dtype=float),
+    }
+    header = _road_header(road)
+    parts = [header]
+    offset = k.S_HEADER
+    for slot, block in blocks.items():
+        header[slot] = offset
+        parts.append(np.ascontiguousarray(block, dtype=float).ravel())
+        offset += block.size
+    return np.concatenate(parts)
+
+
+def _road_header(road: CompiledRoad) -> np.ndarray:
+    header = np.zeros(k.S_HEADER)
+    header[k.S_ROAD_KIND] = road.kind
+    header[k.S_SPEED] = road.speed
+    header[k.S_START] = road.start
+    header[k.S_OFFSETS : k.S_OFFSETS + 4] = road.offsets
+    header[k.S_TRACKS : k.S_TRACKS + 4] = WHEEL_TRACKS
+    header[k.S_ROAD_PARAMS : k.S_ROAD_PARAMS + len(road.params)] = road.params
+    header[k.S_N_SEGMENTS] = road.table.shape[1]
+    return header
+
+
+def pack_road(road: CompiledRoad) -> np.ndarray:
+    """A system vector holding only ``road`` (enough for the road functions of the kernel)."""
+    header = _road_header(road)
+    header[k.S_TABLE] = k.S_HEADER
+    return np.concatenate([header, np.ascontiguousarray(road.table, dtype=float).ravel()])
+
+
+def unpack_system(system: np.ndarray) -> dict[str, np.ndarray | float]:
+    """The blocks of a packed system vector as named arrays (for the numpy reference)."""
+    n_seg = int(system[k.S_N_SEGMENTS])
+    shapes = {
+        k.S_LIN: ("lin", (k.N_LIN + k.N_DAMPER, k.N_DOF), True),
+        k.S_JD: ("jd", (k.N_DAMPER, k.N_DOF), False),
+        k.S_DAMPERS: ("dampers", (k.N_DAMPER, PACK_SIZE), False),
+        k.S_COMMAND: ("command", (k.N_DAMPER,), False),
+        k.S_TABLE: ("table", (2, n_seg, 4), False),
+    }
+    out: dict[str, np.ndarray | float] = {}
+    for slot, (name, shape, transposed) in shapes.items():
+        start = int(system[slot])
+        block = system[start : start + int(np.prod(shape))].reshape(shape)
+        out[name] = block.T if transposed else block
+    out["kind"] = float(system[k.S_ROAD_KIND])
+    out["speed"] = float(system[k.S_SPEED])
+    out["start"] = float(system[k.S_START])
+    out["offsets"] = system[k.S_OFFSETS : k.S_OFFSETS + 4]
+    out["tracks"] = system[k.S_TRACKS : k.S_TRACKS + 4].astype(int)
+    out["params"] = system[k.S_ROAD_PARAMS : k.S_ROAD_PARAMS + 3]
+    return out
 
 
 def initial_state(command: np.ndarray) -> np.ndarray:

@@ -23,10 +23,17 @@ from cargoride.vehicle.parameters import CORNERS, TruckConfiguration
 GRAVITY = 9.80665  # [m/s^2]
 
 COORDINATES = (
-    "z_fl", "z_fr", "z_rl", "z_rr",
-    "z_c", "theta_c", "phi_c",
-    "z_p", "theta_p", "phi_p",
-)  # fmt: skip
+    "z_fl",
+    "z_fr",
+    "z_rl",
+    "z_rr",
+    "z_c",
+    "theta_c",
+    "phi_c",
+    "z_p",
+    "theta_p",
+    "phi_p",
+)
 COORDINATE_UNITS = ("m",) * 5 + ("rad", "rad", "m", "rad", "rad")
 N_DOF = len(COORDINATES)
 WHEEL = {c: i for i, c in enumerate(CORNERS)}
@@ -119,7 +126,7 @@ class VehicleModel:
         return g
 
     def static_deflection(self) -> np.ndarray:
-        """Static equilibrium under gravity, MR dampers carrying no load (k1 x0 preload aside). [m, rad]"""
+        """Static equilibrium under gravity [m, rad]; MR dampers carry no load but k1 x0."""
         k = self.K.copy()
         load = self.gravity_load()
         for row, damper in zip(self.damper_rows, self.dampers, strict=True):
@@ -225,14 +232,25 @@ def build_model(config: TruckConfiguration) -> VehicleModel:
     elements: list[Element] = []
     for corner, (x, y) in truck.wheel_positions().items():
         elements.append(
-            Element(f"tyre_{corner}", "tyre", corner, wheel_row(corner),
-                    truck.tyre_stiffness, truck.tyre_damping)
-        )  # fmt: skip
+            Element(
+                f"tyre_{corner}",
+                "tyre",
+                corner,
+                wheel_row(corner),
+                truck.tyre_stiffness,
+                truck.tyre_damping,
+            )
+        )
         elements.append(
-            Element(f"primary_{corner}", "primary", corner,
-                    point_row(CHASSIS, x, y) - wheel_row(corner),
-                    truck.primary_stiffness, truck.primary_damping)
-        )  # fmt: skip
+            Element(
+                f"primary_{corner}",
+                "primary",
+                corner,
+                point_row(CHASSIS, x, y) - wheel_row(corner),
+                truck.primary_stiffness,
+                truck.primary_damping,
+            )
+        )
     damper_rows = []
     for (corner, (x, y)), k in zip(
         secondary.corner_positions().items(), secondary.spring_stiffness, strict=True
@@ -251,8 +269,7 @@ def build_model(config: TruckConfiguration) -> VehicleModel:
             b_k[:, WHEEL[e.corner]] = e.stiffness * e.row
             b_c[:, WHEEL[e.corner]] = e.damping * e.row
     items = {
-        item.name: (centre[0] + item.x - cm[0], centre[1] + item.y - cm[1])
-        for item in config.cargo
+        item.name: (centre[0] + item.x - cm[0], centre[1] + item.y - cm[1]) for item in config.cargo
     }
     notes = list(config.notes)
     if config.geometry == "paper-table3":

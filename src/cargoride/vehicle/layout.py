@@ -35,7 +35,9 @@ class MassProperties:
     product_xy: float
 
 
-def mass_properties(pallet: Pallet, cargo: tuple[CargoItem, ...] | list[CargoItem]) -> MassProperties:
+def mass_properties(
+    pallet: Pallet, cargo: tuple[CargoItem, ...] | list[CargoItem]
+) -> MassProperties:
     """Mass, centre of mass and inertias of ``pallet`` loaded with ``cargo``.
 
     >>> p = mass_properties(Pallet(mass=321.0, length=3.04, width=1.22), [])
@@ -43,8 +45,14 @@ def mass_properties(pallet: Pallet, cargo: tuple[CargoItem, ...] | list[CargoIte
     247.2
     """
     # Each body: mass, centre (x, y, z), own inertias (Ixx, Iyy) about its centre.
-    bodies = [(pallet.mass, (0.0, 0.0, 0.0), pallet.mass * pallet.width**2 / 12.0,
-               pallet.mass * pallet.length**2 / 12.0)]
+    bodies = [
+        (
+            pallet.mass,
+            (0.0, 0.0, 0.0),
+            pallet.mass * pallet.width**2 / 12.0,
+            pallet.mass * pallet.length**2 / 12.0,
+        )
+    ]
     for item in cargo:
         m = item.mass
         bodies.append(
