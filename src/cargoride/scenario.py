@@ -1,0 +1,342 @@
+"""Scenario files (TOML): what to simulate, validated by pydantic, unknown keys rejected.
+
+A scenario names a vehicle preset (with overrides), a cargo layout, the dampers, a road, the
+damper current, the duration, the output rate and the solver settings::
+
+    name = "paper bump at 0.5 A"
+    duration = 10.0          # [s]
+    sample_rate = 1000.0     # [Hz]
+    current = 0.5            # [A], one value or four (fl, fr, rl, rr)
+
+    [vehicle]
+    preset = "paper"
+    layout = "A"             # A, B, C; or give `cargo = [...]` items instead
+    geometry = "paper-table3"
+    truck = { primary_damping = 1500.0 }   # overrides of any Truck field
+
+    [damper]
+    preset = "paper-prototype"             # or file = "my_damper.toml"
+
+    [road]
+    type = "bump"            # harmonic | bump | iso8608 | measured | four-post
+    height = 0.15
+
+    [solver]
+    rtol = 1e-6
+
+Files are data only (``tomllib``); paths inside a scenario are relative to the scenario file.
+"""
+
+from __future__ import annotations
+
+import difflib
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from cargoride.damper.spencer import SpencerDamper
+from cargoride.errors import InputError, UnknownNameError
+from cargoride.road import (
+    BumpRoad,
+    FourPostRig,
+    HarmonicRoad,
+    ISO8608Road,
+    MeasuredRoad,
+    Road,
+)
+from cargoride.simulate import SolverOptions
+from cargoride.vehicle.parameters import (
+    CargoItem,
+    Pallet,
+    SecondarySuspension,
+    Truck,
+    TruckConfiguration,
+)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class CargoItemSpec(_Strict):
+    name: str
+    mass: float
+    x: float = 0.0
+    y: float = 0.0
+    length: float = 0.5
+    width: float = 0.5
+    height: float = 0.5
+
+
+class VehicleSpec(_Strict):
+    preset: str = "paper"
+    layout: str | None = "A"
+    cargo: list[CargoItemSpec] | None = None
+    geometry: Literal["layout", "paper-table3"] = "paper-table3"
+    fixed_centre_of_mass: tuple[float, float] | None = None
+    truck: dict[str, float | None] = Field(default_factory=dict)
+    pallet: dict[str, float] = Field(default_factory=dict)
+    secondary: dict[str, float | list[float]] = Field(default_factory=dict)
+    pallet_pitch_inertia: float | None = None
+    pallet_roll_inertia: float | None = None
+
+
+class DamperSpec(_Strict):
+    preset: str | None = "paper-prototype"
+    file: str | None = None
+    overrides: dict[str, float] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _one_source(self) -> DamperSpec:
+        if self.file is not None and self.preset not in (None, "paper-prototype"):
+            raise ValueError("give either damper.preset or damper.file, not both")
+        return self
+
+
+class HarmonicSpec(_Strict):
+    type: Literal["harmonic"]
+    height: float = 0.10
+    wavelength: float = 5.0
+    speed: float = 4.0
+
+
+class BumpSpec(_Strict):
+    type: Literal["bump"]
+    height: float = 0.15
+    length: float = 1.2
+    speed: float = 1.5
+    distance: float = 1.0
+
+
+class ISOSpec(_Strict):
+    type: Literal["iso8608"]
+    speed: float = 12.0
+    k: float | None = None
+    road_class: str | None = Field(default=None, alias="class")
+    seed: int = 0
+    spacing: float = 0.02
+    fade_in: float = 5.0
+    coherence: Literal["independent", "identical"] = "independent"
+
+
+class MeasuredSpec(_Strict):
+    type: Literal["measured"]
+    file: str
+    speed: float = 10.0
+
+
+class FourPostSpec(_Strict):
+    type: Literal["four-post"]
+    amplitude: float = 0.01
+    frequency: float = 1.0
+
+
+RoadSpec = Annotated[
+    HarmonicSpec | BumpSpec | ISOSpec | MeasuredSpec | FourPostSpec, Field(discriminator="type")
+]
+
+
+class SolverSpec(_Strict):
+    method: str = "dopri5"
+    rtol: float = 1e-6
+    atol_scale: float = 1.0
+    max_step: float | None = None
+    first_step: float = 1e-4
+
+
+class Scenario(_Strict):
+    """One simulation, as written in a scenario file (see the module docstring)."""
+
+    name: str = "scenario"
+    duration: float = 10.0
+    sample_rate: float = 1000.0
+    current: float | list[float] = 0.0
+    vehicle: VehicleSpec = Field(default_factory=VehicleSpec)
+    damper: DamperSpec = Field(default_factory=DamperSpec)
+    road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
+    solver: SolverSpec = Field(default_factory=SolverSpec)
+    base_dir: str = Field(default=".", exclude=True)
+
+    def configuration(self) -> TruckConfiguration:
+        """The truck, pallet, cargo and dampers this scenario describes."""
+        return build_configuration(self.vehicle, build_damper(self.damper, self.base_dir))
+
+    def road_model(self) -> Road:
+        return build_road(self.road, self.base_dir)
+
+    def solver_options(self) -> SolverOptions:
+        return SolverOptions(**self.solver.model_dump())
+
+    def resolved(self) -> dict[str, Any]:
+        """The full scenario with every default filled in (stored with every result)."""
+        return self.model_dump(mode="json", by_alias=True)
+
+    def run(self, throw: bool = True):  # type: ignore[no-untyped-def]
+        """Simulate this scenario; returns a :class:`cargoride.results.Result`."""
+        from cargoride.simulate import simulate
+
+        return simulate(
+            self.configuration(), self.road_model(), self.current, self.duration,
+            self.sample_rate, self.solver_options(), scenario=self.resolved(), throw=throw,
+        )  # fmt: skip
+
+
+DAMPER_PRESETS = ("paper-prototype", "paper-reference", "spencer1997")
+VEHICLE_PRESETS = ("paper",)
+
+
+def damper_preset(name: str) -> SpencerDamper:
+    """A named damper parameter set."""
+    from cargoride.presets import paper_damper, spencer1997
+
+    presets = {
+        "paper-prototype": paper_damper.paper_prototype_damper,
+        "paper-reference": paper_damper.paper_reference_damper,
+        "spencer1997": spencer1997.spencer1997,
+    }
+    if name not in presets:
+        raise UnknownNameError("damper.preset", name, presets)
+    return presets[name]()
+
+
+def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
+    if spec.file is not None:
+        from cargoride.damper.io import load_damper
+
+        path = Path(spec.file)
+        damper = load_damper(path if path.is_absolute() else Path(base_dir) / path)
+    else:
+        damper = damper_preset(spec.preset or "paper-prototype")
+    return damper.with_(**spec.overrides) if spec.overrides else damper
+
+
+def build_configuration(spec: VehicleSpec, damper: SpencerDamper) -> TruckConfiguration:
+    if spec.preset not in VEHICLE_PRESETS:
+        raise UnknownNameError("vehicle.preset", spec.preset, VEHICLE_PRESETS)
+    from cargoride.presets.paper import LAYOUTS, paper_configuration
+
+    if spec.cargo is not None:
+        cargo = tuple(CargoItem(**item.model_dump()) for item in spec.cargo)
+    elif spec.layout is not None:
+        if spec.layout not in LAYOUTS:
+            raise UnknownNameError("vehicle.layout", spec.layout, LAYOUTS)
+        cargo = LAYOUTS[spec.layout]
+    else:
+        cargo = ()
+    base = paper_configuration("A", spec.geometry, damper)
+    secondary_changes: dict[str, Any] = dict(spec.secondary)
+    if "spring_stiffness" in secondary_changes:
+        k = secondary_changes["spring_stiffness"]
+        secondary_changes["spring_stiffness"] = tuple(k) if isinstance(k, list) else (k,) * 4
+    truck = _override(Truck, base.truck, spec.truck, "vehicle.truck")
+    pallet = _override(Pallet, base.pallet, spec.pallet, "vehicle.pallet")
+    secondary = _override(
+        SecondarySuspension, base.secondary, secondary_changes, "vehicle.secondary"
+    )
+    changes: dict[str, Any] = {
+        "truck": truck, "pallet": pallet, "secondary": secondary, "cargo": cargo,
+        "name": f"{spec.preset}-{spec.layout if spec.cargo is None else 'custom'}",
+        "pallet_pitch_inertia": spec.pallet_pitch_inertia,
+        "pallet_roll_inertia": spec.pallet_roll_inertia,
+    }  # fmt: skip
+    if spec.fixed_centre_of_mass is not None:
+        changes["fixed_centre_of_mass"] = tuple(spec.fixed_centre_of_mass)
+    return base.with_(**changes)
+
+
+def _override(cls: type, base: Any, changes: dict[str, Any], where: str) -> Any:
+    names = set(cls.__dataclass_fields__) - {"dampers"}
+    for key in changes:
+        if key not in names:
+            raise UnknownNameError(f"{where} key", key, names)
+    return base.with_(**changes) if changes else base
+
+
+def build_road(spec: Any, base_dir: str = ".") -> Road:
+    data = spec.model_dump(by_alias=False)
+    kind = data.pop("type")
+    if kind == "harmonic":
+        return HarmonicRoad(**data)
+    if kind == "bump":
+        return BumpRoad(**data)
+    if kind == "iso8608":
+        if data["k"] is None and data["road_class"] is None:
+            data["k"] = 7.0
+        return ISO8608Road(**data)
+    if kind == "measured":
+        path = Path(data["file"])
+        return MeasuredRoad.from_csv(path if path.is_absolute() else Path(base_dir) / path,
+                                     data["speed"])  # fmt: skip
+    return FourPostRig(**data)
+
+
+def scenario_from_dict(
+    data: dict[str, Any], source: str = "<scenario>", base_dir: str = "."
+) -> Scenario:
+    """Validate a scenario given as a dict; errors name the source, the key and the value."""
+    try:
+        return Scenario.model_validate({**data, "base_dir": base_dir})
+    except ValidationError as error:
+        raise _input_error(error, source) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a TOML scenario file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("scenario file", str(path), "an existing TOML file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"{path}", "TOML", f"valid TOML ({error})") from None
+    return scenario_from_dict(data, str(path), str(path.parent.resolve()))
+
+
+ROAD_SPECS: dict[str, type[BaseModel]] = {
+    "harmonic": HarmonicSpec, "bump": BumpSpec, "iso8608": ISOSpec, "measured": MeasuredSpec,
+    "four-post": FourPostSpec,
+}  # fmt: skip
+
+
+def _input_error(error: ValidationError, source: str) -> InputError:
+    first = error.errors()[0]
+    loc = list(first["loc"])
+    if len(loc) > 1 and loc[0] == "road" and loc[1] in ROAD_SPECS:
+        shown = ["road", *loc[2:]]
+    else:
+        shown = loc
+    location = ".".join(str(p) for p in shown)
+    value = first.get("input")
+    if first["type"] == "extra_forbidden":
+        key = str(loc[-1])
+        valid = _valid_keys(loc[:-1])
+        close = difflib.get_close_matches(key, valid, n=1, cutoff=0.5)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        return InputError(
+            location, key, f"no such key{hint}; valid keys: {', '.join(valid)}", source
+        )
+    if first["type"] in ("union_tag_invalid", "union_tag_not_found"):
+        tag = value.get("type") if isinstance(value, dict) else value
+        return InputError("road.type", tag, f"one of {', '.join(ROAD_SPECS)}", source)
+    return InputError(location, value, first["msg"], source)
+
+
+def _valid_keys(location: list) -> list[str]:
+    model: type[BaseModel] | None = Scenario
+    parts = list(location)
+    while parts and model is not None:
+        part = parts.pop(0)
+        if part == "road" and model is Scenario:
+            model = ROAD_SPECS.get(str(parts.pop(0))) if parts else None
+            continue
+        field = model.model_fields.get(str(part))
+        if field is None:
+            return []
+        annotation = field.annotation
+        is_model = isinstance(annotation, type) and issubclass(annotation, BaseModel)
+        model = annotation if is_model else None  # type: ignore[assignment]
+    if model is None:
+        return []
+    return sorted((f.alias or name) for name, f in model.model_fields.items() if name != "base_dir")
