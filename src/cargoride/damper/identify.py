@@ -392,9 +392,17 @@ class _Evaluator:
         for i, s in zip(indices, substeps, strict=True):
             r = self.records[i]
             _record_residuals(
-                packed, r.t, r.x, r.v, r.command, r.force, r.fit_from, int(s),
-                self.options.fit_offset, out[start : start + r.size],
-            )  # fmt: skip
+                packed,
+                r.t,
+                r.x,
+                r.v,
+                r.command,
+                r.force,
+                r.fit_from,
+                int(s),
+                self.options.fit_offset,
+                out[start : start + r.size],
+            )
             start += r.size
         self.count += len(indices)
         return out
@@ -465,6 +473,24 @@ class _Pool:
             out[k :: self.workers] = values
         return out
 
+    def residuals(self, packed: np.ndarray, indices: list[int], substeps: list[int]) -> np.ndarray:
+        """One candidate's residuals, its records split over the threads."""
+        if not isinstance(self.executor, ThreadPoolExecutor) or len(indices) < 2:
+            return self.local.residuals(packed, indices, substeps)
+        parts = [
+            (indices[k :: self.workers], substeps[k :: self.workers]) for k in range(self.workers)
+        ]
+        pieces = list(self.executor.map(lambda part: self.local.residuals(packed, *part), parts))
+        sizes = [self.local.records[i].size for i in indices]
+        starts = np.concatenate([[0], np.cumsum(sizes)])
+        out = np.empty(int(starts[-1]))
+        for k, piece in enumerate(pieces):
+            offset = 0
+            for j in range(k, len(indices), self.workers):
+                out[starts[j] : starts[j + 1]] = piece[offset : offset + sizes[j]]
+                offset += sizes[j]
+        return out
+
     def residual_columns(
         self, packs: list[np.ndarray], indices: list[int], substeps: list[int]
     ) -> list[np.ndarray]:
@@ -500,7 +526,7 @@ def _least_squares(
             residual, substeps = np.full(size, _INVALID / math.sqrt(size)), None
         else:
             substeps = pool.local.substeps(packed, indices)
-            residual = pool.local.residuals(packed, indices, substeps)
+            residual = pool.residuals(packed, indices, substeps)
         cache.update(theta=theta.copy(), residual=residual, substeps=substeps)
         return residual, substeps
 
@@ -727,9 +753,15 @@ def fit_records(
         theta = joint.theta0
         if options.joint:
             solution = _least_squares(
-                pool, joint.pack_or_none(template), joint.theta0, joint.lower, joint.upper,
-                joint.scale, all_indices, options.max_nfev,
-            )  # fmt: skip
+                pool,
+                joint.pack_or_none(template),
+                joint.theta0,
+                joint.lower,
+                joint.upper,
+                joint.scale,
+                all_indices,
+                options.max_nfev,
+            )
             theta = solution.x
             coefficient_std = joint.standard_errors(solution)
         damper = joint.damper(theta, provenance)
@@ -783,10 +815,12 @@ def _local_bounds(records: list[TestRecord]) -> tuple[np.ndarray, np.ndarray]:
     speed = max(float(np.max(np.abs(r.v))) for r in records)
     amplitude = max(float(r.amplitude or 0.0) for r in records)
     damping = force / speed
-    lower = np.log([0.01 * force, 0.01 * damping, 0.1 * damping, 1e-3 * force / amplitude,
-                    5e-4 * amplitude])  # fmt: skip
-    upper = np.log([1.5 * force, 3.0 * damping, 1e3 * damping, 1.0 * force / amplitude,
-                    0.3 * amplitude])  # fmt: skip
+    lower = np.log(
+        [0.01 * force, 0.01 * damping, 0.1 * damping, 1e-3 * force / amplitude, 5e-4 * amplitude]
+    )
+    upper = np.log(
+        [1.5 * force, 3.0 * damping, 1e3 * damping, 1.0 * force / amplitude, 0.3 * amplitude]
+    )
     return np.append(lower, -1.0), np.append(upper, 1.0)
 
 
@@ -883,8 +917,9 @@ class _Joint:
                 else:
                     lower.append(-np.inf)
                     upper.append(np.inf)
-                    scale.append(magnitude / max_input ** (j if self.kinds[name] == "polynomial"
-                                                          else 0))  # fmt: skip
+                    scale.append(
+                        magnitude / max_input ** (j if self.kinds[name] == "polynomial" else 0)
+                    )
         theta += [shared_theta[4], shared_theta[5]]
         lower += [shared_theta[4] - 5.0, -1.0]
         upper += [shared_theta[4] + 5.0, 1.0]

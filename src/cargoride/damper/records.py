@@ -23,7 +23,7 @@ from __future__ import annotations
 import csv
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import ClassVar
@@ -54,8 +54,10 @@ ALIASES = {
     "force": ("force", "f", "load"),
     "current": ("current", "i", "coil_current"),
 }
-SIGN_WORDS = {"displacement_positive": ("extension", "compression"),
-              "force_positive": ("tension", "compression")}  # fmt: skip
+SIGN_WORDS = {
+    "displacement_positive": ("extension", "compression"),
+    "force_positive": ("tension", "compression"),
+}
 SIGN_CONVENTION = "displacement positive in extension, force positive in tension"
 MIN_SAMPLES_PER_CYCLE = 20
 
@@ -406,9 +408,17 @@ def read_csv(
         unit = (units or {}).get(channel) or file_units[column] or SI_UNITS[channel]
         channels[channel] = table[:, file_columns[column]] * _unit_scale(channel, unit, src)
     return _build_record(
-        channels, header, path, current, frequency, amplitude, displacement_sign, force_sign,
-        units, check,
-    )  # fmt: skip
+        channels,
+        header,
+        path,
+        current,
+        frequency,
+        amplitude,
+        displacement_sign,
+        force_sign,
+        units,
+        check,
+    )
 
 
 def read_mat(
@@ -454,9 +464,17 @@ def read_mat(
             raise InputError(f"variable {name}", "not numeric", "a numeric vector", src) from None
         channels[channel] = values * _unit_scale(channel, unit, src)
     return _build_record(
-        channels, header, path, current, frequency, amplitude, displacement_sign, force_sign,
-        units, check,
-    )  # fmt: skip
+        channels,
+        header,
+        path,
+        current,
+        frequency,
+        amplitude,
+        displacement_sign,
+        force_sign,
+        units,
+        check,
+    )
 
 
 def read_record(path: str | Path, **options: object) -> TestRecord:
@@ -472,9 +490,7 @@ def read_record(path: str | Path, **options: object) -> TestRecord:
     raise InputError("record file type", suffix or "(none)", ".csv, .txt, .dat or .mat", str(path))
 
 
-def read_records(
-    paths: list[str | Path] | tuple[str | Path, ...], **options: object
-) -> list[TestRecord]:
+def read_records(paths: Sequence[str | Path], **options: object) -> list[TestRecord]:
     """Read several records; a folder stands for all ``.csv`` and ``.mat`` files in it."""
     files: list[Path] = []
     for entry in paths:
