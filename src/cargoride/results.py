@@ -20,8 +20,10 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -94,7 +96,7 @@ def build_dataset(
     item_rows: np.ndarray,
     item_names: list[str],
     static_tyre_load: np.ndarray,
-    attrs: dict[str, object],
+    attrs: Mapping[str, Any],
 ) -> xr.Dataset:
     """Assemble the result Dataset from the integrator's arrays."""
     data: dict[str, tuple] = {}

@@ -29,6 +29,7 @@ Files are data only (``tomllib``); paths inside a scenario are relative to the s
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import tomllib
 from pathlib import Path
@@ -144,6 +145,8 @@ class SolverSpec(_Strict):
     atol_scale: float = 1.0
     max_step: float | None = None
     first_step: float = 1e-4
+    divergence_limit: float = 1e3
+    max_steps: int = 50_000_000
 
 
 class Scenario(_Strict):
@@ -247,7 +250,7 @@ def build_configuration(spec: VehicleSpec, damper: SpencerDamper) -> TruckConfig
 
 
 def _override(cls: type, base: Any, changes: dict[str, Any], where: str) -> Any:
-    names = set(cls.__dataclass_fields__) - {"dampers"}
+    names = {f.name for f in dataclasses.fields(cls)} - {"dampers"}
     for key in changes:
         if key not in names:
             raise UnknownNameError(f"{where} key", key, names)

@@ -71,6 +71,11 @@ class SolverOptions:
             raise UnknownNameError("solver.rhs", self.rhs, ("compiled", "numpy"))
 
     def step_limit(self, shortest_feature: float) -> float:
+        """The longest step [s]: ``max_step`` as given for fixed steps, else capped."""
+        if self.fixed_step:
+            if self.max_step is None:
+                raise InputError("solver.max_step", None, "a step [s] when fixed_step is set")
+            return self.max_step
         limit = min(5e-3, 0.25 * shortest_feature)
         return limit if self.max_step is None else min(self.max_step, limit)
 

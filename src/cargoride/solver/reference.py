@@ -86,7 +86,7 @@ def numpy_rhs(t: float, x: np.ndarray, model: dict) -> np.ndarray:
     return np.concatenate([v, acc, y_dot, z_dot, u_dot])
 
 
-def compiled_rhs(system: tuple) -> Callable[[float, np.ndarray], np.ndarray]:
+def compiled_rhs(system: np.ndarray) -> Callable[[float, np.ndarray], np.ndarray]:
     """The compiled right-hand side wrapped as ``f(t, x) -> dx/dt`` for scipy."""
     work = new_work()
 
@@ -99,7 +99,7 @@ def compiled_rhs(system: tuple) -> Callable[[float, np.ndarray], np.ndarray]:
 
 
 def solve_scipy(
-    system: tuple,
+    system: np.ndarray,
     x0: np.ndarray,
     t_out: np.ndarray,
     t_end: float,
@@ -115,6 +115,7 @@ def solve_scipy(
     ``rhs_kind`` is ``"compiled"`` (the numba kernel) or ``"numpy"`` (:func:`numpy_rhs`).
     Returns an object with ``t``, ``y`` (n_state, n_out), ``nfev``, ``status``, ``message``.
     """
+    f: Callable[[float, np.ndarray], np.ndarray]
     if rhs_kind == "numpy":
         model = unpack_system(system)
 

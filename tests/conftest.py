@@ -1,0 +1,23 @@
+"""Shared fixtures: the paper configurations and a linear-dashpot variant for closed forms."""
+
+from __future__ import annotations
+
+import pytest
+
+from cargoride.damper.spencer import CurrentLaw, SpencerDamper
+from cargoride.presets.paper import paper_configuration
+
+
+def dashpot(c: float) -> SpencerDamper:
+    """A linear dashpot of ``c`` [N s/m] in the damper's place (closed-form tests)."""
+    return SpencerDamper(kind="dashpot", c0=CurrentLaw.constant(c), provenance="test dashpot")
+
+
+@pytest.fixture(scope="session")
+def paper_a():
+    return paper_configuration("A", "paper-table3")
+
+
+@pytest.fixture(scope="session")
+def paper_a_layout():
+    return paper_configuration("A", "layout")

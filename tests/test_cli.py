@@ -1,0 +1,63 @@
+"""The command line: outputs, exit codes (0 ok, 2 bad input, 1 failed run), no tracebacks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from cargoride.cli import app
+
+runner = CliRunner()
+
+
+def scenario_file(tmp_path: Path, extra: str = "") -> Path:
+    path = tmp_path / "s.toml"
+    path.write_text(
+        'name = "cli test"\nduration = 1.5\nsample_rate = 200.0\ncurrent = 0.5\n'
+        + extra
+        + '[road]\ntype = "bump"\n'
+    )
+    return path
+
+
+def test_run_writes_outputs(tmp_path):
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["run", str(scenario_file(tmp_path)), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    for name in ("results.nc", "summary.csv", "time_history.png", "spectrum.png"):
+        assert (out / name).is_file()
+    assert "peak_z_p" in (out / "summary.csv").read_text()
+    again = runner.invoke(app, ["run", str(scenario_file(tmp_path)), "-o", str(out)])
+    assert again.exit_code == 2
+    assert "--overwrite" in again.output
+    forced = runner.invoke(
+        app, ["run", str(scenario_file(tmp_path)), "-o", str(out), "--overwrite", "--no-plots"]
+    )
+    assert forced.exit_code == 0
+
+
+def test_bad_input_exit_code_two(tmp_path):
+    path = scenario_file(tmp_path, "durration = 3\n")
+    result = runner.invoke(app, ["run", str(path), "-o", str(tmp_path / "o")])
+    assert result.exit_code == 2
+    assert "durration" in result.output and "Traceback" not in result.output
+
+
+def test_failed_run_exit_code_one_keeps_partial(tmp_path):
+    path = scenario_file(tmp_path)
+    path.write_text(path.read_text() + "[solver]\nmax_steps = 50\n")
+    out = tmp_path / "o"
+    result = runner.invoke(app, ["run", str(path), "-o", str(out)])
+    assert result.exit_code == 1
+    assert "maximum number of steps" in result.output and "Traceback" not in result.output
+    assert (out / "results.partial.nc").is_file()
+
+
+def test_presets_and_modes(tmp_path):
+    result = runner.invoke(app, ["presets"])
+    assert result.exit_code == 0
+    assert "paper-prototype" in result.output and "spencer1997" in result.output
+    modes = runner.invoke(app, ["modes", str(scenario_file(tmp_path))])
+    assert modes.exit_code == 0
+    assert "secondary_fl" in modes.output

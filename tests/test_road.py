@@ -1,0 +1,160 @@
+"""Road inputs (MODEL.md §3) and the ISO 8608 generator (REFERENCES.md R2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from cargoride.errors import InputError, UnknownNameError
+from cargoride.road import (
+    ISO_BAND,
+    ISO_N0,
+    BumpRoad,
+    FourPostRig,
+    HarmonicRoad,
+    ISO8608Road,
+    MeasuredRoad,
+    iso8608_gd0,
+    iso8608_profile,
+)
+
+WHEELBASE = 3.8
+
+
+def test_gd0_from_k_and_class():
+    """R2: k gives 2^(2k-1) 1e-6 m^3, the class upper limits; letters the geometric means."""
+    assert iso8608_gd0(k=7) == pytest.approx(8192e-6)
+    assert iso8608_gd0(k=3) == pytest.approx(32e-6)  # upper limit of A
+    assert iso8608_gd0("A") == pytest.approx(16e-6)
+    assert iso8608_gd0("H") == pytest.approx(262144e-6)
+    with pytest.raises(UnknownNameError, match="road.class"):
+        iso8608_gd0("Z")
+    with pytest.raises(InputError):
+        iso8608_gd0()
+
+
+@pytest.mark.parametrize("letter, rms_mm", [("A", 3.81), ("C", 15.23), ("E", 60.9)])
+def test_iso_variance_matches_closed_form(letter, rms_mm):
+    """R2: sigma^2 = Gd(n0) n0^2 (1/n1 - 1/n2); RMS over 0.011..2.83 cycles/m tabulated."""
+    gd0 = iso8608_gd0(letter)
+    expected = gd0 * ISO_N0**2 * (1 / ISO_BAND[0] - 1 / ISO_BAND[1])
+    variances = [np.var(iso8608_profile(500.0, gd0, seed)[1], axis=1) for seed in range(8)]
+    assert np.mean(variances) == pytest.approx(expected, rel=0.05)
+    assert np.sqrt(expected) * 1000 == pytest.approx(rms_mm, rel=2e-3)
+
+
+def test_iso_periodogram_slope_minus_two():
+    """Gd(n) ~ n^-2 (waviness 2): the fitted log-log slope of a Welch estimate is -2 +- 0.1."""
+    spacing = 0.02
+    slopes = []
+    for seed in range(4):
+        _, h = iso8608_profile(2000.0, iso8608_gd0(k=7), seed, spacing=spacing)
+        n, psd = scipy.signal.welch(h[0], fs=1 / spacing, nperseg=8192)
+        band = (n > 0.05) & (n < 2.0)
+        slopes.append(np.polyfit(np.log(n[band]), np.log(psd[band]), 1)[0])
+    assert np.mean(slopes) == pytest.approx(-2.0, abs=0.1)
+
+
+def test_iso_psd_level_at_n0():
+    """The one-sided PSD at n0 equals Gd(n0) (within the Welch estimate's scatter)."""
+    spacing = 0.02
+    gd0 = iso8608_gd0(k=7)
+    levels = []
+    for seed in range(6):
+        _, h = iso8608_profile(2000.0, gd0, seed, spacing=spacing)
+        n, psd = scipy.signal.welch(h[1], fs=1 / spacing, nperseg=8192)
+        band = (n > 0.05) & (n < 1.0)
+        levels.append(np.exp(np.mean(np.log(psd[band] * (n[band] / ISO_N0) ** 2))))
+    assert np.mean(levels) == pytest.approx(gd0, rel=0.1)
+
+
+def test_iso_seed_reproducible_and_tracks_independent():
+    a = iso8608_profile(300.0, 1e-3, seed=3)[1]
+    b = iso8608_profile(300.0, 1e-3, seed=3)[1]
+    c = iso8608_profile(300.0, 1e-3, seed=4)[1]
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(a, c)
+    # slopes are nearly white (PSD ~ n^0), so their sample correlation is a sharp test
+    assert abs(np.corrcoef(np.diff(a[0]), np.diff(a[1]))[0, 1]) < 0.05
+    same = iso8608_profile(300.0, 1e-3, seed=3, coherence="identical")[1]
+    np.testing.assert_array_equal(same[0], same[1])
+
+
+def test_rear_wheels_see_the_road_wheelbase_later():
+    """MODEL.md §3: rear wheels see h(V t - wheelbase)."""
+    road = BumpRoad(height=0.15, length=1.2, speed=1.5, distance=1.0).compile(WHEELBASE, 10.0)
+    t = np.linspace(0, 10, 20001)
+    h, hd = road.heights(t)
+    front_peak = t[np.argmax(h[:, 0])]
+    rear_peak = t[np.argmax(h[:, 2])]
+    assert front_peak == pytest.approx((1.0 + 0.6) / 1.5, abs=1e-3)
+    assert rear_peak - front_peak == pytest.approx(WHEELBASE / 1.5, abs=1e-3)
+    assert h.max() == pytest.approx(0.15, rel=1e-6)
+    np.testing.assert_array_equal(h[:, 0], h[:, 1])  # left = right on a bump
+    assert set(np.round(road.breakpoints, 9)) == {
+        round(x, 9) for x in (1.0 / 1.5, 2.2 / 1.5, 4.8 / 1.5, 6.0 / 1.5)
+    }
+    # rates are the time derivative of the heights
+    smooth = np.min(np.abs(t[:, None] - road.breakpoints[None, :]), axis=1) > 1e-3
+    np.testing.assert_allclose(np.gradient(h[:, 0], t)[smooth], hd[smooth, 0], atol=2e-3)
+
+
+def test_harmonic_and_four_post():
+    road = HarmonicRoad(height=0.1, wavelength=5.0, speed=4.0).compile(WHEELBASE, 5.0)
+    t = np.array([0.3125])  # a quarter wavelength: 1.25 m at 4 m/s
+    h, _ = road.heights(t)
+    assert h[0, 0] == pytest.approx(0.1)
+    assert h[0, 2] == pytest.approx(0.1 * np.sin(2 * np.pi * (1.25 - WHEELBASE) / 5.0))
+    rig = FourPostRig(amplitude=0.01, frequency=2.0).compile(WHEELBASE, 5.0)
+    h, hd = rig.heights(np.array([0.125]))
+    np.testing.assert_allclose(h, 0.01)
+    np.testing.assert_allclose(hd, 0.0, atol=1e-12)
+
+
+def test_iso_road_spline_reproduces_profile():
+    iso = ISO8608Road(k=7, speed=12.0, seed=2, fade_in=0.0)
+    compiled = iso.compile(WHEELBASE, 10.0)
+    s, h = iso.profile(12.0 * 10 + WHEELBASE + 4 * iso.spacing)
+    t = (s[10:-10] - WHEELBASE) / 12.0  # front wheel position is s - wheelbase on the grid
+    heights, _ = compiled.heights(t[(t >= 0) & (t <= 10)])
+    expected = h[0, 10:-10][(t >= 0) & (t <= 10)]
+    np.testing.assert_allclose(heights[:, 0], expected, atol=1e-12)
+
+
+def test_measured_road_from_csv(tmp_path):
+    path = tmp_path / "profile.csv"
+    s = np.linspace(0, 50, 501)
+    rows = ["distance,left,right"] + [f"{x},{0.01 * np.sin(x)},{-0.01 * np.sin(x)}" for x in s]
+    path.write_text("\n".join(rows))
+    road = MeasuredRoad.from_csv(path, speed=5.0)
+    compiled = road.compile(WHEELBASE, 5.0)
+    h, _ = compiled.heights(np.array([1.0]))
+    x_front = WHEELBASE + 5.0
+    assert h[0, 0] == pytest.approx(0.01 * np.sin(x_front), abs=1e-6)
+    assert h[0, 1] == pytest.approx(-0.01 * np.sin(x_front), abs=1e-6)
+    assert h[0, 2] == pytest.approx(0.01 * np.sin(5.0), abs=1e-6)
+    with pytest.raises(InputError, match="profile length"):
+        road.compile(WHEELBASE, 20.0)
+
+
+def test_measured_road_rejects_bad_rows(tmp_path):
+    path = tmp_path / "bad.csv"
+    path.write_text("distance,left,right\n0,0,0\n1,0,0\n0.5,0,0\n2,0,0\n")
+    with pytest.raises(InputError, match="increasing"):
+        MeasuredRoad.from_csv(path)
+    path.write_text("0,0,0\n1,nan,0\n2,0,0\n3,0,0\n")
+    with pytest.raises(InputError, match="left"):
+        MeasuredRoad.from_csv(path)
+    path.write_text("0,0\n")
+    with pytest.raises(InputError, match="three"):
+        MeasuredRoad.from_csv(path)
+
+
+def test_road_parameters_validated():
+    with pytest.raises(InputError, match="road.speed"):
+        BumpRoad(speed=0.0)
+    with pytest.raises(InputError, match="road.height"):
+        HarmonicRoad(height=-1.0)
+    with pytest.raises(InputError, match="road.k"):
+        ISO8608Road(k=40.0)

@@ -1,0 +1,176 @@
+"""The compiled integrator and right-hand side against references (REFERENCES.md R3, scipy)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cargoride.errors import SimulationError
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road
+from cargoride.simulate import SolverOptions, simulate
+from cargoride.solver.kernel import N_STATE, new_work, rhs
+from cargoride.solver.reference import numpy_rhs
+from cargoride.solver.system import pack_system, unpack_system
+from cargoride.vehicle import build_model
+from tests.conftest import dashpot
+
+CHANNELS = ("z_p", "theta_p", "phi_p", "z_c", "theta_c", "phi_c")
+
+
+def relative_error(result, reference) -> float:
+    """max |x - x_ref| / max |x_ref| over the body coordinates that move."""
+    errors = []
+    for c in CHANNELS:
+        scale = float(np.max(np.abs(reference.data[c].values)))
+        if scale > 0:
+            errors.append(float(np.max(np.abs(result.data[c].values - reference.data[c].values))))
+            errors[-1] /= scale
+    return max(errors)
+
+
+@pytest.mark.parametrize("road", [BumpRoad(), ISO8608Road(seed=5), HarmonicRoad()])
+def test_compiled_rhs_equals_numpy_rhs(road, paper_a):
+    """The compiled kernel and the independent numpy version of MODEL.md agree."""
+    model = build_model(paper_a)
+    system = pack_system(model, road.compile(model.wheelbase, 10.0), np.full(4, 0.7))
+    unpacked = unpack_system(system)
+    rng = np.random.default_rng(0)
+    work = new_work()
+    for _ in range(20):
+        x = rng.normal(scale=0.02, size=N_STATE)
+        x[28:32] = 0.7
+        t = rng.uniform(0, 10)
+        dx = np.empty(N_STATE)
+        rhs(t, x, dx, system, work)
+        np.testing.assert_allclose(dx, numpy_rhs(t, x, unpacked), rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize(
+    "road, duration", [(BumpRoad(), 5.0), (ISO8608Road(k=7, speed=12.0, seed=1), 3.0)]
+)
+def test_dopri5_matches_radau_reference(road, duration, paper_a):
+    """Default tolerances: relative error <= 1e-5 against scipy Radau at rtol 1e-10."""
+    reference = simulate(
+        paper_a,
+        road,
+        0.5,
+        duration,
+        solver=SolverOptions(method="scipy-Radau", rtol=1e-10, atol_scale=1e-2),
+    )
+    result = simulate(paper_a, road, 0.5, duration)
+    assert result.ok and reference.ok
+    assert relative_error(result, reference) <= 1e-5
+
+
+def test_observed_order_of_convergence():
+    """Fixed steps on a smooth problem (dashpots, harmonic road): error ~ h^5 (DP5)."""
+    config = paper_configuration("C", "layout", damper=dashpot(3000.0))
+    road = HarmonicRoad(height=0.05, wavelength=5.0, speed=4.0)
+
+    def run(h):
+        return simulate(config, road, 0.0, 2.0, 100.0, SolverOptions(fixed_step=True, max_step=h))
+
+    reference = run(2.5e-4)
+    steps = np.array([1.6e-2, 8e-3, 4e-3])
+    errors = np.array([relative_error(run(h), reference) for h in steps])
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert 4.5 < order < 5.6
+
+
+def test_steady_state_matches_frequency_response():
+    """REFERENCES.md R3: a harmonic four-post input run to steady state matches
+    ``(K - w^2 M + i w C)^-1 B`` (MR dampers replaced by linear dashpots), to 1e-4."""
+    c = 2500.0
+    config = paper_configuration("A", "layout", damper=dashpot(c))
+    model = build_model(config)
+    amplitude = 0.01
+    for frequency in (0.7, 1.6, 4.0):
+        periods = 4
+        duration = 30.0
+        result = simulate(
+            model,
+            FourPostRig(amplitude, frequency),
+            0.0,
+            duration,
+            400.0,
+            SolverOptions(rtol=1e-10),
+        )
+        t = result.data.time.values
+        last = t >= duration - periods / frequency
+        w = 2 * np.pi * frequency
+        basis = np.column_stack([np.sin(w * t[last]), np.cos(w * t[last])])
+        expected = model.frequency_response(np.array([frequency]), damper_damping=c)[0]
+        for i, name in enumerate(
+            ("z_fl", "z_rr", "z_c", "theta_c", "phi_c", "z_p", "theta_p", "phi_p"), start=0
+        ):
+            index = (
+                "z_fl",
+                "z_fr",
+                "z_rl",
+                "z_rr",
+                "z_c",
+                "theta_c",
+                "phi_c",
+                "z_p",
+                "theta_p",
+                "phi_p",
+            ).index(name)
+            coef, *_ = np.linalg.lstsq(basis, result.data[name].values[last], rcond=None)
+            simulated = (coef[0] + 1j * coef[1]) / amplitude  # sin -> e^{iwt} of Im part
+            # r = R sin(wt) = Im(R e^{iwt}): response Im(H R e^{iwt}) = |H| R sin(wt + arg H)
+            linear = expected[index]
+            scale = np.max(np.abs(expected[[4, 7]]))  # heave amplitudes set the scale
+            assert abs(simulated - linear) <= 1e-4 * max(abs(linear), 0.05 * scale), (
+                frequency,
+                name,
+                i,
+            )
+
+
+def test_symmetric_layout_on_symmetric_road_gives_zero_roll():
+    config = paper_configuration("C", "layout")
+    result = simulate(config, BumpRoad(), 1.0, 6.0)
+    assert np.max(np.abs(result.data.phi_p.values)) < 1e-12
+    assert np.max(np.abs(result.data.phi_c.values)) < 1e-12
+    assert np.max(np.abs(result.data.theta_p.values)) > 1e-3  # pitch is excited
+
+
+def test_failure_stops_with_time_state_and_partial_result(paper_a):
+    with pytest.raises(SimulationError) as caught:
+        simulate(paper_a, BumpRoad(), 0.0, 6.0, solver=SolverOptions(divergence_limit=0.02))
+    error = caught.value
+    assert 0.5 < error.time < 6.0
+    assert error.state.startswith(("q:", "v:"))
+    partial = error.partial
+    assert partial.data.attrs["status"] == "failed"
+    assert "state" in partial.data.attrs["message"]
+    assert 0 < partial.data.time.size < 6001
+    assert np.all(np.isfinite(partial.data.z_p.values))
+    kept = simulate(
+        paper_a, BumpRoad(), 0.5, 6.0, solver=SolverOptions(divergence_limit=0.02), throw=False
+    )
+    assert not kept.ok
+
+
+def test_non_finite_parameters_stop_cleanly(paper_a):
+    """A step size that underflows is reported, not returned as NaN."""
+    result = simulate(
+        paper_a,
+        ISO8608Road(road_class="H", speed=30.0),
+        0.0,
+        2.0,
+        solver=SolverOptions(max_steps=50),
+        throw=False,
+    )
+    assert not result.ok
+    assert "maximum number of steps" in result.message
+
+
+def test_max_step_below_shortest_feature():
+    options = SolverOptions()
+    road = BumpRoad(length=0.05, speed=10.0).compile(3.8, 2.0)
+    assert options.step_limit(road.shortest_feature) <= 0.25 * 0.05 / 10.0
+    result = simulate(paper_configuration("A"), BumpRoad(length=0.05, speed=10.0), 0.0, 2.0)
+    assert result.data.attrs["max_step_taken"] <= 0.25 * 0.05 / 10.0 + 1e-15
+    assert np.max(np.abs(result.data.road_height.values)) > 0.14  # the bump was seen
