@@ -1,0 +1,17 @@
+"""Studies: grids of scenarios run as one batch (runner), where they run (executors), the
+paper study (paper) and user-defined sweeps (sweep)."""
+
+from cargoride.studies.executors import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor
+from cargoride.studies.runner import Axis, Study, StudyResult, run_cases, run_study
+
+__all__ = [
+    "Axis",
+    "DaskExecutor",
+    "ProcessExecutor",
+    "SerialExecutor",
+    "Study",
+    "StudyResult",
+    "make_executor",
+    "run_cases",
+    "run_study",
+]

@@ -1,0 +1,559 @@
+"""The study runner: a grid of scenarios run as one batch, resumable, on any executor.
+
+A *study* is a base scenario (a dict of the schema of :mod:`cargoride.scenario`) and a list of
+:class:`Axis` objects; every combination of one value per axis is a *case*: the base scenario
+with each axis's patch applied, plus its grid coordinates. Cases are independent; each runs
+with ``throw=False``, so a failed case is recorded with its message and the study goes on.
+
+Each finished case is written at once to the study's case folder (``<id>.json``, with the time
+histories it keeps in ``<id>.npz``, both written atomically, the JSON last), where ``id`` is a
+hash of the case's scenario and outputs. A run with ``resume=True`` loads the cases already
+there and runs only the others, so an interrupted study loses nothing. The results are
+assembled by case id, never by order of completion, so every executor and every resumed run
+gives bit-identical results.
+
+The study's result is an xarray Dataset with one dimension per axis: every metric of
+:func:`cargoride.metrics.summary` (peak and RMS of pallet heave, pitch, roll, item
+accelerations, damper stroke and force), the steady-state heave amplitude and transmissibility
+of four-post cases, ``status``, ``message`` and ``warnings`` of each case, and the time
+histories the study asks for over an extra ``time`` dimension.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from cargoride import __version__
+from cargoride.errors import InputError
+from cargoride.studies.executors import Executor, SerialExecutor
+
+HISTORY_UNITS = {"z_p": "m", "theta_p": "rad", "phi_p": "rad", "z_c": "m", "theta_c": "rad",
+                 "phi_c": "rad"}  # fmt: skip
+STEADY_PERIODS = 10
+"""Whole periods of a four-post run the steady-state sine is fitted over (the last ones)."""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One dimension of a study grid.
+
+    Parameters
+    ----------
+    name : dimension name in the result Dataset.
+    values : coordinate values (numbers or strings), one per grid point.
+    patches : for each value, the change it makes to the base scenario (a nested dict merged
+        into it; a road dict of another ``type`` replaces the road).
+    attrs : coordinate attributes (``units``, ``long_name``).
+    """
+
+    name: str
+    values: tuple[Any, ...]
+    patches: tuple[dict[str, Any], ...]
+    attrs: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if len(self.values) != len(self.patches) or not self.values:
+            raise InputError(f"axis {self.name!r}", len(self.values), "one patch per value, >= 1")
+        if len(set(self.values)) != len(self.values):
+            raise InputError(f"axis {self.name!r} values", list(self.values), "distinct values")
+
+    @classmethod
+    def over(
+        cls,
+        name: str,
+        path: str,
+        values: Iterable[Any],
+        units: str | None = None,
+        long_name: str | None = None,
+        labels: Iterable[Any] | None = None,
+    ) -> Axis:
+        """An axis setting the scenario field ``path`` (dotted: ``"road.seed"``) to each value.
+
+        ``labels`` are the coordinate values (default: the values themselves; needed when the
+        values are dicts).
+        """
+        values = list(values)
+        coords = list(labels) if labels is not None else values
+        if any(isinstance(v, dict | list) for v in coords):
+            raise InputError(f"axis {name!r}", coords, "scalar labels for dict or list values")
+        attrs = {"field": path}
+        if units:
+            attrs["units"] = units
+        if long_name:
+            attrs["long_name"] = long_name
+        patches = tuple(nested(path, value) for value in values)
+        return cls(name, tuple(_plain(c) for c in coords), patches, attrs)
+
+    @classmethod
+    def choices(
+        cls,
+        name: str,
+        patches: dict[Any, dict[str, Any]],
+        units: str | None = None,
+        long_name: str | None = None,
+    ) -> Axis:
+        """An axis of named patches: ``{"bump": {"road": {...}, "duration": 8.0}, ...}``."""
+        attrs = {}
+        if units:
+            attrs["units"] = units
+        if long_name:
+            attrs["long_name"] = long_name
+        return cls(name, tuple(patches), tuple(patches.values()), attrs)
+
+
+def nested(path: str, value: Any) -> dict[str, Any]:
+    """``nested("road.seed", 3) == {"road": {"seed": 3}}``."""
+    keys = [k for k in path.split(".") if k]
+    if not keys:
+        raise InputError("axis field", path, "a dotted scenario field such as 'road.seed'")
+    out: Any = value
+    for key in reversed(keys):
+        out = {key: out}
+    return dict(out)
+
+
+def merge(base: dict[str, Any], patch: dict[str, Any]) -> dict[str, Any]:
+    """Deep-merge ``patch`` into a copy of ``base``; a dict with another ``type`` replaces."""
+    out = copy.deepcopy(base)
+    for key, value in patch.items():
+        old = out.get(key)
+        if isinstance(value, dict) and isinstance(old, dict):
+            replaces = "type" in value and value.get("type") != old.get("type")
+            out[key] = copy.deepcopy(value) if replaces else merge(old, value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _plain(value: Any) -> Any:
+    return value.item() if isinstance(value, np.generic) else value
+
+
+@dataclass(frozen=True)
+class Study:
+    """A grid of scenarios (see the module docstring).
+
+    Parameters
+    ----------
+    name : study name (the Dataset's ``study`` attribute and its file name).
+    base : the base scenario (the schema of :mod:`cargoride.scenario`).
+    axes : the grid's dimensions, outermost first.
+    history : channels whose time histories the study keeps (``z_p``, ``theta_p``, ...).
+    description : one line for reports.
+    """
+
+    name: str
+    base: dict[str, Any]
+    axes: tuple[Axis, ...]
+    history: tuple[str, ...] = ()
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        names = [a.name for a in self.axes]
+        if len(set(names)) != len(names):
+            raise InputError(f"study {self.name!r} axes", names, "distinct axis names")
+        unknown = [c for c in self.history if c not in HISTORY_UNITS]
+        if unknown:
+            raise InputError("history", unknown, f"channels among {', '.join(HISTORY_UNITS)}")
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(a.values) for a in self.axes)
+
+    def cases(self) -> list[dict[str, Any]]:
+        """Every case of the grid in C order: ``{"id", "study", "coords", "scenario", ...}``."""
+        out = []
+        for combination in itertools.product(*(range(len(a.values)) for a in self.axes)):
+            scenario = copy.deepcopy(self.base)
+            coords = {}
+            for axis, k in zip(self.axes, combination, strict=True):
+                scenario = merge(scenario, axis.patches[k])
+                coords[axis.name] = axis.values[k]
+            out.append(make_case(scenario, self.history, study=self.name, coords=coords))
+        return out
+
+    def assemble(self, outputs: dict[str, dict[str, Any]]) -> xr.Dataset:
+        """The study Dataset from the outputs of its cases (by case id; missing cases NaN)."""
+        cases = self.cases()
+        shape = self.shape
+        results = [outputs.get(case["id"]) for case in cases]
+        names: list[str] = []
+        for result in results:
+            for key in (result or {}).get("metrics", {}):
+                if key not in names:
+                    names.append(key)
+        data: dict[str, Any] = {}
+        for key in names:
+            values = np.array(
+                [np.nan if r is None else r["metrics"].get(key, np.nan) for r in results],
+                dtype=float,
+            ).reshape(shape)
+            data[key] = (self.dims, values, metric_attrs(key))
+        for key, missing in (("status", "missing"), ("message", "not run")):
+            values = np.array([missing if r is None else r[key] for r in results], dtype=object)
+            data[key] = (self.dims, values.reshape(shape), {"long_name": f"case {key}"})
+        warnings = ["" if r is None else "; ".join(r["warnings"]) for r in results]
+        data["warnings"] = (
+            self.dims,
+            np.array(warnings, dtype=object).reshape(shape),
+            {"long_name": "simulation warnings (damper stroke, tyre lift-off)"},
+        )
+        coords: dict[str, Any] = {
+            a.name: (a.name, list(a.values), dict(a.attrs)) for a in self.axes
+        }
+        histories = [r["history"] for r in results if r is not None and r.get("history")]
+        if self.history and histories:
+            longest = max(histories, key=lambda h: h["time"].size)
+            t = longest["time"]
+            coords["time"] = ("time", t, {"units": "s", "long_name": "time"})
+            for channel in self.history:
+                values = np.full((len(results), t.size), np.nan)
+                for i, r in enumerate(results):
+                    if r is not None and r.get("history"):
+                        series = r["history"][channel]
+                        values[i, : series.size] = series
+                data[channel] = (
+                    (*self.dims, "time"),
+                    values.reshape((*shape, t.size)),
+                    {"units": HISTORY_UNITS[channel], "long_name": f"{channel} time history"},
+                )
+        attrs = {
+            "study": self.name,
+            "description": self.description,
+            "base_scenario": json.dumps(self.base, sort_keys=True),
+            "axes": json.dumps(
+                {a.name: dict(zip(map(str, a.values), a.patches, strict=True)) for a in self.axes}
+            ),
+            "cargoride_version": __version__,
+        }
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    @property
+    def dims(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.axes)
+
+
+def make_case(
+    scenario: dict[str, Any],
+    history: Sequence[str] = (),
+    study: str = "",
+    coords: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """A case dict; its ``id`` hashes what determines its outputs (scenario and history)."""
+    key = json.dumps({"scenario": scenario, "history": list(history)}, sort_keys=True)
+    return {
+        "id": hashlib.sha256(key.encode()).hexdigest()[:20],
+        "study": study,
+        "coords": dict(coords or {}),
+        "scenario": scenario,
+        "history": list(history),
+    }
+
+
+def metric_attrs(name: str) -> dict[str, str]:
+    """Units and a long name of a metric from its name (``peak_z_p`` -> m)."""
+    if name.startswith("transmissibility") or name.startswith("steady_change"):
+        units = "1"
+    elif name.startswith("heave_phase"):
+        units = "rad"
+    elif "acc" in name:
+        units = "m/s^2"
+    elif name.endswith("force"):
+        units = "N"
+    elif "theta" in name or "phi" in name:
+        units = "rad"
+    else:
+        units = "m"
+    long = name.replace("_", " ")
+    return {"units": units, "long_name": long}
+
+
+def steady_sine(
+    time_s: np.ndarray, signal: np.ndarray, frequency: float, periods: int = STEADY_PERIODS
+) -> tuple[float, float, float]:
+    """Fit ``a + b sin(w t) + c cos(w t)`` over the last whole ``periods`` of a record.
+
+    Parameters
+    ----------
+    time_s : sample times. [s]
+    signal : the record. [any unit]
+    frequency : the drive frequency. [Hz]
+    periods : whole periods fitted, counted back from the end. [-]
+
+    Returns
+    -------
+    ``(amplitude, phase, change)``: amplitude [signal unit] and phase [rad] of the fitted sine
+    (``amplitude sin(w t + phase)``), and the relative change of the amplitude from the
+    ``periods`` periods before (NaN if the record is shorter): a check of steady state.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 20, 0.01)
+    >>> round(steady_sine(t, 0.3 * np.sin(2 * np.pi * t + 0.5), 1.0)[0], 6)
+    0.3
+    """
+
+    def fit(end: float) -> tuple[float, float] | None:
+        start = end - periods / frequency
+        keep = (time_s >= start - 1e-9) & (time_s <= end + 1e-9)
+        if start < time_s[0] - 1e-9 or np.count_nonzero(keep) < 4:
+            return None
+        w = 2.0 * np.pi * frequency * time_s[keep]
+        basis = np.column_stack([np.ones_like(w), np.sin(w), np.cos(w)])
+        (_, b, c), *_ = np.linalg.lstsq(basis, signal[keep], rcond=None)
+        return float(np.hypot(b, c)), float(np.arctan2(c, b))
+
+    end = float(time_s[-1])
+    last = fit(end)
+    if last is None:
+        return math.nan, math.nan, math.nan
+    before = fit(end - periods / frequency)
+    change = math.nan if before is None else abs(last[0] - before[0]) / max(last[0], 1e-300)
+    return last[0], last[1], change
+
+
+def run_case(case: dict[str, Any]) -> dict[str, Any]:
+    """Simulate one case (``throw=False``); any error is recorded, never raised."""
+    from cargoride.metrics import summary
+    from cargoride.scenario import scenario_from_dict
+
+    start = time.perf_counter()
+    output: dict[str, Any] = {
+        "id": case["id"],
+        "study": case.get("study", ""),
+        "coords": case.get("coords", {}),
+        "status": "failed",
+        "message": "",
+        "warnings": [],
+        "metrics": {},
+        "history": {},
+    }
+    try:
+        scenario = scenario_from_dict(case["scenario"], source=f"case {case['id']}")
+        result = scenario.run(throw=False)
+        data = result.data
+        output["status"] = "success" if result.ok else "failed"
+        output["message"] = result.message
+        output["warnings"] = result.warnings
+        if data.time.size:
+            metrics = summary(data)
+            road = scenario.road
+            if road.type == "four-post":
+                amplitude, phase, change = steady_sine(
+                    data.time.to_numpy(), data["z_p"].to_numpy(), road.frequency
+                )
+                metrics["heave_amplitude"] = amplitude
+                metrics["heave_phase"] = phase
+                metrics["transmissibility"] = amplitude / road.amplitude
+                metrics["steady_change"] = change
+            output["metrics"] = metrics
+            if case.get("history"):
+                output["history"] = {"time": data.time.to_numpy()} | {
+                    c: data[c].to_numpy() for c in case["history"]
+                }
+    except Exception as error:  # a failed case is recorded, the study goes on
+        output["message"] = f"{type(error).__name__}: {error}"
+    output["elapsed"] = time.perf_counter() - start
+    return output
+
+
+def run_chunk(chunk: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Run the cases of one chunk in order (the unit of work an executor receives)."""
+    return [run_case(case) for case in chunk]
+
+
+def warm_up() -> None:
+    """Load (or compile) the numba kernel with one tiny simulation."""
+    from cargoride.presets.paper import paper_configuration
+    from cargoride.road import BumpRoad
+    from cargoride.simulate import simulate
+
+    simulate(paper_configuration("A"), BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
+
+
+class CaseStore:
+    """The folder of finished cases: ``<id>.json`` (+ ``<id>.npz`` histories), atomic writes."""
+
+    def __init__(self, folder: str | Path):
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def done(self) -> set[str]:
+        """Ids of the cases already written."""
+        return {p.stem for p in self.folder.glob("*.json")}
+
+    def save(self, output: dict[str, Any]) -> None:
+        """Write one finished case: its histories first, then the JSON that marks it done."""
+        history = output.get("history") or {}
+        if history:
+            _atomic(self.folder / f"{output['id']}.npz", lambda f: np.savez(f, **history))
+        record = {k: v for k, v in output.items() if k != "history"}
+        record["history"] = sorted(history)
+        text = json.dumps(record, default=_jsonable)
+        _atomic(self.folder / f"{output['id']}.json", lambda f: f.write(text.encode()))
+
+    def load(self, case_id: str) -> dict[str, Any]:
+        """Read one finished case back."""
+        record = json.loads((self.folder / f"{case_id}.json").read_text())
+        channels = record.get("history") or []
+        record["history"] = {}
+        if channels:
+            with np.load(self.folder / f"{case_id}.npz") as arrays:
+                record["history"] = {c: arrays[c] for c in channels}
+        return record
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return str(value)
+
+
+def _atomic(path: Path, write: Callable[[Any], Any]) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            write(handle)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+@dataclass
+class RunStats:
+    """What a run did: cases run and loaded, wall time [s], summed case time [s], workers."""
+
+    cases: int = 0
+    ran: int = 0
+    resumed: int = 0
+    failed: int = 0
+    wall_time: float = 0.0
+    case_time: float = 0.0
+    workers: int = 1
+    executor: str = "serial"
+
+    def throughput(self) -> float:
+        """Cases run per second of wall time. [1/s]"""
+        return self.ran / self.wall_time if self.wall_time > 0 else math.nan
+
+
+def run_cases(
+    cases: Sequence[dict[str, Any]],
+    executor: Executor | None = None,
+    folder: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    chunk_size: int | None = None,
+    on_case: Callable[[dict[str, Any]], None] | None = None,
+    description: str = "cases",
+) -> tuple[dict[str, dict[str, Any]], RunStats]:
+    """Run ``cases`` (skipping those already in ``folder`` if ``resume``); outputs by id.
+
+    Parameters
+    ----------
+    cases : case dicts (:meth:`Study.cases`, :func:`make_case`).
+    executor : where the chunks run; default :class:`SerialExecutor`.
+    folder : where every finished case is written; ``None`` keeps them in memory only.
+    resume : load the cases already in ``folder`` instead of running them again.
+    progress : show a rich progress bar.
+    chunk_size : cases per chunk; default about four chunks per worker, at most 16 cases.
+    on_case : called with each finished output after it is written (tests interrupt here).
+    description : label of the progress bar.
+    """
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    executor = executor or SerialExecutor()
+    started = time.perf_counter()
+    unique = {case["id"]: case for case in cases}
+    store = CaseStore(folder) if folder is not None else None
+    outputs: dict[str, dict[str, Any]] = {}
+    stats = RunStats(cases=len(unique), workers=executor.workers, executor=executor.name)
+    if store is not None and resume:
+        for case_id in store.done() & set(unique):
+            outputs[case_id] = store.load(case_id)
+        stats.resumed = len(outputs)
+    pending = [c for c in unique.values() if c["id"] not in outputs]
+    # Longest first (by simulated duration), so that the last chunks to finish are short ones.
+    pending.sort(key=lambda c: -float(c["scenario"].get("duration", 10.0)))
+    size = chunk_size or max(1, min(16, math.ceil(len(pending) / (4 * executor.workers))))
+    chunks = [pending[i : i + size] for i in range(0, len(pending), size)]
+    if chunks and executor.name != "serial":
+        warm_up()  # compile once here (cold cache) so that the workers only load it
+    with Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        disable=not progress,
+    ) as bar:
+        task = bar.add_task(description, total=len(unique), completed=stats.resumed)
+        for _, results in executor.map_chunks(run_chunk, chunks):
+            for output in results:
+                if store is not None:
+                    store.save(output)
+                outputs[output["id"]] = output
+                stats.ran += 1
+                stats.case_time += float(output.get("elapsed", 0.0))
+                bar.advance(task)
+                if on_case is not None:
+                    on_case(output)
+    stats.failed = sum(1 for o in outputs.values() if o["status"] != "success")
+    stats.wall_time = time.perf_counter() - started
+    return outputs, stats
+
+
+@dataclass
+class StudyResult:
+    """A study's Dataset and the statistics of the run that produced it."""
+
+    data: xr.Dataset
+    stats: RunStats
+
+
+def run_study(
+    study: Study,
+    executor: Executor | None = None,
+    folder: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    **options: Any,
+) -> StudyResult:
+    """Run every case of ``study`` and assemble its Dataset (see :func:`run_cases`)."""
+    outputs, stats = run_cases(
+        study.cases(), executor, folder, resume, progress, description=study.name, **options
+    )
+    return StudyResult(study.assemble(outputs), stats)
+
+
+__all__ = [
+    "Axis",
+    "CaseStore",
+    "RunStats",
+    "Study",
+    "StudyResult",
+    "make_case",
+    "merge",
+    "nested",
+    "run_case",
+    "run_chunk",
+    "run_cases",
+    "run_study",
+    "steady_sine",
+]
