@@ -28,7 +28,7 @@ damper_app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 console = Console()
-err_console = Console(stderr=True)
+err_console = Console(stderr=True, soft_wrap=True)
 
 PRESETS = ("paper-prototype", "paper-reference", "spencer1997")
 
@@ -202,6 +202,8 @@ def fit(
     ] = False,
     warmup_cycles: Annotated[float, typer.Option(help="Periods left out at the start.")] = 1.0,
     seed: Annotated[int, typer.Option(help="Seed of the global search.")] = 0,
+    maxiter: Annotated[int, typer.Option(help="Generations of the global search.")] = 40,
+    popsize: Annotated[int, typer.Option(help="Population of the global search, x 6.")] = 8,
     plot: Annotated[
         Path | None, typer.Option(help="Also save measured-vs-model loops (.png/.pdf).")
     ] = None,
@@ -222,6 +224,8 @@ def fit(
         fit_offset=fit_offset,
         warmup_cycles=warmup_cycles,
         seed=seed,
+        maxiter=maxiter,
+        popsize=popsize,
     )
     loaded = read_records(records)
     with Progress(

@@ -611,7 +611,8 @@ def select_law(
 
     ``AICc = m ln(RSS / m) + 2 k + 2 k (k + 1) / (m - k - 1)`` with ``m`` currents and ``k``
     coefficients (plain AIC where ``m - k - 1 <= 0``); a law must stay >= 0 (> 0 for ``c0`` and
-    ``c1``) over 0..``max_current``, and has at most ``m`` coefficients.
+    ``c1``) over 0..``max_current``, and has at most ``m - 1`` coefficients (a law through every
+    point has no residual to judge it by).
     """
     i = np.asarray(currents, dtype=float)
     y = np.asarray(values, dtype=float)
@@ -621,9 +622,9 @@ def select_law(
     floor = (1e-12 * float(np.mean(np.abs(y))) + 1e-300) ** 2 * m
     candidates: list[tuple[str, CurrentLaw]] = [("constant", CurrentLaw.constant(float(y.mean())))]
     if "polynomial" in kinds:
-        for degree in range(1, min(max_degree, m - 1) + 1):
+        for degree in range(1, min(max_degree, m - 2) + 1):
             candidates.append((f"polynomial {degree}", fit_law(i, y, "polynomial", degree)))
-    if "exponential" in kinds and m >= 3:
+    if "exponential" in kinds and m >= 4:
         candidates.append(("exponential", fit_law(i, y, "exponential")))
     scores: dict[str, float] = {}
     best: tuple[float, str, CurrentLaw] | None = None

@@ -125,6 +125,7 @@ class TestRecord:
             if (
                 self.time.size >= 5
                 and np.all(np.isfinite(self.time))
+                and np.all(np.isfinite(self.displacement))
                 and np.all(np.diff(self.time) > 0)
                 and math.isfinite(self.frequency)
                 and self.frequency > 0
