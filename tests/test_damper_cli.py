@@ -79,3 +79,13 @@ def test_design_command(tmp_path):
     assert result.exit_code == 0, result.output
     assert "peak force" in result.output
     assert figure.exists()
+
+
+def test_design_model_on_the_rig(tmp_path):
+    pytest.importorskip("cargoride.damper.design")
+    out = tmp_path / "design_records"
+    result = runner.invoke(
+        damper_app, ["test", "-o", str(out), "--design-model", "--currents", "0,2"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "eqs. (1)-(13)" in (out / "record_0.5Hz_2A.csv").read_text()

@@ -85,3 +85,15 @@ def test_voltage_damper_on_the_rig():
     # REFERENCES.md R1: Spencer's damper, 2.5 Hz, +-1.5 cm; every loop dissipates energy.
     r = run_test(spencer1997(), 2.5, 1.5, sample_rate=1000.0)
     assert np.all(r.check().cycle_energies() > 0)
+
+
+def test_any_force_model_runs_on_the_rig():
+    def viscous(time, displacement, velocity, current):
+        """A 1000 N s/m dashpot."""
+        return 1000.0 * velocity
+
+    r = run_test(viscous, 0.5, 0.0)
+    np.testing.assert_allclose(r.force, 1000.0 * 0.015 * np.pi * np.cos(np.pi * r.time))
+    assert r.metadata["damper"] == "A 1000 N s/m dashpot."
+    with pytest.raises(InputError, match="damper model output"):
+        run_test(lambda t, x, v, i: np.ones(3), 0.5, 0.0)

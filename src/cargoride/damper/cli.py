@@ -82,6 +82,18 @@ def _damper(file: Path | None, preset: str | None) -> SpencerDamper:
     raise UnknownNameError("--preset", str(preset), PRESETS)
 
 
+def _design_model() -> Callable[..., Any]:
+    from cargoride.damper.design import damper_force, paper_geometry
+
+    geometry = paper_geometry()
+
+    def design_model(time: Any, displacement: Any, velocity: Any, current: float) -> Any:
+        """Design model of the paper's damper, seed paper eqs. (1)-(13)."""
+        return damper_force(velocity, current, geometry)
+
+    return design_model
+
+
 def _check_new(path: Path, overwrite: bool, option: str) -> None:
     if path.exists() and not overwrite:
         raise InputError(option, str(path), "a new file; pass --overwrite to replace it")
@@ -147,6 +159,9 @@ def test(
     output: Annotated[Path, typer.Option("--output", "-o", help="Folder for the CSV records.")],
     damper_file: DamperFile = None,
     preset: Preset = "paper-reference",
+    design_model: Annotated[
+        bool, typer.Option("--design-model", help="Test the design model (eqs. 1-13) instead.")
+    ] = False,
     frequencies: Annotated[str, typer.Option(help="Frequencies [Hz], comma-separated.")] = (
         "0.25,0.5"
     ),
@@ -169,7 +184,7 @@ def test(
     """Virtual UTM: sinusoidal tests of a damper, written as CSV files with a metadata header."""
     from cargoride.damper.rig import run_programme, write_records
 
-    model = _damper(damper_file, preset)
+    model: Any = _design_model() if design_model else _damper(damper_file, preset)
     records = run_programme(
         model,
         frequencies=_numbers("--frequencies", frequencies),

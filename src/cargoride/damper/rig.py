@@ -18,8 +18,9 @@ displacement, as for a file) and can be written as CSV with :func:`write_records
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TypeAlias
 
 import numpy as np
 
@@ -32,6 +33,10 @@ from cargoride.damper.spencer import (
     prescribed_motion_force,
 )
 from cargoride.errors import InputError, check_finite, check_non_negative, check_positive
+
+ForceModel: TypeAlias = Callable[[np.ndarray, np.ndarray, np.ndarray, float], np.ndarray]
+"""A damper model as a function ``(time [s], displacement [m], velocity [m/s], current [A])``
+-> force [N] (tension positive), e.g. the design model of :mod:`cargoride.damper.design`."""
 
 PAPER_FREQUENCIES = (0.25, 0.5)
 PAPER_CURRENTS = (0.0, 0.5, 1.0, 1.5, 2.0)
@@ -81,7 +86,7 @@ def stable_substeps(
 
 
 def run_test(
-    damper: SpencerDamper,
+    damper: SpencerDamper | ForceModel,
     frequency: float,
     current: float,
     amplitude: float = PAPER_AMPLITUDE,
@@ -97,7 +102,7 @@ def run_test(
 
     Parameters
     ----------
-    damper : the damper model.
+    damper : the damper model: a Spencer damper, or any :data:`ForceModel` function.
     frequency : excitation frequency. [Hz]
     current : constant coil current. [A]
     amplitude : displacement amplitude. [m]
@@ -124,7 +129,7 @@ def run_test(
     check_finite("force_offset", force_offset)
     check_non_negative("force_delay", force_delay)
     check_non_negative("current", current)
-    if current > damper.max_input:
+    if isinstance(damper, SpencerDamper) and current > damper.max_input:
         raise InputError("current", current, f"0..{damper.max_input} {damper.input_unit}")
     if sample_rate < 20 * frequency:
         raise InputError("sample_rate", sample_rate, f">= {20 * frequency:g} Hz (20 per cycle)")
@@ -134,10 +139,17 @@ def run_test(
     w = 2.0 * np.pi * frequency
     x = amplitude * np.sin(w * t)
     v = amplitude * w * np.cos(w * t)
-    packed = damper.pack()
-    substeps = stable_substeps(packed, current, dt, amplitude * w)
-    command = np.full(n, float(current))
-    force = prescribed_motion_force(packed, t, x, v, command, substeps)
+    if isinstance(damper, SpencerDamper):
+        packed = damper.pack()
+        substeps = stable_substeps(packed, current, dt, amplitude * w)
+        command = np.full(n, float(current))
+        force = prescribed_motion_force(packed, t, x, v, command, substeps)
+        name = damper.provenance or "unnamed Spencer damper"
+    else:
+        force = np.asarray(damper(t, x, v, float(current)), dtype=float)
+        if force.shape != t.shape or not np.all(np.isfinite(force)):
+            raise InputError("damper model output", force.shape, f"{n} finite forces [N]")
+        name = str(getattr(damper, "__doc__", None) or getattr(damper, "__name__", "damper model"))
     if force_delay > 0:
         force = np.interp(t - force_delay, t, force, left=force[0])
     rng = np.random.default_rng(seed)
@@ -147,7 +159,7 @@ def run_test(
     force = force + force_offset
     metadata = {
         "source": "cargoride virtual UTM (cargoride.damper.rig)",
-        "damper": damper.provenance or "unnamed damper",
+        "damper": " ".join(str(name).split()),
         "cycles": f"{cycles:g}",
         "sample_rate": f"{sample_rate:g} Hz",
         "noise_std": f"{std:.6g} N",
@@ -166,7 +178,7 @@ def run_test(
 
 
 def run_programme(
-    damper: SpencerDamper,
+    damper: SpencerDamper | ForceModel,
     frequencies: Sequence[float] = PAPER_FREQUENCIES,
     currents: Sequence[float] = PAPER_CURRENTS,
     seed: int | None = 0,
