@@ -89,3 +89,23 @@ def test_design_model_on_the_rig(tmp_path):
     )
     assert result.exit_code == 0, result.output
     assert "eqs. (1)-(13)" in (out / "record_0.5Hz_2A.csv").read_text()
+
+
+def test_plot_with_column_mapping_and_units(records, tmp_path):
+    source = (records / "record_0.5Hz_1A.csv").read_text()
+    renamed = tmp_path / "utm_0.5Hz_1A.csv"
+    renamed.write_text(source.replace("force [N]", "Load").replace("displacement [mm]", "pos"))
+    result = runner.invoke(
+        damper_app,
+        ["plot", str(renamed), "-o", str(tmp_path / "p.png"), "--column", "force=Load",
+         "--column", "displacement=pos", "--unit", "displacement=mm", "--preset",
+         "paper-reference"],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    nrmse = float(result.output.split("NRMSE")[1].split("%")[0])
+    assert nrmse < 2.0
+    result = runner.invoke(
+        damper_app, ["plot", str(renamed), "-o", str(tmp_path / "q.png"), "--column", "force"]
+    )
+    assert result.exit_code == 2
+    assert "CHANNEL=NAME" in result.output

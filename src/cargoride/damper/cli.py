@@ -60,6 +60,36 @@ def _numbers(option: str, text: str) -> list[float]:
     return values
 
 
+def _pairs(option: str, entries: list[str] | None) -> dict[str, str]:
+    out = {}
+    for entry in entries or []:
+        key, sep, value = entry.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise InputError(option, entry, "CHANNEL=NAME, e.g. force=Load")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _read(records: list[Path], column: list[str] | None, unit: list[str] | None) -> list[Any]:
+    from cargoride.damper.records import read_records
+
+    options: dict[str, object] = {}
+    if column:
+        options["columns"] = _pairs("--column", column)
+    if unit:
+        options["units"] = _pairs("--unit", unit)
+    return read_records(records, **options)
+
+
+Columns = Annotated[
+    list[str] | None,
+    typer.Option("--column", help="Channel=column name in the files, e.g. force=Load (repeat)."),
+]
+Units = Annotated[
+    list[str] | None, typer.Option("--unit", help="Channel=unit, e.g. force=kN (repeat).")
+]
+
+
 def _damper(file: Path | None, preset: str | None) -> SpencerDamper:
     from cargoride.damper.io import load_damper
 
@@ -222,12 +252,13 @@ def fit(
     plot: Annotated[
         Path | None, typer.Option(help="Also save measured-vs-model loops (.png/.pdf).")
     ] = None,
+    column: Columns = None,
+    unit: Units = None,
     overwrite: Overwrite = False,
 ) -> None:
     """Identify Spencer parameters and current laws from test records; write a damper file."""
     from cargoride.damper.identify import FitOptions, fit_records
     from cargoride.damper.io import save_damper
-    from cargoride.damper.records import read_records
 
     _check_new(output, overwrite, "--output")
     if plot is not None:
@@ -242,7 +273,7 @@ def fit(
         maxiter=maxiter,
         popsize=popsize,
     )
-    loaded = read_records(records)
+    loaded = _read(records, column, unit)
     with Progress(
         TextColumn("{task.description:28s}"),
         BarColumn(),
@@ -274,13 +305,13 @@ def plot(
     preset: Annotated[
         str | None, typer.Option("--preset", help=f"Or a damper preset: {', '.join(PRESETS)}.")
     ] = None,
+    column: Columns = None,
+    unit: Units = None,
     overwrite: Overwrite = False,
 ) -> None:
     """Hysteresis loops of records, measured against a damper model, one column per current."""
-    from cargoride.damper.records import read_records
-
     _check_new(output, overwrite, "--output")
-    loaded = read_records(records)
+    loaded = _read(records, column, unit)
     model = _damper(damper_file, preset) if (damper_file or preset) else None
     _plot(loaded, model, output, 1.0)
 

@@ -644,10 +644,6 @@ def select_law(
     return LawChoice(name, best[2], scores)
 
 
-def _law_vector(law: CurrentLaw) -> list[float]:
-    return list(law.coefficients)
-
-
 # ---------------------------------------------------------------------------------------------
 # The fit.
 
@@ -723,7 +719,11 @@ def fit_records(
                 free.remove(0)
                 start[0] = shared_theta[0]
             lower, upper = _local_bounds([records[j] for j in indices])
-            theta = _refit_subset(pool, template, options, indices, start, free, lower, upper)
+            theta = (
+                _refit_subset(pool, template, options, indices, start, free, lower, upper)
+                if free
+                else start
+            )
             values = _local_natural(theta, options.A, options.n)
             values["fy"] = float(math.exp(theta[0]))
             per_current[level] = values
