@@ -174,3 +174,14 @@ def test_max_step_below_shortest_feature():
     result = simulate(paper_configuration("A"), BumpRoad(length=0.05, speed=10.0), 0.0, 2.0)
     assert result.data.attrs["max_step_taken"] <= 0.25 * 0.05 / 10.0 + 1e-15
     assert np.max(np.abs(result.data.road_height.values)) > 0.14  # the bump was seen
+
+
+def test_too_stiff_model_stops_with_a_hint():
+    """A 10 g pallet on MR dampers is far too stiff for an explicit method: it stops in about
+    a second with the step budget (200 000 steps per simulated second) and says why."""
+    config = paper_configuration("C", "layout")
+    config = config.with_(pallet=config.pallet.with_(mass=0.01), cargo=())
+    result = simulate(config, BumpRoad(distance=0.0), 0.5, 1.0, throw=False)
+    assert not result.ok
+    assert "too stiff" in result.message and "scipy-Radau" in result.message
+    assert result.data.attrs["steps"] == 210_000

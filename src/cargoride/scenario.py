@@ -146,7 +146,7 @@ class SolverSpec(_Strict):
     max_step: float | None = None
     first_step: float = 1e-4
     divergence_limit: float = 1e3
-    max_steps: int = 50_000_000
+    max_steps: int | None = None
 
 
 class Scenario(_Strict):

@@ -19,7 +19,14 @@ from cargoride import __version__
 from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
 from cargoride.results import Result, build_dataset
 from cargoride.road import Road
-from cargoride.solver.dopri5 import N_STATS, STATUS_MESSAGES, SUCCESS, integrate
+from cargoride.solver.dopri5 import (
+    N_STATS,
+    STATUS_MESSAGES,
+    STEP_UNDERFLOW,
+    SUCCESS,
+    TOO_MANY_STEPS,
+    integrate,
+)
 from cargoride.solver.kernel import N_STATE, outputs
 from cargoride.solver.reference import SCIPY_METHODS, solve_scipy
 from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
@@ -44,7 +51,9 @@ class SolverOptions:
     first_step : first trial step. [s]
     fixed_step : take every step at ``max_step`` without error control (convergence studies).
     divergence_limit : a state beyond this magnitude stops the run as diverged. [SI]
-    max_steps : step budget.
+    max_steps : step budget; ``None`` allows 200 000 steps per simulated second (a mean step of
+        5 us), enough for any model an explicit method suits, so that a too-stiff model stops
+        in seconds with an error instead of running for hours.
     rhs : ``"compiled"`` or ``"numpy"`` (scipy methods only: the readable reference).
     """
 
@@ -55,7 +64,7 @@ class SolverOptions:
     first_step: float = 1e-4
     fixed_step: bool = False
     divergence_limit: float = 1e3
-    max_steps: int = 50_000_000
+    max_steps: int | None = None
     rhs: str = "compiled"
 
     def __post_init__(self) -> None:
@@ -69,6 +78,12 @@ class SolverOptions:
         check_positive("solver.divergence_limit", self.divergence_limit)
         if self.rhs not in ("compiled", "numpy"):
             raise UnknownNameError("solver.rhs", self.rhs, ("compiled", "numpy"))
+
+    def step_budget(self, duration: float) -> int:
+        """Most steps allowed for a run of ``duration`` [s]."""
+        if self.max_steps is not None:
+            return int(self.max_steps)
+        return int(200_000 * duration) + 10_000
 
     def step_limit(self, shortest_feature: float) -> float:
         """The longest step [s]: ``max_step`` as given for fixed steps, else capped."""
@@ -136,7 +151,7 @@ def simulate(
             np.ascontiguousarray(compiled.breakpoints, dtype=float),
             solver.fixed_step,
             solver.divergence_limit,
-            solver.max_steps,
+            solver.step_budget(duration),
         )
     else:
         x_out, stats, filled = _run_scipy(
@@ -195,10 +210,17 @@ def _state_name(stats: np.ndarray) -> str:
 
 
 def _failure(stats: np.ndarray, status: int) -> str:
-    return (
+    message = (
         f"{STATUS_MESSAGES[status]} at t = {stats[6]:.6g} s (state {_state_name(stats)}); "
         "the result holds the samples computed before the failure"
     )
+    if status in (TOO_MANY_STEPS, STEP_UNDERFLOW) and stats[1] > 0:
+        message += (
+            f". The mean step was {stats[6] / stats[1]:.3g} s: the model is probably too stiff "
+            "for the explicit method (check for extreme masses or stiffnesses), or use "
+            "solver.method = 'scipy-Radau'"
+        )
+    return message
 
 
 def _run_scipy(system, x0, t_out, duration, solver, atol, h_max, breakpoints):  # type: ignore[no-untyped-def]
