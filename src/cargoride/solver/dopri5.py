@@ -95,7 +95,7 @@ def integrate(
     k7 = np.empty(n)
     xs = np.empty(n)
     x_new = np.empty(n)
-    dq = np.empty(4)
+    dq = np.empty((n, 4))
     x = x0.copy()
     t = 0.0
     i_out = 0
@@ -167,11 +167,11 @@ def integrate(
             continue
         # accepted: dense output for the samples inside (t, t + h]
         t_new = t_stop if last else t + h
-        while i_out < n_out and t_out[i_out] <= t_new:
-            theta = (t_out[i_out] - t) / h
+        if i_out < n_out and t_out[i_out] <= t_new:
+            # the interpolant's coefficients once per step, not once per sample
             for i in range(n):
                 for c in range(4):
-                    dq[c] = (
+                    dq[i, c] = (
                         k1[i] * DENSE[0, c]
                         + k3[i] * DENSE[2, c]
                         + k4[i] * DENSE[3, c]
@@ -179,8 +179,11 @@ def integrate(
                         + k6[i] * DENSE[5, c]
                         + k7[i] * DENSE[6, c]
                     )
+        while i_out < n_out and t_out[i_out] <= t_new:
+            theta = (t_out[i_out] - t) / h
+            for i in range(n):
                 x_out[i_out, i] = x[i] + h * theta * (
-                    dq[0] + theta * (dq[1] + theta * (dq[2] + theta * dq[3]))
+                    dq[i, 0] + theta * (dq[i, 1] + theta * (dq[i, 2] + theta * dq[i, 3]))
                 )
             i_out += 1
         steps += 1

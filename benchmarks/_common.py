@@ -1,0 +1,261 @@
+"""Shared set-up of the performance benchmarks: the paper scenarios, the reference solution,
+the error measure and the baseline solvers (scipy, SUNDIALS CVODE, numbalsoda).
+
+Every solver integrates the same packed model (:func:`cargoride.solver.system.pack_system`)
+from the same initial state to the same 1 kHz output grid, piecewise between the road's
+breakpoints. Accuracy is the largest error over time of the 20 mechanical states (coordinates
+and rates), each divided by that state's peak in the reference solution: a tight compiled
+DP5 run (``rtol = 1e-11``, absolute tolerances x 1e-4), itself checked against scipy Radau.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import BumpRoad, ISO8608Road, Road
+from cargoride.simulate import SolverOptions, damper_commands
+from cargoride.solver.dopri5 import integrate
+from cargoride.solver.kernel import N_STATE, new_work, rhs
+from cargoride.solver.reference import solve_scipy
+from cargoride.solver.system import default_atol, initial_state, pack_system
+from cargoride.vehicle.assembly import VehicleModel, build_model
+
+DURATION = 10.0
+SAMPLE_RATE = 1000.0
+CURRENT = 1.0  # [A], the middle of the paper's 0..2 A range
+SCENARIOS: dict[str, Road] = {
+    "bump 1.5 m/s": BumpRoad(),
+    "ISO k=7 12 m/s": ISO8608Road(k=7.0, speed=12.0, seed=0),
+}
+TOLERANCES = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 1e-9, 1e-10)
+
+
+@dataclass
+class Problem:
+    """One packed scenario with everything a solver needs."""
+
+    name: str
+    model: VehicleModel
+    system: np.ndarray
+    x0: np.ndarray
+    t_out: np.ndarray
+    duration: float
+    h_max: float
+    breakpoints: np.ndarray
+
+
+def problem(
+    name: str,
+    road: Road,
+    duration: float = DURATION,
+    current: float = CURRENT,
+    model: VehicleModel | None = None,
+) -> Problem:
+    model = model or build_model(paper_configuration("A"))
+    command = damper_commands(current, model)
+    compiled = road.compile(model.wheelbase, duration)
+    n_out = int(np.floor(duration * SAMPLE_RATE + 1e-9)) + 1
+    return Problem(
+        name,
+        model,
+        pack_system(model, compiled, command),
+        initial_state(command),
+        np.arange(n_out) / SAMPLE_RATE,
+        duration,
+        SolverOptions().step_limit(compiled.shortest_feature),
+        np.ascontiguousarray(compiled.breakpoints, dtype=float),
+    )
+
+
+def run_cargoride(p: Problem, rtol: float = 1e-6, atol_scale: float = 1.0) -> np.ndarray:
+    """cargoride's compiled DP5(4): the states at the output times."""
+    x, stats, _ = integrate(
+        p.system,
+        p.x0,
+        p.t_out,
+        p.duration,
+        rtol,
+        default_atol(atol_scale),
+        p.h_max,
+        1e-4,
+        p.breakpoints,
+        False,
+        1e3,
+        50_000_000,
+    )
+    if stats[0] != 0:
+        raise RuntimeError(f"cargoride failed: status {stats[0]}")
+    return x
+
+
+def cargoride_stats(p: Problem, rtol: float = 1e-6) -> np.ndarray:
+    return integrate(
+        p.system,
+        p.x0,
+        p.t_out,
+        p.duration,
+        rtol,
+        default_atol(rtol / 1e-6),
+        p.h_max,
+        1e-4,
+        p.breakpoints,
+        False,
+        1e3,
+        50_000_000,
+    )[1]
+
+
+def reference(p: Problem) -> np.ndarray:
+    """The tight reference solution (DP5, rtol 1e-11, absolute tolerances x 1e-4)."""
+    return run_cargoride(p, 1e-11, 1e-4)
+
+
+def error(x: np.ndarray, ref: np.ndarray) -> float:
+    """Largest error of the 20 mechanical states, each relative to its peak in ``ref``."""
+    scale = np.max(np.abs(ref[:, :20]), axis=0)
+    scale = np.where(scale > 0, scale, 1.0)
+    return float(np.max(np.abs(x[:, :20] - ref[:, :20]) / scale))
+
+
+def pieces(p: Problem) -> list[tuple[float, float, np.ndarray]]:
+    """(start, end, output times in [start, end)) between breakpoints; the last piece is closed."""
+    edges = [0.0, *[float(b) for b in p.breakpoints if 0 < b < p.duration], p.duration]
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        last = b >= p.duration
+        mask = (p.t_out >= a) & ((p.t_out <= b) if last else (p.t_out < b))
+        out.append((a, b, p.t_out[mask]))
+    return out
+
+
+def run_scipy(p: Problem, method: str, rhs_kind: str, rtol: float) -> np.ndarray:
+    sol = solve_scipy(
+        p.system,
+        p.x0,
+        p.t_out,
+        p.duration,
+        method=method,
+        rtol=rtol,
+        atol=default_atol(rtol / 1e-6),
+        max_step=p.h_max,
+        breakpoints=p.breakpoints,
+        rhs_kind=rhs_kind,
+    )
+    if sol.status != 0:
+        raise RuntimeError(sol.message)
+    return sol.y.T
+
+
+def run_cvode(p: Problem, rtol: float) -> np.ndarray:
+    """SUNDIALS CVODE (BDF, dense direct solver, finite-difference Jacobian), compiled RHS."""
+    from sksundae.cvode import CVODE
+
+    work = new_work()
+    system = p.system
+
+    def f(t: float, y: np.ndarray, yp: np.ndarray) -> None:
+        rhs(t, y, yp, system, work)
+
+    atol = default_atol(rtol / 1e-6)
+    x = p.x0.copy()
+    rows = []
+    for a, b, t_eval in pieces(p):
+        solver = CVODE(
+            f, method="BDF", rtol=rtol, atol=atol, max_step=p.h_max, max_num_steps=1_000_000
+        )
+        times = np.unique(np.concatenate([[a], t_eval, [b]]))
+        sol = solver.solve(times, x)
+        if not sol.success:
+            raise RuntimeError(sol.message)
+        y = np.asarray(sol.y)
+        rows.append(y[np.isin(times, t_eval)])
+        x = y[-1].copy()
+    return np.vstack(rows)
+
+
+_NUMBALSODA: dict[int, int] = {}
+
+
+def _numbalsoda_rhs(n_system: int) -> int:
+    """A C callback for numbalsoda: the compiled kernel on (system, work) packed in ``data``."""
+    if n_system not in _NUMBALSODA:
+        from numba import carray, cfunc
+        from numbalsoda import lsoda_sig
+
+        n_total = n_system + new_work().size
+
+        @cfunc(lsoda_sig)
+        def f(t, u, du, data):  # type: ignore[no-untyped-def]
+            d = carray(data, (n_total,))
+            rhs(t, carray(u, (N_STATE,)), carray(du, (N_STATE,)), d[:n_system], d[n_system:])
+
+        _NUMBALSODA[n_system] = f
+    return _NUMBALSODA[n_system]
+
+
+def numbalsoda_available() -> bool:
+    try:
+        import numbalsoda  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def run_numbalsoda(p: Problem, method: str, rtol: float) -> np.ndarray:
+    """numbalsoda's LSODA or DOP853 (compiled Fortran/C++), the compiled kernel as C callback."""
+    import numbalsoda
+
+    f = _numbalsoda_rhs(p.system.size)
+    data = np.concatenate([p.system, new_work()])
+    solve = numbalsoda.lsoda if method == "LSODA" else numbalsoda.dop853
+    x = p.x0.copy()
+    rows = []
+    for a, b, t_eval in pieces(p):
+        times = np.unique(np.concatenate([[a], t_eval, [b]]))
+        kwargs = {"rtol": rtol, "atol": 1e-9 * rtol / 1e-6}
+        if method == "LSODA":
+            kwargs["mxstep"] = 10_000_000
+        usol, ok = solve(f.address, x, times, data=data, **kwargs)  # type: ignore[attr-defined]
+        if not ok:
+            raise RuntimeError(f"numbalsoda {method} failed")
+        rows.append(usol[np.isin(times, t_eval)])
+        x = usol[-1].copy()
+    return np.vstack(rows)
+
+
+def best_time(fn: Callable[[], object], repeat: int, budget: float = 20.0) -> tuple[float, object]:
+    """Shortest of ``repeat`` timed calls (fewer if the calls exceed ``budget`` seconds)."""
+    best, out, spent = np.inf, None, 0.0
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = fn()
+        elapsed = time.perf_counter() - start
+        best, spent = min(best, elapsed), spent + elapsed
+        if spent > budget:
+            break
+    return best, out
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    import numba
+
+    return (
+        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"numpy {np.__version__}, numba {numba.__version__}"
+    )

@@ -1,0 +1,569 @@
+"""Many scenarios in one compiled call: the batch API the studies use.
+
+Every case is one :func:`cargoride.simulate.simulate` scenario (a configuration or assembled
+model, a road, a damper current), and all cases share the duration, the output rate and the
+solver settings. The cases are packed in Python, then integrated by one compiled loop that runs
+in parallel over the cases on all cores (numba ``prange``), each case with the very integrator
+``simulate()`` uses, so a case's channels are bit-identical to ``simulate()``'s.
+
+What comes back is what the caller asks for, so that memory stays bounded however many cases
+run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension, a chosen list
+of channels, or metrics only (``channels="metrics"``: peak and RMS per case, no time
+histories). Metrics-only batches are run in chunks, the next chunk packed while the current one
+integrates, so that a 10 000-case Monte Carlo holds no more than a chunk of roads in memory.
+
+>>> from cargoride.presets.paper import paper_configuration
+>>> from cargoride.road import ISO8608Road
+>>> roads = [ISO8608Road(seed=s) for s in range(4)]
+>>> out = simulate_batch(paper_configuration("A"), roads, 0.5, duration=2.0, channels="metrics")
+>>> out.data.sizes["case"]
+4
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+import numba
+import numpy as np
+import xarray as xr
+from numba import njit, prange
+
+from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
+from cargoride.results import build_dataset
+from cargoride.road import Road
+from cargoride.simulate import SolverOptions, damper_commands
+from cargoride.solver.dopri5 import N_STATS, STATUS_MESSAGES, SUCCESS, integrate
+from cargoride.solver.kernel import N_DAMPER, N_DOF, N_STATE, damper_motion, new_work, outputs, rhs
+from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
+from cargoride.vehicle.assembly import VehicleModel, build_model
+from cargoride.vehicle.parameters import TruckConfiguration
+
+Configuration = TruckConfiguration | VehicleModel
+Current = float | Sequence[float]
+PALLET_Z, PALLET_THETA, PALLET_PHI = 7, 8, 9
+# Compiled metrics: peak and sum of squares of pallet heave, pitch, roll; peak damper stroke
+# and force; then peak and sum of squares of each item's vertical acceleration.
+N_FIXED_METRICS = 8
+CHUNK_PER_WORKER = 32
+
+
+@dataclass
+class BatchResult:
+    """The outcome of :func:`simulate_batch`.
+
+    ``data`` is an xarray Dataset over ``case``: the requested channels over (case, time, ...)
+    unless metrics only were asked for, the metrics of :meth:`cargoride.results.Result.metrics`
+    (``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and ``rms_acc`` over ``item``), and the
+    solver's ``status``, ``steps``, ``rejected_steps`` and ``rhs_calls``.
+    """
+
+    data: xr.Dataset
+
+    @property
+    def ok(self) -> np.ndarray:
+        """One boolean per case: did it reach the end time?"""
+        return np.asarray(self.data["status"].values == SUCCESS)
+
+    def metrics(self, case: int) -> dict[str, float]:
+        """The metrics of one case under the names :meth:`Result.metrics` uses."""
+        d = self.data.isel(case=case)
+        out = {name: float(d[name]) for name in _fixed_metric_names()}
+        for item in d["item"].values:
+            value = float(d["peak_acc"].sel(item=item))
+            if not math.isnan(value):
+                out[f"peak_acc_{item}"] = value
+                out[f"rms_acc_{item}"] = float(d["rms_acc"].sel(item=item))
+        return out
+
+
+def _fixed_metric_names() -> list[str]:
+    names = []
+    for channel in ("z_p", "theta_p", "phi_p"):
+        names += [f"peak_{channel}", f"rms_{channel}"]
+    return [*names, "peak_damper_stroke", "peak_damper_force"]
+
+
+@dataclass
+class _Case:
+    model: VehicleModel
+    system: np.ndarray
+    x0: np.ndarray
+    h_max: float
+    breakpoints: np.ndarray
+    description: str
+
+
+def simulate_batch(
+    configurations: Configuration | Sequence[Configuration],
+    roads: Road | Sequence[Road],
+    currents: Current | Sequence[Current] = 0.0,
+    duration: float = 10.0,
+    sample_rate: float = 1000.0,
+    solver: SolverOptions | None = None,
+    channels: Literal["metrics"] | Sequence[str] | None = None,
+    workers: int | None = None,
+    labels: Sequence[str] | None = None,
+    throw: bool = True,
+) -> BatchResult:
+    """Simulate many scenarios that share duration, output rate and solver in one compiled call.
+
+    Parameters
+    ----------
+    configurations : one configuration (or assembled model) for every case, or one per case.
+    roads : one road for every case, or one per case.
+    currents : damper current [A]: a number or a tuple of four (corner order) for every case,
+        or a list with one such entry per case.
+    duration : simulated time of every case. [s]
+    sample_rate : output rate. [Hz]
+    solver : integrator settings; only the compiled ``"dopri5"`` method runs in a batch.
+    channels : ``None`` for every channel of :func:`~cargoride.simulate.simulate`'s Dataset,
+        a list of its variable names, or ``"metrics"`` for metrics only (no time histories).
+    workers : threads to run on; ``None`` takes every core.
+    labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
+    throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
+        with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
+
+    Returns
+    -------
+    BatchResult
+    """
+    solver = solver or SolverOptions()
+    if solver.method != "dopri5":
+        raise InputError("solver.method", solver.method, '"dopri5" (the only compiled method)')
+    check_positive("duration", duration)
+    check_positive("sample_rate", sample_rate)
+    configs, road_list, current_list = _broadcast(configurations, roads, currents)
+    n_cases = len(configs)
+    case_labels = list(labels) if labels is not None else list(range(n_cases))
+    if len(case_labels) != n_cases:
+        raise InputError("labels", len(case_labels), f"one label per case ({n_cases})")
+    metrics_only = isinstance(channels, str)
+    if metrics_only and channels != "metrics":
+        raise UnknownNameError("channels", str(channels), ("metrics",))
+    most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    n_workers = most if workers is None else int(workers)
+    if not 1 <= n_workers <= most:
+        raise InputError("workers", workers, f"1 .. {most} threads (the cores numba uses)")
+    n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
+    t_out = np.arange(n_out) / sample_rate
+    models: dict[int, VehicleModel] = {}
+
+    def prepare(index: int) -> _Case:
+        return _prepare(
+            configs[index], road_list[index], current_list[index], duration, solver, models
+        )
+
+    previous = numba.get_num_threads()
+    numba.set_num_threads(n_workers)
+    try:
+        if metrics_only:
+            data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers)
+        else:
+            data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
+    finally:
+        numba.set_num_threads(previous)
+    data = data.assign_coords(case=("case", case_labels))
+    data.attrs["solver"] = json.dumps(asdict(solver))
+    data.attrs["duration"] = float(duration)
+    data.attrs["sample_rate"] = float(sample_rate)
+    result = BatchResult(data)
+    failed = np.flatnonzero(~result.ok)
+    if throw and failed.size:
+        first = int(failed[0])
+        status = int(data["status"].values[first])
+        raise SimulationError(
+            f"case {case_labels[first]!r}: {STATUS_MESSAGES[status]} at t = "
+            f"{float(data['fail_time'].values[first]):.6g} s ({failed.size} of {n_cases} cases "
+            "failed; pass throw=False to keep the others)",
+            float(data["fail_time"].values[first]),
+            str(data["fail_state"].values[first]),
+            result,
+        )
+    return result
+
+
+def _step_budget(solver: SolverOptions, duration: float) -> int:
+    """The step budget of one case, as :func:`~cargoride.simulate.simulate` computes it."""
+    if hasattr(solver, "step_budget"):
+        return int(solver.step_budget(duration))
+    return int(solver.max_steps)  # type: ignore[arg-type]
+
+
+def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
+    configs = list(configurations) if isinstance(configurations, list | tuple) else [configurations]
+    road_list = list(roads) if isinstance(roads, list | tuple) else [roads]
+    current_list = list(currents) if isinstance(currents, list) else [currents]
+    sizes = {len(configs), len(road_list), len(current_list)} - {1}
+    if len(sizes) > 1:
+        raise InputError(
+            "batch sizes",
+            {
+                "configurations": len(configs),
+                "roads": len(road_list),
+                "currents": len(current_list),
+            },
+            "lists of one common length (or single values, which apply to every case)",
+        )
+    n = sizes.pop() if sizes else 1
+    if n == 0:
+        raise InputError("batch size", 0, "at least one case")
+
+    def spread(values: list) -> list:
+        return values * n if len(values) == 1 else values
+
+    return spread(configs), spread(road_list), spread(current_list)
+
+
+def _prepare(configuration, road, current, duration, solver, models) -> _Case:  # type: ignore[no-untyped-def]
+    """Build (once per configuration object), compile the road and pack one case."""
+    if isinstance(configuration, VehicleModel):
+        model = configuration
+    else:
+        key = id(configuration)
+        if key not in models:
+            models[key] = build_model(configuration)
+        model = models[key]
+    command = damper_commands(current, model)
+    compiled = road.compile(model.wheelbase, duration)
+    return _Case(
+        model,
+        pack_system(model, compiled, command),
+        initial_state(command),
+        solver.step_limit(compiled.shortest_feature),
+        np.ascontiguousarray(compiled.breakpoints, dtype=float),
+        compiled.description,
+    )
+
+
+def _stack(cases: list[_Case], n_items: int):  # type: ignore[no-untyped-def]
+    """The cases as padded 2-D arrays for the compiled loop."""
+    n = len(cases)
+    systems = np.zeros((n, max(c.system.size for c in cases)))
+    breakpoints = np.full((n, max(1, max(c.breakpoints.size for c in cases))), np.inf)
+    rows = np.zeros((n, max(1, n_items), N_DOF))
+    counts = np.zeros(n, dtype=np.int64)
+    for i, c in enumerate(cases):
+        systems[i, : c.system.size] = c.system
+        breakpoints[i, : c.breakpoints.size] = c.breakpoints
+        item_rows = c.model.item_rows()
+        rows[i, : item_rows.shape[0]] = item_rows
+        counts[i] = item_rows.shape[0]
+    x0 = np.stack([c.x0 for c in cases])
+    h_max = np.array([c.h_max for c in cases])
+    return systems, x0, h_max, breakpoints, rows, counts
+
+
+def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """Metrics only, in chunks: the next chunk is packed while the current one integrates."""
+    chunk = CHUNK_PER_WORKER * n_workers
+    bounds = [(a, min(a + chunk, n_cases)) for a in range(0, n_cases, chunk)]
+    atol = default_atol(solver.atol_scale)
+    item_names: list[str] = []
+    fixed = np.full((n_cases, N_FIXED_METRICS), np.nan)
+    item_peak: list[dict[str, float]] = [{} for _ in range(n_cases)]
+    item_rms: list[dict[str, float]] = [{} for _ in range(n_cases)]
+    stats = np.zeros((n_cases, N_STATS))
+    filled = np.zeros(n_cases, dtype=np.int64)
+
+    def pack(bound: tuple[int, int]) -> list[_Case]:
+        return [prepare(i) for i in range(*bound)]
+
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        pending = pool.submit(pack, bounds[0])
+        for k, (a, b) in enumerate(bounds):
+            cases = pending.result()
+            if k + 1 < len(bounds):
+                pending = pool.submit(pack, bounds[k + 1])
+            n_items = max(len(c.model.items) for c in cases)
+            systems, x0, h_max, breakpoints, rows, counts = _stack(cases, n_items)
+            metrics = np.zeros((b - a, N_FIXED_METRICS + 2 * max(1, n_items)))
+            _metrics_chunk(
+                systems,
+                x0,
+                t_out,
+                float(duration),
+                solver.rtol,
+                atol,
+                h_max,
+                solver.first_step,
+                breakpoints,
+                solver.fixed_step,
+                solver.divergence_limit,
+                _step_budget(solver, duration),
+                rows,
+                counts,
+                metrics,
+                stats[a:b],
+                filled[a:b],
+            )
+            fixed[a:b] = metrics[:, :N_FIXED_METRICS]
+            for i, c in enumerate(cases):
+                for j, name in enumerate(c.model.items):
+                    if name not in item_names:
+                        item_names.append(name)
+                    item_peak[a + i][name] = metrics[i, N_FIXED_METRICS + 2 * j]
+                    item_rms[a + i][name] = metrics[i, N_FIXED_METRICS + 2 * j + 1]
+    return _metrics_dataset(fixed, item_names, item_peak, item_rms, stats, filled)
+
+
+def _metrics_dataset(fixed, item_names, item_peak, item_rms, stats, filled) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    n = fixed.shape[0]
+    variables: dict[str, Any] = {}
+    units = {"z_p": "m", "theta_p": "rad", "phi_p": "rad"}
+    for j, name in enumerate(_fixed_metric_names()):
+        channel = name.split("_", 1)[1]
+        unit = units.get(channel, "m" if "stroke" in name else "N")
+        variables[name] = ("case", fixed[:, j], {"units": unit})
+    peak = np.array([[item_peak[i].get(it, np.nan) for it in item_names] for i in range(n)])
+    rms = np.array([[item_rms[i].get(it, np.nan) for it in item_names] for i in range(n)])
+    peak = peak.reshape(n, len(item_names))
+    rms = rms.reshape(n, len(item_names))
+    acc = {"units": "m/s^2", "long_name": "vertical acceleration at item"}
+    variables["peak_acc"] = (("case", "item"), peak, acc)
+    variables["rms_acc"] = (("case", "item"), rms, acc)
+    variables.update(_stats_variables(stats, filled))
+    return xr.Dataset(variables, coords={"item": ("item", item_names)})
+
+
+def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
+    state = [STATE_NAMES[int(s)] if 0 <= s < N_STATE else "" for s in stats[:, 7]]
+    return {
+        "status": ("case", stats[:, 0].astype(np.int64), {"long_name": "0 = success"}),
+        "steps": ("case", stats[:, 1].astype(np.int64)),
+        "rejected_steps": ("case", stats[:, 2].astype(np.int64)),
+        "rhs_calls": ("case", stats[:, 3].astype(np.int64)),
+        "fail_time": (
+            "case",
+            np.where(stats[:, 0] == SUCCESS, np.nan, stats[:, 6]),
+            {"units": "s"},
+        ),
+        "fail_state": ("case", np.array(state, dtype=object)),
+        "samples": ("case", filled.astype(np.int64), {"long_name": "output samples computed"}),
+    }
+
+
+def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """Time histories: every case integrated in one parallel call, then labelled."""
+    cases = [prepare(i) for i in range(n_cases)]
+    n_items = max(len(c.model.items) for c in cases)
+    systems, x0, h_max, breakpoints, rows, counts = _stack(cases, n_items)
+    n_out = t_out.size
+    states = np.empty((n_cases, n_out, N_STATE))
+    acc = np.empty((n_cases, n_out, N_DOF))
+    force, stroke, velocity, h, hd = (np.empty((n_cases, n_out, N_DAMPER)) for _ in range(5))
+    metrics = np.zeros((n_cases, N_FIXED_METRICS + 2 * max(1, n_items)))
+    stats = np.zeros((n_cases, N_STATS))
+    filled = np.zeros(n_cases, dtype=np.int64)
+    _channels_chunk(
+        systems,
+        x0,
+        t_out,
+        float(duration),
+        solver.rtol,
+        default_atol(solver.atol_scale),
+        h_max,
+        solver.first_step,
+        breakpoints,
+        solver.fixed_step,
+        solver.divergence_limit,
+        _step_budget(solver, duration),
+        rows,
+        counts,
+        states,
+        acc,
+        force,
+        stroke,
+        velocity,
+        h,
+        hd,
+        metrics,
+        stats,
+        filled,
+    )
+    per_case = []
+    for i, c in enumerate(cases):
+        n = int(filled[i])
+        data = build_dataset(
+            t_out[:n],
+            states[i, :n],
+            acc[i, :n],
+            force[i, :n],
+            stroke[i, :n],
+            velocity[i, :n],
+            h[i, :n],
+            hd[i, :n],
+            c.model.item_rows(),
+            list(c.model.items),
+            c.model.static_tyre_load(),
+            {"tyre_stiffness": c.model.config.truck.tyre_stiffness},
+        )
+        if channels is not None:
+            unknown = [name for name in channels if name not in data.data_vars]
+            if unknown:
+                raise UnknownNameError("channels", unknown[0], [str(v) for v in data.data_vars])
+            data = data[list(channels)]
+        data.attrs = {}
+        per_case.append(data)
+    del states, acc, force, stroke, velocity, h, hd
+    joined = xr.concat(
+        per_case, dim="case", join="outer", data_vars="all", coords="minimal", compat="override"
+    )
+    item_names = list(dict.fromkeys(name for c in cases for name in c.model.items))
+    item_peak = [
+        {name: metrics[i, N_FIXED_METRICS + 2 * j] for j, name in enumerate(c.model.items)}
+        for i, c in enumerate(cases)
+    ]
+    item_rms = [
+        {name: metrics[i, N_FIXED_METRICS + 2 * j + 1] for j, name in enumerate(c.model.items)}
+        for i, c in enumerate(cases)
+    ]
+    summary = _metrics_dataset(
+        metrics[:, :N_FIXED_METRICS], item_names, item_peak, item_rms, stats, filled
+    )
+    if "item" in joined.dims:
+        summary = summary.reindex(item=joined["item"].values)
+    out = xr.merge([joined, summary], compat="override", join="outer")
+    out["road"] = ("case", np.array([c.description for c in cases], dtype=object))
+    return out
+
+
+@njit(cache=True)
+def _case_metrics(t_out, x_out, n, system, rows, n_items, out):
+    """Peak and RMS channels of one case from its states, as in :func:`metrics.summary`."""
+    dx = np.empty(N_STATE)
+    work = new_work()
+    m = out.shape[0]
+    sums = np.zeros(m)
+    for s in range(n):
+        x = x_out[s]
+        rhs(t_out[s], x, dx, system, work)
+        motion = damper_motion(system, x)
+        for c, index in enumerate((PALLET_Z, PALLET_THETA, PALLET_PHI)):
+            out[2 * c] = max(out[2 * c], abs(x[index]))
+            sums[2 * c + 1] += x[index] * x[index]
+        for k in range(N_DAMPER):
+            out[6] = max(out[6], abs(motion[k]))
+            out[7] = max(out[7], abs(work[8 + k]))
+        for i in range(n_items):
+            a = 0.0
+            for j in range(N_DOF):
+                a += rows[i, j] * dx[N_DOF + j]
+            o = N_FIXED_METRICS + 2 * i
+            out[o] = max(out[o], abs(a))
+            sums[o + 1] += a * a
+    for c in range(3):
+        out[2 * c + 1] = math.sqrt(sums[2 * c + 1] / n) if n > 0 else np.nan
+    for i in range(n_items):
+        o = N_FIXED_METRICS + 2 * i + 1
+        out[o] = math.sqrt(sums[o] / n) if n > 0 else np.nan
+    if n == 0:
+        out[:] = np.nan
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def _metrics_chunk(
+    systems,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    fixed_step,
+    divergence_limit,
+    max_steps,
+    rows,
+    counts,
+    metrics,
+    stats,
+    filled,
+):
+    for c in prange(systems.shape[0]):
+        x_out, case_stats, n = integrate(
+            systems[c],
+            x0[c],
+            t_out,
+            t_end,
+            rtol,
+            atol,
+            h_max[c],
+            h_first,
+            breakpoints[c],
+            fixed_step,
+            divergence_limit,
+            max_steps,
+        )
+        stats[c] = case_stats
+        filled[c] = n
+        _case_metrics(t_out, x_out, n, systems[c], rows[c], counts[c], metrics[c])
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def _channels_chunk(
+    systems,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    fixed_step,
+    divergence_limit,
+    max_steps,
+    rows,
+    counts,
+    states,
+    acc,
+    force,
+    stroke,
+    velocity,
+    h,
+    hd,
+    metrics,
+    stats,
+    filled,
+):
+    for c in prange(systems.shape[0]):
+        x_out, case_stats, n = integrate(
+            systems[c],
+            x0[c],
+            t_out,
+            t_end,
+            rtol,
+            atol,
+            h_max[c],
+            h_first,
+            breakpoints[c],
+            fixed_step,
+            divergence_limit,
+            max_steps,
+        )
+        stats[c] = case_stats
+        filled[c] = n
+        states[c] = x_out
+        x_kept = np.ascontiguousarray(x_out[:n])
+        outputs(
+            t_out[:n],
+            x_kept,
+            systems[c],
+            acc[c, :n],
+            force[c, :n],
+            stroke[c, :n],
+            velocity[c, :n],
+            h[c, :n],
+            hd[c, :n],
+        )
+        _case_metrics(t_out, x_out, n, systems[c], rows[c], counts[c], metrics[c])
+
+
+__all__ = ["BatchResult", "simulate_batch"]

@@ -1,0 +1,113 @@
+"""The batch API: each case equals simulate(), metrics-only equals the metrics of full mode."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cargoride.batch import simulate_batch
+from cargoride.errors import InputError, SimulationError, UnknownNameError
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
+from cargoride.simulate import SolverOptions, simulate
+
+DURATION = 2.0
+ROADS = [ISO8608Road(seed=3), BumpRoad(distance=0.5), HarmonicRoad(), ISO8608Road(seed=4)]
+CURRENTS = [0.5, 2.0, (0.2, 0.4, 0.6, 0.8), 0.0]
+
+
+@pytest.fixture(scope="module")
+def configurations():
+    return [paper_configuration("A"), paper_configuration("C", "layout")] * 2
+
+
+@pytest.fixture(scope="module")
+def full(configurations):
+    return simulate_batch(configurations, ROADS, CURRENTS, duration=DURATION, workers=2)
+
+
+@pytest.fixture(scope="module")
+def singles(configurations):
+    return [
+        simulate(c, r, i, DURATION) for c, r, i in zip(configurations, ROADS, CURRENTS, strict=True)
+    ]
+
+
+def test_every_channel_is_bit_identical_to_simulate(full, singles):
+    for case, single in enumerate(singles):
+        batch = full.data.isel(case=case)
+        for name, variable in single.data.data_vars.items():
+            values = batch[name]
+            if "item" in variable.dims:  # the batch's item axis is the union over layouts
+                values = values.sel(item=single.data["item"].values)
+            np.testing.assert_array_equal(values.values, variable.values, err_msg=name)
+        assert int(batch["steps"]) == single.data.attrs["steps"]
+        assert int(batch["rhs_calls"]) == single.data.attrs["rhs_calls"]
+
+
+def test_metrics_equal_those_of_simulate(full, singles):
+    for case, single in enumerate(singles):
+        expected = single.metrics()
+        got = full.metrics(case)
+        assert got.keys() == expected.keys()
+        for name, value in expected.items():
+            assert got[name] == pytest.approx(value, rel=1e-12, abs=1e-300), name
+
+
+def test_metrics_only_equals_full_mode(configurations, full):
+    metrics = simulate_batch(
+        configurations, ROADS, CURRENTS, duration=DURATION, channels="metrics", workers=1
+    )
+    assert "time" not in metrics.data.dims
+    for name, variable in metrics.data.data_vars.items():
+        if name == "road":
+            continue
+        np.testing.assert_array_equal(
+            variable.values,
+            full.data[name].sel(item=variable["item"]).values
+            if "item" in variable.dims
+            else full.data[name].values,
+            err_msg=name,
+        )
+
+
+def test_selected_channels_only(configurations):
+    out = simulate_batch(
+        configurations[:2], ROADS[:2], 1.0, duration=0.5, channels=["z_p", "damper_force"]
+    )
+    histories = [n for n, v in out.data.data_vars.items() if "time" in v.dims]
+    assert sorted(histories) == ["damper_force", "z_p"]
+    assert out.data["damper_force"].dims == ("case", "time", "damper")
+
+
+def test_one_configuration_road_and_current_broadcast_to_every_case():
+    roads = [ISO8608Road(seed=s) for s in range(3)]
+    out = simulate_batch(paper_configuration("A"), roads, 1.0, duration=0.5, channels="metrics")
+    assert out.data.sizes["case"] == 3
+    assert out.ok.all()
+    assert len(set(out.data["peak_z_p"].values)) == 3  # three different roads
+
+
+def test_errors_name_what_to_change():
+    config = paper_configuration("A")
+    with pytest.raises(InputError, match="batch sizes"):
+        simulate_batch([config, config], [BumpRoad()] * 3, 0.0, duration=0.5)
+    with pytest.raises(UnknownNameError, match="did you mean"):
+        simulate_batch(config, BumpRoad(), 0.0, duration=0.5, channels="metric")
+    with pytest.raises(UnknownNameError, match="z_p"):
+        simulate_batch(config, BumpRoad(), 0.0, duration=0.5, channels=["z_pp"])
+    with pytest.raises(InputError, match="solver.method"):
+        simulate_batch(config, BumpRoad(), 0.0, 0.5, solver=SolverOptions(method="scipy-RK45"))
+    with pytest.raises(InputError, match="current"):
+        simulate_batch(config, BumpRoad(), [0.5, 3.0], duration=0.5)
+
+
+def test_a_failed_case_is_recorded_or_raised():
+    config = paper_configuration("A")
+    roads = [BumpRoad(), BumpRoad()]
+    tiny = SolverOptions(max_steps=10)
+    out = simulate_batch(config, roads, 0.0, 0.5, solver=tiny, channels="metrics", throw=False)
+    assert not out.ok.any()
+    assert (out.data["samples"].values < 501).all()
+    with pytest.raises(SimulationError, match="case 0"):
+        simulate_batch(config, roads, 0.0, 0.5, solver=tiny, channels="metrics")
