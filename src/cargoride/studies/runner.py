@@ -154,6 +154,8 @@ class Study:
     axes : the grid's dimensions, outermost first.
     history : channels whose time histories the study keeps (``z_p``, ``theta_p``, ...).
     description : one line for reports.
+    base_dir : folder that relative paths inside the scenario (damper or road files) are
+        relative to.
     """
 
     name: str
@@ -161,6 +163,7 @@ class Study:
     axes: tuple[Axis, ...]
     history: tuple[str, ...] = ()
     description: str = ""
+    base_dir: str = "."
 
     def __post_init__(self) -> None:
         names = [a.name for a in self.axes]
@@ -183,7 +186,7 @@ class Study:
             for axis, k in zip(self.axes, combination, strict=True):
                 scenario = merge(scenario, axis.patches[k])
                 coords[axis.name] = axis.values[k]
-            out.append(make_case(scenario, self.history, study=self.name, coords=coords))
+            out.append(make_case(scenario, self.history, self.name, coords, base_dir=self.base_dir))
         return out
 
     def assemble(self, outputs: dict[str, dict[str, Any]]) -> xr.Dataset:
@@ -252,15 +255,20 @@ def make_case(
     history: Sequence[str] = (),
     study: str = "",
     coords: dict[str, Any] | None = None,
+    base_dir: str = ".",
 ) -> dict[str, Any]:
     """A case dict; its ``id`` hashes what determines its outputs (scenario and history)."""
-    key = json.dumps({"scenario": scenario, "history": list(history)}, sort_keys=True)
+    what = {"scenario": scenario, "history": list(history)}
+    if base_dir != ".":
+        what["base_dir"] = str(base_dir)
+    key = json.dumps(what, sort_keys=True)
     return {
         "id": hashlib.sha256(key.encode()).hexdigest()[:20],
         "study": study,
         "coords": dict(coords or {}),
         "scenario": scenario,
         "history": list(history),
+        "base_dir": str(base_dir),
     }
 
 
@@ -278,8 +286,21 @@ def metric_attrs(name: str) -> dict[str, str]:
         units = "rad"
     else:
         units = "m"
-    long = name.replace("_", " ")
-    return {"units": units, "long_name": long}
+    return {"units": units, "long_name": _long_name(name)}
+
+
+_CHANNEL_NAMES = {"z_p": "pallet heave", "theta_p": "pallet pitch", "phi_p": "pallet roll",
+                  "damper_stroke": "damper stroke", "damper_force": "damper force"}  # fmt: skip
+_STATISTICS = {"peak": "peak", "rms": "RMS"}
+
+
+def _long_name(name: str) -> str:
+    head, _, rest = name.partition("_")
+    if head in _STATISTICS:
+        if rest.startswith("acc_"):
+            return f"{_STATISTICS[head]} vertical acceleration at item {rest[4:]}"
+        return f"{_STATISTICS[head]} {_CHANNEL_NAMES.get(rest, rest.replace('_', ' '))}"
+    return name.replace("_", " ")
 
 
 def steady_sine(
@@ -343,7 +364,9 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         "history": {},
     }
     try:
-        scenario = scenario_from_dict(case["scenario"], source=f"case {case['id']}")
+        scenario = scenario_from_dict(
+            case["scenario"], source=f"case {case['id']}", base_dir=case.get("base_dir", ".")
+        )
         result = scenario.run(throw=False)
         data = result.data
         output["status"] = "success" if result.ok else "failed"

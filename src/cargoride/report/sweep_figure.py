@@ -1,0 +1,79 @@
+"""The figure of a user-defined sweep: metrics against the first axis, one line per
+combination of the other axes; Monte Carlo axes (seeds) are averaged with a min-max band."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+
+import numpy as np
+import xarray as xr
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from cargoride.report.colours import current_colour
+
+DEFAULT_METRICS = ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p")
+MAX_LINES = 10
+
+
+def grid_axes(data: xr.Dataset) -> tuple[list[str], list[str]]:
+    """The study's grid dimensions split into (ordinary, Monte Carlo) ones."""
+    dims = [d for d in data["status"].dims]
+    carlo = [d for d in dims if data[d].attrs.get("monte_carlo") == "true"]
+    return [d for d in dims if d not in carlo], carlo
+
+
+def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Figure:
+    """Each metric against the sweep's first ordinary axis (or its first axis).
+
+    Parameters
+    ----------
+    data : a study Dataset (:func:`cargoride.studies.runner.run_study`).
+    metrics : metric variables to draw, one panel each (missing ones are skipped).
+
+    Returns
+    -------
+    A figure with one panel per metric; units on the axes from the variables' attributes.
+    """
+    ordinary, carlo = grid_axes(data)
+    x_dim = (ordinary or carlo)[0]
+    others = [d for d in ordinary if d != x_dim]
+    metrics = [m for m in metrics if m in data]
+    figure = Figure(figsize=(11.0, 3.0 * max(1, (len(metrics) + 1) // 2) + 0.6),
+                    layout="constrained")  # fmt: skip
+    FigureCanvasAgg(figure)
+    axes = np.atleast_1d(figure.subplots(max(1, (len(metrics) + 1) // 2), 2, squeeze=False))
+    x_values = data[x_dim].to_numpy()
+    numeric = np.issubdtype(x_values.dtype, np.number)
+    x = x_values if numeric else np.arange(x_values.size)
+    combinations = list(itertools.product(*(data[d].to_numpy() for d in others)))[:MAX_LINES]
+    for ax, metric in zip(axes.ravel(), metrics, strict=False):
+        for k, combination in enumerate(combinations):
+            where = dict(zip(others, combination, strict=True))
+            series = data[metric].sel(where)
+            reduce = [d for d in carlo if d != x_dim]
+            mean = series.mean(reduce) if reduce else series
+            label = ", ".join(f"{d} = {v}" for d, v in where.items()) or metric
+            colour = (current_colour(float(where["current"])) if "current" in where
+                      else f"C{k % 10}")  # fmt: skip
+            ax.plot(x, mean.to_numpy(), "o-", color=colour, markersize=3, label=label)
+            if reduce:
+                ax.fill_between(x, series.min(reduce).to_numpy(), series.max(reduce).to_numpy(),
+                                color=colour, alpha=0.2)  # fmt: skip
+        units = data[metric].attrs.get("units", "")
+        ax.set_ylabel(f"{data[metric].attrs.get('long_name', metric)} [{units}]")
+        x_units = data[x_dim].attrs.get("units")
+        ax.set_xlabel(f"{x_dim} [{x_units}]" if x_units else x_dim)
+        if not numeric:
+            ax.set_xticks(x, [str(v) for v in x_values])
+        ax.grid(True, alpha=0.3)
+    for ax in axes.ravel()[len(metrics) :]:
+        ax.set_visible(False)
+    axes.ravel()[0].legend(fontsize="x-small")
+    band = f"; mean over {', '.join(carlo)} with min-max band" if carlo else ""
+    figure.suptitle(f"{data.attrs.get('study', 'sweep')}: metrics against {x_dim}{band}")
+    return figure
+
+
+__all__ = ["grid_axes", "plot_sweep"]

@@ -1,0 +1,109 @@
+"""``cargoride study``: the paper study and user-defined sweeps (a thin layer over the library)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from cargoride.cli import console, handle_errors, prepare_output
+from cargoride.errors import InputError
+
+study_app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+
+Output = Annotated[Path, typer.Option("-o", "--output", help="Output folder.")]
+Overwrite = Annotated[bool, typer.Option(help="Replace an existing output folder.")]
+Resume = Annotated[
+    bool, typer.Option(help="Keep the finished cases in OUT/cases/ and run only the others.")
+]
+Workers = Annotated[int | None, typer.Option(help="Worker processes (default: every core).", min=1)]
+Serial = Annotated[bool, typer.Option(help="Run every case in this process.")]
+Dask = Annotated[bool, typer.Option(help="Run on a Dask LocalCluster started for the study.")]
+Scheduler = Annotated[
+    str | None, typer.Option(help="Run on the Dask cluster at this address (tcp://host:8786).")
+]
+Progress = Annotated[bool, typer.Option(help="Show a progress bar.")]
+
+
+def _executor(serial: bool, dask: bool, scheduler: str | None, workers: int | None):  # type: ignore[no-untyped-def]
+    from cargoride.studies.executors import make_executor
+
+    if serial and (dask or scheduler):
+        raise InputError("--serial", True, "not together with --dask or --scheduler")
+    kind = "serial" if serial else ("dask" if dask or scheduler else "processes")
+    return make_executor(kind, workers, scheduler)
+
+
+@study_app.command()
+@handle_errors
+def paper(
+    output: Output = Path("out/paper"),
+    overwrite: Overwrite = False,
+    resume: Resume = False,
+    workers: Workers = None,
+    serial: Serial = False,
+    dask: Dask = False,
+    scheduler: Scheduler = None,
+    progress: Progress = True,
+) -> None:
+    """The seed paper's study: Tables 2, 4, 5 and Figs. 2, 7-11, compared with the paper."""
+    from cargoride.report.paper_report import write_paper_report
+    from cargoride.studies.paper import run_paper_study
+
+    started = time.perf_counter()
+    out = prepare_output(output, overwrite, resume)
+    with _executor(serial, dask, scheduler, workers) as executor:
+        study = run_paper_study(out, executor, resume=resume, progress=progress)
+    study.timings["total"] = time.perf_counter() - started
+    paths = write_paper_report(study, out)
+    stats = study.stats
+    console.print(
+        f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
+        f"on {stats.workers} {stats.executor} worker(s): simulation {stats.wall_time:.1f} s, "
+        f"total {time.perf_counter() - started:.1f} s"
+    )
+    console.print(f"report: {paths['html']} and {paths['markdown']}")
+
+
+@study_app.command()
+@handle_errors
+def sweep(
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML file.")],
+    output: Output = Path("out/sweep"),
+    overwrite: Overwrite = False,
+    resume: Resume = False,
+    workers: Workers = None,
+    serial: Serial = False,
+    dask: Dask = False,
+    scheduler: Scheduler = None,
+    progress: Progress = True,
+) -> None:
+    """A user-defined grid of scenarios: writes <name>.nc, CSV tables, figures and a report."""
+    from cargoride.report.paper_report import write_sweep_report
+    from cargoride.results import save_dataset
+    from cargoride.studies.runner import run_study
+    from cargoride.studies.sweep import load_sweep
+
+    started = time.perf_counter()
+    study = load_sweep(sweep_file)
+    out = prepare_output(output, overwrite, resume)
+    with _executor(serial, dask, scheduler, workers) as executor:
+        result = run_study(study, executor, out / "cases", resume=resume, progress=progress)
+    save_dataset(result.data, out / f"{_file_name(study.name)}.nc")
+    paths = write_sweep_report(result, out)
+    stats = result.stats
+    console.print(
+        f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
+        f"on {stats.workers} {stats.executor} worker(s) in {time.perf_counter() - started:.1f} s"
+    )
+    console.print(f"report: {paths['html']} and {paths['markdown']}")
+
+
+def _file_name(name: str) -> str:
+    keep = "".join(c if c.isalnum() or c in "-_" else "_" for c in name).strip("_")
+    return keep or "sweep"
+
+
+__all__ = ["study_app"]

@@ -1,0 +1,166 @@
+"""User-defined sweeps: a TOML file naming a base scenario and the grid's axes.
+
+::
+
+    name = "bump: current x seed"
+    scenario = "../examples/bump.toml"     # optional base scenario file (relative to this file)
+    history = ["z_p"]                      # optional: time histories to keep
+
+    [base]                                 # optional: changes to the base scenario
+    duration = 8.0
+
+    [[axis]]
+    name = "current"                       # the dimension's name
+    field = "current"                      # dotted scenario field it sets
+    values = [0.0, 0.5, 1.0, 1.6]
+    units = "A"
+
+    [[axis]]
+    name = "seed"
+    field = "road.seed"
+    range = { start = 1, stop = 21 }       # or values = [...], linspace = {start, stop, num},
+    monte_carlo = true                     # logspace = {start, stop, num}; averaged in the report
+
+    [[axis]]
+    name = "road"                          # named choices: each a patch of the scenario
+    choices = { smooth = { road = { type = "iso8608", class = "B" } },
+                rough = { road = { type = "iso8608", class = "E" } } }
+
+Any scenario field can be an axis, including Monte Carlo over road seeds. Every case is
+validated before the sweep starts, so a misspelt field fails at once with its name.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from cargoride.errors import InputError
+from cargoride.studies.runner import HISTORY_UNITS, Axis, Study
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class _Span(_Strict):
+    start: float
+    stop: float
+    num: int = 5
+
+
+class _Range(_Strict):
+    start: int
+    stop: int
+    step: int = 1
+
+
+class AxisSpec(_Strict):
+    """One ``[[axis]]`` table of a sweep file (exactly one of the value sources)."""
+
+    name: str
+    field: str | None = None
+    values: list[Any] | None = None
+    labels: list[Any] | None = None
+    range: _Range | None = None
+    linspace: _Span | None = None
+    logspace: _Span | None = None
+    choices: dict[str, dict[str, Any]] | None = None
+    units: str | None = None
+    long_name: str | None = None
+    monte_carlo: bool = False
+
+    @model_validator(mode="after")
+    def _one_source(self) -> AxisSpec:
+        sources = [s for s in ("values", "range", "linspace", "logspace", "choices")
+                   if getattr(self, s) is not None]  # fmt: skip
+        if len(sources) != 1:
+            raise ValueError(
+                f"axis {self.name!r}: give exactly one of values, range, linspace, logspace, "
+                f"choices (got {', '.join(sources) or 'none'})"
+            )
+        if self.choices is None and self.field is None:
+            raise ValueError(f"axis {self.name!r}: 'field' names the scenario field it sets")
+        return self
+
+    def axis(self) -> Axis:
+        """The runner's :class:`Axis`."""
+        if self.choices is not None:
+            axis = Axis.choices(self.name, self.choices, self.units, self.long_name)
+        else:
+            axis = Axis.over(self.name, str(self.field), self._values(), self.units,
+                             self.long_name, self.labels)  # fmt: skip
+        if self.monte_carlo:
+            axis.attrs["monte_carlo"] = "true"
+        return axis
+
+    def _values(self) -> list[Any]:
+        if self.values is not None:
+            return list(self.values)
+        if self.range is not None:
+            return list(range(self.range.start, self.range.stop, self.range.step))
+        span = self.linspace or self.logspace
+        assert span is not None
+        if self.linspace is not None:
+            return [float(v) for v in np.linspace(span.start, span.stop, span.num)]
+        return [float(v) for v in np.logspace(np.log10(span.start), np.log10(span.stop), span.num)]
+
+
+class SweepSpec(_Strict):
+    """A sweep file (see the module docstring)."""
+
+    name: str = "sweep"
+    description: str = ""
+    scenario: str | None = None
+    base: dict[str, Any] = Field(default_factory=dict)
+    history: list[str] = Field(default_factory=list)
+    axis: list[AxisSpec]
+
+
+def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str = ".") -> Study:
+    """Validate a sweep given as a dict and return its :class:`Study` (every case checked)."""
+    from cargoride.scenario import load_scenario, scenario_from_dict
+    from cargoride.studies.runner import merge
+
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise InputError(where or "sweep", first.get("input"), first["msg"], source) from None
+    if not spec.axis:
+        raise InputError("axis", [], "at least one [[axis]] table", source)
+    unknown = [c for c in spec.history if c not in HISTORY_UNITS]
+    if unknown:
+        raise InputError("history", unknown, f"channels among {', '.join(HISTORY_UNITS)}", source)
+    base: dict[str, Any] = {}
+    if spec.scenario is not None:
+        path = Path(spec.scenario)
+        path = path if path.is_absolute() else Path(base_dir) / path
+        base = load_scenario(path).resolved()
+    base = merge(base, spec.base)
+    study = Study(spec.name, base, tuple(a.axis() for a in spec.axis), tuple(spec.history),
+                  spec.description, base_dir)  # fmt: skip
+    for case in study.cases():
+        where = ", ".join(f"{k} = {v!r}" for k, v in case["coords"].items())
+        scenario_from_dict(case["scenario"], source=f"{source} (case {where})", base_dir=base_dir)
+    return study
+
+
+def load_sweep(path: str | Path) -> Study:
+    """Read a sweep TOML file (see the module docstring)."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("sweep file", str(path), "an existing TOML file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(str(path), "TOML", f"valid TOML ({error})") from None
+    return sweep_from_dict(data, str(path), str(path.parent.resolve()))
+
+
+__all__ = ["AxisSpec", "SweepSpec", "load_sweep", "sweep_from_dict"]
