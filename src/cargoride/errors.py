@@ -61,6 +61,15 @@ def check_positive(field: str, value: float, source: str | None = None) -> float
     return float(value)
 
 
+def check_range(
+    field: str, value: float, low: float, high: float, unit: str = "", source: str | None = None
+) -> float:
+    """Return ``value`` if it is finite and ``low < value <= high``, else raise InputError."""
+    if not _finite(value) or not low < value <= high:
+        raise InputError(field, value, f"a number in ({low:g}, {high:g}] {unit}".rstrip(), source)
+    return float(value)
+
+
 def check_non_negative(field: str, value: float, source: str | None = None) -> float:
     """Return ``value`` if it is a finite number >= 0, else raise :class:`InputError`."""
     if not _finite(value) or value < 0:

@@ -22,7 +22,13 @@ from typing import Literal
 import numpy as np
 import scipy.interpolate
 
-from cargoride.errors import InputError, UnknownNameError, check_finite, check_positive
+from cargoride.errors import (
+    InputError,
+    UnknownNameError,
+    check_finite,
+    check_positive,
+    check_range,
+)
 
 SINE, BUMP, SPLINE = 0, 1, 2
 ISO_N0 = 0.1  # reference spatial frequency [cycles/m]
@@ -30,6 +36,8 @@ ISO_BAND = (0.011, 2.83)  # ISO 8608 band [cycles/m]
 ISO_CLASS_MEAN = {  # geometric-mean Gd(n0) [m^3], REFERENCES.md R2
     letter: 16e-6 * 4**i for i, letter in enumerate("ABCDEFGH")
 }
+MAX_SPEED = 100.0  # [m/s]: 360 km/h, beyond any truck
+MAX_ROAD_POINTS = 20_000_000  # per track: 400 km at 2 cm, 320 MB for two tracks
 LEFT, RIGHT = 0, 1
 WHEEL_TRACKS = np.array([LEFT, RIGHT, LEFT, RIGHT], dtype=np.int64)  # fl, fr, rl, rr
 
@@ -94,7 +102,7 @@ class HarmonicRoad:
     def __post_init__(self) -> None:
         check_positive("road.height", self.height)
         check_positive("road.wavelength", self.wavelength)
-        check_positive("road.speed", self.speed)
+        check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
 
     def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
         return CompiledRoad(
@@ -126,7 +134,7 @@ class BumpRoad:
     def __post_init__(self) -> None:
         check_positive("road.height", self.height)
         check_positive("road.length", self.length)
-        check_positive("road.speed", self.speed)
+        check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
         check_finite("road.distance", self.distance)
         if self.distance < 0:
             raise InputError("road.distance", self.distance, ">= 0 (bump ahead of the truck)")
@@ -198,6 +206,12 @@ def iso8608_profile(
         raise InputError("road.band", band, "0 < n1 < n2 [cycles/m]")
     if n2 > 0.5 / spacing:
         raise InputError("road.spacing", spacing, f"<= 1/(2 n2) = {0.5 / n2:g} m (Nyquist)")
+    if length / spacing > MAX_ROAD_POINTS:
+        raise InputError(
+            "road length / spacing",
+            length / spacing,
+            f"at most {MAX_ROAD_POINTS:.0e} points per track (shorten the run or coarsen the grid)",
+        )
     n_points = int(math.ceil(length / spacing))
     n_points += n_points % 2
     true_length = n_points * spacing
@@ -252,12 +266,15 @@ class ISO8608Road:
     band: tuple[float, float] = ISO_BAND
 
     def __post_init__(self) -> None:
-        check_positive("road.speed", self.speed)
+        check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
         iso8608_gd0(self.road_class, self.k if self.road_class is None else None)
         if self.coherence not in ("independent", "identical"):
             raise UnknownNameError("road.coherence", self.coherence, ("independent", "identical"))
-        if self.fade_in < 0:
-            raise InputError("road.fade_in", self.fade_in, ">= 0 m")
+        if not self.fade_in >= 0 or self.fade_in == float("inf"):
+            raise InputError("road.fade_in", self.fade_in, "a finite number >= 0 [m]")
+        check_positive("road.spacing", self.spacing)
+        if not isinstance(self.seed, int | np.integer) or not 0 <= self.seed < 2**63:
+            raise InputError("road.seed", self.seed, "a whole number from 0 to 2^63 - 1")
 
     @property
     def gd0(self) -> float:
@@ -306,7 +323,7 @@ class MeasuredRoad:
     source: str = "arrays"
 
     def __post_init__(self) -> None:
-        check_positive("road.speed", self.speed)
+        check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
         d = np.asarray(self.distance, dtype=float)
         if not (d.size == len(self.left) == len(self.right)) or d.size < 4:
             raise InputError(

@@ -33,6 +33,7 @@ from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pa
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import TruckConfiguration
 
+MAX_SAMPLES = 10_000_000
 METHODS = ("dopri5", *[f"scipy-{m}" for m in SCIPY_METHODS])
 
 
@@ -99,7 +100,10 @@ def damper_commands(
     current: float | list[float] | tuple[float, ...], model: VehicleModel
 ) -> np.ndarray:
     """Commanded current of each damper, corner order, checked against the dampers' range. [A]"""
-    values = np.broadcast_to(np.asarray(current, dtype=float), (4,)).copy()
+    given = np.asarray(current, dtype=float)
+    if given.shape not in ((), (1,), (4,)):
+        raise InputError("current", current, "one value or four (fl, fr, rl, rr) [A]")
+    values = np.broadcast_to(given, (4,)).copy()
     for corner, value, damper in zip(("fl", "fr", "rl", "rr"), values, model.dampers, strict=True):
         if not np.isfinite(value) or value < 0 or value > damper.max_input:
             raise InputError(
@@ -134,6 +138,13 @@ def simulate(
     compiled = road.compile(model.wheelbase, duration)
     system = pack_system(model, compiled, command)
     x0 = initial_state(command)
+    if duration * sample_rate > MAX_SAMPLES:
+        raise InputError(
+            "duration * sample_rate",
+            duration * sample_rate,
+            f"at most {MAX_SAMPLES:.0e} output samples ({MAX_SAMPLES * 8 * 100 / 1e9:.0f} GB of "
+            "channels); lower the sample_rate or split the run",
+        )
     n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
     t_out = np.arange(n_out) / sample_rate
     atol = default_atol(solver.atol_scale)

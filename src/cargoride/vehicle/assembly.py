@@ -16,7 +16,7 @@ from typing import Literal
 import numpy as np
 import scipy.linalg
 
-from cargoride.errors import UnknownNameError
+from cargoride.errors import InputError, UnknownNameError
 from cargoride.vehicle.layout import MassProperties, mass_properties
 from cargoride.vehicle.parameters import CORNERS, TruckConfiguration
 
@@ -206,6 +206,49 @@ class Modes:
         return [COORDINATES[int(np.argmax(np.abs(s)))] for s in self.shapes.T]
 
 
+INERTIA_NAMES = (
+    "truck.wheel_mass",
+    "truck.wheel_mass",
+    "truck.wheel_mass",
+    "truck.wheel_mass",
+    "truck.chassis_mass",
+    "chassis pitch inertia (truck.chassis_pitch_inertia or the axles)",
+    "chassis roll inertia (truck.chassis_roll_inertia or half_track)",
+    "pallet mass",
+    "pallet pitch inertia",
+    "pallet roll inertia",
+)
+
+
+def _check_inertias(m: np.ndarray) -> None:
+    """Every body needs mass and inertia: a (near) singular M cannot be integrated."""
+    diagonal = np.diag(m)
+    for i, value in enumerate(diagonal):
+        if not value > 1e-9 * diagonal.max():
+            raise InputError(
+                INERTIA_NAMES[i], float(value), "a mass or inertia > 1e-9 of the largest one"
+            )
+    if np.linalg.eigvalsh(m).min() <= 1e-12 * diagonal.max():
+        raise InputError(
+            "pallet inertia",
+            float(m[PALLET + 1, PALLET + 2]),
+            "a product of inertia that keeps M positive definite",
+        )
+
+
+def _check_stiffness(k: np.ndarray) -> None:
+    """The springs must hold every coordinate: a singular K is a mechanism."""
+    eigenvalues, vectors = np.linalg.eigh(k)
+    if eigenvalues.min() <= 1e-12 * eigenvalues.max():
+        free = COORDINATES[int(np.argmax(np.abs(vectors[:, 0])))]
+        raise InputError(
+            "geometry",
+            f"{free} is held by no spring",
+            "positions and stiffnesses that hold every coordinate (check half_track, axle and "
+            "corner positions)",
+        )
+
+
 def build_model(config: TruckConfiguration) -> VehicleModel:
     """Assemble the 10-DOF model of ``config`` from its geometry (MODEL.md §2)."""
     truck, secondary = config.truck, config.secondary
@@ -260,7 +303,9 @@ def build_model(config: TruckConfiguration) -> VehicleModel:
         elements.append(Element(f"damper_{corner}", "damper", corner, row, 0.0, 0.0))
         damper_rows.append(row)
 
+    _check_inertias(m)
     k_mat = sum(e.stiffness * np.outer(e.row, e.row) for e in elements)
+    _check_stiffness(np.asarray(k_mat))
     c_mat = sum(e.damping * np.outer(e.row, e.row) for e in elements)
     b_k = np.zeros((N_DOF, 4))
     b_c = np.zeros((N_DOF, 4))

@@ -17,10 +17,16 @@ from cargoride.errors import (
     UnknownNameError,
     check_finite,
     check_non_negative,
-    check_positive,
+    check_range,
 )
 
 CORNERS = ("fl", "fr", "rl", "rr")
+# Upper bounds far beyond any road vehicle; they keep sums and squares finite.
+MAX_MASS = 1e6  # [kg]
+MAX_LENGTH = 50.0  # [m]
+MAX_STIFFNESS = 1e13  # [N/m]
+MAX_DAMPING = 1e8  # [N s/m]
+MAX_INERTIA = 1e9  # [kg m^2]
 GEOMETRY_MODES = ("layout", "paper-table3")
 
 
@@ -67,15 +73,18 @@ class Truck(_Validated):
     chassis_roll_inertia: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("wheel_mass", "tyre_stiffness", "primary_stiffness", "chassis_mass"):
-            check_positive(f"truck.{name}", getattr(self, name))
+        for name in ("wheel_mass", "chassis_mass"):
+            check_range(f"truck.{name}", getattr(self, name), 0.0, MAX_MASS, "kg")
+        for name in ("tyre_stiffness", "primary_stiffness"):
+            check_range(f"truck.{name}", getattr(self, name), 0.0, MAX_STIFFNESS, "N/m")
         for name in ("tyre_damping", "primary_damping"):
             check_non_negative(f"truck.{name}", getattr(self, name))
+            check_range(f"truck.{name}", getattr(self, name) + 1.0, 0.0, MAX_DAMPING, "N s/m")
         for name in ("front_axle", "rear_axle", "half_track"):
-            check_positive(f"truck.{name}", getattr(self, name))
+            check_range(f"truck.{name}", getattr(self, name), 0.0, MAX_LENGTH, "m")
         for name in ("chassis_pitch_inertia", "chassis_roll_inertia"):
             if getattr(self, name) is not None:
-                check_positive(f"truck.{name}", getattr(self, name))
+                check_range(f"truck.{name}", getattr(self, name), 0.0, MAX_INERTIA, "kg m^2")
 
     @property
     def wheelbase(self) -> float:
@@ -125,11 +134,11 @@ class CargoItem(_Validated):
     def __post_init__(self) -> None:
         if not self.name or not str(self.name).replace("_", "").replace("-", "").isalnum():
             raise InputError("cargo item name", self.name, "a non-empty name of letters, digits, _")
-        check_positive(f"cargo item {self.name!r} mass", self.mass)
+        check_range(f"cargo item {self.name!r} mass", self.mass, 0.0, MAX_MASS, "kg")
         check_finite(f"cargo item {self.name!r} x", self.x)
         check_finite(f"cargo item {self.name!r} y", self.y)
         for name in ("length", "width", "height"):
-            check_positive(f"cargo item {self.name!r} {name}", getattr(self, name))
+            check_range(f"cargo item {self.name!r} {name}", getattr(self, name), 0.0, MAX_LENGTH)
 
 
 @dataclass(frozen=True)
@@ -147,8 +156,9 @@ class Pallet(_Validated):
     width: float = 1.22
 
     def __post_init__(self) -> None:
-        for name in ("mass", "length", "width"):
-            check_positive(f"pallet.{name}", getattr(self, name))
+        check_range("pallet.mass", self.mass, 0.0, MAX_MASS, "kg")
+        for name in ("length", "width"):
+            check_range(f"pallet.{name}", getattr(self, name), 0.0, MAX_LENGTH, "m")
 
 
 @dataclass(frozen=True)
@@ -173,11 +183,11 @@ class SecondarySuspension(_Validated):
 
     def __post_init__(self) -> None:
         for name in ("corner_front", "corner_rear", "corner_left", "corner_right"):
-            check_positive(f"secondary.{name}", getattr(self, name))
+            check_range(f"secondary.{name}", getattr(self, name), 0.0, MAX_LENGTH, "m")
         if len(self.spring_stiffness) != 4:
             raise InputError("secondary.spring_stiffness", self.spring_stiffness, "4 values")
         for corner, k in zip(CORNERS, self.spring_stiffness, strict=True):
-            check_positive(f"secondary.spring_stiffness[{corner}]", k)
+            check_range(f"secondary.spring_stiffness[{corner}]", k, 0.0, MAX_STIFFNESS, "N/m")
         if len(self.dampers) != 4 or not all(isinstance(d, SpencerDamper) for d in self.dampers):
             raise InputError("secondary.dampers", self.dampers, "4 SpencerDamper objects")
 
@@ -246,6 +256,6 @@ class TruckConfiguration(_Validated):
                 )
         for name in ("pallet_pitch_inertia", "pallet_roll_inertia"):
             if getattr(self, name) is not None:
-                check_positive(name, getattr(self, name))
+                check_range(name, getattr(self, name), 0.0, MAX_INERTIA, "kg m^2")
         for v in self.fixed_centre_of_mass:
-            check_finite("fixed_centre_of_mass", v)
+            check_range("fixed_centre_of_mass", abs(v) + 1e-300, 0.0, MAX_LENGTH, "m")
