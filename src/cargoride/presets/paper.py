@@ -19,8 +19,9 @@ Assumptions (the paper gives none of these, MODEL.md E8, E9):
 
 from __future__ import annotations
 
+from cargoride.damper.spencer import SpencerDamper
 from cargoride.errors import UnknownNameError
-from cargoride.presets import paper_damper
+from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.vehicle.parameters import (
     CargoItem,
     Pallet,
@@ -40,21 +41,13 @@ LAYOUTS: dict[str, tuple[CargoItem, ...]] = {
 }
 
 
-def paper_damper_preset():  # type: ignore[no-untyped-def]
-    """The damper the paper preset uses by default."""
-    for name in ("paper_prototype_damper", "paper_reference_damper", "provisional_paper_damper"):
-        if hasattr(paper_damper, name):
-            return getattr(paper_damper, name)()
-    raise RuntimeError("no paper damper preset")  # pragma: no cover
-
-
 def paper_configuration(
-    layout: str = "A", geometry: str = "paper-table3", damper=None
-) -> TruckConfiguration:  # type: ignore[no-untyped-def]
+    layout: str = "A", geometry: str = "paper-table3", damper: SpencerDamper | None = None
+) -> TruckConfiguration:
     """The paper's truck with cargo layout ``layout`` (A, B or C) and geometry mode ``geometry``."""
     if layout not in LAYOUTS:
         raise UnknownNameError("layout", layout, LAYOUTS)
-    d = damper if damper is not None else paper_damper_preset()
+    d = damper if damper is not None else paper_prototype_damper()
     return TruckConfiguration(
         truck=Truck(),
         pallet=Pallet(),
