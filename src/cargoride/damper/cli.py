@@ -247,7 +247,7 @@ def fit(
     ] = False,
     warmup_cycles: Annotated[float, typer.Option(help="Periods left out at the start.")] = 1.0,
     seed: Annotated[int, typer.Option(help="Seed of the global search.")] = 0,
-    maxiter: Annotated[int, typer.Option(help="Generations of the global search.")] = 40,
+    maxiter: Annotated[int, typer.Option(help="Generations of the global search.")] = 30,
     popsize: Annotated[int, typer.Option(help="Population of the global search, x 6.")] = 8,
     plot: Annotated[
         Path | None, typer.Option(help="Also save measured-vs-model loops (.png/.pdf).")

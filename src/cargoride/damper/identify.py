@@ -10,6 +10,8 @@ The procedure, :func:`fit_records`, follows the usual laboratory practice:
    ``A`` is held fixed: it only sets the scale of ``z`` (``alpha, A, beta, gamma`` ->
    ``alpha / s, s A, beta / s^(n-1), gamma / s^(n-1)`` gives the same force for any ``s``),
    so fixing it removes an exact redundancy; ``n``, ``k1``, ``x0`` and ``eta`` are held too.
+   The global search scores the first ``global_cycles`` after the warm-up (cheaper), the least
+   squares whole records.
 2. **Shared loop shape.** The parameters not listed in ``current_dependent`` (by default
    ``k0``, ``gamma``, ``beta``, as in Spencer et al. 1997) are set to the median of the
    per-current values, and the current-dependent ones are re-fitted per current with that shape.
@@ -84,6 +86,8 @@ class FitOptions:
     law_kinds : law families to try: ``"polynomial"``, ``"exponential"``.
     max_degree : highest polynomial degree tried.
     warmup_cycles : periods at the start of each record left out of the residual. [-]
+    global_cycles : periods after the warm-up that the global search scores (the local stages
+        use the whole record). [-]
     step_factor : ``h lambda`` of the RK4 steps inside the fit (see ``stable_substeps``).
     fit_offset : remove each record's mean residual (a load-cell offset) before scoring.
     workers : parallel workers (threads or processes).
@@ -100,12 +104,13 @@ class FitOptions:
     law_kinds: tuple[str, ...] = ("polynomial", "exponential")
     max_degree: int = 2
     warmup_cycles: float = 1.0
+    global_cycles: float = 1.0
     step_factor: float = 2.0
     fit_offset: bool = False
     workers: int = 2
     parallel: Literal["threads", "processes"] = "threads"
     popsize: int = 8
-    maxiter: int = 40
+    maxiter: int = 30
     tol: float = 1e-3
     max_nfev: int = 30
     joint: bool = True
@@ -251,7 +256,18 @@ class _Prepared:
         return self.t.size - self.fit_from
 
 
-def _prepare(record: TestRecord, warmup_cycles: float) -> _Prepared:
+def _prepare(record: TestRecord, warmup_cycles: float, cycles: float | None = None) -> _Prepared:
+    """The record for the kernel; with ``cycles``, only its first ``warmup + cycles`` periods."""
+    if cycles is not None:
+        end = np.searchsorted(
+            record.time - record.time[0], (warmup_cycles + cycles) * record.period + 1e-9, "right"
+        )
+        record = record.with_(
+            time=record.time[:end],
+            displacement=record.displacement[:end],
+            force=record.force[:end],
+            velocity=record.v[:end],
+        )
     t = np.ascontiguousarray(record.time - record.time[0])
     fit_from = int(np.searchsorted(t, warmup_cycles * record.period))
     if t.size - fit_from < 10:
@@ -680,6 +696,10 @@ def fit_records(
     top = float(max(max_input or 0.0, levels.max(), 1e-3))
     report = progress or (lambda fraction, message: None)
     prepared = [_prepare(r, options.warmup_cycles) for r in records]
+    # The global search scores the first cycles after the warm-up only (cheaper); the local
+    # stages see whole records. Record j's short copy is number n + j.
+    prepared += [_prepare(r, options.warmup_cycles, options.global_cycles) for r in records]
+    short = len(records)
     pool = _Pool(prepared, options)
     seconds: dict[str, float] = {}
     try:
@@ -694,7 +714,9 @@ def fit_records(
             report(0.6 * k / levels.size, f"global search at {level:g} A")
             indices = [j for j, c in enumerate(currents) if abs(c - level) < 1e-6]
             lower, upper = _local_bounds([records[j] for j in indices])
-            theta = _global_local(pool, template, options, indices, lower, upper, previous, rng)
+            theta = _global_local(
+                pool, template, options, indices, short, lower, upper, previous, rng
+            )
             local[float(level)] = theta
             previous = theta
         seconds["per-current"] = time.perf_counter() - clock
@@ -830,14 +852,17 @@ def _global_local(
     template: np.ndarray,
     options: FitOptions,
     indices: list[int],
+    short: int,
     lower: np.ndarray,
     upper: np.ndarray,
     previous: np.ndarray | None,
     rng: np.random.Generator,
 ) -> np.ndarray:
+    short_indices = [short + j for j in indices]
+
     def population_cost(thetas: np.ndarray) -> np.ndarray:
         packs = [_pack_local(template, options, th) for th in thetas.T]
-        return pool.costs(packs, indices)
+        return pool.costs(packs, short_indices)
 
     x0 = None if previous is None else np.clip(previous, lower, upper)
     found = differential_evolution(

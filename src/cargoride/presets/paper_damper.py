@@ -19,8 +19,10 @@ paper preset): the set *identified* by :func:`cargoride.damper.identify.fit_reco
 synthetic records of the reference damper on the virtual test rig (paper §2's programme: 0.25
 and 0.5 Hz, +-15 mm, 0 / 0.5 / 1 / 1.5 / 2 A, 3 cycles at 200 Hz, 1 % load-cell noise, seed 0),
 as a laboratory would identify the real prototype. Its coefficients are the literals printed by
-``benchmarks/identify_paper_damper.py``, which regenerates them; it reproduces Table 2 within
-3 % (tests/test_paper_damper.py).
+``benchmarks/identify_paper_damper.py``, which regenerates them. Its dynamic range is 1.408,
+1.635, 1.791, 1.920 (Table 2 within 1 %; tested to 3 % in tests/test_paper_damper.py), its 0 A
+peak 3002 N, its force NRMSE on the records 1.2 to 1.3 % (the 1 % noise sets that floor) and
+1.2 % on a held-out 1 Hz record.
 """
 
 from cargoride.damper.spencer import CurrentLaw, SpencerDamper
@@ -69,12 +71,12 @@ PROTOTYPE_RECORDS = {
 """The synthetic test programme the prototype was identified from (``run_programme`` options)."""
 
 _IDENTIFIED: dict[str, tuple[str, tuple[float, ...]]] = {
-    "alpha": ("exponential", (217576.9524807464, 256463.25336892126, 1.915245542913023)),
-    "c0": ("polynomial", (32284.09889501771, 16084.31072063537)),
-    "c1": ("polynomial", (434910.9091471757, 217264.62045577617)),
-    "k0": ("polynomial", (72027.19304472858,)),
-    "gamma": ("polynomial", (3648846.517769021,)),
-    "beta": ("polynomial", (3804329.473987193,)),
+    "alpha": ("exponential", (217576.95227935413, 256463.25311425782, 1.9152455429878725)),
+    "c0": ("polynomial", (32284.09889328787, 16084.310721053673)),
+    "c1": ("polynomial", (434910.909301958, 217264.62056634043)),
+    "k0": ("polynomial", (72027.19303541588,)),
+    "gamma": ("polynomial", (3648846.5640050694,)),
+    "beta": ("polynomial", (3804329.4139580233,)),
     "A": ("polynomial", (301.0,)),
 }
 _IDENTIFIED_NRMSE = (1.23, 1.34)  # mean and largest record NRMSE of the fit [%]
