@@ -655,10 +655,9 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     frame = data[metrics + ["status"]].to_dataframe()
     frame.to_csv(tables / "results.csv")
     if carlo:
-        grouped = data[metrics].mean(carlo)
-        spread = data[metrics].std(carlo)
-        summary = grouped.to_dataframe().join(spread.to_dataframe(), rsuffix="_std")
-        summary.to_csv(tables / "monte_carlo.csv")
+        grouped = data[metrics].mean(carlo).rename({m: f"{m}_mean" for m in metrics})
+        spread = data[metrics].std(carlo).rename({m: f"{m}_std" for m in metrics})
+        grouped.merge(spread).to_dataframe().to_csv(tables / "monte_carlo.csv")
         report.paragraph(
             f"Mean and standard deviation over {', '.join(carlo)}: `tables/monte_carlo.csv`."
         )

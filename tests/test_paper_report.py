@@ -1,0 +1,134 @@
+"""Headless checks of the reports: every section, every image, the tables and the CLI."""
+
+from __future__ import annotations
+
+import base64
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from cargoride.cli import app
+from cargoride.report.paper_report import SECTIONS, SWEEP_SECTIONS, write_paper_report
+from cargoride.studies.executors import SerialExecutor
+from cargoride.studies.paper import PaperStudyOptions, run_paper_study
+
+PNG = b"\x89PNG\r\n\x1a\n"
+TINY = PaperStudyOptions(
+    duration=1.5, sample_rate=100.0, frequencies=(0.8, 3.0), settle_time=2.0, seeds=(1, 2)
+)
+
+
+class _Collector(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.sections: list[str] = []
+        self.images: list[str] = []
+
+    def handle_starttag(self, tag, attrs):  # type: ignore[no-untyped-def]
+        attributes = dict(attrs)
+        if tag == "section":
+            self.sections.append(str(attributes.get("id")))
+        if tag == "img":
+            self.images.append(str(attributes.get("src")))
+
+
+def check_report(folder: Path, sections: tuple[tuple[str, str], ...]) -> _Collector:
+    page = _Collector()
+    page.feed((folder / "report.html").read_text())
+    assert page.sections == [key for key, _ in sections]
+    assert page.images, "the report has figures"
+    for src in page.images:
+        assert src.startswith("data:image/png;base64,"), "figures are embedded"
+        assert base64.b64decode(src.split(",", 1)[1]).startswith(PNG)
+    markdown = (folder / "report.md").read_text()
+    references = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown)
+    assert len(references) == len(page.images)
+    for reference in references:
+        assert (folder / reference).read_bytes().startswith(PNG), reference
+    for _, title in sections:
+        assert title in markdown
+    return page
+
+
+@pytest.fixture(scope="module")
+def paper_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper_report")
+    study = run_paper_study(out, SerialExecutor(), progress=False, options=TINY)
+    write_paper_report(study, out)
+    return out
+
+
+def test_paper_report_has_every_section_and_image(paper_report):
+    page = check_report(paper_report, SECTIONS)
+    # Fig. 2, Figs. 7-9 and 10 in both geometry modes, Fig. 11, comparison, seeds
+    assert len(page.images) == 1 + 2 * 4 + 3
+
+
+def test_paper_report_writes_tables_and_results(paper_report):
+    for name in ("table2", "table4", "table5", "fig11", "seeds", "comparison", "claims"):
+        assert (paper_report / "tables" / f"{name}.csv").is_file(), name
+    for name in ("table4", "table5", "fig11", "seeds"):
+        assert (paper_report / f"{name}.nc").is_file()
+    comparison = (paper_report / "tables" / "comparison.csv").read_text()
+    assert "Speed Bump / 0 A" in comparison and "paper-table3" in comparison
+    html = (paper_report / "report.html").read_text()
+    assert "10 mm" in html  # the stated four-post amplitude
+
+
+SWEEP = """
+name = "bump current x seed"
+history = ["z_p"]
+
+[base]
+duration = 1.5
+sample_rate = 100.0
+road = { type = "iso8608", k = 6, speed = 12.0 }
+
+[[axis]]
+name = "current"
+field = "current"
+values = [0.0, 1.6]
+units = "A"
+
+[[axis]]
+name = "seed"
+field = "road.seed"
+range = { start = 1, stop = 3 }
+monte_carlo = true
+"""
+
+
+def test_sweep_cli_writes_report_and_resumes(tmp_path):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    out = tmp_path / "out"
+    runner = CliRunner()
+    args = ["study", "sweep", str(sweep), "-o", str(out), "--serial", "--no-progress"]
+    first = runner.invoke(app, args)
+    assert first.exit_code == 0, first.output
+    check_report(out, SWEEP_SECTIONS)
+    assert (out / "bump_current_x_seed.nc").is_file()
+    assert (out / "tables" / "monte_carlo.csv").is_file()
+    again = runner.invoke(app, [*args, "--resume"])
+    assert again.exit_code == 0, again.output
+    assert "4 resumed" in again.output
+
+
+def test_sweep_rejects_a_misspelt_field(tmp_path):
+    sweep = tmp_path / "bad.toml"
+    sweep.write_text(SWEEP.replace('field = "road.seed"', 'field = "road.sead"'))
+    result = CliRunner().invoke(app, ["study", "sweep", str(sweep), "-o", str(tmp_path / "o")])
+    assert result.exit_code == 2
+    assert "sead" in result.output
+
+
+def test_example_sweeps_load():
+    from cargoride.studies.sweep import load_sweep
+
+    examples = sorted(Path(__file__).parents[1].joinpath("examples").glob("sweep_*.toml"))
+    assert examples
+    for path in examples:
+        assert load_sweep(path).cases()

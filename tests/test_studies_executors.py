@@ -1,0 +1,55 @@
+"""Serial, local-process and Dask executors give bit-identical study results."""
+
+from __future__ import annotations
+
+import pytest
+import xarray as xr
+
+from cargoride.errors import InputError
+from cargoride.studies.executors import (
+    DaskExecutor,
+    ProcessExecutor,
+    SerialExecutor,
+    make_executor,
+)
+from cargoride.studies.runner import Axis, Study, run_study
+
+
+def study() -> Study:
+    return Study(
+        "executors",
+        {"duration": 2.0, "sample_rate": 100.0,
+         "road": {"type": "iso8608", "k": 6.0, "speed": 12.0, "seed": 0}},
+        (
+            Axis.over("seed", "road.seed", [1, 2, 3]),
+            Axis.over("current", "current", [0.0, 0.8, 1.6], "A"),
+        ),
+        history=("z_p",),
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return run_study(study(), SerialExecutor(), progress=False).data
+
+
+def test_process_pool_is_identical_to_serial(serial, tmp_path):
+    with ProcessExecutor(workers=2) as executor:
+        result = run_study(study(), executor, tmp_path / "cases", progress=False, chunk_size=2)
+    assert result.stats.workers == 2
+    xr.testing.assert_identical(result.data, serial)
+
+
+def test_dask_local_cluster_is_identical_to_serial(serial):
+    with DaskExecutor(workers=2) as executor:
+        assert executor.workers == 2
+        result = run_study(study(), executor, progress=False, chunk_size=1)
+    xr.testing.assert_identical(result.data, serial)
+
+
+def test_make_executor_names():
+    assert isinstance(make_executor("serial"), SerialExecutor)
+    with pytest.raises(InputError, match="serial, processes, dask"):
+        make_executor("threads")
+    with pytest.raises(InputError, match="workers"):
+        ProcessExecutor(workers=0)

@@ -1,0 +1,111 @@
+"""The paper study: its grids, the paper's values file and a comparison that is computed."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import pytest
+
+from cargoride.studies.executors import SerialExecutor
+from cargoride.studies.paper import (
+    CLAIMS,
+    PaperStudyOptions,
+    check_claims,
+    compare_with_paper,
+    equivalent_damping_ratio,
+    paper_studies,
+    paper_values,
+    run_paper_study,
+)
+
+TINY = PaperStudyOptions(
+    geometries=("paper-table3",),
+    duration=1.5,
+    sample_rate=100.0,
+    frequencies=(0.8, 3.0),
+    settle_time=2.0,
+    seeds=(1, 2),
+)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    return run_paper_study(out, SerialExecutor(), progress=False, options=TINY)
+
+
+def test_full_study_grids_cover_the_paper():
+    studies = paper_studies()
+    assert studies["table4"].shape == (3, 3, 2)  # road x current x geometry
+    assert studies["table5"].shape == (3, 3, 2)  # road x layout x geometry
+    assert studies["fig11"].shape == (3, 30, 2)  # current x frequency x geometry
+    assert [a.name for a in studies["table4"].axes] == ["road", "current", "geometry"]
+    assert list(studies["fig11"].axes[0].values) == [0.0, 0.6, 1.6]
+    frequencies = studies["fig11"].axes[1].values
+    assert min(frequencies) == pytest.approx(0.3) and max(frequencies) == pytest.approx(20.0)
+    rig = studies["fig11"].cases()[0]["scenario"]
+    assert rig["road"]["amplitude"] == 0.01
+    assert rig["duration"] >= 20.0 / rig["road"]["frequency"]
+
+
+def test_paper_values_file_has_tables_2_4_5_with_rows_and_columns():
+    values = paper_values()
+    tables = {str(r["table"]) for r in values}
+    assert tables == {"2", "4", "5"}
+    bump = [r for r in values if r["row"] == "Speed Bump / 0 A" and r["metric"] == "peak_z_p"]
+    assert len(bump) == 1 and bump[0]["value"] == 0.16 and bump[0]["unit"] == "m"
+    assert any("E10" in r["note"] for r in values)
+    assert any("E11" in r["note"] for r in values)
+    assert len([r for r in values if str(r["table"]) == "2"]) == 4
+
+
+def test_comparison_is_computed_from_results_and_values(tiny):
+    values = paper_values()
+    rows = compare_with_paper(tiny.datasets, values, tiny.damper["identified"])
+    row = next(r for r in rows if r["row"] == "Speed Bump / 0 A" and r["metric"] == "peak_z_p")
+    ours = float(tiny.datasets["table4"]["peak_z_p"].sel(road="bump", current=0.0,
+                                                         geometry="paper-table3"))  # fmt: skip
+    assert row["ours"] == ours
+    assert row["relative_difference"] == pytest.approx((ours - 0.16) / 0.16)
+    # change one paper value: only its row moves
+    edited = copy.deepcopy(values)
+    target = next(r for r in edited if r["row"] == "Speed Bump / 0 A" and r["metric"] == "peak_z_p")
+    target["value"] = 0.32
+    moved = compare_with_paper(tiny.datasets, edited, tiny.damper["identified"])
+    changed = [a for a, b in zip(rows, moved, strict=True) if a != b]
+    assert len(changed) == 1
+    assert changed[0]["row"] == "Speed Bump / 0 A" and changed[0]["metric"] == "peak_z_p"
+    # change one result: the comparison and the trend checks follow it
+    datasets = {k: v.copy(deep=True) for k, v in tiny.datasets.items()}
+    where = {"road": "bump", "current": 1.6, "geometry": "paper-table3"}
+    datasets["table4"]["peak_z_p"].loc[where] = 0.5 * ours
+    after = compare_with_paper(datasets, values)
+    row = next(r for r in after if r["row"] == "Speed Bump / 1.6 A" and r["metric"] == "peak_z_p")
+    assert row["ours"] == 0.5 * ours
+    claim = "speed bump: peak heave falls as current rises (0 -> 1.6 A)"
+    checked = {c["claim"]: c for c in check_claims(datasets, values)}
+    assert checked[claim]["our_change"] == pytest.approx(-0.5)
+    assert checked[claim]["holds"] is True
+    assert checked[claim]["paper_change"] == pytest.approx((0.091 - 0.16) / 0.16)
+    assert checked[claim]["paper_holds"] is True
+
+
+def test_every_claim_is_checked(tiny):
+    checked = check_claims(tiny.datasets, paper_values())
+    assert len(checked) == len(CLAIMS) * len(TINY.geometries)
+    assert all(c["holds"] in (True, False) for c in checked)
+
+
+def test_table2_and_damping_ratio(tiny):
+    identified = tiny.damper["identified"]
+    assert identified[2.0] == pytest.approx(1.92, rel=0.03)
+    table2 = [r for r in tiny.comparison if str(r["table"]) == "2"]
+    assert all(math.isfinite(r["ours"]) for r in table2)
+    assert equivalent_damping_ratio(3000.0)["damping_ratio"] > 1.0
+
+
+def test_study_results_saved_as_netcdf(tiny, tmp_path):
+    assert tiny.stats.failed == 0
+    assert set(tiny.datasets) == {"table4", "table5", "fig11", "seeds"}
+    assert tiny.datasets["table5"]["cargo_mass"].attrs["units"] == "kg"

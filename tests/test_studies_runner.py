@@ -1,0 +1,132 @@
+"""The study runner: grid Dataset (dimensions, units), failed cases, interrupt and resume."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from cargoride.studies.executors import SerialExecutor
+from cargoride.studies.runner import (
+    Axis,
+    CaseStore,
+    Study,
+    merge,
+    nested,
+    run_case,
+    run_study,
+    steady_sine,
+)
+
+
+def small_study() -> Study:
+    return Study(
+        "small",
+        {"duration": 1.5, "sample_rate": 100.0, "road": {"type": "bump", "distance": 0.2}},
+        (
+            Axis.over("current", "current", [0.0, 1.6], "A", "damper current"),
+            Axis.choices(
+                "road",
+                {
+                    "bump": {"road": {"type": "bump", "distance": 0.2}},
+                    "rig": {"road": {"type": "four-post", "frequency": 4.0}, "duration": 5.0},
+                },
+            ),
+            Axis.over("seed_like", "vehicle.geometry", ["paper-table3", "layout"]),
+        ),
+        history=("z_p", "theta_p"),
+    )
+
+
+def test_grid_patches_merge_and_replace():
+    assert nested("road.seed", 3) == {"road": {"seed": 3}}
+    base = {"road": {"type": "bump", "height": 0.1}, "current": 0.0}
+    assert merge(base, {"road": {"height": 0.2}})["road"] == {"type": "bump", "height": 0.2}
+    assert merge(base, {"road": {"type": "harmonic"}})["road"] == {"type": "harmonic"}
+    assert base["road"]["height"] == 0.1
+
+
+def test_dataset_has_declared_dimensions_and_units():
+    study = small_study()
+    data = run_study(study, SerialExecutor(), progress=False).data
+    assert data["peak_z_p"].dims == ("current", "road", "seed_like")
+    assert data["peak_z_p"].shape == (2, 2, 2)
+    assert data["z_p"].dims == ("current", "road", "seed_like", "time")
+    assert data["current"].attrs["units"] == "A"
+    assert data["time"].attrs["units"] == "s"
+    assert data["peak_z_p"].attrs["units"] == "m"
+    assert data["rms_theta_p"].attrs["units"] == "rad"
+    assert data["peak_acc_m5"].attrs["units"] == "m/s^2"
+    assert data["peak_damper_force"].attrs["units"] == "N"
+    assert data["transmissibility"].attrs["units"] == "1"
+    assert set(np.unique(data["status"].values)) == {"success"}
+    assert np.all(np.isnan(data["transmissibility"].sel(road="bump")))
+    assert np.all(data["transmissibility"].sel(road="rig") > 0)
+    # the bump cases are shorter than the rig cases: padded with NaN, not cut
+    assert np.isnan(data["z_p"].sel(road="bump").isel(time=-1)).all()
+    assert json.loads(data.attrs["base_scenario"])["duration"] == 1.5
+
+
+def test_failed_case_is_recorded_and_the_study_goes_on():
+    study = Study(
+        "failing",
+        {"duration": 1.0, "sample_rate": 100.0},
+        (Axis.over("current", "current", [0.5, 9.0], "A"),),
+    )
+    result = run_study(study, SerialExecutor(), progress=False)
+    status = result.data["status"]
+    assert status.sel(current=0.5) == "success"
+    assert status.sel(current=9.0) == "failed"
+    assert "current" in str(result.data["message"].sel(current=9.0).item())
+    assert np.isnan(result.data["peak_z_p"].sel(current=9.0))
+    assert result.stats.failed == 1
+
+
+def test_interrupted_study_resumes_with_identical_results(tmp_path):
+    study = small_study()
+    reference = run_study(study, SerialExecutor(), progress=False).data
+    folder = tmp_path / "cases"
+    finished = []
+
+    def interrupt(output):
+        finished.append(output["id"])
+        if len(finished) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_study(study, SerialExecutor(), folder, progress=False, chunk_size=2, on_case=interrupt)
+    assert CaseStore(folder).done() == set(finished)
+    resumed = run_study(study, SerialExecutor(), folder, resume=True, progress=False)
+    assert resumed.stats.resumed == 3
+    assert resumed.stats.ran == len(study.cases()) - 3
+    xr.testing.assert_identical(resumed.data, reference)
+    again = run_study(study, SerialExecutor(), folder, resume=True, progress=False)
+    assert again.stats.ran == 0
+    xr.testing.assert_identical(again.data, reference)
+
+
+def test_case_ids_depend_on_the_scenario_only():
+    a = small_study().cases()
+    b = small_study().cases()
+    assert [c["id"] for c in a] == [c["id"] for c in b]
+    assert len({c["id"] for c in a}) == len(a)
+
+
+def test_four_post_case_measures_steady_transmissibility():
+    rig = next(c for c in small_study().cases() if c["coords"]["road"] == "rig")
+    output = run_case(rig)
+    assert output["status"] == "success"
+    assert 0 < output["metrics"]["transmissibility"] < 10
+
+
+def test_steady_sine_recovers_amplitude_and_flags_transients():
+    t = np.arange(0.0, 30.0, 0.01)
+    amplitude, phase, change = steady_sine(t, 2.0 + 0.3 * np.sin(2 * np.pi * t + 0.5), 1.0)
+    assert amplitude == pytest.approx(0.3, rel=1e-9)
+    assert phase == pytest.approx(0.5, rel=1e-9)
+    assert change == pytest.approx(0.0, abs=1e-9)
+    decaying = np.exp(-t / 5.0) * np.sin(2 * np.pi * t)
+    assert steady_sine(t, decaying, 1.0)[2] > 0.5
+    assert np.isnan(steady_sine(t[:50], decaying[:50], 1.0)[0])
