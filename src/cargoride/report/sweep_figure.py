@@ -19,7 +19,7 @@ MAX_LINES = 10
 
 def grid_axes(data: xr.Dataset) -> tuple[list[str], list[str]]:
     """The study's grid dimensions split into (ordinary, Monte Carlo) ones."""
-    dims = [d for d in data["status"].dims]
+    dims = [str(d) for d in data["status"].dims]
     carlo = [d for d in dims if data[d].attrs.get("monte_carlo") == "true"]
     return [d for d in dims if d not in carlo], carlo
 
