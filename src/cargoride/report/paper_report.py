@@ -57,6 +57,8 @@ def _fmt(value: Any, digits: int = 3) -> str:
     if isinstance(value, float | np.floating):
         if not math.isfinite(float(value)):
             return "n/a"
+        if abs(float(value)) >= 10**digits:
+            return f"{float(value):.0f}"
         return f"{float(value):.{digits}g}"
     if value is None:
         return "n/a"
@@ -272,7 +274,7 @@ def _model_section(report: _Report, study: PaperStudy) -> None:
     report.paragraph("The errata of the paper (MODEL.md §8) that matter for these results:")
     report.items([
         "E4: eqs. 34-37 use inconsistent lever arms for the secondary elements; cargoride uses "
-        "one geometry, so its model is conservative (symmetric K and C).",
+        "one geometry, so its linear part conserves energy (symmetric K and C).",
         "E8: Table 3 swaps m3 and m4; §4.2 is used (m3 = 400 kg front right, m4 = 700 kg rear "
         "left). No placement of the items on the 3.04 m pallet reaches Table 3's centre of "
         "mass, hence the two geometry modes.",
@@ -316,6 +318,14 @@ def _damper_section(report: _Report, study: PaperStudy, tables: Path) -> None:
     )
     headers = ["current [A]", "paper", "identified damper", "difference", "design model"]
     report.table(headers, rows)
+    flat = [c for c in damper["currents"] if damper["design"][c] <= 1.0 + 1e-9]
+    if flat:
+        report.paragraph(
+            "The design model's yield stress (eq. 4 with a3 = -1 kPa, clamped at 0: E13) is zero "
+            f"up to {max(flat):g} A with the assumed coil, so its dynamic range is 1 there and "
+            "grows faster than the measured one above; the simulations use the identified "
+            "damper, which follows Table 2."
+        )
     _write_csv(tables / "table2.csv", headers, rows)
 
 
@@ -619,7 +629,8 @@ def _reproduce_section(report: _Report, study: PaperStudy) -> None:
         f"`cargoride study paper -o OUT/` ran {stats.cases} cases ({stats.ran} simulated, "
         f"{stats.resumed} resumed from `cases/`, {stats.failed} failed) on the "
         f"{stats.executor} executor with {stats.workers} worker(s) in {stats.wall_time:.1f} s "
-        f"({stats.case_time:.1f} s of case time). Results: `table4.nc`, `table5.nc`, "
+        f"({stats.case_time:.1f} s of case wall time, {stats.case_cpu_time:.1f} s of case CPU "
+        "time). Results: `table4.nc`, `table5.nc`, "
         "`fig11.nc`, `seeds.nc` (xarray, one dimension per grid axis), CSV tables in "
         "`tables/`, figures in `figures/`."
     )

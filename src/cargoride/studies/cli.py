@@ -61,8 +61,11 @@ def paper(
     stats = study.stats
     console.print(
         f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
-        f"on {stats.workers} {stats.executor} worker(s): simulation {stats.wall_time:.1f} s, "
-        f"total {time.perf_counter() - started:.1f} s"
+        f"on {stats.workers} {stats.executor} worker(s)"
+    )
+    console.print(
+        f"simulation {stats.wall_time:.1f} s (cases: {stats.case_time:.1f} s wall, "
+        f"{stats.case_cpu_time:.1f} s CPU), total {time.perf_counter() - started:.1f} s"
     )
     console.print(f"report: {paths['html']} and {paths['markdown']}")
 

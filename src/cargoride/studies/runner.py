@@ -353,6 +353,7 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     from cargoride.scenario import scenario_from_dict
 
     start = time.perf_counter()
+    cpu_start = time.process_time()
     output: dict[str, Any] = {
         "id": case["id"],
         "study": case.get("study", ""),
@@ -391,6 +392,7 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     except Exception as error:  # a failed case is recorded, the study goes on
         output["message"] = f"{type(error).__name__}: {error}"
     output["elapsed"] = time.perf_counter() - start
+    output["cpu_time"] = time.process_time() - cpu_start
     return output
 
 
@@ -461,7 +463,8 @@ def _atomic(path: Path, write: Callable[[Any], Any]) -> None:
 
 @dataclass
 class RunStats:
-    """What a run did: cases run and loaded, wall time [s], summed case time [s], workers."""
+    """What a run did: cases run and loaded, wall time [s], summed case wall and CPU time [s]
+    (a case's wall time exceeds its CPU time when other processes share the cores), workers."""
 
     cases: int = 0
     ran: int = 0
@@ -469,6 +472,7 @@ class RunStats:
     failed: int = 0
     wall_time: float = 0.0
     case_time: float = 0.0
+    case_cpu_time: float = 0.0
     workers: int = 1
     executor: str = "serial"
 
@@ -534,6 +538,7 @@ def run_cases(
                 outputs[output["id"]] = output
                 stats.ran += 1
                 stats.case_time += float(output.get("elapsed", 0.0))
+                stats.case_cpu_time += float(output.get("cpu_time", 0.0))
                 bar.advance(task)
                 if on_case is not None:
                     on_case(output)
