@@ -46,7 +46,7 @@ def test_full_study_grids_cover_the_paper():
     assert min(frequencies) == pytest.approx(0.3) and max(frequencies) == pytest.approx(20.0)
     rig = studies["fig11"].cases()[0]["scenario"]
     assert rig["road"]["amplitude"] == 0.01
-    assert rig["duration"] >= 20.0 / rig["road"]["frequency"]
+    assert rig["duration"] == pytest.approx(15.0 + 20.0 / rig["road"]["frequency"])
 
 
 def test_paper_values_file_has_tables_2_4_5_with_rows_and_columns():

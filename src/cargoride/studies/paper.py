@@ -59,8 +59,8 @@ class PaperStudyOptions:
     fig11_currents : damper currents of Fig. 11. [A]
     frequencies : four-post drive frequencies. [Hz]
     rig_amplitude : four-post displacement amplitude. [m]
-    settle_time : simulated time allowed for the transient before the last
-        :data:`cargoride.studies.runner.STEADY_PERIODS` periods (at least 20 periods). [s]
+    settle_time : simulated time allowed for the transient before the two fitted windows of
+        :data:`cargoride.studies.runner.STEADY_PERIODS` periods each. [s]
     seeds : random-road seeds of the ``seeds`` study (empty: no such study). [-]
     """
 
@@ -78,10 +78,14 @@ class PaperStudyOptions:
     seeds: tuple[int, ...] = tuple(range(1, 11))
 
     def four_post_duration(self, frequency: float) -> float:
-        """Simulated time at ``frequency`` [Hz]: max(20 periods, settling + 10 periods). [s]"""
+        """Simulated time at ``frequency`` [Hz]: settling time + 20 periods. [s]
+
+        The last 10 periods give the amplitude, the 10 before them the steady-state check;
+        both come after the settling time.
+        """
         from cargoride.studies.runner import STEADY_PERIODS
 
-        return float(max(20.0 / frequency, self.settle_time + STEADY_PERIODS / frequency))
+        return float(self.settle_time + 2 * STEADY_PERIODS / frequency)
 
 
 def _geometry_axis(options: PaperStudyOptions) -> Axis:

@@ -306,7 +306,10 @@ def _long_name(name: str) -> str:
 def steady_sine(
     time_s: np.ndarray, signal: np.ndarray, frequency: float, periods: int = STEADY_PERIODS
 ) -> tuple[float, float, float]:
-    """Fit ``a + b sin(w t) + c cos(w t)`` over the last whole ``periods`` of a record.
+    """Fit ``a + d t + b sin(w t) + c cos(w t)`` over the last whole ``periods`` of a record.
+
+    The linear term takes up what is left of a slow transient (free vibration at the low
+    modes), which would otherwise bias a small response at a high drive frequency.
 
     Parameters
     ----------
@@ -333,9 +336,10 @@ def steady_sine(
         keep = (time_s >= start - 1e-9) & (time_s <= end + 1e-9)
         if start < time_s[0] - 1e-9 or np.count_nonzero(keep) < 4:
             return None
-        w = 2.0 * np.pi * frequency * time_s[keep]
-        basis = np.column_stack([np.ones_like(w), np.sin(w), np.cos(w)])
-        (_, b, c), *_ = np.linalg.lstsq(basis, signal[keep], rcond=None)
+        t = time_s[keep]
+        w = 2.0 * np.pi * frequency * t
+        basis = np.column_stack([np.ones_like(w), t - t.mean(), np.sin(w), np.cos(w)])
+        (_, _, b, c), *_ = np.linalg.lstsq(basis, signal[keep], rcond=None)
         return float(np.hypot(b, c)), float(np.arctan2(c, b))
 
     end = float(time_s[-1])
