@@ -600,9 +600,17 @@ def _claim_points(study: PaperStudy) -> list[str]:
         t4 = data["table4"]
         ratio = float((t4.rms_theta_p.sel(road="harmonic") / t4.rms_theta_p.sel(road="random"))
                       .median())  # fmt: skip
+        paper = {
+            (r["road"], r["current"]): r["paper"]
+            for r in study.comparison
+            if str(r["table"]) == "4" and r["metric"] == "rms_theta_p"
+        }
+        paper_ratio = float(np.median([paper[("harmonic", c)] / paper[("random", c)]
+                                       for (road, c) in paper if road == "random"
+                                       and ("harmonic", c) in paper]))  # fmt: skip
         points.append(
-            "The paper's random-road pitch (2e-4 to 4e-4 rad RMS) is about 150 times smaller "
-            "than its harmonic-road pitch (0.055 to 0.078 rad), which it does not explain; ours "
+            f"The paper's random-road RMS pitch is {paper_ratio:.0f} times smaller (median over "
+            "the currents) than its harmonic-road pitch, which it does not explain; ours "
             f"differ by a factor {ratio:.1f}, as expected of a rear axle that sees the front "
             "axle's input 3.8 m later on both roads, with independent left and right tracks on "
             "the random road."
@@ -617,8 +625,9 @@ def _claim_points(study: PaperStudy) -> list[str]:
             points.append(
                 "In Table 5 the paper's peak heave falls as the cargo mass falls (2300 -> "
                 "1200 kg); ours rises on " + ", ".join(rises) + ": a lighter pallet on the same "
-                "springs and (nearly locked) dampers has higher modes, closer to the harmonic "
-                "road's 0.8 Hz input and the bump's 1.25 Hz half sine."
+                "springs and (nearly locked) dampers has higher modes (table in the model "
+                "section), closer to the harmonic road's "
+                f"{ROADS['harmonic']['speed'] / ROADS['harmonic']['wavelength']:g} Hz input."
             )
     return points
 
