@@ -25,7 +25,10 @@ The procedure, :func:`fit_records`, follows the usual laboratory practice:
 
 The residual of a record is ``(F_model - F_measured) / std(F_measured)`` over the samples after
 ``warmup_cycles`` (the model starts at rest at the record's first sample, as the virtual rig
-does), so every record weighs the same whatever its force level. The model force comes from the
+does), so every record weighs the same whatever its force level. A record cut from a longer test
+does not start at rest; its initial-state error decays with the time constant ``(c0 + c1) / k0``
+of the internal ``y`` (about 6 s for the paper damper), so give such records a longer
+``warmup_cycles``. The model force comes from the
 compiled :func:`cargoride.damper.spencer.prescribed_motion_force` on the packed parameter
 vector; a candidate's RK4 substeps follow from its own stiffness
 (:func:`cargoride.damper.rig.stable_substeps`). Candidates are evaluated in parallel on
