@@ -27,7 +27,7 @@ The residual of a record is ``(F_model - F_measured) / std(F_measured)`` over th
 ``warmup_cycles`` (the model starts at rest at the record's first sample, as the virtual rig
 does), so every record weighs the same whatever its force level. A record cut from a longer test
 does not start at rest; its initial-state error decays with the time constant ``(c0 + c1) / k0``
-of the internal ``y`` (about 6 s for the paper damper), so give such records a longer
+of the internal ``y`` (6 to 13 s for the paper damper), so give such records a longer
 ``warmup_cycles``. The model force comes from the
 compiled :func:`cargoride.damper.spencer.prescribed_motion_force` on the packed parameter
 vector; a candidate's RK4 substeps follow from its own stiffness
