@@ -114,3 +114,12 @@ def test_simulate_record_starts_at_rest():
     np.testing.assert_allclose(
         simulate_record(truth, r), r.force, atol=1e-3 * np.abs(r.force).max()
     )
+
+
+def test_offset_is_removed_only_when_asked():
+    truth = paper_reference_damper()
+    clean = run_test(truth, 0.5, 1.0)
+    shifted = run_test(truth, 0.5, 1.0, force_offset=150.0)
+    assert record_nrmse(truth, clean) < 1e-3
+    assert record_nrmse(truth, shifted) > 0.03
+    assert record_nrmse(truth, shifted, fit_offset=True) < 1e-3
