@@ -135,6 +135,17 @@ def pieces(p: Problem) -> list[tuple[float, float, np.ndarray]]:
     return out
 
 
+def piece_times(a: float, b: float, t_eval: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Output times for a solver that starts at ``a`` and stops at ``b``, and where in them the
+    requested ``t_eval`` are (an output within 1e-9 s of ``a`` is taken at ``a``)."""
+    inner = t_eval[t_eval > a + 1e-9]
+    times = np.concatenate([[a], inner])
+    if times[-1] < b - 1e-9:
+        times = np.append(times, b)
+    at_start = np.zeros(t_eval.size - inner.size, dtype=int)  # outputs taken at a
+    return times, np.concatenate([at_start, 1 + np.arange(inner.size)])
+
+
 def run_scipy(p: Problem, method: str, rhs_kind: str, rtol: float) -> np.ndarray:
     sol = solve_scipy(
         p.system,
@@ -170,12 +181,12 @@ def run_cvode(p: Problem, rtol: float) -> np.ndarray:
         solver = CVODE(
             f, method="BDF", rtol=rtol, atol=atol, max_step=p.h_max, max_num_steps=1_000_000
         )
-        times = np.unique(np.concatenate([[a], t_eval, [b]]))
+        times, where = piece_times(a, b, t_eval)
         sol = solver.solve(times, x)
         if not sol.success:
             raise RuntimeError(sol.message)
         y = np.asarray(sol.y)
-        rows.append(y[np.isin(times, t_eval)])
+        rows.append(y[where])
         x = y[-1].copy()
     return np.vstack(rows)
 
@@ -218,14 +229,14 @@ def run_numbalsoda(p: Problem, method: str, rtol: float) -> np.ndarray:
     x = p.x0.copy()
     rows = []
     for a, b, t_eval in pieces(p):
-        times = np.unique(np.concatenate([[a], t_eval, [b]]))
+        times, where = piece_times(a, b, t_eval)
         kwargs = {"rtol": rtol, "atol": 1e-9 * rtol / 1e-6}
         if method == "LSODA":
             kwargs["mxstep"] = 10_000_000
         usol, ok = solve(f.address, x, times, data=data, **kwargs)  # type: ignore[attr-defined]
         if not ok:
             raise RuntimeError(f"numbalsoda {method} failed")
-        rows.append(usol[np.isin(times, t_eval)])
+        rows.append(usol[where])
         x = usol[-1].copy()
     return np.vstack(rows)
 

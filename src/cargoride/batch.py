@@ -433,7 +433,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _case_metrics(t_out, x_out, n, system, rows, n_items, out):
     """Peak and RMS channels of one case from its states, as in :func:`metrics.summary`."""
     dx = np.empty(N_STATE)
@@ -466,7 +466,7 @@ def _case_metrics(t_out, x_out, n, system, rows, n_items, out):
         out[:] = np.nan
 
 
-@njit(cache=True, parallel=True, nogil=True)
+@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
 def _metrics_chunk(
     systems,
     x0,
@@ -506,7 +506,7 @@ def _metrics_chunk(
         _case_metrics(t_out, x_out, n, systems[c], rows[c], counts[c], metrics[c])
 
 
-@njit(cache=True, parallel=True, nogil=True)
+@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
 def _channels_chunk(
     systems,
     x0,

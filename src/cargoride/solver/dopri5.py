@@ -59,7 +59,7 @@ N_STATS = 8
 SAFETY, FAC_MIN, FAC_MAX, BETA = 0.9, 0.2, 10.0, 0.04
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate(
     system,
     x0,

@@ -15,6 +15,11 @@ The whole model travels as one flat float vector ``system`` (built by
 :func:`cargoride.solver.system.pack_system`; layout in the ``S_*`` constants below), so that
 every compiled function has the signature ``(t, x, dx, system, work)``. One array instead of a
 dozen keeps the per-call cost low: each array argument costs reference counting in numba.
+
+Every kernel compiles with ``error_model="numpy"``: a division by zero gives inf or NaN (which
+the integrator reports as a non-finite state) instead of raising, so the compiled code carries
+no exception paths, and numba can drop the reference counting they need. Results are
+bit-identical; the right-hand side costs about 15 % less (benchmarks/bench_single.py).
 """
 
 from __future__ import annotations
@@ -49,7 +54,7 @@ S_TABLE = 19  # offset of the spline table, (2, n_segments, 4)
 S_HEADER = 20
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def new_work():
     """Scratch space for :func:`rhs` with an empty parameter cache."""
     work = np.zeros(WORK_SIZE)
@@ -58,7 +63,7 @@ def new_work():
     return work
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def track_height(system, track, s):
     """Height [m] and slope dh/ds [-] of one track at distance ``s`` [m]."""
     kind = system[S_ROAD_KIND]
@@ -88,7 +93,7 @@ def track_height(system, track, s):
     return ((c0 * d + c1) * d + c2) * d + system[o + 3], (3.0 * c0 * d + 2.0 * c1) * d + c2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def road_inputs(t, system, out):
     """Write heights [m] then rates [m/s] under fl, fr, rl, rr at ``t`` [s] into out[0:8]."""
     speed = system[S_SPEED]
@@ -99,7 +104,7 @@ def road_inputs(t, system, out):
         out[4 + w] = slope * speed
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def damper_motion(system, x):
     """Extension [m] and extension rate [m/s] of the four dampers, ``J_d q`` and ``J_d v``."""
     jd = int(system[S_JD])
@@ -124,7 +129,7 @@ def damper_motion(system, x):
     return d0, d1, d2, d3, v0, v1, v2, v3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(t, x, dx, system, work):
     """Write dx/dt of the full model into ``dx``; ``work`` is scratch space of WORK_SIZE.
 
@@ -207,7 +212,7 @@ def rhs(t, x, dx, system, work):
     dx[19] = a9
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def outputs(t_out, x_out, system, acc, force, stroke, velocity, h_out, hd_out):
     """Derived channels at every output sample: accelerations, damper force, stroke, velocity.
 
@@ -232,7 +237,7 @@ def outputs(t_out, x_out, system, acc, force, stroke, velocity, h_out, hd_out):
             velocity[n, k] = motion[4 + k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def road_history(t_out, system, h_out, hd_out):
     """Road heights [m] and rates [m/s] under the four wheels at ``t_out`` [s]."""
     road = np.empty(8)

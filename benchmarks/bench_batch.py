@@ -1,0 +1,56 @@
+"""Benchmark: 1000 ten-second ISO-road scenarios (seeds 0..999, k = 7, 12 m/s, 1 A), metrics
+only, on 1 and on 2 cores, in this process. Prints scenarios per second and the 2-core
+speed-up, and how the time splits between packing the cases (Python: road generation, model
+packing) and the compiled parallel integration.
+
+Target: >= 500 scenarios/s on 2 cores and a 2-core speed-up >= 1.8.
+
+Run: ``.venv/bin/python benchmarks/bench_batch.py [n_cases]``
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from _common import CURRENT, DURATION, machine
+
+from cargoride import batch
+from cargoride.batch import simulate_batch
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import ISO8608Road
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
+    config = paper_configuration("A")
+    roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(n)]
+    simulate_batch(config, roads[:4], CURRENT, 1.0, channels="metrics")  # compile / load
+    print(f"machine: {machine()}")
+    print(f"{n} ISO k=7 scenarios, {DURATION:g} s each at 1 kHz, metrics only\n")
+    start = time.perf_counter()
+    for road in roads:
+        road.compile(3.8, DURATION)
+    pack_time = time.perf_counter() - start
+    results: dict[int, list[float]] = {1: [], 2: []}
+    for workers in (1, 2, 1, 2):
+        start = time.perf_counter()
+        out = simulate_batch(config, roads, CURRENT, DURATION, channels="metrics", workers=workers)
+        results[workers].append(time.perf_counter() - start)
+        assert out.ok.all()
+    best = {w: min(t) for w, t in results.items()}
+    print(f"{'cores':>5s} {'time':>8s} {'scenarios/s':>12s}")
+    for workers, t in best.items():
+        print(f"{workers:5d} {t:7.2f}s {n / t:12.0f}")
+    print(f"2-core speed-up: {best[1] / best[2]:.2f}")
+    print(f"road generation alone (serial, Python): {pack_time:.2f} s = "
+          f"{1e3 * pack_time / n:.2f} ms per scenario; it overlaps the integration "
+          f"(chunks of {batch.CHUNK_PER_WORKER} per core, packed in a background thread)")
+    steps = out.data["steps"].values
+    print(f"steps per scenario: mean {steps.mean():.0f}, min {steps.min()}, max {steps.max()}; "
+          f"RHS calls per scenario {np.mean(out.data['rhs_calls'].values):.0f}")
+
+
+if __name__ == "__main__":
+    main()
