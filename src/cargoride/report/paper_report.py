@@ -499,7 +499,7 @@ def _comparison_section(report: _Report, study: PaperStudy, tables: Path) -> Non
             summary.append([geometry, diffs.size, float(np.median(diffs)),
                             int(np.sum(diffs <= 0.25)), int(np.sum(diffs > 1.0))])  # fmt: skip
     report.paragraph("In short:")
-    report.table(["geometry", "values", "median |difference|", "within 25 %", "off by > 100 %"],
+    report.table(["geometry", "values", "median abs. difference", "within 25 %", "off by > 100 %"],
                  summary)  # fmt: skip
 
 
