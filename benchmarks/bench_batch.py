@@ -44,12 +44,16 @@ def main() -> None:
     for workers, t in best.items():
         print(f"{workers:5d} {t:7.2f}s {n / t:12.0f}")
     print(f"2-core speed-up: {best[1] / best[2]:.2f}")
-    print(f"road generation alone (serial, Python): {pack_time:.2f} s = "
-          f"{1e3 * pack_time / n:.2f} ms per scenario; it overlaps the integration "
-          f"(chunks of {batch.CHUNK_PER_WORKER} per core, packed in a background thread)")
+    print(
+        f"road generation alone (serial, Python): {pack_time:.2f} s = "
+        f"{1e3 * pack_time / n:.2f} ms per scenario; it overlaps the integration "
+        f"(chunks of {batch.CHUNK_PER_WORKER} per core, packed in a background thread)"
+    )
     steps = out.data["steps"].values
-    print(f"steps per scenario: mean {steps.mean():.0f}, min {steps.min()}, max {steps.max()}; "
-          f"RHS calls per scenario {np.mean(out.data['rhs_calls'].values):.0f}")
+    print(
+        f"steps per scenario: mean {steps.mean():.0f}, min {steps.min()}, max {steps.max()}; "
+        f"RHS calls per scenario {np.mean(out.data['rhs_calls'].values):.0f}"
+    )
 
 
 if __name__ == "__main__":

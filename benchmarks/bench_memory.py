@@ -27,8 +27,10 @@ def child(n: int) -> None:
     elapsed = time.perf_counter() - start
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"{n} cases in {elapsed:.1f} s ({n / elapsed:.0f}/s), all ok: {bool(out.ok.all())}")
-    print(f"peak RSS after import and compile: {before:.0f} MB; after the Monte Carlo: "
-          f"{peak:.0f} MB; result Dataset {out.data.nbytes / 1e6:.1f} MB")
+    print(
+        f"peak RSS after import and compile: {before:.0f} MB; after the Monte Carlo: "
+        f"{peak:.0f} MB; result Dataset {out.data.nbytes / 1e6:.1f} MB"
+    )
 
 
 def main() -> None:

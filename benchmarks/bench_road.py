@@ -22,8 +22,10 @@ def main() -> None:
         road.compile(WHEELBASE, duration)
         t_profile, _ = best_time(lambda r=road, L=length: r.profile(L), 20)
         t_compile, compiled = best_time(lambda r=road, d=duration: r.compile(WHEELBASE, d), 20)
-        print(f"{length:7.0f}m {compiled.table.shape[1]:9d} {1e3 * t_profile:8.2f}ms "
-              f"{1e3 * t_compile:8.2f}ms")
+        print(
+            f"{length:7.0f}m {compiled.table.shape[1]:9d} {1e3 * t_profile:8.2f}ms "
+            f"{1e3 * t_compile:8.2f}ms"
+        )
     print("(compile = profile + fade-in + spline tables for both tracks, what simulate() uses)")
 
 

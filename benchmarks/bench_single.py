@@ -141,7 +141,9 @@ def main() -> None:
         target = error(x_ours, ref)
         stats = cargoride_stats(p)
         simulate(p.model, road, 1.0, p.duration)
-        t_simulate, _ = best_time(lambda road=road, p=p: simulate(p.model, road, 1.0, p.duration), 10)
+        t_simulate, _ = best_time(
+            lambda road=road, p=p: simulate(p.model, road, 1.0, p.duration), 10
+        )
         radau = run_scipy(p, "Radau", "compiled", 1e-10)
         print(f"== {name}, 10 s, 1 kHz output, 1 A ==")
         print(f"reference DP5 rtol 1e-11 vs scipy Radau rtol 1e-10: {error(radau, ref):.1e}")
@@ -153,12 +155,14 @@ def main() -> None:
         rows = []
         numpy_solvers = [("RK45", 1)] if quick else [("RK45", 1), ("LSODA", 1), ("Radau", 1)]
         for method, repeat in numpy_solvers:
-            found = loosest_tolerance(lambda r, m=method: run_scipy(p, m, "compiled", r), ref, target)
+            found = loosest_tolerance(
+                lambda r, m=method, p=p: run_scipy(p, m, "compiled", r), ref, target
+            )
             if found is None:
                 rows.append((f"solve_ivp {method}, numpy RHS", None, None, None))
                 continue
             rtol = found[0]
-            t, x = best_time(lambda m=method, r=rtol: run_scipy(p, m, "numpy", r), repeat)
+            t, x = best_time(lambda m=method, r=rtol, p=p: run_scipy(p, m, "numpy", r), repeat)
             rows.append((f"solve_ivp {method}, numpy RHS", rtol, error(x, ref), t))
         for label, run in compiled_baselines(p):
             found = loosest_tolerance(run, ref, target)
@@ -169,8 +173,10 @@ def main() -> None:
             t, _ = best_time(lambda run=run, r=rtol: run(r), 5)
             rows.append((label, rtol, err, t))
         print(f"{'solver':40s} {'rtol':>7s} {'error':>9s} {'time':>10s} {'cargoride x':>12s}")
-        print(f"{'cargoride dopri5 (compiled loop)':40s} {1e-6:7.0e} {target:9.2e} "
-              f"{1e3 * t_ours:8.2f}ms {1.0:12.1f}")
+        print(
+            f"{'cargoride dopri5 (compiled loop)':40s} {1e-6:7.0e} {target:9.2e} "
+            f"{1e3 * t_ours:8.2f}ms {1.0:12.1f}"
+        )
         for label, rtol, err, t in rows:
             if t is None:
                 print(f"{label:40s} no tolerance in the sweep reached the accuracy")
@@ -179,25 +185,36 @@ def main() -> None:
         compiled = [r for r in rows if r[3] is not None and "numpy" not in r[0]]
         fastest = min(compiled, key=lambda r: r[3])
         numpy_rk45 = next(r for r in rows if r[0] == "solve_ivp RK45, numpy RHS")
-        print(f"ratio to solve_ivp RK45 numpy RHS: {numpy_rk45[3] / t_ours:.0f}x (integration), "
-              f"{numpy_rk45[3] / t_simulate:.0f}x (simulate() end to end)")
-        print(f"ratio to the fastest other compiled solver ({fastest[0]}): "
-              f"{fastest[3] / t_ours:.2f}x")
+        print(
+            f"ratio to solve_ivp RK45 numpy RHS: {numpy_rk45[3] / t_ours:.0f}x (integration), "
+            f"{numpy_rk45[3] / t_simulate:.0f}x (simulate() end to end)"
+        )
+        print(
+            f"ratio to the fastest other compiled solver ({fastest[0]}): {fastest[3] / t_ours:.2f}x"
+        )
         ns = ns_per_rhs(p, x_ours)
         steps_per_s, radius, h_stable = stiffness_bound(p, ref)
         min_steps = steps_per_s * p.duration
         bound = min_steps * 6 * ns * 1e-9
         overhead = (t_ours - stats[3] * ns * 1e-9) / stats[1] * 1e9
         print("cost model:")
-        print(f"  right-hand side: {ns:.0f} ns per call ({int(stats[3])} calls = "
-              f"{stats[3] * ns * 1e-6:.2f} ms of {1e3 * t_ours:.2f} ms); "
-              f"{overhead:.0f} ns per step outside it")
-        print(f"  spectral radius of the Jacobian (median): {radius:.0f} 1/s; stable DP5 step "
-              f"(median, capped at h_max {1e3 * p.h_max:.2f} ms): {1e3 * h_stable:.2f} ms")
-        print(f"  steps: {stats[1] / p.duration:.0f} per simulated s taken, {steps_per_s:.0f} "
-              f"per s needed by the stability bound ({stats[1] / min_steps:.2f}x)")
-        print(f"  lower bound (stable steps x 6 RHS x {ns:.0f} ns): {1e3 * bound:.2f} ms; "
-              f"cargoride is {t_ours / bound:.2f}x the bound\n")
+        print(
+            f"  right-hand side: {ns:.0f} ns per call ({int(stats[3])} calls = "
+            f"{stats[3] * ns * 1e-6:.2f} ms of {1e3 * t_ours:.2f} ms); "
+            f"{overhead:.0f} ns per step outside it"
+        )
+        print(
+            f"  spectral radius of the Jacobian (median): {radius:.0f} 1/s; stable DP5 step "
+            f"(median, capped at h_max {1e3 * p.h_max:.2f} ms): {1e3 * h_stable:.2f} ms"
+        )
+        print(
+            f"  steps: {stats[1] / p.duration:.0f} per simulated s taken, {steps_per_s:.0f} "
+            f"per s needed by the stability bound ({stats[1] / min_steps:.2f}x)"
+        )
+        print(
+            f"  lower bound (stable steps x 6 RHS x {ns:.0f} ns): {1e3 * bound:.2f} ms; "
+            f"cargoride is {t_ours / bound:.2f}x the bound\n"
+        )
 
 
 if __name__ == "__main__":

@@ -58,10 +58,21 @@ def main() -> None:
         "import + simulate() ISO 10 s": [python, "-c", SIMULATE],
         "import + simulate_batch() 4 cases": [python, "-c", BATCH],
         "cargoride run iso8608.toml --no-plots": [
-            cli, "run", "examples/iso8608.toml", "-o", out, "--overwrite", "--no-plots"
+            cli,
+            "run",
+            "examples/iso8608.toml",
+            "-o",
+            out,
+            "--overwrite",
+            "--no-plots",
         ],
         "cargoride run iso8608.toml (with plots)": [
-            cli, "run", "examples/iso8608.toml", "-o", out, "--overwrite"
+            cli,
+            "run",
+            "examples/iso8608.toml",
+            "-o",
+            out,
+            "--overwrite",
         ],
     }
     print(f"{'command':42s} {'cold':>8s} {'warm':>8s}")
@@ -78,13 +89,19 @@ def main() -> None:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         for label in ("cold", "warm"):
             line = subprocess.run(
-                [python, "-c", INSIDE], check=True, env=env, cwd=ROOT, capture_output=True,
+                [python, "-c", INSIDE],
+                check=True,
+                env=env,
+                cwd=ROOT,
+                capture_output=True,
                 text=True,
             ).stdout.split()
             imp, first, second = (float(v) for v in line)
-            print(f"  {label}: import {imp:.2f} s, first simulate() (compile or cache load) "
-                  f"{first:.2f} s, import + first = {imp + first:.2f} s, second simulate() "
-                  f"{1e3 * second:.0f} ms")
+            print(
+                f"  {label}: import {imp:.2f} s, first simulate() (compile or cache load) "
+                f"{first:.2f} s, import + first = {imp + first:.2f} s, second simulate() "
+                f"{1e3 * second:.0f} ms"
+            )
 
 
 if __name__ == "__main__":

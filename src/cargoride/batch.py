@@ -38,19 +38,29 @@ from cargoride.errors import InputError, SimulationError, UnknownNameError, chec
 from cargoride.results import build_dataset
 from cargoride.road import Road
 from cargoride.simulate import SolverOptions, damper_commands
-from cargoride.solver.dopri5 import N_STATS, STATUS_MESSAGES, SUCCESS, integrate
-from cargoride.solver.kernel import N_DAMPER, N_DOF, N_STATE, damper_motion, new_work, outputs, rhs
+from cargoride.solver.dopri5 import (
+    N_STATS,
+    STATUS_MESSAGES,
+    SUCCESS,
+    integrate,
+    integrate_metrics,
+)
+from cargoride.solver.kernel import (
+    N_DAMPER,
+    N_DOF,
+    N_METRICS_FIXED,
+    N_STATE,
+    accumulate_metrics,
+    outputs,
+)
 from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import TruckConfiguration
 
 Configuration = TruckConfiguration | VehicleModel
 Current = float | Sequence[float]
-PALLET_Z, PALLET_THETA, PALLET_PHI = 7, 8, 9
-# Compiled metrics: peak and sum of squares of pallet heave, pitch, roll; peak damper stroke
-# and force; then peak and sum of squares of each item's vertical acceleration.
-N_FIXED_METRICS = 8
 CHUNK_PER_WORKER = 32
+BLOCK = 1024  # samples held per case in metrics-only runs
 
 
 @dataclass
@@ -265,7 +275,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dat
     bounds = [(a, min(a + chunk, n_cases)) for a in range(0, n_cases, chunk)]
     atol = default_atol(solver.atol_scale)
     item_names: list[str] = []
-    fixed = np.full((n_cases, N_FIXED_METRICS), np.nan)
+    fixed = np.full((n_cases, N_METRICS_FIXED), np.nan)
     item_peak: list[dict[str, float]] = [{} for _ in range(n_cases)]
     item_rms: list[dict[str, float]] = [{} for _ in range(n_cases)]
     stats = np.zeros((n_cases, N_STATS))
@@ -282,7 +292,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dat
                 pending = pool.submit(pack, bounds[k + 1])
             n_items = max(len(c.model.items) for c in cases)
             systems, x0, h_max, breakpoints, rows, counts = _stack(cases, n_items)
-            metrics = np.zeros((b - a, N_FIXED_METRICS + 2 * max(1, n_items)))
+            metrics = np.zeros((b - a, N_METRICS_FIXED + 2 * max(1, n_items)))
             _metrics_chunk(
                 systems,
                 x0,
@@ -302,14 +312,24 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dat
                 stats[a:b],
                 filled[a:b],
             )
-            fixed[a:b] = metrics[:, :N_FIXED_METRICS]
+            _finish_metrics(metrics, filled[a:b])
+            fixed[a:b] = metrics[:, :N_METRICS_FIXED]
             for i, c in enumerate(cases):
                 for j, name in enumerate(c.model.items):
                     if name not in item_names:
                         item_names.append(name)
-                    item_peak[a + i][name] = metrics[i, N_FIXED_METRICS + 2 * j]
-                    item_rms[a + i][name] = metrics[i, N_FIXED_METRICS + 2 * j + 1]
+                    item_peak[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j]
+                    item_rms[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j + 1]
     return _metrics_dataset(fixed, item_names, item_peak, item_rms, stats, filled)
+
+
+def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
+    """Sums of squares to RMS (in place); NaN for a case without samples."""
+    n = filled.astype(float)[:, None]
+    rms = np.r_[1 : N_METRICS_FIXED - 2 : 2, N_METRICS_FIXED + 1 : metrics.shape[1] : 2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        metrics[:, rms] = np.sqrt(metrics[:, rms] / n)
+    metrics[filled == 0] = np.nan
 
 
 def _metrics_dataset(fixed, item_names, item_peak, item_rms, stats, filled) -> xr.Dataset:  # type: ignore[no-untyped-def]
@@ -357,7 +377,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
     states = np.empty((n_cases, n_out, N_STATE))
     acc = np.empty((n_cases, n_out, N_DOF))
     force, stroke, velocity, h, hd = (np.empty((n_cases, n_out, N_DAMPER)) for _ in range(5))
-    metrics = np.zeros((n_cases, N_FIXED_METRICS + 2 * max(1, n_items)))
+    metrics = np.zeros((n_cases, N_METRICS_FIXED + 2 * max(1, n_items)))
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
     _channels_chunk(
@@ -386,6 +406,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
         stats,
         filled,
     )
+    _finish_metrics(metrics, filled)
     per_case = []
     for i, c in enumerate(cases):
         n = int(filled[i])
@@ -416,54 +437,21 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
     )
     item_names = list(dict.fromkeys(name for c in cases for name in c.model.items))
     item_peak = [
-        {name: metrics[i, N_FIXED_METRICS + 2 * j] for j, name in enumerate(c.model.items)}
+        {name: metrics[i, N_METRICS_FIXED + 2 * j] for j, name in enumerate(c.model.items)}
         for i, c in enumerate(cases)
     ]
     item_rms = [
-        {name: metrics[i, N_FIXED_METRICS + 2 * j + 1] for j, name in enumerate(c.model.items)}
+        {name: metrics[i, N_METRICS_FIXED + 2 * j + 1] for j, name in enumerate(c.model.items)}
         for i, c in enumerate(cases)
     ]
     summary = _metrics_dataset(
-        metrics[:, :N_FIXED_METRICS], item_names, item_peak, item_rms, stats, filled
+        metrics[:, :N_METRICS_FIXED], item_names, item_peak, item_rms, stats, filled
     )
     if "item" in joined.dims:
         summary = summary.reindex(item=joined["item"].values)
     out = xr.merge([joined, summary], compat="override", join="outer")
     out["road"] = ("case", np.array([c.description for c in cases], dtype=object))
     return out
-
-
-@njit(cache=True, error_model="numpy")
-def _case_metrics(t_out, x_out, n, system, rows, n_items, out):
-    """Peak and RMS channels of one case from its states, as in :func:`metrics.summary`."""
-    dx = np.empty(N_STATE)
-    work = new_work()
-    m = out.shape[0]
-    sums = np.zeros(m)
-    for s in range(n):
-        x = x_out[s]
-        rhs(t_out[s], x, dx, system, work)
-        motion = damper_motion(system, x)
-        for c, index in enumerate((PALLET_Z, PALLET_THETA, PALLET_PHI)):
-            out[2 * c] = max(out[2 * c], abs(x[index]))
-            sums[2 * c + 1] += x[index] * x[index]
-        for k in range(N_DAMPER):
-            out[6] = max(out[6], abs(motion[k]))
-            out[7] = max(out[7], abs(work[8 + k]))
-        for i in range(n_items):
-            a = 0.0
-            for j in range(N_DOF):
-                a += rows[i, j] * dx[N_DOF + j]
-            o = N_FIXED_METRICS + 2 * i
-            out[o] = max(out[o], abs(a))
-            sums[o + 1] += a * a
-    for c in range(3):
-        out[2 * c + 1] = math.sqrt(sums[2 * c + 1] / n) if n > 0 else np.nan
-    for i in range(n_items):
-        o = N_FIXED_METRICS + 2 * i + 1
-        out[o] = math.sqrt(sums[o] / n) if n > 0 else np.nan
-    if n == 0:
-        out[:] = np.nan
 
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
@@ -487,7 +475,7 @@ def _metrics_chunk(
     filled,
 ):
     for c in prange(systems.shape[0]):
-        x_out, case_stats, n = integrate(
+        case_stats, n = integrate_metrics(
             systems[c],
             x0[c],
             t_out,
@@ -500,10 +488,13 @@ def _metrics_chunk(
             fixed_step,
             divergence_limit,
             max_steps,
+            rows[c],
+            counts[c],
+            metrics[c],
+            BLOCK,
         )
         stats[c] = case_stats
         filled[c] = n
-        _case_metrics(t_out, x_out, n, systems[c], rows[c], counts[c], metrics[c])
 
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
@@ -563,7 +554,7 @@ def _channels_chunk(
             h[c, :n],
             hd[c, :n],
         )
-        _case_metrics(t_out, x_out, n, systems[c], rows[c], counts[c], metrics[c])
+        accumulate_metrics(t_out, x_out, n, systems[c], rows[c], counts[c], metrics[c])
 
 
 __all__ = ["BatchResult", "simulate_batch"]

@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cargoride.solver.kernel import N_STATE, new_work, rhs
+from cargoride.solver.kernel import N_DOF, N_STATE, accumulate_metrics, new_work, rhs
 
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
 A21 = 1 / 5
@@ -77,11 +77,104 @@ def integrate(
     """Integrate from t = 0 to ``t_end``; return (states at ``t_out``, stats, last filled row).
 
     ``x_out`` rows after the last filled one are NaN if the integration stopped early.
-    ``fixed_step`` takes every step at ``h_max`` without error control (for convergence tests).
+    ``fixed_step`` takes every step at ``h_max`` without error control (convergence studies).
     """
+    x_out = np.full((t_out.shape[0], N_STATE), np.nan)
+    stats, filled = _integrate(
+        system,
+        x0,
+        t_out,
+        t_end,
+        rtol,
+        atol,
+        h_max,
+        h_first,
+        breakpoints,
+        fixed_step,
+        divergence_limit,
+        max_steps,
+        x_out,
+        False,
+        np.zeros((0, N_DOF)),
+        0,
+        np.zeros(0),
+    )
+    return x_out, stats, filled
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_metrics(
+    system,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    fixed_step,
+    divergence_limit,
+    max_steps,
+    item_rows,
+    n_items,
+    metrics,
+    block,
+):
+    """As :func:`integrate`, but keep no history: the samples pass ``block`` at a time through
+    :func:`cargoride.solver.kernel.accumulate_metrics` into ``metrics``; return (stats, filled).
+
+    The steps, and so the samples, are exactly those of :func:`integrate`: memory stays at
+    ``block`` samples however long the run.
+    """
+    buffer = np.full((min(block, t_out.shape[0]), N_STATE), np.nan)
+    return _integrate(
+        system,
+        x0,
+        t_out,
+        t_end,
+        rtol,
+        atol,
+        h_max,
+        h_first,
+        breakpoints,
+        fixed_step,
+        divergence_limit,
+        max_steps,
+        buffer,
+        True,
+        item_rows,
+        n_items,
+        metrics,
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def _integrate(
+    system,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    fixed_step,
+    divergence_limit,
+    max_steps,
+    x_buffer,
+    reduce,
+    item_rows,
+    n_items,
+    metrics,
+):
+    """The DP5(4) loop. Samples go to ``x_buffer`` rows ``i_out - base``; with ``reduce`` a full
+    buffer is handed to :func:`accumulate_metrics` and refilled from its first row."""
     n = N_STATE
     n_out = t_out.shape[0]
-    x_out = np.full((n_out, n), np.nan)
+    block = x_buffer.shape[0]
+    base = 0
     stats = np.zeros(N_STATS)
     stats[4] = np.inf
     stats[7] = -1.0
@@ -100,8 +193,13 @@ def integrate(
     t = 0.0
     i_out = 0
     while i_out < n_out and t_out[i_out] <= 0.0:
-        x_out[i_out] = x
+        x_buffer[i_out - base] = x
         i_out += 1
+        if reduce and i_out - base == block:
+            accumulate_metrics(
+                t_out[base:i_out], x_buffer, block, system, item_rows, n_items, metrics
+            )
+            base = i_out
     rhs(t, x, k1, system, work)
     n_rhs = 1
     h = min(h_first, h_max)
@@ -182,10 +280,15 @@ def integrate(
         while i_out < n_out and t_out[i_out] <= t_new:
             theta = (t_out[i_out] - t) / h
             for i in range(n):
-                x_out[i_out, i] = x[i] + h * theta * (
+                x_buffer[i_out - base, i] = x[i] + h * theta * (
                     dq[i, 0] + theta * (dq[i, 1] + theta * (dq[i, 2] + theta * dq[i, 3]))
                 )
             i_out += 1
+            if reduce and i_out - base == block:
+                accumulate_metrics(
+                    t_out[base:i_out], x_buffer, block, system, item_rows, n_items, metrics
+                )
+                base = i_out
         steps += 1
         stats[4] = min(stats[4], h)
         stats[5] = max(stats[5], h)
@@ -223,4 +326,8 @@ def integrate(
     stats[2] = rejected
     stats[3] = n_rhs
     stats[6] = t
-    return x_out, stats, i_out
+    if reduce and i_out > base:
+        accumulate_metrics(
+            t_out[base:i_out], x_buffer, i_out - base, system, item_rows, n_items, metrics
+        )
+    return stats, i_out

@@ -246,3 +246,38 @@ def road_history(t_out, system, h_out, hd_out):
         for w in range(4):
             h_out[n, w] = road[w]
             hd_out[n, w] = road[4 + w]
+
+
+N_METRICS_FIXED = 8
+PALLET_COORDINATES = (7, 8, 9)  # z_p, theta_p, phi_p
+
+
+@njit(cache=True, error_model="numpy")
+def accumulate_metrics(t_block, x_block, n, system, item_rows, n_items, metrics):
+    """Add ``n`` samples to running peaks and sums of squares (``metrics``, updated in place).
+
+    Layout of ``metrics``: peak and sum of squares of pallet heave [m], pitch and roll [rad];
+    peak |damper stroke| [m]; peak |damper force| [N]; then for each item the peak and sum of
+    squares of its vertical acceleration [m/s^2] (``item_rows`` (n_items, 10) as
+    :meth:`VehicleModel.item_rows`). An RMS is ``sqrt(sum of squares / samples)``.
+    """
+    dx = np.empty(N_STATE)
+    work = new_work()
+    for s in range(n):
+        x = x_block[s]
+        rhs(t_block[s], x, dx, system, work)
+        for c in range(3):
+            value = x[PALLET_COORDINATES[c]]
+            metrics[2 * c] = max(metrics[2 * c], abs(value))
+            metrics[2 * c + 1] += value * value
+        motion = damper_motion(system, x)
+        for k in range(N_DAMPER):
+            metrics[6] = max(metrics[6], abs(motion[k]))
+            metrics[7] = max(metrics[7], abs(work[8 + k]))
+        for i in range(n_items):
+            a = 0.0
+            for j in range(N_DOF):
+                a += item_rows[i, j] * dx[N_DOF + j]
+            o = N_METRICS_FIXED + 2 * i
+            metrics[o] = max(metrics[o], abs(a))
+            metrics[o + 1] += a * a

@@ -1,0 +1,152 @@
+"""Benchmark: how time grows with simulated duration, batch size and the number of channels kept.
+
+- duration: one ISO k = 7 scenario of 10 .. 1000 s, metrics only, one core (road generation
+  included, and shown apart);
+- batch size: 1 .. 4096 ten-second ISO scenarios (seeds 0..n-1), metrics only, both cores;
+- channels: 64 ten-second ISO scenarios keeping metrics only, 1, 8 or every channel.
+
+Prints the tables and the log-log slopes (target: 1 +- 0.1 for duration and batch size) and
+writes ``docs/figures/performance_duration.png`` and ``docs/figures/performance_batch.png``.
+
+Run: ``.venv/bin/python benchmarks/bench_growth.py [--quick]``
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from _common import CURRENT, best_time, machine  # noqa: E402
+
+from cargoride.batch import simulate_batch  # noqa: E402
+from cargoride.presets.paper import paper_configuration  # noqa: E402
+from cargoride.road import ISO8608Road  # noqa: E402
+
+FIGURES = Path(__file__).resolve().parents[1] / "docs" / "figures"
+WHEELBASE = 3.8
+
+
+def slope(x: list[float], y: list[float]) -> float:
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def duration_growth(config, durations):  # type: ignore[no-untyped-def]
+    rows = []
+    for duration in durations:
+        road = ISO8608Road(seed=1)
+        repeat = 3 if duration <= 100 else 1
+        t_road, _ = best_time(lambda d=duration, r=road: r.compile(WHEELBASE, d), repeat)
+        t_all, _ = best_time(
+            lambda d=duration, r=road: simulate_batch(
+                config, r, CURRENT, d, channels="metrics", workers=1
+            ),
+            repeat,
+        )
+        rows.append((duration, t_all, t_road))
+        print(f"{duration:8.0f} s {t_all:9.3f} s {t_road:9.3f} s {t_all / duration * 1e3:9.2f} ms")
+    return rows
+
+
+def batch_growth(config, sizes):  # type: ignore[no-untyped-def]
+    rows = []
+    for n in sizes:
+        roads = [ISO8608Road(seed=s) for s in range(n)]
+        repeat = 3 if n <= 64 else 1
+        t, _ = best_time(
+            lambda r=roads: simulate_batch(config, r, CURRENT, 10.0, channels="metrics"), repeat
+        )
+        rows.append((n, t))
+        print(f"{n:8d} {t:9.3f} s {n / t:9.1f} /s")
+    return rows
+
+
+def channel_growth(config, n: int):  # type: ignore[no-untyped-def]
+    roads = [ISO8608Road(seed=s) for s in range(n)]
+    rows = []
+    for label, channels in (
+        ("metrics only", "metrics"),
+        ("1 channel (z_p)", ["z_p"]),
+        (
+            "8 channels",
+            [
+                "z_p",
+                "theta_p",
+                "phi_p",
+                "z_c",
+                "damper_force",
+                "damper_stroke",
+                "item_acceleration",
+                "tyre_force",
+            ],
+        ),
+        ("all channels", None),
+    ):
+        start = time.perf_counter()
+        out = simulate_batch(config, roads, CURRENT, 10.0, channels=channels)
+        t = time.perf_counter() - start
+        histories = sum(1 for v in out.data.data_vars.values() if "time" in v.dims)
+        rows.append((label, histories, t, out.data.nbytes / 1e6))
+        print(f"{label:18s} {histories:9d} {t:9.2f} s {out.data.nbytes / 1e6:10.1f} MB")
+        del out
+    return rows
+
+
+def plot(rows, x_label, y_label, path, reference_slope_from=0):  # type: ignore[no-untyped-def]
+    x = np.array([r[0] for r in rows], dtype=float)
+    y = np.array([r[1] for r in rows], dtype=float)
+    fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
+    ax.loglog(x, y, "o-", color="#1f77b4", label=f"measured (slope {slope(list(x), list(y)):.2f})")
+    i = reference_slope_from
+    ax.loglog(x, y[i] * x / x[i], "--", color="grey", label="slope 1 (linear)")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    config = paper_configuration("A")
+    simulate_batch(config, [ISO8608Road(seed=0)] * 2, CURRENT, 1.0, channels="metrics")
+    print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}\n")
+    durations = [10.0, 30.0, 100.0, 300.0] if quick else [10.0, 30.0, 100.0, 300.0, 1000.0]
+    print(f"{'duration':>10s} {'time':>11s} {'road':>11s} {'per sim. s':>12s}")
+    d_rows = duration_growth(config, durations)
+    print(f"log-log slope, time vs duration: {slope(durations, [r[1] for r in d_rows]):.3f}\n")
+    sizes = [1, 4, 16, 64, 256, 1024] if quick else [1, 4, 16, 64, 256, 1024, 4096]
+    print(f"{'cases':>8s} {'time':>11s} {'rate':>11s}")
+    b_rows = batch_growth(config, sizes)
+    all_slope = slope(sizes, [r[1] for r in b_rows])
+    big = [r for r in b_rows if r[0] >= 16]
+    big_slope = slope([r[0] for r in big], [r[1] for r in big])
+    print(f"log-log slope, time vs batch size: {all_slope:.3f} (1 ..), {big_slope:.3f} (16 ..)\n")
+    print(f"{'kept':18s} {'histories':>9s} {'time':>11s} {'result':>10s}")
+    channel_growth(config, 16 if quick else 64)
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    plot(
+        d_rows,
+        "simulated duration [s]",
+        "wall time, one core [s]",
+        FIGURES / "performance_duration.png",
+    )
+    plot(
+        b_rows,
+        "batch size [scenarios of 10 s]",
+        "wall time, two cores [s]",
+        FIGURES / "performance_batch.png",
+        reference_slope_from=len(b_rows) - 1,
+    )
+    print(f"\nfigures written to {FIGURES}/performance_duration.png, performance_batch.png")
+
+
+if __name__ == "__main__":
+    main()
