@@ -53,3 +53,14 @@ def test_make_executor_names():
         make_executor("threads")
     with pytest.raises(InputError, match="workers"):
         ProcessExecutor(workers=0)
+
+
+@pytest.mark.slow
+def test_dask_existing_scheduler_is_identical_to_serial(serial):
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
+        with make_executor("processes", scheduler=cluster.scheduler_address) as executor:
+            assert executor.name == "dask"
+            result = run_study(study(), executor, progress=False)
+    xr.testing.assert_identical(result.data, serial)

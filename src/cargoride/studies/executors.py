@@ -150,6 +150,7 @@ class DaskExecutor(_Closing):
             n = (os.cpu_count() or 1) if workers is None else int(workers)
             if n < 1:
                 raise InputError("workers", workers, "a number of workers >= 1")
+            _warm_worker()  # compile here once (cold cache) so that the workers only load it
             self._cluster = LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
