@@ -1,0 +1,309 @@
+"""Property-based tests (hypothesis) of damper test records (issue 6).
+
+Thousands of hand-written-looking CSV and ``.mat`` files, most of them broken (random or missing
+columns, NaN, non-monotone time, energy-generating loops, odd headers and units, empty files,
+binary junk): reading each one either gives a record that passes :meth:`TestRecord.check` with
+finite channels, or raises a :class:`~cargoride.errors.CargorideError` with a message naming the
+file; never another exception. ``CARGORIDE_HYPOTHESIS_EXAMPLES`` sets the number of examples;
+``CARGORIDE_RELIABILITY_COUNTS`` names a JSON-lines file the outcome counts are appended to
+(for ``docs/reliability.md``).
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.io import savemat
+
+from cargoride.damper.records import TestRecord, read_record, write_csv
+from cargoride.errors import CargorideError
+
+EXAMPLES = int(os.environ.get("CARGORIDE_HYPOTHESIS_EXAMPLES", "300"))
+SETTINGS = settings(
+    max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+OUTCOMES: collections.Counter[tuple[str, str]] = collections.Counter()
+
+ODD_NUMBERS = st.sampled_from([0.0, -1.0, 1e-300, 1e300, math.nan, math.inf, -math.inf, -0.0])
+NUMBER = st.one_of(st.floats(-1e3, 1e3, allow_nan=False), ODD_NUMBERS)
+COLUMN_NAMES = st.sampled_from(
+    [
+        "time", "time [s]", "t (ms)", "Time [min]", "time [h]",
+        "displacement", "displacement [mm]", "x [in]", "stroke (cm)", "position [furlong]",
+        "force", "force [kN]", "Load (lbf)", "f [daN]", "force [tonne]",
+        "velocity [m/s]", "v (mm/s)", "current [A]", "i [mA]",
+        "foo", "", " ", "time [s", "force []", "x,y", '"quoted"',
+    ]
+)  # fmt: skip
+HEADER_KEYS = st.sampled_from(
+    ["frequency", "current", "amplitude", "displacement_positive", "force_positive", "format",
+     "Frequency", "sign convention", "junk"]
+)  # fmt: skip
+HEADER_VALUES = st.one_of(
+    st.sampled_from(
+        ["0.5 Hz", "0.5", "2 kHz", "1.5 A", "500 mA", "15 mm", "0", "-1", "nan", "inf", "",
+         "extension", "compression", "tension", "up", "1e400", "0.5 Hz extra words"]
+    ),
+    st.text(max_size=8),
+)  # fmt: skip
+FILE_NAMES = st.sampled_from(
+    ["r.csv", "r_0.5Hz_1A.csv", "r_0Hz_1A.csv", "r_0.5Hz_500mA.txt", "r.dat", "r_1e9Hz_1A.csv",
+     "r_0.0001Hz_0A.csv", "r.mat.csv", "r_0p5Hz_1p5A.csv"]
+)  # fmt: skip
+
+
+def record_outcome(test: str, clean_error: bool) -> None:
+    """Count one generated input as accepted or cleanly rejected."""
+    OUTCOMES[(test, "clean error" if clean_error else "accepted")] += 1
+
+
+def teardown_module() -> None:
+    """Append this module's counts to ``$CARGORIDE_RELIABILITY_COUNTS`` if it is set."""
+    target = os.environ.get("CARGORIDE_RELIABILITY_COUNTS")
+    if not target:
+        return
+    with open(target, "a", encoding="utf-8") as handle:
+        for (test, outcome), count in sorted(OUTCOMES.items()):
+            handle.write(json.dumps({"test": test, "outcome": outcome, "count": count}) + "\n")
+
+
+def read_or_reject(path: Path, test: str, **options: object) -> TestRecord | None:
+    """Read ``path``; return the record if accepted (checked again here), None if rejected."""
+    try:
+        record = read_record(path, **options)
+    except CargorideError as error:
+        message = str(error)
+        assert message
+        assert path.name in message, message
+        record_outcome(test, True)
+        return None
+    record_outcome(test, False)
+    for channel in (record.time, record.displacement, record.force, record.v):
+        assert np.all(np.isfinite(channel))
+    assert np.all(np.diff(record.time) > 0)
+    assert math.isfinite(record.frequency) and record.frequency > 0
+    assert math.isfinite(record.current) and record.current >= 0
+    energies = record.cycle_energies()
+    assert energies.size >= 1 and np.all(energies > 0)
+    return record
+
+
+@st.composite
+def signals(draw, n_min: int = 0, n_max: int = 400):
+    """Time, displacement and force columns of a test, damaged in one of several ways."""
+    n = draw(st.integers(n_min, n_max))
+    frequency = draw(st.sampled_from([0.5, 1.0, 2.0]))
+    rate = draw(st.sampled_from([10.0, 50.0, 200.0]))
+    t = np.arange(n) / rate
+    w = 2 * np.pi * frequency
+    x = 0.015 * np.sin(w * t)
+    v = 0.015 * w * np.cos(w * t)
+    force = 2000.0 * v + 300.0 * np.tanh(v / 0.01)
+    damage = draw(
+        st.sampled_from(
+            ["none", "nan", "inf", "swap", "repeat", "reverse", "generating", "constant",
+             "scale", "noise"]
+        )
+    )  # fmt: skip
+    if n and damage in ("nan", "inf"):
+        column = draw(st.sampled_from([t, x, force]))
+        column[draw(st.integers(0, n - 1))] = math.nan if damage == "nan" else math.inf
+    elif n > 2 and damage == "swap":
+        i = draw(st.integers(0, n - 2))
+        t[i], t[i + 1] = t[i + 1], t[i]
+    elif n > 2 and damage == "repeat":
+        i = draw(st.integers(1, n - 1))
+        t[i] = t[i - 1]
+    elif damage == "reverse":
+        t = t[::-1].copy()
+    elif damage == "generating":
+        force = -force
+    elif damage == "constant":
+        x = np.zeros(n)
+    elif damage == "scale":
+        factor = draw(st.sampled_from([1e-300, 1e300, 1e-30, 1e30]))
+        which = draw(st.sampled_from(["t", "x", "force"]))
+        t, x, force = (c * factor if name == which else c for name, c in
+                       (("t", t), ("x", x), ("force", force)))  # fmt: skip
+    elif damage == "noise":
+        force = force + draw(st.floats(0, 1e4)) * np.sin(7.3 * np.arange(n))
+    return t, x, force, v
+
+
+def _cell(value: float) -> str:
+    return repr(float(value)) if math.isfinite(value) else str(value)
+
+
+@st.composite
+def csv_texts(draw):
+    """The text of a CSV record: header lines, column names, rows, some cells broken."""
+    lines = []
+    for _ in range(draw(st.integers(0, 4))):
+        lines.append(f"# {draw(HEADER_KEYS)} = {draw(HEADER_VALUES)}")
+    t, x, force, v = draw(signals())
+    columns = {"time": t, "displacement": x, "force": force, "velocity": v}
+    layout = draw(
+        st.sampled_from(["standard", "aliases", "random names", "missing", "extra", "velocity"])
+    )
+    if layout == "standard":
+        names = ["time [s]", "displacement [m]", "force [N]"]
+        data = [t, x, force]
+    elif layout == "aliases":
+        names = ["t", "x [mm]", "load [kN]"]
+        data = [t, x / 1e-3, force / 1e3]
+    elif layout == "velocity":
+        names = ["time", "displacement", "force", "velocity [m/s]"]
+        data = [t, x, force, v]
+    elif layout == "missing":
+        keep = draw(st.lists(st.sampled_from(list(columns)), max_size=2, unique=True))
+        names = keep
+        data = [columns[k] for k in keep]
+    elif layout == "extra":
+        names = ["time", "displacement", "force", draw(COLUMN_NAMES)]
+        data = [t, x, force, np.arange(t.size, dtype=float)]
+    else:
+        names = draw(st.lists(COLUMN_NAMES, min_size=1, max_size=5))
+        data = [draw(st.sampled_from([t, x, force, v])) for _ in names]
+    delimiter = draw(st.sampled_from([",", ";", "\t", " "]))
+    if draw(st.integers(0, 4)):
+        lines.append(delimiter.join(names))
+    rows = [delimiter.join(_cell(c[i]) for c in data) for i in range(t.size)]
+    if rows and draw(st.integers(0, 5)) == 0:
+        i = draw(st.integers(0, len(rows) - 1))
+        rows[i] = draw(st.sampled_from(["", "1,2", "a,b,c", "1;2;3;4;5", "nan,nan,nan", "--"]))
+    lines += rows
+    return "\n".join(lines) + draw(st.sampled_from(["\n", "", "\r\n"]))
+
+
+@SETTINGS
+@given(csv_texts(), FILE_NAMES)
+def test_any_csv_record_reads_or_gets_a_clean_error(text, name):
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / name
+        path.write_text(text, encoding="utf-8")
+        read_or_reject(path, "csv records")
+
+
+@SETTINGS
+@given(st.binary(max_size=300), st.sampled_from(["r_0.5Hz_1A.csv", "r.txt", "r_1Hz_0A.mat"]))
+def test_binary_junk_gets_a_clean_error(junk, name):
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / name
+        path.write_bytes(junk)
+        read_or_reject(path, "binary junk")
+
+
+@st.composite
+def mat_contents(draw):
+    """Variables of a .mat file: channel vectors (maybe broken) and scalars or odd values."""
+    t, x, force, v = draw(signals(n_min=0, n_max=300))
+    contents: dict[str, object] = {}
+    for name, values in (("time", t), ("displacement", x), ("force", force)):
+        kind = draw(st.sampled_from(["vector", "vector", "vector", "missing", "column", "matrix",
+                                     "text", "complex", "short", "cell", "int", "bool"]))  # fmt: skip
+        if kind == "vector":
+            contents[name] = values
+        elif kind == "column":
+            contents[name] = values.reshape(-1, 1)
+        elif kind == "matrix":
+            contents[name] = np.column_stack([values, values])
+        elif kind == "text":
+            contents[name] = "not numbers"
+        elif kind == "complex":
+            contents[name] = values + 1j
+        elif kind == "short":
+            contents[name] = values[: max(0, values.size - 3)]
+        elif kind == "cell":
+            cell = np.empty(2, dtype=object)
+            cell[0], cell[1] = values, "x"
+            contents[name] = cell
+        elif kind == "int":
+            contents[name] = values.astype(np.int64) if np.all(np.isfinite(values)) else values
+        elif kind == "bool":
+            contents[name] = values > 0
+    for name in ("frequency", "current", "amplitude", "force_positive", "displacement_positive"):
+        choice = draw(st.integers(0, 5))
+        if choice == 0:
+            continue
+        contents[name] = draw(
+            st.one_of(
+                NUMBER,
+                st.sampled_from(["extension", "tension", "compression", "sideways", "1 Hz"]),
+                st.just(np.array([1.0, 2.0])),
+                st.just({"a": 1.0}),
+            )
+        )
+    if draw(st.booleans()):
+        contents[draw(st.sampled_from(["t", "x", "load", "extra", "Force"]))] = draw(
+            st.sampled_from([t, x, force, np.arange(3.0)])
+        )
+    return contents
+
+
+@SETTINGS
+@given(mat_contents(), st.sampled_from(["r.mat", "r_0.5Hz_1A.mat", "r_1Hz_0A.MAT"]),
+       st.sampled_from(["5", "4"]), st.integers(0, 3))  # fmt: skip
+def test_any_mat_record_reads_or_gets_a_clean_error(contents, name, fmt, damage):
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / name
+        try:
+            savemat(path, contents, format=fmt)
+        except (TypeError, ValueError):
+            savemat(path, {k: v for k, v in contents.items() if not isinstance(v, dict)})
+        if damage == 1:  # truncated in transfer
+            data = path.read_bytes()
+            path.write_bytes(data[: len(data) // 2])
+        elif damage == 2:  # one byte flipped
+            data = bytearray(path.read_bytes())
+            if data:
+                data[len(data) // 3] ^= 0xFF
+            path.write_bytes(bytes(data))
+        read_or_reject(path, "mat records")
+
+
+@settings(max_examples=max(20, EXAMPLES // 10), deadline=None)
+@given(
+    st.sampled_from([0.25, 0.5, 1.0]),
+    st.floats(0.0, 2.0),
+    st.sampled_from([100.0, 200.0]),
+    st.sampled_from(["mm", "m", "in"]),
+    st.sampled_from(["N", "kN", "lbf"]),
+)
+def test_valid_records_round_trip_to_the_same_numbers(frequency, current, rate, d_unit, f_unit):
+    """Every valid record written by cargoride reads back, with finite, matching channels."""
+    t = np.arange(int(3 * rate / frequency) + 1) / rate
+    w = 2 * np.pi * frequency
+    x = 0.015 * np.sin(w * t)
+    force = (1000.0 + 500 * current) * 0.015 * w * np.cos(w * t)
+    record = TestRecord(t, x, force, current, frequency)
+    with tempfile.TemporaryDirectory() as folder:
+        path = write_csv(record, Path(folder) / "r.csv", d_unit, f_unit)
+        back = read_or_reject(path, "valid records")
+    assert back is not None
+    np.testing.assert_allclose(back.displacement, x, rtol=1e-8, atol=1e-14)
+    np.testing.assert_allclose(back.force, force, rtol=1e-8, atol=1e-9)
+    assert back.current == pytest.approx(current, rel=1e-9, abs=1e-12)
+
+
+def test_files_that_once_crashed_get_a_clean_error(tmp_path):
+    """Regressions found by the properties above, each once an internal exception."""
+    cases = {
+        "latin1.csv": "time,displacement,force\n0,1,2\n".encode("utf-16"),
+        "nul.csv": b"time,displacement,force\n0,\x001,2\n",
+        "junk.mat": b"\x00\x01\x02junk that is not a MATLAB file",
+        "empty.mat": b"",
+    }
+    for name, data in cases.items():
+        path = tmp_path / name
+        path.write_bytes(data)
+        with pytest.raises(CargorideError, match=name):
+            read_record(path)
