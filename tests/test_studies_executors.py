@@ -33,11 +33,23 @@ def serial():
     return run_study(study(), SerialExecutor(), progress=False).data
 
 
-def test_process_pool_is_identical_to_serial(serial, tmp_path):
+def test_process_pool_is_identical_to_serial_also_after_an_interruption(serial, tmp_path):
+    folder = tmp_path / "cases"
     with ProcessExecutor(workers=2) as executor:
-        result = run_study(study(), executor, tmp_path / "cases", progress=False, chunk_size=2)
+        result = run_study(study(), executor, folder, progress=False, chunk_size=2)
     assert result.stats.workers == 2
     xr.testing.assert_identical(result.data, serial)
+
+    def interrupt(output):
+        raise KeyboardInterrupt
+
+    interrupted = tmp_path / "interrupted"
+    with ProcessExecutor(workers=2) as executor, pytest.raises(KeyboardInterrupt):
+        run_study(study(), executor, interrupted, progress=False, chunk_size=2, on_case=interrupt)
+    with ProcessExecutor(workers=2) as executor:
+        resumed = run_study(study(), executor, interrupted, resume=True, progress=False)
+    assert resumed.stats.resumed >= 1
+    xr.testing.assert_identical(resumed.data, serial)
 
 
 def test_dask_local_cluster_is_identical_to_serial(serial):

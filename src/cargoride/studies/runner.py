@@ -257,8 +257,12 @@ def make_case(
     coords: dict[str, Any] | None = None,
     base_dir: str = ".",
 ) -> dict[str, Any]:
-    """A case dict; its ``id`` hashes what determines its outputs (scenario and history)."""
-    what = {"scenario": scenario, "history": list(history)}
+    """A case dict; its ``id`` hashes what determines its outputs.
+
+    That is the scenario, the histories kept, the folder relative paths start from and the
+    cargoride version (so that ``resume`` never mixes results of two versions).
+    """
+    what = {"scenario": scenario, "history": list(history), "version": __version__}
     if base_dir != ".":
         what["base_dir"] = str(base_dir)
     key = json.dumps(what, sort_keys=True)
