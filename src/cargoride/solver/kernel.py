@@ -52,6 +52,10 @@ S_DAMPERS = 17  # offset of the packed dampers, (4, PACK_SIZE)
 S_COMMAND = 18  # offset of the commanded currents, (4,)
 S_TABLE = 19  # offset of the spline table, (2, n_segments, 4)
 S_HEADER = 20
+# Unsigned offsets for indexing the system vector in the hot loops (see rhs).
+U1, U2, U3, U4, U5, U6, U7, U8, U9 = (np.uint64(i) for i in range(1, 10))
+U_DOF = np.uint64(N_DOF)
+U_PACK = np.uint64(PACK_SIZE)
 
 
 @njit(cache=True, error_model="numpy")
@@ -86,11 +90,11 @@ def track_height(system, track, s):
     elif i > n_seg - 1:
         i = n_seg - 1
     d = s - (p0 + i * p1)
-    o = int(system[S_TABLE]) + (track * n_seg + i) * 4
+    o = np.uint64(system[S_TABLE]) + np.uint64((track * n_seg + i) * 4)
     c0 = system[o]
-    c1 = system[o + 1]
-    c2 = system[o + 2]
-    return ((c0 * d + c1) * d + c2) * d + system[o + 3], (3.0 * c0 * d + 2.0 * c1) * d + c2
+    c1 = system[o + U1]
+    c2 = system[o + U2]
+    return ((c0 * d + c1) * d + c2) * d + system[o + U3], (3.0 * c0 * d + 2.0 * c1) * d + c2
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -107,17 +111,18 @@ def road_inputs(t, system, out):
 @njit(cache=True, inline="always", error_model="numpy")
 def damper_motion(system, x):
     """Extension [m] and extension rate [m/s] of the four dampers, ``J_d q`` and ``J_d v``."""
-    jd = int(system[S_JD])
+    jd = np.uint64(system[S_JD])
     d0 = d1 = d2 = d3 = 0.0
     v0 = v1 = v2 = v3 = 0.0
-    # Eight independent sums in registers (see rhs).
+    # Eight independent sums in registers, unsigned offsets (see rhs).
     for j in range(N_DOF):
         q = x[j]
         v = x[N_DOF + j]
-        r0 = system[jd + j]
-        r1 = system[jd + N_DOF + j]
-        r2 = system[jd + 2 * N_DOF + j]
-        r3 = system[jd + 3 * N_DOF + j]
+        c = jd + np.uint64(j)
+        r0 = system[c]
+        r1 = system[c + U_DOF]
+        r2 = system[c + U_DOF + U_DOF]
+        r3 = system[c + U_DOF + U_DOF + U_DOF]
         d0 += r0 * q
         d1 += r1 * q
         d2 += r2 * q
@@ -149,17 +154,17 @@ def rhs(t, x, dx, system, work):
             d, dd = d2, v2
         else:
             d, dd = d3, v3
-        p = dampers + k * PACK_SIZE
+        p = np.uint64(dampers + k * PACK_SIZE)
         u = x[U0 + k]
-        u_eff = min(max(u, 0.0), system[p + 5])
+        u_eff = min(max(u, 0.0), system[p + U5])
         o = CACHE + 8 * k
         if work[o] != u_eff:
-            evaluate_laws(system[p : p + PACK_SIZE], u_eff, work, o)
+            evaluate_laws(system[p : p + U_PACK], u_eff, work, o)
         f, y_dot, z_dot = spencer_core(
             system[p],
-            system[p + 1],
-            system[p + 2],
-            system[p + 3],
+            system[p + U1],
+            system[p + U2],
+            system[p + U3],
             work[o + 1],
             work[o + 2],
             work[o + 3],
@@ -175,29 +180,27 @@ def rhs(t, x, dx, system, work):
         work[8 + k] = -f
         dx[Y0 + k] = y_dot
         dx[Z0 + k] = z_dot
-        eta = system[p + 4]
+        eta = system[p + U4]
         dx[U0 + k] = -eta * (u - system[command + k]) if eta > 0.0 else 0.0
     # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers. Sums in
     # memory (dx) or a row-wise dot product (one chain of dependent additions) are several
-    # times slower.
-    lin = int(system[S_LIN])
+    # times slower. The offsets are unsigned: numba then emits no negative-index wraparound
+    # for them, and the right-hand side costs about half as much.
+    lin = np.uint64(system[S_LIN])
     a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
     for j in range(N_LIN + N_DAMPER):
-        if j < 2 * N_DOF:
-            xj = x[j]
-        else:
-            xj = work[j - 2 * N_DOF]
-        c = lin + j * N_DOF
+        xj = x[j] if j < 2 * N_DOF else work[j - 2 * N_DOF]
+        c = lin + np.uint64(j * N_DOF)
         a0 += system[c] * xj
-        a1 += system[c + 1] * xj
-        a2 += system[c + 2] * xj
-        a3 += system[c + 3] * xj
-        a4 += system[c + 4] * xj
-        a5 += system[c + 5] * xj
-        a6 += system[c + 6] * xj
-        a7 += system[c + 7] * xj
-        a8 += system[c + 8] * xj
-        a9 += system[c + 9] * xj
+        a1 += system[c + U1] * xj
+        a2 += system[c + U2] * xj
+        a3 += system[c + U3] * xj
+        a4 += system[c + U4] * xj
+        a5 += system[c + U5] * xj
+        a6 += system[c + U6] * xj
+        a7 += system[c + U7] * xj
+        a8 += system[c + U8] * xj
+        a9 += system[c + U9] * xj
     for i in range(N_DOF):
         dx[i] = x[N_DOF + i]
     dx[10] = a0
