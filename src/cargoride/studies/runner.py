@@ -508,7 +508,7 @@ def run_cases(
     folder : where every finished case is written; ``None`` keeps them in memory only.
     resume : load the cases already in ``folder`` instead of running them again.
     progress : show a rich progress bar.
-    chunk_size : cases per chunk; default about four chunks per worker, at most 16 cases.
+    chunk_size : cases per chunk; default about four chunks per worker, at most 4 cases.
     on_case : called with each finished output after it is written (tests interrupt here).
     description : label of the progress bar.
     """
@@ -527,7 +527,8 @@ def run_cases(
     pending = [c for c in unique.values() if c["id"] not in outputs]
     # Longest first (by simulated duration), so that the last chunks to finish are short ones.
     pending.sort(key=lambda c: -float(c["scenario"].get("duration", 10.0)))
-    size = chunk_size or max(1, min(16, math.ceil(len(pending) / (4 * executor.workers))))
+    # Small chunks: an interruption loses only the chunks in flight, and the load balances.
+    size = chunk_size or max(1, min(4, math.ceil(len(pending) / (4 * executor.workers))))
     chunks = [pending[i : i + size] for i in range(0, len(pending), size)]
     if chunks and executor.name != "serial":
         warm_up()  # compile once here (cold cache) so that the workers only load it
