@@ -170,7 +170,11 @@ def simulate_batch(
         )
 
     previous = numba.get_num_threads()
+    previous_chunk = numba.get_parallel_chunksize()
     numba.set_num_threads(n_workers)
+    # Cases differ in cost and a core may be busy with the packing thread: hand the cases out
+    # one at a time instead of in equal static shares.
+    numba.set_parallel_chunksize(1)
     try:
         if metrics_only:
             data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers)
@@ -178,6 +182,7 @@ def simulate_batch(
             data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
     finally:
         numba.set_num_threads(previous)
+        numba.set_parallel_chunksize(previous_chunk)
     data = data.assign_coords(case=("case", case_labels))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
