@@ -202,14 +202,17 @@ def test_binary_junk_gets_a_clean_error(junk, name):
         read_or_reject(path, "binary junk")
 
 
+MAT_DAMAGE = ["vector", "vector", "vector", "missing", "column", "matrix", "text", "complex",
+              "short", "cell", "int", "bool"]  # fmt: skip
+
+
 @st.composite
 def mat_contents(draw):
     """Variables of a .mat file: channel vectors (maybe broken) and scalars or odd values."""
     t, x, force, v = draw(signals(n_min=0, n_max=300))
     contents: dict[str, object] = {}
     for name, values in (("time", t), ("displacement", x), ("force", force)):
-        kind = draw(st.sampled_from(["vector", "vector", "vector", "missing", "column", "matrix",
-                                     "text", "complex", "short", "cell", "int", "bool"]))  # fmt: skip
+        kind = draw(st.sampled_from(MAT_DAMAGE))
         if kind == "vector":
             contents[name] = values
         elif kind == "column":
@@ -307,3 +310,20 @@ def test_files_that_once_crashed_get_a_clean_error(tmp_path):
         path.write_bytes(data)
         with pytest.raises(CargorideError, match=name):
             read_record(path)
+
+
+def test_a_mat_file_that_crashes_scipy_gets_a_clean_error(tmp_path):
+    """scipy's loadmat dies with SIGSEGV/SIGBUS on these one-byte-damaged files (scipy 1.16):
+    the reader runs in a child process, so the caller gets an InputError instead."""
+    t = np.arange(50) / 10.0
+    path = tmp_path / "r.mat"
+    contents = {"time": t, "displacement": np.sin(t), "force": np.cos(t), "frequency": 0.5,
+                "force_positive": "tension"}  # fmt: skip
+    savemat(path, contents)
+    good = path.read_bytes()
+    for position in (177, 1073, 1584):
+        damaged = bytearray(good)
+        damaged[position] ^= 0xFF
+        path.write_bytes(bytes(damaged))
+        with pytest.raises(CargorideError, match="r.mat"):
+            read_record(path, current=1.0)

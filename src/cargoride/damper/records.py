@@ -21,10 +21,14 @@ frequency come from the header (or the ``.mat`` variables), else from the file n
 from __future__ import annotations
 
 import csv
+import faulthandler
 import math
+import multiprocessing
 import re
+import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import ClassVar
 
@@ -60,6 +64,8 @@ SIGN_WORDS = {
 }
 SIGN_CONVENTION = "displacement positive in extension, force positive in tension"
 MIN_SAMPLES_PER_CYCLE = 20
+MAT_READ_TIMEOUT = 120.0
+"""Seconds a ``.mat`` file may take to read before it is given up as damaged. [s]"""
 
 _NUMBER = r"(\d+(?:[.p]\d+)?)"
 _FREQUENCY_IN_NAME = re.compile(_NUMBER + r"\s*hz(?![a-z])", re.IGNORECASE)
@@ -361,6 +367,12 @@ def read_csv(
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise InputError("record file", src, f"a readable file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            "record file", src, f"a UTF-8 text file (byte {exc.start} is not text)"
+        ) from None
+    if "\0" in text:
+        raise InputError("record file", src, "a text file (it holds NUL bytes: binary data?)")
     header: dict[str, str] = {}
     data_lines: list[str] = []
     for line in text.splitlines():
@@ -442,10 +454,7 @@ def read_mat(
     """
     path = Path(path)
     src = str(path)
-    try:
-        contents = loadmat(str(path), squeeze_me=True)
-    except (OSError, ValueError, NotImplementedError) as exc:
-        raise InputError("record file", src, f"a MATLAB v4-v7.2 .mat file ({exc})") from None
+    contents = load_mat_isolated(src)
     arrays = {key: value for key, value in contents.items() if not key.startswith("__")}
     vectors = {k: v for k, v in arrays.items() if isinstance(v, np.ndarray) and v.ndim == 1}
     header: dict[str, str] = {}
@@ -459,10 +468,12 @@ def read_mat(
     channels = {}
     for channel, name in mapping.items():
         unit = (units or {}).get(channel) or SI_UNITS[channel]
-        try:
-            values = np.asarray(vectors[name], dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"variable {name}", "not numeric", "a numeric vector", src) from None
+        vector = vectors[name]
+        if vector.dtype.kind not in "biuf":
+            raise InputError(
+                f"variable {name}", f"a vector of {vector.dtype}", "a vector of real numbers", src
+            )
+        values = vector.astype(float)
         channels[channel] = values * _unit_scale(channel, unit, src)
     return _build_record(
         channels,
@@ -476,6 +487,67 @@ def read_mat(
         units,
         check,
     )
+
+
+def load_mat_isolated(path: str, timeout: float = MAT_READ_TIMEOUT) -> dict[str, object]:
+    """The variables of a ``.mat`` file, read by ``scipy.io.loadmat`` in a child process.
+
+    scipy's MATLAB reader can crash the interpreter (SIGSEGV, SIGBUS) on a file with one
+    damaged byte, so it runs in a forked child that sends the variables back; a crash, a hang
+    beyond ``timeout`` seconds or any reader error becomes an :class:`InputError` naming the
+    file. A daemonic process (which may not start children) reads in-process.
+
+    Raises
+    ------
+    InputError
+        if the file cannot be read as a MATLAB v4 to v7.2 file.
+    """
+    if multiprocessing.current_process().daemon:
+        status, payload = _loadmat_outcome(path)
+    else:
+        status, payload = _loadmat_in_child(path, timeout)
+    if status != "ok":
+        raise InputError("record file", path, f"a MATLAB v4-v7.2 .mat file ({payload})")
+    return payload  # type: ignore[return-value]
+
+
+def _loadmat_outcome(path: str) -> tuple[str, object]:
+    try:
+        return "ok", loadmat(path, squeeze_me=True)
+    except Exception as exc:  # a damaged file fails anywhere in scipy's parser, in any way
+        return "error", f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+
+
+def _loadmat_child(path: str, connection: Connection) -> None:
+    faulthandler.disable()  # a crash here is reported by the parent, not as a thread dump
+    outcome = _loadmat_outcome(path)
+    try:
+        connection.send(outcome)
+    except Exception as exc:  # the variables could not be pickled back
+        connection.send(("error", f"unreadable contents ({type(exc).__name__})"))
+    connection.close()
+
+
+def _loadmat_in_child(path: str, timeout: float) -> tuple[str, object]:
+    methods = multiprocessing.get_all_start_methods()
+    method = "fork" if "fork" in methods and threading.active_count() == 1 else "spawn"
+    context = multiprocessing.get_context(method)
+    receiver, sender = context.Pipe(duplex=False)
+    process = context.Process(target=_loadmat_child, args=(path, sender))
+    process.start()
+    sender.close()
+    try:
+        if not receiver.poll(timeout):
+            return "error", f"reading took more than {timeout:g} s"
+        return receiver.recv()
+    except EOFError:
+        process.join(5.0)
+        return "error", f"the reader crashed on damaged contents (exit code {process.exitcode})"
+    finally:
+        receiver.close()
+        if process.is_alive():
+            process.kill()
+        process.join()
 
 
 def read_record(path: str | Path, **options: object) -> TestRecord:
