@@ -17,6 +17,7 @@ from cargoride.studies.paper import (
     paper_studies,
     paper_values,
     run_paper_study,
+    seed_trend,
 )
 
 TINY = PaperStudyOptions(
@@ -109,3 +110,12 @@ def test_study_results_saved_as_netcdf(tiny, tmp_path):
     assert tiny.stats.failed == 0
     assert set(tiny.datasets) == {"table4", "table5", "fig11", "seeds"}
     assert tiny.datasets["table5"]["cargo_mass"].attrs["units"] == "kg"
+
+
+def test_seed_trend_counts_the_seeds(tiny):
+    data = tiny.datasets["seeds"].copy(deep=True)
+    trend = seed_trend(data)["paper-table3"]
+    assert trend["seeds"] == 2
+    data["rms_z_p"].loc[{"current": 1.6}] = 0.5 * data["rms_z_p"].sel(current=0.0)
+    halved = seed_trend(data)["paper-table3"]
+    assert halved["falls"] == 2 and halved["median_change"] == pytest.approx(-0.5)

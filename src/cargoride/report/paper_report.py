@@ -26,7 +26,7 @@ from cargoride.report.paper_figure import (
     plot_seed_spread,
     plot_transmissibility,
 )
-from cargoride.studies.paper import ROADS, PaperStudy
+from cargoride.studies.paper import ROADS, PaperStudy, seed_trend
 from cargoride.studies.runner import StudyResult
 from cargoride.vehicle.parameters import Truck
 
@@ -464,6 +464,18 @@ def _seeds_section(report: _Report, study: PaperStudy, tables: Path) -> None:
                          float(case.rms_z_p.std()), float(case.rms_theta_p.mean()),
                          float(case.rms_phi_p.mean())])  # fmt: skip
     report.table(headers, rows)
+    currents = [float(c) for c in data.current.to_numpy()]
+    trend = seed_trend(data, "rms_z_p", min(currents), max(currents))
+    report.paragraph(
+        f'The paper\'s "RMS heave falls as current rises" on the random road '
+        f"({min(currents):g} -> {max(currents):g} A), seed by seed: "
+        + "; ".join(
+            f"`{g}`: falls in {t['falls']:.0f} of {t['seeds']:.0f} seeds, median change "
+            f"{_pct(t['median_change'])}"
+            for g, t in trend.items()
+        )
+        + "."
+    )
     data[list(METRICS)].to_dataframe().to_csv(tables / "seeds.csv")
 
 

@@ -443,6 +443,26 @@ def _claim_row(
     }
 
 
+def seed_trend(
+    seeds: xr.Dataset, metric: str = "rms_z_p", start: float = 0.0, end: float = 1.6
+) -> dict[str, dict[str, float]]:
+    """Per geometry: how often ``metric`` falls from ``start`` to ``end`` A over the road seeds.
+
+    Returns, per geometry mode, the number of seeds, how many show a fall of more than
+    :data:`TOLERANCE`, and the median relative change [-].
+    """
+    out = {}
+    for geometry in [str(g) for g in seeds.geometry.values]:
+        values = seeds[metric].sel(geometry=geometry)
+        change = (values.sel(current=end) / values.sel(current=start) - 1.0).to_numpy()
+        out[geometry] = {
+            "seeds": float(change.size),
+            "falls": float(np.sum(change < -TOLERANCE)),
+            "median_change": float(np.median(change)),
+        }
+    return out
+
+
 def linear_transmissibility(
     frequencies: np.ndarray, geometry: str = "paper-table3", layout: str = "A"
 ) -> dict[str, np.ndarray]:
@@ -632,5 +652,6 @@ __all__ = [
     "model_facts",
     "paper_studies",
     "paper_values",
+    "seed_trend",
     "run_paper_study",
 ]
