@@ -13,7 +13,8 @@ from matplotlib.figure import Figure
 
 from cargoride.report.colours import current_colour
 
-DEFAULT_METRICS = ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p")
+DEFAULT_METRICS = ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p", "transmissibility",
+                   "peak_damper_stroke")  # fmt: skip
 MAX_LINES = 10
 
 
@@ -54,7 +55,11 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
             series = data[metric].sel(where)
             reduce = [d for d in carlo if d != x_dim]
             mean = series.mean(reduce) if reduce else series
-            label = ", ".join(f"{d} = {v}" for d, v in where.items()) or metric
+            label = ", ".join(
+                f"{d} = {v:g} {data[d].attrs.get('units', '')}".rstrip()
+                if isinstance(v, int | float | np.number) else f"{d} = {v}"
+                for d, v in where.items()
+            ) or metric  # fmt: skip
             colour = (current_colour(float(where["current"])) if "current" in where
                       else f"C{k % 10}")  # fmt: skip
             ax.plot(x, mean.to_numpy(), "o-", color=colour, markersize=3, label=label)
