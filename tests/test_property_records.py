@@ -230,7 +230,8 @@ def mat_contents(draw):
             cell[0], cell[1] = values, "x"
             contents[name] = cell
         elif kind == "int":
-            contents[name] = values.astype(np.int64) if np.all(np.isfinite(values)) else values
+            small = np.all(np.abs(values) < 1e15)  # also False with NaN
+            contents[name] = values.astype(np.int64) if small else values
         elif kind == "bool":
             contents[name] = values > 0
     for name in ("frequency", "current", "amplitude", "force_positive", "displacement_positive"):
@@ -327,3 +328,16 @@ def test_a_mat_file_that_crashes_scipy_gets_a_clean_error(tmp_path):
         path.write_bytes(bytes(damaged))
         with pytest.raises(CargorideError, match="r.mat"):
             read_record(path, current=1.0)
+
+
+def test_loops_of_overflowing_size_are_refused(tmp_path):
+    """A displacement of 1e298 m overflowed the velocity filter and the loop energy (warnings,
+    then a NaN energy that passed the energy check)."""
+    t = np.arange(200) / 50.0
+    x = 1e298 * np.sin(2 * np.pi * t)
+    force = 100.0 * np.cos(2 * np.pi * t)
+    path = tmp_path / "r_1Hz_1A.csv"
+    rows = "\n".join(f"{a!r},{b!r},{c!r}" for a, b, c in zip(t, x, force, strict=True))
+    path.write_text("time,displacement,force\n" + rows + "\n")
+    with pytest.raises(CargorideError, match="r_1Hz_1A.csv"):
+        read_record(path)

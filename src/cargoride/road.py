@@ -345,22 +345,29 @@ class MeasuredRoad:
         path = Path(path)
         if not path.is_file():
             raise InputError("road.file", str(path), "an existing CSV file")
+        try:
+            text = path.read_text(encoding="utf-8-sig")
+        except UnicodeDecodeError as exc:
+            raise InputError(
+                "road.file", str(path), f"a UTF-8 CSV text file (byte {exc.start} is not text)"
+            ) from None
+        if "\0" in text:
+            raise InputError("road.file", str(path), "a CSV text file (it holds NUL bytes)")
         rows: list[list[float]] = []
-        with path.open(newline="") as handle:
-            for number, row in enumerate(csv.reader(handle), start=1):
-                if not row or row[0].lstrip().startswith("#"):
-                    continue
-                try:
-                    values = [float(v) for v in row]
-                except ValueError:
-                    if not rows:
-                        continue  # a header line
-                    raise InputError(f"{path}: line {number}", row, "three numbers") from None
-                if len(values) != 3:
-                    raise InputError(
-                        f"{path}: line {number}", row, "three columns: distance, left, right"
-                    )
-                rows.append(values)
+        for number, row in enumerate(csv.reader(text.splitlines()), start=1):
+            if not row or row[0].lstrip().startswith("#"):
+                continue
+            try:
+                values = [float(v) for v in row]
+            except ValueError:
+                if not rows:
+                    continue  # a header line
+                raise InputError(f"{path}: line {number}", row, "three numbers") from None
+            if len(values) != 3:
+                raise InputError(
+                    f"{path}: line {number}", row, "three columns: distance, left, right"
+                )
+            rows.append(values)
         if not rows:
             raise InputError("road.file", str(path), "a CSV with rows distance, left, right")
         data = np.array(rows)
@@ -379,6 +386,15 @@ class MeasuredRoad:
         steps = np.diff(d)
         spacing = float(np.median(steps))
         if np.ptp(steps) > 1e-6 * spacing:
+            points = (d[-1] - d[0]) / spacing
+            if points > MAX_ROAD_POINTS:
+                raise InputError(
+                    f"{self.source}: distance steps",
+                    f"from {float(np.min(steps)):g} to {float(np.max(steps)):g} m",
+                    f"steps even enough to resample at the median step {spacing:g} m in at most "
+                    f"{MAX_ROAD_POINTS:g} points (it would take {points:.3g}): remove the "
+                    "near-duplicate distances or resample the profile",
+                )
             grid = np.arange(d[0], d[-1] + 0.5 * spacing, spacing)
             grid = grid[grid <= d[-1]]
             h = scipy.interpolate.CubicSpline(d, h, axis=1)(grid)

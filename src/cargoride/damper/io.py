@@ -35,6 +35,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import tomli_w
 
 from cargoride.damper.spencer import CURRENT_PARAMETERS, LAW_KINDS, CurrentLaw, SpencerDamper
@@ -103,12 +104,27 @@ def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> Spe
             )
     for name, entry in laws.items():
         kwargs[name] = _law(name, entry, source)
+    if kwargs.get("kind", "spencer") == "spencer" and kwargs.get("n", 2.0) < 1.0:
+        raise InputError(
+            "n", kwargs["n"], ">= 1 (for n < 1 the Bouc-Wen term z |z|^(n-1) is infinite at z = 0)",
+            source,
+        )  # fmt: skip
     try:
-        return SpencerDamper(**kwargs)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflowing laws: refused below
+            damper = SpencerDamper(**kwargs)
+            values = damper.at(np.linspace(0.0, damper.max_input, 9))
     except InputError as exc:
         if exc.source:
             raise
         raise InputError(exc.field, exc.value, exc.allowed, source) from None
+    for name, value in values.items():
+        if not np.all(np.isfinite(value)):
+            raise InputError(
+                f"laws.{name}", f"{float(np.max(np.abs(value)))!r} over 0..{damper.max_input:g}",
+                "a law whose values stay finite over the damper's input range",
+                source,
+            )  # fmt: skip
+    return damper
 
 
 def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
@@ -135,6 +151,10 @@ def load_damper(path: str | Path) -> SpencerDamper:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError("damper file", str(path), f"a readable file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            "damper file", str(path), f"a UTF-8 TOML text file (byte {exc.start} is not text)"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -144,7 +164,10 @@ def load_damper(path: str | Path) -> SpencerDamper:
 
 def _law(name: str, entry: object, source: str) -> CurrentLaw:
     if isinstance(entry, int | float) and not isinstance(entry, bool):
-        return CurrentLaw.constant(float(entry))
+        try:
+            return CurrentLaw.constant(float(entry))
+        except InputError as exc:
+            raise InputError(f"laws.{name}", entry, exc.allowed, source) from None
     if not isinstance(entry, dict):
         raise InputError(f"laws.{name}", entry, "a number or {kind, coefficients}", source)
     for key in entry:

@@ -136,7 +136,8 @@ class TestRecord:
                 and math.isfinite(self.frequency)
                 and self.frequency > 0
             ):
-                velocity = smooth_velocity(self.time, self.displacement, self.frequency)
+                with np.errstate(over="ignore", invalid="ignore"):  # check() reports inf/NaN
+                    velocity = smooth_velocity(self.time, self.displacement, self.frequency)
             object.__setattr__(self, "velocity", velocity)
             object.__setattr__(self, "velocity_source", "savitzky-golay")
         else:
@@ -179,7 +180,8 @@ class TestRecord:
         energies = []
         for k in range(n_full):
             inside = (self.time >= t0 + k * self.period) & (self.time <= t0 + (k + 1) * self.period)
-            energies.append(loop_energy(self.displacement[inside], self.force[inside]))
+            with np.errstate(over="ignore", invalid="ignore"):  # check() reports inf/NaN
+                energies.append(loop_energy(self.displacement[inside], self.force[inside]))
         return np.asarray(energies)
 
     def last_cycles(self, cycles: float = 1.0) -> np.ndarray:
@@ -254,8 +256,8 @@ class TestRecord:
                 src,
             )
         energies = self.cycle_energies()
-        if energies.size and np.any(energies <= 0):
-            k = int(np.argmin(energies))
+        if energies.size and not np.all(energies > 0):
+            k = int(np.argmax(~(energies > 0)))
             raise InputError(
                 f"loop energy of cycle {k + 1} of {energies.size}",
                 f"{energies[k]:.4g} J",

@@ -32,7 +32,13 @@ from cargoride.damper.spencer import (
     SpencerDamper,
     prescribed_motion_force,
 )
-from cargoride.errors import InputError, check_finite, check_non_negative, check_positive
+from cargoride.errors import (
+    InputError,
+    SimulationError,
+    check_finite,
+    check_non_negative,
+    check_positive,
+)
 
 ForceModel: TypeAlias = Callable[[np.ndarray, np.ndarray, np.ndarray, float], np.ndarray]
 """A damper model as a function ``(time [s], displacement [m], velocity [m/s], current [A])``
@@ -144,6 +150,14 @@ def run_test(
         substeps = stable_substeps(packed, current, dt, amplitude * w)
         command = np.full(n, float(current))
         force = prescribed_motion_force(packed, t, x, v, command, substeps)
+        if not np.all(np.isfinite(force)):
+            i = int(np.argmax(~np.isfinite(force)))
+            raise SimulationError(
+                f"damper force is not finite at t = {t[i]:g} s of the {frequency:g} Hz, "
+                f"{current:g} A test: check the damper's parameters",
+                float(t[i]),
+                "damper force",
+            )
         name = damper.provenance or "unnamed Spencer damper"
     else:
         force = np.asarray(damper(t, x, v, float(current)), dtype=float)
