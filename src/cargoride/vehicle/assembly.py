@@ -202,7 +202,7 @@ class Modes:
     dampers: str
 
     def dominant_coordinate(self) -> list[str]:
-        """For each mode, the coordinate with the largest kinetic-energy share."""
+        """For each mode, the coordinate with the largest entry of its mass-normalised shape."""
         return [COORDINATES[int(np.argmax(np.abs(s)))] for s in self.shapes.T]
 
 
