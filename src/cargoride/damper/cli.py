@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -34,20 +35,41 @@ PRESETS = ("paper-prototype", "paper-reference", "spencer1997")
 
 
 def _handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
+    """Turn cargoride errors and unusable paths into one message on stderr and an exit code
+    (2 bad input, 1 a run that failed); ``cargoride --debug`` re-raises them instead."""
+
     @functools.wraps(function)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return function(*args, **kwargs)
         except typer.Exit:
             raise
-        except InputError as error:
-            err_console.print(f"[bold red]error:[/] {error}", highlight=False)
-            raise typer.Exit(2) from None
-        except CargorideError as error:
-            err_console.print(f"[bold red]run failed:[/] {error}", highlight=False)
-            raise typer.Exit(1) from None
+        except (CargorideError, OSError) as error:
+            if _debug():
+                raise
+            kind, code = ("run failed", 1) if _is_run_failure(error) else ("error", 2)
+            err_console.print(f"[bold red]{kind}:[/] {escape(_message(error))}", highlight=False)
+            raise typer.Exit(code) from None
 
     return wrapper
+
+
+def _debug() -> bool:
+    from cargoride.cli import STATE
+
+    return bool(STATE["debug"])
+
+
+def _is_run_failure(error: Exception) -> bool:
+    return isinstance(error, CargorideError) and not isinstance(error, InputError)
+
+
+def _message(error: Exception) -> str:
+    """The error's text; for an unusable path (OSError) the path and the reason."""
+    if isinstance(error, OSError) and not isinstance(error, CargorideError):
+        where = f"{error.filename}: " if error.filename else ""
+        return f"{where}{error.strerror or error}"
+    return str(error)
 
 
 def _numbers(option: str, text: str) -> list[float]:

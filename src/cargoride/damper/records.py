@@ -575,6 +575,10 @@ def read_records(paths: Sequence[str | Path], **options: object) -> list[TestRec
             if not found:
                 raise InputError("records folder", str(entry), "a folder with .csv or .mat files")
             files.extend(found)
+        elif not entry.exists():
+            raise InputError(
+                "record file", str(entry), "an existing .csv, .txt, .dat or .mat file, or a folder"
+            )
         else:
             files.append(entry)
     return [read_record(p, **options) for p in files]

@@ -222,6 +222,8 @@ def write_records(
 ) -> list[Path]:
     """Write records as CSV files into ``folder`` (created if missing); return the paths."""
     folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError("output folder", str(folder), "a folder (a file of that name exists)")
     paths = [folder / record_file_name(r, prefix) for r in records]
     if len(set(paths)) != len(paths):
         raise InputError("records", "two records with one frequency and current", "unique tests")
