@@ -311,7 +311,7 @@ def known_study_crash(data: dict) -> bool:
         for span in ("linspace", "logspace"):
             if span in axis and axis[span]["num"] < 0:
                 return True
-        if "logspace" in axis and not axis["logspace"]["start"] > 0:
+        if "logspace" in axis and not min(axis["logspace"]["start"], axis["logspace"]["stop"]) > 0:
             return True
         if axis["name"] in RESERVED_NAMES:
             return True

@@ -1,0 +1,203 @@
+"""No finished work lost (issue 6): a study killed at any point resumes to the same results.
+
+``cargoride study sweep`` runs in a subprocess and is interrupted (SIGINT, as Ctrl-C) or killed
+(SIGKILL, as the OOM killer or a lost session) once some cases are written; ``--resume`` then
+finishes the study, and its Dataset is compared bit for bit with an uninterrupted run (on
+another executor, so the comparison is also one across executors and worker counts). A Dask
+worker killed in the middle of a study loses and duplicates no case.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+SWEEP = """\
+name = "kill test"
+history = ["z_p"]
+
+[base]
+duration = 8.0
+sample_rate = 200.0
+road = { type = "bump", distance = 0.2 }
+
+[[axis]]
+name = "current"
+field = "current"
+values = [0.0, 0.4, 0.8, 1.2, 1.6, 2.0]
+units = "A"
+
+[[axis]]
+name = "geometry"
+field = "vehicle.geometry"
+values = ["paper-table3", "layout"]
+
+[[axis]]
+name = "layout"
+field = "vehicle.layout"
+values = ["A", "B"]
+"""
+CASES = 24
+RESULT = "kill_test.nc"
+
+
+def cargoride(*arguments: str, cwd: Path, **options: object) -> subprocess.Popen:
+    """Start ``cargoride`` in its own session (so that a signal reaches only this run)."""
+    command = [sys.executable, "-m", "cargoride.cli", *arguments, "--no-progress"]
+    return subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True, **options)  # type: ignore[call-overload]  # fmt: skip
+
+
+def finish(process: subprocess.Popen, timeout: float = 600.0) -> tuple[int, str, str]:
+    out, err = process.communicate(timeout=timeout)
+    return process.returncode, out, err
+
+
+def finished_cases(folder: Path) -> list[Path]:
+    return sorted((folder / "cases").glob("*.json"))
+
+
+def wait_for_cases(process: subprocess.Popen, folder: Path, count: int) -> int:
+    """Wait until ``count`` cases are written (or the run ends); return how many are."""
+    deadline = time.monotonic() + 600.0
+    while time.monotonic() < deadline and process.poll() is None:
+        if len(finished_cases(folder)) >= count:
+            break
+        time.sleep(0.02)
+    return len(finished_cases(folder))
+
+
+def report(test: str, **figures: object) -> None:
+    """Append the figures of one test to ``$CARGORIDE_RELIABILITY_COUNTS`` if it is set."""
+    target = os.environ.get("CARGORIDE_RELIABILITY_COUNTS")
+    if target:
+        with open(target, "a", encoding="utf-8") as handle:
+            handle.write(json.dumps({"test": test, **figures}, default=str) + "\n")
+
+
+def load(path: Path) -> xr.Dataset:
+    with xr.open_dataset(path, engine="h5netcdf") as data:
+        return data.load()
+
+
+def assert_bit_identical(a: xr.Dataset, b: xr.Dataset) -> None:
+    """Same variables, coordinates and attributes; every number the same bits."""
+    xr.testing.assert_identical(a, b)
+    for name in a.data_vars:
+        if a[name].dtype.kind == "f":
+            np.testing.assert_array_equal(a[name].values.view(np.int64),
+                                          b[name].values.view(np.int64), err_msg=name)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory) -> tuple[Path, xr.Dataset]:
+    """The sweep file and the Dataset of an uninterrupted serial run."""
+    folder = tmp_path_factory.mktemp("study")
+    (folder / "sweep.toml").write_text(SWEEP)
+    code, out, err = finish(cargoride("study", "sweep", "sweep.toml", "-o", "reference",
+                                      "--serial", cwd=folder))  # fmt: skip
+    assert code == 0, err
+    assert f"{CASES} cases ({CASES} run, 0 resumed, 0 failed)" in out
+    reference = load(folder / "reference" / RESULT)
+    assert set(np.unique(reference["status"].values)) == {"success"}
+    return folder / "sweep.toml", reference
+
+
+def interrupt_and_resume(sweep: Path, name: str, how: signal.Signals, executor: list[str]):
+    """Start the study, stop it with ``how`` after a few cases, resume it; return the outputs."""
+    out_folder = sweep.parent / name
+    process = cargoride("study", "sweep", sweep.name, "-o", name, *executor, cwd=sweep.parent)
+    written = wait_for_cases(process, out_folder, 4)
+    if process.poll() is None:
+        os.killpg(process.pid, how)  # the run's own session: this run and its workers only
+    code, _, err = finish(process)
+    kept = finished_cases(out_folder)
+    for case in kept:  # every case file that is there is whole
+        json.loads(case.read_text())
+    assert not (out_folder / RESULT).exists()
+    refused = finish(cargoride("study", "sweep", sweep.name, "-o", name, "--serial",
+                               cwd=sweep.parent))  # fmt: skip
+    assert refused[0] == 2 and "--overwrite" in refused[2]
+    resumed = finish(cargoride("study", "sweep", sweep.name, "-o", name, "--resume", *executor,
+                               cwd=sweep.parent))  # fmt: skip
+    return {"written": written, "code": code, "stderr": err, "kept": len(kept),
+            "resumed": resumed, "data": load(out_folder / RESULT)}  # fmt: skip
+
+
+@pytest.mark.slow
+def test_sigint_then_resume_gives_identical_results(study):
+    """Ctrl-C during a run on two worker processes: a clean message, no traceback."""
+    sweep, reference = study
+    run = interrupt_and_resume(sweep, "interrupted", signal.SIGINT, ["--workers", "2"])
+    assert 0 < run["kept"] < CASES, run
+    assert run["code"] != 0 and "Traceback" not in run["stderr"], run["stderr"]
+    code, out, err = run["resumed"]
+    assert code == 0, err
+    assert f"{CASES - run['kept']} run, {run['kept']} resumed, 0 failed" in out
+    assert_bit_identical(run["data"], reference)
+    report("SIGINT, 2 worker processes", cases=CASES, kept=run["kept"], exit_code=run["code"],
+           stderr=run["stderr"].strip()[-200:], identical=True)  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("executor", [["--serial"], ["--workers", "2"]], ids=["serial", "pool"])
+def test_sigkill_then_resume_gives_identical_results(study, executor):
+    sweep, reference = study
+    name = f"killed-{executor[0].strip('-')}"
+    run = interrupt_and_resume(sweep, name, signal.SIGKILL, executor)
+    assert run["code"] == -signal.SIGKILL
+    assert 0 < run["kept"] < CASES, run
+    code, out, err = run["resumed"]
+    assert code == 0, err
+    assert f"{CASES - run['kept']} run, {run['kept']} resumed, 0 failed" in out
+    assert_bit_identical(run["data"], reference)
+    report(f"SIGKILL, {' '.join(executor)}", cases=CASES, kept=run["kept"],
+           exit_code=run["code"], identical=True)  # fmt: skip
+
+
+@pytest.mark.slow
+def test_dask_worker_killed_mid_study_loses_and_duplicates_no_case(study, tmp_path):
+    """One of two Dask workers is SIGKILLed after the first case: its chunk is run again
+    elsewhere, every case is written exactly once and the Dataset equals the serial run's."""
+    from distributed import Client, LocalCluster
+
+    from cargoride.studies.executors import DaskExecutor
+    from cargoride.studies.runner import run_study
+    from cargoride.studies.sweep import load_sweep
+
+    sweep, reference = study
+    spec = load_sweep(sweep)
+    seen: list[str] = []
+    killed: list[int] = []
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=50) as cluster, \
+            Client(cluster) as client:  # fmt: skip
+        pids = client.run(os.getpid)
+
+        def kill_one_worker(output: dict) -> None:
+            seen.append(output["id"])
+            if not killed:
+                running = client.processing()
+                busy = [a for a, keys in running.items() if keys and a in pids] or list(pids)
+                killed.append(pids[busy[0]])
+                os.kill(pids[busy[0]], signal.SIGKILL)
+
+        with DaskExecutor(scheduler=cluster.scheduler_address) as executor:
+            result = run_study(spec, executor, tmp_path / "cases", progress=False,
+                               on_case=kill_one_worker)  # fmt: skip
+    assert killed
+    assert len(seen) == len(set(seen)) == CASES
+    assert len(list((tmp_path / "cases").glob("*.json"))) == CASES
+    assert result.stats.ran == CASES and result.stats.failed == 0
+    assert_bit_identical(result.data, reference)
+    report("Dask worker SIGKILL", cases=CASES, outputs=len(seen), unique=len(set(seen)),
+           killed_after=1, identical=True)  # fmt: skip
