@@ -408,3 +408,71 @@ def test_damper_files_that_once_gave_nan_forces_get_a_clean_error(tmp_path, chan
     path.write_text(tomli_w.dumps(data))
     with pytest.raises(CargorideError, match=f"my_damper.toml.*{field}"):
         load_damper(path)
+
+
+# --- safe loading -----------------------------------------------------------------------------
+
+
+def test_files_are_data_only_code_in_them_is_never_run(tmp_path, monkeypatch):
+    """Strings that look like code stay strings (no eval); nothing is imported or executed."""
+    monkeypatch.chdir(tmp_path)
+    payload = "__import__('pathlib').Path('pwned').touch()"
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(f'name = "{payload}"\nduration = 0.1\n[road]\ntype = "bump"\n')
+    assert load_scenario(scenario).name == payload
+    damper = tmp_path / "d.toml"
+    damper.write_text(tomli_w.dumps({**VALID_DAMPER, "provenance": payload}))
+    assert load_damper(damper).provenance == payload
+    for text in (f'duration = "{payload}"\n', f"n = {payload}\n"):
+        scenario.write_text(text)
+        with pytest.raises(CargorideError, match="s.toml"):
+            load_scenario(scenario)
+    assert not (tmp_path / "pwned").exists()
+
+
+def test_no_eval_exec_or_unpickling_of_user_files_in_the_package():
+    """A scan of the source: no eval/exec, no pickle or yaml loading, no allow_pickle."""
+    import re
+
+    import cargoride
+
+    banned = re.compile(r"\b(eval|exec)\(|pickle\.loads?\(|yaml\.load\(|allow_pickle\s*=\s*True"
+                        r"|marshal\.loads?\(|shelve\.open\(")  # fmt: skip
+    source = Path(cargoride.__file__).parent
+    found = []
+    for path in sorted(source.rglob("*.py")):
+        for number, line in enumerate(path.read_text().splitlines(), start=1):
+            if banned.search(line):
+                found.append(f"{path.relative_to(source)}:{number}")
+    assert found == []
+
+
+def test_paths_in_a_scenario_resolve_relative_to_the_scenario_file(tmp_path, monkeypatch):
+    """A damper file and a road file named relative to the scenario, read from another cwd;
+    a sweep's base scenario relative to the sweep file."""
+    from cargoride.damper.io import save_damper
+    from cargoride.presets.spencer1997 import spencer1997
+
+    project = tmp_path / "project"
+    (project / "lab").mkdir(parents=True)
+    save_damper(spencer1997(), project / "lab" / "damper.toml")
+    d = np.arange(0.0, 40.0, 0.1)
+    rows = "\n".join(f"{float(x)!r},{0.01 * math.sin(x)!r},0.0" for x in d)
+    (project / "lab" / "road.csv").write_text("distance,left,right\n" + rows + "\n")
+    (project / "s.toml").write_text(
+        'duration = 0.5\nsample_rate = 100.0\n[damper]\nfile = "lab/damper.toml"\n'
+        '[road]\ntype = "measured"\nfile = "lab/road.csv"\nspeed = 10.0\n'
+    )
+    (project / "sweeps").mkdir()
+    (project / "sweeps" / "sw.toml").write_text(
+        'scenario = "../s.toml"\n[[axis]]\nname = "current"\nfield = "current"\n'
+        "values = [0.0, 1.0]\n"
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    scenario = load_scenario(Path("..") / "project" / "s.toml")
+    assert scenario.configuration().secondary.dampers[0].provenance == spencer1997().provenance
+    result = scenario.run()
+    assert np.all(np.isfinite(result.data.z_p.values)) and result.data.road_height.max() > 0
+    assert load_sweep(Path("..") / "project" / "sweeps" / "sw.toml").shape == (2,)

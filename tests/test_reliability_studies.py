@@ -201,3 +201,62 @@ def test_dask_worker_killed_mid_study_loses_and_duplicates_no_case(study, tmp_pa
     assert_bit_identical(result.data, reference)
     report("Dask worker SIGKILL", cases=CASES, outputs=len(seen), unique=len(set(seen)),
            killed_after=1, identical=True)  # fmt: skip
+
+
+@pytest.mark.slow
+def test_killed_again_and_again_then_resumed_gives_identical_results(study):
+    """SIGKILL at start-up (no case yet), after a few cases, on a resumed run, and after the
+    last case (while the report is written); each run resumes the one before."""
+    sweep, reference = study
+    name = "killed-repeatedly"
+    out_folder = sweep.parent / name
+    kept = []
+    for threshold in (0, 3, 10, CASES):
+        options = ["--serial"] + (["--resume"] if kept else [])
+        process = cargoride("study", "sweep", sweep.name, "-o", name, *options, cwd=sweep.parent)
+        if threshold == 0:
+            time.sleep(0.5)
+        else:
+            wait_for_cases(process, out_folder, threshold)
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+        finish(process)
+        kept.append(len(finished_cases(out_folder)))
+    code, out, err = finish(cargoride("study", "sweep", sweep.name, "-o", name, "--serial",
+                                      "--resume", cwd=sweep.parent))  # fmt: skip
+    assert code == 0, err
+    assert kept == sorted(kept) and kept[-1] == CASES, kept
+    assert f"{CASES} resumed" in out or f"{CASES - kept[-1]} run" in out
+    assert_bit_identical(load(out_folder / RESULT), reference)
+    report("SIGKILL at 0, 3, 10 and all cases, each resumed", cases=CASES,
+           kept_after_each_kill=kept, identical=True)  # fmt: skip
+
+
+NOT_OURS = "bug in a file of another developer, reported (docs/reliability.md)"
+
+
+@pytest.mark.xfail(strict=True, reason=NOT_OURS)
+def test_study_result_records_the_resolved_scenario_and_solver_settings(study):
+    """The study file must hold what re-runs it exactly: every default and the solver."""
+    _, reference = study
+    base = json.loads(reference.attrs["base_scenario"])
+    assert base["solver"]["rtol"] == 1e-6 and base["damper"]["preset"] == "paper-prototype"
+
+
+@pytest.mark.xfail(strict=True, reason=NOT_OURS)
+def test_result_of_a_scenario_with_a_damper_file_reruns_from_its_record(tmp_path, monkeypatch):
+    """The stored scenario names ``damper.file`` relative to a folder it does not record, and
+    not the damper's parameters: re-running it from elsewhere fails or uses another damper."""
+    from cargoride.damper.io import save_damper
+    from cargoride.presets.spencer1997 import spencer1997
+    from cargoride.scenario import load_scenario, scenario_from_dict
+
+    folder = tmp_path / "project"
+    folder.mkdir()
+    save_damper(spencer1997(), folder / "lab_damper.toml")
+    (folder / "s.toml").write_text('duration = 0.3\n[damper]\nfile = "lab_damper.toml"\n'
+                                   '[road]\ntype = "bump"\n')  # fmt: skip
+    result = load_scenario(folder / "s.toml").run()
+    monkeypatch.chdir(tmp_path)
+    again = scenario_from_dict(json.loads(result.data.attrs["scenario"])).run()
+    np.testing.assert_array_equal(again.data.z_p.values, result.data.z_p.values)
