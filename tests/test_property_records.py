@@ -305,6 +305,7 @@ def test_files_that_once_crashed_get_a_clean_error(tmp_path):
         "nul.csv": b"time,displacement,force\n0,\x001,2\n",
         "junk.mat": b"\x00\x01\x02junk that is not a MATLAB file",
         "empty.mat": b"",
+        "inf.csv": b"time [s],displacement [m],force [N]\n0.0,inf,394.2\n",
     }
     for name, data in cases.items():
         path = tmp_path / name

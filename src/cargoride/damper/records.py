@@ -122,7 +122,10 @@ class TestRecord:
                 self.source,
             )
         if self.amplitude is None:
-            amplitude = 0.5 * float(np.ptp(self.displacement)) if self.displacement.size else 0.0
+            with np.errstate(invalid="ignore"):  # inf - inf: check() reports the channel
+                amplitude = (
+                    0.5 * float(np.ptp(self.displacement)) if self.displacement.size else 0.0
+                )
             object.__setattr__(self, "amplitude", amplitude)
         else:
             object.__setattr__(self, "amplitude", float(self.amplitude))
