@@ -476,3 +476,29 @@ def test_paths_in_a_scenario_resolve_relative_to_the_scenario_file(tmp_path, mon
     result = scenario.run()
     assert np.all(np.isfinite(result.data.z_p.values)) and result.data.road_height.max() > 0
     assert load_sweep(Path("..") / "project" / "sweeps" / "sw.toml").shape == (2,)
+
+
+# --- the errors themselves --------------------------------------------------------------------
+
+
+def test_errors_pickle_and_copy_whole():
+    """An InputError raised in a worker process once failed to unpickle in the parent
+    (TypeError: missing arguments), hiding the message behind another exception."""
+    import copy
+    import pickle
+
+    from cargoride.errors import InputError, UnknownNameError, with_source
+
+    errors = [
+        InputError("road.speed", -1.0, "a number in (0, 100] m/s", "s.toml"),
+        UnknownNameError("damper.preset", "spencr", ["spencer1997", "paper-reference"]),
+        SimulationError("diverged at t = 1 s", 1.0, "z_p"),
+    ]
+    for error in errors:
+        for again in (pickle.loads(pickle.dumps(error)), copy.copy(error)):
+            assert type(again) is type(error) and str(again) == str(error)
+            assert again.__dict__ == error.__dict__
+    named = with_source(errors[1], "s.toml")
+    assert isinstance(named, UnknownNameError) and named.source == "s.toml"
+    assert str(named).startswith("s.toml: damper.preset = 'spencr'") and "spencer1997" in str(named)
+    assert errors[1].source is None and with_source(errors[0], "other.toml") is errors[0]

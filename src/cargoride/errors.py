@@ -6,12 +6,27 @@ stderr and an exit code (2 for bad input, 1 for a run that failed) instead of a 
 
 from __future__ import annotations
 
+import copy
 import difflib
 from collections.abc import Iterable
 
 
 class CargorideError(Exception):
-    """Base class of every error cargoride raises on purpose."""
+    """Base class of every error cargoride raises on purpose.
+
+    Errors copy and pickle with their fields (so that one raised in a worker process reaches
+    the parent whole), although their constructors take more than the message.
+    """
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return _rebuild, (type(self), self.args, dict(self.__dict__))
+
+
+def _rebuild(cls: type[CargorideError], args: tuple, state: dict) -> CargorideError:
+    error = cls.__new__(cls)
+    error.args = args
+    error.__dict__.update(state)
+    return error
 
 
 class InputError(CargorideError, ValueError):
@@ -52,6 +67,28 @@ class SimulationError(CargorideError, RuntimeError):
         self.state = state
         self.partial = partial
         super().__init__(message)
+
+
+def with_source(error: InputError, source: str) -> InputError:
+    """``error`` (same type, field, value) with ``source`` named, unless it already names one.
+
+    For errors raised deep in the model, far from the file the value came from::
+
+        try:
+            build(data)
+        except InputError as error:
+            raise with_source(error, str(path)) from None
+
+    >>> error = with_source(UnknownNameError("damper.preset", "spencr", ["spencer1997"]), "s.toml")
+    >>> isinstance(error, UnknownNameError), error.source, str(error)[:39]
+    (True, 's.toml', "s.toml: damper.preset = 'spencr' is not")
+    """
+    if error.source:
+        return error
+    named = copy.copy(error)
+    named.source = source
+    named.args = (f"{source}: {error.args[0]}", *error.args[1:])
+    return named
 
 
 def check_positive(field: str, value: float, source: str | None = None) -> float:
