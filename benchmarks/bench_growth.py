@@ -98,11 +98,14 @@ def channel_growth(config, n: int):  # type: ignore[no-untyped-def]
     return rows
 
 
-def plot(rows, x_label, y_label, path, reference_slope_from=0):  # type: ignore[no-untyped-def]
+def plot(rows, x_label, y_label, path, reference_slope_from=0, extra=None):  # type: ignore[no-untyped-def]
     x = np.array([r[0] for r in rows], dtype=float)
     y = np.array([r[1] for r in rows], dtype=float)
     fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
     ax.loglog(x, y, "o-", color="#1f77b4", label=f"measured (slope {slope(list(x), list(y)):.2f})")
+    if extra is not None:
+        label, values = extra
+        ax.loglog(x, values, "s:", color="#ff7f0e", label=label)
     i = reference_slope_from
     ax.loglog(x, y[i] * x / x[i], "--", color="grey", label="slope 1 (linear)")
     ax.set_xlabel(x_label)
@@ -137,6 +140,7 @@ def main() -> None:
         "simulated duration [s]",
         "wall time, one core [s]",
         FIGURES / "performance_duration.png",
+        extra=("of which road generation (Python)", [r[2] for r in d_rows]),
     )
     plot(
         b_rows,

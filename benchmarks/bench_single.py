@@ -153,16 +153,19 @@ def main() -> None:
             f"{int(stats[1])} steps, {int(stats[2])} rejected, {int(stats[3])} RHS calls"
         )
         rows = []
-        numpy_solvers = [("RK45", 1)] if quick else [("RK45", 1), ("LSODA", 1), ("Radau", 1)]
-        for method, repeat in numpy_solvers:
+        numpy_solvers = ["RK45"] if quick else ["RK45", "LSODA", "Radau"]
+        for method in numpy_solvers:
             found = loosest_tolerance(
                 lambda r, m=method, p=p: run_scipy(p, m, "compiled", r), ref, target
             )
             if found is None:
                 rows.append((f"solve_ivp {method}, numpy RHS", None, None, None))
                 continue
-            rtol = found[0]
-            t, x = best_time(lambda m=method, r=rtol, p=p: run_scipy(p, m, "numpy", r), repeat)
+            # the numpy RHS rounds differently: go tighter until its own run is accurate enough
+            for rtol in TOLERANCES[TOLERANCES.index(found[0]) :]:
+                t, x = best_time(lambda m=method, r=rtol, p=p: run_scipy(p, m, "numpy", r), 1)
+                if error(x, ref) <= target:
+                    break
             rows.append((f"solve_ivp {method}, numpy RHS", rtol, error(x, ref), t))
         for label, run in compiled_baselines(p):
             found = loosest_tolerance(run, ref, target)
