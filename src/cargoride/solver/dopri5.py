@@ -149,6 +149,13 @@ def integrate_metrics(
     )
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol):
+    """Squared error estimate of state ``i`` over its tolerance."""
+    e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+    return (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
+
+
 @njit(cache=True, error_model="numpy")
 def _integrate(
     system,
@@ -242,24 +249,26 @@ def _integrate(
         rhs(t + h, x_new, k7, system, work)
         n_rhs += 6
         err = 0.0
-        worst = 0
-        worst_value = -1.0
         for i in range(n):
-            e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
-            r = (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
-            if worst_value == worst_value and not r <= worst_value:  # stops at a NaN
-                worst = i
-                worst_value = r
-            err += r
+            err += _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol)
         err = math.sqrt(err / n)
         finite = err < np.inf
         if fixed_step and finite:
             err = 0.0
         if not err <= 1.0:  # rejected (also when err is NaN)
             rejected += 1
+            h_tried = h
             h = h * (max(FAC_MIN, SAFETY * err**-0.2) if finite else FAC_MIN)
             if fixed_step or h < h_min_allowed:
                 status = STEP_UNDERFLOW if finite else NON_FINITE
+                # the state to blame: the largest (or first NaN) scaled error
+                worst = 0
+                worst_value = -1.0
+                for i in range(n):
+                    r = _scaled_error(i, h_tried, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol)
+                    if worst_value == worst_value and not r <= worst_value:  # stops at a NaN
+                        worst = i
+                        worst_value = r
                 stats[7] = worst
                 break
             continue
@@ -293,24 +302,23 @@ def _integrate(
         stats[4] = min(stats[4], h)
         stats[5] = max(stats[5], h)
         t = t_new
+        x, x_new = x_new, x  # x_new is overwritten by the next step
+        over = False
         for i in range(n):
-            x[i] = x_new[i]
-        diverged = -1
-        for i in range(n):
-            if abs(x[i]) > divergence_limit:
-                diverged = i
-                break
-        if diverged >= 0:
+            over |= abs(x[i]) > divergence_limit
+        if over:
             status = DIVERGED
-            stats[7] = diverged
+            for i in range(n):
+                if abs(x[i]) > divergence_limit:
+                    stats[7] = i
+                    break
             break
         if last and t < t_end:
             i_bp += 1
             rhs(t, x, k1, system, work)  # the input has a kink here: no FSAL across it
             n_rhs += 1
         else:
-            for i in range(n):
-                k1[i] = k7[i]
+            k1, k7 = k7, k1  # first same as last; k7 is overwritten by the next step
         if not fixed_step:
             fac = err ** (0.2 - BETA * 0.75) / err_old**BETA / SAFETY
             fac = max(1.0 / FAC_MAX, min(1.0 / FAC_MIN, fac))
