@@ -10,7 +10,11 @@ What comes back is what the caller asks for, so that memory stays bounded howeve
 run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension, a chosen list
 of channels, or metrics only (``channels="metrics"``: peak and RMS per case, no time
 histories). Metrics-only batches are run in chunks, the next chunk packed while the current one
-integrates, so that a 10 000-case Monte Carlo holds no more than a chunk of roads in memory.
+integrates, and each case's samples pass ``BLOCK`` at a time through the metrics
+(:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte Carlo holds
+no more than two chunks of roads and one block of samples per thread in memory. The metrics
+are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s to rounding
+(the sums run sample by sample instead of numpy's pairwise order).
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
