@@ -342,3 +342,25 @@ def test_loops_of_overflowing_size_are_refused(tmp_path):
     path.write_text("time,displacement,force\n" + rows + "\n")
     with pytest.raises(CargorideError, match="r_1Hz_1A.csv"):
         read_record(path)
+
+
+def test_a_record_write_killed_halfway_leaves_the_old_file_whole(tmp_path, monkeypatch):
+    """write_csv wrote in place: a run killed mid-write left a truncated record, which can
+    still pass the checks as a shorter test. Now: temporary file, then rename."""
+    t = np.arange(0, 4.0, 0.01)
+    record = TestRecord(t, 0.01 * np.sin(2 * np.pi * t), 50 * np.cos(2 * np.pi * t), 1.0, 1.0)
+    path = write_csv(record, tmp_path / "r.csv")
+    before = path.read_bytes()
+
+    def dies_halfway(handle, body, **options):
+        handle.write("0,0,0\n")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(np, "savetxt", dies_halfway)
+    with pytest.raises(KeyboardInterrupt):
+        write_csv(record.with_(current=2.0), path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~umask

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from cargoride.damper.records import atomic_write
 from cargoride.damper.spencer import CURRENT_PARAMETERS, LAW_KINDS, CurrentLaw, SpencerDamper
 from cargoride.errors import InputError, UnknownNameError
 
@@ -128,9 +129,8 @@ def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> Spe
 
 
 def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
-    """Write ``damper`` to a TOML file ``path`` (laws as inline tables); return the path."""
+    """Write ``damper`` to a TOML file ``path`` (laws as inline tables, atomically); return it."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     data = damper_to_dict(damper)
     laws = data.pop("laws")
     lines = [HEADER + tomli_w.dumps(data), "[laws]"]
@@ -140,8 +140,7 @@ def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
             lines.append(f'{name} = {{ kind = "{law["kind"]}", coefficients = [{coefficients}] }}')
         else:
             lines.append(f"{name} = {float(law)!r}")
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
+    return atomic_write(path, lambda handle: handle.write("\n".join(lines) + "\n"))
 
 
 def load_damper(path: str | Path) -> SpencerDamper:

@@ -24,13 +24,15 @@ import csv
 import faulthandler
 import math
 import multiprocessing
+import os
 import re
+import tempfile
 import threading
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import ClassVar
+from typing import ClassVar, TextIO
 
 import numpy as np
 from scipy.io import loadmat
@@ -329,10 +331,34 @@ def write_csv(
     lines = [f"# {key} = {_one_line(value)}" for key, value in meta.items()]
     lines.append(f"time [s],displacement [{displacement_unit}],force [{force_unit}]")
     body = np.column_stack([record.time, record.displacement / d_scale, record.force / f_scale])
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", encoding="utf-8", newline="") as handle:
+
+    def write(handle: TextIO) -> None:
         handle.write("\n".join(lines) + "\n")
         np.savetxt(handle, body, fmt="%.10g", delimiter=",")
+
+    return atomic_write(path, write)
+
+
+def atomic_write(path: str | Path, write: Callable[[TextIO], object]) -> Path:
+    """Write a text file through ``write(handle)`` into a temporary file, then rename it.
+
+    A run killed while writing leaves the old file (or none), never a truncated one that
+    could still pass as a shorter record. The file gets the usual permissions (umask), not
+    the temporary file's 0600.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            write(handle)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return path
 
 
