@@ -26,8 +26,8 @@ import math
 import multiprocessing
 import os
 import re
-import tempfile
 import threading
+import uuid
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from multiprocessing.connection import Connection
@@ -343,22 +343,24 @@ def atomic_write(path: str | Path, write: Callable[[TextIO], object]) -> Path:
     """Write a text file through ``write(handle)`` into a temporary file, then rename it.
 
     A run killed while writing leaves the old file (or none), never a truncated one that
-    could still pass as a shorter record. The file gets the usual permissions (umask), not
-    the temporary file's 0600.
+    could still pass as a shorter record. The file gets the usual permissions (the umask).
+
+    Parameters
+    ----------
+    path : the file to write.
+    write : writes the contents to the open text handle it is given.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:12]}.tmp"
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
             write(handle)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        if tmp.exists():
+            tmp.unlink()
     return path
 
 
