@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tomli_w
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cargoride.damper.io import damper_to_dict, load_damper
@@ -303,25 +303,9 @@ def sweep_documents(draw):
 RESERVED_NAMES = {"status", "message", "warnings", "time", "peak_z_p"}
 
 
-def known_study_crash(data: dict) -> bool:
-    """Inputs that crash ``cargoride.studies.sweep`` today (pinned by the xfail tests below)."""
-    for axis in data.get("axis", []):
-        if axis.get("range", {}).get("step") == 0:
-            return True
-        for span in ("linspace", "logspace"):
-            if span in axis and axis[span]["num"] < 0:
-                return True
-        if "logspace" in axis and not min(axis["logspace"]["start"], axis["logspace"]["stop"]) > 0:
-            return True
-        if axis["name"] in RESERVED_NAMES:
-            return True
-    return False
-
-
 @SETTINGS
 @given(sweep_documents())
 def test_any_sweep_file_validates_or_gets_a_clean_error(data):
-    assume(not known_study_crash(data))
     text = _toml(data)
     with tempfile.TemporaryDirectory() as folder:
         (Path(folder) / "base.toml").write_text('[road]\ntype = "bump"\n')
@@ -345,7 +329,6 @@ def _sweep(tmp_path: Path, axis: dict, **top: object) -> Path:
     return path
 
 
-STUDY_BUG = "cargoride.studies bug, reported to the studies developer (docs/reliability.md)"
 CRASHING_AXES = {
     "range step 0": {"name": "seed", "field": "road.seed", "range": {"start": 0, "stop": 3,
                                                                       "step": 0}},
@@ -356,14 +339,12 @@ CRASHING_AXES = {
 }  # fmt: skip
 
 
-@pytest.mark.xfail(strict=True, reason=STUDY_BUG)
 @pytest.mark.parametrize("case", list(CRASHING_AXES))
 def test_sweep_axis_sources_out_of_range_get_a_clean_error(tmp_path, case):
     with pytest.raises(CargorideError, match="my_sweep.toml"):
         load_sweep(_sweep(tmp_path, CRASHING_AXES[case]))
 
 
-@pytest.mark.xfail(strict=True, reason=STUDY_BUG)
 @pytest.mark.parametrize("name", sorted(RESERVED_NAMES))
 def test_sweep_axis_named_like_a_result_variable_is_refused_before_the_run(tmp_path, name):
     """An axis called ``status`` (or a metric's name) passes validation, runs every case, then
@@ -381,7 +362,6 @@ def test_sweep_axis_named_like_a_result_variable_is_refused_before_the_run(tmp_p
     study.assemble(outputs)
 
 
-@pytest.mark.xfail(strict=True, reason=STUDY_BUG)
 @pytest.mark.parametrize(
     "axis",
     [{"name": "c", "field": "current", "values": []},

@@ -15,7 +15,6 @@ from cargoride.cli import app
 from cargoride.errors import InputError
 
 runner = CliRunner()
-NOT_OURS = "bug in a file of another developer, reported (docs/reliability.md)"
 
 
 @pytest.fixture(scope="module")
@@ -193,7 +192,6 @@ def test_brackets_in_messages_are_printed_not_taken_for_markup(tmp_path):
     assert "[laws]" in " ".join(result.stderr.split())
 
 
-@pytest.mark.xfail(strict=True, reason=NOT_OURS)
 @pytest.mark.parametrize(
     "template",
     [["run", "{binary}"], ["modes", "{binary}"], ["study", "sweep", "{binary}"],
@@ -205,7 +203,6 @@ def test_main_cli_bad_files_exit_two(files, template):
     assert result.exit_code == 2, result.exception
 
 
-@pytest.mark.xfail(strict=True, reason=NOT_OURS)
 def test_misspelt_preset_in_a_scenario_names_the_file(files):
     result = runner.invoke(app, ["run", str(files["preset"]), "-o", str(files["full"] / "p")])
     assert result.exit_code == 2
@@ -214,7 +211,6 @@ def test_misspelt_preset_in_a_scenario_names_the_file(files):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=NOT_OURS)
 def test_unreachable_scheduler_exits_two(files, tmp_path):
     address = "tcp://127.0.0.1:9"
     arguments = ["study", "sweep", str(files["sweep_ok"]), "-o", str(tmp_path / "o")]

@@ -237,10 +237,6 @@ def test_killed_again_and_again_then_resumed_gives_identical_results(study):
            kept_after_each_kill=kept, identical=True)  # fmt: skip
 
 
-NOT_OURS = "bug in a file of another developer, reported (docs/reliability.md)"
-
-
-@pytest.mark.xfail(strict=True, reason=NOT_OURS)
 def test_study_result_records_the_resolved_scenario_and_solver_settings(study):
     """The study file must hold what re-runs it exactly: every default and the solver."""
     _, reference = study
@@ -248,7 +244,6 @@ def test_study_result_records_the_resolved_scenario_and_solver_settings(study):
     assert base["solver"]["rtol"] == 1e-6 and base["damper"]["preset"] == "paper-prototype"
 
 
-@pytest.mark.xfail(strict=True, reason=NOT_OURS)
 def test_result_of_a_scenario_with_a_damper_file_reruns_from_its_record(tmp_path, monkeypatch):
     """The stored scenario names ``damper.file`` relative to a folder it does not record, and
     not the damper's parameters: re-running it from elsewhere fails or uses another damper."""

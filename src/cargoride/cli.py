@@ -16,6 +16,7 @@ from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from cargoride.errors import CargorideError, InputError, SimulationError
@@ -50,12 +51,12 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
         except InputError as error:
             if STATE["debug"]:
                 raise
-            err_console.print(f"[bold red]error:[/] {error}", highlight=False)
+            err_console.print(f"[bold red]error:[/] {escape(str(error))}", highlight=False)
             raise typer.Exit(2) from None
-        except (SimulationError, CargorideError) as error:
+        except (SimulationError, CargorideError, OSError) as error:
             if STATE["debug"]:
                 raise
-            err_console.print(f"[bold red]run failed:[/] {error}", highlight=False)
+            err_console.print(f"[bold red]run failed:[/] {escape(str(error))}", highlight=False)
             raise typer.Exit(1) from None
 
     return wrapper
@@ -69,9 +70,12 @@ def prepare_output(out: Path, overwrite: bool, resume: bool = False) -> Path:
         raise InputError(
             "--output", str(out), "an empty or new folder; pass --overwrite to replace it"
         )
-    if out.exists() and overwrite and not resume:
-        shutil.rmtree(out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        if out.exists() and overwrite and not resume:
+            shutil.rmtree(out)
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError("--output", str(out), f"a folder that can be written ({error})") from None
     return out
 
 
@@ -109,7 +113,7 @@ def run(
         plot_spectra([result.data], title).savefig(out / "spectrum.png", dpi=120)
     show_summary(spec.name, metrics, result.data.attrs)
     for warning in result.warnings:
-        err_console.print(f"[yellow]warning:[/] {warning}", highlight=False)
+        err_console.print(f"[yellow]warning:[/] {escape(warning)}", highlight=False)
     console.print(f"results written to {out}/")
 
 

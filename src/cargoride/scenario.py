@@ -29,16 +29,18 @@ Files are data only (``tomllib``); paths inside a scenario are relative to the s
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import difflib
 import tomllib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from cargoride.damper.spencer import SpencerDamper
-from cargoride.errors import InputError, UnknownNameError
+from cargoride.errors import InputError, UnknownNameError, with_source
 from cargoride.road import (
     BumpRoad,
     FourPostRig,
@@ -85,14 +87,19 @@ class VehicleSpec(_Strict):
 
 
 class DamperSpec(_Strict):
+    """A damper preset, a damper file, or the damper's parameters inline (file layout of
+    :mod:`cargoride.damper.io`); a file or inline parameters replace the default preset."""
+
     preset: str | None = "paper-prototype"
     file: str | None = None
+    parameters: dict[str, Any] | None = None
     overrides: dict[str, float] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _one_source(self) -> DamperSpec:
-        if self.file is not None and self.preset not in (None, "paper-prototype"):
-            raise ValueError("give either damper.preset or damper.file, not both")
+        given = [self.file is not None, self.parameters is not None]
+        if sum(given) > 1 or (any(given) and self.preset not in (None, "paper-prototype")):
+            raise ValueError("give one of damper.preset, damper.file or damper.parameters")
         return self
 
 
@@ -161,29 +168,72 @@ class Scenario(_Strict):
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
     solver: SolverSpec = Field(default_factory=SolverSpec)
     base_dir: str = Field(default=".", exclude=True)
+    source: str = Field(default="<scenario>", exclude=True)
 
     def configuration(self) -> TruckConfiguration:
         """The truck, pallet, cargo and dampers this scenario describes."""
-        return build_configuration(self.vehicle, build_damper(self.damper, self.base_dir))
+        with self._named():
+            return build_configuration(self.vehicle, self.damper_model())
+
+    def damper_model(self) -> SpencerDamper:
+        with self._named():
+            return build_damper(self.damper, self.base_dir)
 
     def road_model(self) -> Road:
-        return build_road(self.road, self.base_dir)
+        with self._named():
+            return build_road(self.road, self.base_dir)
 
     def solver_options(self) -> SolverOptions:
-        return SolverOptions(**self.solver.model_dump())
+        with self._named():
+            return SolverOptions(**self.solver.model_dump())
 
     def resolved(self) -> dict[str, Any]:
-        """The full scenario with every default filled in (stored with every result)."""
-        return self.model_dump(mode="json", by_alias=True)
+        """The full scenario with every default filled in (stored with every result).
+
+        A damper file is replaced by its parameters and a road file by its absolute path, so
+        that the record re-runs the same simulation from anywhere.
+        """
+        data = self.model_dump(mode="json", by_alias=True)
+        if self.damper.file is not None:
+            from cargoride.damper.io import damper_to_dict
+
+            without_overrides = self.damper.model_copy(update={"overrides": {}})
+            with self._named():
+                parameters = damper_to_dict(build_damper(without_overrides, self.base_dir))
+            data["damper"] = {
+                "preset": None,
+                "file": None,
+                "parameters": parameters,
+                "overrides": dict(self.damper.overrides),
+            }
+        if data["road"]["type"] == "measured":
+            data["road"]["file"] = str(_resolve(self.road.file, self.base_dir))  # type: ignore[union-attr]
+        return data
 
     def run(self, throw: bool = True):  # type: ignore[no-untyped-def]
         """Simulate this scenario; returns a :class:`cargoride.results.Result`."""
         from cargoride.simulate import simulate
 
-        return simulate(
-            self.configuration(), self.road_model(), self.current, self.duration,
-            self.sample_rate, self.solver_options(), scenario=self.resolved(), throw=throw,
-        )  # fmt: skip
+        configuration, road, solver = self.configuration(), self.road_model(), self.solver_options()
+        with self._named():
+            return simulate(
+                configuration,
+                road,
+                self.current,
+                self.duration,
+                self.sample_rate,
+                solver,
+                scenario=self.resolved(),
+                throw=throw,
+            )
+
+    @contextlib.contextmanager
+    def _named(self) -> Iterator[None]:
+        """Name this scenario's file in an error raised while building from it."""
+        try:
+            yield
+        except InputError as error:
+            raise with_source(error, self.source) from None
 
 
 DAMPER_PRESETS = ("paper-prototype", "paper-reference", "spencer1997")
@@ -204,12 +254,20 @@ def damper_preset(name: str) -> SpencerDamper:
     return presets[name]()
 
 
+def _resolve(file: str, base_dir: str) -> Path:
+    path = Path(file)
+    return path if path.is_absolute() else (Path(base_dir) / path).resolve()
+
+
 def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
     if spec.file is not None:
         from cargoride.damper.io import load_damper
 
-        path = Path(spec.file)
-        damper = load_damper(path if path.is_absolute() else Path(base_dir) / path)
+        damper = load_damper(_resolve(spec.file, base_dir))
+    elif spec.parameters is not None:
+        from cargoride.damper.io import damper_from_dict
+
+        damper = damper_from_dict(spec.parameters, "damper.parameters")
     else:
         damper = damper_preset(spec.preset or "paper-prototype")
     return damper.with_(**spec.overrides) if spec.overrides else damper
@@ -239,11 +297,14 @@ def build_configuration(spec: VehicleSpec, damper: SpencerDamper) -> TruckConfig
         SecondarySuspension, base.secondary, secondary_changes, "vehicle.secondary"
     )
     changes: dict[str, Any] = {
-        "truck": truck, "pallet": pallet, "secondary": secondary, "cargo": cargo,
+        "truck": truck,
+        "pallet": pallet,
+        "secondary": secondary,
+        "cargo": cargo,
         "name": f"{spec.preset}-{spec.layout if spec.cargo is None else 'custom'}",
         "pallet_pitch_inertia": spec.pallet_pitch_inertia,
         "pallet_roll_inertia": spec.pallet_roll_inertia,
-    }  # fmt: skip
+    }
     if spec.fixed_centre_of_mass is not None:
         changes["fixed_centre_of_mass"] = tuple(spec.fixed_centre_of_mass)
     return base.with_(**changes)
@@ -269,9 +330,7 @@ def build_road(spec: Any, base_dir: str = ".") -> Road:
             data["k"] = 7.0
         return ISO8608Road(**data)
     if kind == "measured":
-        path = Path(data["file"])
-        return MeasuredRoad.from_csv(path if path.is_absolute() else Path(base_dir) / path,
-                                     data["speed"])  # fmt: skip
+        return MeasuredRoad.from_csv(_resolve(data["file"], base_dir), data["speed"])
     return FourPostRig(**data)
 
 
@@ -279,8 +338,11 @@ def scenario_from_dict(
     data: dict[str, Any], source: str = "<scenario>", base_dir: str = "."
 ) -> Scenario:
     """Validate a scenario given as a dict; errors name the source, the key and the value."""
+    for internal in ("base_dir", "source"):
+        if internal in data:
+            raise UnknownNameError("scenario key", internal, _valid_keys([]), source)
     try:
-        return Scenario.model_validate({**data, "base_dir": base_dir})
+        return Scenario.model_validate({**data, "base_dir": base_dir, "source": source})
     except ValidationError as error:
         raise _input_error(error, source) from None
 
@@ -291,16 +353,21 @@ def load_scenario(path: str | Path) -> Scenario:
     if not path.is_file():
         raise InputError("scenario file", str(path), "an existing TOML file")
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(str(path), "binary data", "a UTF-8 TOML text file") from None
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{path}", "TOML", f"valid TOML ({error})") from None
     return scenario_from_dict(data, str(path), str(path.parent.resolve()))
 
 
 ROAD_SPECS: dict[str, type[BaseModel]] = {
-    "harmonic": HarmonicSpec, "bump": BumpSpec, "iso8608": ISOSpec, "measured": MeasuredSpec,
+    "harmonic": HarmonicSpec,
+    "bump": BumpSpec,
+    "iso8608": ISOSpec,
+    "measured": MeasuredSpec,
     "four-post": FourPostSpec,
-}  # fmt: skip
+}
 
 
 def _input_error(error: ValidationError, source: str) -> InputError:
@@ -342,4 +409,7 @@ def _valid_keys(location: list) -> list[str]:
         model = annotation if is_model else None  # type: ignore[assignment]
     if model is None:
         return []
-    return sorted((f.alias or name) for name, f in model.model_fields.items() if name != "base_dir")
+    internal = ("base_dir", "source")
+    return sorted(
+        (f.alias or name) for name, f in model.model_fields.items() if name not in internal
+    )

@@ -125,6 +125,9 @@ class ProcessExecutor(_Closing):
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
+SCHEDULER_TIMEOUT = "10s"  # how long to try to reach an existing scheduler
+
+
 class DaskExecutor(_Closing):
     """Run the chunks on a Dask distributed cluster.
 
@@ -160,7 +163,14 @@ class DaskExecutor(_Closing):
             )
             self._client = Client(self._cluster)
         else:
-            self._client = Client(scheduler)
+            try:
+                self._client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+            except (OSError, TimeoutError, ValueError) as error:
+                raise InputError(
+                    "--scheduler",
+                    scheduler,
+                    f"the address of a running Dask scheduler, e.g. tcp://host:8786 ({error})",
+                ) from None
         info = self._client.scheduler_info()
         self.workers = max(1, len(info.get("workers", {})))
         self.scheduler = scheduler or str(self._cluster.scheduler_address)  # type: ignore[union-attr]

@@ -41,8 +41,14 @@ from cargoride import __version__
 from cargoride.errors import InputError
 from cargoride.studies.executors import Executor, SerialExecutor
 
-HISTORY_UNITS = {"z_p": "m", "theta_p": "rad", "phi_p": "rad", "z_c": "m", "theta_c": "rad",
-                 "phi_c": "rad"}  # fmt: skip
+HISTORY_UNITS = {
+    "z_p": "m",
+    "theta_p": "rad",
+    "phi_p": "rad",
+    "z_c": "m",
+    "theta_c": "rad",
+    "phi_c": "rad",
+}
 STEADY_PERIODS = 10
 """Whole periods of a four-post run the steady-state sine is fitted over (the last ones)."""
 
@@ -143,6 +149,23 @@ def _plain(value: Any) -> Any:
     return value.item() if isinstance(value, np.generic) else value
 
 
+RESERVED_NAMES = frozenset(
+    {
+        "status",
+        "message",
+        "warnings",
+        "time",
+        "transmissibility",
+        "heave_amplitude",
+        "heave_phase",
+        "steady_change",
+        "elapsed",
+        "cpu_time",
+    }
+)
+RESERVED_NAMES = RESERVED_NAMES | frozenset(HISTORY_UNITS)
+
+
 @dataclass(frozen=True)
 class Study:
     """A grid of scenarios (see the module docstring).
@@ -169,6 +192,14 @@ class Study:
         names = [a.name for a in self.axes]
         if len(set(names)) != len(names):
             raise InputError(f"study {self.name!r} axes", names, "distinct axis names")
+        for name in names:
+            if name in RESERVED_NAMES or name.startswith(("peak_", "rms_")):
+                raise InputError(
+                    "axis name",
+                    name,
+                    "a name that is not a result variable (status, message, warnings, time, "
+                    "channels, peak_* and rms_* metrics)",
+                )
         unknown = [c for c in self.history if c not in HISTORY_UNITS]
         if unknown:
             raise InputError("history", unknown, f"channels among {', '.join(HISTORY_UNITS)}")
@@ -237,7 +268,7 @@ class Study:
         attrs = {
             "study": self.name,
             "description": self.description,
-            "base_scenario": json.dumps(self.base, sort_keys=True),
+            "base_scenario": json.dumps(self.resolved_base(), sort_keys=True),
             "axes": json.dumps(
                 {a.name: dict(zip(map(str, a.values), a.patches, strict=True)) for a in self.axes}
             ),
@@ -248,6 +279,18 @@ class Study:
     @property
     def dims(self) -> tuple[str, ...]:
         return tuple(a.name for a in self.axes)
+
+    def resolved_base(self) -> dict[str, Any]:
+        """The base scenario with every default (solver settings included) filled in.
+
+        A base that is only valid once the axes complete it is recorded as given.
+        """
+        from cargoride.scenario import scenario_from_dict
+
+        try:
+            return scenario_from_dict(self.base, f"study {self.name}", self.base_dir).resolved()
+        except InputError:
+            return self.base
 
 
 def make_case(
@@ -293,8 +336,13 @@ def metric_attrs(name: str) -> dict[str, str]:
     return {"units": units, "long_name": _long_name(name)}
 
 
-_CHANNEL_NAMES = {"z_p": "pallet heave", "theta_p": "pallet pitch", "phi_p": "pallet roll",
-                  "damper_stroke": "damper stroke", "damper_force": "damper force"}  # fmt: skip
+_CHANNEL_NAMES = {
+    "z_p": "pallet heave",
+    "theta_p": "pallet pitch",
+    "phi_p": "pallet roll",
+    "damper_stroke": "damper stroke",
+    "damper_force": "damper force",
+}
 _STATISTICS = {"peak": "peak", "rms": "RMS"}
 
 

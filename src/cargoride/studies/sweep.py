@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from cargoride.errors import InputError
+from cargoride.errors import InputError, with_source
 from cargoride.studies.runner import HISTORY_UNITS, Axis, Study
 
 
@@ -50,13 +50,19 @@ class _Strict(BaseModel):
 class _Span(_Strict):
     start: float
     stop: float
-    num: int = 5
+    num: int = Field(default=5, ge=1, le=100_000)
 
 
 class _Range(_Strict):
     start: int
     stop: int
     step: int = 1
+
+    @model_validator(mode="after")
+    def _nonzero_step(self) -> _Range:
+        if self.step == 0:
+            raise ValueError("range step must not be 0")
+        return self
 
 
 class AxisSpec(_Strict):
@@ -76,8 +82,11 @@ class AxisSpec(_Strict):
 
     @model_validator(mode="after")
     def _one_source(self) -> AxisSpec:
-        sources = [s for s in ("values", "range", "linspace", "logspace", "choices")
-                   if getattr(self, s) is not None]  # fmt: skip
+        sources = [
+            s
+            for s in ("values", "range", "linspace", "logspace", "choices")
+            if getattr(self, s) is not None
+        ]
         if len(sources) != 1:
             raise ValueError(
                 f"axis {self.name!r}: give exactly one of values, range, linspace, logspace, "
@@ -85,6 +94,8 @@ class AxisSpec(_Strict):
             )
         if self.choices is None and self.field is None:
             raise ValueError(f"axis {self.name!r}: 'field' names the scenario field it sets")
+        if self.logspace is not None and not min(self.logspace.start, self.logspace.stop) > 0:
+            raise ValueError(f"axis {self.name!r}: logspace start and stop must be > 0")
         return self
 
     def axis(self) -> Axis:
@@ -92,8 +103,9 @@ class AxisSpec(_Strict):
         if self.choices is not None:
             axis = Axis.choices(self.name, self.choices, self.units, self.long_name)
         else:
-            axis = Axis.over(self.name, str(self.field), self._values(), self.units,
-                             self.long_name, self.labels)  # fmt: skip
+            axis = Axis.over(
+                self.name, str(self.field), self._values(), self.units, self.long_name, self.labels
+            )
         if self.monte_carlo:
             axis.attrs["monte_carlo"] = "true"
         return axis
@@ -143,8 +155,17 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
         path = path if path.is_absolute() else Path(base_dir) / path
         base = load_scenario(path).resolved()
     base = merge(base, spec.base)
-    study = Study(spec.name, base, tuple(a.axis() for a in spec.axis), tuple(spec.history),
-                  spec.description, base_dir)  # fmt: skip
+    try:
+        study = Study(
+            spec.name,
+            base,
+            tuple(a.axis() for a in spec.axis),
+            tuple(spec.history),
+            spec.description,
+            base_dir,
+        )
+    except InputError as error:
+        raise with_source(error, source) from None
     for case in study.cases():
         where = ", ".join(f"{k} = {v!r}" for k, v in case["coords"].items())
         scenario_from_dict(case["scenario"], source=f"{source} (case {where})", base_dir=base_dir)
@@ -157,7 +178,9 @@ def load_sweep(path: str | Path) -> Study:
     if not path.is_file():
         raise InputError("sweep file", str(path), "an existing TOML file")
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(str(path), "binary data", "a UTF-8 TOML text file") from None
     except tomllib.TOMLDecodeError as error:
         raise InputError(str(path), "TOML", f"valid TOML ({error})") from None
     return sweep_from_dict(data, str(path), str(path.parent.resolve()))
