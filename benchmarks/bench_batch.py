@@ -10,6 +10,8 @@ Run: ``.venv/bin/python benchmarks/bench_batch.py [n_cases]``
 
 from __future__ import annotations
 
+import os
+import resource
 import sys
 import time
 
@@ -33,17 +35,22 @@ def main() -> None:
     for road in roads:
         road.compile(3.8, DURATION)
     pack_time = time.perf_counter() - start
-    results: dict[int, list[float]] = {1: [], 2: []}
+    results: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
     for workers in (1, 2, 1, 2):
+        cpu = _cpu()
         start = time.perf_counter()
         out = simulate_batch(config, roads, CURRENT, DURATION, channels="metrics", workers=workers)
-        results[workers].append(time.perf_counter() - start)
+        results[workers].append((time.perf_counter() - start, _cpu() - cpu))
         assert out.ok.all()
     best = {w: min(t) for w, t in results.items()}
-    print(f"{'cores':>5s} {'time':>8s} {'scenarios/s':>12s}")
-    for workers, t in best.items():
-        print(f"{workers:5d} {t:7.2f}s {n / t:12.0f}")
-    print(f"2-core speed-up: {best[1] / best[2]:.2f}")
+    print(f"load average before: {os.getloadavg()[0]:.1f} (other jobs share these 2 cores)")
+    print(f"{'cores':>5s} {'time':>8s} {'scenarios/s':>12s} {'CPU time':>9s} {'CPU/scenario':>13s}")
+    for workers, (t, c) in best.items():
+        print(f"{workers:5d} {t:7.2f}s {n / t:12.0f} {c:8.2f}s {1e3 * c / n:11.2f}ms")
+    print(
+        f"2-core speed-up: {best[1][0] / best[2][0]:.2f}; CPU time / wall time on 2 cores: "
+        f"{best[2][1] / best[2][0]:.2f} (2.0 = both cores fully ours)"
+    )
     print(
         f"road generation alone (serial, Python): {pack_time:.2f} s = "
         f"{1e3 * pack_time / n:.2f} ms per scenario; it overlaps the integration "
@@ -54,6 +61,11 @@ def main() -> None:
         f"steps per scenario: mean {steps.mean():.0f}, min {steps.min()}, max {steps.max()}; "
         f"RHS calls per scenario {np.mean(out.data['rhs_calls'].values):.0f}"
     )
+
+
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":

@@ -120,6 +120,7 @@ def main() -> None:
     quick = "--quick" in sys.argv
     config = paper_configuration("A")
     simulate_batch(config, [ISO8608Road(seed=0)] * 2, CURRENT, 1.0, channels="metrics")
+    simulate_batch(config, [ISO8608Road(seed=0)] * 2, CURRENT, 1.0, channels=["z_p"])
     print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}\n")
     durations = [10.0, 30.0, 100.0, 300.0] if quick else [10.0, 30.0, 100.0, 300.0, 1000.0]
     print(f"{'duration':>10s} {'time':>11s} {'road':>11s} {'per sim. s':>12s}")
