@@ -183,6 +183,7 @@ def test_dask_worker_killed_mid_study_loses_and_duplicates_no_case(study, tmp_pa
     spec = load_sweep(sweep)
     seen: list[str] = []
     killed: list[int] = []
+    in_flight: list[str] = []
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=50) as cluster, \
             Client(cluster) as client:  # fmt: skip
@@ -192,20 +193,22 @@ def test_dask_worker_killed_mid_study_loses_and_duplicates_no_case(study, tmp_pa
             seen.append(output["id"])
             if not killed:
                 running = client.processing()
-                busy = [a for a, keys in running.items() if keys and a in pids] or list(pids)
-                killed.append(pids[busy[0]])
-                os.kill(pids[busy[0]], signal.SIGKILL)
+                busy = [a for a, keys in running.items() if keys and a in pids]
+                in_flight.extend(running[busy[0]] if busy else [])
+                victim = (busy or list(pids))[0]
+                killed.append(pids[victim])
+                os.kill(pids[victim], signal.SIGKILL)
 
         with DaskExecutor(scheduler=cluster.scheduler_address) as executor:
             result = run_study(spec, executor, tmp_path / "cases", progress=False,
                                on_case=kill_one_worker)  # fmt: skip
-    assert killed
+    assert killed and in_flight, "the killed worker had no chunk in flight"
     assert len(seen) == len(set(seen)) == CASES
     assert len(list((tmp_path / "cases").glob("*.json"))) == CASES
     assert result.stats.ran == CASES and result.stats.failed == 0
     assert_bit_identical(result.data, reference)
     report("Dask worker SIGKILL", cases=CASES, outputs=len(seen), unique=len(set(seen)),
-           killed_after=1, identical=True)  # fmt: skip
+           killed_after=1, in_flight=len(in_flight), identical=True)  # fmt: skip
 
 
 @pytest.mark.slow
