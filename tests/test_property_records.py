@@ -306,6 +306,8 @@ def test_files_that_once_crashed_get_a_clean_error(tmp_path):
         "junk.mat": b"\x00\x01\x02junk that is not a MATLAB file",
         "empty.mat": b"",
         "inf.csv": b"time [s],displacement [m],force [N]\n0.0,inf,394.2\n",
+        "tiny_1A.csv": b"# frequency = 1e-300\ntime,displacement,force\n0,0,1\n1e-301,1,2\n"
+        b"2e-301,2,3\n3e-301,3,4\n4e-301,4,5\n",
     }
     for name, data in cases.items():
         path = tmp_path / name

@@ -293,7 +293,10 @@ def smooth_velocity(
     t = np.asarray(time, dtype=float)
     x = np.asarray(displacement, dtype=float)
     dt = float(t[-1] - t[0]) / (t.size - 1)
-    window = int(round(window_fraction / (frequency * dt)))
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        wanted = np.float64(window_fraction) / (np.float64(frequency) * dt)
+    # tiny or huge frequency * dt (1e-300 Hz, 1e300 s): the window is the whole record
+    window = int(round(wanted)) if math.isfinite(wanted) and wanted < t.size else t.size
     window = max(7, window | 1)
     window = min(window, t.size if t.size % 2 else t.size - 1)
     polyorder = min(3, window - 1)
