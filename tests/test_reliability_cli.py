@@ -91,6 +91,8 @@ BAD_INPUTS = {
                                  "cycles"),
     "damper test: slow sampling": (["damper", "test", "-o", "{folder}/t6", "--sample-rate", "1"],
                                    "sample_rate"),
+    "damper test: endless test": (["damper", "test", "-o", "{folder}/t7", "--cycles", "1e12"],
+                                  "samples per record"),
     "damper test: output is a file": (["damper", "test", "-o", "{a_file}"], "a_file"),
     "damper test: unwritable output": (["damper", "test", "-o", "/proc/cargoride-test"],
                                        "/proc/cargoride-test"),

@@ -47,6 +47,8 @@ ForceModel: TypeAlias = Callable[[np.ndarray, np.ndarray, np.ndarray, float], np
 PAPER_FREQUENCIES = (0.25, 0.5)
 PAPER_CURRENTS = (0.0, 0.5, 1.0, 1.5, 2.0)
 PAPER_AMPLITUDE = 0.015
+MAX_SAMPLES = 10_000_000
+"""Most samples one test record may have (80 MB per channel). [-]"""
 
 
 def stable_substeps(
@@ -139,8 +141,14 @@ def run_test(
         raise InputError("current", current, f"0..{damper.max_input} {damper.input_unit}")
     if sample_rate < 20 * frequency:
         raise InputError("sample_rate", sample_rate, f">= {20 * frequency:g} Hz (20 per cycle)")
+    samples = cycles * sample_rate / frequency
+    if not samples <= MAX_SAMPLES:
+        raise InputError(
+            "cycles * sample_rate / frequency", f"{samples:.3g} samples",
+            f"at most {MAX_SAMPLES:g} samples per record (fewer cycles or a lower sample rate)",
+        )  # fmt: skip
     dt = 1.0 / sample_rate
-    n = int(round(cycles * sample_rate / frequency)) + 1
+    n = int(round(samples)) + 1
     t = np.arange(n) * dt
     w = 2.0 * np.pi * frequency
     x = amplitude * np.sin(w * t)
