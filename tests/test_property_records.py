@@ -366,3 +366,25 @@ def test_a_record_write_killed_halfway_leaves_the_old_file_whole(tmp_path, monke
     umask = os.umask(0)
     os.umask(umask)
     assert path.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+@settings(max_examples=max(20, EXAMPLES // 10), deadline=None)
+@given(st.sampled_from([0.25, 0.5, 1.0]), st.floats(0.0, 2.0), st.sampled_from(["4", "5"]),
+       st.booleans())  # fmt: skip
+def test_valid_mat_records_read_to_the_same_numbers(frequency, current, fmt, as_column):
+    """Every valid .mat record (v4 or v5, row or column vectors) reads back exactly."""
+    t = np.arange(int(3 * 100 / frequency) + 1) / 100
+    w = 2 * np.pi * frequency
+    x = 0.015 * np.sin(w * t)
+    force = 1500.0 * 0.015 * w * np.cos(w * t)
+    shape = (-1, 1) if as_column else (1, -1)
+    contents = {"time": t.reshape(shape), "x": x.reshape(shape), "load": force.reshape(shape),
+                "frequency": frequency, "current": current}  # fmt: skip
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "r.mat"
+        savemat(path, contents, format=fmt)
+        back = read_or_reject(path, "valid mat records")
+    assert back is not None
+    np.testing.assert_array_equal(back.displacement, x)
+    np.testing.assert_array_equal(back.force, force)
+    assert (back.frequency, back.current) == (frequency, current)
