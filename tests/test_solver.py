@@ -185,3 +185,9 @@ def test_too_stiff_model_stops_with_a_hint():
     assert not result.ok
     assert "too stiff" in result.message and "scipy-Radau" in result.message
     assert result.data.attrs["steps"] == 210_000
+
+
+def test_divergence_limit_ignores_the_coil_currents(paper_a):
+    """A limit below the commanded current must not count the current as diverged."""
+    result = simulate(paper_a, BumpRoad(), 1.5, 2.0, solver=SolverOptions(divergence_limit=1.0))
+    assert result.ok

@@ -41,7 +41,7 @@ from numba import njit, prange
 from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
 from cargoride.results import build_dataset
 from cargoride.road import Road
-from cargoride.simulate import SolverOptions, damper_commands
+from cargoride.simulate import MAX_SAMPLES, SolverOptions, damper_commands
 from cargoride.solver.dopri5 import (
     N_STATS,
     STATUS_MESSAGES,
@@ -207,13 +207,6 @@ def simulate_batch(
     return result
 
 
-def _step_budget(solver: SolverOptions, duration: float) -> int:
-    """The step budget of one case, as :func:`~cargoride.simulate.simulate` computes it."""
-    if hasattr(solver, "step_budget"):
-        return int(solver.step_budget(duration))
-    return int(solver.max_steps)  # type: ignore[arg-type]
-
-
 def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
     configs = list(configurations) if isinstance(configurations, list | tuple) else [configurations]
     road_list = list(roads) if isinstance(roads, list | tuple) else [roads]
@@ -314,7 +307,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dat
                 breakpoints,
                 solver.fixed_step,
                 solver.divergence_limit,
-                _step_budget(solver, duration),
+                solver.step_budget(duration),
                 rows,
                 counts,
                 metrics,
@@ -379,10 +372,17 @@ def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
 
 def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Time histories: every case integrated in one parallel call, then labelled."""
+    n_out = t_out.size
+    if n_cases * n_out > MAX_SAMPLES:
+        raise InputError(
+            "cases * duration * sample_rate",
+            n_cases * n_out,
+            f"at most {MAX_SAMPLES:.0e} samples of time histories in one batch; ask for "
+            'channels="metrics", or fewer cases or samples per call',
+        )
     cases = [prepare(i) for i in range(n_cases)]
     n_items = max(len(c.model.items) for c in cases)
     systems, x0, h_max, breakpoints, rows, counts = _stack(cases, n_items)
-    n_out = t_out.size
     states = np.empty((n_cases, n_out, N_STATE))
     acc = np.empty((n_cases, n_out, N_DOF))
     force, stroke, velocity, h, hd = (np.empty((n_cases, n_out, N_DAMPER)) for _ in range(5))
@@ -401,7 +401,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
         breakpoints,
         solver.fixed_step,
         solver.divergence_limit,
-        _step_budget(solver, duration),
+        solver.step_budget(duration),
         rows,
         counts,
         states,

@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cargoride.solver.kernel import N_DOF, N_STATE, accumulate_metrics, new_work, rhs
+from cargoride.solver.kernel import N_DOF, N_STATE, U0, accumulate_metrics, new_work, rhs
 
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
 A21 = 1 / 5
@@ -304,11 +304,11 @@ def _integrate(
         t = t_new
         x, x_new = x_new, x  # x_new is overwritten by the next step
         over = False
-        for i in range(n):
+        for i in range(U0):  # the coil currents are bounded by their commands, not checked
             over |= abs(x[i]) > divergence_limit
         if over:
             status = DIVERGED
-            for i in range(n):
+            for i in range(U0):
                 if abs(x[i]) > divergence_limit:
                     stats[7] = i
                     break
