@@ -388,3 +388,15 @@ def test_valid_mat_records_read_to_the_same_numbers(frequency, current, fmt, as_
     np.testing.assert_array_equal(back.displacement, x)
     np.testing.assert_array_equal(back.force, force)
     assert (back.frequency, back.current) == (frequency, current)
+
+
+def test_a_signalling_nan_in_a_mat_file_gets_a_clean_error(tmp_path):
+    """A flipped byte can make a signalling NaN, which warned ("invalid value") when scaled."""
+    t = np.arange(200) / 50.0
+    force = 100.0 * np.cos(2 * np.pi * t)
+    force.view(np.uint64)[7] = 0x7FF0000000000001
+    path = tmp_path / "snan.mat"
+    savemat(path, {"time": t, "displacement": 0.01 * np.sin(2 * np.pi * t), "force": force,
+                   "frequency": 1.0, "current": 0.5})  # fmt: skip
+    with pytest.raises(CargorideError, match="snan.mat.*force at sample 7"):
+        read_record(path)

@@ -509,8 +509,9 @@ def read_mat(
             raise InputError(
                 f"variable {name}", f"a vector of {vector.dtype}", "a vector of real numbers", src
             )
-        values = vector.astype(float)
-        channels[channel] = values * _unit_scale(channel, unit, src)
+        scale = _unit_scale(channel, unit, src)
+        with np.errstate(invalid="ignore"):  # a signalling NaN of a damaged file: check() says
+            channels[channel] = vector.astype(float) * scale
     return _build_record(
         channels,
         header,
