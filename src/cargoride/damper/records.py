@@ -570,7 +570,7 @@ def _loadmat_in_child(path: str, timeout: float) -> tuple[str, object]:
     method = "fork" if "fork" in methods and threading.active_count() == 1 else "spawn"
     context = multiprocessing.get_context(method)
     receiver, sender = context.Pipe(duplex=False)
-    process = context.Process(target=_loadmat_child, args=(path, sender))
+    process = context.Process(target=_loadmat_child, args=(path, sender))  # type: ignore[attr-defined]
     process.start()
     sender.close()
     try:
