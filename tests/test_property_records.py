@@ -400,3 +400,22 @@ def test_a_signalling_nan_in_a_mat_file_gets_a_clean_error(tmp_path):
                    "frequency": 1.0, "current": 0.5})  # fmt: skip
     with pytest.raises(CargorideError, match="snan.mat.*force at sample 7"):
         read_record(path)
+
+
+def test_mat_files_are_read_in_a_spawned_child_when_threads_run(tmp_path):
+    """With other threads running (where fork is unsafe) the child is spawned instead."""
+    import threading
+
+    t = np.arange(200) / 50.0
+    path = tmp_path / "r.mat"
+    x, force = 0.01 * np.sin(2 * np.pi * t), 100.0 * np.cos(2 * np.pi * t)
+    savemat(path, {"time": t, "displacement": x, "force": force, "frequency": 1.0, "current": 0.5})
+    stop = threading.Event()
+    worker = threading.Thread(target=stop.wait)
+    worker.start()
+    try:
+        record = read_record(path)
+    finally:
+        stop.set()
+        worker.join()
+    np.testing.assert_array_equal(record.time, t)
