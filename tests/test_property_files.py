@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tomli_w
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cargoride.damper.io import damper_to_dict, load_damper
@@ -303,20 +303,9 @@ def sweep_documents(draw):
 RESERVED_NAMES = {"status", "message", "warnings", "time", "peak_z_p"}
 
 
-def non_finite_span(data: dict) -> bool:
-    """A linspace/logspace to or from inf or NaN: still a studies bug (pinned below)."""
-    for axis in data.get("axis", []):
-        for span in ("linspace", "logspace"):
-            if span in axis and not np.all(np.isfinite([axis[span]["start"],
-                                                        axis[span]["stop"]])):  # fmt: skip
-                return True
-    return False
-
-
 @SETTINGS
 @given(sweep_documents())
 def test_any_sweep_file_validates_or_gets_a_clean_error(data):
-    assume(not non_finite_span(data))
     text = _toml(data)
     with tempfile.TemporaryDirectory() as folder:
         (Path(folder) / "base.toml").write_text('[road]\ntype = "bump"\n')
@@ -352,15 +341,9 @@ CRASHING_AXES = {
     "logspace from nan": {"name": "c", "field": "current",
                           "logspace": {"start": math.nan, "stop": 1.0, "num": 2}},
 }  # fmt: skip
-STILL_OPEN = pytest.mark.xfail(
-    strict=True, reason="cargoride.studies.sweep: non-finite span (RuntimeWarning, NaN values)"
-)
 
 
-@pytest.mark.parametrize(
-    "case",
-    [pytest.param(c, marks=STILL_OPEN) if "inf" in c else c for c in CRASHING_AXES],
-)
+@pytest.mark.parametrize("case", list(CRASHING_AXES))
 def test_sweep_axis_sources_out_of_range_get_a_clean_error(tmp_path, case):
     with pytest.raises(CargorideError, match="my_sweep.toml"):
         load_sweep(_sweep(tmp_path, CRASHING_AXES[case]))

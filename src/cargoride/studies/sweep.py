@@ -48,8 +48,8 @@ class _Strict(BaseModel):
 
 
 class _Span(_Strict):
-    start: float
-    stop: float
+    start: float = Field(allow_inf_nan=False)
+    stop: float = Field(allow_inf_nan=False)
     num: int = Field(default=5, ge=1, le=100_000)
 
 
