@@ -13,6 +13,7 @@ from cargoride.solver.kernel import N_STATE, new_work, rhs
 from cargoride.solver.reference import numpy_rhs
 from cargoride.solver.system import pack_system, unpack_system
 from cargoride.vehicle import build_model
+from cargoride.vehicle.assembly import COORDINATES
 from tests.conftest import dashpot
 
 CHANNELS = ("z_p", "theta_p", "phi_p", "z_c", "theta_c", "phi_c")
@@ -101,21 +102,8 @@ def test_steady_state_matches_frequency_response():
         w = 2 * np.pi * frequency
         basis = np.column_stack([np.sin(w * t[last]), np.cos(w * t[last])])
         expected = model.frequency_response(np.array([frequency]), damper_damping=c)[0]
-        for i, name in enumerate(
-            ("z_fl", "z_rr", "z_c", "theta_c", "phi_c", "z_p", "theta_p", "phi_p"), start=0
-        ):
-            index = (
-                "z_fl",
-                "z_fr",
-                "z_rl",
-                "z_rr",
-                "z_c",
-                "theta_c",
-                "phi_c",
-                "z_p",
-                "theta_p",
-                "phi_p",
-            ).index(name)
+        for name in ("z_fl", "z_rr", "z_c", "theta_c", "phi_c", "z_p", "theta_p", "phi_p"):
+            index = COORDINATES.index(name)
             coef, *_ = np.linalg.lstsq(basis, result.data[name].values[last], rcond=None)
             simulated = (coef[0] + 1j * coef[1]) / amplitude  # sin -> e^{iwt} of Im part
             # r = R sin(wt) = Im(R e^{iwt}): response Im(H R e^{iwt}) = |H| R sin(wt + arg H)
@@ -124,7 +112,6 @@ def test_steady_state_matches_frequency_response():
             assert abs(simulated - linear) <= 1e-4 * max(abs(linear), 0.05 * scale), (
                 frequency,
                 name,
-                i,
             )
 
 

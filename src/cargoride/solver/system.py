@@ -8,42 +8,13 @@ from cargoride.damper.spencer import PACK_SIZE, pack
 from cargoride.road import WHEEL_TRACKS, CompiledRoad
 from cargoride.solver import kernel as k
 from cargoride.solver.kernel import N_STATE, U0
-from cargoride.vehicle.assembly import VehicleModel
+from cargoride.vehicle.assembly import COORDINATES, VehicleModel
+from cargoride.vehicle.parameters import CORNERS
 
 STATE_NAMES = (
-    [
-        f"q:{c}"
-        for c in (
-            "z_fl",
-            "z_fr",
-            "z_rl",
-            "z_rr",
-            "z_c",
-            "theta_c",
-            "phi_c",
-            "z_p",
-            "theta_p",
-            "phi_p",
-        )
-    ]
-    + [
-        f"v:{c}"
-        for c in (
-            "z_fl",
-            "z_fr",
-            "z_rl",
-            "z_rr",
-            "z_c",
-            "theta_c",
-            "phi_c",
-            "z_p",
-            "theta_p",
-            "phi_p",
-        )
-    ]
-    + [f"damper_y:{c}" for c in ("fl", "fr", "rl", "rr")]
-    + [f"damper_z:{c}" for c in ("fl", "fr", "rl", "rr")]
-    + [f"damper_current:{c}" for c in ("fl", "fr", "rl", "rr")]
+    [f"q:{c}" for c in COORDINATES]
+    + [f"v:{c}" for c in COORDINATES]
+    + [f"damper_{kind}:{corner}" for kind in ("y", "z", "current") for corner in CORNERS]
 )
 
 
