@@ -263,3 +263,26 @@ def test_result_of_a_scenario_with_a_damper_file_reruns_from_its_record(tmp_path
     monkeypatch.chdir(tmp_path)
     again = scenario_from_dict(json.loads(result.data.attrs["scenario"])).run()
     np.testing.assert_array_equal(again.data.z_p.values, result.data.z_p.values)
+
+
+def test_study_files_get_the_usual_permissions(tmp_path):
+    """Atomic writes must not leave results owner-only (tempfile.mkstemp's 0600)."""
+    from cargoride.files import atomic_output
+
+    old = os.umask(0o022)
+    try:
+        with atomic_output(tmp_path / "r.nc") as tmp:
+            tmp.write_bytes(b"x")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "r.nc").stat().st_mode & 0o777 == 0o644
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_too_many_cases_refused_at_once():
+    from cargoride.errors import InputError
+    from cargoride.studies.runner import Axis, Study
+
+    axes = tuple(Axis.over(f"a{i}", "current", [j / 1e5 for j in range(1000)]) for i in range(3))
+    with pytest.raises(InputError, match="cases"):
+        Study("huge", {}, axes)

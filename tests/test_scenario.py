@@ -83,3 +83,22 @@ def test_overrides_reach_the_model():
     assert config.truck.chassis_mass == 2000.0
     assert config.secondary.spring_stiffness == (3e4,) * 4
     assert [i.name for i in config.cargo] == ["box"]
+
+
+def test_recorded_measured_road_refuses_a_changed_file(tmp_path):
+    """The resolved scenario records the road file's SHA-256; a changed file is refused."""
+    import json
+
+    profile = tmp_path / "p.csv"
+    s = np.linspace(0, 40, 401)
+    profile.write_text("\n".join(f"{x},{0.01 * np.sin(x)},0.0" for x in s))
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('duration = 0.5\n[road]\ntype = "measured"\nfile = "p.csv"\n')
+    result = load_scenario(scenario).run()
+    recorded = json.loads(result.data.attrs["scenario"])
+    assert len(recorded["road"]["sha256"]) == 64
+    again = scenario_from_dict(recorded).run()
+    np.testing.assert_array_equal(again.data.z_p.values, result.data.z_p.values)
+    profile.write_text("\n".join(f"{x},{0.02 * np.sin(x)},0.0" for x in s))
+    with pytest.raises(InputError, match="it changed"):
+        scenario_from_dict(recorded).run()

@@ -89,3 +89,12 @@ def test_dashpot_kind_is_linear():
     t = np.linspace(0.0, 1.0, 101)
     force = damper_force(damper, t, 0.01 * t, np.full_like(t, 0.01), 0.0)
     np.testing.assert_allclose(force, 1000.0 * 0.01 + 10.0 * 0.01 * t)
+
+
+def test_exponent_below_one_refused():
+    """n < 1 gives |z|^(n-1) = inf at z = 0 (NaN forces from the first step)."""
+    from cargoride.errors import InputError
+    from cargoride.presets.spencer1997 import spencer1997
+
+    with pytest.raises(InputError, match="damper n"):
+        spencer1997().with_(n=0.5)

@@ -48,6 +48,15 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
             return function(*args, **kwargs)
         except typer.Exit:
             raise
+        except KeyboardInterrupt:
+            if STATE["debug"]:
+                raise
+            err_console.print(
+                "[bold red]interrupted:[/] what was finished is kept; a study continues with "
+                "--resume",
+                highlight=False,
+            )
+            raise typer.Exit(130) from None
         except InputError as error:
             if STATE["debug"]:
                 raise

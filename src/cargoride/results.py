@@ -18,8 +18,6 @@ status and message, and warnings (damper stroke exceeded, tyre lift-off).
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +27,7 @@ import numpy as np
 import xarray as xr
 
 from cargoride.errors import InputError
+from cargoride.files import atomic_output
 from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES
 
 CORNERS = ["fl", "fr", "rl", "rr"]
@@ -178,15 +177,8 @@ def build_dataset(
 def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
     """Write ``data`` to netCDF (h5netcdf) via a temporary file and an atomic rename."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_output(path) as tmp:
         data.to_netcdf(tmp, engine="h5netcdf")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 

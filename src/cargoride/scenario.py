@@ -32,6 +32,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import difflib
+import hashlib
 import tomllib
 from collections.abc import Iterator
 from pathlib import Path
@@ -133,6 +134,7 @@ class MeasuredSpec(_Strict):
     type: Literal["measured"]
     file: str
     speed: float = 10.0
+    sha256: str | None = None  # recorded with results: a changed file is refused on re-run
 
 
 class FourPostSpec(_Strict):
@@ -207,7 +209,9 @@ class Scenario(_Strict):
                 "overrides": dict(self.damper.overrides),
             }
         if data["road"]["type"] == "measured":
-            data["road"]["file"] = str(_resolve(self.road.file, self.base_dir))  # type: ignore[union-attr]
+            path = _resolve(self.road.file, self.base_dir)  # type: ignore[union-attr]
+            data["road"]["file"] = str(path)
+            data["road"]["sha256"] = file_sha256(path) if path.is_file() else None
         return data
 
     def run(self, throw: bool = True):  # type: ignore[no-untyped-def]
@@ -252,6 +256,11 @@ def damper_preset(name: str) -> SpencerDamper:
     if name not in presets:
         raise UnknownNameError("damper.preset", name, presets)
     return presets[name]()
+
+
+def file_sha256(path: Path) -> str:
+    """SHA-256 of a file's bytes (hex)."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def _resolve(file: str, base_dir: str) -> Path:
@@ -330,7 +339,13 @@ def build_road(spec: Any, base_dir: str = ".") -> Road:
             data["k"] = 7.0
         return ISO8608Road(**data)
     if kind == "measured":
-        return MeasuredRoad.from_csv(_resolve(data["file"], base_dir), data["speed"])
+        path = _resolve(data["file"], base_dir)
+        expected = data["sha256"]
+        if expected is not None and path.is_file() and file_sha256(path) != expected:
+            raise InputError(
+                "road.file", str(path), f"the file recorded with sha256 {expected} (it changed)"
+            )
+        return MeasuredRoad.from_csv(path, data["speed"])
     return FourPostRig(**data)
 
 

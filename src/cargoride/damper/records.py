@@ -24,10 +24,8 @@ import csv
 import faulthandler
 import math
 import multiprocessing
-import os
 import re
 import threading
-import uuid
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from multiprocessing.connection import Connection
@@ -40,6 +38,7 @@ from scipy.signal import savgol_filter
 
 from cargoride.damper.spencer import loop_energy
 from cargoride.errors import InputError, UnknownNameError
+from cargoride.files import atomic_output
 
 CHANNELS = ("time", "displacement", "velocity", "force", "current")
 REQUIRED_CHANNELS = ("time", "displacement", "force")
@@ -354,16 +353,8 @@ def atomic_write(path: str | Path, write: Callable[[TextIO], object]) -> Path:
     write : writes the contents to the open text handle it is given.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:12]}.tmp"
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-            write(handle)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_output(path) as tmp, tmp.open("w", encoding="utf-8", newline="") as handle:
+        write(handle)
     return path
 
 

@@ -91,6 +91,10 @@ class CurrentLaw:
         return out
 
 
+def _finite_number(value: object) -> bool:
+    return isinstance(value, int | float) and math.isfinite(value)
+
+
 def _law(value: float | CurrentLaw) -> CurrentLaw:
     return value if isinstance(value, CurrentLaw) else CurrentLaw.constant(value)
 
@@ -141,7 +145,9 @@ class SpencerDamper:
             object.__setattr__(self, name, _law(getattr(self, name)))
         if self.kind not in DAMPER_KINDS:
             raise InputError("damper kind", self.kind, f"one of {', '.join(DAMPER_KINDS)}")
-        check_positive("damper n", self.n)
+        if not (_finite_number(self.n) and self.n >= 1.0):
+            # n < 1 makes |z|^(n-1) infinite at z = 0: NaN forces from the first step
+            raise InputError("damper n", self.n, "a finite number >= 1 (Bouc-Wen exponent)")
         check_non_negative("damper k1", self.k1)
         check_finite("damper x0", self.x0)
         check_non_negative("damper eta", self.eta)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import concurrent.futures
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Protocol
 
@@ -79,6 +80,12 @@ def _warm_worker() -> None:
     warm_up()
 
 
+def _pool_worker() -> None:
+    """Pool initializer: leave Ctrl-C to the main process (no worker tracebacks), then warm."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _warm_worker()
+
+
 class ProcessExecutor(_Closing):
     """Run the chunks in a pool of local worker processes (the default: one per core).
 
@@ -105,7 +112,7 @@ class ProcessExecutor(_Closing):
         if self.start_method == "forkserver":
             context.set_forkserver_preload(["cargoride.studies.runner"])
         self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=context, initializer=_warm_worker
+            max_workers=self.workers, mp_context=context, initializer=_pool_worker
         )
 
     def map_chunks(

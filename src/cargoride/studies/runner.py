@@ -26,8 +26,6 @@ import hashlib
 import itertools
 import json
 import math
-import os
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -39,6 +37,7 @@ import xarray as xr
 
 from cargoride import __version__
 from cargoride.errors import InputError
+from cargoride.files import atomic_output
 from cargoride.studies.executors import Executor, SerialExecutor
 
 HISTORY_UNITS = {
@@ -164,6 +163,7 @@ RESERVED_NAMES = frozenset(
     }
 )
 RESERVED_NAMES = RESERVED_NAMES | frozenset(HISTORY_UNITS)
+MAX_CASES = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -190,6 +190,11 @@ class Study:
 
     def __post_init__(self) -> None:
         names = [a.name for a in self.axes]
+        cases = math.prod(len(a.values) for a in self.axes)
+        if cases > MAX_CASES:
+            raise InputError(
+                f"study {self.name!r} cases", cases, f"at most {MAX_CASES:.0e} cases in one study"
+            )
         if len(set(names)) != len(names):
             raise InputError(f"study {self.name!r} axes", names, "distinct axis names")
         for name in names:
@@ -507,14 +512,8 @@ def _jsonable(value: Any) -> Any:
 
 
 def _atomic(path: Path, write: Callable[[Any], Any]) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            write(handle)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_output(path) as tmp, tmp.open("wb") as handle:
+        write(handle)
 
 
 @dataclass
