@@ -486,3 +486,10 @@ def test_errors_pickle_and_copy_whole():
     assert isinstance(named, UnknownNameError) and named.source == "s.toml"
     assert str(named).startswith("s.toml: damper.preset = 'spencr'") and "spencer1997" in str(named)
     assert errors[1].source is None and with_source(errors[0], "other.toml") is errors[0]
+
+
+def test_sweep_missing_key_is_named(tmp_path):
+    path = tmp_path / "my_sweep.toml"
+    path.write_text("[[axis]]\nfield = 'current'\nvalues = [0.0]\n")
+    with pytest.raises(CargorideError, match=r"my_sweep.toml: axis.0.name = None .*required"):
+        load_sweep(path)

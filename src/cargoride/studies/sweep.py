@@ -143,6 +143,8 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
     except ValidationError as error:
         first = error.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
+        if first["type"] == "missing":
+            raise InputError(where, None, "a value is required", source) from None
         raise InputError(where or "sweep", first.get("input"), first["msg"], source) from None
     if not spec.axis:
         raise InputError("axis", [], "at least one [[axis]] table", source)
