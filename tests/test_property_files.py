@@ -10,7 +10,6 @@ exception. ``CARGORIDE_HYPOTHESIS_EXAMPLES`` and ``CARGORIDE_RELIABILITY_COUNTS`
 
 from __future__ import annotations
 
-import collections
 import json
 import math
 import os
@@ -31,12 +30,14 @@ from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.road import MeasuredRoad
 from cargoride.scenario import load_scenario
 from cargoride.studies.sweep import load_sweep
+from tests.outcome_counts import OutcomeCounts
 
 EXAMPLES = int(os.environ.get("CARGORIDE_HYPOTHESIS_EXAMPLES", "300"))
 SETTINGS = settings(
     max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
-OUTCOMES: collections.Counter[tuple[str, str]] = collections.Counter()
+OUTCOMES = OutcomeCounts()
+record_outcome = OUTCOMES.record
 
 ODD_NUMBERS = st.sampled_from([0.0, -1.0, 1e-300, 1e300, math.nan, math.inf, -math.inf, -0.0])
 NUMBER = st.one_of(st.floats(-1e4, 1e6, allow_nan=False), ODD_NUMBERS, st.integers(-3, 10))
@@ -49,19 +50,8 @@ ANYTHING = st.one_of(
 )
 
 
-def record_outcome(test: str, clean_error: bool) -> None:
-    """Count one generated input as accepted or cleanly rejected."""
-    OUTCOMES[(test, "clean error" if clean_error else "accepted")] += 1
-
-
 def teardown_module() -> None:
-    """Append this module's counts to ``$CARGORIDE_RELIABILITY_COUNTS`` if it is set."""
-    target = os.environ.get("CARGORIDE_RELIABILITY_COUNTS")
-    if not target:
-        return
-    with open(target, "a", encoding="utf-8") as handle:
-        for (test, outcome), count in sorted(OUTCOMES.items()):
-            handle.write(json.dumps({"test": test, "outcome": outcome, "count": count}) + "\n")
+    OUTCOMES.write()
 
 
 def rejected(error: CargorideError, name: str, test: str) -> None:

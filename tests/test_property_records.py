@@ -11,8 +11,6 @@ file; never another exception. ``CARGORIDE_HYPOTHESIS_EXAMPLES`` sets the number
 
 from __future__ import annotations
 
-import collections
-import json
 import math
 import os
 import tempfile
@@ -26,12 +24,14 @@ from scipy.io import savemat
 
 from cargoride.damper.records import TestRecord, read_record, write_csv
 from cargoride.errors import CargorideError
+from tests.outcome_counts import OutcomeCounts
 
 EXAMPLES = int(os.environ.get("CARGORIDE_HYPOTHESIS_EXAMPLES", "300"))
 SETTINGS = settings(
     max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
-OUTCOMES: collections.Counter[tuple[str, str]] = collections.Counter()
+OUTCOMES = OutcomeCounts()
+record_outcome = OUTCOMES.record
 
 ODD_NUMBERS = st.sampled_from([0.0, -1.0, 1e-300, 1e300, math.nan, math.inf, -math.inf, -0.0])
 NUMBER = st.one_of(st.floats(-1e3, 1e3, allow_nan=False), ODD_NUMBERS)
@@ -61,19 +61,8 @@ FILE_NAMES = st.sampled_from(
 )  # fmt: skip
 
 
-def record_outcome(test: str, clean_error: bool) -> None:
-    """Count one generated input as accepted or cleanly rejected."""
-    OUTCOMES[(test, "clean error" if clean_error else "accepted")] += 1
-
-
 def teardown_module() -> None:
-    """Append this module's counts to ``$CARGORIDE_RELIABILITY_COUNTS`` if it is set."""
-    target = os.environ.get("CARGORIDE_RELIABILITY_COUNTS")
-    if not target:
-        return
-    with open(target, "a", encoding="utf-8") as handle:
-        for (test, outcome), count in sorted(OUTCOMES.items()):
-            handle.write(json.dumps({"test": test, "outcome": outcome, "count": count}) + "\n")
+    OUTCOMES.write()
 
 
 def read_or_reject(path: Path, test: str, **options: object) -> TestRecord | None:
