@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.interpolate
 import scipy.signal
 
 from cargoride.errors import InputError, UnknownNameError
@@ -17,6 +18,7 @@ from cargoride.road import (
     MeasuredRoad,
     iso8608_gd0,
     iso8608_profile,
+    periodic_spline_table,
 )
 
 WHEELBASE = 3.8
@@ -120,6 +122,26 @@ def test_iso_road_spline_reproduces_profile():
     heights, _ = compiled.heights(t[(t >= 0) & (t <= 10)])
     expected = h[0, 10:-10][(t >= 0) & (t <= 10)]
     np.testing.assert_allclose(heights[:, 0], expected, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [3, 4, 7, 100, 6254])
+def test_periodic_spline_table_matches_scipy(n):
+    """The O(n) periodic spline equals scipy's CubicSpline(bc_type="periodic") to rounding and
+    satisfies its C2 condition ``m[i-1] + 4 m[i] + m[i+1] = 3 (y[i+1] - y[i-1]) / dx`` to 1e-14
+    (scipy's own residual is about 1e-12 at n = 6254)."""
+    rng = np.random.default_rng(n)
+    heights = rng.normal(size=(2, n))
+    dx = 0.02
+    s = np.arange(n + 1) * dx
+    closed = np.concatenate([heights, heights[:, :1]], axis=1)
+    ref = scipy.interpolate.CubicSpline(s, closed, axis=1, bc_type="periodic")
+    table = periodic_spline_table(heights, dx)
+    expected = np.transpose(ref.c, (2, 1, 0))
+    np.testing.assert_allclose(table, expected, rtol=0, atol=1e-11 * np.abs(expected).max())
+    m = table[:, :, 2]
+    rhs = 3.0 * (np.roll(heights, -1, 1) - np.roll(heights, 1, 1)) / dx
+    residual = np.roll(m, 1, 1) + 4.0 * m + np.roll(m, -1, 1) - rhs
+    assert np.abs(residual).max() <= 1e-14 * np.abs(rhs).max()
 
 
 def test_measured_road_from_csv(tmp_path):
