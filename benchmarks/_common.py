@@ -254,6 +254,12 @@ def best_time(fn: Callable[[], object], repeat: int, budget: float = 20.0) -> tu
     return best, out
 
 
+def pin_threads(cpus: set[int]) -> None:
+    """Restrict every thread of this process (and the threads it starts later) to ``cpus``."""
+    for task in os.listdir("/proc/self/task"):
+        os.sched_setaffinity(int(task), cpus)
+
+
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:

@@ -3,6 +3,10 @@ only, on 1 and on 2 cores, in this process. Prints scenarios per second and the 
 speed-up, and how the time splits between packing the cases (Python: road generation, model
 packing) and the compiled parallel integration.
 
+"1 core" pins every thread of the process (numba's workers and the packing thread) to one
+CPU and runs one worker; "2 cores" allows both CPUs and runs two workers. (Without the pin,
+a one-worker run would still pack the next chunk on the second core.)
+
 Target: >= 500 scenarios/s on 2 cores and a 2-core speed-up >= 1.8.
 
 Run: ``.venv/bin/python benchmarks/bench_batch.py [n_cases]``
@@ -16,7 +20,7 @@ import sys
 import time
 
 import numpy as np
-from _common import CURRENT, DURATION, machine
+from _common import CURRENT, DURATION, machine, pin_threads
 
 from cargoride import batch
 from cargoride.batch import simulate_batch
@@ -37,11 +41,13 @@ def main() -> None:
     pack_time = time.perf_counter() - start
     results: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
     for workers in (1, 2, 1, 2):
+        pin_threads(set(range(workers)))
         cpu = _cpu()
         start = time.perf_counter()
         out = simulate_batch(config, roads, CURRENT, DURATION, channels="metrics", workers=workers)
         results[workers].append((time.perf_counter() - start, _cpu() - cpu))
         assert out.ok.all()
+    pin_threads(set(range(os.cpu_count() or 1)))
     best = {w: min(t) for w, t in results.items()}
     print(f"load average before: {os.getloadavg()[0]:.1f} (other jobs share these 2 cores)")
     print(f"{'cores':>5s} {'time':>8s} {'scenarios/s':>12s} {'CPU time':>9s} {'CPU/scenario':>13s}")

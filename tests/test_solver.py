@@ -20,11 +20,16 @@ CHANNELS = ("z_p", "theta_p", "phi_p", "z_c", "theta_c", "phi_c")
 
 
 def relative_error(result, reference) -> float:
-    """max |x - x_ref| / max |x_ref| over the body coordinates that move."""
+    """max |x - x_ref| / max |x_ref| over the body coordinates that move.
+
+    A coordinate that a symmetric input leaves at rest (roll on identical tracks, ~1e-20 rad of
+    rounding) does not count: its "relative error" would be rounding noise.
+    """
     errors = []
+    scales = {c: float(np.max(np.abs(reference.data[c].values))) for c in CHANNELS}
     for c in CHANNELS:
-        scale = float(np.max(np.abs(reference.data[c].values)))
-        if scale > 0:
+        scale = scales[c]
+        if scale > 1e-9 * max(scales.values()):
             errors.append(float(np.max(np.abs(result.data[c].values - reference.data[c].values))))
             errors[-1] /= scale
     return max(errors)

@@ -6,7 +6,11 @@ DOPRI5 (Hairer, Norsett, Wanner, *Solving ODEs I*, §II.4): the scaled error is 
 ``err_i / (atol_i + rtol max(|x_i|, |x_new_i|))``. The integration stops at every breakpoint
 (a kink of the road input) and never takes a step longer than ``h_max``.
 
-The whole loop runs compiled: no Python call per step.
+The whole loop runs compiled: no Python call per step. It compiles with
+``fastmath={"contract"}``: the stage sums, error norm and dense output may use fused
+multiply-adds (one rounding instead of two), which makes the integration about 20 % faster
+(benchmarks/bench_single.py); no other IEEE rule is relaxed, so NaN and inf still propagate
+to the checks below.
 """
 
 from __future__ import annotations
@@ -57,9 +61,10 @@ STATUS_MESSAGES = {
 N_STATS = 8
 
 SAFETY, FAC_MIN, FAC_MAX, BETA = 0.9, 0.2, 10.0, 0.04
+FMA = {"contract"}  # numba fastmath flags: fused multiply-add only
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def integrate(
     system,
     x0,
@@ -102,7 +107,7 @@ def integrate(
     return x_out, stats, filled
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def integrate_metrics(
     system,
     x0,
@@ -149,14 +154,14 @@ def integrate_metrics(
     )
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", fastmath=FMA)
 def _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol):
     """Squared error estimate of state ``i`` over its tolerance."""
     e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
     return (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def _integrate(
     system,
     x0,
