@@ -57,7 +57,13 @@ from cargoride.solver.kernel import (
     accumulate_metrics,
     outputs,
 )
-from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
+from cargoride.solver.system import (
+    STATE_NAMES,
+    default_atol,
+    initial_state,
+    pack_model,
+    pack_system,
+)
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import TruckConfiguration
 
@@ -166,7 +172,7 @@ def simulate_batch(
         raise InputError("workers", workers, f"1 .. {most} threads (the cores numba uses)")
     n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
     t_out = np.arange(n_out) / sample_rate
-    models: dict[int, VehicleModel] = {}
+    models: dict[int, tuple[VehicleModel, dict[int, np.ndarray]]] = {}
 
     def prepare(index: int) -> _Case:
         return _prepare(
@@ -233,19 +239,20 @@ def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
 
 
 def _prepare(configuration, road, current, duration, solver, models) -> _Case:  # type: ignore[no-untyped-def]
-    """Build (once per configuration object), compile the road and pack one case."""
-    if isinstance(configuration, VehicleModel):
-        model = configuration
-    else:
-        key = id(configuration)
-        if key not in models:
-            models[key] = build_model(configuration)
-        model = models[key]
+    """Build and pack the model (once per configuration object), compile the road, pack one
+    case. ``models`` caches ``(model, pack_model(model))`` by ``id`` of the configuration."""
+    key = id(configuration)
+    if key not in models:
+        model = (
+            configuration if isinstance(configuration, VehicleModel) else build_model(configuration)
+        )
+        models[key] = (model, pack_model(model))
+    model, blocks = models[key]
     command = damper_commands(current, model)
     compiled = road.compile(model.wheelbase, duration)
     return _Case(
         model,
-        pack_system(model, compiled, command),
+        pack_system(model, compiled, command, blocks),
         initial_state(command),
         solver.step_limit(compiled.shortest_feature),
         np.ascontiguousarray(compiled.breakpoints, dtype=float),

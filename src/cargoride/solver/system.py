@@ -24,19 +24,21 @@ def linear_matrix(model: VehicleModel) -> np.ndarray:
     return np.ascontiguousarray(minv @ np.hstack([-model.K, -model.C, model.B_k, model.B_c]))
 
 
-def pack_system(model: VehicleModel, road: CompiledRoad, command: np.ndarray) -> np.ndarray:
+def pack_system(
+    model: VehicleModel,
+    road: CompiledRoad,
+    command: np.ndarray,
+    model_blocks: dict[int, np.ndarray] | None = None,
+) -> np.ndarray:
     """The flat ``system`` vector every compiled function takes (layout: ``kernel.S_*``).
 
     ``command`` holds the commanded current of each damper, corner order. [A]
+    ``model_blocks`` is :func:`pack_model` of ``model``, to reuse across many cases of one
+    model (a batch); computed here if not given.
     """
-    minv = np.linalg.inv(model.M)
-    blocks = {
-        k.S_LIN: np.hstack([linear_matrix(model), minv @ model.damper_rows.T]).T,
-        k.S_JD: model.damper_rows,
-        k.S_DAMPERS: pack(list(model.dampers)),
-        k.S_COMMAND: np.asarray(command, dtype=float),
-        k.S_TABLE: np.asarray(road.table, dtype=float),
-    }
+    blocks = dict(model_blocks if model_blocks is not None else pack_model(model))
+    blocks[k.S_COMMAND] = np.asarray(command, dtype=float)
+    blocks[k.S_TABLE] = np.asarray(road.table, dtype=float)
     header = _road_header(road)
     parts = [header]
     offset = k.S_HEADER
@@ -45,6 +47,16 @@ def pack_system(model: VehicleModel, road: CompiledRoad, command: np.ndarray) ->
         parts.append(np.ascontiguousarray(block, dtype=float).ravel())
         offset += block.size
     return np.concatenate(parts)
+
+
+def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
+    """The blocks of the system vector that depend on the model only, by header slot."""
+    minv = np.linalg.inv(model.M)
+    return {
+        k.S_LIN: np.hstack([linear_matrix(model), minv @ model.damper_rows.T]).T,
+        k.S_JD: model.damper_rows,
+        k.S_DAMPERS: pack(list(model.dampers)),
+    }
 
 
 def _road_header(road: CompiledRoad) -> np.ndarray:
