@@ -8,6 +8,7 @@ import pytest
 from cargoride.batch import simulate_batch
 from cargoride.errors import InputError, SimulationError, UnknownNameError
 from cargoride.presets.paper import paper_configuration
+from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
 from cargoride.simulate import SolverOptions, simulate
 
@@ -54,9 +55,10 @@ def test_metrics_equal_those_of_simulate(full, singles):
             assert got[name] == pytest.approx(value, rel=1e-12, abs=1e-300), name
 
 
-def test_metrics_only_equals_full_mode(configurations, full):
+@pytest.mark.parametrize("workers", [1, 2], ids=["serial", "parallel"])
+def test_metrics_only_equals_full_mode(configurations, full, workers):
     metrics = simulate_batch(
-        configurations, ROADS, CURRENTS, duration=DURATION, channels="metrics", workers=1
+        configurations, ROADS, CURRENTS, duration=DURATION, channels="metrics", workers=workers
     )
     assert "time" not in metrics.data.dims
     for name, variable in metrics.data.data_vars.items():
@@ -69,6 +71,31 @@ def test_metrics_only_equals_full_mode(configurations, full):
             else full.data[name].values,
             err_msg=name,
         )
+
+
+@pytest.mark.parametrize("channels", ["metrics", None], ids=["metrics", "channels"])
+def test_warnings_and_messages_equal_those_of_simulate(channels):
+    """Damper stroke beyond its limit, tyre lift-off (with its first sample), a failed run."""
+    short_stroke = paper_configuration("A", damper=paper_prototype_damper().with_(stroke=0.01))
+    configurations = [short_stroke, paper_configuration("B"), paper_configuration("A")]
+    rough = BumpRoad(height=0.3, speed=6.0, distance=0.5)
+    roads = [rough, rough, ISO8608Road(seed=2)]
+    out = simulate_batch(configurations, roads, 0.0, 1.0, 200.0, channels=channels, workers=1)
+    tiny = SolverOptions(max_steps=30)
+    failed = simulate_batch(configurations[2], roads[2], 0.0, 1.0, 200.0, tiny, channels,
+                            throw=False)  # fmt: skip
+    for case, config in enumerate(configurations):
+        single = simulate(config, roads[case], 0.0, 1.0, 200.0)
+        assert out.warnings(case) == single.warnings
+        assert out.message(case) == single.message
+        tyre_force = single.data["tyre_force"].values
+        first = [int(np.argmax(f < 0)) if (f < 0).any() else -1 for f in tyre_force.T]
+        assert out.data["lift_off_sample"].values[case].tolist() == first
+    assert any(w.startswith("damper rl: stroke") for w in out.warnings(0))
+    assert "from sample" in " ".join(out.warnings(1))
+    single = simulate(configurations[2], roads[2], 0.0, 1.0, 200.0, tiny, throw=False)
+    assert failed.message(0) == single.message
+    assert "maximum number of steps" in single.message
 
 
 def test_selected_channels_only(configurations):

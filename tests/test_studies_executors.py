@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 import xarray as xr
 
@@ -50,6 +52,29 @@ def test_process_pool_is_identical_to_serial_also_after_an_interruption(serial, 
         resumed = run_study(study(), executor, interrupted, resume=True, progress=False)
     assert resumed.stats.resumed >= 1
     xr.testing.assert_identical(resumed.data, serial)
+
+
+def test_metrics_only_study_is_identical_on_any_executor_chunk_size_and_resume(tmp_path):
+    """Metrics-only cases run in batches: no result depends on the cases sharing its batch."""
+    metrics_only = dataclasses.replace(study(), history=())
+    reference = run_study(metrics_only, SerialExecutor(), progress=False, chunk_size=1).data
+    with ProcessExecutor(workers=2) as executor:
+        pooled = run_study(metrics_only, executor, progress=False, chunk_size=4).data
+    xr.testing.assert_identical(pooled, reference)
+    finished = []
+
+    def interrupt(output):
+        finished.append(output)
+        if len(finished) == 4:
+            raise KeyboardInterrupt
+
+    folder = tmp_path / "cases"
+    with pytest.raises(KeyboardInterrupt):
+        run_study(metrics_only, SerialExecutor(), folder, progress=False, chunk_size=3,
+                  on_case=interrupt)  # fmt: skip
+    resumed = run_study(metrics_only, SerialExecutor(), folder, resume=True, progress=False)
+    assert resumed.stats.resumed == 4
+    xr.testing.assert_identical(resumed.data, reference)
 
 
 def test_dask_local_cluster_is_identical_to_serial(serial):

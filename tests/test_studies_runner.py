@@ -13,9 +13,11 @@ from cargoride.studies.runner import (
     Axis,
     CaseStore,
     Study,
+    make_case,
     merge,
     nested,
     run_case,
+    run_chunk,
     run_study,
     steady_sine,
 )
@@ -130,3 +132,59 @@ def test_steady_sine_recovers_amplitude_and_flags_transients():
     decaying = np.exp(-t / 5.0) * np.sin(2 * np.pi * t)
     assert steady_sine(t, decaying, 1.0)[2] > 0.5
     assert np.isnan(steady_sine(t[:50], decaying[:50], 1.0)[0])
+
+
+ROUGH_BUMP = {"type": "bump", "height": 0.3, "speed": 6.0, "distance": 0.5}
+
+
+def metrics_only_cases() -> list[dict]:
+    """Metrics-only cases: a batch of four (stroke and lift-off warnings, another layout, other
+    currents), a scenario that fails to build, a batch that raises (a current out of range), a
+    solver failure, and a four-post case (run by run_case)."""
+    base = {"duration": 2.0, "sample_rate": 200.0, "road": ROUGH_BUMP}
+    scenarios = [
+        base,
+        {**base, "damper": {"overrides": {"stroke": 0.01}}},
+        {**base, "road": {"type": "iso8608", "seed": 4}, "vehicle": {"layout": "C"}},
+        {**base, "road": {"type": "harmonic"}, "current": [0.0, 0.4, 0.8, 1.2]},
+        {**base, "duration": 1.0, "current": 9.0},
+        {**base, "vehicle": {"layout": "Q"}},
+        {**base, "duration": 1.0, "solver": {"max_steps": 20}},
+        {**base, "duration": 1.0},
+        {**base, "duration": 2.5, "road": {"type": "four-post", "frequency": 10.0}},
+    ]
+    return [make_case(s, study="batch", coords={"k": k}) for k, s in enumerate(scenarios)]
+
+
+def test_batched_cases_give_run_case_outputs():
+    """Same keys, status, message and warnings; metrics to rounding (other order of sums)."""
+    cases = metrics_only_cases()
+    outputs = run_chunk(cases)
+    assert [o["id"] for o in outputs] == [c["id"] for c in cases]
+    for case, output in zip(cases, outputs, strict=True):
+        expected = run_case(case)
+        assert list(output) == list(expected)
+        for key in ("id", "study", "coords", "status", "message", "warnings", "history"):
+            assert output[key] == expected[key], key
+        assert list(output["metrics"]) == list(expected["metrics"])
+        for name, value in expected["metrics"].items():
+            assert output["metrics"][name] == pytest.approx(value, rel=1e-12, abs=1e-300), name
+        assert all(np.isfinite(list(output["metrics"].values())))
+        assert output["elapsed"] > 0 and output["cpu_time"] > 0
+    status = [o["status"] for o in outputs]
+    assert status == ["success"] * 4 + ["failed"] * 3 + ["success"] * 2
+    assert any(w.startswith("damper rl: stroke") for w in outputs[1]["warnings"])
+    assert any("from sample" in w for w in outputs[0]["warnings"])
+    assert "current[fl] = 9.0" in outputs[4]["message"]
+    assert "vehicle.layout" in outputs[5]["message"]
+    assert "maximum number of steps" in outputs[6]["message"] and outputs[6]["metrics"]
+
+
+def test_batched_case_gives_the_same_output_alone_or_in_a_chunk():
+    cases = metrics_only_cases()
+    together = run_chunk(cases)
+    for case, output in zip(cases, together, strict=True):
+        (alone,) = run_chunk([case])
+        assert {k: v for k, v in alone.items() if k not in ("elapsed", "cpu_time")} == {
+            k: v for k, v in output.items() if k not in ("elapsed", "cpu_time")
+        }

@@ -4,7 +4,9 @@ Every case is one :func:`cargoride.simulate.simulate` scenario (a configuration 
 model, a road, a damper current), and all cases share the duration, the output rate and the
 solver settings. The cases are packed in Python, then integrated by one compiled loop that runs
 in parallel over the cases on all cores (numba ``prange``), each case with the very integrator
-``simulate()`` uses, so a case's channels are bit-identical to ``simulate()``'s.
+``simulate()`` uses, so a case's channels are bit-identical to ``simulate()``'s. With
+``workers=1`` metrics-only cases run one after the other in the calling thread, without
+numba's thread pool, so that a process that forks (a pool of study workers) can use it.
 
 What comes back is what the caller asks for, so that memory stays bounded however many cases
 run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension, a chosen list
@@ -14,7 +16,9 @@ integrates, and each case's samples pass ``BLOCK`` at a time through the metrics
 (:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte Carlo holds
 no more than two chunks of roads and one block of samples per thread in memory. The metrics
 are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s to rounding
-(the sums run sample by sample instead of numpy's pairwise order).
+(the sums run sample by sample instead of numpy's pairwise order). Each case carries the
+warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
+sample), the same texts, from peaks and the first lift-off sample tracked in the same pass.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
@@ -26,9 +30,10 @@ are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
@@ -39,9 +44,15 @@ import xarray as xr
 from numba import njit, prange
 
 from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
-from cargoride.results import build_dataset
+from cargoride.results import CORNERS, build_dataset
 from cargoride.road import Road
-from cargoride.simulate import MAX_SAMPLES, SolverOptions, damper_commands
+from cargoride.simulate import (
+    MAX_SAMPLES,
+    SolverOptions,
+    damper_commands,
+    simulation_warnings,
+    status_message,
+)
 from cargoride.solver.dopri5 import (
     N_STATS,
     STATUS_MESSAGES,
@@ -50,11 +61,16 @@ from cargoride.solver.dopri5 import (
     integrate_metrics,
 )
 from cargoride.solver.kernel import (
+    M_DAMPER_STROKE,
+    M_LIFT_OFF,
+    M_TYRE_EXTENSION,
     N_DAMPER,
     N_DOF,
     N_METRICS_FIXED,
     N_STATE,
+    SUM_OF_SQUARES_FIXED,
     accumulate_metrics,
+    new_metrics,
     outputs,
 )
 from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
@@ -72,9 +88,14 @@ class BatchResult:
     """The outcome of :func:`simulate_batch`.
 
     ``data`` is an xarray Dataset over ``case``: the requested channels over (case, time, ...)
-    unless metrics only were asked for, the metrics of :meth:`cargoride.results.Result.metrics`
-    (``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and ``rms_acc`` over ``item``), and the
-    solver's ``status``, ``steps``, ``rejected_steps`` and ``rhs_calls``.
+    unless metrics only were asked for; the metrics of :meth:`cargoride.results.Result.metrics`
+    (``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and ``rms_acc`` over ``item``); over
+    ``damper`` the ``peak_stroke`` of each damper [m]; over ``wheel`` the ``peak_tyre_extension``
+    (largest ``z_wheel - h``, the tyre's extension from its static compression) [m] and the
+    ``lift_off_sample`` (first output sample at which the tyre force would be tensile, -1 if
+    none); ``warnings``, the warnings :func:`~cargoride.simulate.simulate` gives the case (damper
+    stroke beyond its limit, tyre lift-off) as JSON list text; and the solver's ``status``,
+    ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``.
     """
 
     data: xr.Dataset
@@ -85,15 +106,39 @@ class BatchResult:
         return np.asarray(self.data["status"].values == SUCCESS)
 
     def metrics(self, case: int) -> dict[str, float]:
-        """The metrics of one case under the names :meth:`Result.metrics` uses."""
-        d = self.data.isel(case=case)
-        out = {name: float(d[name]) for name in _fixed_metric_names()}
-        for item in d["item"].values:
-            value = float(d["peak_acc"].sel(item=item))
-            if not math.isnan(value):
-                out[f"peak_acc_{item}"] = value
-                out[f"rms_acc_{item}"] = float(d["rms_acc"].sel(item=item))
+        """The metrics of one case under the names, and in the order, :meth:`Result.metrics`
+        uses."""
+        d = self.data
+
+        def value(name: str) -> float:
+            return float(d[name].values[case])
+
+        out = {}
+        for channel in ("z_p", "theta_p", "phi_p"):
+            out[f"peak_{channel}"] = value(f"peak_{channel}")
+            out[f"rms_{channel}"] = value(f"rms_{channel}")
+        peak_acc, rms_acc = d["peak_acc"].values[case], d["rms_acc"].values[case]
+        for item, peak, rms in zip(d["item"].values, peak_acc, rms_acc, strict=True):
+            if not math.isnan(peak):  # the item axis is the union over the cases' layouts
+                out[f"peak_acc_{item}"] = float(peak)
+                out[f"rms_acc_{item}"] = float(rms)
+        out["peak_damper_stroke"] = value("peak_damper_stroke")
+        out["peak_damper_force"] = value("peak_damper_force")
         return out
+
+    def message(self, case: int) -> str:
+        """The message :func:`~cargoride.simulate.simulate` gives the case's solver status."""
+        d = self.data
+        return status_message(
+            int(d["status"].values[case]),
+            float(d["fail_time"].values[case]),
+            str(d["fail_state"].values[case]) or "unknown",
+            int(d["steps"].values[case]),
+        )
+
+    def warnings(self, case: int) -> list[str]:
+        """The warnings of one case (damper stroke beyond its limit, tyre lift-off)."""
+        return list(json.loads(str(self.data["warnings"].values[case])))
 
 
 def _fixed_metric_names() -> list[str]:
@@ -138,7 +183,8 @@ def simulate_batch(
     solver : integrator settings; only the compiled ``"dopri5"`` method runs in a batch.
     channels : ``None`` for every channel of :func:`~cargoride.simulate.simulate`'s Dataset,
         a list of its variable names, or ``"metrics"`` for metrics only (no time histories).
-    workers : threads to run on; ``None`` takes every core.
+    workers : threads to run on; ``None`` takes every core. One worker of metrics only starts
+        no thread pool (GNU OpenMP, once started, aborts a forked child at its first loop).
     labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
     throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
         with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
@@ -173,20 +219,14 @@ def simulate_batch(
             configs[index], road_list[index], current_list[index], duration, solver, models
         )
 
-    previous = numba.get_num_threads()
-    previous_chunk = numba.get_parallel_chunksize()
-    numba.set_num_threads(n_workers)
-    # Cases differ in cost and a core may be busy with the packing thread: hand the cases out
-    # one at a time instead of in equal static shares.
-    numba.set_parallel_chunksize(1)
-    try:
+    # One worker of metrics only runs the cases one after the other without numba's thread
+    # pool: once started, GNU OpenMP aborts a forked process at its first parallel loop.
+    serial = metrics_only and n_workers == 1
+    with contextlib.nullcontext() if serial else _numba_threads(n_workers):
         if metrics_only:
             data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers)
         else:
             data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
-    finally:
-        numba.set_num_threads(previous)
-        numba.set_parallel_chunksize(previous_chunk)
     data = data.assign_coords(case=("case", case_labels))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
@@ -205,6 +245,22 @@ def simulate_batch(
             result,
         )
     return result
+
+
+@contextlib.contextmanager
+def _numba_threads(n_workers: int) -> Iterator[None]:
+    """Run numba's parallel loops on ``n_workers`` threads, one case handed out at a time."""
+    previous = numba.get_num_threads()
+    previous_chunk = numba.get_parallel_chunksize()
+    numba.set_num_threads(n_workers)
+    # Cases differ in cost and a core may be busy with the packing thread: hand the cases out
+    # one at a time instead of in equal static shares.
+    numba.set_parallel_chunksize(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
+        numba.set_parallel_chunksize(previous_chunk)
 
 
 def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
@@ -273,11 +329,13 @@ def _stack(cases: list[_Case], n_items: int):  # type: ignore[no-untyped-def]
 
 def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Metrics only, in chunks: the next chunk is packed while the current one integrates."""
+    integrate_chunk = _metrics_chunk if n_workers > 1 else _metrics_serial
     chunk = CHUNK_PER_WORKER * n_workers
     bounds = [(a, min(a + chunk, n_cases)) for a in range(0, n_cases, chunk)]
     atol = default_atol(solver.atol_scale)
     item_names: list[str] = []
     fixed = np.full((n_cases, N_METRICS_FIXED), np.nan)
+    warnings = [""] * n_cases
     item_peak: list[dict[str, float]] = [{} for _ in range(n_cases)]
     item_rms: list[dict[str, float]] = [{} for _ in range(n_cases)]
     stats = np.zeros((n_cases, N_STATS))
@@ -294,8 +352,8 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dat
                 pending = pool.submit(pack, bounds[k + 1])
             n_items = max(len(c.model.items) for c in cases)
             systems, x0, h_max, breakpoints, rows, counts = _stack(cases, n_items)
-            metrics = np.zeros((b - a, N_METRICS_FIXED + 2 * max(1, n_items)))
-            _metrics_chunk(
+            metrics = new_metrics(b - a, n_items)
+            integrate_chunk(
                 systems,
                 x0,
                 t_out,
@@ -317,24 +375,33 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dat
             _finish_metrics(metrics, filled[a:b])
             fixed[a:b] = metrics[:, :N_METRICS_FIXED]
             for i, c in enumerate(cases):
+                warnings[a + i] = _warnings_text(c.model, metrics[i])
                 for j, name in enumerate(c.model.items):
                     if name not in item_names:
                         item_names.append(name)
                     item_peak[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j]
                     item_rms[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j + 1]
-    return _metrics_dataset(fixed, item_names, item_peak, item_rms, stats, filled)
+    return _metrics_dataset(fixed, warnings, item_names, item_peak, item_rms, stats, filled)
 
 
 def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
     """Sums of squares to RMS (in place); NaN for a case without samples."""
     n = filled.astype(float)[:, None]
-    rms = np.r_[1 : N_METRICS_FIXED - 2 : 2, N_METRICS_FIXED + 1 : metrics.shape[1] : 2]
+    rms = [*SUM_OF_SQUARES_FIXED, *range(N_METRICS_FIXED + 1, metrics.shape[1], 2)]
     with np.errstate(invalid="ignore", divide="ignore"):
         metrics[:, rms] = np.sqrt(metrics[:, rms] / n)
     metrics[filled == 0] = np.nan
 
 
-def _metrics_dataset(fixed, item_names, item_peak, item_rms, stats, filled) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _warnings_text(model: VehicleModel, metrics: np.ndarray) -> str:
+    """The warnings of one case from its finished metrics row, as JSON list text."""
+    lift_off = metrics[M_LIFT_OFF : M_LIFT_OFF + 4]
+    first = [int(sample) if math.isfinite(sample) else None for sample in lift_off]
+    peak_stroke = metrics[M_DAMPER_STROKE : M_DAMPER_STROKE + N_DAMPER]
+    return json.dumps(simulation_warnings(model, peak_stroke, first))
+
+
+def _metrics_dataset(fixed, warnings, item_names, item_peak, item_rms, stats, filled) -> xr.Dataset:  # type: ignore[no-untyped-def]
     n = fixed.shape[0]
     variables: dict[str, Any] = {}
     units = {"z_p": "m", "theta_p": "rad", "phi_p": "rad"}
@@ -349,8 +416,34 @@ def _metrics_dataset(fixed, item_names, item_peak, item_rms, stats, filled) -> x
     acc = {"units": "m/s^2", "long_name": "vertical acceleration at item"}
     variables["peak_acc"] = (("case", "item"), peak, acc)
     variables["rms_acc"] = (("case", "item"), rms, acc)
+    variables["peak_stroke"] = (
+        ("case", "damper"),
+        fixed[:, M_DAMPER_STROKE : M_DAMPER_STROKE + N_DAMPER],
+        {"units": "m", "long_name": "peak |stroke| of each damper"},
+    )
+    variables["peak_tyre_extension"] = (
+        ("case", "wheel"),
+        fixed[:, M_TYRE_EXTENSION : M_TYRE_EXTENSION + 4],
+        {"units": "m", "long_name": "largest tyre extension from static compression (z - h)"},
+    )
+    lift_off = fixed[:, M_LIFT_OFF : M_LIFT_OFF + 4]
+    variables["lift_off_sample"] = (
+        ("case", "wheel"),
+        np.where(np.isfinite(lift_off), lift_off, -1).astype(np.int64),
+        {"long_name": "first sample with a tensile tyre force (-1: none)"},
+    )
+    variables["warnings"] = (
+        "case",
+        np.array(warnings, dtype=object),
+        {"long_name": "simulation warnings (damper stroke, tyre lift-off), JSON list"},
+    )
     variables.update(_stats_variables(stats, filled))
-    return xr.Dataset(variables, coords={"item": ("item", item_names)})
+    coords = {
+        "item": ("item", item_names),
+        "damper": ("damper", CORNERS),
+        "wheel": ("wheel", CORNERS),
+    }
+    return xr.Dataset(variables, coords=coords)
 
 
 def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
@@ -386,7 +479,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
     states = np.empty((n_cases, n_out, N_STATE))
     acc = np.empty((n_cases, n_out, N_DOF))
     force, stroke, velocity, h, hd = (np.empty((n_cases, n_out, N_DAMPER)) for _ in range(5))
-    metrics = np.zeros((n_cases, N_METRICS_FIXED + 2 * max(1, n_items)))
+    metrics = new_metrics(n_cases, n_items)
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
     _channels_chunk(
@@ -453,8 +546,9 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
         {name: metrics[i, N_METRICS_FIXED + 2 * j + 1] for j, name in enumerate(c.model.items)}
         for i, c in enumerate(cases)
     ]
+    warnings = [_warnings_text(c.model, metrics[i]) for i, c in enumerate(cases)]
     summary = _metrics_dataset(
-        metrics[:, :N_METRICS_FIXED], item_names, item_peak, item_rms, stats, filled
+        metrics[:, :N_METRICS_FIXED], warnings, item_names, item_peak, item_rms, stats, filled
     )
     if "item" in joined.dims:
         summary = summary.reindex(item=joined["item"].values)
@@ -504,6 +598,47 @@ def _metrics_chunk(
         )
         stats[c] = case_stats
         filled[c] = n
+
+
+def _metrics_serial(
+    systems,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    fixed_step,
+    divergence_limit,
+    max_steps,
+    rows,
+    counts,
+    metrics,
+    stats,
+    filled,
+):
+    """:func:`_metrics_chunk` case after case in this thread (no numba thread pool)."""
+    for c in range(systems.shape[0]):
+        stats[c], filled[c] = integrate_metrics(
+            systems[c],
+            x0[c],
+            t_out,
+            t_end,
+            rtol,
+            atol,
+            h_max[c],
+            h_first,
+            breakpoints[c],
+            fixed_step,
+            divergence_limit,
+            max_steps,
+            rows[c],
+            counts[c],
+            metrics[c],
+            BLOCK,
+        )
 
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
@@ -563,7 +698,7 @@ def _channels_chunk(
             h[c, :n],
             hd[c, :n],
         )
-        accumulate_metrics(t_out, x_out, n, systems[c], rows[c], counts[c], metrics[c])
+        accumulate_metrics(t_out, x_out, n, 0, systems[c], rows[c], counts[c], metrics[c])
 
 
 __all__ = ["BatchResult", "simulate_batch"]

@@ -10,6 +10,7 @@ True
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -31,7 +32,7 @@ from cargoride.solver.kernel import N_STATE, outputs
 from cargoride.solver.reference import SCIPY_METHODS, solve_scipy
 from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
 from cargoride.vehicle.assembly import VehicleModel, build_model
-from cargoride.vehicle.parameters import TruckConfiguration
+from cargoride.vehicle.parameters import CORNERS, TruckConfiguration
 
 MAX_SAMPLES = 10_000_000
 METHODS = ("dopri5", *[f"scipy-{m}" for m in SCIPY_METHODS])
@@ -184,7 +185,7 @@ def simulate(
         "road": compiled.description,
         "solver": json.dumps(asdict(solver)),
         "status": "success" if status == SUCCESS else "failed",
-        "message": STATUS_MESSAGES[status] if status == SUCCESS else _failure(stats, status),
+        "message": status_message(status, float(stats[6]), _state_name(stats), int(stats[1])),
         "steps": int(stats[1]),
         "rejected_steps": int(stats[2]),
         "rhs_calls": int(stats[3]),
@@ -220,14 +221,17 @@ def _state_name(stats: np.ndarray) -> str:
     return STATE_NAMES[index] if 0 <= index < N_STATE else "unknown"
 
 
-def _failure(stats: np.ndarray, status: int) -> str:
+def status_message(status: int, fail_time: float, state: str, steps: int) -> str:
+    """The message of a run's solver ``status``; a failure names its time [s] and state."""
+    if status == SUCCESS:
+        return STATUS_MESSAGES[SUCCESS]
     message = (
-        f"{STATUS_MESSAGES[status]} at t = {stats[6]:.6g} s (state {_state_name(stats)}); "
+        f"{STATUS_MESSAGES[status]} at t = {fail_time:.6g} s (state {state}); "
         "the result holds the samples computed before the failure"
     )
-    if status in (TOO_MANY_STEPS, STEP_UNDERFLOW) and stats[1] > 0:
+    if status in (TOO_MANY_STEPS, STEP_UNDERFLOW) and steps > 0:
         message += (
-            f". The mean step was {stats[6] / stats[1]:.3g} s: the model is probably too stiff "
+            f". The mean step was {fail_time / steps:.3g} s: the model is probably too stiff "
             "for the explicit method (check for extreme masses or stiffnesses), or use "
             "solver.method = 'scipy-Radau'"
         )
@@ -258,19 +262,35 @@ def _run_scipy(system, x0, t_out, duration, solver, atol, h_max, breakpoints):  
 
 
 def _warnings(model: VehicleModel, stroke: np.ndarray, h: np.ndarray, x: np.ndarray) -> list[str]:
+    peak_stroke = np.max(np.abs(stroke), axis=0) if stroke.size else np.zeros(4)
+    static = model.static_tyre_load()
+    kt = model.config.truck.tyre_stiffness
+    tensile = static - kt * (x[:, :4] - h) < 0
+    lift_off = [int(np.argmax(wheel)) if wheel.any() else None for wheel in tensile.T]
+    return simulation_warnings(model, peak_stroke, lift_off)
+
+
+def simulation_warnings(
+    model: VehicleModel, peak_stroke: Iterable[float], lift_off: Iterable[int | None]
+) -> list[str]:
+    """The warnings of a run: a damper stroke beyond its limit, a tyre that would lift off.
+
+    Parameters
+    ----------
+    model : the simulated model (the dampers' stroke limits).
+    peak_stroke : peak |stroke| of each damper, corner order. [m]
+    lift_off : for each tyre, the first output sample at which its force would be tensile
+        (``static load - kt (z_wheel - h) < 0``), or ``None``.
+    """
     out = []
-    for k, (corner, damper) in enumerate(zip(("fl", "fr", "rl", "rr"), model.dampers, strict=True)):
-        peak = float(np.max(np.abs(stroke[:, k]))) if stroke.size else 0.0
+    for corner, peak, damper in zip(CORNERS, peak_stroke, model.dampers, strict=True):
         if peak > damper.stroke:
             out.append(
                 f"damper {corner}: stroke {peak * 1000:.1f} mm exceeds its +-"
                 f"{damper.stroke * 1000:.0f} mm"
             )
-    static = model.static_tyre_load()
-    kt = model.config.truck.tyre_stiffness
-    for w, corner in enumerate(("fl", "fr", "rl", "rr")):
-        if x.size and np.any(static[w] - kt * (x[:, w] - h[:, w]) < 0):
-            first = int(np.flatnonzero(static[w] - kt * (x[:, w] - h[:, w]) < 0)[0])
+    for corner, first in zip(CORNERS, lift_off, strict=True):
+        if first is not None:
             out.append(
                 f"tyre {corner}: the tyre force would be tensile (wheel leaves the road) "
                 f"from sample {first}; the linear tyre model does not represent lift-off"
@@ -295,4 +315,4 @@ def configuration_summary(model: VehicleModel) -> str:
     )
 
 
-__all__ = ["METHODS", "SolverOptions", "simulate"]
+__all__ = ["METHODS", "SolverOptions", "simulate", "simulation_warnings", "status_message"]

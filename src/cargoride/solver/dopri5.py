@@ -102,7 +102,7 @@ def integrate(
     return x_out, stats, filled
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def integrate_metrics(
     system,
     x0,
@@ -122,7 +122,8 @@ def integrate_metrics(
     block,
 ):
     """As :func:`integrate`, but keep no history: the samples pass ``block`` at a time through
-    :func:`cargoride.solver.kernel.accumulate_metrics` into ``metrics``; return (stats, filled).
+    :func:`cargoride.solver.kernel.accumulate_metrics` into ``metrics`` (a row of
+    :func:`~cargoride.solver.kernel.new_metrics`); return (stats, filled).
 
     The steps, and so the samples, are exactly those of :func:`integrate`: memory stays at
     ``block`` samples however long the run.
@@ -204,7 +205,7 @@ def _integrate(
         i_out += 1
         if reduce and i_out - base == block:
             accumulate_metrics(
-                t_out[base:i_out], x_buffer, block, system, item_rows, n_items, metrics
+                t_out[base:i_out], x_buffer, block, base, system, item_rows, n_items, metrics
             )
             base = i_out
     rhs(t, x, k1, system, work)
@@ -295,7 +296,7 @@ def _integrate(
             i_out += 1
             if reduce and i_out - base == block:
                 accumulate_metrics(
-                    t_out[base:i_out], x_buffer, block, system, item_rows, n_items, metrics
+                    t_out[base:i_out], x_buffer, block, base, system, item_rows, n_items, metrics
                 )
                 base = i_out
         steps += 1
@@ -336,6 +337,6 @@ def _integrate(
     stats[6] = t
     if reduce and i_out > base:
         accumulate_metrics(
-            t_out[base:i_out], x_buffer, i_out - base, system, item_rows, n_items, metrics
+            t_out[base:i_out], x_buffer, i_out - base, base, system, item_rows, n_items, metrics
         )
     return stats, i_out

@@ -51,7 +51,8 @@ S_JD = 16  # offset of the damper rows J_d, (4, N_DOF)
 S_DAMPERS = 17  # offset of the packed dampers, (4, PACK_SIZE)
 S_COMMAND = 18  # offset of the commanded currents, (4,)
 S_TABLE = 19  # offset of the spline table, (2, n_segments, 4)
-S_HEADER = 20
+S_TYRES = 20  # offset of the static tyre loads [N] (4,), then the tyre stiffness [N/m]
+S_HEADER = 21
 # Unsigned offsets for indexing the system vector in the hot loops (see rhs).
 U1, U2, U3, U4, U5, U6, U7, U8, U9 = (np.uint64(i) for i in range(1, 10))
 U_DOF = np.uint64(N_DOF)
@@ -251,21 +252,42 @@ def road_history(t_out, system, h_out, hd_out):
             hd_out[n, w] = road[4 + w]
 
 
-N_METRICS_FIXED = 8
 PALLET_COORDINATES = (7, 8, 9)  # z_p, theta_p, phi_p
+# Layout of the fixed block of a metrics vector (see accumulate_metrics).
+M_PEAK_STROKE = 6  # peak |stroke| over every damper [m]
+M_PEAK_FORCE = 7  # peak |force| over every damper [N]
+M_DAMPER_STROKE = 8  # peak |stroke| of each damper (4) [m]
+M_TYRE_EXTENSION = 12  # largest x_wheel - h of each tyre (4) [m]
+M_LIFT_OFF = 16  # first sample at which each tyre's force would be tensile (4; inf: none)
+N_METRICS_FIXED = 20
+SUM_OF_SQUARES_FIXED = (1, 3, 5)  # slots holding sums of squares in the fixed block
+
+
+def new_metrics(n_cases: int, n_items: int) -> np.ndarray:
+    """Empty metrics vectors for :func:`accumulate_metrics`, one row per case."""
+    metrics = np.zeros((n_cases, N_METRICS_FIXED + 2 * max(1, n_items)))
+    metrics[:, M_TYRE_EXTENSION : M_TYRE_EXTENSION + 4] = -np.inf
+    metrics[:, M_LIFT_OFF : M_LIFT_OFF + 4] = np.inf
+    return metrics
 
 
 @njit(cache=True, error_model="numpy")
-def accumulate_metrics(t_block, x_block, n, system, item_rows, n_items, metrics):
+def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_items, metrics):
     """Add ``n`` samples to running peaks and sums of squares (``metrics``, updated in place).
 
-    Layout of ``metrics``: peak and sum of squares of pallet heave [m], pitch and roll [rad];
-    peak |damper stroke| [m]; peak |damper force| [N]; then for each item the peak and sum of
-    squares of its vertical acceleration [m/s^2] (``item_rows`` (n_items, 10) as
-    :meth:`VehicleModel.item_rows`). An RMS is ``sqrt(sum of squares / samples)``.
+    ``first_sample`` is the index of the block's first sample in the whole record. Layout of
+    ``metrics`` (from :func:`new_metrics`): peak and sum of squares of pallet heave [m], pitch
+    and roll [rad]; peak |damper stroke| [m]; peak |damper force| [N]; peak |stroke| of each
+    damper [m]; the largest extension ``x_wheel - h`` of each tyre from its static compression
+    [m]; the first sample at which each tyre's force ``static load - kt (x_wheel - h)`` would be
+    tensile (inf if none); then for each item the peak and sum of squares of its vertical
+    acceleration [m/s^2] (``item_rows`` (n_items, 10) as :meth:`VehicleModel.item_rows`). An
+    RMS is ``sqrt(sum of squares / samples)``.
     """
     dx = np.empty(N_STATE)
     work = new_work()
+    tyres = int(system[S_TYRES])
+    kt = system[tyres + 4]
     for s in range(n):
         x = x_block[s]
         rhs(t_block[s], x, dx, system, work)
@@ -275,8 +297,14 @@ def accumulate_metrics(t_block, x_block, n, system, item_rows, n_items, metrics)
             metrics[2 * c + 1] += value * value
         motion = damper_motion(system, x)
         for k in range(N_DAMPER):
-            metrics[6] = max(metrics[6], abs(motion[k]))
-            metrics[7] = max(metrics[7], abs(work[8 + k]))
+            metrics[M_PEAK_STROKE] = max(metrics[M_PEAK_STROKE], abs(motion[k]))
+            metrics[M_PEAK_FORCE] = max(metrics[M_PEAK_FORCE], abs(work[8 + k]))
+            metrics[M_DAMPER_STROKE + k] = max(metrics[M_DAMPER_STROKE + k], abs(motion[k]))
+        for w in range(4):  # the wheels' heave z_fl .. z_rr are states 0..3, h is in work[0:4]
+            extension = x[w] - work[w]
+            metrics[M_TYRE_EXTENSION + w] = max(metrics[M_TYRE_EXTENSION + w], extension)
+            if system[tyres + w] - kt * extension < 0.0:
+                metrics[M_LIFT_OFF + w] = min(metrics[M_LIFT_OFF + w], first_sample + s)
         for i in range(n_items):
             a = 0.0
             for j in range(N_DOF):

@@ -36,6 +36,7 @@ def pack_system(model: VehicleModel, road: CompiledRoad, command: np.ndarray) ->
         k.S_DAMPERS: pack(list(model.dampers)),
         k.S_COMMAND: np.asarray(command, dtype=float),
         k.S_TABLE: np.asarray(road.table, dtype=float),
+        k.S_TYRES: np.r_[model.static_tyre_load(), model.config.truck.tyre_stiffness],
     }
     header = _road_header(road)
     parts = [header]
@@ -75,6 +76,7 @@ def unpack_system(system: np.ndarray) -> dict[str, np.ndarray | float]:
         k.S_DAMPERS: ("dampers", (k.N_DAMPER, PACK_SIZE), False),
         k.S_COMMAND: ("command", (k.N_DAMPER,), False),
         k.S_TABLE: ("table", (2, n_seg, 4), False),
+        k.S_TYRES: ("tyres", (5,), False),
     }
     out: dict[str, np.ndarray | float] = {}
     for slot, (name, shape, transposed) in shapes.items():

@@ -4,8 +4,8 @@ An executor takes a function of one *chunk* (a list of case dicts, returning a l
 dicts in the same order) and a sequence of chunks, and yields ``(chunk index, outputs)`` as the
 chunks finish, in whatever order they finish. The study runner writes every finished case at
 once and assembles the results by case id, so the order of completion never reaches the
-results. A chunk is the unit of work so that a batch engine that simulates many scenarios in
-one compiled call can later take a whole chunk.
+results. A chunk is the unit of work so that the runner can simulate a chunk's metrics-only
+cases in one compiled batch (:func:`cargoride.studies.runner.run_chunk`).
 
 >>> with SerialExecutor() as executor:
 ...     list(executor.map_chunks(lambda chunk: [c * 2 for c in chunk], [[1, 2], [3]]))

@@ -5,6 +5,16 @@ A *study* is a base scenario (a dict of the schema of :mod:`cargoride.scenario`)
 with each axis's patch applied, plus its grid coordinates. Cases are independent; each runs
 with ``throw=False``, so a failed case is recorded with its message and the study goes on.
 
+The cases reach an executor in chunks (:func:`run_chunk`). A case that needs no more than its
+metrics (it keeps no time histories, its road is not a four-post rig, whose steady-state fit
+needs the heave history, and its solver is the compiled ``"dopri5"``) runs through
+:func:`cargoride.batch.simulate_batch` with ``channels="metrics"``, together with the cases of
+its chunk that share its duration, output rate and solver settings: no Dataset is built for
+it. Every other case runs alone through :meth:`Scenario.run <cargoride.scenario.Scenario.run>`
+(:func:`run_case`). A case's batch metrics do not depend on the cases it shares a batch with,
+and equal :func:`run_case`'s to rounding (the sums of squares run in another order); its
+message and warnings are the same texts.
+
 Each finished case is written at once to the study's case folder (``<id>.json``, with the time
 histories it keeps in ``<id>.npz``, both written atomically, the JSON last), where ``id`` is a
 hash of the case's scenario and outputs. A run with ``resume=True`` loads the cases already
@@ -30,15 +40,21 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import xarray as xr
 
 from cargoride import __version__
-from cargoride.errors import InputError
+from cargoride.errors import InputError, with_source
 from cargoride.files import atomic_output
 from cargoride.studies.executors import Executor, SerialExecutor
+
+if TYPE_CHECKING:
+    from cargoride.road import Road
+    from cargoride.scenario import Scenario
+    from cargoride.simulate import SolverOptions
+    from cargoride.vehicle.parameters import TruckConfiguration
 
 HISTORY_UNITS = {
     "z_p": "m",
@@ -457,18 +473,157 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     return output
 
 
+def _error_message(error: Exception, source: str) -> str:
+    """A failed case's message: the error's type and text, an input error naming its source."""
+    if isinstance(error, InputError):
+        error = with_source(error, source)
+    return f"{type(error).__name__}: {error}"
+
+
+@dataclass
+class _BatchCase:
+    """A case ready for :func:`cargoride.batch.simulate_batch`, and what building it took."""
+
+    case: dict[str, Any]
+    scenario: Scenario
+    configuration: TruckConfiguration
+    road: Road
+    solver: SolverOptions
+    elapsed: float  # wall time of building it [s]
+    cpu_time: float  # CPU time of building it [s]
+
+    @property
+    def group(self) -> tuple[float, float, SolverOptions]:
+        """What the cases of one batch share: duration [s], output rate [Hz], solver."""
+        return self.scenario.duration, self.scenario.sample_rate, self.solver
+
+
+def _batch_case(case: dict[str, Any]) -> _BatchCase | None:
+    """The case built for a metrics-only batch; ``None`` if it keeps histories, drives a
+    four-post rig, uses another solver, or fails to build (:func:`run_case` records why)."""
+    from cargoride.scenario import scenario_from_dict
+
+    if case.get("history"):
+        return None
+    start = time.perf_counter()
+    cpu_start = time.process_time()
+    try:
+        scenario = scenario_from_dict(
+            case["scenario"], source=f"case {case['id']}", base_dir=case.get("base_dir", ".")
+        )
+        if scenario.road.type == "four-post" or scenario.solver.method != "dopri5":
+            return None
+        configuration = scenario.configuration()
+        road = scenario.road_model()
+        solver = scenario.solver_options()
+    except Exception:  # run_case records the error
+        return None
+    return _BatchCase(
+        case,
+        scenario,
+        configuration,
+        road,
+        solver,
+        time.perf_counter() - start,
+        time.process_time() - cpu_start,
+    )
+
+
+def _run_batch(members: list[_BatchCase]) -> list[dict[str, Any]]:
+    """Outputs of cases that share duration, output rate and solver, from one metrics batch.
+
+    If the batch raises (a case's current out of range, a road that does not compile), every
+    case runs again in a batch of its own, so that the error lands on its case only.
+    """
+    from cargoride.batch import simulate_batch
+
+    start = time.perf_counter()
+    cpu_start = time.process_time()
+    duration, sample_rate, solver = members[0].group
+    try:
+        result = simulate_batch(
+            [m.configuration for m in members],
+            [m.road for m in members],
+            [m.scenario.current for m in members],
+            duration,
+            sample_rate,
+            solver,
+            channels="metrics",
+            workers=1,
+            throw=False,
+        )
+    except Exception as error:  # recorded on its case; the other cases go on
+        if len(members) > 1:
+            return [output for m in members for output in _run_batch([m])]
+        output = _batch_output(members[0])
+        output["message"] = _error_message(error, members[0].scenario.source)
+        output["elapsed"] += time.perf_counter() - start
+        output["cpu_time"] += time.process_time() - cpu_start
+        return [output]
+    share = (time.perf_counter() - start) / len(members)
+    cpu_share = (time.process_time() - cpu_start) / len(members)
+    outputs = []
+    for index, member in enumerate(members):
+        output = _batch_output(member)
+        output["status"] = "success" if result.ok[index] else "failed"
+        output["message"] = result.message(index)
+        output["warnings"] = result.warnings(index)
+        if result.data["samples"].values[index] > 0:
+            output["metrics"] = result.metrics(index)
+        output["elapsed"] += share
+        output["cpu_time"] += cpu_share
+        outputs.append(output)
+    return outputs
+
+
+def _batch_output(member: _BatchCase) -> dict[str, Any]:
+    """The output dict of :func:`run_case` for a batch case, not yet run (``failed``)."""
+    case = member.case
+    return {
+        "id": case["id"],
+        "study": case.get("study", ""),
+        "coords": case.get("coords", {}),
+        "status": "failed",
+        "message": "",
+        "warnings": [],
+        "metrics": {},
+        "history": {},
+        "elapsed": member.elapsed,
+        "cpu_time": member.cpu_time,
+    }
+
+
 def run_chunk(chunk: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Run the cases of one chunk in order (the unit of work an executor receives)."""
-    return [run_case(case) for case in chunk]
+    """Run the cases of one chunk (the unit of work an executor receives); outputs in order.
+
+    Metrics-only cases run in one batch per duration, output rate and solver settings, the
+    others one by one (see the module docstring).
+    """
+    outputs: dict[int, dict[str, Any]] = {}
+    groups: dict[tuple[float, float, SolverOptions], list[tuple[int, _BatchCase]]] = {}
+    for index, case in enumerate(chunk):
+        member = _batch_case(case)
+        if member is None:
+            outputs[index] = run_case(case)
+        else:
+            groups.setdefault(member.group, []).append((index, member))
+    for group in groups.values():
+        indices = [index for index, _ in group]
+        results = _run_batch([member for _, member in group])
+        outputs.update(zip(indices, results, strict=True))
+    return [outputs[index] for index in range(len(chunk))]
 
 
 def warm_up() -> None:
-    """Load (or compile) the numba kernel with one tiny simulation."""
+    """Load (or compile) the numba kernels with one tiny simulation and one tiny batch."""
+    from cargoride.batch import simulate_batch
     from cargoride.presets.paper import paper_configuration
     from cargoride.road import BumpRoad
     from cargoride.simulate import simulate
 
-    simulate(paper_configuration("A"), BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
+    configuration = paper_configuration("A")
+    simulate(configuration, BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
+    simulate_batch(configuration, BumpRoad(), 0.0, 0.01, 100.0, channels="metrics", workers=1)
 
 
 class CaseStore:
