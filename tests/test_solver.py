@@ -183,3 +183,17 @@ def test_divergence_limit_ignores_the_coil_currents(paper_a):
     """A limit below the commanded current must not count the current as diverged."""
     result = simulate(paper_a, BumpRoad(), 1.5, 2.0, solver=SolverOptions(divergence_limit=1.0))
     assert result.ok
+
+
+def test_fma_rounds_once():
+    """IEEE 754 fusedMultiplyAdd: (1 + 2^-30)(1 - 2^-30) - 1 = -2^-60 exactly; the separate
+    product rounds to 1 and gives 0."""
+    from numba import njit
+
+    from cargoride.solver.fma import fma
+
+    fused = njit(lambda a, b, c: fma(a, b, c))
+    a, b = 1.0 + 2.0**-30, 1.0 - 2.0**-30
+    assert a * b - 1.0 == 0.0
+    assert fused(a, b, -1.0) == -(2.0**-60)
+    assert fused(2.0, 3.0, 1.0) == 7.0

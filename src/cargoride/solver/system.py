@@ -56,6 +56,7 @@ def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
         k.S_LIN: np.hstack([linear_matrix(model), minv @ model.damper_rows.T]).T,
         k.S_JD: model.damper_rows,
         k.S_DAMPERS: pack(list(model.dampers)),
+        k.S_TYRES: np.r_[model.static_tyre_load(), model.config.truck.tyre_stiffness],
     }
 
 
@@ -87,6 +88,7 @@ def unpack_system(system: np.ndarray) -> dict[str, np.ndarray | float]:
         k.S_DAMPERS: ("dampers", (k.N_DAMPER, PACK_SIZE), False),
         k.S_COMMAND: ("command", (k.N_DAMPER,), False),
         k.S_TABLE: ("table", (2, n_seg, 4), False),
+        k.S_TYRES: ("tyres", (5,), False),
     }
     out: dict[str, np.ndarray | float] = {}
     for slot, (name, shape, transposed) in shapes.items():
