@@ -138,3 +138,10 @@ def test_a_failed_case_is_recorded_or_raised():
     assert (out.data["samples"].values < 501).all()
     with pytest.raises(SimulationError, match="case 0"):
         simulate_batch(config, roads, 0.0, 0.5, solver=tiny, channels="metrics")
+
+
+def test_metrics_only_batch_refuses_too_many_samples(paper_a):
+    """The sample limit of simulate() holds for metrics-only batches too (the t_out grid alone
+    would take 8 bytes a sample)."""
+    with pytest.raises(InputError, match="duration \\* sample_rate"):
+        simulate_batch(paper_a, BumpRoad(), 0.0, duration=1e6, sample_rate=1e3, channels="metrics")

@@ -8,6 +8,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+import xarray as xr
 from typer.testing import CliRunner
 
 from cargoride.cli import app
@@ -115,6 +116,26 @@ def test_sweep_cli_writes_report_and_resumes(tmp_path):
     again = runner.invoke(app, [*args, "--resume"])
     assert again.exit_code == 0, again.output
     assert "4 resumed" in again.output
+
+
+def test_sweep_of_seeds_only_reports_one_summary_row(tmp_path):
+    """A sweep whose only axis is a Monte Carlo axis (metrics only: the batch path) reports
+    the mean and spread over all its cases as one row (it used to crash on 0-d tables)."""
+    sweep = tmp_path / "seeds.toml"
+    text = SWEEP.split("[[axis]]")[0].replace('history = ["z_p"]', "")
+    sweep.write_text(text + "[[axis]]" + SWEEP.split("[[axis]]")[2])
+    out = tmp_path / "out"
+    args = ["study", "sweep", str(sweep), "-o", str(out), "--serial", "--no-progress"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    check_report(out, SWEEP_SECTIONS)
+    rows = (out / "tables" / "monte_carlo.csv").read_text().splitlines()
+    assert len(rows) == 2  # header and the one summary row
+    data = xr.open_dataset(out / "bump_current_x_seed.nc", engine="h5netcdf")
+    header = rows[0].split(",")
+    values = dict(zip(header, rows[1].split(","), strict=True))
+    assert float(values["rms_z_p_mean"]) == pytest.approx(float(data["rms_z_p"].mean()), rel=1e-12)
+    data.close()
 
 
 def test_sweep_rejects_a_misspelt_field(tmp_path):

@@ -49,6 +49,7 @@ from cargoride.road import Road
 from cargoride.simulate import (
     MAX_SAMPLES,
     SolverOptions,
+    check_samples,
     damper_commands,
     simulation_warnings,
     status_message,
@@ -216,6 +217,7 @@ def simulate_batch(
     n_workers = most if workers is None else int(workers)
     if not 1 <= n_workers <= most:
         raise InputError("workers", workers, f"1 .. {most} threads (the cores numba uses)")
+    check_samples(duration, sample_rate)
     n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
     t_out = np.arange(n_out) / sample_rate
     models: dict[int, tuple[VehicleModel, dict[int, np.ndarray]]] = {}

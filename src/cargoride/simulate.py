@@ -139,13 +139,7 @@ def simulate(
     compiled = road.compile(model.wheelbase, duration)
     system = pack_system(model, compiled, command)
     x0 = initial_state(command)
-    if duration * sample_rate > MAX_SAMPLES:
-        raise InputError(
-            "duration * sample_rate",
-            duration * sample_rate,
-            f"at most {MAX_SAMPLES:.0e} output samples ({MAX_SAMPLES * 8 * 100 / 1e9:.0f} GB of "
-            "channels); lower the sample_rate or split the run",
-        )
+    check_samples(duration, sample_rate)
     n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
     t_out = np.arange(n_out) / sample_rate
     atol = default_atol(solver.atol_scale)
@@ -259,6 +253,17 @@ def _run_scipy(system, x0, t_out, duration, solver, atol, h_max, breakpoints):  
     stats[6] = sol.t[-1] if sol.t.size else 0.0
     stats[7] = -1
     return x_out, stats, sol.y.shape[1]
+
+
+def check_samples(duration: float, sample_rate: float) -> None:
+    """Refuse a run of more than ``MAX_SAMPLES`` output samples (before memory runs out)."""
+    if duration * sample_rate > MAX_SAMPLES:
+        raise InputError(
+            "duration * sample_rate",
+            duration * sample_rate,
+            f"at most {MAX_SAMPLES:.0e} output samples ({MAX_SAMPLES * 8 * 100 / 1e9:.0f} GB of "
+            "channels); lower the sample_rate or split the run",
+        )
 
 
 def _warnings(model: VehicleModel, stroke: np.ndarray, h: np.ndarray, x: np.ndarray) -> list[str]:

@@ -16,6 +16,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
+import xarray as xr
 from matplotlib.figure import Figure
 
 from cargoride.report.design_figure import plot_design_loops
@@ -691,14 +693,14 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     if carlo:
         grouped = data[metrics].mean(carlo).rename({m: f"{m}_mean" for m in metrics})
         spread = data[metrics].std(carlo).rename({m: f"{m}_std" for m in metrics})
-        grouped.merge(spread).to_dataframe().to_csv(tables / "monte_carlo.csv")
+        _table_frame(grouped.merge(spread)).to_csv(tables / "monte_carlo.csv")
         report.paragraph(
             f"Mean and standard deviation over {', '.join(carlo)}: `tables/monte_carlo.csv`."
         )
     shown_metrics = [m for m in ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p",
                                  "transmissibility") if m in data]  # fmt: skip
     view = data[shown_metrics].mean(carlo) if carlo else data[shown_metrics]
-    flat = view.to_dataframe().reset_index()
+    flat = _table_frame(view).reset_index()
     headers = [str(c) for c in flat.columns]
     report.table(headers, flat.to_numpy().tolist()[:200])
     report.section("failures")
@@ -724,6 +726,12 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     paths["markdown"].write_text(report.markdown(title))
     paths["html"].write_text(report.html(title))
     return paths
+
+
+def _table_frame(data: xr.Dataset) -> pd.DataFrame:
+    """``data`` as a table; a dimensionless one (a sweep whose only axes are averaged over)
+    becomes a single row."""
+    return data.to_dataframe() if data.dims else data.expand_dims("row").to_dataframe()
 
 
 __all__ = ["SECTIONS", "SWEEP_SECTIONS", "write_paper_report", "write_sweep_report"]
