@@ -144,6 +144,45 @@ def rhs(t, x, dx, system, work):
     After the call ``work[0:8]`` holds the road input and ``work[8:12]`` minus the damper
     forces (the inputs of the last four columns of ``lin``).
     """
+    damper_inputs(t, x, dx, system, work)
+    # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers. Sums in
+    # memory (dx) or a row-wise dot product (one chain of dependent additions) are several
+    # times slower. The offsets are unsigned: numba then emits no negative-index wraparound
+    # for them, and the right-hand side costs about half as much.
+    lin = np.uint64(system[S_LIN])
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
+    for j in range(N_LIN + N_DAMPER):
+        xj = x[j] if j < 2 * N_DOF else work[j - 2 * N_DOF]
+        c = lin + np.uint64(j * N_DOF)
+        a0 = fma(system[c], xj, a0)
+        a1 = fma(system[c + U1], xj, a1)
+        a2 = fma(system[c + U2], xj, a2)
+        a3 = fma(system[c + U3], xj, a3)
+        a4 = fma(system[c + U4], xj, a4)
+        a5 = fma(system[c + U5], xj, a5)
+        a6 = fma(system[c + U6], xj, a6)
+        a7 = fma(system[c + U7], xj, a7)
+        a8 = fma(system[c + U8], xj, a8)
+        a9 = fma(system[c + U9], xj, a9)
+    for i in range(N_DOF):
+        dx[i] = x[N_DOF + i]
+    dx[10] = a0
+    dx[11] = a1
+    dx[12] = a2
+    dx[13] = a3
+    dx[14] = a4
+    dx[15] = a5
+    dx[16] = a6
+    dx[17] = a7
+    dx[18] = a8
+    dx[19] = a9
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def damper_inputs(t, x, dx, system, work):
+    """The first half of :func:`rhs`: the road input into ``work[0:8]``, minus the damper
+    forces into ``work[8:12]`` and the rates of the dampers' internal states and currents into
+    ``dx[20:32]``."""
     road_inputs(t, system, work)
     dampers = int(system[S_DAMPERS])
     command = int(system[S_COMMAND])
@@ -185,37 +224,18 @@ def rhs(t, x, dx, system, work):
         dx[Z0 + k] = z_dot
         eta = system[p + U4]
         dx[U0 + k] = -eta * (u - system[command + k]) if eta > 0.0 else 0.0
-    # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers. Sums in
-    # memory (dx) or a row-wise dot product (one chain of dependent additions) are several
-    # times slower. The offsets are unsigned: numba then emits no negative-index wraparound
-    # for them, and the right-hand side costs about half as much.
-    lin = np.uint64(system[S_LIN])
-    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def acceleration(system, x, work, i):
+    """Acceleration of coordinate ``i`` alone after :func:`damper_inputs`: the same sum, in
+    the same order, as row ``i`` of :func:`rhs` (so bit-identical to it)."""
+    c = np.uint64(system[S_LIN]) + np.uint64(i)
+    a = 0.0
     for j in range(N_LIN + N_DAMPER):
         xj = x[j] if j < 2 * N_DOF else work[j - 2 * N_DOF]
-        c = lin + np.uint64(j * N_DOF)
-        a0 = fma(system[c], xj, a0)
-        a1 = fma(system[c + U1], xj, a1)
-        a2 = fma(system[c + U2], xj, a2)
-        a3 = fma(system[c + U3], xj, a3)
-        a4 = fma(system[c + U4], xj, a4)
-        a5 = fma(system[c + U5], xj, a5)
-        a6 = fma(system[c + U6], xj, a6)
-        a7 = fma(system[c + U7], xj, a7)
-        a8 = fma(system[c + U8], xj, a8)
-        a9 = fma(system[c + U9], xj, a9)
-    for i in range(N_DOF):
-        dx[i] = x[N_DOF + i]
-    dx[10] = a0
-    dx[11] = a1
-    dx[12] = a2
-    dx[13] = a3
-    dx[14] = a4
-    dx[15] = a5
-    dx[16] = a6
-    dx[17] = a7
-    dx[18] = a8
-    dx[19] = a9
+        a = fma(system[c + np.uint64(j * N_DOF)], xj, a)
+    return a
 
 
 @njit(cache=True, error_model="numpy")
@@ -290,9 +310,18 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
     work = new_work()
     tyres = int(system[S_TYRES])
     kt = system[tyres + 4]
+    # only the accelerations the items need (the pallet's three), not all ten of rhs
+    needed = np.zeros(N_DOF, dtype=np.bool_)
+    for i in range(n_items):
+        for j in range(N_DOF):
+            needed[j] |= item_rows[i, j] != 0.0
+    acc = np.zeros(N_DOF)
     for s in range(n):
         x = x_block[s]
-        rhs(t_block[s], x, dx, system, work)
+        damper_inputs(t_block[s], x, dx, system, work)
+        for j in range(N_DOF):
+            if needed[j]:
+                acc[j] = acceleration(system, x, work, j)
         for c in range(3):
             value = x[PALLET_COORDINATES[c]]
             metrics[2 * c] = max(metrics[2 * c], abs(value))
@@ -310,7 +339,7 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
         for i in range(n_items):
             a = 0.0
             for j in range(N_DOF):
-                a += item_rows[i, j] * dx[N_DOF + j]
+                a += item_rows[i, j] * acc[j]
             o = N_METRICS_FIXED + 2 * i
             metrics[o] = max(metrics[o], abs(a))
             metrics[o + 1] += a * a
