@@ -424,14 +424,9 @@ def steady_sine(
     return last[0], last[1], change
 
 
-def run_case(case: dict[str, Any]) -> dict[str, Any]:
-    """Simulate one case (``throw=False``); any error is recorded, never raised."""
-    from cargoride.metrics import summary
-    from cargoride.scenario import scenario_from_dict
-
-    start = time.perf_counter()
-    cpu_start = time.process_time()
-    output: dict[str, Any] = {
+def empty_output(case: dict[str, Any]) -> dict[str, Any]:
+    """A case's output before it has run: ``failed``, no message, metrics or histories."""
+    return {
         "id": case["id"],
         "study": case.get("study", ""),
         "coords": case.get("coords", {}),
@@ -441,6 +436,16 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         "metrics": {},
         "history": {},
     }
+
+
+def run_case(case: dict[str, Any]) -> dict[str, Any]:
+    """Simulate one case (``throw=False``); any error is recorded, never raised."""
+    from cargoride.metrics import summary
+    from cargoride.scenario import scenario_from_dict
+
+    start = time.perf_counter()
+    cpu_start = time.process_time()
+    output = empty_output(case)
     try:
         scenario = scenario_from_dict(
             case["scenario"], source=f"case {case['id']}", base_dir=case.get("base_dir", ".")
@@ -578,19 +583,7 @@ def _run_batch(members: list[_BatchCase]) -> list[dict[str, Any]]:
 
 def _batch_output(member: _BatchCase) -> dict[str, Any]:
     """The output dict of :func:`run_case` for a batch case, not yet run (``failed``)."""
-    case = member.case
-    return {
-        "id": case["id"],
-        "study": case.get("study", ""),
-        "coords": case.get("coords", {}),
-        "status": "failed",
-        "message": "",
-        "warnings": [],
-        "metrics": {},
-        "history": {},
-        "elapsed": member.elapsed,
-        "cpu_time": member.cpu_time,
-    }
+    return empty_output(member.case) | {"elapsed": member.elapsed, "cpu_time": member.cpu_time}
 
 
 def run_chunk(chunk: list[dict[str, Any]]) -> list[dict[str, Any]]:
