@@ -41,6 +41,19 @@ def test_cache_dropped_only_when_a_compiled_source_changes(tmp_path, monkeypatch
     assert not list(cache.glob("*.nb?"))
 
 
+def test_a_cache_numba_creates_after_the_check_is_kept(tmp_path, monkeypatch):
+    """A fresh install: no __pycache__ at import; numba fills it later in that process."""
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    package = tmp_path / "pkg"
+    cache = make_package(package)
+    cache.rmdir()
+    assert not drop_stale(package)
+    cache.mkdir()
+    fake_cache(cache)
+    assert not drop_stale(package)
+    assert len(list(cache.glob("*.nb?"))) == 2
+
+
 def test_cache_dir_from_environment_is_covered(tmp_path, monkeypatch):
     package = tmp_path / "pkg"
     make_package(package)
@@ -51,10 +64,12 @@ def test_cache_dir_from_environment_is_covered(tmp_path, monkeypatch):
     user.mkdir(parents=True)
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
     fake_cache(user)
-    drop_stale(package)
-    fake_cache(user)
+    assert drop_stale(package)  # no stamp yet in that cache
+    fake_cache(user)  # what the first run compiles after the check
+    assert not drop_stale(package)  # the second run keeps it
     digest = sources_digest(package)
-    assert (user / "cargoride-compiled-sources.sha256").read_text().strip() == digest
+    stamps = list((tmp_path / "numba-cache").glob("cargoride-*"))
+    assert [p.read_text().strip() for p in stamps] == [digest]
     (source / "kernel.py").write_text("@njit(cache=True)\ndef rhs(): return 2\n")
     assert drop_stale(package)
     assert not list(user.glob("*.nb?"))

@@ -28,42 +28,52 @@ def sources_digest(package: Path = PACKAGE) -> str:
     return digest.hexdigest()
 
 
-def cache_folders(package: Path = PACKAGE) -> list[Path]:
-    """Every folder numba may keep this package's cache in: ``__pycache__`` next to each source
-    folder, and for a read-only install or a set ``NUMBA_CACHE_DIR`` the folder numba names
-    ``<folder name>_<sha1 of its path>`` under that directory or the user cache
-    (``numba.core.caching._CacheLocator.get_suitable_cache_subpath``)."""
-    roots = [Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "numba"]
+def cache_roots(package: Path = PACKAGE) -> list[tuple[Path, list[Path]]]:
+    """Where numba keeps this package's cache, as ``(stamp file, cache folders)`` pairs.
+
+    Without ``NUMBA_CACHE_DIR`` numba writes ``__pycache__`` next to each source folder, or, if
+    the package cannot be written, ``<folder name>_<sha1 of its path>`` under the user cache
+    (``numba.core.caching._CacheLocator.get_suitable_cache_subpath``); with it, that subfolder
+    of ``NUMBA_CACHE_DIR``. The stamp recording which sources the cache belongs to sits in the
+    root itself, so that it exists before numba writes the first cached function.
+    """
+    sources = sorted(
+        {path.parent for path in package.rglob("*.py") if b"cache=True" in path.read_bytes()}
+    )
+
+    def mirrored(root: Path) -> tuple[Path, list[Path]]:
+        key = hashlib.sha1(str(package).encode()).hexdigest()[:16]
+        folders = [
+            root / f"{source.name}_{hashlib.sha1(str(source).encode()).hexdigest()}"
+            for source in sources
+        ]
+        return root / f"cargoride-{key}-{STAMP}", folders
+
     if os.environ.get("NUMBA_CACHE_DIR"):
-        roots.append(Path(os.environ["NUMBA_CACHE_DIR"]))
-    folders = []
-    sources = {path.parent for path in package.rglob("*.py") if b"cache=True" in path.read_bytes()}
-    for source in sorted(sources):
-        folders.append(source / "__pycache__")
-        subpath = f"{source.name}_{hashlib.sha1(str(source).encode()).hexdigest()}"
-        folders += [root / subpath for root in roots]
-    return folders
+        return [mirrored(Path(os.environ["NUMBA_CACHE_DIR"]))]
+    roots = [(package / "__pycache__" / STAMP, [source / "__pycache__" for source in sources])]
+    if not os.access(package, os.W_OK):
+        user = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "numba"
+        roots.append(mirrored(user))
+    return roots
 
 
 def drop_stale(package: Path = PACKAGE) -> bool:
     """Delete the package's cached compiled functions if its compiled sources changed since
-    they were cached; returns whether anything was dropped. A folder that cannot be written is
+    they were cached; returns whether anything was dropped. A cache that cannot be written is
     left as it is."""
     digest = sources_digest(package)
     dropped = False
-    for folder in cache_folders(package):
-        stamp = folder / STAMP
+    for stamp, folders in cache_roots(package):
         try:
-            if not folder.is_dir():
-                if folder.name != "__pycache__":
-                    continue
-                folder.mkdir()  # stamp it now: numba may cache into it later in this process
-            elif stamp.is_file() and stamp.read_text().strip() == digest:
+            if stamp.is_file() and stamp.read_text().strip() == digest:
                 continue
-            for pattern in ("*.nbi", "*.nbc"):
-                for cached in folder.glob(pattern):
-                    cached.unlink(missing_ok=True)
-                    dropped = True
+            for folder in folders:
+                for pattern in ("*.nbi", "*.nbc"):
+                    for cached in folder.glob(pattern):
+                        cached.unlink(missing_ok=True)
+                        dropped = True
+            stamp.parent.mkdir(parents=True, exist_ok=True)
             stamp.write_text(digest + "\n")
         except OSError:
             continue

@@ -178,8 +178,7 @@ def rhs(t, x, dx, system, work):
     dx[19] = a9
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def damper_inputs(t, x, dx, system, work):
+def _damper_inputs(t, x, dx, system, work):
     """The first half of :func:`rhs`: the road input into ``work[0:8]``, minus the damper
     forces into ``work[8:12]`` and the rates of the dampers' internal states and currents into
     ``dx[20:32]``."""
@@ -224,6 +223,12 @@ def damper_inputs(t, x, dx, system, work):
         dx[Z0 + k] = z_dot
         eta = system[p + U4]
         dx[U0 + k] = -eta * (u - system[command + k]) if eta > 0.0 else 0.0
+
+
+# inlined into rhs (its hot path); called, not inlined, by accumulate_metrics: numba's inlining
+# is slow to compile, and a second inlined copy doubled the cold compile time
+damper_inputs = njit(cache=True, inline="always", error_model="numpy")(_damper_inputs)
+damper_inputs_noinline = njit(cache=True, error_model="numpy")(_damper_inputs)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -318,7 +323,7 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
     acc = np.zeros(N_DOF)
     for s in range(n):
         x = x_block[s]
-        damper_inputs(t_block[s], x, dx, system, work)
+        damper_inputs_noinline(t_block[s], x, dx, system, work)
         for j in range(N_DOF):
             if needed[j]:
                 acc[j] = acceleration(system, x, work, j)
