@@ -21,7 +21,7 @@ import numpy as np
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, ISO8608Road, Road
 from cargoride.simulate import SolverOptions, damper_commands
-from cargoride.solver.dopri5 import integrate
+from cargoride.solver.dopri5 import integrate, solver_settings
 from cargoride.solver.kernel import N_STATE, new_work, rhs
 from cargoride.solver.reference import solve_scipy
 from cargoride.solver.system import default_atol, initial_state, pack_system
@@ -80,15 +80,9 @@ def run_cargoride(p: Problem, rtol: float = 1e-6, atol_scale: float = 1.0) -> np
         p.system,
         p.x0,
         p.t_out,
-        p.duration,
-        rtol,
+        solver_settings(p.duration, rtol, p.h_max),
         default_atol(atol_scale),
-        p.h_max,
-        1e-4,
         p.breakpoints,
-        False,
-        1e3,
-        50_000_000,
     )
     if stats[0] != 0:
         raise RuntimeError(f"cargoride failed: status {stats[0]}")
@@ -100,15 +94,9 @@ def cargoride_stats(p: Problem, rtol: float = 1e-6) -> np.ndarray:
         p.system,
         p.x0,
         p.t_out,
-        p.duration,
-        rtol,
+        solver_settings(p.duration, rtol, p.h_max),
         default_atol(rtol / 1e-6),
-        p.h_max,
-        1e-4,
         p.breakpoints,
-        False,
-        1e3,
-        50_000_000,
     )[1]
 
 

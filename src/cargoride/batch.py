@@ -318,8 +318,9 @@ def _prepare(configuration, road, current, duration, solver, models) -> _Case:  
     )
 
 
-def _stack(cases: list[_Case], n_items: int):  # type: ignore[no-untyped-def]
-    """The cases as padded 2-D arrays for the compiled loop."""
+def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: float):  # type: ignore[no-untyped-def]
+    """The cases as padded 2-D arrays for the compiled loop (``settings``: one row per case of
+    :meth:`SolverOptions.settings`, whose maximum step depends on the case's road)."""
     n = len(cases)
     systems = np.zeros((n, max(c.system.size for c in cases)))
     breakpoints = np.full((n, max(1, max(c.breakpoints.size for c in cases))), np.inf)
@@ -332,8 +333,8 @@ def _stack(cases: list[_Case], n_items: int):  # type: ignore[no-untyped-def]
         rows[i, : item_rows.shape[0]] = item_rows
         counts[i] = item_rows.shape[0]
     x0 = np.stack([c.x0 for c in cases])
-    h_max = np.array([c.h_max for c in cases])
-    return systems, x0, h_max, breakpoints, rows, counts
+    settings = np.stack([solver.settings(duration, c.h_max) for c in cases])
+    return systems, x0, settings, breakpoints, rows, counts
 
 
 def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
@@ -360,21 +361,17 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dat
             if k + 1 < len(bounds):
                 pending = pool.submit(pack, bounds[k + 1])
             n_items = max(len(c.model.items) for c in cases)
-            systems, x0, h_max, breakpoints, rows, counts = _stack(cases, n_items)
+            systems, x0, settings, breakpoints, rows, counts = _stack(
+                cases, n_items, solver, duration
+            )
             metrics = new_metrics(b - a, n_items)
             integrate_chunk(
                 systems,
                 x0,
                 t_out,
-                float(duration),
-                solver.rtol,
+                settings,
                 atol,
-                h_max,
-                solver.first_step,
                 breakpoints,
-                solver.fixed_step,
-                solver.divergence_limit,
-                solver.step_budget(duration),
                 rows,
                 counts,
                 metrics,
@@ -484,7 +481,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
         )
     cases = [prepare(i) for i in range(n_cases)]
     n_items = max(len(c.model.items) for c in cases)
-    systems, x0, h_max, breakpoints, rows, counts = _stack(cases, n_items)
+    systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
     states = np.empty((n_cases, n_out, N_STATE))
     acc = np.empty((n_cases, n_out, N_DOF))
     force, stroke, velocity, h, hd = (np.empty((n_cases, n_out, N_DAMPER)) for _ in range(5))
@@ -495,15 +492,9 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
         systems,
         x0,
         t_out,
-        float(duration),
-        solver.rtol,
+        settings,
         default_atol(solver.atol_scale),
-        h_max,
-        solver.first_step,
         breakpoints,
-        solver.fixed_step,
-        solver.divergence_limit,
-        solver.step_budget(duration),
         rows,
         counts,
         states,
@@ -571,15 +562,9 @@ def _metrics_chunk(
     systems,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
     rows,
     counts,
     metrics,
@@ -591,15 +576,9 @@ def _metrics_chunk(
             systems[c],
             x0[c],
             t_out,
-            t_end,
-            rtol,
+            settings[c],
             atol,
-            h_max[c],
-            h_first,
             breakpoints[c],
-            fixed_step,
-            divergence_limit,
-            max_steps,
             rows[c],
             counts[c],
             metrics[c],
@@ -613,15 +592,9 @@ def _metrics_serial(
     systems,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
     rows,
     counts,
     metrics,
@@ -634,15 +607,9 @@ def _metrics_serial(
             systems[c],
             x0[c],
             t_out,
-            t_end,
-            rtol,
+            settings[c],
             atol,
-            h_max[c],
-            h_first,
             breakpoints[c],
-            fixed_step,
-            divergence_limit,
-            max_steps,
             rows[c],
             counts[c],
             metrics[c],
@@ -655,15 +622,9 @@ def _channels_chunk(
     systems,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
     rows,
     counts,
     states,
@@ -682,15 +643,9 @@ def _channels_chunk(
             systems[c],
             x0[c],
             t_out,
-            t_end,
-            rtol,
+            settings[c],
             atol,
-            h_max[c],
-            h_first,
             breakpoints[c],
-            fixed_step,
-            divergence_limit,
-            max_steps,
         )
         stats[c] = case_stats
         filled[c] = n

@@ -27,6 +27,7 @@ from cargoride.solver.dopri5 import (
     SUCCESS,
     TOO_MANY_STEPS,
     integrate,
+    solver_settings,
 )
 from cargoride.solver.kernel import N_STATE, outputs
 from cargoride.solver.reference import SCIPY_METHODS, solve_scipy
@@ -86,6 +87,19 @@ class SolverOptions:
         if self.max_steps is not None:
             return int(self.max_steps)
         return int(200_000 * duration) + 10_000
+
+    def settings(self, duration: float, h_max: float) -> np.ndarray:
+        """The compiled integrator's settings vector for a run of ``duration`` [s] with maximum
+        step ``h_max`` [s] (:func:`cargoride.solver.dopri5.solver_settings`)."""
+        return solver_settings(
+            float(duration),
+            self.rtol,
+            h_max,
+            self.first_step,
+            self.fixed_step,
+            self.divergence_limit,
+            self.step_budget(duration),
+        )
 
     def step_limit(self, shortest_feature: float) -> float:
         """The longest step [s]: ``max_step`` as given for fixed steps, else capped."""
@@ -149,15 +163,9 @@ def simulate(
             system,
             x0,
             t_out,
-            float(duration),
-            solver.rtol,
+            solver.settings(duration, h_max),
             atol,
-            h_max,
-            solver.first_step,
             np.ascontiguousarray(compiled.breakpoints, dtype=float),
-            solver.fixed_step,
-            solver.divergence_limit,
-            solver.step_budget(duration),
         )
     else:
         x_out, stats, filled = _run_scipy(

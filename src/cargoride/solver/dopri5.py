@@ -63,6 +63,24 @@ STATUS_MESSAGES = {
 N_STATS = 8
 
 SAFETY, FAC_MIN, FAC_MAX, BETA = 0.9, 0.2, 10.0, 0.04
+# settings vector: end time [s], rtol, maximum step [s], first step [s], fixed step (0 or 1),
+# divergence limit [SI], step budget
+SET_T_END, SET_RTOL, SET_H_MAX, SET_H_FIRST, SET_FIXED, SET_DIVERGENCE, SET_MAX_STEPS = range(7)
+N_SETTINGS = 7
+
+
+def solver_settings(
+    t_end: float,
+    rtol: float,
+    h_max: float,
+    h_first: float = 1e-4,
+    fixed_step: bool = False,
+    divergence_limit: float = 1e3,
+    max_steps: int = 50_000_000,
+) -> np.ndarray:
+    """The integrator's scalar settings as the vector :func:`integrate` takes (``SET_*``)."""
+    values = (t_end, rtol, h_max, h_first, float(fixed_step), divergence_limit, max_steps)
+    return np.array(values, dtype=float)
 
 
 @njit(cache=True, error_model="numpy")
@@ -70,35 +88,25 @@ def integrate(
     system,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
 ):
-    """Integrate from t = 0 to ``t_end``; return (states at ``t_out``, stats, last filled row).
+    """Integrate from t = 0 to the end time; return (states at ``t_out``, stats, last filled
+    row). ``settings`` is :func:`solver_settings`'s vector; ``atol`` the absolute tolerance of each
+    state; ``breakpoints`` the times of the road's kinks [s].
 
-    ``x_out`` rows after the last filled one are NaN if the integration stopped early.
-    ``fixed_step`` takes every step at ``h_max`` without error control (convergence studies).
+    ``x_out`` rows after the last filled one are NaN if the integration stopped early. A fixed
+    step takes every step at the maximum step without error control (convergence studies).
     """
     x_out = np.full((t_out.shape[0], N_STATE), np.nan)
     stats, filled = _integrate(
         system,
         x0,
         t_out,
-        t_end,
-        rtol,
+        settings,
         atol,
-        h_max,
-        h_first,
         breakpoints,
-        fixed_step,
-        divergence_limit,
-        max_steps,
         x_out,
         False,
         np.zeros((0, N_DOF)),
@@ -113,15 +121,9 @@ def integrate_metrics(
     system,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
     item_rows,
     n_items,
     metrics,
@@ -139,15 +141,9 @@ def integrate_metrics(
         system,
         x0,
         t_out,
-        t_end,
-        rtol,
+        settings,
         atol,
-        h_max,
-        h_first,
         breakpoints,
-        fixed_step,
-        divergence_limit,
-        max_steps,
         buffer,
         True,
         item_rows,
@@ -169,15 +165,9 @@ def _integrate(
     system,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
     x_buffer,
     reduce,
     item_rows,
@@ -186,6 +176,13 @@ def _integrate(
 ):
     """The DP5(4) loop. Samples go to ``x_buffer`` rows ``i_out - base``; with ``reduce`` a full
     buffer is handed to :func:`accumulate_metrics` and refilled from its first row."""
+    t_end = settings[SET_T_END]
+    rtol = settings[SET_RTOL]
+    h_max = settings[SET_H_MAX]
+    h_first = settings[SET_H_FIRST]
+    fixed_step = settings[SET_FIXED] != 0.0
+    divergence_limit = settings[SET_DIVERGENCE]
+    max_steps = settings[SET_MAX_STEPS]
     n = N_STATE
     n_out = t_out.shape[0]
     block = x_buffer.shape[0]
