@@ -2,7 +2,8 @@
 
 - duration: one ISO k = 7 scenario of 10 .. 1000 s, metrics only, one core (road generation
   included, and shown apart);
-- batch size: 1 .. 4096 ten-second ISO scenarios (seeds 0..n-1), metrics only, both cores;
+- batch size: 1 .. 4096 ten-second ISO scenarios (seeds 0..n-1), metrics only, on one core
+  and on two (threads pinned, as in ``bench_batch.py``);
 - channels: 64 ten-second ISO scenarios keeping metrics only, 1, 8 or every channel.
 
 Prints the tables and the log-log slopes (target: 1 +- 0.1 for duration and batch size) and
@@ -23,7 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from _common import CURRENT, best_time, machine  # noqa: E402
+from _common import CURRENT, best_time, machine, pin_threads  # noqa: E402
 
 from cargoride.batch import simulate_batch  # noqa: E402
 from cargoride.presets.paper import paper_configuration  # noqa: E402
@@ -54,16 +55,22 @@ def duration_growth(config, durations):  # type: ignore[no-untyped-def]
     return rows
 
 
-def batch_growth(config, sizes):  # type: ignore[no-untyped-def]
+def batch_growth(config, sizes, cores: int):  # type: ignore[no-untyped-def]
+    """Time of metrics-only batches of each size on ``cores`` cores (threads pinned)."""
+    pin_threads(set(range(cores)))
     rows = []
     for n in sizes:
         roads = [ISO8608Road(seed=s) for s in range(n)]
         repeat = 3 if n <= 64 else 1
         t, _ = best_time(
-            lambda r=roads: simulate_batch(config, r, CURRENT, 10.0, channels="metrics"), repeat
+            lambda r=roads: simulate_batch(
+                config, r, CURRENT, 10.0, channels="metrics", workers=cores
+            ),
+            repeat,
         )
         rows.append((n, t))
-        print(f"{n:8d} {t:9.3f} s {n / t:9.1f} /s")
+        print(f"{cores:6d} {n:8d} {t:9.3f} s {n / t:9.1f} /s")
+    pin_threads(set(range(os.cpu_count() or 1)))
     return rows
 
 
@@ -98,11 +105,11 @@ def channel_growth(config, n: int):  # type: ignore[no-untyped-def]
     return rows
 
 
-def plot(rows, x_label, y_label, path, reference_slope_from=0, extra=None):  # type: ignore[no-untyped-def]
+def plot(rows, x_label, y_label, path, reference_slope_from=0, extra=None, label="measured"):  # type: ignore[no-untyped-def]
     x = np.array([r[0] for r in rows], dtype=float)
     y = np.array([r[1] for r in rows], dtype=float)
     fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
-    ax.loglog(x, y, "o-", color="#1f77b4", label=f"measured (slope {slope(list(x), list(y)):.2f})")
+    ax.loglog(x, y, "o-", color="#1f77b4", label=f"{label} (slope {slope(list(x), list(y)):.2f})")
     if extra is not None:
         label, values = extra
         ax.loglog(x, values, "s:", color="#ff7f0e", label=label)
@@ -127,12 +134,18 @@ def main() -> None:
     d_rows = duration_growth(config, durations)
     print(f"log-log slope, time vs duration: {slope(durations, [r[1] for r in d_rows]):.3f}\n")
     sizes = [1, 4, 16, 64, 256, 1024] if quick else [1, 4, 16, 64, 256, 1024, 4096]
-    print(f"{'cases':>8s} {'time':>11s} {'rate':>11s}")
-    b_rows = batch_growth(config, sizes)
-    all_slope = slope(sizes, [r[1] for r in b_rows])
-    big = [r for r in b_rows if r[0] >= 16]
-    big_slope = slope([r[0] for r in big], [r[1] for r in big])
-    print(f"log-log slope, time vs batch size: {all_slope:.3f} (1 ..), {big_slope:.3f} (16 ..)\n")
+    print(f"{'cores':>6s} {'cases':>8s} {'time':>11s} {'rate':>11s}")
+    one_core = batch_growth(config, sizes, 1)
+    b_rows = batch_growth(config, sizes, 2)
+    for label, rows in (("one core", one_core), ("two cores", b_rows)):
+        all_slope = slope(sizes, [r[1] for r in rows])
+        big = [r for r in rows if r[0] >= 16]
+        big_slope = slope([r[0] for r in big], [r[1] for r in big])
+        print(
+            f"log-log slope, time vs batch size, {label}: {all_slope:.3f} (1 ..), "
+            f"{big_slope:.3f} (16 ..)"
+        )
+    print("(on two cores a batch of one case leaves the second core idle)\n")
     print(f"{'kept':18s} {'histories':>9s} {'time':>11s} {'result':>10s}")
     channel_growth(config, 16 if quick else 64)
     FIGURES.mkdir(parents=True, exist_ok=True)
@@ -143,12 +156,15 @@ def main() -> None:
         FIGURES / "performance_duration.png",
         extra=("of which road generation (Python)", [r[2] for r in d_rows]),
     )
+    two_cores = [r[1] for r in b_rows]
     plot(
-        b_rows,
+        one_core,
         "batch size [scenarios of 10 s]",
-        "wall time, two cores [s]",
+        "wall time [s]",
         FIGURES / "performance_batch.png",
-        reference_slope_from=len(b_rows) - 1,
+        reference_slope_from=len(one_core) - 1,
+        extra=(f"two cores (slope {slope(sizes, two_cores):.2f})", two_cores),
+        label="one core",
     )
     print(f"\nfigures written to {FIGURES}/performance_duration.png, performance_batch.png")
 
