@@ -1,0 +1,683 @@
+"""Lockstep SIMD integration of L scenarios at once: the model and DP5(4) across lanes.
+
+:func:`cargoride.solver.dopri5.integrate_metrics` integrates one case; its cost is the
+right-hand side, and the explicit method is stability-bound, so steps cannot be saved. Here L
+cases (*lanes*) share one step size, and every array holds the lane index innermost
+(``X[i * L + l]`` is state ``i`` of lane ``l``) so that each arithmetic operation of the
+right-hand side and of the Runge-Kutta stages works on L cases at once.
+
+How the lane loops become vector instructions: numba leaves LLVM's SLP vectoriser off
+(``numba.config.SLP_VECTORIZE``), and without it LLVM unrolls a loop of a constant L lanes into
+scalar code. :func:`call_vectorised` therefore compiles the kernels with the SLP vectoriser on
+(the switch is read when a function is compiled, so nothing else in the process changes), and
+every kernel is compiled with ``noalias`` array arguments (:class:`NoAliasCompiler`) so that
+LLVM may reorder the loads and stores of different arrays. Indices are unsigned (no
+negative-index wraparound, see :func:`cargoride.solver.kernel.rhs`).
+
+Per lane the right-hand side is that of :func:`cargoride.solver.kernel.rhs`, in the same order
+of operations. The integrator is :func:`cargoride.solver.dopri5._integrate` (coefficients,
+error norm, PI controller, dense output) with one step for all active lanes: the scaled error
+of a step is the largest of the lanes' RMS norms, the steps stop at the breakpoints of every
+lane, and a lane that fails is frozen with its status while the others go on. A case's result
+is therefore within tolerance of, not bit-identical to, its scalar run, and depends on its
+lane mates.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from contextlib import contextmanager
+from functools import cache
+from types import SimpleNamespace
+from typing import Any
+
+import numba
+import numpy as np
+from numba import njit, prange
+from numba.core.compiler import CompilerBase, DefaultPassBuilder
+
+from cargoride.damper.spencer import PACK_SIZE, law_value, spencer_core
+from cargoride.solver.dopri5 import (
+    A21,
+    A31,
+    A32,
+    A41,
+    A42,
+    A43,
+    A51,
+    A52,
+    A53,
+    A54,
+    A61,
+    A62,
+    A63,
+    A64,
+    A65,
+    B1,
+    B3,
+    B4,
+    B5,
+    B6,
+    BETA,
+    C2,
+    C3,
+    C4,
+    C5,
+    DENSE,
+    DIVERGED,
+    E1,
+    E3,
+    E4,
+    E5,
+    E6,
+    E7,
+    FAC_MAX,
+    FAC_MIN,
+    N_STATS,
+    NON_FINITE,
+    SAFETY,
+    STEP_UNDERFLOW,
+    TOO_MANY_STEPS,
+)
+from cargoride.solver.kernel import (
+    N_DAMPER,
+    N_DOF,
+    N_LIN,
+    N_METRICS_FIXED,
+    N_STATE,
+    S_COMMAND,
+    S_DAMPERS,
+    S_JD,
+    S_LIN,
+    S_OFFSETS,
+    S_SPEED,
+    S_START,
+    S_TRACKS,
+    U0,
+    Y0,
+    Z0,
+    track_height,
+)
+
+N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
+N_LAWS = 7
+# Layout of the lane coefficients (rows of L values, lane innermost).
+C_LIN = 0  # [lin, M^-1 J_d^T] transposed: row j * N_DOF + i, (N_COLUMNS * N_DOF) rows
+C_JD = C_LIN + N_COLUMNS * N_DOF  # J_d: row k * N_DOF + j
+C_DAMPER = C_JD + N_DAMPER * N_DOF  # per damper k: row 5 k + (k1, x0, eta, max_input, command)
+C_ROWS = C_DAMPER + 5 * N_DAMPER
+# Layout of the lane work space (rows of L values).
+W_INPUT = 0  # heights, rates, then -F: the inputs of the last 12 columns
+W_MOTION = W_INPUT + 3 * N_DAMPER  # damper extensions, then extension rates
+W_LAWS = W_MOTION + 2 * N_DAMPER  # per damper k: row 8 k = current, 7 evaluated parameters
+W_ROWS = W_LAWS + N_DAMPER * (1 + N_LAWS)
+
+
+class NoAliasCompiler(CompilerBase):
+    """numba's nopython pipeline with every array argument marked ``noalias`` for LLVM.
+
+    A kernel compiled with it must never receive the same buffer in two arguments.
+    """
+
+    def define_pipelines(self):  # type: ignore[no-untyped-def]
+        self.state.flags.noalias = True
+        return [DefaultPassBuilder.define_nopython_pipeline(self.state)]
+
+
+@contextmanager
+def _slp_vectoriser():  # type: ignore[no-untyped-def]
+    previous = numba.config.SLP_VECTORIZE  # type: ignore[attr-defined]
+    numba.config.SLP_VECTORIZE = 1  # type: ignore[attr-defined]
+    try:
+        yield
+    finally:
+        numba.config.SLP_VECTORIZE = previous  # type: ignore[attr-defined]
+
+
+def call_vectorised(kernel: Any, *args: Any) -> Any:
+    """Call a lane kernel, compiling it (or loading it from the cache) with SLP vectorisation.
+
+    A kernel must first be called through here: compiled by a plain call it would be scalar
+    (and cached so).
+    """
+    signature = tuple(numba.typeof(a) for a in args)
+    if signature not in kernel.overloads:
+        with _slp_vectoriser():
+            kernel.compile(signature)
+    return kernel(*args)
+
+
+@njit(cache=True, error_model="numpy")
+def spencer_n2_everywhere(systems):
+    """Are all dampers of all lanes (``systems`` (L, n)) Spencer dampers with ``n = 2``, the
+    form :func:`rhs_lanes` runs vectorised?"""
+    for l in range(systems.shape[0]):
+        start = int(systems[l, S_DAMPERS])
+        for k in range(N_DAMPER):
+            p = start + k * PACK_SIZE
+            if systems[l, p] != 0.0 or systems[l, p + 1] != 2.0:
+                return False
+    return True
+
+
+@cache
+def lane_kernels(lanes: int) -> SimpleNamespace:
+    """The compiled kernels for ``lanes`` cases in lockstep (built once per lane count).
+
+    ``lane_coefficients(systems, out)``, ``rhs_lanes(t, X, DX, systems, coef, work,
+    n2_only)``, ``integrate_lanes_metrics(...)`` and ``metrics_chunk(...)``; see their
+    docstrings. Call them through :func:`call_vectorised`.
+    """
+    return _build(lanes)
+
+
+def _build(lanes: int) -> SimpleNamespace:
+    L = lanes
+    UL = np.uint64(L)
+    jit = njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+    inline_jit = njit(
+        cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, inline="always"
+    )
+
+    @jit
+    def lane_coefficients(systems, out):
+        """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d and damper constants,
+        lane innermost, from ``systems`` (L, n) packed as ``pack_system``."""
+        for l in range(L):
+            system = systems[l]
+            lin = int(system[S_LIN])
+            for r in range(N_COLUMNS * N_DOF):
+                out[(C_LIN + r) * L + l] = system[lin + r]
+            jd = int(system[S_JD])
+            for r in range(N_DAMPER * N_DOF):
+                out[(C_JD + r) * L + l] = system[jd + r]
+            dampers = int(system[S_DAMPERS])
+            command = int(system[S_COMMAND])
+            for k in range(N_DAMPER):
+                p = dampers + k * PACK_SIZE
+                row = C_DAMPER + 5 * k
+                out[row * L + l] = system[p + 2]
+                out[(row + 1) * L + l] = system[p + 3]
+                out[(row + 2) * L + l] = system[p + 4]
+                out[(row + 3) * L + l] = system[p + 5]
+                out[(row + 4) * L + l] = system[command + k]
+
+    @inline_jit
+    def road_lanes(t, systems, work):
+        """Heights [m] and rates [m/s] under the four wheels of every lane into work rows 0-7."""
+        for l in range(L):
+            system = systems[l]
+            speed = system[S_SPEED]
+            s0 = system[S_START] + speed * t
+            for w in range(4):
+                height, slope = track_height(
+                    system, int(system[S_TRACKS + w]), s0 + system[S_OFFSETS + w]
+                )
+                work[np.uint64(W_INPUT + w) * UL + np.uint64(l)] = height
+                work[np.uint64(W_INPUT + 4 + w) * UL + np.uint64(l)] = slope * speed
+
+    @inline_jit
+    def update_laws(k, X, systems, coef, work):
+        """Re-evaluate damper ``k``'s current laws in the lanes whose current changed."""
+        row = np.uint64(W_LAWS + 8 * k)
+        max_row = np.uint64(C_DAMPER + 5 * k + 3)
+        for l in range(L):
+            ul = np.uint64(l)
+            u = X[np.uint64(U0 + k) * UL + ul]
+            u_eff = min(max(u, 0.0), coef[max_row * UL + ul])
+            if work[row * UL + ul] != u_eff:  # spencer.evaluate_laws, lane innermost
+                p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
+                packed = systems[l, p : p + PACK_SIZE]
+                work[row * UL + ul] = u_eff
+                for r in range(N_LAWS):
+                    work[(row + np.uint64(1 + r)) * UL + ul] = law_value(packed, r, u_eff)
+
+    @jit
+    def rhs_lanes(t, X, DX, systems, coef, work, n2_only):
+        """dX/dt of every lane into ``DX`` (N_STATE * L); per lane :func:`kernel.rhs`.
+
+        ``systems`` (L, n) are the lanes' packed systems, ``coef`` their lane-innermost copy
+        (``lane_coefficients``), ``work`` scratch of W_ROWS * L with the parameter cache
+        (NaN at first). ``n2_only``: every damper is a Spencer damper with n = 2
+        (:func:`spencer_n2_everywhere`), which runs vectorised; otherwise per lane. Afterwards
+        work rows 0-11 hold the road input and minus the damper forces, rows 12-19 the damper
+        extensions and rates.
+        """
+        road_lanes(t, systems, work)
+        for m in range(2 * N_DAMPER * L):
+            work[np.uint64(W_MOTION * L + m)] = 0.0
+        for j in range(N_DOF):
+            uj = np.uint64(j)
+            for k in range(N_DAMPER):
+                c = np.uint64(C_JD + k * N_DOF + j) * UL
+                d_row = np.uint64(W_MOTION + k) * UL
+                v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
+                for l in range(L):
+                    ul = np.uint64(l)
+                    r = coef[c + ul]
+                    work[d_row + ul] += r * X[uj * UL + ul]
+                    work[v_row + ul] += r * X[(uj + np.uint64(N_DOF)) * UL + ul]
+        for k in range(N_DAMPER):
+            update_laws(k, X, systems, coef, work)
+            laws = np.uint64(W_LAWS + 8 * k) * UL
+            const = np.uint64(C_DAMPER + 5 * k) * UL
+            d_row = np.uint64(W_MOTION + k) * UL
+            v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
+            f_row = np.uint64(W_INPUT + 8 + k) * UL
+            y_row = np.uint64(Y0 + k) * UL
+            z_row = np.uint64(Z0 + k) * UL
+            u_row = np.uint64(U0 + k) * UL
+            if n2_only:
+                for l in range(L):
+                    ul = np.uint64(l)
+                    alpha = work[laws + UL + ul]
+                    c0 = work[laws + np.uint64(2) * UL + ul]
+                    c1 = work[laws + np.uint64(3) * UL + ul]
+                    k0 = work[laws + np.uint64(4) * UL + ul]
+                    gamma = work[laws + np.uint64(5) * UL + ul]
+                    beta = work[laws + np.uint64(6) * UL + ul]
+                    a = work[laws + np.uint64(7) * UL + ul]
+                    x = work[d_row + ul]
+                    x_dot = work[v_row + ul]
+                    z = X[z_row + ul]
+                    # spencer_core for n = 2, operation for operation
+                    y_dot = (alpha * z + c0 * x_dot + k0 * (x - X[y_row + ul])) / (c0 + c1)
+                    v = x_dot - y_dot
+                    az = abs(z)
+                    z_dot = -gamma * abs(v) * z * az - beta * v * (az * az) + a * v
+                    k1 = coef[const + ul]
+                    x0 = coef[const + UL + ul]
+                    work[f_row + ul] = -(c1 * y_dot + k1 * (x - x0))
+                    DX[y_row + ul] = y_dot
+                    DX[z_row + ul] = z_dot
+            else:
+                for l in range(L):
+                    ul = np.uint64(l)
+                    p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
+                    f, y_dot, z_dot = spencer_core(
+                        systems[l, p],
+                        systems[l, p + 1],
+                        systems[l, p + 2],
+                        systems[l, p + 3],
+                        work[laws + UL + ul],
+                        work[laws + np.uint64(2) * UL + ul],
+                        work[laws + np.uint64(3) * UL + ul],
+                        work[laws + np.uint64(4) * UL + ul],
+                        work[laws + np.uint64(5) * UL + ul],
+                        work[laws + np.uint64(6) * UL + ul],
+                        work[laws + np.uint64(7) * UL + ul],
+                        work[d_row + ul],
+                        work[v_row + ul],
+                        X[y_row + ul],
+                        X[z_row + ul],
+                    )
+                    work[f_row + ul] = -f
+                    DX[y_row + ul] = y_dot
+                    DX[z_row + ul] = z_dot
+            for l in range(L):
+                ul = np.uint64(l)
+                eta = coef[const + np.uint64(2) * UL + ul]
+                u = X[u_row + ul]
+                command = coef[const + np.uint64(4) * UL + ul]
+                DX[u_row + ul] = -eta * (u - command) if eta > 0.0 else 0.0
+        # accelerations: the sums of kernel.rhs in the same order, ten rows of L lanes at once
+        acc = np.uint64(N_DOF) * UL
+        for m in range(N_DOF * L):
+            DX[acc + np.uint64(m)] = 0.0
+        for j in range(2 * N_DOF):
+            x_row = np.uint64(j) * UL
+            c = np.uint64(C_LIN + j * N_DOF) * UL
+            for i in range(N_DOF):
+                ui = np.uint64(i) * UL
+                for l in range(L):
+                    ul = np.uint64(l)
+                    DX[acc + ui + ul] += coef[c + ui + ul] * X[x_row + ul]
+        for j in range(N_COLUMNS - 2 * N_DOF):
+            in_row = np.uint64(W_INPUT + j) * UL
+            c = np.uint64(C_LIN + (2 * N_DOF + j) * N_DOF) * UL
+            for i in range(N_DOF):
+                ui = np.uint64(i) * UL
+                for l in range(L):
+                    ul = np.uint64(l)
+                    DX[acc + ui + ul] += coef[c + ui + ul] * work[in_row + ul]
+        for m in range(N_DOF * L):
+            DX[np.uint64(m)] = X[acc + np.uint64(m)]
+
+    @inline_jit
+    def accumulate_sample(X, DX, work, item_rows, n_items, metrics, active):
+        """One output sample into each active lane's metrics, as
+        :func:`kernel.accumulate_metrics` (``X``, ``DX``, ``work`` after :func:`rhs_lanes`)."""
+        for l in range(L):
+            if not active[l]:
+                continue
+            m = metrics[l]
+            for c in range(3):
+                value = X[(N_DOF - 3 + c) * L + l]
+                m[2 * c] = max(m[2 * c], abs(value))
+                m[2 * c + 1] += value * value
+            for k in range(N_DAMPER):
+                m[6] = max(m[6], abs(work[(W_MOTION + k) * L + l]))
+                m[7] = max(m[7], abs(work[(W_INPUT + 8 + k) * L + l]))
+            for i in range(n_items[l]):
+                a = 0.0
+                for j in range(N_DOF):
+                    a += item_rows[l, i, j] * DX[(N_DOF + j) * L + l]
+                o = N_METRICS_FIXED + 2 * i
+                m[o] = max(m[o], abs(a))
+                m[o + 1] += a * a
+
+    @jit
+    def integrate_lanes_metrics(
+        systems,
+        x0,
+        t_out,
+        t_end,
+        rtol,
+        atol,
+        h_max,
+        h_first,
+        breakpoints,
+        divergence_limit,
+        max_steps,
+        item_rows,
+        n_items,
+        metrics,
+        stats,
+        filled,
+    ):
+        """Integrate L lanes in lockstep from t = 0 to ``t_end`` [s], keeping metrics only.
+
+        Per lane: ``systems[l]``, ``x0[l]`` (N_STATE), ``breakpoints[l]`` (padded with inf),
+        ``item_rows[l]``, ``n_items[l]``; ``metrics[l]`` as :func:`kernel.accumulate_metrics`
+        (updated in place), ``stats[l]`` as :func:`dopri5._integrate`'s, ``filled[l]`` the
+        samples that reached the metrics. One step ``<= h_max`` (the smallest of the lanes')
+        for all lanes still running; ``atol`` (N_STATE) and ``rtol`` as in ``dopri5``.
+        """
+        n = N_STATE
+        nl = n * L
+        n_out = t_out.shape[0]
+        coef = np.empty(C_ROWS * L)
+        lane_coefficients(systems, coef)
+        work = np.full(W_ROWS * L, np.nan)
+        n2_only = spencer_n2_everywhere(systems)
+        k1 = np.empty(nl)
+        k2 = np.empty(nl)
+        k3 = np.empty(nl)
+        k4 = np.empty(nl)
+        k5 = np.empty(nl)
+        k6 = np.empty(nl)
+        k7 = np.empty(nl)
+        xs = np.empty(nl)
+        x = np.empty(nl)
+        x_new = np.empty(nl)
+        sample = np.empty(nl)
+        sample_dx = np.empty(nl)
+        dq = np.empty((4, nl))
+        scale = np.empty(nl)
+        lane_err = np.empty(L)
+        for i in range(n):
+            for l in range(L):
+                x[i * L + l] = x0[l, i]
+                scale[i * L + l] = atol[i]
+        active = np.ones(L, dtype=np.bool_)
+        i_bp = np.zeros(L, dtype=np.int64)
+        for l in range(L):
+            stats[l, :] = 0.0
+            stats[l, 4] = np.inf
+            stats[l, 7] = -1.0
+            filled[l] = 0
+            while i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= 0.0:
+                i_bp[l] += 1
+        h_cap = h_max[0]
+        for l in range(L):
+            h_cap = min(h_cap, h_max[l])
+        t = 0.0
+        i_out = 0
+        while i_out < n_out and t_out[i_out] <= 0.0:
+            rhs_lanes(t_out[i_out], x, sample_dx, systems, coef, work, n2_only)
+            accumulate_sample(x, sample_dx, work, item_rows, n_items, metrics, active)
+            i_out += 1
+        rhs_lanes(t, x, k1, systems, coef, work, n2_only)
+        n_rhs = 1
+        h = min(h_first, h_cap)
+        err_old = 1e-4
+        steps = 0
+        rejected = 0
+        h_min_allowed = 1e-14 * max(1.0, t_end)
+        n_active = L
+        while t < t_end and n_active > 0:
+            t_stop = t_end
+            for l in range(L):
+                if active[l] and i_bp[l] < breakpoints.shape[1]:
+                    t_stop = min(t_stop, breakpoints[l, i_bp[l]])
+            if steps >= max_steps:
+                for l in range(L):
+                    if active[l]:
+                        stats[l, 0] = TOO_MANY_STEPS
+                break
+            last = False
+            if t + h >= t_stop - 1e-12 * max(1.0, abs(t_stop)):
+                h = t_stop - t
+                last = True
+            for m in range(nl):
+                xs[m] = x[m] + h * A21 * k1[m]
+            rhs_lanes(t + C2 * h, xs, k2, systems, coef, work, n2_only)
+            for m in range(nl):
+                xs[m] = x[m] + h * (A31 * k1[m] + A32 * k2[m])
+            rhs_lanes(t + C3 * h, xs, k3, systems, coef, work, n2_only)
+            for m in range(nl):
+                xs[m] = x[m] + h * (A41 * k1[m] + A42 * k2[m] + A43 * k3[m])
+            rhs_lanes(t + C4 * h, xs, k4, systems, coef, work, n2_only)
+            for m in range(nl):
+                xs[m] = x[m] + h * (A51 * k1[m] + A52 * k2[m] + A53 * k3[m] + A54 * k4[m])
+            rhs_lanes(t + C5 * h, xs, k5, systems, coef, work, n2_only)
+            for m in range(nl):
+                xs[m] = x[m] + h * (
+                    A61 * k1[m] + A62 * k2[m] + A63 * k3[m] + A64 * k4[m] + A65 * k5[m]
+                )
+            rhs_lanes(t + h, xs, k6, systems, coef, work, n2_only)
+            for m in range(nl):
+                x_new[m] = x[m] + h * (
+                    B1 * k1[m] + B3 * k3[m] + B4 * k4[m] + B5 * k5[m] + B6 * k6[m]
+                )
+            rhs_lanes(t + h, x_new, k7, systems, coef, work, n2_only)
+            n_rhs += 6
+            # scaled error per lane (dopri5._scaled_error), the step's error their maximum
+            for l in range(L):
+                lane_err[l] = 0.0
+            for i in range(n):
+                for l in range(L):
+                    m = i * L + l
+                    e = h * (
+                        E1 * k1[m] + E3 * k3[m] + E4 * k4[m] + E5 * k5[m] + E6 * k6[m] + E7 * k7[m]
+                    )
+                    r = e / (scale[m] + rtol * max(abs(x[m]), abs(x_new[m])))
+                    lane_err[l] += r * r
+            err = 0.0
+            for l in range(L):
+                lane_err[l] = math.sqrt(lane_err[l] / n)
+                if active[l] and not lane_err[l] <= err:  # a NaN wins
+                    err = lane_err[l]
+            finite = err < np.inf
+            if not err <= 1.0:
+                rejected += 1
+                h = h * (max(FAC_MIN, SAFETY * err**-0.2) if finite else FAC_MIN)
+                if h < h_min_allowed:
+                    # the lanes that cannot take a step stop here; the others start afresh
+                    for l in range(L):
+                        if active[l] and not lane_err[l] <= 1.0:
+                            lane_finite = lane_err[l] < np.inf
+                            stats[l, 0] = STEP_UNDERFLOW if lane_finite else NON_FINITE
+                            stats[l, 6] = t
+                            stats[l, 7] = -1.0
+                            active[l] = False
+                            n_active -= 1
+                    h = min(h_first, h_cap)
+                continue
+            t_new = t_stop if last else t + h
+            if i_out < n_out and t_out[i_out] <= t_new:
+                for c in range(4):
+                    for m in range(nl):
+                        dq[c, m] = (
+                            k1[m] * DENSE[0, c]
+                            + k3[m] * DENSE[2, c]
+                            + k4[m] * DENSE[3, c]
+                            + k5[m] * DENSE[4, c]
+                            + k6[m] * DENSE[5, c]
+                            + k7[m] * DENSE[6, c]
+                        )
+            while i_out < n_out and t_out[i_out] <= t_new:
+                theta = (t_out[i_out] - t) / h
+                for m in range(nl):
+                    sample[m] = x[m] + h * theta * (
+                        dq[0, m] + theta * (dq[1, m] + theta * (dq[2, m] + theta * dq[3, m]))
+                    )
+                rhs_lanes(t_out[i_out], sample, sample_dx, systems, coef, work, n2_only)
+                accumulate_sample(sample, sample_dx, work, item_rows, n_items, metrics, active)
+                i_out += 1
+            steps += 1
+            t = t_new
+            for l in range(L):
+                if not active[l]:  # a frozen lane keeps its last state
+                    for i in range(n):
+                        x_new[i * L + l] = x[i * L + l]
+                    continue
+                stats[l, 1] = steps
+                stats[l, 2] = rejected
+                stats[l, 3] = n_rhs
+                stats[l, 4] = min(stats[l, 4], h)
+                stats[l, 5] = max(stats[l, 5], h)
+                filled[l] = i_out
+                for i in range(U0):  # currents are bounded by their commands, not checked
+                    if abs(x_new[i * L + l]) > divergence_limit:
+                        stats[l, 0] = DIVERGED
+                        stats[l, 6] = t
+                        stats[l, 7] = i
+                        active[l] = False
+                        n_active -= 1
+                        break
+            x, x_new = x_new, x
+            if last and t < t_end:
+                for l in range(L):
+                    if i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= t:
+                        i_bp[l] += 1
+                rhs_lanes(t, x, k1, systems, coef, work, n2_only)  # a kink: no FSAL across it
+                n_rhs += 1
+            else:
+                k1, k7 = k7, k1
+            fac = err ** (0.2 - BETA * 0.75) / err_old**BETA / SAFETY
+            fac = max(1.0 / FAC_MAX, min(1.0 / FAC_MIN, fac))
+            h_next = h / fac
+            err_old = max(err, 1e-4)
+            if last:
+                h_next = max(h_next, h)
+            h = min(h_next, h_cap)
+        for l in range(L):
+            if active[l]:
+                stats[l, 1] = steps
+                stats[l, 2] = rejected
+                stats[l, 3] = n_rhs
+                stats[l, 6] = t
+                filled[l] = i_out
+
+    @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
+    def metrics_chunk(
+        systems,
+        x0,
+        t_out,
+        t_end,
+        rtol,
+        atol,
+        h_max,
+        h_first,
+        breakpoints,
+        divergence_limit,
+        max_steps,
+        rows,
+        counts,
+        metrics,
+        stats,
+        filled,
+    ):
+        """As ``batch._metrics_chunk`` (same arrays, no fixed step), L cases per lockstep
+        group, the groups in parallel; the last group is padded with copies of its last case."""
+        n_cases = systems.shape[0]
+        n_groups = (n_cases + L - 1) // L
+        for g in prange(n_groups):
+            members = np.empty(L, dtype=np.int64)
+            for l in range(L):
+                members[l] = min(g * L + l, n_cases - 1)
+            group_metrics = np.zeros((L, metrics.shape[1]))
+            group_stats = np.zeros((L, N_STATS))
+            group_filled = np.zeros(L, dtype=np.int64)
+            integrate_lanes_metrics(
+                np.ascontiguousarray(systems[members]),
+                np.ascontiguousarray(x0[members]),
+                t_out,
+                t_end,
+                rtol,
+                atol,
+                h_max[members],
+                h_first,
+                np.ascontiguousarray(breakpoints[members]),
+                divergence_limit,
+                max_steps,
+                np.ascontiguousarray(rows[members]),
+                counts[members],
+                group_metrics,
+                group_stats,
+                group_filled,
+            )
+            for l in range(L):
+                c = g * L + l
+                if c < n_cases:
+                    metrics[c] = group_metrics[l]
+                    stats[c] = group_stats[l]
+                    filled[c] = group_filled[l]
+
+    return SimpleNamespace(
+        lanes=L,
+        lane_coefficients=lane_coefficients,
+        rhs_lanes=rhs_lanes,
+        integrate_lanes_metrics=integrate_lanes_metrics,
+        metrics_chunk=metrics_chunk,
+    )
+
+
+def new_lane_work(lanes: int) -> np.ndarray:
+    """Scratch space for ``rhs_lanes`` with an empty parameter cache."""
+    return np.full(W_ROWS * lanes, np.nan)
+
+
+def to_lanes(rows: np.ndarray) -> np.ndarray:
+    """(L, n) per-lane vectors as the flat lane-innermost layout (n * L)."""
+    return np.ascontiguousarray(np.asarray(rows, dtype=float).T).ravel()
+
+
+def from_lanes(flat: np.ndarray, lanes: int) -> np.ndarray:
+    """The flat lane-innermost layout (n * L) back as (L, n)."""
+    return np.ascontiguousarray(flat.reshape(-1, lanes).T)
+
+
+def metrics_lanes(lanes: int) -> Callable[..., None]:
+    """``batch._metrics_chunk`` in lockstep groups of ``lanes``: call with the same arguments
+    (without ``fixed_step``)."""
+    kernels = lane_kernels(lanes)
+
+    def run(*args: Any) -> None:
+        call_vectorised(kernels.metrics_chunk, *args)
+
+    return run
+
+
+__all__ = [
+    "NoAliasCompiler",
+    "call_vectorised",
+    "from_lanes",
+    "lane_kernels",
+    "metrics_lanes",
+    "new_lane_work",
+    "spencer_n2_everywhere",
+    "to_lanes",
+]
