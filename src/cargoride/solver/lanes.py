@@ -90,14 +90,20 @@ from cargoride.solver.kernel import (
     S_DAMPERS,
     S_JD,
     S_LIN,
+    S_N_SEGMENTS,
     S_OFFSETS,
+    S_ROAD_KIND,
+    S_ROAD_PARAMS,
     S_SPEED,
     S_START,
+    S_TABLE,
     S_TRACKS,
     U0,
+    U1,
+    U2,
+    U3,
     Y0,
     Z0,
-    track_height,
 )
 
 N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
@@ -161,6 +167,40 @@ def spencer_n2_everywhere(systems):
     return True
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def track_height_lane(systems, lane, track, s):
+    """:func:`kernel.track_height` of ``systems[lane]``, read in place: a row view would cost
+    two atomic reference-count updates per call, more than the lookup itself."""
+    kind = systems[lane, S_ROAD_KIND]
+    p0 = systems[lane, S_ROAD_PARAMS]
+    p1 = systems[lane, S_ROAD_PARAMS + 1]
+    p2 = systems[lane, S_ROAD_PARAMS + 2]
+    if kind == 0.0:  # sine: H sin(2 pi s / lambda + phase)
+        w = 2.0 * math.pi / p1
+        return p0 * math.sin(w * s + p2), p0 * w * math.cos(w * s + p2)
+    if kind == 1.0:  # half-sine bump: H, L, leading edge
+        if s <= p2 or s >= p2 + p1:
+            return 0.0, 0.0
+        w = math.pi / p1
+        return p0 * math.sin(w * (s - p2)), p0 * w * math.cos(w * (s - p2))
+    # cubic spline on a uniform grid: first knot p0, spacing p1
+    n_seg = int(systems[lane, S_N_SEGMENTS])
+    i = int(math.floor((s - p0) / p1))
+    if i < 0:
+        i = 0
+    elif i > n_seg - 1:
+        i = n_seg - 1
+    d = s - (p0 + i * p1)
+    o = np.uint64(systems[lane, S_TABLE]) + np.uint64((track * n_seg + i) * 4)
+    c0 = systems[lane, o]
+    c1 = systems[lane, o + U1]
+    c2 = systems[lane, o + U2]
+    return (
+        ((c0 * d + c1) * d + c2) * d + systems[lane, o + U3],
+        (3.0 * c0 * d + 2.0 * c1) * d + c2,
+    )
+
+
 @cache
 def lane_kernels(lanes: int) -> SimpleNamespace:
     """The compiled kernels for ``lanes`` cases in lockstep (built once per lane count).
@@ -203,37 +243,7 @@ def _build(lanes: int) -> SimpleNamespace:
                 out[(row + 3) * L + l] = system[p + 5]
                 out[(row + 4) * L + l] = system[command + k]
 
-    @inline_jit
-    def road_lanes(t, systems, work):
-        """Heights [m] and rates [m/s] under the four wheels of every lane into work rows 0-7."""
-        for l in range(L):
-            system = systems[l]
-            speed = system[S_SPEED]
-            s0 = system[S_START] + speed * t
-            for w in range(4):
-                height, slope = track_height(
-                    system, int(system[S_TRACKS + w]), s0 + system[S_OFFSETS + w]
-                )
-                work[np.uint64(W_INPUT + w) * UL + np.uint64(l)] = height
-                work[np.uint64(W_INPUT + 4 + w) * UL + np.uint64(l)] = slope * speed
-
-    @inline_jit
-    def update_laws(k, X, systems, coef, work):
-        """Re-evaluate damper ``k``'s current laws in the lanes whose current changed."""
-        row = np.uint64(W_LAWS + 8 * k)
-        max_row = np.uint64(C_DAMPER + 5 * k + 3)
-        for l in range(L):
-            ul = np.uint64(l)
-            u = X[np.uint64(U0 + k) * UL + ul]
-            u_eff = min(max(u, 0.0), coef[max_row * UL + ul])
-            if work[row * UL + ul] != u_eff:  # spencer.evaluate_laws, lane innermost
-                p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
-                packed = systems[l, p : p + PACK_SIZE]
-                work[row * UL + ul] = u_eff
-                for r in range(N_LAWS):
-                    work[(row + np.uint64(1 + r)) * UL + ul] = law_value(packed, r, u_eff)
-
-    @jit
+    @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, _nrt=False)
     def rhs_lanes(t, X, DX, systems, coef, work, n2_only):
         """dX/dt of every lane into ``DX`` (N_STATE * L); per lane :func:`kernel.rhs`.
 
@@ -244,7 +254,17 @@ def _build(lanes: int) -> SimpleNamespace:
         work rows 0-11 hold the road input and minus the damper forces, rows 12-19 the damper
         extensions and rates.
         """
-        road_lanes(t, systems, work)
+        # Helpers that take arrays are written out here: numba brackets every inlined call
+        # with reference-count updates of its array arguments (atomic, ~40 % of the time).
+        for l in range(L):  # kernel.road_inputs per lane, into work rows 0-7
+            speed = systems[l, S_SPEED]
+            s0 = systems[l, S_START] + speed * t
+            for w in range(4):
+                height, slope = track_height_lane(
+                    systems, l, int(systems[l, S_TRACKS + w]), s0 + systems[l, S_OFFSETS + w]
+                )
+                work[np.uint64(W_INPUT + w) * UL + np.uint64(l)] = height
+                work[np.uint64(W_INPUT + 4 + w) * UL + np.uint64(l)] = slope * speed
         for m in range(2 * N_DAMPER * L):
             work[np.uint64(W_MOTION * L + m)] = 0.0
         for j in range(N_DOF):
@@ -259,8 +279,17 @@ def _build(lanes: int) -> SimpleNamespace:
                     work[d_row + ul] += r * X[uj * UL + ul]
                     work[v_row + ul] += r * X[(uj + np.uint64(N_DOF)) * UL + ul]
         for k in range(N_DAMPER):
-            update_laws(k, X, systems, coef, work)
             laws = np.uint64(W_LAWS + 8 * k) * UL
+            max_row = np.uint64(C_DAMPER + 5 * k + 3) * UL
+            for l in range(L):  # spencer.evaluate_laws where a lane's current changed
+                ul = np.uint64(l)
+                u_eff = min(max(X[np.uint64(U0 + k) * UL + ul], 0.0), coef[max_row + ul])
+                if work[laws + ul] != u_eff:
+                    p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
+                    packed = systems[l, p : p + PACK_SIZE]
+                    work[laws + ul] = u_eff
+                    for r in range(N_LAWS):
+                        work[laws + np.uint64(1 + r) * UL + ul] = law_value(packed, r, u_eff)
             const = np.uint64(C_DAMPER + 5 * k) * UL
             d_row = np.uint64(W_MOTION + k) * UL
             v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
