@@ -201,6 +201,79 @@ def track_height_lane(systems, lane, track, s):
     )
 
 
+# The vector arithmetic of a step, each in a function of its own: its array arguments are then
+# known to be distinct (noalias), and it needs no reference counting (_nrt=False).
+_vector = njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, _nrt=False)
+
+
+@_vector
+def _stage2(x, h, k1, out):
+    for m in range(x.shape[0]):
+        out[m] = x[m] + h * A21 * k1[m]
+
+
+@_vector
+def _stage3(x, h, k1, k2, out):
+    for m in range(x.shape[0]):
+        out[m] = x[m] + h * (A31 * k1[m] + A32 * k2[m])
+
+
+@_vector
+def _stage4(x, h, k1, k2, k3, out):
+    for m in range(x.shape[0]):
+        out[m] = x[m] + h * (A41 * k1[m] + A42 * k2[m] + A43 * k3[m])
+
+
+@_vector
+def _stage5(x, h, k1, k2, k3, k4, out):
+    for m in range(x.shape[0]):
+        out[m] = x[m] + h * (A51 * k1[m] + A52 * k2[m] + A53 * k3[m] + A54 * k4[m])
+
+
+@_vector
+def _stage6(x, h, k1, k2, k3, k4, k5, out):
+    for m in range(x.shape[0]):
+        out[m] = x[m] + h * (A61 * k1[m] + A62 * k2[m] + A63 * k3[m] + A64 * k4[m] + A65 * k5[m])
+
+
+@_vector
+def _stage7(x, h, k1, k3, k4, k5, k6, out):
+    for m in range(x.shape[0]):
+        out[m] = x[m] + h * (B1 * k1[m] + B3 * k3[m] + B4 * k4[m] + B5 * k5[m] + B6 * k6[m])
+
+
+@_vector
+def _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, atol_lanes, rtol, out):
+    """``dopri5._scaled_error`` of every state of every lane."""
+    for m in range(x.shape[0]):
+        e = h * (E1 * k1[m] + E3 * k3[m] + E4 * k4[m] + E5 * k5[m] + E6 * k6[m] + E7 * k7[m])
+        r = e / (atol_lanes[m] + rtol * max(abs(x[m]), abs(x_new[m])))
+        out[m] = r * r
+
+
+@_vector
+def _dense_coefficients(k1, k3, k4, k5, k6, k7, dq):
+    """The quartic interpolant's coefficients (``dopri5._integrate``), (4, n)."""
+    for c in range(4):
+        for m in range(k1.shape[0]):
+            dq[c, m] = (
+                k1[m] * DENSE[0, c]
+                + k3[m] * DENSE[2, c]
+                + k4[m] * DENSE[3, c]
+                + k5[m] * DENSE[4, c]
+                + k6[m] * DENSE[5, c]
+                + k7[m] * DENSE[6, c]
+            )
+
+
+@_vector
+def _dense_sample(x, h, theta, dq, out):
+    for m in range(x.shape[0]):
+        out[m] = x[m] + h * theta * (
+            dq[0, m] + theta * (dq[1, m] + theta * (dq[2, m] + theta * dq[3, m]))
+        )
+
+
 @cache
 def lane_kernels(lanes: int) -> SimpleNamespace:
     """The compiled kernels for ``lanes`` cases in lockstep (built once per lane count).
@@ -216,9 +289,6 @@ def _build(lanes: int) -> SimpleNamespace:
     L = lanes
     UL = np.uint64(L)
     jit = njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
-    inline_jit = njit(
-        cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, inline="always"
-    )
 
     @jit
     def lane_coefficients(systems, out):
@@ -373,7 +443,7 @@ def _build(lanes: int) -> SimpleNamespace:
         for m in range(N_DOF * L):
             DX[np.uint64(m)] = X[acc + np.uint64(m)]
 
-    @inline_jit
+    @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, _nrt=False)
     def accumulate_sample(X, DX, work, item_rows, n_items, metrics, active):
         """One output sample into each active lane's metrics, as
         :func:`kernel.accumulate_metrics` (``X``, ``DX``, ``work`` after :func:`rhs_lanes`)."""
@@ -444,6 +514,7 @@ def _build(lanes: int) -> SimpleNamespace:
         sample_dx = np.empty(nl)
         dq = np.empty((4, nl))
         scale = np.empty(nl)
+        squares = np.empty(nl)
         lane_err = np.empty(L)
         for i in range(n):
             for l in range(L):
@@ -489,40 +560,26 @@ def _build(lanes: int) -> SimpleNamespace:
             if t + h >= t_stop - 1e-12 * max(1.0, abs(t_stop)):
                 h = t_stop - t
                 last = True
-            for m in range(nl):
-                xs[m] = x[m] + h * A21 * k1[m]
+            _stage2(x, h, k1, xs)
             rhs_lanes(t + C2 * h, xs, k2, systems, coef, work, n2_only)
-            for m in range(nl):
-                xs[m] = x[m] + h * (A31 * k1[m] + A32 * k2[m])
+            _stage3(x, h, k1, k2, xs)
             rhs_lanes(t + C3 * h, xs, k3, systems, coef, work, n2_only)
-            for m in range(nl):
-                xs[m] = x[m] + h * (A41 * k1[m] + A42 * k2[m] + A43 * k3[m])
+            _stage4(x, h, k1, k2, k3, xs)
             rhs_lanes(t + C4 * h, xs, k4, systems, coef, work, n2_only)
-            for m in range(nl):
-                xs[m] = x[m] + h * (A51 * k1[m] + A52 * k2[m] + A53 * k3[m] + A54 * k4[m])
+            _stage5(x, h, k1, k2, k3, k4, xs)
             rhs_lanes(t + C5 * h, xs, k5, systems, coef, work, n2_only)
-            for m in range(nl):
-                xs[m] = x[m] + h * (
-                    A61 * k1[m] + A62 * k2[m] + A63 * k3[m] + A64 * k4[m] + A65 * k5[m]
-                )
+            _stage6(x, h, k1, k2, k3, k4, k5, xs)
             rhs_lanes(t + h, xs, k6, systems, coef, work, n2_only)
-            for m in range(nl):
-                x_new[m] = x[m] + h * (
-                    B1 * k1[m] + B3 * k3[m] + B4 * k4[m] + B5 * k5[m] + B6 * k6[m]
-                )
+            _stage7(x, h, k1, k3, k4, k5, k6, x_new)
             rhs_lanes(t + h, x_new, k7, systems, coef, work, n2_only)
             n_rhs += 6
             # scaled error per lane (dopri5._scaled_error), the step's error their maximum
+            _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, scale, rtol, squares)
             for l in range(L):
                 lane_err[l] = 0.0
             for i in range(n):
                 for l in range(L):
-                    m = i * L + l
-                    e = h * (
-                        E1 * k1[m] + E3 * k3[m] + E4 * k4[m] + E5 * k5[m] + E6 * k6[m] + E7 * k7[m]
-                    )
-                    r = e / (scale[m] + rtol * max(abs(x[m]), abs(x_new[m])))
-                    lane_err[l] += r * r
+                    lane_err[l] += squares[i * L + l]
             err = 0.0
             for l in range(L):
                 lane_err[l] = math.sqrt(lane_err[l] / n)
@@ -546,22 +603,9 @@ def _build(lanes: int) -> SimpleNamespace:
                 continue
             t_new = t_stop if last else t + h
             if i_out < n_out and t_out[i_out] <= t_new:
-                for c in range(4):
-                    for m in range(nl):
-                        dq[c, m] = (
-                            k1[m] * DENSE[0, c]
-                            + k3[m] * DENSE[2, c]
-                            + k4[m] * DENSE[3, c]
-                            + k5[m] * DENSE[4, c]
-                            + k6[m] * DENSE[5, c]
-                            + k7[m] * DENSE[6, c]
-                        )
+                _dense_coefficients(k1, k3, k4, k5, k6, k7, dq)
             while i_out < n_out and t_out[i_out] <= t_new:
-                theta = (t_out[i_out] - t) / h
-                for m in range(nl):
-                    sample[m] = x[m] + h * theta * (
-                        dq[0, m] + theta * (dq[1, m] + theta * (dq[2, m] + theta * dq[3, m]))
-                    )
+                _dense_sample(x, h, (t_out[i_out] - t) / h, dq, sample)
                 rhs_lanes(t_out[i_out], sample, sample_dx, systems, coef, work, n2_only)
                 accumulate_sample(sample, sample_dx, work, item_rows, n_items, metrics, active)
                 i_out += 1

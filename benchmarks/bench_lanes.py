@@ -1,0 +1,121 @@
+"""Benchmark: lockstep lanes (:mod:`cargoride.solver.lanes`) against the scalar batch loop.
+
+``n`` ten-second ISO-road scenarios (seeds 0..n-1, k = 7, 12 m/s, 1 A), metrics only, packed
+once in Python (timed separately), then integrated in this process by the scalar
+``batch._metrics_chunk`` and by lockstep groups of L = 4 and 8 lanes, on 1 and 2 threads
+(pinned to cores 0 and 0-1). Each configuration runs ``repeat`` times and the best wall time
+counts (other jobs may share the cores; the load average is printed). Printed: scenarios/s,
+CPU ms per scenario, steps per scenario (a lockstep group takes the steps its hardest case
+needs, at the union of the breakpoints: the ratio to the scalar steps), and the largest
+relative difference of any metric from the scalar run.
+
+Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_lanes.py [n_cases] [repeat]``
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import sys
+import time
+from collections.abc import Callable
+
+import numba
+import numpy as np
+from _common import CURRENT, DURATION, SAMPLE_RATE, machine
+
+from cargoride import batch
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import ISO8608Road
+from cargoride.simulate import SolverOptions
+from cargoride.solver.dopri5 import N_STATS
+from cargoride.solver.kernel import N_METRICS_FIXED
+from cargoride.solver.lanes import metrics_lanes
+from cargoride.solver.system import default_atol
+
+LANES = (4, 8)
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 256
+    repeat = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+    solver = SolverOptions()
+    config = paper_configuration("A")
+    roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(n)]
+    start = time.perf_counter()
+    models: dict = {}
+    cases = [batch._prepare(config, r, CURRENT, DURATION, solver, models) for r in roads]
+    n_items = max(len(c.model.items) for c in cases)
+    packed = batch._stack(cases, n_items)
+    pack_time = time.perf_counter() - start
+    systems, x0, h_max, breakpoints, rows, counts = packed
+    t_out = np.arange(int(np.floor(DURATION * SAMPLE_RATE + 1e-9)) + 1) / SAMPLE_RATE
+    head = (t_out, DURATION, solver.rtol, default_atol(solver.atol_scale))
+
+    def run(kernel: Callable[..., None], scalar: bool, size: int) -> tuple:
+        metrics = np.zeros((size, N_METRICS_FIXED + 2 * max(1, n_items)))
+        stats = np.zeros((size, N_STATS))
+        filled = np.zeros(size, dtype=np.int64)
+        middle = (h_max[:size], solver.first_step, breakpoints[:size])
+        args = (systems[:size], x0[:size], *head, *middle)
+        tail = (solver.divergence_limit, solver.step_budget(DURATION), rows[:size], counts[:size])
+        kernel(*args, *((False,) if scalar else ()), *tail, metrics, stats, filled)
+        batch._finish_metrics(metrics, filled)
+        return metrics, stats
+
+    methods: dict[str, tuple[Callable[..., None], bool]] = {"scalar": (batch._metrics_chunk, True)}
+    for lanes in LANES:
+        methods[f"lanes L={lanes}"] = (metrics_lanes(lanes), False)
+    for kernel, scalar in methods.values():
+        run(kernel, scalar, 16)  # compile or load from the cache
+    print(f"machine: {machine()}")
+    print(f"{n} ISO k=7 12 m/s scenarios, {DURATION:g} s at {SAMPLE_RATE:g} Hz, metrics only")
+    print(f"packing (Python, serial, not in the timings): {1e3 * pack_time / n:.2f} ms per case")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    numba.set_parallel_chunksize(1)
+    best: dict[tuple[str, int], tuple[float, float]] = {}
+    outputs: dict[str, tuple] = {}
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        _pin(set(range(threads)))
+        for _ in range(repeat):
+            for name, (kernel, scalar) in methods.items():
+                cpu = _cpu()
+                start = time.perf_counter()
+                outputs[name] = run(kernel, scalar, n)
+                wall = time.perf_counter() - start
+                cpu = _cpu() - cpu
+                if (name, threads) not in best or wall < best[name, threads][0]:
+                    best[name, threads] = (wall, cpu)
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}\n")
+    reference, reference_stats = outputs["scalar"]
+    scalar_steps = reference_stats[:, 1].mean()
+    print(
+        f"{'method':>11s} {'threads':>7s} {'scen./s':>8s} {'CPU ms/case':>11s} "
+        f"{'steps/case':>10s} {'x scalar':>8s} {'max rel diff':>12s}"
+    )
+    for (name, threads), (wall, cpu) in best.items():
+        metrics, stats = outputs[name]
+        assert np.all(stats[:, 0] == 0), f"{name}: failed cases"
+        with np.errstate(invalid="ignore", divide="ignore"):
+            diff = np.nanmax(np.abs(metrics - reference) / np.abs(reference))
+        steps = stats[:, 1].mean()
+        print(
+            f"{name:>11s} {threads:7d} {n / wall:8.0f} {1e3 * cpu / n:11.2f} "
+            f"{steps:10.0f} {steps / scalar_steps:8.2f} {diff:12.2e}"
+        )
+
+
+def _pin(cpus: set[int]) -> None:
+    """Pin every thread of this process (numba's workers included) to ``cpus``."""
+    for task in os.listdir("/proc/self/task"):
+        os.sched_setaffinity(int(task), cpus)
+
+
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+if __name__ == "__main__":
+    main()
