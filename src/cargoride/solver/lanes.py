@@ -112,12 +112,15 @@ N_LAWS = 7
 C_LIN = 0  # [lin, M^-1 J_d^T] transposed: row j * N_DOF + i, (N_COLUMNS * N_DOF) rows
 C_JD = C_LIN + N_COLUMNS * N_DOF  # J_d: row k * N_DOF + j
 C_DAMPER = C_JD + N_DAMPER * N_DOF  # per damper k: row 5 k + (k1, x0, eta, max_input, command)
-C_ROWS = C_DAMPER + 5 * N_DAMPER
+C_ROAD = C_DAMPER + 5 * N_DAMPER  # start, speed, first knot, knot spacing, 4 wheel offsets
+C_FLAGS = C_ROAD + 8  # 1.0 if every damper is Spencer with n = 2; 1.0 if every road a spline
+C_ROWS = C_FLAGS + 2
 # Layout of the lane work space (rows of L values).
 W_INPUT = 0  # heights, rates, then -F: the inputs of the last 12 columns
 W_MOTION = W_INPUT + 3 * N_DAMPER  # damper extensions, then extension rates
 W_LAWS = W_MOTION + 2 * N_DAMPER  # per damper k: row 8 k = current, 7 evaluated parameters
-W_ROWS = W_LAWS + N_DAMPER * (1 + N_LAWS)
+W_SPLINE = W_LAWS + N_DAMPER * (1 + N_LAWS)  # per wheel: s, then d, then c0..c3 (4 rows each)
+W_ROWS = W_SPLINE + 6 * 4
 
 
 class NoAliasCompiler(CompilerBase):
@@ -167,6 +170,16 @@ def spencer_n2_everywhere(systems):
     return True
 
 
+@njit(cache=True, error_model="numpy")
+def splines_everywhere(systems):
+    """Do all lanes drive on spline roads (ISO, measured), the form :func:`rhs_lanes` runs
+    vectorised?"""
+    for l in range(systems.shape[0]):
+        if systems[l, S_ROAD_KIND] == 0.0 or systems[l, S_ROAD_KIND] == 1.0:
+            return False
+    return True
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def track_height_lane(systems, lane, track, s):
     """:func:`kernel.track_height` of ``systems[lane]``, read in place: a row view would cost
@@ -203,7 +216,13 @@ def track_height_lane(systems, lane, track, s):
 
 # The vector arithmetic of a step, each in a function of its own: its array arguments are then
 # known to be distinct (noalias), and it needs no reference counting (_nrt=False).
-_vector = njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, _nrt=False)
+VECTOR_OPTIONS: dict[str, Any] = {
+    "cache": True,
+    "error_model": "numpy",
+    "pipeline_class": NoAliasCompiler,
+    "_nrt": False,
+}
+_vector = njit(**VECTOR_OPTIONS)
 
 
 @_vector
@@ -279,7 +298,7 @@ def lane_kernels(lanes: int) -> SimpleNamespace:
     """The compiled kernels for ``lanes`` cases in lockstep (built once per lane count).
 
     ``lane_coefficients(systems, out)``, ``rhs_lanes(t, X, DX, systems, coef, work,
-    n2_only)``, ``integrate_lanes_metrics(...)`` and ``metrics_chunk(...)``; see their
+    )``, ``integrate_lanes_metrics(...)`` and ``metrics_chunk(...)``; see their
     docstrings. Call them through :func:`call_vectorised`.
     """
     return _build(lanes)
@@ -292,8 +311,9 @@ def _build(lanes: int) -> SimpleNamespace:
 
     @jit
     def lane_coefficients(systems, out):
-        """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d and damper constants,
-        lane innermost, from ``systems`` (L, n) packed as ``pack_system``."""
+        """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d, damper and road constants
+        and the flags of the vectorised paths, lane innermost, from ``systems`` (L, n) packed
+        as ``pack_system``."""
         for l in range(L):
             system = systems[l]
             lin = int(system[S_LIN])
@@ -312,40 +332,101 @@ def _build(lanes: int) -> SimpleNamespace:
                 out[(row + 2) * L + l] = system[p + 4]
                 out[(row + 3) * L + l] = system[p + 5]
                 out[(row + 4) * L + l] = system[command + k]
+            out[C_ROAD * L + l] = system[S_START]
+            out[(C_ROAD + 1) * L + l] = system[S_SPEED]
+            out[(C_ROAD + 2) * L + l] = system[S_ROAD_PARAMS]
+            out[(C_ROAD + 3) * L + l] = system[S_ROAD_PARAMS + 1]
+            for w in range(4):
+                out[(C_ROAD + 4 + w) * L + l] = system[S_OFFSETS + w]
+        n2_only = 1.0 if spencer_n2_everywhere(systems) else 0.0
+        splines_only = 1.0 if splines_everywhere(systems) else 0.0
+        for l in range(L):
+            out[C_FLAGS * L + l] = n2_only
+            out[(C_FLAGS + 1) * L + l] = splines_only
 
-    @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, _nrt=False)
-    def rhs_lanes(t, X, DX, systems, coef, work, n2_only):
+    @njit(**VECTOR_OPTIONS)
+    def rhs_lanes(t, X, DX, systems, coef, work):
         """dX/dt of every lane into ``DX`` (N_STATE * L); per lane :func:`kernel.rhs`.
 
         ``systems`` (L, n) are the lanes' packed systems, ``coef`` their lane-innermost copy
         (``lane_coefficients``), ``work`` scratch of W_ROWS * L with the parameter cache
-        (NaN at first). ``n2_only``: every damper is a Spencer damper with n = 2
-        (:func:`spencer_n2_everywhere`), which runs vectorised; otherwise per lane. Afterwards
-        work rows 0-11 hold the road input and minus the damper forces, rows 12-19 the damper
-        extensions and rates.
+        (NaN at first). Spline roads and Spencer dampers with n = 2 run vectorised when every
+        lane has them (the flags in ``coef``), anything else lane by lane. Afterwards work rows
+        0-11 hold the road input and minus the damper forces, rows 12-19 the damper extensions
+        and rates.
         """
         # Helpers that take arrays are written out here: numba brackets every inlined call
         # with reference-count updates of its array arguments (atomic, ~40 % of the time).
-        for l in range(L):  # kernel.road_inputs per lane, into work rows 0-7
-            speed = systems[l, S_SPEED]
-            s0 = systems[l, S_START] + speed * t
+        # kernel.road_inputs per lane into work rows 0-7
+        if coef[np.uint64(C_FLAGS + 1) * UL] == 1.0:
+            # track_height's spline in three passes: knot interval (vector), coefficients
+            # (gathered lane by lane), polynomial (vector)
+            road = np.uint64(C_ROAD) * UL
+            spline = np.uint64(W_SPLINE) * UL
             for w in range(4):
-                height, slope = track_height_lane(
-                    systems, l, int(systems[l, S_TRACKS + w]), s0 + systems[l, S_OFFSETS + w]
-                )
-                work[np.uint64(W_INPUT + w) * UL + np.uint64(l)] = height
-                work[np.uint64(W_INPUT + 4 + w) * UL + np.uint64(l)] = slope * speed
+                uw = np.uint64(w) * UL
+                for l in range(L):
+                    ul = np.uint64(l)
+                    s0 = coef[road + ul] + coef[road + UL + ul] * t
+                    s = s0 + coef[road + np.uint64(4) * UL + uw + ul]
+                    work[spline + uw + ul] = s
+                    p0 = coef[road + np.uint64(2) * UL + ul]
+                    p1 = coef[road + np.uint64(3) * UL + ul]
+                    work[spline + np.uint64(4) * UL + uw + ul] = math.floor((s - p0) / p1)
+            for w in range(4):
+                uw = np.uint64(w) * UL
+                for l in range(L):
+                    ul = np.uint64(l)
+                    n_seg = int(systems[l, S_N_SEGMENTS])
+                    i = int(work[spline + np.uint64(4) * UL + uw + ul])
+                    if i < 0:
+                        i = 0
+                    elif i > n_seg - 1:
+                        i = n_seg - 1
+                    p0 = coef[road + np.uint64(2) * UL + ul]
+                    p1 = coef[road + np.uint64(3) * UL + ul]
+                    work[spline + np.uint64(4) * UL + uw + ul] = work[spline + uw + ul] - (
+                        p0 + i * p1
+                    )
+                    track = int(systems[l, S_TRACKS + w])
+                    o = np.uint64(systems[l, S_TABLE]) + np.uint64((track * n_seg + i) * 4)
+                    for power in range(4):
+                        work[spline + np.uint64(8 + 4 * power) * UL + uw + ul] = systems[
+                            l, o + np.uint64(power)
+                        ]
+            for w in range(4):
+                uw = np.uint64(w) * UL
+                for l in range(L):
+                    ul = np.uint64(l)
+                    d = work[spline + np.uint64(4) * UL + uw + ul]
+                    c0 = work[spline + np.uint64(8) * UL + uw + ul]
+                    c1 = work[spline + np.uint64(12) * UL + uw + ul]
+                    c2 = work[spline + np.uint64(16) * UL + uw + ul]
+                    c3 = work[spline + np.uint64(20) * UL + uw + ul]
+                    work[np.uint64(W_INPUT) * UL + uw + ul] = ((c0 * d + c1) * d + c2) * d + c3
+                    slope = (3.0 * c0 * d + 2.0 * c1) * d + c2
+                    work[np.uint64(W_INPUT + 4) * UL + uw + ul] = slope * coef[road + UL + ul]
+        else:
+            for l in range(L):
+                speed = systems[l, S_SPEED]
+                s0 = systems[l, S_START] + speed * t
+                for w in range(4):
+                    height, slope = track_height_lane(
+                        systems, l, int(systems[l, S_TRACKS + w]), s0 + systems[l, S_OFFSETS + w]
+                    )
+                    work[np.uint64(W_INPUT + w) * UL + np.uint64(l)] = height
+                    work[np.uint64(W_INPUT + 4 + w) * UL + np.uint64(l)] = slope * speed
         for m in range(2 * N_DAMPER * L):
             work[np.uint64(W_MOTION * L + m)] = 0.0
         for j in range(N_DOF):
             uj = np.uint64(j)
             for k in range(N_DAMPER):
-                c = np.uint64(C_JD + k * N_DOF + j) * UL
+                jd = np.uint64(C_JD + k * N_DOF + j) * UL
                 d_row = np.uint64(W_MOTION + k) * UL
                 v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
                 for l in range(L):
                     ul = np.uint64(l)
-                    r = coef[c + ul]
+                    r = coef[jd + ul]
                     work[d_row + ul] += r * X[uj * UL + ul]
                     work[v_row + ul] += r * X[(uj + np.uint64(N_DOF)) * UL + ul]
         for k in range(N_DAMPER):
@@ -367,7 +448,7 @@ def _build(lanes: int) -> SimpleNamespace:
             y_row = np.uint64(Y0 + k) * UL
             z_row = np.uint64(Z0 + k) * UL
             u_row = np.uint64(U0 + k) * UL
-            if n2_only:
+            if coef[np.uint64(C_FLAGS) * UL] == 1.0:
                 for l in range(L):
                     ul = np.uint64(l)
                     alpha = work[laws + UL + ul]
@@ -426,24 +507,24 @@ def _build(lanes: int) -> SimpleNamespace:
             DX[acc + np.uint64(m)] = 0.0
         for j in range(2 * N_DOF):
             x_row = np.uint64(j) * UL
-            c = np.uint64(C_LIN + j * N_DOF) * UL
+            column = np.uint64(C_LIN + j * N_DOF) * UL
             for i in range(N_DOF):
                 ui = np.uint64(i) * UL
                 for l in range(L):
                     ul = np.uint64(l)
-                    DX[acc + ui + ul] += coef[c + ui + ul] * X[x_row + ul]
+                    DX[acc + ui + ul] += coef[column + ui + ul] * X[x_row + ul]
         for j in range(N_COLUMNS - 2 * N_DOF):
             in_row = np.uint64(W_INPUT + j) * UL
-            c = np.uint64(C_LIN + (2 * N_DOF + j) * N_DOF) * UL
+            column = np.uint64(C_LIN + (2 * N_DOF + j) * N_DOF) * UL
             for i in range(N_DOF):
                 ui = np.uint64(i) * UL
                 for l in range(L):
                     ul = np.uint64(l)
-                    DX[acc + ui + ul] += coef[c + ui + ul] * work[in_row + ul]
+                    DX[acc + ui + ul] += coef[column + ui + ul] * work[in_row + ul]
         for m in range(N_DOF * L):
             DX[np.uint64(m)] = X[acc + np.uint64(m)]
 
-    @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler, _nrt=False)
+    @njit(**VECTOR_OPTIONS)
     def accumulate_sample(X, DX, work, item_rows, n_items, metrics, active):
         """One output sample into each active lane's metrics, as
         :func:`kernel.accumulate_metrics` (``X``, ``DX``, ``work`` after :func:`rhs_lanes`)."""
@@ -499,7 +580,6 @@ def _build(lanes: int) -> SimpleNamespace:
         coef = np.empty(C_ROWS * L)
         lane_coefficients(systems, coef)
         work = np.full(W_ROWS * L, np.nan)
-        n2_only = spencer_n2_everywhere(systems)
         k1 = np.empty(nl)
         k2 = np.empty(nl)
         k3 = np.empty(nl)
@@ -535,10 +615,12 @@ def _build(lanes: int) -> SimpleNamespace:
         t = 0.0
         i_out = 0
         while i_out < n_out and t_out[i_out] <= 0.0:
-            rhs_lanes(t_out[i_out], x, sample_dx, systems, coef, work, n2_only)
+            rhs_lanes(t_out[i_out], x, sample_dx, systems, coef, work)
             accumulate_sample(x, sample_dx, work, item_rows, n_items, metrics, active)
             i_out += 1
-        rhs_lanes(t, x, k1, systems, coef, work, n2_only)
+        for l in range(L):
+            filled[l] = i_out
+        rhs_lanes(t, x, k1, systems, coef, work)
         n_rhs = 1
         h = min(h_first, h_cap)
         err_old = 1e-4
@@ -561,17 +643,17 @@ def _build(lanes: int) -> SimpleNamespace:
                 h = t_stop - t
                 last = True
             _stage2(x, h, k1, xs)
-            rhs_lanes(t + C2 * h, xs, k2, systems, coef, work, n2_only)
+            rhs_lanes(t + C2 * h, xs, k2, systems, coef, work)
             _stage3(x, h, k1, k2, xs)
-            rhs_lanes(t + C3 * h, xs, k3, systems, coef, work, n2_only)
+            rhs_lanes(t + C3 * h, xs, k3, systems, coef, work)
             _stage4(x, h, k1, k2, k3, xs)
-            rhs_lanes(t + C4 * h, xs, k4, systems, coef, work, n2_only)
+            rhs_lanes(t + C4 * h, xs, k4, systems, coef, work)
             _stage5(x, h, k1, k2, k3, k4, xs)
-            rhs_lanes(t + C5 * h, xs, k5, systems, coef, work, n2_only)
+            rhs_lanes(t + C5 * h, xs, k5, systems, coef, work)
             _stage6(x, h, k1, k2, k3, k4, k5, xs)
-            rhs_lanes(t + h, xs, k6, systems, coef, work, n2_only)
+            rhs_lanes(t + h, xs, k6, systems, coef, work)
             _stage7(x, h, k1, k3, k4, k5, k6, x_new)
-            rhs_lanes(t + h, x_new, k7, systems, coef, work, n2_only)
+            rhs_lanes(t + h, x_new, k7, systems, coef, work)
             n_rhs += 6
             # scaled error per lane (dopri5._scaled_error), the step's error their maximum
             _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, scale, rtol, squares)
@@ -583,7 +665,7 @@ def _build(lanes: int) -> SimpleNamespace:
             err = 0.0
             for l in range(L):
                 lane_err[l] = math.sqrt(lane_err[l] / n)
-                if active[l] and not lane_err[l] <= err:  # a NaN wins
+                if active[l] and (lane_err[l] > err or lane_err[l] != lane_err[l]):  # NaN wins
                     err = lane_err[l]
             finite = err < np.inf
             if not err <= 1.0:
@@ -606,7 +688,7 @@ def _build(lanes: int) -> SimpleNamespace:
                 _dense_coefficients(k1, k3, k4, k5, k6, k7, dq)
             while i_out < n_out and t_out[i_out] <= t_new:
                 _dense_sample(x, h, (t_out[i_out] - t) / h, dq, sample)
-                rhs_lanes(t_out[i_out], sample, sample_dx, systems, coef, work, n2_only)
+                rhs_lanes(t_out[i_out], sample, sample_dx, systems, coef, work)
                 accumulate_sample(sample, sample_dx, work, item_rows, n_items, metrics, active)
                 i_out += 1
             steps += 1
@@ -635,7 +717,7 @@ def _build(lanes: int) -> SimpleNamespace:
                 for l in range(L):
                     if i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= t:
                         i_bp[l] += 1
-                rhs_lanes(t, x, k1, systems, coef, work, n2_only)  # a kink: no FSAL across it
+                rhs_lanes(t, x, k1, systems, coef, work)  # a kink: no FSAL across it
                 n_rhs += 1
             else:
                 k1, k7 = k7, k1
@@ -752,5 +834,6 @@ __all__ = [
     "metrics_lanes",
     "new_lane_work",
     "spencer_n2_everywhere",
+    "splines_everywhere",
     "to_lanes",
 ]

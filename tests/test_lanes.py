@@ -1,0 +1,179 @@
+"""Lockstep lanes: the lane right-hand side equals kernel.rhs per lane, lockstep metrics agree
+with the scalar integrator within tolerance, and a failing lane leaves the others alone."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cargoride import batch
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
+from cargoride.simulate import SolverOptions
+from cargoride.solver import lanes
+from cargoride.solver.dopri5 import N_STATS, NON_FINITE, SUCCESS
+from cargoride.solver.kernel import (
+    N_METRICS_FIXED,
+    N_STATE,
+    S_N_SEGMENTS,
+    S_OFFSETS,
+    S_ROAD_PARAMS,
+    S_START,
+    S_TABLE,
+    U0,
+    new_work,
+    rhs,
+)
+from cargoride.solver.system import default_atol
+
+DURATION = 1.5
+
+
+@pytest.fixture(scope="module")
+def configuration():
+    return paper_configuration("A")
+
+
+def pack(configuration, roads, currents, duration=DURATION, solver=None):
+    solver = solver or SolverOptions()
+    models: dict = {}
+    cases = [
+        batch._prepare(configuration, road, current, duration, solver, models)
+        for road, current in zip(roads, currents, strict=True)
+    ]
+    n_items = max(len(c.model.items) for c in cases)
+    return cases, batch._stack(cases, n_items)
+
+
+def run(kernel, packed, duration=DURATION, solver=None, scalar=False):
+    """Metrics (RMS finished), stats and filled samples of ``kernel`` on packed cases."""
+    solver = solver or SolverOptions()
+    systems, x0, h_max, breakpoints, rows, counts = packed
+    n = systems.shape[0]
+    metrics = np.zeros((n, N_METRICS_FIXED + 2 * rows.shape[1]))
+    stats = np.zeros((n, N_STATS))
+    filled = np.zeros(n, dtype=np.int64)
+    t_out = np.arange(int(round(duration * 1000)) + 1) / 1000.0
+    head = (systems, x0, t_out, duration, solver.rtol, default_atol(solver.atol_scale), h_max)
+    middle = (solver.first_step, breakpoints, *((False,) if scalar else ()))
+    tail = (solver.divergence_limit, solver.step_budget(duration), rows, counts)
+    kernel(*head, *middle, *tail, metrics, stats, filled)
+    batch._finish_metrics(metrics, filled)
+    return metrics, stats, filled
+
+
+def scalar_run(packed, duration=DURATION, solver=None):
+    return run(batch._metrics_chunk, packed, duration, solver, scalar=True)
+
+
+def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):
+    roads = [ISO8608Road(seed=1), BumpRoad(distance=0.2), HarmonicRoad(), ISO8608Road(seed=2)]
+    currents = [0.0, 0.7, (0.2, 0.4, 1.5, 2.0), 2.0]
+    n_lanes = len(roads)
+    cases, (systems, *_) = pack(configuration, roads, currents)
+    kernels = lanes.lane_kernels(n_lanes)
+    coef = np.empty(lanes.C_ROWS * n_lanes)
+    lanes.call_vectorised(kernels.lane_coefficients, systems, coef)
+    work = lanes.new_lane_work(n_lanes)
+    rng = np.random.default_rng(7)
+    dx_lanes = np.empty(N_STATE * n_lanes)
+    for t in (0.0, 0.31, 1.27):
+        x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
+        x[:, U0:] = rng.uniform(0.0, 2.0, (n_lanes, 4))
+        lanes.call_vectorised(
+            kernels.rhs_lanes, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
+        )
+        got = lanes.from_lanes(dx_lanes, n_lanes)
+        for lane, case in enumerate(cases):
+            expected = np.empty(N_STATE)
+            rhs(t, x[lane].copy(), expected, case.system, new_work())
+            np.testing.assert_allclose(got[lane], expected, rtol=1e-12, atol=1e-300)
+
+
+def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
+    """Every lane on an ISO road: the vectorised spline lookup."""
+    n_lanes = 4
+    cases, (systems, *_) = pack(
+        configuration, [ISO8608Road(k=7.0, seed=s) for s in range(4)], [1.0, 0.2, 2.0, 0.0]
+    )
+    kernels = lanes.lane_kernels(n_lanes)
+    coef = np.empty(lanes.C_ROWS * n_lanes)
+    lanes.call_vectorised(kernels.lane_coefficients, systems, coef)
+    assert np.all(coef[lanes.C_FLAGS * n_lanes :] == 1.0)
+    work = lanes.new_lane_work(n_lanes)
+    rng = np.random.default_rng(3)
+    dx_lanes = np.empty(N_STATE * n_lanes)
+    for t in (0.05, 0.9, DURATION):
+        x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
+        x[:, U0:] = 1.0
+        lanes.call_vectorised(
+            kernels.rhs_lanes, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
+        )
+        got = lanes.from_lanes(dx_lanes, n_lanes)
+        for lane, case in enumerate(cases):
+            expected = np.empty(N_STATE)
+            rhs(t, x[lane].copy(), expected, case.system, new_work())
+            np.testing.assert_allclose(got[lane], expected, rtol=1e-12, atol=1e-300)
+
+
+@pytest.mark.parametrize("n_lanes", [4, 8])
+def test_lockstep_metrics_agree_with_scalar(configuration, n_lanes):
+    roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(9)] + [BumpRoad()]
+    _, packed = pack(configuration, roads, [1.0] * len(roads))
+    expected, scalar_stats, scalar_filled = scalar_run(packed)
+    got, stats, filled = run(lanes.metrics_lanes(n_lanes), packed)
+    assert np.all(stats[:, 0] == SUCCESS)
+    np.testing.assert_array_equal(filled, scalar_filled)
+    np.testing.assert_allclose(got, expected, rtol=1e-3)
+    assert np.max(np.abs(got - expected) / np.abs(expected)) < 3e-4
+    # a group takes at least the steps of its hardest member
+    assert np.all(stats[:, 1] >= scalar_stats[:, 1])
+
+
+def test_tight_lockstep_agrees_with_tight_scalar(configuration):
+    solver = SolverOptions(rtol=1e-10, atol_scale=1e-4)
+    roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(4)]
+    _, packed = pack(configuration, roads, [1.0] * 4, 1.0, solver)
+    expected, *_ = scalar_run(packed, 1.0, solver)
+    got, stats, _ = run(lanes.metrics_lanes(4), packed, 1.0, solver)
+    assert np.all(stats[:, 0] == SUCCESS)
+    np.testing.assert_allclose(got, expected, rtol=2e-7)
+
+
+def test_a_lane_that_fails_at_once_leaves_the_others_unchanged(configuration):
+    roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(3)]
+    _, good = pack(configuration, [*roads, roads[0]], [1.0] * 4)
+    _, bad = pack(configuration, [*roads, roads[0]], [1.0] * 4)
+    bad[0][3, S_START] = np.nan  # the road of lane 3 is NaN everywhere
+    reference, reference_stats, _ = run(lanes.metrics_lanes(4), good)
+    got, stats, filled = run(lanes.metrics_lanes(4), bad)
+    assert stats[3, 0] == NON_FINITE
+    assert stats[3, 6] == 0.0
+    assert filled[3] == 1  # the sample at t = 0 only
+    np.testing.assert_array_equal(stats[:3, 0], SUCCESS)
+    np.testing.assert_array_equal(got[:3], reference[:3])
+    np.testing.assert_array_equal(stats[:3, 1], reference_stats[:3, 1])
+
+
+def test_a_lane_that_fails_midway_stops_there_and_the_others_go_on(configuration):
+    roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(4)]
+    _, packed = pack(configuration, roads, [1.0] * 4)
+    systems = packed[0]
+    # NaN road from where the front wheels are at t = 0.5 s
+    lane = 1
+    p0, p1 = systems[lane, S_ROAD_PARAMS], systems[lane, S_ROAD_PARAMS + 1]
+    s_fail = systems[lane, S_START] + 12.0 * 0.5 + systems[lane, S_OFFSETS : S_OFFSETS + 4].max()
+    n_seg = int(systems[lane, S_N_SEGMENTS])
+    table = systems[lane, int(systems[lane, S_TABLE]) :][: 2 * n_seg * 4].reshape(2, n_seg, 4)
+    first = int(np.floor((s_fail - p0) / p1))
+    table[:, first:, :] = np.nan
+    systems[lane, int(systems[lane, S_TABLE]) :][: 2 * n_seg * 4] = table.ravel()
+    expected, *_ = scalar_run(packed)
+    got, stats, filled = run(lanes.metrics_lanes(4), packed)
+    assert stats[lane, 0] == NON_FINITE
+    assert 0.4 < stats[lane, 6] < 0.5
+    assert 400 < filled[lane] <= 500
+    others = [0, 2, 3]
+    np.testing.assert_array_equal(stats[others, 0], SUCCESS)
+    np.testing.assert_array_equal(filled[others], int(DURATION * 1000) + 1)
+    np.testing.assert_allclose(got[others], expected[others], rtol=1e-3)
