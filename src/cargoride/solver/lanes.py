@@ -114,12 +114,12 @@ C_JD = C_LIN + N_COLUMNS * N_DOF  # J_d: row k * N_DOF + j
 C_DAMPER = C_JD + N_DAMPER * N_DOF  # per damper k: row 5 k + (k1, x0, eta, max_input, command)
 C_ROAD = C_DAMPER + 5 * N_DAMPER  # start, speed, first knot, knot spacing, 4 wheel offsets
 C_FLAGS = C_ROAD + 8  # 1.0 if every damper is Spencer with n = 2; 1.0 if every road a spline
-C_ROWS = C_FLAGS + 2
+C_LAWS = C_FLAGS + 2  # cache per damper k: row 8 k = current, then 7 evaluated parameters
+C_ROWS = C_LAWS + N_DAMPER * (1 + N_LAWS)
 # Layout of the lane work space (rows of L values).
 W_INPUT = 0  # heights, rates, then -F: the inputs of the last 12 columns
 W_MOTION = W_INPUT + 3 * N_DAMPER  # damper extensions, then extension rates
-W_LAWS = W_MOTION + 2 * N_DAMPER  # per damper k: row 8 k = current, 7 evaluated parameters
-W_SPLINE = W_LAWS + N_DAMPER * (1 + N_LAWS)  # per wheel: s, then d, then c0..c3 (4 rows each)
+W_SPLINE = W_MOTION + 2 * N_DAMPER  # per wheel: s, then d, then c0..c3 (4 rows each)
 W_ROWS = W_SPLINE + 6 * 4
 
 
@@ -311,9 +311,9 @@ def _build(lanes: int) -> SimpleNamespace:
 
     @jit
     def lane_coefficients(systems, out):
-        """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d, damper and road constants
-        and the flags of the vectorised paths, lane innermost, from ``systems`` (L, n) packed
-        as ``pack_system``."""
+        """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d, damper and road constants,
+        the flags of the vectorised paths and an empty cache of evaluated current laws, lane
+        innermost, from ``systems`` (L, n) packed as ``pack_system``."""
         for l in range(L):
             system = systems[l]
             lin = int(system[S_LIN])
@@ -338,6 +338,9 @@ def _build(lanes: int) -> SimpleNamespace:
             out[(C_ROAD + 3) * L + l] = system[S_ROAD_PARAMS + 1]
             for w in range(4):
                 out[(C_ROAD + 4 + w) * L + l] = system[S_OFFSETS + w]
+        for r in range(N_DAMPER * (1 + N_LAWS)):
+            for l in range(L):
+                out[(C_LAWS + r) * L + l] = np.nan
         n2_only = 1.0 if spencer_n2_everywhere(systems) else 0.0
         splines_only = 1.0 if splines_everywhere(systems) else 0.0
         for l in range(L):
@@ -349,11 +352,12 @@ def _build(lanes: int) -> SimpleNamespace:
         """dX/dt of every lane into ``DX`` (N_STATE * L); per lane :func:`kernel.rhs`.
 
         ``systems`` (L, n) are the lanes' packed systems, ``coef`` their lane-innermost copy
-        (``lane_coefficients``), ``work`` scratch of W_ROWS * L with the parameter cache
-        (NaN at first). Spline roads and Spencer dampers with n = 2 run vectorised when every
-        lane has them (the flags in ``coef``), anything else lane by lane. Afterwards work rows
-        0-11 hold the road input and minus the damper forces, rows 12-19 the damper extensions
-        and rates.
+        (``lane_coefficients``; it holds the cache of evaluated current laws, kept apart from
+        ``work`` so that LLVM sees that the damper loop's loads and stores never overlap),
+        ``work`` scratch of W_ROWS * L. Spline roads and Spencer dampers with n = 2 run
+        vectorised when every lane has them (the flags in ``coef``), anything else lane by
+        lane. Afterwards work rows 0-11 hold the road input and minus the damper forces, rows
+        12-19 the damper extensions and rates.
         """
         # Helpers that take arrays are written out here: numba brackets every inlined call
         # with reference-count updates of its array arguments (atomic, ~40 % of the time).
@@ -430,17 +434,17 @@ def _build(lanes: int) -> SimpleNamespace:
                     work[d_row + ul] += r * X[uj * UL + ul]
                     work[v_row + ul] += r * X[(uj + np.uint64(N_DOF)) * UL + ul]
         for k in range(N_DAMPER):
-            laws = np.uint64(W_LAWS + 8 * k) * UL
+            laws = np.uint64(C_LAWS + 8 * k) * UL
             max_row = np.uint64(C_DAMPER + 5 * k + 3) * UL
             for l in range(L):  # spencer.evaluate_laws where a lane's current changed
                 ul = np.uint64(l)
                 u_eff = min(max(X[np.uint64(U0 + k) * UL + ul], 0.0), coef[max_row + ul])
-                if work[laws + ul] != u_eff:
+                if coef[laws + ul] != u_eff:
                     p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
                     packed = systems[l, p : p + PACK_SIZE]
-                    work[laws + ul] = u_eff
+                    coef[laws + ul] = u_eff
                     for r in range(N_LAWS):
-                        work[laws + np.uint64(1 + r) * UL + ul] = law_value(packed, r, u_eff)
+                        coef[laws + np.uint64(1 + r) * UL + ul] = law_value(packed, r, u_eff)
             const = np.uint64(C_DAMPER + 5 * k) * UL
             d_row = np.uint64(W_MOTION + k) * UL
             v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
@@ -451,13 +455,13 @@ def _build(lanes: int) -> SimpleNamespace:
             if coef[np.uint64(C_FLAGS) * UL] == 1.0:
                 for l in range(L):
                     ul = np.uint64(l)
-                    alpha = work[laws + UL + ul]
-                    c0 = work[laws + np.uint64(2) * UL + ul]
-                    c1 = work[laws + np.uint64(3) * UL + ul]
-                    k0 = work[laws + np.uint64(4) * UL + ul]
-                    gamma = work[laws + np.uint64(5) * UL + ul]
-                    beta = work[laws + np.uint64(6) * UL + ul]
-                    a = work[laws + np.uint64(7) * UL + ul]
+                    alpha = coef[laws + UL + ul]
+                    c0 = coef[laws + np.uint64(2) * UL + ul]
+                    c1 = coef[laws + np.uint64(3) * UL + ul]
+                    k0 = coef[laws + np.uint64(4) * UL + ul]
+                    gamma = coef[laws + np.uint64(5) * UL + ul]
+                    beta = coef[laws + np.uint64(6) * UL + ul]
+                    a = coef[laws + np.uint64(7) * UL + ul]
                     x = work[d_row + ul]
                     x_dot = work[v_row + ul]
                     z = X[z_row + ul]
@@ -480,13 +484,13 @@ def _build(lanes: int) -> SimpleNamespace:
                         systems[l, p + 1],
                         systems[l, p + 2],
                         systems[l, p + 3],
-                        work[laws + UL + ul],
-                        work[laws + np.uint64(2) * UL + ul],
-                        work[laws + np.uint64(3) * UL + ul],
-                        work[laws + np.uint64(4) * UL + ul],
-                        work[laws + np.uint64(5) * UL + ul],
-                        work[laws + np.uint64(6) * UL + ul],
-                        work[laws + np.uint64(7) * UL + ul],
+                        coef[laws + UL + ul],
+                        coef[laws + np.uint64(2) * UL + ul],
+                        coef[laws + np.uint64(3) * UL + ul],
+                        coef[laws + np.uint64(4) * UL + ul],
+                        coef[laws + np.uint64(5) * UL + ul],
+                        coef[laws + np.uint64(6) * UL + ul],
+                        coef[laws + np.uint64(7) * UL + ul],
                         work[d_row + ul],
                         work[v_row + ul],
                         X[y_row + ul],
@@ -523,6 +527,24 @@ def _build(lanes: int) -> SimpleNamespace:
                     DX[acc + ui + ul] += coef[column + ui + ul] * work[in_row + ul]
         for m in range(N_DOF * L):
             DX[np.uint64(m)] = X[acc + np.uint64(m)]
+
+    @njit(**VECTOR_OPTIONS)
+    def lane_sums(values, out):
+        """Per lane, the sum over rows of ``values`` (rows of L)."""
+        for l in range(L):
+            out[l] = 0.0
+        for i in range(values.shape[0] // L):
+            for l in range(L):
+                out[l] += values[i * L + l]
+
+    @njit(**VECTOR_OPTIONS)
+    def lane_max_abs(values, rows, out):
+        """Per lane, the largest magnitude in the first ``rows`` rows of ``values``."""
+        for l in range(L):
+            out[l] = 0.0
+        for i in range(rows):
+            for l in range(L):
+                out[l] = max(out[l], abs(values[i * L + l]))
 
     @njit(**VECTOR_OPTIONS)
     def accumulate_sample(X, DX, work, item_rows, n_items, metrics, active):
@@ -596,6 +618,7 @@ def _build(lanes: int) -> SimpleNamespace:
         scale = np.empty(nl)
         squares = np.empty(nl)
         lane_err = np.empty(L)
+        largest = np.empty(L)
         for i in range(n):
             for l in range(L):
                 x[i * L + l] = x0[l, i]
@@ -657,11 +680,7 @@ def _build(lanes: int) -> SimpleNamespace:
             n_rhs += 6
             # scaled error per lane (dopri5._scaled_error), the step's error their maximum
             _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, scale, rtol, squares)
-            for l in range(L):
-                lane_err[l] = 0.0
-            for i in range(n):
-                for l in range(L):
-                    lane_err[l] += squares[i * L + l]
+            lane_sums(squares, lane_err)
             err = 0.0
             for l in range(L):
                 lane_err[l] = math.sqrt(lane_err[l] / n)
@@ -693,6 +712,7 @@ def _build(lanes: int) -> SimpleNamespace:
                 i_out += 1
             steps += 1
             t = t_new
+            lane_max_abs(x_new, U0, largest)  # currents are bounded by their commands
             for l in range(L):
                 if not active[l]:  # a frozen lane keeps its last state
                     for i in range(n):
@@ -704,14 +724,15 @@ def _build(lanes: int) -> SimpleNamespace:
                 stats[l, 4] = min(stats[l, 4], h)
                 stats[l, 5] = max(stats[l, 5], h)
                 filled[l] = i_out
-                for i in range(U0):  # currents are bounded by their commands, not checked
-                    if abs(x_new[i * L + l]) > divergence_limit:
-                        stats[l, 0] = DIVERGED
-                        stats[l, 6] = t
-                        stats[l, 7] = i
-                        active[l] = False
-                        n_active -= 1
-                        break
+                if not largest[l] <= divergence_limit:
+                    for i in range(U0):
+                        if abs(x_new[i * L + l]) > divergence_limit:
+                            stats[l, 0] = DIVERGED
+                            stats[l, 6] = t
+                            stats[l, 7] = i
+                            active[l] = False
+                            n_active -= 1
+                            break
             x, x_new = x_new, x
             if last and t < t_end:
                 for l in range(L):
@@ -801,7 +822,7 @@ def _build(lanes: int) -> SimpleNamespace:
 
 
 def new_lane_work(lanes: int) -> np.ndarray:
-    """Scratch space for ``rhs_lanes`` with an empty parameter cache."""
+    """Scratch space for ``rhs_lanes``."""
     return np.full(W_ROWS * lanes, np.nan)
 
 
