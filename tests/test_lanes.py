@@ -99,7 +99,7 @@ def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
     kernels = lanes.lane_kernels(n_lanes)
     coef = np.empty(lanes.C_ROWS * n_lanes)
     lanes.call_vectorised(kernels.lane_coefficients, systems, coef)
-    assert np.all(coef[lanes.C_FLAGS * n_lanes :] == 1.0)
+    assert np.all(coef[lanes.C_FLAGS * n_lanes : lanes.C_LAWS * n_lanes] == 1.0)
     work = lanes.new_lane_work(n_lanes)
     rng = np.random.default_rng(3)
     dx_lanes = np.empty(N_STATE * n_lanes)
