@@ -71,9 +71,9 @@ def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):
     currents = [0.0, 0.7, (0.2, 0.4, 1.5, 2.0), 2.0]
     n_lanes = len(roads)
     cases, (systems, *_) = pack(configuration, roads, currents)
-    kernels = lanes.lane_kernels(n_lanes)
+    tag = lanes.lane_tag(n_lanes)
     coef = np.empty(lanes.C_ROWS * n_lanes)
-    lanes.call_vectorised(kernels.lane_coefficients, systems, coef)
+    lanes.call_vectorised(lanes.lane_coefficients, tag, systems, coef)
     work = lanes.new_lane_work(n_lanes)
     rng = np.random.default_rng(7)
     dx_lanes = np.empty(N_STATE * n_lanes)
@@ -81,7 +81,7 @@ def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):
         x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
         x[:, U0:] = rng.uniform(0.0, 2.0, (n_lanes, 4))
         lanes.call_vectorised(
-            kernels.rhs_lanes, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
+            lanes.rhs_lanes, tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
         )
         got = lanes.from_lanes(dx_lanes, n_lanes)
         for lane, case in enumerate(cases):
@@ -96,9 +96,9 @@ def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
     cases, (systems, *_) = pack(
         configuration, [ISO8608Road(k=7.0, seed=s) for s in range(4)], [1.0, 0.2, 2.0, 0.0]
     )
-    kernels = lanes.lane_kernels(n_lanes)
+    tag = lanes.lane_tag(n_lanes)
     coef = np.empty(lanes.C_ROWS * n_lanes)
-    lanes.call_vectorised(kernels.lane_coefficients, systems, coef)
+    lanes.call_vectorised(lanes.lane_coefficients, tag, systems, coef)
     assert np.all(coef[lanes.C_FLAGS * n_lanes : lanes.C_LAWS * n_lanes] == 1.0)
     work = lanes.new_lane_work(n_lanes)
     rng = np.random.default_rng(3)
@@ -107,7 +107,7 @@ def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
         x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
         x[:, U0:] = 1.0
         lanes.call_vectorised(
-            kernels.rhs_lanes, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
+            lanes.rhs_lanes, tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
         )
         got = lanes.from_lanes(dx_lanes, n_lanes)
         for lane, case in enumerate(cases):

@@ -21,6 +21,10 @@ of a step is the largest of the lanes' RMS norms, the steps stop at the breakpoi
 lane, and a lane that fails is frozen with its status while the others go on. A case's result
 is therefore within tolerance of, not bit-identical to, its scalar run, and depends on its
 lane mates.
+
+Every lane kernel takes :func:`lane_tag` first: the lane count as the length of a tuple, a
+compile-time constant, so that the lane loops are unrolled and vectorised, and each lane count
+compiles (and is cached) once.
 """
 
 from __future__ import annotations
@@ -28,8 +32,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from contextlib import contextmanager
-from functools import cache
-from types import SimpleNamespace
 from typing import Any
 
 import numba
@@ -293,532 +295,530 @@ def _dense_sample(x, h, theta, dq, out):
         )
 
 
-@cache
-def lane_kernels(lanes: int) -> SimpleNamespace:
-    """The compiled kernels for ``lanes`` cases in lockstep (built once per lane count).
-
-    ``lane_coefficients(systems, out)``, ``rhs_lanes(t, X, DX, systems, coef, work,
-    )``, ``integrate_lanes_metrics(...)`` and ``metrics_chunk(...)``; see their
-    docstrings. Call them through :func:`call_vectorised`.
-    """
-    return _build(lanes)
+def lane_tag(lanes: int) -> tuple[int, ...]:
+    """The first argument of every lane kernel: a tuple of ``lanes`` zeros, whose length numba
+    knows at compile time, so the lane loops have a constant trip count (and LLVM vectorises
+    them); one compiled, cacheable version per lane count."""
+    return (0,) * lanes
 
 
-def _build(lanes: int) -> SimpleNamespace:
-    L = lanes
-    UL = np.uint64(L)
-    jit = njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
-
-    @jit
-    def lane_coefficients(systems, out):
-        """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d, damper and road constants,
-        the flags of the vectorised paths and an empty cache of evaluated current laws, lane
-        innermost, from ``systems`` (L, n) packed as ``pack_system``."""
-        for l in range(L):
-            system = systems[l]
-            lin = int(system[S_LIN])
-            for r in range(N_COLUMNS * N_DOF):
-                out[(C_LIN + r) * L + l] = system[lin + r]
-            jd = int(system[S_JD])
-            for r in range(N_DAMPER * N_DOF):
-                out[(C_JD + r) * L + l] = system[jd + r]
-            dampers = int(system[S_DAMPERS])
-            command = int(system[S_COMMAND])
-            for k in range(N_DAMPER):
-                p = dampers + k * PACK_SIZE
-                row = C_DAMPER + 5 * k
-                out[row * L + l] = system[p + 2]
-                out[(row + 1) * L + l] = system[p + 3]
-                out[(row + 2) * L + l] = system[p + 4]
-                out[(row + 3) * L + l] = system[p + 5]
-                out[(row + 4) * L + l] = system[command + k]
-            out[C_ROAD * L + l] = system[S_START]
-            out[(C_ROAD + 1) * L + l] = system[S_SPEED]
-            out[(C_ROAD + 2) * L + l] = system[S_ROAD_PARAMS]
-            out[(C_ROAD + 3) * L + l] = system[S_ROAD_PARAMS + 1]
-            for w in range(4):
-                out[(C_ROAD + 4 + w) * L + l] = system[S_OFFSETS + w]
-        for r in range(N_DAMPER * (1 + N_LAWS)):
-            for l in range(L):
-                out[(C_LAWS + r) * L + l] = np.nan
-        n2_only = 1.0 if spencer_n2_everywhere(systems) else 0.0
-        splines_only = 1.0 if splines_everywhere(systems) else 0.0
-        for l in range(L):
-            out[C_FLAGS * L + l] = n2_only
-            out[(C_FLAGS + 1) * L + l] = splines_only
-
-    @njit(**VECTOR_OPTIONS)
-    def rhs_lanes(t, X, DX, systems, coef, work):
-        """dX/dt of every lane into ``DX`` (N_STATE * L); per lane :func:`kernel.rhs`.
-
-        ``systems`` (L, n) are the lanes' packed systems, ``coef`` their lane-innermost copy
-        (``lane_coefficients``; it holds the cache of evaluated current laws, kept apart from
-        ``work`` so that LLVM sees that the damper loop's loads and stores never overlap),
-        ``work`` scratch of W_ROWS * L. Spline roads and Spencer dampers with n = 2 run
-        vectorised when every lane has them (the flags in ``coef``), anything else lane by
-        lane. Afterwards work rows 0-11 hold the road input and minus the damper forces, rows
-        12-19 the damper extensions and rates.
-        """
-        # Helpers that take arrays are written out here: numba brackets every inlined call
-        # with reference-count updates of its array arguments (atomic, ~40 % of the time).
-        # kernel.road_inputs per lane into work rows 0-7
-        if coef[np.uint64(C_FLAGS + 1) * UL] == 1.0:
-            # track_height's spline in three passes: knot interval (vector), coefficients
-            # (gathered lane by lane), polynomial (vector)
-            road = np.uint64(C_ROAD) * UL
-            spline = np.uint64(W_SPLINE) * UL
-            for w in range(4):
-                uw = np.uint64(w) * UL
-                for l in range(L):
-                    ul = np.uint64(l)
-                    s0 = coef[road + ul] + coef[road + UL + ul] * t
-                    s = s0 + coef[road + np.uint64(4) * UL + uw + ul]
-                    work[spline + uw + ul] = s
-                    p0 = coef[road + np.uint64(2) * UL + ul]
-                    p1 = coef[road + np.uint64(3) * UL + ul]
-                    work[spline + np.uint64(4) * UL + uw + ul] = math.floor((s - p0) / p1)
-            for w in range(4):
-                uw = np.uint64(w) * UL
-                for l in range(L):
-                    ul = np.uint64(l)
-                    n_seg = int(systems[l, S_N_SEGMENTS])
-                    i = int(work[spline + np.uint64(4) * UL + uw + ul])
-                    if i < 0:
-                        i = 0
-                    elif i > n_seg - 1:
-                        i = n_seg - 1
-                    p0 = coef[road + np.uint64(2) * UL + ul]
-                    p1 = coef[road + np.uint64(3) * UL + ul]
-                    work[spline + np.uint64(4) * UL + uw + ul] = work[spline + uw + ul] - (
-                        p0 + i * p1
-                    )
-                    track = int(systems[l, S_TRACKS + w])
-                    o = np.uint64(systems[l, S_TABLE]) + np.uint64((track * n_seg + i) * 4)
-                    for power in range(4):
-                        work[spline + np.uint64(8 + 4 * power) * UL + uw + ul] = systems[
-                            l, o + np.uint64(power)
-                        ]
-            for w in range(4):
-                uw = np.uint64(w) * UL
-                for l in range(L):
-                    ul = np.uint64(l)
-                    d = work[spline + np.uint64(4) * UL + uw + ul]
-                    c0 = work[spline + np.uint64(8) * UL + uw + ul]
-                    c1 = work[spline + np.uint64(12) * UL + uw + ul]
-                    c2 = work[spline + np.uint64(16) * UL + uw + ul]
-                    c3 = work[spline + np.uint64(20) * UL + uw + ul]
-                    work[np.uint64(W_INPUT) * UL + uw + ul] = ((c0 * d + c1) * d + c2) * d + c3
-                    slope = (3.0 * c0 * d + 2.0 * c1) * d + c2
-                    work[np.uint64(W_INPUT + 4) * UL + uw + ul] = slope * coef[road + UL + ul]
-        else:
-            for l in range(L):
-                speed = systems[l, S_SPEED]
-                s0 = systems[l, S_START] + speed * t
-                for w in range(4):
-                    height, slope = track_height_lane(
-                        systems, l, int(systems[l, S_TRACKS + w]), s0 + systems[l, S_OFFSETS + w]
-                    )
-                    work[np.uint64(W_INPUT + w) * UL + np.uint64(l)] = height
-                    work[np.uint64(W_INPUT + 4 + w) * UL + np.uint64(l)] = slope * speed
-        for m in range(2 * N_DAMPER * L):
-            work[np.uint64(W_MOTION * L + m)] = 0.0
-        for j in range(N_DOF):
-            uj = np.uint64(j)
-            for k in range(N_DAMPER):
-                jd = np.uint64(C_JD + k * N_DOF + j) * UL
-                d_row = np.uint64(W_MOTION + k) * UL
-                v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
-                for l in range(L):
-                    ul = np.uint64(l)
-                    r = coef[jd + ul]
-                    work[d_row + ul] += r * X[uj * UL + ul]
-                    work[v_row + ul] += r * X[(uj + np.uint64(N_DOF)) * UL + ul]
+@njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+def lane_coefficients(lanes, systems, out):
+    """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d, damper and road constants,
+    the flags of the vectorised paths and an empty cache of evaluated current laws, lane
+    innermost, from ``systems`` (L, n) packed as ``pack_system``."""
+    L = len(lanes)
+    for l in range(L):
+        system = systems[l]
+        lin = int(system[S_LIN])
+        for r in range(N_COLUMNS * N_DOF):
+            out[(C_LIN + r) * L + l] = system[lin + r]
+        jd = int(system[S_JD])
+        for r in range(N_DAMPER * N_DOF):
+            out[(C_JD + r) * L + l] = system[jd + r]
+        dampers = int(system[S_DAMPERS])
+        command = int(system[S_COMMAND])
         for k in range(N_DAMPER):
-            laws = np.uint64(C_LAWS + 8 * k) * UL
-            max_row = np.uint64(C_DAMPER + 5 * k + 3) * UL
-            for l in range(L):  # spencer.evaluate_laws where a lane's current changed
+            p = dampers + k * PACK_SIZE
+            row = C_DAMPER + 5 * k
+            out[row * L + l] = system[p + 2]
+            out[(row + 1) * L + l] = system[p + 3]
+            out[(row + 2) * L + l] = system[p + 4]
+            out[(row + 3) * L + l] = system[p + 5]
+            out[(row + 4) * L + l] = system[command + k]
+        out[C_ROAD * L + l] = system[S_START]
+        out[(C_ROAD + 1) * L + l] = system[S_SPEED]
+        out[(C_ROAD + 2) * L + l] = system[S_ROAD_PARAMS]
+        out[(C_ROAD + 3) * L + l] = system[S_ROAD_PARAMS + 1]
+        for w in range(4):
+            out[(C_ROAD + 4 + w) * L + l] = system[S_OFFSETS + w]
+    for r in range(N_DAMPER * (1 + N_LAWS)):
+        for l in range(L):
+            out[(C_LAWS + r) * L + l] = np.nan
+    n2_only = 1.0 if spencer_n2_everywhere(systems) else 0.0
+    splines_only = 1.0 if splines_everywhere(systems) else 0.0
+    for l in range(L):
+        out[C_FLAGS * L + l] = n2_only
+        out[(C_FLAGS + 1) * L + l] = splines_only
+
+
+@njit(**VECTOR_OPTIONS)
+def rhs_lanes(lanes, t, X, DX, systems, coef, work):
+    """dX/dt of every lane into ``DX`` (N_STATE * L); per lane :func:`kernel.rhs`.
+
+    ``systems`` (L, n) are the lanes' packed systems, ``coef`` their lane-innermost copy
+    (``lane_coefficients``; it holds the cache of evaluated current laws, kept apart from
+    ``work`` so that LLVM sees that the damper loop's loads and stores never overlap),
+    ``work`` scratch of W_ROWS * L. Spline roads and Spencer dampers with n = 2 run
+    vectorised when every lane has them (the flags in ``coef``), anything else lane by
+    lane. Afterwards work rows 0-11 hold the road input and minus the damper forces, rows
+    12-19 the damper extensions and rates.
+    """
+    L = len(lanes)
+    UL = np.uint64(L)
+    # Helpers that take arrays are written out here: numba brackets every inlined call
+    # with reference-count updates of its array arguments (atomic, ~40 % of the time).
+    # kernel.road_inputs per lane into work rows 0-7
+    if coef[np.uint64(C_FLAGS + 1) * UL] == 1.0:
+        # track_height's spline in three passes: knot interval (vector), coefficients
+        # (gathered lane by lane), polynomial (vector)
+        road = np.uint64(C_ROAD) * UL
+        spline = np.uint64(W_SPLINE) * UL
+        for w in range(4):
+            uw = np.uint64(w) * UL
+            for l in range(L):
                 ul = np.uint64(l)
-                u_eff = min(max(X[np.uint64(U0 + k) * UL + ul], 0.0), coef[max_row + ul])
-                if coef[laws + ul] != u_eff:
-                    p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
-                    packed = systems[l, p : p + PACK_SIZE]
-                    coef[laws + ul] = u_eff
-                    for r in range(N_LAWS):
-                        coef[laws + np.uint64(1 + r) * UL + ul] = law_value(packed, r, u_eff)
-            const = np.uint64(C_DAMPER + 5 * k) * UL
+                s0 = coef[road + ul] + coef[road + UL + ul] * t
+                s = s0 + coef[road + np.uint64(4) * UL + uw + ul]
+                work[spline + uw + ul] = s
+                p0 = coef[road + np.uint64(2) * UL + ul]
+                p1 = coef[road + np.uint64(3) * UL + ul]
+                work[spline + np.uint64(4) * UL + uw + ul] = math.floor((s - p0) / p1)
+        for w in range(4):
+            uw = np.uint64(w) * UL
+            for l in range(L):
+                ul = np.uint64(l)
+                n_seg = int(systems[l, S_N_SEGMENTS])
+                i = int(work[spline + np.uint64(4) * UL + uw + ul])
+                if i < 0:
+                    i = 0
+                elif i > n_seg - 1:
+                    i = n_seg - 1
+                p0 = coef[road + np.uint64(2) * UL + ul]
+                p1 = coef[road + np.uint64(3) * UL + ul]
+                work[spline + np.uint64(4) * UL + uw + ul] = work[spline + uw + ul] - (p0 + i * p1)
+                track = int(systems[l, S_TRACKS + w])
+                o = np.uint64(systems[l, S_TABLE]) + np.uint64((track * n_seg + i) * 4)
+                for power in range(4):
+                    work[spline + np.uint64(8 + 4 * power) * UL + uw + ul] = systems[
+                        l, o + np.uint64(power)
+                    ]
+        for w in range(4):
+            uw = np.uint64(w) * UL
+            for l in range(L):
+                ul = np.uint64(l)
+                d = work[spline + np.uint64(4) * UL + uw + ul]
+                c0 = work[spline + np.uint64(8) * UL + uw + ul]
+                c1 = work[spline + np.uint64(12) * UL + uw + ul]
+                c2 = work[spline + np.uint64(16) * UL + uw + ul]
+                c3 = work[spline + np.uint64(20) * UL + uw + ul]
+                work[np.uint64(W_INPUT) * UL + uw + ul] = ((c0 * d + c1) * d + c2) * d + c3
+                slope = (3.0 * c0 * d + 2.0 * c1) * d + c2
+                work[np.uint64(W_INPUT + 4) * UL + uw + ul] = slope * coef[road + UL + ul]
+    else:
+        for l in range(L):
+            speed = systems[l, S_SPEED]
+            s0 = systems[l, S_START] + speed * t
+            for w in range(4):
+                height, slope = track_height_lane(
+                    systems, l, int(systems[l, S_TRACKS + w]), s0 + systems[l, S_OFFSETS + w]
+                )
+                work[np.uint64(W_INPUT + w) * UL + np.uint64(l)] = height
+                work[np.uint64(W_INPUT + 4 + w) * UL + np.uint64(l)] = slope * speed
+    for m in range(2 * N_DAMPER * L):
+        work[np.uint64(W_MOTION * L + m)] = 0.0
+    for j in range(N_DOF):
+        uj = np.uint64(j)
+        for k in range(N_DAMPER):
+            jd = np.uint64(C_JD + k * N_DOF + j) * UL
             d_row = np.uint64(W_MOTION + k) * UL
             v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
-            f_row = np.uint64(W_INPUT + 8 + k) * UL
-            y_row = np.uint64(Y0 + k) * UL
-            z_row = np.uint64(Z0 + k) * UL
-            u_row = np.uint64(U0 + k) * UL
-            if coef[np.uint64(C_FLAGS) * UL] == 1.0:
-                for l in range(L):
-                    ul = np.uint64(l)
-                    alpha = coef[laws + UL + ul]
-                    c0 = coef[laws + np.uint64(2) * UL + ul]
-                    c1 = coef[laws + np.uint64(3) * UL + ul]
-                    k0 = coef[laws + np.uint64(4) * UL + ul]
-                    gamma = coef[laws + np.uint64(5) * UL + ul]
-                    beta = coef[laws + np.uint64(6) * UL + ul]
-                    a = coef[laws + np.uint64(7) * UL + ul]
-                    x = work[d_row + ul]
-                    x_dot = work[v_row + ul]
-                    z = X[z_row + ul]
-                    # spencer_core for n = 2, operation for operation
-                    y_dot = (alpha * z + c0 * x_dot + k0 * (x - X[y_row + ul])) / (c0 + c1)
-                    v = x_dot - y_dot
-                    az = abs(z)
-                    z_dot = -gamma * abs(v) * z * az - beta * v * (az * az) + a * v
-                    k1 = coef[const + ul]
-                    x0 = coef[const + UL + ul]
-                    work[f_row + ul] = -(c1 * y_dot + k1 * (x - x0))
-                    DX[y_row + ul] = y_dot
-                    DX[z_row + ul] = z_dot
-            else:
-                for l in range(L):
-                    ul = np.uint64(l)
-                    p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
-                    f, y_dot, z_dot = spencer_core(
-                        systems[l, p],
-                        systems[l, p + 1],
-                        systems[l, p + 2],
-                        systems[l, p + 3],
-                        coef[laws + UL + ul],
-                        coef[laws + np.uint64(2) * UL + ul],
-                        coef[laws + np.uint64(3) * UL + ul],
-                        coef[laws + np.uint64(4) * UL + ul],
-                        coef[laws + np.uint64(5) * UL + ul],
-                        coef[laws + np.uint64(6) * UL + ul],
-                        coef[laws + np.uint64(7) * UL + ul],
-                        work[d_row + ul],
-                        work[v_row + ul],
-                        X[y_row + ul],
-                        X[z_row + ul],
-                    )
-                    work[f_row + ul] = -f
-                    DX[y_row + ul] = y_dot
-                    DX[z_row + ul] = z_dot
             for l in range(L):
                 ul = np.uint64(l)
-                eta = coef[const + np.uint64(2) * UL + ul]
-                u = X[u_row + ul]
-                command = coef[const + np.uint64(4) * UL + ul]
-                DX[u_row + ul] = -eta * (u - command) if eta > 0.0 else 0.0
-        # accelerations: the sums of kernel.rhs in the same order, ten rows of L lanes at once
-        acc = np.uint64(N_DOF) * UL
-        for m in range(N_DOF * L):
-            DX[acc + np.uint64(m)] = 0.0
-        for j in range(2 * N_DOF):
-            x_row = np.uint64(j) * UL
-            column = np.uint64(C_LIN + j * N_DOF) * UL
-            for i in range(N_DOF):
-                ui = np.uint64(i) * UL
+                r = coef[jd + ul]
+                work[d_row + ul] += r * X[uj * UL + ul]
+                work[v_row + ul] += r * X[(uj + np.uint64(N_DOF)) * UL + ul]
+    for k in range(N_DAMPER):
+        laws = np.uint64(C_LAWS + 8 * k) * UL
+        max_row = np.uint64(C_DAMPER + 5 * k + 3) * UL
+        for l in range(L):  # spencer.evaluate_laws where a lane's current changed
+            ul = np.uint64(l)
+            u_eff = min(max(X[np.uint64(U0 + k) * UL + ul], 0.0), coef[max_row + ul])
+            if coef[laws + ul] != u_eff:
+                p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
+                packed = systems[l, p : p + PACK_SIZE]
+                coef[laws + ul] = u_eff
+                for r in range(N_LAWS):
+                    coef[laws + np.uint64(1 + r) * UL + ul] = law_value(packed, r, u_eff)
+        const = np.uint64(C_DAMPER + 5 * k) * UL
+        d_row = np.uint64(W_MOTION + k) * UL
+        v_row = np.uint64(W_MOTION + N_DAMPER + k) * UL
+        f_row = np.uint64(W_INPUT + 8 + k) * UL
+        y_row = np.uint64(Y0 + k) * UL
+        z_row = np.uint64(Z0 + k) * UL
+        u_row = np.uint64(U0 + k) * UL
+        if coef[np.uint64(C_FLAGS) * UL] == 1.0:
+            for l in range(L):
+                ul = np.uint64(l)
+                alpha = coef[laws + UL + ul]
+                c0 = coef[laws + np.uint64(2) * UL + ul]
+                c1 = coef[laws + np.uint64(3) * UL + ul]
+                k0 = coef[laws + np.uint64(4) * UL + ul]
+                gamma = coef[laws + np.uint64(5) * UL + ul]
+                beta = coef[laws + np.uint64(6) * UL + ul]
+                a = coef[laws + np.uint64(7) * UL + ul]
+                x = work[d_row + ul]
+                x_dot = work[v_row + ul]
+                z = X[z_row + ul]
+                # spencer_core for n = 2, operation for operation
+                y_dot = (alpha * z + c0 * x_dot + k0 * (x - X[y_row + ul])) / (c0 + c1)
+                v = x_dot - y_dot
+                az = abs(z)
+                z_dot = -gamma * abs(v) * z * az - beta * v * (az * az) + a * v
+                k1 = coef[const + ul]
+                x0 = coef[const + UL + ul]
+                work[f_row + ul] = -(c1 * y_dot + k1 * (x - x0))
+                DX[y_row + ul] = y_dot
+                DX[z_row + ul] = z_dot
+        else:
+            for l in range(L):
+                ul = np.uint64(l)
+                p = int(systems[l, S_DAMPERS]) + k * PACK_SIZE
+                f, y_dot, z_dot = spencer_core(
+                    systems[l, p],
+                    systems[l, p + 1],
+                    systems[l, p + 2],
+                    systems[l, p + 3],
+                    coef[laws + UL + ul],
+                    coef[laws + np.uint64(2) * UL + ul],
+                    coef[laws + np.uint64(3) * UL + ul],
+                    coef[laws + np.uint64(4) * UL + ul],
+                    coef[laws + np.uint64(5) * UL + ul],
+                    coef[laws + np.uint64(6) * UL + ul],
+                    coef[laws + np.uint64(7) * UL + ul],
+                    work[d_row + ul],
+                    work[v_row + ul],
+                    X[y_row + ul],
+                    X[z_row + ul],
+                )
+                work[f_row + ul] = -f
+                DX[y_row + ul] = y_dot
+                DX[z_row + ul] = z_dot
+        for l in range(L):
+            ul = np.uint64(l)
+            eta = coef[const + np.uint64(2) * UL + ul]
+            u = X[u_row + ul]
+            command = coef[const + np.uint64(4) * UL + ul]
+            DX[u_row + ul] = -eta * (u - command) if eta > 0.0 else 0.0
+    # accelerations: the sums of kernel.rhs in the same order, ten rows of L lanes at once
+    acc = np.uint64(N_DOF) * UL
+    for m in range(N_DOF * L):
+        DX[acc + np.uint64(m)] = 0.0
+    for j in range(2 * N_DOF):
+        x_row = np.uint64(j) * UL
+        column = np.uint64(C_LIN + j * N_DOF) * UL
+        for i in range(N_DOF):
+            ui = np.uint64(i) * UL
+            for l in range(L):
+                ul = np.uint64(l)
+                DX[acc + ui + ul] += coef[column + ui + ul] * X[x_row + ul]
+    for j in range(N_COLUMNS - 2 * N_DOF):
+        in_row = np.uint64(W_INPUT + j) * UL
+        column = np.uint64(C_LIN + (2 * N_DOF + j) * N_DOF) * UL
+        for i in range(N_DOF):
+            ui = np.uint64(i) * UL
+            for l in range(L):
+                ul = np.uint64(l)
+                DX[acc + ui + ul] += coef[column + ui + ul] * work[in_row + ul]
+    for m in range(N_DOF * L):
+        DX[np.uint64(m)] = X[acc + np.uint64(m)]
+
+
+@njit(**VECTOR_OPTIONS)
+def lane_sums(lanes, values, out):
+    """Per lane, the sum over rows of ``values`` (rows of L)."""
+    L = len(lanes)
+    for l in range(L):
+        out[l] = 0.0
+    for i in range(values.shape[0] // L):
+        for l in range(L):
+            out[l] += values[i * L + l]
+
+
+@njit(**VECTOR_OPTIONS)
+def lane_max_abs(lanes, values, rows, out):
+    """Per lane, the largest magnitude in the first ``rows`` rows of ``values``."""
+    L = len(lanes)
+    for l in range(L):
+        out[l] = 0.0
+    for i in range(rows):
+        for l in range(L):
+            out[l] = max(out[l], abs(values[i * L + l]))
+
+
+@njit(**VECTOR_OPTIONS)
+def accumulate_sample(lanes, X, DX, work, item_rows, n_items, metrics, active):
+    """One output sample into each active lane's metrics, as
+    :func:`kernel.accumulate_metrics` (``X``, ``DX``, ``work`` after :func:`rhs_lanes`)."""
+    L = len(lanes)
+    for l in range(L):
+        if not active[l]:
+            continue
+        m = metrics[l]
+        for c in range(3):
+            value = X[(N_DOF - 3 + c) * L + l]
+            m[2 * c] = max(m[2 * c], abs(value))
+            m[2 * c + 1] += value * value
+        for k in range(N_DAMPER):
+            m[6] = max(m[6], abs(work[(W_MOTION + k) * L + l]))
+            m[7] = max(m[7], abs(work[(W_INPUT + 8 + k) * L + l]))
+        for i in range(n_items[l]):
+            a = 0.0
+            for j in range(N_DOF):
+                a += item_rows[l, i, j] * DX[(N_DOF + j) * L + l]
+            o = N_METRICS_FIXED + 2 * i
+            m[o] = max(m[o], abs(a))
+            m[o + 1] += a * a
+
+
+@njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+def integrate_lanes_metrics(
+    lanes,
+    systems,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    divergence_limit,
+    max_steps,
+    item_rows,
+    n_items,
+    metrics,
+    stats,
+    filled,
+):
+    """Integrate L lanes in lockstep from t = 0 to ``t_end`` [s], keeping metrics only.
+
+    Per lane: ``systems[l]``, ``x0[l]`` (N_STATE), ``breakpoints[l]`` (padded with inf),
+    ``item_rows[l]``, ``n_items[l]``; ``metrics[l]`` as :func:`kernel.accumulate_metrics`
+    (updated in place), ``stats[l]`` as :func:`dopri5._integrate`'s, ``filled[l]`` the
+    samples that reached the metrics. One step ``<= h_max`` (the smallest of the lanes')
+    for all lanes still running; ``atol`` (N_STATE) and ``rtol`` as in ``dopri5``.
+    """
+    L = len(lanes)
+    n = N_STATE
+    nl = n * L
+    n_out = t_out.shape[0]
+    coef = np.empty(C_ROWS * L)
+    lane_coefficients(lanes, systems, coef)
+    work = np.full(W_ROWS * L, np.nan)
+    k1 = np.empty(nl)
+    k2 = np.empty(nl)
+    k3 = np.empty(nl)
+    k4 = np.empty(nl)
+    k5 = np.empty(nl)
+    k6 = np.empty(nl)
+    k7 = np.empty(nl)
+    xs = np.empty(nl)
+    x = np.empty(nl)
+    x_new = np.empty(nl)
+    sample = np.empty(nl)
+    sample_dx = np.empty(nl)
+    dq = np.empty((4, nl))
+    scale = np.empty(nl)
+    squares = np.empty(nl)
+    lane_err = np.empty(L)
+    largest = np.empty(L)
+    for i in range(n):
+        for l in range(L):
+            x[i * L + l] = x0[l, i]
+            scale[i * L + l] = atol[i]
+    active = np.ones(L, dtype=np.bool_)
+    i_bp = np.zeros(L, dtype=np.int64)
+    for l in range(L):
+        stats[l, :] = 0.0
+        stats[l, 4] = np.inf
+        stats[l, 7] = -1.0
+        filled[l] = 0
+        while i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= 0.0:
+            i_bp[l] += 1
+    h_cap = h_max[0]
+    for l in range(L):
+        h_cap = min(h_cap, h_max[l])
+    t = 0.0
+    i_out = 0
+    while i_out < n_out and t_out[i_out] <= 0.0:
+        rhs_lanes(lanes, t_out[i_out], x, sample_dx, systems, coef, work)
+        accumulate_sample(lanes, x, sample_dx, work, item_rows, n_items, metrics, active)
+        i_out += 1
+    for l in range(L):
+        filled[l] = i_out
+    rhs_lanes(lanes, t, x, k1, systems, coef, work)
+    n_rhs = 1
+    h = min(h_first, h_cap)
+    err_old = 1e-4
+    steps = 0
+    rejected = 0
+    h_min_allowed = 1e-14 * max(1.0, t_end)
+    n_active = L
+    while t < t_end and n_active > 0:
+        t_stop = t_end
+        for l in range(L):
+            if active[l] and i_bp[l] < breakpoints.shape[1]:
+                t_stop = min(t_stop, breakpoints[l, i_bp[l]])
+        if steps >= max_steps:
+            for l in range(L):
+                if active[l]:
+                    stats[l, 0] = TOO_MANY_STEPS
+            break
+        last = False
+        if t + h >= t_stop - 1e-12 * max(1.0, abs(t_stop)):
+            h = t_stop - t
+            last = True
+        _stage2(x, h, k1, xs)
+        rhs_lanes(lanes, t + C2 * h, xs, k2, systems, coef, work)
+        _stage3(x, h, k1, k2, xs)
+        rhs_lanes(lanes, t + C3 * h, xs, k3, systems, coef, work)
+        _stage4(x, h, k1, k2, k3, xs)
+        rhs_lanes(lanes, t + C4 * h, xs, k4, systems, coef, work)
+        _stage5(x, h, k1, k2, k3, k4, xs)
+        rhs_lanes(lanes, t + C5 * h, xs, k5, systems, coef, work)
+        _stage6(x, h, k1, k2, k3, k4, k5, xs)
+        rhs_lanes(lanes, t + h, xs, k6, systems, coef, work)
+        _stage7(x, h, k1, k3, k4, k5, k6, x_new)
+        rhs_lanes(lanes, t + h, x_new, k7, systems, coef, work)
+        n_rhs += 6
+        # scaled error per lane (dopri5._scaled_error), the step's error their maximum
+        _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, scale, rtol, squares)
+        lane_sums(lanes, squares, lane_err)
+        err = 0.0
+        for l in range(L):
+            lane_err[l] = math.sqrt(lane_err[l] / n)
+            if active[l] and (lane_err[l] > err or lane_err[l] != lane_err[l]):  # NaN wins
+                err = lane_err[l]
+        finite = err < np.inf
+        if not err <= 1.0:
+            rejected += 1
+            h = h * (max(FAC_MIN, SAFETY * err**-0.2) if finite else FAC_MIN)
+            if h < h_min_allowed:
+                # the lanes that cannot take a step stop here; the others start afresh
                 for l in range(L):
-                    ul = np.uint64(l)
-                    DX[acc + ui + ul] += coef[column + ui + ul] * X[x_row + ul]
-        for j in range(N_COLUMNS - 2 * N_DOF):
-            in_row = np.uint64(W_INPUT + j) * UL
-            column = np.uint64(C_LIN + (2 * N_DOF + j) * N_DOF) * UL
-            for i in range(N_DOF):
-                ui = np.uint64(i) * UL
-                for l in range(L):
-                    ul = np.uint64(l)
-                    DX[acc + ui + ul] += coef[column + ui + ul] * work[in_row + ul]
-        for m in range(N_DOF * L):
-            DX[np.uint64(m)] = X[acc + np.uint64(m)]
-
-    @njit(**VECTOR_OPTIONS)
-    def lane_sums(values, out):
-        """Per lane, the sum over rows of ``values`` (rows of L)."""
-        for l in range(L):
-            out[l] = 0.0
-        for i in range(values.shape[0] // L):
-            for l in range(L):
-                out[l] += values[i * L + l]
-
-    @njit(**VECTOR_OPTIONS)
-    def lane_max_abs(values, rows, out):
-        """Per lane, the largest magnitude in the first ``rows`` rows of ``values``."""
-        for l in range(L):
-            out[l] = 0.0
-        for i in range(rows):
-            for l in range(L):
-                out[l] = max(out[l], abs(values[i * L + l]))
-
-    @njit(**VECTOR_OPTIONS)
-    def accumulate_sample(X, DX, work, item_rows, n_items, metrics, active):
-        """One output sample into each active lane's metrics, as
-        :func:`kernel.accumulate_metrics` (``X``, ``DX``, ``work`` after :func:`rhs_lanes`)."""
-        for l in range(L):
-            if not active[l]:
-                continue
-            m = metrics[l]
-            for c in range(3):
-                value = X[(N_DOF - 3 + c) * L + l]
-                m[2 * c] = max(m[2 * c], abs(value))
-                m[2 * c + 1] += value * value
-            for k in range(N_DAMPER):
-                m[6] = max(m[6], abs(work[(W_MOTION + k) * L + l]))
-                m[7] = max(m[7], abs(work[(W_INPUT + 8 + k) * L + l]))
-            for i in range(n_items[l]):
-                a = 0.0
-                for j in range(N_DOF):
-                    a += item_rows[l, i, j] * DX[(N_DOF + j) * L + l]
-                o = N_METRICS_FIXED + 2 * i
-                m[o] = max(m[o], abs(a))
-                m[o + 1] += a * a
-
-    @jit
-    def integrate_lanes_metrics(
-        systems,
-        x0,
-        t_out,
-        t_end,
-        rtol,
-        atol,
-        h_max,
-        h_first,
-        breakpoints,
-        divergence_limit,
-        max_steps,
-        item_rows,
-        n_items,
-        metrics,
-        stats,
-        filled,
-    ):
-        """Integrate L lanes in lockstep from t = 0 to ``t_end`` [s], keeping metrics only.
-
-        Per lane: ``systems[l]``, ``x0[l]`` (N_STATE), ``breakpoints[l]`` (padded with inf),
-        ``item_rows[l]``, ``n_items[l]``; ``metrics[l]`` as :func:`kernel.accumulate_metrics`
-        (updated in place), ``stats[l]`` as :func:`dopri5._integrate`'s, ``filled[l]`` the
-        samples that reached the metrics. One step ``<= h_max`` (the smallest of the lanes')
-        for all lanes still running; ``atol`` (N_STATE) and ``rtol`` as in ``dopri5``.
-        """
-        n = N_STATE
-        nl = n * L
-        n_out = t_out.shape[0]
-        coef = np.empty(C_ROWS * L)
-        lane_coefficients(systems, coef)
-        work = np.full(W_ROWS * L, np.nan)
-        k1 = np.empty(nl)
-        k2 = np.empty(nl)
-        k3 = np.empty(nl)
-        k4 = np.empty(nl)
-        k5 = np.empty(nl)
-        k6 = np.empty(nl)
-        k7 = np.empty(nl)
-        xs = np.empty(nl)
-        x = np.empty(nl)
-        x_new = np.empty(nl)
-        sample = np.empty(nl)
-        sample_dx = np.empty(nl)
-        dq = np.empty((4, nl))
-        scale = np.empty(nl)
-        squares = np.empty(nl)
-        lane_err = np.empty(L)
-        largest = np.empty(L)
-        for i in range(n):
-            for l in range(L):
-                x[i * L + l] = x0[l, i]
-                scale[i * L + l] = atol[i]
-        active = np.ones(L, dtype=np.bool_)
-        i_bp = np.zeros(L, dtype=np.int64)
-        for l in range(L):
-            stats[l, :] = 0.0
-            stats[l, 4] = np.inf
-            stats[l, 7] = -1.0
-            filled[l] = 0
-            while i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= 0.0:
-                i_bp[l] += 1
-        h_cap = h_max[0]
-        for l in range(L):
-            h_cap = min(h_cap, h_max[l])
-        t = 0.0
-        i_out = 0
-        while i_out < n_out and t_out[i_out] <= 0.0:
-            rhs_lanes(t_out[i_out], x, sample_dx, systems, coef, work)
-            accumulate_sample(x, sample_dx, work, item_rows, n_items, metrics, active)
+                    if active[l] and not lane_err[l] <= 1.0:
+                        lane_finite = lane_err[l] < np.inf
+                        stats[l, 0] = STEP_UNDERFLOW if lane_finite else NON_FINITE
+                        stats[l, 6] = t
+                        stats[l, 7] = -1.0
+                        active[l] = False
+                        n_active -= 1
+                h = min(h_first, h_cap)
+            continue
+        t_new = t_stop if last else t + h
+        if i_out < n_out and t_out[i_out] <= t_new:
+            _dense_coefficients(k1, k3, k4, k5, k6, k7, dq)
+        while i_out < n_out and t_out[i_out] <= t_new:
+            _dense_sample(x, h, (t_out[i_out] - t) / h, dq, sample)
+            rhs_lanes(lanes, t_out[i_out], sample, sample_dx, systems, coef, work)
+            accumulate_sample(lanes, sample, sample_dx, work, item_rows, n_items, metrics, active)
             i_out += 1
+        steps += 1
+        t = t_new
+        lane_max_abs(lanes, x_new, U0, largest)  # currents are bounded by their commands
         for l in range(L):
-            filled[l] = i_out
-        rhs_lanes(t, x, k1, systems, coef, work)
-        n_rhs = 1
-        h = min(h_first, h_cap)
-        err_old = 1e-4
-        steps = 0
-        rejected = 0
-        h_min_allowed = 1e-14 * max(1.0, t_end)
-        n_active = L
-        while t < t_end and n_active > 0:
-            t_stop = t_end
-            for l in range(L):
-                if active[l] and i_bp[l] < breakpoints.shape[1]:
-                    t_stop = min(t_stop, breakpoints[l, i_bp[l]])
-            if steps >= max_steps:
-                for l in range(L):
-                    if active[l]:
-                        stats[l, 0] = TOO_MANY_STEPS
-                break
-            last = False
-            if t + h >= t_stop - 1e-12 * max(1.0, abs(t_stop)):
-                h = t_stop - t
-                last = True
-            _stage2(x, h, k1, xs)
-            rhs_lanes(t + C2 * h, xs, k2, systems, coef, work)
-            _stage3(x, h, k1, k2, xs)
-            rhs_lanes(t + C3 * h, xs, k3, systems, coef, work)
-            _stage4(x, h, k1, k2, k3, xs)
-            rhs_lanes(t + C4 * h, xs, k4, systems, coef, work)
-            _stage5(x, h, k1, k2, k3, k4, xs)
-            rhs_lanes(t + C5 * h, xs, k5, systems, coef, work)
-            _stage6(x, h, k1, k2, k3, k4, k5, xs)
-            rhs_lanes(t + h, xs, k6, systems, coef, work)
-            _stage7(x, h, k1, k3, k4, k5, k6, x_new)
-            rhs_lanes(t + h, x_new, k7, systems, coef, work)
-            n_rhs += 6
-            # scaled error per lane (dopri5._scaled_error), the step's error their maximum
-            _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, scale, rtol, squares)
-            lane_sums(squares, lane_err)
-            err = 0.0
-            for l in range(L):
-                lane_err[l] = math.sqrt(lane_err[l] / n)
-                if active[l] and (lane_err[l] > err or lane_err[l] != lane_err[l]):  # NaN wins
-                    err = lane_err[l]
-            finite = err < np.inf
-            if not err <= 1.0:
-                rejected += 1
-                h = h * (max(FAC_MIN, SAFETY * err**-0.2) if finite else FAC_MIN)
-                if h < h_min_allowed:
-                    # the lanes that cannot take a step stop here; the others start afresh
-                    for l in range(L):
-                        if active[l] and not lane_err[l] <= 1.0:
-                            lane_finite = lane_err[l] < np.inf
-                            stats[l, 0] = STEP_UNDERFLOW if lane_finite else NON_FINITE
-                            stats[l, 6] = t
-                            stats[l, 7] = -1.0
-                            active[l] = False
-                            n_active -= 1
-                    h = min(h_first, h_cap)
+            if not active[l]:  # a frozen lane keeps its last state
+                for i in range(n):
+                    x_new[i * L + l] = x[i * L + l]
                 continue
-            t_new = t_stop if last else t + h
-            if i_out < n_out and t_out[i_out] <= t_new:
-                _dense_coefficients(k1, k3, k4, k5, k6, k7, dq)
-            while i_out < n_out and t_out[i_out] <= t_new:
-                _dense_sample(x, h, (t_out[i_out] - t) / h, dq, sample)
-                rhs_lanes(t_out[i_out], sample, sample_dx, systems, coef, work)
-                accumulate_sample(sample, sample_dx, work, item_rows, n_items, metrics, active)
-                i_out += 1
-            steps += 1
-            t = t_new
-            lane_max_abs(x_new, U0, largest)  # currents are bounded by their commands
+            stats[l, 1] = steps
+            stats[l, 2] = rejected
+            stats[l, 3] = n_rhs
+            stats[l, 4] = min(stats[l, 4], h)
+            stats[l, 5] = max(stats[l, 5], h)
+            filled[l] = i_out
+            if not largest[l] <= divergence_limit:
+                for i in range(U0):
+                    if abs(x_new[i * L + l]) > divergence_limit:
+                        stats[l, 0] = DIVERGED
+                        stats[l, 6] = t
+                        stats[l, 7] = i
+                        active[l] = False
+                        n_active -= 1
+                        break
+        x, x_new = x_new, x
+        if last and t < t_end:
             for l in range(L):
-                if not active[l]:  # a frozen lane keeps its last state
-                    for i in range(n):
-                        x_new[i * L + l] = x[i * L + l]
-                    continue
-                stats[l, 1] = steps
-                stats[l, 2] = rejected
-                stats[l, 3] = n_rhs
-                stats[l, 4] = min(stats[l, 4], h)
-                stats[l, 5] = max(stats[l, 5], h)
-                filled[l] = i_out
-                if not largest[l] <= divergence_limit:
-                    for i in range(U0):
-                        if abs(x_new[i * L + l]) > divergence_limit:
-                            stats[l, 0] = DIVERGED
-                            stats[l, 6] = t
-                            stats[l, 7] = i
-                            active[l] = False
-                            n_active -= 1
-                            break
-            x, x_new = x_new, x
-            if last and t < t_end:
-                for l in range(L):
-                    if i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= t:
-                        i_bp[l] += 1
-                rhs_lanes(t, x, k1, systems, coef, work)  # a kink: no FSAL across it
-                n_rhs += 1
-            else:
-                k1, k7 = k7, k1
-            fac = err ** (0.2 - BETA * 0.75) / err_old**BETA / SAFETY
-            fac = max(1.0 / FAC_MAX, min(1.0 / FAC_MIN, fac))
-            h_next = h / fac
-            err_old = max(err, 1e-4)
-            if last:
-                h_next = max(h_next, h)
-            h = min(h_next, h_cap)
+                if i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= t:
+                    i_bp[l] += 1
+            rhs_lanes(lanes, t, x, k1, systems, coef, work)  # a kink: no FSAL across it
+            n_rhs += 1
+        else:
+            k1, k7 = k7, k1
+        fac = err ** (0.2 - BETA * 0.75) / err_old**BETA / SAFETY
+        fac = max(1.0 / FAC_MAX, min(1.0 / FAC_MIN, fac))
+        h_next = h / fac
+        err_old = max(err, 1e-4)
+        if last:
+            h_next = max(h_next, h)
+        h = min(h_next, h_cap)
+    for l in range(L):
+        if active[l]:
+            stats[l, 1] = steps
+            stats[l, 2] = rejected
+            stats[l, 3] = n_rhs
+            stats[l, 6] = t
+            filled[l] = i_out
+
+
+@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
+def metrics_chunk(
+    lanes,
+    systems,
+    x0,
+    t_out,
+    t_end,
+    rtol,
+    atol,
+    h_max,
+    h_first,
+    breakpoints,
+    divergence_limit,
+    max_steps,
+    rows,
+    counts,
+    metrics,
+    stats,
+    filled,
+):
+    """As ``batch._metrics_chunk`` (same arrays, no fixed step), L cases per lockstep
+    group, the groups in parallel; the last group is padded with copies of its last case."""
+    L = len(lanes)
+    n_cases = systems.shape[0]
+    n_groups = (n_cases + L - 1) // L
+    for g in prange(n_groups):
+        members = np.empty(L, dtype=np.int64)
         for l in range(L):
-            if active[l]:
-                stats[l, 1] = steps
-                stats[l, 2] = rejected
-                stats[l, 3] = n_rhs
-                stats[l, 6] = t
-                filled[l] = i_out
-
-    @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
-    def metrics_chunk(
-        systems,
-        x0,
-        t_out,
-        t_end,
-        rtol,
-        atol,
-        h_max,
-        h_first,
-        breakpoints,
-        divergence_limit,
-        max_steps,
-        rows,
-        counts,
-        metrics,
-        stats,
-        filled,
-    ):
-        """As ``batch._metrics_chunk`` (same arrays, no fixed step), L cases per lockstep
-        group, the groups in parallel; the last group is padded with copies of its last case."""
-        n_cases = systems.shape[0]
-        n_groups = (n_cases + L - 1) // L
-        for g in prange(n_groups):
-            members = np.empty(L, dtype=np.int64)
-            for l in range(L):
-                members[l] = min(g * L + l, n_cases - 1)
-            group_metrics = np.zeros((L, metrics.shape[1]))
-            group_stats = np.zeros((L, N_STATS))
-            group_filled = np.zeros(L, dtype=np.int64)
-            integrate_lanes_metrics(
-                np.ascontiguousarray(systems[members]),
-                np.ascontiguousarray(x0[members]),
-                t_out,
-                t_end,
-                rtol,
-                atol,
-                h_max[members],
-                h_first,
-                np.ascontiguousarray(breakpoints[members]),
-                divergence_limit,
-                max_steps,
-                np.ascontiguousarray(rows[members]),
-                counts[members],
-                group_metrics,
-                group_stats,
-                group_filled,
-            )
-            for l in range(L):
-                c = g * L + l
-                if c < n_cases:
-                    metrics[c] = group_metrics[l]
-                    stats[c] = group_stats[l]
-                    filled[c] = group_filled[l]
-
-    return SimpleNamespace(
-        lanes=L,
-        lane_coefficients=lane_coefficients,
-        rhs_lanes=rhs_lanes,
-        integrate_lanes_metrics=integrate_lanes_metrics,
-        metrics_chunk=metrics_chunk,
-    )
+            members[l] = min(g * L + l, n_cases - 1)
+        group_metrics = np.zeros((L, metrics.shape[1]))
+        group_stats = np.zeros((L, N_STATS))
+        group_filled = np.zeros(L, dtype=np.int64)
+        integrate_lanes_metrics(
+            lanes,
+            np.ascontiguousarray(systems[members]),
+            np.ascontiguousarray(x0[members]),
+            t_out,
+            t_end,
+            rtol,
+            atol,
+            h_max[members],
+            h_first,
+            np.ascontiguousarray(breakpoints[members]),
+            divergence_limit,
+            max_steps,
+            np.ascontiguousarray(rows[members]),
+            counts[members],
+            group_metrics,
+            group_stats,
+            group_filled,
+        )
+        for l in range(L):
+            c = g * L + l
+            if c < n_cases:
+                metrics[c] = group_metrics[l]
+                stats[c] = group_stats[l]
+                filled[c] = group_filled[l]
 
 
 def new_lane_work(lanes: int) -> np.ndarray:
@@ -839,10 +839,10 @@ def from_lanes(flat: np.ndarray, lanes: int) -> np.ndarray:
 def metrics_lanes(lanes: int) -> Callable[..., None]:
     """``batch._metrics_chunk`` in lockstep groups of ``lanes``: call with the same arguments
     (without ``fixed_step``)."""
-    kernels = lane_kernels(lanes)
+    tag = lane_tag(lanes)
 
     def run(*args: Any) -> None:
-        call_vectorised(kernels.metrics_chunk, *args)
+        call_vectorised(metrics_chunk, tag, *args)
 
     return run
 
@@ -851,9 +851,12 @@ __all__ = [
     "NoAliasCompiler",
     "call_vectorised",
     "from_lanes",
-    "lane_kernels",
+    "integrate_lanes_metrics",
+    "lane_coefficients",
+    "lane_tag",
     "metrics_lanes",
     "new_lane_work",
+    "rhs_lanes",
     "spencer_n2_everywhere",
     "splines_everywhere",
     "to_lanes",
