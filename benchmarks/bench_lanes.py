@@ -2,7 +2,7 @@
 
 ``n`` ten-second ISO-road scenarios (seeds 0..n-1, k = 7, 12 m/s, 1 A), metrics only, packed
 once in Python (timed separately), then integrated in this process by the scalar
-``batch._metrics_chunk`` and by lockstep groups of L = 4 and 8 lanes, on 1 and 2 threads
+``batch._metrics_chunk`` and by lockstep groups of L = 2, 4 and 8 lanes, on 1 and 2 threads
 (pinned to cores 0 and 0-1). Each configuration runs ``repeat`` times and the best wall time
 counts (other jobs may share the cores; the load average is printed). Printed: scenarios/s,
 CPU ms per scenario, steps per scenario (a lockstep group takes the steps its hardest case
@@ -33,7 +33,7 @@ from cargoride.solver.kernel import N_METRICS_FIXED
 from cargoride.solver.lanes import metrics_lanes
 from cargoride.solver.system import default_atol
 
-LANES = (4, 8)
+LANES = (2, 4, 8)
 
 
 def main() -> None:
