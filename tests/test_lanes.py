@@ -35,11 +35,15 @@ def configuration():
 
 
 def pack(configuration, roads, currents, duration=DURATION, solver=None):
+    """Prepared cases and ``batch._stack``'s arrays; ``configuration`` one or one per case."""
     solver = solver or SolverOptions()
     models: dict = {}
+    configurations = (
+        configuration if isinstance(configuration, list) else [configuration] * len(roads)
+    )
     cases = [
-        batch._prepare(configuration, road, current, duration, solver, models)
-        for road, current in zip(roads, currents, strict=True)
+        batch._prepare(c, road, current, duration, solver, models)
+        for c, road, current in zip(configurations, roads, currents, strict=True)
     ]
     n_items = max(len(c.model.items) for c in cases)
     return cases, batch._stack(cases, n_items)
@@ -67,10 +71,12 @@ def scalar_run(packed, duration=DURATION, solver=None):
 
 
 def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):
+    """Different roads, currents and models (pallet layouts) in the lanes of one call."""
     roads = [ISO8608Road(seed=1), BumpRoad(distance=0.2), HarmonicRoad(), ISO8608Road(seed=2)]
     currents = [0.0, 0.7, (0.2, 0.4, 1.5, 2.0), 2.0]
+    layout = paper_configuration("C", "layout")
     n_lanes = len(roads)
-    cases, (systems, *_) = pack(configuration, roads, currents)
+    cases, (systems, *_) = pack([configuration, layout, layout, configuration], roads, currents)
     tag = lanes.lane_tag(n_lanes)
     coef = np.empty(lanes.C_ROWS * n_lanes)
     lanes.call_vectorised(lanes.lane_coefficients, tag, systems, coef)
@@ -119,13 +125,16 @@ def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
 @pytest.mark.parametrize("n_lanes", [4, 8])
 def test_lockstep_metrics_agree_with_scalar(configuration, n_lanes):
     roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(9)] + [BumpRoad()]
-    _, packed = pack(configuration, roads, [1.0] * len(roads))
+    layout = paper_configuration("C", "layout")
+    configurations = [configuration, configuration, layout] * 3 + [configuration]
+    _, packed = pack(configurations, roads, [1.0] * len(roads))
     expected, scalar_stats, scalar_filled = scalar_run(packed)
     got, stats, filled = run(lanes.metrics_lanes(n_lanes), packed)
     assert np.all(stats[:, 0] == SUCCESS)
     np.testing.assert_array_equal(filled, scalar_filled)
     np.testing.assert_allclose(got, expected, rtol=1e-3)
-    assert np.max(np.abs(got - expected) / np.abs(expected)) < 3e-4
+    scale = np.where(expected != 0.0, np.abs(expected), 1.0)  # unused item slots hold 0
+    assert np.max(np.abs(got - expected) / scale) < 3e-4
     # a group takes at least the steps of its hardest member
     assert np.all(stats[:, 1] >= scalar_stats[:, 1])
 
