@@ -9,10 +9,11 @@ right-hand side and of the Runge-Kutta stages works on L cases at once.
 How the lane loops become vector instructions: numba leaves LLVM's SLP vectoriser off
 (``numba.config.SLP_VECTORIZE``), and without it LLVM unrolls a loop of a constant L lanes into
 scalar code. :func:`call_vectorised` therefore compiles the kernels with the SLP vectoriser on
-(the switch is read when a function is compiled, so nothing else in the process changes), and
-every kernel is compiled with ``noalias`` array arguments (:class:`NoAliasCompiler`) so that
-LLVM may reorder the loads and stores of different arrays. Indices are unsigned (no
-negative-index wraparound, see :func:`cargoride.solver.kernel.rhs`).
+(the switch is read while a function compiles; whatever else compiles meanwhile is vectorised
+too, which, without fast-math flags, changes no result). Every kernel is compiled with
+``noalias`` array arguments (:class:`NoAliasCompiler`) so that LLVM may reorder the loads and
+stores of different arrays, and the hot ones without reference counting (``_nrt=False``).
+Indices are unsigned (no negative-index wraparound, see :func:`cargoride.solver.kernel.rhs`).
 
 Per lane the right-hand side is that of :func:`cargoride.solver.kernel.rhs`, in the same order
 of operations. The integrator is :func:`cargoride.solver.dopri5._integrate` (coefficients,
