@@ -218,14 +218,16 @@ def track_height_lane(systems, lane, track, s):
 
 
 # The vector arithmetic of a step, each in a function of its own: its array arguments are then
-# known to be distinct (noalias), and it needs no reference counting (_nrt=False).
+# known to be distinct (noalias), and it needs no reference counting (_nrt=False). Products and
+# sums contract to fused multiply-adds (the same formulas as dopri5 with fewer roundings; about
+# 4 % of the time of a case).
 VECTOR_OPTIONS: dict[str, Any] = {
     "cache": True,
     "error_model": "numpy",
     "pipeline_class": NoAliasCompiler,
     "_nrt": False,
 }
-_vector = njit(**VECTOR_OPTIONS)
+_vector = njit(**VECTOR_OPTIONS, fastmath={"contract"})
 
 
 @_vector
@@ -275,8 +277,11 @@ def _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, atol_lanes, rtol, out):
 
 @_vector
 def _dense_coefficients(k1, k3, k4, k5, k6, k7, dq):
-    """The quartic interpolant's coefficients (``dopri5._integrate``), (4, n)."""
-    for c in range(4):
+    """The quartic interpolant's coefficients (``dopri5._integrate``), (4, n); the first is k1
+    (``DENSE[:, 0]`` is 1, 0, ..., 0)."""
+    for m in range(k1.shape[0]):
+        dq[0, m] = k1[m]
+    for c in range(1, 4):
         for m in range(k1.shape[0]):
             dq[c, m] = (
                 k1[m] * DENSE[0, c]
