@@ -74,7 +74,7 @@ def loosest_tolerance(run, ref: np.ndarray, target: float) -> tuple[float, float
     return None
 
 
-@njit(cache=True)
+@njit  # not cached: a cached copy would keep an old kernel after an edit
 def _rhs_loop(states, times, system, repeat):
     work = new_work()
     dx = np.empty(N_STATE)

@@ -20,11 +20,16 @@ CHANNELS = ("z_p", "theta_p", "phi_p", "z_c", "theta_c", "phi_c")
 
 
 def relative_error(result, reference) -> float:
-    """max |x - x_ref| / max |x_ref| over the body coordinates that move."""
+    """max |x - x_ref| / max |x_ref| over the body coordinates that move.
+
+    A coordinate that a symmetric input leaves at rest (roll on identical tracks, ~1e-20 rad of
+    rounding) does not count: its "relative error" would be rounding noise.
+    """
     errors = []
+    scales = {c: float(np.max(np.abs(reference.data[c].values))) for c in CHANNELS}
     for c in CHANNELS:
-        scale = float(np.max(np.abs(reference.data[c].values)))
-        if scale > 0:
+        scale = scales[c]
+        if scale > 1e-9 * max(scales.values()):
             errors.append(float(np.max(np.abs(result.data[c].values - reference.data[c].values))))
             errors[-1] /= scale
     return max(errors)
@@ -178,3 +183,17 @@ def test_divergence_limit_ignores_the_coil_currents(paper_a):
     """A limit below the commanded current must not count the current as diverged."""
     result = simulate(paper_a, BumpRoad(), 1.5, 2.0, solver=SolverOptions(divergence_limit=1.0))
     assert result.ok
+
+
+def test_fma_rounds_once():
+    """IEEE 754 fusedMultiplyAdd: (1 + 2^-30)(1 - 2^-30) - 1 = -2^-60 exactly; the separate
+    product rounds to 1 and gives 0."""
+    from numba import njit
+
+    from cargoride.solver.fma import fma
+
+    fused = njit(lambda a, b, c: fma(a, b, c))
+    a, b = 1.0 + 2.0**-30, 1.0 - 2.0**-30
+    assert a * b - 1.0 == 0.0
+    assert fused(a, b, -1.0) == -(2.0**-60)
+    assert fused(2.0, 3.0, 1.0) == 7.0

@@ -6,7 +6,12 @@ DOPRI5 (Hairer, Norsett, Wanner, *Solving ODEs I*, §II.4): the scaled error is 
 ``err_i / (atol_i + rtol max(|x_i|, |x_new_i|))``. The integration stops at every breakpoint
 (a kink of the road input) and never takes a step longer than ``h_max``.
 
-The whole loop runs compiled: no Python call per step.
+The whole loop runs compiled: no Python call per step. The stage sums, error estimate and
+dense output are written with explicit fused multiply-adds (:func:`cargoride.solver.fma.fma`,
+one rounding instead of two), which makes the integration about 20 % faster
+(benchmarks/bench_single.py). Explicit, because letting the compiler fuse (``fastmath``
+"contract") fuses differently where the loop is inlined, and the metrics-only and full-history
+runs would then no longer give bit-identical samples.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
+from cargoride.solver.fma import fma
 from cargoride.solver.kernel import N_DOF, N_STATE, U0, accumulate_metrics, new_work, rhs
 
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
@@ -57,6 +63,24 @@ STATUS_MESSAGES = {
 N_STATS = 8
 
 SAFETY, FAC_MIN, FAC_MAX, BETA = 0.9, 0.2, 10.0, 0.04
+# settings vector: end time [s], rtol, maximum step [s], first step [s], fixed step (0 or 1),
+# divergence limit [SI], step budget
+SET_T_END, SET_RTOL, SET_H_MAX, SET_H_FIRST, SET_FIXED, SET_DIVERGENCE, SET_MAX_STEPS = range(7)
+N_SETTINGS = 7
+
+
+def solver_settings(
+    t_end: float,
+    rtol: float,
+    h_max: float,
+    h_first: float = 1e-4,
+    fixed_step: bool = False,
+    divergence_limit: float = 1e3,
+    max_steps: int = 50_000_000,
+) -> np.ndarray:
+    """The integrator's scalar settings as the vector :func:`integrate` takes (``SET_*``)."""
+    values = (t_end, rtol, h_max, h_first, float(fixed_step), divergence_limit, max_steps)
+    return np.array(values, dtype=float)
 
 
 @njit(cache=True, error_model="numpy")
@@ -64,35 +88,25 @@ def integrate(
     system,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
 ):
-    """Integrate from t = 0 to ``t_end``; return (states at ``t_out``, stats, last filled row).
+    """Integrate from t = 0 to the end time; return (states at ``t_out``, stats, last filled
+    row). ``settings`` is :func:`solver_settings`'s vector; ``atol`` the absolute tolerance of each
+    state; ``breakpoints`` the times of the road's kinks [s].
 
-    ``x_out`` rows after the last filled one are NaN if the integration stopped early.
-    ``fixed_step`` takes every step at ``h_max`` without error control (convergence studies).
+    ``x_out`` rows after the last filled one are NaN if the integration stopped early. A fixed
+    step takes every step at the maximum step without error control (convergence studies).
     """
     x_out = np.full((t_out.shape[0], N_STATE), np.nan)
     stats, filled = _integrate(
         system,
         x0,
         t_out,
-        t_end,
-        rtol,
+        settings,
         atol,
-        h_max,
-        h_first,
         breakpoints,
-        fixed_step,
-        divergence_limit,
-        max_steps,
         x_out,
         False,
         np.zeros((0, N_DOF)),
@@ -102,27 +116,22 @@ def integrate(
     return x_out, stats, filled
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def integrate_metrics(
     system,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
     item_rows,
     n_items,
     metrics,
     block,
 ):
     """As :func:`integrate`, but keep no history: the samples pass ``block`` at a time through
-    :func:`cargoride.solver.kernel.accumulate_metrics` into ``metrics``; return (stats, filled).
+    :func:`cargoride.solver.kernel.accumulate_metrics` into ``metrics`` (a row of
+    :func:`~cargoride.solver.kernel.new_metrics`); return (stats, filled).
 
     The steps, and so the samples, are exactly those of :func:`integrate`: memory stays at
     ``block`` samples however long the run.
@@ -132,15 +141,9 @@ def integrate_metrics(
         system,
         x0,
         t_out,
-        t_end,
-        rtol,
+        settings,
         atol,
-        h_max,
-        h_first,
         breakpoints,
-        fixed_step,
-        divergence_limit,
-        max_steps,
         buffer,
         True,
         item_rows,
@@ -152,7 +155,8 @@ def integrate_metrics(
 @njit(cache=True, inline="always", error_model="numpy")
 def _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol):
     """Squared error estimate of state ``i`` over its tolerance."""
-    e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+    s = fma(E6, k6[i], fma(E5, k5[i], fma(E4, k4[i], fma(E3, k3[i], E1 * k1[i]))))
+    e = h * fma(E7, k7[i], s)
     return (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
 
 
@@ -161,15 +165,9 @@ def _integrate(
     system,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    fixed_step,
-    divergence_limit,
-    max_steps,
     x_buffer,
     reduce,
     item_rows,
@@ -178,6 +176,13 @@ def _integrate(
 ):
     """The DP5(4) loop. Samples go to ``x_buffer`` rows ``i_out - base``; with ``reduce`` a full
     buffer is handed to :func:`accumulate_metrics` and refilled from its first row."""
+    t_end = settings[SET_T_END]
+    rtol = settings[SET_RTOL]
+    h_max = settings[SET_H_MAX]
+    h_first = settings[SET_H_FIRST]
+    fixed_step = settings[SET_FIXED] != 0.0
+    divergence_limit = settings[SET_DIVERGENCE]
+    max_steps = settings[SET_MAX_STEPS]
     n = N_STATE
     n_out = t_out.shape[0]
     block = x_buffer.shape[0]
@@ -204,7 +209,7 @@ def _integrate(
         i_out += 1
         if reduce and i_out - base == block:
             accumulate_metrics(
-                t_out[base:i_out], x_buffer, block, system, item_rows, n_items, metrics
+                t_out[base:i_out], x_buffer, block, base, system, item_rows, n_items, metrics
             )
             base = i_out
     rhs(t, x, k1, system, work)
@@ -230,22 +235,25 @@ def _integrate(
             h = t_stop - t
             last = True
         for i in range(n):
-            xs[i] = x[i] + h * A21 * k1[i]
+            xs[i] = fma(h * A21, k1[i], x[i])
         rhs(t + C2 * h, xs, k2, system, work)
         for i in range(n):
-            xs[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i])
+            xs[i] = fma(h, fma(A32, k2[i], A31 * k1[i]), x[i])
         rhs(t + C3 * h, xs, k3, system, work)
         for i in range(n):
-            xs[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+            xs[i] = fma(h, fma(A43, k3[i], fma(A42, k2[i], A41 * k1[i])), x[i])
         rhs(t + C4 * h, xs, k4, system, work)
         for i in range(n):
-            xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+            s = fma(A54, k4[i], fma(A53, k3[i], fma(A52, k2[i], A51 * k1[i])))
+            xs[i] = fma(h, s, x[i])
         rhs(t + C5 * h, xs, k5, system, work)
         for i in range(n):
-            xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i])
+            s = fma(A65, k5[i], fma(A64, k4[i], fma(A63, k3[i], fma(A62, k2[i], A61 * k1[i]))))
+            xs[i] = fma(h, s, x[i])
         rhs(t + h, xs, k6, system, work)
         for i in range(n):
-            x_new[i] = x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
+            s = fma(B6, k6[i], fma(B5, k5[i], fma(B4, k4[i], fma(B3, k3[i], B1 * k1[i]))))
+            x_new[i] = fma(h, s, x[i])
         rhs(t + h, x_new, k7, system, work)
         n_rhs += 6
         err = 0.0
@@ -278,24 +286,18 @@ def _integrate(
             # the interpolant's coefficients once per step, not once per sample
             for i in range(n):
                 for c in range(4):
-                    dq[i, c] = (
-                        k1[i] * DENSE[0, c]
-                        + k3[i] * DENSE[2, c]
-                        + k4[i] * DENSE[3, c]
-                        + k5[i] * DENSE[4, c]
-                        + k6[i] * DENSE[5, c]
-                        + k7[i] * DENSE[6, c]
-                    )
+                    s = fma(k5[i], DENSE[4, c], fma(k4[i], DENSE[3, c], k3[i] * DENSE[2, c]))
+                    s = fma(k7[i], DENSE[6, c], fma(k6[i], DENSE[5, c], s))
+                    dq[i, c] = fma(k1[i], DENSE[0, c], s)
         while i_out < n_out and t_out[i_out] <= t_new:
             theta = (t_out[i_out] - t) / h
             for i in range(n):
-                x_buffer[i_out - base, i] = x[i] + h * theta * (
-                    dq[i, 0] + theta * (dq[i, 1] + theta * (dq[i, 2] + theta * dq[i, 3]))
-                )
+                poly = fma(theta, fma(theta, fma(theta, dq[i, 3], dq[i, 2]), dq[i, 1]), dq[i, 0])
+                x_buffer[i_out - base, i] = fma(h * theta, poly, x[i])
             i_out += 1
             if reduce and i_out - base == block:
                 accumulate_metrics(
-                    t_out[base:i_out], x_buffer, block, system, item_rows, n_items, metrics
+                    t_out[base:i_out], x_buffer, block, base, system, item_rows, n_items, metrics
                 )
                 base = i_out
         steps += 1
@@ -336,6 +338,6 @@ def _integrate(
     stats[6] = t
     if reduce and i_out > base:
         accumulate_metrics(
-            t_out[base:i_out], x_buffer, i_out - base, system, item_rows, n_items, metrics
+            t_out[base:i_out], x_buffer, i_out - base, base, system, item_rows, n_items, metrics
         )
     return stats, i_out
