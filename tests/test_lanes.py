@@ -13,7 +13,6 @@ from cargoride.simulate import SolverOptions
 from cargoride.solver import lanes
 from cargoride.solver.dopri5 import N_STATS, NON_FINITE, SUCCESS
 from cargoride.solver.kernel import (
-    N_METRICS_FIXED,
     N_STATE,
     S_N_SEGMENTS,
     S_OFFSETS,
@@ -21,6 +20,7 @@ from cargoride.solver.kernel import (
     S_START,
     S_TABLE,
     U0,
+    new_metrics,
     new_work,
     rhs,
 )
@@ -46,28 +46,26 @@ def pack(configuration, roads, currents, duration=DURATION, solver=None):
         for c, road, current in zip(configurations, roads, currents, strict=True)
     ]
     n_items = max(len(c.model.items) for c in cases)
-    return cases, batch._stack(cases, n_items)
+    return cases, batch._stack(cases, n_items, solver, duration)
 
 
-def run(kernel, packed, duration=DURATION, solver=None, scalar=False):
+def run(kernel, packed, duration=DURATION, solver=None):
     """Metrics (RMS finished), stats and filled samples of ``kernel`` on packed cases."""
     solver = solver or SolverOptions()
-    systems, x0, h_max, breakpoints, rows, counts = packed
+    systems, x0, settings, breakpoints, rows, counts = packed
     n = systems.shape[0]
-    metrics = np.zeros((n, N_METRICS_FIXED + 2 * rows.shape[1]))
+    metrics = new_metrics(n, rows.shape[1])
     stats = np.zeros((n, N_STATS))
     filled = np.zeros(n, dtype=np.int64)
     t_out = np.arange(int(round(duration * 1000)) + 1) / 1000.0
-    head = (systems, x0, t_out, duration, solver.rtol, default_atol(solver.atol_scale), h_max)
-    middle = (solver.first_step, breakpoints, *((False,) if scalar else ()))
-    tail = (solver.divergence_limit, solver.step_budget(duration), rows, counts)
-    kernel(*head, *middle, *tail, metrics, stats, filled)
+    atol = default_atol(solver.atol_scale)
+    kernel(systems, x0, t_out, settings, atol, breakpoints, rows, counts, metrics, stats, filled)
     batch._finish_metrics(metrics, filled)
     return metrics, stats, filled
 
 
 def scalar_run(packed, duration=DURATION, solver=None):
-    return run(batch._metrics_chunk, packed, duration, solver, scalar=True)
+    return run(batch._metrics_chunk, packed, duration, solver)
 
 
 def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):
@@ -133,8 +131,9 @@ def test_lockstep_metrics_agree_with_scalar(configuration, n_lanes):
     assert np.all(stats[:, 0] == SUCCESS)
     np.testing.assert_array_equal(filled, scalar_filled)
     np.testing.assert_allclose(got, expected, rtol=1e-3)
+    finite = np.isfinite(expected)  # lift-off slots hold inf when a tyre never lifts off
     scale = np.where(expected != 0.0, np.abs(expected), 1.0)  # unused item slots hold 0
-    assert np.max(np.abs(got - expected) / scale) < 3e-4
+    assert np.max(np.abs(got[finite] - expected[finite]) / scale[finite]) < 3e-4
     # a group takes at least the steps of its hardest member
     assert np.all(stats[:, 1] >= scalar_stats[:, 1])
 

@@ -20,6 +20,12 @@ are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s
 warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
 sample), the same texts, from peaks and the first lift-off sample tracked in the same pass.
 
+Metrics-only batches can run in lockstep (``lanes=2``, 4 or 8; :mod:`cargoride.solver.lanes`):
+groups of that many consecutive cases share one step size and every arithmetic operation runs on
+the whole group at once (SIMD), about 1.7 times the throughput at ``lanes=2``. The price: a
+case's metrics are within the solver tolerance of ``simulate()``'s, not bit-identical, and depend
+on its lane mates (a group steps at the pace of its hardest case).
+
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
 >>> roads = [ISO8608Road(seed=s) for s in range(4)]
@@ -74,6 +80,7 @@ from cargoride.solver.kernel import (
     new_metrics,
     outputs,
 )
+from cargoride.solver.lanes import metrics_lanes
 from cargoride.solver.system import (
     STATE_NAMES,
     default_atol,
@@ -88,6 +95,7 @@ Configuration = TruckConfiguration | VehicleModel
 Current = float | Sequence[float]
 CHUNK_PER_WORKER = 32
 BLOCK = 1024  # samples held per case in metrics-only runs
+LANES = (1, 2, 4, 8)  # the lockstep group sizes simulate_batch(lanes=...) takes
 
 
 @dataclass
@@ -176,6 +184,7 @@ def simulate_batch(
     workers: int | None = None,
     labels: Sequence[str] | None = None,
     throw: bool = True,
+    lanes: int = 1,
 ) -> BatchResult:
     """Simulate many scenarios that share duration, output rate and solver in one compiled call.
 
@@ -195,6 +204,13 @@ def simulate_batch(
     labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
     throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
         with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
+    lanes : 1 integrates each case on its own (bit-identical to ``simulate()``); 2, 4 or 8 run
+        metrics-only batches in lockstep groups of that many consecutive cases (by case index,
+        so independent of ``workers``): one common step size per group, every operation on the
+        whole group at once. About 1.7 times the throughput at 2 lanes, but each case's metrics
+        are only within the solver tolerance of ``simulate()``'s and depend on its lane mates.
+        A last group short of ``lanes`` cases is padded with copies of its last case, whose
+        results are dropped.
 
     Returns
     -------
@@ -213,6 +229,12 @@ def simulate_batch(
     metrics_only = isinstance(channels, str)
     if metrics_only and channels != "metrics":
         raise UnknownNameError("channels", str(channels), ("metrics",))
+    if lanes not in LANES:
+        raise InputError("lanes", lanes, "1 (one case at a time) or 2, 4, 8 (lockstep groups)")
+    if lanes > 1 and not metrics_only:
+        raise InputError(
+            "lanes", lanes, '1 unless channels="metrics" (lockstep keeps metrics only)'
+        )
     most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     n_workers = most if workers is None else int(workers)
     if not 1 <= n_workers <= most:
@@ -232,7 +254,7 @@ def simulate_batch(
     serial = metrics_only and n_workers == 1
     with contextlib.nullcontext() if serial else _numba_threads(n_workers):
         if metrics_only:
-            data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers)
+            data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes)
         else:
             data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
     data = data.assign_coords(case=("case", case_labels))
@@ -337,10 +359,14 @@ def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: fl
     return systems, x0, settings, breakpoints, rows, counts
 
 
-def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    """Metrics only, in chunks: the next chunk is packed while the current one integrates."""
-    integrate_chunk = _metrics_chunk if n_workers > 1 else _metrics_serial
-    chunk = CHUNK_PER_WORKER * n_workers
+def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """Metrics only, in chunks: the next chunk is packed while the current one integrates.
+    With ``lanes`` > 1 a chunk is a whole number of lockstep groups."""
+    if lanes == 1:
+        integrate_chunk = _metrics_chunk if n_workers > 1 else _metrics_serial
+    else:
+        integrate_chunk = metrics_lanes(lanes, parallel=n_workers > 1)
+    chunk = lanes * math.ceil(CHUNK_PER_WORKER * n_workers / lanes)
     bounds = [(a, min(a + chunk, n_cases)) for a in range(0, n_cases, chunk)]
     atol = default_atol(solver.atol_scale)
     item_names: list[str] = []

@@ -80,15 +80,29 @@ from cargoride.solver.dopri5 import (
     N_STATS,
     NON_FINITE,
     SAFETY,
+    SET_DIVERGENCE,
+    SET_FIXED,
+    SET_H_FIRST,
+    SET_H_MAX,
+    SET_MAX_STEPS,
+    SET_RTOL,
+    SET_T_END,
     STEP_UNDERFLOW,
     TOO_MANY_STEPS,
 )
+from cargoride.solver.fma import fma
 from cargoride.solver.kernel import (
+    M_DAMPER_STROKE,
+    M_LIFT_OFF,
+    M_PEAK_FORCE,
+    M_PEAK_STROKE,
+    M_TYRE_EXTENSION,
     N_DAMPER,
     N_DOF,
     N_LIN,
     N_METRICS_FIXED,
     N_STATE,
+    PALLET_COORDINATES,
     S_COMMAND,
     S_DAMPERS,
     S_JD,
@@ -101,6 +115,7 @@ from cargoride.solver.kernel import (
     S_START,
     S_TABLE,
     S_TRACKS,
+    S_TYRES,
     U0,
     U1,
     U2,
@@ -211,94 +226,87 @@ def track_height_lane(systems, lane, track, s):
     c0 = systems[lane, o]
     c1 = systems[lane, o + U1]
     c2 = systems[lane, o + U2]
-    return (
-        ((c0 * d + c1) * d + c2) * d + systems[lane, o + U3],
-        (3.0 * c0 * d + 2.0 * c1) * d + c2,
-    )
+    height = fma(fma(fma(c0, d, c1), d, c2), d, systems[lane, o + U3])
+    return height, fma(fma(3.0 * c0, d, 2.0 * c1), d, c2)
 
 
 # The vector arithmetic of a step, each in a function of its own: its array arguments are then
-# known to be distinct (noalias), and it needs no reference counting (_nrt=False). Products and
-# sums contract to fused multiply-adds (the same formulas as dopri5 with fewer roundings; about
-# 4 % of the time of a case).
+# known to be distinct (noalias), and it needs no reference counting (_nrt=False). The sums are
+# dopri5._integrate's, fused multiply-add for fused multiply-add, so that a lane's step
+# arithmetic is bit-identical to the scalar integrator's.
 VECTOR_OPTIONS: dict[str, Any] = {
     "cache": True,
     "error_model": "numpy",
     "pipeline_class": NoAliasCompiler,
     "_nrt": False,
 }
-_vector = njit(**VECTOR_OPTIONS, fastmath={"contract"})
+_vector = njit(**VECTOR_OPTIONS)
 
 
 @_vector
 def _stage2(x, h, k1, out):
     for m in range(x.shape[0]):
-        out[m] = x[m] + h * A21 * k1[m]
+        out[m] = fma(h * A21, k1[m], x[m])
 
 
 @_vector
 def _stage3(x, h, k1, k2, out):
     for m in range(x.shape[0]):
-        out[m] = x[m] + h * (A31 * k1[m] + A32 * k2[m])
+        out[m] = fma(h, fma(A32, k2[m], A31 * k1[m]), x[m])
 
 
 @_vector
 def _stage4(x, h, k1, k2, k3, out):
     for m in range(x.shape[0]):
-        out[m] = x[m] + h * (A41 * k1[m] + A42 * k2[m] + A43 * k3[m])
+        out[m] = fma(h, fma(A43, k3[m], fma(A42, k2[m], A41 * k1[m])), x[m])
 
 
 @_vector
 def _stage5(x, h, k1, k2, k3, k4, out):
     for m in range(x.shape[0]):
-        out[m] = x[m] + h * (A51 * k1[m] + A52 * k2[m] + A53 * k3[m] + A54 * k4[m])
+        s = fma(A54, k4[m], fma(A53, k3[m], fma(A52, k2[m], A51 * k1[m])))
+        out[m] = fma(h, s, x[m])
 
 
 @_vector
 def _stage6(x, h, k1, k2, k3, k4, k5, out):
     for m in range(x.shape[0]):
-        out[m] = x[m] + h * (A61 * k1[m] + A62 * k2[m] + A63 * k3[m] + A64 * k4[m] + A65 * k5[m])
+        s = fma(A65, k5[m], fma(A64, k4[m], fma(A63, k3[m], fma(A62, k2[m], A61 * k1[m]))))
+        out[m] = fma(h, s, x[m])
 
 
 @_vector
 def _stage7(x, h, k1, k3, k4, k5, k6, out):
     for m in range(x.shape[0]):
-        out[m] = x[m] + h * (B1 * k1[m] + B3 * k3[m] + B4 * k4[m] + B5 * k5[m] + B6 * k6[m])
+        s = fma(B6, k6[m], fma(B5, k5[m], fma(B4, k4[m], fma(B3, k3[m], B1 * k1[m]))))
+        out[m] = fma(h, s, x[m])
 
 
 @_vector
 def _squared_errors(h, k1, k3, k4, k5, k6, k7, x, x_new, atol_lanes, rtol, out):
     """``dopri5._scaled_error`` of every state of every lane."""
     for m in range(x.shape[0]):
-        e = h * (E1 * k1[m] + E3 * k3[m] + E4 * k4[m] + E5 * k5[m] + E6 * k6[m] + E7 * k7[m])
+        s = fma(E6, k6[m], fma(E5, k5[m], fma(E4, k4[m], fma(E3, k3[m], E1 * k1[m]))))
+        e = h * fma(E7, k7[m], s)
         r = e / (atol_lanes[m] + rtol * max(abs(x[m]), abs(x_new[m])))
         out[m] = r * r
 
 
 @_vector
 def _dense_coefficients(k1, k3, k4, k5, k6, k7, dq):
-    """The quartic interpolant's coefficients (``dopri5._integrate``), (4, n); the first is k1
-    (``DENSE[:, 0]`` is 1, 0, ..., 0)."""
-    for m in range(k1.shape[0]):
-        dq[0, m] = k1[m]
-    for c in range(1, 4):
+    """The quartic interpolant's coefficients (``dopri5._integrate``), (4, n)."""
+    for c in range(4):
         for m in range(k1.shape[0]):
-            dq[c, m] = (
-                k1[m] * DENSE[0, c]
-                + k3[m] * DENSE[2, c]
-                + k4[m] * DENSE[3, c]
-                + k5[m] * DENSE[4, c]
-                + k6[m] * DENSE[5, c]
-                + k7[m] * DENSE[6, c]
-            )
+            s = fma(k5[m], DENSE[4, c], fma(k4[m], DENSE[3, c], k3[m] * DENSE[2, c]))
+            s = fma(k7[m], DENSE[6, c], fma(k6[m], DENSE[5, c], s))
+            dq[c, m] = fma(k1[m], DENSE[0, c], s)
 
 
 @_vector
 def _dense_sample(x, h, theta, dq, out):
     for m in range(x.shape[0]):
-        out[m] = x[m] + h * theta * (
-            dq[0, m] + theta * (dq[1, m] + theta * (dq[2, m] + theta * dq[3, m]))
-        )
+        poly = fma(theta, fma(theta, fma(theta, dq[3, m], dq[2, m]), dq[1, m]), dq[0, m])
+        out[m] = fma(h * theta, poly, x[m])
 
 
 def lane_tag(lanes: int) -> tuple[int, ...]:
@@ -408,8 +416,8 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
                 c1 = work[spline + np.uint64(12) * UL + uw + ul]
                 c2 = work[spline + np.uint64(16) * UL + uw + ul]
                 c3 = work[spline + np.uint64(20) * UL + uw + ul]
-                work[np.uint64(W_INPUT) * UL + uw + ul] = ((c0 * d + c1) * d + c2) * d + c3
-                slope = (3.0 * c0 * d + 2.0 * c1) * d + c2
+                work[np.uint64(W_INPUT) * UL + uw + ul] = fma(fma(fma(c0, d, c1), d, c2), d, c3)
+                slope = fma(fma(3.0 * c0, d, 2.0 * c1), d, c2)
                 work[np.uint64(W_INPUT + 4) * UL + uw + ul] = slope * coef[road + UL + ul]
     else:
         for l in range(L):
@@ -432,8 +440,8 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
             for l in range(L):
                 ul = np.uint64(l)
                 r = coef[jd + ul]
-                work[d_row + ul] += r * X[uj * UL + ul]
-                work[v_row + ul] += r * X[(uj + np.uint64(N_DOF)) * UL + ul]
+                work[d_row + ul] = fma(r, X[uj * UL + ul], work[d_row + ul])
+                work[v_row + ul] = fma(r, X[(uj + np.uint64(N_DOF)) * UL + ul], work[v_row + ul])
     for k in range(N_DAMPER):
         laws = np.uint64(C_LAWS + 8 * k) * UL
         max_row = np.uint64(C_DAMPER + 5 * k + 3) * UL
@@ -517,7 +525,7 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
             ui = np.uint64(i) * UL
             for l in range(L):
                 ul = np.uint64(l)
-                DX[acc + ui + ul] += coef[column + ui + ul] * X[x_row + ul]
+                DX[acc + ui + ul] = fma(coef[column + ui + ul], X[x_row + ul], DX[acc + ui + ul])
     for j in range(N_COLUMNS - 2 * N_DOF):
         in_row = np.uint64(W_INPUT + j) * UL
         column = np.uint64(C_LIN + (2 * N_DOF + j) * N_DOF) * UL
@@ -525,7 +533,9 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
             ui = np.uint64(i) * UL
             for l in range(L):
                 ul = np.uint64(l)
-                DX[acc + ui + ul] += coef[column + ui + ul] * work[in_row + ul]
+                DX[acc + ui + ul] = fma(
+                    coef[column + ui + ul], work[in_row + ul], DX[acc + ui + ul]
+                )
     for m in range(N_DOF * L):
         DX[np.uint64(m)] = X[acc + np.uint64(m)]
 
@@ -553,8 +563,8 @@ def lane_max_abs(lanes, values, rows, out):
 
 
 @njit(**VECTOR_OPTIONS)
-def accumulate_sample(lanes, X, DX, work, item_rows, n_items, metrics, active):
-    """One output sample into each active lane's metrics, as
+def accumulate_sample(lanes, sample, X, DX, work, systems, item_rows, n_items, metrics, active):
+    """Output sample number ``sample`` into each active lane's metrics, as
     :func:`kernel.accumulate_metrics` (``X``, ``DX``, ``work`` after :func:`rhs_lanes`)."""
     L = len(lanes)
     for l in range(L):
@@ -562,12 +572,21 @@ def accumulate_sample(lanes, X, DX, work, item_rows, n_items, metrics, active):
             continue
         m = metrics[l]
         for c in range(3):
-            value = X[(N_DOF - 3 + c) * L + l]
+            value = X[PALLET_COORDINATES[c] * L + l]
             m[2 * c] = max(m[2 * c], abs(value))
             m[2 * c + 1] += value * value
         for k in range(N_DAMPER):
-            m[6] = max(m[6], abs(work[(W_MOTION + k) * L + l]))
-            m[7] = max(m[7], abs(work[(W_INPUT + 8 + k) * L + l]))
+            stroke = abs(work[(W_MOTION + k) * L + l])
+            m[M_PEAK_STROKE] = max(m[M_PEAK_STROKE], stroke)
+            m[M_PEAK_FORCE] = max(m[M_PEAK_FORCE], abs(work[(W_INPUT + 8 + k) * L + l]))
+            m[M_DAMPER_STROKE + k] = max(m[M_DAMPER_STROKE + k], stroke)
+        tyres = int(systems[l, S_TYRES])
+        kt = systems[l, tyres + 4]
+        for w in range(4):  # wheel heave z_fl .. z_rr are states 0..3, h is in work rows 0..3
+            extension = X[w * L + l] - work[(W_INPUT + w) * L + l]
+            m[M_TYRE_EXTENSION + w] = max(m[M_TYRE_EXTENSION + w], extension)
+            if systems[l, tyres + w] - kt * extension < 0.0:
+                m[M_LIFT_OFF + w] = min(m[M_LIFT_OFF + w], sample)
         for i in range(n_items[l]):
             a = 0.0
             for j in range(N_DOF):
@@ -583,32 +602,38 @@ def integrate_lanes_metrics(
     systems,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    divergence_limit,
-    max_steps,
     item_rows,
     n_items,
     metrics,
     stats,
     filled,
 ):
-    """Integrate L lanes in lockstep from t = 0 to ``t_end`` [s], keeping metrics only.
+    """Integrate L lanes in lockstep from t = 0 to the end time [s], keeping metrics only.
 
-    Per lane: ``systems[l]``, ``x0[l]`` (N_STATE), ``breakpoints[l]`` (padded with inf),
-    ``item_rows[l]``, ``n_items[l]``; ``metrics[l]`` as :func:`kernel.accumulate_metrics`
-    (updated in place), ``stats[l]`` as :func:`dopri5._integrate`'s, ``filled[l]`` the
-    samples that reached the metrics. One step ``<= h_max`` (the smallest of the lanes')
-    for all lanes still running; ``atol`` (N_STATE) and ``rtol`` as in ``dopri5``.
+    Per lane: ``systems[l]``, ``x0[l]`` (N_STATE), ``settings[l]`` (``dopri5.solver_settings``),
+    ``breakpoints[l]`` (padded with inf), ``item_rows[l]``, ``n_items[l]``; ``metrics[l]`` a row
+    of :func:`kernel.new_metrics` (updated in place), ``stats[l]`` as
+    :func:`dopri5._integrate`'s, ``filled[l]`` the samples that reached the metrics. The lanes
+    share one step, at most the smallest of their maximum steps; end time, rtol, first step,
+    fixed-step switch, divergence limit and step budget are lane 0's (the same for every lane of
+    a batch). ``atol`` (N_STATE) as in ``dopri5``.
     """
     L = len(lanes)
     n = N_STATE
     nl = n * L
     n_out = t_out.shape[0]
+    t_end = settings[0, SET_T_END]
+    rtol = settings[0, SET_RTOL]
+    h_first = settings[0, SET_H_FIRST]
+    fixed_step = settings[0, SET_FIXED] != 0.0
+    divergence_limit = settings[0, SET_DIVERGENCE]
+    max_steps = settings[0, SET_MAX_STEPS]
+    h_cap = settings[0, SET_H_MAX]
+    for l in range(L):
+        h_cap = min(h_cap, settings[l, SET_H_MAX])
     coef = np.empty(C_ROWS * L)
     lane_coefficients(lanes, systems, coef)
     work = np.full(W_ROWS * L, np.nan)
@@ -642,14 +667,13 @@ def integrate_lanes_metrics(
         filled[l] = 0
         while i_bp[l] < breakpoints.shape[1] and breakpoints[l, i_bp[l]] <= 0.0:
             i_bp[l] += 1
-    h_cap = h_max[0]
-    for l in range(L):
-        h_cap = min(h_cap, h_max[l])
     t = 0.0
     i_out = 0
     while i_out < n_out and t_out[i_out] <= 0.0:
         rhs_lanes(lanes, t_out[i_out], x, sample_dx, systems, coef, work)
-        accumulate_sample(lanes, x, sample_dx, work, item_rows, n_items, metrics, active)
+        accumulate_sample(
+            lanes, i_out, x, sample_dx, work, systems, item_rows, n_items, metrics, active
+        )
         i_out += 1
     for l in range(L):
         filled[l] = i_out
@@ -697,20 +721,23 @@ def integrate_lanes_metrics(
             if active[l] and (lane_err[l] > err or lane_err[l] != lane_err[l]):  # NaN wins
                 err = lane_err[l]
         finite = err < np.inf
+        if fixed_step and finite:
+            err = 0.0
         if not err <= 1.0:
             rejected += 1
             h = h * (max(FAC_MIN, SAFETY * err**-0.2) if finite else FAC_MIN)
-            if h < h_min_allowed:
+            if fixed_step or h < h_min_allowed:
                 # the lanes that cannot take a step stop here; the others start afresh
                 for l in range(L):
-                    if active[l] and not lane_err[l] <= 1.0:
-                        lane_finite = lane_err[l] < np.inf
+                    lane_finite = lane_err[l] < np.inf
+                    fails = not lane_finite if fixed_step else not lane_err[l] <= 1.0
+                    if active[l] and fails:
                         stats[l, 0] = STEP_UNDERFLOW if lane_finite else NON_FINITE
                         stats[l, 6] = t
                         stats[l, 7] = -1.0
                         active[l] = False
                         n_active -= 1
-                h = min(h_first, h_cap)
+                h = h_cap if fixed_step else min(h_first, h_cap)
             continue
         t_new = t_stop if last else t + h
         if i_out < n_out and t_out[i_out] <= t_new:
@@ -718,7 +745,9 @@ def integrate_lanes_metrics(
         while i_out < n_out and t_out[i_out] <= t_new:
             _dense_sample(x, h, (t_out[i_out] - t) / h, dq, sample)
             rhs_lanes(lanes, t_out[i_out], sample, sample_dx, systems, coef, work)
-            accumulate_sample(lanes, sample, sample_dx, work, item_rows, n_items, metrics, active)
+            accumulate_sample(
+                lanes, i_out, sample, sample_dx, work, systems, item_rows, n_items, metrics, active
+            )
             i_out += 1
         steps += 1
         t = t_new
@@ -752,6 +781,9 @@ def integrate_lanes_metrics(
             n_rhs += 1
         else:
             k1, k7 = k7, k1
+        if fixed_step:
+            h = h_cap
+            continue
         fac = err ** (0.2 - BETA * 0.75) / err_old**BETA / SAFETY
         fac = max(1.0 / FAC_MAX, min(1.0 / FAC_MIN, fac))
         h_next = h / fac
@@ -768,63 +800,100 @@ def integrate_lanes_metrics(
             filled[l] = i_out
 
 
-@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
-def metrics_chunk(
+@njit(cache=True, nogil=True, error_model="numpy")
+def integrate_group(
     lanes,
+    first,
     systems,
     x0,
     t_out,
-    t_end,
-    rtol,
+    settings,
     atol,
-    h_max,
-    h_first,
     breakpoints,
-    divergence_limit,
-    max_steps,
     rows,
     counts,
     metrics,
     stats,
     filled,
 ):
-    """As ``batch._metrics_chunk`` (same arrays, no fixed step), L cases per lockstep
-    group, the groups in parallel; the last group is padded with copies of its last case."""
+    """Cases ``first`` .. ``first + L - 1`` of a chunk (the arrays of ``batch._metrics_chunk``)
+    as one lockstep group; past the last case the group is padded with copies of it, whose
+    results are dropped."""
     L = len(lanes)
     n_cases = systems.shape[0]
-    n_groups = (n_cases + L - 1) // L
-    for g in prange(n_groups):
-        members = np.empty(L, dtype=np.int64)
-        for l in range(L):
-            members[l] = min(g * L + l, n_cases - 1)
-        group_metrics = np.zeros((L, metrics.shape[1]))
-        group_stats = np.zeros((L, N_STATS))
-        group_filled = np.zeros(L, dtype=np.int64)
-        integrate_lanes_metrics(
+    members = np.empty(L, dtype=np.int64)
+    for l in range(L):
+        members[l] = min(first + l, n_cases - 1)
+    group_metrics = metrics[members]
+    group_stats = np.zeros((L, N_STATS))
+    group_filled = np.zeros(L, dtype=np.int64)
+    integrate_lanes_metrics(
+        lanes,
+        np.ascontiguousarray(systems[members]),
+        np.ascontiguousarray(x0[members]),
+        t_out,
+        np.ascontiguousarray(settings[members]),
+        atol,
+        np.ascontiguousarray(breakpoints[members]),
+        np.ascontiguousarray(rows[members]),
+        counts[members],
+        group_metrics,
+        group_stats,
+        group_filled,
+    )
+    for l in range(min(L, n_cases - first)):
+        metrics[first + l] = group_metrics[l]
+        stats[first + l] = group_stats[l]
+        filled[first + l] = group_filled[l]
+
+
+@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
+def metrics_chunk(
+    lanes, systems, x0, t_out, settings, atol, breakpoints, rows, counts, metrics, stats, filled
+):
+    """``batch._metrics_chunk`` (the same arrays) in lockstep groups of L consecutive cases,
+    the groups in parallel (:func:`integrate_group`)."""
+    L = len(lanes)
+    for g in prange((systems.shape[0] + L - 1) // L):
+        integrate_group(
             lanes,
-            np.ascontiguousarray(systems[members]),
-            np.ascontiguousarray(x0[members]),
+            g * L,
+            systems,
+            x0,
             t_out,
-            t_end,
-            rtol,
+            settings,
             atol,
-            h_max[members],
-            h_first,
-            np.ascontiguousarray(breakpoints[members]),
-            divergence_limit,
-            max_steps,
-            np.ascontiguousarray(rows[members]),
-            counts[members],
-            group_metrics,
-            group_stats,
-            group_filled,
+            breakpoints,
+            rows,
+            counts,
+            metrics,
+            stats,
+            filled,
         )
-        for l in range(L):
-            c = g * L + l
-            if c < n_cases:
-                metrics[c] = group_metrics[l]
-                stats[c] = group_stats[l]
-                filled[c] = group_filled[l]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def metrics_serial(
+    lanes, systems, x0, t_out, settings, atol, breakpoints, rows, counts, metrics, stats, filled
+):
+    """:func:`metrics_chunk` group after group in this thread (no numba thread pool)."""
+    L = len(lanes)
+    for g in range((systems.shape[0] + L - 1) // L):
+        integrate_group(
+            lanes,
+            g * L,
+            systems,
+            x0,
+            t_out,
+            settings,
+            atol,
+            breakpoints,
+            rows,
+            counts,
+            metrics,
+            stats,
+            filled,
+        )
 
 
 def new_lane_work(lanes: int) -> np.ndarray:
@@ -842,13 +911,14 @@ def from_lanes(flat: np.ndarray, lanes: int) -> np.ndarray:
     return np.ascontiguousarray(flat.reshape(-1, lanes).T)
 
 
-def metrics_lanes(lanes: int) -> Callable[..., None]:
-    """``batch._metrics_chunk`` in lockstep groups of ``lanes``: call with the same arguments
-    (without ``fixed_step``)."""
+def metrics_lanes(lanes: int, parallel: bool = True) -> Callable[..., None]:
+    """``batch._metrics_chunk`` (``parallel``) or ``batch._metrics_serial`` in lockstep groups of
+    ``lanes``: call with the same arguments."""
     tag = lane_tag(lanes)
+    kernel = metrics_chunk if parallel else metrics_serial
 
     def run(*args: Any) -> None:
-        call_vectorised(metrics_chunk, tag, *args)
+        call_vectorised(kernel, tag, *args)
 
     return run
 
@@ -857,10 +927,13 @@ __all__ = [
     "NoAliasCompiler",
     "call_vectorised",
     "from_lanes",
+    "integrate_group",
     "integrate_lanes_metrics",
     "lane_coefficients",
     "lane_tag",
+    "metrics_chunk",
     "metrics_lanes",
+    "metrics_serial",
     "new_lane_work",
     "rhs_lanes",
     "spencer_n2_everywhere",
