@@ -29,7 +29,7 @@ from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.simulate import SolverOptions
 from cargoride.solver.dopri5 import N_STATS
-from cargoride.solver.kernel import N_METRICS_FIXED
+from cargoride.solver.kernel import new_metrics
 from cargoride.solver.lanes import metrics_lanes
 from cargoride.solver.system import default_atol
 
@@ -46,28 +46,26 @@ def main() -> None:
     models: dict = {}
     cases = [batch._prepare(config, r, CURRENT, DURATION, solver, models) for r in roads]
     n_items = max(len(c.model.items) for c in cases)
-    packed = batch._stack(cases, n_items)
+    packed = batch._stack(cases, n_items, solver, DURATION)
     pack_time = time.perf_counter() - start
-    systems, x0, h_max, breakpoints, rows, counts = packed
+    systems, x0, settings, breakpoints, rows, counts = packed
     t_out = np.arange(int(np.floor(DURATION * SAMPLE_RATE + 1e-9)) + 1) / SAMPLE_RATE
-    head = (t_out, DURATION, solver.rtol, default_atol(solver.atol_scale))
+    atol = default_atol(solver.atol_scale)
 
-    def run(kernel: Callable[..., None], scalar: bool, size: int) -> tuple:
-        metrics = np.zeros((size, N_METRICS_FIXED + 2 * max(1, n_items)))
+    def run(kernel: Callable[..., None], size: int) -> tuple:
+        metrics = new_metrics(size, n_items)
         stats = np.zeros((size, N_STATS))
         filled = np.zeros(size, dtype=np.int64)
-        middle = (h_max[:size], solver.first_step, breakpoints[:size])
-        args = (systems[:size], x0[:size], *head, *middle)
-        tail = (solver.divergence_limit, solver.step_budget(DURATION), rows[:size], counts[:size])
-        kernel(*args, *((False,) if scalar else ()), *tail, metrics, stats, filled)
+        head = (systems[:size], x0[:size], t_out, settings[:size], atol, breakpoints[:size])
+        kernel(*head, rows[:size], counts[:size], metrics, stats, filled)
         batch._finish_metrics(metrics, filled)
         return metrics, stats
 
-    methods: dict[str, tuple[Callable[..., None], bool]] = {"scalar": (batch._metrics_chunk, True)}
+    methods: dict[str, Callable[..., None]] = {"scalar": batch._metrics_chunk}
     for lanes in LANES:
-        methods[f"lanes L={lanes}"] = (metrics_lanes(lanes), False)
-    for kernel, scalar in methods.values():
-        run(kernel, scalar, 16)  # compile or load from the cache
+        methods[f"lanes L={lanes}"] = metrics_lanes(lanes)
+    for kernel in methods.values():
+        run(kernel, 16)  # compile or load from the cache
     print(f"machine: {machine()}")
     print(f"{n} ISO k=7 12 m/s scenarios, {DURATION:g} s at {SAMPLE_RATE:g} Hz, metrics only")
     print(f"packing (Python, serial, not in the timings): {1e3 * pack_time / n:.2f} ms per case")
@@ -79,10 +77,10 @@ def main() -> None:
         numba.set_num_threads(threads)
         _pin(set(range(threads)))
         for _ in range(repeat):
-            for name, (kernel, scalar) in methods.items():
+            for name, kernel in methods.items():
                 cpu = _cpu()
                 start = time.perf_counter()
-                outputs[name] = run(kernel, scalar, n)
+                outputs[name] = run(kernel, n)
                 wall = time.perf_counter() - start
                 cpu = _cpu() - cpu
                 if (name, threads) not in best or wall < best[name, threads][0]:
@@ -97,8 +95,11 @@ def main() -> None:
     for (name, threads), (wall, cpu) in best.items():
         metrics, stats = outputs[name]
         assert np.all(stats[:, 0] == 0), f"{name}: failed cases"
+        finite = np.isfinite(reference)  # lift-off slots hold inf when a tyre stays down
         with np.errstate(invalid="ignore", divide="ignore"):
-            diff = np.nanmax(np.abs(metrics - reference) / np.abs(reference))
+            diff = np.nanmax(
+                np.abs(metrics[finite] - reference[finite]) / np.abs(reference[finite])
+            )
         steps = stats[:, 1].mean()
         print(
             f"{name:>11s} {threads:7d} {n / wall:8.0f} {1e3 * cpu / n:11.2f} "

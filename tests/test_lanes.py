@@ -1,13 +1,18 @@
 """Lockstep lanes: the lane right-hand side equals kernel.rhs per lane, lockstep metrics agree
-with the scalar integrator within tolerance, and a failing lane leaves the others alone."""
+with the scalar integrator within tolerance, a failing lane leaves the others alone, and
+simulate_batch(lanes=2) gives the Dataset of lanes=1 to tolerance."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from cargoride import batch
+from cargoride.batch import simulate_batch
+from cargoride.errors import InputError
 from cargoride.presets.paper import paper_configuration
+from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
 from cargoride.simulate import SolverOptions
 from cargoride.solver import lanes
@@ -185,3 +190,86 @@ def test_a_lane_that_fails_midway_stops_there_and_the_others_go_on(configuration
     np.testing.assert_array_equal(stats[others, 0], SUCCESS)
     np.testing.assert_array_equal(filled[others], int(DURATION * 1000) + 1)
     np.testing.assert_allclose(got[others], expected[others], rtol=1e-3)
+
+
+def test_a_group_of_copies_is_bit_identical_to_the_scalar_run(configuration):
+    """Identical lanes take the scalar integrator's steps with its arithmetic: the padding of a
+    short last group leaves its cases exact."""
+    _, packed = pack(configuration, [ISO8608Road(k=7.0, speed=12.0, seed=5)] * 2, [1.0] * 2)
+    expected, expected_stats, _ = scalar_run(packed)
+    got, stats, _ = run(lanes.metrics_lanes(2), packed)
+    np.testing.assert_array_equal(got, expected)
+    np.testing.assert_array_equal(stats, expected_stats)
+
+
+BATCH_DURATION = 0.5
+BATCH_ROADS = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(67)]
+
+
+@pytest.fixture(scope="module")
+def scalar_batch(configuration):
+    return simulate_batch(configuration, BATCH_ROADS, 1.0, BATCH_DURATION, channels="metrics")
+
+
+@pytest.fixture(scope="module")
+def lanes_batch(configuration):
+    return simulate_batch(
+        configuration, BATCH_ROADS, 1.0, BATCH_DURATION, channels="metrics", lanes=2, workers=2
+    )
+
+
+def test_batch_lanes_agree_with_the_per_case_integrator(scalar_batch, lanes_batch):
+    """67 cases: two chunks on two workers, the last group padded."""
+    expected, got = scalar_batch.data, lanes_batch.data
+    assert list(got.data_vars) == list(expected.data_vars)
+    assert got.sizes == expected.sizes
+    assert got.attrs == expected.attrs
+    for name in expected.coords:
+        np.testing.assert_array_equal(got[name].values, expected[name].values, err_msg=name)
+    for name in ("status", "samples", "lift_off_sample", "warnings", "fail_state"):
+        np.testing.assert_array_equal(got[name].values, expected[name].values, err_msg=name)
+    for name in ("rms_z_p", "rms_theta_p", "rms_phi_p", "rms_acc"):
+        np.testing.assert_allclose(got[name].values, expected[name].values, rtol=1e-5)
+    peaks = ("peak_acc", "peak_z_p", "peak_theta_p", "peak_phi_p", "peak_stroke")
+    for name in (*peaks, "peak_damper_force", "peak_tyre_extension"):
+        np.testing.assert_allclose(got[name].values, expected[name].values, rtol=1e-3)
+    assert (got["steps"].values >= expected["steps"].values).all()
+    for case in (0, 66):
+        assert lanes_batch.metrics(case).keys() == scalar_batch.metrics(case).keys()
+    # the last case runs with a copy of itself: the scalar integrator's result
+    last = got.isel(case=66)
+    for name in peaks:
+        np.testing.assert_array_equal(last[name].values, expected.isel(case=66)[name].values)
+
+
+def test_batch_lanes_do_not_depend_on_workers(configuration, lanes_batch):
+    serial = simulate_batch(
+        configuration, BATCH_ROADS, 1.0, BATCH_DURATION, channels="metrics", lanes=2, workers=1
+    )
+    xr.testing.assert_identical(serial.data, lanes_batch.data)
+
+
+def test_batch_lanes_give_the_warnings_of_the_per_case_integrator():
+    """Damper stroke beyond its limit and tyre lift-off (with its first sample), 3 cases."""
+    short_stroke = paper_configuration("A", damper=paper_prototype_damper().with_(stroke=0.01))
+    configurations = [short_stroke, paper_configuration("B"), paper_configuration("A")]
+    rough = BumpRoad(height=0.3, speed=6.0, distance=0.5)
+    roads = [rough, rough, ISO8608Road(seed=2)]
+    expected = simulate_batch(configurations, roads, 0.0, 1.0, 200.0, channels="metrics")
+    got = simulate_batch(configurations, roads, 0.0, 1.0, 200.0, channels="metrics", lanes=2)
+    for case in range(3):
+        assert got.warnings(case) == expected.warnings(case)
+    np.testing.assert_array_equal(
+        got.data["lift_off_sample"].values, expected.data["lift_off_sample"].values
+    )
+    assert any(w.startswith("damper rl: stroke") for w in got.warnings(0))
+    assert "from sample" in " ".join(got.warnings(1))
+
+
+@pytest.mark.parametrize(
+    ("lanes_value", "channels", "allowed"),
+    [(3, "metrics", "2, 4, 8"), (0, "metrics", "2, 4, 8"), (2, None, 'channels="metrics"')],
+)
+def test_batch_lanes_refuse_what_they_cannot_run(configuration, lanes_value, channels, allowed):
+    with pytest.raises(InputError, match=f"lanes = {lanes_value}.*{allowed}"):
+        simulate_batch(configuration, BumpRoad(), 0.0, 0.5, channels=channels, lanes=lanes_value)

@@ -210,7 +210,7 @@ def simulate_batch(
         whole group at once. About 1.7 times the throughput at 2 lanes, but each case's metrics
         are only within the solver tolerance of ``simulate()``'s and depend on its lane mates.
         A last group short of ``lanes`` cases is padded with copies of its last case, whose
-        results are dropped.
+        results are dropped (a case among copies of itself gives its ``lanes=1`` result).
 
     Returns
     -------
@@ -229,7 +229,7 @@ def simulate_batch(
     metrics_only = isinstance(channels, str)
     if metrics_only and channels != "metrics":
         raise UnknownNameError("channels", str(channels), ("metrics",))
-    if lanes not in LANES:
+    if not isinstance(lanes, int) or lanes not in LANES:
         raise InputError("lanes", lanes, "1 (one case at a time) or 2, 4, 8 (lockstep groups)")
     if lanes > 1 and not metrics_only:
         raise InputError(

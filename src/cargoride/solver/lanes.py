@@ -21,7 +21,9 @@ error norm, PI controller, dense output) with one step for all active lanes: the
 of a step is the largest of the lanes' RMS norms, the steps stop at the breakpoints of every
 lane, and a lane that fails is frozen with its status while the others go on. A case's result
 is therefore within tolerance of, not bit-identical to, its scalar run, and depends on its
-lane mates.
+lane mates; the stage sums are dopri5's fused multiply-adds in dopri5's order, so L copies of
+one case reproduce its scalar run bit for bit. The metrics are
+:func:`cargoride.solver.kernel.accumulate_metrics`'s, sample by sample.
 
 Every lane kernel takes :func:`lane_tag` first: the lane count as the length of a tuple, a
 compile-time constant, so that the lane loops are unrolled and vectorised, and each lane count
