@@ -273,3 +273,12 @@ def test_batch_lanes_give_the_warnings_of_the_per_case_integrator():
 def test_batch_lanes_refuse_what_they_cannot_run(configuration, lanes_value, channels, allowed):
     with pytest.raises(InputError, match=f"lanes = {lanes_value}.*{allowed}"):
         simulate_batch(configuration, BumpRoad(), 0.0, 0.5, channels=channels, lanes=lanes_value)
+
+
+def test_fixed_step_lanes_take_the_scalar_steps(configuration):
+    """Fixed steps on roads without kinks: every lane steps as its scalar run, bit for bit."""
+    solver = SolverOptions(fixed_step=True, max_step=1e-3)
+    roads = BATCH_ROADS[:3]
+    expected = simulate_batch(configuration, roads, 1.0, 0.3, solver=solver, channels="metrics")
+    got = simulate_batch(configuration, roads, 1.0, 0.3, solver=solver, channels="metrics", lanes=2)
+    xr.testing.assert_identical(got.data, expected.data)

@@ -22,9 +22,10 @@ sample), the same texts, from peaks and the first lift-off sample tracked in the
 
 Metrics-only batches can run in lockstep (``lanes=2``, 4 or 8; :mod:`cargoride.solver.lanes`):
 groups of that many consecutive cases share one step size and every arithmetic operation runs on
-the whole group at once (SIMD), about 1.7 times the throughput at ``lanes=2``. The price: a
-case's metrics are within the solver tolerance of ``simulate()``'s, not bit-identical, and depend
-on its lane mates (a group steps at the pace of its hardest case).
+the whole group at once (SIMD): about 1.3 times the scenarios per second at ``lanes=2``
+(``benchmarks/bench_batch.py``; 1.4 times in the integration alone). The price: a case's metrics
+are within the solver tolerance of ``simulate()``'s, not bit-identical, and depend on its lane
+mates (a group steps at the pace of its hardest case, about 15 % more steps at ``lanes=2``).
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
@@ -207,7 +208,7 @@ def simulate_batch(
     lanes : 1 integrates each case on its own (bit-identical to ``simulate()``); 2, 4 or 8 run
         metrics-only batches in lockstep groups of that many consecutive cases (by case index,
         so independent of ``workers``): one common step size per group, every operation on the
-        whole group at once. About 1.7 times the throughput at 2 lanes, but each case's metrics
+        whole group at once. About 1.3 times the throughput at 2 lanes, but each case's metrics
         are only within the solver tolerance of ``simulate()``'s and depend on its lane mates.
         A last group short of ``lanes`` cases is padded with copies of its last case, whose
         results are dropped (a case among copies of itself gives its ``lanes=1`` result).
@@ -229,7 +230,7 @@ def simulate_batch(
     metrics_only = isinstance(channels, str)
     if metrics_only and channels != "metrics":
         raise UnknownNameError("channels", str(channels), ("metrics",))
-    if not isinstance(lanes, int) or lanes not in LANES:
+    if lanes not in LANES:
         raise InputError("lanes", lanes, "1 (one case at a time) or 2, 4, 8 (lockstep groups)")
     if lanes > 1 and not metrics_only:
         raise InputError(
@@ -254,7 +255,7 @@ def simulate_batch(
     serial = metrics_only and n_workers == 1
     with contextlib.nullcontext() if serial else _numba_threads(n_workers):
         if metrics_only:
-            data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes)
+            data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, int(lanes))
         else:
             data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
     data = data.assign_coords(case=("case", case_labels))
