@@ -181,9 +181,10 @@ def test_a_lane_that_fails_midway_stops_there_and_the_others_go_on(configuration
     first = int(np.floor((s_fail - p0) / p1))
     table[:, first:, :] = np.nan
     systems[lane, int(systems[lane, S_TABLE]) :][: 2 * n_seg * 4] = table.ravel()
-    expected, *_ = scalar_run(packed)
+    expected, expected_stats, _ = scalar_run(packed)
     got, stats, filled = run(lanes.metrics_lanes(4), packed)
     assert stats[lane, 0] == NON_FINITE
+    assert stats[lane, 7] == expected_stats[lane, 7] >= 0  # the state to blame
     assert 0.4 < stats[lane, 6] < 0.5
     assert 400 < filled[lane] <= 500
     others = [0, 2, 3]

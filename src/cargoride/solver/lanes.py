@@ -598,6 +598,21 @@ def accumulate_sample(lanes, sample, X, DX, work, systems, item_rows, n_items, m
             m[o + 1] += a * a
 
 
+@njit(cache=True, error_model="numpy")
+def worst_state(lanes, lane, squares):
+    """The state to blame for a failed step of ``lane``, as ``dopri5._integrate`` picks it: the
+    largest squared scaled error (``squares``, rows of L), or the first NaN."""
+    L = len(lanes)
+    worst = 0
+    worst_value = -1.0
+    for i in range(squares.shape[0] // L):
+        r = squares[i * L + lane]
+        if worst_value == worst_value and not r <= worst_value:  # stops at a NaN
+            worst = i
+            worst_value = r
+    return worst
+
+
 @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
 def integrate_lanes_metrics(
     lanes,
@@ -736,7 +751,7 @@ def integrate_lanes_metrics(
                     if active[l] and fails:
                         stats[l, 0] = STEP_UNDERFLOW if lane_finite else NON_FINITE
                         stats[l, 6] = t
-                        stats[l, 7] = -1.0
+                        stats[l, 7] = worst_state(lanes, l, squares)
                         active[l] = False
                         n_active -= 1
                 h = h_cap if fixed_step else min(h_first, h_cap)
@@ -941,4 +956,5 @@ __all__ = [
     "spencer_n2_everywhere",
     "splines_everywhere",
     "to_lanes",
+    "worst_state",
 ]
