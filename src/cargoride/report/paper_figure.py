@@ -232,7 +232,9 @@ def plot_seed_spread(
     units = seeds[metric].attrs.get("units", "")
     ax.set_ylabel(f"{seeds[metric].attrs.get('long_name', metric)} [{units}]")
     ax.grid(True, alpha=0.3)
-    ax.legend(title="geometry (marker)", fontsize="small", loc="best")
+    ax.legend(
+        title="geometry (marker)", fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0)
+    )
     ax.set_title(f"ISO 8608 random road, {seeds.seed.size} seeds: spread of {metric}")
     return figure
 
