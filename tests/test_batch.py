@@ -145,3 +145,16 @@ def test_metrics_only_batch_refuses_too_many_samples(paper_a):
     would take 8 bytes a sample)."""
     with pytest.raises(InputError, match="duration \\* sample_rate"):
         simulate_batch(paper_a, BumpRoad(), 0.0, duration=1e6, sample_rate=1e3, channels="metrics")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_bad_case_deep_in_a_metrics_batch_raises_its_error(workers):
+    """An error while packing a later chunk (here a current out of range) reaches the caller
+    from the packing thread; the worker threads stop instead of waiting for more chunks."""
+    config = paper_configuration("A")
+    currents = [0.5] * 30
+    currents[25] = 3.0
+    with pytest.raises(InputError, match="current"):
+        simulate_batch(
+            config, BumpRoad(), currents, duration=0.2, channels="metrics", workers=workers
+        )

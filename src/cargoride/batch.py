@@ -3,18 +3,22 @@
 Every case is one :func:`cargoride.simulate.simulate` scenario (a configuration or assembled
 model, a road, a damper current), and all cases share the duration, the output rate and the
 solver settings. The cases are packed in Python, then integrated by one compiled loop that runs
-in parallel over the cases on all cores (numba ``prange``), each case with the very integrator
-``simulate()`` uses, so a case's channels are bit-identical to ``simulate()``'s. With
-``workers=1`` metrics-only cases run one after the other in the calling thread, without
-numba's thread pool, so that a process that forks (a pool of study workers) can use it.
+in parallel over the cases on all cores, each case with the very integrator ``simulate()``
+uses, so a case's channels are bit-identical to ``simulate()``'s. Time histories run on numba's
+thread pool (``prange``); metrics-only cases run on ``workers`` Python threads, each taking the
+next chunk of packed cases as soon as it is free and integrating it in compiled code that
+releases the GIL, while one more thread packs (no thread waits at the end of a chunk, and
+numba's thread pool is not used, so that a process that forks, a pool of study workers, can
+use it).
 
 What comes back is what the caller asks for, so that memory stays bounded however many cases
 run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension, a chosen list
 of channels, or metrics only (``channels="metrics"``: peak and RMS per case, no time
-histories). Metrics-only batches are run in chunks, the next chunk packed while the current one
-integrates, and each case's samples pass ``BLOCK`` at a time through the metrics
-(:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte Carlo holds
-no more than two chunks of roads and one block of samples per thread in memory. The metrics
+histories). Metrics-only batches are run in chunks of ``CASES_PER_CHUNK`` cases, at most
+``2 workers`` of them packed ahead, and each case's samples pass ``BLOCK`` at a time through
+the metrics (:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte
+Carlo holds no more than a few chunks of roads and one block of samples per thread in memory.
+The metrics
 are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s to rounding
 (the sums run sample by sample instead of numpy's pairwise order). Each case carries the
 warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
@@ -40,6 +44,8 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import queue
+import threading
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
@@ -94,7 +100,7 @@ from cargoride.vehicle.parameters import TruckConfiguration
 
 Configuration = TruckConfiguration | VehicleModel
 Current = float | Sequence[float]
-CHUNK_PER_WORKER = 32
+CASES_PER_CHUNK = 8  # cases a metrics-only worker thread takes at a time
 BLOCK = 1024  # samples held per case in metrics-only runs
 LANES = (1, 2, 4, 8)  # the lockstep group sizes simulate_batch(lanes=...) takes
 
@@ -200,8 +206,8 @@ def simulate_batch(
     solver : integrator settings; only the compiled ``"dopri5"`` method runs in a batch.
     channels : ``None`` for every channel of :func:`~cargoride.simulate.simulate`'s Dataset,
         a list of its variable names, or ``"metrics"`` for metrics only (no time histories).
-    workers : threads to run on; ``None`` takes every core. One worker of metrics only starts
-        no thread pool (GNU OpenMP, once started, aborts a forked child at its first loop).
+    workers : threads to run on; ``None`` takes every core. Metrics-only batches never start
+        numba's thread pool (GNU OpenMP, once started, aborts a forked child at its first loop).
     labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
     throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
         with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
@@ -361,59 +367,92 @@ def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: fl
 
 
 def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    """Metrics only, in chunks: the next chunk is packed while the current one integrates.
-    With ``lanes`` > 1 a chunk is a whole number of lockstep groups."""
-    if lanes == 1:
-        integrate_chunk = _metrics_chunk if n_workers > 1 else _metrics_serial
-    else:
-        integrate_chunk = metrics_lanes(lanes, parallel=n_workers > 1)
-    chunk = lanes * math.ceil(CHUNK_PER_WORKER * n_workers / lanes)
+    """Metrics only: one thread packs chunks of cases (Python) while ``n_workers`` threads
+    integrate them, each chunk with the serial compiled loop, which releases the GIL. A thread
+    takes the next chunk as soon as it is done, so none waits for the others at the end of a
+    chunk, and at most ``2 n_workers`` packed chunks wait in memory. With ``lanes`` > 1 a chunk
+    is a whole number of lockstep groups."""
+    integrate_chunk = _metrics_serial if lanes == 1 else metrics_lanes(lanes, parallel=False)
+    chunk = lanes * math.ceil(CASES_PER_CHUNK / lanes)
     bounds = [(a, min(a + chunk, n_cases)) for a in range(0, n_cases, chunk)]
     atol = default_atol(solver.atol_scale)
+    stats = np.zeros((n_cases, N_STATS))
+    filled = np.zeros(n_cases, dtype=np.int64)
+    finished: dict[int, tuple[list[_Case], np.ndarray]] = {}
+    packed: queue.Queue[tuple[int, int, list[_Case]] | None] = queue.Queue(2 * n_workers)
+    stop = threading.Event()
+
+    def produce() -> None:
+        try:
+            for a, b in bounds:
+                if stop.is_set():
+                    break
+                packed.put((a, b, [prepare(i) for i in range(a, b)]))
+        finally:
+            for _ in range(n_workers):
+                packed.put(None)
+
+    def consume() -> None:
+        failure = None
+        while (item := packed.get()) is not None:
+            if stop.is_set() or failure is not None:
+                continue  # drain, so that the packing thread never blocks
+            a, b, cases = item
+            try:
+                n_items = max(len(c.model.items) for c in cases)
+                systems, x0, settings, breakpoints, rows, counts = _stack(
+                    cases, n_items, solver, duration
+                )
+                metrics = new_metrics(b - a, n_items)
+                integrate_chunk(
+                    systems,
+                    x0,
+                    t_out,
+                    settings,
+                    atol,
+                    breakpoints,
+                    rows,
+                    counts,
+                    metrics,
+                    stats[a:b],
+                    filled[a:b],
+                )
+                _finish_metrics(metrics, filled[a:b])
+                finished[a] = (cases, metrics)
+            except BaseException as error:  # re-raised by the caller through the future
+                failure = error
+                stop.set()
+        if failure is not None:
+            raise failure
+
+    with ThreadPoolExecutor(max_workers=n_workers + 1) as pool:
+        futures = [pool.submit(produce)] + [pool.submit(consume) for _ in range(n_workers)]
+        try:
+            for future in futures:
+                future.result()
+        except BaseException:
+            stop.set()
+            raise
+    return _assemble_metrics(finished, bounds, n_cases, stats, filled)
+
+
+def _assemble_metrics(finished, bounds, n_cases, stats, filled) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """The metrics Dataset from the finished chunks, in case order (item names included)."""
     item_names: list[str] = []
     fixed = np.full((n_cases, N_METRICS_FIXED), np.nan)
     warnings = [""] * n_cases
     item_peak: list[dict[str, float]] = [{} for _ in range(n_cases)]
     item_rms: list[dict[str, float]] = [{} for _ in range(n_cases)]
-    stats = np.zeros((n_cases, N_STATS))
-    filled = np.zeros(n_cases, dtype=np.int64)
-
-    def pack(bound: tuple[int, int]) -> list[_Case]:
-        return [prepare(i) for i in range(*bound)]
-
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        pending = pool.submit(pack, bounds[0])
-        for k, (a, b) in enumerate(bounds):
-            cases = pending.result()
-            if k + 1 < len(bounds):
-                pending = pool.submit(pack, bounds[k + 1])
-            n_items = max(len(c.model.items) for c in cases)
-            systems, x0, settings, breakpoints, rows, counts = _stack(
-                cases, n_items, solver, duration
-            )
-            metrics = new_metrics(b - a, n_items)
-            integrate_chunk(
-                systems,
-                x0,
-                t_out,
-                settings,
-                atol,
-                breakpoints,
-                rows,
-                counts,
-                metrics,
-                stats[a:b],
-                filled[a:b],
-            )
-            _finish_metrics(metrics, filled[a:b])
-            fixed[a:b] = metrics[:, :N_METRICS_FIXED]
-            for i, c in enumerate(cases):
-                warnings[a + i] = _warnings_text(c.model, metrics[i])
-                for j, name in enumerate(c.model.items):
-                    if name not in item_names:
-                        item_names.append(name)
-                    item_peak[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j]
-                    item_rms[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j + 1]
+    for a, b in bounds:
+        cases, metrics = finished[a]
+        fixed[a:b] = metrics[:, :N_METRICS_FIXED]
+        for i, c in enumerate(cases):
+            warnings[a + i] = _warnings_text(c.model, metrics[i])
+            for j, name in enumerate(c.model.items):
+                if name not in item_names:
+                    item_names.append(name)
+                item_peak[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j]
+                item_rms[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j + 1]
     return _metrics_dataset(fixed, warnings, item_names, item_peak, item_rms, stats, filled)
 
 
@@ -598,6 +637,9 @@ def _metrics_chunk(
     stats,
     filled,
 ):
+    """Metrics-only cases in parallel on numba's thread pool (``prange``). ``simulate_batch``
+    runs :func:`_metrics_serial` in its own worker threads instead (no wait at the end of each
+    chunk); this loop times the compiled part alone in ``benchmarks/bench_lanes.py``."""
     for c in prange(systems.shape[0]):
         case_stats, n = integrate_metrics(
             systems[c],
@@ -628,7 +670,8 @@ def _metrics_serial(
     stats,
     filled,
 ):
-    """:func:`_metrics_chunk` case after case in this thread (no numba thread pool)."""
+    """Metrics-only cases one after the other in this thread (no numba thread pool, so that a
+    process that forks can use it); each case releases the GIL while it integrates."""
     for c in range(systems.shape[0]):
         stats[c], filled[c] = integrate_metrics(
             systems[c],

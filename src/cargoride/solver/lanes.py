@@ -33,6 +33,7 @@ compiles (and is cached) once.
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable
 from contextlib import contextmanager
 from typing import Any
@@ -154,6 +155,9 @@ class NoAliasCompiler(CompilerBase):
         return [DefaultPassBuilder.define_nopython_pipeline(self.state)]
 
 
+_COMPILING = threading.Lock()
+
+
 @contextmanager
 def _slp_vectoriser():  # type: ignore[no-untyped-def]
     previous = numba.config.SLP_VECTORIZE  # type: ignore[attr-defined]
@@ -172,8 +176,9 @@ def call_vectorised(kernel: Any, *args: Any) -> Any:
     """
     signature = tuple(numba.typeof(a) for a in args)
     if signature not in kernel.overloads:
-        with _slp_vectoriser():
-            kernel.compile(signature)
+        with _COMPILING, _slp_vectoriser():  # one thread at a time flips the global switch
+            if signature not in kernel.overloads:
+                kernel.compile(signature)
     return kernel(*args)
 
 
