@@ -378,7 +378,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) ->
     atol = default_atol(solver.atol_scale)
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
-    finished: dict[int, tuple[list[_Case], np.ndarray]] = {}
+    finished: dict[int, tuple[list[VehicleModel], np.ndarray]] = {}
     packed: queue.Queue[tuple[int, int, list[_Case]] | None] = queue.Queue(2 * n_workers)
     stop = threading.Event()
 
@@ -418,7 +418,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) ->
                     filled[a:b],
                 )
                 _finish_metrics(metrics, filled[a:b])
-                finished[a] = (cases, metrics)
+                finished[a] = ([c.model for c in cases], metrics)  # not the road tables
             except BaseException as error:  # re-raised by the caller through the future
                 failure = error
                 stop.set()
@@ -444,11 +444,11 @@ def _assemble_metrics(finished, bounds, n_cases, stats, filled) -> xr.Dataset:  
     item_peak: list[dict[str, float]] = [{} for _ in range(n_cases)]
     item_rms: list[dict[str, float]] = [{} for _ in range(n_cases)]
     for a, b in bounds:
-        cases, metrics = finished[a]
+        models, metrics = finished[a]
         fixed[a:b] = metrics[:, :N_METRICS_FIXED]
-        for i, c in enumerate(cases):
-            warnings[a + i] = _warnings_text(c.model, metrics[i])
-            for j, name in enumerate(c.model.items):
+        for i, model in enumerate(models):
+            warnings[a + i] = _warnings_text(model, metrics[i])
+            for j, name in enumerate(model.items):
                 if name not in item_names:
                     item_names.append(name)
                 item_peak[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j]
