@@ -373,7 +373,9 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) ->
     chunk, and at most ``2 n_workers`` packed chunks wait in memory. With ``lanes`` > 1 a chunk
     is a whole number of lockstep groups."""
     integrate_chunk = _metrics_serial if lanes == 1 else metrics_lanes(lanes, parallel=False)
-    chunk = lanes * math.ceil(CASES_PER_CHUNK / lanes)
+    # small batches in smaller chunks, so that every worker starts early
+    per_chunk = max(1, min(CASES_PER_CHUNK, math.ceil(n_cases / (2 * n_workers))))
+    chunk = lanes * math.ceil(per_chunk / lanes)
     bounds = [(a, min(a + chunk, n_cases)) for a in range(0, n_cases, chunk)]
     atol = default_atol(solver.atol_scale)
     stats = np.zeros((n_cases, N_STATS))
@@ -657,6 +659,7 @@ def _metrics_chunk(
         filled[c] = n
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
 def _metrics_serial(
     systems,
     x0,
@@ -670,10 +673,10 @@ def _metrics_serial(
     stats,
     filled,
 ):
-    """Metrics-only cases one after the other in this thread (no numba thread pool, so that a
-    process that forks can use it); each case releases the GIL while it integrates."""
+    """Metrics-only cases one after the other in this thread, compiled and without the GIL
+    (no numba thread pool, so that a process that forks can use it)."""
     for c in range(systems.shape[0]):
-        stats[c], filled[c] = integrate_metrics(
+        case_stats, n = integrate_metrics(
             systems[c],
             x0[c],
             t_out,
@@ -685,6 +688,8 @@ def _metrics_serial(
             metrics[c],
             BLOCK,
         )
+        stats[c] = case_stats
+        filled[c] = n
 
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
