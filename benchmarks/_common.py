@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import platform
+import resource
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -240,6 +241,12 @@ def best_time(fn: Callable[[], object], repeat: int, budget: float = 20.0) -> tu
         if spent > budget:
             break
     return best, out
+
+
+def process_cpu_time() -> float:
+    """User plus system CPU time of this process, every thread included. [s]"""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
 
 
 def pin_threads(cpus: set[int]) -> None:

@@ -17,12 +17,11 @@ Run: ``.venv/bin/python benchmarks/bench_batch.py [n_cases]``
 from __future__ import annotations
 
 import os
-import resource
 import sys
 import time
 
 import numpy as np
-from _common import CURRENT, DURATION, machine, pin_threads
+from _common import CURRENT, DURATION, machine, pin_threads, process_cpu_time
 
 from cargoride import batch
 from cargoride.batch import simulate_batch
@@ -63,12 +62,12 @@ def main() -> None:
     for run in runs * 2:
         workers, lanes = run
         pin_threads(set(range(workers)))
-        cpu = _cpu()
+        cpu = process_cpu_time()
         start = time.perf_counter()
         out = simulate_batch(
             config, roads, CURRENT, DURATION, channels="metrics", workers=workers, lanes=lanes
         )
-        results[run].append((time.perf_counter() - start, _cpu() - cpu))
+        results[run].append((time.perf_counter() - start, process_cpu_time() - cpu))
         assert out.ok.all()
         outputs[run] = out
     pin_threads(set(range(os.cpu_count() or 1)))
@@ -118,11 +117,6 @@ def _max_relative_difference(out: batch.BatchResult, reference: batch.BatchResul
         finite = np.isfinite(b) & (b != 0.0)
         largest = max(largest, float(np.max(np.abs(a[finite] - b[finite]) / np.abs(b[finite]))))
     return largest
-
-
-def _cpu() -> float:
-    usage = resource.getrusage(resource.RUSAGE_SELF)
-    return usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":

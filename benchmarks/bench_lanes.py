@@ -1,10 +1,11 @@
 """Benchmark: lockstep lanes (:mod:`cargoride.solver.lanes`) against the scalar batch loop.
 
 ``n`` ten-second ISO-road scenarios (seeds 0..n-1, k = 7, 12 m/s, 1 A), metrics only, packed
-once in Python (timed separately), then integrated in this process by the scalar
-``batch._metrics_chunk`` and by lockstep groups of L = 2, 4 and 8 lanes, on 1 and 2 threads
-(pinned to cores 0 and 0-1). Each configuration runs ``repeat`` times and the best wall time
-counts (other jobs may share the cores; the load average is printed). Printed: scenarios/s,
+once in Python (timed separately), then integrated in this process on one thread pinned to
+core 0 by the scalar ``batch._metrics_serial`` and by lockstep groups of L = 2, 4 and 8 lanes:
+the compiled part alone (``bench_batch.py`` measures the batch API on 1 and 2 cores). Each
+configuration runs ``repeat`` times and the best wall time counts (other jobs may share the
+cores; the load average is printed). Printed: scenarios/s,
 CPU ms per scenario, steps per scenario (a lockstep group takes the steps its hardest case
 needs, at the union of the breakpoints: the ratio to the scalar steps), and the largest
 relative difference of any metric from the scalar run.
@@ -15,14 +16,12 @@ Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_lanes.py [n_cases] [repe
 from __future__ import annotations
 
 import os
-import resource
 import sys
 import time
 from collections.abc import Callable
 
-import numba
 import numpy as np
-from _common import CURRENT, DURATION, SAMPLE_RATE, machine
+from _common import CURRENT, DURATION, SAMPLE_RATE, machine, pin_threads, process_cpu_time
 
 from cargoride import batch
 from cargoride.presets.paper import paper_configuration
@@ -61,7 +60,7 @@ def main() -> None:
         batch._finish_metrics(metrics, filled)
         return metrics, stats
 
-    methods: dict[str, Callable[..., None]] = {"scalar": batch._metrics_chunk}
+    methods: dict[str, Callable[..., None]] = {"scalar": batch._metrics_serial}
     for lanes in LANES:
         methods[f"lanes L={lanes}"] = metrics_lanes(lanes)
     for kernel in methods.values():
@@ -70,29 +69,26 @@ def main() -> None:
     print(f"{n} ISO k=7 12 m/s scenarios, {DURATION:g} s at {SAMPLE_RATE:g} Hz, metrics only")
     print(f"packing (Python, serial, not in the timings): {1e3 * pack_time / n:.2f} ms per case")
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    numba.set_parallel_chunksize(1)
-    best: dict[tuple[str, int], tuple[float, float]] = {}
+    pin_threads({0})
+    best: dict[str, tuple[float, float]] = {}
     outputs: dict[str, tuple] = {}
-    for threads in (1, 2):
-        numba.set_num_threads(threads)
-        _pin(set(range(threads)))
-        for _ in range(repeat):
-            for name, kernel in methods.items():
-                cpu = _cpu()
-                start = time.perf_counter()
-                outputs[name] = run(kernel, n)
-                wall = time.perf_counter() - start
-                cpu = _cpu() - cpu
-                if (name, threads) not in best or wall < best[name, threads][0]:
-                    best[name, threads] = (wall, cpu)
+    for _ in range(repeat):
+        for name, kernel in methods.items():
+            cpu = process_cpu_time()
+            start = time.perf_counter()
+            outputs[name] = run(kernel, n)
+            wall = time.perf_counter() - start
+            cpu = process_cpu_time() - cpu
+            if name not in best or wall < best[name][0]:
+                best[name] = (wall, cpu)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}\n")
     reference, reference_stats = outputs["scalar"]
     scalar_steps = reference_stats[:, 1].mean()
     print(
-        f"{'method':>11s} {'threads':>7s} {'scen./s':>8s} {'CPU ms/case':>11s} "
+        f"{'method':>11s} {'scen./s':>8s} {'CPU ms/case':>11s} "
         f"{'steps/case':>10s} {'x scalar':>8s} {'max rel diff':>12s}"
     )
-    for (name, threads), (wall, cpu) in best.items():
+    for name, (wall, cpu) in best.items():
         metrics, stats = outputs[name]
         assert np.all(stats[:, 0] == 0), f"{name}: failed cases"
         finite = np.isfinite(reference)  # lift-off slots hold inf when a tyre stays down
@@ -102,20 +98,9 @@ def main() -> None:
             )
         steps = stats[:, 1].mean()
         print(
-            f"{name:>11s} {threads:7d} {n / wall:8.0f} {1e3 * cpu / n:11.2f} "
+            f"{name:>11s} {n / wall:8.0f} {1e3 * cpu / n:11.2f} "
             f"{steps:10.0f} {steps / scalar_steps:8.2f} {diff:12.2e}"
         )
-
-
-def _pin(cpus: set[int]) -> None:
-    """Pin every thread of this process (numba's workers included) to ``cpus``."""
-    for task in os.listdir("/proc/self/task"):
-        os.sched_setaffinity(int(task), cpus)
-
-
-def _cpu() -> float:
-    usage = resource.getrusage(resource.RUSAGE_SELF)
-    return usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":

@@ -70,7 +70,7 @@ def run(kernel, packed, duration=DURATION, solver=None):
 
 
 def scalar_run(packed, duration=DURATION, solver=None):
-    return run(batch._metrics_chunk, packed, duration, solver)
+    return run(batch._metrics_serial, packed, duration, solver)
 
 
 def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):

@@ -256,13 +256,10 @@ def simulate_batch(
             configs[index], road_list[index], current_list[index], duration, solver, models
         )
 
-    # One worker of metrics only runs the cases one after the other without numba's thread
-    # pool: once started, GNU OpenMP aborts a forked process at its first parallel loop.
-    serial = metrics_only and n_workers == 1
-    with contextlib.nullcontext() if serial else _numba_threads(n_workers):
-        if metrics_only:
-            data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, int(lanes))
-        else:
+    if metrics_only:
+        data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, int(lanes))
+    else:
+        with _numba_threads(n_workers):
             data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
     data = data.assign_coords(case=("case", case_labels))
     data.attrs["solver"] = json.dumps(asdict(solver))
@@ -372,7 +369,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) ->
     takes the next chunk as soon as it is done, so none waits for the others at the end of a
     chunk, and at most ``2 n_workers`` packed chunks wait in memory. With ``lanes`` > 1 a chunk
     is a whole number of lockstep groups."""
-    integrate_chunk = _metrics_serial if lanes == 1 else metrics_lanes(lanes, parallel=False)
+    integrate_chunk = _metrics_serial if lanes == 1 else metrics_lanes(lanes)
     # small batches in smaller chunks, so that every worker starts early
     per_chunk = max(1, min(CASES_PER_CHUNK, math.ceil(n_cases / (2 * n_workers))))
     chunk = lanes * math.ceil(per_chunk / lanes)
@@ -625,40 +622,6 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
     return out
 
 
-@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
-def _metrics_chunk(
-    systems,
-    x0,
-    t_out,
-    settings,
-    atol,
-    breakpoints,
-    rows,
-    counts,
-    metrics,
-    stats,
-    filled,
-):
-    """Metrics-only cases in parallel on numba's thread pool (``prange``). ``simulate_batch``
-    runs :func:`_metrics_serial` in its own worker threads instead (no wait at the end of each
-    chunk); this loop times the compiled part alone in ``benchmarks/bench_lanes.py``."""
-    for c in prange(systems.shape[0]):
-        case_stats, n = integrate_metrics(
-            systems[c],
-            x0[c],
-            t_out,
-            settings[c],
-            atol,
-            breakpoints[c],
-            rows[c],
-            counts[c],
-            metrics[c],
-            BLOCK,
-        )
-        stats[c] = case_stats
-        filled[c] = n
-
-
 @njit(cache=True, nogil=True, error_model="numpy")
 def _metrics_serial(
     systems,
@@ -674,7 +637,8 @@ def _metrics_serial(
     filled,
 ):
     """Metrics-only cases one after the other in this thread, compiled and without the GIL
-    (no numba thread pool, so that a process that forks can use it)."""
+    (no numba thread pool: once started, GNU OpenMP aborts a forked process at its first
+    parallel loop, and a pool of study workers forks)."""
     for c in range(systems.shape[0]):
         case_stats, n = integrate_metrics(
             systems[c],

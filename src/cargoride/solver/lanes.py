@@ -40,7 +40,7 @@ from typing import Any
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 
 from cargoride.damper.spencer import PACK_SIZE, law_value, spencer_core
@@ -838,7 +838,7 @@ def integrate_group(
     stats,
     filled,
 ):
-    """Cases ``first`` .. ``first + L - 1`` of a chunk (the arrays of ``batch._metrics_chunk``)
+    """Cases ``first`` .. ``first + L - 1`` of a chunk (the arrays of ``batch._metrics_serial``)
     as one lockstep group; past the last case the group is padded with copies of it, whose
     results are dropped."""
     L = len(lanes)
@@ -869,36 +869,12 @@ def integrate_group(
         filled[first + l] = group_filled[l]
 
 
-@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
-def metrics_chunk(
-    lanes, systems, x0, t_out, settings, atol, breakpoints, rows, counts, metrics, stats, filled
-):
-    """``batch._metrics_chunk`` (the same arrays) in lockstep groups of L consecutive cases,
-    the groups in parallel (:func:`integrate_group`)."""
-    L = len(lanes)
-    for g in prange((systems.shape[0] + L - 1) // L):
-        integrate_group(
-            lanes,
-            g * L,
-            systems,
-            x0,
-            t_out,
-            settings,
-            atol,
-            breakpoints,
-            rows,
-            counts,
-            metrics,
-            stats,
-            filled,
-        )
-
-
 @njit(cache=True, nogil=True, error_model="numpy")
 def metrics_serial(
     lanes, systems, x0, t_out, settings, atol, breakpoints, rows, counts, metrics, stats, filled
 ):
-    """:func:`metrics_chunk` group after group in this thread (no numba thread pool)."""
+    """``batch._metrics_serial`` (the same arrays) in lockstep groups of L consecutive cases,
+    group after group in this thread (:func:`integrate_group`)."""
     L = len(lanes)
     for g in range((systems.shape[0] + L - 1) // L):
         integrate_group(
@@ -933,14 +909,12 @@ def from_lanes(flat: np.ndarray, lanes: int) -> np.ndarray:
     return np.ascontiguousarray(flat.reshape(-1, lanes).T)
 
 
-def metrics_lanes(lanes: int, parallel: bool = True) -> Callable[..., None]:
-    """``batch._metrics_chunk`` (``parallel``) or ``batch._metrics_serial`` in lockstep groups of
-    ``lanes``: call with the same arguments."""
+def metrics_lanes(lanes: int) -> Callable[..., None]:
+    """``batch._metrics_serial`` in lockstep groups of ``lanes``: call with the same arguments."""
     tag = lane_tag(lanes)
-    kernel = metrics_chunk if parallel else metrics_serial
 
     def run(*args: Any) -> None:
-        call_vectorised(kernel, tag, *args)
+        call_vectorised(metrics_serial, tag, *args)
 
     return run
 
@@ -953,7 +927,6 @@ __all__ = [
     "integrate_lanes_metrics",
     "lane_coefficients",
     "lane_tag",
-    "metrics_chunk",
     "metrics_lanes",
     "metrics_serial",
     "new_lane_work",
