@@ -12,8 +12,12 @@ file; never another exception. ``CARGORIDE_HYPOTHESIS_EXAMPLES`` sets the number
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
+import signal
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -22,8 +26,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.io import savemat
 
+from cargoride.damper import records
 from cargoride.damper.records import TestRecord, read_record, write_csv
-from cargoride.errors import CargorideError
+from cargoride.errors import CargorideError, InputError
 from tests.outcome_counts import OutcomeCounts
 
 EXAMPLES = int(os.environ.get("CARGORIDE_HYPOTHESIS_EXAMPLES", "300"))
@@ -305,9 +310,11 @@ def test_files_that_once_crashed_get_a_clean_error(tmp_path):
             read_record(path)
 
 
-def test_a_mat_file_that_crashes_scipy_gets_a_clean_error(tmp_path):
-    """scipy's loadmat dies with SIGSEGV/SIGBUS on these one-byte-damaged files (scipy 1.16):
-    the reader runs in a child process, so the caller gets an InputError instead."""
+def test_one_byte_damaged_mat_files_never_take_the_caller_down(tmp_path):
+    """scipy's loadmat reads out of bounds on these one-byte-damaged files (scipy 1.16, 1.17):
+    on most machines it dies with SIGSEGV/SIGBUS, elsewhere it may return whatever it read.
+    The reader runs in a child process, so the caller survives either way and sees only a
+    CargorideError or a record that passed the usual checks."""
     t = np.arange(50) / 10.0
     path = tmp_path / "r.mat"
     contents = {"time": t, "displacement": np.sin(t), "force": np.cos(t), "frequency": 0.5,
@@ -318,8 +325,42 @@ def test_a_mat_file_that_crashes_scipy_gets_a_clean_error(tmp_path):
         damaged = bytearray(good)
         damaged[position] ^= 0xFF
         path.write_bytes(bytes(damaged))
-        with pytest.raises(CargorideError, match="r.mat"):
-            read_record(path, current=1.0)
+        try:
+            record = read_record(path, current=1.0)
+        except CargorideError as error:
+            assert "r.mat" in str(error)
+        else:
+            assert np.all(np.isfinite(record.force)) and record.time.size >= 2
+
+
+def _skip_unless_the_reader_forks() -> None:
+    """The reader forks only from a single-threaded process; an injected fault reaches only a
+    forked child."""
+    if "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() != 1:
+        pytest.skip("the reader would spawn, and the injected fault would not reach it")
+
+
+def test_a_reader_that_crashes_gives_a_clean_error_naming_the_file(tmp_path, monkeypatch):
+    """A deterministic stand-in for scipy's crash: the forked reader kills itself with SIGSEGV."""
+    _skip_unless_the_reader_forks()
+    path = tmp_path / "crash.mat"
+    savemat(path, {"time": np.arange(5.0)})
+    monkeypatch.setattr(records, "_loadmat_outcome", lambda _: os.kill(os.getpid(), signal.SIGSEGV))
+    with pytest.raises(
+        InputError, match=r"crash\.mat.*crashed on damaged contents \(exit code -11\)"
+    ):
+        records.load_mat_isolated(str(path))
+
+
+def test_a_reader_that_hangs_is_stopped_after_the_timeout(tmp_path, monkeypatch):
+    _skip_unless_the_reader_forks()
+    path = tmp_path / "hang.mat"
+    savemat(path, {"time": np.arange(5.0)})
+    monkeypatch.setattr(records, "_loadmat_outcome", lambda _: time.sleep(60))
+    started = time.perf_counter()
+    with pytest.raises(InputError, match=r"hang\.mat.*reading took more than 0\.5 s"):
+        records.load_mat_isolated(str(path), timeout=0.5)
+    assert time.perf_counter() - started < 30.0
 
 
 def test_loops_of_overflowing_size_are_refused(tmp_path):
