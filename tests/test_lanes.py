@@ -82,16 +82,14 @@ def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):
     cases, (systems, *_) = pack([configuration, layout, layout, configuration], roads, currents)
     tag = lanes.lane_tag(n_lanes)
     coef = np.empty(lanes.C_ROWS * n_lanes)
-    lanes.call_vectorised(lanes.lane_coefficients, tag, systems, coef)
+    lanes.lane_coefficients(tag, systems, coef)
     work = lanes.new_lane_work(n_lanes)
     rng = np.random.default_rng(7)
     dx_lanes = np.empty(N_STATE * n_lanes)
     for t in (0.0, 0.31, 1.27):
         x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
         x[:, U0:] = rng.uniform(0.0, 2.0, (n_lanes, 4))
-        lanes.call_vectorised(
-            lanes.rhs_lanes, tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
-        )
+        lanes.rhs_lanes(tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work)
         got = lanes.from_lanes(dx_lanes, n_lanes)
         for lane, case in enumerate(cases):
             expected = np.empty(N_STATE)
@@ -107,7 +105,7 @@ def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
     )
     tag = lanes.lane_tag(n_lanes)
     coef = np.empty(lanes.C_ROWS * n_lanes)
-    lanes.call_vectorised(lanes.lane_coefficients, tag, systems, coef)
+    lanes.lane_coefficients(tag, systems, coef)
     assert np.all(coef[lanes.C_FLAGS * n_lanes : lanes.C_LAWS * n_lanes] == 1.0)
     work = lanes.new_lane_work(n_lanes)
     rng = np.random.default_rng(3)
@@ -115,9 +113,7 @@ def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
     for t in (0.05, 0.9, DURATION):
         x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
         x[:, U0:] = 1.0
-        lanes.call_vectorised(
-            lanes.rhs_lanes, tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work
-        )
+        lanes.rhs_lanes(tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work)
         got = lanes.from_lanes(dx_lanes, n_lanes)
         for lane, case in enumerate(cases):
             expected = np.empty(N_STATE)

@@ -67,6 +67,7 @@ from cargoride.simulate import (
     simulation_warnings,
     status_message,
 )
+from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.dopri5 import (
     N_STATS,
     STATUS_MESSAGES,
@@ -622,7 +623,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
     return out
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def _metrics_serial(
     systems,
     x0,
@@ -656,7 +657,9 @@ def _metrics_serial(
         filled[c] = n
 
 
-@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
+@njit(
+    cache=True, parallel=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler
+)
 def _channels_chunk(
     systems,
     x0,

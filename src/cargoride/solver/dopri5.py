@@ -21,6 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
+from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 from cargoride.solver.kernel import N_DOF, N_STATE, U0, accumulate_metrics, new_work, rhs
 
@@ -83,7 +84,7 @@ def solver_settings(
     return np.array(values, dtype=float)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def integrate(
     system,
     x0,
@@ -116,7 +117,7 @@ def integrate(
     return x_out, stats, filled
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def integrate_metrics(
     system,
     x0,
@@ -160,7 +161,7 @@ def _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol):
     return (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def _integrate(
     system,
     x0,

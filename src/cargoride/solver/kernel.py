@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit
 
 from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core
+from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 
 N_DOF = 10
@@ -60,7 +61,7 @@ U_DOF = np.uint64(N_DOF)
 U_PACK = np.uint64(PACK_SIZE)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def new_work():
     """Scratch space for :func:`rhs` with an empty parameter cache."""
     work = np.zeros(WORK_SIZE)
@@ -137,7 +138,7 @@ def damper_motion(system, x):
     return d0, d1, d2, d3, v0, v1, v2, v3
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def rhs(t, x, dx, system, work):
     """Write dx/dt of the full model into ``dx``; ``work`` is scratch space of WORK_SIZE.
 
@@ -228,7 +229,9 @@ def _damper_inputs(t, x, dx, system, work):
 # inlined into rhs (its hot path); called, not inlined, by accumulate_metrics: numba's inlining
 # is slow to compile, and a second inlined copy doubled the cold compile time
 damper_inputs = njit(cache=True, inline="always", error_model="numpy")(_damper_inputs)
-damper_inputs_noinline = njit(cache=True, error_model="numpy")(_damper_inputs)
+damper_inputs_noinline = njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)(
+    _damper_inputs
+)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -243,7 +246,7 @@ def acceleration(system, x, work, i):
     return a
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def outputs(t_out, x_out, system, acc, force, stroke, velocity, h_out, hd_out):
     """Derived channels at every output sample: accelerations, damper force, stroke, velocity.
 
@@ -268,7 +271,7 @@ def outputs(t_out, x_out, system, acc, force, stroke, velocity, h_out, hd_out):
             velocity[n, k] = motion[4 + k]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def road_history(t_out, system, h_out, hd_out):
     """Road heights [m] and rates [m/s] under the four wheels at ``t_out`` [s]."""
     road = np.empty(8)
@@ -298,7 +301,7 @@ def new_metrics(n_cases: int, n_items: int) -> np.ndarray:
     return metrics
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_items, metrics):
     """Add ``n`` samples to running peaks and sums of squares (``metrics``, updated in place).
 

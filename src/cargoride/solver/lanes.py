@@ -6,14 +6,14 @@ cases (*lanes*) share one step size, and every array holds the lane index innerm
 (``X[i * L + l]`` is state ``i`` of lane ``l``) so that each arithmetic operation of the
 right-hand side and of the Runge-Kutta stages works on L cases at once.
 
-How the lane loops become vector instructions: numba leaves LLVM's SLP vectoriser off
-(``numba.config.SLP_VECTORIZE``), and without it LLVM unrolls a loop of a constant L lanes into
-scalar code. :func:`call_vectorised` therefore compiles the kernels with the SLP vectoriser on
-(the switch is read while a function compiles; whatever else compiles meanwhile is vectorised
-too, which, without fast-math flags, changes no result). Every kernel is compiled with
-``noalias`` array arguments (:class:`NoAliasCompiler`) so that LLVM may reorder the loads and
-stores of different arrays, and the hot ones without reference counting (``_nrt=False``).
-Indices are unsigned (no negative-index wraparound, see :func:`cargoride.solver.kernel.rhs`).
+How the lane loops become vector instructions: numba leaves LLVM's SLP vectoriser off, and
+without it LLVM unrolls a loop of a constant L lanes into scalar code. Every kernel here is
+therefore compiled by :class:`cargoride.solver.compiler.VectorisingCompiler` (the vectoriser on),
+the step arithmetic with ``noalias`` array arguments
+(:class:`~cargoride.solver.compiler.NoAliasVectorisingCompiler`) so that LLVM may reorder the
+loads and stores of different arrays, and the hot ones without reference counting
+(``_nrt=False``). Indices are unsigned (no negative-index wraparound, see
+:func:`cargoride.solver.kernel.rhs`).
 
 Per lane the right-hand side is that of :func:`cargoride.solver.kernel.rhs`, in the same order
 of operations. The integrator is :func:`cargoride.solver.dopri5._integrate` (coefficients,
@@ -33,17 +33,14 @@ compiles (and is cached) once.
 from __future__ import annotations
 
 import math
-import threading
 from collections.abc import Callable
-from contextlib import contextmanager
 from typing import Any
 
-import numba
 import numpy as np
 from numba import njit
-from numba.core.compiler import CompilerBase, DefaultPassBuilder
 
 from cargoride.damper.spencer import PACK_SIZE, law_value, spencer_core
+from cargoride.solver.compiler import NoAliasVectorisingCompiler, VectorisingCompiler
 from cargoride.solver.dopri5 import (
     A21,
     A31,
@@ -144,45 +141,7 @@ W_SPLINE = W_MOTION + 2 * N_DAMPER  # per wheel: s, then d, then c0..c3 (4 rows 
 W_ROWS = W_SPLINE + 6 * 4
 
 
-class NoAliasCompiler(CompilerBase):
-    """numba's nopython pipeline with every array argument marked ``noalias`` for LLVM.
-
-    A kernel compiled with it must never receive the same buffer in two arguments.
-    """
-
-    def define_pipelines(self):  # type: ignore[no-untyped-def]
-        self.state.flags.noalias = True
-        return [DefaultPassBuilder.define_nopython_pipeline(self.state)]
-
-
-_COMPILING = threading.Lock()
-
-
-@contextmanager
-def _slp_vectoriser():  # type: ignore[no-untyped-def]
-    previous = numba.config.SLP_VECTORIZE  # type: ignore[attr-defined]
-    numba.config.SLP_VECTORIZE = 1  # type: ignore[attr-defined]
-    try:
-        yield
-    finally:
-        numba.config.SLP_VECTORIZE = previous  # type: ignore[attr-defined]
-
-
-def call_vectorised(kernel: Any, *args: Any) -> Any:
-    """Call a lane kernel, compiling it (or loading it from the cache) with SLP vectorisation.
-
-    A kernel must first be called through here: compiled by a plain call it would be scalar
-    (and cached so).
-    """
-    signature = tuple(numba.typeof(a) for a in args)
-    if signature not in kernel.overloads:
-        with _COMPILING, _slp_vectoriser():  # one thread at a time flips the global switch
-            if signature not in kernel.overloads:
-                kernel.compile(signature)
-    return kernel(*args)
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def spencer_n2_everywhere(systems):
     """Are all dampers of all lanes (``systems`` (L, n)) Spencer dampers with ``n = 2``, the
     form :func:`rhs_lanes` runs vectorised?"""
@@ -195,7 +154,7 @@ def spencer_n2_everywhere(systems):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def splines_everywhere(systems):
     """Do all lanes drive on spline roads (ISO, measured), the form :func:`rhs_lanes` runs
     vectorised?"""
@@ -244,7 +203,7 @@ def track_height_lane(systems, lane, track, s):
 VECTOR_OPTIONS: dict[str, Any] = {
     "cache": True,
     "error_model": "numpy",
-    "pipeline_class": NoAliasCompiler,
+    "pipeline_class": NoAliasVectorisingCompiler,
     "_nrt": False,
 }
 _vector = njit(**VECTOR_OPTIONS)
@@ -323,7 +282,7 @@ def lane_tag(lanes: int) -> tuple[int, ...]:
     return (0,) * lanes
 
 
-@njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+@njit(cache=True, error_model="numpy", pipeline_class=NoAliasVectorisingCompiler)
 def lane_coefficients(lanes, systems, out):
     """Fill ``out`` (C_ROWS * L) with the lanes' linear block, J_d, damper and road constants,
     the flags of the vectorised paths and an empty cache of evaluated current laws, lane
@@ -603,7 +562,7 @@ def accumulate_sample(lanes, sample, X, DX, work, systems, item_rows, n_items, m
             m[o + 1] += a * a
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def worst_state(lanes, lane, squares):
     """The state to blame for a failed step of ``lane``, as ``dopri5._integrate`` picks it: the
     largest squared scaled error (``squares``, rows of L), or the first NaN."""
@@ -618,7 +577,7 @@ def worst_state(lanes, lane, squares):
     return worst
 
 
-@njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+@njit(cache=True, error_model="numpy", pipeline_class=NoAliasVectorisingCompiler)
 def integrate_lanes_metrics(
     lanes,
     systems,
@@ -822,7 +781,7 @@ def integrate_lanes_metrics(
             filled[l] = i_out
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def integrate_group(
     lanes,
     first,
@@ -869,7 +828,7 @@ def integrate_group(
         filled[first + l] = group_filled[l]
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def metrics_serial(
     lanes, systems, x0, t_out, settings, atol, breakpoints, rows, counts, metrics, stats, filled
 ):
@@ -914,14 +873,12 @@ def metrics_lanes(lanes: int) -> Callable[..., None]:
     tag = lane_tag(lanes)
 
     def run(*args: Any) -> None:
-        call_vectorised(metrics_serial, tag, *args)
+        metrics_serial(tag, *args)
 
     return run
 
 
 __all__ = [
-    "NoAliasCompiler",
-    "call_vectorised",
     "from_lanes",
     "integrate_group",
     "integrate_lanes_metrics",

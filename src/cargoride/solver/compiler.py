@@ -1,0 +1,60 @@
+"""numba pipelines for the compiled model and integrators: LLVM's SLP vectoriser switched on.
+
+numba leaves LLVM's superword-level-parallelism (SLP) vectoriser off by default
+(``numba.config.SLP_VECTORIZE = 0``, since numba 0.57, after miscompilations reported with
+LLVM 11). Without it, independent operations on neighbouring data stay scalar: the ten
+register sums of :func:`cargoride.solver.kernel.rhs`, the lanes of
+:mod:`cargoride.solver.lanes`. :class:`VectorisingCompiler` compiles a function with the
+vectoriser on; the switch is numba's global setting, set and restored around the function's
+whole pipeline, which numba runs under its global compiler lock, so no other compilation sees
+it. Functions a vectorised function calls are compiled inside its pipeline and linked into its
+module before LLVM optimises that module, so they are vectorised with it.
+
+Without fast-math flags the vectoriser changes no result: it packs the same IEEE operations
+(the fused multiply-adds of :mod:`cargoride.solver.fma` included) into vector instructions, so
+the results are bit-identical with it on or off (tests compare against the independent numpy
+right-hand side and between entry points). It makes a ten-second ISO scenario about 10 % faster
+(``benchmarks/bench_single.py``).
+
+The lane kernels also need :class:`NoAliasVectorisingCompiler`: array arguments marked
+``noalias``, so that LLVM may reorder the loads and stores of different arrays.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numba
+from numba.core.compiler import CompilerBase, DefaultPassBuilder
+
+
+class VectorisingCompiler(CompilerBase):
+    """numba's nopython pipeline, run with LLVM's SLP vectoriser on."""
+
+    noalias = False
+
+    def define_pipelines(self):  # type: ignore[no-untyped-def]
+        if self.noalias:
+            self.state.flags.noalias = True
+        return [DefaultPassBuilder.define_nopython_pipeline(self.state)]
+
+    def _compile_core(self) -> Any:
+        config: Any = numba.config
+        previous = config.SLP_VECTORIZE
+        config.SLP_VECTORIZE = 1
+        try:
+            return super()._compile_core()  # type: ignore[no-untyped-call]
+        finally:
+            config.SLP_VECTORIZE = previous
+
+
+class NoAliasVectorisingCompiler(VectorisingCompiler):
+    """As :class:`VectorisingCompiler`, with every array argument marked ``noalias`` for LLVM.
+
+    A function compiled with it must never receive the same buffer in two arguments.
+    """
+
+    noalias = True
+
+
+__all__ = ["NoAliasVectorisingCompiler", "VectorisingCompiler"]
