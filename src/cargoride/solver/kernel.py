@@ -38,6 +38,8 @@ N_DAMPER = 4
 N_STATE = 2 * N_DOF + 3 * N_DAMPER
 Y0, Z0, U0 = 2 * N_DOF, 2 * N_DOF + N_DAMPER, 2 * N_DOF + 2 * N_DAMPER
 N_LIN = 2 * N_DOF + 8  # columns of lin: q, v, h (4), h' (4)
+N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
+HALF = N_COLUMNS // 2  # the product sums columns 0..HALF-1 and HALF.. apart, then adds
 N_LAWS = 7
 CACHE = 12  # work[CACHE + 8 k] = current of damper k, then its 7 evaluated parameters
 WORK_SIZE = CACHE + N_DAMPER * (1 + N_LAWS)
@@ -138,21 +140,11 @@ def damper_motion(system, x):
     return d0, d1, d2, d3, v0, v1, v2, v3
 
 
-@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
-def rhs(t, x, dx, system, work):
-    """Write dx/dt of the full model into ``dx``; ``work`` is scratch space of WORK_SIZE.
-
-    After the call ``work[0:8]`` holds the road input and ``work[8:12]`` minus the damper
-    forces (the inputs of the last four columns of ``lin``).
-    """
-    damper_inputs(t, x, dx, system, work)
-    # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers. Sums in
-    # memory (dx) or a row-wise dot product (one chain of dependent additions) are several
-    # times slower. The offsets are unsigned: numba then emits no negative-index wraparound
-    # for them, and the right-hand side costs about half as much.
-    lin = np.uint64(system[S_LIN])
+@njit(cache=True, inline="always", error_model="numpy")
+def _column_sums(x, system, work, lin, first, last):
+    """Ten sums over the columns ``first .. last - 1`` of ``[lin, M^-1 J_d^T]``."""
     a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
-    for j in range(N_LIN + N_DAMPER):
+    for j in range(first, last):
         xj = x[j] if j < 2 * N_DOF else work[j - 2 * N_DOF]
         c = lin + np.uint64(j * N_DOF)
         a0 = fma(system[c], xj, a0)
@@ -165,6 +157,36 @@ def rhs(t, x, dx, system, work):
         a7 = fma(system[c + U7], xj, a7)
         a8 = fma(system[c + U8], xj, a8)
         a9 = fma(system[c + U9], xj, a9)
+    return a0, a1, a2, a3, a4, a5, a6, a7, a8, a9
+
+
+@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
+def rhs(t, x, dx, system, work):
+    """Write dx/dt of the full model into ``dx``; ``work`` is scratch space of WORK_SIZE.
+
+    After the call ``work[0:8]`` holds the road input and ``work[8:12]`` minus the damper
+    forces (the inputs of the last four columns of ``lin``).
+    """
+    damper_inputs(t, x, dx, system, work)
+    # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers, each
+    # over the first half of the columns and over the second half apart, then added (two
+    # independent chains per row: with the SLP vectoriser's packed FMAs one 32-long chain per
+    # row is latency-bound). Sums in memory (dx) or a row-wise dot product are several times
+    # slower. The offsets are unsigned: numba then emits no negative-index wraparound for
+    # them, and the right-hand side costs about half as much.
+    lin = np.uint64(system[S_LIN])
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, a9 = _column_sums(x, system, work, lin, 0, HALF)
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9 = _column_sums(x, system, work, lin, HALF, N_COLUMNS)
+    a0 += b0
+    a1 += b1
+    a2 += b2
+    a3 += b3
+    a4 += b4
+    a5 += b5
+    a6 += b6
+    a7 += b7
+    a8 += b8
+    a9 += b9
     for i in range(N_DOF):
         dx[i] = x[N_DOF + i]
     dx[10] = a0
@@ -179,7 +201,8 @@ def rhs(t, x, dx, system, work):
     dx[19] = a9
 
 
-def _damper_inputs(t, x, dx, system, work):
+@njit(cache=True, inline="always", error_model="numpy")
+def damper_inputs(t, x, dx, system, work):
     """The first half of :func:`rhs`: the road input into ``work[0:8]``, minus the damper
     forces into ``work[8:12]`` and the rates of the dampers' internal states and currents into
     ``dx[20:32]``."""
@@ -224,26 +247,6 @@ def _damper_inputs(t, x, dx, system, work):
         dx[Z0 + k] = z_dot
         eta = system[p + U4]
         dx[U0 + k] = -eta * (u - system[command + k]) if eta > 0.0 else 0.0
-
-
-# inlined into rhs (its hot path); called, not inlined, by accumulate_metrics: numba's inlining
-# is slow to compile, and a second inlined copy doubled the cold compile time
-damper_inputs = njit(cache=True, inline="always", error_model="numpy")(_damper_inputs)
-damper_inputs_noinline = njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)(
-    _damper_inputs
-)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def acceleration(system, x, work, i):
-    """Acceleration of coordinate ``i`` alone after :func:`damper_inputs`: the same sum, in
-    the same order, as row ``i`` of :func:`rhs` (so bit-identical to it)."""
-    c = np.uint64(system[S_LIN]) + np.uint64(i)
-    a = 0.0
-    for j in range(N_LIN + N_DAMPER):
-        xj = x[j] if j < 2 * N_DOF else work[j - 2 * N_DOF]
-        a = fma(system[c + np.uint64(j * N_DOF)], xj, a)
-    return a
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
@@ -318,18 +321,9 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
     work = new_work()
     tyres = int(system[S_TYRES])
     kt = system[tyres + 4]
-    # only the accelerations the items need (the pallet's three), not all ten of rhs
-    needed = np.zeros(N_DOF, dtype=np.bool_)
-    for i in range(n_items):
-        for j in range(N_DOF):
-            needed[j] |= item_rows[i, j] != 0.0
-    acc = np.zeros(N_DOF)
     for s in range(n):
         x = x_block[s]
-        damper_inputs_noinline(t_block[s], x, dx, system, work)
-        for j in range(N_DOF):
-            if needed[j]:
-                acc[j] = acceleration(system, x, work, j)
+        rhs(t_block[s], x, dx, system, work)  # accelerations, road input and damper forces
         for c in range(3):
             value = x[PALLET_COORDINATES[c]]
             metrics[2 * c] = max(metrics[2 * c], abs(value))
@@ -347,7 +341,7 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
         for i in range(n_items):
             a = 0.0
             for j in range(N_DOF):
-                a += item_rows[i, j] * acc[j]
+                a += item_rows[i, j] * dx[N_DOF + j]
             o = N_METRICS_FIXED + 2 * i
             metrics[o] = max(metrics[o], abs(a))
             metrics[o + 1] += a * a

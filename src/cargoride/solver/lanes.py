@@ -92,14 +92,15 @@ from cargoride.solver.dopri5 import (
 )
 from cargoride.solver.fma import fma
 from cargoride.solver.kernel import (
+    HALF,
     M_DAMPER_STROKE,
     M_LIFT_OFF,
     M_PEAK_FORCE,
     M_PEAK_STROKE,
     M_TYRE_EXTENSION,
+    N_COLUMNS,
     N_DAMPER,
     N_DOF,
-    N_LIN,
     N_METRICS_FIXED,
     N_STATE,
     PALLET_COORDINATES,
@@ -124,7 +125,6 @@ from cargoride.solver.kernel import (
     Z0,
 )
 
-N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
 N_LAWS = 7
 # Layout of the lane coefficients (rows of L values, lane innermost).
 C_LIN = 0  # [lin, M^-1 J_d^T] transposed: row j * N_DOF + i, (N_COLUMNS * N_DOF) rows
@@ -138,7 +138,8 @@ C_ROWS = C_LAWS + N_DAMPER * (1 + N_LAWS)
 W_INPUT = 0  # heights, rates, then -F: the inputs of the last 12 columns
 W_MOTION = W_INPUT + 3 * N_DAMPER  # damper extensions, then extension rates
 W_SPLINE = W_MOTION + 2 * N_DAMPER  # per wheel: s, then d, then c0..c3 (4 rows each)
-W_ROWS = W_SPLINE + 6 * 4
+W_SUMS = W_SPLINE + 6 * 4  # the product's second-half sums (N_DOF rows)
+W_ROWS = W_SUMS + N_DOF
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
@@ -480,11 +481,14 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
             u = X[u_row + ul]
             command = coef[const + np.uint64(4) * UL + ul]
             DX[u_row + ul] = -eta * (u - command) if eta > 0.0 else 0.0
-    # accelerations: the sums of kernel.rhs in the same order, ten rows of L lanes at once
+    # accelerations: the sums of kernel.rhs in the same order, ten rows of L lanes at once:
+    # columns 0 .. HALF - 1 (all states) into DX, the rest into work, then added
     acc = np.uint64(N_DOF) * UL
+    sums = np.uint64(W_SUMS) * UL
     for m in range(N_DOF * L):
         DX[acc + np.uint64(m)] = 0.0
-    for j in range(2 * N_DOF):
+        work[sums + np.uint64(m)] = 0.0
+    for j in range(HALF):
         x_row = np.uint64(j) * UL
         column = np.uint64(C_LIN + j * N_DOF) * UL
         for i in range(N_DOF):
@@ -492,6 +496,16 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
             for l in range(L):
                 ul = np.uint64(l)
                 DX[acc + ui + ul] = fma(coef[column + ui + ul], X[x_row + ul], DX[acc + ui + ul])
+    for j in range(HALF, 2 * N_DOF):
+        x_row = np.uint64(j) * UL
+        column = np.uint64(C_LIN + j * N_DOF) * UL
+        for i in range(N_DOF):
+            ui = np.uint64(i) * UL
+            for l in range(L):
+                ul = np.uint64(l)
+                work[sums + ui + ul] = fma(
+                    coef[column + ui + ul], X[x_row + ul], work[sums + ui + ul]
+                )
     for j in range(N_COLUMNS - 2 * N_DOF):
         in_row = np.uint64(W_INPUT + j) * UL
         column = np.uint64(C_LIN + (2 * N_DOF + j) * N_DOF) * UL
@@ -499,9 +513,11 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
             ui = np.uint64(i) * UL
             for l in range(L):
                 ul = np.uint64(l)
-                DX[acc + ui + ul] = fma(
-                    coef[column + ui + ul], work[in_row + ul], DX[acc + ui + ul]
+                work[sums + ui + ul] = fma(
+                    coef[column + ui + ul], work[in_row + ul], work[sums + ui + ul]
                 )
+    for m in range(N_DOF * L):
+        DX[acc + np.uint64(m)] += work[sums + np.uint64(m)]
     for m in range(N_DOF * L):
         DX[np.uint64(m)] = X[acc + np.uint64(m)]
 
