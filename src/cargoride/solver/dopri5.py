@@ -201,7 +201,8 @@ def _integrate(
     k7 = np.empty(n)
     xs = np.empty(n)
     x_new = np.empty(n)
-    dq = np.empty((n, 4))
+    squares = np.empty(n)
+    dq = np.empty((4, n))
     x = x0.copy()
     t = 0.0
     i_out = 0
@@ -257,9 +258,11 @@ def _integrate(
             x_new[i] = fma(h, s, x[i])
         rhs(t + h, x_new, k7, system, work)
         n_rhs += 6
+        for i in range(n):  # vectorised; the sum below stays in order
+            squares[i] = _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol)
         err = 0.0
         for i in range(n):
-            err += _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol)
+            err += squares[i]
         err = math.sqrt(err / n)
         finite = err < np.inf
         if fixed_step and finite:
@@ -285,15 +288,15 @@ def _integrate(
         t_new = t_stop if last else t + h
         if i_out < n_out and t_out[i_out] <= t_new:
             # the interpolant's coefficients once per step, not once per sample
-            for i in range(n):
-                for c in range(4):
+            for c in range(4):  # state index innermost: vectorised
+                for i in range(n):
                     s = fma(k5[i], DENSE[4, c], fma(k4[i], DENSE[3, c], k3[i] * DENSE[2, c]))
                     s = fma(k7[i], DENSE[6, c], fma(k6[i], DENSE[5, c], s))
-                    dq[i, c] = fma(k1[i], DENSE[0, c], s)
+                    dq[c, i] = fma(k1[i], DENSE[0, c], s)
         while i_out < n_out and t_out[i_out] <= t_new:
             theta = (t_out[i_out] - t) / h
             for i in range(n):
-                poly = fma(theta, fma(theta, fma(theta, dq[i, 3], dq[i, 2]), dq[i, 1]), dq[i, 0])
+                poly = fma(theta, fma(theta, fma(theta, dq[3, i], dq[2, i]), dq[1, i]), dq[0, i])
                 x_buffer[i_out - base, i] = fma(h * theta, poly, x[i])
             i_out += 1
             if reduce and i_out - base == block:
