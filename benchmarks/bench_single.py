@@ -40,6 +40,7 @@ from _common import (
 from numba import njit
 
 from cargoride.simulate import simulate
+from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.kernel import N_DOF, N_STATE, new_work, rhs
 
 # DOPRI5's stability function, R(z) = sum z^k / k! (k <= 5) + z^6 / 600 (Hairer & Wanner IV.2).
@@ -74,7 +75,7 @@ def loosest_tolerance(run, ref: np.ndarray, target: float) -> tuple[float, float
     return None
 
 
-@njit  # not cached: a cached copy would keep an old kernel after an edit
+@njit(pipeline_class=VectorisingCompiler)  # not cached: a cached copy could keep an old kernel
 def _rhs_loop(states, times, system, repeat):
     work = new_work()
     dx = np.empty(N_STATE)
