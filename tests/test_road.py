@@ -144,6 +144,87 @@ def test_periodic_spline_table_matches_scipy(n):
     assert np.abs(residual).max() <= 1e-14 * np.abs(rhs).max()
 
 
+def _plain_iso_profile(length, gd0, seed, spacing, coherence):
+    """iso8608_profile's definition: every harmonic drawn and exponentiated, fade-in by mask."""
+    n_points = int(np.ceil(length / spacing))
+    n_points += n_points % 2
+    dn = 1.0 / (n_points * spacing)
+    i = np.arange(n_points // 2 + 1)
+    lo = np.clip((i - 0.5) * dn, *ISO_BAND)
+    hi = np.clip((i + 0.5) * dn, *ISO_BAND)
+    band_variance = gd0 * ISO_N0**2 * (1.0 / lo - 1.0 / hi)
+    band_variance[hi <= lo] = 0.0
+    n_draw = 1 if coherence == "identical" else 2
+    phases = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, size=(n_draw, i.size))
+    spectrum = 0.5 * n_points * np.sqrt(2.0 * band_variance) * np.exp(1j * phases)
+    return np.fft.irfft(spectrum, n=n_points, axis=-1).repeat(2 // n_draw, axis=0)
+
+
+@pytest.mark.parametrize("spacing", [0.01, 0.02, 0.05])
+@pytest.mark.parametrize("coherence", ["independent", "identical"])
+def test_iso_profile_equals_its_plain_definition(spacing, coherence):
+    """Skipping the draws and the exp of the harmonics outside the band, the caches and the
+    fade-in's prefix leave every bit of the profile as the plain definition gives it."""
+    for seed, length in ((0, 123.9), (7, 40.0), (12345, 7.77)):
+        road = ISO8608Road(seed=seed, spacing=spacing, fade_in=5.0, coherence=coherence)
+        for _ in range(2):  # the second call reads the caches
+            s, h = road.profile(length)
+            expected = _plain_iso_profile(length, road.gd0, seed, spacing, coherence)
+            ramp = s < 5.0
+            expected[:, ramp] *= 0.5 * (1.0 - np.cos(np.pi * s[ramp] / 5.0))
+            np.testing.assert_array_equal(h, expected)
+
+
+def _plain_periodic_spline(heights, dx):
+    """The cyclic Thomas algorithm of periodic_spline_table, written plainly track by track."""
+    tracks, n = heights.shape
+    diagonal = np.full(n, 4.0)
+    diagonal[0], diagonal[n - 1] = 8.0, 4.25
+    pivot, factor = diagonal.copy(), np.zeros(n)
+    for i in range(1, n):
+        factor[i] = 1.0 / pivot[i - 1]
+        pivot[i] = diagonal[i] - factor[i]
+
+    def solve(rhs):
+        for i in range(1, n):
+            rhs[i] -= factor[i] * rhs[i - 1]
+        rhs[n - 1] /= pivot[n - 1]
+        for i in range(n - 2, -1, -1):
+            rhs[i] = (rhs[i] - rhs[i + 1]) / pivot[i]
+
+    z = np.zeros(n)
+    z[0], z[n - 1] = -4.0, 1.0
+    solve(z)
+    table = np.empty((tracks, n, 4))
+    for k, y in enumerate(heights):
+        m = np.array([3.0 * (y[(i + 1) % n] - y[i - 1]) / dx for i in range(n)])
+        solve(m)
+        m -= (m[0] + m[n - 1] / -4.0) / (1.0 + z[0] + z[n - 1] / -4.0) * z
+        for i in range(n):
+            j = (i + 1) % n
+            chord = (y[j] - y[i]) / dx
+            table[k, i] = (
+                (m[i] + m[j] - 2.0 * chord) / dx**2,
+                (3.0 * chord - 2.0 * m[i] - m[j]) / dx,
+                m[i],
+                y[i],
+            )
+    return table
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 50])
+def test_periodic_spline_table_equals_its_plain_algorithm(n):
+    """The compiled spline (cached factorisation, tracks in one sweep, wrap-around segments
+    apart) gives every bit of the plain algorithm, for one, two and three tracks."""
+    rng = np.random.default_rng(n)
+    for tracks in (1, 2, 3):
+        heights = rng.normal(size=(tracks, n))
+        for _ in range(2):
+            np.testing.assert_array_equal(
+                periodic_spline_table(heights, 0.013), _plain_periodic_spline(heights, 0.013)
+            )
+
+
 def test_measured_road_from_csv(tmp_path):
     path = tmp_path / "profile.csv"
     s = np.linspace(0, 50, 501)
