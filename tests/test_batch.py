@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import xarray as xr
 
+from cargoride import batch
 from cargoride.batch import simulate_batch
 from cargoride.errors import InputError, SimulationError, UnknownNameError
 from cargoride.presets.paper import paper_configuration
@@ -158,3 +160,66 @@ def test_a_bad_case_deep_in_a_metrics_batch_raises_its_error(workers):
         simulate_batch(
             config, BumpRoad(), currents, duration=0.2, channels="metrics", workers=workers
         )
+
+
+def assert_same_bits(got: xr.Dataset, expected: xr.Dataset) -> None:
+    """The same variables, coordinates and attributes in the same order, the same bits."""
+    xr.testing.assert_identical(got, expected)
+    assert list(got.variables) == list(expected.variables)
+    assert list(got.coords) == list(expected.coords)
+    assert list(got.sizes.items()) == list(expected.sizes.items())
+    for name, variable in expected.variables.items():
+        values, expected_values = got[name].values, variable.values
+        assert values.dtype == expected_values.dtype, name
+        if values.dtype.kind == "O":
+            assert values.tolist() == expected_values.tolist(), name
+        else:
+            assert values.tobytes() == expected_values.tobytes(), name
+
+
+def test_metrics_in_the_calling_thread_equal_the_threaded_run(monkeypatch):
+    """One worker, or a batch of one chunk, runs without threads: bit for bit the result of the
+    packing thread and worker threads."""
+    threads = []
+    run_threads = batch._run_threads
+
+    def counted(prepare, run, bounds, n_workers):  # type: ignore[no-untyped-def]
+        threads.append(n_workers)
+        run_threads(prepare, run, bounds, n_workers)
+
+    monkeypatch.setattr(batch, "_run_threads", counted)
+    configurations = [paper_configuration("A"), paper_configuration("C", "layout")] * 3
+    roads = [ISO8608Road(seed=s) for s in range(5)] + [BumpRoad(height=0.3, distance=0.2)]
+    options = {"duration": 0.5, "channels": "metrics", "labels": [f"run {i}" for i in range(6)]}
+    threaded = simulate_batch(configurations, roads, 1.0, workers=2, **options).data
+    assert threads == [2]
+    serial = simulate_batch(configurations, roads, 1.0, workers=1, **options).data
+    assert threads == [2]
+    assert_same_bits(serial, threaded)
+    same_layout = simulate_batch(configurations[0], roads[:4], 1.0, 0.5, channels="metrics")
+    assert threads == [2, 2]
+    one = simulate_batch(configurations[0], roads[2], 1.0, 0.5, channels="metrics", labels=[2])
+    assert threads == [2, 2]
+    assert_same_bits(one.data, same_layout.data.isel(case=[2]))
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failed_integration_in_a_metrics_batch_raises_and_stops_it(monkeypatch, workers):
+    """An exception while integrating a chunk reaches the caller; no further chunk starts
+    (with two workers the other one may be in the middle of its chunk)."""
+    calls = []
+    integrate = batch._metrics_serial
+
+    def failing(*args):  # type: ignore[no-untyped-def]
+        calls.append(len(calls))
+        if len(calls) == 2:
+            raise RuntimeError("chunk failed")
+        integrate(*args)
+
+    monkeypatch.setattr(batch, "_metrics_serial", failing)
+    config = paper_configuration("A")
+    with pytest.raises(RuntimeError, match="chunk failed"):
+        simulate_batch(
+            config, BumpRoad(), [0.5] * 40, duration=0.2, channels="metrics", workers=workers
+        )
+    assert len(calls) <= (2 if workers == 1 else 3)

@@ -9,7 +9,8 @@ thread pool (``prange``); metrics-only cases run on ``workers`` Python threads, 
 next chunk of packed cases as soon as it is free and integrating it in compiled code that
 releases the GIL, while one more thread packs (no thread waits at the end of a chunk, and
 numba's thread pool is not used, so that a process that forks, a pool of study workers, can
-use it).
+use it). A metrics-only batch of a single chunk, or on one worker, starts no thread: it packs
+and integrates in the calling thread.
 
 What comes back is what the caller asks for, so that memory stays bounded however many cases
 run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension, a chosen list
@@ -207,7 +208,8 @@ def simulate_batch(
     channels : ``None`` for every channel of :func:`~cargoride.simulate.simulate`'s Dataset,
         a list of its variable names, or ``"metrics"`` for metrics only (no time histories).
     workers : threads to run on; ``None`` takes every core. Metrics-only batches never start
-        numba's thread pool (GNU OpenMP, once started, aborts a forked child at its first loop).
+        numba's thread pool (GNU OpenMP, once started, aborts a forked child at its first loop);
+        with ``workers=1`` they run in the calling thread, packing included.
     labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
     throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
         with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
@@ -257,11 +259,13 @@ def simulate_batch(
         )
 
     if metrics_only:
-        data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, int(lanes))
+        data = _run_metrics(
+            prepare, n_cases, t_out, duration, solver, n_workers, int(lanes), case_labels
+        )
     else:
         with _numba_threads(n_workers):
             data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
-    data = data.assign_coords(case=("case", case_labels))
+        data = data.assign_coords(case=("case", case_labels))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
@@ -363,12 +367,11 @@ def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: fl
     return systems, x0, settings, breakpoints, rows, counts
 
 
-def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    """Metrics only: one thread packs chunks of cases (Python) while ``n_workers`` threads
-    integrate them, each chunk with the serial compiled loop, which releases the GIL. A thread
-    takes the next chunk as soon as it is done, so none waits for the others at the end of a
-    chunk, and at most ``2 n_workers`` packed chunks wait in memory. With ``lanes`` > 1 a chunk
-    is a whole number of lockstep groups."""
+def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """Metrics only, in chunks of cases packed in Python and integrated by the serial compiled
+    loop, which releases the GIL. A batch of one chunk, or on one worker, runs in the calling
+    thread; otherwise :func:`_run_threads` packs in one thread while the others integrate. With
+    ``lanes`` > 1 a chunk is a whole number of lockstep groups."""
     integrate_chunk = _metrics_serial if lanes == 1 else metrics_lanes(lanes)
     # small batches in smaller chunks, so that every worker starts early
     per_chunk = max(1, min(CASES_PER_CHUNK, math.ceil(n_cases / (2 * n_workers))))
@@ -378,6 +381,49 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) ->
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
     finished: dict[int, tuple[list[VehicleModel], np.ndarray]] = {}
+
+    def run(a: int, b: int, cases: list[_Case]) -> None:
+        """Integrate the packed cases ``a .. b-1``; keep their models and metrics."""
+        n_items = max(len(c.model.items) for c in cases)
+        systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
+        metrics = new_metrics(b - a, n_items)
+        integrate_chunk(
+            systems,
+            x0,
+            t_out,
+            settings,
+            atol,
+            breakpoints,
+            rows,
+            counts,
+            metrics,
+            stats[a:b],
+            filled[a:b],
+        )
+        _finish_metrics(metrics, filled[a:b])
+        finished[a] = ([c.model for c in cases], metrics)  # not the road tables
+
+    threads = min(n_workers, len(bounds))
+    if threads == 1:
+        for a, b in bounds:
+            run(a, b, [prepare(i) for i in range(a, b)])
+    else:
+        _run_threads(prepare, run, bounds, threads)
+    width = max(finished[a][1].shape[1] for a, _ in bounds)
+    metrics = np.full((n_cases, width), np.nan)
+    models: list[VehicleModel] = []
+    for a, b in bounds:
+        chunk_models, chunk_metrics = finished.pop(a)
+        metrics[a:b, : chunk_metrics.shape[1]] = chunk_metrics
+        models += chunk_models
+    return _metrics_dataset(models, metrics, stats, filled, labels)
+
+
+def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-untyped-def]
+    """One thread packs the chunks ``bounds`` while ``n_workers`` threads ``run`` them, each
+    taking the next chunk as soon as it is done (none waits for the others at the end of a
+    chunk; at most ``2 n_workers`` packed chunks wait in memory). The first failure, packing or
+    integrating, stops every thread and is raised."""
     packed: queue.Queue[tuple[int, int, list[_Case]] | None] = queue.Queue(2 * n_workers)
     stop = threading.Event()
 
@@ -396,28 +442,8 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) ->
         while (item := packed.get()) is not None:
             if stop.is_set() or failure is not None:
                 continue  # drain, so that the packing thread never blocks
-            a, b, cases = item
             try:
-                n_items = max(len(c.model.items) for c in cases)
-                systems, x0, settings, breakpoints, rows, counts = _stack(
-                    cases, n_items, solver, duration
-                )
-                metrics = new_metrics(b - a, n_items)
-                integrate_chunk(
-                    systems,
-                    x0,
-                    t_out,
-                    settings,
-                    atol,
-                    breakpoints,
-                    rows,
-                    counts,
-                    metrics,
-                    stats[a:b],
-                    filled[a:b],
-                )
-                _finish_metrics(metrics, filled[a:b])
-                finished[a] = ([c.model for c in cases], metrics)  # not the road tables
+                run(*item)
             except BaseException as error:  # re-raised by the caller through the future
                 failure = error
                 stop.set()
@@ -432,27 +458,6 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes) ->
         except BaseException:
             stop.set()
             raise
-    return _assemble_metrics(finished, bounds, n_cases, stats, filled)
-
-
-def _assemble_metrics(finished, bounds, n_cases, stats, filled) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    """The metrics Dataset from the finished chunks, in case order (item names included)."""
-    item_names: list[str] = []
-    fixed = np.full((n_cases, N_METRICS_FIXED), np.nan)
-    warnings = [""] * n_cases
-    item_peak: list[dict[str, float]] = [{} for _ in range(n_cases)]
-    item_rms: list[dict[str, float]] = [{} for _ in range(n_cases)]
-    for a, b in bounds:
-        models, metrics = finished[a]
-        fixed[a:b] = metrics[:, :N_METRICS_FIXED]
-        for i, model in enumerate(models):
-            warnings[a + i] = _warnings_text(model, metrics[i])
-            for j, name in enumerate(model.items):
-                if name not in item_names:
-                    item_names.append(name)
-                item_peak[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j]
-                item_rms[a + i][name] = metrics[i, N_METRICS_FIXED + 2 * j + 1]
-    return _metrics_dataset(fixed, warnings, item_names, item_peak, item_rms, stats, filled)
 
 
 def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
@@ -472,18 +477,32 @@ def _warnings_text(model: VehicleModel, metrics: np.ndarray) -> str:
     return json.dumps(simulation_warnings(model, peak_stroke, first))
 
 
-def _metrics_dataset(fixed, warnings, item_names, item_peak, item_rms, stats, filled) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    n = fixed.shape[0]
+def _metrics_dataset(models, metrics, stats, filled, labels=None) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """The metrics Dataset of cases with these models and finished metrics rows, over a
+    ``case`` coordinate of ``labels`` if given. The item axis is the union of the cases' items
+    in order of appearance, NaN for an item a case does not have."""
+    n = metrics.shape[0]
+    fixed = metrics[:, :N_METRICS_FIXED]
+    layouts: dict[tuple[str, ...], list[int]] = {}
+    for i, model in enumerate(models):
+        layouts.setdefault(tuple(model.items), []).append(i)
+    item_names = list(dict.fromkeys(name for layout in layouts for name in layout))
+    column = {name: j for j, name in enumerate(item_names)}
+    peak = np.full((n, len(item_names)), np.nan)
+    rms = np.full((n, len(item_names)), np.nan)
+    for layout, cases in layouts.items():
+        if layout:  # a whole layout at once: its cases' rows, its items' columns
+            where = np.ix_(cases, [column[name] for name in layout])
+            end = N_METRICS_FIXED + 2 * len(layout)
+            peak[where] = metrics[cases, N_METRICS_FIXED:end:2]
+            rms[where] = metrics[cases, N_METRICS_FIXED + 1 : end : 2]
+    warnings = [_warnings_text(model, row) for model, row in zip(models, metrics, strict=True)]
     variables: dict[str, Any] = {}
     units = {"z_p": "m", "theta_p": "rad", "phi_p": "rad"}
     for j, name in enumerate(_fixed_metric_names()):
         channel = name.split("_", 1)[1]
         unit = units.get(channel, "m" if "stroke" in name else "N")
         variables[name] = ("case", fixed[:, j], {"units": unit})
-    peak = np.array([[item_peak[i].get(it, np.nan) for it in item_names] for i in range(n)])
-    rms = np.array([[item_rms[i].get(it, np.nan) for it in item_names] for i in range(n)])
-    peak = peak.reshape(n, len(item_names))
-    rms = rms.reshape(n, len(item_names))
     acc = {"units": "m/s^2", "long_name": "vertical acceleration at item"}
     variables["peak_acc"] = (("case", "item"), peak, acc)
     variables["rms_acc"] = (("case", "item"), rms, acc)
@@ -514,6 +533,8 @@ def _metrics_dataset(fixed, warnings, item_names, item_peak, item_rms, stats, fi
         "damper": ("damper", CORNERS),
         "wheel": ("wheel", CORNERS),
     }
+    if labels is not None:
+        coords["case"] = ("case", labels)
     return xr.Dataset(variables, coords=coords)
 
 
@@ -602,19 +623,7 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
     joined = xr.concat(
         per_case, dim="case", join="outer", data_vars="all", coords="minimal", compat="override"
     )
-    item_names = list(dict.fromkeys(name for c in cases for name in c.model.items))
-    item_peak = [
-        {name: metrics[i, N_METRICS_FIXED + 2 * j] for j, name in enumerate(c.model.items)}
-        for i, c in enumerate(cases)
-    ]
-    item_rms = [
-        {name: metrics[i, N_METRICS_FIXED + 2 * j + 1] for j, name in enumerate(c.model.items)}
-        for i, c in enumerate(cases)
-    ]
-    warnings = [_warnings_text(c.model, metrics[i]) for i, c in enumerate(cases)]
-    summary = _metrics_dataset(
-        metrics[:, :N_METRICS_FIXED], warnings, item_names, item_peak, item_rms, stats, filled
-    )
+    summary = _metrics_dataset([c.model for c in cases], metrics, stats, filled)
     if "item" in joined.dims:
         summary = summary.reindex(item=joined["item"].values)
     out = xr.merge([joined, summary], compat="override", join="outer")
