@@ -12,6 +12,7 @@ def make_package(root):
     (root / "solver" / "kernel.py").write_text("@njit(cache=True)\ndef rhs(): pass\n")
     (root / "solver" / "dopri5.py").write_text("@njit(cache=True)\ndef step(): rhs()\n")
     (root / "plain.py").write_text("x = 1\n")
+    (root / "solver" / "pipeline.py").write_text("import numba\nSLP = 1\n")
     cache = root / "solver" / "__pycache__"
     cache.mkdir()
     return cache
@@ -37,6 +38,10 @@ def test_cache_dropped_only_when_a_compiled_source_changes(tmp_path, monkeypatch
     assert not drop_stale(package)
     # the trap: kernel.py changes, dopri5.py (whose cache holds the old kernel) does not
     (package / "solver" / "kernel.py").write_text("@njit(cache=True)\ndef rhs(): return 1\n")
+    assert drop_stale(package)
+    fake_cache(cache)
+    # a module without cache=True that shapes compiled code (an intrinsic, a pipeline)
+    (package / "solver" / "pipeline.py").write_text("import numba\nSLP = 0\n")
     assert drop_stale(package)
     assert not list(cache.glob("*.nb?"))
 

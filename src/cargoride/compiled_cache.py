@@ -4,14 +4,16 @@ numba keys a cached function on its own source file only, so a cached function t
 compiled function of another module keeps the old callee after that module is edited (say
 ``solver/dopri5.py``'s integrator after a change of ``solver/kernel.py``): it would silently run
 the old kernel against the new data layout. :func:`drop_stale` fixes that by keying the whole
-cache on one digest of every module that compiles with ``cache=True``: when the digest changes,
-every cached function of the package is dropped and recompiles on its next call.
+cache on one digest of every module that compiles with ``cache=True`` or shapes compiled code
+(imports numba: the FMA intrinsic, the vectorising pipeline): when the digest changes, every
+cached function of the package is dropped and recompiles on its next call.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
@@ -19,11 +21,12 @@ STAMP = "cargoride-compiled-sources.sha256"
 
 
 def sources_digest(package: Path = PACKAGE) -> str:
-    """SHA-256 over the paths and contents of the package's modules that use ``cache=True``."""
+    """SHA-256 over the paths and contents of the package's modules that use ``cache=True`` or
+    import numba."""
     digest = hashlib.sha256()
     for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
-        if b"cache=True" in text:
+        if b"cache=True" in text or re.search(rb"^(from|import) numba", text, re.MULTILINE):
             digest.update(str(path.relative_to(package)).encode() + b"\0" + text + b"\0")
     return digest.hexdigest()
 
