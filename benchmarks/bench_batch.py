@@ -28,7 +28,7 @@ from cargoride.batch import simulate_batch
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 
-LANES = (1, 2)
+LANES = (1, 2, 4)
 METRICS = (
     *(f"{kind}_{channel}" for kind in ("peak", "rms") for channel in ("z_p", "theta_p", "phi_p")),
     "peak_damper_stroke",

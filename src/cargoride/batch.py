@@ -27,10 +27,12 @@ sample), the same texts, from peaks and the first lift-off sample tracked in the
 
 Metrics-only batches can run in lockstep (``lanes=2``, 4 or 8; :mod:`cargoride.solver.lanes`):
 groups of that many consecutive cases share one step size and every arithmetic operation runs on
-the whole group at once (SIMD): about 1.3 times the scenarios per second at ``lanes=2``
-(``benchmarks/bench_batch.py``; 1.4 times in the integration alone). The price: a case's metrics
-are within the solver tolerance of ``simulate()``'s, not bit-identical, and depend on its lane
-mates (a group steps at the pace of its hardest case, about 15 % more steps at ``lanes=2``).
+the whole group at once (SIMD). Since the per-case integrator is itself vectorised
+(:mod:`cargoride.solver.compiler`) this no longer pays: 0.9 times the scenarios per second of
+``lanes=1`` at ``lanes=2``, about 1.0 at ``lanes=4`` (``benchmarks/bench_batch.py``), because a
+group steps at the pace of its hardest case (15 % more steps at ``lanes=2``, 34 % at 4). A
+case's metrics are within the solver tolerance of ``simulate()``'s, not bit-identical, and
+depend on its lane mates.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
@@ -217,8 +219,9 @@ def simulate_batch(
     lanes : 1 integrates each case on its own (bit-identical to ``simulate()``); 2, 4 or 8 run
         metrics-only batches in lockstep groups of that many consecutive cases (by case index,
         so independent of ``workers``): one common step size per group, every operation on the
-        whole group at once. About 1.3 times the throughput at 2 lanes, but each case's metrics
-        are only within the solver tolerance of ``simulate()``'s and depend on its lane mates.
+        whole group at once. No faster than 1 at present (see the module notes), and each
+        case's metrics are only within the solver tolerance of ``simulate()``'s and depend on
+        its lane mates.
         A last group short of ``lanes`` cases is padded with copies of its last case, whose
         results are dropped (a case among copies of itself gives its ``lanes=1`` result).
 
@@ -368,16 +371,28 @@ def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: fl
     return systems, x0, settings, breakpoints, rows, counts
 
 
+def _chunk_bounds(n_cases: int, n_workers: int, lanes: int) -> list[tuple[int, int]]:
+    """Chunks ``(first, end)`` of at most ``CASES_PER_CHUNK`` cases that shrink towards the end
+    (guided self-scheduling): each takes ``1 / (2 n_workers)`` of the cases left, so that every
+    worker starts early and the workers finish within about one case of each other. With
+    ``lanes`` > 1 every chunk but the last is a whole number of lockstep groups."""
+    bounds = []
+    first = 0
+    while first < n_cases:
+        size = min(CASES_PER_CHUNK, math.ceil((n_cases - first) / (2 * n_workers)))
+        end = min(first + lanes * math.ceil(size / lanes), n_cases)
+        bounds.append((first, end))
+        first = end
+    return bounds
+
+
 def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Metrics only, in chunks of cases packed in Python and integrated by the serial compiled
     loop, which releases the GIL. A batch of one chunk, or on one worker, runs in the calling
     thread; otherwise :func:`_run_threads` packs in one thread while the others integrate. With
     ``lanes`` > 1 a chunk is a whole number of lockstep groups."""
     integrate_chunk = _metrics_serial if lanes == 1 else metrics_lanes(lanes)
-    # small batches in smaller chunks, so that every worker starts early
-    per_chunk = max(1, min(CASES_PER_CHUNK, math.ceil(n_cases / (2 * n_workers))))
-    chunk = lanes * math.ceil(per_chunk / lanes)
-    bounds = [(a, min(a + chunk, n_cases)) for a in range(0, n_cases, chunk)]
+    bounds = _chunk_bounds(n_cases, n_workers, lanes)
     atol = default_atol(solver.atol_scale)
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
