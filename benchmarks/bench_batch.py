@@ -99,7 +99,7 @@ def main() -> None:
     print(
         f"road generation alone (serial, Python): {pack_time:.2f} s = "
         f"{1e3 * pack_time / n:.2f} ms per scenario; it overlaps the integration "
-        f"(chunks of {batch.CASES_PER_CHUNK} cases, packed in a background thread)"
+        f"(chunks of up to {batch.CASES_PER_CHUNK} cases, packed in a background thread)"
     )
     steps = outputs[2, 1].data["steps"].values
     rhs_calls = outputs[2, 1].data["rhs_calls"].values

@@ -61,7 +61,7 @@ def paper(
     stats = study.stats
     console.print(
         f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
-        f"on {stats.workers} {stats.executor} worker(s)"
+        f"on the {stats.executor} executor with {stats.workers} worker(s)"
     )
     console.print(
         f"simulation {stats.wall_time:.1f} s (cases: {stats.case_time:.1f} s wall, "
