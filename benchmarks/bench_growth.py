@@ -61,7 +61,8 @@ def batch_growth(config, sizes, cores: int):  # type: ignore[no-untyped-def]
     rows = []
     for n in sizes:
         roads = [ISO8608Road(seed=s) for s in range(n)]
-        repeat = 3 if n <= 64 else 1
+        # best of more runs where a run is short and the shared machine's noise is largest
+        repeat = 9 if n <= 16 else 3 if n <= 256 else 1
         t, _ = best_time(
             lambda r=roads: simulate_batch(
                 config, r, CURRENT, 10.0, channels="metrics", workers=cores

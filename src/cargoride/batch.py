@@ -45,10 +45,12 @@ depend on its lane mates.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import math
 import queue
 import threading
+import time
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
@@ -330,15 +332,31 @@ def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
     return spread(configs), spread(road_list), spread(current_list)
 
 
+@functools.lru_cache(maxsize=64)
+def _packed_model(configuration: TruckConfiguration) -> tuple[VehicleModel, dict[int, np.ndarray]]:
+    """The assembled model of a configuration and its packed blocks, kept across calls (about
+    1 ms a call saved): configurations are frozen, so equal ones share them. The model and
+    blocks are only read."""
+    model = build_model(configuration)
+    blocks = pack_model(model)
+    for block in blocks.values():
+        block.flags.writeable = False
+    return model, blocks
+
+
 def _prepare(configuration, road, current, duration, solver, models) -> _Case:  # type: ignore[no-untyped-def]
     """Build and pack the model (once per configuration object), compile the road, pack one
     case. ``models`` caches ``(model, pack_model(model))`` by ``id`` of the configuration."""
     key = id(configuration)
     if key not in models:
-        model = (
-            configuration if isinstance(configuration, VehicleModel) else build_model(configuration)
-        )
-        models[key] = (model, pack_model(model))
+        if isinstance(configuration, VehicleModel):
+            models[key] = (configuration, pack_model(configuration))
+        else:
+            try:
+                models[key] = _packed_model(configuration)
+            except TypeError:  # a configuration holding an unhashable value
+                model = build_model(configuration)
+                models[key] = (model, pack_model(model))
     model, blocks = models[key]
     command = damper_commands(current, model)
     compiled = road.compile(model.wheelbase, duration)
@@ -453,6 +471,9 @@ def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-un
                 if stop.is_set():
                     break
                 packed.put((a, b, [prepare(i) for i in range(a, b)]))
+                # hand the GIL over now: a worker waiting for it to start on this chunk would
+                # otherwise wait out the switch interval (5 ms) while this thread packs on
+                time.sleep(0)
         finally:
             for _ in range(n_workers):
                 packed.put(None)
