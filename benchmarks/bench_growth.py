@@ -77,6 +77,8 @@ def batch_growth(config, sizes, cores: int):  # type: ignore[no-untyped-def]
 
 def channel_growth(config, n: int):  # type: ignore[no-untyped-def]
     roads = [ISO8608Road(seed=s) for s in range(n)]
+    # the first time-history batch loads its compiled loop and starts numba's thread pool
+    simulate_batch(config, roads[:2], CURRENT, 0.1, channels=["z_p"])
     rows = []
     for label, channels in (
         ("metrics only", "metrics"),

@@ -26,7 +26,7 @@ name = "kill test"
 history = ["z_p"]
 
 [base]
-duration = 8.0
+duration = 60.0  # long enough that a signal sent after 4 cases lands before the 24th
 sample_rate = 200.0
 road = { type = "bump", distance = 0.2 }
 

@@ -99,7 +99,8 @@ def sweep(
     stats = result.stats
     console.print(
         f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
-        f"on {stats.workers} {stats.executor} worker(s) in {time.perf_counter() - started:.1f} s"
+        f"on the {stats.executor} executor with {stats.workers} worker(s) in "
+        f"{time.perf_counter() - started:.1f} s"
     )
     console.print(f"report: {paths['html']} and {paths['markdown']}")
 
