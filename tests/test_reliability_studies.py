@@ -125,7 +125,7 @@ def interrupt_and_resume(sweep: Path, name: str, how: signal.Signals, executor: 
     kept = finished_cases(out_folder)
     for case in kept:  # every case file that is there is whole
         json.loads(case.read_text())
-    assert not (out_folder / RESULT).exists()
+    assert not (out_folder / RESULT).exists(), (written, code, err[-3000:])
     refused = finish(cargoride("study", "sweep", sweep.name, "-o", name, "--serial",
                                cwd=sweep.parent))  # fmt: skip
     assert refused[0] == 2 and "--overwrite" in refused[2]
