@@ -223,3 +223,19 @@ def test_a_failed_integration_in_a_metrics_batch_raises_and_stops_it(monkeypatch
             config, BumpRoad(), [0.5] * 40, duration=0.2, channels="metrics", workers=workers
         )
     assert len(calls) <= (2 if workers == 1 else 3)
+
+
+def test_equal_configurations_share_one_packed_model_across_calls():
+    """Frozen configurations that compare equal are assembled once per process; configurations
+    compare without their notes, so the notes are part of the cache key."""
+    first, blocks = batch._packed_model(paper_configuration("A"), ())
+    again, _ = batch._packed_model(paper_configuration("A"), ())
+    assert again is first
+    noted = paper_configuration("A").with_(notes=("measured in the lab",))
+    other, _ = batch._packed_model(noted, noted.notes)
+    assert other is not first and "measured in the lab" in other.notes
+    assert not any(block.flags.writeable for block in blocks.values())
+    assert first.damper_rows.flags.writeable  # the model's own arrays stay as they were
+    road = ISO8608Road(seed=3)
+    out = simulate_batch([paper_configuration("A"), noted], road, 1.0, 1.0, channels="metrics")
+    np.testing.assert_array_equal(out.data["peak_z_p"].values[0], out.data["peak_z_p"].values[1])

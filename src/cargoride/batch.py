@@ -15,11 +15,11 @@ and integrates in the calling thread.
 What comes back is what the caller asks for, so that memory stays bounded however many cases
 run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension, a chosen list
 of channels, or metrics only (``channels="metrics"``: peak and RMS per case, no time
-histories). Metrics-only batches are run in chunks of ``CASES_PER_CHUNK`` cases, at most
-``2 workers`` of them packed ahead, and each case's samples pass ``BLOCK`` at a time through
-the metrics (:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte
-Carlo holds no more than a few chunks of roads and one block of samples per thread in memory.
-The metrics
+histories). Metrics-only batches are run in chunks of at most ``CASES_PER_CHUNK`` cases
+(shrinking towards the end on several workers), at most ``2 workers`` of them packed ahead,
+and each case's samples pass ``BLOCK`` at a time through the metrics
+(:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte Carlo holds no
+more than a few chunks of roads and one block of samples per thread in memory. The metrics
 are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s to rounding
 (the sums run sample by sample instead of numpy's pairwise order). Each case carries the
 warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
@@ -106,7 +106,7 @@ from cargoride.vehicle.parameters import TruckConfiguration
 
 Configuration = TruckConfiguration | VehicleModel
 Current = float | Sequence[float]
-CASES_PER_CHUNK = 8  # cases a metrics-only worker thread takes at a time
+CASES_PER_CHUNK = 8  # most cases a metrics-only worker thread takes at a time
 BLOCK = 1024  # samples held per case in metrics-only runs
 LANES = (1, 2, 4, 8)  # the lockstep group sizes simulate_batch(lanes=...) takes
 
@@ -221,9 +221,9 @@ def simulate_batch(
     lanes : 1 integrates each case on its own (bit-identical to ``simulate()``); 2, 4 or 8 run
         metrics-only batches in lockstep groups of that many consecutive cases (by case index,
         so independent of ``workers``): one common step size per group, every operation on the
-        whole group at once. No faster than 1 at present (see the module notes), and each
-        case's metrics are only within the solver tolerance of ``simulate()``'s and depend on
-        its lane mates.
+        whole group at once. At present at most about 5 % faster than 1 (at 4 lanes) and slower
+        at 2 (see the module notes), and each case's metrics are only within the solver
+        tolerance of ``simulate()``'s and depend on its lane mates.
         A last group short of ``lanes`` cases is padded with copies of its last case, whose
         results are dropped (a case among copies of itself gives its ``lanes=1`` result).
 
@@ -333,10 +333,13 @@ def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
 
 
 @functools.lru_cache(maxsize=64)
-def _packed_model(configuration: TruckConfiguration) -> tuple[VehicleModel, dict[int, np.ndarray]]:
+def _packed_model(
+    configuration: TruckConfiguration, notes: tuple[str, ...]
+) -> tuple[VehicleModel, dict[int, np.ndarray]]:
     """The assembled model of a configuration and its packed blocks, kept across calls (about
-    1 ms a call saved): configurations are frozen, so equal ones share them. The model and
-    blocks are only read."""
+    0.3 ms a call saved): configurations are frozen, so equal ones share them. ``notes`` is part
+    of the key because configurations compare without it. The blocks are read-only; the model
+    is shared and only read."""
     model = build_model(configuration)
     blocks = pack_model(model)
     for block in blocks.values():
@@ -345,18 +348,21 @@ def _packed_model(configuration: TruckConfiguration) -> tuple[VehicleModel, dict
 
 
 def _prepare(configuration, road, current, duration, solver, models) -> _Case:  # type: ignore[no-untyped-def]
-    """Build and pack the model (once per configuration object), compile the road, pack one
-    case. ``models`` caches ``(model, pack_model(model))`` by ``id`` of the configuration."""
+    """Build and pack the model (once per equal configuration, across calls), compile the road,
+    pack one case. ``models`` holds ``(model, pack_model(model))`` by ``id`` of the
+    configuration for this call."""
     key = id(configuration)
     if key not in models:
         if isinstance(configuration, VehicleModel):
             models[key] = (configuration, pack_model(configuration))
         else:
             try:
-                models[key] = _packed_model(configuration)
-            except TypeError:  # a configuration holding an unhashable value
+                hash(configuration)
+            except TypeError:  # a configuration holding an unhashable value: no cache
                 model = build_model(configuration)
                 models[key] = (model, pack_model(model))
+            else:
+                models[key] = _packed_model(configuration, configuration.notes)
     model, blocks = models[key]
     command = damper_commands(current, model)
     compiled = road.compile(model.wheelbase, duration)
@@ -390,14 +396,17 @@ def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: fl
 
 
 def _chunk_bounds(n_cases: int, n_workers: int, lanes: int) -> list[tuple[int, int]]:
-    """Chunks ``(first, end)`` of at most ``CASES_PER_CHUNK`` cases that shrink towards the end
-    (guided self-scheduling): each takes ``1 / (2 n_workers)`` of the cases left, so that every
-    worker starts early and the workers finish within about one case of each other. With
-    ``lanes`` > 1 every chunk but the last is a whole number of lockstep groups."""
+    """Chunks ``(first, end)`` of at most ``CASES_PER_CHUNK`` cases. On several workers they
+    shrink towards the end (guided self-scheduling): each takes ``1 / (2 n_workers)`` of the
+    cases left, so that every worker starts early and the workers finish within about one case
+    of each other. With ``lanes`` > 1 every chunk but the last is a whole number of lockstep
+    groups."""
     bounds = []
     first = 0
     while first < n_cases:
-        size = min(CASES_PER_CHUNK, math.ceil((n_cases - first) / (2 * n_workers)))
+        size = CASES_PER_CHUNK
+        if n_workers > 1:
+            size = min(size, math.ceil((n_cases - first) / (2 * n_workers)))
         end = min(first + lanes * math.ceil(size / lanes), n_cases)
         bounds.append((first, end))
         first = end

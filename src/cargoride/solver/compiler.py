@@ -13,8 +13,9 @@ module before LLVM optimises that module, so they are vectorised with it.
 Without fast-math flags the vectoriser changes no result: it packs the same IEEE operations
 (the fused multiply-adds of :mod:`cargoride.solver.fma` included) into vector instructions, so
 the results are bit-identical with it on or off (tests compare against the independent numpy
-right-hand side and between entry points). It makes a ten-second ISO scenario about 10 % faster
-(``benchmarks/bench_single.py``).
+right-hand side and between entry points). It makes a ten-second ISO scenario about 14 % faster
+(``benchmarks/bench_single.py``). Setting the environment variable ``NUMBA_SLP_VECTORIZE=0``
+keeps it off here too (a safety valve should a future LLVM miscompile with it).
 
 The lane kernels also need :class:`NoAliasVectorisingCompiler`: array arguments marked
 ``noalias``, so that LLVM may reorder the loads and stores of different arrays.
@@ -22,6 +23,7 @@ The lane kernels also need :class:`NoAliasVectorisingCompiler`: array arguments 
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numba
@@ -41,7 +43,7 @@ class VectorisingCompiler(CompilerBase):
     def _compile_core(self) -> Any:
         config: Any = numba.config
         previous = config.SLP_VECTORIZE
-        config.SLP_VECTORIZE = 1
+        config.SLP_VECTORIZE = 0 if os.environ.get("NUMBA_SLP_VECTORIZE") == "0" else 1
         try:
             return super()._compile_core()  # type: ignore[no-untyped-call]
         finally:

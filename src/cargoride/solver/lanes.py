@@ -1,7 +1,7 @@
 """Lockstep SIMD integration of L scenarios at once: the model and DP5(4) across lanes.
 
 :func:`cargoride.solver.dopri5.integrate_metrics` integrates one case; its cost is the
-right-hand side, and the explicit method is stability-bound, so steps cannot be saved. Here L
+right-hand side, and the explicit method's steps are set by stability and the tolerance. Here L
 cases (*lanes*) share one step size, and every array holds the lane index innermost
 (``X[i * L + l]`` is state ``i`` of lane ``l``) so that each arithmetic operation of the
 right-hand side and of the Runge-Kutta stages works on L cases at once.
@@ -139,6 +139,7 @@ W_INPUT = 0  # heights, rates, then -F: the inputs of the last 12 columns
 W_MOTION = W_INPUT + 3 * N_DAMPER  # damper extensions, then extension rates
 W_SPLINE = W_MOTION + 2 * N_DAMPER  # per wheel: s, then d, then c0..c3 (4 rows each)
 W_SUMS = W_SPLINE + 6 * 4  # the product's second-half sums (N_DOF rows)
+assert HALF <= 2 * N_DOF  # rhs_lanes: the first half of the columns are states only
 W_ROWS = W_SUMS + N_DOF
 
 
@@ -482,7 +483,7 @@ def rhs_lanes(lanes, t, X, DX, systems, coef, work):
             command = coef[const + np.uint64(4) * UL + ul]
             DX[u_row + ul] = -eta * (u - command) if eta > 0.0 else 0.0
     # accelerations: the sums of kernel.rhs in the same order, ten rows of L lanes at once:
-    # columns 0 .. HALF - 1 (all states) into DX, the rest into work, then added
+    # columns 0 .. HALF - 1 (state columns only) into DX, the rest into work, then added
     acc = np.uint64(N_DOF) * UL
     sums = np.uint64(W_SUMS) * UL
     for m in range(N_DOF * L):

@@ -54,7 +54,7 @@ def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
     minv = np.linalg.inv(model.M)
     return {
         k.S_LIN: np.hstack([linear_matrix(model), minv @ model.damper_rows.T]).T,
-        k.S_JD: model.damper_rows,
+        k.S_JD: model.damper_rows.copy(),
         k.S_DAMPERS: pack(list(model.dampers)),
         k.S_TYRES: np.r_[model.static_tyre_load(), model.config.truck.tyre_stiffness],
     }
