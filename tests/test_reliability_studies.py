@@ -26,7 +26,7 @@ name = "kill test"
 history = ["z_p"]
 
 [base]
-duration = 60.0  # long enough that a signal sent after 4 cases lands before the 24th
+duration = 60.0  # long enough that a signal sent after 4 cases lands well before the 24th
 sample_rate = 200.0
 road = { type = "bump", distance = 0.2 }
 
@@ -50,9 +50,18 @@ CASES = 24
 RESULT = "kill_test.nc"
 
 
+# ``python -m cargoride.cli`` with Ctrl-C's usual meaning: a job started in the background by a
+# non-interactive shell (as CI may start this suite) inherits SIGINT ignored, and Python then
+# installs no KeyboardInterrupt handler, so the interrupted run would simply go on.
+CLI_WITH_SIGINT = (
+    "import runpy, signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "runpy.run_module('cargoride.cli', run_name='__main__', alter_sys=True)"
+)
+
+
 def cargoride(*arguments: str, cwd: Path, **options: object) -> subprocess.Popen:
     """Start ``cargoride`` in its own session (so that a signal reaches only this run)."""
-    command = [sys.executable, "-m", "cargoride.cli", *arguments, "--no-progress"]
+    command = [sys.executable, "-c", CLI_WITH_SIGINT, *arguments, "--no-progress"]
     return subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True, **options)  # type: ignore[call-overload]  # fmt: skip
 
