@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import sys
-import time
 from pathlib import Path
 
 import matplotlib
@@ -98,9 +97,11 @@ def channel_growth(config, n: int):  # type: ignore[no-untyped-def]
         ),
         ("all channels", None),
     ):
-        start = time.perf_counter()
-        out = simulate_batch(config, roads, CURRENT, 10.0, channels=channels)
-        t = time.perf_counter() - start
+        # best of two: the first run with histories also pays the first touch of its arrays
+        # (about 320 MB for all channels of 64 cases)
+        t, out = best_time(
+            lambda c=channels: simulate_batch(config, roads, CURRENT, 10.0, channels=c), 2
+        )
         histories = sum(1 for v in out.data.data_vars.values() if "time" in v.dims)
         rows.append((label, histories, t, out.data.nbytes / 1e6))
         print(f"{label:18s} {histories:9d} {t:9.2f} s {out.data.nbytes / 1e6:10.1f} MB")
