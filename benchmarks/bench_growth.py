@@ -41,7 +41,8 @@ def duration_growth(config, durations):  # type: ignore[no-untyped-def]
     rows = []
     for duration in durations:
         road = ISO8608Road(seed=1)
-        repeat = 3 if duration <= 100 else 1
+        # best of more runs where a run is short and the shared machine's noise is largest
+        repeat = 9 if duration <= 30 else 3 if duration <= 300 else 1
         t_road, _ = best_time(lambda d=duration, r=road: r.compile(WHEELBASE, d), repeat)
         t_all, _ = best_time(
             lambda d=duration, r=road: simulate_batch(
