@@ -239,3 +239,27 @@ def test_equal_configurations_share_one_packed_model_across_calls():
     road = ISO8608Road(seed=3)
     out = simulate_batch([paper_configuration("A"), noted], road, 1.0, 1.0, channels="metrics")
     np.testing.assert_array_equal(out.data["peak_z_p"].values[0], out.data["peak_z_p"].values[1])
+
+
+@pytest.mark.parametrize("channels", [None, ["z_p", "item_acceleration", "damper_force"]])
+def test_time_histories_in_several_chunks_equal_one_chunk(
+    configurations, full, monkeypatch, channels
+):
+    """Histories run in chunks of about CHANNEL_SAMPLES samples (here two cases a chunk, with
+    different item layouts in one batch): the same Dataset, bit for bit, as in one chunk."""
+    monkeypatch.setattr(batch, "CHANNEL_SAMPLES", 1)
+    chunked = simulate_batch(
+        configurations, ROADS, CURRENTS, duration=DURATION, workers=2, channels=channels
+    ).data
+    whole = full.data if channels is None else full.data[[*channels, *_summary(full.data)]]
+    xr.testing.assert_identical(chunked[list(whole.data_vars)], whole)
+    for name in whole.data_vars:
+        if whole[name].dtype.kind == "f":
+            np.testing.assert_array_equal(
+                chunked[name].values.view(np.int64), whole[name].values.view(np.int64), name
+            )
+
+
+def _summary(data: xr.Dataset) -> list[str]:
+    """The per-case variables (metrics, warnings, solver statistics) of a batch Dataset."""
+    return [name for name, v in data.data_vars.items() if "time" not in v.dims]

@@ -108,6 +108,7 @@ Configuration = TruckConfiguration | VehicleModel
 Current = float | Sequence[float]
 CASES_PER_CHUNK = 8  # most cases a metrics-only worker thread takes at a time
 BLOCK = 1024  # samples held per case in metrics-only runs
+CHANNEL_SAMPLES = 160_000  # output samples of full histories per chunk (about 80 MB)
 LANES = (1, 2, 4, 8)  # the lockstep group sizes simulate_batch(lanes=...) takes
 
 
@@ -270,7 +271,7 @@ def simulate_batch(
         )
     else:
         with _numba_threads(n_workers):
-            data = _run_channels(prepare, n_cases, t_out, duration, solver, channels)
+            data = _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers)
         data = data.assign_coords(case=("case", case_labels))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
@@ -605,8 +606,11 @@ def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    """Time histories: every case integrated in one parallel call, then labelled."""
+def _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """Time histories: the cases in chunks of about ``CHANNEL_SAMPLES`` output samples (at least
+    one case per worker), each chunk integrated in one parallel call and labelled, and only the
+    requested channels of each case kept, so that the full histories of at most one chunk are
+    in memory at a time."""
     n_out = t_out.size
     if n_cases * n_out > MAX_SAMPLES:
         raise InputError(
@@ -615,15 +619,51 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
             f"at most {MAX_SAMPLES:.0e} samples of time histories in one batch; ask for "
             'channels="metrics", or fewer cases or samples per call',
         )
-    cases = [prepare(i) for i in range(n_cases)]
-    n_items = max(len(c.model.items) for c in cases)
-    systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
-    states = np.empty((n_cases, n_out, N_STATE))
-    acc = np.empty((n_cases, n_out, N_DOF))
-    force, stroke, velocity, h, hd = (np.empty((n_cases, n_out, N_DAMPER)) for _ in range(5))
-    metrics = new_metrics(n_cases, n_items)
+    per_chunk = max(n_workers, CHANNEL_SAMPLES // n_out)
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
+    per_case: list[xr.Dataset] = []
+    models: list[VehicleModel] = []
+    descriptions: list[str] = []
+    finished: list[tuple[int, int, np.ndarray]] = []
+    for a in range(0, n_cases, per_chunk):
+        b = min(a + per_chunk, n_cases)
+        cases = [prepare(i) for i in range(a, b)]
+        metrics = _channels_of_chunk(
+            cases, t_out, duration, solver, channels, stats[a:b], filled[a:b], per_case
+        )
+        finished.append((a, b, metrics))
+        models += [c.model for c in cases]
+        descriptions += [c.description for c in cases]
+        del cases
+    width = max(m.shape[1] for _, _, m in finished)
+    metrics = np.full((n_cases, width), np.nan)
+    for a, b, chunk_metrics in finished:
+        metrics[a:b, : chunk_metrics.shape[1]] = chunk_metrics
+    joined = xr.concat(
+        per_case, dim="case", join="outer", data_vars="all", coords="minimal", compat="override"
+    )
+    summary = _metrics_dataset(models, metrics, stats, filled)
+    if "item" in joined.dims:
+        summary = summary.reindex(item=joined["item"].values)
+    out = xr.merge([joined, summary], compat="override", join="outer")
+    out["road"] = ("case", np.array(descriptions, dtype=object))
+    return out
+
+
+def _channels_of_chunk(
+    cases, t_out, duration, solver, channels, stats, filled, per_case
+) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Integrate one chunk of cases with their full histories, append each case's Dataset of
+    the requested channels to ``per_case``; fill ``stats`` and ``filled``; return the chunk's
+    finished metrics rows."""
+    n, n_out = len(cases), t_out.size
+    n_items = max(len(c.model.items) for c in cases)
+    systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
+    states = np.empty((n, n_out, N_STATE))
+    acc = np.empty((n, n_out, N_DOF))
+    force, stroke, velocity, h, hd = (np.empty((n, n_out, N_DAMPER)) for _ in range(5))
+    metrics = new_metrics(n, n_items)
     _channels_chunk(
         systems,
         x0,
@@ -645,18 +685,17 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
         filled,
     )
     _finish_metrics(metrics, filled)
-    per_case = []
     for i, c in enumerate(cases):
-        n = int(filled[i])
+        k = int(filled[i])
         data = build_dataset(
-            t_out[:n],
-            states[i, :n],
-            acc[i, :n],
-            force[i, :n],
-            stroke[i, :n],
-            velocity[i, :n],
-            h[i, :n],
-            hd[i, :n],
+            t_out[:k],
+            states[i, :k],
+            acc[i, :k],
+            force[i, :k],
+            stroke[i, :k],
+            velocity[i, :k],
+            h[i, :k],
+            hd[i, :k],
             c.model.item_rows(),
             list(c.model.items),
             c.model.static_tyre_load(),
@@ -668,17 +707,8 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels) -> xr.Dat
                 raise UnknownNameError("channels", unknown[0], [str(v) for v in data.data_vars])
             data = data[list(channels)]
         data.attrs = {}
-        per_case.append(data)
-    del states, acc, force, stroke, velocity, h, hd
-    joined = xr.concat(
-        per_case, dim="case", join="outer", data_vars="all", coords="minimal", compat="override"
-    )
-    summary = _metrics_dataset([c.model for c in cases], metrics, stats, filled)
-    if "item" in joined.dims:
-        summary = summary.reindex(item=joined["item"].values)
-    out = xr.merge([joined, summary], compat="override", join="outer")
-    out["road"] = ("case", np.array([c.description for c in cases], dtype=object))
-    return out
+        per_case.append(data.copy(deep=True) if channels is not None else data)
+    return metrics
 
 
 @njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
