@@ -73,52 +73,47 @@ def scalar_run(packed, duration=DURATION, solver=None):
     return run(batch._metrics_serial, packed, duration, solver)
 
 
+def assert_lanes_equal_kernel_rhs(cases, systems, times, states) -> None:
+    """``rhs_lanes`` of every lane equals ``kernel.rhs`` of its case bit for bit, at each time
+    and (lanes, N_STATE) state of ``states``."""
+    n_lanes = len(cases)
+    tag = lanes.lane_tag(n_lanes)
+    coef = np.empty(lanes.C_ROWS * n_lanes)
+    lanes.lane_coefficients(tag, systems, coef)
+    work = lanes.new_lane_work(n_lanes)
+    dx_lanes = np.empty(N_STATE * n_lanes)
+    for t, x in zip(times, states, strict=True):
+        lanes.rhs_lanes(tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work)
+        got = lanes.from_lanes(dx_lanes, n_lanes)
+        for lane, case in enumerate(cases):
+            expected = np.empty(N_STATE)
+            rhs(t, x[lane].copy(), expected, case.system, new_work())
+            np.testing.assert_array_equal(got[lane], expected)
+
+
 def test_rhs_lanes_equals_kernel_rhs_per_lane(configuration):
     """Different roads, currents and models (pallet layouts) in the lanes of one call."""
     roads = [ISO8608Road(seed=1), BumpRoad(distance=0.2), HarmonicRoad(), ISO8608Road(seed=2)]
     currents = [0.0, 0.7, (0.2, 0.4, 1.5, 2.0), 2.0]
     layout = paper_configuration("C", "layout")
-    n_lanes = len(roads)
     cases, (systems, *_) = pack([configuration, layout, layout, configuration], roads, currents)
-    tag = lanes.lane_tag(n_lanes)
-    coef = np.empty(lanes.C_ROWS * n_lanes)
-    lanes.lane_coefficients(tag, systems, coef)
-    work = lanes.new_lane_work(n_lanes)
     rng = np.random.default_rng(7)
-    dx_lanes = np.empty(N_STATE * n_lanes)
-    for t in (0.0, 0.31, 1.27):
-        x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
-        x[:, U0:] = rng.uniform(0.0, 2.0, (n_lanes, 4))
-        lanes.rhs_lanes(tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work)
-        got = lanes.from_lanes(dx_lanes, n_lanes)
-        for lane, case in enumerate(cases):
-            expected = np.empty(N_STATE)
-            rhs(t, x[lane].copy(), expected, case.system, new_work())
-            np.testing.assert_allclose(got[lane], expected, rtol=1e-12, atol=1e-300)
+    states = 0.02 * rng.standard_normal((3, len(cases), N_STATE))
+    states[:, :, U0:] = rng.uniform(0.0, 2.0, (3, len(cases), 4))
+    assert_lanes_equal_kernel_rhs(cases, systems, (0.0, 0.31, 1.27), states)
 
 
 def test_rhs_lanes_spline_path_equals_kernel_rhs(configuration):
     """Every lane on an ISO road: the vectorised spline lookup."""
-    n_lanes = 4
     cases, (systems, *_) = pack(
         configuration, [ISO8608Road(k=7.0, seed=s) for s in range(4)], [1.0, 0.2, 2.0, 0.0]
     )
-    tag = lanes.lane_tag(n_lanes)
-    coef = np.empty(lanes.C_ROWS * n_lanes)
-    lanes.lane_coefficients(tag, systems, coef)
-    assert np.all(coef[lanes.C_FLAGS * n_lanes : lanes.C_LAWS * n_lanes] == 1.0)
-    work = lanes.new_lane_work(n_lanes)
-    rng = np.random.default_rng(3)
-    dx_lanes = np.empty(N_STATE * n_lanes)
-    for t in (0.05, 0.9, DURATION):
-        x = 0.02 * rng.standard_normal((n_lanes, N_STATE))
-        x[:, U0:] = 1.0
-        lanes.rhs_lanes(tag, t, lanes.to_lanes(x), dx_lanes, systems, coef, work)
-        got = lanes.from_lanes(dx_lanes, n_lanes)
-        for lane, case in enumerate(cases):
-            expected = np.empty(N_STATE)
-            rhs(t, x[lane].copy(), expected, case.system, new_work())
-            np.testing.assert_allclose(got[lane], expected, rtol=1e-12, atol=1e-300)
+    coef = np.empty(lanes.C_ROWS * 4)
+    lanes.lane_coefficients(lanes.lane_tag(4), systems, coef)
+    assert np.all(coef[lanes.C_FLAGS * 4 : lanes.C_LAWS * 4] == 1.0)  # the vectorised paths
+    states = 0.02 * np.random.default_rng(3).standard_normal((3, 4, N_STATE))
+    states[:, :, U0:] = 1.0
+    assert_lanes_equal_kernel_rhs(cases, systems, (0.05, 0.9, DURATION), states)
 
 
 @pytest.mark.parametrize("n_lanes", [4, 8])

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -197,3 +201,37 @@ def test_fma_rounds_once():
     assert a * b - 1.0 == 0.0
     assert fused(a, b, -1.0) == -(2.0**-60)
     assert fused(2.0, 3.0, 1.0) == 7.0
+
+
+STATES_DIGEST = """\
+import hashlib
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import ISO8608Road
+from cargoride.simulate import simulate
+data = simulate(paper_configuration("A"), ISO8608Road(seed=2), 1.0, duration=2.0).data
+print(hashlib.sha256(b"".join(data[v].values.tobytes() for v in sorted(data.data_vars)
+                              if data[v].dtype.kind == "f")).hexdigest())
+"""
+
+
+@pytest.mark.slow
+def test_the_vectoriser_changes_no_bit_of_a_result(tmp_path):
+    """solver/compiler.py compiles with LLVM's SLP vectoriser on; without fast-math flags that
+    must leave every result bit as it is. Two cold compiles in fresh caches, one with the
+    vectoriser kept off (NUMBA_SLP_VECTORIZE=0), the same ISO run: the same channels."""
+    runs = []
+    for setting in ("1", "0"):
+        environment = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / setting)}
+        if setting == "0":
+            environment["NUMBA_SLP_VECTORIZE"] = "0"
+        runs.append(
+            subprocess.Popen(
+                [sys.executable, "-c", STATES_DIGEST],
+                env=environment,
+                stdout=subprocess.PIPE,
+                text=True,
+            )
+        )
+    digests = [run.communicate(timeout=600)[0].strip() for run in runs]
+    assert all(run.returncode == 0 for run in runs)
+    assert len(digests[0]) == 64 and digests[0] == digests[1]

@@ -12,8 +12,8 @@ module before LLVM optimises that module, so they are vectorised with it.
 
 Without fast-math flags the vectoriser changes no result: it packs the same IEEE operations
 (the fused multiply-adds of :mod:`cargoride.solver.fma` included) into vector instructions, so
-the results are bit-identical with it on or off (tests compare against the independent numpy
-right-hand side and between entry points). It makes a ten-second ISO scenario about 14 % faster
+the results are bit-identical with it on or off (``tests/test_solver.py`` compiles both ways and
+compares). It makes a ten-second ISO scenario about 14 % faster
 (``benchmarks/bench_single.py``). Setting the environment variable ``NUMBA_SLP_VECTORIZE=0``
 keeps it off here too (a safety valve should a future LLVM miscompile with it).
 
