@@ -25,15 +25,6 @@ are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s
 warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
 sample), the same texts, from peaks and the first lift-off sample tracked in the same pass.
 
-Metrics-only batches can run in lockstep (``lanes=2``, 4 or 8; :mod:`cargoride.solver.lanes`):
-groups of that many consecutive cases share one step size and every arithmetic operation runs on
-the whole group at once (SIMD). Since the per-case integrator is itself vectorised
-(:mod:`cargoride.solver.compiler`) this no longer pays: 0.9 times the scenarios per second of
-``lanes=1`` at ``lanes=2``, about 1.0 at ``lanes=4`` (``benchmarks/bench_batch.py``), because a
-group steps at the pace of its hardest case (15 % more steps at ``lanes=2``, 34 % at 4). A
-case's metrics are within the solver tolerance of ``simulate()``'s, not bit-identical, and
-depend on its lane mates.
-
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
 >>> roads = [ISO8608Road(seed=s) for s in range(4)]
@@ -93,7 +84,6 @@ from cargoride.solver.kernel import (
     new_metrics,
     outputs,
 )
-from cargoride.solver.lanes import metrics_lanes
 from cargoride.solver.system import (
     STATE_NAMES,
     default_atol,
@@ -109,7 +99,6 @@ Current = float | Sequence[float]
 CASES_PER_CHUNK = 8  # most cases a metrics-only worker thread takes at a time
 BLOCK = 1024  # samples held per case in metrics-only runs
 CHANNEL_SAMPLES = 160_000  # output samples of full histories per chunk (about 80 MB)
-LANES = (1, 2, 4, 8)  # the lockstep group sizes simulate_batch(lanes=...) takes
 
 
 @dataclass
@@ -198,7 +187,6 @@ def simulate_batch(
     workers: int | None = None,
     labels: Sequence[str] | None = None,
     throw: bool = True,
-    lanes: int = 1,
 ) -> BatchResult:
     """Simulate many scenarios that share duration, output rate and solver in one compiled call.
 
@@ -219,14 +207,6 @@ def simulate_batch(
     labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
     throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
         with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
-    lanes : 1 integrates each case on its own (bit-identical to ``simulate()``); 2, 4 or 8 run
-        metrics-only batches in lockstep groups of that many consecutive cases (by case index,
-        so independent of ``workers``): one common step size per group, every operation on the
-        whole group at once. At present at most about 5 % faster than 1 (at 4 lanes) and slower
-        at 2 (see the module notes), and each case's metrics are only within the solver
-        tolerance of ``simulate()``'s and depend on its lane mates.
-        A last group short of ``lanes`` cases is padded with copies of its last case, whose
-        results are dropped (a case among copies of itself gives its ``lanes=1`` result).
 
     Returns
     -------
@@ -245,12 +225,6 @@ def simulate_batch(
     metrics_only = isinstance(channels, str)
     if metrics_only and channels != "metrics":
         raise UnknownNameError("channels", str(channels), ("metrics",))
-    if lanes not in LANES:
-        raise InputError("lanes", lanes, "1 (one case at a time) or 2, 4, 8 (lockstep groups)")
-    if lanes > 1 and not metrics_only:
-        raise InputError(
-            "lanes", lanes, '1 unless channels="metrics" (lockstep keeps metrics only)'
-        )
     most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     n_workers = most if workers is None else int(workers)
     if not 1 <= n_workers <= most:
@@ -266,9 +240,7 @@ def simulate_batch(
         )
 
     if metrics_only:
-        data = _run_metrics(
-            prepare, n_cases, t_out, duration, solver, n_workers, int(lanes), case_labels
-        )
+        data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, case_labels)
     else:
         with _numba_threads(n_workers):
             data = _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers)
@@ -396,31 +368,28 @@ def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: fl
     return systems, x0, settings, breakpoints, rows, counts
 
 
-def _chunk_bounds(n_cases: int, n_workers: int, lanes: int) -> list[tuple[int, int]]:
+def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:
     """Chunks ``(first, end)`` of at most ``CASES_PER_CHUNK`` cases. On several workers they
     shrink towards the end (guided self-scheduling): each takes ``1 / (2 n_workers)`` of the
     cases left, so that every worker starts early and the workers finish within about one case
-    of each other. With ``lanes`` > 1 every chunk but the last is a whole number of lockstep
-    groups."""
+    of each other."""
     bounds = []
     first = 0
     while first < n_cases:
         size = CASES_PER_CHUNK
         if n_workers > 1:
             size = min(size, math.ceil((n_cases - first) / (2 * n_workers)))
-        end = min(first + lanes * math.ceil(size / lanes), n_cases)
+        end = min(first + size, n_cases)
         bounds.append((first, end))
         first = end
     return bounds
 
 
-def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Metrics only, in chunks of cases packed in Python and integrated by the serial compiled
     loop, which releases the GIL. A batch of one chunk, or on one worker, runs in the calling
-    thread; otherwise :func:`_run_threads` packs in one thread while the others integrate. With
-    ``lanes`` > 1 a chunk is a whole number of lockstep groups."""
-    integrate_chunk = _metrics_serial if lanes == 1 else metrics_lanes(lanes)
-    bounds = _chunk_bounds(n_cases, n_workers, lanes)
+    thread; otherwise :func:`_run_threads` packs in one thread while the others integrate."""
+    bounds = _chunk_bounds(n_cases, n_workers)
     atol = default_atol(solver.atol_scale)
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
@@ -431,7 +400,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, lanes, la
         n_items = max(len(c.model.items) for c in cases)
         systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
         metrics = new_metrics(b - a, n_items)
-        integrate_chunk(
+        _metrics_serial(
             systems,
             x0,
             t_out,

@@ -3,9 +3,8 @@
 numba leaves LLVM's superword-level-parallelism (SLP) vectoriser off by default
 (``numba.config.SLP_VECTORIZE = 0``, since numba 0.57, after miscompilations reported with
 LLVM 11). Without it, independent operations on neighbouring data stay scalar: the ten
-register sums of :func:`cargoride.solver.kernel.rhs`, the lanes of
-:mod:`cargoride.solver.lanes`. :class:`VectorisingCompiler` compiles a function with the
-vectoriser on; the switch is numba's global setting, set and restored around the function's
+register sums of :func:`cargoride.solver.kernel.rhs`, the state loops of the integrator.
+:class:`VectorisingCompiler` compiles a function with the vectoriser on; the switch is numba's global setting, set and restored around the function's
 whole pipeline, which numba runs under its global compiler lock, so no other compilation sees
 it. Functions a vectorised function calls are compiled inside its pipeline and linked into its
 module before LLVM optimises that module, so they are vectorised with it.
@@ -16,9 +15,6 @@ the results are bit-identical with it on or off (``tests/test_solver.py`` compil
 compares). It makes a ten-second ISO scenario about 14 % faster
 (``benchmarks/bench_single.py``). Setting the environment variable ``NUMBA_SLP_VECTORIZE=0``
 keeps it off here too (a safety valve should a future LLVM miscompile with it).
-
-The lane kernels also need :class:`NoAliasVectorisingCompiler`: array arguments marked
-``noalias``, so that LLVM may reorder the loads and stores of different arrays.
 """
 
 from __future__ import annotations
@@ -33,11 +29,7 @@ from numba.core.compiler import CompilerBase, DefaultPassBuilder
 class VectorisingCompiler(CompilerBase):
     """numba's nopython pipeline, run with LLVM's SLP vectoriser on."""
 
-    noalias = False
-
     def define_pipelines(self):  # type: ignore[no-untyped-def]
-        if self.noalias:
-            self.state.flags.noalias = True
         return [DefaultPassBuilder.define_nopython_pipeline(self.state)]
 
     def _compile_core(self) -> Any:
@@ -50,13 +42,4 @@ class VectorisingCompiler(CompilerBase):
             config.SLP_VECTORIZE = previous
 
 
-class NoAliasVectorisingCompiler(VectorisingCompiler):
-    """As :class:`VectorisingCompiler`, with every array argument marked ``noalias`` for LLVM.
-
-    A function compiled with it must never receive the same buffer in two arguments.
-    """
-
-    noalias = True
-
-
-__all__ = ["NoAliasVectorisingCompiler", "VectorisingCompiler"]
+__all__ = ["VectorisingCompiler"]
