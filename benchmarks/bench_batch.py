@@ -57,9 +57,7 @@ def main() -> None:
         f"load average before: {' '.join(f'{x:.2f}' for x in load)}, after: "
         f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} (other jobs share these 2 cores)"
     )
-    print(
-        f"{'cores':>5s} {'time':>8s} {'scenarios/s':>12s} {'CPU time':>9s} {'CPU/scenario':>13s}"
-    )
+    print(f"{'cores':>5s} {'time':>8s} {'scenarios/s':>12s} {'CPU time':>9s} {'CPU/scenario':>13s}")
     for workers, (t, c) in best.items():
         print(f"{workers:5d} {t:7.2f}s {n / t:12.0f} {c:8.2f}s {1e3 * c / n:11.2f}ms")
     one, two = best[1], best[2]

@@ -4,10 +4,11 @@ numba leaves LLVM's superword-level-parallelism (SLP) vectoriser off by default
 (``numba.config.SLP_VECTORIZE = 0``, since numba 0.57, after miscompilations reported with
 LLVM 11). Without it, independent operations on neighbouring data stay scalar: the ten
 register sums of :func:`cargoride.solver.kernel.rhs`, the state loops of the integrator.
-:class:`VectorisingCompiler` compiles a function with the vectoriser on; the switch is numba's global setting, set and restored around the function's
-whole pipeline, which numba runs under its global compiler lock, so no other compilation sees
-it. Functions a vectorised function calls are compiled inside its pipeline and linked into its
-module before LLVM optimises that module, so they are vectorised with it.
+:class:`VectorisingCompiler` compiles a function with the vectoriser on; the switch is numba's
+global setting, set and restored around the function's whole pipeline, which numba runs under
+its global compiler lock, so no other compilation sees it. Functions a vectorised function calls
+are compiled inside its pipeline and linked into its module before LLVM optimises that module,
+so they are vectorised with it.
 
 Without fast-math flags the vectoriser changes no result: it packs the same IEEE operations
 (the fused multiply-adds of :mod:`cargoride.solver.fma` included) into vector instructions, so

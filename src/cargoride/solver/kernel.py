@@ -39,7 +39,6 @@ N_STATE = 2 * N_DOF + 3 * N_DAMPER
 Y0, Z0, U0 = 2 * N_DOF, 2 * N_DOF + N_DAMPER, 2 * N_DOF + 2 * N_DAMPER
 N_LIN = 2 * N_DOF + 8  # columns of lin: q, v, h (4), h' (4)
 N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
-HALF = N_COLUMNS // 2  # the product sums columns 0..HALF-1 and HALF.. apart, then adds
 N_LAWS = 7
 CACHE = 12  # work[CACHE + 8 k] = current of damper k, then its 7 evaluated parameters
 WORK_SIZE = CACHE + N_DAMPER * (1 + N_LAWS)
@@ -48,7 +47,7 @@ WORK_SIZE = CACHE + N_DAMPER * (1 + N_LAWS)
 S_ROAD_KIND, S_SPEED, S_START = 0, 1, 2
 S_OFFSETS = 3  # 4 wheel distance offsets [m]
 S_TRACKS = 7  # 4 track indices (0 left, 1 right)
-S_ROAD_PARAMS = 11  # 3 road parameters
+S_ROAD_PARAMS = 11  # 3 road parameters (a spline's third: 1 / knot spacing)
 S_N_SEGMENTS = 14  # spline segments per track
 S_LIN = 15  # offset of [lin, M^-1 J_d^T] transposed, (N_LIN + 4, N_DOF)
 S_JD = 16  # offset of the damper rows J_d, (4, N_DOF)
@@ -87,9 +86,10 @@ def track_height(system, track, s):
             return 0.0, 0.0
         w = math.pi / p1
         return p0 * math.sin(w * (s - p2)), p0 * w * math.cos(w * (s - p2))
-    # cubic spline on a uniform grid: first knot p0, spacing p1
+    # cubic spline on a uniform grid: first knot p0, spacing p1, p2 = 1 / p1 (a product, not
+    # a division, on the right-hand side's critical path)
     n_seg = int(system[S_N_SEGMENTS])
-    i = int(math.floor((s - p0) / p1))
+    i = int(math.floor((s - p0) * p2))
     if i < 0:
         i = 0
     elif i > n_seg - 1:
@@ -168,25 +168,29 @@ def rhs(t, x, dx, system, work):
     forces (the inputs of the last four columns of ``lin``).
     """
     damper_inputs(t, x, dx, system, work)
-    # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers, each
-    # over the first half of the columns and over the second half apart, then added (two
-    # independent chains per row: with the SLP vectoriser's packed FMAs one 32-long chain per
-    # row is latency-bound). Sums in memory (dx) or a row-wise dot product are several times
-    # slower. The offsets are unsigned: numba then emits no negative-index wraparound for
-    # them, and the right-hand side costs about half as much.
+    # acceleration = lin [q, v, h, h'] + (M^-1 J_d^T) (-F): ten sums kept in registers, over
+    # four groups of columns apart, then added: q, v, the road (h, h') and the damper forces.
+    # With the SLP vectoriser's packed FMAs one 32-long chain per row is latency-bound, and
+    # the integrator calls the right-hand side in a chain (each stage needs the last one's
+    # output), so what counts is how soon the sums are done after the road and the forces are:
+    # their columns are short chains of their own. Sums in memory (dx) or a row-wise dot
+    # product are several times slower. The offsets are unsigned: numba then emits no
+    # negative-index wraparound for them, and the right-hand side costs about half as much.
     lin = np.uint64(system[S_LIN])
-    a0, a1, a2, a3, a4, a5, a6, a7, a8, a9 = _column_sums(x, system, work, lin, 0, HALF)
-    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9 = _column_sums(x, system, work, lin, HALF, N_COLUMNS)
-    a0 += b0
-    a1 += b1
-    a2 += b2
-    a3 += b3
-    a4 += b4
-    a5 += b5
-    a6 += b6
-    a7 += b7
-    a8 += b8
-    a9 += b9
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, a9 = _column_sums(x, system, work, lin, 0, N_DOF)
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9 = _column_sums(x, system, work, lin, N_DOF, 2 * N_DOF)
+    c0, c1, c2, c3, c4, c5, c6, c7, c8, c9 = _column_sums(x, system, work, lin, 2 * N_DOF, N_LIN)
+    e0, e1, e2, e3, e4, e5, e6, e7, e8, e9 = _column_sums(x, system, work, lin, N_LIN, N_COLUMNS)
+    a0 = (a0 + b0) + (c0 + e0)
+    a1 = (a1 + b1) + (c1 + e1)
+    a2 = (a2 + b2) + (c2 + e2)
+    a3 = (a3 + b3) + (c3 + e3)
+    a4 = (a4 + b4) + (c4 + e4)
+    a5 = (a5 + b5) + (c5 + e5)
+    a6 = (a6 + b6) + (c6 + e6)
+    a7 = (a7 + b7) + (c7 + e7)
+    a8 = (a8 + b8) + (c8 + e8)
+    a9 = (a9 + b9) + (c9 + e9)
     for i in range(N_DOF):
         dx[i] = x[N_DOF + i]
     dx[10] = a0
