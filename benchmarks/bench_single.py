@@ -87,13 +87,36 @@ def _rhs_loop(states, times, system, repeat):
     return total
 
 
-def ns_per_rhs(p: Problem, x: np.ndarray) -> float:
+@njit(pipeline_class=VectorisingCompiler)
+def _rhs_chain_loop(states, times, system, repeat):
+    """Six calls per state, each on the last one's output (``xs = x + 1e-6 dx``, a stage's
+    vector update): the dependent chain the integrator's stages form."""
+    work = new_work()
+    dx = np.empty(N_STATE)
+    xs = np.empty(N_STATE)
+    total = 0.0
+    for _ in range(repeat):
+        for i in range(states.shape[0]):
+            x = states[i]
+            xs[:] = x
+            for _stage in range(6):
+                rhs(times[i], xs, dx, system, work)
+                for m in range(N_STATE):
+                    xs[m] = x[m] + 1e-6 * dx[m]
+            total += xs[N_DOF]
+    return total
+
+
+def ns_per_rhs(p: Problem, x: np.ndarray, chained: bool = False) -> float:
+    """ns per right-hand side on states along ``x``: independent calls (throughput), or
+    ``chained`` (latency plus a stage update, as inside the integrator)."""
     states = np.ascontiguousarray(x[::10])
     times = p.t_out[::10].copy()
-    _rhs_loop(states, times, p.system, 1)
+    loop, calls = (_rhs_chain_loop, 6) if chained else (_rhs_loop, 1)
+    loop(states, times, p.system, 1)
     repeat = 50
-    best, _ = best_time(lambda: _rhs_loop(states, times, p.system, repeat), 5)
-    return best / (repeat * states.shape[0]) * 1e9
+    best, _ = best_time(lambda: loop(states, times, p.system, repeat), 5)
+    return best / (repeat * calls * states.shape[0]) * 1e9
 
 
 def stability_radius(angle: float) -> float:
@@ -197,6 +220,7 @@ def main() -> None:
             f"ratio to the fastest other compiled solver ({fastest[0]}): {fastest[3] / t_ours:.2f}x"
         )
         ns = ns_per_rhs(p, x_ours)
+        ns_chained = ns_per_rhs(p, x_ours, chained=True)
         steps_per_s, radius, h_stable = stiffness_bound(p, ref)
         min_steps = steps_per_s * p.duration
         bound = min_steps * 6 * ns * 1e-9
@@ -206,6 +230,10 @@ def main() -> None:
             f"  right-hand side: {ns:.0f} ns per call ({int(stats[3])} calls = "
             f"{stats[3] * ns * 1e-6:.2f} ms of {1e3 * t_ours:.2f} ms); "
             f"{overhead:.0f} ns per step outside it"
+        )
+        print(
+            f"  chained as the stages chain it (each call on the last one's output, with a "
+            f"stage's vector update): {ns_chained:.0f} ns per call"
         )
         print(
             f"  spectral radius of the Jacobian (median): {radius:.0f} 1/s; stable DP5 step "
