@@ -180,24 +180,29 @@ def run_cvode(p: Problem, rtol: float) -> np.ndarray:
     return np.vstack(rows)
 
 
-_NUMBALSODA: dict[int, int] = {}
+_NUMBALSODA: dict[tuple[int, bool], int] = {}
 
 
-def _numbalsoda_rhs(n_system: int) -> int:
-    """A C callback for numbalsoda: the compiled kernel on (system, work) packed in ``data``."""
-    if n_system not in _NUMBALSODA:
+def _numbalsoda_rhs(n_system: int, counting: bool = False) -> int:
+    """A C callback for numbalsoda: the compiled kernel on (system, work) packed in ``data``;
+    ``counting`` adds one to the last element of ``data`` per call (for an untimed run)."""
+    if (n_system, counting) not in _NUMBALSODA:
         from numba import carray, cfunc
         from numbalsoda import lsoda_sig
 
-        n_total = n_system + new_work().size
+        n_work = new_work().size
+        n_total = n_system + n_work + (1 if counting else 0)
 
         @cfunc(lsoda_sig)
         def f(t, u, du, data):  # type: ignore[no-untyped-def]
             d = carray(data, (n_total,))
-            rhs(t, carray(u, (N_STATE,)), carray(du, (N_STATE,)), d[:n_system], d[n_system:])
+            work = d[n_system : n_system + n_work]
+            rhs(t, carray(u, (N_STATE,)), carray(du, (N_STATE,)), d[:n_system], work)
+            if counting:
+                d[n_total - 1] += 1.0
 
-        _NUMBALSODA[n_system] = f
-    return _NUMBALSODA[n_system]
+        _NUMBALSODA[n_system, counting] = f
+    return _NUMBALSODA[n_system, counting]
 
 
 def numbalsoda_available() -> bool:
@@ -208,12 +213,13 @@ def numbalsoda_available() -> bool:
     return True
 
 
-def run_numbalsoda(p: Problem, method: str, rtol: float) -> np.ndarray:
-    """numbalsoda's LSODA or DOP853 (compiled Fortran/C++), the compiled kernel as C callback."""
+def run_numbalsoda(p: Problem, method: str, rtol: float, count: bool = False):  # type: ignore[no-untyped-def]
+    """numbalsoda's LSODA or DOP853 (compiled Fortran/C++), the compiled kernel as C callback:
+    the states at the output times, and with ``count`` also the number of right-hand sides."""
     import numbalsoda
 
-    f = _numbalsoda_rhs(p.system.size)
-    data = np.concatenate([p.system, new_work()])
+    f = _numbalsoda_rhs(p.system.size, count)
+    data = np.concatenate([p.system, new_work(), [0.0] if count else []])
     solve = numbalsoda.lsoda if method == "LSODA" else numbalsoda.dop853
     x = p.x0.copy()
     rows = []
@@ -227,7 +233,8 @@ def run_numbalsoda(p: Problem, method: str, rtol: float) -> np.ndarray:
             raise RuntimeError(f"numbalsoda {method} failed")
         rows.append(usol[where])
         x = usol[-1].copy()
-    return np.vstack(rows)
+    states = np.vstack(rows)
+    return (states, int(data[-1])) if count else states
 
 
 def best_time(fn: Callable[[], object], repeat: int, budget: float = 20.0) -> tuple[float, object]:

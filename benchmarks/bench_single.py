@@ -219,6 +219,14 @@ def main() -> None:
         print(
             f"ratio to the fastest other compiled solver ({fastest[0]}): {fastest[3] / t_ours:.2f}x"
         )
+        dop853 = next((r for r in rows if r[0].startswith("numbalsoda DOP853")), None)
+        if dop853 is not None and dop853[1] is not None:
+            _, calls = run_numbalsoda(p, "DOP853", dop853[1], count=True)  # untimed
+            print(
+                f"  DOP853 makes {calls} RHS calls ({calls / stats[3]:.2f}x cargoride's), "
+                f"{1e9 * dop853[3] / calls:.0f} ns per call all in (cargoride "
+                f"{1e9 * t_ours / stats[3]:.0f} ns)"
+            )
         ns = ns_per_rhs(p, x_ours)
         ns_chained = ns_per_rhs(p, x_ours, chained=True)
         steps_per_s, radius, h_stable = stiffness_bound(p, ref)
