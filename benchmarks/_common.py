@@ -213,13 +213,11 @@ def numbalsoda_available() -> bool:
     return True
 
 
-def run_numbalsoda(p: Problem, method: str, rtol: float, count: bool = False):  # type: ignore[no-untyped-def]
-    """numbalsoda's LSODA or DOP853 (compiled Fortran/C++), the compiled kernel as C callback:
-    the states at the output times, and with ``count`` also the number of right-hand sides."""
+def _numbalsoda(p: Problem, method: str, rtol: float, counting: bool) -> tuple[np.ndarray, int]:
     import numbalsoda
 
-    f = _numbalsoda_rhs(p.system.size, count)
-    data = np.concatenate([p.system, new_work(), [0.0] if count else []])
+    f = _numbalsoda_rhs(p.system.size, counting)
+    data = np.concatenate([p.system, new_work(), [0.0] if counting else []])
     solve = numbalsoda.lsoda if method == "LSODA" else numbalsoda.dop853
     x = p.x0.copy()
     rows = []
@@ -233,8 +231,18 @@ def run_numbalsoda(p: Problem, method: str, rtol: float, count: bool = False):  
             raise RuntimeError(f"numbalsoda {method} failed")
         rows.append(usol[where])
         x = usol[-1].copy()
-    states = np.vstack(rows)
-    return (states, int(data[-1])) if count else states
+    return np.vstack(rows), int(data[-1]) if counting else 0
+
+
+def run_numbalsoda(p: Problem, method: str, rtol: float) -> np.ndarray:
+    """numbalsoda's LSODA or DOP853 (compiled Fortran/C++), the compiled kernel as C callback:
+    the states at the output times."""
+    return _numbalsoda(p, method, rtol, False)[0]
+
+
+def numbalsoda_calls(p: Problem, method: str, rtol: float) -> int:
+    """How many right-hand sides :func:`run_numbalsoda` evaluates (an untimed, counting run)."""
+    return _numbalsoda(p, method, rtol, True)[1]
 
 
 def best_time(fn: Callable[[], object], repeat: int, budget: float = 20.0) -> tuple[float, object]:

@@ -7,9 +7,11 @@ default ``rtol = 1e-6``: "equal or better accuracy". The sweep picks the toleran
 compiled right-hand side; a numpy-RHS solver then runs once at that tolerance (its error is
 printed: the two right-hand sides agree to rounding). Times are the best of a few runs.
 
-Then the cost model: nanoseconds per right-hand-side call, the stiffness bound of DP5's
-stability region along the reference trajectory (eigenvalues of a finite-difference Jacobian
-every 20 ms), and the lower bound on time it implies for this CPU.
+An extra, untimed run counts numbalsoda DOP853's right-hand sides, so that its time ratio splits
+into calls and cost per call. Then the cost model: nanoseconds per right-hand-side call, for
+independent calls and chained as the stages chain them (each on the last one's output), the
+stiffness bound of DP5's stability region along the reference trajectory (eigenvalues of a
+finite-difference Jacobian every 20 ms), and the lower bound on time it implies for this CPU.
 
 Run: ``.venv/bin/python benchmarks/bench_single.py [--quick]``; ``--quick`` skips the numpy-RHS
 Radau and LSODA runs (tens of seconds each).
@@ -30,6 +32,7 @@ from _common import (
     error,
     machine,
     numbalsoda_available,
+    numbalsoda_calls,
     problem,
     reference,
     run_cargoride,
@@ -221,9 +224,9 @@ def main() -> None:
         )
         dop853 = next((r for r in rows if r[0].startswith("numbalsoda DOP853")), None)
         if dop853 is not None and dop853[1] is not None:
-            _, calls = run_numbalsoda(p, "DOP853", dop853[1], count=True)  # untimed
+            calls = numbalsoda_calls(p, "DOP853", dop853[1])
             print(
-                f"  DOP853 makes {calls} RHS calls ({calls / stats[3]:.2f}x cargoride's), "
+                f"numbalsoda DOP853 makes {calls} RHS calls ({calls / stats[3]:.2f}x cargoride's), "
                 f"{1e9 * dop853[3] / calls:.0f} ns per call all in (cargoride "
                 f"{1e9 * t_ours / stats[3]:.0f} ns)"
             )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from cargoride.damper.spencer import PACK_SIZE, pack
-from cargoride.road import SPLINE, WHEEL_TRACKS, CompiledRoad
+from cargoride.road import BUMP, SINE, WHEEL_TRACKS, CompiledRoad
 from cargoride.solver import kernel as k
 from cargoride.solver.kernel import N_STATE, U0
 from cargoride.vehicle.assembly import COORDINATES, VehicleModel
@@ -68,8 +68,8 @@ def _road_header(road: CompiledRoad) -> np.ndarray:
     header[k.S_OFFSETS : k.S_OFFSETS + 4] = road.offsets
     header[k.S_TRACKS : k.S_TRACKS + 4] = WHEEL_TRACKS
     header[k.S_ROAD_PARAMS : k.S_ROAD_PARAMS + len(road.params)] = road.params
-    if road.kind == SPLINE:
-        header[k.S_ROAD_PARAMS + 2] = 1.0 / road.params[1]  # the kernel multiplies by it
+    if road.kind not in (SINE, BUMP):  # the kernel's spline branch multiplies by it
+        header[k.S_ROAD_PARAMS + 2] = 1.0 / road.params[1]
     header[k.S_N_SEGMENTS] = road.table.shape[1]
     return header
 
