@@ -4,15 +4,14 @@ import numpy as np
 import pytest
 from scipy.io import savemat
 
-from cargoride.damper.records import (
-    TestRecord,
+from cargoride.damper.record_files import (
     read_csv,
     read_mat,
     read_record,
     read_records,
-    smooth_velocity,
     write_csv,
 )
+from cargoride.damper.records import TestRecord, smooth_velocity
 from cargoride.damper.rig import run_test
 from cargoride.errors import InputError, UnknownNameError
 from cargoride.presets.paper_damper import paper_reference_damper

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cargoride.damper.records import read_records
+from cargoride.damper.record_files import read_records
 from cargoride.damper.rig import (
     PAPER_CURRENTS,
     PAPER_FREQUENCIES,

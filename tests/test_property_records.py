@@ -26,8 +26,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.io import savemat
 
-from cargoride.damper import records
-from cargoride.damper.records import TestRecord, read_record, write_csv
+from cargoride.damper import record_files as records
+from cargoride.damper.record_files import read_record, write_csv
+from cargoride.damper.records import TestRecord
 from cargoride.errors import CargorideError, InputError
 from tests.outcome_counts import OutcomeCounts
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import contextlib
 import os
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TextIO
 
 
 @contextlib.contextmanager
@@ -27,3 +28,26 @@ def atomic_output(path: str | Path) -> Iterator[Path]:
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def atomic_write(path: str | Path, write: Callable[[TextIO], object]) -> Path:
+    """Write a text file through ``write(handle)`` into a temporary file, then rename it.
+
+    A run killed while writing leaves the old file (or none), never a truncated one (which
+    could still pass as a shorter record or table). The file gets the usual permissions (the
+    umask); the text is UTF-8 with the line endings ``write`` gives.
+
+    Parameters
+    ----------
+    path : the file to write.
+    write : writes the contents to the open text handle it is given.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    path = Path(path)
+    with atomic_output(path) as tmp, tmp.open("w", encoding="utf-8", newline="") as handle:
+        write(handle)
+    return path

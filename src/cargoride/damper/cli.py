@@ -93,7 +93,7 @@ def _pairs(option: str, entries: list[str] | None) -> dict[str, str]:
 
 
 def _read(records: list[Path], column: list[str] | None, unit: list[str] | None) -> list[Any]:
-    from cargoride.damper.records import read_records
+    from cargoride.damper.record_files import read_records
 
     options: dict[str, object] = {}
     if column:

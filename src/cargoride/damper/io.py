@@ -38,9 +38,9 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from cargoride.damper.records import atomic_write
 from cargoride.damper.spencer import CURRENT_PARAMETERS, LAW_KINDS, CurrentLaw, SpencerDamper
 from cargoride.errors import InputError, UnknownNameError
+from cargoride.files import atomic_write
 
 FORMAT = "cargoride-damper"
 VERSION = 1

@@ -24,7 +24,8 @@ from typing import TypeAlias
 
 import numpy as np
 
-from cargoride.damper.records import TestRecord, write_csv
+from cargoride.damper.record_files import write_csv
+from cargoride.damper.records import TestRecord
 from cargoride.damper.spencer import (
     CURRENT_PARAMETERS,
     HEADER,
