@@ -15,7 +15,7 @@ import pprint
 import numpy as np
 
 from cargoride.damper.identify import FitOptions, fit_records, record_nrmse
-from cargoride.damper.rig import run_programme, run_test
+from cargoride.damper.rig import PAPER_AMPLITUDE, run_programme, run_test
 from cargoride.damper.spencer import CURRENT_PARAMETERS, harmonic_force, peak_force_ratio
 from cargoride.presets.paper_damper import PROTOTYPE_RECORDS, paper_reference_damper
 
@@ -27,7 +27,7 @@ def main() -> None:
     records = run_programme(reference, **PROTOTYPE_RECORDS)  # type: ignore[arg-type]
     result = fit_records(records, FitOptions(workers=2))
     print(result.summary())
-    held_out = run_test(reference, 1.0, 1.0, relative_noise=0.01, seed=1)
+    held_out = run_test(reference, 1.0, PAPER_AMPLITUDE, 1.0, relative_noise=0.01, seed=1)
     print(f"held-out 1 Hz, 1 A record: NRMSE {100 * record_nrmse(result.damper, held_out):.3f} %")
     damper = result.damper
     ratios = peak_force_ratio(damper, [0.5, 1.0, 1.5, 2.0])

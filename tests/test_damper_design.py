@@ -16,13 +16,13 @@ from cargoride.damper.design import (
     design_test,
     magnetic_induction,
     minor_loss_coefficients,
-    paper_geometry,
     peak_forces,
     size_to_targets,
     viscous_force,
     yield_stress,
 )
 from cargoride.errors import InputError
+from cargoride.presets.paper_damper import paper_geometry
 from cargoride.report.colours import current_colour
 from cargoride.report.design_figure import plot_design_loops
 

@@ -17,7 +17,7 @@ from cargoride.damper.identify import (
     select_law,
     simulate_record,
 )
-from cargoride.damper.rig import run_programme, run_test
+from cargoride.damper.rig import PAPER_AMPLITUDE, run_programme, run_test
 from cargoride.damper.spencer import CurrentLaw
 from cargoride.errors import InputError, UnknownNameError
 from cargoride.presets.paper_damper import paper_reference_damper
@@ -29,8 +29,8 @@ def _law_errors(fitted, truth, frequency=0.5):
     """Largest relative peak-force error and largest force NRMSE over 0..2 A (noise-free)."""
     peaks, histories = [], []
     for current in GRID:
-        a = run_test(truth, frequency, current)
-        b = run_test(fitted, frequency, current)
+        a = run_test(truth, frequency, PAPER_AMPLITUDE, current)
+        b = run_test(fitted, frequency, PAPER_AMPLITUDE, current)
         peaks.append(np.max(np.abs(b.force)) / np.max(np.abs(a.force)) - 1.0)
         histories.append(nrmse(a.force, b.force))
     return float(np.max(np.abs(peaks))), float(np.max(histories))
@@ -68,7 +68,7 @@ def test_options_reject_unknown_names():
 
 def test_fit_rejects_a_bad_record():
     truth = paper_reference_damper()
-    good = run_test(truth, 0.5, 0.0)
+    good = run_test(truth, 0.5, PAPER_AMPLITUDE, 0.0)
     bad = good.with_(force=-good.force, source="upside_down.csv")
     with pytest.raises(InputError, match="upside_down.csv.*generates energy"):
         fit_records([good, bad])
@@ -81,7 +81,7 @@ def test_round_trip_fast():
     records = run_programme(truth, frequencies=(0.5,), relative_noise=0.01, seed=11)
     result = fit_records(records, FitOptions(popsize=6, maxiter=15, seed=2))
     assert np.all(result.nrmse < 0.02)
-    held_out = run_test(truth, 0.25, 1.0, relative_noise=0.01, seed=12)
+    held_out = run_test(truth, 0.25, PAPER_AMPLITUDE, 1.0, relative_noise=0.01, seed=12)
     assert record_nrmse(result.damper, held_out) < 0.02
     peak_error, history_error = _law_errors(result.damper, truth)
     assert peak_error < 0.03
@@ -98,7 +98,7 @@ def test_round_trip_full_programme():
     result = fit_records(records)
     assert np.all(result.nrmse < 0.02)
     for current in (0.25, 1.0, 1.75):
-        held_out = run_test(truth, 1.0, current, relative_noise=0.01, seed=22)
+        held_out = run_test(truth, 1.0, PAPER_AMPLITUDE, current, relative_noise=0.01, seed=22)
         assert record_nrmse(result.damper, held_out) < 0.02
     peak_error, history_error = _law_errors(result.damper, truth)
     assert peak_error < 0.03
@@ -110,7 +110,7 @@ def test_round_trip_full_programme():
 
 def test_simulate_record_starts_at_rest():
     truth = paper_reference_damper()
-    r = run_test(truth, 0.5, 1.5)
+    r = run_test(truth, 0.5, PAPER_AMPLITUDE, 1.5)
     np.testing.assert_allclose(
         simulate_record(truth, r), r.force, atol=1e-3 * np.abs(r.force).max()
     )
@@ -118,8 +118,8 @@ def test_simulate_record_starts_at_rest():
 
 def test_offset_is_removed_only_when_asked():
     truth = paper_reference_damper()
-    clean = run_test(truth, 0.5, 1.0)
-    shifted = run_test(truth, 0.5, 1.0, force_offset=150.0)
+    clean = run_test(truth, 0.5, PAPER_AMPLITUDE, 1.0)
+    shifted = run_test(truth, 0.5, PAPER_AMPLITUDE, 1.0, force_offset=150.0)
     assert record_nrmse(truth, clean) < 1e-3
     assert record_nrmse(truth, shifted) > 0.03
     assert record_nrmse(truth, shifted, fit_offset=True) < 1e-3

@@ -12,14 +12,16 @@ from cargoride.damper.record_files import (
     write_csv,
 )
 from cargoride.damper.records import TestRecord, smooth_velocity
-from cargoride.damper.rig import run_test
+from cargoride.damper.rig import PAPER_AMPLITUDE, run_test
 from cargoride.errors import InputError, UnknownNameError
 from cargoride.presets.paper_damper import paper_reference_damper
 
 
 @pytest.fixture(scope="module")
 def record():
-    return run_test(paper_reference_damper(), 0.5, 1.0, relative_noise=0.01, seed=3)
+    return run_test(
+        paper_reference_damper(), 0.5, PAPER_AMPLITUDE, 1.0, relative_noise=0.01, seed=3
+    )
 
 
 def _plain_csv(path, header, rows, comments=()):

@@ -5,6 +5,7 @@ import pytest
 
 from cargoride.damper.record_files import read_records
 from cargoride.damper.rig import (
+    PAPER_AMPLITUDE,
     PAPER_CURRENTS,
     PAPER_FREQUENCIES,
     record_file_name,
@@ -24,7 +25,7 @@ def damper():
 
 
 def test_a_test_is_the_prescribed_sinusoid(damper):
-    r = run_test(damper, 0.5, 1.0, cycles=3.0, sample_rate=200.0)
+    r = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, cycles=3.0, sample_rate=200.0)
     assert r.time.size == 1201
     assert r.cycles == pytest.approx(3.0)
     np.testing.assert_allclose(r.displacement, 0.015 * np.sin(np.pi * r.time), atol=1e-15)
@@ -34,23 +35,23 @@ def test_a_test_is_the_prescribed_sinusoid(damper):
 
 
 def test_noise_free_force_matches_the_model(damper):
-    r = run_test(damper, 0.5, 2.0, cycles=2.0, sample_rate=400.0)
+    r = run_test(damper, 0.5, PAPER_AMPLITUDE, 2.0, cycles=2.0, sample_rate=400.0)
     t, _, _, f = harmonic_force(damper, 0.5, 0.015, 2.0, cycles=2.0, sample_rate=400.0)
     # harmonic_force's fixed 4 substeps are coarse in the first samples; compare after them.
     np.testing.assert_allclose(r.force[10:], f[10:], rtol=0, atol=1e-3 * np.max(np.abs(f)))
 
 
 def test_noise_offset_and_delay(damper):
-    clean = run_test(damper, 0.5, 1.0)
-    noisy = run_test(damper, 0.5, 1.0, relative_noise=0.01, noise_std=0.0, seed=1)
+    clean = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0)
+    noisy = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, relative_noise=0.01, noise_std=0.0, seed=1)
     residual = noisy.force - clean.force
     assert np.std(residual) == pytest.approx(0.01 * np.max(np.abs(clean.force)), rel=0.1)
     assert abs(np.mean(residual)) < 0.1 * np.std(residual)
-    again = run_test(damper, 0.5, 1.0, relative_noise=0.01, seed=1)
+    again = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, relative_noise=0.01, seed=1)
     np.testing.assert_array_equal(again.force, noisy.force)
-    shifted = run_test(damper, 0.5, 1.0, force_offset=50.0)
+    shifted = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, force_offset=50.0)
     np.testing.assert_allclose(shifted.force - clean.force, 50.0)
-    late = run_test(damper, 0.5, 1.0, force_delay=0.05)  # 10 samples at 200 Hz
+    late = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, force_delay=0.05)  # 10 samples at 200 Hz
     np.testing.assert_allclose(late.force[10:], clean.force[:-10], rtol=0, atol=1e-6)
     assert late.metadata["force_delay"] == "0.05 s"
 
@@ -74,16 +75,16 @@ def test_programme_of_the_paper(damper, tmp_path):
 
 def test_bad_settings_are_rejected(damper):
     with pytest.raises(InputError, match="sample_rate"):
-        run_test(damper, 5.0, 0.0, sample_rate=50.0)
+        run_test(damper, 5.0, PAPER_AMPLITUDE, 0.0, sample_rate=50.0)
     with pytest.raises(InputError, match="current"):
-        run_test(damper, 0.5, 3.0)
+        run_test(damper, 0.5, PAPER_AMPLITUDE, 3.0)
     with pytest.raises(InputError, match="frequency"):
-        run_test(damper, -1.0, 0.0)
+        run_test(damper, -1.0, PAPER_AMPLITUDE, 0.0)
 
 
 def test_voltage_damper_on_the_rig():
     # REFERENCES.md R1: Spencer's damper, 2.5 Hz, +-1.5 cm; every loop dissipates energy.
-    r = run_test(spencer1997(), 2.5, 1.5, sample_rate=1000.0)
+    r = run_test(spencer1997(), 2.5, PAPER_AMPLITUDE, 1.5, sample_rate=1000.0)
     assert np.all(r.check().cycle_energies() > 0)
 
 
@@ -92,8 +93,8 @@ def test_any_force_model_runs_on_the_rig():
         """A 1000 N s/m dashpot."""
         return 1000.0 * velocity
 
-    r = run_test(viscous, 0.5, 0.0)
+    r = run_test(viscous, 0.5, PAPER_AMPLITUDE, 0.0)
     np.testing.assert_allclose(r.force, 1000.0 * 0.015 * np.pi * np.cos(np.pi * r.time))
     assert r.metadata["damper"] == "A 1000 N s/m dashpot."
     with pytest.raises(InputError, match="damper model output"):
-        run_test(lambda t, x, v, i: np.ones(3), 0.5, 0.0)
+        run_test(lambda t, x, v, i: np.ones(3), 0.5, PAPER_AMPLITUDE, 0.0)

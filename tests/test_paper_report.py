@@ -12,7 +12,8 @@ import xarray as xr
 from typer.testing import CliRunner
 
 from cargoride.cli import app
-from cargoride.report.paper_report import SECTIONS, SWEEP_SECTIONS, write_paper_report
+from cargoride.report.paper_report import SECTIONS, write_paper_report
+from cargoride.report.sweep_report import SWEEP_SECTIONS
 from cargoride.studies.executors import SerialExecutor
 from cargoride.studies.paper import PaperStudyOptions, run_paper_study
 

@@ -133,7 +133,7 @@ def test_any_damper_file_loads_or_gets_a_clean_error(data, damage):
         assert np.all(np.isfinite(values))
     frequency = 2.0
     try:
-        record = run_test(damper, frequency, damper.max_input, amplitude=min(0.01, damper.stroke),
+        record = run_test(damper, frequency, min(0.01, damper.stroke), damper.max_input,
                           cycles=1.0, sample_rate=20 * frequency)  # fmt: skip
     except SimulationError as error:  # absurd but finite parameters: the run fails, cleanly
         assert "not finite" in str(error)

@@ -102,3 +102,97 @@ def test_recorded_measured_road_refuses_a_changed_file(tmp_path):
     profile.write_text("\n".join(f"{x},{0.02 * np.sin(x)},0.0" for x in s))
     with pytest.raises(InputError, match="it changed"):
         scenario_from_dict(recorded).run()
+
+
+def _keys_and_defaults(spec):  # type: ignore[no-untyped-def]
+    return {
+        name: (None if field.is_required() else field.get_default(call_default_factory=True))
+        for name, field in spec.model_fields.items()
+    }
+
+
+def _fields_and_defaults(cls):  # type: ignore[no-untyped-def]
+    import dataclasses
+
+    return {
+        f.name: (
+            None
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+            else (f.default if f.default is not dataclasses.MISSING else f.default_factory())
+        )
+        for f in dataclasses.fields(cls)
+    }
+
+
+# What a scenario file says differently from the dataclass it feeds, and why; everything else
+# must match key for key and default for default (the schema is derived from the dataclasses).
+SCHEMA_EXCEPTIONS = {
+    "ISO8608Road": {
+        "type": "the file's road tag",
+        "k": "k and class are alternatives: no k means the class, or the class default k",
+    },
+    "MeasuredRoad": {
+        "type": "the file's road tag",
+        "file": "the file holds distance, left and right",
+        "sha256": "the file's recorded hash",
+        "distance": "read from the file",
+        "left": "read from the file",
+        "right": "read from the file",
+        "source": "the file's path",
+    },
+}
+
+
+@pytest.mark.parametrize(
+    "spec_name, cls_path",
+    [
+        ("SolverSpec", "cargoride.simulate:SolverOptions"),
+        ("CargoItemSpec", "cargoride.vehicle.parameters:CargoItem"),
+        ("HarmonicSpec", "cargoride.road:HarmonicRoad"),
+        ("BumpSpec", "cargoride.road:BumpRoad"),
+        ("ISOSpec", "cargoride.road:ISO8608Road"),
+        ("MeasuredSpec", "cargoride.road:MeasuredRoad"),
+        ("FourPostSpec", "cargoride.road:FourPostRig"),
+    ],
+)
+def test_schema_keys_and_defaults_are_the_dataclasses(spec_name, cls_path):
+    """Every dataclass field is a scenario key with the same default, and the reverse."""
+    import importlib
+
+    from cargoride import scenario
+
+    module, name = cls_path.split(":")
+    cls = getattr(importlib.import_module(module), name)
+    keys = _keys_and_defaults(getattr(scenario, spec_name))
+    fields = _fields_and_defaults(cls)
+    exceptions = SCHEMA_EXCEPTIONS.get(name, {"type": "the file's road tag"})
+    assert set(keys) - set(fields) <= set(exceptions), f"keys the {name} does not have"
+    assert set(fields) - set(keys) <= set(exceptions), f"{name} fields the schema lacks"
+    for key in (set(keys) & set(fields)) - set(exceptions):
+        assert keys[key] == fields[key], key
+
+
+def test_vehicle_overrides_accept_every_parameter_field():
+    """``[vehicle.truck]``, ``[vehicle.pallet]`` and ``[vehicle.secondary]`` take any field of
+    Truck, Pallet and SecondarySuspension (its dampers come from ``[damper]``)."""
+    import dataclasses
+
+    from cargoride.presets.paper import paper_configuration
+
+    base = paper_configuration("A")
+    for table in ("truck", "pallet", "secondary"):
+        for field in dataclasses.fields(getattr(base, table)):
+            value = getattr(getattr(base, table), field.name)
+            if field.name == "dampers" or value is None:
+                continue
+            given = list(value) if isinstance(value, tuple) else value
+            config = scenario_from_dict({"vehicle": {table: {field.name: given}}}).configuration()
+            assert getattr(getattr(config, table), field.name) == value
+
+
+def test_fixed_step_solver_is_accepted():
+    """``[solver] fixed_step = true`` was rejected ("did you mean 'first_step'?")."""
+    options = scenario_from_dict(
+        {"solver": {"fixed_step": True, "max_step": 1e-3}}
+    ).solver_options()
+    assert options.fixed_step and options.max_step == 1e-3

@@ -5,7 +5,7 @@ import pytest
 
 from cargoride.damper.spencer import (
     SpencerDamper,
-    damper_force,
+    force_history,
     harmonic_force,
     loop_energy,
     spencer_rates,
@@ -33,7 +33,7 @@ def test_dashpot_limit_is_exact():
     v = AMPLITUDE * 2 * np.pi * FREQUENCY * np.cos(2 * np.pi * FREQUENCY * t) + 0.002 * (
         2 * np.pi * 7.0
     ) * np.cos(2 * np.pi * 7.0 * t)
-    force = damper_force(damper, t, x, v, 0.0)
+    force = force_history(damper, t, x, v, 0.0)
     expected = c0 * c1 / (c0 + c1) * v + 500.0 * x
     np.testing.assert_allclose(force, expected, rtol=0, atol=1e-6 * np.max(np.abs(expected)))
 
@@ -87,7 +87,7 @@ def test_accumulator_offset_k1_x0():
 def test_dashpot_kind_is_linear():
     damper = SpencerDamper(c0=1000.0, kind="dashpot", k1=10.0)
     t = np.linspace(0.0, 1.0, 101)
-    force = damper_force(damper, t, 0.01 * t, np.full_like(t, 0.01), 0.0)
+    force = force_history(damper, t, 0.01 * t, np.full_like(t, 0.01), 0.0)
     np.testing.assert_allclose(force, 1000.0 * 0.01 + 10.0 * 0.01 * t)
 
 

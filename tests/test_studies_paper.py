@@ -9,16 +9,14 @@ import pytest
 
 from cargoride.studies.executors import SerialExecutor
 from cargoride.studies.paper import (
-    CLAIMS,
     PaperStudyOptions,
-    check_claims,
     compare_with_paper,
     equivalent_damping_ratio,
     paper_studies,
     paper_values,
     run_paper_study,
-    seed_trend,
 )
+from cargoride.studies.paper_claims import CLAIMS, check_claims, seed_trend
 
 TINY = PaperStudyOptions(
     geometries=("paper-table3",),

@@ -158,7 +158,8 @@ def show_summary(name: str, metrics: dict[str, float], attrs: dict[str, Any]) ->
 def presets() -> None:
     """List the named parameter sets: vehicles, layouts, dampers, roads."""
     from cargoride.presets.paper import LAYOUTS
-    from cargoride.scenario import DAMPER_PRESETS, ROAD_SPECS, VEHICLE_PRESETS, damper_preset
+    from cargoride.presets.registry import DAMPER_PRESETS, VEHICLE_PRESETS, damper_preset
+    from cargoride.scenario import ROAD_SPECS
 
     table = Table(title="cargoride presets")
     table.add_column("kind")

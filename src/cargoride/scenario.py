@@ -34,14 +34,21 @@ import dataclasses
 import difflib
 import hashlib
 import tomllib
+import typing
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.errors import InputError, UnknownNameError, with_source
+from cargoride.presets.registry import (
+    DEFAULT_DAMPER,
+    DEFAULT_VEHICLE,
+    damper_preset,
+    vehicle_preset,
+)
 from cargoride.road import (
     BumpRoad,
     FourPostRig,
@@ -64,20 +71,44 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class CargoItemSpec(_Strict):
-    name: str
-    mass: float
-    x: float = 0.0
-    y: float = 0.0
-    length: float = 0.5
-    width: float = 0.5
-    height: float = 0.5
+def spec_of(
+    cls: type,
+    name: str,
+    exclude: tuple[str, ...] = (),
+    defaults: dict[str, Any] | None = None,
+    **extra: Any,
+) -> type[_Strict]:
+    """A strict pydantic model with the fields of dataclass ``cls``: names, types, defaults.
+
+    The scenario schema is derived from the dataclasses it feeds, so that a field added to one
+    is a key of the other. ``exclude`` leaves fields out, ``defaults`` replaces a default (where
+    the file means something else by leaving a key out), ``extra`` adds ``(type, default)``
+    fields of the file only (a road's ``type``, a file name).
+    """
+    hints = typing.get_type_hints(cls)
+    fields: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        if f.name in exclude:
+            continue
+        if defaults and f.name in defaults:
+            default = defaults[f.name]
+        elif f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            default = Field(default_factory=f.default_factory)
+        else:
+            default = ...
+        fields[f.name] = (hints[f.name], default)
+    return create_model(name, __base__=_Strict, **fields, **extra)  # type: ignore[call-overload,no-any-return]
+
+
+CargoItemSpec = spec_of(CargoItem, "CargoItemSpec")
 
 
 class VehicleSpec(_Strict):
-    preset: str = "paper"
+    preset: str = DEFAULT_VEHICLE
     layout: str | None = "A"
-    cargo: list[CargoItemSpec] | None = None
+    cargo: list[CargoItemSpec] | None = None  # type: ignore[valid-type]
     geometry: Literal["layout", "paper-table3"] = "paper-table3"
     fixed_centre_of_mass: tuple[float, float] | None = None
     truck: dict[str, float | None] = Field(default_factory=dict)
@@ -91,7 +122,7 @@ class DamperSpec(_Strict):
     """A damper preset, a damper file, or the damper's parameters inline (file layout of
     :mod:`cargoride.damper.io`); a file or inline parameters replace the default preset."""
 
-    preset: str | None = "paper-prototype"
+    preset: str | None = DEFAULT_DAMPER
     file: str | None = None
     parameters: dict[str, Any] | None = None
     overrides: dict[str, float] = Field(default_factory=dict)
@@ -99,63 +130,38 @@ class DamperSpec(_Strict):
     @model_validator(mode="after")
     def _one_source(self) -> DamperSpec:
         given = [self.file is not None, self.parameters is not None]
-        if sum(given) > 1 or (any(given) and self.preset not in (None, "paper-prototype")):
+        if sum(given) > 1 or (any(given) and self.preset not in (None, DEFAULT_DAMPER)):
             raise ValueError("give one of damper.preset, damper.file or damper.parameters")
         return self
 
 
-class HarmonicSpec(_Strict):
-    type: Literal["harmonic"]
-    height: float = 0.10
-    wavelength: float = 5.0
-    speed: float = 4.0
-
-
-class BumpSpec(_Strict):
-    type: Literal["bump"]
-    height: float = 0.15
-    length: float = 1.2
-    speed: float = 1.5
-    distance: float = 1.0
-
-
-class ISOSpec(_Strict):
-    type: Literal["iso8608"]
-    speed: float = 12.0
-    k: float | None = None
-    road_class: str | None = Field(default=None, alias="class")
-    seed: int = 0
-    spacing: float = 0.02
-    fade_in: float = 5.0
-    coherence: Literal["independent", "identical"] = "independent"
-
-
-class MeasuredSpec(_Strict):
-    type: Literal["measured"]
-    file: str
-    speed: float = 10.0
-    sha256: str | None = None  # recorded with results: a changed file is refused on re-run
-
-
-class FourPostSpec(_Strict):
-    type: Literal["four-post"]
-    amplitude: float = 0.01
-    frequency: float = 1.0
-
+HarmonicSpec = spec_of(HarmonicRoad, "HarmonicSpec", type=(Literal["harmonic"], ...))
+BumpSpec = spec_of(BumpRoad, "BumpSpec", type=(Literal["bump"], ...))
+ISOSpec = spec_of(
+    ISO8608Road,
+    "ISOSpec",
+    exclude=("road_class",),
+    # k and class are alternatives: k takes ISO8608Road's default only when no class is given
+    defaults={"k": None},
+    type=(Literal["iso8608"], ...),
+    road_class=(str | None, Field(default=None, alias="class")),
+)
+MeasuredSpec = spec_of(
+    MeasuredRoad,
+    "MeasuredSpec",
+    exclude=("distance", "left", "right", "source"),
+    type=(Literal["measured"], ...),
+    file=(str, ...),
+    sha256=(str | None, None),  # recorded with results: a changed file is refused on re-run
+)
+FourPostSpec = spec_of(FourPostRig, "FourPostSpec", type=(Literal["four-post"], ...))
 
 RoadSpec = Annotated[
-    HarmonicSpec | BumpSpec | ISOSpec | MeasuredSpec | FourPostSpec, Field(discriminator="type")
+    HarmonicSpec | BumpSpec | ISOSpec | MeasuredSpec | FourPostSpec,  # type: ignore[valid-type]
+    Field(discriminator="type"),
 ]
 
-
-class SolverSpec(_Strict):
-    method: str = "dopri5"
-    rtol: float = 1e-6
-    atol_scale: float = 1.0
-    max_step: float | None = None
-    first_step: float = 1e-4
-    divergence_limit: float = 1e3
-    max_steps: int | None = None
+SolverSpec = spec_of(SolverOptions, "SolverSpec")
 
 
 class Scenario(_Strict):
@@ -168,7 +174,7 @@ class Scenario(_Strict):
     vehicle: VehicleSpec = Field(default_factory=VehicleSpec)
     damper: DamperSpec = Field(default_factory=DamperSpec)
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
-    solver: SolverSpec = Field(default_factory=SolverSpec)
+    solver: SolverSpec = Field(default_factory=SolverSpec)  # type: ignore[valid-type]
     base_dir: str = Field(default=".", exclude=True)
     source: str = Field(default="<scenario>", exclude=True)
 
@@ -240,24 +246,6 @@ class Scenario(_Strict):
             raise with_source(error, self.source) from None
 
 
-DAMPER_PRESETS = ("paper-prototype", "paper-reference", "spencer1997")
-VEHICLE_PRESETS = ("paper",)
-
-
-def damper_preset(name: str) -> SpencerDamper:
-    """A named damper parameter set."""
-    from cargoride.presets import paper_damper, spencer1997
-
-    presets = {
-        "paper-prototype": paper_damper.paper_prototype_damper,
-        "paper-reference": paper_damper.paper_reference_damper,
-        "spencer1997": spencer1997.spencer1997,
-    }
-    if name not in presets:
-        raise UnknownNameError("damper.preset", name, presets)
-    return presets[name]()
-
-
 def file_sha256(path: Path) -> str:
     """SHA-256 of a file's bytes (hex)."""
     return hashlib.sha256(path.read_bytes()).hexdigest()
@@ -278,14 +266,13 @@ def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
 
         damper = damper_from_dict(spec.parameters, "damper.parameters")
     else:
-        damper = damper_preset(spec.preset or "paper-prototype")
+        damper = damper_preset(spec.preset or DEFAULT_DAMPER)
     return damper.with_(**spec.overrides) if spec.overrides else damper
 
 
 def build_configuration(spec: VehicleSpec, damper: SpencerDamper) -> TruckConfiguration:
-    if spec.preset not in VEHICLE_PRESETS:
-        raise UnknownNameError("vehicle.preset", spec.preset, VEHICLE_PRESETS)
-    from cargoride.presets.paper import LAYOUTS, paper_configuration
+    configure = vehicle_preset(spec.preset)
+    from cargoride.presets.paper import LAYOUTS
 
     if spec.cargo is not None:
         cargo = tuple(CargoItem(**item.model_dump()) for item in spec.cargo)
@@ -295,7 +282,7 @@ def build_configuration(spec: VehicleSpec, damper: SpencerDamper) -> TruckConfig
         cargo = LAYOUTS[spec.layout]
     else:
         cargo = ()
-    base = paper_configuration("A", spec.geometry, damper)
+    base = configure("A", spec.geometry, damper)
     secondary_changes: dict[str, Any] = dict(spec.secondary)
     if "spring_stiffness" in secondary_changes:
         k = secondary_changes["spring_stiffness"]
@@ -336,7 +323,7 @@ def build_road(spec: Any, base_dir: str = ".") -> Road:
         return BumpRoad(**data)
     if kind == "iso8608":
         if data["k"] is None and data["road_class"] is None:
-            data["k"] = 7.0
+            del data["k"]  # ISO8608Road's default roughness
         return ISO8608Road(**data)
     if kind == "measured":
         path = _resolve(data["file"], base_dir)

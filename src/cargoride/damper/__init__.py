@@ -1,0 +1,55 @@
+"""MR dampers: the design model (eqs. 1-13), the Spencer model, the virtual test rig, records and
+identification."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+# Public name -> the module that defines it; imported on first use (PEP 562), so that
+# importing one submodule does not import them all.
+_EXPORTS = {
+    "DamperGeometry": "cargoride.damper.design",
+    "damper_force": "cargoride.damper.design",
+    "design_test": "cargoride.damper.design",
+    "peak_forces": "cargoride.damper.design",
+    "size_to_targets": "cargoride.damper.design",
+    "CurrentLaw": "cargoride.damper.spencer",
+    "SpencerDamper": "cargoride.damper.spencer",
+    "force_history": "cargoride.damper.spencer",
+    "harmonic_force": "cargoride.damper.spencer",
+    "loop_energy": "cargoride.damper.spencer",
+    "peak_force_ratio": "cargoride.damper.spencer",
+    "run_test": "cargoride.damper.rig",
+    "run_programme": "cargoride.damper.rig",
+    "write_records": "cargoride.damper.rig",
+    "TestRecord": "cargoride.damper.records",
+    "smooth_velocity": "cargoride.damper.records",
+    "read_csv": "cargoride.damper.record_files",
+    "read_mat": "cargoride.damper.record_files",
+    "read_record": "cargoride.damper.record_files",
+    "read_records": "cargoride.damper.record_files",
+    "write_csv": "cargoride.damper.record_files",
+    "FitOptions": "cargoride.damper.identify",
+    "FitResult": "cargoride.damper.identify",
+    "fit_records": "cargoride.damper.identify",
+    "nrmse": "cargoride.damper.identify",
+    "record_nrmse": "cargoride.damper.identify",
+    "simulate_record": "cargoride.damper.identify",
+    "damper_from_dict": "cargoride.damper.io",
+    "damper_to_dict": "cargoride.damper.io",
+    "load_damper": "cargoride.damper.io",
+    "save_damper": "cargoride.damper.io",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(_EXPORTS[name]), name)
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -18,6 +18,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from cargoride.errors import CargorideError, InputError
+from cargoride.presets.registry import DAMPER_PRESETS
 
 if TYPE_CHECKING:
     from cargoride.damper.spencer import SpencerDamper
@@ -31,7 +32,7 @@ damper_app = typer.Typer(
 console = Console()
 err_console = Console(stderr=True, soft_wrap=True)
 
-PRESETS = ("paper-prototype", "paper-reference", "spencer1997")
+PRESETS = tuple(DAMPER_PRESETS)
 
 
 def _handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
@@ -117,25 +118,14 @@ def _damper(file: Path | None, preset: str | None) -> SpencerDamper:
 
     if file is not None:
         return load_damper(file)
-    if preset == "paper-prototype":
-        from cargoride.presets.paper_damper import paper_prototype_damper
+    from cargoride.presets.registry import damper_preset
 
-        return paper_prototype_damper()
-    if preset == "paper-reference":
-        from cargoride.presets.paper_damper import paper_reference_damper
-
-        return paper_reference_damper()
-    if preset == "spencer1997":
-        from cargoride.presets.spencer1997 import spencer1997
-
-        return spencer1997()
-    from cargoride.errors import UnknownNameError
-
-    raise UnknownNameError("--preset", str(preset), PRESETS)
+    return damper_preset(str(preset), "--preset")
 
 
 def _design_model() -> Callable[..., Any]:
-    from cargoride.damper.design import damper_force, paper_geometry
+    from cargoride.damper.design import damper_force
+    from cargoride.presets.paper_damper import paper_geometry
 
     geometry = paper_geometry()
 
@@ -180,7 +170,8 @@ def design(
     overwrite: Overwrite = False,
 ) -> None:
     """Design model of the paper's damper (eqs. 1-13): peak forces and the Fig. 2 loops."""
-    from cargoride.damper.design import design_test, paper_geometry, peak_forces
+    from cargoride.damper.design import design_test, peak_forces
+    from cargoride.presets.paper_damper import paper_geometry
 
     levels = _numbers("--currents", currents)
     geometry = paper_geometry()

@@ -15,13 +15,13 @@ The force depends on the piston velocity only, so its force-velocity curve has n
 the loops it draws (paper Fig. 2) are those of an ideal Bingham damper.
 
 :class:`DamperGeometry` holds what the paper's Table 1 gives; the dimensions it does not give
-(MODEL.md §8 E12) are assumptions, made in :func:`paper_geometry` and documented there.
+(MODEL.md §8 E12) are assumptions, made and documented in
+:func:`cargoride.presets.paper_damper.paper_geometry`.
 Everything is SI inside; the paper's units (kPa, gauss) appear only inside :func:`yield_stress`.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, replace
 from typing import NamedTuple
@@ -54,7 +54,8 @@ class DamperGeometry:
     """Dimensions and fluid of a double-ended MR damper with an annular valve (SI units).
 
     Defaults are the paper's Table 1 and eq. (4); the other fields have no default because the
-    paper does not give them (MODEL.md §8 E12): :func:`paper_geometry` supplies them.
+    paper does not give them (MODEL.md §8 E12):
+    :func:`cargoride.presets.paper_damper.paper_geometry` supplies them.
 
     Parameters
     ----------
@@ -218,6 +219,7 @@ def magnetic_induction(current: ArrayLike, geometry: DamperGeometry) -> FloatArr
 
     Examples
     --------
+    >>> from cargoride.presets.paper_damper import paper_geometry
     >>> round(float(magnetic_induction(2.0, paper_geometry())), 4)
     0.1533
     """
@@ -244,6 +246,7 @@ def yield_stress(flux_density: ArrayLike, geometry: DamperGeometry) -> FloatArra
 
     Examples
     --------
+    >>> from cargoride.presets.paper_damper import paper_geometry
     >>> round(float(yield_stress(0.2, paper_geometry())), 1)
     5668.0
     """
@@ -499,6 +502,7 @@ def damper_force(
 
     Examples
     --------
+    >>> from cargoride.presets.paper_damper import paper_geometry
     >>> g = paper_geometry()
     >>> [round(float(damper_force(2 * 3.141592653589793 * 0.015, i, g))) for i in (0, 2)]
     [3000, 6500]
@@ -539,6 +543,7 @@ def design_test(
     frequency: float = DESIGN_FREQUENCY,
     amplitude: float = DESIGN_AMPLITUDE,
     currents: ArrayLike = (0.0, 0.5, 1.0, 1.5, 2.0),
+    *,
     cycles: float = 2.0,
     sample_rate: float = 1000.0,
 ) -> xr.Dataset:
@@ -640,86 +645,6 @@ def size_to_targets(
 
     path_width = brentq(on_state_excess, 1e-3 * geometry.gap, 10.0, xtol=1e-12)
     return replace(geometry, magnetic_path_width=path_width)
-
-
-@functools.cache
-def paper_geometry() -> DamperGeometry:
-    """The paper's damper: Table 1, plus assumptions sized to the paper's force targets.
-
-    From the paper (Table 1, eq. 4, §2): bore 95 mm, piston 93 mm, annular gap 1 mm, 3 coils
-    of 22 mm wound with 0.8 mm wire, ``a1, a2, a3 = 1.43e-6, 4.74e-4, -1``, 2 A maximum.
-
-    Assumed (the paper does not give them, MODEL.md §8 E12):
-
-    - rod diameter 25 mm: a rod for a 6.5 kN damper, which leaves an effective piston area
-      (the annulus of a double-ended damper) of 63.0 cm^2.
-    - relative permeability of the fluid 4: 25 vol% iron spheres give 2.0 by Maxwell-Garnett
-      mixing; chain formation in the field raises it, and commercial fluids of 20-30 vol%
-      quote about 3 to 5.
-    - 250 turns per coil: 25 turns of 0.8 mm wire per layer over 22 mm, 10 layers (a winding
-      7.3 mm deep, well inside the piston).
-    - coil gap 2 mm: the winding sits 1 mm below the pole surface (potting), so the annulus over
-      the coil is twice the valve gap, which makes eq. (12)'s coefficients positive.
-    - fluid density 2620 kg/m^3: the volume-weighted mean of 25 % carbonyl iron
-      (7860 kg/m^3), 67 % H-68 oil (870 kg/m^3) and 8 % lithium grease (900 kg/m^3).
-    - fluid viscosity 0.294 Pa s: the H-68 oil at 25 C (a laboratory test), 152.8 cSt by
-      the ASTM D341 (Walther) line through the paper's 68 cSt at 40 C and 9 cSt at 100 C,
-      times 870 kg/m^3, times 2.21 for 25 vol% spheres (Krieger-Dougherty, maximum packing
-      0.64, intrinsic viscosity 2.5). The grease's thickening is not counted.
-
-    Solved (with :func:`size_to_targets`) so that the peak force of the 1 Hz, +-15 mm design
-    test is 3000 N at 0 A and 6500 N at 2 A:
-
-    - active length ``L_a`` = 30.0 mm (the passive force fixes it at 0 A);
-    - magnetic path width ``h`` = 8.19 mm (the field at 2 A: B = 0.153 T). Read as the fluid
-      gap of eq. (5) (``h = d``), the same field would need about 31 turns; with a few hundred
-      turns ``h`` is an effective length that also carries the steel's reluctance and leakage.
-      Only ``mu N / h`` enters the force.
-
-    With these values eq. (4)'s yield stress is zero below 0.90 A (B < 0.069 T), so the
-    design model gives no field force at 0.5 A (the paper's Table 2 measures 1.41 times the
-    off-state force there).
-
-    Returns
-    -------
-    The geometry (cached; it is immutable).
-    """
-    density = 0.25 * 7860.0 + 0.67 * 870.0 + 0.08 * 900.0
-    carrier_viscosity = _walther_viscosity(25.0, (40.0, 68.0), (100.0, 9.0)) * 870.0
-    start = DamperGeometry(
-        rod_diameter=0.025,
-        active_length=0.02,
-        turns=250.0,
-        relative_permeability=4.0,
-        magnetic_path_width=0.01,
-        coil_gap=0.002,
-        fluid_density=density,
-        fluid_viscosity=carrier_viscosity * _krieger_dougherty(0.25),
-    )
-    return size_to_targets(start)
-
-
-def _walther_viscosity(
-    temperature: float, first: tuple[float, float], second: tuple[float, float]
-) -> float:
-    """Kinematic viscosity of a mineral oil at ``temperature`` [C], by ASTM D341. [m^2/s]
-
-    ``first`` and ``second`` are two (temperature [C], viscosity [cSt]) points of the oil.
-    """
-
-    def line(point: tuple[float, float]) -> tuple[float, float]:
-        t, nu = point
-        return math.log10(t + 273.15), math.log10(math.log10(nu + 0.7))
-
-    (x1, y1), (x2, y2) = line(first), line(second)
-    x = math.log10(temperature + 273.15)
-    y = y1 + (y2 - y1) * (x - x1) / (x2 - x1)
-    return (10.0 ** (10.0**y) - 0.7) * 1e-6
-
-
-def _krieger_dougherty(volume_fraction: float, max_fraction: float = 0.64) -> float:
-    """Relative viscosity of a suspension of hard spheres (intrinsic viscosity 2.5). [-]"""
-    return (1.0 - volume_fraction / max_fraction) ** (-2.5 * max_fraction)
 
 
 def _friction_pressure_drop(

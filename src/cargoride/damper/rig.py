@@ -97,8 +97,9 @@ def stable_substeps(
 def run_test(
     damper: SpencerDamper | ForceModel,
     frequency: float,
+    amplitude: float,
     current: float,
-    amplitude: float = PAPER_AMPLITUDE,
+    *,
     cycles: float = 3.0,
     sample_rate: float = 200.0,
     noise_std: float = 0.0,
@@ -113,8 +114,8 @@ def run_test(
     ----------
     damper : the damper model: a Spencer damper, or any :data:`ForceModel` function.
     frequency : excitation frequency. [Hz]
-    current : constant coil current. [A]
     amplitude : displacement amplitude. [m]
+    current : constant coil current. [A]
     cycles : test length in periods. [-]
     sample_rate : recorder sample rate. [Hz]
     noise_std : standard deviation of additive load-cell noise. [N]
@@ -205,6 +206,7 @@ def run_programme(
     frequencies: Sequence[float] = PAPER_FREQUENCIES,
     currents: Sequence[float] = PAPER_CURRENTS,
     seed: int | None = 0,
+    amplitude: float = PAPER_AMPLITUDE,
     **options: float,
 ) -> list[TestRecord]:
     """The test programme: every frequency at every current (paper §2 by default).
@@ -215,7 +217,11 @@ def run_programme(
     if not frequencies or not currents:
         raise InputError("test programme", (frequencies, currents), "frequencies and currents")
     rng = np.random.default_rng(seed)
-    return [run_test(damper, f, i, seed=rng, **options) for f in frequencies for i in currents]
+    return [
+        run_test(damper, f, amplitude, i, seed=rng, **options)  # type: ignore[arg-type]
+        for f in frequencies
+        for i in currents
+    ]
 
 
 def record_file_name(record: TestRecord, prefix: str = "record") -> str:

@@ -344,23 +344,33 @@ def prescribed_motion_force(p, t, x, x_dot, command, substeps):
     return force
 
 
-def damper_force(
+def force_history(
     damper: SpencerDamper,
     time: np.ndarray,
     displacement: np.ndarray,
     velocity: np.ndarray,
     current: float | np.ndarray,
+    *,
     substeps: int = 4,
 ) -> np.ndarray:
-    """Force [N] of ``damper`` driven through a prescribed displacement history.
+    """Force history of ``damper`` driven through a prescribed displacement history.
+
+    (The design model's force at a velocity is :func:`cargoride.damper.design.damper_force`.)
 
     Parameters
     ----------
+    damper : the Spencer damper, starting at rest at the first sample.
     time : sample times, increasing. [s]
     displacement : extension of the damper at each sample. [m]
     velocity : extension rate at each sample. [m/s]
-    current : commanded current, a number or one value per sample. [A]
+    current : commanded input (current [A] or voltage [V], ``damper.input_name``), a number or
+        one value per sample.
     substeps : RK4 steps per sample interval for the internal states.
+
+    Returns
+    -------
+    numpy.ndarray
+        The force at each sample, tension positive. [N]
     """
     t = np.ascontiguousarray(time, dtype=float)
     x = np.ascontiguousarray(displacement, dtype=float)
@@ -382,12 +392,28 @@ def harmonic_force(
     frequency: float,
     amplitude: float,
     current: float,
+    *,
     cycles: float = 3.0,
     sample_rate: float = 2000.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """A sinusoidal displacement test ``x = amplitude sin(2 pi f t)``.
+    """A sinusoidal displacement test ``x = amplitude sin(2 pi f t)``, noise-free.
 
-    Returns ``(time [s], displacement [m], velocity [m/s], force [N])``.
+    The argument order is that of every sinusoidal test: :func:`cargoride.damper.rig.run_test`
+    (a test record with noise) and :func:`cargoride.damper.design.design_test`.
+
+    Parameters
+    ----------
+    damper : the Spencer damper.
+    frequency : test frequency. [Hz]
+    amplitude : displacement amplitude. [m]
+    current : constant input (current [A] or voltage [V]).
+    cycles : test length in periods. [-]
+    sample_rate : samples per second. [Hz]
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(time [s], displacement [m], velocity [m/s], force [N])``.
     """
     check_positive("frequency", frequency)
     check_positive("amplitude", amplitude)
@@ -396,7 +422,7 @@ def harmonic_force(
     w = 2.0 * np.pi * frequency
     x = amplitude * np.sin(w * t)
     v = amplitude * w * np.cos(w * t)
-    return t, x, v, damper_force(damper, t, x, v, current)
+    return t, x, v, force_history(damper, t, x, v, current)
 
 
 def loop_energy(displacement: np.ndarray, force: np.ndarray) -> float:
@@ -422,7 +448,7 @@ def peak_force_ratio(
     """
     peaks = []
     for current in [0.0, *list(currents)]:
-        t, _, _, f = harmonic_force(damper, frequency, amplitude, current, cycles)
+        t, _, _, f = harmonic_force(damper, frequency, amplitude, current, cycles=cycles)
         last = t >= t[-1] - 1.0 / frequency
         peaks.append(np.max(np.abs(f[last])))
     peaks_arr = np.asarray(peaks)

@@ -22,6 +22,7 @@ from __future__ import annotations
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.errors import UnknownNameError
 from cargoride.presets.paper_damper import paper_prototype_damper
+from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, Road
 from cargoride.vehicle.parameters import (
     CargoItem,
     Pallet,
@@ -39,12 +40,71 @@ LAYOUTS: dict[str, tuple[CargoItem, ...]] = {
     "B": (M5, M3),  # A without m4: 1600 kg
     "C": (M5,),  # m5 only: 1200 kg, balanced
 }
+LAYOUT_CARGO_MASS = {name: sum(item.mass for item in items) for name, items in LAYOUTS.items()}
+"""Cargo mass of each layout (paper §4.2: 2300, 1600, 1200 kg). [kg]"""
+
+PAPER_ROADS: dict[str, Road] = {
+    "harmonic": HarmonicRoad(),  # §4.1.2: 0.10 m, 5 m wavelength, 4 m/s (the defaults)
+    "bump": BumpRoad(),  # §4.1.1: 0.15 m high, 1.2 m long, 1.5 m/s (the defaults)
+    "random": ISO8608Road(seed=1),  # §4.1.3: k = 7 at 12 m/s (the defaults); our seed
+}
+"""The paper's three roads. Their numbers are the road classes' defaults (:mod:`cargoride.road`);
+the random road's realisation is not in the paper, seed 1 is ours."""
+
+PAPER_ROAD_FIELDS: dict[str, tuple[str, ...]] = {
+    "harmonic": ("height", "wavelength", "speed"),
+    "bump": ("height", "length", "speed"),
+    "random": ("k", "speed", "seed"),
+}
+"""The fields of each paper road that the paper (or, for the seed, the paper study) sets."""
+
+ROAD_NAMES = {"harmonic": "harmonic road", "bump": "speed bump", "random": "ISO 8608 random road"}
+
+PAPER_RIG = FourPostRig()
+"""The four-post rig of the paper's Fig. 11 study: its amplitude (10 mm, the class default) is
+an assumption, the paper does not state it."""
+
+TABLE_METRICS = ("peak_z_p", "peak_theta_p", "peak_phi_p", "rms_z_p", "rms_theta_p", "rms_phi_p")
+"""The columns of the paper's Tables 4 and 5: peak and RMS of pallet heave, pitch and roll."""
+
+_ROAD_TYPES = {HarmonicRoad: "harmonic", BumpRoad: "bump", ISO8608Road: "iso8608"}
+
+
+def paper_road_table(name: str) -> dict[str, object]:
+    """The scenario ``[road]`` table of paper road ``name`` (a key of :data:`PAPER_ROADS`).
+
+    Parameters
+    ----------
+    name : ``harmonic``, ``bump`` or ``random``.
+
+    Returns
+    -------
+    dict
+        ``type`` and the fields of :data:`PAPER_ROAD_FIELDS`.
+    """
+    if name not in PAPER_ROADS:
+        raise UnknownNameError("paper road", name, PAPER_ROADS)
+    road = PAPER_ROADS[name]
+    table: dict[str, object] = {"type": _ROAD_TYPES[type(road)]}
+    table.update({field: getattr(road, field) for field in PAPER_ROAD_FIELDS[name]})
+    return table
 
 
 def paper_configuration(
     layout: str = "A", geometry: str = "paper-table3", damper: SpencerDamper | None = None
 ) -> TruckConfiguration:
-    """The paper's truck with cargo layout ``layout`` (A, B or C) and geometry mode ``geometry``."""
+    """The paper's truck with cargo layout ``layout`` and geometry mode ``geometry``.
+
+    Parameters
+    ----------
+    layout : ``A``, ``B`` or ``C`` (:data:`LAYOUTS`).
+    geometry : ``paper-table3`` or ``layout`` (see the module docstring).
+    damper : the four dampers; default the paper-prototype damper.
+
+    Returns
+    -------
+    TruckConfiguration
+    """
     if layout not in LAYOUTS:
         raise UnknownNameError("layout", layout, LAYOUTS)
     d = damper if damper is not None else paper_prototype_damper()

@@ -84,7 +84,7 @@ def sweep(
     progress: Progress = True,
 ) -> None:
     """A user-defined grid of scenarios: writes <name>.nc, CSV tables, figures and a report."""
-    from cargoride.report.paper_report import write_sweep_report
+    from cargoride.report.sweep_report import write_sweep_report
     from cargoride.results import save_dataset
     from cargoride.studies.runner import run_study
     from cargoride.studies.sweep import load_sweep

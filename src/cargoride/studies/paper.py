@@ -29,20 +29,23 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from cargoride.damper.design import DESIGN_AMPLITUDE, DESIGN_FREQUENCY
+from cargoride.presets.paper import (
+    LAYOUT_CARGO_MASS,
+    LAYOUTS,
+    PAPER_RIG,
+    PAPER_ROADS,
+    paper_road_table,
+)
+from cargoride.presets.paper_damper import TABLE2_AMPLITUDE, TABLE2_CURRENTS, TABLE2_FREQUENCY
+from cargoride.presets.registry import DEFAULT_DAMPER, DEFAULT_VEHICLE
 from cargoride.studies.executors import Executor, SerialExecutor
+from cargoride.studies.paper_claims import check_claims
+from cargoride.studies.paper_discussion import Discussion, discuss
 from cargoride.studies.runner import Axis, RunStats, Study, run_cases
 
 GEOMETRIES = ("paper-table3", "layout")
-LAYOUT_CARGO_MASS = {"A": 2300.0, "B": 1600.0, "C": 1200.0}  # paper §4.2 [kg]
-ROADS: dict[str, dict[str, Any]] = {
-    "harmonic": {"type": "harmonic", "height": 0.10, "wavelength": 5.0, "speed": 4.0},  # §4.1.2
-    "bump": {"type": "bump", "height": 0.15, "length": 1.2, "speed": 1.5},  # §4.1.1
-    "random": {"type": "iso8608", "k": 7.0, "speed": 12.0, "seed": 1},  # §4.1.3
-}
-ROAD_NAMES = {"harmonic": "harmonic road", "bump": "speed bump", "random": "ISO 8608 random road"}
 PALLET_CHANNELS = ("z_p", "theta_p", "phi_p")
-TOLERANCE = 0.01
-"""A relative change smaller than this counts as "no change" when a trend is checked. [-]"""
 
 
 @dataclass(frozen=True)
@@ -73,7 +76,7 @@ class PaperStudyOptions:
     frequencies: tuple[float, ...] = tuple(
         float(f) for f in np.round(np.logspace(np.log10(0.3), np.log10(20.0), 30), 4)
     )
-    rig_amplitude: float = 0.01
+    rig_amplitude: float = PAPER_RIG.amplitude
     settle_time: float = 15.0
     seeds: tuple[int, ...] = tuple(range(1, 11))
 
@@ -96,7 +99,9 @@ def _geometry_axis(options: PaperStudyOptions) -> Axis:
 
 def _road_axis() -> Axis:
     return Axis.choices(
-        "road", {name: {"road": spec} for name, spec in ROADS.items()}, long_name="road profile"
+        "road",
+        {name: {"road": paper_road_table(name)} for name in PAPER_ROADS},
+        long_name="road profile",
     )
 
 
@@ -106,8 +111,8 @@ def paper_studies(options: PaperStudyOptions | None = None) -> dict[str, Study]:
     road_base = {
         "duration": options.duration,
         "sample_rate": options.sample_rate,
-        "vehicle": {"preset": "paper", "layout": "A"},
-        "damper": {"preset": "paper-prototype"},
+        "vehicle": {"preset": DEFAULT_VEHICLE, "layout": "A"},
+        "damper": {"preset": DEFAULT_DAMPER},
     }
     current = Axis.over("current", "current", options.table4_currents, "A", "damper current")
     studies = {
@@ -123,7 +128,7 @@ def paper_studies(options: PaperStudyOptions | None = None) -> dict[str, Study]:
             {**road_base, "current": options.table5_current},
             (
                 _road_axis(),
-                Axis.over("layout", "vehicle.layout", ("A", "B", "C"), long_name="cargo layout"),
+                Axis.over("layout", "vehicle.layout", tuple(LAYOUTS), long_name="cargo layout"),
                 _geometry_axis(options),
             ),
             history=PALLET_CHANNELS,
@@ -167,7 +172,7 @@ def paper_studies(options: PaperStudyOptions | None = None) -> dict[str, Study]:
     if options.seeds:
         studies["seeds"] = Study(
             "seeds",
-            {**road_base, "road": ROADS["random"]},
+            {**road_base, "road": paper_road_table("random")},
             (
                 Axis.over("seed", "road.seed", options.seeds, long_name="ISO 8608 road seed"),
                 current,
@@ -261,208 +266,6 @@ def _geometries(datasets: dict[str, xr.Dataset]) -> list[str]:
     return []
 
 
-@dataclass(frozen=True)
-class Claim:
-    """A trend the paper's text states, checked on the paper's own table and on our results.
-
-    ``metric`` changes from ``axis = start`` to ``axis = end`` (the other coordinates fixed by
-    ``where``) in ``direction`` (-1 falls, +1 rises). For ``fig11`` claims ``metric`` names a
-    derived quantity (see :func:`fig11_quantity`).
-    """
-
-    id: str
-    text: str
-    source: str
-    study: str
-    metric: str
-    axis: str
-    start: Any
-    end: Any
-    direction: int
-    where: dict[str, Any] = field(default_factory=dict)
-
-
-def _current_claims() -> list[Claim]:
-    rows = [
-        ("peak heave falls as current rises (0 -> 1.6 A)", "peak_z_p", -1,
-         [("bump", "§4.1.1: -43 %"), ("harmonic", "§4.1.2: -49 %")]),
-        ("RMS heave falls as current rises", "rms_z_p", -1,
-         [("bump", "§4.1: -33 %"), ("harmonic", "§4.1.2: -59 %"), ("random", "§4.1.3: -10 %")]),
-        ("peak pitch falls as current rises", "peak_theta_p", -1, [("bump", "§4.1.1, §4.1")]),
-        ("peak pitch rises with current on the harmonic road", "peak_theta_p", +1,
-         [("harmonic", "§4.1.2")]),
-        ("RMS pitch falls as current rises", "rms_theta_p", -1,
-         [("bump", "§4.1"), ("random", "§4.1.3: -59 %")]),
-        ("peak roll rises with current", "peak_phi_p", +1,
-         [("bump", "§4.1"), ("harmonic", "§4.1.2")]),
-        ("RMS roll rises with current", "rms_phi_p", +1, [("random", "§4.1.3")]),
-    ]  # fmt: skip
-    claims = []
-    for text, metric, direction, roads in rows:
-        for road, source in roads:
-            claims.append(
-                Claim(
-                    f"t4-{metric}-{road}",
-                    f"{ROAD_NAMES[road]}: {text}",
-                    source,
-                    "table4",
-                    metric,
-                    "current",
-                    0.0,
-                    1.6,
-                    direction,
-                    {"road": road},
-                )  # fmt: skip
-            )
-    return claims
-
-
-def _mass_claims() -> list[Claim]:
-    rows = [
-        ("peak heave falls as cargo mass falls (2300 -> 1200 kg)", "peak_z_p", "C",
-         [("bump", "§4.2 (1): -5 %"), ("harmonic", "§4.2 (1): -22 %")]),
-        ("RMS heave falls as cargo mass falls (2300 -> 1200 kg)", "rms_z_p", "C",
-         [("bump", "§4.2 (1): -12 %"), ("harmonic", "§4.2 (1): -15.6 %"),
-          ("random", "§4.2 (1): -8 %")]),
-        ("RMS pitch falls ~70 % from 2300 to 1600 kg", "rms_theta_p", "B",
-         [("bump", "§4.2 (2)"), ("harmonic", "§4.2 (2)")]),
-    ]  # fmt: skip
-    claims = []
-    for text, metric, end, roads in rows:
-        for road, source in roads:
-            claims.append(
-                Claim(
-                    f"t5-{metric}-{road}",
-                    f"{ROAD_NAMES[road]}: {text}",
-                    source,
-                    "table5",
-                    metric,
-                    "layout",
-                    "A",
-                    end,
-                    -1,
-                    {"road": road},
-                )  # fmt: skip
-            )
-    return claims
-
-
-CLAIMS: tuple[Claim, ...] = (
-    *_current_claims(),
-    *_mass_claims(),
-    Claim("f11-peak", "peak transmissibility falls as current rises (0 -> 1.6 A)", "§4.3",
-          "fig11", "peak_transmissibility", "current", 0.0, 1.6, -1),
-    Claim("f11-isolation", "isolation above resonance stays comparable to the off state "
-          "(TR at 1.6 A within 2x of 0 A above the 0 A peak)", "§4.3", "fig11",
-          "isolation_ratio", "current", 0.0, 1.6, 0),
-)  # fmt: skip
-"""The trends of the paper's §4 text, checked by :func:`check_claims`."""
-
-
-def fig11_quantity(data: xr.Dataset, name: str, current: float, geometry: str) -> float:
-    """A scalar of the transmissibility curve at ``current`` [A].
-
-    ``peak_transmissibility``: the largest TR over frequency. ``isolation_ratio``: the median
-    over frequencies above the 0 A peak of TR(current) / TR(0 A).
-    """
-    tr = data["transmissibility"].sel(geometry=geometry)
-    if name == "peak_transmissibility":
-        return float(tr.sel(current=current).max())
-    off = tr.sel(current=0.0)
-    above = off.frequency > float(off.idxmax("frequency"))
-    ratio = tr.sel(current=current).where(above) / off.where(above)
-    return float(ratio.median(skipna=True))
-
-
-def _paper_lookup(values: list[dict[str, Any]], claim: Claim, coordinate: Any) -> float:
-    table = {"table4": "4", "table5": "5"}.get(claim.study)
-    for row in values:
-        if str(row["table"]) != table or row["metric"] != claim.metric:
-            continue
-        if row["road"] != claim.where.get("road"):
-            continue
-        if claim.axis == "current" and math.isclose(row["current"], float(coordinate)):
-            return float(row["value"])
-        if claim.axis == "layout" and row["layout"] == coordinate:
-            return float(row["value"])
-    return math.nan
-
-
-def trend_holds(change: float, direction: int) -> bool | None:
-    """Whether a relative ``change`` goes in ``direction`` by more than :data:`TOLERANCE`."""
-    if not math.isfinite(change):
-        return None
-    if direction == 0:
-        return None
-    return bool(change * direction > TOLERANCE)
-
-
-def check_claims(
-    datasets: dict[str, xr.Dataset],
-    values: list[dict[str, Any]],
-    claims: tuple[Claim, ...] = CLAIMS,
-) -> list[dict[str, Any]]:
-    """Each claim's relative change in the paper's table and in ours, and whether it holds."""
-    out = []
-    for claim in claims:
-        data = datasets.get(claim.study)
-        if data is None:
-            continue
-        p0, p1 = (_paper_lookup(values, claim, c) for c in (claim.start, claim.end))
-        paper_change = (p1 - p0) / p0 if p0 else math.nan
-        for geometry in [str(g) for g in data.geometry.values]:
-            if claim.study == "fig11":
-                if claim.metric == "isolation_ratio":
-                    ratio = fig11_quantity(data, claim.metric, claim.end, geometry)
-                    out.append(_claim_row(claim, geometry, math.nan, ratio - 1.0, ratio <= 2.0))
-                    continue
-                o0, o1 = (fig11_quantity(data, claim.metric, c, geometry)
-                          for c in (claim.start, claim.end))  # fmt: skip
-            else:
-                series = data[claim.metric].sel(geometry=geometry, **claim.where)
-                o0 = float(series.sel({claim.axis: claim.start}).item())
-                o1 = float(series.sel({claim.axis: claim.end}).item())
-            ours = (o1 - o0) / o0 if o0 else math.nan
-            out.append(
-                _claim_row(claim, geometry, paper_change, ours, trend_holds(ours, claim.direction))
-            )
-    return out
-
-
-def _claim_row(
-    claim: Claim, geometry: str, paper_change: float, ours: float, holds: bool | None
-) -> dict[str, Any]:
-    return {
-        "claim": claim.text,
-        "source": claim.source,
-        "geometry": geometry,
-        "paper_change": paper_change,
-        "paper_holds": trend_holds(paper_change, claim.direction),
-        "our_change": ours,
-        "holds": holds,
-    }
-
-
-def seed_trend(
-    seeds: xr.Dataset, metric: str = "rms_z_p", start: float = 0.0, end: float = 1.6
-) -> dict[str, dict[str, float]]:
-    """Per geometry: how often ``metric`` falls from ``start`` to ``end`` A over the road seeds.
-
-    Returns, per geometry mode, the number of seeds, how many show a fall of more than
-    :data:`TOLERANCE`, and the median relative change [-].
-    """
-    out = {}
-    for geometry in [str(g) for g in seeds.geometry.values]:
-        values = seeds[metric].sel(geometry=geometry)
-        change = (values.sel(current=end) / values.sel(current=start) - 1.0).to_numpy()
-        out[geometry] = {
-            "seeds": float(change.size),
-            "falls": float(np.sum(change < -TOLERANCE)),
-            "median_change": float(np.median(change)),
-        }
-    return out
-
-
 def linear_transmissibility(
     frequencies: np.ndarray, geometry: str = "paper-table3", layout: str = "A"
 ) -> dict[str, np.ndarray]:
@@ -481,28 +284,48 @@ def linear_transmissibility(
     }
 
 
-def damper_table2(currents: tuple[float, ...] = (0.5, 1.0, 1.5, 2.0)) -> dict[str, Any]:
-    """Table 2's dynamic range (peak force over the 0 A one, 0.5 Hz, +-15 mm) of our dampers.
+def damper_table2(currents: tuple[float, ...] = TABLE2_CURRENTS) -> dict[str, Any]:
+    """Table 2's dynamic range (peak force over the 0 A one in Table 2's test) of our dampers.
 
-    Returns the identified Spencer damper's ratios (``identified``), the design model's
-    (``design``, eqs. 1-13) and the design model's Fig. 2 test (``design_test``: 1 Hz,
-    +-15 mm, 0..2 A).
+    Parameters
+    ----------
+    currents : the currents of the ratios. [A]
+
+    Returns
+    -------
+    dict
+        The identified Spencer damper's ratios (``identified``), the design model's
+        (``design``, eqs. 1-13), the test's ``frequency`` [Hz] and ``amplitude`` [m], the design
+        model's peak forces at 0 A and its largest current (``design_peaks`` [N]), its Fig. 2
+        test (``design_test``) and the equivalent ``damping_ratio`` of the off-state design force.
     """
-    from cargoride.damper.design import design_test, paper_geometry, peak_forces
+    from cargoride.damper.design import design_test, peak_forces
     from cargoride.damper.spencer import peak_force_ratio
-    from cargoride.presets.paper_damper import paper_prototype_damper
+    from cargoride.presets.paper_damper import paper_geometry, paper_prototype_damper
 
     geometry = paper_geometry()
-    identified = peak_force_ratio(paper_prototype_damper(), list(currents))
-    design = peak_forces(geometry, [0.0, *currents], frequency=0.5)
+    identified = peak_force_ratio(
+        paper_prototype_damper(),
+        list(currents),
+        frequency=TABLE2_FREQUENCY,
+        amplitude=TABLE2_AMPLITUDE,
+    )
+    design = peak_forces(geometry, [0.0, *currents], frequency=TABLE2_FREQUENCY)
     off_state = float(peak_forces(geometry, [0.0])[0])
+    design_currents = (0.0, geometry.max_current)
     return {
         "damping_ratio": equivalent_damping_ratio(off_state),
         "currents": currents,
+        "frequency": TABLE2_FREQUENCY,
+        "amplitude": TABLE2_AMPLITUDE,
         "identified": dict(zip(currents, map(float, identified), strict=True)),
         "design": dict(zip(currents, map(float, design[1:] / design[0]), strict=True)),
         "design_peaks": dict(
-            zip((0.0, 2.0), map(float, peak_forces(geometry, [0.0, 2.0])), strict=True)
+            zip(
+                design_currents,
+                map(float, peak_forces(geometry, list(design_currents))),
+                strict=True,
+            )
         ),
         "design_test": design_test(geometry),
     }
@@ -540,7 +363,7 @@ def model_facts(geometries: tuple[str, ...] = GEOMETRIES) -> list[dict[str, Any]
 
 def equivalent_damping_ratio(
     peak_force: float,
-    speed: float = 2.0 * math.pi * 1.0 * 0.015,
+    speed: float = 2.0 * math.pi * DESIGN_FREQUENCY * DESIGN_AMPLITUDE,
     layout: str = "A",
 ) -> dict[str, float]:
     """Damping ratio of the pallet's heave if each damper were a dashpot ``peak_force / speed``.
@@ -583,6 +406,7 @@ class PaperStudy:
     linear: dict[str, dict[str, np.ndarray]]
     facts: list[dict[str, Any]]
     stats: RunStats
+    discussion: Discussion
     timings: dict[str, float] = field(default_factory=dict)
 
 
@@ -631,20 +455,26 @@ def run_paper_study(
         f = np.logspace(np.log10(min(options.frequencies)), np.log10(max(options.frequencies)), 200)
         for geometry in options.geometries:
             linear[geometry] = {"frequency": f, **linear_transmissibility(f, geometry)}
+    facts = model_facts(options.geometries)
+    discussion = discuss(datasets, comparison, claims, linear)
     finished = time.perf_counter()
     return PaperStudy(
-        options, datasets, comparison, claims, damper, linear,
-        model_facts(options.geometries), stats,
-        {"simulation": simulated - started, "analysis": finished - simulated},
-    )  # fmt: skip
+        options=options,
+        datasets=datasets,
+        comparison=comparison,
+        claims=claims,
+        damper=damper,
+        linear=linear,
+        facts=facts,
+        stats=stats,
+        discussion=discussion,
+        timings={"simulation": simulated - started, "analysis": finished - simulated},
+    )
 
 
 __all__ = [
-    "CLAIMS",
-    "Claim",
     "PaperStudy",
     "PaperStudyOptions",
-    "check_claims",
     "compare_with_paper",
     "damper_table2",
     "equivalent_damping_ratio",
@@ -652,6 +482,5 @@ __all__ = [
     "model_facts",
     "paper_studies",
     "paper_values",
-    "seed_trend",
     "run_paper_study",
 ]

@@ -30,6 +30,27 @@ MAX_INERTIA = 1e9  # [kg m^2]
 GEOMETRY_MODES = ("layout", "paper-table3")
 
 
+def check_up_to(field: str, value: float, high: float, unit: str) -> float:
+    """Return ``value`` if it is a finite number from 0 to ``high``, else raise InputError.
+
+    Parameters
+    ----------
+    field : the parameter's name, for the message.
+    value : the value given.
+    high : the largest value allowed.
+    unit : the unit of ``value`` and ``high``.
+
+    Returns
+    -------
+    float
+        ``value``.
+    """
+    check_non_negative(field, value)
+    if value > high:
+        raise InputError(field, value, f"a number from 0 to {high:g} {unit}")
+    return float(value)
+
+
 class _Validated:
     """Mixin: ``with_(**changes)`` that names a misspelt field."""
 
@@ -78,8 +99,7 @@ class Truck(_Validated):
         for name in ("tyre_stiffness", "primary_stiffness"):
             check_range(f"truck.{name}", getattr(self, name), 0.0, MAX_STIFFNESS, "N/m")
         for name in ("tyre_damping", "primary_damping"):
-            check_non_negative(f"truck.{name}", getattr(self, name))
-            check_range(f"truck.{name}", getattr(self, name) + 1.0, 0.0, MAX_DAMPING, "N s/m")
+            check_up_to(f"truck.{name}", getattr(self, name), MAX_DAMPING, "N s/m")
         for name in ("front_axle", "rear_axle", "half_track"):
             check_range(f"truck.{name}", getattr(self, name), 0.0, MAX_LENGTH, "m")
         for name in ("chassis_pitch_inertia", "chassis_roll_inertia"):
@@ -258,4 +278,8 @@ class TruckConfiguration(_Validated):
             if getattr(self, name) is not None:
                 check_range(name, getattr(self, name), 0.0, MAX_INERTIA, "kg m^2")
         for v in self.fixed_centre_of_mass:
-            check_range("fixed_centre_of_mass", abs(v) + 1e-300, 0.0, MAX_LENGTH, "m")
+            check_finite("fixed_centre_of_mass", v)
+            if abs(v) > MAX_LENGTH:
+                raise InputError(
+                    "fixed_centre_of_mass", v, f"a number from -{MAX_LENGTH:g} to {MAX_LENGTH:g} m"
+                )

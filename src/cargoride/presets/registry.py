@@ -1,0 +1,82 @@
+"""The registry of named parameter sets: what a scenario's ``preset = "..."`` can name.
+
+The scenario reader (:mod:`cargoride.scenario`), the CLI's ``presets`` and ``damper``
+commands and the studies all look names up here. Each entry names the function that builds the
+set, imported only when the set is asked for, so that listing the names stays cheap.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+from cargoride.errors import UnknownNameError
+
+if TYPE_CHECKING:
+    from cargoride.damper.spencer import SpencerDamper
+    from cargoride.vehicle.parameters import TruckConfiguration
+
+DAMPER_PRESETS: dict[str, str] = {
+    "paper-prototype": "cargoride.presets.paper_damper:paper_prototype_damper",
+    "paper-reference": "cargoride.presets.paper_damper:paper_reference_damper",
+    "spencer1997": "cargoride.presets.spencer1997:spencer1997",
+}
+"""Damper preset name -> ``module:function`` returning the :class:`SpencerDamper`."""
+
+VEHICLE_PRESETS: dict[str, str] = {
+    "paper": "cargoride.presets.paper:paper_configuration",
+}
+"""Vehicle preset name -> ``module:function(layout, geometry, damper)`` returning the
+:class:`TruckConfiguration`."""
+
+DEFAULT_DAMPER = "paper-prototype"
+DEFAULT_VEHICLE = "paper"
+
+
+def _load(registry: dict[str, str], name: str, field: str) -> Callable[..., Any]:
+    if name not in registry:
+        raise UnknownNameError(field, name, registry)
+    module, function = registry[name].split(":")
+    return getattr(importlib.import_module(module), function)  # type: ignore[no-any-return]
+
+
+def damper_preset(name: str, field: str = "damper.preset") -> SpencerDamper:
+    """A named damper parameter set.
+
+    Parameters
+    ----------
+    name : a key of :data:`DAMPER_PRESETS`.
+    field : how the caller names the setting, for the error of an unknown name.
+
+    Returns
+    -------
+    SpencerDamper
+    """
+    return _load(DAMPER_PRESETS, name, field)()  # type: ignore[no-any-return]
+
+
+def vehicle_preset(name: str, field: str = "vehicle.preset") -> Callable[..., TruckConfiguration]:
+    """The function building a named vehicle, ``(layout, geometry, damper) -> configuration``.
+
+    Parameters
+    ----------
+    name : a key of :data:`VEHICLE_PRESETS`.
+    field : how the caller names the setting, for the error of an unknown name.
+
+    Returns
+    -------
+    Callable
+        The preset's configuration function.
+    """
+    return _load(VEHICLE_PRESETS, name, field)
+
+
+__all__ = [
+    "DAMPER_PRESETS",
+    "DEFAULT_DAMPER",
+    "DEFAULT_VEHICLE",
+    "VEHICLE_PRESETS",
+    "damper_preset",
+    "vehicle_preset",
+]
