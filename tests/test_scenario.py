@@ -125,7 +125,7 @@ def _fields_and_defaults(cls):  # type: ignore[no-untyped-def]
 
 
 # What a scenario file says differently from the dataclass it feeds, and why; everything else
-# must match key for key and default for default (the schema is derived from the dataclasses).
+# must match key for key and default for default (the schema reads its defaults from them).
 SCHEMA_EXCEPTIONS = {
     "ISO8608Road": {
         "type": "the file's road tag",

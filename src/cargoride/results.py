@@ -28,9 +28,11 @@ import xarray as xr
 
 from cargoride.errors import InputError
 from cargoride.files import atomic_output
+from cargoride.vehicle import parameters
 from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES
 
-CORNERS = ["fl", "fr", "rl", "rr"]
+CORNERS = list(parameters.CORNERS)  # a list: xarray reads a tuple as (dims, values)
+
 RATE_UNITS = {"m": "m/s", "rad": "rad/s"}
 ACC_UNITS = {"m": "m/s^2", "rad": "rad/s^2"}
 LONG_NAMES = {

@@ -34,12 +34,11 @@ import dataclasses
 import difflib
 import hashlib
 import tomllib
-import typing
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.errors import InputError, UnknownNameError, with_source
@@ -71,44 +70,20 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-def spec_of(
-    cls: type,
-    name: str,
-    exclude: tuple[str, ...] = (),
-    defaults: dict[str, Any] | None = None,
-    **extra: Any,
-) -> type[_Strict]:
-    """A strict pydantic model with the fields of dataclass ``cls``: names, types, defaults.
-
-    The scenario schema is derived from the dataclasses it feeds, so that a field added to one
-    is a key of the other. ``exclude`` leaves fields out, ``defaults`` replaces a default (where
-    the file means something else by leaving a key out), ``extra`` adds ``(type, default)``
-    fields of the file only (a road's ``type``, a file name).
-    """
-    hints = typing.get_type_hints(cls)
-    fields: dict[str, Any] = {}
-    for f in dataclasses.fields(cls):
-        if f.name in exclude:
-            continue
-        if defaults and f.name in defaults:
-            default = defaults[f.name]
-        elif f.default is not dataclasses.MISSING:
-            default = f.default
-        elif f.default_factory is not dataclasses.MISSING:
-            default = Field(default_factory=f.default_factory)
-        else:
-            default = ...
-        fields[f.name] = (hints[f.name], default)
-    return create_model(name, __base__=_Strict, **fields, **extra)  # type: ignore[call-overload,no-any-return]
-
-
-CargoItemSpec = spec_of(CargoItem, "CargoItemSpec")
+class CargoItemSpec(_Strict):
+    name: str
+    mass: float
+    x: float = CargoItem.x
+    y: float = CargoItem.y
+    length: float = CargoItem.length
+    width: float = CargoItem.width
+    height: float = CargoItem.height
 
 
 class VehicleSpec(_Strict):
     preset: str = DEFAULT_VEHICLE
     layout: str | None = "A"
-    cargo: list[CargoItemSpec] | None = None  # type: ignore[valid-type]
+    cargo: list[CargoItemSpec] | None = None
     geometry: Literal["layout", "paper-table3"] = "paper-table3"
     fixed_centre_of_mass: tuple[float, float] | None = None
     truck: dict[str, float | None] = Field(default_factory=dict)
@@ -135,33 +110,63 @@ class DamperSpec(_Strict):
         return self
 
 
-HarmonicSpec = spec_of(HarmonicRoad, "HarmonicSpec", type=(Literal["harmonic"], ...))
-BumpSpec = spec_of(BumpRoad, "BumpSpec", type=(Literal["bump"], ...))
-ISOSpec = spec_of(
-    ISO8608Road,
-    "ISOSpec",
-    exclude=("road_class",),
-    # k and class are alternatives: k takes ISO8608Road's default only when no class is given
-    defaults={"k": None},
-    type=(Literal["iso8608"], ...),
-    road_class=(str | None, Field(default=None, alias="class")),
-)
-MeasuredSpec = spec_of(
-    MeasuredRoad,
-    "MeasuredSpec",
-    exclude=("distance", "left", "right", "source"),
-    type=(Literal["measured"], ...),
-    file=(str, ...),
-    sha256=(str | None, None),  # recorded with results: a changed file is refused on re-run
-)
-FourPostSpec = spec_of(FourPostRig, "FourPostSpec", type=(Literal["four-post"], ...))
+# The road and solver tables take their keys and defaults from the dataclasses they feed (a test
+# checks that every field is a key with the same default, and the reverse).
+class HarmonicSpec(_Strict):
+    type: Literal["harmonic"]
+    height: float = HarmonicRoad.height
+    wavelength: float = HarmonicRoad.wavelength
+    speed: float = HarmonicRoad.speed
+
+
+class BumpSpec(_Strict):
+    type: Literal["bump"]
+    height: float = BumpRoad.height
+    length: float = BumpRoad.length
+    speed: float = BumpRoad.speed
+    distance: float = BumpRoad.distance
+
+
+class ISOSpec(_Strict):
+    type: Literal["iso8608"]
+    speed: float = ISO8608Road.speed
+    k: float | None = None  # with no class either, ISO8608Road's default k
+    road_class: str | None = Field(default=None, alias="class")
+    seed: int = ISO8608Road.seed
+    spacing: float = ISO8608Road.spacing
+    fade_in: float = ISO8608Road.fade_in
+    coherence: Literal["independent", "identical"] = ISO8608Road.coherence
+    band: tuple[float, float] = ISO8608Road.band
+
+
+class MeasuredSpec(_Strict):
+    type: Literal["measured"]
+    file: str
+    speed: float = MeasuredRoad.speed
+    sha256: str | None = None  # recorded with results: a changed file is refused on re-run
+
+
+class FourPostSpec(_Strict):
+    type: Literal["four-post"]
+    amplitude: float = FourPostRig.amplitude
+    frequency: float = FourPostRig.frequency
+
 
 RoadSpec = Annotated[
-    HarmonicSpec | BumpSpec | ISOSpec | MeasuredSpec | FourPostSpec,  # type: ignore[valid-type]
-    Field(discriminator="type"),
+    HarmonicSpec | BumpSpec | ISOSpec | MeasuredSpec | FourPostSpec, Field(discriminator="type")
 ]
 
-SolverSpec = spec_of(SolverOptions, "SolverSpec")
+
+class SolverSpec(_Strict):
+    method: str = SolverOptions.method
+    rtol: float = SolverOptions.rtol
+    atol_scale: float = SolverOptions.atol_scale
+    max_step: float | None = SolverOptions.max_step
+    first_step: float = SolverOptions.first_step
+    fixed_step: bool = SolverOptions.fixed_step
+    divergence_limit: float = SolverOptions.divergence_limit
+    max_steps: int | None = SolverOptions.max_steps
+    rhs: str = SolverOptions.rhs
 
 
 class Scenario(_Strict):
@@ -174,7 +179,7 @@ class Scenario(_Strict):
     vehicle: VehicleSpec = Field(default_factory=VehicleSpec)
     damper: DamperSpec = Field(default_factory=DamperSpec)
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
-    solver: SolverSpec = Field(default_factory=SolverSpec)  # type: ignore[valid-type]
+    solver: SolverSpec = Field(default_factory=SolverSpec)
     base_dir: str = Field(default=".", exclude=True)
     source: str = Field(default="<scenario>", exclude=True)
 

@@ -43,10 +43,13 @@ LAYOUTS: dict[str, tuple[CargoItem, ...]] = {
 LAYOUT_CARGO_MASS = {name: sum(item.mass for item in items) for name, items in LAYOUTS.items()}
 """Cargo mass of each layout (paper §4.2: 2300, 1600, 1200 kg). [kg]"""
 
+PAPER_HARMONIC = HarmonicRoad()  # §4.1.2: 0.10 m, 5 m wavelength, 4 m/s (the defaults)
+PAPER_BUMP = BumpRoad()  # §4.1.1: 0.15 m high, 1.2 m long, 1.5 m/s (the defaults)
+PAPER_RANDOM = ISO8608Road(seed=1)  # §4.1.3: k = 7 at 12 m/s (the defaults); our seed
 PAPER_ROADS: dict[str, Road] = {
-    "harmonic": HarmonicRoad(),  # §4.1.2: 0.10 m, 5 m wavelength, 4 m/s (the defaults)
-    "bump": BumpRoad(),  # §4.1.1: 0.15 m high, 1.2 m long, 1.5 m/s (the defaults)
-    "random": ISO8608Road(seed=1),  # §4.1.3: k = 7 at 12 m/s (the defaults); our seed
+    "harmonic": PAPER_HARMONIC,
+    "bump": PAPER_BUMP,
+    "random": PAPER_RANDOM,
 }
 """The paper's three roads. Their numbers are the road classes' defaults (:mod:`cargoride.road`);
 the random road's realisation is not in the paper, seed 1 is ours."""

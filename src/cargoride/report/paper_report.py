@@ -21,7 +21,9 @@ from cargoride.damper.design import (
 )
 from cargoride.presets.paper import (
     LAYOUT_CARGO_MASS,
-    PAPER_ROADS,
+    PAPER_BUMP,
+    PAPER_HARMONIC,
+    PAPER_RANDOM,
     TABLE_METRICS,
     paper_configuration,
 )
@@ -54,7 +56,7 @@ SECTIONS = (
 )
 """Section ids and titles, in order (the HTML anchors; a test checks them all)."""
 
-HARMONIC, BUMP, RANDOM = PAPER_ROADS["harmonic"], PAPER_ROADS["bump"], PAPER_ROADS["random"]
+HARMONIC, BUMP, RANDOM = PAPER_HARMONIC, PAPER_BUMP, PAPER_RANDOM
 PAPER_CONFIGURATION = paper_configuration("A")
 WHEELBASE = PAPER_CONFIGURATION.truck.wheelbase  # [m]
 

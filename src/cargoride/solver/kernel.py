@@ -32,8 +32,8 @@ from numba import njit
 from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
+from cargoride.vehicle.assembly import N_DOF
 
-N_DOF = 10
 N_DAMPER = 4
 N_STATE = 2 * N_DOF + 3 * N_DAMPER
 Y0, Z0, U0 = 2 * N_DOF, 2 * N_DOF + N_DAMPER, 2 * N_DOF + 2 * N_DAMPER

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from cargoride.presets.paper import PAPER_ROADS, TABLE_METRICS
+from cargoride.presets.paper import PAPER_HARMONIC, TABLE_METRICS
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,7 @@ class Discussion:
     paper_pitch_ratio: float
     our_pitch_ratio: float
     layout_rises: list[LayoutRise] = field(default_factory=list)
-    harmonic_frequency: float = PAPER_ROADS["harmonic"].speed / PAPER_ROADS["harmonic"].wavelength
+    harmonic_frequency: float = PAPER_HARMONIC.speed / PAPER_HARMONIC.wavelength
 
 
 def current_effect(table4: xr.Dataset) -> CurrentEffect:
