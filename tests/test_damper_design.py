@@ -13,14 +13,12 @@ from cargoride.damper.design import (
     DamperGeometry,
     damper_force,
     darcy_friction_factor,
-    design_test,
     magnetic_induction,
     minor_loss_coefficients,
-    peak_forces,
-    size_to_targets,
     viscous_force,
     yield_stress,
 )
+from cargoride.damper.sizing import design_test, peak_forces, size_to_targets
 from cargoride.errors import InputError
 from cargoride.presets.paper_damper import paper_geometry
 from cargoride.report.colours import current_colour

@@ -11,9 +11,9 @@ from typing import Any
 _EXPORTS = {
     "DamperGeometry": "cargoride.damper.design",
     "damper_force": "cargoride.damper.design",
-    "design_test": "cargoride.damper.design",
-    "peak_forces": "cargoride.damper.design",
-    "size_to_targets": "cargoride.damper.design",
+    "design_test": "cargoride.damper.sizing",
+    "peak_forces": "cargoride.damper.sizing",
+    "size_to_targets": "cargoride.damper.sizing",
     "CurrentLaw": "cargoride.damper.spencer",
     "SpencerDamper": "cargoride.damper.spencer",
     "force_history": "cargoride.damper.spencer",

@@ -170,7 +170,7 @@ def design(
     overwrite: Overwrite = False,
 ) -> None:
     """Design model of the paper's damper (eqs. 1-13): peak forces and the Fig. 2 loops."""
-    from cargoride.damper.design import design_test, peak_forces
+    from cargoride.damper.sizing import design_test, peak_forces
     from cargoride.presets.paper_damper import paper_geometry
 
     levels = _numbers("--currents", currents)

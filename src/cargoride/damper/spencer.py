@@ -399,7 +399,7 @@ def harmonic_force(
     """A sinusoidal displacement test ``x = amplitude sin(2 pi f t)``, noise-free.
 
     The argument order is that of every sinusoidal test: :func:`cargoride.damper.rig.run_test`
-    (a test record with noise) and :func:`cargoride.damper.design.design_test`.
+    (a test record with noise) and :func:`cargoride.damper.sizing.design_test`.
 
     Parameters
     ----------

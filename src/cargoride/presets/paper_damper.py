@@ -28,8 +28,9 @@ peak 3002 N, its force NRMSE on the records 1.2 to 1.3 % (the 1 % noise sets tha
 import functools
 import math
 
-from cargoride.damper.design import DamperGeometry, size_to_targets
+from cargoride.damper.design import DamperGeometry
 from cargoride.damper.rig import PAPER_AMPLITUDE, PAPER_CURRENTS, PAPER_FREQUENCIES
+from cargoride.damper.sizing import size_to_targets
 from cargoride.damper.spencer import CurrentLaw, SpencerDamper
 
 TABLE2_FREQUENCY = 0.5  # paper Table 2's test: 0.5 Hz ... [Hz]

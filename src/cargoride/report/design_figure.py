@@ -17,7 +17,7 @@ def plot_design_loops(dataset: xr.Dataset, max_current: float = 2.0) -> Figure:
 
     Parameters
     ----------
-    dataset : the result of :func:`cargoride.damper.design.design_test`: ``displacement`` [m]
+    dataset : the result of :func:`cargoride.damper.sizing.design_test`: ``displacement`` [m]
         and ``velocity`` [m/s] over ``time`` [s], ``force`` [N] over ``current`` [A] and time.
     max_current : the current at the light end of the colour scale. [A]
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from cargoride.damper.design import (
+from cargoride.damper.sizing import (
     DESIGN_AMPLITUDE,
     DESIGN_FREQUENCY,
     OFF_STATE_TARGET,
@@ -21,6 +21,8 @@ from cargoride.damper.design import (
 )
 from cargoride.presets.paper import (
     LAYOUT_CARGO_MASS,
+    M3,
+    M4,
     PAPER_BUMP,
     PAPER_HARMONIC,
     PAPER_RANDOM,
@@ -139,12 +141,12 @@ def _model_section(report: Document, study: PaperStudy) -> None:
     )
     rows = []
     for f in study.facts:
-        x, y = f["centre_of_mass"]
+        x, y = f.centre_of_mass
         rows.append([
-            f["geometry"], f["layout"], f["cargo_mass"], f["pallet_mass"], f"({x:+.3f}, {y:+.3f})",
-            ", ".join(f"{v:.2f}" for v in f["modes_removed"]),
-            ", ".join(f"{v:.2f}" for v in f["modes_locked"]),
-            f["secondary_sag"], f["primary_sag"],
+            f.geometry, f.layout, f.cargo_mass, f.pallet_mass, f"({x:+.3f}, {y:+.3f})",
+            ", ".join(f"{v:.2f}" for v in f.modes_removed),
+            ", ".join(f"{v:.2f}" for v in f.modes_locked),
+            f.secondary_sag, f.primary_sag,
         ])  # fmt: skip
     report.table(
         ["geometry", "layout", "cargo [kg]", "on springs [kg]", "centre of mass (x, y) [m]",
@@ -157,9 +159,10 @@ def _model_section(report: Document, study: PaperStudy) -> None:
     report.items([
         "The paper's eqs. 34-37 use inconsistent lever arms for the secondary elements; "
         "cargoride uses one geometry, so its linear part conserves energy (symmetric K and C).",
-        "Table 3 swaps the cargo masses m3 and m4; §4.2 is used (m3 = 400 kg front right, m4 = "
-        f"700 kg rear left). No placement of the items on the {pallet_length:g} m pallet reaches "
-        "Table 3's centre of mass, hence the two geometry modes.",
+        f"Table 3 swaps the cargo masses m3 and m4; §4.2 is used (m3 = {M3.mass:g} kg front "
+        f"right, m4 = {M4.mass:g} kg rear left). No placement of the items on the "
+        f"{pallet_length:g} m pallet reaches Table 3's centre of mass, hence the two geometry "
+        "modes.",
         "Inertias, item positions, damper dimensions and the Spencer parameters are not in the "
         "paper; ours are stated assumptions or identified values.",
         "Two RMS values of Tables 4 and 5 exceed their own peaks (typos in the paper); they are "

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from cargoride.damper.design import DESIGN_AMPLITUDE, DESIGN_FREQUENCY
+from cargoride.damper.sizing import DESIGN_AMPLITUDE, DESIGN_FREQUENCY
 from cargoride.presets.paper import (
     LAYOUT_CARGO_MASS,
     LAYOUTS,
@@ -299,7 +299,7 @@ def damper_table2(currents: tuple[float, ...] = TABLE2_CURRENTS) -> dict[str, An
         model's peak forces at 0 A and its largest current (``design_peaks`` [N]), its Fig. 2
         test (``design_test``) and the equivalent ``damping_ratio`` of the off-state design force.
     """
-    from cargoride.damper.design import design_test, peak_forces
+    from cargoride.damper.sizing import design_test, peak_forces
     from cargoride.damper.spencer import peak_force_ratio
     from cargoride.presets.paper_damper import paper_geometry, paper_prototype_damper
 
@@ -331,11 +331,43 @@ def damper_table2(currents: tuple[float, ...] = TABLE2_CURRENTS) -> dict[str, An
     }
 
 
-def model_facts(geometries: tuple[str, ...] = GEOMETRIES) -> list[dict[str, Any]]:
-    """Per layout and geometry mode: masses, centre of mass, first modes and static sag.
+@dataclass(frozen=True)
+class ModelFacts:
+    """Masses, centre of mass, first modes and static sag of one layout in one geometry mode.
 
-    Modes are those of the linear part with the MR dampers removed and locked (rigid); the
-    sag is the largest static compression of a secondary spring (MODEL.md §8 E14).
+    Attributes
+    ----------
+    geometry, layout : the geometry mode and the cargo layout.
+    cargo_mass : mass of the cargo items. [kg]
+    pallet_mass : the loaded pallet's mass on the secondary springs. [kg]
+    centre_of_mass : its plan position in the chassis frame. [m]
+    modes_removed, modes_locked : the first three undamped frequencies with the MR dampers
+        removed and locked. [Hz]
+    secondary_sag, primary_sag : the largest static compression of a secondary and a primary
+        spring. [m]
+    """
+
+    geometry: str
+    layout: str
+    cargo_mass: float
+    pallet_mass: float
+    centre_of_mass: tuple[float, float]
+    modes_removed: list[float]
+    modes_locked: list[float]
+    secondary_sag: float
+    primary_sag: float
+
+
+def model_facts(geometries: tuple[str, ...] = GEOMETRIES) -> list[ModelFacts]:
+    """The :class:`ModelFacts` of every layout in every geometry mode.
+
+    Parameters
+    ----------
+    geometries : the geometry modes.
+
+    Returns
+    -------
+    list of ModelFacts
     """
     from cargoride.presets.paper import paper_configuration
     from cargoride.vehicle.assembly import build_model
@@ -346,17 +378,17 @@ def model_facts(geometries: tuple[str, ...] = GEOMETRIES) -> list[dict[str, Any]
             model = build_model(paper_configuration(layout, geometry))
             sag = model.static_sag()
             out.append(
-                {
-                    "geometry": geometry,
-                    "layout": layout,
-                    "cargo_mass": cargo,
-                    "pallet_mass": float(model.pallet_mass.mass),
-                    "centre_of_mass": model.pallet_centre_of_mass,
-                    "modes_removed": [float(f) for f in model.modes("removed").frequencies[:3]],
-                    "modes_locked": [float(f) for f in model.modes("locked").frequencies[:3]],
-                    "secondary_sag": max(v for k, v in sag.items() if k.startswith("secondary")),
-                    "primary_sag": max(v for k, v in sag.items() if k.startswith("primary")),
-                }
+                ModelFacts(
+                    geometry=geometry,
+                    layout=layout,
+                    cargo_mass=cargo,
+                    pallet_mass=float(model.pallet_mass.mass),
+                    centre_of_mass=model.pallet_centre_of_mass,
+                    modes_removed=[float(f) for f in model.modes("removed").frequencies[:3]],
+                    modes_locked=[float(f) for f in model.modes("locked").frequencies[:3]],
+                    secondary_sag=max(v for k, v in sag.items() if k.startswith("secondary")),
+                    primary_sag=max(v for k, v in sag.items() if k.startswith("primary")),
+                )
             )
     return out
 
@@ -404,7 +436,7 @@ class PaperStudy:
     claims: list[dict[str, Any]]
     damper: dict[str, Any]
     linear: dict[str, dict[str, np.ndarray]]
-    facts: list[dict[str, Any]]
+    facts: list[ModelFacts]
     stats: RunStats
     discussion: Discussion
     timings: dict[str, float] = field(default_factory=dict)
@@ -473,6 +505,7 @@ def run_paper_study(
 
 
 __all__ = [
+    "ModelFacts",
     "PaperStudy",
     "PaperStudyOptions",
     "compare_with_paper",
