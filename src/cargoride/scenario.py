@@ -262,6 +262,18 @@ def _resolve(file: str, base_dir: str) -> Path:
 
 
 def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
+    """The damper a ``[damper]`` table describes: a preset, a file or inline parameters.
+
+    Parameters
+    ----------
+    spec : the validated table.
+    base_dir : the folder a relative damper file is read from.
+
+    Returns
+    -------
+    SpencerDamper
+        With ``overrides`` applied.
+    """
     if spec.file is not None:
         from cargoride.damper.io import load_damper
 
@@ -276,6 +288,17 @@ def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
 
 
 def build_configuration(spec: VehicleSpec, damper: SpencerDamper) -> TruckConfiguration:
+    """The truck a ``[vehicle]`` table describes: its preset with the layout and overrides.
+
+    Parameters
+    ----------
+    spec : the validated table.
+    damper : the damper at each of the four pallet corners.
+
+    Returns
+    -------
+    TruckConfiguration
+    """
     configure = vehicle_preset(spec.preset)
     from cargoride.presets.paper import LAYOUTS
 
@@ -320,6 +343,17 @@ def _override(cls: type, base: Any, changes: dict[str, Any], where: str) -> Any:
 
 
 def build_road(spec: Any, base_dir: str = ".") -> Road:
+    """The road a ``[road]`` table describes.
+
+    Parameters
+    ----------
+    spec : the validated table (one of the road specs).
+    base_dir : the folder a relative profile file is read from.
+
+    Returns
+    -------
+    Road
+    """
     data = spec.model_dump(by_alias=False)
     kind = data.pop("type")
     if kind == "harmonic":

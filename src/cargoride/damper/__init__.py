@@ -3,11 +3,9 @@ identification."""
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from cargoride.exports import lazy_exports
 
-# Public name -> the module that defines it; imported on first use (PEP 562), so that
-# importing one submodule does not import them all.
+# Public name -> the module that defines it, imported on first use (cargoride.exports).
 _EXPORTS = {
     "DamperGeometry": "cargoride.damper.design",
     "damper_force": "cargoride.damper.design",
@@ -42,14 +40,4 @@ _EXPORTS = {
     "save_damper": "cargoride.damper.io",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(_EXPORTS[name]), name)
-
-
-def __dir__() -> list[str]:
-    return __all__
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from cargoride.exports import lazy_exports
 
-# Public name -> the module that defines it; imported on first use (PEP 562), so that
-# importing one submodule does not import them all.
+# Public name -> the module that defines it, imported on first use (cargoride.exports).
 _EXPORTS = {
     "DAMPER_PRESETS": "cargoride.presets.registry",
     "VEHICLE_PRESETS": "cargoride.presets.registry",
@@ -25,14 +23,4 @@ _EXPORTS = {
     "spencer1997": "cargoride.presets.spencer1997",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(_EXPORTS[name]), name)
-
-
-def __dir__() -> list[str]:
-    return __all__
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

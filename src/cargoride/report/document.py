@@ -85,22 +85,28 @@ class Document:
         (folder / "figures").mkdir(parents=True, exist_ok=True)
 
     def section(self, key: str) -> None:
+        """Start the section ``key`` (one of ``sections``) with its title as a heading."""
         title = dict(self.sections)[key]
         self.blocks.append(Block("heading", (2, title, key)))
 
     def heading(self, text: str, level: int = 3) -> None:
+        """A heading inside a section (``level`` 3 and below)."""
         self.blocks.append(Block("heading", (level, text, None)))
 
     def paragraph(self, text: str) -> None:
+        """A paragraph; `backticks` mark code."""
         self.blocks.append(Block("paragraph", text))
 
     def items(self, items: list[str]) -> None:
+        """A bulleted list."""
         self.blocks.append(Block("list", items))
 
     def table(self, headers: list[str], rows: list[list[Any]]) -> None:
+        """A table; its cells are formatted by :func:`fmt`."""
         self.blocks.append(Block("table", (headers, [[fmt(v) for v in r] for r in rows])))
 
     def figure(self, figure: Figure, name: str, caption: str) -> None:
+        """Save ``figure`` as ``figures/<name>.png`` and show it with ``caption``."""
         path = self.folder / "figures" / f"{name}.png"
         figure.savefig(path, dpi=100)
         self.blocks.append(Block("figure", (f"figures/{name}.png", caption)))
@@ -113,6 +119,7 @@ class Document:
         return paths
 
     def markdown(self, title: str) -> str:
+        """The document as Markdown, figures referenced by path."""
         out = [f"# {title}", ""]
         for block in self.blocks:
             if block.kind == "heading":
@@ -135,6 +142,7 @@ class Document:
         return "\n".join(out)
 
     def html(self, title: str) -> str:
+        """The document as one HTML page, figures embedded, a table of contents on top."""
         body = [f"<h1>{html.escape(title)}</h1>", "<nav><ol>"]
         body += [f'<li><a href="#{k}">{html.escape(t)}</a></li>' for k, t in self.sections]
         body.append("</ol></nav>")

@@ -1,6 +1,6 @@
 """The paper study: the seed paper's §4 (Tables 4 and 5, Figs. 7-11) and §2 (Fig. 2, Table 2).
 
-Four grids of scenarios, each in both geometry modes of MODEL.md §2 (``paper-table3``: the
+Four grids of scenarios, each in both geometry modes (docs/model.md: ``paper-table3``: the
 loaded pallet's centre of mass at Table 3's point for every layout, as the paper computes;
 ``layout``: the centre of mass of the cargo items):
 
@@ -54,7 +54,7 @@ class PaperStudyOptions:
 
     Parameters
     ----------
-    geometries : geometry modes of MODEL.md §2.
+    geometries : geometry modes (``paper-table3``, ``layout``).
     duration : simulated time of the road cases (the paper: 10 s). [s]
     sample_rate : output rate of the road cases. [Hz]
     table4_currents : damper currents of Table 4. [A]
@@ -93,7 +93,10 @@ class PaperStudyOptions:
 
 def _geometry_axis(options: PaperStudyOptions) -> Axis:
     return Axis.over(
-        "geometry", "vehicle.geometry", options.geometries, long_name="geometry mode (MODEL.md §2)"
+        "geometry",
+        "vehicle.geometry",
+        options.geometries,
+        long_name="geometry mode (paper-table3 or layout)",
     )
 
 
