@@ -154,3 +154,11 @@ def test_example_sweeps_load():
     assert examples
     for path in examples:
         assert load_sweep(path).cases()
+
+
+def test_paper_report_cites_nothing_a_reader_cannot_open(paper_report):
+    """No erratum ids ("E8") or specification files outside the repository in the report."""
+    for name in ("report.md", "tables/comparison.csv"):
+        text = (paper_report / name).read_text()
+        assert not re.search(r"\bE\d{1,2}\b", text), name
+        assert "MODEL.md" not in text and "../shared" not in text, name

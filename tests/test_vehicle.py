@@ -125,3 +125,17 @@ def test_bad_input_named():
         Truck().with_(wheel_mas=3.0)
     with pytest.raises(UnknownNameError):
         paper_configuration("D")
+
+
+def test_limit_errors_show_the_value_given():
+    """The damping limit used to be checked on ``value + 1``, so ``2e8`` printed ``200000001.0``;
+    the error shows the value given and the range allowed, 0 and the limit both accepted."""
+    with pytest.raises(InputError) as error:
+        Truck(tyre_damping=2e8)
+    message = str(error.value)
+    assert "200000000.0" in message and "200000001" not in message
+    assert "from 0 to 1e+08 N s/m" in message
+    assert Truck(tyre_damping=0.0).tyre_damping == 0.0
+    assert Truck(primary_damping=1e8).primary_damping == 1e8
+    with pytest.raises(InputError, match="-60"):
+        paper_configuration("A").with_(fixed_centre_of_mass=(-60.0, 0.0))
