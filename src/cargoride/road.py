@@ -1,4 +1,4 @@
-"""Road inputs (MODEL.md §3): harmonic, half-sine bump, ISO 8608 random, measured, four-post rig.
+"""Road inputs (docs/model.md): harmonic, half-sine bump, ISO 8608 random, measured, four-post rig.
 
 A road gives the height under each wheel as a function of time. On a road the front wheels at
 time t see ``h(s0 + V t)`` and the rear wheels ``h(s0 + V t - wheelbase)``; a four-post rig moves
@@ -36,7 +36,7 @@ from cargoride.errors import (
 SINE, BUMP, SPLINE = 0, 1, 2
 ISO_N0 = 0.1  # reference spatial frequency [cycles/m]
 ISO_BAND = (0.011, 2.83)  # ISO 8608 band [cycles/m]
-ISO_CLASS_MEAN = {  # geometric-mean Gd(n0) [m^3], REFERENCES.md R2
+ISO_CLASS_MEAN = {  # geometric-mean Gd(n0) [m^3] of the ISO 8608 classes
     letter: 16e-6 * 4**i for i, letter in enumerate("ABCDEFGH")
 }
 MAX_SPEED = 100.0  # [m/s]: 360 km/h, beyond any truck
@@ -92,7 +92,7 @@ _EMPTY_TABLE = np.zeros((2, 1, 4))
 
 @dataclass(frozen=True)
 class HarmonicRoad:
-    """A sinusoidal road ``h(s) = height sin(2 pi s / wavelength)`` (paper eq. 27, §8 E6).
+    """A sinusoidal road ``h(s) = height sin(2 pi s / wavelength)`` (paper eq. 27).
 
     Both tracks are the same; the rear axle sees it ``wheelbase / speed`` later.
     Paper: height 0.10 m, wavelength 5 m, speed 4 m/s.
@@ -123,7 +123,7 @@ class HarmonicRoad:
 
 @dataclass(frozen=True)
 class BumpRoad:
-    """A half-sine speed bump of ``height`` and ``length`` (paper eq. 28, §8 E7).
+    """A half-sine speed bump of ``height`` and ``length`` (paper eq. 28).
 
     The front axle reaches the bump's leading edge ``distance`` metres after t = 0.
     Paper: 0.15 m high, 1.2 m long, crossed at 1.5 m/s.
@@ -162,7 +162,7 @@ def iso8608_gd0(road_class: str | None = None, k: float | None = None) -> float:
     """Displacement PSD at n0 = 0.1 cycles/m, ``Gd(n0)`` [m^3], from a class letter or ``k``.
 
     ``k`` follows the paper's eq. 29 (Agostinacchio et al. 2014): amplitude
-    ``sqrt(dn) 2^k 1e-3 n0 / n`` equals a one-sided PSD ``2^(2k-1) 1e-6`` (REFERENCES.md R2):
+    ``sqrt(dn) 2^k 1e-3 n0 / n`` equals a one-sided PSD ``2^(2k-1) 1e-6`` (ISO 8608):
     k = 3 .. 9 are the upper limits of classes A .. G. A letter gives the class's geometric mean.
 
     >>> iso8608_gd0(k=7)
@@ -240,7 +240,8 @@ def iso8608_profile(
     carrying the PSD of its band: ``a_i^2 / 2 = integral of Gd(n) = Gd(n0) (n/n0)^-2`` over
     ``[n_i - dn/2, n_i + dn/2]`` clipped to ``band``. This is eq. 29 with its amplitude taken
     from the band around each harmonic instead of its centre (so the variance equals
-    ``Gd(n0) n0^2 (1/n1 - 1/n2)`` exactly, REFERENCES.md R2) and from i = 1 (erratum E15).
+    ``Gd(n0) n0^2 (1/n1 - 1/n2)`` exactly: the ISO 8608 band integral) and from i = 1 (eq. 29's
+    i = 0 divides by zero).
 
     Returns ``(s [m], heights [m])`` with heights of shape (tracks, n_points).
     """

@@ -1,4 +1,4 @@
-"""The MR damper design model: seed paper §2, eqs. (1)-(13), MODEL.md §5.
+"""The MR damper design model: seed paper §2, eqs. (1)-(13).
 
 The paper sizes its double-ended damper with a quasi-static model: the force is the sum of a
 field-dependent yield force ``F_MR`` (a Bingham plastic in the annular valve between piston and
@@ -7,7 +7,7 @@ the valve, past the coils and in and out of the valve::
 
     F_D  = (F_MR + F_V) sgn(v_p)                                  eq. (1)
     F_MR = n A_p dP_MR,   dP_MR = 2 L_a tau_y / d                 eqs. (2), (3)
-    tau_y = a1 B^2 + a2 B + a3   (kPa, B in gauss; >= 0)          eq. (4), MODEL.md §8 E13
+    tau_y = a1 B^2 + a2 B + a3   (kPa, B in gauss; >= 0)          eq. (4), clamped at 0
     B = mu N I / (2 h)                                            eq. (6)
     F_V = A_p [n (dp_eta + dp_ml + dp_coil) + dp_E]               eqs. (7)-(13)
 
@@ -15,7 +15,8 @@ The force depends on the piston velocity only, so its force-velocity curve has n
 the loops it draws (paper Fig. 2) are those of an ideal Bingham damper.
 
 :class:`DamperGeometry` holds what the paper's Table 1 gives; the dimensions it does not give
-(MODEL.md §8 E12) are assumptions, made and documented in
+(rod diameter, active length, turns, the fluid's permeability) are assumptions, made and
+documented in
 :func:`cargoride.presets.paper_damper.paper_geometry`.
 Everything is SI inside; the paper's units (kPa, gauss) appear only inside :func:`yield_stress`.
 The paper's design test and the sizing to its force targets: :mod:`cargoride.damper.sizing`.
@@ -47,7 +48,7 @@ class DamperGeometry:
     """Dimensions and fluid of a double-ended MR damper with an annular valve (SI units).
 
     Defaults are the paper's Table 1 and eq. (4); the other fields have no default because the
-    paper does not give them (MODEL.md §8 E12):
+    paper does not give them:
     :func:`cargoride.presets.paper_damper.paper_geometry` supplies them.
 
     Parameters
@@ -225,7 +226,7 @@ def yield_stress(flux_density: ArrayLike, geometry: DamperGeometry) -> FloatArra
     """Field-dependent yield stress of the MR fluid, eq. (4), clamped at 0.
 
     With the paper's ``a3 = -1 kPa`` the quadratic is negative below about 0.069 T; a fluid
-    has no negative yield stress, so it is taken as 0 there (MODEL.md §8 E13). The fluid does
+    has no negative yield stress, so it is taken as 0 there. The fluid does
     not know the sign of the field: the quadratic is evaluated at ``|B|``.
 
     Parameters

@@ -2,7 +2,7 @@
 
 A :class:`TestRecord` holds one sinusoidal displacement test at one coil current: sample times,
 displacement, velocity, force, and the test's current, frequency and amplitude, all in SI units
-and in cargoride's sign convention (MODEL.md §4): **displacement positive in extension, force
+and in cargoride's sign convention (docs/model.md): **displacement positive in extension, force
 positive in tension**, so that a damper resisting extension gives a positive force and every loop
 ``integral F dx`` dissipates energy.
 

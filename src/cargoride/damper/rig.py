@@ -2,7 +2,7 @@
 
 The actuator drives a sinusoidal displacement ``x = amplitude sin(2 pi f t)`` from rest at
 ``x = 0`` (paper §2: 0.25 and 0.5 Hz, +-15 mm, 0 / 0.5 / 1 / 1.5 / 2 A), the damper model
-(:func:`cargoride.damper.spencer.prescribed_motion_force`, MODEL.md §4) gives the force, and the
+(:func:`cargoride.damper.spencer.prescribed_motion_force`) gives the force, and the
 load-cell channel may add what a real one does:
 
 - white Gaussian noise, absolute (``noise_std`` [N]) and/or relative to the record's peak force
@@ -62,7 +62,7 @@ def stable_substeps(
 ) -> int:
     """RK4 substeps per sample interval that keep ``h * lambda <= step_factor``.
 
-    ``lambda`` [1/s] bounds the fastest rate of the Spencer internal states (MODEL.md §4): the
+    ``lambda`` [1/s] bounds the fastest rate of the Spencer internal states: the
     Bouc-Wen decay near saturation, ``n (beta + gamma) z_max^(n-1) |x_dot|``, plus the linear
     rates ``A alpha / (c0 + c1)`` and ``k0 / (c0 + c1)``.
 

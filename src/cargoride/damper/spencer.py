@@ -1,4 +1,4 @@
-"""The modified Bouc-Wen (Spencer et al., 1997) MR damper model, MODEL.md §4.
+"""The modified Bouc-Wen (Spencer et al., 1997) MR damper model.
 
 For relative displacement ``x`` (extension positive) and velocity ``x_dot`` across the damper,
 with internal states ``y`` and ``z``::
@@ -237,7 +237,7 @@ def evaluate_laws(p: np.ndarray, u: float, out: np.ndarray, offset: int) -> None
 
 @njit(cache=True, inline="always")
 def spencer_core(kind, n, k1, x0, alpha, c0, c1, k0, gamma, beta, a, x, x_dot, y, z):
-    """MODEL.md §4 for evaluated parameters: returns ``(F, y_dot, z_dot)``.
+    """The Spencer model (module docstring) for evaluated parameters: ``(F, y_dot, z_dot)``.
 
     ``F`` is the damper tension [N] (positive when it resists extension); ``y_dot`` and
     ``z_dot`` the rates of the internal states [m/s]. ``kind`` 1 is a linear dashpot ``c0``.

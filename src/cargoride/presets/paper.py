@@ -1,12 +1,12 @@
-"""The seed paper's truck, pallet and cargo (paper Table 3 and §4.2; MODEL.md §2).
+"""The seed paper's truck, pallet, cargo, roads and rig (paper Table 3, §4.1 and §4.2).
 
 Given by the paper (Table 3): wheel mass 225 kg, tyre 75 kN/m, primary spring 25 kN/m and damper
 1224.745 N s/m per corner, chassis 1800 kg, axles at +1.52 / -2.28 m, wheels at +-0.82 m, pallet
 frame 321 kg with corners at x = +-1.52 m, y = +-0.61 m, secondary springs 25 kN/m per corner,
 cargo masses m5 = 1200 kg (pallet centre), m3 = 400 kg (front, co-driver = right side) and
-m4 = 700 kg (rear, driver = left side) as §4.2 states (Table 3 swaps m3 and m4: MODEL.md E8).
+m4 = 700 kg (rear, driver = left side) as §4.2 states (Table 3 swaps m3 and m4).
 
-Assumptions (the paper gives none of these, MODEL.md E8, E9):
+Assumptions (the paper gives none of these):
 - inertias: chassis a uniform plate over wheelbase x track, pallet frame a uniform
   3.04 m x 1.22 m plate, cargo items uniform boxes standing on the deck;
 - item boxes and positions: m5 a 1.2 x 1.0 x 1.0 m box at the pallet centre; m3 a

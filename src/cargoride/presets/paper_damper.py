@@ -1,18 +1,18 @@
-"""The paper's double-ended MR damper (seed paper §2, Table 1, Table 2; MODEL.md §4, §8 E16).
+"""The paper's double-ended MR damper (seed paper §2, Table 1, Table 2).
 
-The paper publishes neither its test records nor its identified Spencer parameters (MODEL.md §8
-E16), only the design targets (3000 N at 0 A, 6500 N at 2 A) and Table 2's dynamic range, the
+The paper publishes neither its test records nor its identified Spencer parameters, only the
+design targets (3000 N at 0 A, 6500 N at 2 A) and Table 2's dynamic range, the
 peak force at a current over the peak force at 0 A in a 0.5 Hz, +-15 mm test: 1.414, 1.620,
 1.802, 1.920 at 0.5, 1, 1.5, 2 A. Two parameter sets are given here.
 
 :func:`paper_reference_damper` is the *reference* set, an assumption chosen to meet those
 figures: Spencer et al.'s (1997) loop shape (``gamma = beta = 3.63e6 1/m^2``, ``A = 301``,
-``n = 2``: the Bouc-Wen variable saturates at 6.44 mm, REFERENCES.md R1) with their ``alpha``,
+``n = 2``: the Bouc-Wen variable saturates at 6.44 mm) with their ``alpha``,
 ``c0``, ``c1`` and ``k0`` at 0 V scaled by 15.35, so that the 0 A peak is 3000 N; the yield term
 ``alpha`` saturates with current, ``alpha(I) = alpha(0) (1 + 1.177 (1 - exp(-1.913 I)))``, and the
 post-yield damping grows linearly, ``c0(I) = c0(0) (1 + 0.5 I)``, ``c1(I) = c1(0) (1 + 0.5 I)``
 (gain, rate and 0.5 1/A chosen by least squares on Table 2). It reproduces Table 2 within 1 %.
-No accumulator (``k1 = x0 = 0``, MODEL.md §4), no coil lag.
+No accumulator (``k1 = x0 = 0``: a double-ended damper), no coil lag.
 
 :func:`paper_prototype_damper` is the damper cargoride ships for the paper (the default of the
 paper preset): the set *identified* by :func:`cargoride.damper.identify.fit_records` from
@@ -37,7 +37,7 @@ TABLE2_FREQUENCY = 0.5  # paper Table 2's test: 0.5 Hz ... [Hz]
 TABLE2_AMPLITUDE = PAPER_AMPLITUDE  # ... +-15 mm [m]
 TABLE2_CURRENTS = PAPER_CURRENTS[1:]  # the ratios at 0.5 to 2 A over the one at 0 A [A]
 
-_SCALE = 15.35  # on Spencer et al. (1997) at 0 V, REFERENCES.md R1
+_SCALE = 15.35  # on Spencer et al. (1997) at 0 V (their Table 1)
 _ALPHA_GAIN = 1.177  # saturating gain of alpha [-]
 _ALPHA_RATE = 1.913  # [1/A]
 _DAMPING_SLOPE = 0.5  # post-yield damping growth [1/A]
@@ -119,7 +119,7 @@ def paper_geometry() -> DamperGeometry:
     From the paper (Table 1, eq. 4, §2): bore 95 mm, piston 93 mm, annular gap 1 mm, 3 coils
     of 22 mm wound with 0.8 mm wire, ``a1, a2, a3 = 1.43e-6, 4.74e-4, -1``, 2 A maximum.
 
-    Assumed (the paper does not give them, MODEL.md §8 E12):
+    Assumed (the paper does not give them):
 
     - rod diameter 25 mm: a rod for a 6.5 kN damper, which leaves an effective piston area
       (the annulus of a double-ended damper) of 63.0 cm^2.

@@ -1,6 +1,6 @@
 """Spencer, Dyke, Sain and Carlson (1997), J. Eng. Mech. 123(3) 230-238: their MR damper.
 
-The published parameter set of the modified Bouc-Wen model (REFERENCES.md R1), converted to SI.
+The published parameter set of the modified Bouc-Wen model (their Table 1), converted to SI.
 The laws take the command *voltage* [V] (0 to 2.25 V in their tests), filtered by
 ``u_dot = -eta (u - v)`` with ``eta = 190 1/s``. Trust: the values are the paper's Table 1; the
 model reproduces their 2.5 Hz, +-1.5 cm test (published peaks, unverified here, about
@@ -11,7 +11,7 @@ from cargoride.damper.spencer import CurrentLaw, SpencerDamper
 
 
 def spencer1997() -> SpencerDamper:
-    """The Spencer et al. (1997) damper (voltage input), REFERENCES.md R1."""
+    """The Spencer et al. (1997) damper (voltage input), their Table 1."""
     return SpencerDamper(
         alpha=CurrentLaw.linear(14000.0, 69500.0),  # 140 N/cm + 695 N/(cm V)
         c0=CurrentLaw.linear(2100.0, 350.0),  # 21.0 N s/cm + 3.50 N s/(cm V)
@@ -27,5 +27,5 @@ def spencer1997() -> SpencerDamper:
         max_input=2.25,
         stroke=0.04,
         input_name="voltage",
-        provenance="Spencer et al. (1997), J. Eng. Mech. 123(3), Table 1 (REFERENCES.md R1).",
+        provenance="Spencer et al. (1997), J. Eng. Mech. 123(3), Table 1.",
     )

@@ -1,4 +1,4 @@
-"""Model assembly from geometry: element rows J, symmetric M, K, C, static sag, modes (MODEL.md §2).
+"""Model assembly from geometry: element rows J, symmetric M, K, C, static sag and modes.
 
 Every element connects a point of body A to a point of body B (or the road) at one plan position.
 Its deflection is ``d = w_B - w_A = J q`` with ``w = z - x theta + y phi`` for a point at
@@ -41,7 +41,9 @@ CHASSIS, PALLET = 4, 7  # index of each rigid body's heave; pitch and roll follo
 
 
 def point_row(body: int, x: float, y: float) -> np.ndarray:
-    """Row mapping q to the vertical displacement of a point of a rigid body (MODEL.md §1).
+    """Row mapping q to the vertical displacement of a point of a rigid body.
+
+    Axes: x forward, y left; pitch positive nose-down, roll positive left side up.
 
     ``body`` is the index of the body's heave coordinate; (x, y) is the point relative to the
     body's centre of mass. [m]
@@ -137,7 +139,7 @@ class VehicleModel:
     def static_sag(self) -> dict[str, float]:
         """Static compression of every spring (tyres, primary, secondary) under gravity. [m]
 
-        Positive means compressed. The paper's soft springs sag a lot: MODEL.md §8 E14.
+        Positive means compressed. The paper's soft springs sag a lot (docs/model.md).
         """
         q = self.static_deflection()
         return {e.name: -float(e.row @ q) for e in self.elements if e.stiffness > 0}
@@ -181,8 +183,9 @@ class VehicleModel:
     ) -> np.ndarray:
         """Steady-state response to a unit four-post input, ``(K - w^2 M + i w C)^-1 B``.
 
-        REFERENCES.md R3. The MR dampers are replaced by linear dashpots of ``damper_damping``
-        [N s/m]. Returns complex amplitudes of shape (n_frequencies, 10).
+        The closed form of the linear limit (the input enters through the tyres as
+        ``B = B_k + i w B_c``). The MR dampers are replaced by linear dashpots of
+        ``damper_damping`` [N s/m]. Returns complex amplitudes of shape (n_frequencies, 10).
         """
         c = self.C + damper_damping * self.damper_rows.T @ self.damper_rows
         out = []
@@ -250,7 +253,7 @@ def _check_stiffness(k: np.ndarray) -> None:
 
 
 def build_model(config: TruckConfiguration) -> VehicleModel:
-    """Assemble the 10-DOF model of ``config`` from its geometry (MODEL.md §2)."""
+    """Assemble the 10-DOF model of ``config`` from its geometry (docs/model.md)."""
     truck, secondary = config.truck, config.secondary
     props = mass_properties(config.pallet, config.cargo)
     centre = secondary.pallet_centre

@@ -1,4 +1,4 @@
-"""Cargo layout -> mass, centre of mass and inertia of the loaded pallet (MODEL.md §2).
+"""Cargo layout -> mass, centre of mass and inertia of the loaded pallet (docs/model.md).
 
 The pallet frame is a uniform thin plate in the deck plane (z = 0); every cargo item is a
 uniform box standing on the deck (its centre at z = height / 2). Inertias are taken about the

@@ -1,4 +1,4 @@
-"""Parameter objects of the truck, the pallet and its cargo (MODEL.md §2).
+"""Parameter objects of the truck, the pallet and its cargo (docs/model.md).
 
 Plain frozen dataclasses in SI units that validate themselves: a value out of range raises
 :class:`cargoride.errors.InputError` naming the field, the value and what is allowed.
@@ -78,7 +78,7 @@ class Truck(_Validated):
     rear_axle : distance of the rear axle behind it (paper a1). [m]
     half_track : lateral distance of the wheels from it (paper b1 = b2). [m]
     chassis_pitch_inertia, chassis_roll_inertia : about the centre of mass; ``None`` takes a
-        uniform plate over wheelbase x track (MODEL.md §2, an assumption). [kg m^2]
+        uniform plate over wheelbase x track (an assumption: the paper gives none). [kg m^2]
     """
 
     wheel_mass: float = 225.0
@@ -235,8 +235,8 @@ class TruckConfiguration(_Validated):
     truck, pallet, secondary : see their classes.
     cargo : the cargo layout: items on the pallet.
     geometry : ``"layout"`` (pallet centre of mass from the items) or ``"paper-table3"``
-        (centre of mass fixed at ``fixed_centre_of_mass``, masses and inertias from the layout;
-        MODEL.md §2, §8 E8).
+        (centre of mass fixed at ``fixed_centre_of_mass``, masses and inertias from the layout:
+        no placement of the paper's items reaches its Table 3 centre of mass; docs/model.md).
     fixed_centre_of_mass : plan position in the chassis frame used by ``"paper-table3"``. [m]
     pallet_pitch_inertia, pallet_roll_inertia : overrides of the loaded pallet's inertias about
         its centre of mass; ``None`` computes them from the layout. [kg m^2]

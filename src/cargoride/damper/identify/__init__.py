@@ -1,4 +1,4 @@
-"""Identification of Spencer MR-damper parameters from test records (MODEL.md §4, §8 E16).
+"""Identification of Spencer MR-damper parameters from test records (the paper gives none).
 
 The procedure, :func:`fit_records`, follows the usual laboratory practice:
 
