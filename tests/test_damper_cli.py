@@ -3,7 +3,7 @@
 import pytest
 from typer.testing import CliRunner
 
-from cargoride.damper.cli import damper_app
+from cargoride.cli.damper import damper_app
 from cargoride.damper.io import load_damper
 
 runner = CliRunner()

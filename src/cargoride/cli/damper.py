@@ -1,23 +1,21 @@
 """``cargoride damper``: design model, virtual test rig, identification and loop plots.
 
-A thin layer over :mod:`cargoride.damper` that computes nothing itself. Exit codes as the main
-command line: 0 success, 2 bad input, 1 a run that failed; errors go to stderr as one message.
+A thin layer over :mod:`cargoride.damper` that computes nothing itself; errors and exit codes
+as every command (:mod:`cargoride.cli.common`).
 """
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from cargoride.errors import CargorideError, InputError
+from cargoride.cli.common import command, console, err_console
+from cargoride.errors import InputError
 
 if TYPE_CHECKING:
     from cargoride.damper.spencer import SpencerDamper
@@ -28,48 +26,7 @@ damper_app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console()
-err_console = Console(stderr=True, soft_wrap=True)
-
 PRESETS = ("paper-prototype", "paper-reference", "spencer1997")
-
-
-def _handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
-    """Turn cargoride errors and unusable paths into one message on stderr and an exit code
-    (2 bad input, 1 a run that failed); ``cargoride --debug`` re-raises them instead."""
-
-    @functools.wraps(function)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        try:
-            return function(*args, **kwargs)
-        except typer.Exit:
-            raise
-        except (CargorideError, OSError) as error:
-            if _debug():
-                raise
-            kind, code = ("run failed", 1) if _is_run_failure(error) else ("error", 2)
-            err_console.print(f"[bold red]{kind}:[/] {escape(_message(error))}", highlight=False)
-            raise typer.Exit(code) from None
-
-    return wrapper
-
-
-def _debug() -> bool:
-    from cargoride.cli import STATE
-
-    return bool(STATE["debug"])
-
-
-def _is_run_failure(error: Exception) -> bool:
-    return isinstance(error, CargorideError) and not isinstance(error, InputError)
-
-
-def _message(error: Exception) -> str:
-    """The error's text; for an unusable path (OSError) the path and the reason."""
-    if isinstance(error, OSError) and not isinstance(error, CargorideError):
-        where = f"{error.filename}: " if error.filename else ""
-        return f"{where}{error.strerror or error}"
-    return str(error)
 
 
 def _numbers(option: str, text: str) -> list[float]:
@@ -166,8 +123,7 @@ Preset = Annotated[str, typer.Option("--preset", help=f"Damper preset: {', '.joi
 Overwrite = Annotated[bool, typer.Option("--overwrite", help="Replace existing output.")]
 
 
-@damper_app.command("design")
-@_handle_errors
+@command(damper_app, "design")
 def design(
     frequency: Annotated[float, typer.Option(help="Test frequency [Hz].")] = 1.0,
     amplitude_mm: Annotated[float, typer.Option(help="Displacement amplitude [mm].")] = 15.0,
@@ -205,8 +161,7 @@ def design(
         console.print(f"loops written to {output}")
 
 
-@damper_app.command("test")
-@_handle_errors
+@command(damper_app, "test")
 def test(
     output: Annotated[Path, typer.Option("--output", "-o", help="Folder for the CSV records.")],
     damper_file: DamperFile = None,
@@ -254,8 +209,7 @@ def test(
     console.print(f"{len(paths)} records written to {output}")
 
 
-@damper_app.command("fit")
-@_handle_errors
+@command(damper_app, "fit")
 def fit(
     records: Annotated[list[Path], typer.Argument(help="Record files (.csv/.mat) or folders.")],
     output: Annotated[Path, typer.Option("--output", "-o", help="Damper TOML file to write.")],
@@ -297,7 +251,7 @@ def fit(
     )
     loaded = _read(records, column, unit)
     with Progress(
-        TextColumn("{task.description:28s}"),
+        TextColumn("{task.description:28s}", markup=False),
         BarColumn(),
         TextColumn("{task.percentage:>3.0f} %"),
         TimeElapsedColumn(),
@@ -316,8 +270,7 @@ def fit(
         _plot(loaded, result.damper, plot, options.warmup_cycles)
 
 
-@damper_app.command("plot")
-@_handle_errors
+@command(damper_app, "plot")
 def plot(
     records: Annotated[list[Path], typer.Argument(help="Record files (.csv/.mat) or folders.")],
     output: Annotated[Path, typer.Option("--output", "-o", help="Figure file (.png/.pdf).")],

@@ -4,17 +4,22 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from cargoride.cli import console, handle_errors, prepare_output
+from cargoride.cli.common import command, console, open_output
 from cargoride.errors import InputError
+
+if TYPE_CHECKING:
+    from cargoride.output_folder import OutputFolder
 
 study_app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
 
 Output = Annotated[Path, typer.Option("-o", "--output", help="Output folder.")]
-Overwrite = Annotated[bool, typer.Option(help="Replace an existing output folder.")]
+Overwrite = Annotated[
+    bool, typer.Option(help="Replace a previous cargoride output in that folder.")
+]
 Resume = Annotated[
     bool, typer.Option(help="Keep the finished cases in OUT/cases/ and run only the others.")
 ]
@@ -27,17 +32,24 @@ Scheduler = Annotated[
 Progress = Annotated[bool, typer.Option(help="Show a progress bar.")]
 
 
-def _executor(serial: bool, dask: bool, scheduler: str | None, workers: int | None):  # type: ignore[no-untyped-def]
-    from cargoride.studies.executors import make_executor
-
+def _executor_kind(serial: bool, dask: bool, scheduler: str | None) -> str:
     if serial and (dask or scheduler):
         raise InputError("--serial", True, "not together with --dask or --scheduler")
-    kind = "serial" if serial else ("dask" if dask or scheduler else "processes")
+    return "serial" if serial else ("dask" if dask or scheduler else "processes")
+
+
+def _executor(kind: str, workers: int | None, scheduler: str | None) -> Any:
+    from cargoride.studies.executors import make_executor
+
     return make_executor(kind, workers, scheduler)
 
 
-@study_app.command()
-@handle_errors
+def _shown(folder: OutputFolder, output: Path, path: Path) -> Path:
+    """``path`` (written under ``folder.path``) as it is named once the folder is in place."""
+    return output / path.relative_to(folder.path)
+
+
+@command(study_app)
 def paper(
     output: Output = Path("out/paper"),
     overwrite: Overwrite = False,
@@ -53,11 +65,12 @@ def paper(
     from cargoride.studies.paper import run_paper_study
 
     started = time.perf_counter()
-    out = prepare_output(output, overwrite, resume)
-    with _executor(serial, dask, scheduler, workers) as executor:
-        study = run_paper_study(out, executor, resume=resume, progress=progress)
-    study.timings["total"] = time.perf_counter() - started
-    paths = write_paper_report(study, out)
+    kind = _executor_kind(serial, dask, scheduler)
+    with open_output(output, "study paper", overwrite=overwrite, resume=resume) as folder:
+        with _executor(kind, workers, scheduler) as executor:
+            study = run_paper_study(folder.path, executor, resume=resume, progress=progress)
+        study.timings["total"] = time.perf_counter() - started
+        paths = write_paper_report(study, folder.path)
     stats = study.stats
     console.print(
         f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
@@ -67,11 +80,11 @@ def paper(
         f"simulation {stats.wall_time:.1f} s (cases: {stats.case_time:.1f} s wall, "
         f"{stats.case_cpu_time:.1f} s CPU), total {time.perf_counter() - started:.1f} s"
     )
-    console.print(f"report: {paths['html']} and {paths['markdown']}")
+    html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
+    console.print(f"report: {html} and {markdown}", highlight=False)
 
 
-@study_app.command()
-@handle_errors
+@command(study_app)
 def sweep(
     sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML file.")],
     output: Output = Path("out/sweep"),
@@ -91,18 +104,23 @@ def sweep(
 
     started = time.perf_counter()
     study = load_sweep(sweep_file)
-    out = prepare_output(output, overwrite, resume)
-    with _executor(serial, dask, scheduler, workers) as executor:
-        result = run_study(study, executor, out / "cases", resume=resume, progress=progress)
-    save_dataset(result.data, out / f"{_file_name(study.name)}.nc")
-    paths = write_sweep_report(result, out)
+    kind = _executor_kind(serial, dask, scheduler)
+    with open_output(
+        output, "study sweep", overwrite=overwrite, resume=resume, inputs=[sweep_file]
+    ) as folder:
+        out = folder.path
+        with _executor(kind, workers, scheduler) as executor:
+            result = run_study(study, executor, out / "cases", resume=resume, progress=progress)
+        save_dataset(result.data, out / f"{_file_name(study.name)}.nc")
+        paths = write_sweep_report(result, out)
     stats = result.stats
     console.print(
         f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
         f"on the {stats.executor} executor with {stats.workers} worker(s) in "
         f"{time.perf_counter() - started:.1f} s"
     )
-    console.print(f"report: {paths['html']} and {paths['markdown']}")
+    html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
+    console.print(f"report: {html} and {markdown}", highlight=False)
 
 
 def _file_name(name: str) -> str:

@@ -1,0 +1,41 @@
+"""The ``cargoride`` command line: a thin layer over the library that computes nothing itself.
+
+One package on top of every other: :mod:`~cargoride.cli.common` (the ``--debug`` state, the
+consoles, the exception -> message and exit code mapping every command goes through),
+:mod:`~cargoride.cli.run` (``run``, ``modes``, ``presets``), :mod:`~cargoride.cli.damper`
+(``damper ...``) and :mod:`~cargoride.cli.study` (``study ...``). Exit codes: 0 success, 2 bad
+input, 1 a run that failed, 130 interrupted. The numerics are imported inside the commands, so
+that ``cargoride --help`` answers at once.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from cargoride.cli.common import STATE
+from cargoride.cli.damper import damper_app
+from cargoride.cli.run import run_app
+from cargoride.cli.study import study_app
+
+app = typer.Typer(
+    help="Protect sensitive cargo in road transport: MR-damped pallet suspension models.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+@app.callback()
+def main(
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
+) -> None:
+    STATE.debug = debug
+
+
+app.add_typer(run_app)
+app.add_typer(damper_app, name="damper", help="Damper design, test rig, fitting.")
+app.add_typer(study_app, name="study", help="Batches of scenarios and the paper study.")
+
+__all__ = ["app"]

@@ -1,0 +1,164 @@
+"""What every ``cargoride`` command shares: the ``--debug`` state, the consoles, and the one
+mapping from an exception to a message on stderr and an exit code.
+
+Exit codes: 0 success; 2 bad input (a value, file or folder the user gave); 1 a run that failed
+or an unexpected error; 130 interrupted (Ctrl-C). ``--debug`` re-raises the exception instead, so
+that its traceback is shown. This module imports no numerics, so that ``cargoride --help``
+answers at once.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import errno
+import functools
+import json
+import tomllib
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import click
+import typer
+from rich.console import Console
+from rich.text import Text
+
+from cargoride.errors import CargorideError, InputError
+
+if TYPE_CHECKING:
+    from cargoride.output_folder import OutputFolder
+
+BAD_INPUT = 2
+RUN_FAILED = 1
+INTERRUPTED = 130
+
+# A write that failed for lack of room (disk or quota full, file-size limit) or a device error is
+# a run that failed; any other OSError names a path the user gave that cannot be used.
+WRITE_FAILURES = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO})
+
+
+@dataclasses.dataclass
+class State:
+    """Options of the top-level ``cargoride`` command that every subcommand reads."""
+
+    debug: bool = False
+
+
+STATE = State()
+# Markup and emoji codes off: user text (scenario names, paths, messages) is printed as written,
+# ``[/bold]`` or ``:smile:`` included; styles are given as Text styles, never as markup.
+console = Console(markup=False, emoji=False)
+err_console = Console(stderr=True, soft_wrap=True, markup=False, emoji=False)
+
+
+def classify(error: BaseException) -> tuple[str, int]:
+    """The label and exit code of an exception that ended a command (see the module docstring).
+
+    >>> classify(InputError("duration", -1.0, "a finite number > 0"))
+    ('error', 2)
+    >>> classify(FileNotFoundError(2, "No such file or directory", "s.toml"))
+    ('error', 2)
+    >>> classify(OSError(28, "No space left on device", "results.nc"))
+    ('run failed', 1)
+    >>> classify(ZeroDivisionError("division by zero"))
+    ('unexpected error', 1)
+    """
+    if isinstance(error, InputError):
+        return "error", BAD_INPUT
+    if isinstance(error, CargorideError):
+        return "run failed", RUN_FAILED
+    if isinstance(error, OSError):
+        return ("run failed", RUN_FAILED) if error.errno in WRITE_FAILURES else ("error", BAD_INPUT)
+    if isinstance(error, RecursionError | UnicodeDecodeError | tomllib.TOMLDecodeError):
+        return "error", BAD_INPUT
+    if isinstance(error, json.JSONDecodeError):
+        return "error", BAD_INPUT
+    if isinstance(error, MemoryError):
+        return "run failed", RUN_FAILED
+    return "unexpected error", RUN_FAILED
+
+
+def message(error: BaseException) -> str:
+    """One line that says what went wrong: for a path (OSError) the path and the reason."""
+    if isinstance(error, OSError) and not isinstance(error, CargorideError):
+        where = f"{error.filename}: " if error.filename else ""
+        return f"{where}{error.strerror or error}"
+    if isinstance(error, RecursionError):
+        return "an input nested too deeply to read (maximum recursion depth exceeded)"
+    if isinstance(error, MemoryError):
+        return f"out of memory {error}".rstrip()
+    if isinstance(error, CargorideError):
+        return str(error)
+    text = str(error)
+    name = type(error).__name__
+    return f"{name}: {text}" if text else name
+
+
+def report_error(error: BaseException) -> int:
+    """Print ``error`` as one message on stderr (user text escaped for rich); its exit code."""
+    label, code = classify(error)
+    hint = " (run again with --debug for the traceback)" if label == "unexpected error" else ""
+    err_console.print(Text.assemble((f"{label}:", "bold red"), f" {message(error)}{hint}"))
+    return code
+
+
+def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
+    """Run a command: every exception becomes one message and an exit code; ``--debug``
+    re-raises it instead."""
+
+    @functools.wraps(function)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return function(*args, **kwargs)
+        except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
+            raise
+        except KeyboardInterrupt:
+            if STATE.debug:
+                raise
+            err_console.print(
+                Text.assemble(
+                    ("interrupted:", "bold red"),
+                    " what was finished is kept; a study continues with --resume",
+                )
+            )
+            raise typer.Exit(INTERRUPTED) from None
+        except Exception as error:
+            if STATE.debug:
+                raise
+            raise typer.Exit(report_error(error)) from None
+
+    return wrapper
+
+
+def command(app: typer.Typer, name: str | None = None) -> Callable[..., Any]:
+    """Register ``function`` as a command of ``app`` behind :func:`handle_errors`, so that no
+    command can miss the mapping."""
+
+    def register(function: Callable[..., Any]) -> Callable[..., Any]:
+        app.command(name)(handle_errors(function))
+        return function
+
+    return register
+
+
+def warn(text: str) -> None:
+    """Print a warning to stderr."""
+    err_console.print(Text.assemble(("warning:", "yellow"), f" {text}"))
+
+
+@contextlib.contextmanager
+def open_output(output: Path, command: str, **options: Any) -> Iterator[OutputFolder]:
+    """:func:`cargoride.output_folder.output_folder`, and after a failure while replacing a
+    previous result, a word on stderr on where the old and the new output are."""
+    from cargoride.output_folder import output_folder
+
+    folder = None
+    try:
+        with output_folder(output, command, **options) as folder:
+            yield folder
+    except BaseException:
+        if folder is not None and folder.replacing:
+            kept = f"; what this run wrote is in {folder.kept}" if folder.kept else ""
+            err_console.print(f"the previous result in {output} is unchanged{kept}")
+        raise

@@ -1,0 +1,152 @@
+"""``cargoride run``, ``modes`` and ``presets``: one scenario, its linear modes, the named sets."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from cargoride.cli.common import command, console, err_console, open_output, warn
+from cargoride.errors import SimulationError
+
+if TYPE_CHECKING:
+    from cargoride.output_folder import OutputFolder
+    from cargoride.scenario import Scenario
+
+run_app = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+
+
+@command(run_app)
+def run(
+    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")] = Path(
+        "out/run"
+    ),
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace a previous cargoride output in that folder.")
+    ] = False,
+    plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
+) -> None:
+    """Simulate one scenario: writes results.nc, summary.csv and PNG plots."""
+    from cargoride.scenario import load_scenario
+
+    spec = load_scenario(scenario)
+    spec.configuration(), spec.road_model(), spec.solver_options()  # every model builds
+    inputs = input_files(scenario, spec)
+    with open_output(output, "run", overwrite=overwrite, inputs=inputs) as folder:
+        result = _simulate(spec, folder)
+        out = folder.path
+        result.save(out / "results.nc")
+        metrics = result.metrics()
+        write_summary(out / "summary.csv", metrics)
+        if plots:
+            from cargoride.report.result_figures import plot_spectra, plot_time_histories
+
+            title = f"{spec.name}: {result.data.attrs['road']}"
+            plot_time_histories([result.data], title).savefig(out / "time_history.png", dpi=120)
+            plot_spectra([result.data], title).savefig(out / "spectrum.png", dpi=120)
+    show_summary(spec.name, metrics, result.data.attrs)
+    for warning in result.warnings:
+        warn(warning)
+    console.print(f"results written to {output}/", highlight=False)
+
+
+def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
+    """Run ``spec``; a failed run's partial result is written into the folder first."""
+    with console.status(f"simulating {escape(spec.name)} ..."):
+        try:
+            return spec.run()
+        except SimulationError as error:
+            if error.partial is not None:
+                path = folder.path / "results.partial.nc"
+                error.partial.save(path)  # type: ignore[attr-defined]
+                err_console.print(f"partial result kept in {path}", highlight=False)
+            raise
+
+
+def input_files(path: Path, spec: Scenario) -> list[Path]:
+    """The scenario file and the files it names (a measured road, a damper file)."""
+    names = [getattr(spec.road, "file", None), spec.damper.file]
+    return [path, *(Path(spec.base_dir) / name for name in names if name)]
+
+
+def write_summary(path: Path, metrics: dict[str, float]) -> None:
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["metric", "value", "unit"])
+        for name, value in metrics.items():
+            writer.writerow([name, f"{value:.6g}", metric_unit(name)])
+
+
+def metric_unit(name: str) -> str:
+    if "acc" in name:
+        return "m/s^2"
+    if name.endswith("force"):
+        return "N"
+    if "theta" in name or "phi" in name:
+        return "rad"
+    return "m"
+
+
+def show_summary(name: str, metrics: dict[str, float], attrs: dict[str, Any]) -> None:
+    table = Table(title=f"{name}  ({attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls)")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    for key, value in metrics.items():
+        table.add_row(key, f"{value:.4g}", metric_unit(key))
+    console.print(table)
+
+
+@command(run_app)
+def presets() -> None:
+    """List the named parameter sets: vehicles, layouts, dampers, roads."""
+    from cargoride.presets.paper import LAYOUTS
+    from cargoride.scenario import DAMPER_PRESETS, ROAD_SPECS, VEHICLE_PRESETS, damper_preset
+
+    table = Table(title="cargoride presets")
+    table.add_column("kind")
+    table.add_column("name")
+    table.add_column("what it is")
+    for name in VEHICLE_PRESETS:
+        table.add_row("vehicle", name, "light truck of the seed paper (Table 3)")
+    for name, items in LAYOUTS.items():
+        mass = sum(i.mass for i in items)
+        table.add_row("layout", name, f"{', '.join(i.name for i in items)}: {mass:g} kg cargo")
+    for name in DAMPER_PRESETS:
+        table.add_row("damper", name, damper_preset(name).provenance.split(". ")[0][:90])
+    for name in ROAD_SPECS:
+        table.add_row("road", name, "road.type = " + repr(name))
+    console.print(table)
+
+
+@command(run_app)
+def modes(
+    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    dampers: Annotated[str, typer.Option(help="'removed' or 'locked'.")] = "removed",
+) -> None:
+    """Eigenfrequencies of the linear part of a scenario's model, and its static sag."""
+    from cargoride.scenario import load_scenario
+    from cargoride.vehicle.assembly import build_model
+
+    model = build_model(load_scenario(scenario).configuration())
+    result = model.modes(dampers)  # type: ignore[arg-type]
+    table = Table(title=f"modes, dampers {dampers}")
+    table.add_column("mode")
+    table.add_column("frequency [Hz]", justify="right")
+    table.add_column("largest coordinate")
+    for i, (f, c) in enumerate(
+        zip(result.frequencies, result.dominant_coordinate(), strict=True), start=1
+    ):
+        table.add_row(str(i), f"{f:.3f}", c)
+    console.print(table)
+    sag = Table(title="static sag")
+    sag.add_column("spring")
+    sag.add_column("compression [m]", justify="right")
+    for name, value in model.static_sag().items():
+        sag.add_row(name, f"{value:.4f}")
+    console.print(sag)
