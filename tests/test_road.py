@@ -20,6 +20,7 @@ from cargoride.road import (
     iso8608_profile,
     periodic_spline_table,
 )
+from cargoride.solver.system import road_heights
 
 WHEELBASE = 3.8
 
@@ -87,7 +88,7 @@ def test_rear_wheels_see_the_road_wheelbase_later():
     """MODEL.md §3: rear wheels see h(V t - wheelbase)."""
     road = BumpRoad(height=0.15, length=1.2, speed=1.5, distance=1.0).compile(WHEELBASE, 10.0)
     t = np.linspace(0, 10, 20001)
-    h, hd = road.heights(t)
+    h, hd = road_heights(road, t)
     front_peak = t[np.argmax(h[:, 0])]
     rear_peak = t[np.argmax(h[:, 2])]
     assert front_peak == pytest.approx((1.0 + 0.6) / 1.5, abs=1e-3)
@@ -105,11 +106,11 @@ def test_rear_wheels_see_the_road_wheelbase_later():
 def test_harmonic_and_four_post():
     road = HarmonicRoad(height=0.1, wavelength=5.0, speed=4.0).compile(WHEELBASE, 5.0)
     t = np.array([0.3125])  # a quarter wavelength: 1.25 m at 4 m/s
-    h, _ = road.heights(t)
+    h, _ = road_heights(road, t)
     assert h[0, 0] == pytest.approx(0.1)
     assert h[0, 2] == pytest.approx(0.1 * np.sin(2 * np.pi * (1.25 - WHEELBASE) / 5.0))
     rig = FourPostRig(amplitude=0.01, frequency=2.0).compile(WHEELBASE, 5.0)
-    h, hd = rig.heights(np.array([0.125]))
+    h, hd = road_heights(rig, np.array([0.125]))
     np.testing.assert_allclose(h, 0.01)
     np.testing.assert_allclose(hd, 0.0, atol=1e-12)
 
@@ -119,7 +120,7 @@ def test_iso_road_spline_reproduces_profile():
     compiled = iso.compile(WHEELBASE, 10.0)
     s, h = iso.profile(12.0 * 10 + WHEELBASE + 4 * iso.spacing)
     t = (s[10:-10] - WHEELBASE) / 12.0  # front wheel position is s - wheelbase on the grid
-    heights, _ = compiled.heights(t[(t >= 0) & (t <= 10)])
+    heights, _ = road_heights(compiled, t[(t >= 0) & (t <= 10)])
     expected = h[0, 10:-10][(t >= 0) & (t <= 10)]
     np.testing.assert_allclose(heights[:, 0], expected, atol=1e-12)
 
@@ -232,7 +233,7 @@ def test_measured_road_from_csv(tmp_path):
     path.write_text("\n".join(rows))
     road = MeasuredRoad.from_csv(path, speed=5.0)
     compiled = road.compile(WHEELBASE, 5.0)
-    h, _ = compiled.heights(np.array([1.0]))
+    h, _ = road_heights(compiled, np.array([1.0]))
     x_front = WHEELBASE + 5.0
     assert h[0, 0] == pytest.approx(0.01 * np.sin(x_front), abs=1e-6)
     assert h[0, 1] == pytest.approx(-0.01 * np.sin(x_front), abs=1e-6)

@@ -175,7 +175,7 @@ def _has_content(folder: Path, ignore_marker: bool = False) -> bool:
 
 
 def _write_marker(folder: Path, command: str) -> None:
-    from cargoride import __version__
+    from cargoride.version import __version__
 
     marker = {
         "format": FORMAT,

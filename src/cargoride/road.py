@@ -71,17 +71,6 @@ class CompiledRoad:
     shortest_feature: float
     description: str
 
-    def heights(self, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Heights [m] and height rates [m/s] under fl, fr, rl, rr at ``time``: (n, 4) each."""
-        from cargoride.solver.kernel import road_history
-        from cargoride.solver.system import pack_road
-
-        t = np.ascontiguousarray(np.atleast_1d(time), dtype=float)
-        h = np.empty((t.size, 4))
-        hd = np.empty((t.size, 4))
-        road_history(t, pack_road(self), h, hd)
-        return h, hd
-
 
 def _offsets(wheelbase: float) -> np.ndarray:
     return np.array([0.0, 0.0, -wheelbase, -wheelbase])

@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 
-from cargoride import __version__
 from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
 from cargoride.results import Result, build_dataset
 from cargoride.road import Road
@@ -34,6 +33,7 @@ from cargoride.solver.reference import SCIPY_METHODS, solve_scipy
 from cargoride.solver.system import STATE_NAMES, default_atol, initial_state, pack_system
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import CORNERS, TruckConfiguration
+from cargoride.version import __version__
 
 MAX_SAMPLES = 10_000_000
 METHODS = ("dopri5", *[f"scipy-{m}" for m in SCIPY_METHODS])

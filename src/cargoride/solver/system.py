@@ -81,6 +81,16 @@ def pack_road(road: CompiledRoad) -> np.ndarray:
     return np.concatenate([header, np.ascontiguousarray(road.table, dtype=float).ravel()])
 
 
+def road_heights(road: CompiledRoad, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Heights [m] and height rates [m/s] under fl, fr, rl, rr at ``time`` [s]: (n, 4) each,
+    as the compiled kernel sees ``road``."""
+    t = np.ascontiguousarray(np.atleast_1d(time), dtype=float)
+    h = np.empty((t.size, 4))
+    hd = np.empty((t.size, 4))
+    k.road_history(t, pack_road(road), h, hd)
+    return h, hd
+
+
 def unpack_system(system: np.ndarray) -> dict[str, np.ndarray | float]:
     """The blocks of a packed system vector as named arrays (for the numpy reference)."""
     n_seg = int(system[k.S_N_SEGMENTS])

@@ -73,17 +73,23 @@ class SerialExecutor(_Closing):
             yield index, function(chunk)
 
 
-def _warm_worker() -> None:
-    """Load the compiled kernel once per worker (numba's cache), before the first case."""
-    from cargoride.studies.runner import warm_up
+def warm_up() -> None:
+    """Load (or compile) the numba kernels with one tiny simulation and one tiny batch, so
+    that a worker's first case does not pay for it."""
+    from cargoride.batch import simulate_batch
+    from cargoride.presets.paper import paper_configuration
+    from cargoride.road import BumpRoad
+    from cargoride.simulate import simulate
 
-    warm_up()
+    configuration = paper_configuration("A")
+    simulate(configuration, BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
+    simulate_batch(configuration, BumpRoad(), 0.0, 0.01, 100.0, channels="metrics", workers=1)
 
 
 def _pool_worker() -> None:
     """Pool initializer: leave Ctrl-C to the main process (no worker tracebacks), then warm."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _warm_worker()
+    warm_up()
 
 
 class ProcessExecutor(_Closing):
@@ -160,7 +166,7 @@ class DaskExecutor(_Closing):
             n = (os.cpu_count() or 1) if workers is None else int(workers)
             if n < 1:
                 raise InputError("workers", workers, "a number of workers >= 1")
-            _warm_worker()  # compile here once (cold cache) so that the workers only load it
+            warm_up()  # compile here once (cold cache) so that the workers only load it
             self._cluster = LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
@@ -181,7 +187,7 @@ class DaskExecutor(_Closing):
         info = self._client.scheduler_info()
         self.workers = max(1, len(info.get("workers", {})))
         self.scheduler = scheduler or str(self._cluster.scheduler_address)  # type: ignore[union-attr]
-        self._client.run(_warm_worker)
+        self._client.run(warm_up)
 
     def map_chunks(
         self, function: ChunkFunction, chunks: Sequence[Chunk]
@@ -226,4 +232,11 @@ def make_executor(
     raise InputError("executor", kind, "one of serial, processes, dask")
 
 
-__all__ = ["DaskExecutor", "Executor", "ProcessExecutor", "SerialExecutor", "make_executor"]
+__all__ = [
+    "DaskExecutor",
+    "Executor",
+    "ProcessExecutor",
+    "SerialExecutor",
+    "make_executor",
+    "warm_up",
+]

@@ -45,10 +45,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import xarray as xr
 
-from cargoride import __version__
 from cargoride.errors import InputError, with_source
 from cargoride.files import atomic_output
-from cargoride.studies.executors import Executor, SerialExecutor
+from cargoride.studies.executors import Executor, SerialExecutor, warm_up
+from cargoride.version import __version__
 
 if TYPE_CHECKING:
     from cargoride.road import Road
@@ -605,18 +605,6 @@ def run_chunk(chunk: list[dict[str, Any]]) -> list[dict[str, Any]]:
         results = _run_batch([member for _, member in group])
         outputs.update(zip(indices, results, strict=True))
     return [outputs[index] for index in range(len(chunk))]
-
-
-def warm_up() -> None:
-    """Load (or compile) the numba kernels with one tiny simulation and one tiny batch."""
-    from cargoride.batch import simulate_batch
-    from cargoride.presets.paper import paper_configuration
-    from cargoride.road import BumpRoad
-    from cargoride.simulate import simulate
-
-    configuration = paper_configuration("A")
-    simulate(configuration, BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
-    simulate_batch(configuration, BumpRoad(), 0.0, 0.01, 100.0, channels="metrics", workers=1)
 
 
 class CaseStore:
