@@ -3,12 +3,16 @@ naming what is wrong, no traceback; ``--debug`` shows the traceback instead."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from cargoride.cli import app
@@ -218,3 +222,219 @@ def test_unreachable_scheduler_exits_two(files, tmp_path):
     arguments = ["study", "sweep", str(files["sweep_ok"]), "-o", str(tmp_path / "o")]
     result = runner.invoke(app, [*arguments, "--scheduler", address])
     assert result.exit_code == 2, result.exception
+
+
+# Output folders, exit codes and user text (issue 12, items 1-3, 6, 13 and 15).
+
+
+def bump(folder: Path, extra: str = "", name: str = "bump", duration: str = "1.0") -> Path:
+    """``B`` of issue 12: a small valid bump scenario (1 s at 200 Hz)."""
+    path = folder / f"{name}.toml"
+    path.write_text(f'duration = {duration}\nsample_rate = 200.0\n{extra}[road]\ntype = "bump"\n')
+    return path
+
+
+def finished_run(folder: Path, scenario: Path) -> Path:
+    result = runner.invoke(app, ["run", str(scenario), "-o", str(folder), "--no-plots"])
+    assert result.exit_code == 0, result.output
+    return folder
+
+
+@pytest.mark.parametrize("output", ["", ".", "..", "{cwd}"])
+@pytest.mark.parametrize("command", ["run", "study sweep"])
+def test_overwrite_never_deletes_the_working_folder(tmp_path, monkeypatch, output, command):
+    """Issue 12 item 1: ``-o "" --overwrite`` and ``-o .`` deleted everything in the folder."""
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    scenario = bump(work)
+    (work / "sweep.toml").write_text(
+        'scenario = "bump.toml"\n[[axis]]\nname = "c"\nfield = "current"\nvalues = [0.0]\n'
+    )
+    (work / "thesis.tex").write_text("years of work")
+    arguments = {
+        "run": ["run", str(scenario)],
+        "study sweep": ["study", "sweep", "sweep.toml", "--serial"],
+    }[command]
+    result = runner.invoke(app, [*arguments, "-o", output.format(cwd=work), "--overwrite"])
+    assert result.exit_code == 2, result.output
+    assert "--output" in result.stderr and "Traceback" not in result.output
+    assert (work / "thesis.tex").read_text() == "years of work" and scenario.is_file()
+
+
+@pytest.mark.parametrize(
+    ("extra", "duration"),
+    [("current = 5.0\n", "1.0"), ("", "nan"), ("[solver]\nrtol = -1\n", "1.0")],
+    ids=["current beyond the damper", "NaN duration", "negative rtol"],
+)
+def test_overwrite_with_a_bad_scenario_keeps_the_previous_result(tmp_path, extra, duration):
+    """Issue 12 item 2: the old results were deleted before the scenario was fully checked."""
+    out = finished_run(tmp_path / "out", bump(tmp_path))
+    before = (out / "results.nc").read_bytes()
+    bad = bump(tmp_path, extra, name="bad", duration=duration)
+    result = runner.invoke(app, ["run", str(bad), "-o", str(out), "--overwrite"])
+    assert result.exit_code == 2, result.output
+    assert (out / "results.nc").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml", "bump.toml", "out"]
+
+
+def test_the_folder_of_the_inputs_is_never_an_output(tmp_path):
+    """Issue 12 item 2: ``-o`` the folder of the scenario and its road CSV deleted both."""
+    rows = "".join(f"{10 * i},0,0\n" for i in range(20))
+    (tmp_path / "road.csv").write_text("distance,left,right\n" + rows)
+    scenario = tmp_path / "measured.toml"
+    scenario.write_text('duration = 1.0\n[road]\ntype = "measured"\nfile = "road.csv"\n')
+    for output in (tmp_path, tmp_path.parent):
+        result = runner.invoke(app, ["run", str(scenario), "-o", str(output), "--overwrite"])
+        assert result.exit_code == 2, result.output
+        assert "the folder of the input" in " ".join(result.stderr.split())
+    assert scenario.is_file() and (tmp_path / "road.csv").is_file()
+
+
+def test_overwrite_refuses_a_folder_cargoride_did_not_write(files):
+    result = runner.invoke(app, ["run", str(files["scenario"]), "-o", str(files["full"]),
+                                 "--overwrite"])  # fmt: skip
+    assert result.exit_code == 2
+    assert "delete it yourself" in " ".join(result.stderr.split())
+    assert (files["full"] / "results.nc").read_text() == "finished work"
+
+
+@pytest.mark.parametrize(
+    "fault",
+    [KeyboardInterrupt(), OSError(28, "No space left on device", "results.nc"),
+     ZeroDivisionError("a bug")],
+    ids=["interrupted", "disk full", "unexpected error"],
+)  # fmt: skip
+def test_a_replacement_that_fails_keeps_the_previous_result(tmp_path, monkeypatch, fault):
+    """Issue 12 item 4: with ``--overwrite`` onto a finished result a failed write left nothing;
+    every class of exception gets its exit code and one message without a traceback."""
+    from cargoride.results import Result
+
+    out = finished_run(tmp_path / "out", bump(tmp_path))
+    before = (out / "results.nc").read_bytes()
+
+    def fail(self, path):  # noqa: ARG001
+        path.write_bytes(b"half a file")
+        raise fault
+
+    monkeypatch.setattr(Result, "save", fail)
+    result = runner.invoke(app, ["run", str(bump(tmp_path)), "-o", str(out), "--overwrite"])
+    expected = {KeyboardInterrupt: 130, OSError: 1, ZeroDivisionError: 1}[type(fault)]
+    assert result.exit_code == expected, result.output
+    assert isinstance(result.exception, SystemExit) and "Traceback" not in result.output
+    assert (out / "results.nc").read_bytes() == before
+    assert "is unchanged" in result.stderr
+    if isinstance(fault, ZeroDivisionError):
+        assert "unexpected error: ZeroDivisionError: a bug" in result.stderr
+
+
+def test_a_failed_run_onto_a_previous_result_keeps_both(tmp_path):
+    out = finished_run(tmp_path / "out", bump(tmp_path))
+    before = (out / "results.nc").read_bytes()
+    failing = bump(tmp_path, "[solver]\nmax_steps = 20\n", name="failing")
+    result = runner.invoke(app, ["run", str(failing), "-o", str(out), "--overwrite"])
+    assert result.exit_code == 1
+    assert (out / "results.nc").read_bytes() == before
+    (kept,) = tmp_path.glob("out.incomplete-*")
+    assert (kept / "results.partial.nc").is_file()
+    assert str(kept) in " ".join(result.stderr.split())
+
+
+HOLD_LOCK = (
+    "import sys, time; from cargoride.output_folder import output_folder\n"
+    "with output_folder(sys.argv[1], 'study sweep', resume=True):\n"
+    "    print('locked', flush=True); time.sleep(60)\n"
+)
+
+
+@pytest.mark.parametrize("command", ["run", "study sweep"])
+def test_a_second_writer_gets_exit_two_naming_the_folder_and_the_other_process(tmp_path, command):
+    """Issue 12 item 3: two studies into one folder both wrote; there was no lock."""
+    out = tmp_path / "out"
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(out)], stdout=subprocess.PIPE,
+                              text=True)  # fmt: skip
+    try:
+        assert holder.stdout is not None and holder.stdout.readline() == "locked\n"
+        scenario = bump(tmp_path)
+        sweep = tmp_path / "sweep.toml"
+        sweep.write_text(
+            'scenario = "bump.toml"\n[[axis]]\nname = "c"\nfield = "current"\nvalues = [0.0]\n'
+        )
+        arguments = {
+            "run": ["run", str(scenario), "--overwrite"],
+            "study sweep": ["study", "sweep", str(sweep), "--resume"],
+        }[command]
+        result = runner.invoke(app, [*arguments, "-o", str(out)])
+        assert result.exit_code == 2, result.output
+        message = " ".join(result.stderr.split())
+        assert str(out) in message and f"process {holder.pid} (cargoride study sweep)" in message
+        assert sorted(p.name for p in out.iterdir()) == [".cargoride-output.json"]
+    finally:
+        holder.kill()
+        holder.communicate()
+
+
+def test_markup_in_a_scenario_name_and_an_output_path_is_printed_as_written(tmp_path):
+    """Issue 12 item 6: ``name = "[/bold] x"`` or ``-o 'out/[/b]res'`` raised MarkupError."""
+    scenario = bump(tmp_path)
+    scenario.write_text('name = "[/bold] x :thumbs_up:"\n' + scenario.read_text())
+    out = tmp_path / "out" / "[/b]res"
+    result = runner.invoke(app, ["run", str(scenario), "-o", str(out), "--no-plots"])
+    assert result.exit_code == 0, result.output
+    assert "[/bold] x :thumbs_up:" in result.stdout
+    assert f"results written to {out}/" in " ".join(result.stdout.split())
+
+
+MARKUP_PIECES = ["[", "]", "[/]", "/", "b", "bold", "red", ":", "smile", "$", "\\", " ", "é"]
+USER_TEXT = st.lists(st.sampled_from(MARKUP_PIECES) | st.text(max_size=2), min_size=1).map("".join)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=USER_TEXT.filter(lambda s: s.isprintable() and s.strip() == s and 0 < len(s) < 24))
+def test_any_scenario_name_reaches_the_console_as_written(name):
+    """Property: user text (here the scenario name in the summary table) is never markup."""
+    with tempfile.TemporaryDirectory() as folder:
+        scenario = Path(folder, "s.toml")
+        scenario.write_text(
+            f"name = {json.dumps(name, ensure_ascii=False)}\nduration = 0.05\nsample_rate = 100.0\n"
+            '[road]\ntype = "bump"\n'
+        )
+        out = Path(folder, "out")
+        result = runner.invoke(app, ["run", str(scenario), "-o", str(out), "--no-plots"])
+        assert result.exit_code == 0, result.output
+        assert name in result.stdout
+
+
+@settings(max_examples=200, deadline=None)
+@given(text=USER_TEXT | st.text(max_size=40))
+def test_any_message_reaches_stderr_as_written(text):
+    """Property: an error message carrying user text prints that text, brackets and all."""
+    from cargoride.cli.common import err_console, report_error
+
+    with err_console.capture() as captured:
+        code = report_error(InputError("name", text, "[bold]anything[/] :smile:"))
+    assert code == 2
+    assert captured.get() == f"error: name = {text!r} is not allowed: [bold]anything[/] :smile:\n"
+
+
+def test_deeply_nested_toml_exits_two_without_a_traceback(tmp_path):
+    """Issue 12 item 8 (the CLI's half): RecursionError is bad input, not a crash."""
+    deep = tmp_path / "deep.toml"
+    deep.write_text("a = " + "[" * 5000 + "]" * 5000 + "\n")
+    result = runner.invoke(app, ["run", str(deep), "-o", str(tmp_path / "o")])
+    assert result.exit_code == 2, result.output
+    assert "nested too deeply" in result.stderr or "deep.toml" in result.stderr
+
+
+def test_oserror_on_an_input_exits_two_in_every_command(files, tmp_path, monkeypatch):
+    """Issue 11: an OSError exited 1 from ``run`` and 2 from ``damper``."""
+    import cargoride.scenario
+
+    def unreadable(path):
+        raise PermissionError(13, "Permission denied", str(path))
+
+    monkeypatch.setattr(cargoride.scenario, "load_scenario", unreadable)
+    for arguments in (["run", str(files["scenario"])], ["modes", str(files["scenario"])]):
+        result = runner.invoke(app, [*arguments])
+        assert result.exit_code == 2, result.output
+        assert "Permission denied" in result.stderr

@@ -4,10 +4,11 @@ swap that keeps the previous result until the new one is complete.
 Every folder cargoride writes holds a marker file (:data:`MARKER`); ``--overwrite`` replaces only
 a folder that has one. The working folder, a home folder, the root, and any folder that holds an
 input file are refused whatever the options. A replacement is written into a staging folder
-beside the old one (``<name>.incomplete-<pid>``) and renamed into place only when the command
-finished; if it fails or is interrupted, the previous result is untouched and the staging folder
-keeps what the failed run wrote (or is removed if that is nothing). While a command writes, a
-lock file beside the folder (``.<name>.cargoride-lock``, ``flock``) keeps a second writer out.
+beside the old one (``<name>.incomplete-<time>-<pid>-<random>``) and renamed into place only
+when the command finished; if it fails or is interrupted, the previous result is untouched and
+the staging folder keeps what the failed run wrote (or is removed if that is nothing). While a
+command writes, a lock file beside the folder (``.<name>.cargoride-lock``, ``flock``) keeps a
+second writer out; the lock goes with its process, however that ends.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import fcntl
 import json
 import os
 import shutil
+import uuid
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -145,10 +147,16 @@ def output_folder(
         target = check_target(output, overwrite=overwrite, resume=resume, inputs=inputs)
         replacing = _has_content(target) and not resume
         existed = target.exists()
-        path = target.parent / f"{target.name}.incomplete-{os.getpid()}" if replacing else target
+        path = _staging(target) if replacing else target
         folder = OutputFolder(target, path, replacing)
         try:
             path.mkdir(parents=True, exist_ok=not replacing)
+        except OSError as error:
+            reason = error.strerror or str(error)
+            raise InputError(
+                "--output", str(output), f"a folder that can be written ({reason})"
+            ) from None
+        try:
             _write_marker(path, command)
         except OSError as error:
             _discard(path, replacing, existed)
@@ -166,6 +174,12 @@ def output_folder(
             raise
         if replacing:
             _swap(path, target)
+
+
+def _staging(target: Path) -> Path:
+    """A new name beside ``target`` for the replacement being written."""
+    stamp = datetime.datetime.now().strftime("%Y%m%dT%H%M%S")
+    return target.parent / f"{target.name}.incomplete-{stamp}-{os.getpid()}-{uuid.uuid4().hex[:6]}"
 
 
 def _has_content(folder: Path, ignore_marker: bool = False) -> bool:
@@ -197,7 +211,7 @@ def _discard(path: Path, replacing: bool, existed: bool) -> None:
 
 def _swap(staging: Path, target: Path) -> None:
     """Put ``staging`` where ``target`` is; the old ``target`` is deleted only afterwards."""
-    old = target.parent / f".{target.name}.replaced-{os.getpid()}"
+    old = target.parent / f".{target.name}.replaced-{os.getpid()}-{uuid.uuid4().hex[:6]}"
     os.rename(target, old)
     try:
         os.rename(staging, target)
