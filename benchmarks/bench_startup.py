@@ -2,9 +2,11 @@
 numba at an empty cache directory (``NUMBA_CACHE_DIR``), so every kernel compiles; "warm" runs
 the same command again with that cache filled. The package's own cache is left alone.
 
-Commands: import only; import + one 10 s ISO ``simulate()``; ``cargoride run`` on
-``examples/iso8608.toml`` (``--no-plots`` and with plots); import + a 4-case metrics batch.
-Target: import plus cached compile (the warm ``simulate()`` line) under 2 s.
+Commands: ``cargoride --help`` and ``cargoride run --help``; import only; import + one 10 s ISO
+``simulate()``; ``cargoride run`` on ``examples/iso8608.toml`` (``--no-plots`` and with plots);
+import + a 4-case metrics batch. Targets: ``cargoride --help`` under 1 s warm (the command line
+imports the numerics only inside its commands); import plus cached compile (the warm
+``simulate()`` line) under 2 s.
 
 Run: ``.venv/bin/python benchmarks/bench_startup.py``
 """
@@ -54,6 +56,8 @@ def main() -> None:
     cli = str(Path(python).with_name("cargoride"))
     out = tempfile.mkdtemp(prefix="cargoride-startup-")
     commands = {
+        "cargoride --help": [cli, "--help"],
+        "cargoride run --help": [cli, "run", "--help"],
         "import cargoride.simulate": [python, "-c", "import cargoride.simulate"],
         "import + simulate() ISO 10 s": [python, "-c", SIMULATE],
         "import + simulate_batch() 4 cases": [python, "-c", BATCH],
@@ -76,14 +80,22 @@ def main() -> None:
         ],
     }
     print(f"{'command':42s} {'cold':>8s} {'warm':>8s}")
+    warm_times = {}
     for label, command in commands.items():
         if command[0] == cli and not Path(cli).exists():
             print(f"{label:42s} (no cargoride CLI installed)")
             continue
         with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
             cold = timed(command, cache)
-            warm = min(timed(command, cache) for _ in range(3))
+            warm_times[label] = warm = min(timed(command, cache) for _ in range(3))
         print(f"{label:42s} {cold:7.2f}s {warm:7.2f}s")
+    if "cargoride --help" in warm_times:
+        bare = min(timed([python, "-c", "pass"], tempfile.gettempdir()) for _ in range(3))
+        help_time = warm_times["cargoride --help"]
+        print(
+            f"\ncargoride --help warm: {help_time:.2f} s (target < 1 s), {help_time / bare:.1f}x "
+            f"a bare interpreter start ({bare:.2f} s)"
+        )
     print("\nin one process (interpreter start-up excluded):")
     with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 from typer.testing import CliRunner
@@ -61,3 +63,23 @@ def test_presets_and_modes(tmp_path):
     modes = runner.invoke(app, ["modes", str(scenario_file(tmp_path))])
     assert modes.exit_code == 0
     assert "secondary_fl" in modes.output
+
+
+NUMERICS = ("numpy", "xarray", "pandas", "numba", "matplotlib", "scipy", "h5py")
+HELP = """
+import sys
+from cargoride.cli import app
+for arguments in (["--help"], ["run", "--help"], ["study", "sweep", "--help"]):
+    try:
+        app(arguments)
+    except SystemExit:
+        pass
+print(sorted(set(sys.modules) & set({numerics})))
+"""
+
+
+def test_help_imports_no_numerics():
+    """Issue 11: ``cargoride --help`` took 3-4 s, importing xarray, pandas and numba first."""
+    code = HELP.format(numerics=NUMERICS)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "Usage" in done.stdout and done.stdout.splitlines()[-1] == "[]"
