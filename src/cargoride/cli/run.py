@@ -7,8 +7,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 from cargoride.cli.common import command, console, err_console, open_output, warn
 from cargoride.errors import SimulationError
@@ -35,7 +35,6 @@ def run(
     from cargoride.scenario import load_scenario
 
     spec = load_scenario(scenario)
-    spec.configuration(), spec.road_model(), spec.solver_options()  # every model builds
     inputs = input_files(scenario, spec)
     with open_output(output, "run", overwrite=overwrite, inputs=inputs) as folder:
         result = _simulate(spec, folder)
@@ -57,7 +56,7 @@ def run(
 
 def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
     """Run ``spec``; a failed run's partial result is written into the folder first."""
-    with console.status(f"simulating {escape(spec.name)} ..."):
+    with console.status(Text(f"simulating {spec.name} ...")):
         try:
             return spec.run()
         except SimulationError as error:
