@@ -438,3 +438,16 @@ def test_oserror_on_an_input_exits_two_in_every_command(files, tmp_path, monkeyp
         result = runner.invoke(app, [*arguments])
         assert result.exit_code == 2, result.output
         assert "Permission denied" in result.stderr
+
+
+def test_an_unwritable_output_is_refused_before_anything_is_simulated(files, monkeypatch):
+    """Issue 12 item 15: an unwritable ``-o`` was found only after the simulation (exit 1)."""
+    from cargoride.scenario import Scenario
+
+    def must_not_run(self, throw=True):  # noqa: ARG001
+        raise AssertionError("simulated before the output folder was checked")
+
+    monkeypatch.setattr(Scenario, "run", must_not_run)
+    result = runner.invoke(app, ["run", str(files["scenario"]), "-o", "/proc/cargoride-run"])
+    assert result.exit_code == 2, result.output
+    assert "/proc/cargoride-run" in result.stderr and "can be written" in result.stderr

@@ -1,4 +1,4 @@
-"""Writing files so that nothing finished is ever lost: a temporary file, then a rename."""
+"""Writing files so that nothing finished is ever lost: a temporary file, fsync, then a rename."""
 
 from __future__ import annotations
 
@@ -13,9 +13,11 @@ from pathlib import Path
 def atomic_output(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; on success it is renamed to ``path``.
 
-    A run killed while writing leaves the old file (or none), never a truncated one. The
-    temporary file is created with mode 0666 less the umask, so the result has the usual
-    permissions (``tempfile.mkstemp`` would leave it owner-only).
+    A run killed while writing leaves the old file (or none), never a truncated one; the file
+    reaches the disk (``fsync``) before the rename, and the rename before this returns, so a
+    power cut cannot leave the new name on an empty file either. The temporary file is created
+    with mode 0666 less the umask, so the result has the usual permissions
+    (``tempfile.mkstemp`` would leave it owner-only).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -23,7 +25,18 @@ def atomic_output(path: str | Path) -> Iterator[Path]:
     os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
     try:
         yield tmp
+        _fsync(tmp)
         os.replace(tmp, path)
+        _fsync(path.parent)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _fsync(path: Path) -> None:
+    """Flush ``path`` (a file or a folder) to the disk."""
+    descriptor = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(descriptor)
+    finally:
+        os.close(descriptor)

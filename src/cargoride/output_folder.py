@@ -152,18 +152,12 @@ def output_folder(
         try:
             path.mkdir(parents=True, exist_ok=not replacing)
         except OSError as error:
-            reason = error.strerror or str(error)
-            raise InputError(
-                "--output", str(output), f"a folder that can be written ({reason})"
-            ) from None
+            raise _unwritable(output, error) from None
         try:
             _write_marker(path, command)
         except OSError as error:
             _discard(path, replacing, existed)
-            reason = error.strerror or str(error)
-            raise InputError(
-                "--output", str(output), f"a folder that can be written ({reason})"
-            ) from None
+            raise _unwritable(output, error) from None
         try:
             yield folder
         except BaseException:
@@ -174,6 +168,11 @@ def output_folder(
             raise
         if replacing:
             _swap(path, target)
+
+
+def _unwritable(output: str | Path, error: OSError) -> InputError:
+    reason = error.strerror or str(error)
+    return InputError("--output", str(output), f"a folder that can be written ({reason})")
 
 
 def _staging(target: Path) -> Path:
@@ -195,7 +194,7 @@ def _write_marker(folder: Path, command: str) -> None:
         "format": FORMAT,
         "command": command,
         "cargoride_version": __version__,
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "written": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
     with atomic_output(folder / MARKER) as tmp:
         tmp.write_text(json.dumps(marker, indent=1) + "\n", encoding="utf-8")
@@ -229,10 +228,7 @@ def _locked(target: Path, output: str | Path, command: str) -> Iterator[None]:
         target.parent.mkdir(parents=True, exist_ok=True)
         handle = _acquire(lock)
     except OSError as error:
-        reason = error.strerror or str(error)
-        raise InputError(
-            "--output", str(output), f"a folder that can be written ({reason})"
-        ) from None
+        raise _unwritable(output, error) from None
     if handle is None:
         try:
             holder = lock.read_text(encoding="utf-8").strip() or "another process"

@@ -12,6 +12,7 @@ from rich.text import Text
 
 from cargoride.cli.common import command, console, err_console, open_output, warn
 from cargoride.errors import SimulationError
+from cargoride.files import atomic_output
 
 if TYPE_CHECKING:
     from cargoride.output_folder import OutputFolder
@@ -46,8 +47,8 @@ def run(
             from cargoride.report.result_figures import plot_spectra, plot_time_histories
 
             title = f"{spec.name}: {result.data.attrs['road']}"
-            plot_time_histories([result.data], title).savefig(out / "time_history.png", dpi=120)
-            plot_spectra([result.data], title).savefig(out / "spectrum.png", dpi=120)
+            save_png(plot_time_histories([result.data], title), out / "time_history.png")
+            save_png(plot_spectra([result.data], title), out / "spectrum.png")
     show_summary(spec.name, metrics, result.data.attrs)
     for warning in result.warnings:
         warn(warning)
@@ -73,8 +74,15 @@ def input_files(path: Path, spec: Scenario) -> list[Path]:
     return [path, *(Path(spec.base_dir) / name for name in names if name)]
 
 
+def save_png(figure: Any, path: Path) -> None:
+    """Write a matplotlib figure as a PNG file, atomically."""
+    with atomic_output(path) as tmp:
+        figure.savefig(tmp, dpi=120, format="png")
+
+
 def write_summary(path: Path, metrics: dict[str, float]) -> None:
-    with path.open("w", newline="") as handle:
+    """The metrics as a CSV table (metric, value, unit), written atomically."""
+    with atomic_output(path) as tmp, tmp.open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["metric", "value", "unit"])
         for name, value in metrics.items():
