@@ -64,7 +64,8 @@ def protected_folders(inputs: Sequence[str | Path] = ()) -> dict[Path, str]:
     """Folders no output may be or contain, with what they are: the working folder, the home
     folder, and the folder of each input file."""
     folders = {Path(path).resolve().parent: f"the folder of the input {path}" for path in inputs}
-    folders[Path.home().resolve()] = "the home folder"
+    with contextlib.suppress(RuntimeError):  # no HOME and no password entry: no home folder
+        folders[Path.home().resolve()] = "the home folder"
     folders[Path.cwd().resolve()] = "the working folder"
     return folders
 
