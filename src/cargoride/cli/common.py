@@ -100,7 +100,14 @@ def report_error(error: BaseException) -> int:
     label, code = classify(error)
     hint = " (run again with --debug for the traceback)" if label == "unexpected error" else ""
     err_console.print(Text.assemble((f"{label}:", "bold red"), f" {message(error)}{hint}"))
+    _print_notes(error)
     return code
+
+
+def _print_notes(error: BaseException) -> None:
+    """The notes added to ``error`` on its way up (e.g. where a failed run left its output)."""
+    for note in getattr(error, "__notes__", ()):
+        err_console.print(note)
 
 
 def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
@@ -113,7 +120,7 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
             return function(*args, **kwargs)
         except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
             raise
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as interrupt:
             if STATE.debug:
                 raise
             err_console.print(
@@ -122,6 +129,7 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
                     " what was finished is kept; a study continues with --resume",
                 )
             )
+            _print_notes(interrupt)
             raise typer.Exit(INTERRUPTED) from None
         except Exception as error:
             if STATE.debug:
@@ -149,16 +157,16 @@ def warn(text: str) -> None:
 
 @contextlib.contextmanager
 def open_output(output: Path, command: str, **options: Any) -> Iterator[OutputFolder]:
-    """:func:`cargoride.output_folder.output_folder`, and after a failure while replacing a
-    previous result, a word on stderr on where the old and the new output are."""
+    """:func:`cargoride.output_folder.output_folder`; after a failure while replacing a previous
+    result, the exception carries a note on where the old and the new output are."""
     from cargoride.output_folder import output_folder
 
     folder = None
     try:
         with output_folder(output, command, **options) as folder:
             yield folder
-    except BaseException:
+    except BaseException as error:
         if folder is not None and folder.replacing:
             kept = f"; what this run wrote is in {folder.kept}" if folder.kept else ""
-            err_console.print(f"the previous result in {output} is unchanged{kept}")
+            error.add_note(f"the previous result in {output} is unchanged{kept}")
         raise
