@@ -1,5 +1,6 @@
 """Output folders (issue 12, items 1-3): what ``--overwrite`` may replace, the staging swap that
-keeps the previous result until the new one is complete, and the lock against a second writer."""
+keeps the previous result until the new one is complete, and the lock against a second writer.
+``CARGORIDE_HYPOTHESIS_EXAMPLES`` sets the examples of the property (150 by default)."""
 
 from __future__ import annotations
 
@@ -132,10 +133,11 @@ def test_an_unwritable_folder_is_refused_before_anything_runs():
             pytest.fail("entered")
 
 
+EXAMPLES = int(os.environ.get("CARGORIDE_HYPOTHESIS_EXAMPLES", "150"))
 SEGMENTS = ["", ".", "..", "mine", "out", "new", "s.toml", "~", "/", "sub", "[/b]", " "]
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=EXAMPLES, deadline=None)
 @given(
     parts=st.lists(st.sampled_from(SEGMENTS), min_size=1, max_size=4),
     absolute=st.booleans(),
