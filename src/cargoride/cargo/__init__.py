@@ -1,0 +1,1 @@
+"""What the cargo feels: item accelerations, packaging, spectra, shock, fatigue and comfort."""

@@ -1,0 +1,179 @@
+"""Shock response spectrum (SRS): maximax, primary and residual, by Smallwood's filter.
+
+For each natural frequency f_n, the peak absolute acceleration of a base-excited oscillator of
+damping zeta = 1/(2Q) (:mod:`cargoride.cargo.sdof`): *primary* over the record, *residual* over
+a free-vibration tail of zero input after it (at least one period of the lowest f_n, so that
+every oscillator completes a cycle), *maximax* the larger of the two. Q = 10 is customary
+(Smallwood 1981; ISO 18431-4). Frequencies are on a fractional-octave grid, 1/12 octave by
+default.
+
+The recursion runs compiled, four frequencies at a time (see :func:`_peaks`), and keeps only
+the running peaks, no response history.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from cargoride.cargo.sdof import check_frequencies, ramp_invariant_filter
+from cargoride.errors import InputError, check_positive
+from cargoride.solver.compiler import VectorisingCompiler
+
+DEFAULT_Q = 10.0
+DEFAULT_RANGE = (1.0, 200.0)  # [Hz]
+
+
+@dataclass(frozen=True)
+class ShockSpectrum:
+    """A shock response spectrum (peak absolute acceleration per natural frequency).
+
+    Attributes
+    ----------
+    frequency : (n_freq,) natural frequencies. [Hz]
+    maximax : (..., n_freq) peak over the record and its tail. [units of the input]
+    primary : (..., n_freq) peak over the record.
+    residual : (..., n_freq) peak over the free-vibration tail.
+    q : amplification Q = 1 / (2 zeta).
+    tail_duration : length of the tail. [s]
+    """
+
+    frequency: np.ndarray
+    maximax: np.ndarray
+    primary: np.ndarray
+    residual: np.ndarray
+    q: float
+    tail_duration: float
+
+
+def octave_grid(
+    f_low: float = DEFAULT_RANGE[0], f_high: float = DEFAULT_RANGE[1], fraction: int = 12
+) -> np.ndarray:
+    """Frequencies f_low * 2^(k / fraction), k = 0, 1, ... up to f_high. [Hz]
+
+    Examples
+    --------
+    >>> g = octave_grid(1.0, 200.0)
+    >>> g.size, round(float(g[12]), 12), round(float(g[-1]), 2)
+    (92, 2.0, 191.78)
+    """
+    check_positive("f_low", f_low)
+    if not isinstance(fraction, int | np.integer) or fraction < 1:
+        raise InputError("fraction", fraction, "a whole number of bands per octave >= 1")
+    if not f_high >= f_low:
+        raise InputError("f_high", f_high, f"a frequency >= f_low = {f_low:g} Hz")
+    count = int(np.floor(fraction * np.log2(f_high / f_low) + 1e-9)) + 1
+    return f_low * 2.0 ** (np.arange(count) / fraction)
+
+
+def shock_response_spectrum(
+    acceleration: np.ndarray,
+    sample_rate: float,
+    frequency: np.ndarray | None = None,
+    *,
+    q: float = DEFAULT_Q,
+    tail_duration: float | None = None,
+) -> ShockSpectrum:
+    """Maximax, primary and residual SRS of base accelerations (zero initial state).
+
+    Parameters
+    ----------
+    acceleration : samples along the last axis; any leading shape (items, axes). [any unit]
+    sample_rate : [Hz]
+    frequency : natural frequencies; :func:`octave_grid` (1-200 Hz, 1/12 octave) if None. [Hz]
+    q : Q = 1 / (2 zeta), > 0.5.
+    tail_duration : free vibration after the record; at least one period of the lowest
+        frequency, which is the default. [s]
+
+    Returns
+    -------
+    :class:`ShockSpectrum`, in the units of ``acceleration``.
+
+    Examples
+    --------
+    >>> fs, width = 20000.0, 0.011
+    >>> t = np.arange(int(width * fs) + 1) / fs
+    >>> pulse = np.sin(np.pi * t / width)  # a 1 g, 11 ms half-sine
+    >>> s = shock_response_spectrum(pulse, fs, np.array([0.5 / width]), q=1e6)
+    >>> round(float(s.maximax[0]), 3), round(float(s.residual[0]), 3)  # pi/2 at f_n T = 1/2
+    (1.571, 1.571)
+    """
+    fs = check_positive("sample_rate", sample_rate)
+    fn = octave_grid() if frequency is None else check_frequencies("frequency", frequency)
+    fn = fn.reshape(-1)
+    if not q > 0.5:
+        raise InputError("q", q, "a number > 0.5 (an underdamped oscillator)")
+    shortest = 1.0 / fn.min()
+    tail = shortest if tail_duration is None else float(tail_duration)
+    if not tail >= shortest * (1 - 1e-12):
+        raise InputError(
+            "tail_duration", tail_duration, f">= one period of the lowest frequency, {shortest:g} s"
+        )
+    x = np.asarray(acceleration, dtype=float)
+    lead = x.shape[:-1]
+    signals = np.ascontiguousarray(x.reshape(-1, x.shape[-1]))
+    b, a = ramp_invariant_filter(fn, 1.0 / (2.0 * q), 1.0 / fs)
+    coefficients = _blocks(b, a)
+    primary = np.empty((signals.shape[0], *coefficients.shape[::2]))
+    residual = np.empty_like(primary)
+    _peaks(signals, int(np.ceil(tail * fs)), coefficients, primary, residual)
+    primary = primary.reshape(signals.shape[0], -1)[:, : fn.size].reshape(*lead, fn.size)
+    residual = residual.reshape(signals.shape[0], -1)[:, : fn.size].reshape(*lead, fn.size)
+    return ShockSpectrum(fn, np.maximum(primary, residual), primary, residual, float(q), tail)
+
+
+LANES = 4  # frequencies advanced together by one call of the compiled loop
+
+
+def _blocks(b: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """(n_block, 5, LANES) coefficients b0, b1, b2, -a1, -a2; padding lanes are all zero."""
+    n_block = -(-b.shape[0] // LANES)
+    c = np.zeros((n_block * LANES, 5))
+    c[: b.shape[0], :3] = b
+    c[: b.shape[0], 3:] = -a[:, 1:]
+    return np.ascontiguousarray(c.reshape(n_block, LANES, 5).transpose(0, 2, 1))
+
+
+@numba.njit(cache=True, pipeline_class=VectorisingCompiler)
+def _peaks(signals, n_tail, c, primary, residual):  # type: ignore[no-untyped-def]
+    """Running peaks |y| of four filters at a time over each signal, then over n_tail zeros.
+
+    The four recursions are written out as scalars: four independent chains hide the latency
+    of one, and LLVM's SLP vectoriser packs them into one vector register. Measured on a
+    10 s, 1 kHz record, 9 signals x 92 frequencies: 6-7 ms against 15-25 ms for a loop over a
+    frequency array at each sample and 17-22 ms for the same with small local arrays.
+    """
+    n = signals.shape[1]
+    for s in range(signals.shape[0]):
+        for blk in range(c.shape[0]):
+            b00, b01, b02, b03 = c[blk, 0, 0], c[blk, 0, 1], c[blk, 0, 2], c[blk, 0, 3]
+            b10, b11, b12, b13 = c[blk, 1, 0], c[blk, 1, 1], c[blk, 1, 2], c[blk, 1, 3]
+            b20, b21, b22, b23 = c[blk, 2, 0], c[blk, 2, 1], c[blk, 2, 2], c[blk, 2, 3]
+            a10, a11, a12, a13 = c[blk, 3, 0], c[blk, 3, 1], c[blk, 3, 2], c[blk, 3, 3]
+            a20, a21, a22, a23 = c[blk, 4, 0], c[blk, 4, 1], c[blk, 4, 2], c[blk, 4, 3]
+            u0 = u1 = u2 = u3 = 0.0  # y[k-1]
+            v0 = v1 = v2 = v3 = 0.0  # y[k-2]
+            x1 = x2 = 0.0
+            for phase in range(2):  # 0: the record, 1: the free-vibration tail
+                p0 = p1 = p2 = p3 = 0.0
+                for k in range(n if phase == 0 else n_tail):
+                    x0 = signals[s, k] if phase == 0 else 0.0
+                    y0 = b00 * x0 + b10 * x1 + b20 * x2 + a10 * u0 + a20 * v0
+                    y1 = b01 * x0 + b11 * x1 + b21 * x2 + a11 * u1 + a21 * v1
+                    y2 = b02 * x0 + b12 * x1 + b22 * x2 + a12 * u2 + a22 * v2
+                    y3 = b03 * x0 + b13 * x1 + b23 * x2 + a13 * u3 + a23 * v3
+                    v0, v1, v2, v3 = u0, u1, u2, u3
+                    u0, u1, u2, u3 = y0, y1, y2, y3
+                    p0 = max(p0, abs(y0))
+                    p1 = max(p1, abs(y1))
+                    p2 = max(p2, abs(y2))
+                    p3 = max(p3, abs(y3))
+                    x2 = x1
+                    x1 = x0
+                out = primary if phase == 0 else residual
+                out[s, blk, 0] = p0
+                out[s, blk, 1] = p1
+                out[s, blk, 2] = p2
+                out[s, blk, 3] = p3

@@ -1,0 +1,185 @@
+"""Acceleration power spectral density in g^2/Hz, Grms, and the power of breakpoint profiles.
+
+The PSD is Welch's averaged periodogram (``scipy.signal.welch``), one-sided and scaled as a
+density, so that its integral over frequency is the variance of the signal (Parseval). Grms
+over a band is the square root of that integral over the band. Test profiles are given as
+breakpoints joined by straight lines on log-log axes; their power is integrated exactly
+(MIL-STD-810H Method 514, Annex A: the area between breakpoints (f1, G1), (f2, G2) with slope
+m = ln(G2/G1) / ln(f2/f1) is G1 f1 / (m + 1) ((f2/f1)^(m+1) - 1), and G1 f1 ln(f2/f1) for
+m = -1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.signal
+
+from cargoride.cargo.kinematics import in_g
+from cargoride.errors import InputError, check_positive, check_range
+
+DEFAULT_BAND = (1.0, 200.0)  # [Hz]
+
+
+@dataclass(frozen=True)
+class Psd:
+    """A one-sided power spectral density.
+
+    Attributes
+    ----------
+    frequency : (n_freq,) bin centres. [Hz]
+    density : (..., n_freq) one-sided density. [g^2/Hz]
+    resolution : bin spacing df = sample_rate / segment length. [Hz]
+    averages : number of (overlapping) segments averaged.
+    """
+
+    frequency: np.ndarray
+    density: np.ndarray
+    resolution: float
+    averages: int
+
+
+def acceleration_psd(
+    acceleration: np.ndarray,
+    sample_rate: float,
+    *,
+    segment_duration: float = 2.0,
+    window: str = "hann",
+    overlap: float = 0.5,
+) -> Psd:
+    """One-sided acceleration PSD in g^2/Hz by Welch's method.
+
+    Parameters
+    ----------
+    acceleration : samples along the last axis, any leading shape (items, axes). [m/s^2]
+    sample_rate : [Hz]
+    segment_duration : length of each Welch segment, which sets the resolution
+        df = 1 / segment_duration; cut to the record's length if longer. [s]
+    window : any window name ``scipy.signal.get_window`` knows ("hann", "boxcar", ...).
+    overlap : fraction of a segment shared with the next, in [0, 1).
+
+    Returns
+    -------
+    :class:`Psd` in g^2/Hz with its resolution and number of averages. The segments' means are
+    removed (``detrend="constant"``).
+
+    Examples
+    --------
+    >>> t = np.arange(10000) / 1000.0
+    >>> psd = acceleration_psd(9.80665 * np.sin(2 * np.pi * 10.0 * t), 1000.0)
+    >>> psd.resolution, psd.averages, round(grms(psd), 4)  # a 1 g sine: 1/sqrt(2) g RMS
+    (0.5, 9, 0.7071)
+    """
+    x = in_g(acceleration)
+    fs = check_positive("sample_rate", sample_rate)
+    check_positive("segment_duration", segment_duration)
+    if not 0.0 <= overlap < 1.0:
+        raise InputError("overlap", overlap, "a fraction in [0, 1)")
+    n = x.shape[-1]
+    if n < 2:
+        raise InputError("acceleration", f"{n} samples", "a record of at least 2 samples")
+    nperseg = min(n, max(2, round(segment_duration * fs)))
+    noverlap = min(nperseg - 1, round(overlap * nperseg))
+    try:
+        frequency, density = scipy.signal.welch(
+            x, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, axis=-1
+        )
+    except ValueError as error:
+        raise InputError("window", window, f"a scipy.signal window name ({error})") from None
+    averages = 1 + (n - nperseg) // (nperseg - noverlap)
+    return Psd(frequency, density, fs / nperseg, int(averages))
+
+
+def grms(psd: Psd, band: tuple[float, float] = DEFAULT_BAND) -> np.ndarray | float:
+    """RMS over a band from a PSD: sqrt(sum of the density over the bins in the band * df).
+
+    Parameters
+    ----------
+    psd : the PSD (its density in g^2/Hz gives g).
+    band : (f_low, f_high), bins whose centre lies in [f_low, f_high] count. [Hz]
+
+    Returns
+    -------
+    Grms, shape of the density without its frequency axis. [g]
+
+    Examples
+    --------
+    >>> flat = Psd(np.arange(0.0, 501.0), np.full(501, 0.01), 1.0, 1)
+    >>> round(float(grms(flat, (10.0, 109.0))), 6)  # 100 bins of 0.01 g^2/Hz * 1 Hz
+    1.0
+    """
+    low, high = _band(band)
+    inside = (psd.frequency >= low) & (psd.frequency <= high)
+    value = np.sqrt(psd.density[..., inside].sum(axis=-1) * psd.resolution)
+    return float(value) if np.ndim(value) == 0 else value
+
+
+def breakpoint_power(
+    frequency: np.ndarray, density: np.ndarray, band: tuple[float, float] | None = None
+) -> float:
+    """Power of a breakpoint profile (straight lines on log-log axes) over a band, exactly.
+
+    Parameters
+    ----------
+    frequency : breakpoint frequencies, strictly increasing. [Hz]
+    density : breakpoint densities, > 0. [g^2/Hz]
+    band : (f_low, f_high) to integrate over, clipped to the profile's range; the whole
+        profile when None. [Hz]
+
+    Returns
+    -------
+    The integral of the density over the band. [g^2]
+
+    Examples
+    --------
+    >>> f, g = np.array([5.0, 40.0, 500.0]), np.array([0.015, 0.015, 0.00015])
+    >>> round(float(np.sqrt(breakpoint_power(f, g))), 3)  # MIL-STD-810H vertical: 1.08 Grms
+    1.078
+    """
+    f = np.asarray(frequency, dtype=float)
+    g = np.asarray(density, dtype=float)
+    low, high = (f[0], f[-1]) if band is None else _band(band)
+    low, high = max(low, f[0]), min(high, f[-1])
+    total = 0.0
+    for f1, f2, g1, g2 in zip(f[:-1], f[1:], g[:-1], g[1:], strict=True):
+        a, b = max(f1, low), min(f2, high)
+        if b <= a:
+            continue
+        m = np.log(g2 / g1) / np.log(f2 / f1)
+        ga = g1 * (a / f1) ** m  # the segment's density at the sub-band's lower edge
+        if np.isclose(m, -1.0, rtol=0.0, atol=1e-12):
+            total += ga * a * np.log(b / a)
+        else:
+            total += ga * a / (m + 1.0) * ((b / a) ** (m + 1.0) - 1.0)
+    return float(total)
+
+
+def loglog_interpolate(
+    frequency: np.ndarray, density: np.ndarray, at: np.ndarray
+) -> np.ndarray:
+    """A breakpoint profile's density at the frequencies ``at`` (0 outside its range). [g^2/Hz]
+
+    Examples
+    --------
+    >>> loglog_interpolate(np.array([1.0, 100.0]), np.array([1.0, 1e-4]), np.array([10.0]))
+    array([0.01])
+    """
+    f = np.asarray(at, dtype=float)
+    out = np.zeros_like(f)
+    inside = (f >= frequency[0]) & (f <= frequency[-1])
+    out[inside] = np.exp(
+        np.interp(np.log(f[inside]), np.log(frequency), np.log(density))
+    )
+    return out
+
+
+def _band(band: tuple[float, float]) -> tuple[float, float]:
+    try:
+        low, high = (float(v) for v in band)
+    except (TypeError, ValueError):
+        raise InputError("band", band, "a pair (f_low, f_high) in Hz") from None
+    check_range("band upper frequency", high, max(low, 0.0), np.inf, "Hz")
+    if low < 0.0:
+        raise InputError("band lower frequency", low, "a frequency >= 0 Hz below the upper one")
+    return low, high
