@@ -75,9 +75,7 @@ def _sections(w: Weighting) -> list[tuple[np.ndarray, np.ndarray, float]]:
     out.append((numerator, np.array([1.0 / w4**2, 1.0 / (w.q4 * w4), 1.0]), w.f4))
     if w.f5 is not None and w.f6 is not None and w.q5 is not None and w.q6 is not None:
         w5, w6 = wf * w.f5, wf * w.f6
-        out.append(
-            (np.array([1.0, w5 / w.q5, w5**2]), np.array([1.0, w6 / w.q6, w6**2]), w.f6)
-        )
+        out.append((np.array([1.0, w5 / w.q5, w5**2]), np.array([1.0, w6 / w.q6, w6**2]), w.f6))
     return out
 
 
@@ -136,7 +134,9 @@ class RideMetrics:
     mtvv: np.ndarray | float
 
 
-def weighted_acceleration(acceleration: np.ndarray, sample_rate: float, weighting: str) -> np.ndarray:
+def weighted_acceleration(
+    acceleration: np.ndarray, sample_rate: float, weighting: str
+) -> np.ndarray:
     """The acceleration through the digital weighting ``weighting``, zero initial state. [m/s^2]
 
     Examples

@@ -4,9 +4,8 @@ Road vibration is a sequence of quiet stretches and bursts (bumps, rough patches
 PSD under-represents the bursts. Two statistics show how far a record is from a stationary
 Gaussian one: the distribution of its RMS over short windows (one value per window; a
 stationary record gives a narrow one) and its kurtosis E[(x - mean)^4] / sigma^4, which is 3
-for a Gaussian process, 1.5 for a sine, and larger for bursts (Rouillard and Sek, "Statistical
-modelling of non-stationary vehicle vibrations", Packag. Technol. Sci. 2000; ASTM D4728 notes
-that Gaussian random tests assume kurtosis 3).
+for a Gaussian process (what a shaker's random test produces), 1.5 for a sine, and larger for
+bursts.
 """
 
 from __future__ import annotations
@@ -86,7 +85,9 @@ def moving_rms(
     energy = np.concatenate([np.zeros((*x.shape[:-1], 1)), np.cumsum(x**2, axis=-1)], axis=-1)
     rms = np.sqrt(np.maximum(energy[..., starts + length] - energy[..., starts], 0.0) / length)
     distribution = np.moveaxis(np.percentile(rms, percentiles, axis=-1), 0, -1)
-    return MovingRms((starts + 0.5 * length) / fs, rms, tuple(percentiles), distribution, length / fs)
+    return MovingRms(
+        (starts + 0.5 * length) / fs, rms, tuple(percentiles), distribution, length / fs
+    )
 
 
 def kurtosis(signal: np.ndarray) -> np.ndarray | float:

@@ -105,9 +105,11 @@ def cushion_response(
     deflection = np.empty_like(x)
     for axis in np.ndindex(fn.shape):
         where = (..., *axis, slice(None))
-        acceleration[where] = base_response(x[where], sample_rate, fn[axis], zeta[axis])
+        acceleration[where] = base_response(
+            x[where], sample_rate, float(fn[axis]), float(zeta[axis])
+        )
         deflection[where] = base_response(
-            x[where], sample_rate, fn[axis], zeta[axis], "relative_displacement"
+            x[where], sample_rate, float(fn[axis]), float(zeta[axis]), "relative_displacement"
         )
     return CushionResponse(
         acceleration,
@@ -211,4 +213,3 @@ def exceedances(
                 )
             )
     return found
-

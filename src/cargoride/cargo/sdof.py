@@ -11,9 +11,10 @@ filter lives here once.
 
 Sampled input is read as piecewise linear between samples (a first-order hold). For such input
 the ramp-invariant recursion is exact: it equals the state-space solution of the oscillator at
-the sample times, i.e. ``scipy.signal.cont2discrete(..., method="foh")`` (``tests/test_cargo_sdof.py``
-checks this). Smallwood (1981), "An improved recursive formula for calculating shock response
-spectra", Shock Vib. Bull. 51, gives the coefficients; ISO 18431-4 standardises them.
+the sample times, i.e. ``scipy.signal.cont2discrete(..., method="foh")``
+(``tests/test_cargo_sdof.py`` checks this). Smallwood (1981), "An improved recursive formula
+for calculating shock response spectra", Shock Vib. Bull. 51, gives the coefficients;
+ISO 18431-4 standardises them.
 """
 
 from __future__ import annotations

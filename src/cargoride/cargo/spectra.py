@@ -155,9 +155,7 @@ def breakpoint_power(
     return float(total)
 
 
-def loglog_interpolate(
-    frequency: np.ndarray, density: np.ndarray, at: np.ndarray
-) -> np.ndarray:
+def loglog_interpolate(frequency: np.ndarray, density: np.ndarray, at: np.ndarray) -> np.ndarray:
     """A breakpoint profile's density at the frequencies ``at`` (0 outside its range). [g^2/Hz]
 
     Examples
@@ -168,9 +166,7 @@ def loglog_interpolate(
     f = np.asarray(at, dtype=float)
     out = np.zeros_like(f)
     inside = (f >= frequency[0]) & (f <= frequency[-1])
-    out[inside] = np.exp(
-        np.interp(np.log(f[inside]), np.log(frequency), np.log(density))
-    )
+    out[inside] = np.exp(np.interp(np.log(f[inside]), np.log(frequency), np.log(density)))
     return out
 
 
