@@ -47,7 +47,12 @@ def test_tilt_adds_the_gravity_component_along_the_deck() -> None:
     # A static nose-down pitch theta: an accelerometer on the item reads -g theta forward
     # (the deck holds the item back), and +g phi to the left for a left-up roll.
     a = point_acceleration(
-        np.array([[0.0, 0.0, 0.4]]), [0.0], [0.0], [0.0], pitch=[0.01], roll=[0.02],
+        np.array([[0.0, 0.0, 0.4]]),
+        [0.0],
+        [0.0],
+        [0.0],
+        pitch=[0.01],
+        roll=[0.02],
         include_tilt=True,
     )
     assert a[0, LON, 0] == pytest.approx(-GRAVITY * 0.01)
@@ -56,7 +61,12 @@ def test_tilt_adds_the_gravity_component_along_the_deck() -> None:
     w = 2 * np.pi * 1.0
     theta_dd = np.array([1.0])
     b = point_acceleration(
-        np.array([[0.0, 0.0, 0.4]]), [0.0], theta_dd, [0.0], pitch=-theta_dd / w**2, roll=[0.0],
+        np.array([[0.0, 0.0, 0.4]]),
+        [0.0],
+        theta_dd,
+        [0.0],
+        pitch=-theta_dd / w**2,
+        roll=[0.0],
         include_tilt=True,
     )
     assert b[0, LON, 0] == pytest.approx(0.4 + GRAVITY / w**2)

@@ -9,7 +9,9 @@ from cargoride.errors import InputError
 # REFERENCES R8: SRS / A of a half-sine pulse A sin(pi t / T) against x = fn T (Smallwood,
 # Shock Vib. Bull. 51, 1981; the same values by three methods to 4 digits).
 X = np.array([0.1, 0.2, 0.5, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0, 10.0])
-UNDAMPED = np.array([0.3963, 0.7705, 1.5708, 1.7683, 1.7320, 1.5000, 1.2681, 1.1699, 1.0998, 1.0497])
+UNDAMPED = np.array(
+    [0.3963, 0.7705, 1.5708, 1.7683, 1.7320, 1.5000, 1.2681, 1.1699, 1.0998, 1.0497]
+)
 Q10 = np.array([0.3691, 0.7176, 1.4626, 1.6510, 1.6238, 1.4213, 1.2124, 1.1016, 1.0430, 1.0112])
 
 
@@ -28,7 +30,9 @@ def test_undamped_residual_closed_form() -> None:
     # REFERENCES R8: undamped residual 4 x |cos(pi x)| / |1 - 4 x^2| (pi/2 at x = 1/2).
     s = half_sine_srs(1e8)
     with np.errstate(divide="ignore", invalid="ignore"):
-        closed = np.where(X == 0.5, np.pi / 2, 4 * X * np.abs(np.cos(np.pi * X)) / np.abs(1 - 4 * X**2))
+        closed = np.where(
+            X == 0.5, np.pi / 2, 4 * X * np.abs(np.cos(np.pi * X)) / np.abs(1 - 4 * X**2)
+        )
     np.testing.assert_allclose(s.residual, closed, rtol=2e-3, atol=2e-4)
     # for x >= 1 the peak comes during the pulse: maximax = primary
     np.testing.assert_array_equal(s.maximax[X >= 1], s.primary[X >= 1])
@@ -41,7 +45,11 @@ def test_agrees_with_pyyeti_on_a_random_record() -> None:
     signal = rng.standard_normal(3000)
     freq = octave_grid(1.0, 100.0)
     ours = shock_response_spectrum(signal, fs, freq, q=10.0)
-    for time, mine in (("total", ours.maximax), ("primary", ours.primary), ("residual", ours.residual)):
+    for time, mine in (
+        ("total", ours.maximax),
+        ("primary", ours.primary),
+        ("residual", ours.residual),
+    ):
         theirs = srs_module.srs(signal, fs, freq, 10.0, rolloff=None, time=time)
         np.testing.assert_allclose(mine, theirs, rtol=1e-9, err_msg=time)
 
@@ -60,7 +68,9 @@ def test_octave_grid() -> None:
     g = octave_grid(1.0, 200.0, 12)
     np.testing.assert_allclose(g[1:] / g[:-1], 2 ** (1 / 12))
     assert g[0] == 1.0 and g[-1] <= 200.0 < g[-1] * 2 ** (1 / 12)
-    assert octave_grid(10.0, 80.0, 3).tolist() == pytest.approx([10 * 2 ** (k / 3) for k in range(10)])
+    assert octave_grid(10.0, 80.0, 3).tolist() == pytest.approx(
+        [10 * 2 ** (k / 3) for k in range(10)]
+    )
 
 
 @pytest.mark.parametrize(

@@ -83,7 +83,11 @@ def test_numerical_integral_agrees_with_breakpoint_power() -> None:
 
 @pytest.mark.parametrize(
     ("kwargs", "field"),
-    [({"window": "nope"}, "window"), ({"overlap": 1.0}, "overlap"), ({"segment_duration": 0}, "segment")],
+    [
+        ({"window": "nope"}, "window"),
+        ({"overlap": 1.0}, "overlap"),
+        ({"segment_duration": 0}, "segment"),
+    ],
 )
 def test_psd_input_errors(kwargs: dict, field: str) -> None:
     with pytest.raises(InputError, match=field):

@@ -1,0 +1,78 @@
+"""ISO 2631-1 frequency weightings and ride metrics."""
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from cargoride.cargo.comfort import (
+    ride_metrics,
+    weighted_acceleration,
+    weighting_filter,
+    weighting_magnitude,
+)
+from cargoride.errors import InputError, UnknownNameError
+
+# REFERENCES R4: ISO 8041-1 Annex B weighting factors, at the nominal frequencies 10^(n/10) Hz.
+ISO8041 = [("Wk", 0, 0.4825), ("Wk", 8, 1.054), ("Wk", 12, 0.7743), ("Wd", 0, 1.011)]
+
+
+@pytest.mark.parametrize(("name", "band", "factor"), ISO8041)
+def test_analog_weighting_matches_iso_8041_factors(name: str, band: int, factor: float) -> None:
+    assert weighting_magnitude(name, 10 ** (band / 10)) == pytest.approx(factor, abs=5e-4)
+
+
+@pytest.mark.parametrize(("name", "band", "factor"), ISO8041)
+def test_digital_weighting_matches_iso_8041_factors(name: str, band: int, factor: float) -> None:
+    _, h = scipy.signal.sosfreqz(
+        weighting_filter(name, 1000.0), worN=[10 ** (band / 10)], fs=1000.0
+    )
+    assert abs(h[0]) == pytest.approx(factor, abs=1e-3)
+
+
+@pytest.mark.parametrize("name", ["Wk", "Wd", "Wf"])
+def test_digital_follows_analog_to_a_fifth_of_a_percent(name: str) -> None:
+    f = np.geomspace(0.02, 2.0, 200) if name == "Wf" else np.geomspace(0.5, 20.0, 200)
+    _, h = scipy.signal.sosfreqz(weighting_filter(name, 1000.0), worN=f, fs=1000.0)
+    np.testing.assert_allclose(np.abs(h), weighting_magnitude(name, f), rtol=2e-3)
+
+
+def test_low_sample_rates_stay_within_a_few_percent() -> None:
+    # The bilinear transform's warping grows with f / fs between the prewarped corners: at
+    # 250 Hz (2.5 x the 100 Hz band limit) Wk and Wd stay within 2.5 % of analog to 20 Hz.
+    f = np.geomspace(0.5, 20.0, 200)
+    for name in ("Wk", "Wd"):
+        _, h = scipy.signal.sosfreqz(weighting_filter(name, 250.0), worN=f, fs=250.0)
+        np.testing.assert_allclose(np.abs(h), weighting_magnitude(name, f), rtol=2.5e-2)
+
+
+def test_a_w_vdv_crest_and_mtvv_of_a_sine() -> None:
+    # A sine A sin(2 pi f t) through a weighting of gain W at f: a_w = W A / sqrt 2,
+    # VDV = W A (3 T / 8)^(1/4) (the mean of sin^4 is 3/8), crest factor sqrt 2, and every
+    # 1 s running RMS equals a_w once the start transient has passed (MTVV: see the burst).
+    fs, f, amplitude, duration = 1000.0, 10**0.8, 0.8, 120.0
+    t = np.arange(int(duration * fs)) / fs
+    gain = weighting_magnitude("Wk", f)
+    m = ride_metrics(amplitude * np.sin(2 * np.pi * f * t), fs, "Wk")
+    assert m.a_w == pytest.approx(gain * amplitude / np.sqrt(2), rel=2e-3)
+    assert m.vdv == pytest.approx(gain * amplitude * (3 * duration / 8) ** 0.25, rel=2e-3)
+    # the filter's start transient overshoots for a few seconds; after it, the crest factor
+    # of the weighted sine is sqrt 2
+    aw = weighted_acceleration(amplitude * np.sin(2 * np.pi * f * t), fs, "Wk")[10000:]
+    assert np.max(np.abs(aw)) / np.sqrt(np.mean(aw**2)) == pytest.approx(np.sqrt(2), rel=2e-3)
+
+
+def test_mtvv_finds_a_burst() -> None:
+    fs = 400.0
+    x = np.zeros(int(60 * fs))
+    x[8000:8400] = 2.0 * np.sin(2 * np.pi * 5.0 * np.arange(400) / fs)  # one second of 5 Hz
+    m = ride_metrics(x, fs, "Wd")
+    # the running 1 s RMS over the burst ~ W(5 Hz) * 2 / sqrt 2, far above the record's a_w
+    assert m.mtvv == pytest.approx(weighting_magnitude("Wd", 5.0) * 2 / np.sqrt(2), rel=0.05)
+    assert m.mtvv > 5 * m.a_w
+
+
+def test_errors() -> None:
+    with pytest.raises(UnknownNameError, match="Wk"):
+        weighting_filter("Wz", 1000.0)
+    with pytest.raises(InputError, match="sample_rate"):
+        weighting_filter("Wk", 150.0)

@@ -1,0 +1,109 @@
+"""Fatigue damage and extreme response spectra (Lalanne), and rainflow counting."""
+
+import contextlib
+import io
+
+import numpy as np
+import pytest
+import scipy.special
+
+from cargoride.cargo.fatigue import (
+    fatigue_spectra_from_psd,
+    fatigue_spectra_from_time,
+    rainflow_cycles,
+    response_rms_from_psd,
+)
+from cargoride.errors import InputError
+from cargoride.vehicle.assembly import GRAVITY
+
+FN = np.array([2.0, 10.0, 50.0, 150.0])
+WIDE = np.array([0.0, 1e6])  # a flat PSD over all the oscillators' response
+
+
+def test_rainflow_counts_of_the_astm_e1049_sequence() -> None:
+    # REFERENCES R10: ASTM E1049-85, example sequence and its (range, count) pairs.
+    cycles = rainflow_cycles(np.array([-2, 1, -3, 5, -1, 3, -4, 4, -2.0]))
+    assert cycles.tolist() == [[3, 0.5], [4, 1.5], [6, 0.5], [8, 1.0], [9, 0.5]]
+
+
+def test_rainflow_ignores_points_between_reversals() -> None:
+    dense = np.interp(np.linspace(0, 8, 81), np.arange(9), [-2, 1, -3, 5, -1, 3, -4, 4, -2.0])
+    assert rainflow_cycles(dense).tolist() == [[3, 0.5], [4, 1.5], [6, 0.5], [8, 1.0], [9, 0.5]]
+
+
+def test_flat_psd_response_rms_matches_closed_form() -> None:
+    # REFERENCES R10: flat G gives sigma_z^2 = G Q / (4 wn^3) and n0+ = fn exactly.
+    g, q = 0.02, 10.0
+    sz, sv = response_rms_from_psd(WIDE, np.full(2, g), FN, q)
+    wn = 2 * np.pi * FN
+    np.testing.assert_allclose(sz, np.sqrt(g * GRAVITY**2 * q / (4 * wn**3)), rtol=1e-3)
+    np.testing.assert_allclose(sv / (2 * np.pi * sz), FN, rtol=1e-3)
+
+
+@pytest.mark.parametrize("b", [4.0, 8.0])
+def test_flat_psd_fds_and_ers_match_closed_forms(b: float) -> None:
+    # REFERENCES R10 (Lalanne vol. 4 eq. 4.41, vol. 5 ch. 2): narrow band, Rayleigh peaks.
+    g, q, duration = 0.01, 10.0, 1800.0
+    s = fatigue_spectra_from_psd(WIDE, np.full(2, g), FN, duration, b=b, q=q)
+    wn = 2 * np.pi * FN
+    sz = np.sqrt(g * GRAVITY**2 * q / (4 * wn**3))
+    fds = FN * duration * (np.sqrt(2) * sz) ** b * scipy.special.gamma(1 + b / 2)
+    ers = np.sqrt(np.pi / 2 * FN * q * g) * np.sqrt(2 * np.log(FN * duration))  # Miles, in g
+    np.testing.assert_allclose(s.fds, fds, rtol=1e-3 * b)
+    np.testing.assert_allclose(s.ers, ers, rtol=1e-3)
+
+
+def _quiet_fatigueds():  # type: ignore[no-untyped-def]
+    module = pytest.importorskip("FatigueDS", reason="fatigueds (test extra) not installed")
+    return module, contextlib.redirect_stderr(io.StringIO())
+
+
+def test_psd_spectra_agree_with_fatigueds() -> None:
+    fatigueds, quiet = _quiet_fatigueds()
+    # fatigueds reads a PSD as flat strips around equally spaced points: give both a fine grid
+    f = np.arange(1.0, 400.0, 0.25)
+    g = np.interp(f, [1.0, 20.0, 80.0, 400.0], [0.001, 0.02, 0.02, 0.0005])  # g^2/Hz
+    b, duration = 6.0, 3600.0
+    ours = fatigue_spectra_from_psd(f, g, FN, duration, b=b)
+    theirs = fatigueds.Spectrum(freq_data=FN, Q=10)
+    with quiet:
+        theirs.set_random_load((g * GRAVITY**2, f), T=duration, unit="ms2")
+        theirs.get_ers()
+        theirs.get_fds(k=b)
+    np.testing.assert_allclose(ours.ers * GRAVITY, theirs.ers, rtol=2e-3)
+    np.testing.assert_allclose(ours.fds, theirs.fds, rtol=1e-2)
+
+
+def test_time_fds_agrees_with_fatigueds() -> None:
+    fatigueds, quiet = _quiet_fatigueds()
+    fs = 2000.0
+    x = np.random.default_rng(1).standard_normal(int(100 * fs))
+    fn = np.array([5.0, 10.0, 20.0])  # >= 100 samples a cycle: fatigueds' convolution is close
+    ours = fatigue_spectra_from_time(x, fs, fn, b=5.0)
+    theirs = fatigueds.Spectrum(freq_data=fn, Q=10)
+    with quiet:
+        theirs.set_random_load((x, 1 / fs), unit="ms2", method="convolution")
+        theirs.get_fds(k=5.0)
+    np.testing.assert_allclose(ours.fds, theirs.fds, rtol=1e-2)
+
+
+def test_time_spectra_of_a_sine_match_closed_forms() -> None:
+    # A sine base acceleration A at f: the oscillator's pseudo-acceleration amplitude is
+    # A / sqrt((1 - h^2)^2 + (h/Q)^2), h = f / fn; f T full cycles of amplitude z_a give
+    # the damage f T z_a^b (Lalanne vol. 5 eq. 3.19 with K = C = 1).
+    fs, f, amplitude, duration, q, b = 4000.0, 20.0, 3.0, 200.0, 10.0, 3.0
+    t = np.arange(int(duration * fs)) / fs
+    fn = np.array([10.0, 20.0, 40.0])
+    s = fatigue_spectra_from_time(amplitude * np.sin(2 * np.pi * f * t), fs, fn, b=b, q=q)
+    h = f / fn
+    pseudo = amplitude / np.sqrt((1 - h**2) ** 2 + (h / q) ** 2)
+    z = pseudo / (2 * np.pi * fn) ** 2
+    np.testing.assert_allclose(s.fds, f * duration * z**b, rtol=2e-2)
+    # the start transient can overshoot off resonance; at resonance the peak is Q A
+    assert s.ers[1] * GRAVITY == pytest.approx(pseudo[1], rel=1e-3)
+
+
+@pytest.mark.parametrize(("kwargs", "field"), [({"b": 0.0}, "b"), ({"q": 0.4}, "q")])
+def test_input_errors(kwargs: dict, field: str) -> None:
+    with pytest.raises(InputError, match=field):
+        fatigue_spectra_from_psd(WIDE, np.ones(2), FN, 10.0, **kwargs)
