@@ -1,0 +1,100 @@
+"""Benchmark: the cargo metrics of one 10 s, 1 kHz case against the integration of that case.
+
+The case is the paper's ISO 8608 road (k = 7, 12 m/s, layout A, 1 A). Its pallet accelerations
+become item accelerations on three axes (3 items x 3 axes = 9 signals); then each metric is
+timed on those signals, best of several runs, and printed as a ratio to two baselines run in
+the same process: the case's integration (the compiled integrator alone, as
+``bench_single.py`` times it; the issue's floor: "PSD, Grms and SRS for all items cost at most
+the integration"; ``simulate()`` as a whole is printed too) and ``scipy.signal.lfilter`` of one
+second-order filter over one 10 001-sample signal (a machine-independent unit of filtering
+work).
+
+Run: ``.venv/bin/python benchmarks/bench_cargo_metrics.py``
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.signal
+from _common import best_time, machine, problem, run_cargoride
+
+from cargoride.cargo.comfort import ride_metrics
+from cargoride.cargo.fatigue import fatigue_spectra_from_psd, fatigue_spectra_from_time
+from cargoride.cargo.kinematics import item_positions, point_acceleration
+from cargoride.cargo.nonstationary import kurtosis, moving_rms
+from cargoride.cargo.packaging import Cushion, cushion_response
+from cargoride.cargo.profiles import band_margins, standard_profile
+from cargoride.cargo.shock import octave_grid, shock_response_spectrum
+from cargoride.cargo.spectra import acceleration_psd, grms
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import ISO8608Road
+from cargoride.simulate import simulate
+from cargoride.vehicle.assembly import build_model
+
+SAMPLE_RATE = 1000.0
+DURATION = 10.0
+
+
+def main() -> None:
+    print(f"machine: {machine()}\n")
+    model = build_model(paper_configuration("A"))
+    road = ISO8608Road(k=7.0, speed=12.0, seed=0)
+
+    def integrate():  # type: ignore[no-untyped-def]
+        return simulate(model, road, current=1.0, duration=DURATION, sample_rate=SAMPLE_RATE)
+
+    integrate()  # compile
+    t_run, result = best_time(integrate, 10)
+    packed = problem("ISO k=7 12 m/s", road, DURATION, 1.0, model)
+    t_case, _ = best_time(lambda: run_cargoride(packed), 10)
+    data = result.data
+    acc = point_acceleration(
+        item_positions(model),
+        data["z_p_acc"].values,
+        data["theta_p_acc"].values,
+        data["phi_p_acc"].values,
+    )
+    signals = acc.shape[0] * acc.shape[1]
+    one = np.ascontiguousarray(acc[0, 2])
+    b, a = scipy.signal.butter(2, 0.1)
+    t_filter, _ = best_time(lambda: scipy.signal.lfilter(b, a, one), 200)
+    fn = octave_grid()
+    vertical = standard_profile("mil_std_810h_common_carrier").axes["vertical"]
+    psd = acceleration_psd(acc, SAMPLE_RATE)
+    shock_response_spectrum(acc, SAMPLE_RATE)  # compile
+
+    def floor():  # type: ignore[no-untyped-def]
+        return grms(acceleration_psd(acc, SAMPLE_RATE)), shock_response_spectrum(acc, SAMPLE_RATE)
+
+    timed = {
+        "PSD (Welch, 2 s Hann, 50 %)": lambda: acceleration_psd(acc, SAMPLE_RATE),
+        "Grms 1-200 Hz from the PSD": lambda: grms(psd),
+        f"SRS maximax/primary/residual, {fn.size} freq": lambda: shock_response_spectrum(
+            acc, SAMPLE_RATE
+        ),
+        "PSD + Grms + SRS (the issue's floor)": floor,
+        "cushion response (3 axes x 3 items)": lambda: cushion_response(
+            acc, SAMPLE_RATE, Cushion(np.array([8.0, 8.0, 12.0]), 0.2)
+        ),
+        "band margins vs MIL-STD-810H vertical": lambda: band_margins(psd, vertical),
+        f"FDS/ERS from the PSD, {fn.size} freq": lambda: fatigue_spectra_from_psd(
+            psd.frequency, psd.density, fn, DURATION
+        ),
+        "FDS/ERS from time, 24 freq, 1 signal": lambda: fatigue_spectra_from_time(
+            one, SAMPLE_RATE, octave_grid(1.0, 200.0, 3)
+        ),
+        "ISO 2631 Wk a_w/VDV/MTVV (9 signals)": lambda: ride_metrics(acc, SAMPLE_RATE, "Wk"),
+        "moving RMS + kurtosis": lambda: (moving_rms(acc, SAMPLE_RATE), kurtosis(acc)),
+    }
+    print(f"case: {signals} signals (items x axes) of {one.size} samples")
+    print(f"integration of the case (compiled DP5 alone): {1e3 * t_case:8.2f} ms")
+    print(f"simulate() of the case (road, packing, Dataset): {1e3 * t_run:8.2f} ms")
+    print(f"lfilter, one signal:      {1e3 * t_filter:8.3f} ms\n")
+    print(f"{'metric':44s} {'ms':>8s} {'/ integration':>14s} {'/ lfilter':>10s}")
+    for name, fn_call in timed.items():
+        t, _ = best_time(fn_call, 10)
+        print(f"{name:44s} {1e3 * t:8.2f} {t / t_case:14.2f} {t / t_filter:10.1f}")
+
+
+if __name__ == "__main__":
+    main()
