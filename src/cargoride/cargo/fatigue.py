@@ -190,15 +190,30 @@ def response_rms_from_psd(
     g = np.asarray(density, dtype=float) * GRAVITY**2
     lead = g.shape[:-1]
     g = g.reshape(-1, g.shape[-1])
+    psd_f = np.asarray(frequency, dtype=float)
     wn = 2.0 * np.pi * fn[:, None]
     w = 2.0 * np.pi * f
-    gain = 1.0 / ((wn**2 - w**2) ** 2 + (2.0 * zeta * wn * w) ** 2)
-    sz = np.empty((g.shape[0], fn.size))
-    sv = np.empty_like(sz)
-    for i, gi in enumerate(g):
-        base = np.interp(f, frequency, gi, left=0.0, right=0.0) * gain
-        sz[i] = np.sqrt(np.trapezoid(base, f, axis=-1))
-        sv[i] = np.sqrt(np.trapezoid(base * w**2, f, axis=-1))
+    # Trapezoid weights times |H|^2 on each oscillator's grid ...
+    step = np.diff(f, axis=-1)
+    trapezoid = 0.5 * (np.pad(step, ((0, 0), (1, 0))) + np.pad(step, ((0, 0), (0, 1))))
+    kernel = trapezoid / ((wn**2 - w**2) ** 2 + (2.0 * zeta * wn * w) ** 2)
+    kernel[(f < psd_f[0]) | (f > psd_f[-1])] = 0.0
+    # ... and the PSD linear between its points: both integrals are linear in the PSD's
+    # values, sigma^2 = g @ M.T, with M gathered once for every PSD.
+    upper = np.clip(np.searchsorted(psd_f, f), 1, psd_f.size - 1)
+    lower = upper - 1
+    weight = (f - psd_f[lower]) / (psd_f[upper] - psd_f[lower])
+    rows = np.arange(fn.size)[:, None] * psd_f.size
+
+    def gather(k: np.ndarray) -> np.ndarray:
+        size = fn.size * psd_f.size
+        m = np.bincount((rows + lower).ravel(), (k * (1.0 - weight)).ravel(), size)
+        m += np.bincount((rows + upper).ravel(), (k * weight).ravel(), size)
+        return m.reshape(fn.size, psd_f.size)
+
+    # einsum, not BLAS: OpenBLAS's threads made this small product 60x slower on a busy machine
+    sz = np.sqrt(np.einsum("ip,fp->if", g, gather(kernel)))
+    sv = np.sqrt(np.einsum("ip,fp->if", g, gather(kernel * w**2)))
     return sz.reshape(*lead, fn.size), sv.reshape(*lead, fn.size)
 
 

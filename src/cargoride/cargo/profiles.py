@@ -334,7 +334,7 @@ def band_margins(psd: Psd, profile: ProfileAxis, bands: np.ndarray | None = None
         0.0,
         None,
     )  # (n_band, n_bin) width of each bin inside each band [Hz]
-    measured = psd.density @ overlap.T
+    measured = np.einsum("...p,bp->...b", psd.density, overlap)  # no BLAS threads for this
     with np.errstate(divide="ignore", invalid="ignore"):
         margin = 10.0 * np.log10(reference / measured)
     margin = np.where(overlap.sum(axis=1) > 0.0, margin, np.nan)
