@@ -34,7 +34,7 @@ Q_BAND = 1.0 / np.sqrt(2.0)
 
 @dataclass(frozen=True)
 class Weighting:
-    """Parameters of one ISO 2631-1 frequency weighting (Table A.2). [Hz] and [-]
+    """Parameters of one ISO 2631-1 frequency weighting (Annex A). [Hz] and [-]
 
     ``f3 = None``: no numerator in Ht; ``f5 = None``: no upward step Hs.
     """

@@ -32,7 +32,7 @@ from cargoride.cargo.sdof import check_frequencies, ramp_invariant_filter
 from cargoride.errors import InputError, check_positive
 from cargoride.vehicle.assembly import GRAVITY
 
-DEFAULT_B = 8.0  # S-N exponent; Lalanne's and MIL-STD-810H Annex A's usual choice for metals
+DEFAULT_B = 8.0  # S-N exponent, a common choice for metals: set the material's own
 
 
 @dataclass(frozen=True)

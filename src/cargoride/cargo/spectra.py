@@ -3,10 +3,10 @@
 The PSD is Welch's averaged periodogram (``scipy.signal.welch``), one-sided and scaled as a
 density, so that its integral over frequency is the variance of the signal (Parseval). Grms
 over a band is the square root of that integral over the band. Test profiles are given as
-breakpoints joined by straight lines on log-log axes; their power is integrated exactly
-(MIL-STD-810H Method 514, Annex A: the area between breakpoints (f1, G1), (f2, G2) with slope
-m = ln(G2/G1) / ln(f2/f1) is G1 f1 / (m + 1) ((f2/f1)^(m+1) - 1), and G1 f1 ln(f2/f1) for
-m = -1).
+breakpoints joined by straight lines on log-log axes, as MIL-STD-810H Method 514 and ASTM
+D4169 print them; their power is integrated exactly: the area between breakpoints (f1, G1),
+(f2, G2) with slope m = ln(G2/G1) / ln(f2/f1) is G1 f1 / (m + 1) ((f2/f1)^(m+1) - 1), and
+G1 f1 ln(f2/f1) for m = -1.
 """
 
 from __future__ import annotations
