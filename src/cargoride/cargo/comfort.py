@@ -80,7 +80,16 @@ def _sections(w: Weighting) -> list[tuple[np.ndarray, np.ndarray, float]]:
 
 
 def weighting_magnitude(name: str, frequency: np.ndarray | float) -> np.ndarray:
-    """|H(i 2 pi f)| of the analog weighting ``name`` ("Wk", "Wd", "Wf").
+    """|H(i 2 pi f)| of the analog weighting ``name``.
+
+    Parameters
+    ----------
+    name : "Wk", "Wd" or "Wf".
+    frequency : [Hz]
+
+    Returns
+    -------
+    The magnitude, shape of ``frequency``. [-]
 
     Examples
     --------
@@ -95,7 +104,16 @@ def weighting_magnitude(name: str, frequency: np.ndarray | float) -> np.ndarray:
 
 
 def weighting_filter(name: str, sample_rate: float) -> np.ndarray:
-    """Second-order sections (``scipy.signal.sosfilt``) of the weighting at ``sample_rate``.
+    """The digital weighting filter (bilinear transform, each section's corner prewarped).
+
+    Parameters
+    ----------
+    name : "Wk", "Wd" or "Wf".
+    sample_rate : > twice the weighting's upper band limit f2. [Hz]
+
+    Returns
+    -------
+    (n_sections, 6) second-order sections for ``scipy.signal.sosfilt``.
 
     Examples
     --------
@@ -137,7 +155,17 @@ class RideMetrics:
 def weighted_acceleration(
     acceleration: np.ndarray, sample_rate: float, weighting: str
 ) -> np.ndarray:
-    """The acceleration through the digital weighting ``weighting``, zero initial state. [m/s^2]
+    """The acceleration through a digital weighting, zero initial state.
+
+    Parameters
+    ----------
+    acceleration : samples along the last axis, any leading shape. [m/s^2]
+    sample_rate : [Hz]
+    weighting : "Wk", "Wd" or "Wf".
+
+    Returns
+    -------
+    The weighted acceleration a_w(t), same shape. [m/s^2]
 
     Examples
     --------

@@ -124,7 +124,15 @@ def fatigue_spectra_from_time(
 
 
 def rainflow_cycles(series: np.ndarray) -> np.ndarray:
-    """(n, 2) rainflow (range, count) pairs of a series, half cycles counting 0.5 (ASTM E1049).
+    """Rainflow cycles of a series (ASTM E1049-85), by the ``rainflow`` package.
+
+    Parameters
+    ----------
+    series : the load history (here a relative displacement). [any unit]
+
+    Returns
+    -------
+    (n, 2) (range, count) pairs sorted by range; half cycles count 0.5.
 
     Examples
     --------

@@ -28,9 +28,18 @@ AXES = ("longitudinal", "lateral", "vertical")
 
 
 def item_positions(model: VehicleModel) -> np.ndarray:
-    """(n_items, 3) positions (x, y, h) of the cargo items' centres relative to the loaded
-    pallet's centre of mass. [m]
+    """Positions of the cargo items' centres relative to the loaded pallet's centre of mass.
 
+    Parameters
+    ----------
+    model : the assembled model (its items, cargo boxes and pallet mass properties).
+
+    Returns
+    -------
+    (n_items, 3) positions (x, y, h), in the order of ``model.items``. [m]
+
+    Notes
+    -----
     (x, y) are the plan positions the model uses for the item rows; h is the box centre's
     height above the deck (half its height, MODEL.md §2: boxes stand on the deck) less the
     height of the loaded pallet's centre of mass above the deck (the frame's plate in the deck
@@ -106,7 +115,15 @@ def point_acceleration(
 
 
 def in_g(acceleration: np.ndarray) -> np.ndarray:
-    """Acceleration in units of standard gravity g = 9.80665 m/s^2.
+    """Acceleration in units of standard gravity.
+
+    Parameters
+    ----------
+    acceleration : [m/s^2]
+
+    Returns
+    -------
+    The acceleration over g = 9.80665 m/s^2. [g]
 
     Examples
     --------

@@ -91,7 +91,15 @@ def moving_rms(
 
 
 def kurtosis(signal: np.ndarray) -> np.ndarray | float:
-    """Kurtosis E[(x - mean)^4] / sigma^4 along the last axis (3 for a Gaussian process).
+    """Kurtosis E[(x - mean)^4] / sigma^4 (Pearson's, 3 for a Gaussian process).
+
+    Parameters
+    ----------
+    signal : samples along the last axis, any leading shape.
+
+    Returns
+    -------
+    The kurtosis, shape of ``signal`` without its last axis. [-]
 
     Examples
     --------

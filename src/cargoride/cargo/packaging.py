@@ -48,7 +48,18 @@ class Cushion:
     def from_stiffness(
         cls, stiffness: np.ndarray | float, damping: np.ndarray | float, mass: float
     ) -> Cushion:
-        """The cushion of stiffness k [N/m] and damping c [N s/m] under a product of mass m [kg]."""
+        """The cushion of a spring and dashpot under a product.
+
+        Parameters
+        ----------
+        stiffness : k, one value or one per axis. [N/m]
+        damping : c, one value or one per axis. [N s/m]
+        mass : the product's mass m. [kg]
+
+        Returns
+        -------
+        :class:`Cushion` with f_n = sqrt(k/m) / (2 pi) and zeta = c / (2 sqrt(k m)).
+        """
         m = check_positive("mass", mass)
         k = check_frequencies("cushion stiffness", stiffness)
         c = np.asarray(damping, dtype=float)

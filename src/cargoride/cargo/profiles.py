@@ -33,7 +33,7 @@ import numpy as np
 from cargoride.cargo.fatigue import FatigueSpectra, fatigue_spectra_from_psd
 from cargoride.cargo.kinematics import AXES
 from cargoride.cargo.spectra import Psd, breakpoint_power, loglog_interpolate
-from cargoride.errors import InputError, UnknownNameError
+from cargoride.errors import InputError, UnknownNameError, check_positive
 
 PROFILE_AXES = (*AXES, "envelope")
 GRMS_TOLERANCE = 0.03  # relative agreement of a stated Grms with the breakpoints' integral
@@ -66,7 +66,16 @@ class ProfileAxis:
         return float(np.sqrt(breakpoint_power(self.frequency, self.density)))
 
     def density_at(self, frequency: np.ndarray) -> np.ndarray:
-        """The profile's density at ``frequency`` (0 outside its range). [g^2/Hz]"""
+        """The profile's density, log-log between its breakpoints.
+
+        Parameters
+        ----------
+        frequency : [Hz]
+
+        Returns
+        -------
+        The density, 0 outside the profile's range. [g^2/Hz]
+        """
         return loglog_interpolate(self.frequency, self.density, frequency)
 
 
@@ -92,7 +101,16 @@ class Profile:
     path: str
 
     def for_axis(self, axis: str) -> ProfileAxis:
-        """The profile for item axis ``axis``: its own, else the envelope."""
+        """The profile that applies to an item axis.
+
+        Parameters
+        ----------
+        axis : "longitudinal", "lateral" or "vertical".
+
+        Returns
+        -------
+        :class:`ProfileAxis`: the axis' own, else the envelope.
+        """
         if axis in self.axes:
             return self.axes[axis]
         if "envelope" in self.axes:
@@ -228,7 +246,11 @@ def _shipped() -> dict[str, Path]:
 
 
 def standard_profiles() -> list[str]:
-    """Names of the shipped profiles (file names without ``.toml``).
+    """Names of the shipped profiles.
+
+    Returns
+    -------
+    The file names in ``cargoride/cargo/profiles/`` without ``.toml``, sorted.
 
     Examples
     --------
@@ -239,7 +261,15 @@ def standard_profiles() -> list[str]:
 
 
 def standard_profile(name: str) -> Profile:
-    """A shipped profile by name (:func:`standard_profiles`); a path to a file also works.
+    """A shipped profile by name, or a profile file by path.
+
+    Parameters
+    ----------
+    name : one of :func:`standard_profiles`, or a path ending in ``.toml``.
+
+    Returns
+    -------
+    :class:`Profile`.
 
     Examples
     --------
@@ -274,8 +304,15 @@ class BandMargins:
 
 
 def third_octave_bands(f_low: float, f_high: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Base-10 one-third-octave bands (centres 10^(n/10) Hz, edges x 10^(+-1/20)) that lie
-    wholly in [f_low, f_high]: (low, centre, high). [Hz]
+    """Base-10 one-third-octave bands lying wholly in a frequency range.
+
+    Parameters
+    ----------
+    f_low, f_high : the range. [Hz]
+
+    Returns
+    -------
+    low, centre, high : band edges and centres (10^(n/10) Hz, edges x 10^(+-1/20)). [Hz]
 
     Examples
     --------
@@ -392,8 +429,8 @@ def equivalent_test_time(
     >>> round(float(t.duration) / 60, 3)
     60.0
     """
-    distance = _number(distance, "distance", "equivalent_test_time", "a distance > 0 m")
-    route = _number(route_length, "route_length", "equivalent_test_time", "a distance > 0 m")
+    distance = check_positive("distance", distance)
+    route = check_positive("route_length", route_length)
     inside = (trip.frequency >= profile.frequency[0]) & (trip.frequency <= profile.frequency[-1])
     if not inside.any():
         raise InputError(

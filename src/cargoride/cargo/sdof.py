@@ -31,7 +31,17 @@ RESPONSES: tuple[Response, ...] = ("absolute_acceleration", "relative_displaceme
 
 
 def check_damping_ratio(field: str, value: np.ndarray | float) -> np.ndarray:
-    """``value`` as an array if every entry is in (0, 1) (underdamped), else InputError."""
+    """Check damping ratios of underdamped oscillators.
+
+    Parameters
+    ----------
+    field : name for the error message.
+    value : damping ratio(s). [-]
+
+    Returns
+    -------
+    ``value`` as a float array if every entry is in (0, 1); else :class:`InputError`.
+    """
     zeta = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(zeta)) or np.any(zeta <= 0.0) or np.any(zeta >= 1.0):
         raise InputError(field, value, "damping ratios in (0, 1) (an underdamped oscillator)")
@@ -39,7 +49,17 @@ def check_damping_ratio(field: str, value: np.ndarray | float) -> np.ndarray:
 
 
 def check_frequencies(field: str, value: np.ndarray | float) -> np.ndarray:
-    """``value`` as a float array if every entry is finite and > 0 [Hz], else InputError."""
+    """Check frequencies.
+
+    Parameters
+    ----------
+    field : name for the error message.
+    value : frequency or frequencies. [Hz]
+
+    Returns
+    -------
+    ``value`` as a float array if every entry is finite and > 0; else :class:`InputError`.
+    """
     f = np.asarray(value, dtype=float)
     if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0.0):
         raise InputError(field, value, "finite frequencies > 0 Hz")

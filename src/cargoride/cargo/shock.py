@@ -51,7 +51,17 @@ class ShockSpectrum:
 def octave_grid(
     f_low: float = DEFAULT_RANGE[0], f_high: float = DEFAULT_RANGE[1], fraction: int = 12
 ) -> np.ndarray:
-    """Frequencies f_low * 2^(k / fraction), k = 0, 1, ... up to f_high. [Hz]
+    """A fractional-octave frequency grid.
+
+    Parameters
+    ----------
+    f_low : first frequency. [Hz]
+    f_high : last frequency at most. [Hz]
+    fraction : bands per octave (12: 1/12 octave).
+
+    Returns
+    -------
+    f_low * 2^(k / fraction), k = 0, 1, ... up to f_high. [Hz]
 
     Examples
     --------

@@ -156,7 +156,17 @@ def breakpoint_power(
 
 
 def loglog_interpolate(frequency: np.ndarray, density: np.ndarray, at: np.ndarray) -> np.ndarray:
-    """A breakpoint profile's density at the frequencies ``at`` (0 outside its range). [g^2/Hz]
+    """A breakpoint profile's density between its breakpoints, log-log.
+
+    Parameters
+    ----------
+    frequency : breakpoint frequencies, increasing. [Hz]
+    density : breakpoint densities, > 0. [g^2/Hz]
+    at : where to evaluate. [Hz]
+
+    Returns
+    -------
+    The density at ``at``, 0 outside the breakpoints' range. [g^2/Hz]
 
     Examples
     --------
