@@ -24,7 +24,11 @@ from cargoride.cargo.kinematics import item_positions, point_acceleration
 from cargoride.cargo.nonstationary import kurtosis, moving_rms
 from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import band_margins, standard_profile
-from cargoride.cargo.shock import octave_grid, shock_response_spectrum
+from cargoride.cargo.shock import (
+    item_shock_response_spectra,
+    octave_grid,
+    shock_response_spectrum,
+)
 from cargoride.cargo.spectra import acceleration_psd, grms
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
@@ -48,12 +52,9 @@ def main() -> None:
     packed = problem("ISO k=7 12 m/s", road, DURATION, 1.0, model)
     t_case, _ = best_time(lambda: run_cargoride(packed), 10)
     data = result.data
-    acc = point_acceleration(
-        item_positions(model),
-        data["z_p_acc"].values,
-        data["theta_p_acc"].values,
-        data["phi_p_acc"].values,
-    )
+    pallet = [data[name].values for name in ("z_p_acc", "theta_p_acc", "phi_p_acc")]
+    positions = item_positions(model)
+    acc = point_acceleration(positions, *pallet)
     signals = acc.shape[0] * acc.shape[1]
     one = np.ascontiguousarray(acc[0, 2])
     b, a = scipy.signal.butter(2, 0.1)
@@ -66,6 +67,10 @@ def main() -> None:
     def floor():  # type: ignore[no-untyped-def]
         return grms(acceleration_psd(acc, SAMPLE_RATE)), shock_response_spectrum(acc, SAMPLE_RATE)
 
+    def floor_by_linearity():  # type: ignore[no-untyped-def]
+        spectrum = item_shock_response_spectra(positions, *pallet, SAMPLE_RATE)
+        return grms(acceleration_psd(acc, SAMPLE_RATE)), spectrum
+
     timed = {
         "PSD (Welch, 2 s Hann, 50 %)": lambda: acceleration_psd(acc, SAMPLE_RATE),
         "Grms 1-200 Hz from the PSD": lambda: grms(psd),
@@ -73,6 +78,10 @@ def main() -> None:
             acc, SAMPLE_RATE
         ),
         "PSD + Grms + SRS (the issue's floor)": floor,
+        "item SRS by linearity (3 items + 2 records)": lambda: item_shock_response_spectra(
+            positions, *pallet, SAMPLE_RATE
+        ),
+        "PSD + Grms + item SRS by linearity": floor_by_linearity,
         "cushion response (3 axes x 3 items)": lambda: cushion_response(
             acc, SAMPLE_RATE, Cushion(np.array([8.0, 8.0, 12.0]), 0.2)
         ),

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from cargoride.cargo.shock import octave_grid, shock_response_spectrum
+from cargoride.cargo.kinematics import point_acceleration
+from cargoride.cargo.shock import item_shock_response_spectra, octave_grid, shock_response_spectrum
 from cargoride.errors import InputError
 
 # REFERENCES R8: SRS / A of a half-sine pulse A sin(pi t / T) against x = fn T (Smallwood,
@@ -79,3 +80,15 @@ def test_octave_grid() -> None:
 def test_input_errors(kwargs: dict, field: str) -> None:
     with pytest.raises(InputError, match=field):
         shock_response_spectrum(np.zeros(100), 1000.0, **kwargs)
+
+
+def test_item_spectra_by_linearity_equal_the_direct_ones() -> None:
+    # The filter is linear from rest: SRS(c x) = |c| SRS(x); the item function filters the
+    # pallet's pitch and roll once and scales them by each item's |h|.
+    rng = np.random.default_rng(12)
+    z_dd, theta_dd, phi_dd = rng.standard_normal((3, 3000))
+    positions = np.array([[1.0, 0.3, 0.4], [-0.8, -0.2, -0.1], [0.0, 0.5, 0.25]])
+    fast = item_shock_response_spectra(positions, z_dd, theta_dd, phi_dd, 1000.0)
+    direct = shock_response_spectrum(point_acceleration(positions, z_dd, theta_dd, phi_dd), 1000.0)
+    for name in ("maximax", "primary", "residual"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(direct, name), rtol=1e-10, atol=0)

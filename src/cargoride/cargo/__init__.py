@@ -43,7 +43,12 @@ from cargoride.cargo.profiles import (
     third_octave_bands,
 )
 from cargoride.cargo.sdof import base_response, ramp_invariant_filter
-from cargoride.cargo.shock import ShockSpectrum, octave_grid, shock_response_spectrum
+from cargoride.cargo.shock import (
+    ShockSpectrum,
+    item_shock_response_spectra,
+    octave_grid,
+    shock_response_spectrum,
+)
 from cargoride.cargo.spectra import (
     Psd,
     acceleration_psd,
@@ -80,6 +85,7 @@ __all__ = [
     "grms",
     "in_g",
     "item_positions",
+    "item_shock_response_spectra",
     "kurtosis",
     "load_profile",
     "loglog_interpolate",

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from cargoride.cargo.kinematics import AXES, point_acceleration
 from cargoride.cargo.sdof import check_frequencies, ramp_invariant_filter
 from cargoride.errors import InputError, check_positive
 from cargoride.solver.compiler import VectorisingCompiler
@@ -132,6 +133,81 @@ def shock_response_spectrum(
     primary = primary.reshape(signals.shape[0], -1)[:, : fn.size].reshape(*lead, fn.size)
     residual = residual.reshape(signals.shape[0], -1)[:, : fn.size].reshape(*lead, fn.size)
     return ShockSpectrum(fn, np.maximum(primary, residual), primary, residual, float(q), tail)
+
+
+def item_shock_response_spectra(
+    positions: np.ndarray,
+    heave_acceleration: np.ndarray,
+    pitch_acceleration: np.ndarray,
+    roll_acceleration: np.ndarray,
+    sample_rate: float,
+    frequency: np.ndarray | None = None,
+    *,
+    q: float = DEFAULT_Q,
+    tail_duration: float | None = None,
+) -> ShockSpectrum:
+    """SRS of every item's acceleration on its three axes, from the pallet's motion.
+
+    The same numbers as :func:`shock_response_spectrum` of
+    :func:`cargoride.cargo.kinematics.point_acceleration` (inertial, no tilt), for less work:
+    the filter is linear and starts at rest, so the SRS of ``c x(t)`` is ``|c|`` times that of
+    ``x``. An item's longitudinal acceleration ``h theta''`` and lateral ``-h phi''`` are
+    scalings of two pallet signals; only the vertical ones are filtered item by item
+    (n_items + 2 records instead of 3 n_items).
+
+    Parameters
+    ----------
+    positions : (n_items, 3) positions (x, y, h) relative to the pallet's centre of mass. [m]
+    heave_acceleration, pitch_acceleration, roll_acceleration : the pallet's z'', theta''
+        and phi'' over time. [m/s^2], [rad/s^2]
+    sample_rate : [Hz]
+    frequency, q, tail_duration : as :func:`shock_response_spectrum`.
+
+    Returns
+    -------
+    :class:`ShockSpectrum` with arrays (n_items, 3, n_freq) over
+    :data:`cargoride.cargo.kinematics.AXES`. [m/s^2]
+
+    Examples
+    --------
+    >>> t = np.arange(2000) / 1000.0
+    >>> theta_dd = np.sin(2 * np.pi * 5 * t)
+    >>> s = item_shock_response_spectra(np.array([[0.0, 0.0, 0.5]]), 0 * t, theta_dd, 0 * t,
+    ...                                 1000.0, np.array([5.0]))
+    >>> direct = shock_response_spectrum(0.5 * theta_dd, 1000.0, np.array([5.0]))
+    >>> round(float(s.maximax[0, 0, 0]), 3), bool(np.isclose(s.maximax[0, 0, 0], direct.maximax[0]))
+    (4.809, True)
+    """
+    p = np.asarray(positions, dtype=float)
+    vertical = point_acceleration(p, heave_acceleration, pitch_acceleration, roll_acceleration)[
+        :, AXES.index("vertical")
+    ]
+    own = shock_response_spectrum(
+        vertical, sample_rate, frequency, q=q, tail_duration=tail_duration
+    )
+    rotations = np.stack(
+        [np.asarray(v, dtype=float).reshape(-1) for v in (pitch_acceleration, roll_acceleration)]
+    )
+    turned = shock_response_spectrum(
+        rotations, sample_rate, own.frequency, q=q, tail_duration=own.tail_duration
+    )
+    lever = np.abs(p[:, 2])[:, None]
+
+    def assemble(spectrum_v: np.ndarray, spectrum_r: np.ndarray) -> np.ndarray:
+        out = np.empty((p.shape[0], 3, own.frequency.size))
+        out[:, AXES.index("longitudinal")] = lever * spectrum_r[0]
+        out[:, AXES.index("lateral")] = lever * spectrum_r[1]
+        out[:, AXES.index("vertical")] = spectrum_v
+        return out
+
+    return ShockSpectrum(
+        own.frequency,
+        assemble(own.maximax, turned.maximax),
+        assemble(own.primary, turned.primary),
+        assemble(own.residual, turned.residual),
+        own.q,
+        own.tail_duration,
+    )
 
 
 LANES = 8  # frequencies advanced together by one pass of the compiled loop
