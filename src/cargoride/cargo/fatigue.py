@@ -28,7 +28,7 @@ import rainflow
 import scipy.signal
 import scipy.special
 
-from cargoride.cargo.sdof import check_frequencies, ramp_invariant_filter
+from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies, ramp_invariant_filter
 from cargoride.errors import InputError, check_positive
 from cargoride.vehicle.assembly import GRAVITY
 
@@ -70,7 +70,7 @@ def fatigue_spectra_from_time(
     frequency: np.ndarray,
     *,
     b: float = DEFAULT_B,
-    q: float = 10.0,
+    q: float = DEFAULT_Q,
     stress_per_displacement: float = 1.0,
     sn_constant: float = 1.0,
 ) -> FatigueSpectra:
@@ -161,7 +161,7 @@ def _miner(z: np.ndarray, b: float) -> float:
 
 
 def response_rms_from_psd(
-    frequency: np.ndarray, density: np.ndarray, natural_frequency: np.ndarray, q: float = 10.0
+    frequency: np.ndarray, density: np.ndarray, natural_frequency: np.ndarray, q: float = DEFAULT_Q
 ) -> tuple[np.ndarray, np.ndarray]:
     """RMS relative displacement and velocity of oscillators under a base-acceleration PSD.
 
@@ -232,7 +232,7 @@ def fatigue_spectra_from_psd(
     duration: float,
     *,
     b: float = DEFAULT_B,
-    q: float = 10.0,
+    q: float = DEFAULT_Q,
     stress_per_displacement: float = 1.0,
     sn_constant: float = 1.0,
 ) -> FatigueSpectra:

@@ -26,6 +26,8 @@ import scipy.signal
 
 from cargoride.errors import InputError
 
+DEFAULT_Q = 10.0  # Q = 1/(2 zeta) customary for shock and fatigue spectra (ISO 18431-4)
+
 Response = Literal["absolute_acceleration", "relative_displacement"]
 RESPONSES: tuple[Response, ...] = ("absolute_acceleration", "relative_displacement")
 

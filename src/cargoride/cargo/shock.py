@@ -19,11 +19,10 @@ import numba
 import numpy as np
 
 from cargoride.cargo.kinematics import AXES, point_acceleration
-from cargoride.cargo.sdof import check_frequencies, ramp_invariant_filter
+from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies, ramp_invariant_filter
 from cargoride.errors import InputError, check_positive
 from cargoride.solver.compiler import VectorisingCompiler
 
-DEFAULT_Q = 10.0
 DEFAULT_RANGE = (1.0, 200.0)  # [Hz]
 
 
