@@ -170,8 +170,9 @@ def loglog_interpolate(frequency: np.ndarray, density: np.ndarray, at: np.ndarra
 
     Examples
     --------
-    >>> loglog_interpolate(np.array([1.0, 100.0]), np.array([1.0, 1e-4]), np.array([10.0]))
-    array([0.01])
+    >>> g = loglog_interpolate(np.array([1.0, 100.0]), np.array([1.0, 1e-4]), np.array([10.0]))
+    >>> round(float(g[0]), 12)  # a decade down two decades of density: halfway in log-log
+    0.01
     """
     f = np.asarray(at, dtype=float)
     out = np.zeros_like(f)
