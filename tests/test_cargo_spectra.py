@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from cargoride.cargo.spectra import Psd, acceleration_psd, breakpoint_power, grms
+from cargoride.cargo.spectra import (
+    Psd,
+    acceleration_psd,
+    breakpoint_power,
+    grms,
+    record_duration,
+)
 from cargoride.errors import InputError
 from cargoride.vehicle.assembly import GRAVITY
 
@@ -92,3 +98,11 @@ def test_numerical_integral_agrees_with_breakpoint_power() -> None:
 def test_psd_input_errors(kwargs: dict, field: str) -> None:
     with pytest.raises(InputError, match=field):
         acceleration_psd(np.zeros(1000), 100.0, **kwargs)
+
+
+def test_record_duration_gives_the_asked_resolution_and_averages() -> None:
+    fs = 1000.0
+    duration = record_duration(0.5, averages=20, overlap=0.5)
+    psd = acceleration_psd(np.zeros(round(duration * fs)), fs, segment_duration=2.0)
+    assert (psd.resolution, psd.averages) == (0.5, 20)
+    assert record_duration(0.25, averages=1) == 4.0

@@ -55,6 +55,7 @@ from cargoride.cargo.spectra import (
     breakpoint_power,
     grms,
     loglog_interpolate,
+    record_duration,
 )
 
 __all__ = [
@@ -93,6 +94,7 @@ __all__ = [
     "octave_grid",
     "point_acceleration",
     "rainflow_cycles",
+    "record_duration",
     "ramp_invariant_filter",
     "response_rms_from_psd",
     "ride_metrics",

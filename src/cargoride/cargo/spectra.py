@@ -91,6 +91,32 @@ def acceleration_psd(
     return Psd(frequency, density, fs / nperseg, int(averages))
 
 
+def record_duration(resolution: float, averages: int = 20, overlap: float = 0.5) -> float:
+    """Record length that gives a Welch PSD of a resolution with a number of averages.
+
+    Parameters
+    ----------
+    resolution : frequency resolution df = 1 / segment duration. [Hz]
+    averages : number of segments averaged, >= 1.
+    overlap : fraction of a segment shared with the next, in [0, 1).
+
+    Returns
+    -------
+    The duration (1 + (averages - 1)(1 - overlap)) / resolution. [s]
+
+    Examples
+    --------
+    >>> record_duration(0.5)  # 20 averages of 2 s segments, half overlapping
+    21.0
+    """
+    check_positive("resolution", resolution)
+    if not isinstance(averages, int | np.integer) or averages < 1:
+        raise InputError("averages", averages, "a whole number >= 1")
+    if not 0.0 <= overlap < 1.0:
+        raise InputError("overlap", overlap, "a fraction in [0, 1)")
+    return (1.0 + (averages - 1) * (1.0 - overlap)) / resolution
+
+
 def grms(psd: Psd, band: tuple[float, float] = DEFAULT_BAND) -> np.ndarray | float:
     """RMS over a band from a PSD: sqrt(sum of the density over the bins in the band * df).
 
