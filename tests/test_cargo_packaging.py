@@ -90,3 +90,8 @@ def test_damage_boundary_needs_both_acceleration_and_velocity_change() -> None:
 def test_exceedance_input_errors() -> None:
     with pytest.raises(InputError, match="critical_acceleration"):
         exceedances(np.zeros(10), 100.0, 0.0)
+
+
+def test_cushion_values_must_match_the_axes() -> None:
+    with pytest.raises(InputError, match="one per axis"):
+        cushion_response(np.zeros((2, 3, 100)), 100.0, Cushion(np.array([5.0, 6.0]), 0.1))

@@ -110,8 +110,16 @@ def cushion_response(
     5.1
     """
     x = np.asarray(base_acceleration, dtype=float)
-    fn = np.broadcast_to(np.asarray(cushion.natural_frequency, dtype=float), x.shape[-2:-1] or ())
-    zeta = np.broadcast_to(np.asarray(cushion.damping_ratio, dtype=float), fn.shape)
+    axes = x.shape[-2:-1] if x.ndim > 1 else ()
+    try:
+        fn = np.broadcast_to(np.asarray(cushion.natural_frequency, dtype=float), axes)
+        zeta = np.broadcast_to(np.asarray(cushion.damping_ratio, dtype=float), axes)
+    except ValueError:
+        raise InputError(
+            "cushion",
+            cushion,
+            f"one value or one per axis of the base acceleration ({axes[0] if axes else 1})",
+        ) from None
     acceleration = np.empty_like(x)
     deflection = np.empty_like(x)
     for axis in np.ndindex(fn.shape):
