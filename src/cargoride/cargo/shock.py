@@ -115,11 +115,13 @@ def shock_response_spectrum(
     fn = fn.reshape(-1)
     if not q > 0.5:
         raise InputError("q", q, "a number > 0.5 (an underdamped oscillator)")
-    shortest = 1.0 / fn.min()
-    tail = shortest if tail_duration is None else float(tail_duration)
-    if not tail >= shortest * (1 - 1e-12):
+    longest_period = 1.0 / fn.min()
+    tail = longest_period if tail_duration is None else float(tail_duration)
+    if not tail >= longest_period * (1 - 1e-12):
         raise InputError(
-            "tail_duration", tail_duration, f">= one period of the lowest frequency, {shortest:g} s"
+            "tail_duration",
+            tail_duration,
+            f">= one period of the lowest frequency, {longest_period:g} s",
         )
     x = np.asarray(acceleration, dtype=float)
     lead = x.shape[:-1]
