@@ -62,7 +62,13 @@ class ProfileAxis:
 
     @property
     def grms(self) -> float:
-        """Overall level of the breakpoints, integrated exactly. [g]"""
+        """Overall level of the breakpoints, integrated exactly. [g]
+
+        Examples
+        --------
+        >>> round(standard_profile("mil_std_810g_common_carrier").axes["vertical"].grms, 3)
+        1.043
+        """
         return float(np.sqrt(breakpoint_power(self.frequency, self.density)))
 
     def density_at(self, frequency: np.ndarray) -> np.ndarray:
@@ -75,6 +81,12 @@ class ProfileAxis:
         Returns
         -------
         The density, 0 outside the profile's range. [g^2/Hz]
+
+        Examples
+        --------
+        >>> v = standard_profile("mil_std_810h_common_carrier").axes["vertical"]
+        >>> v.density_at(np.array([1.0, 20.0, 500.0])).round(8).tolist()
+        [0.0, 0.015, 0.00015]
         """
         return loglog_interpolate(self.frequency, self.density, frequency)
 
@@ -110,6 +122,11 @@ class Profile:
         Returns
         -------
         :class:`ProfileAxis`: the axis' own, else the envelope.
+
+        Examples
+        --------
+        >>> round(standard_profile("mil_std_810h_common_carrier").for_axis("lateral").grms, 3)
+        0.205
         """
         if axis in self.axes:
             return self.axes[axis]

@@ -43,6 +43,11 @@ def check_damping_ratio(field: str, value: np.ndarray | float) -> np.ndarray:
     Returns
     -------
     ``value`` as a float array if every entry is in (0, 1); else :class:`InputError`.
+
+    Examples
+    --------
+    >>> check_damping_ratio("zeta", [0.05, 0.5]).tolist()
+    [0.05, 0.5]
     """
     zeta = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(zeta)) or np.any(zeta <= 0.0) or np.any(zeta >= 1.0):
@@ -61,6 +66,11 @@ def check_frequencies(field: str, value: np.ndarray | float) -> np.ndarray:
     Returns
     -------
     ``value`` as a float array if every entry is finite and > 0; else :class:`InputError`.
+
+    Examples
+    --------
+    >>> check_frequencies("f", 12).tolist()
+    12.0
     """
     f = np.asarray(value, dtype=float)
     if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0.0):
