@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cargoride.cargo.kinematics import in_g
+from cargoride.cargo.spectra import check_overlap
 from cargoride.errors import InputError, check_positive
 
 DEFAULT_PERCENTILES = (5.0, 50.0, 95.0, 99.0)
@@ -71,8 +72,7 @@ def moving_rms(
     """
     fs = check_positive("sample_rate", sample_rate)
     check_positive("window", window)
-    if not 0.0 <= overlap < 1.0:
-        raise InputError("overlap", overlap, "a fraction in [0, 1)")
+    check_overlap(overlap)
     if any(not 0.0 <= p <= 100.0 for p in percentiles):
         raise InputError("percentiles", percentiles, "levels in [0, 100] %")
     x = in_g(acceleration)

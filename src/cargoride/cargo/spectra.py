@@ -22,6 +22,27 @@ from cargoride.errors import InputError, check_positive, check_range
 DEFAULT_BAND = (1.0, 200.0)  # [Hz]
 
 
+def check_overlap(overlap: float) -> float:
+    """Check the overlap of consecutive windows.
+
+    Parameters
+    ----------
+    overlap : fraction of a window shared with the next.
+
+    Returns
+    -------
+    ``overlap`` if it lies in [0, 1); else :class:`InputError`.
+
+    Examples
+    --------
+    >>> check_overlap(0.5)
+    0.5
+    """
+    if not 0.0 <= overlap < 1.0:
+        raise InputError("overlap", overlap, "a fraction in [0, 1)")
+    return float(overlap)
+
+
 @dataclass(frozen=True)
 class Psd:
     """A one-sided power spectral density.
@@ -74,8 +95,7 @@ def acceleration_psd(
     x = in_g(acceleration)
     fs = check_positive("sample_rate", sample_rate)
     check_positive("segment_duration", segment_duration)
-    if not 0.0 <= overlap < 1.0:
-        raise InputError("overlap", overlap, "a fraction in [0, 1)")
+    check_overlap(overlap)
     n = x.shape[-1]
     if n < 2:
         raise InputError("acceleration", f"{n} samples", "a record of at least 2 samples")
@@ -112,8 +132,7 @@ def record_duration(resolution: float, averages: int = 20, overlap: float = 0.5)
     check_positive("resolution", resolution)
     if not isinstance(averages, int | np.integer) or averages < 1:
         raise InputError("averages", averages, "a whole number >= 1")
-    if not 0.0 <= overlap < 1.0:
-        raise InputError("overlap", overlap, "a fraction in [0, 1)")
+    check_overlap(overlap)
     return (1.0 + (averages - 1) * (1.0 - overlap)) / resolution
 
 
