@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import scipy.integrate
 
 from cargoride.cargo.spectra import (
     Psd,
@@ -84,7 +85,9 @@ def test_numerical_integral_agrees_with_breakpoint_power() -> None:
     g = np.array([5e-5, 0.01, 0.01, 0.001, 0.001, 1e-5])
     dense = np.geomspace(1.0, 200.0, 200_001)
     values = np.exp(np.interp(np.log(dense), np.log(f), np.log(g)))
-    assert breakpoint_power(f, g) == pytest.approx(np.trapezoid(values, dense), rel=1e-6)
+    assert breakpoint_power(f, g) == pytest.approx(
+        scipy.integrate.trapezoid(values, dense), rel=1e-6
+    )
 
 
 @pytest.mark.parametrize(

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.integrate
 
 from cargoride.cargo.kinematics import in_g
 from cargoride.cargo.sdof import base_response, check_damping_ratio, check_frequencies
@@ -217,7 +218,7 @@ def exceedances(
             hi = sign_change[sign_change > peak]
             begin = int(lo[-1]) if lo.size else 0
             finish = int(hi[0]) if hi.size else a.size
-            dv = abs(float(np.trapezoid(a[begin:finish], dx=1.0 / fs)))
+            dv = abs(float(scipy.integrate.trapezoid(a[begin:finish], dx=1.0 / fs)))
             damaging = critical_velocity_change is None or dv > critical_velocity_change
             found.append(
                 Exceedance(
