@@ -1,0 +1,272 @@
+"""Shock response spectrum (SRS): maximax, primary and residual, by Smallwood's filter.
+
+For each natural frequency f_n, the peak absolute acceleration of a base-excited oscillator of
+damping zeta = 1/(2Q) (:mod:`cargoride.cargo.sdof`): *primary* over the record, *residual* over
+a free-vibration tail of zero input after it (at least one period of the lowest f_n, so that
+every oscillator completes a cycle), *maximax* the larger of the two. Q = 10 is customary
+(Smallwood 1981; ISO 18431-4). Frequencies are on a fractional-octave grid, 1/12 octave by
+default.
+
+The recursion runs compiled, eight frequencies at a time (see :func:`_peaks`), and keeps only
+the running peaks, no response history.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from cargoride.cargo.kinematics import AXES, point_acceleration
+from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies, ramp_invariant_filter
+from cargoride.errors import InputError, check_positive
+from cargoride.solver.compiler import VectorisingCompiler
+
+DEFAULT_RANGE = (1.0, 200.0)  # [Hz]
+
+
+@dataclass(frozen=True)
+class ShockSpectrum:
+    """A shock response spectrum (peak absolute acceleration per natural frequency).
+
+    Attributes
+    ----------
+    frequency : (n_freq,) natural frequencies. [Hz]
+    maximax : (..., n_freq) peak over the record and its tail. [units of the input]
+    primary : (..., n_freq) peak over the record.
+    residual : (..., n_freq) peak over the free-vibration tail.
+    q : amplification Q = 1 / (2 zeta).
+    tail_duration : length of the tail. [s]
+    """
+
+    frequency: np.ndarray
+    maximax: np.ndarray
+    primary: np.ndarray
+    residual: np.ndarray
+    q: float
+    tail_duration: float
+
+
+def octave_grid(
+    f_low: float = DEFAULT_RANGE[0], f_high: float = DEFAULT_RANGE[1], fraction: int = 12
+) -> np.ndarray:
+    """A fractional-octave frequency grid.
+
+    Parameters
+    ----------
+    f_low : first frequency. [Hz]
+    f_high : last frequency at most. [Hz]
+    fraction : bands per octave (12: 1/12 octave).
+
+    Returns
+    -------
+    f_low * 2^(k / fraction), k = 0, 1, ... up to f_high. [Hz]
+
+    Examples
+    --------
+    >>> g = octave_grid(1.0, 200.0)
+    >>> g.size, round(float(g[12]), 12), round(float(g[-1]), 2)
+    (92, 2.0, 191.78)
+    """
+    check_positive("f_low", f_low)
+    if not isinstance(fraction, int | np.integer) or fraction < 1:
+        raise InputError("fraction", fraction, "a whole number of bands per octave >= 1")
+    if not f_high >= f_low:
+        raise InputError("f_high", f_high, f"a frequency >= f_low = {f_low:g} Hz")
+    count = int(np.floor(fraction * np.log2(f_high / f_low) + 1e-9)) + 1
+    return f_low * 2.0 ** (np.arange(count) / fraction)
+
+
+def shock_response_spectrum(
+    acceleration: np.ndarray,
+    sample_rate: float,
+    frequency: np.ndarray | None = None,
+    *,
+    q: float = DEFAULT_Q,
+    tail_duration: float | None = None,
+) -> ShockSpectrum:
+    """Maximax, primary and residual SRS of base accelerations (zero initial state).
+
+    Parameters
+    ----------
+    acceleration : samples along the last axis; any leading shape (items, axes). [any unit]
+    sample_rate : [Hz]
+    frequency : natural frequencies; :func:`octave_grid` (1-200 Hz, 1/12 octave) if None. [Hz]
+    q : Q = 1 / (2 zeta), > 0.5.
+    tail_duration : free vibration after the record; at least one period of the lowest
+        frequency, which is the default. [s]
+
+    Returns
+    -------
+    :class:`ShockSpectrum`, in the units of ``acceleration``.
+
+    Examples
+    --------
+    >>> fs, width = 20000.0, 0.011
+    >>> t = np.arange(int(width * fs) + 1) / fs
+    >>> pulse = np.sin(np.pi * t / width)  # a 1 g, 11 ms half-sine
+    >>> s = shock_response_spectrum(pulse, fs, np.array([0.5 / width]), q=1e6)
+    >>> round(float(s.maximax[0]), 3), round(float(s.residual[0]), 3)  # pi/2 at f_n T = 1/2
+    (1.571, 1.571)
+    """
+    fs = check_positive("sample_rate", sample_rate)
+    fn = octave_grid() if frequency is None else check_frequencies("frequency", frequency)
+    fn = fn.reshape(-1)
+    if not q > 0.5:
+        raise InputError("q", q, "a number > 0.5 (an underdamped oscillator)")
+    longest_period = 1.0 / fn.min()
+    tail = longest_period if tail_duration is None else float(tail_duration)
+    if not tail >= longest_period * (1 - 1e-12):
+        raise InputError(
+            "tail_duration",
+            tail_duration,
+            f">= one period of the lowest frequency, {longest_period:g} s",
+        )
+    x = np.asarray(acceleration, dtype=float)
+    lead = x.shape[:-1]
+    signals = np.ascontiguousarray(x.reshape(-1, x.shape[-1]))
+    b, a = ramp_invariant_filter(fn, 1.0 / (2.0 * q), 1.0 / fs)
+    coefficients = _blocks(b, a)
+    primary = np.empty((signals.shape[0], *coefficients.shape[::2]))
+    residual = np.empty_like(primary)
+    _peaks(signals, int(np.ceil(tail * fs)), coefficients, primary, residual)
+    primary = primary.reshape(signals.shape[0], -1)[:, : fn.size].reshape(*lead, fn.size)
+    residual = residual.reshape(signals.shape[0], -1)[:, : fn.size].reshape(*lead, fn.size)
+    return ShockSpectrum(fn, np.maximum(primary, residual), primary, residual, float(q), tail)
+
+
+def item_shock_response_spectra(
+    positions: np.ndarray,
+    heave_acceleration: np.ndarray,
+    pitch_acceleration: np.ndarray,
+    roll_acceleration: np.ndarray,
+    sample_rate: float,
+    frequency: np.ndarray | None = None,
+    *,
+    q: float = DEFAULT_Q,
+    tail_duration: float | None = None,
+) -> ShockSpectrum:
+    """SRS of every item's acceleration on its three axes, from the pallet's motion.
+
+    The same numbers as :func:`shock_response_spectrum` of
+    :func:`cargoride.cargo.kinematics.point_acceleration` (inertial, no tilt), for less work:
+    the filter is linear and starts at rest, so the SRS of ``c x(t)`` is ``|c|`` times that of
+    ``x``. An item's longitudinal acceleration ``h theta''`` and lateral ``-h phi''`` are
+    scalings of two pallet signals; only the vertical ones are filtered item by item
+    (n_items + 2 records instead of 3 n_items).
+
+    Parameters
+    ----------
+    positions : (n_items, 3) positions (x, y, h) relative to the pallet's centre of mass. [m]
+    heave_acceleration, pitch_acceleration, roll_acceleration : the pallet's z'', theta''
+        and phi'' over time. [m/s^2], [rad/s^2]
+    sample_rate : [Hz]
+    frequency, q, tail_duration : as :func:`shock_response_spectrum`.
+
+    Returns
+    -------
+    :class:`ShockSpectrum` with arrays (n_items, 3, n_freq) over
+    :data:`cargoride.cargo.kinematics.AXES`. [m/s^2]
+
+    Examples
+    --------
+    >>> t = np.arange(2000) / 1000.0
+    >>> theta_dd = np.sin(2 * np.pi * 5 * t)
+    >>> s = item_shock_response_spectra(np.array([[0.0, 0.0, 0.5]]), 0 * t, theta_dd, 0 * t,
+    ...                                 1000.0, np.array([5.0]))
+    >>> direct = shock_response_spectrum(0.5 * theta_dd, 1000.0, np.array([5.0]))
+    >>> round(float(s.maximax[0, 0, 0]), 3), bool(np.isclose(s.maximax[0, 0, 0], direct.maximax[0]))
+    (4.809, True)
+    """
+    p = np.asarray(positions, dtype=float)
+    vertical = point_acceleration(p, heave_acceleration, pitch_acceleration, roll_acceleration)[
+        :, AXES.index("vertical")
+    ]
+    own = shock_response_spectrum(
+        vertical, sample_rate, frequency, q=q, tail_duration=tail_duration
+    )
+    rotations = np.stack(
+        [np.asarray(v, dtype=float).reshape(-1) for v in (pitch_acceleration, roll_acceleration)]
+    )
+    turned = shock_response_spectrum(
+        rotations, sample_rate, own.frequency, q=q, tail_duration=own.tail_duration
+    )
+    lever = np.abs(p[:, 2])[:, None]
+
+    def assemble(spectrum_v: np.ndarray, spectrum_r: np.ndarray) -> np.ndarray:
+        out = np.empty((p.shape[0], 3, own.frequency.size))
+        out[:, AXES.index("longitudinal")] = lever * spectrum_r[0]
+        out[:, AXES.index("lateral")] = lever * spectrum_r[1]
+        out[:, AXES.index("vertical")] = spectrum_v
+        return out
+
+    return ShockSpectrum(
+        own.frequency,
+        assemble(own.maximax, turned.maximax),
+        assemble(own.primary, turned.primary),
+        assemble(own.residual, turned.residual),
+        own.q,
+        own.tail_duration,
+    )
+
+
+LANES = 8  # frequencies advanced together by one pass of the compiled loop
+
+
+def _blocks(b: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """(n_block, 5, LANES) coefficients b0, b1, b2, -a1, -a2; padding lanes are all zero."""
+    n_block = -(-b.shape[0] // LANES)
+    c = np.zeros((n_block * LANES, 5))
+    c[: b.shape[0], :3] = b
+    c[: b.shape[0], 3:] = -a[:, 1:]
+    return np.ascontiguousarray(c.reshape(n_block, LANES, 5).transpose(0, 2, 1))
+
+
+@numba.njit(cache=True, pipeline_class=VectorisingCompiler)
+def _peaks(signals, n_tail, c, primary, residual):  # type: ignore[no-untyped-def]
+    """Running peaks |y| of eight filters at a time over each signal, then over n_tail zeros.
+
+    The eight recursions are written out as scalars: independent chains hide the latency of
+    one, and LLVM's SLP vectoriser packs them into vector registers. Measured on a 10 s,
+    1 kHz record, 9 signals x 92 frequencies, same process and load: 8 lanes 1.5x faster
+    than 4, 16 lanes only 1.1x faster than 8 (register pressure); a loop over a frequency
+    array at each sample, or over small local arrays, 2-3x slower than 4 lanes.
+    """
+    n = signals.shape[1]
+    for s in range(signals.shape[0]):
+        for blk in range(c.shape[0]):
+            b00, b01, b02, b03, b04, b05, b06, b07 = c[blk, 0]
+            b10, b11, b12, b13, b14, b15, b16, b17 = c[blk, 1]
+            b20, b21, b22, b23, b24, b25, b26, b27 = c[blk, 2]
+            a10, a11, a12, a13, a14, a15, a16, a17 = c[blk, 3]
+            a20, a21, a22, a23, a24, a25, a26, a27 = c[blk, 4]
+            u0 = u1 = u2 = u3 = u4 = u5 = u6 = u7 = 0.0  # y[k-1]
+            v0 = v1 = v2 = v3 = v4 = v5 = v6 = v7 = 0.0  # y[k-2]
+            x1 = x2 = 0.0
+            for phase in range(2):  # 0: the record, 1: the free-vibration tail
+                p0 = p1 = p2 = p3 = p4 = p5 = p6 = p7 = 0.0
+                for k in range(n if phase == 0 else n_tail):
+                    x0 = signals[s, k] if phase == 0 else 0.0
+                    y0 = b00 * x0 + b10 * x1 + b20 * x2 + a10 * u0 + a20 * v0
+                    y1 = b01 * x0 + b11 * x1 + b21 * x2 + a11 * u1 + a21 * v1
+                    y2 = b02 * x0 + b12 * x1 + b22 * x2 + a12 * u2 + a22 * v2
+                    y3 = b03 * x0 + b13 * x1 + b23 * x2 + a13 * u3 + a23 * v3
+                    y4 = b04 * x0 + b14 * x1 + b24 * x2 + a14 * u4 + a24 * v4
+                    y5 = b05 * x0 + b15 * x1 + b25 * x2 + a15 * u5 + a25 * v5
+                    y6 = b06 * x0 + b16 * x1 + b26 * x2 + a16 * u6 + a26 * v6
+                    y7 = b07 * x0 + b17 * x1 + b27 * x2 + a17 * u7 + a27 * v7
+                    v0, v1, v2, v3, v4, v5, v6, v7 = u0, u1, u2, u3, u4, u5, u6, u7
+                    u0, u1, u2, u3, u4, u5, u6, u7 = y0, y1, y2, y3, y4, y5, y6, y7
+                    p0 = max(p0, abs(y0))
+                    p1 = max(p1, abs(y1))
+                    p2 = max(p2, abs(y2))
+                    p3 = max(p3, abs(y3))
+                    p4 = max(p4, abs(y4))
+                    p5 = max(p5, abs(y5))
+                    p6 = max(p6, abs(y6))
+                    p7 = max(p7, abs(y7))
+                    x2 = x1
+                    x1 = x0
+                out = primary if phase == 0 else residual
+                out[s, blk] = (p0, p1, p2, p3, p4, p5, p6, p7)
