@@ -1,0 +1,33 @@
+"""Results stay bit-identical: every numeric array (SHA-256 of its float64 bytes) and every
+metric value of a few paper-study cases, single runs, batches and a study, equal those of
+``tests/data/regression_snapshot_results.json``, written before the case path, the status
+type and the metrics registry were refactored (see ``tests/regression_snapshot.py``)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.regression_snapshot import SNAPSHOT, compute
+
+
+@pytest.fixture(scope="module")
+def now():
+    return compute()
+
+
+@pytest.fixture(scope="module")
+def before():
+    return json.loads(SNAPSHOT.read_text())
+
+
+def test_same_runs(now, before):
+    assert sorted(now) == sorted(before)
+
+
+@pytest.mark.parametrize("kind", ["arrays", "metrics"])
+def test_bit_identical(now, before, kind):
+    for run, recorded in before.items():
+        for name, value in recorded.get(kind, {}).items():  # a new variable may be added
+            assert now[run][kind].get(name) == value, f"{run}: {name}"
