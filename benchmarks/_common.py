@@ -21,11 +21,11 @@ import numpy as np
 
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, ISO8608Road, Road
-from cargoride.simulate import SolverOptions, damper_commands
+from cargoride.solver.case import output_times, prepare_case
 from cargoride.solver.dopri5 import integrate, solver_settings
 from cargoride.solver.kernel import N_STATE, new_work, rhs
 from cargoride.solver.reference import solve_scipy
-from cargoride.solver.system import default_atol, initial_state, pack_system
+from cargoride.solver.system import default_atol
 from cargoride.vehicle.assembly import VehicleModel, build_model
 
 DURATION = 10.0
@@ -59,19 +59,19 @@ def problem(
     current: float = CURRENT,
     model: VehicleModel | None = None,
 ) -> Problem:
-    model = model or build_model(paper_configuration("A"))
-    command = damper_commands(current, model)
-    compiled = road.compile(model.wheelbase, duration)
-    n_out = int(np.floor(duration * SAMPLE_RATE + 1e-9)) + 1
+    """The scenario ``road`` prepared as :func:`cargoride.simulate.simulate` prepares it."""
+    case = prepare_case(
+        model or build_model(paper_configuration("A")), road, current, duration=duration
+    )
     return Problem(
         name,
-        model,
-        pack_system(model, compiled, command),
-        initial_state(command),
-        np.arange(n_out) / SAMPLE_RATE,
+        case.model,
+        case.system,
+        case.x0,
+        output_times(duration, SAMPLE_RATE),
         duration,
-        SolverOptions().step_limit(compiled.shortest_feature),
-        np.ascontiguousarray(compiled.breakpoints, dtype=float),
+        case.h_max,
+        case.breakpoints,
     )
 
 

@@ -33,7 +33,9 @@ def main() -> None:
     config = paper_configuration("A")
     roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(n)]
     for workers in WORKERS:  # compile / load, serial and threaded
-        simulate_batch(config, roads[:4], CURRENT, 1.0, channels="metrics", workers=workers)
+        simulate_batch(
+            config, roads[:4], CURRENT, duration=1.0, channels="metrics", workers=workers
+        )
     print(f"machine: {machine()}")
     print(f"{n} ISO k=7 scenarios, {DURATION:g} s each at 1 kHz, metrics only\n")
     start = time.perf_counter()
@@ -47,7 +49,9 @@ def main() -> None:
         pin_threads(set(range(workers)))
         cpu = process_cpu_time()
         start = time.perf_counter()
-        out = simulate_batch(config, roads, CURRENT, DURATION, channels="metrics", workers=workers)
+        out = simulate_batch(
+            config, roads, CURRENT, duration=DURATION, channels="metrics", workers=workers
+        )
         results[workers].append((time.perf_counter() - start, process_cpu_time() - cpu))
         assert out.ok.all()
         outputs[workers] = out

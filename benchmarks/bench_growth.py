@@ -46,7 +46,7 @@ def duration_growth(config, durations):  # type: ignore[no-untyped-def]
         t_road, _ = best_time(lambda d=duration, r=road: r.compile(WHEELBASE, d), repeat)
         t_all, _ = best_time(
             lambda d=duration, r=road: simulate_batch(
-                config, r, CURRENT, d, channels="metrics", workers=1
+                config, r, CURRENT, duration=d, channels="metrics", workers=1
             ),
             repeat,
         )
@@ -65,7 +65,7 @@ def batch_growth(config, sizes, cores: int):  # type: ignore[no-untyped-def]
         repeat = 9 if n <= 16 else 3 if n <= 256 else 1
         t, _ = best_time(
             lambda r=roads: simulate_batch(
-                config, r, CURRENT, 10.0, channels="metrics", workers=cores
+                config, r, CURRENT, duration=10.0, channels="metrics", workers=cores
             ),
             repeat,
         )
@@ -78,7 +78,7 @@ def batch_growth(config, sizes, cores: int):  # type: ignore[no-untyped-def]
 def channel_growth(config, n: int):  # type: ignore[no-untyped-def]
     roads = [ISO8608Road(seed=s) for s in range(n)]
     # the first time-history batch loads its compiled loop and starts numba's thread pool
-    simulate_batch(config, roads[:2], CURRENT, 0.1, channels=["z_p"])
+    simulate_batch(config, roads[:2], CURRENT, duration=0.1, channels=["z_p"])
     rows = []
     for label, channels in (
         ("metrics only", "metrics"),
@@ -101,7 +101,7 @@ def channel_growth(config, n: int):  # type: ignore[no-untyped-def]
         # best of two: the first run with histories also pays the first touch of its arrays
         # (about 320 MB for all channels of 64 cases)
         t, out = best_time(
-            lambda c=channels: simulate_batch(config, roads, CURRENT, 10.0, channels=c), 2
+            lambda c=channels: simulate_batch(config, roads, CURRENT, duration=10.0, channels=c), 2
         )
         histories = sum(1 for v in out.data.data_vars.values() if "time" in v.dims)
         rows.append((label, histories, t, out.data.nbytes / 1e6))
@@ -131,8 +131,8 @@ def plot(rows, x_label, y_label, path, reference_slope_from=0, extra=None, label
 def main() -> None:
     quick = "--quick" in sys.argv
     config = paper_configuration("A")
-    simulate_batch(config, [ISO8608Road(seed=0)] * 2, CURRENT, 1.0, channels="metrics")
-    simulate_batch(config, [ISO8608Road(seed=0)] * 2, CURRENT, 1.0, channels=["z_p"])
+    simulate_batch(config, [ISO8608Road(seed=0)] * 2, CURRENT, duration=1.0, channels="metrics")
+    simulate_batch(config, [ISO8608Road(seed=0)] * 2, CURRENT, duration=1.0, channels=["z_p"])
     print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}\n")
     durations = [10.0, 30.0, 100.0, 300.0] if quick else [10.0, 30.0, 100.0, 300.0, 1000.0]
     print(f"{'duration':>10s} {'time':>11s} {'road':>11s} {'per sim. s':>12s}")

@@ -19,11 +19,11 @@ def child(n: int) -> None:
     from cargoride.road import ISO8608Road
 
     config = paper_configuration("A")
-    simulate_batch(config, [ISO8608Road(seed=0)], 1.0, 1.0, channels="metrics")
+    simulate_batch(config, [ISO8608Road(seed=0)], 1.0, duration=1.0, channels="metrics")
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(n)]
     start = time.perf_counter()
-    out = simulate_batch(config, roads, 1.0, 10.0, channels="metrics")
+    out = simulate_batch(config, roads, 1.0, duration=10.0, channels="metrics")
     elapsed = time.perf_counter() - start
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"{n} cases in {elapsed:.1f} s ({n / elapsed:.0f}/s), all ok: {bool(out.ok.all())}")

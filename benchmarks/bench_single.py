@@ -167,9 +167,9 @@ def main() -> None:
         t_ours, x_ours = best_time(lambda p=p: run_cargoride(p), 20)
         target = error(x_ours, ref)
         stats = cargoride_stats(p)
-        simulate(p.model, road, 1.0, p.duration)
+        simulate(p.model, road, 1.0, duration=p.duration)
         t_simulate, _ = best_time(
-            lambda road=road, p=p: simulate(p.model, road, 1.0, p.duration), 10
+            lambda road=road, p=p: simulate(p.model, road, 1.0, duration=p.duration), 10
         )
         radau = run_scipy(p, "Radau", "compiled", 1e-10)
         print(f"== {name}, 10 s, 1 kHz output, 1 A ==")

@@ -32,7 +32,8 @@ def full(configurations):
 @pytest.fixture(scope="module")
 def singles(configurations):
     return [
-        simulate(c, r, i, DURATION) for c, r, i in zip(configurations, ROADS, CURRENTS, strict=True)
+        simulate(c, r, i, duration=DURATION)
+        for c, r, i in zip(configurations, ROADS, CURRENTS, strict=True)
     ]
 
 
@@ -82,12 +83,14 @@ def test_warnings_and_messages_equal_those_of_simulate(channels):
     configurations = [short_stroke, paper_configuration("B"), paper_configuration("A")]
     rough = BumpRoad(height=0.3, speed=6.0, distance=0.5)
     roads = [rough, rough, ISO8608Road(seed=2)]
-    out = simulate_batch(configurations, roads, 0.0, 1.0, 200.0, channels=channels, workers=1)
+    out = simulate_batch(
+        configurations, roads, 0.0, duration=1.0, sample_rate=200.0, channels=channels, workers=1
+    )
     tiny = SolverOptions(max_steps=30)
-    failed = simulate_batch(configurations[2], roads[2], 0.0, 1.0, 200.0, tiny, channels,
-                            throw=False)  # fmt: skip
+    failed = simulate_batch(configurations[2], roads[2], 0.0, duration=1.0, sample_rate=200.0,
+                            solver=tiny, channels=channels, throw=False)  # fmt: skip
     for case, config in enumerate(configurations):
-        single = simulate(config, roads[case], 0.0, 1.0, 200.0)
+        single = simulate(config, roads[case], 0.0, duration=1.0, sample_rate=200.0)
         assert out.warnings(case) == single.warnings
         assert out.message(case) == single.message
         tyre_force = single.data["tyre_force"].values
@@ -95,7 +98,9 @@ def test_warnings_and_messages_equal_those_of_simulate(channels):
         assert out.data["lift_off_sample"].values[case].tolist() == first
     assert any(w.startswith("damper rl: stroke") for w in out.warnings(0))
     assert "from sample" in " ".join(out.warnings(1))
-    single = simulate(configurations[2], roads[2], 0.0, 1.0, 200.0, tiny, throw=False)
+    single = simulate(
+        configurations[2], roads[2], 0.0, duration=1.0, sample_rate=200.0, solver=tiny, throw=False
+    )
     assert failed.message(0) == single.message
     assert "maximum number of steps" in single.message
 
@@ -126,7 +131,9 @@ def test_errors_name_what_to_change():
     with pytest.raises(UnknownNameError, match="z_p"):
         simulate_batch(config, BumpRoad(), 0.0, duration=0.5, channels=["z_pp"])
     with pytest.raises(InputError, match="solver.method"):
-        simulate_batch(config, BumpRoad(), 0.0, 0.5, solver=SolverOptions(method="scipy-RK45"))
+        simulate_batch(
+            config, BumpRoad(), 0.0, duration=0.5, solver=SolverOptions(method="scipy-RK45")
+        )
     with pytest.raises(InputError, match="current"):
         simulate_batch(config, BumpRoad(), [0.5, 3.0], duration=0.5)
 
@@ -135,11 +142,13 @@ def test_a_failed_case_is_recorded_or_raised():
     config = paper_configuration("A")
     roads = [BumpRoad(), BumpRoad()]
     tiny = SolverOptions(max_steps=10)
-    out = simulate_batch(config, roads, 0.0, 0.5, solver=tiny, channels="metrics", throw=False)
+    out = simulate_batch(
+        config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics", throw=False
+    )
     assert not out.ok.any()
     assert (out.data["samples"].values < 501).all()
     with pytest.raises(SimulationError, match="case 0"):
-        simulate_batch(config, roads, 0.0, 0.5, solver=tiny, channels="metrics")
+        simulate_batch(config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics")
 
 
 def test_metrics_only_batch_refuses_too_many_samples(paper_a):
@@ -196,9 +205,13 @@ def test_metrics_in_the_calling_thread_equal_the_threaded_run(monkeypatch):
     serial = simulate_batch(configurations, roads, 1.0, workers=1, **options).data
     assert threads == [2]
     assert_same_bits(serial, threaded)
-    same_layout = simulate_batch(configurations[0], roads[:4], 1.0, 0.5, channels="metrics")
+    same_layout = simulate_batch(
+        configurations[0], roads[:4], 1.0, duration=0.5, channels="metrics"
+    )
     assert threads == [2, 2]
-    one = simulate_batch(configurations[0], roads[2], 1.0, 0.5, channels="metrics", labels=[2])
+    one = simulate_batch(
+        configurations[0], roads[2], 1.0, duration=0.5, channels="metrics", labels=[2]
+    )
     assert threads == [2, 2]
     assert_same_bits(one.data, same_layout.data.isel(case=[2]))
 
@@ -208,7 +221,7 @@ def test_a_failed_integration_in_a_metrics_batch_raises_and_stops_it(monkeypatch
     """An exception while integrating a chunk reaches the caller; no further chunk starts
     (with two workers the other one may be in the middle of its chunk)."""
     calls = []
-    integrate = batch._metrics_serial
+    integrate = batch.run_metrics_serial
 
     def failing(*args):  # type: ignore[no-untyped-def]
         calls.append(len(calls))
@@ -216,7 +229,7 @@ def test_a_failed_integration_in_a_metrics_batch_raises_and_stops_it(monkeypatch
             raise RuntimeError("chunk failed")
         integrate(*args)
 
-    monkeypatch.setattr(batch, "_metrics_serial", failing)
+    monkeypatch.setattr(batch, "run_metrics_serial", failing)
     config = paper_configuration("A")
     with pytest.raises(RuntimeError, match="chunk failed"):
         simulate_batch(
@@ -237,7 +250,9 @@ def test_equal_configurations_share_one_packed_model_across_calls():
     assert not any(block.flags.writeable for block in blocks.values())
     assert first.damper_rows.flags.writeable  # the model's own arrays stay as they were
     road = ISO8608Road(seed=3)
-    out = simulate_batch([paper_configuration("A"), noted], road, 1.0, 1.0, channels="metrics")
+    out = simulate_batch(
+        [paper_configuration("A"), noted], road, 1.0, duration=1.0, channels="metrics"
+    )
     np.testing.assert_array_equal(out.data["peak_z_p"].values[0], out.data["peak_z_p"].values[1])
 
 

@@ -29,8 +29,8 @@ def test_extreme_scenarios_finish_within_tolerance(name):
     """Each runs to the end; a looser-tolerance run agrees with a tighter one."""
     scenario = scenario_from_dict({**EXTREME[name], "duration": 3.0, "sample_rate": 500.0})
     result = scenario.run()
-    tight = simulate(scenario.configuration(), scenario.road_model(), scenario.current, 3.0,
-                     500.0, SolverOptions(rtol=1e-9))  # fmt: skip
+    tight = simulate(scenario.configuration(), scenario.road_model(), scenario.current,
+                     duration=3.0, sample_rate=500.0, solver=SolverOptions(rtol=1e-9))  # fmt: skip
     for channel in ("z_p", "theta_p", "phi_p", "z_c"):
         scale = float(np.max(np.abs(tight.data[channel].values)))
         error = float(np.max(np.abs(result.data[channel].values - tight.data[channel].values)))

@@ -12,12 +12,15 @@ from cargoride.metrics import amplitude_spectrum, peak, rms
 from cargoride.results import load_result
 from cargoride.road import BumpRoad
 from cargoride.simulate import simulate
+from cargoride.solver.status import Status
 from cargoride.vehicle.assembly import COORDINATES
 
 
 @pytest.fixture(scope="module")
 def bump_result(paper_a):
-    return simulate(paper_a, BumpRoad(), 0.5, 4.0, 500.0, scenario={"name": "test"})
+    return simulate(
+        paper_a, BumpRoad(), 0.5, duration=4.0, sample_rate=500.0, scenario={"name": "test"}
+    )
 
 
 def test_every_channel_has_units(bump_result):
@@ -41,7 +44,7 @@ def test_every_channel_has_units(bump_result):
     assert data.time.size == 2001
     np.testing.assert_allclose(data.damper_current.values, 0.5)
     assert json.loads(data.attrs["scenario"]) == {"name": "test"}
-    assert data.attrs["steps"] > 0 and data.attrs["status"] == "success"
+    assert data.attrs["steps"] > 0 and data["status"] == Status.SUCCESS
 
 
 def test_item_acceleration_is_the_pallet_point_acceleration(bump_result, paper_a):

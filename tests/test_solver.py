@@ -15,6 +15,7 @@ from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road
 from cargoride.simulate import SolverOptions, simulate
 from cargoride.solver.kernel import N_STATE, new_work, rhs
 from cargoride.solver.reference import numpy_rhs
+from cargoride.solver.status import Status
 from cargoride.solver.system import pack_system, unpack_system
 from cargoride.vehicle import build_model
 from cargoride.vehicle.assembly import COORDINATES
@@ -65,10 +66,10 @@ def test_dopri5_matches_radau_reference(road, duration, paper_a):
         paper_a,
         road,
         0.5,
-        duration,
+        duration=duration,
         solver=SolverOptions(method="scipy-Radau", rtol=1e-10, atol_scale=1e-2),
     )
-    result = simulate(paper_a, road, 0.5, duration)
+    result = simulate(paper_a, road, 0.5, duration=duration)
     assert result.ok and reference.ok
     assert relative_error(result, reference) <= 1e-5
 
@@ -79,7 +80,14 @@ def test_observed_order_of_convergence():
     road = HarmonicRoad(height=0.05, wavelength=5.0, speed=4.0)
 
     def run(h):
-        return simulate(config, road, 0.0, 2.0, 100.0, SolverOptions(fixed_step=True, max_step=h))
+        return simulate(
+            config,
+            road,
+            0.0,
+            duration=2.0,
+            sample_rate=100.0,
+            solver=SolverOptions(fixed_step=True, max_step=h),
+        )
 
     reference = run(2.5e-4)
     steps = np.array([1.6e-2, 8e-3, 4e-3])
@@ -102,9 +110,9 @@ def test_steady_state_matches_frequency_response():
             model,
             FourPostRig(amplitude, frequency),
             0.0,
-            duration,
-            400.0,
-            SolverOptions(rtol=1e-10),
+            duration=duration,
+            sample_rate=400.0,
+            solver=SolverOptions(rtol=1e-10),
         )
         t = result.data.time.values
         last = t >= duration - periods / frequency
@@ -126,7 +134,7 @@ def test_steady_state_matches_frequency_response():
 
 def test_symmetric_layout_on_symmetric_road_gives_zero_roll():
     config = paper_configuration("C", "layout")
-    result = simulate(config, BumpRoad(), 1.0, 6.0)
+    result = simulate(config, BumpRoad(), 1.0, duration=6.0)
     assert np.max(np.abs(result.data.phi_p.values)) < 1e-12
     assert np.max(np.abs(result.data.phi_c.values)) < 1e-12
     assert np.max(np.abs(result.data.theta_p.values)) > 1e-3  # pitch is excited
@@ -134,17 +142,24 @@ def test_symmetric_layout_on_symmetric_road_gives_zero_roll():
 
 def test_failure_stops_with_time_state_and_partial_result(paper_a):
     with pytest.raises(SimulationError) as caught:
-        simulate(paper_a, BumpRoad(), 0.0, 6.0, solver=SolverOptions(divergence_limit=0.02))
+        simulate(
+            paper_a, BumpRoad(), 0.0, duration=6.0, solver=SolverOptions(divergence_limit=0.02)
+        )
     error = caught.value
     assert 0.5 < error.time < 6.0
     assert error.state.startswith(("q:", "v:"))
     partial = error.partial
-    assert partial.data.attrs["status"] == "failed"
+    assert partial.data["status"] != Status.SUCCESS
     assert "state" in partial.data.attrs["message"]
     assert 0 < partial.data.time.size < 6001
     assert np.all(np.isfinite(partial.data.z_p.values))
     kept = simulate(
-        paper_a, BumpRoad(), 0.5, 6.0, solver=SolverOptions(divergence_limit=0.02), throw=False
+        paper_a,
+        BumpRoad(),
+        0.5,
+        duration=6.0,
+        solver=SolverOptions(divergence_limit=0.02),
+        throw=False,
     )
     assert not kept.ok
 
@@ -155,7 +170,7 @@ def test_non_finite_parameters_stop_cleanly(paper_a):
         paper_a,
         ISO8608Road(road_class="H", speed=30.0),
         0.0,
-        2.0,
+        duration=2.0,
         solver=SolverOptions(max_steps=50),
         throw=False,
     )
@@ -167,7 +182,9 @@ def test_max_step_below_shortest_feature():
     options = SolverOptions()
     road = BumpRoad(length=0.05, speed=10.0).compile(3.8, 2.0)
     assert options.step_limit(road.shortest_feature) <= 0.25 * 0.05 / 10.0
-    result = simulate(paper_configuration("A"), BumpRoad(length=0.05, speed=10.0), 0.0, 2.0)
+    result = simulate(
+        paper_configuration("A"), BumpRoad(length=0.05, speed=10.0), 0.0, duration=2.0
+    )
     assert result.data.attrs["max_step_taken"] <= 0.25 * 0.05 / 10.0 + 1e-15
     assert np.max(np.abs(result.data.road_height.values)) > 0.14  # the bump was seen
 
@@ -177,7 +194,7 @@ def test_too_stiff_model_stops_with_a_hint():
     a second with the step budget (200 000 steps per simulated second) and says why."""
     config = paper_configuration("C", "layout")
     config = config.with_(pallet=config.pallet.with_(mass=0.01), cargo=())
-    result = simulate(config, BumpRoad(distance=0.0), 0.5, 1.0, throw=False)
+    result = simulate(config, BumpRoad(distance=0.0), 0.5, duration=1.0, throw=False)
     assert not result.ok
     assert "too stiff" in result.message and "scipy-Radau" in result.message
     assert result.data.attrs["steps"] == 210_000
@@ -185,7 +202,9 @@ def test_too_stiff_model_stops_with_a_hint():
 
 def test_divergence_limit_ignores_the_coil_currents(paper_a):
     """A limit below the commanded current must not count the current as diverged."""
-    result = simulate(paper_a, BumpRoad(), 1.5, 2.0, solver=SolverOptions(divergence_limit=1.0))
+    result = simulate(
+        paper_a, BumpRoad(), 1.5, duration=2.0, solver=SolverOptions(divergence_limit=1.0)
+    )
     assert result.ok
 
 

@@ -50,27 +50,25 @@ from typing import Any, Literal
 import numba
 import numpy as np
 import xarray as xr
-from numba import njit, prange
 
-from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
+from cargoride.errors import InputError, SimulationError, UnknownNameError
 from cargoride.results import CORNERS, build_dataset
 from cargoride.road import Road
-from cargoride.simulate import (
+from cargoride.simulate import simulation_warnings, status_message
+from cargoride.solver.batch_loops import (
+    Histories,
+    run_channels_parallel,
+    run_metrics_serial,
+    stack_cases,
+)
+from cargoride.solver.case import (
     MAX_SAMPLES,
-    SolverOptions,
-    check_samples,
-    damper_commands,
-    simulation_warnings,
-    status_message,
+    Current,
+    PreparedCase,
+    output_times,
+    prepare_case,
 )
-from cargoride.solver.compiler import VectorisingCompiler
-from cargoride.solver.dopri5 import (
-    N_STATS,
-    STATUS_MESSAGES,
-    SUCCESS,
-    integrate,
-    integrate_metrics,
-)
+from cargoride.solver.dopri5 import N_STATS
 from cargoride.solver.kernel import (
     M_DAMPER_STROKE,
     M_LIFT_OFF,
@@ -80,24 +78,16 @@ from cargoride.solver.kernel import (
     N_METRICS_FIXED,
     N_STATE,
     SUM_OF_SQUARES_FIXED,
-    accumulate_metrics,
     new_metrics,
-    outputs,
 )
-from cargoride.solver.system import (
-    STATE_NAMES,
-    default_atol,
-    initial_state,
-    pack_model,
-    pack_system,
-)
+from cargoride.solver.options import SolverOptions
+from cargoride.solver.status import Status
+from cargoride.solver.system import STATE_NAMES, default_atol, pack_model
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import TruckConfiguration
 
 Configuration = TruckConfiguration | VehicleModel
-Current = float | Sequence[float]
 CASES_PER_CHUNK = 8  # most cases a metrics-only worker thread takes at a time
-BLOCK = 1024  # samples held per case in metrics-only runs
 CHANNEL_SAMPLES = 160_000  # output samples of full histories per chunk (about 80 MB)
 
 
@@ -121,7 +111,7 @@ class BatchResult:
     @property
     def ok(self) -> np.ndarray:
         """One boolean per case: did it reach the end time?"""
-        return np.asarray(self.data["status"].values == SUCCESS)
+        return np.asarray(self.data["status"].values == Status.SUCCESS)
 
     def metrics(self, case: int) -> dict[str, float]:
         """The metrics of one case under the names, and in the order, :meth:`Result.metrics`
@@ -166,20 +156,11 @@ def _fixed_metric_names() -> list[str]:
     return [*names, "peak_damper_stroke", "peak_damper_force"]
 
 
-@dataclass
-class _Case:
-    model: VehicleModel
-    system: np.ndarray
-    x0: np.ndarray
-    h_max: float
-    breakpoints: np.ndarray
-    description: str
-
-
 def simulate_batch(
     configurations: Configuration | Sequence[Configuration],
     roads: Road | Sequence[Road],
     currents: Current | Sequence[Current] = 0.0,
+    *,
     duration: float = 10.0,
     sample_rate: float = 1000.0,
     solver: SolverOptions | None = None,
@@ -215,8 +196,7 @@ def simulate_batch(
     solver = solver or SolverOptions()
     if solver.method != "dopri5":
         raise InputError("solver.method", solver.method, '"dopri5" (the only compiled method)')
-    check_positive("duration", duration)
-    check_positive("sample_rate", sample_rate)
+    t_out = output_times(duration, sample_rate)
     configs, road_list, current_list = _broadcast(configurations, roads, currents)
     n_cases = len(configs)
     case_labels = list(labels) if labels is not None else list(range(n_cases))
@@ -229,21 +209,18 @@ def simulate_batch(
     n_workers = most if workers is None else int(workers)
     if not 1 <= n_workers <= most:
         raise InputError("workers", workers, f"1 .. {most} threads (the cores numba uses)")
-    check_samples(duration, sample_rate)
-    n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
-    t_out = np.arange(n_out) / sample_rate
     models: dict[int, tuple[VehicleModel, dict[int, np.ndarray]]] = {}
 
-    def prepare(index: int) -> _Case:
+    def prepare(index: int) -> PreparedCase:
         return _prepare(
             configs[index], road_list[index], current_list[index], duration, solver, models
         )
 
     if metrics_only:
-        data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, case_labels)
+        data = _run_metrics(prepare, n_cases, t_out, solver, n_workers, case_labels)
     else:
         with _numba_threads(n_workers):
-            data = _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers)
+            data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers)
         data = data.assign_coords(case=("case", case_labels))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
@@ -252,9 +229,9 @@ def simulate_batch(
     failed = np.flatnonzero(~result.ok)
     if throw and failed.size:
         first = int(failed[0])
-        status = int(data["status"].values[first])
+        status = Status(int(data["status"].values[first]))
         raise SimulationError(
-            f"case {case_labels[first]!r}: {STATUS_MESSAGES[status]} at t = "
+            f"case {case_labels[first]!r}: {status.message} at t = "
             f"{float(data['fail_time'].values[first]):.6g} s ({failed.size} of {n_cases} cases "
             "failed; pass throw=False to keep the others)",
             float(data["fail_time"].values[first]),
@@ -320,10 +297,10 @@ def _packed_model(
     return model, blocks
 
 
-def _prepare(configuration, road, current, duration, solver, models) -> _Case:  # type: ignore[no-untyped-def]
-    """Build and pack the model (once per equal configuration, across calls), compile the road,
-    pack one case. ``models`` holds ``(model, pack_model(model))`` by ``id`` of the
-    configuration for this call."""
+def _prepare(configuration, road, current, duration, solver, models) -> PreparedCase:  # type: ignore[no-untyped-def]
+    """Build and pack the model (once per equal configuration, across calls), then prepare one
+    case. ``models`` holds ``(model, pack_model(model))`` by ``id`` of the configuration for
+    this call."""
     key = id(configuration)
     if key not in models:
         if isinstance(configuration, VehicleModel):
@@ -337,35 +314,7 @@ def _prepare(configuration, road, current, duration, solver, models) -> _Case:  
             else:
                 models[key] = _packed_model(configuration, configuration.notes)
     model, blocks = models[key]
-    command = damper_commands(current, model)
-    compiled = road.compile(model.wheelbase, duration)
-    return _Case(
-        model,
-        pack_system(model, compiled, command, blocks),
-        initial_state(command),
-        solver.step_limit(compiled.shortest_feature),
-        np.ascontiguousarray(compiled.breakpoints, dtype=float),
-        compiled.description,
-    )
-
-
-def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: float):  # type: ignore[no-untyped-def]
-    """The cases as padded 2-D arrays for the compiled loop (``settings``: one row per case of
-    :meth:`SolverOptions.settings`, whose maximum step depends on the case's road)."""
-    n = len(cases)
-    systems = np.zeros((n, max(c.system.size for c in cases)))
-    breakpoints = np.full((n, max(1, max(c.breakpoints.size for c in cases))), np.inf)
-    rows = np.zeros((n, max(1, n_items), N_DOF))
-    counts = np.zeros(n, dtype=np.int64)
-    for i, c in enumerate(cases):
-        systems[i, : c.system.size] = c.system
-        breakpoints[i, : c.breakpoints.size] = c.breakpoints
-        item_rows = c.model.item_rows()
-        rows[i, : item_rows.shape[0]] = item_rows
-        counts[i] = item_rows.shape[0]
-    x0 = np.stack([c.x0 for c in cases])
-    settings = np.stack([solver.settings(duration, c.h_max) for c in cases])
-    return systems, x0, settings, breakpoints, rows, counts
+    return prepare_case(model, road, current, duration=duration, solver=solver, blocks=blocks)
 
 
 def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:
@@ -385,7 +334,7 @@ def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:
     return bounds
 
 
-def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Metrics only, in chunks of cases packed in Python and integrated by the serial compiled
     loop, which releases the GIL. A batch of one chunk, or on one worker, runs in the calling
     thread; otherwise :func:`_run_threads` packs in one thread while the others integrate."""
@@ -395,23 +344,12 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, labels) -
     filled = np.zeros(n_cases, dtype=np.int64)
     finished: dict[int, tuple[list[VehicleModel], np.ndarray]] = {}
 
-    def run(a: int, b: int, cases: list[_Case]) -> None:
+    def run(a: int, b: int, cases: list[PreparedCase]) -> None:
         """Integrate the packed cases ``a .. b-1``; keep their models and metrics."""
         n_items = max(len(c.model.items) for c in cases)
-        systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
         metrics = new_metrics(b - a, n_items)
-        _metrics_serial(
-            systems,
-            x0,
-            t_out,
-            settings,
-            atol,
-            breakpoints,
-            rows,
-            counts,
-            metrics,
-            stats[a:b],
-            filled[a:b],
+        run_metrics_serial(
+            stack_cases(cases, n_items), t_out, atol, metrics, stats[a:b], filled[a:b]
         )
         _finish_metrics(metrics, filled[a:b])
         finished[a] = ([c.model for c in cases], metrics)  # not the road tables
@@ -441,7 +379,7 @@ def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-un
     taking the next chunk as soon as it is done (none waits for the others at the end of a
     chunk; at most ``2 n_workers`` packed chunks wait in memory). The first failure, packing or
     integrating, stops every thread and is raised."""
-    packed: queue.Queue[tuple[int, int, list[_Case]] | None] = queue.Queue(2 * n_workers)
+    packed: queue.Queue[tuple[int, int, list[PreparedCase]] | None] = queue.Queue(2 * n_workers)
     stop = threading.Event()
 
     def produce() -> None:
@@ -567,7 +505,7 @@ def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
         "rhs_calls": ("case", stats[:, 3].astype(np.int64)),
         "fail_time": (
             "case",
-            np.where(stats[:, 0] == SUCCESS, np.nan, stats[:, 6]),
+            np.where(stats[:, 0] == Status.SUCCESS, np.nan, stats[:, 6]),
             {"units": "s"},
         ),
         "fail_state": ("case", np.array(state, dtype=object)),
@@ -575,7 +513,7 @@ def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Time histories: the cases in chunks of about ``CHANNEL_SAMPLES`` output samples (at least
     one case per worker), each chunk integrated in one parallel call and labelled, and only the
     requested channels of each case kept, so that the full histories of at most one chunk are
@@ -599,11 +537,11 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers
         b = min(a + per_chunk, n_cases)
         cases = [prepare(i) for i in range(a, b)]
         metrics = _channels_of_chunk(
-            cases, t_out, duration, solver, channels, stats[a:b], filled[a:b], per_case
+            cases, t_out, solver, channels, stats[a:b], filled[a:b], per_case
         )
         finished.append((a, b, metrics))
         models += [c.model for c in cases]
-        descriptions += [c.description for c in cases]
+        descriptions += [c.road for c in cases]
         del cases
     width = max(m.shape[1] for _, _, m in finished)
     metrics = np.full((n_cases, width), np.nan)
@@ -620,35 +558,23 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers
     return out
 
 
-def _channels_of_chunk(
-    cases, t_out, duration, solver, channels, stats, filled, per_case
-) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _channels_of_chunk(cases, t_out, solver, channels, stats, filled, per_case) -> np.ndarray:  # type: ignore[no-untyped-def]
     """Integrate one chunk of cases with their full histories, append each case's Dataset of
     the requested channels to ``per_case``; fill ``stats`` and ``filled``; return the chunk's
     finished metrics rows."""
     n, n_out = len(cases), t_out.size
     n_items = max(len(c.model.items) for c in cases)
-    systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
-    states = np.empty((n, n_out, N_STATE))
-    acc = np.empty((n, n_out, N_DOF))
-    force, stroke, velocity, h, hd = (np.empty((n, n_out, N_DAMPER)) for _ in range(5))
+    out = Histories(
+        np.empty((n, n_out, N_STATE)),
+        np.empty((n, n_out, N_DOF)),
+        *(np.empty((n, n_out, N_DAMPER)) for _ in range(5)),
+    )
     metrics = new_metrics(n, n_items)
-    _channels_chunk(
-        systems,
-        x0,
+    run_channels_parallel(
+        stack_cases(cases, n_items),
         t_out,
-        settings,
         default_atol(solver.atol_scale),
-        breakpoints,
-        rows,
-        counts,
-        states,
-        acc,
-        force,
-        stroke,
-        velocity,
-        h,
-        hd,
+        out,
         metrics,
         stats,
         filled,
@@ -656,20 +582,7 @@ def _channels_of_chunk(
     _finish_metrics(metrics, filled)
     for i, c in enumerate(cases):
         k = int(filled[i])
-        data = build_dataset(
-            t_out[:k],
-            states[i, :k],
-            acc[i, :k],
-            force[i, :k],
-            stroke[i, :k],
-            velocity[i, :k],
-            h[i, :k],
-            hd[i, :k],
-            c.model.item_rows(),
-            list(c.model.items),
-            c.model.static_tyre_load(),
-            {"tyre_stiffness": c.model.config.truck.tyre_stiffness},
-        )
+        data = build_dataset(t_out[:k], Histories(*(a[i, :k] for a in out)), c.model, {})
         if channels is not None:
             unknown = [name for name in channels if name not in data.data_vars]
             if unknown:
@@ -678,90 +591,6 @@ def _channels_of_chunk(
         data.attrs = {}
         per_case.append(data.copy(deep=True) if channels is not None else data)
     return metrics
-
-
-@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
-def _metrics_serial(
-    systems,
-    x0,
-    t_out,
-    settings,
-    atol,
-    breakpoints,
-    rows,
-    counts,
-    metrics,
-    stats,
-    filled,
-):
-    """Metrics-only cases one after the other in this thread, compiled and without the GIL
-    (no numba thread pool: once started, GNU OpenMP aborts a forked process at its first
-    parallel loop, and a pool of study workers forks)."""
-    for c in range(systems.shape[0]):
-        case_stats, n = integrate_metrics(
-            systems[c],
-            x0[c],
-            t_out,
-            settings[c],
-            atol,
-            breakpoints[c],
-            rows[c],
-            counts[c],
-            metrics[c],
-            BLOCK,
-        )
-        stats[c] = case_stats
-        filled[c] = n
-
-
-@njit(
-    cache=True, parallel=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler
-)
-def _channels_chunk(
-    systems,
-    x0,
-    t_out,
-    settings,
-    atol,
-    breakpoints,
-    rows,
-    counts,
-    states,
-    acc,
-    force,
-    stroke,
-    velocity,
-    h,
-    hd,
-    metrics,
-    stats,
-    filled,
-):
-    for c in prange(systems.shape[0]):
-        x_out, case_stats, n = integrate(
-            systems[c],
-            x0[c],
-            t_out,
-            settings[c],
-            atol,
-            breakpoints[c],
-        )
-        stats[c] = case_stats
-        filled[c] = n
-        states[c] = x_out
-        x_kept = np.ascontiguousarray(x_out[:n])
-        outputs(
-            t_out[:n],
-            x_kept,
-            systems[c],
-            acc[c, :n],
-            force[c, :n],
-            stroke[c, :n],
-            velocity[c, :n],
-            h[c, :n],
-            hd[c, :n],
-        )
-        accumulate_metrics(t_out, x_out, n, 0, systems[c], rows[c], counts[c], metrics[c])
 
 
 __all__ = ["BatchResult", "simulate_batch"]

@@ -28,7 +28,9 @@ import xarray as xr
 
 from cargoride.errors import InputError
 from cargoride.files import atomic_output
-from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES
+from cargoride.solver.batch_loops import Histories
+from cargoride.solver.status import Status
+from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES, VehicleModel
 
 CORNERS = ["fl", "fr", "rl", "rr"]
 RATE_UNITS = {"m": "m/s", "rad": "rad/s"}
@@ -54,8 +56,14 @@ class Result:
     data: xr.Dataset
 
     @property
+    def status(self) -> Status:
+        """How the run ended."""
+        return Status(int(self.data["status"]))
+
+    @property
     def ok(self) -> bool:
-        return self.data.attrs.get("status", "success") == "success"
+        """Did the run reach its end time?"""
+        return self.status.ok
 
     @property
     def message(self) -> str:
@@ -85,19 +93,17 @@ class Result:
 
 def build_dataset(
     time: np.ndarray,
-    states: np.ndarray,
-    acceleration: np.ndarray,
-    damper_force: np.ndarray,
-    damper_stroke: np.ndarray,
-    damper_velocity: np.ndarray,
-    road_height: np.ndarray,
-    road_rate: np.ndarray,
-    item_rows: np.ndarray,
-    item_names: list[str],
-    static_tyre_load: np.ndarray,
+    histories: Histories,
+    model: VehicleModel,
     attrs: Mapping[str, Any],
 ) -> xr.Dataset:
-    """Assemble the result Dataset from the integrator's arrays."""
+    """Assemble the result Dataset of ``model`` from the integrator's arrays over ``time`` [s].
+
+    ``histories`` holds the states and the outputs of
+    :func:`cargoride.solver.kernel.outputs` over ``time``.
+    """
+    states, acceleration, damper_force, damper_stroke, damper_velocity = histories[:5]
+    road_height, road_rate = histories[5:]
     data: dict[str, tuple] = {}
     for i, (name, unit) in enumerate(zip(COORDINATES, COORDINATE_UNITS, strict=True)):
         long = LONG_NAMES[name]
@@ -147,14 +153,14 @@ def build_dataset(
         road_rate,
         {"units": "m/s", "long_name": "road height rate"},
     )
-    tyre_stiffness = float(attrs.get("tyre_stiffness", 0.0))
-    tyre_force = static_tyre_load - tyre_stiffness * (states[:, :4] - road_height)
+    tyre_stiffness = model.config.truck.tyre_stiffness
+    tyre_force = model.static_tyre_load() - tyre_stiffness * (states[:, :4] - road_height)
     data["tyre_force"] = (
         ("time", "wheel"),
         tyre_force,
         {"units": "N", "long_name": "tyre force, compression positive"},
     )
-    rows = item_rows.reshape(-1, 10)
+    rows = model.item_rows().reshape(-1, 10)
     data["item_displacement"] = (
         ("time", "item"),
         states[:, :10] @ rows.T,
@@ -169,7 +175,7 @@ def build_dataset(
         "time": ("time", time, {"units": "s", "long_name": "time"}),
         "damper": ("damper", CORNERS),
         "wheel": ("wheel", CORNERS),
-        "item": ("item", list(item_names)),
+        "item": ("item", list(model.items)),
     }
     return xr.Dataset(data, coords=coords, attrs={k: v for k, v in attrs.items()})
 

@@ -224,9 +224,9 @@ class Scenario(_Strict):
                 configuration,
                 road,
                 self.current,
-                self.duration,
-                self.sample_rate,
-                solver,
+                duration=self.duration,
+                sample_rate=self.sample_rate,
+                solver=solver,
                 scenario=self.resolved(),
                 throw=throw,
             )

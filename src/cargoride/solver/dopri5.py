@@ -24,6 +24,7 @@ from numba import njit
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 from cargoride.solver.kernel import N_DOF, N_STATE, U0, accumulate_metrics, new_work, rhs
+from cargoride.solver.status import Status
 
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
 A21 = 1 / 5
@@ -52,14 +53,13 @@ DENSE = np.array(
     ]
 )
 
-SUCCESS, NON_FINITE, DIVERGED, STEP_UNDERFLOW, TOO_MANY_STEPS = 0, 1, 2, 3, 4
-STATUS_MESSAGES = {
-    SUCCESS: "the integration reached the end time",
-    NON_FINITE: "a state became non-finite (NaN or inf)",
-    DIVERGED: "a state exceeded the divergence limit",
-    STEP_UNDERFLOW: "the step size fell below the minimum step",
-    TOO_MANY_STEPS: "the maximum number of steps was reached",
-}
+SUCCESS, NON_FINITE, DIVERGED, STEP_UNDERFLOW, TOO_MANY_STEPS = (
+    int(Status.SUCCESS),
+    int(Status.NON_FINITE),
+    int(Status.DIVERGED),
+    int(Status.STEP_UNDERFLOW),
+    int(Status.TOO_MANY_STEPS),
+)  # stats[0] (plain ints for the compiled loop)
 # stats vector: status, steps, rejected, rhs calls, min step, max step, fail time, fail state
 N_STATS = 8
 

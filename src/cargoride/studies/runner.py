@@ -53,7 +53,7 @@ from cargoride.studies.executors import Executor, SerialExecutor
 if TYPE_CHECKING:
     from cargoride.road import Road
     from cargoride.scenario import Scenario
-    from cargoride.simulate import SolverOptions
+    from cargoride.solver.options import SolverOptions
     from cargoride.vehicle.parameters import TruckConfiguration
 
 HISTORY_UNITS = {
@@ -550,9 +550,9 @@ def _run_batch(members: list[_BatchCase]) -> list[dict[str, Any]]:
             [m.configuration for m in members],
             [m.road for m in members],
             [m.scenario.current for m in members],
-            duration,
-            sample_rate,
-            solver,
+            duration=duration,
+            sample_rate=sample_rate,
+            solver=solver,
             channels="metrics",
             workers=1,
             throw=False,
@@ -616,7 +616,15 @@ def warm_up() -> None:
 
     configuration = paper_configuration("A")
     simulate(configuration, BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
-    simulate_batch(configuration, BumpRoad(), 0.0, 0.01, 100.0, channels="metrics", workers=1)
+    simulate_batch(
+        configuration,
+        BumpRoad(),
+        0.0,
+        duration=0.01,
+        sample_rate=100.0,
+        channels="metrics",
+        workers=1,
+    )
 
 
 class CaseStore:
