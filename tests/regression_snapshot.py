@@ -20,6 +20,7 @@ import numpy as np
 import xarray as xr
 
 from cargoride.batch import simulate_batch
+from cargoride.metrics import flatten
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
 from cargoride.simulate import simulate
@@ -35,8 +36,9 @@ ROADS = {
 }
 CURRENTS = (0.0, 0.5, 1.6)
 LAYOUTS = ("A", "C")
-RENAMED: dict[str, str] = {}
+RENAMED: dict[str, str] = {"cargo_item": "item"}
 """New variable or dimension name -> the name in the snapshot."""
+SAMPLE_RATE = 1000.0  # of the batches (simulate_batch's default)
 
 
 def array_hash(values: Any) -> str:
@@ -52,9 +54,17 @@ def dataset_hashes(data: xr.Dataset) -> dict[str, str]:
     out = {}
     for name in sorted([*data.data_vars, *data.coords], key=str):
         values = data[name].values
+        if name == "lift_off_time":  # was lift_off_sample: the first sample, -1 if none
+            name = "lift_off_sample"
+            values = np.where(np.isnan(values), -1, np.round(values * SAMPLE_RATE))
         if values.dtype.kind in "fiub":
             out[RENAMED.get(str(name), str(name))] = array_hash(values)
     return out
+
+
+def flat_metrics(metrics: xr.Dataset) -> dict[str, Any]:
+    """The metrics under the flat names the snapshot has (``peak_acc_m5``)."""
+    return {str(k): exact(float(v)) for k, v in flatten(metrics).data_vars.items()}
 
 
 def exact(value: float) -> Any:
@@ -73,7 +83,7 @@ def compute() -> dict[str, Any]:
                 result = simulate(configuration, road, current, duration=duration)
                 out[key] = {
                     "arrays": dataset_hashes(result.data),
-                    "metrics": {k: exact(v) for k, v in result.metrics().items()},
+                    "metrics": flat_metrics(result.metrics()),
                 }
     configs = [paper_configuration(layout) for layout in ("A", "C", "A")]
     roads = [ROADS[name][0] for name in ("bump", "harmonic", "random")]
@@ -90,12 +100,12 @@ def compute() -> dict[str, Any]:
             out[f"batch/{label}/{workers}"] = {
                 "arrays": dataset_hashes(batch.data),
                 "metrics": {
-                    str(case): {k: exact(v) for k, v in batch.metrics(case).items()}
+                    str(case): flat_metrics(batch.metrics(case))
                     for case in range(len(configs))
                 },
             }
     data = run_study(small_study(), SerialExecutor(), progress=False).data
-    out["study"] = {"arrays": dataset_hashes(data)}
+    out["study"] = {"arrays": dataset_hashes(flatten(data).assign_coords(data.coords))}
     return out
 
 

@@ -9,6 +9,7 @@ import xarray as xr
 from cargoride import batch
 from cargoride.batch import simulate_batch
 from cargoride.errors import InputError, SimulationError, UnknownNameError
+from cargoride.metrics import CARGO_ITEM, flatten
 from cargoride.presets.paper import paper_configuration
 from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
@@ -42,8 +43,8 @@ def test_every_channel_is_bit_identical_to_simulate(full, singles):
         batch = full.data.isel(case=case)
         for name, variable in single.data.data_vars.items():
             values = batch[name]
-            if "item" in variable.dims:  # the batch's item axis is the union over layouts
-                values = values.sel(item=single.data["item"].values)
+            if CARGO_ITEM in variable.dims:  # the batch's item axis is the union over layouts
+                values = values.sel(cargo_item=single.data[CARGO_ITEM].values)
             np.testing.assert_array_equal(values.values, variable.values, err_msg=name)
         assert int(batch["steps"]) == single.data.attrs["steps"]
         assert int(batch["rhs_calls"]) == single.data.attrs["rhs_calls"]
@@ -51,11 +52,11 @@ def test_every_channel_is_bit_identical_to_simulate(full, singles):
 
 def test_metrics_equal_those_of_simulate(full, singles):
     for case, single in enumerate(singles):
-        expected = single.metrics()
-        got = full.metrics(case)
+        expected = {k: float(v) for k, v in flatten(single.metrics()).data_vars.items()}
+        got = {k: float(v) for k, v in flatten(full.metrics(case)).data_vars.items()}
         assert got.keys() == expected.keys()
         for name, value in expected.items():
-            assert got[name] == pytest.approx(value, rel=1e-12, abs=1e-300), name
+            assert got[name] == pytest.approx(value, rel=1e-12, abs=1e-300, nan_ok=True), name
 
 
 @pytest.mark.parametrize("workers", [1, 2], ids=["serial", "parallel"])
@@ -69,8 +70,8 @@ def test_metrics_only_equals_full_mode(configurations, full, workers):
             continue
         np.testing.assert_array_equal(
             variable.values,
-            full.data[name].sel(item=variable["item"]).values
-            if "item" in variable.dims
+            full.data[name].sel(cargo_item=variable[CARGO_ITEM]).values
+            if CARGO_ITEM in variable.dims
             else full.data[name].values,
             err_msg=name,
         )
@@ -78,7 +79,7 @@ def test_metrics_only_equals_full_mode(configurations, full, workers):
 
 @pytest.mark.parametrize("channels", ["metrics", None], ids=["metrics", "channels"])
 def test_warnings_and_messages_equal_those_of_simulate(channels):
-    """Damper stroke beyond its limit, tyre lift-off (with its first sample), a failed run."""
+    """Damper stroke beyond its limit, tyre lift-off (with its first time), a failed run."""
     short_stroke = paper_configuration("A", damper=paper_prototype_damper().with_(stroke=0.01))
     configurations = [short_stroke, paper_configuration("B"), paper_configuration("A")]
     rough = BumpRoad(height=0.3, speed=6.0, distance=0.5)
@@ -93,11 +94,11 @@ def test_warnings_and_messages_equal_those_of_simulate(channels):
         single = simulate(config, roads[case], 0.0, duration=1.0, sample_rate=200.0)
         assert out.warnings(case) == single.warnings
         assert out.message(case) == single.message
-        tyre_force = single.data["tyre_force"].values
-        first = [int(np.argmax(f < 0)) if (f < 0).any() else -1 for f in tyre_force.T]
-        assert out.data["lift_off_sample"].values[case].tolist() == first
+        tyre_force, t = single.data["tyre_force"].values, single.data["time"].values
+        first = [t[np.argmax(f < 0)] if (f < 0).any() else np.nan for f in tyre_force.T]
+        np.testing.assert_array_equal(out.data["lift_off_time"].values[case], first)
     assert any(w.startswith("damper rl: stroke") for w in out.warnings(0))
-    assert "from sample" in " ".join(out.warnings(1))
+    assert "from t = " in " ".join(out.warnings(1))
     single = simulate(
         configurations[2], roads[2], 0.0, duration=1.0, sample_rate=200.0, solver=tiny, throw=False
     )

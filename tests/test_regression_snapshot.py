@@ -26,8 +26,17 @@ def test_same_runs(now, before):
     assert sorted(now) == sorted(before)
 
 
+def contains(now: dict, before: dict, where: str) -> None:
+    """Every entry of ``before`` is in ``now``, equal (a new entry may be added)."""
+    for name, value in before.items():
+        assert name in now, f"{where}: {name} missing"
+        if isinstance(value, dict):
+            contains(now[name], value, f"{where}/{name}")
+        else:
+            assert now[name] == value, f"{where}: {name}"
+
+
 @pytest.mark.parametrize("kind", ["arrays", "metrics"])
 def test_bit_identical(now, before, kind):
     for run, recorded in before.items():
-        for name, value in recorded.get(kind, {}).items():  # a new variable may be added
-            assert now[run][kind].get(name) == value, f"{run}: {name}"
+        contains(now[run].get(kind, {}), recorded.get(kind, {}), f"{run} {kind}")

@@ -21,6 +21,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from cargoride.solver.status import Status
+
 SWEEP = """\
 name = "kill test"
 history = ["z_p"]
@@ -117,7 +119,7 @@ def study(tmp_path_factory) -> tuple[Path, xr.Dataset]:
     assert code == 0, err
     assert f"{CASES} cases ({CASES} run, 0 resumed, 0 failed)" in out
     reference = load(folder / "reference" / RESULT)
-    assert set(np.unique(reference["status"].values)) == {"success"}
+    assert set(np.unique(reference["status"].values)) == {Status.SUCCESS}
     return folder / "sweep.toml", reference
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from cargoride.solver.status import Status
 from cargoride.studies.executors import SerialExecutor
 from cargoride.studies.runner import (
     Axis,
@@ -60,10 +61,11 @@ def test_dataset_has_declared_dimensions_and_units():
     assert data["time"].attrs["units"] == "s"
     assert data["peak_z_p"].attrs["units"] == "m"
     assert data["rms_theta_p"].attrs["units"] == "rad"
-    assert data["peak_acc_m5"].attrs["units"] == "m/s^2"
+    assert data["peak_acc"].attrs["units"] == "m/s^2"
+    assert data["peak_acc"].dims == ("current", "road", "seed_like", "cargo_item")
     assert data["peak_damper_force"].attrs["units"] == "N"
     assert data["transmissibility"].attrs["units"] == "1"
-    assert set(np.unique(data["status"].values)) == {"success"}
+    assert set(np.unique(data["status"].values)) == {Status.SUCCESS}
     assert np.all(np.isnan(data["transmissibility"].sel(road="bump")))
     assert np.all(data["transmissibility"].sel(road="rig") > 0)
     # the bump cases are shorter than the rig cases: padded with NaN, not cut
@@ -79,8 +81,8 @@ def test_failed_case_is_recorded_and_the_study_goes_on():
     )
     result = run_study(study, SerialExecutor(), progress=False)
     status = result.data["status"]
-    assert status.sel(current=0.5) == "success"
-    assert status.sel(current=9.0) == "failed"
+    assert status.sel(current=0.5) == Status.SUCCESS
+    assert status.sel(current=9.0) == Status.ERROR
     assert "current" in str(result.data["message"].sel(current=9.0).item())
     assert np.isnan(result.data["peak_z_p"].sel(current=9.0))
     assert result.stats.failed == 1
@@ -119,7 +121,7 @@ def test_case_ids_depend_on_the_scenario_only():
 def test_four_post_case_measures_steady_transmissibility():
     rig = next(c for c in small_study().cases() if c["coords"]["road"] == "rig")
     output = run_case(rig)
-    assert output["status"] == "success"
+    assert output["status"] == Status.SUCCESS
     assert 0 < output["metrics"]["transmissibility"] < 10
 
 
@@ -156,6 +158,11 @@ def metrics_only_cases() -> list[dict]:
     return [make_case(s, study="batch", coords={"k": k}) for k, s in enumerate(scenarios)]
 
 
+def flatten_record(metrics: dict) -> list[float]:
+    """Every number of a case's metrics record (kept dimensions included)."""
+    return [x for v in metrics.values() for x in (v.values() if isinstance(v, dict) else [v])]
+
+
 def test_batched_cases_give_run_case_outputs():
     """Same keys, status, message and warnings; metrics to rounding (other order of sums)."""
     cases = metrics_only_cases()
@@ -168,13 +175,17 @@ def test_batched_cases_give_run_case_outputs():
             assert output[key] == expected[key], key
         assert list(output["metrics"]) == list(expected["metrics"])
         for name, value in expected["metrics"].items():
-            assert output["metrics"][name] == pytest.approx(value, rel=1e-12, abs=1e-300), name
-        assert all(np.isfinite(list(output["metrics"].values())))
+            assert output["metrics"][name] == pytest.approx(
+                value, rel=1e-12, abs=1e-300, nan_ok=True
+            ), name
+        finite = {k: v for k, v in output["metrics"].items() if k != "lift_off_time"}
+        assert all(np.isfinite(list(flatten_record(finite))))
         assert output["elapsed"] > 0 and output["cpu_time"] > 0
     status = [o["status"] for o in outputs]
-    assert status == ["success"] * 4 + ["failed"] * 3 + ["success"] * 2
+    errors = [Status.ERROR, Status.ERROR, Status.TOO_MANY_STEPS]
+    assert status == [Status.SUCCESS] * 4 + errors + [Status.SUCCESS] * 2
     assert any(w.startswith("damper rl: stroke") for w in outputs[1]["warnings"])
-    assert any("from sample" in w for w in outputs[0]["warnings"])
+    assert any("from t = " in w for w in outputs[0]["warnings"])
     assert "current[fl] = 9.0" in outputs[4]["message"]
     assert "vehicle.layout" in outputs[5]["message"]
     assert "maximum number of steps" in outputs[6]["message"] and outputs[6]["metrics"]

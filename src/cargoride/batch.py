@@ -52,7 +52,8 @@ import numpy as np
 import xarray as xr
 
 from cargoride.errors import InputError, SimulationError, UnknownNameError
-from cargoride.results import CORNERS, build_dataset
+from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, RUN_METRICS
+from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
 from cargoride.road import Road
 from cargoride.simulate import simulation_warnings, status_message
 from cargoride.solver.batch_loops import (
@@ -69,19 +70,16 @@ from cargoride.solver.case import (
     prepare_case,
 )
 from cargoride.solver.dopri5 import N_STATS
-from cargoride.solver.kernel import (
+from cargoride.solver.kernel import N_DAMPER, N_DOF, N_STATE
+from cargoride.solver.metrics_layout import (
     M_DAMPER_STROKE,
     M_LIFT_OFF,
-    M_TYRE_EXTENSION,
-    N_DAMPER,
-    N_DOF,
     N_METRICS_FIXED,
-    N_STATE,
     SUM_OF_SQUARES_FIXED,
     new_metrics,
 )
 from cargoride.solver.options import SolverOptions
-from cargoride.solver.status import Status
+from cargoride.solver.status import Status, status_attrs
 from cargoride.solver.system import STATE_NAMES, default_atol, pack_model
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import TruckConfiguration
@@ -113,26 +111,13 @@ class BatchResult:
         """One boolean per case: did it reach the end time?"""
         return np.asarray(self.data["status"].values == Status.SUCCESS)
 
-    def metrics(self, case: int) -> dict[str, float]:
-        """The metrics of one case under the names, and in the order, :meth:`Result.metrics`
-        uses."""
-        d = self.data
-
-        def value(name: str) -> float:
-            return float(d[name].values[case])
-
-        out = {}
-        for channel in ("z_p", "theta_p", "phi_p"):
-            out[f"peak_{channel}"] = value(f"peak_{channel}")
-            out[f"rms_{channel}"] = value(f"rms_{channel}")
-        peak_acc, rms_acc = d["peak_acc"].values[case], d["rms_acc"].values[case]
-        for item, peak, rms in zip(d["item"].values, peak_acc, rms_acc, strict=True):
-            if not math.isnan(peak):  # the item axis is the union over the cases' layouts
-                out[f"peak_acc_{item}"] = float(peak)
-                out[f"rms_acc_{item}"] = float(rms)
-        out["peak_damper_stroke"] = value("peak_damper_stroke")
-        out["peak_damper_force"] = value("peak_damper_force")
-        return out
+    def metrics(self, case: int) -> xr.Dataset:
+        """The metrics of one case, the Dataset :meth:`cargoride.results.Result.metrics` gives
+        (the cargo items of the case's layout only)."""
+        names = [m.name for m in RUN_METRICS if m.name in self.data]
+        one = self.data[names].isel(case=case, drop=True)
+        items = one["peak_acc"].notnull().values if "peak_acc" in one else np.zeros(0, bool)
+        return one.isel({CARGO_ITEM: np.flatnonzero(items)}) if CARGO_ITEM in one.dims else one
 
     def message(self, case: int) -> str:
         """The message :func:`~cargoride.simulate.simulate` gives the case's solver status."""
@@ -147,13 +132,6 @@ class BatchResult:
     def warnings(self, case: int) -> list[str]:
         """The warnings of one case (damper stroke beyond its limit, tyre lift-off)."""
         return list(json.loads(str(self.data["warnings"].values[case])))
-
-
-def _fixed_metric_names() -> list[str]:
-    names = []
-    for channel in ("z_p", "theta_p", "phi_p"):
-        names += [f"peak_{channel}", f"rms_{channel}"]
-    return [*names, "peak_damper_stroke", "peak_damper_force"]
 
 
 def simulate_batch(
@@ -222,6 +200,7 @@ def simulate_batch(
         with _numba_threads(n_workers):
             data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers)
         data = data.assign_coords(case=("case", case_labels))
+    data.attrs.update(file_attrs(f"cargoride batch of {n_cases} cases"))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
@@ -371,7 +350,7 @@ def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels) -> xr.Datas
         chunk_models, chunk_metrics = finished.pop(a)
         metrics[a:b, : chunk_metrics.shape[1]] = chunk_metrics
         models += chunk_models
-    return _metrics_dataset(models, metrics, stats, filled, labels)
+    return _metrics_dataset(models, metrics, stats, filled, t_out, labels)
 
 
 def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-untyped-def]
@@ -427,89 +406,95 @@ def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
     metrics[filled == 0] = np.nan
 
 
-def _warnings_text(model: VehicleModel, metrics: np.ndarray) -> str:
-    """The warnings of one case from its finished metrics row, as JSON list text."""
-    lift_off = metrics[M_LIFT_OFF : M_LIFT_OFF + 4]
-    first = [int(sample) if math.isfinite(sample) else None for sample in lift_off]
-    peak_stroke = metrics[M_DAMPER_STROKE : M_DAMPER_STROKE + N_DAMPER]
-    return json.dumps(simulation_warnings(model, peak_stroke, first))
+def _lift_off_times(metrics: np.ndarray, t_out: np.ndarray) -> np.ndarray:
+    """The first time of a tensile force of each tyre, from the finished metrics rows'
+    first samples (NaN: none). [s]"""
+    first = metrics[:, M_LIFT_OFF : M_LIFT_OFF + 4]
+    found = np.isfinite(first)
+    return np.where(found, t_out[np.where(found, first, 0).astype(np.int64)], np.nan)
 
 
-def _metrics_dataset(models, metrics, stats, filled, labels=None) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    """The metrics Dataset of cases with these models and finished metrics rows, over a
-    ``case`` coordinate of ``labels`` if given. The item axis is the union of the cases' items
-    in order of appearance, NaN for an item a case does not have."""
+def _metrics_dataset(models, metrics, stats, filled, t_out, labels=None) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """The metrics Dataset (:data:`cargoride.metrics.RUN_METRICS`) of cases with these models
+    and finished metrics rows, over a ``case`` coordinate of ``labels`` if given. The
+    ``cargo_item`` axis is the union of the cases' items in order of appearance, NaN for an
+    item a case does not have."""
     n = metrics.shape[0]
-    fixed = metrics[:, :N_METRICS_FIXED]
     layouts: dict[tuple[str, ...], list[int]] = {}
     for i, model in enumerate(models):
         layouts.setdefault(tuple(model.items), []).append(i)
     item_names = list(dict.fromkeys(name for layout in layouts for name in layout))
     column = {name: j for j, name in enumerate(item_names)}
-    peak = np.full((n, len(item_names)), np.nan)
-    rms = np.full((n, len(item_names)), np.nan)
-    for layout, cases in layouts.items():
-        if layout:  # a whole layout at once: its cases' rows, its items' columns
-            where = np.ix_(cases, [column[name] for name in layout])
-            end = N_METRICS_FIXED + 2 * len(layout)
-            peak[where] = metrics[cases, N_METRICS_FIXED:end:2]
-            rms[where] = metrics[cases, N_METRICS_FIXED + 1 : end : 2]
-    warnings = [_warnings_text(model, row) for model, row in zip(models, metrics, strict=True)]
+    lift_off = _lift_off_times(metrics, t_out)
     variables: dict[str, Any] = {}
-    units = {"z_p": "m", "theta_p": "rad", "phi_p": "rad"}
-    for j, name in enumerate(_fixed_metric_names()):
-        channel = name.split("_", 1)[1]
-        unit = units.get(channel, "m" if "stroke" in name else "N")
-        variables[name] = ("case", fixed[:, j], {"units": unit})
-    acc = {"units": "m/s^2", "long_name": "vertical acceleration at item"}
-    variables["peak_acc"] = (("case", "item"), peak, acc)
-    variables["rms_acc"] = (("case", "item"), rms, acc)
-    variables["peak_stroke"] = (
-        ("case", "damper"),
-        fixed[:, M_DAMPER_STROKE : M_DAMPER_STROKE + N_DAMPER],
-        {"units": "m", "long_name": "peak |stroke| of each damper"},
-    )
-    variables["peak_tyre_extension"] = (
-        ("case", "wheel"),
-        fixed[:, M_TYRE_EXTENSION : M_TYRE_EXTENSION + 4],
-        {"units": "m", "long_name": "largest tyre extension from static compression (z - h)"},
-    )
-    lift_off = fixed[:, M_LIFT_OFF : M_LIFT_OFF + 4]
-    variables["lift_off_sample"] = (
-        ("case", "wheel"),
-        np.where(np.isfinite(lift_off), lift_off, -1).astype(np.int64),
-        {"long_name": "first sample with a tensile tyre force (-1: none)"},
-    )
+    for metric in RUN_METRICS:
+        slot = metric.slot
+        if slot is None:  # not accumulated by the compiled pass (see cargoride.metrics)
+            continue
+        if metric.keeps == CARGO_ITEM:
+            values = np.full((n, len(item_names)), np.nan)
+            for layout, cases in layouts.items():
+                if layout:  # a whole layout at once: its cases' rows, its items' columns
+                    where = np.ix_(cases, [column[name] for name in layout])
+                    first = N_METRICS_FIXED + slot
+                    values[where] = metrics[cases, first : first + 2 * len(layout) : 2]
+        elif metric.statistic == FIRST_NEGATIVE:
+            values = lift_off
+        elif metric.keeps is not None:
+            values = metrics[:, slot : slot + N_DAMPER]
+        else:
+            values = metrics[:, slot]
+        dims = ("case",) if metric.keeps is None else ("case", metric.keeps)
+        variables[metric.name] = (dims, values, metric.attrs)
+    warnings = [
+        json.dumps(simulation_warnings(model, row[M_DAMPER_STROKE : M_DAMPER_STROKE + 4], first))
+        for model, row, first in zip(models, metrics, lift_off, strict=True)
+    ]
     variables["warnings"] = (
         "case",
         np.array(warnings, dtype=object),
         {"long_name": "simulation warnings (damper stroke, tyre lift-off), JSON list"},
     )
     variables.update(_stats_variables(stats, filled))
-    coords = {
-        "item": ("item", item_names),
-        "damper": ("damper", CORNERS),
-        "wheel": ("wheel", CORNERS),
+    coords: dict[str, Any] = {
+        CARGO_ITEM: (CARGO_ITEM, item_names, CARGO_ITEM_ATTRS),
+        **corner_coords(),
     }
     if labels is not None:
-        coords["case"] = ("case", labels)
+        coords["case"] = ("case", labels, {"long_name": "case"})
     return xr.Dataset(variables, coords=coords)
 
 
 def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
     state = [STATE_NAMES[int(s)] if 0 <= s < N_STATE else "" for s in stats[:, 7]]
     return {
-        "status": ("case", stats[:, 0].astype(np.int64), {"long_name": "0 = success"}),
-        "steps": ("case", stats[:, 1].astype(np.int64)),
-        "rejected_steps": ("case", stats[:, 2].astype(np.int64)),
-        "rhs_calls": ("case", stats[:, 3].astype(np.int64)),
+        "status": ("case", stats[:, 0].astype(np.int64), status_attrs()),
+        "steps": ("case", stats[:, 1].astype(np.int64), {"units": "1", "long_name": "steps"}),
+        "rejected_steps": (
+            "case",
+            stats[:, 2].astype(np.int64),
+            {"units": "1", "long_name": "rejected steps"},
+        ),
+        "rhs_calls": (
+            "case",
+            stats[:, 3].astype(np.int64),
+            {"units": "1", "long_name": "right-hand-side evaluations"},
+        ),
         "fail_time": (
             "case",
             np.where(stats[:, 0] == Status.SUCCESS, np.nan, stats[:, 6]),
-            {"units": "s"},
+            {"units": "s", "long_name": "time of the failure (NaN: none)"},
         ),
-        "fail_state": ("case", np.array(state, dtype=object)),
-        "samples": ("case", filled.astype(np.int64), {"long_name": "output samples computed"}),
+        "fail_state": (
+            "case",
+            np.array(state, dtype=object),
+            {"long_name": "state that failed first"},
+        ),
+        "samples": (
+            "case",
+            filled.astype(np.int64),
+            {"units": "1", "long_name": "output samples computed"},
+        ),
     }
 
 
@@ -550,9 +535,9 @@ def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Da
     joined = xr.concat(
         per_case, dim="case", join="outer", data_vars="all", coords="minimal", compat="override"
     )
-    summary = _metrics_dataset(models, metrics, stats, filled)
-    if "item" in joined.dims:
-        summary = summary.reindex(item=joined["item"].values)
+    summary = _metrics_dataset(models, metrics, stats, filled, t_out)
+    if CARGO_ITEM in joined.dims:
+        summary = summary.reindex({CARGO_ITEM: joined[CARGO_ITEM].values})
     out = xr.merge([joined, summary], compat="override", join="outer")
     out["road"] = ("case", np.array(descriptions, dtype=object))
     return out

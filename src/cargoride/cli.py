@@ -12,7 +12,7 @@ import shutil
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
@@ -20,6 +20,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from cargoride.errors import CargorideError, InputError, SimulationError
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 app = typer.Typer(
     help="Protect sensitive cargo in road transport: MR-damped pallet suspension models.",
@@ -126,31 +129,26 @@ def run(
     console.print(f"results written to {out}/")
 
 
-def write_summary(path: Path, metrics: dict[str, float]) -> None:
+def write_summary(path: Path, metrics: xr.Dataset) -> None:
+    """The metrics as CSV rows ``metric, value, unit`` (flat names: ``peak_acc_m5``)."""
+    from cargoride.metrics import flatten
+
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["metric", "value", "unit"])
-        for name, value in metrics.items():
-            writer.writerow([name, f"{value:.6g}", metric_unit(name)])
+        for name, value in flatten(metrics).data_vars.items():
+            writer.writerow([name, f"{float(value):.6g}", value.attrs["units"]])
 
 
-def metric_unit(name: str) -> str:
-    if "acc" in name:
-        return "m/s^2"
-    if name.endswith("force"):
-        return "N"
-    if "theta" in name or "phi" in name:
-        return "rad"
-    return "m"
+def show_summary(name: str, metrics: xr.Dataset, attrs: dict[str, Any]) -> None:
+    from cargoride.metrics import flatten
 
-
-def show_summary(name: str, metrics: dict[str, float], attrs: dict[str, Any]) -> None:
     table = Table(title=f"{name}  ({attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls)")
     table.add_column("metric")
     table.add_column("value", justify="right")
     table.add_column("unit")
-    for key, value in metrics.items():
-        table.add_row(key, f"{value:.4g}", metric_unit(key))
+    for key, value in flatten(metrics).data_vars.items():
+        table.add_row(str(key), f"{float(value):.4g}", value.attrs["units"])
     console.print(table)
 
 

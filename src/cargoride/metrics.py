@@ -1,11 +1,52 @@
-"""Metrics of a result: peak and RMS (paper Tables 4, 5), amplitude spectra (Figs. 7-10)."""
+"""Metrics of a result: one registry (:data:`METRICS`) for single runs, batches and studies;
+amplitude spectra (paper Figs. 7-10).
+
+Each :class:`Metric` is defined once: its name, the result channel it reduces over time, the
+statistic (peak ``max |x|`` and RMS ``sqrt(mean x^2)``, paper Tables 4 and 5; the largest
+value; the first time a value is negative), units, long name, description, the dimension it
+keeps (``cargo_item``, ``damper``, ``wheel`` or none) and where the compiled metrics pass
+(:func:`cargoride.solver.kernel.accumulate_metrics`) keeps it. Every metrics Dataset is built
+from this registry with the same names, dimensions and attributes:
+:meth:`cargoride.results.Result.metrics` (:func:`summary`), a batch's metrics
+(:func:`cargoride.batch.simulate_batch`) and a study's (:mod:`cargoride.studies.runner`).
+Flat names such as ``peak_acc_m5`` exist only in CSV columns and tables, made by
+:func:`flatten`.
+
+Adding a metric is one entry in :data:`METRICS`: a :class:`Metric` with a ``channel`` of the
+result Dataset (or of :data:`DERIVED_CHANNELS`) and a ``statistic`` of :data:`STATISTICS` (add
+the statistic there if it is new). Single runs, batches with time histories and studies then
+give it; a metrics-only batch gives it once the compiled pass accumulates it (its ``slot``).
+
+>>> from cargoride.presets.paper import paper_configuration
+>>> from cargoride.road import BumpRoad
+>>> from cargoride.simulate import simulate
+>>> m = simulate(paper_configuration("A"), BumpRoad(), 0.5, duration=4.0).metrics()
+>>> f"{m['peak_z_p']:.3f} {m['peak_z_p'].attrs['units']}", m["peak_acc"].dims
+('0.193 m', ('cargo_item',))
+"""
 
 from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import xarray as xr
 
+from cargoride.solver import metrics_layout as layout
+from cargoride.vehicle.parameters import CORNERS
+
 PALLET_CHANNELS = ("z_p", "theta_p", "phi_p")
+CARGO_ITEM = "cargo_item"
+"""The dimension of the cargo items (named so that it does not shadow ``DataArray.item``)."""
+DIMENSION_ATTRS = {
+    CARGO_ITEM: {"long_name": "cargo item"},
+    "damper": {"long_name": "damper corner (front/rear, side)"},
+    "wheel": {"long_name": "wheel corner (front/rear, side)"},
+}
+"""CF attributes of the coordinates a metric keeps."""
 
 
 def peak(signal: np.ndarray) -> float:
@@ -18,6 +59,223 @@ def rms(signal: np.ndarray) -> float:
     """sqrt(mean(x^2)) over equally spaced samples."""
     x = np.asarray(signal, dtype=float)
     return float(np.sqrt(np.mean(x**2))) if x.size else float("nan")
+
+
+def largest(signal: np.ndarray) -> float:
+    """max x."""
+    x = np.asarray(signal, dtype=float)
+    return float(np.max(x)) if x.size else float("nan")
+
+
+STATISTICS: dict[str, Callable[[np.ndarray], float]] = {
+    "peak": peak,
+    "rms": rms,
+    "max": largest,
+}
+"""Statistics of a sampled signal (every sample of the array, any shape)."""
+FIRST_NEGATIVE = "first negative"
+"""The statistic "first time the channel is negative" (NaN if never). [s]"""
+STEADY_STATE = "steady-state fit"
+"""The statistic of the four-post metrics: a sine fitted over the last periods
+(:func:`cargoride.studies.runner.steady_sine`)."""
+
+
+def tyre_extension(data: xr.Dataset) -> np.ndarray:
+    """Each tyre's extension from its static compression, ``z_wheel - h`` over (time, wheel). [m]"""
+    wheels = np.stack([data[f"z_{corner}"].values for corner in CORNERS], axis=1)
+    return np.asarray(wheels - data["road_height"].values)
+
+
+DERIVED_CHANNELS: dict[str, tuple[Callable[[xr.Dataset], np.ndarray], tuple[str, ...]]] = {
+    "tyre_extension": (tyre_extension, ("time", "wheel")),
+}
+"""Channels computed from a result Dataset's variables: (function, dimensions)."""
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One metric of a run.
+
+    Parameters
+    ----------
+    name : variable name in every metrics Dataset.
+    channel : the result Dataset's variable (or :data:`DERIVED_CHANNELS` entry) it reduces.
+    statistic : a key of :data:`STATISTICS`, :data:`FIRST_NEGATIVE` or :data:`STEADY_STATE`.
+    units : units of the value (UDUNITS).
+    long_name : a short label (CF ``long_name``).
+    description : what it is, one sentence.
+    keeps : the dimension it keeps (``cargo_item``, ``damper``, ``wheel``) or ``None`` (one
+        value over every sample and every channel element).
+    slot : where the compiled metrics pass keeps it (``layout.M_*``; for ``cargo_item``
+        metrics the offset in each item's pair); ``None`` if it does not.
+    """
+
+    name: str
+    channel: str
+    statistic: str
+    units: str
+    long_name: str
+    description: str
+    keeps: str | None = None
+    slot: int | None = None
+
+    @property
+    def attrs(self) -> dict[str, str]:
+        """CF attributes of the metric's variable."""
+        return {"units": self.units, "long_name": self.long_name, "description": self.description}
+
+
+_PALLET = {"z_p": ("pallet heave", "m"), "theta_p": ("pallet pitch", "rad"),
+           "phi_p": ("pallet roll", "rad")}  # fmt: skip
+METRICS: dict[str, Metric] = {
+    m.name: m
+    for m in (
+        *(
+            Metric(f"{stat}_{channel}", channel, stat, units, f"{label} {name}",
+                   f"{label} {name} over the run (paper Tables 4 and 5)", slot=2 * c + k)
+            for c, (channel, (name, units)) in enumerate(_PALLET.items())
+            for k, (stat, label) in enumerate((("peak", "peak"), ("rms", "RMS")))
+        ),  # fmt: skip
+        Metric("peak_acc", "item_acceleration", "peak", "m/s^2",
+               "peak vertical acceleration at the item",
+               "peak |vertical acceleration| of the pallet at each cargo item's plan position",
+               CARGO_ITEM, 0),
+        Metric("rms_acc", "item_acceleration", "rms", "m/s^2",
+               "RMS vertical acceleration at the item",
+               "RMS vertical acceleration of the pallet at each cargo item's plan position",
+               CARGO_ITEM, 1),
+        Metric("peak_damper_stroke", "damper_stroke", "peak", "m", "peak damper stroke",
+               "peak |extension from static| over the four dampers", slot=layout.M_PEAK_STROKE),
+        Metric("peak_damper_force", "damper_force", "peak", "N", "peak damper force",
+               "peak |force| over the four dampers", slot=layout.M_PEAK_FORCE),
+        Metric("peak_stroke", "damper_stroke", "peak", "m", "peak stroke of each damper",
+               "peak |extension from static| of each damper", "damper", layout.M_DAMPER_STROKE),
+        Metric("peak_tyre_extension", "tyre_extension", "max", "m",
+               "largest tyre extension from static compression",
+               "largest z_wheel - h of each tyre (positive: the tyre unloads)", "wheel",
+               layout.M_TYRE_EXTENSION),
+        Metric("lift_off_time", "tyre_force", FIRST_NEGATIVE, "s",
+               "first time of a tensile tyre force",
+               "first output time at which the linear tyre force would be tensile (the wheel "
+               "leaves the road); NaN if never", "wheel", layout.M_LIFT_OFF),
+        Metric("heave_amplitude", "z_p", STEADY_STATE, "m", "steady-state heave amplitude",
+               "amplitude of the sine fitted to the pallet heave over the last periods "
+               "(four-post rig)"),
+        Metric("heave_phase", "z_p", STEADY_STATE, "rad", "steady-state heave phase",
+               "phase of the fitted pallet-heave sine against sin(w t) (four-post rig)"),
+        Metric("transmissibility", "z_p", STEADY_STATE, "1", "heave transmissibility",
+               "steady-state pallet-heave amplitude over the rig's input amplitude"),
+        Metric("steady_change", "z_p", STEADY_STATE, "1", "relative change of the amplitude",
+               "relative change of the fitted amplitude from the window before the last; "
+               "small when the transient has died out"),
+    )
+}  # fmt: skip
+"""Every metric, by name, in the order of every metrics Dataset."""
+RUN_METRICS = tuple(m for m in METRICS.values() if m.statistic != STEADY_STATE)
+"""The metrics of every run (all but the four-post rig's steady-state fit)."""
+
+
+def _channel(data: xr.Dataset, name: str) -> tuple[np.ndarray, tuple[str, ...]]:
+    if name in DERIVED_CHANNELS:
+        function, dims = DERIVED_CHANNELS[name]
+        return function(data), dims
+    return data[name].values, tuple(str(d) for d in data[name].dims)
+
+
+def _reduce(metric: Metric, values: np.ndarray, time: np.ndarray) -> float:
+    if metric.statistic == FIRST_NEGATIVE:
+        negative = values < 0
+        return float(time[np.argmax(negative)]) if negative.any() else math.nan
+    return STATISTICS[metric.statistic](values)
+
+
+def summary(data: xr.Dataset) -> xr.Dataset:
+    """Every metric of :data:`RUN_METRICS` of one result Dataset (:mod:`cargoride.results`)."""
+    time = data["time"].values
+    variables: dict[str, Any] = {}
+    for metric in RUN_METRICS:
+        values, dims = _channel(data, metric.channel)
+        if metric.keeps is None:
+            variables[metric.name] = ((), _reduce(metric, values, time), metric.attrs)
+        else:
+            column = dims.index(metric.keeps)
+            reduced = [
+                _reduce(metric, np.take(values, j, axis=column), time)
+                for j in range(values.shape[column])
+            ]
+            variables[metric.name] = (metric.keeps, np.array(reduced), metric.attrs)
+    coords = {
+        dim: data[dim] for dim in {m.keeps for m in RUN_METRICS if m.keeps} if dim in data.coords
+    }
+    return xr.Dataset(variables, coords=coords)
+
+
+def record(metrics: xr.Dataset) -> dict[str, Any]:
+    """One case's metrics as JSON-ready values: a number, or ``{label: number}`` over the
+    metric's kept dimension (``NaN`` values left out: a cargo item the case does not have, a
+    tyre that never lifts off). The inverse is :func:`from_records`."""
+    out: dict[str, Any] = {}
+    for name, variable in metrics.data_vars.items():
+        if variable.ndim == 0:
+            out[str(name)] = float(variable)
+        else:
+            labels = variable[variable.dims[0]].values
+            out[str(name)] = {
+                str(label): float(value)
+                for label, value in zip(labels, variable.values, strict=True)
+                if not math.isnan(value)
+            }
+    return out
+
+
+def from_records(
+    records: Iterable[Mapping[str, Any] | None], dims: tuple[str, ...], shape: tuple[int, ...]
+) -> xr.Dataset:
+    """The metrics over ``dims`` (of ``shape``) from one :func:`record` per grid point in C
+    order (``None``: not run, NaN). A metric's kept dimension comes last; its labels are the
+    union over the records and metrics in order of appearance."""
+    rows = [r or {} for r in records]
+    names = [name for name in METRICS if any(name in r for r in rows)]
+    names += [n for r in rows for n in r if n not in METRICS and n not in names]
+    labels: dict[str, list[str]] = {}
+    for name in names:
+        metric = METRICS.get(name)
+        if metric is not None and metric.keeps is not None:
+            seen = labels.setdefault(metric.keeps, [])
+            for r in rows:
+                seen += [label for label in r.get(name) or {} if label not in seen]
+    data = xr.Dataset(
+        coords={dim: (dim, values, DIMENSION_ATTRS[dim]) for dim, values in labels.items()}
+    )
+    for name in names:
+        metric = METRICS.get(name)
+        attrs = metric.attrs if metric else {"long_name": name.replace("_", " ")}
+        values = [r.get(name) for r in rows]
+        if metric is None or metric.keeps is None:
+            flat = np.array([math.nan if v is None else v for v in values], dtype=float)
+            data[name] = (dims, flat.reshape(shape), attrs)
+            continue
+        kept = labels[metric.keeps]
+        grid = np.array([[(v or {}).get(label, math.nan) for label in kept] for v in values])
+        data[name] = ((*dims, metric.keeps), grid.reshape((*shape, len(kept))), attrs)
+    return data
+
+
+def flatten(metrics: xr.Dataset) -> xr.Dataset:
+    """``metrics`` with every variable over a kept dimension split into one variable per label,
+    ``peak_acc`` over ``cargo_item`` into ``peak_acc_m5``, ...: the one place flat names are
+    made (CSV columns, tables)."""
+    variables: dict[str, xr.DataArray] = {}
+    for name, variable in metrics.data_vars.items():
+        metric = METRICS.get(str(name))
+        if metric is None or metric.keeps is None or metric.keeps not in variable.dims:
+            variables[str(name)] = variable
+            continue
+        for label in variable[metric.keeps].values:
+            part = variable.sel({metric.keeps: label}, drop=True)
+            part.attrs = {**variable.attrs, "long_name": f"{variable.attrs['long_name']} {label}"}
+            variables[f"{name}_{label}"] = part
+    return xr.Dataset(variables, attrs=metrics.attrs)
 
 
 def amplitude_spectrum(signal: np.ndarray, sample_rate: float) -> tuple[np.ndarray, np.ndarray]:
@@ -34,16 +292,17 @@ def amplitude_spectrum(signal: np.ndarray, sample_rate: float) -> tuple[np.ndarr
     return np.fft.rfftfreq(n, 1.0 / sample_rate), spectrum
 
 
-def summary(data: xr.Dataset) -> dict[str, float]:
-    """Peak and RMS of pallet heave, pitch, roll and of every item's vertical acceleration."""
-    out: dict[str, float] = {}
-    for name in PALLET_CHANNELS:
-        out[f"peak_{name}"] = peak(data[name].values)
-        out[f"rms_{name}"] = rms(data[name].values)
-    for item in data["item"].values:
-        acc = data["item_acceleration"].sel(item=item).values
-        out[f"peak_acc_{item}"] = peak(acc)
-        out[f"rms_acc_{item}"] = rms(acc)
-    out["peak_damper_stroke"] = peak(data["damper_stroke"].values)
-    out["peak_damper_force"] = peak(data["damper_force"].values)
-    return out
+__all__ = [
+    "CARGO_ITEM",
+    "METRICS",
+    "RUN_METRICS",
+    "STATISTICS",
+    "Metric",
+    "amplitude_spectrum",
+    "flatten",
+    "from_records",
+    "peak",
+    "record",
+    "rms",
+    "summary",
+]

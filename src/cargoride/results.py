@@ -5,14 +5,19 @@ Variables (all over ``time`` [s]):
 - every generalised coordinate of MODEL.md §1 (``z_fl`` .. ``phi_p``), its rate (``*_rate``)
   and its acceleration (``*_acc``);
 - over ``damper`` (fl, fr, rl, rr): ``damper_force`` [N] (tension positive), ``damper_stroke``
-  [m] (extension from the static position), ``damper_velocity`` [m/s], ``damper_current`` [A];
-- over ``item`` (cargo items): ``item_displacement`` [m] and ``item_acceleration`` [m/s^2],
-  vertical, at each item's plan position on the pallet;
+  [m] (extension from the static position), ``damper_velocity`` [m/s], ``damper_current``
+  (the dampers' input: [A] for current-driven dampers, [V] for voltage-driven ones);
+- over ``cargo_item`` (cargo items): ``item_displacement`` [m] and ``item_acceleration``
+  [m/s^2], vertical, at each item's plan position on the pallet;
 - over ``wheel``: ``road_height`` [m] and ``road_rate`` [m/s];
-- ``tyre_force`` [N] over ``wheel``: total compressive tyre force (static plus dynamic).
+- ``tyre_force`` [N] over ``wheel``: total compressive tyre force (static plus dynamic);
+- ``status``: how the run ended (:class:`cargoride.solver.status.Status`, CF flags).
 
-Attributes: the resolved scenario (JSON), the cargoride version, the solver's statistics,
-status and message, and warnings (damper stroke exceeded, tyre lift-off).
+Every variable and coordinate has CF ``units`` and ``long_name`` attributes (``time`` its
+``standard_name``). Attributes: the resolved scenario (JSON), the cargoride version, the
+solver's statistics and message, and warnings (damper stroke exceeded, tyre lift-off).
+The CF file attributes (``Conventions``, ``title``, ``history``, ``source``) are in the
+Dataset; :func:`save_dataset` compresses every variable (zlib level 4, shuffle).
 """
 
 from __future__ import annotations
@@ -26,13 +31,15 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from cargoride import __version__
 from cargoride.errors import InputError
 from cargoride.files import atomic_output
+from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.status import Status
 from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES, VehicleModel
+from cargoride.vehicle.parameters import CORNERS
 
-CORNERS = ["fl", "fr", "rl", "rr"]
 RATE_UNITS = {"m": "m/s", "rad": "rad/s"}
 ACC_UNITS = {"m": "m/s^2", "rad": "rad/s^2"}
 LONG_NAMES = {
@@ -84,8 +91,10 @@ class Result:
         """Write the Dataset to netCDF atomically (temporary file, then rename)."""
         return save_dataset(self.data, path)
 
-    def metrics(self) -> dict[str, float]:
-        """Peak and RMS of pallet heave, pitch and roll and of the item accelerations."""
+    def metrics(self) -> xr.Dataset:
+        """Every metric of :data:`cargoride.metrics.RUN_METRICS` (peak and RMS of pallet heave,
+        pitch and roll, of the accelerations at the cargo items, damper strokes and forces,
+        ...), with their units."""
         from cargoride.metrics import summary
 
         return summary(self.data)
@@ -133,10 +142,14 @@ def build_dataset(
         damper_velocity,
         {"units": "m/s", "long_name": "damper extension rate"},
     )
+    units = sorted({damper.input_unit for damper in model.dampers})
     data["damper_current"] = (
         ("time", "damper"),
         states[:, 28:32],
-        {"units": "A", "long_name": "coil current"},
+        {
+            "units": units[0] if len(units) == 1 else " or ".join(units),
+            "long_name": "coil current" if units == ["A"] else "damper input (current or voltage)",
+        },
     )
     data["damper_z"] = (
         ("time", "damper"),
@@ -162,29 +175,58 @@ def build_dataset(
     )
     rows = model.item_rows().reshape(-1, 10)
     data["item_displacement"] = (
-        ("time", "item"),
+        ("time", CARGO_ITEM),
         states[:, :10] @ rows.T,
         {"units": "m", "long_name": "vertical displacement at item"},
     )
     data["item_acceleration"] = (
-        ("time", "item"),
+        ("time", CARGO_ITEM),
         acceleration @ rows.T,
         {"units": "m/s^2", "long_name": "vertical acceleration at item"},
     )
     coords = {
-        "time": ("time", time, {"units": "s", "long_name": "time"}),
-        "damper": ("damper", CORNERS),
-        "wheel": ("wheel", CORNERS),
-        "item": ("item", list(model.items)),
+        "time": ("time", time, TIME_ATTRS),
+        **corner_coords(),
+        CARGO_ITEM: (CARGO_ITEM, list(model.items), CARGO_ITEM_ATTRS),
     }
     return xr.Dataset(data, coords=coords, attrs={k: v for k, v in attrs.items()})
 
 
+def corner_coords() -> dict[str, tuple[str, list[str], dict[str, str]]]:
+    """The ``damper`` and ``wheel`` coordinates (corner order), with their CF attributes."""
+    return {dim: (dim, list(CORNERS), DIMENSION_ATTRS[dim]) for dim in ("damper", "wheel")}
+
+
+TIME_ATTRS = {"units": "s", "long_name": "time", "standard_name": "time"}
+CARGO_ITEM_ATTRS = DIMENSION_ATTRS[CARGO_ITEM]
+COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
+"""netCDF encoding of every numeric variable :func:`save_dataset` writes (lossless)."""
+
+
+def file_attrs(title: str) -> dict[str, str]:
+    """The CF file attributes of a Dataset cargoride writes (CF 1.10 §2.6.2). ``history``
+    names no time, so that a study resumed after an interruption writes the same file."""
+    return {
+        "Conventions": "CF-1.10",
+        "title": title,
+        "source": f"cargoride {__version__}",
+        "history": f"created by cargoride {__version__}",
+    }
+
+
 def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
-    """Write ``data`` to netCDF (h5netcdf) via a temporary file and an atomic rename."""
+    """Write ``data`` to netCDF (h5netcdf) via a temporary file and an atomic rename, every
+    numeric variable compressed (:data:`COMPRESSION`), with the CF file attributes of
+    :func:`file_attrs` where ``data`` has none of its own (title: the file name)."""
     path = Path(path)
+    encoding = {
+        name: dict(COMPRESSION)
+        for name, variable in data.variables.items()
+        if variable.dtype.kind in "fiub" and variable.ndim > 0
+    }
+    attrs = file_attrs(path.stem) | data.attrs
     with atomic_output(path) as tmp:
-        data.to_netcdf(tmp, engine="h5netcdf")
+        data.assign_attrs(attrs).to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
     return path
 
 

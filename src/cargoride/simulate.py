@@ -18,7 +18,7 @@ import numpy as np
 
 from cargoride import __version__
 from cargoride.errors import SimulationError
-from cargoride.results import Result, build_dataset
+from cargoride.results import Result, build_dataset, file_attrs
 from cargoride.road import Road
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.case import Current, PreparedCase, output_times, prepare_case
@@ -82,8 +82,9 @@ def simulate(
     stroke, velocity = np.empty((n, 4)), np.empty((n, 4))
     h, hd = np.empty((n, 4)), np.empty((n, 4))
     outputs(t_kept, x_kept, case.system, acc, force, stroke, velocity, h, hd)
-    warnings = _warnings(model, stroke, h, x_kept)
+    warnings = _warnings(model, t_kept, stroke, h, x_kept)
     attrs = {
+        **file_attrs(f"cargoride run: {model.config.name} on {case.road}"),
         "cargoride_version": __version__,
         "scenario": json.dumps(scenario or {}, default=str),
         "configuration": configuration_summary(model),
@@ -158,17 +159,19 @@ def _run_scipy(
     return x_out, stats, sol.y.shape[1]
 
 
-def _warnings(model: VehicleModel, stroke: np.ndarray, h: np.ndarray, x: np.ndarray) -> list[str]:
+def _warnings(
+    model: VehicleModel, t: np.ndarray, stroke: np.ndarray, h: np.ndarray, x: np.ndarray
+) -> list[str]:
     peak_stroke = np.max(np.abs(stroke), axis=0) if stroke.size else np.zeros(4)
     static = model.static_tyre_load()
     kt = model.config.truck.tyre_stiffness
     tensile = static - kt * (x[:, :4] - h) < 0
-    lift_off = [int(np.argmax(wheel)) if wheel.any() else None for wheel in tensile.T]
+    lift_off = [float(t[np.argmax(wheel)]) if wheel.any() else None for wheel in tensile.T]
     return simulation_warnings(model, peak_stroke, lift_off)
 
 
 def simulation_warnings(
-    model: VehicleModel, peak_stroke: Iterable[float], lift_off: Iterable[int | None]
+    model: VehicleModel, peak_stroke: Iterable[float], lift_off: Iterable[float | None]
 ) -> list[str]:
     """The warnings of a run: a damper stroke beyond its limit, a tyre that would lift off.
 
@@ -176,8 +179,8 @@ def simulation_warnings(
     ----------
     model : the simulated model (the dampers' stroke limits).
     peak_stroke : peak |stroke| of each damper, corner order. [m]
-    lift_off : for each tyre, the first output sample at which its force would be tensile
-        (``static load - kt (z_wheel - h) < 0``), or ``None``.
+    lift_off : for each tyre, the first output time at which its force would be tensile
+        (``static load - kt (z_wheel - h) < 0``), or ``None`` (or NaN). [s]
     """
     out = []
     for corner, peak, damper in zip(CORNERS, peak_stroke, model.dampers, strict=True):
@@ -187,10 +190,10 @@ def simulation_warnings(
                 f"{damper.stroke * 1000:.0f} mm"
             )
     for corner, first in zip(CORNERS, lift_off, strict=True):
-        if first is not None:
+        if first is not None and not np.isnan(first):
             out.append(
                 f"tyre {corner}: the tyre force would be tensile (wheel leaves the road) "
-                f"from sample {first}; the linear tyre model does not represent lift-off"
+                f"from t = {first:.6g} s; the linear tyre model does not represent lift-off"
             )
     return out
 

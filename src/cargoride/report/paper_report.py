@@ -20,6 +20,7 @@ import pandas as pd
 import xarray as xr
 from matplotlib.figure import Figure
 
+from cargoride.metrics import flatten
 from cargoride.report.design_figure import plot_design_loops
 from cargoride.report.paper_figure import (
     plot_comparison,
@@ -28,6 +29,7 @@ from cargoride.report.paper_figure import (
     plot_seed_spread,
     plot_transmissibility,
 )
+from cargoride.solver.status import Status
 from cargoride.studies.paper import ROADS, PaperStudy, seed_trend
 from cargoride.studies.runner import StudyResult
 from cargoride.vehicle.parameters import Truck
@@ -688,11 +690,13 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     metrics = [
         v for v in data.data_vars if data[v].dtype.kind == "f" and "time" not in data[v].dims
     ]
-    frame = data[metrics + ["status"]].to_dataframe()
+    flat = flatten(data[metrics])
+    columns = [str(v) for v in flat.data_vars]
+    frame = flat.assign(status=data["status"]).to_dataframe()
     frame.to_csv(tables / "results.csv")
     if carlo:
-        grouped = data[metrics].mean(carlo).rename({m: f"{m}_mean" for m in metrics})
-        spread = data[metrics].std(carlo).rename({m: f"{m}_std" for m in metrics})
+        grouped = flat.mean(carlo).rename({m: f"{m}_mean" for m in columns})
+        spread = flat.std(carlo).rename({m: f"{m}_std" for m in columns})
         _table_frame(grouped.merge(spread)).to_csv(tables / "monte_carlo.csv")
         report.paragraph(
             f"Mean and standard deviation over {', '.join(carlo)}: `tables/monte_carlo.csv`."
@@ -704,7 +708,7 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     headers = [str(c) for c in flat.columns]
     report.table(headers, flat.to_numpy().tolist()[:200])
     report.section("failures")
-    failed = frame[frame["status"] != "success"]
+    failed = frame[frame["status"] != Status.SUCCESS]
     if failed.empty:
         report.paragraph("Every case succeeded.")
     else:

@@ -80,7 +80,7 @@ def run_metrics_serial(
     filled: np.ndarray,
 ) -> None:
     """Integrate the stacked ``cases`` one after the other, metrics only: ``metrics`` (rows of
-    :func:`~cargoride.solver.kernel.new_metrics`), ``stats`` and ``filled`` (output samples
+    :func:`~cargoride.solver.metrics_layout.new_metrics`), ``stats`` and ``filled`` (output samples
     computed) are filled in place."""
     _metrics_serial(
         cases.systems,

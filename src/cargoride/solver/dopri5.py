@@ -132,7 +132,7 @@ def integrate_metrics(
 ):
     """As :func:`integrate`, but keep no history: the samples pass ``block`` at a time through
     :func:`cargoride.solver.kernel.accumulate_metrics` into ``metrics`` (a row of
-    :func:`~cargoride.solver.kernel.new_metrics`); return (stats, filled).
+    :func:`~cargoride.solver.metrics_layout.new_metrics`); return (stats, filled).
 
     The steps, and so the samples, are exactly those of :func:`integrate`: memory stays at
     ``block`` samples however long the run.

@@ -32,6 +32,15 @@ from numba import njit
 from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
+from cargoride.solver.metrics_layout import (
+    M_DAMPER_STROKE,
+    M_LIFT_OFF,
+    M_PEAK_FORCE,
+    M_PEAK_STROKE,
+    M_TYRE_EXTENSION,
+    N_METRICS_FIXED,
+    PALLET_COORDINATES,
+)
 
 N_DOF = 10
 N_DAMPER = 4
@@ -287,25 +296,6 @@ def road_history(t_out, system, h_out, hd_out):
         for w in range(4):
             h_out[n, w] = road[w]
             hd_out[n, w] = road[4 + w]
-
-
-PALLET_COORDINATES = (7, 8, 9)  # z_p, theta_p, phi_p
-# Layout of the fixed block of a metrics vector (see accumulate_metrics).
-M_PEAK_STROKE = 6  # peak |stroke| over every damper [m]
-M_PEAK_FORCE = 7  # peak |force| over every damper [N]
-M_DAMPER_STROKE = 8  # peak |stroke| of each damper (4) [m]
-M_TYRE_EXTENSION = 12  # largest x_wheel - h of each tyre (4) [m]
-M_LIFT_OFF = 16  # first sample at which each tyre's force would be tensile (4; inf: none)
-N_METRICS_FIXED = 20
-SUM_OF_SQUARES_FIXED = (1, 3, 5)  # slots holding sums of squares in the fixed block
-
-
-def new_metrics(n_cases: int, n_items: int) -> np.ndarray:
-    """Empty metrics vectors for :func:`accumulate_metrics`, one row per case."""
-    metrics = np.zeros((n_cases, N_METRICS_FIXED + 2 * max(1, n_items)))
-    metrics[:, M_TYRE_EXTENSION : M_TYRE_EXTENSION + 4] = -np.inf
-    metrics[:, M_LIFT_OFF : M_LIFT_OFF + 4] = np.inf
-    return metrics
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)

@@ -23,10 +23,12 @@ assembled by case id, never by order of completion, so every executor and every 
 gives bit-identical results.
 
 The study's result is an xarray Dataset with one dimension per axis: every metric of
-:func:`cargoride.metrics.summary` (peak and RMS of pallet heave, pitch, roll, item
-accelerations, damper stroke and force), the steady-state heave amplitude and transmissibility
-of four-post cases, ``status``, ``message`` and ``warnings`` of each case, and the time
-histories the study asks for over an extra ``time`` dimension.
+:data:`cargoride.metrics.METRICS` under its name, units and dimensions (peak and RMS of pallet
+heave, pitch, roll; ``peak_acc`` and ``rms_acc`` over ``cargo_item``; damper stroke and force,
+...; the steady-state heave amplitude and transmissibility of four-post cases), ``status``
+(:class:`cargoride.solver.status.Status`, ``not_run`` for a case not run yet), ``message`` and
+``warnings`` of each case, and the time histories the study asks for over an extra ``time``
+dimension.
 """
 
 from __future__ import annotations
@@ -48,7 +50,11 @@ import xarray as xr
 from cargoride import __version__
 from cargoride.errors import InputError, with_source
 from cargoride.files import atomic_output
+from cargoride.metrics import CARGO_ITEM, METRICS, from_records, record, summary
+from cargoride.results import file_attrs
+from cargoride.solver.status import Status, status_attrs
 from cargoride.studies.executors import Executor, SerialExecutor
+from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES
 
 if TYPE_CHECKING:
     from cargoride.road import Road
@@ -57,13 +63,11 @@ if TYPE_CHECKING:
     from cargoride.vehicle.parameters import TruckConfiguration
 
 HISTORY_UNITS = {
-    "z_p": "m",
-    "theta_p": "rad",
-    "phi_p": "rad",
-    "z_c": "m",
-    "theta_c": "rad",
-    "phi_c": "rad",
+    name: units
+    for name, units in zip(COORDINATES, COORDINATE_UNITS, strict=True)
+    if name in ("z_p", "theta_p", "phi_p", "z_c", "theta_c", "phi_c")
 }
+"""The channels a study can keep the time histories of, and their units."""
 STEADY_PERIODS = 10
 """Whole periods of a four-post run the steady-state sine is fitted over (the last ones)."""
 
@@ -178,7 +182,8 @@ RESERVED_NAMES = frozenset(
         "cpu_time",
     }
 )
-RESERVED_NAMES = RESERVED_NAMES | frozenset(HISTORY_UNITS)
+RESERVED_NAMES = RESERVED_NAMES | frozenset(HISTORY_UNITS) | frozenset(METRICS)
+RESERVED_NAMES = RESERVED_NAMES | {CARGO_ITEM, "damper", "wheel"}
 MAX_CASES = 1_000_000
 
 
@@ -246,21 +251,22 @@ class Study:
         cases = self.cases()
         shape = self.shape
         results = [outputs.get(case["id"]) for case in cases]
-        names: list[str] = []
-        for result in results:
-            for key in (result or {}).get("metrics", {}):
-                if key not in names:
-                    names.append(key)
-        data: dict[str, Any] = {}
-        for key in names:
-            values = np.array(
-                [np.nan if r is None else r["metrics"].get(key, np.nan) for r in results],
-                dtype=float,
-            ).reshape(shape)
-            data[key] = (self.dims, values, metric_attrs(key))
-        for key, missing in (("status", "missing"), ("message", "not run")):
-            values = np.array([missing if r is None else r[key] for r in results], dtype=object)
-            data[key] = (self.dims, values.reshape(shape), {"long_name": f"case {key}"})
+        metrics = from_records(
+            [None if r is None else r["metrics"] for r in results], self.dims, shape
+        )
+        data: dict[str, Any] = {str(name): v for name, v in metrics.data_vars.items()}
+        status = [Status.NOT_RUN if r is None else r["status"] for r in results]
+        data["status"] = (
+            self.dims,
+            np.array(status, dtype=np.int64).reshape(shape),
+            status_attrs(),
+        )
+        message = np.array(["not run" if r is None else r["message"] for r in results])
+        data["message"] = (
+            self.dims,
+            message.astype(object).reshape(shape),
+            {"long_name": "case message"},
+        )
         warnings = ["" if r is None else "; ".join(r["warnings"]) for r in results]
         data["warnings"] = (
             self.dims,
@@ -268,13 +274,18 @@ class Study:
             {"long_name": "simulation warnings (damper stroke, tyre lift-off)"},
         )
         coords: dict[str, Any] = {
-            a.name: (a.name, list(a.values), dict(a.attrs)) for a in self.axes
-        }
+            a.name: (a.name, list(a.values), {"long_name": a.name} | dict(a.attrs))
+            for a in self.axes
+        } | {str(name): c for name, c in metrics.coords.items()}
         histories = [r["history"] for r in results if r is not None and r.get("history")]
         if self.history and histories:
             longest = max(histories, key=lambda h: h["time"].size)
             t = longest["time"]
-            coords["time"] = ("time", t, {"units": "s", "long_name": "time"})
+            coords["time"] = (
+                "time",
+                t,
+                {"units": "s", "long_name": "time", "standard_name": "time"},
+            )
             for channel in self.history:
                 values = np.full((len(results), t.size), np.nan)
                 for i, r in enumerate(results):
@@ -287,6 +298,7 @@ class Study:
                     {"units": HISTORY_UNITS[channel], "long_name": f"{channel} time history"},
                 )
         attrs = {
+            **file_attrs(f"cargoride study {self.name}"),
             "study": self.name,
             "description": self.description,
             "base_scenario": json.dumps(self.resolved_base(), sort_keys=True),
@@ -340,42 +352,6 @@ def make_case(
     }
 
 
-def metric_attrs(name: str) -> dict[str, str]:
-    """Units and a long name of a metric from its name (``peak_z_p`` -> m)."""
-    if name.startswith("transmissibility") or name.startswith("steady_change"):
-        units = "1"
-    elif name.startswith("heave_phase"):
-        units = "rad"
-    elif "acc" in name:
-        units = "m/s^2"
-    elif name.endswith("force"):
-        units = "N"
-    elif "theta" in name or "phi" in name:
-        units = "rad"
-    else:
-        units = "m"
-    return {"units": units, "long_name": _long_name(name)}
-
-
-_CHANNEL_NAMES = {
-    "z_p": "pallet heave",
-    "theta_p": "pallet pitch",
-    "phi_p": "pallet roll",
-    "damper_stroke": "damper stroke",
-    "damper_force": "damper force",
-}
-_STATISTICS = {"peak": "peak", "rms": "RMS"}
-
-
-def _long_name(name: str) -> str:
-    head, _, rest = name.partition("_")
-    if head in _STATISTICS:
-        if rest.startswith("acc_"):
-            return f"{_STATISTICS[head]} vertical acceleration at item {rest[4:]}"
-        return f"{_STATISTICS[head]} {_CHANNEL_NAMES.get(rest, rest.replace('_', ' '))}"
-    return name.replace("_", " ")
-
-
 def steady_sine(
     time_s: np.ndarray, signal: np.ndarray, frequency: float, periods: int = STEADY_PERIODS
 ) -> tuple[float, float, float]:
@@ -425,12 +401,12 @@ def steady_sine(
 
 
 def empty_output(case: dict[str, Any]) -> dict[str, Any]:
-    """A case's output before it has run: ``failed``, no message, metrics or histories."""
+    """A case's output before it has run: ``error``, no message, metrics or histories."""
     return {
         "id": case["id"],
         "study": case.get("study", ""),
         "coords": case.get("coords", {}),
-        "status": "failed",
+        "status": int(Status.ERROR),
         "message": "",
         "warnings": [],
         "metrics": {},
@@ -440,7 +416,6 @@ def empty_output(case: dict[str, Any]) -> dict[str, Any]:
 
 def run_case(case: dict[str, Any]) -> dict[str, Any]:
     """Simulate one case (``throw=False``); any error is recorded, never raised."""
-    from cargoride.metrics import summary
     from cargoride.scenario import scenario_from_dict
 
     start = time.perf_counter()
@@ -452,11 +427,11 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         )
         result = scenario.run(throw=False)
         data = result.data
-        output["status"] = "success" if result.ok else "failed"
+        output["status"] = int(result.status)
         output["message"] = result.message
         output["warnings"] = result.warnings
         if data.time.size:
-            metrics = summary(data)
+            metrics = record(summary(data))
             road = scenario.road
             if road.type == "four-post":
                 amplitude, phase, change = steady_sine(
@@ -570,11 +545,11 @@ def _run_batch(members: list[_BatchCase]) -> list[dict[str, Any]]:
     outputs = []
     for index, member in enumerate(members):
         output = _batch_output(member)
-        output["status"] = "success" if result.ok[index] else "failed"
+        output["status"] = int(result.data["status"].values[index])
         output["message"] = result.message(index)
         output["warnings"] = result.warnings(index)
         if result.data["samples"].values[index] > 0:
-            output["metrics"] = result.metrics(index)
+            output["metrics"] = record(result.metrics(index))
         output["elapsed"] += share
         output["cpu_time"] += cpu_share
         outputs.append(output)
@@ -582,7 +557,7 @@ def _run_batch(members: list[_BatchCase]) -> list[dict[str, Any]]:
 
 
 def _batch_output(member: _BatchCase) -> dict[str, Any]:
-    """The output dict of :func:`run_case` for a batch case, not yet run (``failed``)."""
+    """The output dict of :func:`run_case` for a batch case, not yet run (``error``)."""
     return empty_output(member.case) | {"elapsed": member.elapsed, "cpu_time": member.cpu_time}
 
 
@@ -650,13 +625,13 @@ class CaseStore:
 
     def load(self, case_id: str) -> dict[str, Any]:
         """Read one finished case back."""
-        record = json.loads((self.folder / f"{case_id}.json").read_text())
-        channels = record.get("history") or []
-        record["history"] = {}
+        stored = json.loads((self.folder / f"{case_id}.json").read_text())
+        channels = stored.get("history") or []
+        stored["history"] = {}
         if channels:
             with np.load(self.folder / f"{case_id}.npz") as arrays:
-                record["history"] = {c: arrays[c] for c in channels}
-        return record
+                stored["history"] = {c: arrays[c] for c in channels}
+        return stored
 
 
 def _jsonable(value: Any) -> Any:
@@ -754,7 +729,7 @@ def run_cases(
                 bar.advance(task)
                 if on_case is not None:
                     on_case(output)
-    stats.failed = sum(1 for o in outputs.values() if o["status"] != "success")
+    stats.failed = sum(1 for o in outputs.values() if o["status"] != Status.SUCCESS)
     stats.wall_time = time.perf_counter() - started
     return outputs, stats
 
