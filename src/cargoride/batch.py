@@ -200,7 +200,7 @@ def simulate_batch(
         with _numba_threads(n_workers):
             data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers)
         data = data.assign_coords(case=("case", case_labels))
-    data.attrs.update(file_attrs(f"cargoride batch of {n_cases} cases"))
+    data.attrs.update(file_attrs("cargoride batch"))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
