@@ -100,8 +100,7 @@ def compute() -> dict[str, Any]:
             out[f"batch/{label}/{workers}"] = {
                 "arrays": dataset_hashes(batch.data),
                 "metrics": {
-                    str(case): flat_metrics(batch.metrics(case))
-                    for case in range(len(configs))
+                    str(case): flat_metrics(batch.metrics(case)) for case in range(len(configs))
                 },
             }
     data = run_study(small_study(), SerialExecutor(), progress=False).data
