@@ -25,7 +25,8 @@ from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
 from cargoride.simulate import simulate
 from cargoride.studies.executors import SerialExecutor
-from cargoride.studies.runner import Axis, Study, run_study
+from cargoride.studies.grid import Axis, Study
+from cargoride.studies.runner import run_study
 
 SNAPSHOT = Path(__file__).parent / "data" / "regression_snapshot_results.json"
 # the paper study's roads (cargoride.studies.paper.ROADS), shortened runs

@@ -343,7 +343,7 @@ def test_sweep_axis_sources_out_of_range_get_a_clean_error(tmp_path, case):
 def test_sweep_axis_named_like_a_result_variable_is_refused_before_the_run(tmp_path, name):
     """An axis called ``status`` (or a metric's name) passes validation, runs every case, then
     crashes in ``Study.assemble`` (xarray: found in both data_vars and coords)."""
-    from cargoride.studies.runner import run_case
+    from cargoride.studies.cases import run_case
 
     path = _sweep(tmp_path, {"name": name, "field": "current", "values": [0.0]},
                   history=["z_p"])  # fmt: skip

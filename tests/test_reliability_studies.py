@@ -292,7 +292,7 @@ def test_study_files_get_the_usual_permissions(tmp_path):
 
 def test_too_many_cases_refused_at_once():
     from cargoride.errors import InputError
-    from cargoride.studies.runner import Axis, Study
+    from cargoride.studies.grid import Axis, Study
 
     axes = tuple(Axis.over(f"a{i}", "current", [j / 1e5 for j in range(1000)]) for i in range(3))
     with pytest.raises(InputError, match="cases"):

@@ -14,7 +14,8 @@ from cargoride.studies.executors import (
     SerialExecutor,
     make_executor,
 )
-from cargoride.studies.runner import Axis, Study, run_study
+from cargoride.studies.grid import Axis, Study
+from cargoride.studies.runner import run_study
 
 
 def study() -> Study:

@@ -9,19 +9,11 @@ import pytest
 import xarray as xr
 
 from cargoride.solver.status import Status
+from cargoride.studies.cases import run_case, run_chunk, steady_sine
 from cargoride.studies.executors import SerialExecutor
-from cargoride.studies.runner import (
-    Axis,
-    CaseStore,
-    Study,
-    make_case,
-    merge,
-    nested,
-    run_case,
-    run_chunk,
-    run_study,
-    steady_sine,
-)
+from cargoride.studies.grid import Axis, Study, make_case, merge, nested
+from cargoride.studies.runner import run_study
+from cargoride.studies.store import CaseStore
 
 
 def small_study() -> Study:

@@ -77,7 +77,7 @@ FIRST_NEGATIVE = "first negative"
 """The statistic "first time the channel is negative" (NaN if never). [s]"""
 STEADY_STATE = "steady-state fit"
 """The statistic of the four-post metrics: a sine fitted over the last periods
-(:func:`cargoride.studies.runner.steady_sine`)."""
+(:func:`cargoride.studies.cases.steady_sine`)."""
 
 
 def tyre_extension(data: xr.Dataset) -> np.ndarray:

@@ -2,7 +2,8 @@
 paper study (paper) and user-defined sweeps (sweep)."""
 
 from cargoride.studies.executors import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor
-from cargoride.studies.runner import Axis, Study, StudyResult, run_cases, run_study
+from cargoride.studies.grid import Axis, Study
+from cargoride.studies.runner import StudyResult, run_cases, run_study
 
 __all__ = [
     "Axis",

@@ -5,7 +5,7 @@ dicts in the same order) and a sequence of chunks, and yields ``(chunk index, ou
 chunks finish, in whatever order they finish. The study runner writes every finished case at
 once and assembles the results by case id, so the order of completion never reaches the
 results. A chunk is the unit of work so that the runner can simulate a chunk's metrics-only
-cases in one compiled batch (:func:`cargoride.studies.runner.run_chunk`).
+cases in one compiled batch (:func:`cargoride.studies.cases.run_chunk`).
 
 >>> with SerialExecutor() as executor:
 ...     list(executor.map_chunks(lambda chunk: [c * 2 for c in chunk], [[1, 2], [3]]))
@@ -75,7 +75,7 @@ class SerialExecutor(_Closing):
 
 def _warm_worker() -> None:
     """Load the compiled kernel once per worker (numba's cache), before the first case."""
-    from cargoride.studies.runner import warm_up
+    from cargoride.studies.cases import warm_up
 
     warm_up()
 

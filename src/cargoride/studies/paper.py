@@ -30,7 +30,8 @@ import numpy as np
 import xarray as xr
 
 from cargoride.studies.executors import Executor, SerialExecutor
-from cargoride.studies.runner import Axis, RunStats, Study, run_cases
+from cargoride.studies.grid import Axis, Study
+from cargoride.studies.runner import RunStats, run_cases
 
 GEOMETRIES = ("paper-table3", "layout")
 LAYOUT_CARGO_MASS = {"A": 2300.0, "B": 1600.0, "C": 1200.0}  # paper §4.2 [kg]
@@ -60,7 +61,7 @@ class PaperStudyOptions:
     frequencies : four-post drive frequencies. [Hz]
     rig_amplitude : four-post displacement amplitude. [m]
     settle_time : simulated time allowed for the transient before the two fitted windows of
-        :data:`cargoride.studies.runner.STEADY_PERIODS` periods each. [s]
+        :data:`cargoride.studies.cases.STEADY_PERIODS` periods each. [s]
     seeds : random-road seeds of the ``seeds`` study (empty: no such study). [-]
     """
 
@@ -83,7 +84,7 @@ class PaperStudyOptions:
         The last 10 periods give the amplitude, the 10 before them the steady-state check;
         both come after the settling time.
         """
-        from cargoride.studies.runner import STEADY_PERIODS
+        from cargoride.studies.cases import STEADY_PERIODS
 
         return float(self.settle_time + 2 * STEADY_PERIODS / frequency)
 

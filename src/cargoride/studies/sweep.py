@@ -40,7 +40,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from cargoride.errors import InputError, with_source
-from cargoride.studies.runner import HISTORY_UNITS, Axis, Study
+from cargoride.studies.grid import HISTORY_UNITS, Axis, Study
 
 
 class _Strict(BaseModel):
@@ -136,7 +136,7 @@ class SweepSpec(_Strict):
 def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str = ".") -> Study:
     """Validate a sweep given as a dict and return its :class:`Study` (every case checked)."""
     from cargoride.scenario import load_scenario, scenario_from_dict
-    from cargoride.studies.runner import merge
+    from cargoride.studies.grid import merge
 
     try:
         spec = SweepSpec.model_validate(data)
