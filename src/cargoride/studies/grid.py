@@ -294,6 +294,11 @@ class Study:
             return self.base
 
 
+RECORD_FORMAT = 2
+"""The format of a finished case's record: 2 = ``status`` a :class:`Status` value, metrics as
+:func:`cargoride.metrics.record` gives them (1: status text, flat metric names)."""
+
+
 def make_case(
     scenario: dict[str, Any],
     history: Sequence[str] = (),
@@ -303,10 +308,16 @@ def make_case(
 ) -> dict[str, Any]:
     """A case dict; its ``id`` hashes what determines its outputs.
 
-    That is the scenario, the histories kept, the folder relative paths start from and the
-    cargoride version (so that ``resume`` never mixes results of two versions).
+    That is the scenario, the histories kept, the folder relative paths start from, the
+    cargoride version and :data:`RECORD_FORMAT` (so that ``resume`` never mixes results of two
+    versions or two record formats).
     """
-    what = {"scenario": scenario, "history": list(history), "version": __version__}
+    what = {
+        "scenario": scenario,
+        "history": list(history),
+        "version": __version__,
+        "record": RECORD_FORMAT,
+    }
     if base_dir != ".":
         what["base_dir"] = str(base_dir)
     key = json.dumps(what, sort_keys=True)
