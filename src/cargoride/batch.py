@@ -17,13 +17,14 @@ run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension
 of channels, or metrics only (``channels="metrics"``: peak and RMS per case, no time
 histories). Metrics-only batches are run in chunks of at most ``CASES_PER_CHUNK`` cases
 (shrinking towards the end on several workers), at most ``2 workers`` of them packed ahead,
-and each case's samples pass ``BLOCK`` at a time through the metrics
+and each case's samples pass :data:`cargoride.solver.batch_loops.BLOCK` at a time through the
+metrics
 (:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte Carlo holds no
 more than a few chunks of roads and one block of samples per thread in memory. The metrics
 are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s to rounding
 (the sums run sample by sample instead of numpy's pairwise order). Each case carries the
 warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
-sample), the same texts, from peaks and the first lift-off sample tracked in the same pass.
+time), the same texts, from peaks and the first lift-off sample tracked in the same pass.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
@@ -95,13 +96,14 @@ class BatchResult:
 
     ``data`` is an xarray Dataset over ``case``: the requested channels over (case, time, ...)
     unless metrics only were asked for; the metrics of :meth:`cargoride.results.Result.metrics`
-    (``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and ``rms_acc`` over ``item``); over
-    ``damper`` the ``peak_stroke`` of each damper [m]; over ``wheel`` the ``peak_tyre_extension``
-    (largest ``z_wheel - h``, the tyre's extension from its static compression) [m] and the
-    ``lift_off_sample`` (first output sample at which the tyre force would be tensile, -1 if
-    none); ``warnings``, the warnings :func:`~cargoride.simulate.simulate` gives the case (damper
+    (:data:`cargoride.metrics.RUN_METRICS`: ``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and
+    ``rms_acc`` over ``cargo_item``; over ``damper`` the ``peak_stroke`` of each damper [m];
+    over ``wheel`` the ``peak_tyre_extension`` (largest ``z_wheel - h``, the tyre's extension
+    from its static compression) [m] and the ``lift_off_time`` (first output time at which the
+    tyre force would be tensile, NaN if none) [s]); ``warnings``, the warnings :func:`~cargoride.simulate.simulate` gives the case (damper
     stroke beyond its limit, tyre lift-off) as JSON list text; and the solver's ``status``,
-    ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``.
+    ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``
+    (``status`` a :class:`~cargoride.solver.status.Status` value with CF flag attributes).
     """
 
     data: xr.Dataset
