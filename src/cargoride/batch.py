@@ -100,8 +100,9 @@ class BatchResult:
     ``rms_acc`` over ``cargo_item``; over ``damper`` the ``peak_stroke`` of each damper [m];
     over ``wheel`` the ``peak_tyre_extension`` (largest ``z_wheel - h``, the tyre's extension
     from its static compression) [m] and the ``lift_off_time`` (first output time at which the
-    tyre force would be tensile, NaN if none) [s]); ``warnings``, the warnings :func:`~cargoride.simulate.simulate` gives the case (damper
-    stroke beyond its limit, tyre lift-off) as JSON list text; and the solver's ``status``,
+    tyre force would be tensile, NaN if none) [s]); ``warnings``, the warnings
+    :func:`~cargoride.simulate.simulate` gives the case (damper stroke beyond its limit, tyre
+    lift-off) as JSON list text; and the solver's ``status``,
     ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``
     (``status`` a :class:`~cargoride.solver.status.Status` value with CF flag attributes).
     """
