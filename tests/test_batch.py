@@ -14,6 +14,7 @@ from cargoride.presets.paper import paper_configuration
 from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
 from cargoride.simulate import SolverOptions, simulate
+from cargoride.solver.status import Status
 
 DURATION = 2.0
 ROADS = [ISO8608Road(seed=3), BumpRoad(distance=0.5), HarmonicRoad(), ISO8608Road(seed=4)]
@@ -279,3 +280,15 @@ def test_time_histories_in_several_chunks_equal_one_chunk(
 def _summary(data: xr.Dataset) -> list[str]:
     """The per-case variables (metrics, warnings, solver statistics) of a batch Dataset."""
     return [name for name, v in data.data_vars.items() if "time" not in v.dims]
+
+
+@pytest.mark.parametrize("channels", ["metrics", None], ids=["metrics", "channels"])
+def test_every_batch_variable_and_coordinate_has_cf_attributes(configurations, channels):
+    """CF 1.10 §3.1-3.3: long_name on every variable and coordinate, units on every float."""
+    out = simulate_batch(configurations[:2], ROADS[:2], 1.0, duration=0.2, channels=channels)
+    for name, variable in out.data.variables.items():
+        assert "long_name" in variable.attrs, name
+        if variable.dtype.kind == "f":
+            assert "units" in variable.attrs, name
+    assert out.data.attrs["Conventions"] == "CF-1.10"
+    assert list(out.data.status.attrs["flag_values"]) == [int(s) for s in Status]

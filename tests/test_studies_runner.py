@@ -191,3 +191,24 @@ def test_batched_case_gives_the_same_output_alone_or_in_a_chunk():
         assert {k: v for k, v in alone.items() if k not in ("elapsed", "cpu_time")} == {
             k: v for k, v in output.items() if k not in ("elapsed", "cpu_time")
         }
+
+
+def test_study_dataset_has_cf_attributes_and_not_run_cases():
+    """CF 1.10 §3.1-3.5: long_name on every variable and coordinate, units on every float,
+    flag attributes on status; a case not run is NaN with status not_run."""
+    study = Study(
+        "cf",
+        {"duration": 0.5, "sample_rate": 100.0},
+        (Axis.over("current", "current", [0.5], "A"),),
+    )
+    data = study.assemble({})
+    assert data["status"].values.tolist() == [Status.NOT_RUN]
+    assert data["message"].values.tolist() == ["not run"]
+    data = run_study(study, SerialExecutor(), progress=False).data
+    for name, variable in data.variables.items():
+        assert "long_name" in variable.attrs, name
+        if variable.dtype.kind == "f":
+            assert "units" in variable.attrs, name
+    assert data["status"].attrs["flag_meanings"].split()[Status.NOT_RUN] == "not_run"
+    assert data["peak_stroke"].dims == ("current", "damper")
+    assert data.attrs["Conventions"] == "CF-1.10"

@@ -202,7 +202,7 @@ def simulate_batch(
     else:
         with _numba_threads(n_workers):
             data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers)
-        data = data.assign_coords(case=("case", case_labels))
+        data = data.assign_coords(case=("case", case_labels, {"long_name": "case"}))
     data.attrs.update(file_attrs("cargoride batch"))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
@@ -542,7 +542,7 @@ def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Da
     if CARGO_ITEM in joined.dims:
         summary = summary.reindex({CARGO_ITEM: joined[CARGO_ITEM].values})
     out = xr.merge([joined, summary], compat="override", join="outer")
-    out["road"] = ("case", np.array(descriptions, dtype=object))
+    out["road"] = ("case", np.array(descriptions, dtype=object), {"long_name": "road"})
     return out
 
 
