@@ -9,10 +9,12 @@ import xarray as xr
 from cargoride import batch
 from cargoride.batch import simulate_batch
 from cargoride.errors import InputError, SimulationError, UnknownNameError
+from cargoride.metrics import CARGO_ITEM, flatten
 from cargoride.presets.paper import paper_configuration
 from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
 from cargoride.simulate import SolverOptions, simulate
+from cargoride.solver.status import Status
 
 DURATION = 2.0
 ROADS = [ISO8608Road(seed=3), BumpRoad(distance=0.5), HarmonicRoad(), ISO8608Road(seed=4)]
@@ -32,7 +34,8 @@ def full(configurations):
 @pytest.fixture(scope="module")
 def singles(configurations):
     return [
-        simulate(c, r, i, DURATION) for c, r, i in zip(configurations, ROADS, CURRENTS, strict=True)
+        simulate(c, r, i, duration=DURATION)
+        for c, r, i in zip(configurations, ROADS, CURRENTS, strict=True)
     ]
 
 
@@ -41,8 +44,8 @@ def test_every_channel_is_bit_identical_to_simulate(full, singles):
         batch = full.data.isel(case=case)
         for name, variable in single.data.data_vars.items():
             values = batch[name]
-            if "item" in variable.dims:  # the batch's item axis is the union over layouts
-                values = values.sel(item=single.data["item"].values)
+            if CARGO_ITEM in variable.dims:  # the batch's item axis is the union over layouts
+                values = values.sel(cargo_item=single.data[CARGO_ITEM].values)
             np.testing.assert_array_equal(values.values, variable.values, err_msg=name)
         assert int(batch["steps"]) == single.data.attrs["steps"]
         assert int(batch["rhs_calls"]) == single.data.attrs["rhs_calls"]
@@ -50,11 +53,11 @@ def test_every_channel_is_bit_identical_to_simulate(full, singles):
 
 def test_metrics_equal_those_of_simulate(full, singles):
     for case, single in enumerate(singles):
-        expected = single.metrics()
-        got = full.metrics(case)
+        expected = {k: float(v) for k, v in flatten(single.metrics()).data_vars.items()}
+        got = {k: float(v) for k, v in flatten(full.metrics(case)).data_vars.items()}
         assert got.keys() == expected.keys()
         for name, value in expected.items():
-            assert got[name] == pytest.approx(value, rel=1e-12, abs=1e-300), name
+            assert got[name] == pytest.approx(value, rel=1e-12, abs=1e-300, nan_ok=True), name
 
 
 @pytest.mark.parametrize("workers", [1, 2], ids=["serial", "parallel"])
@@ -68,8 +71,8 @@ def test_metrics_only_equals_full_mode(configurations, full, workers):
             continue
         np.testing.assert_array_equal(
             variable.values,
-            full.data[name].sel(item=variable["item"]).values
-            if "item" in variable.dims
+            full.data[name].sel(cargo_item=variable[CARGO_ITEM]).values
+            if CARGO_ITEM in variable.dims
             else full.data[name].values,
             err_msg=name,
         )
@@ -77,25 +80,29 @@ def test_metrics_only_equals_full_mode(configurations, full, workers):
 
 @pytest.mark.parametrize("channels", ["metrics", None], ids=["metrics", "channels"])
 def test_warnings_and_messages_equal_those_of_simulate(channels):
-    """Damper stroke beyond its limit, tyre lift-off (with its first sample), a failed run."""
+    """Damper stroke beyond its limit, tyre lift-off (with its first time), a failed run."""
     short_stroke = paper_configuration("A", damper=paper_prototype_damper().with_(stroke=0.01))
     configurations = [short_stroke, paper_configuration("B"), paper_configuration("A")]
     rough = BumpRoad(height=0.3, speed=6.0, distance=0.5)
     roads = [rough, rough, ISO8608Road(seed=2)]
-    out = simulate_batch(configurations, roads, 0.0, 1.0, 200.0, channels=channels, workers=1)
+    out = simulate_batch(
+        configurations, roads, 0.0, duration=1.0, sample_rate=200.0, channels=channels, workers=1
+    )
     tiny = SolverOptions(max_steps=30)
-    failed = simulate_batch(configurations[2], roads[2], 0.0, 1.0, 200.0, tiny, channels,
-                            throw=False)  # fmt: skip
+    failed = simulate_batch(configurations[2], roads[2], 0.0, duration=1.0, sample_rate=200.0,
+                            solver=tiny, channels=channels, throw=False)  # fmt: skip
     for case, config in enumerate(configurations):
-        single = simulate(config, roads[case], 0.0, 1.0, 200.0)
+        single = simulate(config, roads[case], 0.0, duration=1.0, sample_rate=200.0)
         assert out.warnings(case) == single.warnings
         assert out.message(case) == single.message
-        tyre_force = single.data["tyre_force"].values
-        first = [int(np.argmax(f < 0)) if (f < 0).any() else -1 for f in tyre_force.T]
-        assert out.data["lift_off_sample"].values[case].tolist() == first
+        tyre_force, t = single.data["tyre_force"].values, single.data["time"].values
+        first = [t[np.argmax(f < 0)] if (f < 0).any() else np.nan for f in tyre_force.T]
+        np.testing.assert_array_equal(out.data["lift_off_time"].values[case], first)
     assert any(w.startswith("damper rl: stroke") for w in out.warnings(0))
-    assert "from sample" in " ".join(out.warnings(1))
-    single = simulate(configurations[2], roads[2], 0.0, 1.0, 200.0, tiny, throw=False)
+    assert "from t = " in " ".join(out.warnings(1))
+    single = simulate(
+        configurations[2], roads[2], 0.0, duration=1.0, sample_rate=200.0, solver=tiny, throw=False
+    )
     assert failed.message(0) == single.message
     assert "maximum number of steps" in single.message
 
@@ -126,7 +133,9 @@ def test_errors_name_what_to_change():
     with pytest.raises(UnknownNameError, match="z_p"):
         simulate_batch(config, BumpRoad(), 0.0, duration=0.5, channels=["z_pp"])
     with pytest.raises(InputError, match="solver.method"):
-        simulate_batch(config, BumpRoad(), 0.0, 0.5, solver=SolverOptions(method="scipy-RK45"))
+        simulate_batch(
+            config, BumpRoad(), 0.0, duration=0.5, solver=SolverOptions(method="scipy-RK45")
+        )
     with pytest.raises(InputError, match="current"):
         simulate_batch(config, BumpRoad(), [0.5, 3.0], duration=0.5)
 
@@ -135,11 +144,13 @@ def test_a_failed_case_is_recorded_or_raised():
     config = paper_configuration("A")
     roads = [BumpRoad(), BumpRoad()]
     tiny = SolverOptions(max_steps=10)
-    out = simulate_batch(config, roads, 0.0, 0.5, solver=tiny, channels="metrics", throw=False)
+    out = simulate_batch(
+        config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics", throw=False
+    )
     assert not out.ok.any()
     assert (out.data["samples"].values < 501).all()
     with pytest.raises(SimulationError, match="case 0"):
-        simulate_batch(config, roads, 0.0, 0.5, solver=tiny, channels="metrics")
+        simulate_batch(config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics")
 
 
 def test_metrics_only_batch_refuses_too_many_samples(paper_a):
@@ -196,9 +207,13 @@ def test_metrics_in_the_calling_thread_equal_the_threaded_run(monkeypatch):
     serial = simulate_batch(configurations, roads, 1.0, workers=1, **options).data
     assert threads == [2]
     assert_same_bits(serial, threaded)
-    same_layout = simulate_batch(configurations[0], roads[:4], 1.0, 0.5, channels="metrics")
+    same_layout = simulate_batch(
+        configurations[0], roads[:4], 1.0, duration=0.5, channels="metrics"
+    )
     assert threads == [2, 2]
-    one = simulate_batch(configurations[0], roads[2], 1.0, 0.5, channels="metrics", labels=[2])
+    one = simulate_batch(
+        configurations[0], roads[2], 1.0, duration=0.5, channels="metrics", labels=[2]
+    )
     assert threads == [2, 2]
     assert_same_bits(one.data, same_layout.data.isel(case=[2]))
 
@@ -208,7 +223,7 @@ def test_a_failed_integration_in_a_metrics_batch_raises_and_stops_it(monkeypatch
     """An exception while integrating a chunk reaches the caller; no further chunk starts
     (with two workers the other one may be in the middle of its chunk)."""
     calls = []
-    integrate = batch._metrics_serial
+    integrate = batch.run_metrics_serial
 
     def failing(*args):  # type: ignore[no-untyped-def]
         calls.append(len(calls))
@@ -216,7 +231,7 @@ def test_a_failed_integration_in_a_metrics_batch_raises_and_stops_it(monkeypatch
             raise RuntimeError("chunk failed")
         integrate(*args)
 
-    monkeypatch.setattr(batch, "_metrics_serial", failing)
+    monkeypatch.setattr(batch, "run_metrics_serial", failing)
     config = paper_configuration("A")
     with pytest.raises(RuntimeError, match="chunk failed"):
         simulate_batch(
@@ -237,7 +252,9 @@ def test_equal_configurations_share_one_packed_model_across_calls():
     assert not any(block.flags.writeable for block in blocks.values())
     assert first.damper_rows.flags.writeable  # the model's own arrays stay as they were
     road = ISO8608Road(seed=3)
-    out = simulate_batch([paper_configuration("A"), noted], road, 1.0, 1.0, channels="metrics")
+    out = simulate_batch(
+        [paper_configuration("A"), noted], road, 1.0, duration=1.0, channels="metrics"
+    )
     np.testing.assert_array_equal(out.data["peak_z_p"].values[0], out.data["peak_z_p"].values[1])
 
 
@@ -263,3 +280,15 @@ def test_time_histories_in_several_chunks_equal_one_chunk(
 def _summary(data: xr.Dataset) -> list[str]:
     """The per-case variables (metrics, warnings, solver statistics) of a batch Dataset."""
     return [name for name, v in data.data_vars.items() if "time" not in v.dims]
+
+
+@pytest.mark.parametrize("channels", ["metrics", None], ids=["metrics", "channels"])
+def test_every_batch_variable_and_coordinate_has_cf_attributes(configurations, channels):
+    """CF 1.10 §3.1-3.3: long_name on every variable and coordinate, units on every float."""
+    out = simulate_batch(configurations[:2], ROADS[:2], 1.0, duration=0.2, channels=channels)
+    for name, variable in out.data.variables.items():
+        assert "long_name" in variable.attrs, name
+        if variable.dtype.kind == "f":
+            assert "units" in variable.attrs, name
+    assert out.data.attrs["Conventions"] == "CF-1.10"
+    assert list(out.data.status.attrs["flag_values"]) == [int(s) for s in Status]

@@ -21,6 +21,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from cargoride.solver.status import Status
+
 SWEEP = """\
 name = "kill test"
 history = ["z_p"]
@@ -117,7 +119,7 @@ def study(tmp_path_factory) -> tuple[Path, xr.Dataset]:
     assert code == 0, err
     assert f"{CASES} cases ({CASES} run, 0 resumed, 0 failed)" in out
     reference = load(folder / "reference" / RESULT)
-    assert set(np.unique(reference["status"].values)) == {"success"}
+    assert set(np.unique(reference["status"].values)) == {Status.SUCCESS}
     return folder / "sweep.toml", reference
 
 
@@ -290,7 +292,7 @@ def test_study_files_get_the_usual_permissions(tmp_path):
 
 def test_too_many_cases_refused_at_once():
     from cargoride.errors import InputError
-    from cargoride.studies.runner import Axis, Study
+    from cargoride.studies.grid import Axis, Study
 
     axes = tuple(Axis.over(f"a{i}", "current", [j / 1e5 for j in range(1000)]) for i in range(3))
     with pytest.raises(InputError, match="cases"):

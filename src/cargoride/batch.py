@@ -17,13 +17,14 @@ run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension
 of channels, or metrics only (``channels="metrics"``: peak and RMS per case, no time
 histories). Metrics-only batches are run in chunks of at most ``CASES_PER_CHUNK`` cases
 (shrinking towards the end on several workers), at most ``2 workers`` of them packed ahead,
-and each case's samples pass ``BLOCK`` at a time through the metrics
+and each case's samples pass :data:`cargoride.solver.batch_loops.BLOCK` at a time through the
+metrics
 (:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte Carlo holds no
 more than a few chunks of roads and one block of samples per thread in memory. The metrics
 are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s to rounding
 (the sums run sample by sample instead of numpy's pairwise order). Each case carries the
 warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
-sample), the same texts, from peaks and the first lift-off sample tracked in the same pass.
+time), the same texts, from peaks and the first lift-off sample tracked in the same pass.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
@@ -50,54 +51,42 @@ from typing import Any, Literal
 import numba
 import numpy as np
 import xarray as xr
-from numba import njit, prange
 
-from cargoride.errors import InputError, SimulationError, UnknownNameError, check_positive
-from cargoride.results import CORNERS, build_dataset
+from cargoride.errors import InputError, SimulationError, UnknownNameError
+from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, RUN_METRICS
+from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
 from cargoride.road import Road
-from cargoride.simulate import (
+from cargoride.simulate import simulation_warnings, status_message
+from cargoride.solver.batch_loops import (
+    Histories,
+    run_channels_parallel,
+    run_metrics_serial,
+    stack_cases,
+)
+from cargoride.solver.case import (
     MAX_SAMPLES,
-    SolverOptions,
-    check_samples,
-    damper_commands,
-    simulation_warnings,
-    status_message,
+    Current,
+    PreparedCase,
+    output_times,
+    prepare_case,
 )
-from cargoride.solver.compiler import VectorisingCompiler
-from cargoride.solver.dopri5 import (
-    N_STATS,
-    STATUS_MESSAGES,
-    SUCCESS,
-    integrate,
-    integrate_metrics,
-)
-from cargoride.solver.kernel import (
+from cargoride.solver.dopri5 import N_STATS
+from cargoride.solver.kernel import N_DAMPER, N_DOF, N_STATE
+from cargoride.solver.metrics_layout import (
     M_DAMPER_STROKE,
     M_LIFT_OFF,
-    M_TYRE_EXTENSION,
-    N_DAMPER,
-    N_DOF,
     N_METRICS_FIXED,
-    N_STATE,
     SUM_OF_SQUARES_FIXED,
-    accumulate_metrics,
     new_metrics,
-    outputs,
 )
-from cargoride.solver.system import (
-    STATE_NAMES,
-    default_atol,
-    initial_state,
-    pack_model,
-    pack_system,
-)
+from cargoride.solver.options import SolverOptions
+from cargoride.solver.status import Status, status_attrs
+from cargoride.solver.system import STATE_NAMES, default_atol, pack_model
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import TruckConfiguration
 
 Configuration = TruckConfiguration | VehicleModel
-Current = float | Sequence[float]
 CASES_PER_CHUNK = 8  # most cases a metrics-only worker thread takes at a time
-BLOCK = 1024  # samples held per case in metrics-only runs
 CHANNEL_SAMPLES = 160_000  # output samples of full histories per chunk (about 80 MB)
 
 
@@ -107,13 +96,15 @@ class BatchResult:
 
     ``data`` is an xarray Dataset over ``case``: the requested channels over (case, time, ...)
     unless metrics only were asked for; the metrics of :meth:`cargoride.results.Result.metrics`
-    (``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and ``rms_acc`` over ``item``); over
-    ``damper`` the ``peak_stroke`` of each damper [m]; over ``wheel`` the ``peak_tyre_extension``
-    (largest ``z_wheel - h``, the tyre's extension from its static compression) [m] and the
-    ``lift_off_sample`` (first output sample at which the tyre force would be tensile, -1 if
-    none); ``warnings``, the warnings :func:`~cargoride.simulate.simulate` gives the case (damper
-    stroke beyond its limit, tyre lift-off) as JSON list text; and the solver's ``status``,
-    ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``.
+    (:data:`cargoride.metrics.RUN_METRICS`: ``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and
+    ``rms_acc`` over ``cargo_item``; over ``damper`` the ``peak_stroke`` of each damper [m];
+    over ``wheel`` the ``peak_tyre_extension`` (largest ``z_wheel - h``, the tyre's extension
+    from its static compression) [m] and the ``lift_off_time`` (first output time at which the
+    tyre force would be tensile, NaN if none) [s]); ``warnings``, the warnings
+    :func:`~cargoride.simulate.simulate` gives the case (damper stroke beyond its limit, tyre
+    lift-off) as JSON list text; and the solver's ``status``,
+    ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``
+    (``status`` a :class:`~cargoride.solver.status.Status` value with CF flag attributes).
     """
 
     data: xr.Dataset
@@ -121,28 +112,15 @@ class BatchResult:
     @property
     def ok(self) -> np.ndarray:
         """One boolean per case: did it reach the end time?"""
-        return np.asarray(self.data["status"].values == SUCCESS)
+        return np.asarray(self.data["status"].values == Status.SUCCESS)
 
-    def metrics(self, case: int) -> dict[str, float]:
-        """The metrics of one case under the names, and in the order, :meth:`Result.metrics`
-        uses."""
-        d = self.data
-
-        def value(name: str) -> float:
-            return float(d[name].values[case])
-
-        out = {}
-        for channel in ("z_p", "theta_p", "phi_p"):
-            out[f"peak_{channel}"] = value(f"peak_{channel}")
-            out[f"rms_{channel}"] = value(f"rms_{channel}")
-        peak_acc, rms_acc = d["peak_acc"].values[case], d["rms_acc"].values[case]
-        for item, peak, rms in zip(d["item"].values, peak_acc, rms_acc, strict=True):
-            if not math.isnan(peak):  # the item axis is the union over the cases' layouts
-                out[f"peak_acc_{item}"] = float(peak)
-                out[f"rms_acc_{item}"] = float(rms)
-        out["peak_damper_stroke"] = value("peak_damper_stroke")
-        out["peak_damper_force"] = value("peak_damper_force")
-        return out
+    def metrics(self, case: int) -> xr.Dataset:
+        """The metrics of one case, the Dataset :meth:`cargoride.results.Result.metrics` gives
+        (the cargo items of the case's layout only)."""
+        names = [m.name for m in RUN_METRICS if m.name in self.data]
+        one = self.data[names].isel(case=case, drop=True)
+        items = one["peak_acc"].notnull().values if "peak_acc" in one else np.zeros(0, bool)
+        return one.isel({CARGO_ITEM: np.flatnonzero(items)}) if CARGO_ITEM in one.dims else one
 
     def message(self, case: int) -> str:
         """The message :func:`~cargoride.simulate.simulate` gives the case's solver status."""
@@ -159,27 +137,11 @@ class BatchResult:
         return list(json.loads(str(self.data["warnings"].values[case])))
 
 
-def _fixed_metric_names() -> list[str]:
-    names = []
-    for channel in ("z_p", "theta_p", "phi_p"):
-        names += [f"peak_{channel}", f"rms_{channel}"]
-    return [*names, "peak_damper_stroke", "peak_damper_force"]
-
-
-@dataclass
-class _Case:
-    model: VehicleModel
-    system: np.ndarray
-    x0: np.ndarray
-    h_max: float
-    breakpoints: np.ndarray
-    description: str
-
-
 def simulate_batch(
     configurations: Configuration | Sequence[Configuration],
     roads: Road | Sequence[Road],
     currents: Current | Sequence[Current] = 0.0,
+    *,
     duration: float = 10.0,
     sample_rate: float = 1000.0,
     solver: SolverOptions | None = None,
@@ -215,8 +177,7 @@ def simulate_batch(
     solver = solver or SolverOptions()
     if solver.method != "dopri5":
         raise InputError("solver.method", solver.method, '"dopri5" (the only compiled method)')
-    check_positive("duration", duration)
-    check_positive("sample_rate", sample_rate)
+    t_out = output_times(duration, sample_rate)
     configs, road_list, current_list = _broadcast(configurations, roads, currents)
     n_cases = len(configs)
     case_labels = list(labels) if labels is not None else list(range(n_cases))
@@ -229,22 +190,20 @@ def simulate_batch(
     n_workers = most if workers is None else int(workers)
     if not 1 <= n_workers <= most:
         raise InputError("workers", workers, f"1 .. {most} threads (the cores numba uses)")
-    check_samples(duration, sample_rate)
-    n_out = int(np.floor(duration * sample_rate + 1e-9)) + 1
-    t_out = np.arange(n_out) / sample_rate
     models: dict[int, tuple[VehicleModel, dict[int, np.ndarray]]] = {}
 
-    def prepare(index: int) -> _Case:
+    def prepare(index: int) -> PreparedCase:
         return _prepare(
             configs[index], road_list[index], current_list[index], duration, solver, models
         )
 
     if metrics_only:
-        data = _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, case_labels)
+        data = _run_metrics(prepare, n_cases, t_out, solver, n_workers, case_labels)
     else:
         with _numba_threads(n_workers):
-            data = _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers)
-        data = data.assign_coords(case=("case", case_labels))
+            data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers)
+        data = data.assign_coords(case=("case", case_labels, {"long_name": "case"}))
+    data.attrs.update(file_attrs("cargoride batch"))
     data.attrs["solver"] = json.dumps(asdict(solver))
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
@@ -252,9 +211,9 @@ def simulate_batch(
     failed = np.flatnonzero(~result.ok)
     if throw and failed.size:
         first = int(failed[0])
-        status = int(data["status"].values[first])
+        status = Status(int(data["status"].values[first]))
         raise SimulationError(
-            f"case {case_labels[first]!r}: {STATUS_MESSAGES[status]} at t = "
+            f"case {case_labels[first]!r}: {status.message} at t = "
             f"{float(data['fail_time'].values[first]):.6g} s ({failed.size} of {n_cases} cases "
             "failed; pass throw=False to keep the others)",
             float(data["fail_time"].values[first]),
@@ -320,10 +279,10 @@ def _packed_model(
     return model, blocks
 
 
-def _prepare(configuration, road, current, duration, solver, models) -> _Case:  # type: ignore[no-untyped-def]
-    """Build and pack the model (once per equal configuration, across calls), compile the road,
-    pack one case. ``models`` holds ``(model, pack_model(model))`` by ``id`` of the
-    configuration for this call."""
+def _prepare(configuration, road, current, duration, solver, models) -> PreparedCase:  # type: ignore[no-untyped-def]
+    """Build and pack the model (once per equal configuration, across calls), then prepare one
+    case. ``models`` holds ``(model, pack_model(model))`` by ``id`` of the configuration for
+    this call."""
     key = id(configuration)
     if key not in models:
         if isinstance(configuration, VehicleModel):
@@ -337,35 +296,7 @@ def _prepare(configuration, road, current, duration, solver, models) -> _Case:  
             else:
                 models[key] = _packed_model(configuration, configuration.notes)
     model, blocks = models[key]
-    command = damper_commands(current, model)
-    compiled = road.compile(model.wheelbase, duration)
-    return _Case(
-        model,
-        pack_system(model, compiled, command, blocks),
-        initial_state(command),
-        solver.step_limit(compiled.shortest_feature),
-        np.ascontiguousarray(compiled.breakpoints, dtype=float),
-        compiled.description,
-    )
-
-
-def _stack(cases: list[_Case], n_items: int, solver: SolverOptions, duration: float):  # type: ignore[no-untyped-def]
-    """The cases as padded 2-D arrays for the compiled loop (``settings``: one row per case of
-    :meth:`SolverOptions.settings`, whose maximum step depends on the case's road)."""
-    n = len(cases)
-    systems = np.zeros((n, max(c.system.size for c in cases)))
-    breakpoints = np.full((n, max(1, max(c.breakpoints.size for c in cases))), np.inf)
-    rows = np.zeros((n, max(1, n_items), N_DOF))
-    counts = np.zeros(n, dtype=np.int64)
-    for i, c in enumerate(cases):
-        systems[i, : c.system.size] = c.system
-        breakpoints[i, : c.breakpoints.size] = c.breakpoints
-        item_rows = c.model.item_rows()
-        rows[i, : item_rows.shape[0]] = item_rows
-        counts[i] = item_rows.shape[0]
-    x0 = np.stack([c.x0 for c in cases])
-    settings = np.stack([solver.settings(duration, c.h_max) for c in cases])
-    return systems, x0, settings, breakpoints, rows, counts
+    return prepare_case(model, road, current, duration=duration, solver=solver, blocks=blocks)
 
 
 def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:
@@ -385,7 +316,7 @@ def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:
     return bounds
 
 
-def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Metrics only, in chunks of cases packed in Python and integrated by the serial compiled
     loop, which releases the GIL. A batch of one chunk, or on one worker, runs in the calling
     thread; otherwise :func:`_run_threads` packs in one thread while the others integrate."""
@@ -395,23 +326,12 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, labels) -
     filled = np.zeros(n_cases, dtype=np.int64)
     finished: dict[int, tuple[list[VehicleModel], np.ndarray]] = {}
 
-    def run(a: int, b: int, cases: list[_Case]) -> None:
+    def run(a: int, b: int, cases: list[PreparedCase]) -> None:
         """Integrate the packed cases ``a .. b-1``; keep their models and metrics."""
         n_items = max(len(c.model.items) for c in cases)
-        systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
         metrics = new_metrics(b - a, n_items)
-        _metrics_serial(
-            systems,
-            x0,
-            t_out,
-            settings,
-            atol,
-            breakpoints,
-            rows,
-            counts,
-            metrics,
-            stats[a:b],
-            filled[a:b],
+        run_metrics_serial(
+            stack_cases(cases, n_items), t_out, atol, metrics, stats[a:b], filled[a:b]
         )
         _finish_metrics(metrics, filled[a:b])
         finished[a] = ([c.model for c in cases], metrics)  # not the road tables
@@ -433,7 +353,7 @@ def _run_metrics(prepare, n_cases, t_out, duration, solver, n_workers, labels) -
         chunk_models, chunk_metrics = finished.pop(a)
         metrics[a:b, : chunk_metrics.shape[1]] = chunk_metrics
         models += chunk_models
-    return _metrics_dataset(models, metrics, stats, filled, labels)
+    return _metrics_dataset(models, metrics, stats, filled, t_out, labels)
 
 
 def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-untyped-def]
@@ -441,7 +361,7 @@ def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-un
     taking the next chunk as soon as it is done (none waits for the others at the end of a
     chunk; at most ``2 n_workers`` packed chunks wait in memory). The first failure, packing or
     integrating, stops every thread and is raised."""
-    packed: queue.Queue[tuple[int, int, list[_Case]] | None] = queue.Queue(2 * n_workers)
+    packed: queue.Queue[tuple[int, int, list[PreparedCase]] | None] = queue.Queue(2 * n_workers)
     stop = threading.Event()
 
     def produce() -> None:
@@ -489,93 +409,99 @@ def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
     metrics[filled == 0] = np.nan
 
 
-def _warnings_text(model: VehicleModel, metrics: np.ndarray) -> str:
-    """The warnings of one case from its finished metrics row, as JSON list text."""
-    lift_off = metrics[M_LIFT_OFF : M_LIFT_OFF + 4]
-    first = [int(sample) if math.isfinite(sample) else None for sample in lift_off]
-    peak_stroke = metrics[M_DAMPER_STROKE : M_DAMPER_STROKE + N_DAMPER]
-    return json.dumps(simulation_warnings(model, peak_stroke, first))
+def _lift_off_times(metrics: np.ndarray, t_out: np.ndarray) -> np.ndarray:
+    """The first time of a tensile force of each tyre, from the finished metrics rows'
+    first samples (NaN: none). [s]"""
+    first = metrics[:, M_LIFT_OFF : M_LIFT_OFF + 4]
+    found = np.isfinite(first)
+    return np.where(found, t_out[np.where(found, first, 0).astype(np.int64)], np.nan)
 
 
-def _metrics_dataset(models, metrics, stats, filled, labels=None) -> xr.Dataset:  # type: ignore[no-untyped-def]
-    """The metrics Dataset of cases with these models and finished metrics rows, over a
-    ``case`` coordinate of ``labels`` if given. The item axis is the union of the cases' items
-    in order of appearance, NaN for an item a case does not have."""
+def _metrics_dataset(models, metrics, stats, filled, t_out, labels=None) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    """The metrics Dataset (:data:`cargoride.metrics.RUN_METRICS`) of cases with these models
+    and finished metrics rows, over a ``case`` coordinate of ``labels`` if given. The
+    ``cargo_item`` axis is the union of the cases' items in order of appearance, NaN for an
+    item a case does not have."""
     n = metrics.shape[0]
-    fixed = metrics[:, :N_METRICS_FIXED]
     layouts: dict[tuple[str, ...], list[int]] = {}
     for i, model in enumerate(models):
         layouts.setdefault(tuple(model.items), []).append(i)
     item_names = list(dict.fromkeys(name for layout in layouts for name in layout))
     column = {name: j for j, name in enumerate(item_names)}
-    peak = np.full((n, len(item_names)), np.nan)
-    rms = np.full((n, len(item_names)), np.nan)
-    for layout, cases in layouts.items():
-        if layout:  # a whole layout at once: its cases' rows, its items' columns
-            where = np.ix_(cases, [column[name] for name in layout])
-            end = N_METRICS_FIXED + 2 * len(layout)
-            peak[where] = metrics[cases, N_METRICS_FIXED:end:2]
-            rms[where] = metrics[cases, N_METRICS_FIXED + 1 : end : 2]
-    warnings = [_warnings_text(model, row) for model, row in zip(models, metrics, strict=True)]
+    lift_off = _lift_off_times(metrics, t_out)
     variables: dict[str, Any] = {}
-    units = {"z_p": "m", "theta_p": "rad", "phi_p": "rad"}
-    for j, name in enumerate(_fixed_metric_names()):
-        channel = name.split("_", 1)[1]
-        unit = units.get(channel, "m" if "stroke" in name else "N")
-        variables[name] = ("case", fixed[:, j], {"units": unit})
-    acc = {"units": "m/s^2", "long_name": "vertical acceleration at item"}
-    variables["peak_acc"] = (("case", "item"), peak, acc)
-    variables["rms_acc"] = (("case", "item"), rms, acc)
-    variables["peak_stroke"] = (
-        ("case", "damper"),
-        fixed[:, M_DAMPER_STROKE : M_DAMPER_STROKE + N_DAMPER],
-        {"units": "m", "long_name": "peak |stroke| of each damper"},
-    )
-    variables["peak_tyre_extension"] = (
-        ("case", "wheel"),
-        fixed[:, M_TYRE_EXTENSION : M_TYRE_EXTENSION + 4],
-        {"units": "m", "long_name": "largest tyre extension from static compression (z - h)"},
-    )
-    lift_off = fixed[:, M_LIFT_OFF : M_LIFT_OFF + 4]
-    variables["lift_off_sample"] = (
-        ("case", "wheel"),
-        np.where(np.isfinite(lift_off), lift_off, -1).astype(np.int64),
-        {"long_name": "first sample with a tensile tyre force (-1: none)"},
-    )
+    for metric in RUN_METRICS:
+        slot = metric.slot
+        if slot is None:  # not accumulated by the compiled pass (see cargoride.metrics)
+            continue
+        if metric.keeps == CARGO_ITEM:
+            values = np.full((n, len(item_names)), np.nan)
+            for layout, cases in layouts.items():
+                if layout:  # a whole layout at once: its cases' rows, its items' columns
+                    where = np.ix_(cases, [column[name] for name in layout])
+                    first = N_METRICS_FIXED + slot
+                    values[where] = metrics[cases, first : first + 2 * len(layout) : 2]
+        elif metric.statistic == FIRST_NEGATIVE:
+            values = lift_off
+        elif metric.keeps is not None:
+            values = metrics[:, slot : slot + N_DAMPER]
+        else:
+            values = metrics[:, slot]
+        dims = ("case",) if metric.keeps is None else ("case", metric.keeps)
+        variables[metric.name] = (dims, values, metric.attrs)
+    warnings = [
+        json.dumps(simulation_warnings(model, row[M_DAMPER_STROKE : M_DAMPER_STROKE + 4], first))
+        for model, row, first in zip(models, metrics, lift_off, strict=True)
+    ]
     variables["warnings"] = (
         "case",
         np.array(warnings, dtype=object),
         {"long_name": "simulation warnings (damper stroke, tyre lift-off), JSON list"},
     )
     variables.update(_stats_variables(stats, filled))
-    coords = {
-        "item": ("item", item_names),
-        "damper": ("damper", CORNERS),
-        "wheel": ("wheel", CORNERS),
+    coords: dict[str, Any] = {
+        CARGO_ITEM: (CARGO_ITEM, item_names, CARGO_ITEM_ATTRS),
+        **corner_coords(),
     }
     if labels is not None:
-        coords["case"] = ("case", labels)
+        coords["case"] = ("case", labels, {"long_name": "case"})
     return xr.Dataset(variables, coords=coords)
 
 
 def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
     state = [STATE_NAMES[int(s)] if 0 <= s < N_STATE else "" for s in stats[:, 7]]
     return {
-        "status": ("case", stats[:, 0].astype(np.int64), {"long_name": "0 = success"}),
-        "steps": ("case", stats[:, 1].astype(np.int64)),
-        "rejected_steps": ("case", stats[:, 2].astype(np.int64)),
-        "rhs_calls": ("case", stats[:, 3].astype(np.int64)),
+        "status": ("case", stats[:, 0].astype(np.int64), status_attrs()),
+        "steps": ("case", stats[:, 1].astype(np.int64), {"units": "1", "long_name": "steps"}),
+        "rejected_steps": (
+            "case",
+            stats[:, 2].astype(np.int64),
+            {"units": "1", "long_name": "rejected steps"},
+        ),
+        "rhs_calls": (
+            "case",
+            stats[:, 3].astype(np.int64),
+            {"units": "1", "long_name": "right-hand-side evaluations"},
+        ),
         "fail_time": (
             "case",
-            np.where(stats[:, 0] == SUCCESS, np.nan, stats[:, 6]),
-            {"units": "s"},
+            np.where(stats[:, 0] == Status.SUCCESS, np.nan, stats[:, 6]),
+            {"units": "s", "long_name": "time of the failure (NaN: none)"},
         ),
-        "fail_state": ("case", np.array(state, dtype=object)),
-        "samples": ("case", filled.astype(np.int64), {"long_name": "output samples computed"}),
+        "fail_state": (
+            "case",
+            np.array(state, dtype=object),
+            {"long_name": "state that failed first"},
+        ),
+        "samples": (
+            "case",
+            filled.astype(np.int64),
+            {"units": "1", "long_name": "output samples computed"},
+        ),
     }
 
 
-def _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Time histories: the cases in chunks of about ``CHANNEL_SAMPLES`` output samples (at least
     one case per worker), each chunk integrated in one parallel call and labelled, and only the
     requested channels of each case kept, so that the full histories of at most one chunk are
@@ -599,11 +525,11 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers
         b = min(a + per_chunk, n_cases)
         cases = [prepare(i) for i in range(a, b)]
         metrics = _channels_of_chunk(
-            cases, t_out, duration, solver, channels, stats[a:b], filled[a:b], per_case
+            cases, t_out, solver, channels, stats[a:b], filled[a:b], per_case
         )
         finished.append((a, b, metrics))
         models += [c.model for c in cases]
-        descriptions += [c.description for c in cases]
+        descriptions += [c.road for c in cases]
         del cases
     width = max(m.shape[1] for _, _, m in finished)
     metrics = np.full((n_cases, width), np.nan)
@@ -612,43 +538,31 @@ def _run_channels(prepare, n_cases, t_out, duration, solver, channels, n_workers
     joined = xr.concat(
         per_case, dim="case", join="outer", data_vars="all", coords="minimal", compat="override"
     )
-    summary = _metrics_dataset(models, metrics, stats, filled)
-    if "item" in joined.dims:
-        summary = summary.reindex(item=joined["item"].values)
+    summary = _metrics_dataset(models, metrics, stats, filled, t_out)
+    if CARGO_ITEM in joined.dims:
+        summary = summary.reindex({CARGO_ITEM: joined[CARGO_ITEM].values})
     out = xr.merge([joined, summary], compat="override", join="outer")
-    out["road"] = ("case", np.array(descriptions, dtype=object))
+    out["road"] = ("case", np.array(descriptions, dtype=object), {"long_name": "road"})
     return out
 
 
-def _channels_of_chunk(
-    cases, t_out, duration, solver, channels, stats, filled, per_case
-) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _channels_of_chunk(cases, t_out, solver, channels, stats, filled, per_case) -> np.ndarray:  # type: ignore[no-untyped-def]
     """Integrate one chunk of cases with their full histories, append each case's Dataset of
     the requested channels to ``per_case``; fill ``stats`` and ``filled``; return the chunk's
     finished metrics rows."""
     n, n_out = len(cases), t_out.size
     n_items = max(len(c.model.items) for c in cases)
-    systems, x0, settings, breakpoints, rows, counts = _stack(cases, n_items, solver, duration)
-    states = np.empty((n, n_out, N_STATE))
-    acc = np.empty((n, n_out, N_DOF))
-    force, stroke, velocity, h, hd = (np.empty((n, n_out, N_DAMPER)) for _ in range(5))
+    out = Histories(
+        np.empty((n, n_out, N_STATE)),
+        np.empty((n, n_out, N_DOF)),
+        *(np.empty((n, n_out, N_DAMPER)) for _ in range(5)),
+    )
     metrics = new_metrics(n, n_items)
-    _channels_chunk(
-        systems,
-        x0,
+    run_channels_parallel(
+        stack_cases(cases, n_items),
         t_out,
-        settings,
         default_atol(solver.atol_scale),
-        breakpoints,
-        rows,
-        counts,
-        states,
-        acc,
-        force,
-        stroke,
-        velocity,
-        h,
-        hd,
+        out,
         metrics,
         stats,
         filled,
@@ -656,20 +570,7 @@ def _channels_of_chunk(
     _finish_metrics(metrics, filled)
     for i, c in enumerate(cases):
         k = int(filled[i])
-        data = build_dataset(
-            t_out[:k],
-            states[i, :k],
-            acc[i, :k],
-            force[i, :k],
-            stroke[i, :k],
-            velocity[i, :k],
-            h[i, :k],
-            hd[i, :k],
-            c.model.item_rows(),
-            list(c.model.items),
-            c.model.static_tyre_load(),
-            {"tyre_stiffness": c.model.config.truck.tyre_stiffness},
-        )
+        data = build_dataset(t_out[:k], Histories(*(a[i, :k] for a in out)), c.model, {})
         if channels is not None:
             unknown = [name for name in channels if name not in data.data_vars]
             if unknown:
@@ -678,90 +579,6 @@ def _channels_of_chunk(
         data.attrs = {}
         per_case.append(data.copy(deep=True) if channels is not None else data)
     return metrics
-
-
-@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
-def _metrics_serial(
-    systems,
-    x0,
-    t_out,
-    settings,
-    atol,
-    breakpoints,
-    rows,
-    counts,
-    metrics,
-    stats,
-    filled,
-):
-    """Metrics-only cases one after the other in this thread, compiled and without the GIL
-    (no numba thread pool: once started, GNU OpenMP aborts a forked process at its first
-    parallel loop, and a pool of study workers forks)."""
-    for c in range(systems.shape[0]):
-        case_stats, n = integrate_metrics(
-            systems[c],
-            x0[c],
-            t_out,
-            settings[c],
-            atol,
-            breakpoints[c],
-            rows[c],
-            counts[c],
-            metrics[c],
-            BLOCK,
-        )
-        stats[c] = case_stats
-        filled[c] = n
-
-
-@njit(
-    cache=True, parallel=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler
-)
-def _channels_chunk(
-    systems,
-    x0,
-    t_out,
-    settings,
-    atol,
-    breakpoints,
-    rows,
-    counts,
-    states,
-    acc,
-    force,
-    stroke,
-    velocity,
-    h,
-    hd,
-    metrics,
-    stats,
-    filled,
-):
-    for c in prange(systems.shape[0]):
-        x_out, case_stats, n = integrate(
-            systems[c],
-            x0[c],
-            t_out,
-            settings[c],
-            atol,
-            breakpoints[c],
-        )
-        stats[c] = case_stats
-        filled[c] = n
-        states[c] = x_out
-        x_kept = np.ascontiguousarray(x_out[:n])
-        outputs(
-            t_out[:n],
-            x_kept,
-            systems[c],
-            acc[c, :n],
-            force[c, :n],
-            stroke[c, :n],
-            velocity[c, :n],
-            h[c, :n],
-            hd[c, :n],
-        )
-        accumulate_metrics(t_out, x_out, n, 0, systems[c], rows[c], counts[c], metrics[c])
 
 
 __all__ = ["BatchResult", "simulate_batch"]

@@ -41,9 +41,9 @@ from cargoride.report.paper_figure import (
     plot_transmissibility,
 )
 from cargoride.simulate import SolverOptions
+from cargoride.studies.cases import STEADY_PERIODS
 from cargoride.studies.paper import PaperStudy
 from cargoride.studies.paper_claims import TOLERANCE, seed_trend
-from cargoride.studies.runner import STEADY_PERIODS
 
 SECTIONS = (
     ("model", "Model and assumptions"),

@@ -11,7 +11,9 @@ from pathlib import Path
 import pandas as pd
 import xarray as xr
 
+from cargoride.metrics import flatten
 from cargoride.report.document import Document
+from cargoride.solver.status import Status
 from cargoride.studies.runner import StudyResult
 
 SWEEP_SECTIONS = (
@@ -61,11 +63,13 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     metrics = [
         v for v in data.data_vars if data[v].dtype.kind == "f" and "time" not in data[v].dims
     ]
-    frame = data[metrics + ["status"]].to_dataframe()
+    flat = flatten(data[metrics])
+    columns = [str(v) for v in flat.data_vars]
+    frame = flat.assign(status=data["status"]).to_dataframe()
     frame.to_csv(tables / "results.csv")
     if carlo:
-        grouped = data[metrics].mean(carlo).rename({m: f"{m}_mean" for m in metrics})
-        spread = data[metrics].std(carlo).rename({m: f"{m}_std" for m in metrics})
+        grouped = flat.mean(carlo).rename({m: f"{m}_mean" for m in columns})
+        spread = flat.std(carlo).rename({m: f"{m}_std" for m in columns})
         _table_frame(grouped.merge(spread)).to_csv(tables / "monte_carlo.csv")
         report.paragraph(
             f"Mean and standard deviation over {', '.join(carlo)}: `tables/monte_carlo.csv`."
@@ -77,7 +81,7 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     headers = [str(c) for c in flat.columns]
     report.table(headers, flat.to_numpy().tolist()[:200])
     report.section("failures")
-    failed = frame[frame["status"] != "success"]
+    failed = frame[frame["status"] != Status.SUCCESS]
     if failed.empty:
         report.paragraph("Every case succeeded.")
     else:

@@ -5,7 +5,7 @@ dicts in the same order) and a sequence of chunks, and yields ``(chunk index, ou
 chunks finish, in whatever order they finish. The study runner writes every finished case at
 once and assembles the results by case id, so the order of completion never reaches the
 results. A chunk is the unit of work so that the runner can simulate a chunk's metrics-only
-cases in one compiled batch (:func:`cargoride.studies.runner.run_chunk`).
+cases in one compiled batch (:func:`cargoride.studies.cases.run_chunk`).
 
 >>> with SerialExecutor() as executor:
 ...     list(executor.map_chunks(lambda chunk: [c * 2 for c in chunk], [[1, 2], [3]]))
@@ -73,23 +73,17 @@ class SerialExecutor(_Closing):
             yield index, function(chunk)
 
 
-def warm_up() -> None:
-    """Load (or compile) the numba kernels with one tiny simulation and one tiny batch, so
-    that a worker's first case does not pay for it."""
-    from cargoride.batch import simulate_batch
-    from cargoride.presets.paper import paper_configuration
-    from cargoride.road import BumpRoad
-    from cargoride.simulate import simulate
+def _warm_worker() -> None:
+    """Load the compiled kernel once per worker (numba's cache), before the first case."""
+    from cargoride.studies.cases import warm_up
 
-    configuration = paper_configuration("A")
-    simulate(configuration, BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
-    simulate_batch(configuration, BumpRoad(), 0.0, 0.01, 100.0, channels="metrics", workers=1)
+    warm_up()
 
 
 def _pool_worker() -> None:
     """Pool initializer: leave Ctrl-C to the main process (no worker tracebacks), then warm."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    warm_up()
+    _warm_worker()
 
 
 class ProcessExecutor(_Closing):
@@ -166,7 +160,7 @@ class DaskExecutor(_Closing):
             n = (os.cpu_count() or 1) if workers is None else int(workers)
             if n < 1:
                 raise InputError("workers", workers, "a number of workers >= 1")
-            warm_up()  # compile here once (cold cache) so that the workers only load it
+            _warm_worker()  # compile here once (cold cache) so that the workers only load it
             self._cluster = LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
@@ -187,7 +181,7 @@ class DaskExecutor(_Closing):
         info = self._client.scheduler_info()
         self.workers = max(1, len(info.get("workers", {})))
         self.scheduler = scheduler or str(self._cluster.scheduler_address)  # type: ignore[union-attr]
-        self._client.run(warm_up)
+        self._client.run(_warm_worker)
 
     def map_chunks(
         self, function: ChunkFunction, chunks: Sequence[Chunk]
@@ -232,11 +226,4 @@ def make_executor(
     raise InputError("executor", kind, "one of serial, processes, dask")
 
 
-__all__ = [
-    "DaskExecutor",
-    "Executor",
-    "ProcessExecutor",
-    "SerialExecutor",
-    "make_executor",
-    "warm_up",
-]
+__all__ = ["DaskExecutor", "Executor", "ProcessExecutor", "SerialExecutor", "make_executor"]

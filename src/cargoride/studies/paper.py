@@ -40,9 +40,10 @@ from cargoride.presets.paper import (
 from cargoride.presets.paper_damper import TABLE2_AMPLITUDE, TABLE2_CURRENTS, TABLE2_FREQUENCY
 from cargoride.presets.registry import DEFAULT_DAMPER, DEFAULT_VEHICLE
 from cargoride.studies.executors import Executor, SerialExecutor
+from cargoride.studies.grid import Axis, Study
 from cargoride.studies.paper_claims import check_claims
 from cargoride.studies.paper_discussion import Discussion, discuss
-from cargoride.studies.runner import Axis, RunStats, Study, run_cases
+from cargoride.studies.runner import RunStats, run_cases
 
 GEOMETRIES = ("paper-table3", "layout")
 PALLET_CHANNELS = ("z_p", "theta_p", "phi_p")
@@ -63,7 +64,7 @@ class PaperStudyOptions:
     frequencies : four-post drive frequencies. [Hz]
     rig_amplitude : four-post displacement amplitude. [m]
     settle_time : simulated time allowed for the transient before the two fitted windows of
-        :data:`cargoride.studies.runner.STEADY_PERIODS` periods each. [s]
+        :data:`cargoride.studies.cases.STEADY_PERIODS` periods each. [s]
     seeds : random-road seeds of the ``seeds`` study (empty: no such study). [-]
     """
 
@@ -86,7 +87,7 @@ class PaperStudyOptions:
         The last 10 periods give the amplitude, the 10 before them the steady-state check;
         both come after the settling time.
         """
-        from cargoride.studies.runner import STEADY_PERIODS
+        from cargoride.studies.cases import STEADY_PERIODS
 
         return float(self.settle_time + 2 * STEADY_PERIODS / frequency)
 
