@@ -33,7 +33,6 @@ import contextlib
 import dataclasses
 import difflib
 import hashlib
-import tomllib
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -51,6 +50,7 @@ from cargoride.road import (
     Road,
 )
 from cargoride.simulate import SolverOptions
+from cargoride.toml_files import read_toml
 from cargoride.vehicle.parameters import (
     CargoItem,
     Pallet,
@@ -263,16 +263,20 @@ def file_sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _resolve(file: str, base_dir: str) -> Path:
+def _resolve(file: str, base_dir: str, field: str = "road.file") -> Path:
+    """``file`` relative to ``base_dir``; a symbolic link loop is an :class:`InputError`."""
     path = Path(file)
-    return path if path.is_absolute() else (Path(base_dir) / path).resolve()
+    try:
+        return path if path.is_absolute() else (Path(base_dir) / path).resolve()
+    except (RuntimeError, OSError) as error:  # Python < 3.13: RuntimeError on a link loop
+        raise InputError(field, file, f"a path that leads to a file ({error})") from None
 
 
 def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
     if spec.file is not None:
         from cargoride.damper.io import load_damper
 
-        damper = load_damper(_resolve(spec.file, base_dir))
+        damper = load_damper(_resolve(spec.file, base_dir, "damper.file"))
     elif spec.parameters is not None:
         from cargoride.damper.io import damper_from_dict
 
@@ -367,12 +371,7 @@ def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
     if not path.is_file():
         raise InputError("scenario file", str(path), "an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError(str(path), "binary data", "a UTF-8 TOML text file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"{path}", "TOML", f"valid TOML ({error})") from None
+    data = read_toml(path, "scenario file")
     return scenario_from_dict(data, str(path), str(path.parent.resolve()))
 
 

@@ -31,16 +31,15 @@ Unknown keys are rejected with the closest valid name (:class:`cargoride.errors.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import tomli_w
 
 from cargoride.damper.records import atomic_write
 from cargoride.damper.spencer import CURRENT_PARAMETERS, LAW_KINDS, CurrentLaw, SpencerDamper
 from cargoride.errors import InputError, UnknownNameError
+from cargoride.toml_files import read_toml
 
 FORMAT = "cargoride-damper"
 VERSION = 1
@@ -105,27 +104,12 @@ def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> Spe
             )
     for name, entry in laws.items():
         kwargs[name] = _law(name, entry, source)
-    if kwargs.get("kind", "spencer") == "spencer" and kwargs.get("n", 2.0) < 1.0:
-        raise InputError(
-            "n", kwargs["n"], ">= 1 (for n < 1 the Bouc-Wen term z |z|^(n-1) is infinite at z = 0)",
-            source,
-        )  # fmt: skip
     try:
-        with np.errstate(over="ignore", invalid="ignore"):  # overflowing laws: refused below
-            damper = SpencerDamper(**kwargs)
-            values = damper.at(np.linspace(0.0, damper.max_input, 9))
+        return SpencerDamper(**kwargs)
     except InputError as exc:
         if exc.source:
             raise
         raise InputError(exc.field, exc.value, exc.allowed, source) from None
-    for name, value in values.items():
-        if not np.all(np.isfinite(value)):
-            raise InputError(
-                f"laws.{name}", f"{float(np.max(np.abs(value)))!r} over 0..{damper.max_input:g}",
-                "a law whose values stay finite over the damper's input range",
-                source,
-            )  # fmt: skip
-    return damper
 
 
 def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
@@ -145,19 +129,7 @@ def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
 
 def load_damper(path: str | Path) -> SpencerDamper:
     """Read a damper TOML file written by :func:`save_damper` (or by hand)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError("damper file", str(path), f"a readable file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(
-            "damper file", str(path), f"a UTF-8 TOML text file (byte {exc.start} is not text)"
-        ) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("damper file", str(path), f"valid TOML ({exc})") from None
+    data = read_toml(path, "damper file")
     return damper_from_dict(data, str(path))
 
 

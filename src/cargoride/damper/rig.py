@@ -90,6 +90,8 @@ def stable_substeps(
     z_max = (values["A"] / shape) ** (1.0 / n) if shape > 0 else 0.0
     rate = n * shape * z_max ** (n - 1.0) * peak_velocity
     rate += (values["A"] * values["alpha"] + max(values["k0"], 0.0)) / damping
+    if not math.isfinite(rate):  # A / (beta + gamma) overflows for a subnormal beta + gamma
+        return max_substeps
     return int(min(max_substeps, max(1, math.ceil(sample_interval * rate / step_factor))))
 
 

@@ -24,7 +24,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from cargoride.errors import InputError, check_finite, check_non_negative, check_positive
+from cargoride.errors import InputError, check_finite, check_positive
 
 LAW_KINDS = ("polynomial", "exponential")
 MAX_LAW_COEFFICIENTS = 6
@@ -35,6 +35,35 @@ DAMPER_KINDS = ("spencer", "dashpot")
 LAW_ROW = 1 + MAX_LAW_COEFFICIENTS
 HEADER = 6
 PACK_SIZE = HEADER + len(CURRENT_PARAMETERS) * LAW_ROW
+
+# Physical bounds of a damper's parameters, as the vehicle's have (vehicle/parameters.py). Each
+# is 4 or more orders of magnitude beyond the largest published value: Spencer et al. (1997)
+# alpha 8.4e4 N/m, c1 2.9e4 N s/m, gamma = beta 3.63e6 1/m^2, A 301, k1 500 N/m, x0 0.143 m,
+# eta 190 1/s, 0..2.25 V; the paper's identified damper alpha 4.7e5 N/m and c1 8.7e5 N s/m at
+# 2 A, beta 3.8e6 1/m^2, stroke 0.15 m; a published quarter-car ("vehicle") set beta 2.06e6
+# 1/m^2, A 58, k1 840 N/m; all with n = 2.
+MAX_EXPONENT = 10.0
+LAW_BOUNDS = {
+    "alpha": (1e10, "N/m"),
+    "c0": (1e10, "N s/m"),
+    "c1": (1e10, "N s/m"),
+    "k0": (1e10, "N/m"),
+    "gamma": (1e16, "1/m^n"),
+    "beta": (1e16, "1/m^n"),
+    "A": (1e6, "-"),
+}
+SCALAR_BOUNDS = {
+    "k1": (0.0, 1e10, "N/m"),
+    "x0": (-10.0, 10.0, "m"),
+    "eta": (0.0, 1e6, "1/s"),
+    "max_input": (0.0, 1e3, "A or V"),
+    "stroke": (0.0, 10.0, "m"),
+}
+POSITIVE_SCALARS = ("max_input", "stroke")
+BOUNDS_NOTE = (
+    "physical bounds, 4 or more orders of magnitude beyond every published damper: "
+    "Spencer et al. 1997, the paper's identified damper, a published vehicle damper"
+)
 
 
 @dataclass(frozen=True)
@@ -145,30 +174,37 @@ class SpencerDamper:
             object.__setattr__(self, name, _law(getattr(self, name)))
         if self.kind not in DAMPER_KINDS:
             raise InputError("damper kind", self.kind, f"one of {', '.join(DAMPER_KINDS)}")
-        if not (_finite_number(self.n) and self.n >= 1.0):
+        if not (_finite_number(self.n) and 1.0 <= self.n <= MAX_EXPONENT):
             # n < 1 makes |z|^(n-1) infinite at z = 0: NaN forces from the first step
-            raise InputError("damper n", self.n, "a finite number >= 1 (Bouc-Wen exponent)")
-        check_non_negative("damper k1", self.k1)
-        check_finite("damper x0", self.x0)
-        check_non_negative("damper eta", self.eta)
-        check_positive("damper max_input", self.max_input)
-        check_positive("damper stroke", self.stroke)
-        if self.kind == "spencer":
+            raise InputError(
+                "damper n",
+                self.n,
+                f"a number from 1 to {MAX_EXPONENT:g} (Bouc-Wen exponent; for n < 1 the term "
+                f"z |z|^(n-1) is infinite at z = 0; {BOUNDS_NOTE})",
+            )
+        for name, (low, high, unit) in SCALAR_BOUNDS.items():
+            value = getattr(self, name)
+            if not (_finite_number(value) and low <= value <= high) or (
+                name in POSITIVE_SCALARS and value == 0
+            ):
+                kind = "> 0" if name in POSITIVE_SCALARS else f">= {low:g}"
+                allowed = f"a number {kind} and <= {high:g} {unit} ({BOUNDS_NOTE})"
+                raise InputError(f"damper {name}", value, allowed)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflowing law is refused below
             at = self.at(np.linspace(0.0, self.max_input, 9))
+        over = f"over 0..{self.max_input:g} {self.input_unit}"
+        for name, (high, unit) in LAW_BOUNDS.items():
+            worst = float(np.max(np.abs(at[name])))
+            if not np.all(np.isfinite(at[name])) or worst > high:
+                allowed = f"a law within +-{high:g} {unit} {over} ({BOUNDS_NOTE})"
+                raise InputError(f"damper {name}", worst, allowed)
+        if self.kind == "spencer":
             for name in ("c0", "c1"):
                 if np.any(at[name] <= 0):
-                    raise InputError(
-                        f"damper {name}",
-                        float(np.min(at[name])),
-                        f"> 0 over 0..{self.max_input} {self.input_unit}",
-                    )
+                    raise InputError(f"damper {name}", float(np.min(at[name])), f"> 0 {over}")
             for name in ("alpha", "k0", "gamma", "beta", "A"):
                 if np.any(at[name] < 0):
-                    raise InputError(
-                        f"damper {name}",
-                        float(np.min(at[name])),
-                        f">= 0 over 0..{self.max_input} {self.input_unit}",
-                    )
+                    raise InputError(f"damper {name}", float(np.min(at[name])), f">= 0 {over}")
 
     @property
     def input_unit(self) -> str:

@@ -32,7 +32,6 @@ validated before the sweep starts, so a misspelt field fails at once with its na
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +40,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from cargoride.errors import InputError, with_source
 from cargoride.studies.runner import HISTORY_UNITS, Axis, Study
+from cargoride.toml_files import read_toml
 
 
 class _Strict(BaseModel):
@@ -179,12 +179,7 @@ def load_sweep(path: str | Path) -> Study:
     path = Path(path)
     if not path.is_file():
         raise InputError("sweep file", str(path), "an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError(str(path), "binary data", "a UTF-8 TOML text file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(str(path), "TOML", f"valid TOML ({error})") from None
+    data = read_toml(path, "sweep file")
     return sweep_from_dict(data, str(path), str(path.parent.resolve()))
 
 

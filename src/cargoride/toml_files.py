@@ -1,0 +1,74 @@
+"""Reading the TOML files a user writes (scenarios, dampers, sweeps): one reader for all.
+
+Every problem with a file becomes an :class:`~cargoride.errors.InputError` naming it: missing or
+unreadable, not UTF-8 text, not valid TOML, or nested deeper than :data:`MAX_DEPTH` tables and
+arrays. The depth limit matters because ``tomllib`` parses nested arrays and inline tables by
+recursion: 5000 levels raise ``RecursionError``, and a few hundred levels, which parse, would
+raise it later in the code that copies, merges or hashes the data.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from cargoride.errors import InputError
+
+MAX_DEPTH = 32
+"""Most levels of nested tables and arrays in a file. A scenario needs 4 (``vehicle.cargo``
+items), a sweep 6 (a choice patching ``vehicle.cargo`` items); 32 leaves room for any real
+file and stays far below the interpreter's recursion limit (1000 frames). [-]"""
+
+
+def read_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """The data of the TOML file ``path``; ``what`` names it in errors (``"scenario file"``).
+
+    Raises :class:`InputError` naming the file for a missing or unreadable file, bytes that are
+    not UTF-8, invalid TOML, and nesting deeper than :data:`MAX_DEPTH`.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise InputError(
+            what, str(path), f"a UTF-8 TOML text file (byte {error.start} is not text)"
+        ) from None
+    except OSError as error:
+        raise InputError(what, str(path), f"a readable file ({_reason(error)})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(what, str(path), f"valid TOML ({error})") from None
+    except RecursionError:
+        data = None
+    if data is None or depth(data) > MAX_DEPTH:
+        raise InputError(
+            what, str(path), f"TOML nested at most {MAX_DEPTH} tables or arrays deep"
+        ) from None
+    return data
+
+
+def depth(data: object) -> int:
+    """Levels of nested dicts and lists in ``data`` (a number or string: 0), without recursion.
+
+    >>> depth({"a": [1, {"b": 2}]}), depth(3)
+    (3, 0)
+    """
+    deepest = 0
+    stack = [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        if isinstance(value, dict):
+            children = list(value.values())
+        elif isinstance(value, list):
+            children = value
+        else:
+            continue
+        deepest = max(deepest, level)
+        stack.extend((child, level + 1) for child in children)
+    return deepest
+
+
+def _reason(error: OSError) -> str:
+    return error.strerror or type(error).__name__
