@@ -17,7 +17,10 @@ from __future__ import annotations
 import concurrent.futures
 import multiprocessing
 import os
+import select
 import signal
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Protocol
 
@@ -80,10 +83,48 @@ def _warm_worker() -> None:
     warm_up()
 
 
-def _pool_worker() -> None:
-    """Pool initializer: leave Ctrl-C to the main process (no worker tracebacks), then warm."""
+def _pool_worker(parent: int) -> None:
+    """Pool initializer: leave Ctrl-C to the main process (no worker tracebacks), end with the
+    main process ``parent`` (pid), then warm."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    exit_with(parent)
     _warm_worker()
+
+
+def exit_with(parent: int, poll: float = 0.5) -> threading.Thread:
+    """End this process when process ``parent`` ends: a daemon thread waits on it.
+
+    A worker's parent is the forkserver, not the main process, so a killed main process
+    (SIGKILL, the OOM killer) would otherwise leave its workers computing, and with them the
+    forkserver and the resource tracker, which live as long as a worker holds their pipes. The
+    thread blocks on a pidfd of ``parent`` (Linux >= 5.3) or polls it every ``poll`` seconds,
+    then calls ``os._exit``. It needs the GIL, so a worker inside a compiled integration exits
+    when that call returns (one case's integration, seconds).
+    """
+
+    def watch() -> None:
+        try:
+            handle = os.pidfd_open(parent)
+        except (AttributeError, OSError):  # no pidfd (not Linux), or the parent is gone
+            while _alive(parent):
+                time.sleep(poll)
+        else:
+            select.select([handle], [], [])
+        os._exit(1)
+
+    thread = threading.Thread(target=watch, name="cargoride-exit-with-parent", daemon=True)
+    thread.start()
+    return thread
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, owned by another user
+        return True
+    return True
 
 
 class ProcessExecutor(_Closing):
@@ -112,7 +153,10 @@ class ProcessExecutor(_Closing):
         if self.start_method == "forkserver":
             context.set_forkserver_preload(["cargoride.studies.runner"])
         self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=context, initializer=_pool_worker
+            max_workers=self.workers,
+            mp_context=context,
+            initializer=_pool_worker,
+            initargs=(os.getpid(),),
         )
 
     def map_chunks(

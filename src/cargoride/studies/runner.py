@@ -37,6 +37,8 @@ import itertools
 import json
 import math
 import time
+import warnings
+import zipfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -641,14 +643,58 @@ class CaseStore:
         _atomic(self.folder / f"{output['id']}.json", lambda f: f.write(text.encode()))
 
     def load(self, case_id: str) -> dict[str, Any]:
-        """Read one finished case back."""
-        record = json.loads((self.folder / f"{case_id}.json").read_text())
-        channels = record.get("history") or []
+        """Read one finished case back; a damaged file is an :class:`InputError` naming it."""
+        path = self.folder / f"{case_id}.json"
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:  # JSONDecodeError and UnicodeDecodeError
+            raise InputError(
+                "case file", str(path), f"a whole JSON case record ({error})"
+            ) from None
+        if not _is_case_record(record, case_id):
+            raise InputError("case file", str(path), f"the JSON record of case {case_id}")
+        channels = record["history"]
         record["history"] = {}
         if channels:
-            with np.load(self.folder / f"{case_id}.npz") as arrays:
-                record["history"] = {c: arrays[c] for c in channels}
+            arrays_path = self.folder / f"{case_id}.npz"
+            try:
+                with np.load(arrays_path) as arrays:
+                    record["history"] = {c: arrays[c] for c in channels}
+            except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as error:
+                raise InputError(
+                    "case file", str(arrays_path), f"the time histories {channels} ({error})"
+                ) from None
         return record
+
+    def resume(self, case_ids: set[str]) -> dict[str, dict[str, Any]]:
+        """The finished cases among ``case_ids``, by id. A damaged case file (truncated, empty,
+        not a case record) is reported with a :class:`CaseFileWarning` and left out, so that the
+        case runs again and its file is rewritten."""
+        outputs = {}
+        for case_id in sorted(self.done() & case_ids):
+            try:
+                outputs[case_id] = self.load(case_id)
+            except InputError as error:
+                warnings.warn(f"{error}; the case runs again", CaseFileWarning, stacklevel=2)
+        return outputs
+
+
+class CaseFileWarning(UserWarning):
+    """A case file of a resumed study was damaged; its case runs again."""
+
+
+def _is_case_record(record: object, case_id: str) -> bool:
+    """Whether ``record`` has the fields and types :meth:`CaseStore.save` writes."""
+    return (
+        isinstance(record, dict)
+        and record.get("id") == case_id
+        and record.get("status") in ("success", "failed")
+        and isinstance(record.get("message"), str)
+        and isinstance(record.get("warnings"), list)
+        and isinstance(record.get("metrics"), dict)
+        and isinstance(record.get("history", []), list)
+        and all(isinstance(c, str) for c in record.get("history", []))
+    )
 
 
 def _jsonable(value: Any) -> Any:
@@ -716,8 +762,7 @@ def run_cases(
     outputs: dict[str, dict[str, Any]] = {}
     stats = RunStats(cases=len(unique), workers=executor.workers, executor=executor.name)
     if store is not None and resume:
-        for case_id in store.done() & set(unique):
-            outputs[case_id] = store.load(case_id)
+        outputs.update(store.resume(set(unique)))
         stats.resumed = len(outputs)
     pending = [c for c in unique.values() if c["id"] not in outputs]
     # Longest first (by simulated duration), so that the last chunks to finish are short ones.

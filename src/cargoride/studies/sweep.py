@@ -26,12 +26,15 @@
     choices = { smooth = { road = { type = "iso8608", class = "B" } },
                 rough = { road = { type = "iso8608", class = "E" } } }
 
-Any scenario field can be an axis, including Monte Carlo over road seeds. Every case is
-validated before the sweep starts, so a misspelt field fails at once with its name.
+Any scenario field can be an axis, including Monte Carlo over road seeds. Every value of every
+axis is validated before the sweep starts (:func:`axis_variants`), so a misspelt field fails at
+once with its name.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -39,7 +42,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from cargoride.errors import InputError, with_source
-from cargoride.studies.runner import HISTORY_UNITS, Axis, Study
+from cargoride.studies.runner import HISTORY_UNITS, MAX_CASES, Axis, Study
 from cargoride.toml_files import read_toml
 
 
@@ -110,6 +113,27 @@ class AxisSpec(_Strict):
             axis.attrs["monte_carlo"] = "true"
         return axis
 
+    def count(self) -> int:
+        """Number of values, computed without making them (a range of 1e9 seeds is one number)."""
+        if self.values is not None:
+            return len(self.values)
+        if self.range is not None:
+            return len(range(self.range.start, self.range.stop, self.range.step))
+        if self.choices is not None:
+            return len(self.choices)
+        span = self.linspace or self.logspace
+        assert span is not None
+        return span.num
+
+    def checked_indices(self) -> Sequence[int]:
+        """The values whose scenarios validation must see: all of a ``values`` list or of
+        ``choices``; the two ends of a range, linspace or logspace, whose values are numbers of
+        one type between them (their ranges are checked when a case builds its model)."""
+        count = self.count()
+        if self.values is not None or self.choices is not None:
+            return range(count)
+        return sorted({0, count - 1})
+
     def _values(self) -> list[Any]:
         if self.values is not None:
             return list(self.values)
@@ -157,6 +181,12 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
         path = path if path.is_absolute() else Path(base_dir) / path
         base = load_scenario(path).resolved()
     base = merge(base, spec.base)
+    cases = math.prod(a.count() for a in spec.axis)
+    if cases > MAX_CASES:
+        counts = " x ".join(f"{a.count()} {a.name}" for a in spec.axis)
+        raise InputError(
+            "axis", f"{counts} = {cases:.3g} cases", f"at most {MAX_CASES:.0e} cases", source
+        )
     try:
         study = Study(
             spec.name,
@@ -168,10 +198,37 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
         )
     except InputError as error:
         raise with_source(error, source) from None
-    for case in study.cases():
-        where = ", ".join(f"{k} = {v!r}" for k, v in case["coords"].items())
-        scenario_from_dict(case["scenario"], source=f"{source} (case {where})", base_dir=base_dir)
+    checked = [a.checked_indices() for a in spec.axis]
+    for coords, scenario in axis_variants(study, checked):
+        where = ", ".join(f"{k} = {v!r}" for k, v in coords.items())
+        scenario_from_dict(scenario, source=f"{source} (case {where})", base_dir=base_dir)
     return study
+
+
+def axis_variants(
+    study: Study, checked: Sequence[Sequence[int]]
+) -> Iterator[tuple[dict[str, Any], dict[str, Any]]]:
+    """The first case, then each value ``checked[i]`` of each axis ``i`` with the other axes at
+    their first value, as ``(coords, scenario)``: ``1 + sum(len - 1)`` scenarios, not
+    ``prod(len)``.
+
+    Validating these checks every kind of value of every axis (a misspelt field, a value of the
+    wrong type) in a second for a grid of 1e6 cases, where validating every case took minutes.
+    A value that is only invalid together with a particular value of another axis fails in its
+    own case, which is recorded as failed with the message.
+    """
+    from cargoride.studies.runner import merge
+
+    for i, indices in enumerate(checked):
+        for k in indices:
+            if k == 0 and i > 0:
+                continue  # the first case, already given
+            scenario, coords = study.base, {}
+            for j, other in enumerate(study.axes):
+                pick = k if j == i else 0
+                scenario = merge(scenario, other.patches[pick])
+                coords[other.name] = other.values[pick]
+            yield coords, scenario
 
 
 def load_sweep(path: str | Path) -> Study:
