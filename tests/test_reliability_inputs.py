@@ -158,3 +158,70 @@ def test_finite_bounded_override_still_applies(tmp_path):
     assert load_scenario(path).damper_model().stroke == 0.2
 
 
+
+
+# --- 11: damaged case files on --resume ---------------------------------------------------------
+
+
+def test_damaged_case_files_are_reported_and_run_again(tmp_path):
+    """A truncated, empty or non-record case file raised JSONDecodeError/AttributeError."""
+    from cargoride.studies.runner import Axis, CaseFileWarning, Study, run_study
+
+    base = {"duration": 0.2, "sample_rate": 100.0, "road": {"type": "bump"}}
+    study = Study("damaged", base, (Axis.over("current", "current", [0.0, 1.0, 2.0]),))
+    first = run_study(study, folder=tmp_path / "cases", progress=False)
+    files = sorted((tmp_path / "cases").glob("*.json"))
+    for path, text in zip(files, ['{"id": "trunc', "", "[1,2]"], strict=True):
+        path.write_text(text)
+    with pytest.warns(CaseFileWarning) as caught:
+        again = run_study(study, folder=tmp_path / "cases", resume=True, progress=False)
+    messages = [str(w.message) for w in caught]
+    assert len(messages) == 3
+    for path in files:  # each warning names its file and says what happens
+        assert any(path.name in m and "runs again" in m for m in messages), messages
+    assert (again.stats.ran, again.stats.resumed) == (3, 0)
+    np.testing.assert_array_equal(again.data["peak_z_p"], first.data["peak_z_p"])
+    third = run_study(study, folder=tmp_path / "cases", resume=True, progress=False)
+    assert (third.stats.ran, third.stats.resumed) == (0, 3)  # the files were rewritten whole
+
+
+# --- 12: sweep sizes ---------------------------------------------------------------------------
+
+
+def test_a_billion_seeds_is_refused_before_the_values_are_made(tmp_path):
+    """range(0, 1e9) was made into a list (MemoryError) before the 1e6-case cap."""
+    import time
+
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        '[base]\nroad = { type = "iso8608", class = "C" }\n[[axis]]\nname = "seed"\n'
+        'field = "road.seed"\nrange = { start = 0, stop = 1_000_000_000 }\n'
+    )
+    start = time.perf_counter()
+    with pytest.raises(InputError, match=r"sweep.toml: axis = '1000000000 seed = 1e\+09 cases'"):
+        load_sweep(path)
+    assert time.perf_counter() - start < 5.0
+
+
+def test_sweep_validation_sees_each_axis_value_once(tmp_path, monkeypatch):
+    """A 1000 x 1000 grid validated its 1e6 cases (> 100 s); now 1 + 999 + 1 scenarios: every
+    value of a values list, the two ends of a range."""
+    import cargoride.scenario
+
+    seen = []
+    original = cargoride.scenario.scenario_from_dict
+    monkeypatch.setattr(cargoride.scenario, "scenario_from_dict",
+                        lambda data, source, base_dir: seen.append(source) or original(data, source, base_dir))  # fmt: skip
+    values = ", ".join(str(i / 1000) for i in range(1000))
+    path = tmp_path / "sweep.toml"
+    text = (
+        f'[base]\nduration = 0.2\nroad = {{ type = "iso8608", class = "C" }}\n'
+        f'[[axis]]\nname = "current"\nfield = "current"\nvalues = [{values}]\n'
+        '[[axis]]\nname = "seed"\nfield = "road.seed"\nrange = { start = 0, stop = 1000 }\n'
+    )
+    path.write_text(text)
+    assert load_sweep(path).shape == (1000, 1000)
+    assert len(seen) == 1 + 999 + 1
+    path.write_text(text.replace("0.999]", '"x"]'))
+    with pytest.raises(InputError, match=r"case current = 'x', seed = 0.*current"):
+        load_sweep(path)

@@ -184,9 +184,8 @@ def modes(
 ) -> None:
     """Eigenfrequencies of the linear part of a scenario's model, and its static sag."""
     from cargoride.scenario import load_scenario
-    from cargoride.vehicle.assembly import build_model
 
-    model = build_model(load_scenario(scenario).configuration())
+    model = load_scenario(scenario).model()
     result = model.modes(dampers)  # type: ignore[arg-type]
     table = Table(title=f"modes, dampers {dampers}")
     table.add_column("mode")

@@ -91,6 +91,22 @@ def with_source(error: InputError, source: str) -> InputError:
     return named
 
 
+def within(error: InputError, prefix: str) -> InputError:
+    """``error`` (same type, value, source) with its field under ``prefix``.
+
+    For an error raised while reading a table that came from inside a bigger file::
+
+        >>> error = within(InputError("laws", "x", "a table"), "damper.parameters")
+        >>> error.field, str(error)
+        ('damper.parameters.laws', "damper.parameters.laws = 'x' is not allowed: a table")
+    """
+    named = copy.copy(error)
+    named.field = f"{prefix}.{error.field}"
+    where = f"{error.source}: " if error.source else ""
+    named.args = (f"{where}{named.field} = {error.value!r} is not allowed: {error.allowed}",)
+    return named
+
+
 def check_positive(field: str, value: float, source: str | None = None) -> float:
     """Return ``value`` if it is a finite number > 0, else raise :class:`InputError`."""
     if not _finite(value) or value <= 0:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import functools
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -488,6 +489,34 @@ class ISO8608Road:
         )
 
 
+ROAD_FILE_UNITS = {"m": 1.0, "mm": 1e-3}
+"""Units a measured road file's header may give its columns, as factors to metres."""
+
+
+def header_scales(cells: list[str], where: str) -> np.ndarray:
+    """Factors to metres of the columns of a road file's header line.
+
+    A cell may give a unit in brackets or parentheses (``distance [mm]``, ``left (m)``); one
+    without is in metres. A unit other than those of :data:`ROAD_FILE_UNITS` is refused with
+    its column, so that millimetres are never read as metres.
+
+    >>> header_scales(["distance [m]", "left [mm]", "right (mm)"], "road.csv").tolist()
+    [1.0, 0.001, 0.001]
+    """
+    scales = []
+    for column, cell in enumerate(cells, start=1):
+        match = re.search(r"[\[(]\s*([^\])]*?)\s*[\])]\s*$", cell)
+        unit = match.group(1) if match else "m"
+        if unit not in ROAD_FILE_UNITS:
+            raise InputError(
+                f"{where}: column {column} ({cell.strip()!r}) unit",
+                unit,
+                f"one of {', '.join(ROAD_FILE_UNITS)} (no unit: m)",
+            )
+        scales.append(ROAD_FILE_UNITS[unit])
+    return np.array((scales + [1.0, 1.0, 1.0])[:3])
+
+
 @dataclass(frozen=True)
 class MeasuredRoad:
     """A measured profile: distance [m] and left and right heights [m] (CSV or arrays).
@@ -535,6 +564,7 @@ class MeasuredRoad:
         if "\0" in text:
             raise InputError("road.file", str(path), "a CSV text file (it holds NUL bytes)")
         rows: list[list[float]] = []
+        scales = np.ones(3)
         for number, row in enumerate(csv.reader(text.splitlines()), start=1):
             if not row or row[0].lstrip().startswith("#"):
                 continue
@@ -542,6 +572,7 @@ class MeasuredRoad:
                 values = [float(v) for v in row]
             except ValueError:
                 if not rows:
+                    scales = header_scales(row, f"{path}: line {number}")
                     continue  # a header line
                 raise InputError(f"{path}: line {number}", row, "three numbers") from None
             if len(values) != 3:
@@ -551,7 +582,7 @@ class MeasuredRoad:
             rows.append(values)
         if not rows:
             raise InputError("road.file", str(path), "a CSV with rows distance, left, right")
-        data = np.array(rows)
+        data = np.array(rows) * scales
         return cls(tuple(data[:, 0]), tuple(data[:, 1]), tuple(data[:, 2]), speed, str(path))
 
     def compile(self, wheelbase: float, duration: float) -> CompiledRoad:

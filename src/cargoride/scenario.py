@@ -35,12 +35,20 @@ import difflib
 import hashlib
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    Strict,
+    ValidationError,
+    model_validator,
+)
 
 from cargoride.damper.spencer import SpencerDamper
-from cargoride.errors import InputError, UnknownNameError, with_source
+from cargoride.errors import InputError, UnknownNameError, with_source, within
 from cargoride.road import (
     BumpRoad,
     FourPostRig,
@@ -59,19 +67,35 @@ from cargoride.vehicle.parameters import (
     TruckConfiguration,
 )
 
+if TYPE_CHECKING:
+    from cargoride.vehicle.assembly import VehicleModel
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+def _not_a_boolean(value: Any) -> Any:
+    if isinstance(value, bool):
+        raise ValueError("a number, not true or false")
+    return value
+
+
+Number = Annotated[float, Strict()]
+"""A float field: a TOML float or integer; ``true`` and ``"1.5"`` are refused (pydantic would
+read ``true`` as 1.0)."""
+Whole = Annotated[int, BeforeValidator(_not_a_boolean)]
+"""An integer field: a TOML integer (or a whole float); ``true`` is refused."""
+
+
 class CargoItemSpec(_Strict):
     name: str
-    mass: float
-    x: float = 0.0
-    y: float = 0.0
-    length: float = 0.5
-    width: float = 0.5
-    height: float = 0.5
+    mass: Number
+    x: Number = 0.0
+    y: Number = 0.0
+    length: Number = 0.5
+    width: Number = 0.5
+    height: Number = 0.5
 
 
 class VehicleSpec(_Strict):
@@ -79,12 +103,12 @@ class VehicleSpec(_Strict):
     layout: str | None = "A"
     cargo: list[CargoItemSpec] | None = None
     geometry: Literal["layout", "paper-table3"] = "paper-table3"
-    fixed_centre_of_mass: tuple[float, float] | None = None
-    truck: dict[str, float | None] = Field(default_factory=dict)
-    pallet: dict[str, float] = Field(default_factory=dict)
-    secondary: dict[str, float | list[float]] = Field(default_factory=dict)
-    pallet_pitch_inertia: float | None = None
-    pallet_roll_inertia: float | None = None
+    fixed_centre_of_mass: tuple[Number, Number] | None = None
+    truck: dict[str, Number | None] = Field(default_factory=dict)
+    pallet: dict[str, Number] = Field(default_factory=dict)
+    secondary: dict[str, Number | list[Number]] = Field(default_factory=dict)
+    pallet_pitch_inertia: Number | None = None
+    pallet_roll_inertia: Number | None = None
 
 
 class DamperSpec(_Strict):
@@ -94,7 +118,7 @@ class DamperSpec(_Strict):
     preset: str | None = "paper-prototype"
     file: str | None = None
     parameters: dict[str, Any] | None = None
-    overrides: dict[str, float] = Field(default_factory=dict)
+    overrides: dict[str, Number] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _one_source(self) -> DamperSpec:
@@ -106,41 +130,50 @@ class DamperSpec(_Strict):
 
 class HarmonicSpec(_Strict):
     type: Literal["harmonic"]
-    height: float = 0.10
-    wavelength: float = 5.0
-    speed: float = 4.0
+    height: Number = 0.10
+    wavelength: Number = 5.0
+    speed: Number = 4.0
 
 
 class BumpSpec(_Strict):
     type: Literal["bump"]
-    height: float = 0.15
-    length: float = 1.2
-    speed: float = 1.5
-    distance: float = 1.0
+    height: Number = 0.15
+    length: Number = 1.2
+    speed: Number = 1.5
+    distance: Number = 1.0
 
 
 class ISOSpec(_Strict):
     type: Literal["iso8608"]
-    speed: float = 12.0
-    k: float | None = None
+    speed: Number = 12.0
+    k: Number | None = None
     road_class: str | None = Field(default=None, alias="class")
-    seed: int = 0
-    spacing: float = 0.02
-    fade_in: float = 5.0
+    seed: Whole = 0
+    spacing: Number = 0.02
+    fade_in: Number = 5.0
     coherence: Literal["independent", "identical"] = "independent"
+
+    @model_validator(mode="after")
+    def _k_or_class(self) -> ISOSpec:
+        if self.k is not None and self.road_class is not None:
+            raise ValueError(
+                f"give road.k or road.class, not both (k = {self.k:g}, class = "
+                f"{self.road_class!r}: the class would set the roughness and k be ignored)"
+            )
+        return self
 
 
 class MeasuredSpec(_Strict):
     type: Literal["measured"]
     file: str
-    speed: float = 10.0
+    speed: Number = 10.0
     sha256: str | None = None  # recorded with results: a changed file is refused on re-run
 
 
 class FourPostSpec(_Strict):
     type: Literal["four-post"]
-    amplitude: float = 0.01
-    frequency: float = 1.0
+    amplitude: Number = 0.01
+    frequency: Number = 1.0
 
 
 RoadSpec = Annotated[
@@ -150,21 +183,21 @@ RoadSpec = Annotated[
 
 class SolverSpec(_Strict):
     method: str = "dopri5"
-    rtol: float = 1e-6
-    atol_scale: float = 1.0
-    max_step: float | None = None
-    first_step: float = 1e-4
-    divergence_limit: float = 1e3
-    max_steps: int | None = None
+    rtol: Number = 1e-6
+    atol_scale: Number = 1.0
+    max_step: Number | None = None
+    first_step: Number = 1e-4
+    divergence_limit: Number = 1e3
+    max_steps: Whole | None = None
 
 
 class Scenario(_Strict):
     """One simulation, as written in a scenario file (see the module docstring)."""
 
     name: str = "scenario"
-    duration: float = 10.0
-    sample_rate: float = 1000.0
-    current: float | list[float] = 0.0
+    duration: Number = 10.0
+    sample_rate: Number = 1000.0
+    current: Number | list[Number] = 0.0
     vehicle: VehicleSpec = Field(default_factory=VehicleSpec)
     damper: DamperSpec = Field(default_factory=DamperSpec)
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
@@ -176,6 +209,14 @@ class Scenario(_Strict):
         """The truck, pallet, cargo and dampers this scenario describes."""
         with self._named():
             return build_configuration(self.vehicle, self.damper_model())
+
+    def model(self) -> VehicleModel:
+        """The assembled 10-DOF model of :meth:`configuration` (MODEL.md §2)."""
+        from cargoride.vehicle.assembly import build_model
+
+        configuration = self.configuration()
+        with self._named():
+            return build_model(configuration)
 
     def damper_model(self) -> SpencerDamper:
         with self._named():
@@ -280,7 +321,10 @@ def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
     elif spec.parameters is not None:
         from cargoride.damper.io import damper_from_dict
 
-        damper = damper_from_dict(spec.parameters, "damper.parameters")
+        try:
+            damper = damper_from_dict(spec.parameters, source="")
+        except InputError as error:  # the scenario's file is named by the caller
+            raise within(error, "damper.parameters") from None
     else:
         damper = damper_preset(spec.preset or "paper-prototype")
     return damper.with_(**spec.overrides) if spec.overrides else damper

@@ -81,6 +81,18 @@ class SolverOptions:
         check_positive("solver.divergence_limit", self.divergence_limit)
         if self.rhs not in ("compiled", "numpy"):
             raise UnknownNameError("solver.rhs", self.rhs, ("compiled", "numpy"))
+        if self.max_steps is not None:
+            whole = isinstance(self.max_steps, int | np.integer) and not isinstance(
+                self.max_steps, bool
+            )
+            if not (whole and self.max_steps >= 1):
+                raise InputError("solver.max_steps", self.max_steps, "a whole number >= 1")
+            if self.method != "dopri5":
+                raise InputError(
+                    "solver.max_steps", self.max_steps,
+                    f"not set for method {self.method!r}: the step budget is the compiled "
+                    "'dopri5' method's (scipy's solve_ivp has none)",
+                )  # fmt: skip
 
     def step_budget(self, duration: float) -> int:
         """Most steps allowed for a run of ``duration`` [s]."""

@@ -67,7 +67,7 @@ from cargoride.damper.spencer import (
     SpencerDamper,
     prescribed_motion_force,
 )
-from cargoride.errors import InputError, UnknownNameError
+from cargoride.errors import InputError, UnknownNameError, check_non_negative, check_positive
 
 FITTED = ("alpha", "c0", "c1", "k0", "gamma", "beta")
 LAWS_FITTED = ("alpha", "c0", "c1", "k0")  # parameters that may get a current law
@@ -132,6 +132,13 @@ class FitOptions:
             raise InputError("workers", self.workers, "an integer >= 1")
         if not 0 <= self.max_degree <= 4:
             raise InputError("max_degree", self.max_degree, "0 to 4")
+        for name in ("popsize", "maxiter", "max_nfev"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise InputError(name, value, "a whole number >= 1")
+        for name in ("tol", "global_cycles", "step_factor"):
+            check_positive(name, getattr(self, name))
+        check_non_negative("warmup_cycles", self.warmup_cycles)
 
 
 @dataclass(frozen=True)

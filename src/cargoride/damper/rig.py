@@ -18,6 +18,7 @@ displacement, as for a file) and can be written as CSV with :func:`write_records
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TypeAlias
@@ -138,6 +139,13 @@ def run_test(
     check_non_negative("relative_noise", relative_noise)
     check_finite("force_offset", force_offset)
     check_non_negative("force_delay", force_delay)
+    if not force_delay < 0.25 / frequency:
+        raise InputError(
+            "force_delay", force_delay,
+            f"< {0.25 / frequency:g} s, a quarter period of the {frequency:g} Hz test (a delay d "
+            "turns the loop by 2 pi f d: beyond a quarter period it no longer dissipates energy "
+            "and the record is refused when read)",
+        )  # fmt: skip
     check_non_negative("current", current)
     if isinstance(damper, SpencerDamper) and current > damper.max_input:
         raise InputError("current", current, f"0..{damper.max_input} {damper.input_unit}")
@@ -232,6 +240,12 @@ def write_records(
 ) -> list[Path]:
     """Write records as CSV files into ``folder`` (created if missing); return the paths."""
     folder = Path(folder)
+    if not prefix or prefix in (".", "..") or any(sep in prefix for sep in ("/", "\\", os.sep)):
+        raise InputError(
+            "prefix",
+            prefix,
+            "a file name prefix without a path separator (files stay in the folder)",
+        )
     if folder.exists() and not folder.is_dir():
         raise InputError("output folder", str(folder), "a folder (a file of that name exists)")
     paths = [folder / record_file_name(r, prefix) for r in records]
@@ -241,6 +255,8 @@ def write_records(
         for p in paths:
             if p.exists():
                 raise InputError("output file", str(p), "a new file (or overwrite=True)")
+    for record, p in zip(records, paths, strict=True):
+        record.with_(source=str(p)).check()  # what read_csv would refuse is not written
     for record, p in zip(records, paths, strict=True):
         write_csv(record, p)
     return paths
