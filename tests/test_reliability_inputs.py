@@ -3,6 +3,8 @@ file (exit 2), or is honoured as documented. Every test here failed before its f
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import tomli_w
@@ -158,8 +160,6 @@ def test_finite_bounded_override_still_applies(tmp_path):
     assert load_scenario(path).damper_model().stroke == 0.2
 
 
-
-
 # --- 11: damaged case files on --resume ---------------------------------------------------------
 
 
@@ -210,8 +210,12 @@ def test_sweep_validation_sees_each_axis_value_once(tmp_path, monkeypatch):
 
     seen = []
     original = cargoride.scenario.scenario_from_dict
-    monkeypatch.setattr(cargoride.scenario, "scenario_from_dict",
-                        lambda data, source, base_dir: seen.append(source) or original(data, source, base_dir))  # fmt: skip
+
+    def counting(data, source, base_dir):
+        seen.append(source)
+        return original(data, source, base_dir)
+
+    monkeypatch.setattr(cargoride.scenario, "scenario_from_dict", counting)
     values = ", ".join(str(i / 1000) for i in range(1000))
     path = tmp_path / "sweep.toml"
     text = (
@@ -225,3 +229,154 @@ def test_sweep_validation_sees_each_axis_value_once(tmp_path, monkeypatch):
     path.write_text(text.replace("0.999]", '"x"]'))
     with pytest.raises(InputError, match=r"case current = 'x', seed = 0.*current"):
         load_sweep(path)
+
+
+# --- 14: input accepted that should not be -------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "line", ["current = true", "duration = false", "sample_rate = true", 'duration = "0.2"']
+)
+def test_booleans_and_strings_are_not_numbers(tmp_path, line):
+    """current = true ran at 1.0 A (pydantic read true as 1.0)."""
+    path = tmp_path / "s.toml"
+    key = line.split()[0]
+    text = "\n".join(row for row in BUMP.splitlines() if not row.startswith(key))
+    path.write_text(f"{line}\n{text}\n")
+    with pytest.raises(InputError, match=rf"s.toml: {key}.*valid number"):
+        load_scenario(path)
+
+
+def test_boolean_seed_and_override_are_refused(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(BUMP.replace('type = "bump"', 'type = "iso8608"\nseed = true'))
+    with pytest.raises(InputError, match=r"road.seed.*not true or false"):
+        load_scenario(path)
+    path.write_text(BUMP + "[vehicle]\ntruck = { primary_damping = true }\n")
+    with pytest.raises(InputError, match=r"vehicle.truck.primary_damping"):
+        load_scenario(path)
+
+
+def test_integer_numbers_still_read_as_floats(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(BUMP.replace("duration = 0.2", "duration = 1\ncurrent = [0, 1, 1, 2]"))
+    scenario = load_scenario(path)
+    assert scenario.duration == 1.0 and scenario.current == [0.0, 1.0, 1.0, 2.0]
+
+
+def test_iso_road_with_both_k_and_class_is_refused(tmp_path):
+    """k = 5 with class = "C" silently ran class C."""
+    path = tmp_path / "s.toml"
+    path.write_text(BUMP.replace('type = "bump"', 'type = "iso8608"\nk = 5\nclass = "C"'))
+    with pytest.raises(InputError, match=r"s.toml: road .*road.k or road.class, not both"):
+        load_scenario(path)
+
+
+def _road_scenario(tmp_path: Path, header: str, scale: float) -> Path:
+    rows = "\n".join(f"{d * scale},{0.01 * d * scale},{0.0}" for d in np.arange(0.0, 60.0, 0.5))
+    (tmp_path / "road.csv").write_text(f"{header}\n{rows}\n")
+    path = tmp_path / "s.toml"
+    path.write_text(BUMP.replace('type = "bump"', 'type = "measured"\nfile = "road.csv"'))
+    return path
+
+
+def test_road_file_in_millimetres_is_read_as_millimetres(tmp_path):
+    """A header 'distance [mm],left [mm],right [mm]' was read as metres (1000x the road)."""
+    metres = load_scenario(_road_scenario(tmp_path, "distance,left,right", 1.0)).road_model()
+    mm = "distance [mm],left [mm],right [mm]"
+    millimetres = load_scenario(_road_scenario(tmp_path, mm, 1000.0)).road_model()
+    np.testing.assert_allclose(millimetres.distance, metres.distance, rtol=1e-15)
+    np.testing.assert_allclose(millimetres.left, metres.left, rtol=1e-15)
+
+
+def test_road_file_with_another_unit_is_refused_naming_the_column(tmp_path):
+    path = _road_scenario(tmp_path, "distance [m],left [in],right [m]", 1.0)
+    with pytest.raises(InputError, match=r"road.csv: line 1: column 2 \('left \[in\]'\) unit"):
+        load_scenario(path).road_model()
+
+
+@pytest.mark.parametrize(
+    ("option", "value"), [("--popsize", "-3"), ("--maxiter", "0"), ("--popsize", "0")]
+)
+def test_fit_settings_out_of_range_exit_two(tmp_path, option, value):
+    """--popsize -3 was accepted."""
+    records = tmp_path / "records"
+    made = runner.invoke(app, ["damper", "test", "-o", str(records), "--frequencies", "0.5",
+                               "--currents", "0,1", "--sample-rate", "50",
+                               "--cycles", "2"])  # fmt: skip
+    assert made.exit_code == 0, made.output
+    result = runner.invoke(app, ["damper", "fit", str(records), "-o", str(tmp_path / "d.toml"),
+                                 option, value])  # fmt: skip
+    assert result.exit_code == 2 and option.strip("-") in result.output, result.output
+
+
+@pytest.mark.parametrize("options", [["--delay", "1e9"], ["--delay", "0.6"], ["--cycles", "1"]])
+def test_damper_test_writes_no_record_its_reader_refuses(tmp_path, options):
+    """--delay 1e9 wrote records that read_csv refused (the loop no longer dissipates)."""
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["damper", "test", "-o", str(out), "--frequencies", "0.5",
+                                 "--currents", "0", *options])  # fmt: skip
+    assert result.exit_code == 2, result.output
+    assert not list(out.glob("*.csv")) if out.exists() else True
+
+
+def test_delay_below_a_quarter_period_still_writes_a_readable_record(tmp_path):
+    from cargoride.damper.records import read_records
+
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["damper", "test", "-o", str(out), "--frequencies", "0.5",
+                                 "--currents", "0", "--delay", "0.05"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert len(read_records([out])) == 1
+
+
+# --- 15: solver settings -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("settings", "allowed"),
+    [("max_steps = 0", ">= 1"), ("max_steps = -5", ">= 1"),
+     ('method = "scipy-RK45"\nmax_steps = 100', "dopri5")],
+)  # fmt: skip
+def test_bad_step_budget_is_input_error_not_a_failed_run(tmp_path, settings, allowed):
+    """max_steps = 0 ran and exited 1 ("maximum number of steps reached at t = 0"); scipy
+    methods ignored max_steps silently."""
+    path = tmp_path / "s.toml"
+    path.write_text(BUMP + f"[solver]\n{settings}\n")
+    with pytest.raises(InputError, match=rf"s.toml: solver.max_steps = .*{allowed}"):
+        load_scenario(path).solver_options()
+    result = runner.invoke(app, ["run", str(path), "-o", str(tmp_path / "out")])
+    assert result.exit_code == 2, result.output
+
+
+# --- 16: messages that name the file ------------------------------------------------------------
+
+
+def test_inline_damper_parameters_errors_name_the_scenario_file(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(BUMP + '[damper]\nparameters = { laws = "x" }\n')
+    with pytest.raises(InputError, match=r"^.*s.toml: damper.parameters.laws = 'x'"):
+        load_scenario(path).damper_model()
+
+
+def test_modes_of_a_model_held_by_no_spring_names_the_file(tmp_path):
+    """A subnormal spring stiffness: 'phi_p is held by no spring' without the file (modes)."""
+    path = tmp_path / "s.toml"
+    path.write_text(BUMP + "[vehicle]\nsecondary = { spring_stiffness = 1e-310 }\n")
+    with pytest.raises(InputError, match=r"s.toml: geometry .*held by no spring"):
+        load_scenario(path).model()
+    result = runner.invoke(app, ["modes", str(path)])
+    assert result.exit_code == 2 and "s.toml" in result.output, result.output
+
+
+# --- 17: every output path stays inside the output folder ----------------------------------------
+
+
+@pytest.mark.parametrize("prefix", ["../../escaped", "sub/x", "..", "", "/abs"])
+def test_record_prefix_cannot_leave_the_output_folder(tmp_path, prefix):
+    """--prefix ../../escaped wrote outside -o and said it wrote into it."""
+    out = tmp_path / "a" / "b" / "out"
+    result = runner.invoke(app, ["damper", "test", "-o", str(out), "--prefix", prefix,
+                                 "--frequencies", "0.5", "--currents", "0"])  # fmt: skip
+    assert result.exit_code == 2 and "prefix" in result.output, result.output
+    assert not list(tmp_path.rglob("*.csv"))
