@@ -69,6 +69,18 @@ class SimulationError(CargorideError, RuntimeError):
         super().__init__(message)
 
 
+class OutputError(CargorideError, RuntimeError):
+    """A file could not be written (a full disk, a file size limit): ``path`` and ``reason``.
+
+    The file's previous version, if any, is kept (:func:`cargoride.files.atomic_output`).
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{path}: could not be written ({reason}); any previous file is kept")
+
+
 def with_source(error: InputError, source: str) -> InputError:
     """``error`` (same type, field, value) with ``source`` named, unless it already names one.
 

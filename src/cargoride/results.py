@@ -175,10 +175,17 @@ def build_dataset(
 
 
 def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
-    """Write ``data`` to netCDF (h5netcdf) via a temporary file and an atomic rename."""
+    """Write ``data`` to netCDF (h5netcdf) via a temporary file and an atomic rename.
+
+    The file's image is made in memory (as large as the Dataset) and written with plain file
+    I/O, so that a full disk is one :class:`~cargoride.errors.OutputError` naming ``path`` with
+    any previous file kept: h5py writing to a full disk raises in its destructors, one traceback
+    per object, and then crashes the interpreter.
+    """
     path = Path(path)
-    with atomic_output(path) as tmp:
-        data.to_netcdf(tmp, engine="h5netcdf")
+    image = data.to_netcdf(engine="h5netcdf")
+    with atomic_output(path) as tmp, tmp.open("wb") as handle:
+        handle.write(image)
     return path
 
 
