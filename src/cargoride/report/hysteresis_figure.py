@@ -11,6 +11,7 @@ from matplotlib.figure import Figure
 from cargoride.damper.records import TestRecord
 from cargoride.errors import InputError
 from cargoride.report.colours import current_colour
+from cargoride.report.text import plain
 
 _LINESTYLES = ("-", "--", ":", "-.")
 
@@ -78,5 +79,5 @@ def plot_hysteresis(
     for row in range(2):
         axes[row, 0].set_ylabel("force [kN]")
     kind = "measured (dots) and model (lines)" if model_forces is not None else "measured"
-    figure.suptitle(title or f"Damper hysteresis loops, {kind}")
+    figure.suptitle(plain(title or f"Damper hysteresis loops, {kind}"))
     return figure

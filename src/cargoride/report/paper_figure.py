@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from cargoride.metrics import amplitude_spectrum
 from cargoride.report.colours import current_colour
+from cargoride.report.text import plain
 
 CHANNELS = (
     ("z_p", "pallet heave", "m"),
@@ -52,7 +53,7 @@ def _history_axes(figure: Figure, title: str) -> np.ndarray:
     axes[-1, 1].set_xlabel("frequency [Hz]")
     axes[0, 0].set_title("time history")
     axes[0, 1].set_title("single-sided amplitude spectrum")
-    figure.suptitle(title)
+    figure.suptitle(plain(title))
     return axes
 
 

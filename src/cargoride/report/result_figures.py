@@ -14,6 +14,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from cargoride.metrics import amplitude_spectrum  # noqa: E402
 from cargoride.report.colours import current_colour  # noqa: E402
+from cargoride.report.text import plain
 
 PALLET = (("z_p", "pallet heave", "m"), ("theta_p", "pallet pitch", "rad"),
           ("phi_p", "pallet roll", "rad"))  # fmt: skip
@@ -37,14 +38,14 @@ def plot_time_histories(results: Sequence[xr.Dataset], title: str = "") -> Figur
     for i, data in enumerate(results):
         for ax, (name, long, unit) in zip(axes, PALLET, strict=True):
             ax.plot(data.time, data[name], color=_colour(data, i, len(results)), lw=1.0,
-                    label=_label(data, f"case {i}"))  # fmt: skip
+                    label=plain(_label(data, f"case {i}")))  # fmt: skip
             ax.set_ylabel(f"{long} [{unit}]")
     axes[-1].set_xlabel("time [s]")
     axes[0].legend(loc="upper right", fontsize=8)
     for ax in axes:
         ax.grid(True, alpha=0.3)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(plain(title))
     return fig
 
 
@@ -60,12 +61,12 @@ def plot_spectra(results: Sequence[xr.Dataset], title: str = "", f_max: float = 
             f, a = amplitude_spectrum(data[name].values, rate)
             keep = (f > 0) & (f <= f_max)
             ax.loglog(f[keep], np.maximum(a[keep], 1e-12), color=_colour(data, i, len(results)),
-                      lw=1.0, label=_label(data, f"case {i}"))  # fmt: skip
+                      lw=1.0, label=plain(_label(data, f"case {i}")))  # fmt: skip
             ax.set_ylabel(f"{long} amplitude [{unit}]")
     axes[-1].set_xlabel("frequency [Hz]")
     axes[0].legend(loc="lower left", fontsize=8)
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(plain(title))
     return fig

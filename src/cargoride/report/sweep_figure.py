@@ -12,6 +12,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from cargoride.report.colours import current_colour
+from cargoride.report.text import plain
 
 DEFAULT_METRICS = ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p", "transmissibility",
                    "peak_damper_stroke")  # fmt: skip
@@ -62,22 +63,22 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
             ) or metric  # fmt: skip
             colour = (current_colour(float(where["current"])) if "current" in where
                       else f"C{k % 10}")  # fmt: skip
-            ax.plot(x, mean.to_numpy(), "o-", color=colour, markersize=3, label=label)
+            ax.plot(x, mean.to_numpy(), "o-", color=colour, markersize=3, label=plain(label))
             if reduce:
                 ax.fill_between(x, series.min(reduce).to_numpy(), series.max(reduce).to_numpy(),
                                 color=colour, alpha=0.2)  # fmt: skip
         units = data[metric].attrs.get("units", "")
-        ax.set_ylabel(f"{data[metric].attrs.get('long_name', metric)} [{units}]")
+        ax.set_ylabel(plain(f"{data[metric].attrs.get('long_name', metric)} [{units}]"))
         x_units = data[x_dim].attrs.get("units")
-        ax.set_xlabel(f"{x_dim} [{x_units}]" if x_units else x_dim)
+        ax.set_xlabel(plain(f"{x_dim} [{x_units}]" if x_units else x_dim))
         if not numeric:
-            ax.set_xticks(x, [str(v) for v in x_values])
+            ax.set_xticks(x, [plain(v) for v in x_values])
         ax.grid(True, alpha=0.3)
     for ax in axes.ravel()[len(metrics) :]:
         ax.set_visible(False)
     axes.ravel()[0].legend(fontsize="x-small")
     band = f"; mean over {', '.join(carlo)} with min-max band" if carlo else ""
-    figure.suptitle(f"{data.attrs.get('study', 'sweep')}: metrics against {x_dim}{band}")
+    figure.suptitle(plain(f"{data.attrs.get('study', 'sweep')}: metrics against {x_dim}{band}"))
     return figure
 
 
