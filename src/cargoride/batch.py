@@ -494,7 +494,8 @@ def _warnings_text(model: VehicleModel, metrics: np.ndarray) -> str:
     lift_off = metrics[M_LIFT_OFF : M_LIFT_OFF + 4]
     first = [int(sample) if math.isfinite(sample) else None for sample in lift_off]
     peak_stroke = metrics[M_DAMPER_STROKE : M_DAMPER_STROKE + N_DAMPER]
-    return json.dumps(simulation_warnings(model, peak_stroke, first))
+    angles = {"theta_p": float(metrics[2]), "phi_p": float(metrics[4])}  # accumulate_metrics
+    return json.dumps(simulation_warnings(model, peak_stroke, first, angles))
 
 
 def _metrics_dataset(models, metrics, stats, filled, labels=None) -> xr.Dataset:  # type: ignore[no-untyped-def]

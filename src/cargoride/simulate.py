@@ -10,7 +10,8 @@ True
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable
+import math
+from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -292,13 +293,19 @@ def _warnings(model: VehicleModel, stroke: np.ndarray, h: np.ndarray, x: np.ndar
     kt = model.config.truck.tyre_stiffness
     tensile = static - kt * (x[:, :4] - h) < 0
     lift_off = [int(np.argmax(wheel)) if wheel.any() else None for wheel in tensile.T]
-    return simulation_warnings(model, peak_stroke, lift_off)
+    angles = {name: float(np.max(np.abs(x[:, i]))) if x.size else 0.0 for name, i in
+              (("theta_p", 8), ("phi_p", 9))}  # fmt: skip
+    return simulation_warnings(model, peak_stroke, lift_off, angles)
 
 
 def simulation_warnings(
-    model: VehicleModel, peak_stroke: Iterable[float], lift_off: Iterable[int | None]
+    model: VehicleModel,
+    peak_stroke: Iterable[float],
+    lift_off: Iterable[int | None],
+    peak_angles: Mapping[str, float] | None = None,
 ) -> list[str]:
-    """The warnings of a run: a damper stroke beyond its limit, a tyre that would lift off.
+    """The warnings of a run: a damper stroke beyond its limit, a tyre that would lift off, a
+    pallet angle beyond the small-angle model (:func:`small_angle_warnings`).
 
     Parameters
     ----------
@@ -306,8 +313,9 @@ def simulation_warnings(
     peak_stroke : peak |stroke| of each damper, corner order. [m]
     lift_off : for each tyre, the first output sample at which its force would be tensile
         (``static load - kt (z_wheel - h) < 0``), or ``None``.
+    peak_angles : peak |angle| by coordinate name (``theta_p``, ``phi_p``). [rad]
     """
-    out = []
+    out = small_angle_warnings(peak_angles or {})
     for corner, peak, damper in zip(CORNERS, peak_stroke, model.dampers, strict=True):
         if peak > damper.stroke:
             out.append(
@@ -319,6 +327,29 @@ def simulation_warnings(
             out.append(
                 f"tyre {corner}: the tyre force would be tensile (wheel leaves the road) "
                 f"from sample {first}; the linear tyre model does not represent lift-off"
+            )
+    return out
+
+
+SMALL_ANGLE_LIMIT = 0.1
+"""Largest pallet pitch or roll the linear model is trusted at without a warning [rad]
+(5.7 degrees): there ``cos`` and ``sin`` differ from their small-angle forms 1 and the angle by
+0.5 % and 0.17 %; at the paper's 0.28 rad on the ISO road by 3.9 % and 1.3 %."""
+ANGLE_NAMES = {"theta_p": "pallet pitch", "phi_p": "pallet roll"}
+
+
+def small_angle_warnings(peak_angles: Mapping[str, float]) -> list[str]:
+    """A warning for each angle of ``peak_angles`` (peak |angle| [rad] by coordinate name)
+    beyond :data:`SMALL_ANGLE_LIMIT`: the model's kinematics are linearised (MODEL.md §2)."""
+    out = []
+    for name, peak in peak_angles.items():
+        if peak > SMALL_ANGLE_LIMIT:
+            out.append(
+                f"{ANGLE_NAMES.get(name, name)} {name} reaches {peak:.3g} rad "
+                f"({math.degrees(peak):.1f} deg), beyond the small-angle model's "
+                f"{SMALL_ANGLE_LIMIT:g} rad ({math.degrees(SMALL_ANGLE_LIMIT):.1f} deg): its "
+                f"linearised kinematics are off by up to {100 * (1 - math.cos(peak)):.1f} % "
+                "(1 - cos) there"
             )
     return out
 
@@ -340,4 +371,11 @@ def configuration_summary(model: VehicleModel) -> str:
     )
 
 
-__all__ = ["METHODS", "SolverOptions", "simulate", "simulation_warnings", "status_message"]
+__all__ = [
+    "METHODS",
+    "SolverOptions",
+    "simulate",
+    "simulation_warnings",
+    "small_angle_warnings",
+    "status_message",
+]
