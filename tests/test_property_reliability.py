@@ -206,7 +206,7 @@ JSON_VALUES = st.sampled_from(["[1,2]", "null", "3", '"x"', "{}", '{"id": 5}',
 
 
 @settings(
-    max_examples=min(EXAMPLES, 60),
+    max_examples=max(1, EXAMPLES // 5),  # each example re-runs up to 3 cases
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
