@@ -428,6 +428,12 @@ ROAD_SPECS: dict[str, type[BaseModel]] = {
 }
 
 
+def _is_type_tag(part: object) -> bool:
+    """Whether a pydantic error location part names a member of a union (``float``,
+    ``list[float]``, ``function-before[...]``) rather than a key."""
+    return isinstance(part, str) and (part in ("float", "int", "str", "bool") or "[" in part)
+
+
 def _input_error(error: ValidationError, source: str) -> InputError:
     first = error.errors()[0]
     loc = list(first["loc"])
@@ -435,7 +441,7 @@ def _input_error(error: ValidationError, source: str) -> InputError:
         shown = ["road", *loc[2:]]
     else:
         shown = loc
-    location = ".".join(str(p) for p in shown)
+    location = ".".join(str(p) for p in shown if not _is_type_tag(p))
     value = first.get("input")
     if first["type"] == "extra_forbidden":
         key = str(loc[-1])
