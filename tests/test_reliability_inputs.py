@@ -1,5 +1,7 @@
 """Hostile inputs of issue 12 outside the output folders: each gets a clean error naming the
-file (exit 2), or is honoured as documented. Every test here failed before its fix."""
+file (exit 2), or is honoured as documented. Each test of a fault failed before its fix; the
+controls (valid inputs that must still work: ``..._still_...``, ``..._within_the_bounds``)
+passed before and after."""
 
 from __future__ import annotations
 
@@ -65,7 +67,7 @@ def test_symlink_loop_as_road_file_names_the_file(tmp_path):
     path = tmp_path / "loop.toml"
     path.write_text(BUMP.replace('type = "bump"', 'type = "measured"\nfile = "a.csv"'))
     scenario = load_scenario(path)
-    with pytest.raises(InputError, match=r"loop.toml: road.file = 'a.csv'.*link|loop"):
+    with pytest.raises(InputError, match=r"loop.toml: road.file = 'a.csv'.*Symlink loop"):
         scenario.road_model()
     result = runner.invoke(app, ["run", str(path), "-o", str(tmp_path / "out")])
     assert result.exit_code == 2 and "Traceback" not in result.output
@@ -317,7 +319,7 @@ def test_damper_test_writes_no_record_its_reader_refuses(tmp_path, options):
     result = runner.invoke(app, ["damper", "test", "-o", str(out), "--frequencies", "0.5",
                                  "--currents", "0", *options])  # fmt: skip
     assert result.exit_code == 2, result.output
-    assert not list(out.glob("*.csv")) if out.exists() else True
+    assert not list(tmp_path.rglob("*.csv"))
 
 
 def test_delay_below_a_quarter_period_still_writes_a_readable_record(tmp_path):

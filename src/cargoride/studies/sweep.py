@@ -213,7 +213,7 @@ def axis_variants(
     ``prod(len)``.
 
     Validating these checks every kind of value of every axis (a misspelt field, a value of the
-    wrong type) in a second for a grid of 1e6 cases, where validating every case took minutes.
+    wrong type) in seconds for a grid of 1e6 cases, where validating every case took minutes.
     A value that is only invalid together with a particular value of another axis fails in its
     own case, which is recorded as failed with the message.
     """
