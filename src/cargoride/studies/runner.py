@@ -675,7 +675,8 @@ class CaseStore:
             try:
                 outputs[case_id] = self.load(case_id)
             except InputError as error:
-                warnings.warn(f"{error}; the case runs again", CaseFileWarning, stacklevel=2)
+                message = f"{error.value}: not {error.allowed}; the case runs again"
+                warnings.warn(message, CaseFileWarning, stacklevel=2)
         return outputs
 
 
