@@ -231,8 +231,8 @@ def test_any_damaged_case_file_is_reported_and_run_again(finished, damages):
                 record.write_text(value)
             elif damage == "flip":
                 data = bytearray(text)
-                if data:  # a byte >= 0x80 alone is not UTF-8
-                    data[position % len(data)] ^= 0xFF
+                if data:  # 0xFF is never UTF-8 (and a second flip at the same place keeps it)
+                    data[position % len(data)] = 0xFF
                 record.write_bytes(bytes(data))
             elif damage == "wrong id":
                 other = {"id": "other", "status": "success", "message": "", "warnings": [],
