@@ -382,3 +382,14 @@ def test_record_prefix_cannot_leave_the_output_folder(tmp_path, prefix):
                                  "--frequencies", "0.5", "--currents", "0"])  # fmt: skip
     assert result.exit_code == 2 and "prefix" in result.output, result.output
     assert not list(tmp_path.rglob("*.csv"))
+
+
+@pytest.mark.parametrize(
+    "source", ["range = { start = true, stop = 3 }", "linspace = { start = 0, stop = true }"]
+)
+def test_sweep_spans_refuse_booleans(tmp_path, source):
+    """range.start = true was range(1, 3)."""
+    path = tmp_path / "sweep.toml"
+    path.write_text(f'[[axis]]\nname = "c"\nfield = "current"\n{source}\n')
+    with pytest.raises(InputError, match=r"sweep.toml: axis.0.(range.start|linspace.stop)"):
+        load_sweep(path)

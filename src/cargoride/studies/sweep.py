@@ -51,15 +51,15 @@ class _Strict(BaseModel):
 
 
 class _Span(_Strict):
-    start: float = Field(allow_inf_nan=False)
-    stop: float = Field(allow_inf_nan=False)
-    num: int = Field(default=5, ge=1, le=100_000)
+    start: float = Field(allow_inf_nan=False, strict=True)
+    stop: float = Field(allow_inf_nan=False, strict=True)
+    num: int = Field(default=5, ge=1, le=100_000, strict=True)
 
 
-class _Range(_Strict):
-    start: int
-    stop: int
-    step: int = 1
+class _Range(_Strict):  # strict: true is not 1
+    start: int = Field(strict=True)
+    stop: int = Field(strict=True)
+    step: int = Field(default=1, strict=True)
 
     @model_validator(mode="after")
     def _nonzero_step(self) -> _Range:
