@@ -450,7 +450,14 @@ def _metrics_dataset(models, metrics, stats, filled, t_out, labels=None) -> xr.D
         dims = ("case",) if metric.keeps is None else ("case", metric.keeps)
         variables[metric.name] = (dims, values, metric.attrs)
     warnings = [
-        json.dumps(simulation_warnings(model, row[M_DAMPER_STROKE : M_DAMPER_STROKE + 4], first))
+        json.dumps(
+            simulation_warnings(
+                model,
+                row[M_DAMPER_STROKE : M_DAMPER_STROKE + 4],
+                first,
+                {"theta_p": float(row[2]), "phi_p": float(row[4])},  # accumulate_metrics' peaks
+            )
+        )
         for model, row, first in zip(models, metrics, lift_off, strict=True)
     ]
     variables["warnings"] = (

@@ -69,6 +69,18 @@ class SimulationError(CargorideError, RuntimeError):
         super().__init__(message)
 
 
+class OutputError(CargorideError, RuntimeError):
+    """A file could not be written (a full disk, a file size limit): ``path`` and ``reason``.
+
+    The file's previous version, if any, is kept (:func:`cargoride.files.atomic_output`).
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{path}: could not be written ({reason}); any previous file is kept")
+
+
 def with_source(error: InputError, source: str) -> InputError:
     """``error`` (same type, field, value) with ``source`` named, unless it already names one.
 
@@ -88,6 +100,22 @@ def with_source(error: InputError, source: str) -> InputError:
     named = copy.copy(error)
     named.source = source
     named.args = (f"{source}: {error.args[0]}", *error.args[1:])
+    return named
+
+
+def within(error: InputError, prefix: str) -> InputError:
+    """``error`` (same type, value, source) with its field under ``prefix``.
+
+    For an error raised while reading a table that came from inside a bigger file::
+
+        >>> error = within(InputError("laws", "x", "a table"), "damper.parameters")
+        >>> error.field, str(error)
+        ('damper.parameters.laws', "damper.parameters.laws = 'x' is not allowed: a table")
+    """
+    named = copy.copy(error)
+    named.field = f"{prefix}.{error.field}"
+    where = f"{error.source}: " if error.source else ""
+    named.args = (f"{where}{named.field} = {error.value!r} is not allowed: {error.allowed}",)
     return named
 
 

@@ -9,6 +9,8 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TextIO
 
+from cargoride.errors import OutputError
+
 
 @contextlib.contextmanager
 def atomic_output(path: str | Path) -> Iterator[Path]:
@@ -16,8 +18,10 @@ def atomic_output(path: str | Path) -> Iterator[Path]:
 
     A run killed while writing leaves the old file (or none), never a truncated one; the file
     reaches the disk (``fsync``) before the rename, and the rename before this returns, so a
-    power cut cannot leave the new name on an empty file either. The temporary file is created
-    with mode 0666 less the umask, so the result has the usual permissions
+    power cut cannot leave the new name on an empty file either. A write that fails (a full
+    disk, a file size limit) raises :class:`~cargoride.errors.OutputError` naming ``path``;
+    the temporary file is removed and an older ``path`` is kept. The temporary file is
+    created with mode 0666 less the umask, so the result has the usual permissions
     (``tempfile.mkstemp`` would leave it owner-only).
     """
     path = Path(path)
@@ -29,6 +33,8 @@ def atomic_output(path: str | Path) -> Iterator[Path]:
         _fsync(tmp)
         os.replace(tmp, path)
         _fsync(path.parent)
+    except OSError as error:
+        raise OutputError(str(path), error.strerror or str(error)) from None
     finally:
         if tmp.exists():
             tmp.unlink()

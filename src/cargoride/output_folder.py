@@ -63,11 +63,20 @@ def is_output(folder: Path) -> bool:
 def protected_folders(inputs: Sequence[str | Path] = ()) -> dict[Path, str]:
     """Folders no output may be or contain, with what they are: the working folder, the home
     folder, and the folder of each input file."""
-    folders = {Path(path).resolve().parent: f"the folder of the input {path}" for path in inputs}
+    folders = {_folder_of(path): f"the folder of the input {path}" for path in inputs}
     with contextlib.suppress(RuntimeError):  # no HOME and no password entry: no home folder
         folders[Path.home().resolve()] = "the home folder"
     folders[Path.cwd().resolve()] = "the working folder"
     return folders
+
+
+def _folder_of(path: str | Path) -> Path:
+    """The real folder of an input file; for a path through a symlink loop (which the input's
+    own reader refuses with its file named) the folder as written."""
+    try:
+        return Path(path).resolve().parent
+    except RuntimeError:
+        return Path(os.path.abspath(path)).parent
 
 
 def check_target(

@@ -217,7 +217,12 @@ def file_attrs(title: str) -> dict[str, str]:
 def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
     """Write ``data`` to netCDF (h5netcdf) via a temporary file and an atomic rename, every
     numeric variable compressed (:data:`COMPRESSION`), with the CF file attributes of
-    :func:`file_attrs` where ``data`` has none of its own (title: the file name)."""
+    :func:`file_attrs` where ``data`` has none of its own (title: the file name).
+
+    The file's image is made in memory (as large as the compressed file) and written with plain
+    file I/O, so that a full disk is one :class:`~cargoride.errors.OutputError` naming ``path``
+    with any previous file kept: h5py writing to a full disk raises in its destructors, one
+    traceback per object, and then crashes the interpreter."""
     path = Path(path)
     encoding = {
         name: dict(COMPRESSION)
@@ -225,8 +230,9 @@ def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
         if variable.dtype.kind in "fiub" and variable.ndim > 0
     }
     attrs = file_attrs(path.stem) | data.attrs
-    with atomic_output(path) as tmp:
-        data.assign_attrs(attrs).to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+    image = data.assign_attrs(attrs).to_netcdf(engine="h5netcdf", encoding=encoding)
+    with atomic_output(path) as tmp, tmp.open("wb") as handle:
+        handle.write(image)
     return path
 
 

@@ -33,15 +33,22 @@ import contextlib
 import dataclasses
 import difflib
 import hashlib
-import tomllib
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    Strict,
+    ValidationError,
+    model_validator,
+)
 
 from cargoride.damper.spencer import SpencerDamper
-from cargoride.errors import InputError, UnknownNameError, with_source
+from cargoride.errors import InputError, UnknownNameError, with_source, within
 from cargoride.presets.registry import (
     DEFAULT_DAMPER,
     DEFAULT_VEHICLE,
@@ -57,6 +64,7 @@ from cargoride.road import (
     Road,
 )
 from cargoride.simulate import SolverOptions
+from cargoride.toml_files import read_toml
 from cargoride.vehicle.parameters import (
     CargoItem,
     Pallet,
@@ -65,19 +73,35 @@ from cargoride.vehicle.parameters import (
     TruckConfiguration,
 )
 
+if TYPE_CHECKING:
+    from cargoride.vehicle.assembly import VehicleModel
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+def _not_a_boolean(value: Any) -> Any:
+    if isinstance(value, bool):
+        raise ValueError("a number, not true or false")
+    return value
+
+
+Number = Annotated[float, Strict()]
+"""A float field: a TOML float or integer; ``true`` and ``"1.5"`` are refused (pydantic would
+read ``true`` as 1.0)."""
+Whole = Annotated[int, BeforeValidator(_not_a_boolean)]
+"""An integer field: a TOML integer (or a whole float); ``true`` is refused."""
+
+
 class CargoItemSpec(_Strict):
     name: str
-    mass: float
-    x: float = CargoItem.x
-    y: float = CargoItem.y
-    length: float = CargoItem.length
-    width: float = CargoItem.width
-    height: float = CargoItem.height
+    mass: Number
+    x: Number = CargoItem.x
+    y: Number = CargoItem.y
+    length: Number = CargoItem.length
+    width: Number = CargoItem.width
+    height: Number = CargoItem.height
 
 
 class VehicleSpec(_Strict):
@@ -85,12 +109,12 @@ class VehicleSpec(_Strict):
     layout: str | None = "A"
     cargo: list[CargoItemSpec] | None = None
     geometry: Literal["layout", "paper-table3"] = "paper-table3"
-    fixed_centre_of_mass: tuple[float, float] | None = None
-    truck: dict[str, float | None] = Field(default_factory=dict)
-    pallet: dict[str, float] = Field(default_factory=dict)
-    secondary: dict[str, float | list[float]] = Field(default_factory=dict)
-    pallet_pitch_inertia: float | None = None
-    pallet_roll_inertia: float | None = None
+    fixed_centre_of_mass: tuple[Number, Number] | None = None
+    truck: dict[str, Number | None] = Field(default_factory=dict)
+    pallet: dict[str, Number] = Field(default_factory=dict)
+    secondary: dict[str, Number | list[Number]] = Field(default_factory=dict)
+    pallet_pitch_inertia: Number | None = None
+    pallet_roll_inertia: Number | None = None
 
 
 class DamperSpec(_Strict):
@@ -100,7 +124,7 @@ class DamperSpec(_Strict):
     preset: str | None = DEFAULT_DAMPER
     file: str | None = None
     parameters: dict[str, Any] | None = None
-    overrides: dict[str, float] = Field(default_factory=dict)
+    overrides: dict[str, Number] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _one_source(self) -> DamperSpec:
@@ -114,42 +138,51 @@ class DamperSpec(_Strict):
 # checks that every field is a key with the same default, and the reverse).
 class HarmonicSpec(_Strict):
     type: Literal["harmonic"]
-    height: float = HarmonicRoad.height
-    wavelength: float = HarmonicRoad.wavelength
-    speed: float = HarmonicRoad.speed
+    height: Number = HarmonicRoad.height
+    wavelength: Number = HarmonicRoad.wavelength
+    speed: Number = HarmonicRoad.speed
 
 
 class BumpSpec(_Strict):
     type: Literal["bump"]
-    height: float = BumpRoad.height
-    length: float = BumpRoad.length
-    speed: float = BumpRoad.speed
-    distance: float = BumpRoad.distance
+    height: Number = BumpRoad.height
+    length: Number = BumpRoad.length
+    speed: Number = BumpRoad.speed
+    distance: Number = BumpRoad.distance
 
 
 class ISOSpec(_Strict):
     type: Literal["iso8608"]
-    speed: float = ISO8608Road.speed
-    k: float | None = None  # with no class either, ISO8608Road's default k
+    speed: Number = ISO8608Road.speed
+    k: Number | None = None  # with no class either, ISO8608Road's default k
     road_class: str | None = Field(default=None, alias="class")
-    seed: int = ISO8608Road.seed
-    spacing: float = ISO8608Road.spacing
-    fade_in: float = ISO8608Road.fade_in
+    seed: Whole = ISO8608Road.seed
+    spacing: Number = ISO8608Road.spacing
+    fade_in: Number = ISO8608Road.fade_in
     coherence: Literal["independent", "identical"] = ISO8608Road.coherence
     band: tuple[float, float] = ISO8608Road.band
+
+    @model_validator(mode="after")
+    def _k_or_class(self) -> ISOSpec:
+        if self.k is not None and self.road_class is not None:
+            raise ValueError(
+                f"give road.k or road.class, not both (k = {self.k:g}, class = "
+                f"{self.road_class!r}: the class would set the roughness and k be ignored)"
+            )
+        return self
 
 
 class MeasuredSpec(_Strict):
     type: Literal["measured"]
     file: str
-    speed: float = MeasuredRoad.speed
+    speed: Number = MeasuredRoad.speed
     sha256: str | None = None  # recorded with results: a changed file is refused on re-run
 
 
 class FourPostSpec(_Strict):
     type: Literal["four-post"]
-    amplitude: float = FourPostRig.amplitude
-    frequency: float = FourPostRig.frequency
+    amplitude: Number = FourPostRig.amplitude
+    frequency: Number = FourPostRig.frequency
 
 
 RoadSpec = Annotated[
@@ -159,13 +192,13 @@ RoadSpec = Annotated[
 
 class SolverSpec(_Strict):
     method: str = SolverOptions.method
-    rtol: float = SolverOptions.rtol
-    atol_scale: float = SolverOptions.atol_scale
-    max_step: float | None = SolverOptions.max_step
-    first_step: float = SolverOptions.first_step
+    rtol: Number = SolverOptions.rtol
+    atol_scale: Number = SolverOptions.atol_scale
+    max_step: Number | None = SolverOptions.max_step
+    first_step: Number = SolverOptions.first_step
     fixed_step: bool = SolverOptions.fixed_step
-    divergence_limit: float = SolverOptions.divergence_limit
-    max_steps: int | None = SolverOptions.max_steps
+    divergence_limit: Number = SolverOptions.divergence_limit
+    max_steps: Whole | None = SolverOptions.max_steps
     rhs: str = SolverOptions.rhs
 
 
@@ -173,9 +206,9 @@ class Scenario(_Strict):
     """One simulation, as written in a scenario file (see the module docstring)."""
 
     name: str = "scenario"
-    duration: float = 10.0
-    sample_rate: float = 1000.0
-    current: float | list[float] = 0.0
+    duration: Number = 10.0
+    sample_rate: Number = 1000.0
+    current: Number | list[Number] = 0.0
     vehicle: VehicleSpec = Field(default_factory=VehicleSpec)
     damper: DamperSpec = Field(default_factory=DamperSpec)
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
@@ -187,6 +220,14 @@ class Scenario(_Strict):
         """The truck, pallet, cargo and dampers this scenario describes."""
         with self._named():
             return build_configuration(self.vehicle, self.damper_model())
+
+    def model(self) -> VehicleModel:
+        """The assembled 10-DOF model of :meth:`configuration` (MODEL.md §2)."""
+        from cargoride.vehicle.assembly import build_model
+
+        configuration = self.configuration()
+        with self._named():
+            return build_model(configuration)
 
     def damper_model(self) -> SpencerDamper:
         with self._named():
@@ -256,9 +297,13 @@ def file_sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _resolve(file: str, base_dir: str) -> Path:
+def _resolve(file: str, base_dir: str, field: str = "road.file") -> Path:
+    """``file`` relative to ``base_dir``; a symbolic link loop is an :class:`InputError`."""
     path = Path(file)
-    return path if path.is_absolute() else (Path(base_dir) / path).resolve()
+    try:
+        return path if path.is_absolute() else (Path(base_dir) / path).resolve()
+    except (RuntimeError, OSError) as error:  # Python < 3.13: RuntimeError on a link loop
+        raise InputError(field, file, f"a path that leads to a file ({error})") from None
 
 
 def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
@@ -277,11 +322,14 @@ def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
     if spec.file is not None:
         from cargoride.damper.io import load_damper
 
-        damper = load_damper(_resolve(spec.file, base_dir))
+        damper = load_damper(_resolve(spec.file, base_dir, "damper.file"))
     elif spec.parameters is not None:
         from cargoride.damper.io import damper_from_dict
 
-        damper = damper_from_dict(spec.parameters, "damper.parameters")
+        try:
+            damper = damper_from_dict(spec.parameters, source="")
+        except InputError as error:  # the scenario's file is named by the caller
+            raise within(error, "damper.parameters") from None
     else:
         damper = damper_preset(spec.preset or DEFAULT_DAMPER)
     return damper.with_(**spec.overrides) if spec.overrides else damper
@@ -393,12 +441,7 @@ def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
     if not path.is_file():
         raise InputError("scenario file", str(path), "an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError(str(path), "binary data", "a UTF-8 TOML text file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"{path}", "TOML", f"valid TOML ({error})") from None
+    data = read_toml(path, "scenario file")
     return scenario_from_dict(data, str(path), str(path.parent.resolve()))
 
 
@@ -411,6 +454,12 @@ ROAD_SPECS: dict[str, type[BaseModel]] = {
 }
 
 
+def _is_type_tag(part: object) -> bool:
+    """Whether a pydantic error location part names a member of a union (``float``,
+    ``list[float]``, ``function-before[...]``) rather than a key."""
+    return isinstance(part, str) and (part in ("float", "int", "str", "bool") or "[" in part)
+
+
 def _input_error(error: ValidationError, source: str) -> InputError:
     first = error.errors()[0]
     loc = list(first["loc"])
@@ -418,7 +467,7 @@ def _input_error(error: ValidationError, source: str) -> InputError:
         shown = ["road", *loc[2:]]
     else:
         shown = loc
-    location = ".".join(str(p) for p in shown)
+    location = ".".join(str(p) for p in shown if not _is_type_tag(p))
     value = first.get("input")
     if first["type"] == "extra_forbidden":
         key = str(loc[-1])

@@ -10,7 +10,8 @@ True
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable
+import math
+from collections.abc import Iterable, Mapping
 from dataclasses import asdict
 from typing import Any
 
@@ -167,13 +168,19 @@ def _warnings(
     kt = model.config.truck.tyre_stiffness
     tensile = static - kt * (x[:, :4] - h) < 0
     lift_off = [float(t[np.argmax(wheel)]) if wheel.any() else None for wheel in tensile.T]
-    return simulation_warnings(model, peak_stroke, lift_off)
+    angles = {name: float(np.max(np.abs(x[:, i]))) if x.size else 0.0 for name, i in
+              (("theta_p", 8), ("phi_p", 9))}  # fmt: skip
+    return simulation_warnings(model, peak_stroke, lift_off, angles)
 
 
 def simulation_warnings(
-    model: VehicleModel, peak_stroke: Iterable[float], lift_off: Iterable[float | None]
+    model: VehicleModel,
+    peak_stroke: Iterable[float],
+    lift_off: Iterable[float | None],
+    peak_angles: Mapping[str, float] | None = None,
 ) -> list[str]:
-    """The warnings of a run: a damper stroke beyond its limit, a tyre that would lift off.
+    """The warnings of a run: a damper stroke beyond its limit, a tyre that would lift off, a
+    pallet angle beyond the small-angle model (:func:`small_angle_warnings`).
 
     Parameters
     ----------
@@ -181,8 +188,9 @@ def simulation_warnings(
     peak_stroke : peak |stroke| of each damper, corner order. [m]
     lift_off : for each tyre, the first output time at which its force would be tensile
         (``static load - kt (z_wheel - h) < 0``), or ``None`` (or NaN). [s]
+    peak_angles : peak |angle| by coordinate name (``theta_p``, ``phi_p``). [rad]
     """
-    out = []
+    out = small_angle_warnings(peak_angles or {})
     for corner, peak, damper in zip(CORNERS, peak_stroke, model.dampers, strict=True):
         if peak > damper.stroke:
             out.append(
@@ -194,6 +202,29 @@ def simulation_warnings(
             out.append(
                 f"tyre {corner}: the tyre force would be tensile (wheel leaves the road) "
                 f"from t = {first:.6g} s; the linear tyre model does not represent lift-off"
+            )
+    return out
+
+
+SMALL_ANGLE_LIMIT = 0.1
+"""Largest pallet pitch or roll the linear model is trusted at without a warning [rad]
+(5.7 degrees): there ``cos`` and ``sin`` differ from their small-angle forms 1 and the angle by
+0.5 % and 0.17 %; at the paper's 0.28 rad on the ISO road by 3.9 % and 1.3 %."""
+ANGLE_NAMES = {"theta_p": "pallet pitch", "phi_p": "pallet roll"}
+
+
+def small_angle_warnings(peak_angles: Mapping[str, float]) -> list[str]:
+    """A warning for each angle of ``peak_angles`` (peak |angle| [rad] by coordinate name)
+    beyond :data:`SMALL_ANGLE_LIMIT`: the model's kinematics are linearised in the angles."""
+    out = []
+    for name, peak in peak_angles.items():
+        if peak > SMALL_ANGLE_LIMIT:
+            out.append(
+                f"{ANGLE_NAMES.get(name, name)} {name} reaches {peak:.3g} rad "
+                f"({math.degrees(peak):.1f} deg), beyond the small-angle model's "
+                f"{SMALL_ANGLE_LIMIT:g} rad ({math.degrees(SMALL_ANGLE_LIMIT):.1f} deg): its "
+                f"linearised kinematics are off by up to {100 * (1 - math.cos(peak)):.1f} % "
+                "(1 - cos) there"
             )
     return out
 
@@ -215,4 +246,11 @@ def configuration_summary(model: VehicleModel) -> str:
     )
 
 
-__all__ = ["METHODS", "SolverOptions", "simulate", "simulation_warnings", "status_message"]
+__all__ = [
+    "METHODS",
+    "SolverOptions",
+    "simulate",
+    "simulation_warnings",
+    "small_angle_warnings",
+    "status_message",
+]

@@ -79,8 +79,7 @@ def run_cases(
     outputs: dict[str, dict[str, Any]] = {}
     stats = RunStats(cases=len(unique), workers=executor.workers, executor=executor.name)
     if store is not None and resume:
-        for case_id in store.done() & set(unique):
-            outputs[case_id] = store.load(case_id)
+        outputs.update(store.resume(set(unique)))
         stats.resumed = len(outputs)
     pending = [c for c in unique.values() if c["id"] not in outputs]
     # Longest first (by simulated duration), so that the last chunks to finish are short ones.

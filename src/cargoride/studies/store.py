@@ -5,13 +5,17 @@ there; a resumed study loads them instead of running them again."""
 from __future__ import annotations
 
 import json
+import warnings
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from cargoride.errors import InputError
 from cargoride.files import atomic_output
+from cargoride.solver.status import Status
 
 
 class CaseStore:
@@ -36,14 +40,62 @@ class CaseStore:
         _atomic(self.folder / f"{output['id']}.json", lambda f: f.write(text.encode()))
 
     def load(self, case_id: str) -> dict[str, Any]:
-        """Read one finished case back."""
-        stored = json.loads((self.folder / f"{case_id}.json").read_text())
-        channels = stored.get("history") or []
+        """Read one finished case back; a damaged file is an :class:`InputError` naming it."""
+        path = self.folder / f"{case_id}.json"
+        try:
+            stored = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:  # JSONDecodeError and UnicodeDecodeError
+            raise InputError(
+                "case file", str(path), f"a whole JSON case record ({error})"
+            ) from None
+        if not _is_case_record(stored, case_id):
+            raise InputError("case file", str(path), f"the JSON record of case {case_id}")
+        channels = stored["history"]
         stored["history"] = {}
         if channels:
-            with np.load(self.folder / f"{case_id}.npz") as arrays:
-                stored["history"] = {c: arrays[c] for c in channels}
+            arrays_path = self.folder / f"{case_id}.npz"
+            try:
+                with np.load(arrays_path) as arrays:
+                    stored["history"] = {c: arrays[c] for c in channels}
+            except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as error:
+                raise InputError(
+                    "case file", str(arrays_path), f"the time histories {channels} ({error})"
+                ) from None
         return stored
+
+    def resume(self, case_ids: set[str]) -> dict[str, dict[str, Any]]:
+        """The finished cases among ``case_ids``, by id. A damaged case file (truncated, empty,
+        not a case record) is reported with a :class:`CaseFileWarning` and left out, so that the
+        case runs again and its file is rewritten."""
+        outputs = {}
+        for case_id in sorted(self.done() & case_ids):
+            try:
+                outputs[case_id] = self.load(case_id)
+            except InputError as error:
+                message = f"{error.value}: not {error.allowed}; the case runs again"
+                warnings.warn(message, CaseFileWarning, stacklevel=2)
+        return outputs
+
+
+class CaseFileWarning(UserWarning):
+    """A case file of a resumed study was damaged; its case runs again."""
+
+
+def _is_case_record(record: object, case_id: str) -> bool:
+    """Whether ``record`` has the fields and types :meth:`CaseStore.save` writes."""
+    statuses = {int(status) for status in Status}
+    return (
+        isinstance(record, dict)
+        and record.get("id") == case_id
+        and isinstance(record.get("status"), int)
+        and not isinstance(record.get("status"), bool)
+        and record.get("status") in statuses
+        and isinstance(record.get("message"), str)
+        and isinstance(record.get("warnings"), list)
+        and isinstance(record.get("metrics"), dict)
+        and isinstance(record.get("history", []), list)
+        and all(isinstance(c, str) for c in record.get("history", []))
+    )
 
 
 def _jsonable(value: Any) -> Any:
@@ -59,4 +111,4 @@ def _atomic(path: Path, write: Callable[[Any], Any]) -> None:
         write(handle)
 
 
-__all__ = ["CaseStore"]
+__all__ = ["CaseFileWarning", "CaseStore"]
