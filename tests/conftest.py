@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+import numba
 import pytest
 
 from cargoride.damper.spencer import CurrentLaw, SpencerDamper
 from cargoride.presets.paper import paper_configuration
+from cargoride.solver import fma
+
+if numba.config.DISABLE_JIT:
+    # NUMBA_DISABLE_JIT=1 (tools/mutation.py) runs the kernels as Python, where the FMA
+    # intrinsic has no body: a product and a sum stand in (rounded twice). Set before the
+    # kernels import it.
+    fma.fma = lambda a, b, c: a * b + c
 
 
 def dashpot(c: float) -> SpencerDamper:

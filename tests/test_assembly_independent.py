@@ -1,0 +1,265 @@
+"""Model assembly against matrices derived by hand from first principles (docs/model.md §2).
+
+An asymmetric layout (axles, corners, spring rates and cargo all off-centre) so that every
+coupling term is non-zero. The expected entries are written out from the deflection of each
+element, ``d = w_B - w_A`` with ``w = z - x theta + y phi`` for a point (x, y) of a rigid body
+(ISO 8855 axes: pitch positive nose down, roll positive left side up), the potential energy
+``1/2 sum k d^2`` (so ``K = d^2 V / dq^2``) and the kinetic energy ``1/2 int w_dot^2 dm``, without
+the package's element rows or mass properties.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cargoride.vehicle import CargoItem, Pallet, Truck, build_model
+from cargoride.vehicle.parameters import SecondarySuspension, TruckConfiguration
+from tests.conftest import dashpot
+
+G0 = 9.80665  # standard acceleration of gravity [m/s^2], 3rd CGPM (1901)
+
+# Coordinates (docs/model.md §1): wheels fl, fr, rl, rr; chassis z, theta, phi; pallet z, theta, phi.
+ZC, TC, PC, ZP, TP, PP = 4, 5, 6, 7, 8, 9
+
+MW, KT, CT, KP, CP = 200.0, 80_000.0, 300.0, 30_000.0, 1_500.0
+MC, IYC, IXC = 2000.0, 3000.0, 900.0
+A2, A1, B1 = 1.4, 2.1, 0.8  # front axle ahead, rear axle behind, half track [m]
+WHEELS = {"fl": (A2, B1), "fr": (A2, -B1), "rl": (-A1, B1), "rr": (-A1, -B1)}
+CORNERS = {"fl": (1.1, 0.5), "fr": (1.1, -0.7), "rl": (-1.5, 0.5), "rr": (-1.5, -0.7)}
+KS = {"fl": 20_000.0, "fr": 21_000.0, "rl": 22_000.0, "rr": 23_000.0}
+FRAME = (300.0, 2.6, 1.2)  # pallet frame mass [kg], length, width [m]
+BOX = 0.2  # every item a cube of 0.2 m
+ITEMS = {"a": (400.0, 0.6, -0.3), "b": (600.0, -0.7, 0.35)}  # mass, x, y on the pallet
+
+
+def configuration(damper=None) -> TruckConfiguration:
+    truck = Truck(
+        wheel_mass=MW,
+        tyre_stiffness=KT,
+        tyre_damping=CT,
+        primary_stiffness=KP,
+        primary_damping=CP,
+        chassis_mass=MC,
+        front_axle=A2,
+        rear_axle=A1,
+        half_track=B1,
+        chassis_pitch_inertia=IYC,
+        chassis_roll_inertia=IXC,
+    )
+    secondary = SecondarySuspension(
+        dampers=(damper or dashpot(1000.0),) * 4,
+        corner_front=1.1,
+        corner_rear=1.5,
+        corner_left=0.5,
+        corner_right=0.7,
+        spring_stiffness=tuple(KS.values()),
+    )
+    cargo = tuple(
+        CargoItem(name, m, x=x, y=y, length=BOX, width=BOX, height=BOX)
+        for name, (m, x, y) in ITEMS.items()
+    )
+    pallet = Pallet(mass=FRAME[0], length=FRAME[1], width=FRAME[2])
+    return TruckConfiguration(truck=truck, pallet=pallet, secondary=secondary, cargo=cargo)
+
+
+# Pallet centre (middle of the corner rectangle) in the chassis frame: ((1.1 - 1.5)/2, (0.5 - 0.7)/2).
+CENTRE = (-0.2, -0.1)
+MP = FRAME[0] + sum(m for m, _, _ in ITEMS.values())  # 1300 kg
+# Centre of mass of frame (at the deck centre, z = 0) and cubes (centres at z = BOX/2).
+XG = sum(m * x for m, x, _ in ITEMS.values()) / MP  # -180 / 1300 m
+YG = sum(m * y for m, _, y in ITEMS.values()) / MP  # 90 / 1300 m
+ZG = sum(m * BOX / 2 for m, _, _ in ITEMS.values()) / MP
+X_CM, Y_CM = CENTRE[0] + XG, CENTRE[1] + YG  # in the chassis frame
+# Inertias about the common centre of mass: own (uniform plate, uniform cube) + parallel axis.
+IYY = FRAME[0] * FRAME[1] ** 2 / 12 + FRAME[0] * (XG**2 + ZG**2)
+IXX = FRAME[0] * FRAME[2] ** 2 / 12 + FRAME[0] * (YG**2 + ZG**2)
+IXY = FRAME[0] * (0 - XG) * (0 - YG)
+for _m, _x, _y in ITEMS.values():
+    IYY += _m * 2 * BOX**2 / 12 + _m * ((_x - XG) ** 2 + (BOX / 2 - ZG) ** 2)
+    IXX += _m * 2 * BOX**2 / 12 + _m * ((_y - YG) ** 2 + (BOX / 2 - ZG) ** 2)
+    IXY += _m * (_x - XG) * (_y - YG)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return build_model(configuration())
+
+
+def test_hand_values_of_the_layout():
+    """The layout really is asymmetric, and the sums above by hand: 1300 kg at
+    (-0.2 - 180/1300, -0.1 + 90/1300) m; I_xy = sum m (x - x_G)(y - y_G) < 0 (the heavy item
+    rear-left, the light one front-right)."""
+    assert MP == 1300.0
+    assert (XG, YG) == pytest.approx((-180 / 1300, 90 / 1300), rel=1e-15)
+    assert IXY == pytest.approx(
+        400 * 0.6 * -0.3 + 600 * -0.7 * 0.35 - MP * XG * YG, rel=1e-12
+    )  # the same sum, expanded: sum m x y - M x_G y_G
+    assert IXY < 0
+
+
+def test_mass_matrix_by_hand(model):
+    """Kinetic energy 1/2 int (z_dot - x theta_dot + y phi_dot)^2 dm about the centre of mass:
+    diagonal m, I_yy, I_xx and the pitch-roll term ``-I_xy`` (its sign from the product
+    ``(-x theta_dot)(y phi_dot)``)."""
+    expected = np.zeros((10, 10))
+    expected[:4, :4] = MW * np.eye(4)
+    expected[ZC, ZC], expected[TC, TC], expected[PC, PC] = MC, IYC, IXC
+    expected[ZP, ZP], expected[TP, TP], expected[PP, PP] = MP, IYY, IXX
+    expected[TP, PP] = expected[PP, TP] = -IXY
+    np.testing.assert_allclose(model.M, expected, rtol=1e-12, atol=1e-12)
+    assert model.M[TP, PP] > 0  # -I_xy with I_xy < 0
+    assert model.pallet_centre_of_mass == pytest.approx((X_CM, Y_CM), rel=1e-12)
+
+
+def _stiffness_by_hand() -> np.ndarray:
+    """d^2/dq^2 of 1/2 sum k d^2, entry by entry (upper triangle, then mirrored)."""
+    k = np.zeros((10, 10))
+    for w, (corner, (x, y)) in enumerate(WHEELS.items()):
+        # tyre: d = z_w - h; primary: d = (z_c - x theta_c + y phi_c) - z_w
+        k[w, w] = KT + KP
+        k[w, ZC], k[w, TC], k[w, PC] = -KP, KP * x, -KP * y
+        k[ZC, ZC] += KP
+        k[TC, TC] += KP * x * x
+        k[PC, PC] += KP * y * y
+        k[ZC, TC] += -KP * x
+        k[ZC, PC] += KP * y
+        k[TC, PC] += -KP * x * y
+    for corner, (x, y) in CORNERS.items():
+        # secondary: d = (z_p - xi theta_p + eta phi_p) - (z_c - x theta_c + y phi_c)
+        ks, xi, eta = KS[corner], x - X_CM, y - Y_CM
+        k[ZC, ZC] += ks
+        k[TC, TC] += ks * x * x
+        k[PC, PC] += ks * y * y
+        k[ZC, TC] += -ks * x
+        k[ZC, PC] += ks * y
+        k[TC, PC] += -ks * x * y
+        k[ZP, ZP] += ks
+        k[TP, TP] += ks * xi * xi
+        k[PP, PP] += ks * eta * eta
+        k[ZP, TP] += -ks * xi
+        k[ZP, PP] += ks * eta
+        k[TP, PP] += -ks * xi * eta
+        k[ZC, ZP] += -ks
+        k[ZC, TP] += ks * xi
+        k[ZC, PP] += -ks * eta
+        k[TC, ZP] += ks * x
+        k[TC, TP] += -ks * x * xi
+        k[TC, PP] += ks * x * eta
+        k[PC, ZP] += -ks * y
+        k[PC, TP] += ks * y * xi
+        k[PC, PP] += -ks * y * eta
+    return np.triu(k) + np.triu(k, 1).T
+
+
+def test_stiffness_matrix_by_hand(model):
+    """Every entry of K, including the pitch-roll products and the chassis-pallet coupling."""
+    expected = _stiffness_by_hand()
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(model.K, expected, rtol=0, atol=1e-12 * scale)
+    # spot values by hand: the pallet heave-roll term sum k eta and the chassis pitch-roll term
+    eta = {c: y - Y_CM for c, (_, y) in CORNERS.items()}
+    assert model.K[ZP, PP] == pytest.approx(sum(KS[c] * eta[c] for c in KS), rel=1e-12)
+    assert model.K[TC, PC] == pytest.approx(
+        -KP * sum(x * y for x, y in WHEELS.values())
+        - sum(KS[c] * x * y for c, (x, y) in CORNERS.items()),
+        rel=1e-12,
+    )
+
+
+def test_damping_and_road_input_matrices_by_hand(model):
+    """C from the tyre and primary dampers (the MR dampers are not in C); the tyre (deflection
+    ``z_w - h``) puts ``k_t h + c_t h'`` on its own wheel only."""
+    expected = np.zeros((10, 10))
+    for w, (x, y) in enumerate(WHEELS.values()):
+        row = np.zeros(10)
+        row[w], row[ZC], row[TC], row[PC] = -1.0, 1.0, -x, y
+        expected += CP * np.outer(row, row)
+        expected[w, w] += CT
+    np.testing.assert_allclose(model.C, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_array_equal(model.B_k, np.vstack([KT * np.eye(4), np.zeros((6, 4))]))
+    np.testing.assert_array_equal(model.B_c, np.vstack([CT * np.eye(4), np.zeros((6, 4))]))
+
+
+@pytest.mark.parametrize("index, corner", list(enumerate(CORNERS)))
+def test_each_damper_sits_at_its_corner(model, index, corner):
+    """Damper k (corner order fl, fr, rl, rr) spans the pallet corner of that name: its
+    extension is (pallet point - chassis point) at the corner's plan position."""
+    x, y = CORNERS[corner]
+    row = np.zeros(10)
+    row[ZP], row[TP], row[PP] = 1.0, -(x - X_CM), y - Y_CM
+    row[ZC], row[TC], row[PC] = -1.0, x, -y
+    np.testing.assert_allclose(model.damper_rows[index], row, rtol=1e-12, atol=1e-15)
+    spring = next(e for e in model.elements if e.name == f"secondary_{corner}")
+    assert spring.stiffness == KS[corner]
+    np.testing.assert_allclose(spring.row, row, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("index, corner", list(enumerate(WHEELS)))
+def test_each_wheel_sits_at_its_corner(model, index, corner):
+    """Wheel k carries the primary spring at its own plan position (left wheels at y > 0)."""
+    x, y = WHEELS[corner]
+    primary = next(e for e in model.elements if e.name == f"primary_{corner}")
+    row = np.zeros(10)
+    row[index], row[ZC], row[TC], row[PC] = -1.0, 1.0, -x, y
+    np.testing.assert_allclose(primary.row, row, rtol=1e-12, atol=1e-15)
+    tyre = next(e for e in model.elements if e.name == f"tyre_{corner}")
+    np.testing.assert_array_equal(tyre.row, np.eye(10)[index])
+
+
+def test_cargo_item_rows_by_hand(model):
+    """An item's vertical displacement ``z_p - x theta_p + y phi_p`` at its position relative to
+    the pallet's centre of mass."""
+    for row, (name, (_, x, y)) in zip(model.item_rows(), ITEMS.items(), strict=True):
+        xi, eta = CENTRE[0] + x - X_CM, CENTRE[1] + y - Y_CM
+        assert model.items[name] == pytest.approx((xi, eta), rel=1e-12)
+        expected = np.zeros(10)
+        expected[ZP], expected[TP], expected[PP] = 1.0, -xi, eta
+        np.testing.assert_allclose(row, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_static_tyre_loads_balance_weight_and_moments(model):
+    """Statics of the whole truck: the four tyre loads carry the total weight (g = 9.80665 m/s^2,
+    CGPM 1901) and balance its pitch and roll moments about the chassis centre of mass."""
+    loads = model.static_tyre_load()
+    weights = {"wheels": 4 * MW * G0, "chassis": MC * G0, "pallet": MP * G0}
+    assert loads.sum() == pytest.approx(sum(weights.values()), rel=1e-12)
+    x = np.array([p[0] for p in WHEELS.values()])
+    y = np.array([p[1] for p in WHEELS.values()])
+    # the wheels' own weights act at the wheels (their sum of x, y is not zero: A1 != A2)
+    assert loads @ x == pytest.approx(MW * G0 * x.sum() + weights["pallet"] * X_CM, rel=1e-9)
+    assert loads @ y == pytest.approx(weights["pallet"] * Y_CM, abs=1e-9 * loads.sum())
+    np.testing.assert_allclose(
+        -model.gravity_load(), G0 * np.array([MW] * 4 + [MC, 0, 0, MP, 0, 0]), rtol=1e-15
+    )
+
+
+def test_static_sag_of_each_secondary_spring(model):
+    """Each secondary spring's sag is its share of the pallet's weight over its rate: the four
+    spring forces ``k_i s_i`` sum to the pallet's weight and balance its moments about the
+    pallet's centre of mass (the dampers carry no static load)."""
+    sag = model.static_sag()
+    forces = {c: KS[c] * sag[f"secondary_{c}"] for c in CORNERS}
+    assert sum(forces.values()) == pytest.approx(MP * G0, rel=1e-12)
+    assert sum(f * (CORNERS[c][0] - X_CM) for c, f in forces.items()) == pytest.approx(
+        0.0, abs=1e-9 * MP * G0
+    )
+    assert sum(f * (CORNERS[c][1] - Y_CM) for c, f in forces.items()) == pytest.approx(
+        0.0, abs=1e-9 * MP * G0
+    )
+
+
+def test_locked_modes_are_the_rigid_truck(model):
+    """With the dampers locked the pallet moves with the chassis: the heave of the locked
+    model's mass is the chassis' plus the pallet's (a rigid body of 3300 kg at the chassis'
+    coordinates), so the locked transform keeps the kinetic energy of a pure chassis heave."""
+    t = model._locked_transform()
+    heave = np.zeros(7)
+    heave[ZC] = 1.0
+    assert heave @ (t.T @ model.M @ t) @ heave == pytest.approx(MC + MP, rel=1e-12)
+    pitch = np.zeros(7)
+    pitch[TC] = 1.0
+    # a chassis pitch moves the pallet's centre of mass by -x_cm theta and pitches it too
+    assert pitch @ (t.T @ model.M @ t) @ pitch == pytest.approx(
+        IYC + MP * X_CM**2 + IYY, rel=1e-12
+    )

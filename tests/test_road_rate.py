@@ -1,0 +1,119 @@
+"""Road heights and rates under each wheel against their analytic forms (docs/model.md §3).
+
+Every preset has no tyre damping, so an error in the road's rate would not show in a run of
+them: these tests check the rate itself, for every road kind and every wheel: closed-form
+derivatives (harmonic, bump, measured sine, four-post rig) and, for the spline roads, a central
+difference of the heights (error ``h''' (V dt)^2 / 6``, far below the tolerances). They also
+check which track and which delay each wheel sees: fl and rl the left track, fr and rr the
+right one, the rear axle ``wheelbase / V`` later.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, MeasuredRoad
+
+WHEELBASE = 3.8
+OFFSETS = np.array([0.0, 0.0, -WHEELBASE, -WHEELBASE])  # fl, fr, rl, rr behind the front axle
+
+
+def test_harmonic_road_height_and_rate_closed_form():
+    """h = H sin(2 pi s / lambda) (paper eq. 27), s = V t + offset; h' = H (2 pi V / lambda)
+    cos(2 pi s / lambda)."""
+    height, wavelength, speed = 0.07, 3.3, 5.5
+    road = HarmonicRoad(height, wavelength, speed).compile(WHEELBASE, 4.0)
+    t = np.linspace(0.0, 4.0, 397)
+    h, hd = road.heights(t)
+    s = speed * t[:, None] + OFFSETS
+    w = 2 * np.pi / wavelength
+    np.testing.assert_allclose(h, height * np.sin(w * s), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(hd, height * w * speed * np.cos(w * s), rtol=0, atol=1e-13)
+
+
+def test_bump_road_height_and_rate_closed_form():
+    """Half sine (paper eq. 28 corrected): h = H sin(pi (s - s_b) / L) on s_b < s < s_b + L, else
+    0; h' = H (pi V / L) cos(pi (s - s_b) / L) there, else 0."""
+    height, length, speed, distance = 0.12, 0.9, 2.5, 0.7
+    road = BumpRoad(height, length, speed, distance).compile(WHEELBASE, 3.0)
+    t = np.linspace(0.0, 3.0, 1201)
+    h, hd = road.heights(t)
+    s = speed * t[:, None] + OFFSETS
+    phase = np.pi * (s - distance) / length
+    inside = (s > distance) & (s < distance + length)
+    np.testing.assert_allclose(h, np.where(inside, height * np.sin(phase), 0.0), atol=1e-14)
+    rate = np.where(inside, height * np.pi * speed / length * np.cos(phase), 0.0)
+    np.testing.assert_allclose(hd, rate, rtol=0, atol=1e-13)
+    assert np.abs(hd).max() == pytest.approx(height * np.pi * speed / length, rel=1e-4)
+
+
+def test_four_post_rig_height_and_rate_closed_form():
+    """h = A sin(2 pi f t) under all four tyres, no delay; h' = 2 pi f A cos(2 pi f t)."""
+    amplitude, frequency = 0.004, 3.7
+    road = FourPostRig(amplitude, frequency).compile(WHEELBASE, 2.0)
+    t = np.linspace(0.0, 2.0, 333)
+    h, hd = road.heights(t)
+    w = 2 * np.pi * frequency
+    expected = np.repeat((amplitude * np.sin(w * t))[:, None], 4, axis=1)
+    np.testing.assert_allclose(h, expected, rtol=0, atol=1e-15)
+    rate = np.repeat((amplitude * w * np.cos(w * t))[:, None], 4, axis=1)
+    np.testing.assert_allclose(hd, rate, rtol=0, atol=1e-13)
+
+
+def _central_difference(road, t, dt=1e-5):
+    plus, _ = road.heights(t + dt)
+    minus, _ = road.heights(t - dt)
+    return (plus - minus) / (2 * dt)
+
+
+def test_measured_road_rate_closed_form_and_tracks():
+    """A measured profile of left 0.01 sin(s / 2) and right 0.02 cos(s / 3) on a 0.05 m grid:
+    the spline's heights and rates within its interpolation error of the analytic ones,
+    each wheel on its own track, the rear axle starting at the first distance."""
+    speed = 6.0
+    d = np.arange(0.0, 60.0, 0.05)
+    road = MeasuredRoad(
+        tuple(d), tuple(0.01 * np.sin(d / 2)), tuple(0.02 * np.cos(d / 3)), speed
+    ).compile(WHEELBASE, 8.0)
+    t = np.linspace(0.1, 8.0, 301)
+    h, hd = road.heights(t)
+    s = speed * t[:, None] + WHEELBASE + OFFSETS  # the rear axle starts at d = 0
+    left = (0.01 * np.sin(s / 2), 0.01 / 2 * np.cos(s / 2) * speed)
+    right = (0.02 * np.cos(s / 3), -0.02 / 3 * np.sin(s / 3) * speed)
+    for wheel, track in ((0, left), (1, right), (2, left), (3, right)):
+        np.testing.assert_allclose(h[:, wheel], track[0][:, wheel], rtol=0, atol=1e-8)
+        np.testing.assert_allclose(hd[:, wheel], track[1][:, wheel], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(hd, _central_difference(road, t), rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("coherence", ["independent", "identical"])
+def test_iso_road_rate_is_the_derivative_of_its_height(coherence):
+    """The ISO spline's rate equals the central difference of its height, at every wheel."""
+    road = ISO8608Road(k=7, speed=12.0, seed=11, coherence=coherence).compile(WHEELBASE, 4.0)
+    t = np.linspace(0.0, 4.0, 613)[1:]
+    h, hd = road.heights(t)
+    assert np.abs(hd).max() > 0.1  # a rough road at 12 m/s: rates of tenths of m/s
+    # the spline's third derivative reaches 6 * 8300 m^-2 on this grid: dt = 1e-7 s keeps the
+    # difference's error below 3e-9 m/s (and its rounding below 1e-9 m/s)
+    np.testing.assert_allclose(hd, _central_difference(road, t, 1e-7), rtol=0, atol=1e-7)
+
+
+def test_iso_road_each_wheel_on_its_own_track():
+    """fl and rl see the left profile, fr and rr the right one; the rear axle sees at t what
+    the front axle saw ``wheelbase / V`` earlier. The table starts ``wheelbase`` behind the front
+    axle, so profile point s is under the front axle at ``t = (s - wheelbase) / V``."""
+    speed = 12.0
+    iso = ISO8608Road(k=7, speed=speed, seed=4, fade_in=0.0)
+    compiled = iso.compile(WHEELBASE, 3.0)
+    s, profile = iso.profile(speed * 3.0 + WHEELBASE + 4 * iso.spacing)
+    front = (s - WHEELBASE) / speed
+    rear = s / speed
+    pick = slice(10, 1500)
+    h_front, _ = compiled.heights(front[pick])
+    h_rear, _ = compiled.heights(rear[pick])
+    np.testing.assert_allclose(h_front[:, 0], profile[0, pick], atol=1e-12)
+    np.testing.assert_allclose(h_front[:, 1], profile[1, pick], atol=1e-12)
+    np.testing.assert_allclose(h_rear[:, 2], profile[0, pick], atol=1e-12)
+    np.testing.assert_allclose(h_rear[:, 3], profile[1, pick], atol=1e-12)
+    assert np.abs(profile[0, pick] - profile[1, pick]).max() > 1e-3  # the tracks differ

@@ -1,0 +1,351 @@
+"""Mutation testing of the physics and numerics modules with cosmic-ray (docs/reliability.md).
+
+For each target module the script copies the repository to a scratch folder, lets cosmic-ray
+list its mutants, keeps only those inside the module's physics functions (mutants in a ``raise``
+statement or in the test of an ``if`` whose body only raises are validation, not physics) and of
+the operators in :data:`OPERATORS`, then runs every kept mutant against the module's fast tests.
+The numba kernels run with ``NUMBA_DISABLE_JIT=1``: a mutated kernel would otherwise cost a
+20-s compile per mutant. Targets run ``--jobs`` at a time, each in its own copy.
+
+Usage::
+
+    python tools/mutation.py                    # every target, a report in out/mutation
+    python tools/mutation.py road spencer -j 1  # some targets
+
+A surviving mutant listed in ``tools/mutation_equivalent.toml`` (module, operator, source line)
+is counted as equivalent; the report lists every other survivor.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+import tomllib
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+from cosmic_ray.work_db import WorkDB, use_db
+from cosmic_ray.work_item import TestOutcome, WorkerOutcome, WorkResult
+
+ROOT = Path(__file__).resolve().parents[1]
+COSMIC_RAY = Path(sys.executable).with_name("cosmic-ray")
+EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.toml"
+
+# One or two replacements per construct: arithmetic swapped for its inverse, comparisons moved
+# across their boundary or reversed, conditions negated, numbers +-1, loops run zero times.
+OPERATORS = {
+    "core/ReplaceBinaryOperator_Add_Sub",
+    "core/ReplaceBinaryOperator_Sub_Add",
+    "core/ReplaceBinaryOperator_Mul_Div",
+    "core/ReplaceBinaryOperator_Div_Mul",
+    "core/ReplaceBinaryOperator_Pow_Mul",
+    "core/ReplaceBinaryOperator_FloorDiv_Div",
+    "core/ReplaceComparisonOperator_Lt_LtE",
+    "core/ReplaceComparisonOperator_LtE_Lt",
+    "core/ReplaceComparisonOperator_Gt_GtE",
+    "core/ReplaceComparisonOperator_GtE_Gt",
+    "core/ReplaceComparisonOperator_Lt_Gt",
+    "core/ReplaceComparisonOperator_Gt_Lt",
+    "core/ReplaceComparisonOperator_Eq_NotEq",
+    "core/ReplaceComparisonOperator_NotEq_Eq",
+    "core/ReplaceUnaryOperator_USub_UAdd",
+    "core/ReplaceUnaryOperator_Delete_USub",
+    "core/ReplaceUnaryOperator_Delete_Not",
+    "core/AddNot",
+    "core/ReplaceTrueWithFalse",
+    "core/ReplaceFalseWithTrue",
+    "core/ReplaceAndWithOr",
+    "core/ReplaceOrWithAnd",
+    "core/ReplaceBreakWithContinue",
+    "core/ReplaceContinueWithBreak",
+    "core/NumberReplacer",
+    "core/ZeroIterationForLoop",
+}
+
+
+@dataclass(frozen=True)
+class Target:
+    """A module, the physics functions of it to mutate (``"*"``: module-level statements too),
+    the fast tests that judge its mutants and whether the numba JIT is disabled for them."""
+
+    module: str
+    functions: tuple[str, ...]
+    tests: tuple[str, ...]
+    disable_jit: bool = True
+    timeout: float = 120.0
+
+
+TARGETS = {
+    "spencer": Target(
+        "src/cargoride/damper/spencer.py",
+        (
+            "CurrentLaw.__call__",
+            "CurrentLaw.row",
+            "SpencerDamper.z_max",
+            "SpencerDamper.pack",
+            "law_value",
+            "evaluate_laws",
+            "spencer_core",
+            "spencer_rates",
+            "_rig_rates",
+            "prescribed_motion_force",
+            "damper_force",
+            "harmonic_force",
+            "loop_energy",
+            "peak_force_ratio",
+        ),
+        ("tests/test_spencer.py", "tests/test_spencer_closed_forms.py"),
+    ),
+    "road": Target(
+        "src/cargoride/road.py",
+        (
+            "CompiledRoad.heights",
+            "_offsets",
+            "HarmonicRoad.compile",
+            "BumpRoad.compile",
+            "iso8608_gd0",
+            "_spectrum_magnitude",
+            "iso8608_profile",
+            "_spline_table",
+            "periodic_spline_table",
+            "_factorise",
+            "_periodic_spline_solve",
+            "_segment",
+            "_tridiagonal_solve",
+            "_fade_in_ramp",
+            "ISO8608Road.gd0",
+            "ISO8608Road.profile",
+            "ISO8608Road.compile",
+            "MeasuredRoad.compile",
+            "FourPostRig.compile",
+        ),
+        ("tests/test_road.py", "tests/test_road_rate.py"),
+    ),
+    "assembly": Target(
+        "src/cargoride/vehicle/assembly.py",
+        (
+            "point_row",
+            "wheel_row",
+            "VehicleModel.item_rows",
+            "VehicleModel.gravity_load",
+            "VehicleModel.static_deflection",
+            "VehicleModel.static_sag",
+            "VehicleModel.static_tyre_load",
+            "VehicleModel.modes",
+            "VehicleModel._locked_transform",
+            "VehicleModel.frequency_response",
+            "Modes.dominant_coordinate",
+            "build_model",
+        ),
+        ("tests/test_vehicle.py", "tests/test_assembly_independent.py"),
+    ),
+    "kernel": Target(
+        "src/cargoride/solver/kernel.py",
+        (
+            "new_work",
+            "track_height",
+            "road_inputs",
+            "damper_motion",
+            "_column_sums",
+            "rhs",
+            "damper_inputs",
+            "outputs",
+            "road_history",
+            "new_metrics",
+            "accumulate_metrics",
+        ),
+        ("tests/test_kernel_independent.py", "tests/test_road_rate.py"),
+    ),
+    "dopri5": Target(
+        "src/cargoride/solver/dopri5.py",
+        ("*", "solver_settings", "integrate", "integrate_metrics", "_scaled_error", "_integrate"),
+        ("tests/test_dense_output.py",),
+    ),
+    "metrics": Target(
+        "src/cargoride/metrics.py",
+        ("peak", "rms", "amplitude_spectrum", "summary"),
+        ("tests/test_metrics_closed_forms.py",),
+        disable_jit=False,
+    ),
+}
+
+
+def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
+    """Line numbers of ``functions`` (``"Class.method"`` or ``"*"`` for module-level assignments)
+    in ``source``, less the lines of validation: ``raise`` statements and the tests of ``if``
+    statements whose body only raises."""
+    tree = ast.parse(source)
+    lines: set[int] = set()
+
+    def span(node: ast.AST) -> range:
+        return range(node.lineno, (node.end_lineno or node.lineno) + 1)  # type: ignore[attr-defined]
+
+    for node in tree.body:
+        if "*" in functions and isinstance(node, ast.Assign | ast.AnnAssign):
+            lines.update(span(node))
+        candidates: list[tuple[str, ast.AST]] = [(getattr(node, "name", ""), node)]
+        if isinstance(node, ast.ClassDef):
+            candidates = [(f"{node.name}.{getattr(n, 'name', '')}", n) for n in node.body]
+        for name, candidate in candidates:
+            if name in functions and isinstance(candidate, ast.FunctionDef):
+                body_start = candidate.body[0]
+                lines.update(range(body_start.lineno, candidate.end_lineno + 1))  # type: ignore[operator]
+                if isinstance(body_start, ast.Expr) and isinstance(body_start.value, ast.Constant):
+                    lines.difference_update(span(body_start))  # the docstring
+                for sub in ast.walk(candidate):
+                    if isinstance(sub, ast.Raise):
+                        lines.difference_update(span(sub))
+                    if isinstance(sub, ast.If) and all(isinstance(s, ast.Raise) for s in sub.body):
+                        lines.difference_update(span(sub.test))
+    return lines
+
+
+def _copy_repository(destination: Path) -> None:
+    ignore = shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc", ".*", "out", "*.sqlite")
+    destination.mkdir(parents=True)
+    for name in ("src", "tests"):
+        shutil.copytree(ROOT / name, destination / name, ignore=ignore)
+    shutil.copy(ROOT / "pyproject.toml", destination / "pyproject.toml")
+
+
+def _environment(copy: Path, target: Target) -> dict[str, str]:
+    env = {**os.environ, "PYTHONPATH": f"{copy / 'src'}{os.pathsep}{copy}"}
+    env["NUMBA_CACHE_DIR"] = str(copy / ".numba")
+    env["NUMBA_DISABLE_JIT"] = "1" if target.disable_jit else "0"
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+def _test_command(target: Target) -> str:
+    tests = " ".join(target.tests)
+    return f"{sys.executable} -m pytest -x -q -p no:cacheprovider -m 'not slow' {tests}"
+
+
+def _filter(session: Path, copy: Path, target: Target) -> None:
+    """Mark every mutant outside the physics lines or the chosen operators as skipped."""
+    keep = physics_lines((copy / target.module).read_text(), target.functions)
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        skip = [
+            item.job_id
+            for item in db.pending_work_items
+            for m in item.mutations
+            if m.operator_name not in OPERATORS or m.start_pos[0] not in keep
+        ]
+        skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED, output="filtered")
+        db.set_multiple_results(skip, skipped)
+
+
+def _equivalents() -> list[dict[str, str]]:
+    if not EQUIVALENT_FILE.is_file():
+        return []
+    return list(tomllib.loads(EQUIVALENT_FILE.read_text())["mutant"])
+
+
+def run_target(name: str, target: Target, work: Path) -> dict[str, object]:
+    """Run the mutants of one target; return its counts and surviving mutants."""
+    copy = work / name
+    if copy.exists():
+        shutil.rmtree(copy)
+    _copy_repository(copy)
+    env = _environment(copy, target)
+    config = copy / "cosmic-ray.toml"
+    config.write_text(
+        "[cosmic-ray]\n"
+        f'module-path = "{target.module}"\n'
+        f"timeout = {target.timeout}\n"
+        "excluded-modules = []\n"
+        f'test-command = "{_test_command(target)}"\n'
+        "[cosmic-ray.distributor]\n"
+        'name = "local"\n'
+    )
+    started = time.monotonic()
+    baseline = subprocess.run(
+        _test_command(target), shell=True, cwd=copy, env=env, capture_output=True, text=True
+    )
+    if baseline.returncode != 0:
+        raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
+    baseline_seconds = time.monotonic() - started
+    session = copy / "session.sqlite"
+    subprocess.run([COSMIC_RAY, "init", config, session], cwd=copy, env=env, check=True)
+    _filter(session, copy, target)
+    subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
+    source = (copy / target.module).read_text().splitlines()
+    equivalents = [e for e in _equivalents() if e["module"] == target.module]
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        rows = [
+            (item.mutations[0].operator_name, item.mutations[0].start_pos[0], result)
+            for item, result in db.completed_work_items
+            if result.worker_outcome != WorkerOutcome.SKIPPED
+        ]
+    killed = sum(1 for r in rows if r[2].test_outcome == TestOutcome.KILLED)
+    incompetent = sum(1 for r in rows if r[2].test_outcome == TestOutcome.INCOMPETENT)
+    survivors, equivalent = [], []
+    for operator, line, result in rows:
+        if result.test_outcome != TestOutcome.SURVIVED:
+            continue
+        text = source[line - 1].strip()
+        entry = {"line": line, "operator": operator, "source": text, "diff": result.diff}
+        match = [e for e in equivalents if e["operator"] == operator and e["source"] == text]
+        if match:
+            equivalent.append({**entry, "reason": match[0]["reason"]})
+        else:
+            survivors.append(entry)
+    judged = len(rows) - incompetent - len(equivalent)
+    return {
+        "target": name,
+        "module": target.module,
+        "mutants": len(rows),
+        "killed": killed,
+        "incompetent": incompetent,
+        "equivalent": equivalent,
+        "survived": survivors,
+        "score": killed / judged if judged else 1.0,
+        "baseline_seconds": round(baseline_seconds, 1),
+        "seconds": round(time.monotonic() - started, 1),
+    }
+
+
+def write_report(results: list[dict[str, object]], out: Path) -> None:
+    """``report.json`` and a markdown summary ``report.md`` in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.json").write_text(json.dumps(results, indent=1))
+    lines = [
+        "| module | mutants | killed | equivalent | survived | score | time [s] |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in results:
+        lines.append(
+            f"| `{r['module']}` | {r['mutants']} | {r['killed']} | {len(r['equivalent'])} | "  # type: ignore[arg-type]
+            f"{len(r['survived'])} | {r['score']:.3f} | {r['seconds']} |"  # type: ignore[arg-type]
+        )
+    for r in results:
+        for s in r["survived"]:  # type: ignore[attr-defined]
+            lines.append(f"\nSURVIVED `{r['module']}:{s['line']}` {s['operator']}\n```\n{s['diff']}```")
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("targets", nargs="*", choices=[*TARGETS, []], default=list(TARGETS))
+    parser.add_argument("-j", "--jobs", type=int, default=2, help="targets run at once")
+    parser.add_argument("--work", type=Path, default=Path("/tmp/cargoride-mutation"))
+    parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
+    args = parser.parse_args()
+    names = args.targets or list(TARGETS)
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        results = list(pool.map(lambda n: run_target(n, TARGETS[n], args.work), names))
+    write_report(results, args.out)
+    if any(r["survived"] for r in results):
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
