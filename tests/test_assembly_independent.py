@@ -1,4 +1,4 @@
-"""Model assembly against matrices derived by hand from first principles (docs/model.md §2).
+"""Model assembly against matrices derived by hand from first principles (docs/model.md).
 
 An asymmetric layout (axles, corners, spring rates and cargo all off-centre) so that every
 coupling term is non-zero. The expected entries are written out from the deflection of each
@@ -19,7 +19,7 @@ from tests.conftest import dashpot
 
 G0 = 9.80665  # standard acceleration of gravity [m/s^2], 3rd CGPM (1901)
 
-# Coordinates (docs/model.md §1): wheels fl, fr, rl, rr; chassis z, theta, phi; pallet z, theta, phi.
+# Coordinates (docs/model.md): wheels fl, fr, rl, rr, then z, theta, phi of chassis and pallet.
 ZC, TC, PC, ZP, TP, PP = 4, 5, 6, 7, 8, 9
 
 MW, KT, CT, KP, CP = 200.0, 80_000.0, 300.0, 30_000.0, 1_500.0
@@ -63,7 +63,7 @@ def configuration(damper=None) -> TruckConfiguration:
     return TruckConfiguration(truck=truck, pallet=pallet, secondary=secondary, cargo=cargo)
 
 
-# Pallet centre (middle of the corner rectangle) in the chassis frame: ((1.1 - 1.5)/2, (0.5 - 0.7)/2).
+# Pallet centre (middle of the corner rectangle), chassis frame: ((1.1 - 1.5)/2, (0.5 - 0.7)/2).
 CENTRE = (-0.2, -0.1)
 MP = FRAME[0] + sum(m for m, _, _ in ITEMS.values())  # 1300 kg
 # Centre of mass of frame (at the deck centre, z = 0) and cubes (centres at z = BOX/2).
@@ -115,7 +115,7 @@ def test_mass_matrix_by_hand(model):
 def _stiffness_by_hand() -> np.ndarray:
     """d^2/dq^2 of 1/2 sum k d^2, entry by entry (upper triangle, then mirrored)."""
     k = np.zeros((10, 10))
-    for w, (corner, (x, y)) in enumerate(WHEELS.items()):
+    for w, (x, y) in enumerate(WHEELS.values()):
         # tyre: d = z_w - h; primary: d = (z_c - x theta_c + y phi_c) - z_w
         k[w, w] = KT + KP
         k[w, ZC], k[w, TC], k[w, PC] = -KP, KP * x, -KP * y
@@ -260,6 +260,4 @@ def test_locked_modes_are_the_rigid_truck(model):
     pitch = np.zeros(7)
     pitch[TC] = 1.0
     # a chassis pitch moves the pallet's centre of mass by -x_cm theta and pitches it too
-    assert pitch @ (t.T @ model.M @ t) @ pitch == pytest.approx(
-        IYC + MP * X_CM**2 + IYY, rel=1e-12
-    )
+    assert pitch @ (t.T @ model.M @ t) @ pitch == pytest.approx(IYC + MP * X_CM**2 + IYY, rel=1e-12)

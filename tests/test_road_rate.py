@@ -1,4 +1,4 @@
-"""Road heights and rates under each wheel against their analytic forms (docs/model.md §3).
+"""Road heights and rates under each wheel against their analytic forms (docs/model.md, "Roads").
 
 Every preset has no tyre damping, so an error in the road's rate would not show in a run of
 them: these tests check the rate itself, for every road kind and every wheel: closed-form

@@ -327,7 +327,9 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
         )
     for r in results:
         for s in r["survived"]:  # type: ignore[attr-defined]
-            lines.append(f"\nSURVIVED `{r['module']}:{s['line']}` {s['operator']}\n```\n{s['diff']}```")
+            lines.append(
+                f"\nSURVIVED `{r['module']}:{s['line']}` {s['operator']}\n```\n{s['diff']}```"
+            )
     (out / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

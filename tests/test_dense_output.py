@@ -1,0 +1,266 @@
+"""The DP5(4) integrator against closed forms: its coefficients' order conditions, and the free
+vibration of the linear truck (dashpots for dampers), ``x(t) = expm(A t) x0``.
+
+Order conditions: Butcher's rooted-tree conditions ``b . Phi(t) = 1 / gamma(t)`` (Hairer,
+Norsett, Wanner, *Solving ODEs I*, §II.2, Theorem 2.13): order 5 for the solution weights,
+order 4 for the embedded ones and for the continuous extension ``b(theta)`` of the dense output
+at every theta (Shampine 1986; Dormand and Prince 1980). Dense output samples between steps are
+checked against the exact solution at the accuracy the interpolant's order implies.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.linalg
+
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import BumpRoad
+from cargoride.solver import dopri5 as dp
+from cargoride.solver.dopri5 import integrate, integrate_metrics, solver_settings
+from cargoride.solver.kernel import accumulate_metrics, new_metrics, outputs
+from cargoride.solver.system import default_atol, pack_system
+from cargoride.vehicle import build_model
+from tests.conftest import dashpot
+
+DAMPER_DAMPING = 2000.0  # [N s/m]
+
+
+@functools.cache
+def trees(order: int) -> frozenset:
+    """Rooted trees of ``order`` nodes, each as the sorted tuple of its subtrees."""
+    if order == 1:
+        return frozenset({()})
+    return frozenset(tuple(sorted(forest)) for forest in _forests(order - 1))
+
+
+def _forests(nodes: int):
+    if nodes == 0:
+        yield ()
+        return
+    for first in range(1, nodes + 1):
+        for tree in trees(first):
+            for rest in _forests(nodes - first):
+                yield (tree, *rest)
+
+
+def _size(tree) -> int:
+    return 1 + sum(_size(t) for t in tree)
+
+
+def _density(tree) -> int:
+    return _size(tree) * math.prod(_density(t) for t in tree)
+
+
+def _stage_weights(tree, a: np.ndarray) -> np.ndarray:
+    """Phi_i(tree) = prod over subtrees of (A Phi(subtree))_i."""
+    out = np.ones(a.shape[0])
+    for sub in tree:
+        out = out * (a @ _stage_weights(sub, a))
+    return out
+
+
+def _tableau() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, c, b, b_hat) of the seven stages, the seventh the first-same-as-last one."""
+    a = np.zeros((7, 7))
+    a[1, 0] = dp.A21
+    a[2, :2] = dp.A31, dp.A32
+    a[3, :3] = dp.A41, dp.A42, dp.A43
+    a[4, :4] = dp.A51, dp.A52, dp.A53, dp.A54
+    a[5, :5] = dp.A61, dp.A62, dp.A63, dp.A64, dp.A65
+    b = np.array([dp.B1, 0.0, dp.B3, dp.B4, dp.B5, dp.B6, 0.0])
+    a[6] = b
+    c = np.array([0.0, dp.C2, dp.C3, dp.C4, dp.C5, 1.0, 1.0])
+    error = np.array([dp.E1, 0.0, dp.E3, dp.E4, dp.E5, dp.E6, dp.E7])
+    return a, c, b, b + error  # the error estimate is h (b_hat - b) . k
+
+
+def test_stage_times_are_the_row_sums():
+    """c_i = sum_j a_ij (consistency for non-autonomous problems)."""
+    a, c, _, _ = _tableau()
+    np.testing.assert_allclose(a.sum(axis=1), c, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("weights, order", [("b", 5), ("b_hat", 4)])
+def test_order_conditions(weights, order):
+    """All 17 rooted-tree conditions to order 5 for b, all 8 to order 4 for b_hat, and b_hat
+    is not of order 5 (else the error estimate would vanish)."""
+    a, _, b, b_hat = _tableau()
+    w = b if weights == "b" else b_hat
+    for p in range(1, order + 1):
+        for tree in trees(p):
+            value = w @ _stage_weights(tree, a)
+            assert value == pytest.approx(1.0 / _density(tree), rel=1e-14, abs=1e-15), tree
+    if weights == "b_hat":
+        misses = [abs(w @ _stage_weights(t, a) - 1 / _density(t)) for t in trees(5)]
+        assert max(misses) > 1e-4
+    assert len(trees(4)) == 4 and len(trees(5)) == 9  # 1, 1, 2, 4, 9 trees
+
+
+def _dense_weights(theta: float) -> np.ndarray:
+    """b_i(theta): the dense output is x + h theta sum_c (sum_i k_i DENSE[i, c]) theta^c."""
+    return theta * (dp.DENSE @ theta ** np.arange(dp.DENSE.shape[1]))
+
+
+@pytest.mark.parametrize("theta", [0.1, 0.25, 0.5, 0.6, 0.8, 0.95, 1.0])
+def test_dense_output_order_conditions(theta):
+    """The continuous extension has order 4 at every theta:
+    ``b(theta) . Phi(t) = theta^|t| / gamma(t)`` for the 8 trees of up to 4 nodes; at
+    theta = 1 it is the step's own solution, b(1) = b."""
+    a, _, b, _ = _tableau()
+    w = _dense_weights(theta)
+    for p in range(1, 5):
+        for tree in trees(p):
+            assert w @ _stage_weights(tree, a) == pytest.approx(
+                theta**p / _density(tree), rel=1e-13, abs=1e-15
+            ), tree
+    if theta == 1.0:
+        np.testing.assert_allclose(w, b, rtol=0, atol=1e-15)
+
+
+@pytest.fixture(scope="module")
+def linear_truck():
+    """The paper's truck with layout A and dashpots for dampers on a level road (the bump far
+    ahead): a linear system, ``q'' = -M^-1 K q - M^-1 (C + c J_d^T J_d) q'``."""
+    model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
+    road = BumpRoad(distance=1000.0).compile(model.wheelbase, 2.0)
+    system = pack_system(model, road, np.zeros(4))
+    minv = np.linalg.inv(model.M)
+    damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
+    a = np.block([[np.zeros((10, 10)), np.eye(10)], [-minv @ model.K, -minv @ damping]])
+    x0 = np.zeros(32)
+    x0[[0, 4, 5, 6, 7, 8, 9]] = (0.01, 0.02, 0.01, -0.01, 0.03, 0.01, 0.02)
+    x0[20:24] = model.damper_rows @ x0[:10]  # a dashpot's y is its stroke
+    return system, a, x0
+
+
+def _exact(a: np.ndarray, x0: np.ndarray, t: np.ndarray) -> np.ndarray:
+    return np.array([scipy.linalg.expm(a * ti) @ x0[:20] for ti in t])
+
+
+def _relative_error(x: np.ndarray, exact: np.ndarray) -> float:
+    return float(np.max(np.abs(x[:, :10] - exact[:, :10])) / np.max(np.abs(exact[:, :10])))
+
+
+def _fixed_run(system, x0, h: float, thetas: np.ndarray, t_end: float = 1.0):
+    steps = int(round(t_end / h))
+    t_out = (np.arange(steps)[:, None] + thetas[None, :]).ravel() * h
+    settings = solver_settings(t_end, 1e-6, h, h, fixed_step=True)
+    x, stats, filled = integrate(system, x0, t_out, settings, default_atol(), np.zeros(0))
+    assert stats[0] == dp.SUCCESS and filled == t_out.size
+    return t_out, x
+
+
+def test_dense_output_between_steps_converges_at_fifth_order(linear_truck):
+    """Samples at theta = 0.2, 0.5, 0.8 of fixed steps: an order-4 interpolant's error is
+    O(h^5) per step and does not accumulate, the step solution's global error O(h^5): the
+    observed order between steps is 5 (4.5 .. 5.6), the error there at most that at the
+    steps' ends times 3 (the interpolant adds no error of a lower order)."""
+    system, a, x0 = linear_truck
+    between = np.array([0.2, 0.5, 0.8])
+    errors = []
+    for h in (0.04, 0.02, 0.01):
+        t, x = _fixed_run(system, x0, h, between)
+        errors.append(_relative_error(x, _exact(a, x0, t)))
+        t_end, x_end = _fixed_run(system, x0, h, np.array([1.0]))
+        at_steps = _relative_error(x_end, _exact(a, x0, t_end))
+        assert errors[-1] <= 3.0 * at_steps, (h, errors[-1], at_steps)
+    order = np.polyfit(np.log([0.04, 0.02, 0.01]), np.log(errors), 1)[0]
+    assert 4.5 < order < 5.6, (order, errors)
+    assert errors[-1] < 1e-7
+
+
+def test_adaptive_run_matches_free_vibration(linear_truck):
+    """Error control (steps up to 0.1 s, so that the tolerance sets them): samples at 1 kHz,
+    nearly all between steps, within rtol of the exact free vibration relative to its
+    amplitude, and the error proportional to rtol (an error-per-step controller, Hairer et al.
+    §II.4): 100 times tighter, at least 20 times smaller."""
+    system, a, x0 = linear_truck
+    t_out = np.arange(0.0, 1.0005, 0.001)
+    exact = _exact(a, x0, t_out)
+    errors = []
+    for rtol in (1e-4, 1e-6, 1e-8):
+        settings = solver_settings(1.0, rtol, 0.1)
+        atol = default_atol(rtol / 1e-6)
+        x, stats, filled = integrate(system, x0, t_out, settings, atol, np.zeros(0))
+        assert stats[0] == dp.SUCCESS and filled == t_out.size
+        errors.append(_relative_error(x, exact))
+        assert errors[-1] < rtol
+    assert errors[0] > 20 * errors[1] > 400 * errors[2]
+
+
+def test_step_count_close_to_scipy_rk45(linear_truck):
+    """scipy's RK45 is the same Dormand-Prince pair with the same error norm (an I controller
+    where DOPRI5 has a PI one, Hairer et al. §IV.2): at the same tolerances the accepted steps
+    agree within 25 % and few steps are rejected."""
+    system, a, x0 = linear_truck
+    rtol, h_max = 1e-7, 5e-3
+    atol = default_atol(0.1)
+    settings = solver_settings(1.0, rtol, h_max, 1e-4)
+    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    reference = scipy.integrate.solve_ivp(
+        lambda t, y: a @ y,
+        (0.0, 1.0),
+        x0[:20],
+        "RK45",
+        rtol=rtol,
+        atol=atol[:20],
+        max_step=h_max,
+        first_step=1e-4,
+    )
+    accepted = reference.t.size - 1
+    assert abs(stats[1] - accepted) <= 0.25 * accepted, (stats[1], accepted)
+    assert stats[2] <= 0.1 * stats[1]
+    assert stats[3] == 6 * (stats[1] + stats[2]) + 1  # FSAL: six new stages a step
+
+
+def test_run_stops_at_every_breakpoint(linear_truck):
+    """A step never crosses a breakpoint: with breakpoints every 0.0731 s and a long maximum
+    step the solution still matches the exact one, and the shortest step is no longer than
+    the spacing that is left at the end."""
+    system, a, x0 = linear_truck
+    breakpoints = np.arange(0.0731, 1.0, 0.0731)
+    t_out = np.array([0.5, 1.0])
+    settings = solver_settings(1.0, 1e-8, 0.05, 1e-4)
+    x, stats, _ = integrate(system, x0, t_out, settings, default_atol(0.01), breakpoints)
+    assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
+    assert stats[3] == 6 * (stats[1] + stats[2]) + 1 + breakpoints.size  # no FSAL over a kink
+    assert stats[1] >= 1.0 / 0.05 + breakpoints.size
+
+
+def test_metrics_run_reduces_the_history(linear_truck):
+    """integrate_metrics takes the same steps as integrate: its peaks and sums of squares are
+    those of the full history, reduced here with numpy, at any block size."""
+    system, a, x0 = linear_truck
+    t_out = np.arange(0.0, 1.0005, 0.01)
+    settings = solver_settings(1.0, 1e-6, 5e-3)
+    x, _, _ = integrate(system, x0, t_out, settings, default_atol(), np.zeros(0))
+    n = t_out.size
+    acc, force = np.empty((n, 10)), np.empty((n, 4))
+    stroke, velocity, h, hd = (np.empty((n, 4)) for _ in range(4))
+    outputs(t_out, x, system, acc, force, stroke, velocity, h, hd)
+    rows = np.zeros((1, 10))
+    rows[0, 7:10] = (1.0, 0.3, -0.2)  # an item 0.3 m behind, 0.2 m right of the centre of mass
+    item = acc @ rows[0]
+    for block in (7, 1000):
+        metrics = new_metrics(1, 1)[0]
+        stats, filled = integrate_metrics(
+            system, x0, t_out, settings, default_atol(), np.zeros(0), rows, 1, metrics, block
+        )
+        assert filled == n
+        for c, name in enumerate((7, 8, 9)):
+            assert metrics[2 * c] == np.max(np.abs(x[:, name]))
+            assert metrics[2 * c + 1] == pytest.approx(np.sum(x[:, name] ** 2), rel=1e-12)
+        assert metrics[6] == np.max(np.abs(stroke))
+        assert metrics[7] == pytest.approx(np.max(np.abs(force)), rel=1e-12)
+        np.testing.assert_array_equal(metrics[8:12], np.max(np.abs(stroke), axis=0))
+        np.testing.assert_allclose(metrics[12:16], np.max(x[:, :4] - h, axis=0), rtol=1e-12)
+        assert metrics[20] == pytest.approx(np.max(np.abs(item)), rel=1e-12)
+        assert metrics[21] == pytest.approx(np.sum(item**2), rel=1e-12)
+    again = new_metrics(1, 1)[0]
+    accumulate_metrics(t_out, x, n, 0, system, rows, 1, again)
+    np.testing.assert_array_equal(again, metrics)

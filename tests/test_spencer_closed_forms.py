@@ -1,0 +1,132 @@
+"""The Spencer damper functions against closed forms (Spencer et al. 1997, eqs. 1-3; linear
+viscous damping).
+
+Parameter laws evaluated by hand, the model's limits (a dashpot, the Bouc-Wen saturation, the
+first-order command filter), the energy a dashpot dissipates per cycle ``pi c omega X^2``, and
+the dynamic range of a dashpot whose damping grows with current.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cargoride.damper.spencer import (
+    CurrentLaw,
+    SpencerDamper,
+    damper_force,
+    harmonic_force,
+    loop_energy,
+    peak_force_ratio,
+    spencer_rates,
+)
+from cargoride.presets.spencer1997 import spencer1997
+
+
+def test_current_laws_by_hand():
+    """p(I) = c0 + c1 I + c2 I^2 + ... and p(I) = c0 + c1 (1 - exp(-c2 I))."""
+    poly = CurrentLaw("polynomial", (2.0, -3.0, 0.5, 0.25, 0.1, 0.01))
+    for i in (0.0, 0.7, 1.9):
+        expected = 2.0 - 3.0 * i + 0.5 * i**2 + 0.25 * i**3 + 0.1 * i**4 + 0.01 * i**5
+        assert float(poly(i)) == pytest.approx(expected, rel=1e-14)
+    exp = CurrentLaw("exponential", (100.0, 40.0, 1.5))
+    assert float(exp(0.8)) == pytest.approx(100.0 + 40.0 * (1.0 - math.exp(-1.2)), rel=1e-14)
+
+
+@pytest.mark.parametrize("u", [0.0, 0.6, 1.7])
+def test_compiled_laws_and_rates_equal_the_equations(u):
+    """spencer_rates at voltage u against eqs. 1-3 written out with Table 1's linear laws and an
+    exponential law for A (exercising both law kinds in the compiled evaluation)."""
+    damper = spencer1997().with_(
+        A=CurrentLaw("exponential", (301.0, 50.0, 2.0)),
+        gamma=CurrentLaw("polynomial", (3.63e6, 1e5, 2e4)),
+    )
+    p = damper.pack()
+    x, x_dot, y, z = 0.004, -0.13, 0.001, 0.003
+    alpha, c0, c1 = 14000.0 + 69500.0 * u, 2100.0 + 350.0 * u, 28300.0 + 295.0 * u
+    k0, beta, k1, x0 = 4690.0, 3.63e6, 500.0, 0.143
+    gamma = 3.63e6 + 1e5 * u + 2e4 * u**2
+    a = 301.0 + 50.0 * (1.0 - math.exp(-2.0 * u))
+    y_dot = (alpha * z + c0 * x_dot + k0 * (x - y)) / (c0 + c1)
+    r = x_dot - y_dot
+    z_dot = -gamma * abs(r) * z * abs(z) - beta * r * z * z + a * r
+    force, y_rate, z_rate = spencer_rates(p, x, x_dot, y, z, u)
+    assert force == pytest.approx(c1 * y_dot + k1 * (x - x0), rel=1e-12)
+    assert y_rate == pytest.approx(y_dot, rel=1e-12)
+    assert z_rate == pytest.approx(z_dot, rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [1.0, 1.5, 3.0])
+def test_other_exponents(n):
+    """z_dot = -gamma |r| z |z|^(n-1) - beta r |z|^n + A r for n = 1, 1.5, 3, and the
+    saturation |z|max = (A / (beta + gamma))^(1/n) (Spencer et al. 1997)."""
+    damper = spencer1997().with_(n=n)
+    p = damper.pack()
+    x, x_dot, y, z = 0.002, 0.2, 0.0, -0.004
+    _, y_dot, z_dot = spencer_rates(p, x, x_dot, y, z, 0.0)
+    r = x_dot - y_dot
+    expected = -3.63e6 * abs(r) * z * abs(z) ** (n - 1) - 3.63e6 * r * abs(z) ** n + 301.0 * r
+    assert z_dot == pytest.approx(expected, rel=1e-12)
+    assert damper.z_max(0.0) == pytest.approx((301.0 / 7.26e6) ** (1 / n), rel=1e-12)
+    no_saturation = spencer1997().with_(beta=0.0, gamma=0.0)
+    assert no_saturation.z_max() == math.inf  # beta = gamma = 0: z grows without bound
+
+
+def test_command_filter_is_first_order():
+    """u_dot = -eta (u - v) (Spencer et al. 1997, eta = 190 1/s): the current starts at the
+    first command (0) and the command steps to 1.5 A after the first sample, t1; with the
+    force linear in u for a dashpot of c0(u) = 1000 + 2000 u at constant x_dot,
+    F(t) = (1000 + 3000 (1 - e^(-eta (t - t1)))) x_dot, to RK4 accuracy."""
+    damper = SpencerDamper(
+        kind="dashpot", c0=CurrentLaw.linear(1000.0, 2000.0), eta=190.0, max_input=2.0
+    )
+    t = np.linspace(0.0, 0.05, 2001)
+    v = np.full_like(t, 0.1)
+    command = np.full_like(t, 1.5)
+    command[0] = 0.0
+    force = damper_force(damper, t, 0.1 * t, v, command)
+    lagged = 1.0 - np.exp(-190.0 * np.clip(t - t[1], 0.0, None))
+    expected = (1000.0 + 3000.0 * lagged) * 0.1
+    np.testing.assert_allclose(force, expected, rtol=0, atol=1e-8 * expected.max())
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug: with eta = 0 ('the current follows its command at once', SpencerDamper) "
+    "prescribed_motion_force keeps the current at its first command: u_dot = 0 and nothing "
+    "sets u to a later command, so a varying command is ignored (100 N throughout here)",
+)
+def test_varying_command_without_lag_follows_each_sample():
+    """A command that steps from 0 to 1 A half way, no lag (eta = 0): a dashpot
+    c0(I) = 500 + 1000 I gives 500 x_dot, then 1500 x_dot."""
+    damper = SpencerDamper(kind="dashpot", c0=CurrentLaw.linear(500.0, 1000.0))
+    t = np.linspace(0.0, 1.0, 11)
+    command = np.where(t < 0.5, 0.0, 1.0)
+    force = damper_force(damper, t, 0.2 * t, np.full_like(t, 0.2), command)
+    np.testing.assert_allclose(force, np.where(t < 0.5, 100.0, 300.0), rtol=1e-14)
+
+
+def test_harmonic_test_of_a_dashpot_dissipates_pi_c_omega_x2():
+    """x = X sin(omega t): a dashpot c dissipates pi c omega X^2 per cycle (closed form),
+    ``loop_energy`` integrates F dx to the trapezoid rule's O(dt^2)."""
+    c, frequency, amplitude = 1500.0, 0.8, 0.02
+    damper = SpencerDamper(kind="dashpot", c0=CurrentLaw.constant(c))
+    t, x, v, f = harmonic_force(damper, frequency, amplitude, 0.0, cycles=2.0, sample_rate=4000)
+    assert t[-1] == pytest.approx(2.0 / frequency, abs=1e-9)
+    np.testing.assert_allclose(x, amplitude * np.sin(2 * np.pi * frequency * t), atol=1e-15)
+    np.testing.assert_allclose(
+        v, amplitude * 2 * np.pi * frequency * np.cos(2 * np.pi * frequency * t)
+    )
+    np.testing.assert_allclose(f, c * v, rtol=1e-13, atol=1e-12)
+    per_cycle = math.pi * c * 2 * math.pi * frequency * amplitude**2
+    assert loop_energy(x, f) == pytest.approx(2 * per_cycle, rel=1e-6)
+
+
+def test_dynamic_range_of_a_current_dependent_dashpot():
+    """Peak force ratio (paper Table 2's "dynamic range"): for c0(I) = 800 (1 + I^2) the peak
+    over the last cycle is proportional to c0, so the ratios are 1 + I^2."""
+    damper = SpencerDamper(kind="dashpot", c0=CurrentLaw("polynomial", (800.0, 0.0, 800.0)))
+    ratios = peak_force_ratio(damper, [0.5, 1.0, 2.0])
+    np.testing.assert_allclose(ratios, [1.25, 2.0, 5.0], rtol=1e-12)
