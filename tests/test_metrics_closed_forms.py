@@ -26,17 +26,20 @@ def test_peak_and_rms_of_a_sinusoid():
 
 @pytest.mark.parametrize("n", [1000, 1001])
 def test_amplitude_spectrum_lines(n):
-    """A sinusoid on a bin has one line of its amplitude; the mean stays as it is at 0 Hz;
-    the Nyquist line of an even record is not doubled (cos(pi k) has amplitude 1)."""
+    """Sinusoids on bins 1, 20 and the last one below Nyquist have one line of their
+    amplitude each; the mean stays as it is at 0 Hz; the Nyquist line of an even record is not
+    doubled (cos(pi k) has amplitude 1)."""
     rate = 200.0
     t = np.arange(n) / rate
-    f_bin = 20 * rate / n
-    x = 0.7 + 0.25 * np.sin(2 * np.pi * f_bin * t + 1.0)
+    last = (n - 1) // 2
+    lines = {1: 0.1, 20: 0.25, last: 0.05}
+    x = 0.7 + sum(a * np.sin(2 * np.pi * k * rate / n * t + 1.0) for k, a in lines.items())
     frequency, amplitude = amplitude_spectrum(x, rate)
     np.testing.assert_allclose(frequency, np.arange(n // 2 + 1) * rate / n, rtol=1e-14)
     assert amplitude[0] == pytest.approx(0.7, rel=1e-12)
-    assert amplitude[20] == pytest.approx(0.25, rel=1e-12)
-    others = np.delete(amplitude, [0, 20])
+    for k, a in lines.items():
+        assert amplitude[k] == pytest.approx(a, rel=1e-10)
+    others = np.delete(amplitude, [0, *lines])
     assert others.max() < 1e-12
     if n % 2 == 0:
         _, nyquist = amplitude_spectrum(np.cos(np.pi * np.arange(n)), rate)

@@ -101,7 +101,8 @@ TARGETS = {
             "loop_energy",
             "peak_force_ratio",
         ),
-        ("tests/test_spencer.py", "tests/test_spencer_closed_forms.py"),
+        ("tests/test_spencer_closed_forms.py", "tests/test_spencer.py"),
+        disable_jit=False,  # the rig's compile (2 s) costs less than running it as Python
     ),
     "road": Target(
         "src/cargoride/road.py",
@@ -126,7 +127,7 @@ TARGETS = {
             "MeasuredRoad.compile",
             "FourPostRig.compile",
         ),
-        ("tests/test_road.py", "tests/test_road_rate.py"),
+        ("tests/test_road_rate.py", "tests/test_road.py"),
     ),
     "assembly": Target(
         "src/cargoride/vehicle/assembly.py",
@@ -144,7 +145,7 @@ TARGETS = {
             "Modes.dominant_coordinate",
             "build_model",
         ),
-        ("tests/test_vehicle.py", "tests/test_assembly_independent.py"),
+        ("tests/test_assembly_independent.py", "tests/test_vehicle.py"),
     ),
     "kernel": Target(
         "src/cargoride/solver/kernel.py",
@@ -161,7 +162,11 @@ TARGETS = {
             "new_metrics",
             "accumulate_metrics",
         ),
-        ("tests/test_kernel_independent.py", "tests/test_road_rate.py"),
+        (
+            "tests/test_kernel_independent.py",
+            "tests/test_road_rate.py",
+            "tests/test_dense_output.py",
+        ),
     ),
     "dopri5": Target(
         "src/cargoride/solver/dopri5.py",
@@ -229,15 +234,19 @@ def _test_command(target: Target) -> str:
 
 
 def _filter(session: Path, copy: Path, target: Target) -> None:
-    """Mark every mutant outside the physics lines or the chosen operators as skipped."""
-    keep = physics_lines((copy / target.module).read_text(), target.functions)
+    """Mark every mutant outside the physics lines or the chosen operators as skipped; of a
+    number keep only the +1 mutant (the -1 one is killed by the same tests all but always,
+    and would take a third of the run)."""
+    source = (copy / target.module).read_text()
+    keep = physics_lines(source, target.functions)
+
+    def wanted(m) -> bool:  # type: ignore[no-untyped-def]
+        if m.operator_name not in OPERATORS or m.start_pos[0] not in keep:
+            return False
+        return not (m.operator_name == "core/NumberReplacer" and m.occurrence % 2 == 1)
+
     with use_db(str(session), WorkDB.Mode.open) as db:
-        skip = [
-            item.job_id
-            for item in db.pending_work_items
-            for m in item.mutations
-            if m.operator_name not in OPERATORS or m.start_pos[0] not in keep
-        ]
+        skip = [item.job_id for item in db.pending_work_items if not wanted(item.mutations[0])]
         skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED, output="filtered")
         db.set_multiple_results(skip, skipped)
 
@@ -248,8 +257,9 @@ def _equivalents() -> list[dict[str, str]]:
     return list(tomllib.loads(EQUIVALENT_FILE.read_text())["mutant"])
 
 
-def run_target(name: str, target: Target, work: Path) -> dict[str, object]:
-    """Run the mutants of one target; return its counts and surviving mutants."""
+def run_target(name: str, target: Target, work: Path, count: bool = False) -> dict[str, object]:
+    """Run the mutants of one target; return its counts and surviving mutants (with
+    ``count``, only the number of mutants to run)."""
     copy = work / name
     if copy.exists():
         shutil.rmtree(copy)
@@ -266,15 +276,18 @@ def run_target(name: str, target: Target, work: Path) -> dict[str, object]:
         'name = "local"\n'
     )
     started = time.monotonic()
+    session = copy / "session.sqlite"
+    subprocess.run([COSMIC_RAY, "init", config, session], cwd=copy, env=env, check=True)
+    _filter(session, copy, target)
+    if count:
+        with use_db(str(session), WorkDB.Mode.open) as db:
+            return {"target": name, "mutants": db.num_work_items - db.num_results}
     baseline = subprocess.run(
         _test_command(target), shell=True, cwd=copy, env=env, capture_output=True, text=True
     )
     if baseline.returncode != 0:
         raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
     baseline_seconds = time.monotonic() - started
-    session = copy / "session.sqlite"
-    subprocess.run([COSMIC_RAY, "init", config, session], cwd=copy, env=env, check=True)
-    _filter(session, copy, target)
     subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
     source = (copy / target.module).read_text().splitlines()
     equivalents = [e for e in _equivalents() if e["module"] == target.module]
@@ -336,14 +349,21 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("targets", nargs="*", choices=[*TARGETS, []], default=list(TARGETS))
+    parser.add_argument("targets", nargs="*", help=f"some of {', '.join(TARGETS)} (all)")
     parser.add_argument("-j", "--jobs", type=int, default=2, help="targets run at once")
     parser.add_argument("--work", type=Path, default=Path("/tmp/cargoride-mutation"))
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
+    parser.add_argument("--count", action="store_true", help="only count the mutants")
     args = parser.parse_args()
     names = args.targets or list(TARGETS)
+    unknown = sorted(set(names) - set(TARGETS))
+    if unknown:
+        parser.error(f"unknown targets {unknown}: choose from {', '.join(TARGETS)}")
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(lambda n: run_target(n, TARGETS[n], args.work), names))
+        results = list(pool.map(lambda n: run_target(n, TARGETS[n], args.work, args.count), names))
+    if args.count:
+        print(results)
+        return
     write_report(results, args.out)
     if any(r["survived"] for r in results):
         sys.exit(1)
