@@ -93,7 +93,11 @@ def test_warnings_and_messages_equal_those_of_simulate(channels):
         tyre_force = single.data["tyre_force"].values
         first = [int(np.argmax(f < 0)) if (f < 0).any() else -1 for f in tyre_force.T]
         assert out.data["lift_off_sample"].values[case].tolist() == first
-    assert any(w.startswith("damper rl: stroke") for w in out.warnings(0))
+    peaks = np.abs(simulate(short_stroke, rough, 0.0, 1.0, 200.0).data["damper_stroke"].values)
+    corners = ("fl", "fr", "rl", "rr")
+    beyond = [c for c, p in zip(corners, peaks.max(axis=0), strict=True) if p > 0.01]
+    warned = [w.split(":")[0].removeprefix("damper ") for w in out.warnings(0) if "stroke" in w]
+    assert warned == beyond and beyond  # the stroke limit set above: 10 mm
     assert "from sample" in " ".join(out.warnings(1))
     single = simulate(configurations[2], roads[2], 0.0, 1.0, 200.0, tiny, throw=False)
     assert failed.message(0) == single.message

@@ -180,7 +180,9 @@ def test_too_stiff_model_stops_with_a_hint():
     result = simulate(config, BumpRoad(distance=0.0), 0.5, 1.0, throw=False)
     assert not result.ok
     assert "too stiff" in result.message and "scipy-Radau" in result.message
-    assert result.data.attrs["steps"] == 210_000
+    budget = SolverOptions().step_budget(1.0)
+    assert result.data.attrs["steps"] == budget
+    assert SolverOptions().step_budget(3.0) - budget == 2 * 200_000  # per simulated second
 
 
 def test_divergence_limit_ignores_the_coil_currents(paper_a):

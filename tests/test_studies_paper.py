@@ -95,7 +95,14 @@ def test_comparison_is_computed_from_results_and_values(tiny):
 def test_every_claim_is_checked(tiny):
     checked = check_claims(tiny.datasets, paper_values())
     assert len(checked) == len(CLAIMS) * len(TINY.geometries)
-    assert all(c["holds"] in (True, False) for c in checked)
+    claims = {c.text: c for c in CLAIMS}
+    for c in checked:
+        claim = claims[c["claim"]]
+        if claim.metric == "isolation_ratio":  # the ratio itself (our_change + 1), at most 2
+            expected = c["our_change"] + 1.0 <= 2.0
+        else:  # a relative change of more than 1 % in the stated direction
+            expected = c["our_change"] * claim.direction > 0.01
+        assert c["holds"] == expected, c
 
 
 def test_table2_and_damping_ratio(tiny):
@@ -103,7 +110,12 @@ def test_table2_and_damping_ratio(tiny):
     assert identified[2.0] == pytest.approx(1.92, rel=0.03)
     table2 = [r for r in tiny.comparison if str(r["table"]) == "2"]
     assert all(math.isfinite(r["ours"]) for r in table2)
-    assert equivalent_damping_ratio(3000.0)["damping_ratio"] > 1.0
+    # closed form: four dashpots of 3000 N / (2 pi 1 Hz 15 mm) on the 2621 kg pallet and four
+    # 25 kN/m springs (paper Table 3, §4.2): zeta = 4 c / (2 sqrt(4 k m)) = 3.93
+    c = 3000.0 / (2 * math.pi * 1.0 * 0.015)
+    zeta = 4 * c / (2 * math.sqrt(4 * 25_000.0 * 2621.0))
+    assert equivalent_damping_ratio(3000.0)["damping_ratio"] == pytest.approx(zeta, rel=1e-12)
+    assert zeta == pytest.approx(3.93, abs=0.005)
 
 
 def test_study_results_saved_as_netcdf(tiny, tmp_path):

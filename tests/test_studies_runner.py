@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from cargoride.presets.paper import paper_configuration
 from cargoride.studies.executors import SerialExecutor
 from cargoride.studies.runner import (
     Axis,
@@ -21,6 +22,7 @@ from cargoride.studies.runner import (
     run_study,
     steady_sine,
 )
+from cargoride.vehicle import build_model
 
 
 def small_study() -> Study:
@@ -120,7 +122,11 @@ def test_four_post_case_measures_steady_transmissibility():
     rig = next(c for c in small_study().cases() if c["coords"]["road"] == "rig")
     output = run_case(rig)
     assert output["status"] == "success"
-    assert 0 < output["metrics"]["transmissibility"] < 10
+    # The paper's damper locks the pallet to the chassis (docs/paper_study.md): the linear
+    # response of the truck with rigid dampers, |(K - w^2 M + i w C)^-1 B| of the pallet heave
+    model = build_model(paper_configuration("A", rig["coords"]["seed_like"]))
+    locked = abs(model.frequency_response(np.array([4.0]), damper_damping=1e9)[0, 7])
+    assert output["metrics"]["transmissibility"] == pytest.approx(locked, rel=0.02)
 
 
 def test_steady_sine_recovers_amplitude_and_flags_transients():
@@ -173,7 +179,7 @@ def test_batched_cases_give_run_case_outputs():
         assert output["elapsed"] > 0 and output["cpu_time"] > 0
     status = [o["status"] for o in outputs]
     assert status == ["success"] * 4 + ["failed"] * 3 + ["success"] * 2
-    assert any(w.startswith("damper rl: stroke") for w in outputs[1]["warnings"])
+    assert any("exceeds its +-10 mm" in w for w in outputs[1]["warnings"])  # stroke = 0.01
     assert any("from sample" in w for w in outputs[0]["warnings"])
     assert "current[fl] = 9.0" in outputs[4]["message"]
     assert "vehicle.layout" in outputs[5]["message"]

@@ -8,8 +8,9 @@ import pytest
 from cargoride.errors import InputError, UnknownNameError
 from cargoride.presets.paper import paper_configuration
 from cargoride.vehicle import CargoItem, Pallet, Truck, build_model, mass_properties
-from cargoride.vehicle.assembly import GRAVITY
 from tests.conftest import dashpot
+
+GRAVITY = 9.80665  # standard acceleration of gravity [m/s^2], 3rd CGPM (1901)
 
 
 @pytest.mark.parametrize("geometry", ["layout", "paper-table3"])
