@@ -117,3 +117,24 @@ def test_iso_road_each_wheel_on_its_own_track():
     np.testing.assert_allclose(h_rear[:, 2], profile[0, pick], atol=1e-12)
     np.testing.assert_allclose(h_rear[:, 3], profile[1, pick], atol=1e-12)
     assert np.abs(profile[0, pick] - profile[1, pick]).max() > 1e-3  # the tracks differ
+
+
+def test_measured_road_on_an_uneven_grid_is_resampled():
+    """Distances 0.05 m apart +- 10 mm: the profile is resampled onto its median step and still
+    gives the analytic heights and rates of 0.01 sin(s / 2) (left) and 0.02 cos(s / 3)
+    (right) to the spline's accuracy, up to the last distance."""
+    speed = 6.0
+    rng = np.random.default_rng(2)
+    d = np.arange(0.0, 60.0, 0.05) + rng.uniform(-0.01, 0.01, 1200)
+    d[0] = 0.0
+    road = MeasuredRoad(
+        tuple(d), tuple(0.01 * np.sin(d / 2)), tuple(0.02 * np.cos(d / 3)), speed
+    ).compile(WHEELBASE, 9.0)
+    assert road.params[1] == pytest.approx(np.median(np.diff(d)), rel=1e-12)
+    t = np.linspace(0.1, (d[-1] - WHEELBASE) / speed - 0.01, 301)
+    h, hd = road.heights(t)
+    s = speed * t[:, None] + WHEELBASE + OFFSETS
+    np.testing.assert_allclose(h[:, 0], 0.01 * np.sin(s[:, 0] / 2), atol=1e-7)
+    np.testing.assert_allclose(h[:, 3], 0.02 * np.cos(s[:, 3] / 3), atol=1e-7)
+    np.testing.assert_allclose(hd[:, 1], -0.02 / 3 * np.sin(s[:, 1] / 3) * speed, atol=1e-5)
+    np.testing.assert_allclose(hd[:, 2], 0.01 / 2 * np.cos(s[:, 2] / 2) * speed, atol=1e-5)

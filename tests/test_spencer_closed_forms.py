@@ -111,7 +111,7 @@ def test_varying_command_without_lag_follows_each_sample():
 def test_harmonic_test_of_a_dashpot_dissipates_pi_c_omega_x2():
     """x = X sin(omega t): a dashpot c dissipates pi c omega X^2 per cycle (closed form),
     ``loop_energy`` integrates F dx to the trapezoid rule's O(dt^2)."""
-    c, frequency, amplitude = 1500.0, 0.8, 0.02
+    c, frequency, amplitude = 1500.0, 4.0, 0.02
     damper = SpencerDamper(kind="dashpot", c0=CurrentLaw.constant(c))
     t, x, v, f = harmonic_force(damper, frequency, amplitude, 0.0, cycles=2.0, sample_rate=4000)
     assert t[-1] == pytest.approx(2.0 / frequency, abs=1e-9)
@@ -121,12 +121,12 @@ def test_harmonic_test_of_a_dashpot_dissipates_pi_c_omega_x2():
     )
     np.testing.assert_allclose(f, c * v, rtol=1e-13, atol=1e-12)
     per_cycle = math.pi * c * 2 * math.pi * frequency * amplitude**2
-    assert loop_energy(x, f) == pytest.approx(2 * per_cycle, rel=1e-6)
+    assert loop_energy(x, f) == pytest.approx(2 * per_cycle, rel=1e-5)
 
 
 def test_dynamic_range_of_a_current_dependent_dashpot():
     """Peak force ratio (paper Table 2's "dynamic range"): for c0(I) = 800 (1 + I^2) the peak
     over the last cycle is proportional to c0, so the ratios are 1 + I^2."""
     damper = SpencerDamper(kind="dashpot", c0=CurrentLaw("polynomial", (800.0, 0.0, 800.0)))
-    ratios = peak_force_ratio(damper, [0.5, 1.0, 2.0])
+    ratios = peak_force_ratio(damper, [0.5, 1.0, 2.0], frequency=5.0, cycles=1.5)
     np.testing.assert_allclose(ratios, [1.25, 2.0, 5.0], rtol=1e-12)

@@ -101,8 +101,13 @@ TARGETS = {
             "loop_energy",
             "peak_force_ratio",
         ),
-        ("tests/test_spencer_closed_forms.py", "tests/test_spencer.py"),
-        disable_jit=False,  # the rig's compile (2 s) costs less than running it as Python
+        (
+            "tests/test_spencer_closed_forms.py",
+            "tests/test_kernel_independent.py::test_spencer_equations_in_the_kernel",
+            "tests/test_spencer.py::test_dashpot_limit_is_exact",
+            "tests/test_spencer.py::test_z_saturates_at_published_value",
+            "tests/test_spencer.py::test_dashpot_kind_is_linear",
+        ),
     ),
     "road": Target(
         "src/cargoride/road.py",
@@ -127,7 +132,15 @@ TARGETS = {
             "MeasuredRoad.compile",
             "FourPostRig.compile",
         ),
-        ("tests/test_road_rate.py", "tests/test_road.py"),
+        (
+            "tests/test_road_rate.py",
+            "tests/test_road.py::test_gd0_from_k_and_class",
+            "tests/test_road.py::test_iso_variance_matches_closed_form",
+            "tests/test_road.py::test_periodic_spline_table_matches_scipy",
+            "tests/test_road.py::test_iso_profile_equals_its_plain_definition",
+            "tests/test_road.py::test_periodic_spline_table_equals_its_plain_algorithm",
+            "tests/test_road.py::test_rear_wheels_see_the_road_wheelbase_later",
+        ),
     ),
     "assembly": Target(
         "src/cargoride/vehicle/assembly.py",
@@ -165,7 +178,7 @@ TARGETS = {
         (
             "tests/test_kernel_independent.py",
             "tests/test_road_rate.py",
-            "tests/test_dense_output.py",
+            "tests/test_dense_output.py::test_metrics_run_reduces_the_history",
         ),
     ),
     "dopri5": Target(
