@@ -73,7 +73,6 @@ def test_bad_input_exits_with_2(records, tmp_path):
 
 
 def test_design_command(tmp_path):
-    pytest.importorskip("cargoride.damper.design")
     figure = tmp_path / "design.png"
     result = runner.invoke(damper_app, ["design", "-o", str(figure)])
     assert result.exit_code == 0, result.output
@@ -82,7 +81,6 @@ def test_design_command(tmp_path):
 
 
 def test_design_model_on_the_rig(tmp_path):
-    pytest.importorskip("cargoride.damper.design")
     out = tmp_path / "design_records"
     result = runner.invoke(
         damper_app, ["test", "-o", str(out), "--design-model", "--currents", "0,2"]

@@ -247,10 +247,25 @@ def mat_contents(draw):
     return contents
 
 
-@SETTINGS
-@given(mat_contents(), st.sampled_from(["r.mat", "r_0.5Hz_1A.mat", "r_1Hz_0A.MAT"]),
-       st.sampled_from(["5", "4"]), st.integers(0, 3))  # fmt: skip
+MAT_FILES = (mat_contents(), st.sampled_from(["r.mat", "r_0.5Hz_1A.mat", "r_1Hz_0A.MAT"]),
+             st.sampled_from(["5", "4"]), st.integers(0, 3))  # fmt: skip
+
+
+@settings(SETTINGS, max_examples=min(EXAMPLES, 60))  # a quick run; the full count under slow
+@given(*MAT_FILES)
 def test_any_mat_record_reads_or_gets_a_clean_error(contents, name, fmt, damage):
+    write_damaged_mat_and_read(contents, name, fmt, damage)
+
+
+@pytest.mark.slow
+@SETTINGS
+@given(*MAT_FILES)
+def test_any_mat_record_reads_or_gets_a_clean_error_full_count(contents, name, fmt, damage):
+    write_damaged_mat_and_read(contents, name, fmt, damage)
+
+
+def write_damaged_mat_and_read(contents: dict, name: str, fmt: str, damage: int) -> None:
+    """Write ``contents`` as a MATLAB file, truncate it or flip a byte (``damage`` 1, 2)."""
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / name
         try:
