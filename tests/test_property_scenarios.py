@@ -71,6 +71,9 @@ VALID_TRUCK = {
 }
 
 
+CURRENT = st.floats(0.0, 2.0)
+
+
 @st.composite
 def valid_scenarios(draw):
     """A scenario inside the ranges above: it must run (or fail with its time, never raise)."""
@@ -82,7 +85,7 @@ def valid_scenarios(draw):
     return {
         "duration": draw(st.floats(0.05, 0.4)),
         "sample_rate": draw(st.floats(50.0, 300.0)),
-        "current": draw(st.one_of(st.floats(0.0, 2.0), st.lists(st.floats(0.0, 2.0), min_size=4))),
+        "current": draw(st.one_of(CURRENT, st.lists(CURRENT, min_size=4, max_size=4))),
         "road": road,
         "vehicle": {
             "layout": draw(st.sampled_from(["A", "B", "C"])),
