@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from cargoride.vehicle import CargoItem, Pallet, Truck, build_model
 from cargoride.vehicle.parameters import SecondarySuspension, TruckConfiguration
@@ -261,3 +262,77 @@ def test_locked_modes_are_the_rigid_truck(model):
     pitch[TC] = 1.0
     # a chassis pitch moves the pallet's centre of mass by -x_cm theta and pitches it too
     assert pitch @ (t.T @ model.M @ t) @ pitch == pytest.approx(IYC + MP * X_CM**2 + IYY, rel=1e-12)
+
+
+def test_frequency_response_by_hand(model):
+    """``(K - w^2 M + i w C)^-1 (B_k + i w B_c) 1`` (REFERENCES R3: steady state of a linear
+    model under a unit four-post input) from the hand matrices, dampers as dashpots of
+    1500 N s/m, tyre damping 300 N s/m: complex values, so that a sign of the damping or of
+    the tyre's rate term shows in the phase."""
+    m = np.zeros((10, 10))
+    m[:4, :4] = MW * np.eye(4)
+    m[ZC, ZC], m[TC, TC], m[PC, PC] = MC, IYC, IXC
+    m[ZP, ZP], m[TP, TP], m[PP, PP] = MP, IYY, IXX
+    m[TP, PP] = m[PP, TP] = -IXY
+    c = np.zeros((10, 10))
+    for w, (x, y) in enumerate(WHEELS.values()):
+        row = np.zeros(10)
+        row[w], row[ZC], row[TC], row[PC] = -1.0, 1.0, -x, y
+        c += CP * np.outer(row, row)
+        c[w, w] += CT
+    for x, y in CORNERS.values():
+        row = np.zeros(10)
+        row[ZP], row[TP], row[PP] = 1.0, -(x - X_CM), y - Y_CM
+        row[ZC], row[TC], row[PC] = -1.0, x, -y
+        c += 1500.0 * np.outer(row, row)
+    k = _stiffness_by_hand()
+    frequencies = np.array([0.5, 1.3, 4.0, 11.0])
+    response = model.frequency_response(frequencies, damper_damping=1500.0)
+    for f, got in zip(frequencies, response, strict=True):
+        omega = 2 * np.pi * f
+        b = np.zeros(10, dtype=complex)
+        b[:4] = KT + 1j * omega * CT
+        expected = np.linalg.solve(k - omega**2 * m + 1j * omega * c, b)
+        np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-12)
+
+
+def test_locked_modes_are_those_of_the_rigid_pallet(model):
+    """Locked dampers: the pallet moves as a rigid part of the chassis,
+    ``z_p = z_c - x_cm theta_c + y_cm phi_c``, ``theta_p = theta_c``, ``phi_p = phi_c``; the
+    seven frequencies are those of M and K reduced by that map, written here by hand."""
+    t = np.zeros((10, 7))
+    t[:7, :7] = np.eye(7)
+    t[ZP, ZC], t[ZP, TC], t[ZP, PC] = 1.0, -X_CM, Y_CM
+    t[TP, TC] = t[PP, PC] = 1.0
+    eigenvalues = scipy.linalg.eigh(t.T @ _stiffness_by_hand() @ t, t.T @ model.M @ t)[0]
+    locked = model.modes("locked")
+    np.testing.assert_allclose(locked.frequencies, np.sqrt(eigenvalues) / (2 * np.pi), rtol=1e-9)
+    shapes = locked.shapes
+    np.testing.assert_allclose(
+        shapes[ZP], shapes[ZC] - X_CM * shapes[TC] + Y_CM * shapes[PC], atol=1e-12
+    )
+    np.testing.assert_allclose(shapes[TP], shapes[TC], atol=1e-12)
+    np.testing.assert_allclose(shapes[PP], shapes[PC], atol=1e-12)
+
+
+def test_accumulator_preload_and_stiffness_in_the_static_sag():
+    """Dampers with an accumulator (Spencer et al. 1997: k1 = 500 N/m, x0 = 0.143 m) carry
+    ``k1 (d - x0)`` at rest, d the extension: the pallet's vertical balance reads
+    ``sum_i (k_i + k1) s_i = m_p g - 4 k1 x0`` with s_i = -d_i the sag of corner i."""
+    from cargoride.presets.spencer1997 import spencer1997
+
+    model = build_model(configuration(spencer1997()))
+    sag = model.static_sag()
+    k1, x0 = 500.0, 0.143
+    total = sum((KS[c] + k1) * sag[f"secondary_{c}"] for c in CORNERS)
+    assert total == pytest.approx(MP * G0 - 4 * k1 * x0, rel=1e-12)
+
+
+def test_sag_of_a_very_soft_spring_is_reported():
+    """Every spring's sag is listed, however soft (here 0.5 N/m at one corner)."""
+    config = configuration()
+    soft = config.with_(secondary=config.secondary.with_(spring_stiffness=(0.5, 2e4, 2e4, 2e4)))
+    sag = build_model(soft).static_sag()
+    assert sorted(sag) == sorted(
+        f"{kind}_{c}" for kind in ("tyre", "primary", "secondary") for c in CORNERS
+    )

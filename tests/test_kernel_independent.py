@@ -119,6 +119,7 @@ def test_each_damper_force_acts_at_its_corner():
     rows = np.array([_hand_row(c) for c in CORNERS])
     rates = rows @ x[10:20]
     np.testing.assert_allclose(dx[20:24], rates, rtol=1e-12)  # a dashpot's y follows x
+    np.testing.assert_array_equal(dx[24:32], 0.0)  # no Bouc-Wen z; eta = 0: currents held
     np.testing.assert_allclose(-work[8:12], C_DAMPER * rates, rtol=1e-12)
     generalised = -rows.T @ (C_DAMPER * rates) - model.C @ x[10:20]
     np.testing.assert_allclose(dx[10:20], np.linalg.solve(model.M, generalised), rtol=1e-10)
@@ -191,3 +192,19 @@ def test_outputs_per_corner_and_lift_off():
     np.testing.assert_array_equal(metrics[16:20], [np.inf, np.inf, 12, np.inf])
     np.testing.assert_allclose(metrics[12:16], np.max(x[:, :4] - h_road, axis=0), rtol=1e-15)
     assert metrics[14] == pytest.approx(lift, rel=1e-12)
+
+
+def test_a_tyre_at_exactly_zero_load_has_not_lifted_off():
+    """Lift-off is a tensile tyre force, ``static load - k_t (z_w - h) < 0``: at a tyre force of
+    exactly 0 N (k_t = 2^16 N/m, so that ``k_t (load / k_t)`` is exact) the tyre still touches."""
+    config = configuration()
+    model = build_model(config.with_(truck=config.truck.with_(tyre_stiffness=65536.0)))
+    system = pack_system(model, BumpRoad(distance=100.0).compile(model.wheelbase, 1.0), np.zeros(4))
+    loads = model.static_tyre_load()
+    x = np.zeros((2, N_STATE))
+    x[0, :4] = loads / 65536.0  # zero force on every tyre
+    x[1, :4] = loads / 65536.0 + np.array([0.0, 1e-6, 0.0, 0.0])  # fr just off the road
+    assert np.all(loads - 65536.0 * x[0, :4] == 0.0)
+    metrics = new_metrics(1, 0)[0]
+    accumulate_metrics(np.array([0.0, 0.1]), x, 2, 0, system, np.zeros((0, 10)), 0, metrics)
+    np.testing.assert_array_equal(metrics[16:20], [np.inf, 1, np.inf, np.inf])

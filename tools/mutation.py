@@ -23,6 +23,7 @@ import ast
 import json
 import os
 import shutil
+import sqlite3
 import subprocess
 import sys
 import time
@@ -198,7 +199,7 @@ TARGETS = {
 def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
     """Line numbers of ``functions`` (``"Class.method"`` or ``"*"`` for module-level assignments)
     in ``source``, less the lines of validation: ``raise`` statements and the tests of ``if``
-    statements whose body only raises."""
+    statements whose body only raises, and f-strings (messages)."""
     tree = ast.parse(source)
     lines: set[int] = set()
 
@@ -218,7 +219,7 @@ def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
                 if isinstance(body_start, ast.Expr) and isinstance(body_start.value, ast.Constant):
                     lines.difference_update(span(body_start))  # the docstring
                 for sub in ast.walk(candidate):
-                    if isinstance(sub, ast.Raise):
+                    if isinstance(sub, ast.Raise | ast.JoinedStr):
                         lines.difference_update(span(sub))
                     if isinstance(sub, ast.If) and all(isinstance(s, ast.Raise) for s in sub.body):
                         lines.difference_update(span(sub.test))
@@ -270,10 +271,15 @@ def _equivalents() -> list[dict[str, str]]:
     return list(tomllib.loads(EQUIVALENT_FILE.read_text())["mutant"])
 
 
-def run_target(name: str, target: Target, work: Path, count: bool = False) -> dict[str, object]:
+def run_target(
+    name: str, target: Target, work: Path, count: bool = False, rerun: bool = False
+) -> dict[str, object]:
     """Run the mutants of one target; return its counts and surviving mutants (with
-    ``count``, only the number of mutants to run)."""
+    ``count``, only the number of mutants to run; with ``rerun``, run the survivors of the
+    last run again against the tests as they are now)."""
     copy = work / name
+    if rerun:
+        return _rerun_survivors(name, target, copy)
     if copy.exists():
         shutil.rmtree(copy)
     _copy_repository(copy)
@@ -302,6 +308,34 @@ def run_target(name: str, target: Target, work: Path, count: bool = False) -> di
         raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
     baseline_seconds = time.monotonic() - started
     subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
+    return _collect(name, target, copy, started, baseline_seconds)
+
+
+def _rerun_survivors(name: str, target: Target, copy: Path) -> dict[str, object]:
+    """Forget the survivors' results, refresh the copy's tests and run those mutants again."""
+    started = time.monotonic()
+    session = copy / "session.sqlite"
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        survivors = [
+            item.job_id
+            for item, result in db.completed_work_items
+            if result.test_outcome == TestOutcome.SURVIVED
+        ]
+    with sqlite3.connect(session) as db:
+        db.executemany("DELETE FROM work_results WHERE job_id = ?", [(j,) for j in survivors])
+    shutil.rmtree(copy / "tests")
+    shutil.copytree(ROOT / "tests", copy / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    env = _environment(copy, target)
+    config = copy / "cosmic-ray.toml"
+    subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
+    return _collect(name, target, copy, started, 0.0)
+
+
+def _collect(
+    name: str, target: Target, copy: Path, started: float, baseline_seconds: float
+) -> dict[str, object]:
+    """Counts, equivalent and surviving mutants of a finished session."""
+    session = copy / "session.sqlite"
     source = (copy / target.module).read_text().splitlines()
     equivalents = [e for e in _equivalents() if e["module"] == target.module]
     with use_db(str(session), WorkDB.Mode.open) as db:
@@ -367,13 +401,16 @@ def main() -> None:
     parser.add_argument("--work", type=Path, default=Path("/tmp/cargoride-mutation"))
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
     parser.add_argument("--count", action="store_true", help="only count the mutants")
+    parser.add_argument("--rerun", action="store_true", help="run the last survivors again")
     args = parser.parse_args()
     names = args.targets or list(TARGETS)
     unknown = sorted(set(names) - set(TARGETS))
     if unknown:
         parser.error(f"unknown targets {unknown}: choose from {', '.join(TARGETS)}")
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(lambda n: run_target(n, TARGETS[n], args.work, args.count), names))
+        results = list(
+            pool.map(lambda n: run_target(n, TARGETS[n], args.work, args.count, args.rerun), names)
+        )
     if args.count:
         print(results)
         return
