@@ -22,6 +22,7 @@ import argparse
 import ast
 import json
 import os
+import random
 import shutil
 import sqlite3
 import subprocess
@@ -272,14 +273,24 @@ def _equivalents() -> list[dict[str, str]]:
 
 
 def run_target(
-    name: str, target: Target, work: Path, count: bool = False, rerun: bool = False
+    name: str,
+    target: Target,
+    work: Path,
+    count: bool = False,
+    rerun: bool = False,
+    sample: int | None = None,
 ) -> dict[str, object]:
-    """Run the mutants of one target; return its counts and surviving mutants (with
-    ``count``, only the number of mutants to run; with ``rerun``, run the survivors of the
-    last run again against the tests as they are now)."""
+    """Run the mutants of one target; return its counts and surviving mutants.
+
+    ``count``: only count the mutants to run. ``rerun``: run the survivors of the last run
+    again against the tests as they are now. ``sample``: continue the last run (if any) with
+    at most ``sample`` more mutants drawn at random from those not yet run.
+    """  # fmt: skip
     copy = work / name
     if rerun:
         return _rerun_survivors(name, target, copy)
+    if sample is not None and (copy / "session.sqlite").is_file():
+        return _continue_sample(name, target, copy, sample)
     if copy.exists():
         shutil.rmtree(copy)
     _copy_repository(copy)
@@ -298,6 +309,8 @@ def run_target(
     session = copy / "session.sqlite"
     subprocess.run([COSMIC_RAY, "init", config, session], cwd=copy, env=env, check=True)
     _filter(session, copy, target)
+    if sample is not None:
+        _keep_sample(session, sample)
     if count:
         with use_db(str(session), WorkDB.Mode.open) as db:
             return {"target": name, "mutants": db.num_work_items - db.num_results}
@@ -309,6 +322,38 @@ def run_target(
     baseline_seconds = time.monotonic() - started
     subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
     return _collect(name, target, copy, started, baseline_seconds)
+
+
+NOT_SAMPLED = "not sampled"
+
+
+def _keep_sample(session: Path, sample: int) -> None:
+    """Skip all but ``sample`` of the pending mutants, drawn with a fixed seed."""
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        pending = sorted(item.job_id for item in db.pending_work_items)
+        keep = set(random.Random(19).sample(pending, min(sample, len(pending))))
+        skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED, output=NOT_SAMPLED)
+        db.set_multiple_results([j for j in pending if j not in keep], skipped)
+
+
+def _refresh(copy: Path) -> None:
+    """The copy's sources and tests as they are in the repository now (a run that was stopped
+    may have left a mutant in place)."""
+    for name in ("src", "tests"):
+        shutil.rmtree(copy / name)
+        shutil.copytree(ROOT / name, copy / name, ignore=shutil.ignore_patterns("__pycache__"))
+
+
+def _continue_sample(name: str, target: Target, copy: Path, sample: int) -> dict[str, object]:
+    started = time.monotonic()
+    session = copy / "session.sqlite"
+    with sqlite3.connect(session) as db:  # forget an earlier sample's skips
+        db.execute("DELETE FROM work_results WHERE output = ?", (NOT_SAMPLED,))
+    _keep_sample(session, sample)
+    _refresh(copy)
+    env = _environment(copy, target)
+    subprocess.run([COSMIC_RAY, "exec", copy / "cosmic-ray.toml", session], cwd=copy, env=env)
+    return _collect(name, target, copy, started, 0.0)
 
 
 def _rerun_survivors(name: str, target: Target, copy: Path) -> dict[str, object]:
@@ -323,8 +368,7 @@ def _rerun_survivors(name: str, target: Target, copy: Path) -> dict[str, object]
         ]
     with sqlite3.connect(session) as db:
         db.executemany("DELETE FROM work_results WHERE job_id = ?", [(j,) for j in survivors])
-    shutil.rmtree(copy / "tests")
-    shutil.copytree(ROOT / "tests", copy / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    _refresh(copy)
     env = _environment(copy, target)
     config = copy / "cosmic-ray.toml"
     subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
@@ -344,6 +388,7 @@ def _collect(
             for item, result in db.completed_work_items
             if result.worker_outcome != WorkerOutcome.SKIPPED
         ]
+        not_sampled = sum(1 for _, r in db.completed_work_items if r.output == NOT_SAMPLED)
     killed = sum(1 for r in rows if r[2].test_outcome == TestOutcome.KILLED)
     incompetent = sum(1 for r in rows if r[2].test_outcome == TestOutcome.INCOMPETENT)
     survivors, equivalent = [], []
@@ -362,6 +407,7 @@ def _collect(
         "target": name,
         "module": target.module,
         "mutants": len(rows),
+        "not_sampled": not_sampled,
         "killed": killed,
         "incompetent": incompetent,
         "equivalent": equivalent,
@@ -402,6 +448,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
     parser.add_argument("--count", action="store_true", help="only count the mutants")
     parser.add_argument("--rerun", action="store_true", help="run the last survivors again")
+    parser.add_argument("--sample", type=int, help="run at most this many more mutants")
     args = parser.parse_args()
     names = args.targets or list(TARGETS)
     unknown = sorted(set(names) - set(TARGETS))
@@ -409,7 +456,10 @@ def main() -> None:
         parser.error(f"unknown targets {unknown}: choose from {', '.join(TARGETS)}")
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         results = list(
-            pool.map(lambda n: run_target(n, TARGETS[n], args.work, args.count, args.rerun), names)
+            pool.map(
+                lambda n: run_target(n, TARGETS[n], args.work, args.count, args.rerun, args.sample),
+                names,
+            )
         )
     if args.count:
         print(results)
