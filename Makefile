@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out/paper
 
-.PHONY: run test lint typecheck venv bench clean
+.PHONY: run test lint typecheck venv bench mutation clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -38,6 +38,14 @@ test-slow: $(VENV)/.installed-test
 
 bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/bench_single.py
+
+# Mutation testing of the physics modules (docs/reliability.md §8); report in out/mutation.
+$(VENV)/.installed-mutation: $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet -e ".[test,mutation]"
+	touch $(VENV)/.installed $(VENV)/.installed-test $@
+
+mutation: $(VENV)/.installed-mutation
+	$(BIN)/python tools/mutation.py --jobs 2
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

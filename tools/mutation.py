@@ -287,6 +287,8 @@ def run_target(
     at most ``sample`` more mutants drawn at random from those not yet run.
     """  # fmt: skip
     copy = work / name
+    if sample == 0:  # only the report of the last run
+        return _collect(name, target, copy, time.monotonic(), 0.0)
     if rerun:
         return _rerun_survivors(name, target, copy)
     if sample is not None and (copy / "session.sqlite").is_file():
@@ -382,22 +384,35 @@ def _collect(
     session = copy / "session.sqlite"
     source = (copy / target.module).read_text().splitlines()
     equivalents = [e for e in _equivalents() if e["module"] == target.module]
+    keep = physics_lines("\n".join(source), target.functions)
     with use_db(str(session), WorkDB.Mode.open) as db:
         rows = [
-            (item.mutations[0].operator_name, item.mutations[0].start_pos[0], result)
+            (item.mutations[0].operator_name, item.mutations[0].start_pos, result)
             for item, result in db.completed_work_items
             if result.worker_outcome != WorkerOutcome.SKIPPED
+            and item.mutations[0].start_pos[0] in keep
         ]
         not_sampled = sum(1 for _, r in db.completed_work_items if r.output == NOT_SAMPLED)
     killed = sum(1 for r in rows if r[2].test_outcome == TestOutcome.KILLED)
     incompetent = sum(1 for r in rows if r[2].test_outcome == TestOutcome.INCOMPETENT)
     survivors, equivalent = [], []
-    for operator, line, result in rows:
+    for operator, (line, column), result in rows:
         if result.test_outcome != TestOutcome.SURVIVED:
             continue
         text = source[line - 1].strip()
-        entry = {"line": line, "operator": operator, "source": text, "diff": result.diff}
-        match = [e for e in equivalents if e["operator"] == operator and e["source"] == text]
+        entry = {
+            "line": line,
+            "column": column,
+            "operator": operator,
+            "source": text,
+            "diff": result.diff,
+        }
+        match = [
+            e
+            for e in equivalents
+            if (e["operator"], e["source"]) == (operator, text)
+            and e.get("column", column) == column
+        ]
         if match:
             equivalent.append({**entry, "reason": match[0]["reason"]})
         else:
@@ -423,19 +438,24 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.json").write_text(json.dumps(results, indent=1))
     lines = [
-        "| module | mutants | killed | equivalent | survived | score | time [s] |",
+        "| module | mutants run | not sampled | killed | equivalent | survived | score |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for r in results:
+        equivalent, survived = r["equivalent"], r["survived"]
+        assert isinstance(equivalent, list) and isinstance(survived, list)
         lines.append(
-            f"| `{r['module']}` | {r['mutants']} | {r['killed']} | {len(r['equivalent'])} | "  # type: ignore[arg-type]
-            f"{len(r['survived'])} | {r['score']:.3f} | {r['seconds']} |"  # type: ignore[arg-type]
+            f"| `{r['module']}` | {r['mutants']} | {r.get('not_sampled', 0)} | {r['killed']} | "
+            f"{len(equivalent)} | {len(survived)} | {r['score']:.3f} |"
         )
     for r in results:
-        for s in r["survived"]:  # type: ignore[attr-defined]
-            lines.append(
-                f"\nSURVIVED `{r['module']}:{s['line']}` {s['operator']}\n```\n{s['diff']}```"
-            )
+        for kind in ("survived", "equivalent"):
+            for m in r[kind]:  # type: ignore[attr-defined]
+                reason = f" ({m['reason']})" if "reason" in m else ""
+                lines.append(
+                    f"\n{kind.upper()} `{r['module']}:{m['line']}:{m['column']}` "
+                    f"{m['operator']}{reason}\n```\n{m['diff']}```"
+                )
     (out / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
@@ -448,7 +468,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
     parser.add_argument("--count", action="store_true", help="only count the mutants")
     parser.add_argument("--rerun", action="store_true", help="run the last survivors again")
-    parser.add_argument("--sample", type=int, help="run at most this many more mutants")
+    parser.add_argument(
+        "--sample", type=int, help="run at most this many more mutants (0: report the last run)"
+    )
     args = parser.parse_args()
     names = args.targets or list(TARGETS)
     unknown = sorted(set(names) - set(TARGETS))
