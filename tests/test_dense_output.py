@@ -19,7 +19,7 @@ import scipy.integrate
 import scipy.linalg
 
 from cargoride.presets.paper import paper_configuration
-from cargoride.road import BumpRoad
+from cargoride.road import BumpRoad, FourPostRig
 from cargoride.solver import dopri5 as dp
 from cargoride.solver.dopri5 import integrate, integrate_metrics, solver_settings
 from cargoride.solver.kernel import accumulate_metrics, new_metrics, outputs
@@ -136,6 +136,20 @@ def linear_truck():
     x0[[0, 4, 5, 6, 7, 8, 9]] = (0.01, 0.02, 0.01, -0.01, 0.03, 0.01, 0.02)
     x0[20:24] = model.damper_rows @ x0[:10]  # a dashpot's y is its stroke
     return system, a, x0
+
+
+@pytest.fixture(scope="module")
+def full_state_matrix():
+    """The linear truck's A for all 32 states: a dashpot's y follows its stroke
+    (y' = J_d v), z and the currents stay."""
+    model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
+    minv = np.linalg.inv(model.M)
+    damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
+    a = np.zeros((32, 32))
+    a[:10, 10:20] = np.eye(10)
+    a[10:20, :10], a[10:20, 10:20] = -minv @ model.K, -minv @ damping
+    a[20:24, 10:20] = model.damper_rows
+    return a
 
 
 def _exact(a: np.ndarray, x0: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -264,3 +278,97 @@ def test_metrics_run_reduces_the_history(linear_truck):
     again = new_metrics(1, 1)[0]
     accumulate_metrics(t_out, x, n, 0, system, rows, 1, again)
     np.testing.assert_array_equal(again, metrics)
+
+
+def test_forced_vibration_with_time_dependent_input():
+    """A four-post input h = R sin(w t) (2 Hz, 10 mm) makes the stage times count: the run
+    matches ``x = expm(A t) (x0 - x_p(0)) + x_p(t)``, x_p = Im(X e^{iwt}) the steady state with
+    ``(iw - A) X = [0; M^-1 (B_k + iw B_c) 1 R]`` (closed form of a linear system)."""
+    model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
+    amplitude, frequency = 0.01, 2.0
+    road = FourPostRig(amplitude, frequency).compile(model.wheelbase, 1.0)
+    system = pack_system(model, road, np.zeros(4))
+    minv = np.linalg.inv(model.M)
+    damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
+    a = np.block([[np.zeros((10, 10)), np.eye(10)], [-minv @ model.K, -minv @ damping]])
+    w = 2 * np.pi * frequency
+    forcing = np.concatenate([np.zeros(10), minv @ (model.B_k + 1j * w * model.B_c) @ np.ones(4)])
+    steady = np.linalg.solve(1j * w * np.eye(20) - a, forcing * amplitude)
+    t_out = np.linspace(0.0, 1.0, 201)
+    x0 = np.zeros(32)
+    exact = np.array(
+        [
+            scipy.linalg.expm(a * t) @ (x0[:20] - steady.imag) + (steady * np.exp(1j * w * t)).imag
+            for t in t_out
+        ]
+    )
+    settings = solver_settings(1.0, 1e-9, 0.1)
+    x, stats, _ = integrate(system, x0, t_out, settings, default_atol(1e-3), np.zeros(0))
+    assert stats[0] == dp.SUCCESS
+    assert _relative_error(x, exact) < 1e-7
+
+
+def _first_step_error(a: np.ndarray, x0: np.ndarray, h: float, rtol: float, atol) -> float:
+    """The scaled error of one DP5(4) step of x' = A x (Hairer et al. §II.4: the RMS over the
+    states of ``h (b_hat - b) . k / (atol + rtol max(|x0|, |x1|))``)."""
+    tableau, _, b, b_hat = _tableau()
+    k = np.zeros((7, x0.size))
+    for i in range(7):
+        k[i] = a @ (x0 + h * tableau[i, :i] @ k[:i])
+    x1 = x0 + h * b @ k
+    scale = atol + rtol * np.maximum(np.abs(x0), np.abs(x1))
+    return float(np.sqrt(np.mean((h * (b_hat - b) @ k / scale) ** 2)))
+
+
+def _step_for_error(a, x0, target, rtol, atol) -> float:
+    """The first step whose scaled error is ``target`` (bisection in log h)."""
+    lo, hi = 1e-6, 0.5
+    for _ in range(80):
+        mid = math.sqrt(lo * hi)
+        if _first_step_error(a, x0, mid, rtol, atol) < target:
+            lo = mid
+        else:
+            hi = mid
+    return math.sqrt(lo * hi)
+
+
+def test_rejected_first_step_shrinks_by_the_error_law(linear_truck, full_state_matrix):
+    """A first step whose error is 1.5 times the tolerance is rejected and retried at
+    ``h max(0.2, 0.9 err^(-1/5))`` (Hairer et al. §II.4, eq. 4.13 with q = 4), which passes:
+    one step allowed, the run stops at exactly that time."""
+    system, _, x0 = linear_truck
+    rtol, atol = 1e-8, default_atol(0.01)
+    h = _step_for_error(full_state_matrix, x0, 1.5, rtol, atol)
+    settings = solver_settings(1.0, rtol, 1.0, h, max_steps=1)
+    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    assert stats[0] == dp.TOO_MANY_STEPS and stats[1] == 1 and stats[2] == 1
+    assert stats[6] == pytest.approx(h * max(0.2, 0.9 * 1.5**-0.2), rel=1e-9)
+
+
+@pytest.mark.parametrize("error", [0.3, 1e-9])
+def test_accepted_step_grows_by_the_pi_law(linear_truck, full_state_matrix, error):
+    """After an accepted first step of error e (the previous error taken as 1e-4), DOPRI5's PI
+    controller (Hairer et al., *Solving ODEs I*, §II.4, and the DOPRI5 code: beta = 0.04,
+    safety 0.9, factors within 0.2 .. 10) takes ``h / clip(e^(0.2 - 0.75 beta) / 1e-4^beta
+    / 0.9, 1/10, 1/0.2)`` next: two steps allowed, the run stops at h1 + h2."""
+    system, _, x0 = linear_truck
+    rtol, atol = 1e-8, default_atol(0.01)
+    h = _step_for_error(full_state_matrix, x0, error, rtol, atol)
+    e = _first_step_error(full_state_matrix, x0, h, rtol, atol)
+    settings = solver_settings(1.0, rtol, 1.0, h, max_steps=2)
+    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    assert stats[0] == dp.TOO_MANY_STEPS and stats[1] == 2 and stats[2] == 0
+    fac = min(max(e ** (0.2 - 0.75 * 0.04) / 1e-4**0.04 / 0.9, 0.1), 5.0)
+    assert stats[6] == pytest.approx(h + h / fac, rel=1e-9)
+
+
+def test_breakpoints_at_or_before_the_start_are_passed_over(linear_truck):
+    """Breakpoints at t <= 0 are behind the run: it goes on to the later one and ends."""
+    system, a, x0 = linear_truck
+    t_out = np.array([0.0, 0.25, 0.5])
+    settings = solver_settings(0.5, 1e-8, 0.05, 1e-4)
+    breakpoints = np.array([-1.0, 0.0, 0.3])
+    x, stats, filled = integrate(system, x0, t_out, settings, default_atol(0.01), breakpoints)
+    assert stats[0] == dp.SUCCESS and filled == 3
+    assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
+    assert stats[3] == 6 * (stats[1] + stats[2]) + 2  # one FSAL break, at t = 0.3

@@ -60,16 +60,18 @@ def test_compiled_laws_and_rates_equal_the_equations(u):
 
 @pytest.mark.parametrize("n", [1.0, 1.5, 3.0])
 def test_other_exponents(n):
-    """z_dot = -gamma |r| z |z|^(n-1) - beta r |z|^n + A r for n = 1, 1.5, 3, and the
-    saturation |z|max = (A / (beta + gamma))^(1/n) (Spencer et al. 1997)."""
-    damper = spencer1997().with_(n=n)
+    """z_dot = -gamma |r| z |z|^(n-1) - beta r |z|^n + A r for n = 1, 1.5, 3 (gamma != beta,
+    z and r of one sign, so that neither term cancels the other), and the saturation
+    |z|max = (A / (beta + gamma))^(1/n) (Spencer et al. 1997)."""
+    damper = spencer1997().with_(n=n, gamma=2.0e6)
     p = damper.pack()
-    x, x_dot, y, z = 0.002, 0.2, 0.0, -0.004
+    x, x_dot, y, z = 0.002, 0.2, 0.0, 0.004
     _, y_dot, z_dot = spencer_rates(p, x, x_dot, y, z, 0.0)
     r = x_dot - y_dot
-    expected = -3.63e6 * abs(r) * z * abs(z) ** (n - 1) - 3.63e6 * r * abs(z) ** n + 301.0 * r
+    assert r > 0
+    expected = -2.0e6 * abs(r) * z * abs(z) ** (n - 1) - 3.63e6 * r * abs(z) ** n + 301.0 * r
     assert z_dot == pytest.approx(expected, rel=1e-12)
-    assert damper.z_max(0.0) == pytest.approx((301.0 / 7.26e6) ** (1 / n), rel=1e-12)
+    assert damper.z_max(0.0) == pytest.approx((301.0 / 5.63e6) ** (1 / n), rel=1e-12)
     no_saturation = spencer1997().with_(beta=0.0, gamma=0.0)
     assert no_saturation.z_max() == math.inf  # beta = gamma = 0: z grows without bound
 
