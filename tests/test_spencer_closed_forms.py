@@ -132,3 +132,23 @@ def test_dynamic_range_of_a_current_dependent_dashpot():
     damper = SpencerDamper(kind="dashpot", c0=CurrentLaw("polynomial", (800.0, 0.0, 800.0)))
     ratios = peak_force_ratio(damper, [0.5, 1.0, 2.0], frequency=5.0, cycles=1.5)
     np.testing.assert_allclose(ratios, [1.25, 2.0, 5.0], rtol=1e-12)
+
+
+def test_rig_integrates_the_internal_state_to_its_closed_form():
+    """With alpha = 0 the internal displacement obeys the linear ODE
+    ``y' = (c0 x' + k0 (x - y)) / (c0 + c1)`` (Spencer et al. 1997, eq. 2): for
+    x = X sin(w t) and y(0) = 0 it is y = Im(Y e^{iwt}) - Im(Y) e^{-lambda t} with
+    lambda = k0 / (c0 + c1), Y = (i w c0 + k0) X / (i w (c0 + c1) + k0); the force
+    F = c1 y' + k1 (x - x0). The rig's RK4 over linearly interpolated motion (samples at
+    2 kHz, 4 substeps) reproduces it to 5e-5 of the force amplitude (the error of the linear
+    interpolation between samples, O(dt^2), is 1e-5)."""
+    c0, c1, k0, k1, x0 = 2000.0, 3000.0, 250_000.0, 500.0, 0.02
+    damper = spencer1997().with_(alpha=0.0, c0=c0, c1=c1, k0=k0, k1=k1, x0=x0)
+    amplitude, frequency = 0.01, 3.0
+    w, rate = 2 * np.pi * frequency, k0 / (c0 + c1)
+    t, x, v, force = harmonic_force(damper, frequency, amplitude, 0.0, 2.0, sample_rate=2000.0)
+    big_y = (1j * w * c0 + k0) * amplitude / (1j * w * (c0 + c1) + k0)
+    y_rate = (1j * w * big_y * np.exp(1j * w * t)).imag + rate * big_y.imag * np.exp(-rate * t)
+    expected = c1 * y_rate + k1 * (x - x0)
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(force, expected, rtol=0, atol=5e-5 * scale)
