@@ -53,7 +53,11 @@ def test_paper_geometry_keeps_table_1_and_plausible_assumptions(geometry):
     assert 3.0 <= geometry.relative_permeability <= 6.0
     assert geometry.coil_length < geometry.active_length < 0.05
     assert math.pi / 4 * (0.093**2 - 0.025**2) == pytest.approx(geometry.piston_area)
-    # The solved values quoted in paper_geometry's docstring.
+
+
+def test_solved_design_values_snapshot(geometry):
+    """Regression snapshot, not a physics check: the solved values quoted in paper_geometry's
+    docstring (the targets they meet are checked against the paper above)."""
     assert geometry.active_length == pytest.approx(0.0300, abs=5e-5)
     assert geometry.magnetic_path_width == pytest.approx(8.19e-3, abs=5e-6)
     assert magnetic_induction(2.0, geometry) == pytest.approx(0.153, abs=5e-4)
