@@ -68,6 +68,9 @@ def test_layout_centre_of_mass_and_inertia_by_hand():
 def test_paper_table3_mode_fixes_centre_of_mass():
     for layout in "ABC":
         model = build_model(paper_configuration(layout, "paper-table3"))
+        # paper Table 3: corners a6 = 2.28 m ahead of and a5 = 0.76 m behind the centre of
+        # mass, b6 = 0.30 m left and b5 = 0.91 m right of it, about a corner rectangle centred
+        # on the chassis: x = -(2.28 - 0.76) / 2, y = (0.91 - 0.30) / 2
         assert model.pallet_centre_of_mass == (-0.76, 0.305)
     assert build_model(paper_configuration("C", "layout")).pallet_centre_of_mass == (0.0, 0.0)
 
