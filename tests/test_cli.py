@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+import pytest
+import xarray as xr
 from typer.testing import CliRunner
 
 from cargoride.cli import app
@@ -31,10 +34,17 @@ def test_run_writes_outputs(tmp_path):
     again = runner.invoke(app, ["run", str(scenario_file(tmp_path)), "-o", str(out)])
     assert again.exit_code == 2
     assert "--overwrite" in again.output
+    (out / "time_history.png").unlink()
     forced = runner.invoke(
         app, ["run", str(scenario_file(tmp_path)), "-o", str(out), "--overwrite", "--no-plots"]
     )
     assert forced.exit_code == 0
+    assert not (out / "time_history.png").exists()  # --no-plots
+    rows = dict(line.split(",")[:2] for line in (out / "summary.csv").read_text().splitlines())
+    data = xr.open_dataset(out / "results.nc")
+    peak = float(np.abs(data["z_p"]).max())
+    assert float(rows["peak_z_p"]) == pytest.approx(peak, rel=1e-5)  # 6 digits in the CSV
+    data.close()
 
 
 def test_bad_input_exit_code_two(tmp_path):
