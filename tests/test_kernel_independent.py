@@ -24,6 +24,7 @@ from cargoride.solver.kernel import (
 from cargoride.solver.reference import numpy_rhs
 from cargoride.solver.system import pack_system, unpack_system
 from cargoride.vehicle import build_model
+from tests.conftest import dashpot
 from tests.test_assembly_independent import (
     CORNERS,
     CT,
@@ -208,3 +209,18 @@ def test_a_tyre_at_exactly_zero_load_has_not_lifted_off():
     metrics = new_metrics(1, 0)[0]
     accumulate_metrics(np.array([0.0, 0.1]), x, 2, 0, system, np.zeros((0, 10)), 0, metrics)
     np.testing.assert_array_equal(metrics[16:20], [np.inf, 1, np.inf, np.inf])
+
+
+def test_each_corner_uses_its_own_damper():
+    """Four different dashpots (1000, 1500, 2000, 2500 N s/m, corner order): each damper's
+    tension is its own ``c_k J_k v``."""
+    config = configuration()
+    rates = (1000.0, 1500.0, 2000.0, 2500.0)
+    dampers = tuple(dashpot(c) for c in rates)
+    model = build_model(config.with_(secondary=config.secondary.with_(dampers=dampers)))
+    system = pack_system(model, BumpRoad(distance=100.0).compile(model.wheelbase, 1.0), np.zeros(4))
+    x = np.zeros(N_STATE)
+    x[10 + PP], x[10 + ZP] = 0.04, 0.02
+    _, work = _rhs(system, 0.2, x)
+    stroke_rates = np.array([_hand_row(c) for c in CORNERS]) @ x[10:20]
+    np.testing.assert_allclose(-work[8:12], np.array(rates) * stroke_rates, rtol=1e-12)
