@@ -336,3 +336,17 @@ def test_sag_of_a_very_soft_spring_is_reported():
     assert sorted(sag) == sorted(
         f"{kind}_{c}" for kind in ("tyre", "primary", "secondary") for c in CORNERS
     )
+
+
+def test_modes_of_a_very_soft_pallet():
+    """Undamped modes solve ``det(K - w^2 M) = 0``: with 50 N/m secondary springs the pallet's
+    modes fall below 0.1 Hz (w^2 < 1) and are still ``sqrt(w^2) / 2 pi`` of the generalised
+    eigenproblem, the dampers left out; the heave is about sqrt(4 k / m) / 2 pi."""
+    config = configuration()
+    soft = build_model(config.with_(secondary=config.secondary.with_(spring_stiffness=(50.0,) * 4)))
+    omega2 = scipy.linalg.eigh(soft.K, soft.M)[0]
+    modes = soft.modes("removed")
+    np.testing.assert_allclose(modes.frequencies, np.sqrt(omega2) / (2 * np.pi), rtol=1e-9)
+    assert omega2[0] < 1.0
+    assert np.sqrt(4 * 50.0 / MP) / (2 * np.pi) == pytest.approx(0.0624, abs=1e-4)
+    assert modes.frequencies[:2].max() < 0.1  # the pallet's heave and pitch
