@@ -350,3 +350,13 @@ def test_modes_of_a_very_soft_pallet():
     assert omega2[0] < 1.0
     assert np.sqrt(4 * 50.0 / MP) / (2 * np.pi) == pytest.approx(0.0624, abs=1e-4)
     assert modes.frequencies[:2].max() < 0.1  # the pallet's heave and pitch
+
+
+def test_table3_geometry_is_noted_and_layout_geometry_is_not():
+    """The "paper-table3" geometry moves the centre of mass away from the layout's, and says so
+    in the model's notes; the layout geometry adds no such note."""
+    config = configuration()
+    assert not any("paper-table3" in n for n in build_model(config).notes)
+    fixed = build_model(config.with_(geometry="paper-table3"))
+    assert fixed.pallet_centre_of_mass == pytest.approx(config.fixed_centre_of_mass)
+    assert any("paper-table3" in n for n in fixed.notes)

@@ -308,16 +308,20 @@ def test_forced_vibration_with_time_dependent_input():
     assert _relative_error(x, exact) < 1e-7
 
 
-def _first_step_error(a: np.ndarray, x0: np.ndarray, h: float, rtol: float, atol) -> float:
-    """The scaled error of one DP5(4) step of x' = A x (Hairer et al. §II.4: the RMS over the
-    states of ``h (b_hat - b) . k / (atol + rtol max(|x0|, |x1|))``)."""
+def _dp5_step(a: np.ndarray, x0: np.ndarray, h: float, rtol: float, atol) -> tuple:
+    """One DP5(4) step of x' = A x: the new state and its scaled error (Hairer et al. §II.4:
+    the RMS over the states of ``h (b_hat - b) . k / (atol + rtol max(|x0|, |x1|))``)."""
     tableau, _, b, b_hat = _tableau()
     k = np.zeros((7, x0.size))
     for i in range(7):
         k[i] = a @ (x0 + h * tableau[i, :i] @ k[:i])
     x1 = x0 + h * b @ k
     scale = atol + rtol * np.maximum(np.abs(x0), np.abs(x1))
-    return float(np.sqrt(np.mean((h * (b_hat - b) @ k / scale) ** 2)))
+    return x1, float(np.sqrt(np.mean((h * (b_hat - b) @ k / scale) ** 2)))
+
+
+def _first_step_error(a: np.ndarray, x0: np.ndarray, h: float, rtol: float, atol) -> float:
+    return _dp5_step(a, x0, h, rtol, atol)[1]
 
 
 def _step_for_error(a, x0, target, rtol, atol) -> float:
@@ -372,3 +376,38 @@ def test_breakpoints_at_or_before_the_start_are_passed_over(linear_truck):
     assert stats[0] == dp.SUCCESS and filled == 3
     assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
     assert stats[3] == 6 * (stats[1] + stats[2]) + 2  # one FSAL break, at t = 0.3
+
+
+def _pi_factor(error: float, previous: float) -> float:
+    """DOPRI5's step divisor: clip(e^(0.2 - 0.75 beta) / e_old^beta / 0.9, 1/10, 1/0.2)."""
+    return min(max(error ** (0.2 - 0.75 * 0.04) / previous**0.04 / 0.9, 0.1), 5.0)
+
+
+def test_pi_controller_remembers_the_last_error(linear_truck, full_state_matrix):
+    """The third step uses the second step's error and the first one's as e_old (floored at
+    1e-4): three steps allowed, the run stops at h1 + h2 + h3 (Hairer et al. §II.4)."""
+    system, _, x0 = linear_truck
+    rtol, atol = 1e-8, default_atol(0.01)
+    h1 = _step_for_error(full_state_matrix, x0, 0.3, rtol, atol)
+    x1, e1 = _dp5_step(full_state_matrix, x0, h1, rtol, atol)
+    h2 = h1 / _pi_factor(e1, 1e-4)
+    _, e2 = _dp5_step(full_state_matrix, x1, h2, rtol, atol)
+    h3 = h2 / _pi_factor(e2, max(e1, 1e-4))
+    settings = solver_settings(1.0, rtol, 1.0, h1, max_steps=3)
+    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    assert stats[1] == 3 and stats[2] == 0
+    assert stats[6] == pytest.approx(h1 + h2 + h3, rel=1e-9)
+
+
+def test_blow_up_stops_as_non_finite_and_names_a_state(linear_truck):
+    """Fixed steps of 0.5 s, ten times the explicit method's stability limit for the wheel
+    hop (about 21 rad/s), and no divergence limit: the state overflows, the run stops as
+    non-finite and names the state of the first non-finite error."""
+    system, _, x0 = linear_truck
+    settings = solver_settings(200.0, 1e-6, 0.5, 0.5, fixed_step=True, divergence_limit=1e308)
+    with np.errstate(all="ignore"):  # the overflow is the point (run as Python, it warns)
+        _, stats, _ = integrate(
+            system, x0, np.array([200.0]), settings, default_atol(), np.zeros(0)
+        )
+    assert stats[0] == dp.NON_FINITE
+    assert 0 <= stats[7] < 32 and stats[6] < 200.0
