@@ -98,7 +98,15 @@ def test_warnings_and_messages_equal_those_of_simulate(channels):
         tyre_force, t = single.data["tyre_force"].values, single.data["time"].values
         first = [t[np.argmax(f < 0)] if (f < 0).any() else np.nan for f in tyre_force.T]
         np.testing.assert_array_equal(out.data["lift_off_time"].values[case], first)
-    assert any(w.startswith("damper rl: stroke") for w in out.warnings(0))
+    peaks = np.abs(
+        simulate(short_stroke, rough, 0.0, duration=1.0, sample_rate=200.0)
+        .data["damper_stroke"]
+        .values
+    )
+    corners = ("fl", "fr", "rl", "rr")
+    beyond = [c for c, p in zip(corners, peaks.max(axis=0), strict=True) if p > 0.01]
+    warned = [w.split(":")[0].removeprefix("damper ") for w in out.warnings(0) if "stroke" in w]
+    assert warned == beyond and beyond  # the stroke limit set above: 10 mm
     assert "from t = " in " ".join(out.warnings(1))
     single = simulate(
         configurations[2], roads[2], 0.0, duration=1.0, sample_rate=200.0, solver=tiny, throw=False
