@@ -1,0 +1,53 @@
+"""
+Identifying a damper from test records
+======================================
+
+The paper publishes no Spencer parameters for its damper, so cargoride identifies them from
+test records. Here the records come from the virtual test rig (sinusoidal displacement, the
+force recorded with load-cell noise), are written to CSV files as a laboratory would deliver
+them, read back and fitted.
+"""
+
+import tempfile
+
+import matplotlib.pyplot as plt
+
+from cargoride.damper.identify import FitOptions, fit_records
+from cargoride.damper.record_files import read_records
+from cargoride.damper.rig import run_programme, write_records
+from cargoride.damper.spencer import force_history
+from cargoride.presets.registry import damper_preset
+
+truth = damper_preset("paper-reference")
+records = run_programme(
+    truth, frequencies=(0.5,), currents=(0.0, 1.0, 2.0), seed=1, cycles=3.0, noise_std=20.0
+)
+
+# %%
+# Write the records as CSV files with a metadata header, then read them back: current and
+# frequency come from the header (or the file name ``..._0.5Hz_1A.csv``).
+folder = tempfile.mkdtemp()
+paths = write_records(records, folder)
+print([p.name for p in paths])
+print(paths[0].read_text().splitlines()[:8])
+measured = read_records(paths)
+
+# %%
+# Fit: a global search and least squares per current, current laws chosen by AICc, then a
+# joint refinement. Small settings keep this example quick.
+options = FitOptions(popsize=5, maxiter=8, max_nfev=15, max_degree=1, seed=0)
+fit = fit_records(measured, options)
+print(fit.summary())
+
+# %%
+# The identified damper against the records: force against velocity at each current.
+fig, ax = plt.subplots(figsize=(6, 4))
+for record in measured:
+    model = force_history(
+        fit.damper, record.time, record.displacement, record.velocity, record.current
+    )
+    ax.plot(record.velocity, record.force, ".", ms=2, label=f"record {record.current:g} A")
+    ax.plot(record.velocity, model, lw=1, color="k")
+ax.set(xlabel="velocity [m/s]", ylabel="force [N]", title="records (dots) and the fit (lines)")
+ax.legend()
+fig.tight_layout()
