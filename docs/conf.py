@@ -23,6 +23,7 @@ copyright = "the cargoride developers (MIT licence)"
 release = version = cargoride.__version__
 
 extensions = [
+    "cargoride_docstrings",
     "myst_parser",
     "numpydoc",
     "sphinx.ext.autodoc",
@@ -32,11 +33,11 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "README.md", "reference/_generated/*.md"]
+exclude_patterns = ["_build", "README.md", "reference/_generated/*.md", "guide/_optional_toc.md"]
 templates_path = ["_templates"]
 myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
-suppress_warnings = ["myst.header"]
+suppress_warnings = ["myst.header", "config.cache"]
 
 # The public face of the package: one API page per module. Modules that other branches add are
 # listed in PENDING_API_MODULES and appear as soon as they can be imported.
@@ -63,7 +64,6 @@ API_MODULES = [
     "cargoride.presets.registry",
     "cargoride.presets.paper",
     "cargoride.presets.paper_damper",
-    "cargoride.presets.spencer1997",
     "cargoride.studies.runner",
     "cargoride.studies.sweep",
     "cargoride.studies.executors",
@@ -100,7 +100,6 @@ def _write_api_index() -> None:
         "",
         ".. autosummary::",
         "   :toctree: generated",
-        "   :template: module.rst",
         "",
         *[f"   {m}" for m in modules],
         "",
@@ -111,7 +110,22 @@ def _write_api_index() -> None:
         path.write_text(text, encoding="utf-8")
 
 
+# Pages that other branches add: each appears in the user guide as soon as its file exists.
+OPTIONAL_GUIDE_PAGES = ["cargo_metrics"]
+
+
+def _write_optional_toc() -> None:
+    present = [name for name in OPTIONAL_GUIDE_PAGES if (HERE / f"{name}.md").is_file()]
+    text = "\n".join(["```{toctree}", ":maxdepth: 2", "", *[f"/{n}" for n in present], "```", ""])
+    path = HERE / "guide" / "_optional_toc.md"
+    if not present:
+        text = ""
+    if not path.is_file() or path.read_text(encoding="utf-8") != text:
+        path.write_text(text, encoding="utf-8")
+
+
 _write_api_index()
+_write_optional_toc()
 file_reference.write_reference(HERE / "reference" / "_generated")
 
 autosummary_generate = True
