@@ -13,9 +13,10 @@ sys.path.insert(0, str(HERE / "_ext"))
 sys.path.insert(0, str(ROOT / "src"))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-import cargoride  # noqa: E402
 import file_reference  # noqa: E402
 from sphinx_gallery.sorting import FileNameSortKey  # noqa: E402
+
+import cargoride  # noqa: E402
 
 project = "cargoride"
 author = "the cargoride developers"

@@ -15,6 +15,7 @@ key the schema does not have.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import json
 import re
 import types
@@ -25,7 +26,6 @@ from typing import Any, Literal
 
 import annotated_types
 from key_notes import KEY_NOTES, Note
-from numpydoc.docscrape import NumpyDocString
 from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 from pydantic_core import PydanticUndefined
@@ -111,15 +111,29 @@ def _toml(value: Any) -> str:
 
 
 def _docstring_parameters(cls: type | None) -> dict[str, str]:
-    """``name -> description`` from the numpydoc ``Parameters`` section of ``cls``."""
+    """``name -> description`` from the numpydoc ``Parameters`` section of ``cls``, written as
+    cargoride writes it: ``name : description [unit]``, continued on more indented lines."""
     if cls is None or not cls.__doc__:
         return {}
+    lines = inspect.cleandoc(cls.__doc__).splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines[:-1]) if line.strip() == "Parameters") + 2
+    except StopIteration:
+        return {}
+    entries: list[tuple[str, list[str]]] = []
+    for line in lines[start:]:
+        if not line.strip() or (entries and line.startswith(" ")):
+            if entries and line.strip():
+                entries[-1][1].append(line.strip())
+            if not line.strip() and entries:
+                break
+            continue
+        names, _, text = line.partition(" : ")
+        entries.append((names, [text.strip()]))
     out: dict[str, str] = {}
-    for parameter in NumpyDocString(cls.__doc__)["Parameters"]:
-        # cargoride writes ``name : description [unit]``: numpydoc reads the text as a type
-        text = " ".join(" ".join([parameter.type, *parameter.desc]).split())
-        text = _ROLE.sub(r"`\1`", text)
-        for name in parameter.name.split(","):
+    for names, texts in entries:
+        text = _ROLE.sub(r"`\1`", " ".join(" ".join(texts).split()))
+        for name in names.split(","):
             out[name.strip()] = text
     return out
 
@@ -324,7 +338,7 @@ def markdown_table(rows: list[Row]) -> str:
         "|---|---|---|---|---|---|",
     ]
     for row in rows:
-        shown = row.key.split(".", 1)[1] if row.key.startswith("road(") else row.key
+        shown = re.sub(r"^road\([^)]*\)", "road", row.key)
         cells = [f"`{shown}`", row.type, f"`{row.default}`" if row.default else "", row.allowed]
         cells += [row.units, row.description]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")

@@ -57,7 +57,7 @@ KEY_NOTES: dict[str, Note] = {
     # [damper]
     "damper.preset": Note("A damper preset (`cargoride presets` lists them).", _NAMES),
     "damper.file": Note(
-        "A damper TOML file (layout below), relative to the scenario file.", _NAMES
+        "A damper TOML file (see Damper files), relative to the scenario file.", _NAMES
     ),
     "damper.parameters": Note("The damper file's keys inline, as a table.", _NAMES),
     "damper.overrides": Note(
