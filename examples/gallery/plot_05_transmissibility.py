@@ -4,8 +4,10 @@ Transmissibility on a four-post rig
 
 A four-post rig shakes all four tyres with the same sine. The pallet's steady-state heave
 amplitude over the post amplitude, against frequency, is the transmissibility (the paper's
-Fig. 11). The MR dampers make the system nonlinear, so each frequency is a simulation; the
-linear model with the dampers removed or locked bounds the result.
+Fig. 11). The MR dampers make the system nonlinear, so each frequency is a simulation. The
+linear model with the dampers removed (springs only) or locked (the pallet rigid on the
+chassis) is drawn for comparison: the damper identified for the paper's force targets keeps
+the pallet close to locked at every current (see the user guide's errata page).
 """
 
 import matplotlib.pyplot as plt
