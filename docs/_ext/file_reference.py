@@ -374,10 +374,20 @@ def netcdf_reference() -> str:
     return "\n".join(lines) + "\n"
 
 
+_DIMENSIONS = {
+    "damper": "the MR damper at each pallet corner: fl, fr, rl, rr",
+    "wheel": "each wheel: fl, fr, rl, rr",
+    "item": "each cargo item, by name",
+    "cargo_item": "each cargo item, by name",
+}
+"""What the label dimensions of a result are (their coordinates carry no ``long_name``)."""
+
+
 def _variable_line(name: str, variable: Any) -> str:
     dims = ", ".join(str(d) for d in variable.dims)
     units = variable.attrs.get("units", "-")
     meaning = variable.attrs.get("long_name", variable.attrs.get("description", ""))
+    meaning = meaning or _DIMENSIONS.get(name, "")
     return f"| `{name}` | {dims} | {_cell(str(units))} | {_cell(str(meaning))} |"
 
 
