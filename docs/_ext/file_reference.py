@@ -15,6 +15,7 @@ key the schema does not have.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import inspect
 import json
 import re
@@ -270,9 +271,13 @@ def _choices(rows: list[Row], key: str, names: Any) -> list[Row]:
 
 
 def _solver_options() -> type:
-    from cargoride import simulate
-
-    return simulate.SolverOptions
+    """The solver settings class the ``[solver]`` table feeds, wherever it lives."""
+    for module in ("cargoride.solver.options", "cargoride.simulate"):
+        try:
+            return importlib.import_module(module).SolverOptions  # type: ignore[no-any-return]
+        except (ImportError, AttributeError):
+            continue
+    raise ImportError("no SolverOptions in cargoride.solver.options or cargoride.simulate")
 
 
 def sweep_sections() -> Iterator[tuple[str, list[Row]]]:

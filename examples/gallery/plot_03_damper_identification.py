@@ -36,7 +36,7 @@ measured = read_records(paths)
 # Fit: a global search and least squares per current, current laws chosen by AICc, then a
 # joint refinement. Small settings keep this example quick.
 options = FitOptions(popsize=5, maxiter=8, max_nfev=15, max_degree=1, seed=0)
-fit = fit_records(measured, options)
+fit = fit_records(measured, options=options)
 print(fit.summary())
 
 # %%

@@ -39,7 +39,7 @@ print(study.shape, "cases")
 # A local cluster of one worker with two threads in this process starts in about a second.
 cluster = LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None)
 with DaskExecutor(scheduler=cluster.scheduler_address) as executor:
-    result = run_study(study, executor, progress=False)
+    result = run_study(study, executor=executor, progress=False)
 cluster.close()
 data = result.data
 print(data.rms_z_p)
