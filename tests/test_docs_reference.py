@@ -160,3 +160,19 @@ def test_damper_example_of_the_docs_is_valid():
     (block,) = re.findall(r"```toml\n(.*?)```", text, re.S)
     damper = io.damper_from_dict(tomllib.loads(block))
     assert damper.stroke == 0.15
+
+
+@pytest.mark.slow
+def test_getting_started_python_runs_as_printed(tmp_path, monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    text = (DOCS / "getting_started.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) == 3
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, object] = {}
+    for block in blocks:
+        exec(compile(block, "getting_started.md", "exec"), namespace)
+    assert (tmp_path / "bump.nc").is_file()
+    assert namespace["again"].data.attrs["status"] == "success"  # type: ignore[attr-defined]
