@@ -14,8 +14,7 @@ import matplotlib.pyplot as plt
 
 from cargoride.damper.identify import FitOptions, fit_records
 from cargoride.damper.record_files import read_records
-from cargoride.damper.rig import run_programme, write_records
-from cargoride.damper.spencer import force_history
+from cargoride.damper.rig import run_programme, run_test, write_records
 from cargoride.presets.registry import damper_preset
 
 truth = damper_preset("paper-reference")
@@ -29,7 +28,7 @@ records = run_programme(
 folder = tempfile.mkdtemp()
 paths = write_records(records, folder)
 print([p.name for p in paths])
-print(paths[0].read_text().splitlines()[:8])
+print("\n".join(paths[0].read_text().splitlines()[:9]))
 measured = read_records(paths)
 
 # %%
@@ -40,14 +39,14 @@ fit = fit_records(measured, options=options)
 print(fit.summary())
 
 # %%
-# The identified damper against the records: force against velocity at each current.
+# The identified damper on the same virtual rig, against the records: force against velocity
+# at each current, after the first cycle (both start at rest).
 fig, ax = plt.subplots(figsize=(6, 4))
 for record in measured:
-    model = force_history(
-        fit.damper, record.time, record.displacement, record.velocity, record.current
-    )
-    ax.plot(record.velocity, record.force, ".", ms=2, label=f"record {record.current:g} A")
-    ax.plot(record.velocity, model, lw=1, color="k")
+    model = run_test(fit.damper, record.frequency, record.amplitude, record.current, cycles=3.0)
+    keep = record.time >= 1.0 / record.frequency
+    ax.plot(record.v[keep], record.force[keep], ".", ms=2, label=f"record {record.current:g} A")
+    ax.plot(model.v[keep], model.force[keep], lw=1, color="k")
 ax.set(xlabel="velocity [m/s]", ylabel="force [N]", title="records (dots) and the fit (lines)")
 ax.legend()
 fig.tight_layout()
