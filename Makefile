@@ -48,4 +48,6 @@ bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/bench_single.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache docs/_build docs/generated docs/gallery
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf docs/_build docs/generated docs/gallery docs/reference/_generated
+	rm -f docs/api.rst docs/guide/_optional_toc.md docs/sg_execution_times.rst
