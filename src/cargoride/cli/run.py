@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from cargoride.output_folder import OutputFolder
     from cargoride.scenario import Scenario
 
-run_app = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+run_app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, rich_markup_mode=None)
 
 
 @command(run_app)

@@ -14,7 +14,12 @@ from cargoride.errors import InputError
 if TYPE_CHECKING:
     from cargoride.output_folder import OutputFolder
 
-study_app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+study_app = typer.Typer(
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
 
 Output = Annotated[Path, typer.Option("-o", "--output", help="Output folder.")]
 Overwrite = Annotated[
