@@ -83,4 +83,12 @@ def drop_stale(package: Path = PACKAGE) -> bool:
     return dropped
 
 
-__all__ = ["drop_stale", "sources_digest"]
+def cache_is_cold(package: Path = PACKAGE) -> bool:
+    """Whether the next call of the solver compiles it (~10 s): no cache root holds numba's
+    index files (``*.nbi``) in every folder of cached functions."""
+    return not any(
+        all(any(folder.glob("*.nbi")) for folder in folders) for _, folders in cache_roots(package)
+    )
+
+
+__all__ = ["cache_is_cold", "drop_stale", "sources_digest"]

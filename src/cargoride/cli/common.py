@@ -14,6 +14,7 @@ import dataclasses
 import errno
 import functools
 import json
+import time
 import tomllib
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -148,6 +149,48 @@ def command(app: typer.Typer, name: str | None = None) -> Callable[..., Any]:
         return function
 
     return register
+
+
+COMPILING = "compiling the solver once (~10 s; cached afterwards)"
+
+
+def announce_compiling() -> None:
+    """Say that the solver compiles first when numba's cache holds no compiled kernel."""
+    from cargoride.compiled_cache import cache_is_cold
+
+    if cache_is_cold():
+        console.print(COMPILING)
+
+
+class Phases:
+    """The phases of a long command on the console: a line as each starts, its time as it ends.
+
+    Call it with a phase's name to end the previous phase and start that one; :meth:`end` ends
+    the last. ``times`` keeps each phase's wall time [s] by name. No live display is held, so a
+    phase may show its own progress bar.
+    """
+
+    def __init__(self, show: bool = True) -> None:
+        self.show = show
+        self.times: dict[str, float] = {}
+        self._current: str | None = None
+        self._started = 0.0
+
+    def __call__(self, name: str) -> None:
+        self.end()
+        self._current, self._started = name, time.perf_counter()
+        if self.show:
+            console.print(Text(f"{name} ..."))
+
+    def end(self) -> None:
+        """End the running phase (if any) and print its time."""
+        if self._current is None:
+            return
+        elapsed = time.perf_counter() - self._started
+        self.times[self._current] = elapsed
+        if self.show:
+            console.print(Text(f"  {self._current}: {elapsed:.1f} s"))
+        self._current = None
 
 
 def warn(text: str) -> None:

@@ -10,7 +10,14 @@ import typer
 from rich.table import Table
 from rich.text import Text
 
-from cargoride.cli.common import command, console, err_console, open_output, warn
+from cargoride.cli.common import (
+    announce_compiling,
+    command,
+    console,
+    err_console,
+    open_output,
+    warn,
+)
 from cargoride.errors import SimulationError
 from cargoride.files import atomic_output
 
@@ -31,6 +38,9 @@ def run(
         bool, typer.Option(help="Replace a previous cargoride output in that folder.")
     ] = False,
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
+    verbose: Annotated[
+        bool, typer.Option("--verbose", help="Also show the solver's steps and RHS calls.")
+    ] = False,
 ) -> None:
     """Simulate one scenario: writes results.nc, summary.csv and PNG plots."""
     from cargoride.scenario import load_scenario
@@ -46,10 +56,10 @@ def run(
         if plots:
             from cargoride.report.result_figures import plot_spectra, plot_time_histories
 
-            title = f"{spec.name}: {result.data.attrs['road']}"
+            title = describe(spec)
             save_png(plot_time_histories([result.data], title), out / "time_history.png")
             save_png(plot_spectra([result.data], title), out / "spectrum.png")
-    show_summary(spec.name, metrics, result.data.attrs)
+    show_summary(describe(spec), metrics, result.data.attrs if verbose else None)
     for warning in result.warnings:
         warn(warning)
     console.print(f"results written to {output}/", highlight=False)
@@ -57,7 +67,8 @@ def run(
 
 def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
     """Run ``spec``; a failed run's partial result is written into the folder first."""
-    with console.status(Text(f"simulating {spec.name} ...")):
+    announce_compiling()
+    with console.status(Text(f"simulating {spec.duration:g} s: {describe(spec)} ...")):
         try:
             return spec.run()
         except SimulationError as error:
@@ -99,8 +110,35 @@ def metric_unit(name: str) -> str:
     return "m"
 
 
-def show_summary(name: str, metrics: dict[str, float], attrs: dict[str, Any]) -> None:
-    table = Table(title=f"{name}  ({attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls)")
+def describe(spec: Scenario) -> str:
+    """The scenario in words from its values: road, layout, damper and current."""
+    road = spec.road
+    if road.type == "bump":
+        what = f"bump {road.height:g} m high, {road.length:g} m long at {road.speed:g} m/s"
+    elif road.type == "harmonic":
+        what = f"harmonic road {road.height:g} m, wavelength {road.wavelength:g} m"
+        what += f" at {road.speed:g} m/s"
+    elif road.type == "iso8608":
+        grade = f"class {road.road_class}" if road.road_class else f"k = {road.k}"
+        what = f"ISO 8608 road ({grade}, seed {road.seed}) at {road.speed:g} m/s"
+    elif road.type == "measured":
+        what = f"measured road {road.file} at {road.speed:g} m/s"
+    else:
+        what = f"four-post rig {1e3 * road.amplitude:g} mm at {road.frequency:g} Hz"
+    vehicle = spec.vehicle
+    cargo = f"layout {vehicle.layout}" if vehicle.cargo is None else f"{len(vehicle.cargo)} items"
+    damper = spec.damper
+    source = damper.file or damper.preset or "damper parameters"
+    current = spec.current
+    amps = f"{current:g}" if isinstance(current, float) else ", ".join(f"{c:g}" for c in current)
+    return f"{what}; {cargo}; {source} damper at {amps} A"
+
+
+def show_summary(title: str, metrics: dict[str, float], attrs: dict[str, Any] | None) -> None:
+    """The metrics as a table; ``attrs`` (``--verbose``) adds the solver's steps and RHS calls."""
+    table = Table(title=title)
+    if attrs is not None:
+        table.caption = f"{attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls"
     table.add_column("metric")
     table.add_column("value", justify="right")
     table.add_column("unit")

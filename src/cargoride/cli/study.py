@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from cargoride.cli.common import command, console, open_output
+from cargoride.cli.common import Phases, announce_compiling, command, console, open_output
 from cargoride.errors import InputError
 
 if TYPE_CHECKING:
@@ -71,20 +71,19 @@ def paper(
 
     started = time.perf_counter()
     kind = _executor_kind(serial, dask, scheduler)
+    phases = Phases(progress)
+    phases("starting the paper study")
     with open_output(output, "study paper", overwrite=overwrite, resume=resume) as folder:
+        announce_compiling()
         with _executor(kind, workers, scheduler) as executor:
-            study = run_paper_study(folder.path, executor, resume=resume, progress=progress)
+            study = run_paper_study(
+                folder.path, executor, resume=resume, progress=progress, phase=phases
+            )
         study.timings["total"] = time.perf_counter() - started
+        phases("writing the report (tables and figures)")
         paths = write_paper_report(study, folder.path)
-    stats = study.stats
-    console.print(
-        f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
-        f"on the {stats.executor} executor with {stats.workers} worker(s)"
-    )
-    console.print(
-        f"simulation {stats.wall_time:.1f} s (cases: {stats.case_time:.1f} s wall, "
-        f"{stats.case_cpu_time:.1f} s CPU), total {time.perf_counter() - started:.1f} s"
-    )
+        phases.end()
+    _print_stats(study.stats, time.perf_counter() - started)
     html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
     console.print(f"report: {html} and {markdown}", highlight=False)
 
@@ -108,24 +107,35 @@ def sweep(
     from cargoride.studies.sweep import load_sweep
 
     started = time.perf_counter()
+    phases = Phases(progress)
+    phases("reading the sweep")
     study = load_sweep(sweep_file)
     kind = _executor_kind(serial, dask, scheduler)
     with open_output(
         output, "study sweep", overwrite=overwrite, resume=resume, inputs=[sweep_file]
     ) as folder:
         out = folder.path
+        announce_compiling()
+        phases(f"running the {len(study.cases())} cases of {study.name}")
         with _executor(kind, workers, scheduler) as executor:
             result = run_study(study, executor, out / "cases", resume=resume, progress=progress)
+        phases("writing the dataset and the report")
         save_dataset(result.data, out / f"{_file_name(study.name)}.nc")
         paths = write_sweep_report(result, out)
-    stats = result.stats
+        phases.end()
+    _print_stats(result.stats, time.perf_counter() - started)
+    html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
+    console.print(f"report: {html} and {markdown}", highlight=False)
+
+
+def _print_stats(stats: Any, total: float) -> None:
+    """The cases and their time as the report states them, and the command's total time [s]."""
     console.print(
         f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
         f"on the {stats.executor} executor with {stats.workers} worker(s) in "
-        f"{time.perf_counter() - started:.1f} s"
+        f"{stats.wall_time:.1f} s (the report's time; case wall time {stats.case_time:.1f} s, "
+        f"CPU {stats.case_cpu_time:.1f} s); total with set-up and report {total:.1f} s"
     )
-    html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
-    console.print(f"report: {html} and {markdown}", highlight=False)
 
 
 def _file_name(name: str) -> str:

@@ -6,13 +6,13 @@ import matplotlib as mpl
 
 from cargoride.errors import check_non_negative, check_positive
 
-CURRENT_COLORMAP = "viridis"
-# The top of viridis is a pale yellow that hardly shows on white paper; stop short of it.
-_COLORMAP_END = 0.9
+CURRENT_COLORMAP = "plasma"
+# The top of plasma is a pale yellow that hardly shows on white paper; stop at its orange.
+_COLORMAP_END = 0.8
 
 
 def current_colour(current: float, max_current: float = 2.0) -> tuple[float, float, float, float]:
-    """The colour of a coil current on a sequential colormap (viridis).
+    """The colour of a coil current on a sequential colormap (plasma, dark blue to orange).
 
     Parameters
     ----------

@@ -1,4 +1,5 @@
-"""Figures of one or several results: time histories and amplitude spectra of the pallet."""
+"""Figures of one or several results: time histories of the pallet and the cargo items,
+amplitude spectra of the pallet."""
 
 from __future__ import annotations
 
@@ -31,16 +32,37 @@ def _colour(data: xr.Dataset, index: int, n: int) -> tuple:
     return current_colour(current) if n > 1 or current > 0 else current_colour(0.0)
 
 
+ITEM_STYLES = ("-", "--", ":", "-.")
+
+
 def plot_time_histories(results: Sequence[xr.Dataset], title: str = "") -> Figure:
-    """Pallet heave, pitch and roll against time, one line per result."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, layout="constrained")
+    """Pallet heave, pitch and roll and the cargo items' vertical accelerations against time.
+
+    One colour per result (its current) and one line style per cargo item (one colour per item
+    for a single result); the top panel's legend names the results when there are several, the
+    bottom panel's the items.
+    """
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True, layout="constrained")
     for i, data in enumerate(results):
-        for ax, (name, long, unit) in zip(axes, PALLET, strict=True):
-            ax.plot(data.time, data[name], color=_colour(data, i, len(results)), lw=1.0,
-                    label=_label(data, f"case {i}"))  # fmt: skip
+        colour = _colour(data, i, len(results))
+        label = _label(data, f"case {i}")
+        for ax, (name, long, unit) in zip(axes, PALLET, strict=False):
+            ax.plot(data.time, data[name], color=colour, lw=1.0, label=label)
             ax.set_ylabel(f"{long} [{unit}]")
+        acceleration = data["item_acceleration"]
+        (items,) = (dim for dim in acceleration.dims if dim != "time")
+        for k, item in enumerate(acceleration[items].values):
+            several = len(results) > 1
+            axes[-1].plot(
+                data.time, acceleration.sel({items: item}), lw=0.9,
+                color=colour if several else f"C{k}", ls=ITEM_STYLES[k % len(ITEM_STYLES)],
+                label=f"item {item}" + (f", {label}" if several else ""),
+            )  # fmt: skip
+    axes[-1].set_ylabel("item acceleration [m/s$^2$]")
     axes[-1].set_xlabel("time [s]")
-    axes[0].legend(loc="upper right", fontsize=8)
+    if len(results) > 1:
+        axes[0].legend(loc="best", fontsize=8)
+    axes[-1].legend(loc="best", fontsize=8, ncols=min(3, len(axes[-1].get_lines())))
     for ax in axes:
         ax.grid(True, alpha=0.3)
     if title:

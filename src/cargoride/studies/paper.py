@@ -22,6 +22,7 @@ from __future__ import annotations
 import csv
 import importlib.resources
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -452,11 +453,13 @@ def run_paper_study(
     progress: bool = True,
     options: PaperStudyOptions | None = None,
     values: list[dict[str, Any]] | None = None,
+    phase: Callable[[str], None] | None = None,
 ) -> PaperStudy:
     """Run the paper study, write its netCDF results and return what the report needs.
 
     Every case is written to ``out/cases/`` as it finishes (``resume`` skips those there);
-    each study's Dataset goes to ``out/<study>.nc``.
+    each study's Dataset goes to ``out/<study>.nc``. ``phase`` is called with the name of each
+    phase as it starts (the cases, the datasets, the comparison with the paper).
     """
     import time
 
@@ -466,12 +469,15 @@ def run_paper_study(
     out = Path(out)
     studies = paper_studies(options)
     cases = [case for study in studies.values() for case in study.cases()]
+    phase = phase or (lambda name: None)
     started = time.perf_counter()
+    phase(f"running the {len({case['id'] for case in cases})} cases")
     outputs, stats = run_cases(
         cases, executor or SerialExecutor(), out / "cases", resume, progress,
         description="paper study",
     )  # fmt: skip
     simulated = time.perf_counter()
+    phase("assembling and saving the study datasets")
     datasets = {name: study.assemble(outputs) for name, study in studies.items()}
     for name in ("table5",):
         if name in datasets:
@@ -481,6 +487,7 @@ def run_paper_study(
             )
     for name, data in datasets.items():
         save_dataset(data, out / f"{name}.nc")
+    phase("comparing with the paper")
     damper = damper_table2()
     values = paper_values() if values is None else values
     comparison = compare_with_paper(datasets, values, damper["identified"])
