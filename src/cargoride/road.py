@@ -85,6 +85,12 @@ class HarmonicRoad:
 
     Both tracks are the same; the rear axle sees it ``wheelbase / speed`` later.
     Paper: height 0.10 m, wavelength 5 m, speed 4 m/s.
+
+    Parameters
+    ----------
+    height : amplitude of the sine. [m]
+    wavelength : length of one period along the road. [m]
+    speed : driving speed. [m/s]
     """
 
     height: float = 0.10
@@ -116,6 +122,13 @@ class BumpRoad:
 
     The front axle reaches the bump's leading edge ``distance`` metres after t = 0.
     Paper: 0.15 m high, 1.2 m long, crossed at 1.5 m/s.
+
+    Parameters
+    ----------
+    height : height of the bump. [m]
+    length : length of the bump along the road. [m]
+    speed : driving speed. [m/s]
+    distance : road ahead of the front axle before the bump at t = 0. [m]
     """
 
     height: float = 0.15
@@ -425,6 +438,17 @@ class ISO8608Road:
     ``seed``. The profile is faded in with a half-cosine over the first ``fade_in`` metres that
     the rear axle crosses, so that the truck starts at rest on a level road. Paper: k = 7,
     12 m/s, 125 m.
+
+    Parameters
+    ----------
+    speed : driving speed. [m/s]
+    k : roughness index, 0..12 (3..9 are the upper limits of classes A..G). [-]
+    road_class : ISO 8608 class A..H instead of ``k`` (``class`` in a scenario file). [-]
+    seed : seed of the random phases. [-]
+    spacing : distance between profile points. [m]
+    fade_in : length of the half-cosine fade-in. [m]
+    coherence : ``"independent"`` or ``"identical"`` left and right tracks. [-]
+    band : spatial-frequency band of the profile. [cycles/m]
     """
 
     speed: float = 12.0
@@ -485,6 +509,13 @@ class MeasuredRoad:
     The profile is resampled onto a uniform grid if it is not uniform and interpolated with a
     cubic spline. The rear axle starts at the first distance, so the file must cover
     ``wheelbase + speed * duration`` metres.
+
+    Parameters
+    ----------
+    distance : distance along the road of each point. [m]
+    left, right : heights of the left and right tracks. [m]
+    speed : driving speed. [m/s]
+    source : where the profile was read from. [-]
     """
 
     distance: tuple[float, ...]
@@ -585,7 +616,13 @@ class MeasuredRoad:
 
 @dataclass(frozen=True)
 class FourPostRig:
-    """A four-post rig: ``h(t) = amplitude sin(2 pi frequency t)`` under all four tyres."""
+    """A four-post rig: ``h(t) = amplitude sin(2 pi frequency t)`` under all four tyres.
+
+    Parameters
+    ----------
+    amplitude : displacement amplitude of the posts. [m]
+    frequency : drive frequency. [Hz]
+    """
 
     amplitude: float = 0.01
     frequency: float = 1.0

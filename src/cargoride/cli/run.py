@@ -1,4 +1,4 @@
-"""``cargoride run``, ``modes`` and ``presets``: one scenario, its linear modes, the named sets."""
+"""``cargoride run`` and ``modes``: one scenario, and the linear modes of its model."""
 
 from __future__ import annotations
 
@@ -144,29 +144,6 @@ def show_summary(title: str, metrics: dict[str, float], attrs: dict[str, Any] | 
     table.add_column("unit")
     for key, value in metrics.items():
         table.add_row(key, f"{value:.4g}", metric_unit(key))
-    console.print(table)
-
-
-@command(run_app)
-def presets() -> None:
-    """List the named parameter sets: vehicles, layouts, dampers, roads."""
-    from cargoride.presets.paper import LAYOUTS
-    from cargoride.presets.registry import DAMPER_PRESETS, VEHICLE_PRESETS, damper_preset
-    from cargoride.scenario import ROAD_SPECS
-
-    table = Table(title="cargoride presets")
-    table.add_column("kind")
-    table.add_column("name")
-    table.add_column("what it is")
-    for name in VEHICLE_PRESETS:
-        table.add_row("vehicle", name, "light truck of the seed paper (Table 3)")
-    for name, items in LAYOUTS.items():
-        mass = sum(i.mass for i in items)
-        table.add_row("layout", name, f"{', '.join(i.name for i in items)}: {mass:g} kg cargo")
-    for name in DAMPER_PRESETS:
-        table.add_row("damper", name, damper_preset(name).provenance.split(". ")[0][:90])
-    for name in ROAD_SPECS:
-        table.add_row("road", name, "road.type = " + repr(name))
     console.print(table)
 
 

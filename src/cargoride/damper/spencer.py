@@ -83,6 +83,18 @@ class CurrentLaw:
             return np.polynomial.polynomial.polyval(i, np.asarray(c))
         return c[0] + c[1] * (1.0 - np.exp(-c[2] * i))
 
+    def formula(self) -> str:
+        """The law as text in ``I`` [A], e.g. ``2.149e+05 + 2.529e+05 (1 - exp(-1.913 I))``.
+
+        >>> CurrentLaw.linear(2.0, 0.5).formula()
+        '2 + 0.5 I'
+        """
+        c = self.coefficients
+        if self.kind == "exponential":
+            return f"{c[0]:.4g} + {c[1]:.4g} (1 - exp(-{c[2]:.4g} I))"
+        powers = ["", " I", *(f" I^{k}" for k in range(2, len(c)))]
+        return " + ".join(f"{value:.4g}{power}" for value, power in zip(c, powers, strict=False))
+
     def row(self) -> np.ndarray:
         """This law as one row of the packed parameter vector."""
         out = np.zeros(LAW_ROW)
@@ -119,7 +131,7 @@ class SpencerDamper:
     stroke : half stroke: the displacement that the damper tolerates either way. [m]
     kind : ``"spencer"``, or ``"dashpot"`` for a linear dashpot ``F = c0(I) x_dot + k1 x``
         (used for tests against closed forms).
-    input_name : what the laws take: ``"current"`` [A] or ``"voltage"`` [V].
+    input_name : what the laws take: ``"current"`` (in A) or ``"voltage"`` (in V).
     provenance : where the numbers come from.
     """
 
