@@ -150,13 +150,19 @@ def show_summary(title: str, metrics: dict[str, float], attrs: dict[str, Any] | 
 @command(run_app)
 def modes(
     scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
-    dampers: Annotated[str, typer.Option(help="'removed' or 'locked'.")] = "removed",
+    dampers: Annotated[
+        str, typer.Option(help="'removed' (pallet on its springs) or 'locked' (pallet rigid).")
+    ] = "removed",
 ) -> None:
-    """Eigenfrequencies of the linear part of a scenario's model, and its static sag."""
+    """Eigenfrequencies of the linear part of a scenario's model, its static sag, and which
+    limit (dampers removed or locked) describes the MR-damped suspension."""
+    from cargoride.presets.paper_damper import TABLE2_AMPLITUDE
     from cargoride.scenario import load_scenario
     from cargoride.vehicle.assembly import build_model
+    from cargoride.vehicle.locking import LIGHT, locking
 
-    model = build_model(load_scenario(scenario).configuration())
+    spec = load_scenario(scenario)
+    model = build_model(spec.configuration())
     result = model.modes(dampers)  # type: ignore[arg-type]
     table = Table(title=f"modes, dampers {dampers}")
     table.add_column("mode")
@@ -167,9 +173,38 @@ def modes(
     ):
         table.add_row(str(i), f"{f:.3f}", c)
     console.print(table)
-    sag = Table(title="static sag")
+    sag = Table(title="static sag under gravity")
     sag.add_column("spring")
-    sag.add_column("compression [m]", justify="right")
+    sag.add_column("compression", justify="right")
+    sag.add_column("unit")
+    unloaded = []
     for name, value in model.static_sag().items():
-        sag.add_row(name, f"{value:.4f}")
+        sag.add_row(name, f"{1e3 * value:.1f}", "mm")
+        if abs(value) < 1e-9:
+            unloaded.append(name)
     console.print(sag)
+    if unloaded:
+        x, y = model.pallet_centre_of_mass
+        console.print(
+            f"{', '.join(unloaded)} carries no static load: with four equal springs at the "
+            "corners (x_i, y_i) = (+-a, +-b) a corner carries W/4 (1 + x x_i/a^2 + y y_i/b^2) of "
+            f"the pallet's weight W, zero for its centre of mass at x = {x:+.3f} m, "
+            f"y = {y:+.3f} m (geometry {model.config.geometry!r}).",
+            highlight=False,
+        )
+    heave = model.modes("removed").frequencies[0]
+    current = spec.current if isinstance(spec.current, float) else float(max(spec.current))
+    verdict = locking(model, current, heave, TABLE2_AMPLITUDE)
+    meaning = {
+        "locked": "'dampers locked' describes the real system (the pallet moves with the chassis)",
+        "removed": "'dampers removed' describes the real system (the pallet rides its springs)",
+        "neither": "neither limit describes it; the frequencies lie between the two tables",
+    }[verdict.limit]
+    console.print(
+        f"at {current:g} A on a +-{1e3 * verdict.amplitude:g} mm stroke at {heave:.3f} Hz (the "
+        f"first mode, dampers removed) the damper's equivalent viscous damping is "
+        f"{verdict.equivalent_damping:.3g} N s/m, {verdict.damping_ratio:.2f} times the critical "
+        f"damping of one corner ({verdict.critical_damping:.3g} N s/m): {meaning} "
+        f"(locked above 1, removed below {LIGHT:g}).",
+        highlight=False,
+    )

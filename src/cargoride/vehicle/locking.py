@@ -1,0 +1,64 @@
+"""Which linear limit describes the MR-damped secondary suspension: dampers removed or locked.
+
+The damper is replaced by the viscous damper that dissipates the same energy per cycle of a
+harmonic stroke, ``c_eq = E / (pi omega X^2)`` (equivalent viscous damping, e.g. Chopra, *Dynamics
+of Structures*, ch. 3), and compared with the critical damping of one corner,
+``2 sqrt(k m)`` (``k`` one secondary spring, ``m`` a quarter of the loaded pallet). A damping
+ratio above 1 means the damper resists the stroke more than the spring does, so that the pallet
+moves with the chassis: "dampers locked" is the closer limit. Below :data:`LIGHT` the pallet
+rides on its springs: "dampers removed". In between neither limit describes it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from cargoride.damper.spencer import harmonic_force, loop_energy
+from cargoride.vehicle.assembly import VehicleModel
+
+LIGHT = 0.3
+"""Damping ratio below which the "dampers removed" modes describe the suspension. [-]"""
+
+
+@dataclass(frozen=True)
+class Locking:
+    """The equivalent damping ratio of one secondary corner and the limit it points to.
+
+    Parameters
+    ----------
+    damping_ratio : ``c_eq / (2 sqrt(k m))``. [-]
+    equivalent_damping : ``c_eq`` of the damper. [N s/m]
+    critical_damping : ``2 sqrt(k m)`` of one corner. [N s/m]
+    frequency, amplitude, current : the harmonic stroke it was measured with. [Hz, m, A]
+    limit : ``"locked"``, ``"removed"`` or ``"neither"``.
+    """
+
+    damping_ratio: float
+    equivalent_damping: float
+    critical_damping: float
+    frequency: float
+    amplitude: float
+    current: float
+    limit: str
+
+
+def locking(model: VehicleModel, current: float, frequency: float, amplitude: float) -> Locking:
+    """The equivalent damping ratio of the first secondary damper at ``current`` [A] on a stroke
+    of ``amplitude`` [m] at ``frequency`` [Hz] (e.g. the pallet's heave mode, dampers removed)."""
+    damper = model.dampers[0]
+    t, x, _, force = harmonic_force(damper, frequency, amplitude, current, cycles=3.0)
+    last = t >= t[-1] - 1.0 / frequency
+    energy = loop_energy(x[last], force[last])
+    omega = 2.0 * math.pi * frequency
+    equivalent = energy / (math.pi * omega * amplitude**2)
+    stiffness = float(np.mean(model.config.secondary.spring_stiffness))
+    critical = 2.0 * math.sqrt(stiffness * model.pallet_mass.mass / 4.0)
+    ratio = equivalent / critical
+    limit = "locked" if ratio >= 1.0 else ("removed" if ratio <= LIGHT else "neither")
+    return Locking(ratio, equivalent, critical, frequency, amplitude, current, limit)
+
+
+__all__ = ["LIGHT", "Locking", "locking"]
