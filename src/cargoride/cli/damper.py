@@ -6,6 +6,7 @@ as every command (:mod:`cargoride.cli.common`).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -16,7 +17,7 @@ from rich.table import Table
 
 from cargoride.cli.common import command, console, err_console
 from cargoride.errors import InputError
-from cargoride.presets.registry import DAMPER_PRESETS
+from cargoride.presets.registry import DAMPER_PRESETS, DEFAULT_DAMPER
 
 if TYPE_CHECKING:
     from cargoride.damper.spencer import SpencerDamper
@@ -110,7 +111,14 @@ def _save_figure(figure: Any, path: Path) -> None:
 DamperFile = Annotated[
     Path | None, typer.Option("--damper", "-d", help="Damper TOML file (default: --preset).")
 ]
-Preset = Annotated[str, typer.Option("--preset", help=f"Damper preset: {', '.join(PRESETS)}.")]
+Preset = Annotated[
+    str,
+    typer.Option(
+        "--preset",
+        help=f"Damper preset: {', '.join(PRESETS)} ({DEFAULT_DAMPER}, the default, is the "
+        "damper every vehicle preset and scenario uses unless it names another).",
+    ),
+]
 Overwrite = Annotated[bool, typer.Option("--overwrite", help="Replace existing output.")]
 
 
@@ -157,7 +165,7 @@ def design(
 def test(
     output: Annotated[Path, typer.Option("--output", "-o", help="Folder for the CSV records.")],
     damper_file: DamperFile = None,
-    preset: Preset = "paper-reference",
+    preset: Preset = DEFAULT_DAMPER,
     design_model: Annotated[
         bool, typer.Option("--design-model", help="Test the design model (eqs. 1-13) instead.")
     ] = False,
@@ -176,7 +184,7 @@ def test(
     noise_std: Annotated[float, typer.Option(help="Load-cell noise, absolute [N].")] = 0.0,
     offset: Annotated[float, typer.Option(help="Load-cell offset [N].")] = 0.0,
     delay: Annotated[float, typer.Option(help="Force-channel delay [s].")] = 0.0,
-    seed: Annotated[int, typer.Option(help="Noise seed.")] = 0,
+    seed: Annotated[int, typer.Option(help="Noise seed [-].")] = 0,
     prefix: Annotated[str, typer.Option(help="File name prefix.")] = "record",
     overwrite: Overwrite = False,
 ) -> None:
@@ -208,15 +216,17 @@ def fit(
     current_dependent: Annotated[
         str, typer.Option(help="Parameters with a current law: alpha, c0, c1, k0.")
     ] = "alpha,c0,c1",
-    workers: Annotated[int, typer.Option(help="Parallel workers.")] = 2,
+    workers: Annotated[
+        int | None, typer.Option(help="Parallel workers (default: every core).", min=1)
+    ] = None,
     parallel: Annotated[str, typer.Option(help="threads or processes.")] = "threads",
     fit_offset: Annotated[
         bool, typer.Option(help="Remove each record's load-cell offset before scoring.")
     ] = False,
-    warmup_cycles: Annotated[float, typer.Option(help="Periods left out at the start.")] = 1.0,
-    seed: Annotated[int, typer.Option(help="Seed of the global search.")] = 0,
-    maxiter: Annotated[int, typer.Option(help="Generations of the global search.")] = 30,
-    popsize: Annotated[int, typer.Option(help="Population of the global search, x 6.")] = 8,
+    warmup_cycles: Annotated[float, typer.Option(help="Periods left out at the start [-].")] = 1.0,
+    seed: Annotated[int, typer.Option(help="Seed of the global search [-].")] = 0,
+    maxiter: Annotated[int, typer.Option(help="Generations of the global search [-].")] = 30,
+    popsize: Annotated[int, typer.Option(help="Population of the global search, x 6 [-].")] = 8,
     plot: Annotated[
         Path | None, typer.Option(help="Also save measured-vs-model loops (.png/.pdf).")
     ] = None,
@@ -233,7 +243,7 @@ def fit(
         _check_new(plot, overwrite, "--plot")
     options = FitOptions(
         current_dependent=tuple(p.strip() for p in current_dependent.split(",") if p.strip()),
-        workers=workers,
+        workers=workers or os.cpu_count() or 1,
         parallel=parallel,  # type: ignore[arg-type]
         fit_offset=fit_offset,
         warmup_cycles=warmup_cycles,
@@ -259,7 +269,7 @@ def fit(
     console.print(result.summary(), highlight=False)
     console.print(f"damper written to {output}")
     if plot is not None:
-        _plot(loaded, result.damper, plot, options.warmup_cycles)
+        _plot(loaded, result.damper, plot, options.warmup_cycles, show_nrmse=False)
 
 
 @command(damper_app, "plot")
@@ -283,13 +293,17 @@ def plot(
     _plot(loaded, model, output, 1.0)
 
 
-def _plot(records: list[Any], damper: Any, output: Path, warmup_cycles: float) -> None:
+def _plot(
+    records: list[Any], damper: Any, output: Path, warmup_cycles: float, show_nrmse: bool = True
+) -> None:
+    """Save the loops figure; with a damper, its lines and (``show_nrmse``) each record's NRMSE."""
     from cargoride.damper.identify import record_nrmse, simulate_record
     from cargoride.report.hysteresis_figure import plot_hysteresis
 
     forces = None
     if damper is not None:
         forces = [simulate_record(damper, r) for r in records]
+    if damper is not None and show_nrmse:
         errors = [record_nrmse(damper, r, warmup_cycles) for r in records]
         for r, e in zip(records, errors, strict=True):
             console.print(f"{r.label}: NRMSE {100 * e:.2f} %", highlight=False)

@@ -139,7 +139,8 @@ def _show_damper(name: str) -> None:
     damper = damper_preset(name)
     docs = field_docs(SpencerDamper)
     default = " (the default damper)" if name == DEFAULT_DAMPER else ""
-    table = _values_table(f"damper {name!r}{default}; laws in the coil current I [A]")
+    given = "coil current I [A]" if damper.input_name == "current" else "command voltage I [V]"
+    table = _values_table(f"damper {name!r}{default}; laws in the {given}")
     for field in dataclasses.fields(SpencerDamper):
         if field.name == "provenance":
             continue

@@ -38,7 +38,13 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from cargoride.damper.spencer import CURRENT_PARAMETERS, LAW_KINDS, CurrentLaw, SpencerDamper
+from cargoride.damper.spencer import (
+    CURRENT_PARAMETERS,
+    LAW_KINDS,
+    CurrentLaw,
+    SpencerDamper,
+    parameter_units,
+)
 from cargoride.errors import InputError, UnknownNameError
 from cargoride.files import atomic_write
 
@@ -133,13 +139,24 @@ def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
     path = Path(path)
     data = damper_to_dict(damper)
     laws = data.pop("laws")
-    lines = [HEADER + tomli_w.dumps(data), "[laws]"]
+    units = parameter_units()
+    top = []
+    for line in tomli_w.dumps(data).splitlines():
+        key = line.split(" = ")[0]
+        unit = units.get(key, "") if key in SCALARS else ""
+        top.append(f"{line}  # [{unit}]" if unit else line)
+    given = "coil current I [A]" if damper.input_name == "current" else "command voltage I [V]"
+    lines = [HEADER + "\n".join(top) + "\n", f"[laws]  # each a function of the {given}"]
     for name, law in laws.items():
+        formula = f"{getattr(damper, name).formula()} [{units[name]}]"
         if isinstance(law, dict):
             coefficients = ", ".join(repr(float(c)) for c in law["coefficients"])
-            lines.append(f'{name} = {{ kind = "{law["kind"]}", coefficients = [{coefficients}] }}')
+            lines.append(
+                f'{name} = {{ kind = "{law["kind"]}", coefficients = [{coefficients}] }}'
+                f"  # {formula}"
+            )
         else:
-            lines.append(f"{name} = {float(law)!r}")
+            lines.append(f"{name} = {float(law)!r}  # {formula}")
     return atomic_write(path, lambda handle: handle.write("\n".join(lines) + "\n"))
 
 

@@ -103,6 +103,13 @@ class CurrentLaw:
         return out
 
 
+def parameter_units() -> dict[str, str]:
+    """The unit of every :class:`SpencerDamper` field, as its docstring states it."""
+    from cargoride.docfields import field_docs
+
+    return {name: doc.unit for name, doc in field_docs(SpencerDamper).items()}
+
+
 def _finite_number(value: object) -> bool:
     return isinstance(value, int | float) and math.isfinite(value)
 

@@ -12,6 +12,7 @@ from cargoride.damper.spencer import (
     CURRENT_PARAMETERS,
     CurrentLaw,
     SpencerDamper,
+    parameter_units,
 )
 from cargoride.errors import InputError, UnknownNameError
 
@@ -133,13 +134,17 @@ class FitResult:
         ):
             lines.append(f"{label[:30]:30s} {i:11.3g} {f:10.3g} {100 * e:10.3f}")
         lines.append(f"mean NRMSE {100 * float(np.mean(self.nrmse)):.3f} %")
-        lines.append("laws:")
+        lines.append("laws (I: coil current [A]):")
+        units = parameter_units()
         for name in CURRENT_PARAMETERS:
             law = getattr(self.damper, name)
             std = self.coefficient_std.get(name)
             coefficients = ", ".join(f"{c:.6g}" for c in law.coefficients)
             err = f"  (std {', '.join(f'{s:.3g}' for s in std)})" if std else ""
-            lines.append(f"  {name:6s} {law.kind:11s} [{coefficients}]{err}")
+            lines.append(
+                f"  {name:6s} = {law.formula()} [{units[name]}]   "
+                f"({law.kind}, coefficients [{coefficients}]){err}"
+            )
         if self.sensitivity:
             lines.append("NRMSE change for a 1 % change of each parameter:")
             for name, s in self.sensitivity.items():
