@@ -53,7 +53,8 @@ def plot_design_loops(dataset: xr.Dataset, max_current: float = 2.0) -> Figure:
         axes.set_title(title)
         axes.grid(True, alpha=0.3)
         axes.axhline(0.0, color="0.5", linewidth=0.6)
-        axes.legend(title="current", fontsize="small")
+        axes.legend(title="current", fontsize="small", loc="upper center",
+                    bbox_to_anchor=(0.5, -0.18), ncols=dataset["current"].size)  # fmt: skip
     frequency = dataset.attrs.get("frequency")
     amplitude = dataset.attrs.get("amplitude")
     if frequency is not None and amplitude is not None:

@@ -7,6 +7,7 @@ figure; layouts (Fig. 10) differ by line style at the colour of their current.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from typing import Any
 
@@ -25,6 +26,8 @@ CHANNELS = (
 )
 LAYOUT_STYLES = {"A": "-", "B": "--", "C": ":"}
 _SPECTRUM_RANGE = (0.05, 30.0)  # [Hz]
+METRIC_WORDS = {"rms_z_p": "RMS pallet heave", "peak_z_p": "peak pallet heave"}
+"""Words for a metric whose variable has no ``long_name`` attribute."""
 
 
 def _figure(width: float, height: float) -> Figure:
@@ -41,17 +44,24 @@ def _series(data: xr.DataArray) -> tuple[np.ndarray, np.ndarray]:
     return t[keep], x[keep]
 
 
-def _history_axes(figure: Figure, title: str) -> np.ndarray:
-    axes = figure.subplots(len(CHANNELS), 2, squeeze=False)
+def _history_axes(figure: Figure, title: str, difference: str | None = None) -> np.ndarray:
+    """Time histories and spectra of the pallet (3 x 2 axes); with ``difference`` (the label of
+    a reference case) a third column for each history minus the reference's."""
+    axes = figure.subplots(len(CHANNELS), 3 if difference else 2, squeeze=False)
     for row, (_, long, unit) in enumerate(CHANNELS):
         axes[row, 0].set_ylabel(f"{long} [{unit}]")
         axes[row, 1].set_ylabel(f"{long} amplitude [{unit}]")
+        if difference:
+            axes[row, 2].set_ylabel(f"{long} minus {difference} [{unit}]")
         for ax in axes[row]:
             ax.grid(True, which="both", alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
     axes[-1, 1].set_xlabel("frequency [Hz]")
     axes[0, 0].set_title("time history")
     axes[0, 1].set_title("single-sided amplitude spectrum")
+    if difference:
+        axes[-1, 2].set_xlabel("time [s]")
+        axes[0, 2].set_title(f"difference from {difference}")
     figure.suptitle(title)
     return axes
 
@@ -71,10 +81,34 @@ def _plot_case(axes: np.ndarray, case: xr.Dataset, style: dict[str, Any]) -> Non
         )
 
 
+def _legend_below(figure: Figure, axes: np.ndarray, title: str) -> None:
+    """One legend for the cases, below the axes, where it covers no data."""
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    figure.legend(handles, labels, title=title, loc="outside lower center",
+                  ncols=len(labels), fontsize="small")  # fmt: skip
+
+
+def _plot_difference(
+    axes: np.ndarray, case: xr.Dataset, reference: xr.Dataset, style: dict[str, Any]
+) -> None:
+    """Each history of ``case`` minus that of ``reference`` in the third column, with the
+    largest difference in the legend, so that "no effect" reads as a number."""
+    for row, (name, _, unit) in enumerate(CHANNELS):
+        difference = case[name] - reference[name]
+        t, x = _series(difference)
+        if t.size < 4:
+            continue
+        largest = float(np.max(np.abs(x)))
+        axes[row, 2].plot(t, x, linewidth=1.0, **{**style, "label": f"{style['label']}: "
+                          f"max |diff| {largest:.3g} {unit}"})  # fmt: skip
+        axes[row, 2].legend(fontsize="x-small", loc="best")
+
+
 def plot_current_histories(
     table4: xr.Dataset, road: str, geometry: str, title: str, max_current: float = 2.0
 ) -> Figure:
-    """Pallet heave, pitch, roll against time and their spectra, one line per current.
+    """Pallet heave, pitch, roll against time, their spectra and their differences from the
+    lowest current, one line per current.
 
     Parameters
     ----------
@@ -86,16 +120,21 @@ def plot_current_histories(
 
     Returns
     -------
-    A figure of 3 x 2 axes (log axes for the spectra).
+    A figure of 3 x 3 axes (log axes for the spectra; the third column each history minus that
+    of the lowest current).
     """
-    figure = _figure(12.0, 8.5)
-    axes = _history_axes(figure, title)
-    for current in table4.current.to_numpy():
+    currents = table4.current.to_numpy()
+    lowest = float(np.min(currents))
+    figure = _figure(16.0, 8.5)
+    axes = _history_axes(figure, title, difference=f"{lowest:g} A")
+    reference = table4.sel(road=road, geometry=geometry, current=lowest)
+    for current in currents:
         case = table4.sel(road=road, geometry=geometry, current=current)
-        colour = current_colour(float(current), max_current)
-        _plot_case(axes, case, {"color": colour, "label": f"{current:g} A"})
-    axes[0, 0].legend(title="damper current", fontsize="small")
-    axes[0, 1].legend(title="damper current", fontsize="small")
+        style = {"color": current_colour(float(current), max_current), "label": f"{current:g} A"}
+        _plot_case(axes, case, style)
+        if float(current) != lowest:
+            _plot_difference(axes, case, reference, style)
+    _legend_below(figure, axes, "damper current")
     return figure
 
 
@@ -112,8 +151,7 @@ def plot_layout_histories(
         label = f"layout {layout} ({mass:g} kg)"
         _plot_case(axes, case, {"color": colour, "linestyle": LAYOUT_STYLES.get(str(layout), "-"),
                                 "label": label})  # fmt: skip
-    axes[0, 0].legend(title=f"cargo, {current:g} A", fontsize="small")
-    axes[0, 1].legend(title=f"cargo, {current:g} A", fontsize="small")
+    _legend_below(figure, axes, f"cargo, {current:g} A")
     return figure
 
 
@@ -123,7 +161,8 @@ def plot_transmissibility(
     amplitude: float,
     max_current: float = 2.0,
 ) -> Figure:
-    """Steady-state pallet-heave transmissibility against frequency, one panel per geometry.
+    """Steady-state pallet-heave transmissibility against frequency, one column per geometry,
+    with its change from the lowest current [%] below.
 
     Parameters
     ----------
@@ -135,14 +174,24 @@ def plot_transmissibility(
     max_current : current at the light end of the colour scale. [A]
     """
     geometries = [str(g) for g in fig11.geometry.to_numpy()]
-    figure = _figure(6.0 * len(geometries), 4.8)
-    axes = np.atleast_1d(figure.subplots(1, len(geometries), sharey=True, squeeze=False))[0]
-    for ax, geometry in zip(axes, geometries, strict=True):
-        for current in fig11.current.to_numpy():
+    currents = fig11.current.to_numpy()
+    lowest = float(np.min(currents))
+    figure = _figure(6.0 * len(geometries), 7.5)
+    axes = figure.subplots(2, len(geometries), sharex=True, squeeze=False,
+                           height_ratios=(2.2, 1.0))  # fmt: skip
+    for column, geometry in enumerate(geometries):
+        ax, below = axes[0, column], axes[1, column]
+        reference = fig11["transmissibility"].sel(geometry=geometry, current=lowest)
+        for current in currents:
             tr = fig11["transmissibility"].sel(geometry=geometry, current=current)
-            ax.loglog(tr.frequency, tr, "o-", markersize=3, linewidth=1.2,
-                      color=current_colour(float(current), max_current),
+            colour = current_colour(float(current), max_current)
+            ax.loglog(tr.frequency, tr, "o-", markersize=3, linewidth=1.2, color=colour,
                       label=f"MR dampers, {current:g} A")  # fmt: skip
+            if float(current) != lowest:
+                change = 100.0 * (tr / reference - 1.0)
+                below.semilogx(tr.frequency, change, "o-", markersize=3, linewidth=1.2,
+                               color=colour, label=f"{current:g} A: largest "
+                               f"{float(np.nanmax(np.abs(change))):.3g} %")  # fmt: skip
         if geometry in linear:
             ref = linear[geometry]
             ax.loglog(ref["frequency"], ref["removed"], "--", color="0.45", linewidth=1.0,
@@ -150,11 +199,15 @@ def plot_transmissibility(
             ax.loglog(ref["frequency"], ref["locked"], ":", color="black", linewidth=1.2,
                       label="linear, dampers locked")  # fmt: skip
         ax.axhline(1.0, color="0.6", linewidth=0.8)
-        ax.set_xlabel("frequency [Hz]")
+        below.axhline(0.0, color="0.6", linewidth=0.8)
+        below.set_xlabel("frequency [Hz]")
+        below.set_ylabel(f"change from {lowest:g} A [%]")
+        below.legend(fontsize="x-small", loc="best")
         ax.set_title(f"geometry {geometry}")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0].set_ylabel("pallet heave transmissibility |z_p| / |h| [-]")
-    axes[0].legend(fontsize="small", loc="lower left")
+        for a in (ax, below):
+            a.grid(True, which="both", alpha=0.3)
+    axes[0, 0].set_ylabel("pallet heave transmissibility |z_p| / |h| [-]")
+    axes[0, 0].legend(fontsize="small", loc="lower left")
     figure.suptitle(
         f"Transmissibility (paper Fig. 11): four-post stepped sine, {1e3 * amplitude:g} mm, "
         "steady-state amplitude of the pallet heave"
@@ -163,42 +216,43 @@ def plot_transmissibility(
 
 
 def plot_comparison(rows: Sequence[dict[str, Any]], max_current: float = 2.0) -> Figure:
-    """Our values against the paper's (Tables 4 and 5), log-log, one panel per geometry.
+    """Our values against the paper's (Tables 4 and 5), log-log: one row per unit (heave in
+    metres, angles in radians), one column per geometry.
 
     ``rows`` are those of :func:`cargoride.studies.paper.compare_with_paper`; Table 4 points
     take the colour of their current, Table 5 points (all at one current) are squares.
     """
     rows = [r for r in rows if str(r["table"]) in ("4", "5") and np.isfinite(r["ours"])]
-    geometries = sorted({r["geometry"] for r in rows}, reverse=True)
-    figure = _figure(5.5 * max(1, len(geometries)), 5.0)
-    axes = np.atleast_1d(figure.subplots(1, max(1, len(geometries)), squeeze=False))[0]
-    markers = {"m": "o", "rad": "^"}
-    for ax, geometry in zip(axes, geometries, strict=False):
+    geometries = sorted({r["geometry"] for r in rows}, reverse=True) or [""]
+    units = [u for u in ("m", "rad") if any(r["unit"] == u for r in rows)] or ["m"]
+    figure = _figure(5.5 * len(geometries), 4.6 * len(units))
+    axes = figure.subplots(len(units), len(geometries), squeeze=False)
+    for (u, unit), (g, geometry) in itertools.product(enumerate(units), enumerate(geometries)):
+        ax = axes[u, g]
+        chosen = [r for r in rows if r["geometry"] == geometry and r["unit"] == unit]
         shown: set[str] = set()
-        for r in (r for r in rows if r["geometry"] == geometry):
+        for r in chosen:
             current = _row_current(r)
             table5 = str(r["table"]) == "5"
-            label = f"Table {r['table']}, {'heave [m]' if r['unit'] == 'm' else 'angle [rad]'}"
-            label += "" if table5 else f", {current:g} A"
+            label = f"Table {r['table']}" + ("" if table5 else f", {current:g} A")
             ax.loglog(
-                r["paper"], r["ours"],
-                marker=("s" if r["unit"] == "m" else "D") if table5
-                else markers.get(r["unit"], "o"),
+                r["paper"], r["ours"], marker="s" if table5 else "o",
                 linestyle="none", markersize=6, alpha=0.8,
                 markerfacecolor="none" if table5 else current_colour(current, max_current),
                 color=current_colour(current, max_current),
                 label=None if label in shown else label,
             )  # fmt: skip
             shown.add(label)
-        values = [v for r in rows for v in (r["paper"], r["ours"]) if v > 0]
+        values = [v for r in chosen for v in (r["paper"], r["ours"]) if v > 0]
         if values:
             span = (min(values) / 2.0, max(values) * 2.0)
             ax.loglog(span, span, color="0.5", linewidth=0.8, label="ours = paper")
             ax.fill_between(span, [s / 2 for s in span], [s * 2 for s in span], color="0.9",
                             label="within a factor 2")  # fmt: skip
-        ax.set_xlabel("paper's value [m or rad]")
-        ax.set_ylabel("cargoride's value [m or rad]")
-        ax.set_title(f"geometry {geometry}")
+        quantity = "heave [m]" if unit == "m" else "pitch and roll [rad]"
+        ax.set_xlabel(f"paper's {quantity}")
+        ax.set_ylabel(f"cargoride's {quantity}")
+        ax.set_title(f"geometry {geometry}: {quantity}")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="x-small", loc="upper left")
     figure.suptitle("Peak and RMS of pallet heave, pitch, roll: cargoride against the paper")
@@ -235,7 +289,8 @@ def plot_seed_spread(
     ax.legend(
         title="geometry (marker)", fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0)
     )
-    ax.set_title(f"ISO 8608 random road, {seeds.seed.size} seeds: spread of {metric}")
+    name = seeds[metric].attrs.get("long_name") or METRIC_WORDS.get(metric, metric)
+    ax.set_title(f"ISO 8608 random road, {seeds.seed.size} seeds: spread of the {name}")
     return figure
 
 

@@ -16,6 +16,8 @@ from cargoride.report.colours import current_colour
 DEFAULT_METRICS = ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p", "transmissibility",
                    "peak_damper_stroke")  # fmt: skip
 MAX_LINES = 10
+MARKERS = ("o", "s", "^", "D", "v")
+HATCHES = ("//", "\\\\", "..", "xx", "--")
 
 
 def grid_axes(data: xr.Dataset) -> tuple[list[str], list[str]]:
@@ -35,7 +37,8 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
 
     Returns
     -------
-    A figure with one panel per metric; units on the axes from the variables' attributes.
+    A figure with one panel per metric (units on the axes from the variables' attributes), the
+    legend in the spare panel or below; each Monte Carlo band hatched, its edges dotted.
     """
     ordinary, carlo = grid_axes(data)
     x_dim = (ordinary or carlo)[0]
@@ -62,10 +65,14 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
             ) or metric  # fmt: skip
             colour = (current_colour(float(where["current"])) if "current" in where
                       else f"C{k % 10}")  # fmt: skip
-            ax.plot(x, mean.to_numpy(), "o-", color=colour, markersize=3, label=label)
+            marker = MARKERS[k % len(MARKERS)]
+            ax.plot(x, mean.to_numpy(), marker=marker, color=colour, markersize=4, label=label)
             if reduce:
-                ax.fill_between(x, series.min(reduce).to_numpy(), series.max(reduce).to_numpy(),
-                                color=colour, alpha=0.2)  # fmt: skip
+                low, high = series.min(reduce).to_numpy(), series.max(reduce).to_numpy()
+                ax.fill_between(x, low, high, facecolor=colour, alpha=0.12,
+                                edgecolor=colour, hatch=HATCHES[k % len(HATCHES)])  # fmt: skip
+                for edge in (low, high):
+                    ax.plot(x, edge, ":", color=colour, linewidth=0.8)
         units = data[metric].attrs.get("units", "")
         ax.set_ylabel(f"{data[metric].attrs.get('long_name', metric)} [{units}]")
         x_units = data[x_dim].attrs.get("units")
@@ -73,9 +80,15 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
         if not numeric:
             ax.set_xticks(x, [str(v) for v in x_values])
         ax.grid(True, alpha=0.3)
-    for ax in axes.ravel()[len(metrics) :]:
-        ax.set_visible(False)
-    axes.ravel()[0].legend(fontsize="x-small")
+    handles, labels = axes.ravel()[0].get_legend_handles_labels()
+    spare = axes.ravel()[len(metrics) :]
+    for ax in spare:
+        ax.set_axis_off()
+    if spare.size:
+        spare[0].legend(handles, labels, loc="center", fontsize="medium", title="lines")
+    else:
+        figure.legend(handles, labels, loc="outside lower center", fontsize="medium",
+                      ncols=min(3, len(labels)))  # fmt: skip
     band = f"; mean over {', '.join(carlo)} with min-max band" if carlo else ""
     figure.suptitle(f"{data.attrs.get('study', 'sweep')}: metrics against {x_dim}{band}")
     return figure

@@ -6,7 +6,9 @@ Written by ``cargoride study sweep`` into the output folder: ``report.md``, a se
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import xarray as xr
@@ -55,7 +57,11 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
         rows.append([dim, attrs.get("field", "(choices)"), values.size, attrs.get("units", ""),
                      "yes" if dim in carlo else "no", shown])  # fmt: skip
     report.table(["axis", "scenario field", "values", "units", "Monte Carlo", "values"], rows)
-    report.paragraph(f"Base scenario: `{data.attrs.get('base_scenario', '{}')}`")
+    swept = [str(data[dim].attrs["field"]) for dim in (*ordinary, *carlo)
+             if "field" in data[dim].attrs]  # fmt: skip
+    base = _without(json.loads(data.attrs.get("base_scenario", "{}")), swept)
+    left_out = f" (the swept fields {', '.join(swept)} left out)" if swept else ""
+    report.paragraph(f"Base scenario{left_out}: `{json.dumps(base, sort_keys=True)}`")
     report.section("results")
     report.figure(plot_sweep(data), "sweep", "Metrics against the first axis of the sweep.")
     metrics = [
@@ -95,6 +101,19 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
         f"{stats.wall_time:.1f} s."
     )
     return report.write(f"cargoride sweep: {data.attrs.get('study', 'sweep')}")
+
+
+def _without(scenario: dict[str, Any], fields: list[str]) -> dict[str, Any]:
+    """``scenario`` without the dotted ``fields`` (``current``, ``road.height``)."""
+    out = json.loads(json.dumps(scenario))
+    for name in fields:
+        *parents, key = name.split(".")
+        table = out
+        for parent in parents:
+            table = table.get(parent, {}) if isinstance(table, dict) else {}
+        if isinstance(table, dict):
+            table.pop(key, None)
+    return out
 
 
 def _table_frame(data: xr.Dataset) -> pd.DataFrame:
