@@ -81,14 +81,15 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
             ax.set_xticks(x, [str(v) for v in x_values])
         ax.grid(True, alpha=0.3)
     handles, labels = axes.ravel()[0].get_legend_handles_labels()
+    title = f"mean, band min to max over {', '.join(carlo)}" if carlo else None
     spare = axes.ravel()[len(metrics) :]
     for ax in spare:
         ax.set_axis_off()
     if spare.size:
-        spare[0].legend(handles, labels, loc="center", fontsize="medium", title="lines")
+        spare[0].legend(handles, labels, loc="center", fontsize="medium", title=title)
     else:
         figure.legend(handles, labels, loc="outside lower center", fontsize="medium",
-                      ncols=min(3, len(labels)))  # fmt: skip
+                      ncols=min(3, len(labels)), title=title)  # fmt: skip
     band = f"; mean over {', '.join(carlo)} with min-max band" if carlo else ""
     figure.suptitle(f"{data.attrs.get('study', 'sweep')}: metrics against {x_dim}{band}")
     return figure
