@@ -12,11 +12,24 @@ from typing import Annotated, Any
 
 import typer
 from rich.table import Table
+from typer.core import TyperGroup
 
 from cargoride.cli.common import command, console
 from cargoride.errors import UnknownNameError
 
+
+class _PresetsGroup(TyperGroup):
+    """``presets`` lists and ``presets show NAME`` shows one: any other word is an extra
+    argument of ``presets``."""
+
+    def resolve_command(self, ctx: Any, args: list[str]) -> Any:
+        if args and args[0] not in self.commands:
+            ctx.fail(f"Got unexpected extra argument ({args[0]}); 'presets show NAME' shows one")
+        return super().resolve_command(ctx, args)
+
+
 presets_app = typer.Typer(
+    cls=_PresetsGroup,
     add_completion=False,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,

@@ -59,6 +59,7 @@ def run(
             title = describe(spec)
             save_png(plot_time_histories([result.data], title), out / "time_history.png")
             save_png(plot_spectra([result.data], title), out / "spectrum.png")
+    console.print(Text(f"scenario: {spec.name}"), soft_wrap=True)
     show_summary(describe(spec), metrics, result.data.attrs if verbose else None)
     for warning in result.warnings:
         warn(warning)
