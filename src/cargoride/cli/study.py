@@ -34,7 +34,7 @@ Dask = Annotated[bool, typer.Option(help="Run on a Dask LocalCluster started for
 Scheduler = Annotated[
     str | None, typer.Option(help="Run on the Dask cluster at this address (tcp://host:8786).")
 ]
-Progress = Annotated[bool, typer.Option(help="Show a progress bar.")]
+Progress = Annotated[bool, typer.Option(help="Show each phase with its time, and a progress bar.")]
 
 
 def _executor_kind(serial: bool, dask: bool, scheduler: str | None) -> str:
