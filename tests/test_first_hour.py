@@ -176,3 +176,17 @@ def test_sweep_base_scenario_leaves_the_swept_fields_out():
         "duration": 10.0,
     }
     assert base["current"] == 0.5  # the original is left as it was
+
+
+def test_cache_is_cold_until_the_integrator_is_cached(tmp_path, monkeypatch):
+    from cargoride.compiled_cache import cache_is_cold
+    from tests.test_compiled_cache import fake_cache, make_package
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    package = tmp_path / "pkg"
+    cache = make_package(package)
+    assert cache_is_cold(package)
+    (cache / "kernel.rhs-1.py311.nbi").write_bytes(b"compiled")  # not the integrator
+    assert cache_is_cold(package)
+    fake_cache(cache)  # dopri5.step's index
+    assert not cache_is_cold(package)

@@ -84,10 +84,12 @@ def drop_stale(package: Path = PACKAGE) -> bool:
 
 
 def cache_is_cold(package: Path = PACKAGE) -> bool:
-    """Whether the next call of the solver compiles it (~10 s): no cache root holds numba's
-    index files (``*.nbi``) in every folder of cached functions."""
+    """Whether the next simulation compiles the solver (~10 s): no cache root holds numba's
+    index file (``*.nbi``) of a function of the integrator, ``solver/dopri5.py``."""
     return not any(
-        all(any(folder.glob("*.nbi")) for folder in folders) for _, folders in cache_roots(package)
+        any(folder.glob("dopri5.*.nbi"))
+        for _, folders in cache_roots(package)
+        for folder in folders
     )
 
 
