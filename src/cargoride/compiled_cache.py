@@ -83,4 +83,14 @@ def drop_stale(package: Path = PACKAGE) -> bool:
     return dropped
 
 
-__all__ = ["drop_stale", "sources_digest"]
+def cache_is_cold(package: Path = PACKAGE) -> bool:
+    """Whether the next simulation compiles the solver (~10 s): no cache root holds numba's
+    index file (``*.nbi``) of a function of the integrator, ``solver/dopri5.py``."""
+    return not any(
+        any(folder.glob("dopri5.*.nbi"))
+        for _, folders in cache_roots(package)
+        for folder in folders
+    )
+
+
+__all__ = ["cache_is_cold", "drop_stale", "sources_digest"]

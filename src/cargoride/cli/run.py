@@ -1,4 +1,4 @@
-"""``cargoride run``, ``modes`` and ``presets``: one scenario, its linear modes, the named sets."""
+"""``cargoride run`` and ``modes``: one scenario, and the linear modes of its model."""
 
 from __future__ import annotations
 
@@ -10,7 +10,14 @@ import typer
 from rich.table import Table
 from rich.text import Text
 
-from cargoride.cli.common import command, console, err_console, open_output, warn
+from cargoride.cli.common import (
+    announce_compiling,
+    command,
+    console,
+    err_console,
+    open_output,
+    warn,
+)
 from cargoride.errors import SimulationError
 from cargoride.files import atomic_output
 
@@ -20,7 +27,7 @@ if TYPE_CHECKING:
     from cargoride.output_folder import OutputFolder
     from cargoride.scenario import Scenario
 
-run_app = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+run_app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, rich_markup_mode=None)
 
 
 @command(run_app)
@@ -33,6 +40,9 @@ def run(
         bool, typer.Option(help="Replace a previous cargoride output in that folder.")
     ] = False,
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
+    verbose: Annotated[
+        bool, typer.Option("--verbose", help="Also show the solver's steps and RHS calls.")
+    ] = False,
 ) -> None:
     """Simulate one scenario: writes results.nc, summary.csv and PNG plots."""
     from cargoride.scenario import load_scenario
@@ -48,10 +58,11 @@ def run(
         if plots:
             from cargoride.report.result_figures import plot_spectra, plot_time_histories
 
-            title = f"{spec.name}: {result.data.attrs['road']}"
+            title = describe(spec)
             save_png(plot_time_histories([result.data], title), out / "time_history.png")
             save_png(plot_spectra([result.data], title), out / "spectrum.png")
-    show_summary(spec.name, metrics, result.data.attrs)
+    console.print(Text(f"scenario: {spec.name}"), soft_wrap=True)
+    show_summary(describe(spec), metrics, result.data.attrs if verbose else None)
     for warning in result.warnings:
         warn(warning)
     console.print(f"results written to {output}/", highlight=False)
@@ -59,7 +70,8 @@ def run(
 
 def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
     """Run ``spec``; a failed run's partial result is written into the folder first."""
-    with console.status(Text(f"simulating {spec.name} ...")):
+    announce_compiling()
+    with console.status(Text(f"simulating {spec.duration:g} s: {describe(spec)} ...")):
         try:
             return spec.run()
         except SimulationError as error:
@@ -94,10 +106,37 @@ def write_summary(path: Path, metrics: xr.Dataset) -> None:
             writer.writerow([name, f"{float(value):.6g}", value.attrs["units"]])
 
 
-def show_summary(name: str, metrics: xr.Dataset, attrs: dict[str, Any]) -> None:
+def describe(spec: Scenario) -> str:
+    """The scenario in words from its values: road, layout, damper and current."""
+    road = spec.road
+    if road.type == "bump":
+        what = f"bump {road.height:g} m high, {road.length:g} m long at {road.speed:g} m/s"
+    elif road.type == "harmonic":
+        what = f"harmonic road {road.height:g} m, wavelength {road.wavelength:g} m"
+        what += f" at {road.speed:g} m/s"
+    elif road.type == "iso8608":
+        grade = f"class {road.road_class}" if road.road_class else f"k = {road.k}"
+        what = f"ISO 8608 road ({grade}, seed {road.seed}) at {road.speed:g} m/s"
+    elif road.type == "measured":
+        what = f"measured road {road.file} at {road.speed:g} m/s"
+    else:
+        what = f"four-post rig {1e3 * road.amplitude:g} mm at {road.frequency:g} Hz"
+    vehicle = spec.vehicle
+    cargo = f"layout {vehicle.layout}" if vehicle.cargo is None else f"{len(vehicle.cargo)} items"
+    damper = spec.damper
+    source = damper.file or damper.preset or "damper parameters"
+    current = spec.current
+    amps = f"{current:g}" if isinstance(current, float) else ", ".join(f"{c:g}" for c in current)
+    return f"{what}; {cargo}; {source} damper at {amps} A"
+
+
+def show_summary(title: str, metrics: xr.Dataset, attrs: dict[str, Any] | None) -> None:
+    """The metrics as a table; ``attrs`` (``--verbose``) adds the solver's steps and RHS calls."""
     from cargoride.metrics import flatten
 
-    table = Table(title=f"{name}  ({attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls)")
+    table = Table(title=title)
+    if attrs is not None:
+        table.caption = f"{attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls"
     table.add_column("metric")
     table.add_column("value", justify="right")
     table.add_column("unit")
@@ -107,37 +146,20 @@ def show_summary(name: str, metrics: xr.Dataset, attrs: dict[str, Any]) -> None:
 
 
 @command(run_app)
-def presets() -> None:
-    """List the named parameter sets: vehicles, layouts, dampers, roads."""
-    from cargoride.presets.paper import LAYOUTS
-    from cargoride.presets.registry import DAMPER_PRESETS, VEHICLE_PRESETS, damper_preset
-    from cargoride.scenario import ROAD_SPECS
-
-    table = Table(title="cargoride presets")
-    table.add_column("kind")
-    table.add_column("name")
-    table.add_column("what it is")
-    for name in VEHICLE_PRESETS:
-        table.add_row("vehicle", name, "light truck of the seed paper (Table 3)")
-    for name, items in LAYOUTS.items():
-        mass = sum(i.mass for i in items)
-        table.add_row("layout", name, f"{', '.join(i.name for i in items)}: {mass:g} kg cargo")
-    for name in DAMPER_PRESETS:
-        table.add_row("damper", name, damper_preset(name).provenance.split(". ")[0][:90])
-    for name in ROAD_SPECS:
-        table.add_row("road", name, "road.type = " + repr(name))
-    console.print(table)
-
-
-@command(run_app)
 def modes(
     scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
-    dampers: Annotated[str, typer.Option(help="'removed' or 'locked'.")] = "removed",
+    dampers: Annotated[
+        str, typer.Option(help="'removed' (pallet on its springs) or 'locked' (pallet rigid).")
+    ] = "removed",
 ) -> None:
-    """Eigenfrequencies of the linear part of a scenario's model, and its static sag."""
+    """Eigenfrequencies of the linear part of a scenario's model, its static sag, and which
+    limit (dampers removed or locked) describes the MR-damped suspension."""
+    from cargoride.presets.paper_damper import TABLE2_AMPLITUDE
     from cargoride.scenario import load_scenario
+    from cargoride.vehicle.locking import LIGHT, locking
 
-    model = load_scenario(scenario).model()
+    spec = load_scenario(scenario)
+    model = spec.model()
     result = model.modes(dampers)  # type: ignore[arg-type]
     table = Table(title=f"modes, dampers {dampers}")
     table.add_column("mode")
@@ -148,9 +170,38 @@ def modes(
     ):
         table.add_row(str(i), f"{f:.3f}", c)
     console.print(table)
-    sag = Table(title="static sag")
+    sag = Table(title="static sag under gravity")
     sag.add_column("spring")
-    sag.add_column("compression [m]", justify="right")
+    sag.add_column("compression", justify="right")
+    sag.add_column("unit")
+    unloaded = []
     for name, value in model.static_sag().items():
-        sag.add_row(name, f"{value:.4f}")
+        sag.add_row(name, f"{1e3 * value:.1f}", "mm")
+        if abs(value) < 1e-9:
+            unloaded.append(name)
     console.print(sag)
+    if unloaded:
+        x, y = model.pallet_centre_of_mass
+        console.print(
+            f"{', '.join(unloaded)} carries no static load: with four equal springs at the "
+            "corners (x_i, y_i) = (+-a, +-b) a corner carries W/4 (1 + x x_i/a^2 + y y_i/b^2) of "
+            f"the pallet's weight W, zero for its centre of mass at x = {x:+.3f} m, "
+            f"y = {y:+.3f} m (geometry {model.config.geometry!r}).",
+            highlight=False,
+        )
+    heave = model.modes("removed").frequencies[0]
+    current = spec.current if isinstance(spec.current, float) else float(max(spec.current))
+    verdict = locking(model, current, heave, TABLE2_AMPLITUDE)
+    meaning = {
+        "locked": "'dampers locked' describes the real system (the pallet moves with the chassis)",
+        "removed": "'dampers removed' describes the real system (the pallet rides its springs)",
+        "neither": "neither limit describes it; the frequencies lie between the two tables",
+    }[verdict.limit]
+    console.print(
+        f"at {current:g} A on a +-{1e3 * verdict.amplitude:g} mm stroke at {heave:.3f} Hz (the "
+        f"first mode, dampers removed) the damper's equivalent viscous damping is "
+        f"{verdict.equivalent_damping:.3g} N s/m, {verdict.damping_ratio:.2f} times the critical "
+        f"damping of one corner ({verdict.critical_damping:.3g} N s/m): {meaning} "
+        f"(locked above 1, removed below {LIGHT:g}).",
+        highlight=False,
+    )

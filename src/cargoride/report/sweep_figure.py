@@ -17,6 +17,8 @@ from cargoride.report.text import plain
 DEFAULT_METRICS = ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p", "transmissibility",
                    "peak_damper_stroke")  # fmt: skip
 MAX_LINES = 10
+MARKERS = ("o", "s", "^", "D", "v")
+HATCHES = ("//", "\\\\", "..", "xx", "--")
 
 
 def grid_axes(data: xr.Dataset) -> tuple[list[str], list[str]]:
@@ -36,7 +38,8 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
 
     Returns
     -------
-    A figure with one panel per metric; units on the axes from the variables' attributes.
+    A figure with one panel per metric (units on the axes from the variables' attributes), the
+    legend in the spare panel or below; each Monte Carlo band hatched, its edges dotted.
     """
     ordinary, carlo = grid_axes(data)
     x_dim = (ordinary or carlo)[0]
@@ -63,10 +66,16 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
             ) or metric  # fmt: skip
             colour = (current_colour(float(where["current"])) if "current" in where
                       else f"C{k % 10}")  # fmt: skip
-            ax.plot(x, mean.to_numpy(), "o-", color=colour, markersize=3, label=plain(label))
+            marker = MARKERS[k % len(MARKERS)]
+            ax.plot(
+                x, mean.to_numpy(), marker=marker, color=colour, markersize=4, label=plain(label)
+            )
             if reduce:
-                ax.fill_between(x, series.min(reduce).to_numpy(), series.max(reduce).to_numpy(),
-                                color=colour, alpha=0.2)  # fmt: skip
+                low, high = series.min(reduce).to_numpy(), series.max(reduce).to_numpy()
+                ax.fill_between(x, low, high, facecolor=colour, alpha=0.12,
+                                edgecolor=colour, hatch=HATCHES[k % len(HATCHES)])  # fmt: skip
+                for edge in (low, high):
+                    ax.plot(x, edge, ":", color=colour, linewidth=0.8)
         units = data[metric].attrs.get("units", "")
         ax.set_ylabel(plain(f"{data[metric].attrs.get('long_name', metric)} [{units}]"))
         x_units = data[x_dim].attrs.get("units")
@@ -74,9 +83,16 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
         if not numeric:
             ax.set_xticks(x, [plain(v) for v in x_values])
         ax.grid(True, alpha=0.3)
-    for ax in axes.ravel()[len(metrics) :]:
-        ax.set_visible(False)
-    axes.ravel()[0].legend(fontsize="x-small")
+    handles, labels = axes.ravel()[0].get_legend_handles_labels()
+    title = f"mean, band min to max over {', '.join(carlo)}" if carlo else None
+    spare = axes.ravel()[len(metrics) :]
+    for ax in spare:
+        ax.set_axis_off()
+    if spare.size:
+        spare[0].legend(handles, labels, loc="center", fontsize="medium", title=title)
+    else:
+        figure.legend(handles, labels, loc="outside lower center", fontsize="medium",
+                      ncols=min(3, len(labels)), title=title)  # fmt: skip
     band = f"; mean over {', '.join(carlo)} with min-max band" if carlo else ""
     figure.suptitle(plain(f"{data.attrs.get('study', 'sweep')}: metrics against {x_dim}{band}"))
     return figure
