@@ -40,7 +40,9 @@ def test_undamped_residual_closed_form() -> None:
 
 
 def test_agrees_with_pyyeti_on_a_random_record() -> None:
+    options = np.get_printoptions()
     srs_module = pytest.importorskip("pyyeti.srs", reason="pyyeti (test extra) not installed")
+    np.set_printoptions(**options)  # importing pyyeti sets numpy's legacy 1.13 printing
     rng = np.random.default_rng(2)
     fs = 1000.0
     signal = rng.standard_normal(3000)

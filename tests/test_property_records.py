@@ -386,9 +386,11 @@ def test_loops_of_overflowing_size_are_refused(tmp_path):
     x = 1e298 * np.sin(2 * np.pi * t)
     force = 100.0 * np.cos(2 * np.pi * t)
     path = tmp_path / "r_1Hz_1A.csv"
-    rows = "\n".join(f"{a!r},{b!r},{c!r}" for a, b, c in zip(t, x, force, strict=True))
+    rows = "\n".join(
+        f"{a!r},{b!r},{c!r}" for a, b, c in zip(t.tolist(), x.tolist(), force.tolist(), strict=True)
+    )
     path.write_text("time,displacement,force\n" + rows + "\n")
-    with pytest.raises(CargorideError, match="r_1Hz_1A.csv"):
+    with pytest.raises(CargorideError, match=r"r_1Hz_1A.csv: amplitude = .* <= 10 m"):
         read_record(path)
 
 

@@ -423,7 +423,8 @@ def test_deeply_nested_toml_exits_two_without_a_traceback(tmp_path):
     deep.write_text("a = " + "[" * 5000 + "]" * 5000 + "\n")
     result = runner.invoke(app, ["run", str(deep), "-o", str(tmp_path / "o")])
     assert result.exit_code == 2, result.output
-    assert "nested too deeply" in result.stderr and "Traceback" not in result.output
+    assert "TOML nested at most 32 tables or arrays deep" in result.stderr  # toml_files
+    assert "Traceback" not in result.output
 
 
 def test_oserror_on_an_input_exits_two_in_every_command(files, tmp_path, monkeypatch):

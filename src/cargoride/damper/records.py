@@ -23,7 +23,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.signal import savgol_filter
 
-from cargoride.damper.spencer import loop_energy
+from cargoride.damper.spencer import SCALAR_BOUNDS, loop_energy
 from cargoride.errors import InputError
 
 CHANNELS = ("time", "displacement", "velocity", "force", "current")
@@ -192,8 +192,18 @@ class TestRecord:
             )
         if not math.isfinite(self.frequency) or self.frequency <= 0:
             raise InputError("frequency", self.frequency, "a finite number > 0 [Hz]", src)
-        if not self.amplitude or not math.isfinite(self.amplitude) or self.amplitude <= 0:
-            raise InputError("amplitude", self.amplitude, "a finite number > 0 [m]", src)
+        stroke = SCALAR_BOUNDS["stroke"][1]
+        if (
+            not self.amplitude
+            or not math.isfinite(self.amplitude)
+            or not 0 < self.amplitude <= stroke
+        ):
+            raise InputError(
+                "amplitude",
+                self.amplitude,
+                f"a number > 0 and <= {stroke:g} m (a damper's stroke)",
+                src,
+            )
         if not math.isfinite(self.current) or self.current < 0:
             raise InputError("current", self.current, "a finite number >= 0 [A]", src)
         bad_v = ~np.isfinite(self.v)
