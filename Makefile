@@ -35,8 +35,10 @@ lint: $(VENV)/.installed-test
 typecheck: $(VENV)/.installed-test
 	$(BIN)/mypy src
 
+# The suite and the doctests of every module under src/ (the CLI's __main__ runs the CLI).
 test: $(VENV)/.installed-test lint typecheck
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" --doctest-modules \
+		--ignore=src/cargoride/cli/__main__.py tests src
 
 test-slow: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q -m slow || [ $$? -eq 5 ]
@@ -48,7 +50,7 @@ docs: $(VENV)/.installed-docs
 bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/bench_single.py
 
-# Mutation testing of the physics modules (docs/reliability.md §8); report in out/mutation.
+# Mutation testing of the physics modules (docs/reliability.md §9); report in out/mutation.
 $(VENV)/.installed-mutation: $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test,mutation]"
 	touch $(VENV)/.installed $(VENV)/.installed-test $@

@@ -59,7 +59,7 @@ def problem(
     current: float = CURRENT,
     model: VehicleModel | None = None,
 ) -> Problem:
-    """The scenario ``road`` prepared as :func:`cargoride.simulate.simulate` prepares it."""
+    """The scenario ``road`` prepared as :func:`cargoride.simulation.simulate` prepares it."""
     case = prepare_case(
         model or build_model(paper_configuration("A")), road, current, duration=duration
     )

@@ -32,7 +32,7 @@ from cargoride.cargo.shock import (
 from cargoride.cargo.spectra import acceleration_psd, grms
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
-from cargoride.simulate import simulate
+from cargoride.simulation import simulate
 from cargoride.vehicle.assembly import build_model
 
 SAMPLE_RATE = 1000.0

@@ -42,7 +42,7 @@ from _common import (
 )
 from numba import njit
 
-from cargoride.simulate import simulate
+from cargoride.simulation import simulate
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.kernel import N_DOF, N_STATE, new_work, rhs
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SIMULATE = (
-    "from cargoride.simulate import simulate; from cargoride.presets.paper import "
+    "from cargoride.simulation import simulate; from cargoride.presets.paper import "
     "paper_configuration; from cargoride.road import ISO8608Road; "
     "simulate(paper_configuration('A'), ISO8608Road(), 1.0, 10.0)"
 )
@@ -35,7 +35,7 @@ BATCH = (
 
 
 INSIDE = (
-    "import time; t0 = time.perf_counter(); import cargoride.simulate as s; "
+    "import time; t0 = time.perf_counter(); import cargoride.simulation as s; "
     "from cargoride.presets.paper import paper_configuration; "
     "from cargoride.road import ISO8608Road; t1 = time.perf_counter(); "
     "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, 10.0); t2 = time.perf_counter(); "
@@ -58,7 +58,7 @@ def main() -> None:
     commands = {
         "cargoride --help": [cli, "--help"],
         "cargoride run --help": [cli, "run", "--help"],
-        "import cargoride.simulate": [python, "-c", "import cargoride.simulate"],
+        "import cargoride.simulation": [python, "-c", "import cargoride.simulation"],
         "import + simulate() ISO 10 s": [python, "-c", SIMULATE],
         "import + simulate_batch() 4 cases": [python, "-c", BATCH],
         "cargoride run iso8608.toml --no-plots": [

@@ -43,7 +43,7 @@ suppress_warnings = ["myst.header", "config.cache"]
 # The public face of the package: one API page per module. Modules that other branches add are
 # listed in PENDING_API_MODULES and appear as soon as they can be imported.
 API_MODULES = [
-    "cargoride.simulate",
+    "cargoride.simulation",
     "cargoride.batch",
     "cargoride.results",
     "cargoride.metrics",

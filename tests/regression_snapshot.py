@@ -1,5 +1,5 @@
 """The regression snapshot: SHA-256 of every numeric array and every metric value of a few
-paper-study cases, single runs (:func:`cargoride.simulate.simulate`), batches
+paper-study cases, single runs (:func:`cargoride.simulation.simulate`), batches
 (:func:`cargoride.batch.simulate_batch`: every channel, a channel list, metrics only) and a
 small study, so that a refactoring can prove its results bit-identical to those before it.
 
@@ -23,7 +23,7 @@ from cargoride.batch import simulate_batch
 from cargoride.metrics import flatten
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
-from cargoride.simulate import simulate
+from cargoride.simulation import simulate
 from cargoride.studies.executors import SerialExecutor
 from cargoride.studies.grid import Axis, Study
 from cargoride.studies.runner import run_study

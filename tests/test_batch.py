@@ -13,7 +13,7 @@ from cargoride.metrics import CARGO_ITEM, flatten
 from cargoride.presets.paper import paper_configuration
 from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.road import BumpRoad, HarmonicRoad, ISO8608Road
-from cargoride.simulate import SolverOptions, simulate
+from cargoride.simulation import SolverOptions, simulate
 from cargoride.solver.status import Status
 
 DURATION = 2.0

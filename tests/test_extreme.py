@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cargoride.scenario import scenario_from_dict
-from cargoride.simulate import SolverOptions, simulate
+from cargoride.simulation import SolverOptions, simulate
 
 EXTREME = {
     "ISO class H at 30 m/s": {"road": {"type": "iso8608", "class": "H", "speed": 30.0}},

@@ -9,7 +9,7 @@ import pytest
 from cargoride.metrics import PALLET_CHANNELS, amplitude_spectrum, peak, rms, summary
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad
-from cargoride.simulate import simulate
+from cargoride.simulation import simulate
 
 
 def test_peak_and_rms_of_a_sinusoid():

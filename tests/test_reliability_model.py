@@ -11,7 +11,7 @@ import pytest
 from cargoride.batch import simulate_batch
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, ISO8608Road
-from cargoride.simulate import SMALL_ANGLE_LIMIT, simulate, small_angle_warnings
+from cargoride.simulation import SMALL_ANGLE_LIMIT, simulate, small_angle_warnings
 
 
 def test_small_angle_warning_states_the_angle_the_limit_and_the_error():

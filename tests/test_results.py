@@ -11,7 +11,7 @@ from cargoride.errors import InputError
 from cargoride.metrics import RUN_METRICS, amplitude_spectrum, flatten, peak, rms
 from cargoride.results import load_result
 from cargoride.road import BumpRoad
-from cargoride.simulate import simulate
+from cargoride.simulation import simulate
 from cargoride.solver.status import Status
 from cargoride.vehicle.assembly import COORDINATES
 

@@ -146,7 +146,7 @@ SCHEMA_EXCEPTIONS = {
 @pytest.mark.parametrize(
     "spec_name, cls_path",
     [
-        ("SolverSpec", "cargoride.simulate:SolverOptions"),
+        ("SolverSpec", "cargoride.simulation:SolverOptions"),
         ("CargoItemSpec", "cargoride.vehicle.parameters:CargoItem"),
         ("HarmonicSpec", "cargoride.road:HarmonicRoad"),
         ("BumpSpec", "cargoride.road:BumpRoad"),

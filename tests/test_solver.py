@@ -12,7 +12,7 @@ import pytest
 from cargoride.errors import SimulationError
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road
-from cargoride.simulate import SolverOptions, simulate
+from cargoride.simulation import SolverOptions, simulate
 from cargoride.solver.kernel import N_STATE, new_work, rhs
 from cargoride.solver.reference import numpy_rhs
 from cargoride.solver.status import Status
@@ -228,7 +228,7 @@ STATES_DIGEST = """\
 import hashlib
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
-from cargoride.simulate import simulate
+from cargoride.simulation import simulate
 data = simulate(paper_configuration("A"), ISO8608Road(seed=2), 1.0, duration=2.0).data
 print(hashlib.sha256(b"".join(data[v].values.tobytes() for v in sorted(data.data_vars)
                               if data[v].dtype.kind == "f")).hexdigest())

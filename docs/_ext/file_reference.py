@@ -5,7 +5,7 @@ models of :mod:`cargoride.scenario` and :mod:`cargoride.studies.sweep`, the key 
 :mod:`cargoride.damper.io`); its type, default and bounds come from the field, its meaning and
 unit from the numpydoc ``Parameters`` section of the class the table feeds or, where the code
 has none, from :data:`key_notes.KEY_NOTES`. The netCDF reference is the Dataset of a tiny
-:func:`cargoride.simulate.simulate` run.
+:func:`cargoride.simulation.simulate` run.
 
 :func:`write_reference` is called by ``conf.py`` at build time; ``tests/test_docs_reference.py``
 checks that every schema key has a row with a description and a unit, and that no note names a
@@ -272,12 +272,12 @@ def _choices(rows: list[Row], key: str, names: Any) -> list[Row]:
 
 def _solver_options() -> type:
     """The solver settings class the ``[solver]`` table feeds, wherever it lives."""
-    for module in ("cargoride.solver.options", "cargoride.simulate"):
+    for module in ("cargoride.solver.options", "cargoride.simulation"):
         try:
             return importlib.import_module(module).SolverOptions  # type: ignore[no-any-return]
         except (ImportError, AttributeError):
             continue
-    raise ImportError("no SolverOptions in cargoride.solver.options or cargoride.simulate")
+    raise ImportError("no SolverOptions in cargoride.solver.options or cargoride.simulation")
 
 
 def sweep_sections() -> Iterator[tuple[str, list[Row]]]:
@@ -362,7 +362,7 @@ def netcdf_reference() -> str:
     """The variables, coordinates and attributes of a result file, from a 0.2 s run."""
     from cargoride.presets.paper import paper_configuration
     from cargoride.road import BumpRoad
-    from cargoride.simulate import simulate
+    from cargoride.simulation import simulate
 
     data = simulate(paper_configuration("A"), BumpRoad(), 0.5, duration=0.2, sample_rate=50.0).data
     lines = ["### Coordinates\n", "| name | dimension | unit | meaning |", "|---|---|---|---|"]

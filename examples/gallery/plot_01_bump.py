@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad
-from cargoride.simulate import simulate
+from cargoride.simulation import simulate
 
 truck = paper_configuration(layout="A", geometry="paper-table3")
 road = BumpRoad(height=0.15, length=1.2, speed=1.5)

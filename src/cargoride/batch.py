@@ -1,6 +1,6 @@
 """Many scenarios in one compiled call: the batch API the studies use.
 
-Every case is one :func:`cargoride.simulate.simulate` scenario (a configuration or assembled
+Every case is one :func:`cargoride.simulation.simulate` scenario (a configuration or assembled
 model, a road, a damper current), and all cases share the duration, the output rate and the
 solver settings. The cases are packed in Python, then integrated by one compiled loop that runs
 in parallel over the cases on all cores, each case with the very integrator ``simulate()``
@@ -56,7 +56,7 @@ from cargoride.errors import InputError, SimulationError, UnknownNameError
 from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, RUN_METRICS
 from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
 from cargoride.road import Road
-from cargoride.simulate import simulation_warnings, status_message
+from cargoride.simulation import simulation_warnings, status_message
 from cargoride.solver.batch_loops import (
     Histories,
     run_channels_parallel,
@@ -101,7 +101,7 @@ class BatchResult:
     over ``wheel`` the ``peak_tyre_extension`` (largest ``z_wheel - h``, the tyre's extension
     from its static compression) [m] and the ``lift_off_time`` (first output time at which the
     tyre force would be tensile, NaN if none) [s]); ``warnings``, the warnings
-    :func:`~cargoride.simulate.simulate` gives the case (damper stroke beyond its limit, tyre
+    :func:`~cargoride.simulation.simulate` gives the case (damper stroke beyond its limit, tyre
     lift-off) as JSON list text; and the solver's ``status``,
     ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``
     (``status`` a :class:`~cargoride.solver.status.Status` value with CF flag attributes).
@@ -123,7 +123,7 @@ class BatchResult:
         return one.isel({CARGO_ITEM: np.flatnonzero(items)}) if CARGO_ITEM in one.dims else one
 
     def message(self, case: int) -> str:
-        """The message :func:`~cargoride.simulate.simulate` gives the case's solver status."""
+        """The message :func:`~cargoride.simulation.simulate` gives the case's solver status."""
         d = self.data
         return status_message(
             int(d["status"].values[case]),
@@ -161,7 +161,7 @@ def simulate_batch(
     duration : simulated time of every case. [s]
     sample_rate : output rate. [Hz]
     solver : integrator settings; only the compiled ``"dopri5"`` method runs in a batch.
-    channels : ``None`` for every channel of :func:`~cargoride.simulate.simulate`'s Dataset,
+    channels : ``None`` for every channel of :func:`~cargoride.simulation.simulate`'s Dataset,
         a list of its variable names, or ``"metrics"`` for metrics only (no time histories).
     workers : threads to run on; ``None`` takes every core. Metrics-only batches never start
         numba's thread pool (GNU OpenMP, once started, aborts a forked child at its first loop);

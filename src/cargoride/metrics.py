@@ -19,7 +19,7 @@ give it; a metrics-only batch gives it once the compiled pass accumulates it (it
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import BumpRoad
->>> from cargoride.simulate import simulate
+>>> from cargoride.simulation import simulate
 >>> m = simulate(paper_configuration("A"), BumpRoad(), 0.5, duration=4.0).metrics()
 >>> f"{m['peak_z_p']:.3f} {m['peak_z_p'].attrs['units']}", m["peak_acc"].dims
 ('0.099 m', ('cargo_item',))

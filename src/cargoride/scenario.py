@@ -63,7 +63,7 @@ from cargoride.road import (
     MeasuredRoad,
     Road,
 )
-from cargoride.simulate import SolverOptions
+from cargoride.simulation import SolverOptions
 from cargoride.toml_files import read_toml
 from cargoride.vehicle.parameters import (
     CargoItem,
@@ -268,7 +268,7 @@ class Scenario(_Strict):
 
     def run(self, throw: bool = True):  # type: ignore[no-untyped-def]
         """Simulate this scenario; returns a :class:`cargoride.results.Result`."""
-        from cargoride.simulate import simulate
+        from cargoride.simulation import simulate
 
         configuration, road, solver = self.configuration(), self.road_model(), self.solver_options()
         with self._named():

@@ -40,7 +40,7 @@ from cargoride.report.paper_figure import (
     plot_seed_spread,
     plot_transmissibility,
 )
-from cargoride.simulate import SolverOptions
+from cargoride.simulation import SolverOptions
 from cargoride.studies.cases import STEADY_PERIODS
 from cargoride.studies.paper import PaperStudy
 from cargoride.studies.paper_claims import TOLERANCE, seed_trend

@@ -10,9 +10,9 @@ The public names below load on first use, so that importing a light module of th
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from cargoride.exports import lazy_exports
 
+# Public name -> its module in this package (cargoride.exports).
 _HOMES = {
     "METHODS": "options",
     "SolverOptions": "options",
@@ -39,15 +39,6 @@ _HOMES = {
     "STATE_NAMES": "system",
 }
 
-
-def __getattr__(name: str) -> Any:
-    if name not in _HOMES:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{_HOMES[name]}"), name)
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_HOMES])
-
-
-__all__ = sorted(_HOMES)
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__, {name: f"{__name__}.{module}" for name, module in _HOMES.items()}
+)

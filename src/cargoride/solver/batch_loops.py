@@ -4,7 +4,7 @@
 (:class:`StackedCases`); :func:`run_metrics_serial` integrates them one after the other in the
 calling thread, metrics only, without the GIL; :func:`run_channels_parallel` integrates them on
 numba's thread pool with their full histories. Each case runs the very integrator
-:func:`cargoride.simulate.simulate` runs, so a case's samples are bit-identical to a single
+:func:`cargoride.simulation.simulate` runs, so a case's samples are bit-identical to a single
 run's.
 """
 

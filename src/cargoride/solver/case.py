@@ -4,7 +4,7 @@ compiled integrator.
 :func:`output_times` checks the duration and output rate and gives the output grid;
 :func:`prepare_case` checks the damper commands against the dampers' range, compiles the road,
 packs the system (:func:`cargoride.solver.system.pack_system`) and gives the initial state, the
-longest step and the breakpoints. :func:`cargoride.simulate.simulate`,
+longest step and the breakpoints. :func:`cargoride.simulation.simulate`,
 :func:`cargoride.batch.simulate_batch` and the benchmarks all run what these return.
 
 >>> from cargoride.presets.paper import paper_configuration

@@ -271,7 +271,7 @@ def warm_up() -> None:
     from cargoride.batch import simulate_batch
     from cargoride.presets.paper import paper_configuration
     from cargoride.road import BumpRoad
-    from cargoride.simulate import simulate
+    from cargoride.simulation import simulate
 
     configuration = paper_configuration("A")
     simulate(configuration, BumpRoad(), 0.0, duration=0.01, sample_rate=100.0)
