@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 import os
 import sys
 from pathlib import Path
@@ -34,14 +33,13 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "README.md", "reference/_generated/*.md", "guide/_optional_toc.md"]
+exclude_patterns = ["_build", "README.md", "reference/_generated/*.md"]
 templates_path = ["_templates"]
 myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
 suppress_warnings = ["myst.header", "config.cache"]
 
-# The public face of the package: one API page per module. Modules that other branches add are
-# listed in PENDING_API_MODULES and appear as soon as they can be imported.
+# The public face of the package: one API page per module.
 API_MODULES = [
     "cargoride.simulation",
     "cargoride.batch",
@@ -69,29 +67,24 @@ API_MODULES = [
     "cargoride.studies.sweep",
     "cargoride.studies.executors",
     "cargoride.studies.paper",
-]
-PENDING_API_MODULES = [
     "cargoride.solver.options",
     "cargoride.solver.case",
+    "cargoride.solver.status",
     "cargoride.toml_files",
-    "cargoride.cargo.psd",
-    "cargoride.cargo.srs",
-    "cargoride.cargo.fds",
-    "cargoride.cargo.iso2631",
+    "cargoride.output_folder",
+    "cargoride.cargo.kinematics",
+    "cargoride.cargo.packaging",
+    "cargoride.cargo.spectra",
+    "cargoride.cargo.shock",
+    "cargoride.cargo.fatigue",
+    "cargoride.cargo.comfort",
+    "cargoride.cargo.nonstationary",
     "cargoride.cargo.profiles",
 ]
 
 
-def _importable(name: str) -> bool:
-    try:
-        importlib.import_module(name)
-    except ImportError:
-        return False
-    return True
-
-
 def _write_api_index() -> None:
-    modules = API_MODULES + [m for m in PENDING_API_MODULES if _importable(m)]
+    modules = API_MODULES
     lines = [
         "API reference",
         "=============",
@@ -111,22 +104,7 @@ def _write_api_index() -> None:
         path.write_text(text, encoding="utf-8")
 
 
-# Pages that other branches add: each appears in the user guide as soon as its file exists.
-OPTIONAL_GUIDE_PAGES = ["cargo_metrics"]
-
-
-def _write_optional_toc() -> None:
-    present = [name for name in OPTIONAL_GUIDE_PAGES if (HERE / f"{name}.md").is_file()]
-    text = "\n".join(["```{toctree}", ":maxdepth: 2", "", *[f"/{n}" for n in present], "```", ""])
-    path = HERE / "guide" / "_optional_toc.md"
-    if not present:
-        text = ""
-    if not path.is_file() or path.read_text(encoding="utf-8") != text:
-        path.write_text(text, encoding="utf-8")
-
-
 _write_api_index()
-_write_optional_toc()
 file_reference.write_reference(HERE / "reference" / "_generated")
 
 autosummary_generate = True
