@@ -237,7 +237,17 @@ def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
 
 
 def load_result(path: str | Path) -> Result:
-    """Read a result written by :meth:`Result.save`."""
+    """Read a result written by :meth:`Result.save`.
+
+    Parameters
+    ----------
+    path : the netCDF file.
+
+    Returns
+    -------
+    Result
+        The result, loaded into memory (the file is closed).
+    """
     path = Path(path)
     if not path.is_file():
         raise InputError("result file", str(path), "an existing netCDF file written by cargoride")

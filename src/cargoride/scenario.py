@@ -437,7 +437,17 @@ def scenario_from_dict(
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a TOML scenario file."""
+    """Read and validate a TOML scenario file.
+
+    Parameters
+    ----------
+    path : the TOML scenario file; relative paths inside it are taken from its folder.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+    """
     path = Path(path)
     if not path.is_file():
         raise InputError("scenario file", str(path), "an existing TOML file")

@@ -57,7 +57,17 @@ HEADER = "# cargoride damper (SI units: N, m, s, A)\n"
 
 
 def damper_to_dict(damper: SpencerDamper) -> dict[str, Any]:
-    """The damper as a TOML-ready dictionary (the file layout of this module)."""
+    """The damper as a TOML-ready dictionary (the file layout of this module).
+
+    Parameters
+    ----------
+    damper : the damper to convert.
+
+    Returns
+    -------
+    dict
+        ``format``, ``version``, names, scalars, ``provenance`` and the ``laws`` table.
+    """
     out: dict[str, Any] = {"format": FORMAT, "version": VERSION}
     for key in STRINGS[:2]:
         out[key] = getattr(damper, key)
@@ -76,7 +86,19 @@ def damper_to_dict(damper: SpencerDamper) -> dict[str, Any]:
 
 
 def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> SpencerDamper:
-    """Build a damper from the dictionary :func:`damper_to_dict` makes (strictly checked)."""
+    """Build a damper from the dictionary :func:`damper_to_dict` makes (strictly checked).
+
+    Parameters
+    ----------
+    data : the dictionary: ``format``, ``version``, names, scalars and a ``laws`` table with
+        one law (a number, or ``{kind, coefficients}``) per current-dependent parameter.
+    source : where the data came from, named in the error messages.
+
+    Returns
+    -------
+    SpencerDamper
+        The damper the data describe.
+    """
     for key in data:
         if key not in TOP_KEYS:
             raise UnknownNameError("damper file key", key, TOP_KEYS, source)
@@ -119,7 +141,18 @@ def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> Spe
 
 
 def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
-    """Write ``damper`` to a TOML file ``path`` (laws as inline tables, atomically); return it."""
+    """Write ``damper`` to a TOML file ``path`` (laws as inline tables, atomically); return it.
+
+    Parameters
+    ----------
+    damper : the damper to write.
+    path : the TOML file to write (replaced if it exists).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     path = Path(path)
     data = damper_to_dict(damper)
     laws = data.pop("laws")
@@ -145,7 +178,17 @@ def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
 
 
 def load_damper(path: str | Path) -> SpencerDamper:
-    """Read a damper TOML file written by :func:`save_damper` (or by hand)."""
+    """Read a damper TOML file written by :func:`save_damper` (or by hand).
+
+    Parameters
+    ----------
+    path : the damper TOML file.
+
+    Returns
+    -------
+    SpencerDamper
+        The damper the file describes.
+    """
     data = read_toml(path, "damper file")
     return damper_from_dict(data, str(path))
 

@@ -70,6 +70,20 @@ def write_csv(
     The header gives frequency, amplitude, current, units and the sign convention; the columns
     are ``time [s]``, ``displacement [<unit>]`` and ``force [<unit>]`` (the velocity is not
     written: a UTM measures displacement and load, and :func:`read_csv` derives it again).
+
+    Parameters
+    ----------
+    record : the test record (SI units).
+    path : the CSV file to write (atomically; replaced if it exists).
+    displacement_unit : unit of the displacement column (see ``UNITS``), e.g. ``"mm"``.
+    force_unit : unit of the force column (see ``UNITS``), e.g. ``"N"`` or ``"kN"``.
+    extra_metadata : further ``key = value`` header lines; they and the record's metadata
+        never replace the keys written above.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
     """
     path = Path(path)
     d_scale = _unit_scale("displacement", displacement_unit, str(path))
@@ -217,6 +231,24 @@ def read_mat(
     mapped by ``variables``); scalars ``current``, ``frequency`` and ``amplitude`` and strings
     ``displacement_positive`` / ``force_positive`` play the part of the CSV header. Units default
     to SI unless ``units`` says otherwise. Other arguments as in :func:`read_csv`.
+
+    Parameters
+    ----------
+    path : the ``.mat`` file.
+    variables : cargoride channel -> variable name in the file, for vectors not named
+        ``time``, ``displacement``, ``force`` (or an alias).
+    units : channel -> unit of that variable; without it, SI. Known units: see ``UNITS``.
+    current : coil current when neither the file nor its name gives it. [A]
+    frequency : test frequency when neither the file nor its name gives it. [Hz]
+    amplitude : displacement amplitude; default from the file, else from the data. [m]
+    displacement_sign, force_sign : +1 or -1 to flip a channel; default from the file's
+        ``displacement_positive`` / ``force_positive`` (extension / tension are +1).
+    check : run :meth:`TestRecord.check` before returning.
+
+    Returns
+    -------
+    TestRecord
+        The record, in SI units.
     """
     path = Path(path)
     src = str(path)
@@ -318,7 +350,20 @@ def _loadmat_in_child(path: str, timeout: float) -> tuple[str, object]:
 
 
 def read_record(path: str | Path, **options: object) -> TestRecord:
-    """Read a record from a ``.csv`` (or ``.txt``) or ``.mat`` file (see :func:`read_csv`)."""
+    """Read a record from a ``.csv`` (or ``.txt``) or ``.mat`` file (see :func:`read_csv`).
+
+    Parameters
+    ----------
+    path : the record file; its suffix (``.csv``, ``.txt``, ``.dat`` or ``.mat``) picks the
+        reader.
+    **options : forwarded to :func:`read_csv`, or to :func:`read_mat` (there ``columns``
+        becomes ``variables`` and ``delimiter`` is dropped).
+
+    Returns
+    -------
+    TestRecord
+        The record, in SI units.
+    """
     suffix = Path(path).suffix.lower()
     if suffix == ".mat":
         if "columns" in options:
@@ -331,7 +376,18 @@ def read_record(path: str | Path, **options: object) -> TestRecord:
 
 
 def read_records(paths: Sequence[str | Path], **options: object) -> list[TestRecord]:
-    """Read several records; a folder stands for all ``.csv`` and ``.mat`` files in it."""
+    """Read several records; a folder stands for all ``.csv`` and ``.mat`` files in it.
+
+    Parameters
+    ----------
+    paths : record files and folders; a folder's files are read in sorted order.
+    **options : forwarded to :func:`read_record` for every file.
+
+    Returns
+    -------
+    list of TestRecord
+        One record per file, in the order given.
+    """
     files: list[Path] = []
     for entry in paths:
         entry = Path(entry)

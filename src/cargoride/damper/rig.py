@@ -223,6 +223,21 @@ def run_programme(
 
     ``options`` are passed to :func:`run_test` (amplitude, cycles, sample_rate, noise ...); the
     noise of each record comes from one generator seeded with ``seed``.
+
+    Parameters
+    ----------
+    damper : the damper model: a Spencer damper, or any :data:`ForceModel` function.
+    frequencies : the test frequencies. [Hz]
+    currents : the coil currents, each tested at every frequency. [A]
+    seed : seed of the one random generator that gives every record its noise.
+    amplitude : displacement amplitude of every test. [m]
+    **options : forwarded to :func:`run_test` (``cycles``, ``sample_rate``, ``noise_std``,
+        ``relative_noise``, ``force_offset``, ``force_delay``).
+
+    Returns
+    -------
+    list of TestRecord
+        One record per (frequency, current), frequencies outermost.
     """
     if not frequencies or not currents:
         raise InputError("test programme", (frequencies, currents), "frequencies and currents")
@@ -245,7 +260,20 @@ def write_records(
     prefix: str = "record",
     overwrite: bool = False,
 ) -> list[Path]:
-    """Write records as CSV files into ``folder`` (created if missing); return the paths."""
+    """Write records as CSV files into ``folder`` (created if missing); return the paths.
+
+    Parameters
+    ----------
+    records : the test records; no two may share a frequency and current.
+    folder : the output folder.
+    prefix : start of each file name (see :func:`record_file_name`); no path separator.
+    overwrite : replace existing files instead of refusing to write.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, one per record, in order.
+    """
     folder = Path(folder)
     if not prefix or prefix in (".", "..") or any(sep in prefix for sep in ("/", "\\", os.sep)):
         raise InputError(

@@ -484,6 +484,16 @@ def loop_energy(displacement: np.ndarray, force: np.ndarray) -> float:
     """Energy a force-displacement history absorbs, ``integral F dx`` (trapezoid). [J]
 
     Positive for a damper that dissipates (its tension opposes extension rate).
+
+    Parameters
+    ----------
+    displacement : displacement history ``x``. [m]
+    force : force history ``F``, sampled with ``displacement``. [N]
+
+    Returns
+    -------
+    float
+        The energy ``integral F dx``. [J]
     """
     x = np.asarray(displacement, dtype=float)
     f = np.asarray(force, dtype=float)
@@ -500,6 +510,19 @@ def peak_force_ratio(
     """Paper Table 2's "dynamic range": peak |F| at each current over peak |F| at 0 A.
 
     Measured over the last full cycle of a sinusoidal test.
+
+    Parameters
+    ----------
+    damper : the Spencer damper.
+    currents : the currents to compare with 0 A. [A]
+    frequency : test frequency. [Hz]
+    amplitude : displacement amplitude. [m]
+    cycles : test length in periods. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        Peak |F| at each current divided by peak |F| at 0 A. [-]
     """
     peaks = []
     for current in [0.0, *list(currents)]:

@@ -42,6 +42,16 @@ def plot_time_histories(results: Sequence[xr.Dataset], title: str = "") -> Figur
     One colour per result (its current) and one line style per cargo item (one colour per item
     for a single result); the top panel's legend names the results when there are several, the
     bottom panel's the items.
+
+    Parameters
+    ----------
+    results : the run results (:class:`~cargoride.results.Result` Datasets) to overlay.
+    title : figure title; none if empty.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Four panels (heave, pitch, roll, item accelerations) over time.
     """
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True, layout="constrained")
     for i, data in enumerate(results):
@@ -72,7 +82,20 @@ def plot_time_histories(results: Sequence[xr.Dataset], title: str = "") -> Figur
 
 
 def plot_spectra(results: Sequence[xr.Dataset], title: str = "", f_max: float = 30.0) -> Figure:
-    """Single-sided amplitude spectra of pallet heave, pitch and roll (log axes)."""
+    """Single-sided amplitude spectra of pallet heave, pitch and roll (log axes).
+
+    Parameters
+    ----------
+    results : the run results (:class:`~cargoride.results.Result` Datasets), one line each;
+        a result with fewer than four samples is skipped.
+    title : figure title; none if empty.
+    f_max : highest frequency plotted. [Hz]
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three panels (heave, pitch, roll) over frequency.
+    """
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, layout="constrained")
     for i, data in enumerate(results):
         t = data.time.values

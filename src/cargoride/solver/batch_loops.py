@@ -54,7 +54,18 @@ class Histories(NamedTuple):
 
 
 def stack_cases(cases: list[PreparedCase], n_items: int) -> StackedCases:
-    """The prepared ``cases`` padded to common arrays with room for ``n_items`` items."""
+    """The prepared ``cases`` padded to common arrays with room for ``n_items`` items.
+
+    Parameters
+    ----------
+    cases : the prepared cases of one chunk (at least one).
+    n_items : the most cargo items of any case; sets the width of ``rows``. [-]
+
+    Returns
+    -------
+    StackedCases
+        One row per case; systems zero-padded, breakpoints ``inf``-padded.
+    """
     n = len(cases)
     systems = np.zeros((n, max(c.system.size for c in cases)))
     breakpoints = np.full((n, max(1, max(c.breakpoints.size for c in cases))), np.inf)
@@ -81,7 +92,20 @@ def run_metrics_serial(
 ) -> None:
     """Integrate the stacked ``cases`` one after the other, metrics only: ``metrics`` (rows of
     :func:`~cargoride.solver.metrics_layout.new_metrics`), ``stats`` and ``filled`` (output samples
-    computed) are filled in place."""
+    computed) are filled in place.
+
+    Parameters
+    ----------
+    cases : the chunk's cases, from :func:`stack_cases`.
+    t_out : the output times, shared by all cases. [s]
+    atol : absolute tolerance of each state (:func:`~cargoride.solver.system.default_atol`).
+        [SI]
+    metrics : the metrics to fill, one row per case
+        (:func:`~cargoride.solver.metrics_layout.new_metrics`).
+    stats : the integrator statistics to fill, one row of ``N_STATS`` per case (status,
+        steps, rejected steps, rhs calls, min and max step, fail time, fail state).
+    filled : the number of output samples computed, one per case (filled in).
+    """
     _metrics_serial(
         cases.systems,
         cases.x0,
@@ -107,7 +131,21 @@ def run_channels_parallel(
     filled: np.ndarray,
 ) -> None:
     """Integrate the stacked ``cases`` on numba's thread pool, one case per thread at a time,
-    with their full histories (``out``) and metrics, all filled in place."""
+    with their full histories (``out``) and metrics, all filled in place.
+
+    Parameters
+    ----------
+    cases : the chunk's cases, from :func:`stack_cases`.
+    t_out : the output times, shared by all cases. [s]
+    atol : absolute tolerance of each state (:func:`~cargoride.solver.system.default_atol`).
+        [SI]
+    out : the histories to fill, each over (case, time, ...).
+    metrics : the metrics to fill, one row per case
+        (:func:`~cargoride.solver.metrics_layout.new_metrics`).
+    stats : the integrator statistics to fill, one row of ``N_STATS`` per case (status,
+        steps, rejected steps, rhs calls, min and max step, fail time, fail state).
+    filled : the number of output samples computed, one per case (filled in).
+    """
     _channels_chunk(
         cases.systems,
         cases.x0,

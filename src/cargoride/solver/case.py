@@ -41,6 +41,16 @@ def output_times(duration: float, sample_rate: float) -> np.ndarray:
 
     Refuses a non-positive duration [s] or rate [Hz] and more than :data:`MAX_SAMPLES`
     samples (before memory runs out).
+
+    Parameters
+    ----------
+    duration : simulated time; the last output time is at most this. [s]
+    sample_rate : output rate. [Hz]
+
+    Returns
+    -------
+    numpy.ndarray
+        The output times. [s]
     """
     check_positive("duration", duration)
     check_positive("sample_rate", sample_rate)
@@ -60,6 +70,17 @@ def damper_commands(current: Current, model: VehicleModel) -> np.ndarray:
 
     ``current`` is one value for every damper or four (fl, fr, rl, rr), in the dampers'
     ``input_unit`` (A for a current-driven damper, V for a voltage-driven one).
+
+    Parameters
+    ----------
+    current : damper input, one value or four (fl, fr, rl, rr), each within
+        ``0 .. max_input`` of its damper. [A or V]
+    model : the vehicle model whose dampers set the range.
+
+    Returns
+    -------
+    numpy.ndarray
+        The four inputs, corner order. [A or V]
     """
     given = np.asarray(current, dtype=float)
     if given.shape not in ((), (1,), (N_DAMPER,)):

@@ -79,7 +79,23 @@ def solver_settings(
     divergence_limit: float = 1e3,
     max_steps: int = 50_000_000,
 ) -> np.ndarray:
-    """The integrator's scalar settings as the vector :func:`integrate` takes (``SET_*``)."""
+    """The integrator's scalar settings as the vector :func:`integrate` takes (``SET_*``).
+
+    Parameters
+    ----------
+    t_end : end time of the integration. [s]
+    rtol : relative tolerance. [-]
+    h_max : largest step. [s]
+    h_first : first trial step (capped at ``h_max``). [s]
+    fixed_step : take steps of ``min(h_first, h_max)`` without error control.
+    divergence_limit : a state beyond this magnitude stops the run as diverged. [SI]
+    max_steps : step budget; more steps stop the run. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        The ``N_SETTINGS`` settings, as floats, in ``SET_*`` order.
+    """
     values = (t_end, rtol, h_max, h_first, float(fixed_step), divergence_limit, max_steps)
     return np.array(values, dtype=float)
 

@@ -114,6 +114,26 @@ def solve_scipy(
 
     ``rhs_kind`` is ``"compiled"`` (the numba kernel) or ``"numpy"`` (:func:`numpy_rhs`).
     Returns an object with ``t``, ``y`` (n_state, n_out), ``nfev``, ``status``, ``message``.
+
+    Parameters
+    ----------
+    system : the packed system vector (:func:`~cargoride.solver.system.pack_system`).
+    x0 : the initial state. [SI]
+    t_out : the output times, ascending, within ``0 .. t_end``. [s]
+    t_end : end time of the integration. [s]
+    method : the ``solve_ivp`` method (``"Radau"``, ``"BDF"``, ``"LSODA"``, ``"RK45"`` ...).
+    rtol : relative tolerance. [-]
+    atol : absolute tolerance, one value or one per state. [SI]
+    max_step : largest step. [s]
+    breakpoints : times of the road's kinks, where the integration restarts; ``None`` for
+        none. [s]
+    rhs_kind : the right-hand side: ``"compiled"`` (the numba kernel) or ``"numpy"``.
+
+    Returns
+    -------
+    scipy.integrate._ivp.ivp.OdeResult
+        ``t`` and ``y`` up to the last output time reached; ``status`` and ``message`` of the
+        first failing piece, if any.
     """
     f: Callable[[float, np.ndarray], np.ndarray]
     if rhs_kind == "numpy":

@@ -35,6 +35,18 @@ def pack_system(
     ``command`` holds the commanded current of each damper, corner order. [A]
     ``model_blocks`` is :func:`pack_model` of ``model``, to reuse across many cases of one
     model (a batch); computed here if not given.
+
+    Parameters
+    ----------
+    model : the assembled vehicle model.
+    road : the compiled road (its table and header).
+    command : the commanded input of each damper, corner order. [A or V]
+    model_blocks : :func:`pack_model` of ``model``, reused; ``None`` computes it.
+
+    Returns
+    -------
+    numpy.ndarray
+        The flat system vector: header, then the blocks at the offsets the header gives.
     """
     blocks = dict(model_blocks if model_blocks is not None else pack_model(model))
     blocks[k.S_COMMAND] = np.asarray(command, dtype=float)
@@ -50,7 +62,18 @@ def pack_system(
 
 
 def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
-    """The blocks of the system vector that depend on the model only, by header slot."""
+    """The blocks of the system vector that depend on the model only, by header slot.
+
+    Parameters
+    ----------
+    model : the assembled vehicle model.
+
+    Returns
+    -------
+    dict of int to numpy.ndarray
+        The linear matrices, damper rows, packed dampers and tyre data, by ``kernel.S_*``
+        slot.
+    """
     minv = np.linalg.inv(model.M)
     return {
         k.S_LIN: np.hstack([linear_matrix(model), minv @ model.damper_rows.T]).T,
@@ -117,14 +140,34 @@ def unpack_system(system: np.ndarray) -> dict[str, np.ndarray | float]:
 
 
 def initial_state(command: np.ndarray) -> np.ndarray:
-    """Static equilibrium at rest, dampers' internal states zero, currents at their commands."""
+    """Static equilibrium at rest, dampers' internal states zero, currents at their commands.
+
+    Parameters
+    ----------
+    command : the commanded input of each damper, corner order. [A or V]
+
+    Returns
+    -------
+    numpy.ndarray
+        The initial state vector. [SI]
+    """
     x0 = np.zeros(N_STATE)
     x0[U0 : U0 + 4] = command
     return x0
 
 
 def default_atol(scale: float = 1.0) -> np.ndarray:
-    """Absolute tolerance of each state (scaled by ``scale``): [m, rad], rates, y, z, current."""
+    """Absolute tolerance of each state (scaled by ``scale``): [m, rad], rates, y, z, current.
+
+    Parameters
+    ----------
+    scale : factor on every default tolerance. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        One absolute tolerance per state. [SI]
+    """
     atol = np.empty(N_STATE)
     atol[0:10] = 1e-9
     atol[10:20] = 1e-8

@@ -260,6 +260,19 @@ def make_executor(
 
     A ``scheduler`` address implies Dask. ``workers`` is the number of processes (ignored for
     an existing Dask cluster).
+
+    Parameters
+    ----------
+    kind : ``"serial"``, ``"processes"`` or ``"dask"``.
+    workers : number of worker processes (or local Dask workers); ``None`` takes every core.
+        Unused by ``"serial"``.
+    scheduler : address of a running Dask scheduler (``tcp://host:8786``); given, the
+        executor is Dask whatever ``kind`` says.
+
+    Returns
+    -------
+    Executor
+        A :class:`SerialExecutor`, :class:`ProcessExecutor` or :class:`DaskExecutor`.
     """
     if scheduler is not None or kind == "dask":
         return DaskExecutor(scheduler, workers)

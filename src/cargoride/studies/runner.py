@@ -129,7 +129,22 @@ def run_study(
     progress: bool = True,
     **options: Any,
 ) -> StudyResult:
-    """Run every case of ``study`` and assemble its Dataset (see :func:`run_cases`)."""
+    """Run every case of ``study`` and assemble its Dataset (see :func:`run_cases`).
+
+    Parameters
+    ----------
+    study : the study whose cases are run.
+    executor : where the chunks run; default :class:`SerialExecutor`.
+    folder : where every finished case is written; ``None`` keeps them in memory only.
+    resume : load the cases already in ``folder`` instead of running them again.
+    progress : show a rich progress bar.
+    **options : forwarded to :func:`run_cases` (``chunk_size``, ``on_case``).
+
+    Returns
+    -------
+    StudyResult
+        The study's Dataset and the run statistics.
+    """
     outputs, stats = run_cases(
         study.cases(), executor, folder, resume, progress, description=study.name, **options
     )

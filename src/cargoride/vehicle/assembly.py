@@ -253,7 +253,17 @@ def _check_stiffness(k: np.ndarray) -> None:
 
 
 def build_model(config: TruckConfiguration) -> VehicleModel:
-    """Assemble the 10-DOF model of ``config`` from its geometry (docs/model.md)."""
+    """Assemble the 10-DOF model of ``config`` from its geometry (docs/model.md).
+
+    Parameters
+    ----------
+    config : the truck configuration: truck, secondary suspension, pallet, cargo, dampers.
+
+    Returns
+    -------
+    VehicleModel
+        Mass, stiffness, damping and road-input matrices, elements and cargo positions.
+    """
     truck, secondary = config.truck, config.secondary
     props = mass_properties(config.pallet, config.cargo)
     centre = secondary.pallet_centre

@@ -40,6 +40,19 @@ def mass_properties(
 ) -> MassProperties:
     """Mass, centre of mass and inertias of ``pallet`` loaded with ``cargo``.
 
+    Parameters
+    ----------
+    pallet : the pallet, a thin plate at height 0.
+    cargo : the cargo items, boxes standing on the pallet.
+
+    Returns
+    -------
+    MassProperties
+        Total mass [kg], centre of mass [m] relative to the pallet centre, roll and pitch
+        inertias and the ``xy`` product of inertia about it [kg m^2].
+
+    Examples
+    --------
     >>> p = mass_properties(Pallet(mass=321.0, length=3.04, width=1.22), [])
     >>> round(p.pitch_inertia, 1)  # 321 * 3.04**2 / 12
     247.2

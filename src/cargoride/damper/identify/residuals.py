@@ -112,6 +112,18 @@ def simulate_record(
 
     The model starts at rest at the first sample (internal states ``y = x[0]``, ``z = 0``), as a
     record of the virtual rig does.
+
+    Parameters
+    ----------
+    damper : the Spencer damper to simulate.
+    record : the test record whose displacement, velocity and current drive the model.
+    step_factor : target ``h * lambda`` of the RK4 substeps between samples (see
+        :func:`cargoride.damper.rig.stable_substeps`). [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        The model force at each sample of the record. [N]
     """
     prepared = prepare_record(record, 0.0)
     packed = damper.pack()
