@@ -87,8 +87,10 @@ def solver_settings(
     rtol : relative tolerance. [-]
     h_max : largest step. [s]
     h_first : first trial step (capped at ``h_max``). [s]
-    fixed_step : take steps of ``min(h_first, h_max)`` without error control.
-    divergence_limit : a state beyond this magnitude stops the run as diverged. [SI]
+    fixed_step : take every step at ``h_max`` (the first at ``min(h_first, h_max)``)
+        without error control.
+    divergence_limit : a state (other than the coil currents) beyond this magnitude stops the
+        run as diverged. [SI]
     max_steps : step budget; more steps stop the run. [-]
 
     Returns
