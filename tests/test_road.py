@@ -9,17 +9,14 @@ import scipy.signal
 
 from cargoride.errors import InputError, UnknownNameError
 from cargoride.road import (
-    ISO_BAND,
-    ISO_N0,
     BumpRoad,
     FourPostRig,
     HarmonicRoad,
     ISO8608Road,
     MeasuredRoad,
     iso8608_gd0,
-    iso8608_profile,
-    periodic_spline_table,
 )
+from cargoride.road_profile import ISO_BAND, ISO_N0, iso8608_profile, periodic_spline_table
 from cargoride.solver.system import road_heights
 
 WHEELBASE = 3.8
