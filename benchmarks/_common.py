@@ -23,7 +23,7 @@ from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, ISO8608Road, Road
 from cargoride.solver.case import output_times, prepare_case
 from cargoride.solver.dopri5 import integrate, solver_settings
-from cargoride.solver.kernel import N_STATE, new_work, rhs
+from cargoride.solver.kernel import N_STATE, WORK_SIZE, new_work, rhs
 from cargoride.solver.reference import solve_scipy
 from cargoride.solver.system import default_atol
 from cargoride.vehicle.assembly import VehicleModel, build_model
@@ -157,7 +157,7 @@ def run_cvode(p: Problem, rtol: float) -> np.ndarray:
     """SUNDIALS CVODE (BDF, dense direct solver, finite-difference Jacobian), compiled RHS."""
     from sksundae.cvode import CVODE
 
-    work = new_work()
+    work = new_work(p.system)
     system = p.system
 
     def f(t: float, y: np.ndarray, yp: np.ndarray) -> None:
@@ -190,7 +190,7 @@ def _numbalsoda_rhs(n_system: int, counting: bool = False) -> int:
         from numba import carray, cfunc
         from numbalsoda import lsoda_sig
 
-        n_work = new_work().size
+        n_work = WORK_SIZE
         n_total = n_system + n_work + (1 if counting else 0)
 
         @cfunc(lsoda_sig)
@@ -217,7 +217,7 @@ def _numbalsoda(p: Problem, method: str, rtol: float, counting: bool) -> tuple[n
     import numbalsoda
 
     f = _numbalsoda_rhs(p.system.size, counting)
-    data = np.concatenate([p.system, new_work(), [0.0] if counting else []])
+    data = np.concatenate([p.system, new_work(p.system), [0.0] if counting else []])
     solve = numbalsoda.lsoda if method == "LSODA" else numbalsoda.dop853
     x = p.x0.copy()
     rows = []

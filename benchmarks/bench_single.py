@@ -80,7 +80,7 @@ def loosest_tolerance(run, ref: np.ndarray, target: float) -> tuple[float, float
 
 @njit(pipeline_class=VectorisingCompiler)  # not cached: a cached copy could keep an old kernel
 def _rhs_loop(states, times, system, repeat):
-    work = new_work()
+    work = new_work(system)
     dx = np.empty(N_STATE)
     total = 0.0
     for _ in range(repeat):
@@ -94,7 +94,7 @@ def _rhs_loop(states, times, system, repeat):
 def _rhs_chain_loop(states, times, system, repeat):
     """Six calls per state, each on the last one's output (``xs = x + 1e-6 dx``, a stage's
     vector update): the dependent chain the integrator's stages form."""
-    work = new_work()
+    work = new_work(system)
     dx = np.empty(N_STATE)
     xs = np.empty(N_STATE)
     total = 0.0
@@ -133,7 +133,7 @@ def stability_radius(angle: float) -> float:
 
 def stiffness_bound(p: Problem, x: np.ndarray, every: int = 20) -> tuple[float, float, float]:
     """(steps per simulated second, median spectral radius [1/s], median stable step [s])."""
-    work = new_work()
+    work = new_work(p.system)
     h_stable = []
     radii = []
     f0 = np.empty(N_STATE)

@@ -47,7 +47,7 @@ def test_compiled_rhs_equals_numpy_rhs(road, paper_a):
     system = pack_system(model, road.compile(model.wheelbase, 10.0), np.full(4, 0.7))
     unpacked = unpack_system(system)
     rng = np.random.default_rng(0)
-    work = new_work()
+    work = new_work(system)
     for _ in range(20):
         x = rng.normal(scale=0.02, size=N_STATE)
         x[28:32] = 0.7

@@ -52,6 +52,7 @@ import numba
 import numpy as np
 import xarray as xr
 
+from cargoride.control import ControlLaw
 from cargoride.errors import InputError, SimulationError, UnknownNameError
 from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, RUN_METRICS
 from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
@@ -149,6 +150,7 @@ def simulate_batch(
     workers: int | None = None,
     labels: Sequence[str] | None = None,
     throw: bool = True,
+    control: ControlLaw | Sequence[ControlLaw] | None = None,
 ) -> BatchResult:
     """Simulate many scenarios that share duration, output rate and solver in one compiled call.
 
@@ -169,6 +171,8 @@ def simulate_batch(
     labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
     throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
         with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
+    control : the dampers' control law (:class:`~cargoride.control.ControlLaw`) for every
+        case, or a list with one per case; default the constant ``currents``.
 
     Returns
     -------
@@ -178,7 +182,9 @@ def simulate_batch(
     if solver.method != "dopri5":
         raise InputError("solver.method", solver.method, '"dopri5" (the only compiled method)')
     t_out = output_times(duration, sample_rate)
-    configs, road_list, current_list = _broadcast(configurations, roads, currents)
+    configs, road_list, current_list, control_list = _broadcast(
+        configurations, roads, currents, control
+    )
     n_cases = len(configs)
     case_labels = list(labels) if labels is not None else list(range(n_cases))
     if len(case_labels) != n_cases:
@@ -194,7 +200,13 @@ def simulate_batch(
 
     def prepare(index: int) -> PreparedCase:
         return _prepare(
-            configs[index], road_list[index], current_list[index], duration, solver, models
+            configs[index],
+            road_list[index],
+            current_list[index],
+            duration,
+            solver,
+            models,
+            control_list[index],
         )
 
     if metrics_only:
@@ -205,6 +217,7 @@ def simulate_batch(
         data = data.assign_coords(case=("case", case_labels, {"long_name": "case"}))
     data.attrs.update(file_attrs("cargoride batch"))
     data.attrs["solver"] = json.dumps(asdict(solver))
+    data.attrs["control"] = json.dumps([(law or ControlLaw()).attrs() for law in control_list])
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
     result = BatchResult(data)
@@ -239,11 +252,12 @@ def _numba_threads(n_workers: int) -> Iterator[None]:
         numba.set_parallel_chunksize(previous_chunk)
 
 
-def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
+def _broadcast(configurations, roads, currents, control):  # type: ignore[no-untyped-def]
     configs = list(configurations) if isinstance(configurations, list | tuple) else [configurations]
     road_list = list(roads) if isinstance(roads, list | tuple) else [roads]
     current_list = list(currents) if isinstance(currents, list) else [currents]
-    sizes = {len(configs), len(road_list), len(current_list)} - {1}
+    control_list = list(control) if isinstance(control, list | tuple) else [control]
+    sizes = {len(configs), len(road_list), len(current_list), len(control_list)} - {1}
     if len(sizes) > 1:
         raise InputError(
             "batch sizes",
@@ -251,6 +265,7 @@ def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
                 "configurations": len(configs),
                 "roads": len(road_list),
                 "currents": len(current_list),
+                "control": len(control_list),
             },
             "lists of one common length (or single values, which apply to every case)",
         )
@@ -261,7 +276,7 @@ def _broadcast(configurations, roads, currents):  # type: ignore[no-untyped-def]
     def spread(values: list) -> list:
         return values * n if len(values) == 1 else values
 
-    return spread(configs), spread(road_list), spread(current_list)
+    return spread(configs), spread(road_list), spread(current_list), spread(control_list)
 
 
 @functools.lru_cache(maxsize=64)
@@ -279,7 +294,7 @@ def _packed_model(
     return model, blocks
 
 
-def _prepare(configuration, road, current, duration, solver, models) -> PreparedCase:  # type: ignore[no-untyped-def]
+def _prepare(configuration, road, current, duration, solver, models, control) -> PreparedCase:  # type: ignore[no-untyped-def]
     """Build and pack the model (once per equal configuration, across calls), then prepare one
     case. ``models`` holds ``(model, pack_model(model))`` by ``id`` of the configuration for
     this call."""
@@ -296,7 +311,9 @@ def _prepare(configuration, road, current, duration, solver, models) -> Prepared
             else:
                 models[key] = _packed_model(configuration, configuration.notes)
     model, blocks = models[key]
-    return prepare_case(model, road, current, duration=duration, solver=solver, blocks=blocks)
+    return prepare_case(
+        model, road, current, duration=duration, solver=solver, blocks=blocks, control=control
+    )
 
 
 def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:

@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from cargoride.errors import SimulationError
+from cargoride.control import ControlLaw
+from cargoride.errors import InputError, SimulationError
 from cargoride.results import Result, build_dataset, file_attrs
 from cargoride.road import Road
 from cargoride.solver.batch_loops import Histories
@@ -42,6 +43,7 @@ def simulate(
     solver: SolverOptions | None = None,
     scenario: dict[str, Any] | None = None,
     throw: bool = True,
+    control: ControlLaw | None = None,
 ) -> Result:
     """Simulate the truck on ``road`` with constant damper ``current`` for ``duration``.
 
@@ -57,6 +59,8 @@ def simulate(
     scenario : the resolved scenario, kept in the result's attributes.
     throw : on a numerical failure raise :class:`~cargoride.errors.SimulationError` carrying
         the partial result; with ``False`` return the partial result (``ok`` false).
+    control : the dampers' semi-active control law (:class:`~cargoride.control.ControlLaw`);
+        default the constant ``current``, which is then the initial command of a law.
 
     Returns
     -------
@@ -65,7 +69,13 @@ def simulate(
     """
     solver = solver or SolverOptions()
     t_out = output_times(duration, sample_rate)
-    case = prepare_case(configuration, road, current, duration=duration, solver=solver)
+    case = prepare_case(
+        configuration, road, current, duration=duration, solver=solver, control=control
+    )
+    if case.control.switching and solver.method != "dopri5":
+        raise InputError(
+            "solver.method", solver.method, "dopri5 with a control law (its sample-and-hold)"
+        )
     model = case.model
     atol = default_atol(solver.atol_scale)
     if solver.method == "dopri5":
@@ -90,6 +100,7 @@ def simulate(
         "configuration": configuration_summary(model),
         "road": case.road,
         "solver": json.dumps(asdict(solver)),
+        "control": json.dumps(case.control.attrs()),
         "message": status_message(status, float(stats[6]), _state_name(stats), int(stats[1])),
         "steps": int(stats[1]),
         "rejected_steps": int(stats[2]),

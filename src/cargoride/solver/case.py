@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cargoride.control import ControlLaw
 from cargoride.errors import InputError, check_positive
 from cargoride.road import Road
 from cargoride.solver.kernel import N_DAMPER
@@ -82,18 +83,22 @@ class PreparedCase:
     Parameters
     ----------
     model : the assembled vehicle model.
-    command : commanded input of each damper, corner order. [A or V]
+    command : commanded input of each damper, corner order (with a control law, the initial
+        one). [A or V]
+    control : the dampers' control law.
     system : the packed system vector (:func:`cargoride.solver.system.pack_system`).
     x0 : initial state (static equilibrium, the dampers' inputs at their commands).
     duration : simulated time. [s]
     settings : the integrator's settings vector (:meth:`SolverOptions.settings`).
     h_max : longest step. [s]
-    breakpoints : times of the road's kinks, where the integration stops. [s]
+    breakpoints : times of the road's kinks and of the controller's samples, where the
+        integration stops. [s]
     road : the compiled road's one-line description.
     """
 
     model: VehicleModel
     command: np.ndarray
+    control: ControlLaw
     system: np.ndarray
     x0: np.ndarray
     duration: float
@@ -111,6 +116,7 @@ def prepare_case(
     duration: float,
     solver: SolverOptions | None = None,
     blocks: dict[int, np.ndarray] | None = None,
+    control: ControlLaw | None = None,
 ) -> PreparedCase:
     """Check and pack one case: the model (built unless given), the damper commands, the
     compiled road, the system, the initial state, the step limit and the breakpoints.
@@ -119,27 +125,34 @@ def prepare_case(
     ----------
     configuration : the truck configuration, or its assembled model.
     road : the road, compiled here for the model's wheelbase and ``duration``.
-    current : damper input, one value or four (corner order). [A or V]
+    current : damper input, one value or four (corner order); with a control law the initial
+        one. [A or V]
     duration : simulated time. [s]
     solver : integrator settings (default :class:`SolverOptions`).
     blocks : the model's packed blocks (:func:`cargoride.solver.system.pack_model`), if
         already packed (a batch packs each model once).
+    control : the dampers' control law (default: the constant ``current``).
     """
     solver = solver or SolverOptions()
+    control = control or ControlLaw()
     check_positive("duration", duration)
     model = configuration if isinstance(configuration, VehicleModel) else build_model(configuration)
     command = damper_commands(current, model)
     compiled = road.compile(model.wheelbase, duration)
     h_max = solver.step_limit(compiled.shortest_feature)
+    breakpoints = compiled.breakpoints
+    if control.switching:
+        breakpoints = np.union1d(breakpoints, control.sample_times(duration))
     return PreparedCase(
         model=model,
         command=command,
-        system=pack_system(model, compiled, command, blocks),
+        control=control,
+        system=pack_system(model, compiled, command, blocks, control),
         x0=initial_state(command),
         duration=float(duration),
         settings=solver.settings(duration, h_max),
         h_max=h_max,
-        breakpoints=np.ascontiguousarray(compiled.breakpoints, dtype=float),
+        breakpoints=np.ascontiguousarray(breakpoints, dtype=float),
         road=compiled.description,
     )
 

@@ -4,7 +4,9 @@ Coefficients: Dormand and Prince (1980); the quartic dense output is Shampine's 
 one scipy's ``RK45`` uses. Step-size control is Hairer's PI controller (``beta = 0.04``) of
 DOPRI5 (Hairer, Norsett, Wanner, *Solving ODEs I*, §II.4): the scaled error is the RMS of
 ``err_i / (atol_i + rtol max(|x_i|, |x_new_i|))``. The integration stops at every breakpoint
-(a kink of the road input) and never takes a step longer than ``h_max``.
+(a kink of the road input, or a sample of a control law's sample-and-hold, where
+:func:`~cargoride.solver.kernel.update_commands` sets the command held until the next sample)
+and never takes a step longer than ``h_max``.
 
 The whole loop runs compiled: no Python call per step. The stage sums, error estimate and
 dense output are written with explicit fused multiply-adds (:func:`cargoride.solver.fma.fma`,
@@ -23,7 +25,16 @@ from numba import njit
 
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
-from cargoride.solver.kernel import N_DOF, N_STATE, U0, accumulate_metrics, new_work, rhs
+from cargoride.solver.kernel import (
+    N_DOF,
+    N_STATE,
+    S_PERIOD,
+    U0,
+    accumulate_metrics,
+    new_work,
+    rhs,
+    update_commands,
+)
 from cargoride.solver.status import Status
 
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
@@ -154,6 +165,13 @@ def integrate_metrics(
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _on_grid(t, period):
+    """Whether the breakpoint ``t`` [s] is one of the controller's samples ``n period``."""
+    r = t / period
+    return abs(r - math.floor(r + 0.5)) < 1e-6
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol):
     """Squared error estimate of state ``i`` over its tolerance."""
     s = fma(E6, k6[i], fma(E5, k5[i], fma(E4, k4[i], fma(E3, k3[i], E1 * k1[i]))))
@@ -191,7 +209,7 @@ def _integrate(
     stats = np.zeros(N_STATS)
     stats[4] = np.inf
     stats[7] = -1.0
-    work = new_work()
+    work = new_work(system)
     k1 = np.empty(n)
     k2 = np.empty(n)
     k3 = np.empty(n)
@@ -216,6 +234,10 @@ def _integrate(
             base = i_out
     rhs(t, x, k1, system, work)
     n_rhs = 1
+    period = system[S_PERIOD]
+    if period > 0.0 and update_commands(x, k1, system, work):  # the controller's first sample
+        rhs(t, x, k1, system, work)
+        n_rhs += 1
     h = min(h_first, h_max)
     err_old = 1e-4
     i_bp = 0
@@ -323,6 +345,10 @@ def _integrate(
             i_bp += 1
             rhs(t, x, k1, system, work)  # the input has a kink here: no FSAL across it
             n_rhs += 1
+            if period > 0.0 and _on_grid(t, period):  # a controller sample: a new command
+                if update_commands(x, k1, system, work):
+                    rhs(t, x, k1, system, work)
+                    n_rhs += 1
         else:
             k1, k7 = k7, k1  # first same as last; k7 is overwritten by the next step
         if not fixed_step:

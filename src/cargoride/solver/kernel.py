@@ -8,6 +8,11 @@ State vector (``N_STATE = 32``), in this order::
     z[4]   Bouc-Wen evolutionary variable of each damper     [m]
     u[4]   coil current of each damper                       [A]
 
+The coil follows its command ``u_dot = -eta (u - I_cmd)``. The command of each damper is held
+in ``work[COMMAND:COMMAND + 4]``: the constant current of ``S_COMMAND``, or what the damper's
+control law (:func:`law_command`, :mod:`cargoride.control`) gave at the last controller sample
+(:func:`update_commands`, called by the integrator at each sample).
+
 The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``;
 each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2).
 
@@ -29,6 +34,7 @@ import math
 import numpy as np
 from numba import njit
 
+from cargoride.control import N_LAW_PARAMETERS
 from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
@@ -50,7 +56,12 @@ N_LIN = 2 * N_DOF + 8  # columns of lin: q, v, h (4), h' (4)
 N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
 N_LAWS = 7
 CACHE = 12  # work[CACHE + 8 k] = current of damper k, then its 7 evaluated parameters
-WORK_SIZE = CACHE + N_DAMPER * (1 + N_LAWS)
+COMMAND = CACHE + N_DAMPER * (1 + N_LAWS)  # work[COMMAND + k] = held command of damper k
+WORK_SIZE = COMMAND + N_DAMPER
+# Control laws by id (the order of cargoride.control.LAWS)
+LAW_CONSTANT, LAW_SKYHOOK, LAW_SKYHOOK_CONTINUOUS, LAW_GROUNDHOOK = 0.0, 1.0, 2.0, 3.0
+LAW_HYBRID, LAW_ADD, LAW_SH_ADD = 4.0, 5.0, 6.0
+N_CONTROL = N_LAW_PARAMETERS + 2 * N_DOF  # then the pallet's and the chassis' mount rows
 
 # Layout of the flat system vector. Scalars first, then offsets of the blocks that follow.
 S_ROAD_KIND, S_SPEED, S_START = 0, 1, 2
@@ -64,7 +75,9 @@ S_DAMPERS = 17  # offset of the packed dampers, (4, PACK_SIZE)
 S_COMMAND = 18  # offset of the commanded currents, (4,)
 S_TABLE = 19  # offset of the spline table, (2, n_segments, 4)
 S_TYRES = 20  # offset of the static tyre loads [N] (4,), then the tyre stiffness [N/m]
-S_HEADER = 21
+S_CONTROL = 21  # offset of the control laws, (4, N_CONTROL)
+S_PERIOD = 22  # controller sample period [s]; 0 when every law is constant
+S_HEADER = 23
 # Unsigned offsets for indexing the system vector in the hot loops (see rhs).
 U1, U2, U3, U4, U5, U6, U7, U8, U9 = (np.uint64(i) for i in range(1, 10))
 U_DOF = np.uint64(N_DOF)
@@ -72,12 +85,89 @@ U_PACK = np.uint64(PACK_SIZE)
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
-def new_work():
-    """Scratch space for :func:`rhs` with an empty parameter cache."""
+def new_work(system):
+    """Scratch space for :func:`rhs` with an empty parameter cache, the commands at their
+    constant (or initial) values."""
     work = np.zeros(WORK_SIZE)
+    command = int(system[S_COMMAND])
     for k in range(N_DAMPER):
         work[CACHE + 8 * k] = np.nan
+        work[COMMAND + k] = system[command + k]
     return work
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def law_command(law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel):
+    """The command [A] of one control law (``LAW_*``) from its sensors: the pallet's absolute
+    velocity ``v_s`` [m/s] and acceleration ``a_s`` [m/s^2] at the mount, the chassis'
+    velocity ``v_u`` [m/s] there and the extension rate ``v_rel`` [m/s]. Definitions and
+    sources: :mod:`cargoride.control`. Adding a law is one branch here."""
+    if law == LAW_SKYHOOK:
+        return i_max if v_s * v_rel >= 0.0 else 0.0
+    if law == LAW_SKYHOOK_CONTINUOUS:
+        if v_s * v_rel >= 0.0:
+            return min(max(c_sky * abs(v_s) / f_ref * i_max, 0.0), i_max)
+        return 0.0
+    if law == LAW_GROUNDHOOK:
+        return i_max if -v_u * v_rel >= 0.0 else 0.0
+    if law == LAW_HYBRID:
+        sigma = alpha * v_s - (1.0 - alpha) * v_u
+        return i_max if sigma * v_rel >= 0.0 else 0.0
+    if law == LAW_ADD:
+        return i_max if a_s * v_rel > 0.0 else 0.0
+    if law == LAW_SH_ADD:
+        if a_s * a_s - crossover * crossover * v_s * v_s <= 0.0:
+            return i_max if v_s * v_rel >= 0.0 else 0.0
+        return i_max if a_s * v_rel > 0.0 else 0.0
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def update_commands(x, dx, system, work):
+    """Sample the control laws at state ``x`` (``dx`` its rates, for the accelerations) and
+    hold their commands in ``work``, and the coil rates in ``dx``. With no coil lag
+    (``eta = 0``) the current ``x[U0 + k]`` jumps to its command; return whether one did (the
+    forces in ``dx`` are then stale)."""
+    control = int(system[S_CONTROL])
+    dampers = int(system[S_DAMPERS])
+    motion = damper_motion(system, x)
+    jumped = False
+    for k in range(N_DAMPER):
+        c = control + k * N_CONTROL
+        law = system[c]
+        if law == LAW_CONSTANT:
+            continue
+        v_s = v_u = a_s = 0.0
+        for j in range(N_DOF):
+            pallet = system[c + N_LAW_PARAMETERS + j]
+            v_s += pallet * x[N_DOF + j]
+            a_s += pallet * dx[N_DOF + j]
+            v_u += system[c + N_LAW_PARAMETERS + N_DOF + j] * x[N_DOF + j]
+        command = law_command(
+            law,
+            system[c + 1],
+            system[c + 2],
+            system[c + 3],
+            system[c + 4],
+            system[c + 5],
+            v_s,
+            v_u,
+            a_s,
+            motion[4 + k],
+        )
+        work[COMMAND + k] = command
+        eta = system[dampers + k * PACK_SIZE + 4]
+        if eta == 0.0 and x[U0 + k] != command:
+            x[U0 + k] = command
+            jumped = True
+        dx[U0 + k] = coil_rate(eta, x[U0 + k], command)
+    return jumped
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def coil_rate(eta, u, command):
+    """Rate of the coil current [A/s], ``-eta (u - I_cmd)``; none without a lag."""
+    return -eta * (u - command) if eta > 0.0 else 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -221,7 +311,6 @@ def damper_inputs(t, x, dx, system, work):
     ``dx[20:32]``."""
     road_inputs(t, system, work)
     dampers = int(system[S_DAMPERS])
-    command = int(system[S_COMMAND])
     d0, d1, d2, d3, v0, v1, v2, v3 = damper_motion(system, x)
     for k in range(N_DAMPER):
         if k == 0:
@@ -258,8 +347,7 @@ def damper_inputs(t, x, dx, system, work):
         work[8 + k] = -f
         dx[Y0 + k] = y_dot
         dx[Z0 + k] = z_dot
-        eta = system[p + U4]
-        dx[U0 + k] = -eta * (u - system[command + k]) if eta > 0.0 else 0.0
+        dx[U0 + k] = coil_rate(system[p + U4], u, work[COMMAND + k])
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
@@ -271,7 +359,7 @@ def outputs(t_out, x_out, system, acc, force, stroke, velocity, h_out, hd_out):
     ``h_out``, ``hd_out`` (n, 4) [m, m/s].
     """
     dx = np.empty(N_STATE)
-    work = new_work()
+    work = new_work(system)
     for n in range(t_out.shape[0]):
         x = x_out[n]
         rhs(t_out[n], x, dx, system, work)
@@ -312,7 +400,7 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
     RMS is ``sqrt(sum of squares / samples)``.
     """
     dx = np.empty(N_STATE)
-    work = new_work()
+    work = new_work(system)
     tyres = int(system[S_TYRES])
     kt = system[tyres + 4]
     for s in range(n):

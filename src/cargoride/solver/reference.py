@@ -88,7 +88,7 @@ def numpy_rhs(t: float, x: np.ndarray, model: dict) -> np.ndarray:
 
 def compiled_rhs(system: np.ndarray) -> Callable[[float, np.ndarray], np.ndarray]:
     """The compiled right-hand side wrapped as ``f(t, x) -> dx/dt`` for scipy."""
-    work = new_work()
+    work = new_work(system)
 
     def f(t: float, x: np.ndarray) -> np.ndarray:
         dx = np.empty(N_STATE)

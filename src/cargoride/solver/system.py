@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from cargoride.control import ControlLaw
 from cargoride.damper.spencer import PACK_SIZE, pack
 from cargoride.road import BUMP, SINE, WHEEL_TRACKS, CompiledRoad
 from cargoride.solver import kernel as k
 from cargoride.solver.kernel import N_STATE, U0
-from cargoride.vehicle.assembly import COORDINATES, VehicleModel
+from cargoride.vehicle.assembly import COORDINATES, PALLET, VehicleModel
 from cargoride.vehicle.parameters import CORNERS
 
 STATE_NAMES = (
@@ -29,17 +30,23 @@ def pack_system(
     road: CompiledRoad,
     command: np.ndarray,
     model_blocks: dict[int, np.ndarray] | None = None,
+    control: ControlLaw | None = None,
 ) -> np.ndarray:
     """The flat ``system`` vector every compiled function takes (layout: ``kernel.S_*``).
 
-    ``command`` holds the commanded current of each damper, corner order. [A]
+    ``command`` holds the commanded current of each damper, corner order (with a control law,
+    the initial one). [A]
     ``model_blocks`` is :func:`pack_model` of ``model``, to reuse across many cases of one
-    model (a batch); computed here if not given.
+    model (a batch); computed here if not given. ``control`` is the dampers' control law
+    (default: the constant ``command``).
     """
+    control = control or ControlLaw()
     blocks = dict(model_blocks if model_blocks is not None else pack_model(model))
     blocks[k.S_COMMAND] = np.asarray(command, dtype=float)
     blocks[k.S_TABLE] = np.asarray(road.table, dtype=float)
+    blocks[k.S_CONTROL] = control_block(model, control)
     header = _road_header(road)
+    header[k.S_PERIOD] = 1.0 / control.rate if control.switching else 0.0
     parts = [header]
     offset = k.S_HEADER
     for slot, block in blocks.items():
@@ -58,6 +65,17 @@ def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
         k.S_DAMPERS: pack(list(model.dampers)),
         k.S_TYRES: np.r_[model.static_tyre_load(), model.config.truck.tyre_stiffness],
     }
+
+
+def control_block(model: VehicleModel, control: ControlLaw) -> np.ndarray:
+    """The control law of each damper packed with its sensors, ``(4, kernel.N_CONTROL)``: the
+    law's parameters (:meth:`ControlLaw.pack`), then the rows mapping q to the vertical
+    displacement of the damper's mount on the pallet and on the chassis."""
+    pallet = model.damper_rows.copy()
+    pallet[:, :PALLET] = 0.0  # a damper row is pallet point minus chassis point
+    chassis = pallet - model.damper_rows
+    max_inputs = np.array([d.max_input for d in model.dampers])
+    return np.hstack([control.pack(max_inputs), pallet, chassis])
 
 
 def _road_header(road: CompiledRoad) -> np.ndarray:
@@ -101,6 +119,7 @@ def unpack_system(system: np.ndarray) -> dict[str, np.ndarray | float]:
         k.S_COMMAND: ("command", (k.N_DAMPER,), False),
         k.S_TABLE: ("table", (2, n_seg, 4), False),
         k.S_TYRES: ("tyres", (5,), False),
+        k.S_CONTROL: ("control", (k.N_DAMPER, k.N_CONTROL), False),
     }
     out: dict[str, np.ndarray | float] = {}
     for slot, (name, shape, transposed) in shapes.items():
