@@ -217,7 +217,8 @@ def simulate_batch(
         data = data.assign_coords(case=("case", case_labels, {"long_name": "case"}))
     data.attrs.update(file_attrs("cargoride batch"))
     data.attrs["solver"] = json.dumps(asdict(solver))
-    data.attrs["control"] = json.dumps([(law or ControlLaw()).attrs() for law in control_list])
+    laws = [(law or ControlLaw()).attrs() for law in control_list]
+    data.attrs["control"] = json.dumps(laws[0] if all(law == laws[0] for law in laws) else laws)
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
     result = BatchResult(data)

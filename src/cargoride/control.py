@@ -100,9 +100,7 @@ class ControlLaw:
         for k, limit in enumerate(max_inputs):
             i_max = float(limit) if self.i_max is None else float(self.i_max)
             if i_max > limit:
-                raise InputError(
-                    "control.i_max", i_max, f"at most the damper's max_input {limit}"
-                )
+                raise InputError("control.i_max", i_max, f"at most the damper's max_input {limit}")
             law = float(LAWS.index(self.law))
             rows[k] = (law, i_max, self.c_sky, self.f_ref, self.alpha, self.crossover)
         return rows

@@ -1,0 +1,71 @@
+"""Benchmark: what a semi-active control law costs, in the same process.
+
+One 10 s paper scenario (ISO 8608 k = 7 at 12 m/s, 1 kHz output, the paper damper of
+configuration A) integrated at a constant current and under each control law of
+:mod:`cargoride.control` (controller at 1 kHz, sample-and-hold as integrator breakpoints), then a
+batch of 8 ISO seeds at constant current and under on-off skyhook. Prints each law's time, steps
+and right-hand-side calls, and their ratios to the constant current. Times are the best of a few
+runs; on a loaded machine only the ratios (and the step counts) mean anything.
+
+Run: ``.venv/bin/python benchmarks/bench_control.py``.
+"""
+
+from __future__ import annotations
+
+import os
+
+from _common import best_time, machine
+
+from cargoride.batch import simulate_batch
+from cargoride.control import LAWS, ControlLaw
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import ISO8608Road
+from cargoride.simulate import simulate
+
+DURATION = 10.0
+ROAD = ISO8608Road(seed=1)
+BATCH_ROADS = [ISO8608Road(seed=s) for s in range(8)]
+
+
+def main() -> None:
+    print(machine())
+    print(f"load average {os.getloadavg()[0]:.2f} (1 min)")
+    configuration = paper_configuration("A")
+    runs = {}
+    for law in LAWS:
+        control = ControlLaw(law)
+        simulate(configuration, ROAD, duration=1.0, control=control)  # compile, warm up
+        runs[law] = best_time(
+            lambda control=control: simulate(
+                configuration, ROAD, duration=DURATION, control=control
+            ),
+            repeat=5,
+        )
+    base_time, base = runs["constant"]
+    header = ("law", "time [s]", "ratio", "steps", "rhs calls", "ratio")
+    print("\n{:20s} {:>9s} {:>6s} {:>7s} {:>10s} {:>6s}".format(*header))
+    for law, (elapsed, result) in runs.items():
+        calls = result.data.attrs["rhs_calls"]
+        print(
+            f"{law:20s} {elapsed:9.4f} {elapsed / base_time:6.2f} {result.data.attrs['steps']:7d} "
+            f"{calls:10d} {calls / base.data.attrs['rhs_calls']:6.2f}"
+        )
+    batch = {}
+    for law in ("constant", "skyhook"):
+        control = ControlLaw(law)
+        batch[law], _ = best_time(
+            lambda control=control: simulate_batch(
+                configuration, BATCH_ROADS, duration=DURATION, control=control, channels="metrics"
+            ),
+            repeat=3,
+        )
+    print(
+        f"\nbatch of {len(BATCH_ROADS)} ISO cases, metrics only: "
+        f"constant {batch['constant']:.3f} s, skyhook {batch['skyhook']:.3f} s, "
+        f"ratio {batch['skyhook'] / batch['constant']:.2f}"
+    )
+    print(f"load average {os.getloadavg()[0]:.2f} (1 min)")
+
+
+if __name__ == "__main__":
+    main()

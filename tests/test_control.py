@@ -1,0 +1,190 @@
+"""Semi-active control laws: the property checks of the literature's definitions.
+
+Law definitions and sign conventions: Karnopp, Crosby, Harwood (1974) skyhook; Valasek et al.
+(1997) groundhook; Goncalves, Ahmadian (2003) hybrid; Savaresi et al. (2005) ADD; Savaresi,
+Spelta (2007) mixed SH-ADD (summarised in docs/control.md). Properties every implementation
+must pass: I = 0 and I = I_max reduce to passive-off/on bit for bit, the command stays in
+[0, I_max], hybrid alpha = 1 is on-off skyhook and alpha = 0 on-off groundhook.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from cargoride.batch import simulate_batch
+from cargoride.control import LAWS, ControlLaw
+from cargoride.damper.spencer import CurrentLaw
+from cargoride.errors import InputError
+from cargoride.road import BumpRoad, ISO8608Road
+from cargoride.simulate import SolverOptions, simulate
+from cargoride.solver import kernel
+
+DURATION = 2.0
+I_MAX = 2.0  # the paper damper's max_input [A]
+ARRAYS = ("z_p", "theta_p", "phi_p", "z_p_acc", "damper_force", "damper_current")
+
+
+def same(a, b) -> None:
+    """Every array of ``ARRAYS`` bit-identical."""
+    for name in ARRAYS:
+        assert np.array_equal(a.data[name].values, b.data[name].values), name
+
+
+def command(law: str, v_s: float, v_u: float, a_s: float, alpha: float = 0.5) -> float:
+    law_id = float(LAWS.index(law))
+    v_rel = v_s - v_u
+    return kernel.law_command(law_id, I_MAX, 2200.0, 2000.0, alpha, 10.0, v_s, v_u, a_s, v_rel)
+
+
+@pytest.mark.parametrize("current", [0.0, I_MAX])
+def test_constant_law_is_passive_bit_for_bit(paper_a, current):
+    """I = 0 / I_max through the control path equal passive-off / passive-on."""
+    road = ISO8608Road(seed=2)
+    passive = simulate(paper_a, road, current, duration=DURATION)
+    law = ControlLaw("constant", rate=250.0)
+    same(simulate(paper_a, road, current, duration=DURATION, control=law), passive)
+
+
+@pytest.mark.parametrize(
+    ("law", "v_s", "v_u", "a_s", "expected"),
+    [
+        # skyhook: on when the pallet moves away from the chassis in its own direction
+        ("skyhook", 0.2, 0.1, 0.0, I_MAX),  # v_s > 0, v_rel = 0.1 > 0
+        ("skyhook", 0.2, 0.3, 0.0, 0.0),  # v_s > 0, v_rel < 0
+        ("skyhook", -0.2, -0.1, 0.0, I_MAX),  # both negative
+        # continuous skyhook: c_sky |v_s| / F_ref I_max = 2200 * 0.5 / 2000 * 2 = 1.1 A
+        ("skyhook_continuous", 0.5, 0.1, 0.0, 1.1),
+        ("skyhook_continuous", 5.0, 0.1, 0.0, I_MAX),  # clipped at I_max
+        ("skyhook_continuous", 0.5, 0.6, 0.0, 0.0),
+        # groundhook: on when -v_u v_rel >= 0
+        ("groundhook", 0.1, -0.2, 0.0, I_MAX),  # v_u < 0, v_rel = 0.3 > 0
+        ("groundhook", 0.3, 0.2, 0.0, 0.0),  # v_u > 0, v_rel > 0
+        # ADD: on when a_s v_rel > 0 (strict)
+        ("add", 0.2, 0.1, 3.0, I_MAX),
+        ("add", 0.2, 0.1, -3.0, 0.0),
+        ("add", 0.2, 0.1, 0.0, 0.0),
+        # SH-ADD (w_c = 10 rad/s): a_s^2 <= w_c^2 v_s^2 -> skyhook, else ADD
+        ("sh_add", 0.2, 0.1, -1.0, I_MAX),  # 1 <= 4: skyhook, on
+        ("sh_add", 0.2, 0.1, -3.0, 0.0),  # 9 > 4: ADD, off
+        ("sh_add", -0.2, -0.3, 3.0, I_MAX),  # ADD: a_s v_rel = 0.3 > 0
+    ],
+)
+def test_law_at_hand_made_states(law, v_s, v_u, a_s, expected):
+    assert command(law, v_s, v_u, a_s) == pytest.approx(expected, rel=1e-15)
+
+
+def test_hybrid_limits_at_hand_made_states():
+    rng = np.random.default_rng(1)
+    for v_s, v_u, a_s in rng.normal(size=(200, 3)):
+        assert command("hybrid", v_s, v_u, a_s, 1.0) == command("skyhook", v_s, v_u, a_s)
+        assert command("hybrid", v_s, v_u, a_s, 0.0) == command("groundhook", v_s, v_u, a_s)
+
+
+@pytest.mark.parametrize("law", LAWS[1:])
+def test_command_within_limits(law):
+    rng = np.random.default_rng(2)
+    for v_s, v_u, a_s in rng.normal(scale=3.0, size=(500, 3)):
+        assert 0.0 <= command(law, v_s, v_u, a_s) <= I_MAX
+
+
+@pytest.mark.parametrize(("alpha", "equal"), [(1.0, "skyhook"), (0.0, "groundhook")])
+def test_hybrid_limits_bit_for_bit(paper_a, alpha, equal):
+    road = ISO8608Road(seed=2)
+    hybrid = simulate(paper_a, road, duration=DURATION, control=ControlLaw("hybrid", alpha=alpha))
+    same(hybrid, simulate(paper_a, road, duration=DURATION, control=ControlLaw(equal)))
+
+
+@pytest.mark.parametrize("law", LAWS[1:])
+def test_simulated_current_within_limits_and_held(paper_a, law):
+    """The paper damper has no coil lag: its current is the held command, within [0, I_max],
+    constant between the 1 kHz controller samples (output at 10 kHz: changes only between
+    output samples 10 n and 10 n + 1)."""
+    result = simulate(
+        paper_a, BumpRoad(), duration=1.0, sample_rate=10_000.0, control=ControlLaw(law)
+    )
+    current = result.data["damper_current"].values
+    assert np.all((current >= 0.0) & (current <= I_MAX))
+    changed = np.flatnonzero(np.any(np.diff(current, axis=0) != 0.0, axis=1))
+    assert changed.size > 0 or law == "hybrid"
+    assert np.all(changed % 10 == 0)
+
+
+def test_batch_equals_single(paper_a):
+    roads = [ISO8608Road(seed=3), BumpRoad()]
+    laws = [ControlLaw("skyhook"), ControlLaw("sh_add", crossover=15.0)]
+    batch = simulate_batch(paper_a, roads, duration=DURATION, control=laws, workers=2)
+    metrics = simulate_batch(
+        paper_a, roads, duration=DURATION, control=laws, channels="metrics", workers=1
+    )
+    for c, (road, law) in enumerate(zip(roads, laws, strict=True)):
+        single = simulate(paper_a, road, duration=DURATION, control=law)
+        for name in ARRAYS:
+            assert np.array_equal(batch.data[name].values[c], single.data[name].values), name
+        rms = np.sqrt(np.mean(single.data["z_p"].values ** 2))
+        assert metrics.data["rms_z_p"].values[c] == batch.data["rms_z_p"].values[c]
+        assert metrics.data["rms_z_p"].values[c] == pytest.approx(rms, rel=1e-12)
+
+
+def scaled_damper(configuration, scale: float):
+    """The configuration with each damper's force scaled by ``scale`` for a given motion:
+    alpha, c0, c1, k0 and k1 scaled together scale F = c1 y_dot + k1 (x - x0) and leave
+    y_dot and z_dot unchanged (Spencer et al. 1997 model, MODEL.md's form)."""
+
+    def law(p: CurrentLaw) -> CurrentLaw:
+        c = np.array(p.coefficients)
+        scaled = c * scale
+        if p.kind == "exponential":  # c0 + c1 (1 - exp(-c2 I)): c2 is a rate, not a force
+            scaled[2] = c[2]
+        return CurrentLaw(p.kind, tuple(scaled))
+
+    dampers = tuple(
+        replace(d, alpha=law(d.alpha), c0=law(d.c0), c1=law(d.c1), k0=law(d.k0), k1=d.k1 * scale)
+        for d in configuration.secondary.dampers
+    )
+    return replace(configuration, secondary=replace(configuration.secondary, dampers=dampers))
+
+
+def test_skyhook_reduces_pallet_acceleration_against_passive_on(paper_a):
+    """Skyhook's purpose (Karnopp et al. 1974): with a damper weak enough not to lock the
+    pallet (1/10 of the paper's force), on-off skyhook lowers the pallet's RMS heave
+    acceleration against passive-on on an ISO 8608 road (by about 7 % here)."""
+    weak = scaled_damper(paper_a, 0.1)
+    road = ISO8608Road(seed=1)
+    on = simulate(weak, road, I_MAX, duration=5.0)
+    sky = simulate(weak, road, duration=5.0, control=ControlLaw("skyhook"))
+
+    def rms(r):
+        return float(np.sqrt(np.mean(r.data["z_p_acc"].values ** 2)))
+
+    assert rms(sky) < rms(on)
+
+
+@pytest.mark.parametrize(
+    ("settings", "field"),
+    [
+        ({"law": "sky"}, "control.law"),
+        ({"law": "hybrid", "alpha": 1.5}, "control.alpha"),
+        ({"law": "skyhook", "rate": 0.0}, "control.rate"),
+        ({"law": "skyhook_continuous", "f_ref": -1.0}, "control.f_ref"),
+        ({"law": "skyhook_continuous", "c_sky": -1.0}, "control.c_sky"),
+    ],
+)
+def test_bad_settings_are_named(settings, field):
+    with pytest.raises(InputError, match=field.replace(".", r"\.")):
+        ControlLaw(**settings)
+
+
+def test_i_max_above_the_damper_and_scipy_are_refused(paper_a):
+    with pytest.raises(InputError, match="max_input"):
+        simulate(paper_a, BumpRoad(), duration=0.1, control=ControlLaw("skyhook", i_max=5.0))
+    with pytest.raises(InputError, match="dopri5"):
+        simulate(
+            paper_a,
+            BumpRoad(),
+            duration=0.1,
+            solver=SolverOptions(method="scipy-RK45"),
+            control=ControlLaw("skyhook"),
+        )
