@@ -19,6 +19,7 @@ from cargoride.control import LAWS, ControlLaw
 from cargoride.damper.spencer import CurrentLaw
 from cargoride.errors import InputError
 from cargoride.road import BumpRoad, ISO8608Road
+from cargoride.scenario import scenario_from_dict
 from cargoride.simulate import SolverOptions, simulate
 from cargoride.solver import kernel
 
@@ -188,3 +189,19 @@ def test_i_max_above_the_damper_and_scipy_are_refused(paper_a):
             solver=SolverOptions(method="scipy-RK45"),
             control=ControlLaw("skyhook"),
         )
+
+
+def test_scenario_control_table_runs_the_law():
+    """``[control]`` in a scenario gives the same run as ``simulate(control=...)``."""
+    spec = scenario_from_dict(
+        {"duration": 0.5, "control": {"law": "hybrid", "alpha": 0.3, "rate": 500.0}}
+    )
+    law = ControlLaw("hybrid", alpha=0.3, rate=500.0)
+    assert spec.control_law() == law
+    same(spec.run(), simulate(spec.configuration(), spec.road_model(), duration=0.5, control=law))
+
+
+def test_scenario_bad_law_names_the_file():
+    spec = scenario_from_dict({"control": {"law": "skyhok"}}, source="truck.toml")
+    with pytest.raises(InputError, match=r"truck\.toml.*control\.law.*skyhook_continuous"):
+        spec.control_law()

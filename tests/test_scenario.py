@@ -147,6 +147,7 @@ SCHEMA_EXCEPTIONS = {
     "spec_name, cls_path",
     [
         ("SolverSpec", "cargoride.simulate:SolverOptions"),
+        ("ControlSpec", "cargoride.control:ControlLaw"),
         ("CargoItemSpec", "cargoride.vehicle.parameters:CargoItem"),
         ("HarmonicSpec", "cargoride.road:HarmonicRoad"),
         ("BumpSpec", "cargoride.road:BumpRoad"),

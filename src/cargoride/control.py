@@ -127,7 +127,11 @@ class ControlLaw:
             "add": ("i_max", "rate"),
             "sh_add": ("i_max", "crossover", "rate"),
         }[self.law]
-        values = ", ".join(f"{name} = {getattr(self, name)}" for name in used)
+        shown = {
+            **self.attrs(),
+            "i_max": "the damper's max_input" if self.i_max is None else self.i_max,
+        }
+        values = ", ".join(f"{name} = {shown[name]}" for name in used)
         return f"{self.law} ({values})" if values else self.law
 
 

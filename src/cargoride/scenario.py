@@ -24,6 +24,11 @@ damper current, the duration, the output rate and the solver settings::
     [solver]
     rtol = 1e-6
 
+    [control]                # optional: a semi-active law instead of the constant current
+    law = "skyhook"          # constant | skyhook | skyhook_continuous | groundhook | hybrid
+                             # | add | sh_add (docs/control.md); current is then the initial one
+    rate = 1000.0            # [Hz] controller sample-and-hold
+
 Files are data only (``tomllib``); paths inside a scenario are relative to the scenario file.
 """
 
@@ -40,6 +45,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from cargoride.control import ControlLaw
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.errors import InputError, UnknownNameError, with_source
 from cargoride.presets.registry import (
@@ -169,6 +175,16 @@ class SolverSpec(_Strict):
     rhs: str = SolverOptions.rhs
 
 
+class ControlSpec(_Strict):
+    law: str = ControlLaw.law
+    i_max: float | None = ControlLaw.i_max
+    c_sky: float = ControlLaw.c_sky
+    f_ref: float = ControlLaw.f_ref
+    alpha: float = ControlLaw.alpha
+    crossover: float = ControlLaw.crossover
+    rate: float = ControlLaw.rate
+
+
 class Scenario(_Strict):
     """One simulation, as written in a scenario file (see the module docstring)."""
 
@@ -180,6 +196,7 @@ class Scenario(_Strict):
     damper: DamperSpec = Field(default_factory=DamperSpec)
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
     solver: SolverSpec = Field(default_factory=SolverSpec)
+    control: ControlSpec = Field(default_factory=ControlSpec)
     base_dir: str = Field(default=".", exclude=True)
     source: str = Field(default="<scenario>", exclude=True)
 
@@ -199,6 +216,10 @@ class Scenario(_Strict):
     def solver_options(self) -> SolverOptions:
         with self._named():
             return SolverOptions(**self.solver.model_dump())
+
+    def control_law(self) -> ControlLaw:
+        with self._named():
+            return ControlLaw(**self.control.model_dump())
 
     def resolved(self) -> dict[str, Any]:
         """The full scenario with every default filled in (stored with every result).
@@ -230,6 +251,7 @@ class Scenario(_Strict):
         from cargoride.simulate import simulate
 
         configuration, road, solver = self.configuration(), self.road_model(), self.solver_options()
+        control = self.control_law()
         with self._named():
             return simulate(
                 configuration,
@@ -240,6 +262,7 @@ class Scenario(_Strict):
                 solver=solver,
                 scenario=self.resolved(),
                 throw=throw,
+                control=control,
             )
 
     @contextlib.contextmanager

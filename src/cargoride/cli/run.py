@@ -52,6 +52,7 @@ def run(
             save_png(plot_time_histories([result.data], title), out / "time_history.png")
             save_png(plot_spectra([result.data], title), out / "spectrum.png")
     show_summary(spec.name, metrics, result.data.attrs)
+    console.print(f"damper control: {spec.control_law().describe()}", highlight=False)
     for warning in result.warnings:
         warn(warning)
     console.print(f"results written to {output}/", highlight=False)
