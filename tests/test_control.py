@@ -205,3 +205,16 @@ def test_scenario_bad_law_names_the_file():
     spec = scenario_from_dict({"control": {"law": "skyhok"}}, source="truck.toml")
     with pytest.raises(InputError, match=r"truck\.toml.*control\.law.*skyhook_continuous"):
         spec.control_law()
+
+
+def test_command_passes_through_the_coil_lag(paper_a):
+    """With a coil lag ``u_dot = -eta (u - I_cmd)`` the current moves no faster than
+    ``eta I_max`` (the command jumps between 0 and I_max) and stays in [0, I_max]."""
+    eta = 190.0  # Spencer et al. (1997)'s command filter [1/s]
+    dampers = tuple(replace(d, eta=eta) for d in paper_a.secondary.dampers)
+    lagged = replace(paper_a, secondary=replace(paper_a.secondary, dampers=dampers))
+    result = simulate(lagged, BumpRoad(), duration=1.0, control=ControlLaw("skyhook"))
+    current = result.data["damper_current"].values
+    rate = np.abs(np.diff(current, axis=0)) * 1000.0  # 1 kHz output
+    assert np.all((current >= 0.0) & (current <= I_MAX))
+    assert 0.1 * eta * I_MAX < rate.max() <= eta * I_MAX
