@@ -178,7 +178,9 @@ def test_bad_settings_are_named(settings, field):
         ControlLaw(**settings)
 
 
-def test_i_max_above_the_damper_and_scipy_are_refused(paper_a):
+def test_i_max_above_the_damper_scipy_and_too_many_samples_are_refused(paper_a):
+    with pytest.raises(InputError, match="controller samples"):
+        simulate(paper_a, BumpRoad(), duration=100.0, control=ControlLaw("add", rate=1e6))
     with pytest.raises(InputError, match="max_input"):
         simulate(paper_a, BumpRoad(), duration=0.1, control=ControlLaw("skyhook", i_max=5.0))
     with pytest.raises(InputError, match="dopri5"):

@@ -136,6 +136,13 @@ def prepare_case(
     solver = solver or SolverOptions()
     control = control or ControlLaw()
     check_positive("duration", duration)
+    if control.switching and duration * control.rate > MAX_SAMPLES:
+        raise InputError(
+            "control.rate",
+            control.rate,
+            f"at most {MAX_SAMPLES:.0e} controller samples over the duration "
+            f"({MAX_SAMPLES / duration:.4g} Hz for {duration:g} s)",
+        )
     model = configuration if isinstance(configuration, VehicleModel) else build_model(configuration)
     command = damper_commands(current, model)
     compiled = road.compile(model.wheelbase, duration)
