@@ -63,6 +63,7 @@ def run(
             save_png(plot_spectra([result.data], title), out / "spectrum.png")
     console.print(Text(f"scenario: {spec.name}"), soft_wrap=True)
     show_summary(describe(spec), metrics, result.data.attrs if verbose else None)
+    console.print(Text(f"damper control: {spec.control_law().describe()}"), soft_wrap=True)
     for warning in result.warnings:
         warn(warning)
     console.print(f"results written to {output}/", highlight=False)
