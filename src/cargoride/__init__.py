@@ -40,6 +40,7 @@ _EXPORTS = {
     "paper_configuration": "cargoride.presets.paper",
     "damper_preset": "cargoride.presets.registry",
     "vehicle_preset": "cargoride.presets.registry",
+    "ControlLaw": "cargoride.control",
     "run_study": "cargoride.studies.runner",
     "CargorideError": "cargoride.errors",
     "InputError": "cargoride.errors",
