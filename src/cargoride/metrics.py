@@ -41,8 +41,13 @@ from cargoride.vehicle.parameters import CORNERS
 PALLET_CHANNELS = ("z_p", "theta_p", "phi_p")
 CARGO_ITEM = "cargo_item"
 """The dimension of the cargo items (named so that it does not shadow ``DataArray.item``)."""
+ITEM_AXIS = "axis"
+"""The dimension of an item's acceleration axes (ISO 8855: x forward, y left, z up)."""
+ITEM_AXES = ("x", "y", "z")
+"""Labels of :data:`ITEM_AXIS`, the axes of :data:`cargoride.cargo.kinematics.AXES`."""
 DIMENSION_ATTRS = {
     CARGO_ITEM: {"long_name": "cargo item"},
+    ITEM_AXIS: {"long_name": "axis (ISO 8855: x longitudinal, y lateral, z vertical)"},
     "damper": {"long_name": "damper corner (front/rear, side)"},
     "wheel": {"long_name": "wheel corner (front/rear, side)"},
 }

@@ -9,6 +9,10 @@ Variables (all over ``time`` [s]):
   (the dampers' input: [A] for current-driven dampers, [V] for voltage-driven ones);
 - over ``cargo_item`` (cargo items): ``item_displacement`` [m] and ``item_acceleration``
   [m/s^2], vertical, at each item's plan position on the pallet;
+- ``acc`` over (``cargo_item``, ``axis``, ``time``): each item's acceleration at its box centre
+  along x (longitudinal), y (lateral) and z (vertical), ISO 8855 axes, small-angle rigid-body
+  kinematics of the pallet (:mod:`cargoride.cargo.kinematics`, inertial, no tilt) [m/s^2];
+  its z row is ``item_acceleration``;
 - over ``wheel``: ``road_height`` [m] and ``road_rate`` [m/s];
 - ``tyre_force`` [N] over ``wheel``: total compressive tyre force (static plus dynamic);
 - ``status``: how the run ended (:class:`cargoride.solver.status.Status`, CF flags).
@@ -31,12 +35,13 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from cargoride.cargo.kinematics import item_positions, point_acceleration
 from cargoride.errors import InputError
 from cargoride.files import atomic_output
-from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS
+from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS, ITEM_AXES, ITEM_AXIS
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.status import Status
-from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES, VehicleModel
+from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES, PALLET, VehicleModel
 from cargoride.vehicle.parameters import CORNERS
 from cargoride.version import __version__
 
@@ -184,12 +189,40 @@ def build_dataset(
         acceleration @ rows.T,
         {"units": "m/s^2", "long_name": "vertical acceleration at item"},
     )
+    data["acc"] = (
+        (CARGO_ITEM, ITEM_AXIS, "time"),
+        item_axes_acceleration(model, acceleration, data["item_acceleration"][1]),
+        {"units": "m/s^2", "long_name": "acceleration at the item's centre (x, y, z)"},
+    )
     coords = {
         "time": ("time", time, TIME_ATTRS),
         **corner_coords(),
         CARGO_ITEM: (CARGO_ITEM, list(model.items), CARGO_ITEM_ATTRS),
+        ITEM_AXIS: (ITEM_AXIS, list(ITEM_AXES), DIMENSION_ATTRS[ITEM_AXIS]),
     }
     return xr.Dataset(data, coords=coords, attrs={k: v for k, v in attrs.items()})
+
+
+def item_axes_acceleration(
+    model: VehicleModel, acceleration: np.ndarray, vertical: np.ndarray
+) -> np.ndarray:
+    """Each item's acceleration along x, y, z at its box centre (MODEL.md §7).
+
+    Parameters
+    ----------
+    model : the assembled model (item positions and box heights).
+    acceleration : (n_time, 10) generalised accelerations. [m/s^2, rad/s^2]
+    vertical : (n_time, n_items) the vertical acceleration at the items' plan positions, the
+        model's own rows (``item_acceleration``), used as the z axis. [m/s^2]
+
+    Returns
+    -------
+    (n_items, 3, n_time): x = h theta_p'', y = -h phi_p'', z = ``vertical``. [m/s^2]
+    """
+    positions = item_positions(model)
+    out = point_acceleration(positions, *acceleration[:, PALLET : PALLET + 3].T)
+    out[:, 2, :] = vertical.T
+    return out
 
 
 def corner_coords() -> dict[str, tuple[str, list[str], dict[str, str]]]:
