@@ -1,9 +1,16 @@
 """The cargo items' three-axis accelerations and cargo metrics of a Result (MODEL.md §7)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
+import xarray as xr
 
-from cargoride.presets.paper import paper_configuration
+from cargoride.batch import simulate_batch
+from cargoride.errors import InputError
+from cargoride.item_metrics import CargoOptions
+from cargoride.metrics import HISTORY_METRICS
+from cargoride.presets.paper import M5, paper_configuration
 from cargoride.road import BumpRoad
 from cargoride.simulate import simulate
 
@@ -30,3 +37,107 @@ def test_item_longitudinal_acceleration_is_h_times_pitch_acceleration(layout_c) 
     )
     assert data["acc"].dims == ("cargo_item", "axis", "time")
     assert data["acc"].attrs["units"] == "m/s^2"
+
+
+def test_batch_with_histories_and_single_run_give_identical_cargo_metrics() -> None:
+    # Bit for bit: both reduce the same histories with the registry's definitions; the
+    # metrics-only batch leaves the history metrics out (cargoride.metrics, slot None).
+    configs = [paper_configuration("A"), paper_configuration("C")]
+    batch = simulate_batch(configs, BumpRoad(), 0.5, duration=3.0, channels=None, workers=1)
+    names = [m.name for m in HISTORY_METRICS]
+    assert names == [f"{s}_{a}" for s in ("peak_g", "grms") for a in ("x", "y", "z")]
+    for case, config in enumerate(configs):
+        single = simulate(config, BumpRoad(), 0.5, duration=3.0)
+        one, own = batch.metrics(case), single.metrics()
+        for name in names:  # the batch's cargo_item axis is the union of its cases' items
+            xr.testing.assert_identical(one[name].sel(cargo_item=own["cargo_item"]), own[name])
+        cargo = single.cargo_metrics()
+        for axis in ("x", "y", "z"):
+            np.testing.assert_array_equal(
+                cargo["peak_g"].sel(axis=axis).values, single.metrics()[f"peak_g_{axis}"].values
+            )
+            np.testing.assert_allclose(  # Welch over (item, axis) at once: equal to rounding
+                cargo["grms"].sel(axis=axis).values,
+                single.metrics()[f"grms_{axis}"].values,
+                rtol=1e-12,
+            )
+    only = simulate_batch(configs, BumpRoad(), 0.5, duration=3.0, channels="metrics", workers=1)
+    assert not set(names) & set(only.data.data_vars)
+
+
+def test_peak_g_is_the_peak_acceleration_over_standard_gravity(layout_c) -> None:  # type: ignore[no-untyped-def]
+    # g = 9.80665 m/s^2 exactly (CGPM 1901); the z axis is the vertical item acceleration.
+    m = layout_c.cargo_metrics()
+    vertical = layout_c.data["item_acceleration"].sel(cargo_item="m5").values
+    assert float(m["peak_g"].sel(cargo_item="m5", axis="z")) == np.max(np.abs(vertical)) / 9.80665
+    assert m["peak_g"].attrs["units"] == m["grms"].attrs["units"] == "g"
+
+
+def test_fragility_verdict_and_margin_against_the_peak() -> None:
+    # Fragility just below and just above the unpackaged item's own vertical peak.
+    base = simulate(paper_configuration("C"), BumpRoad(), 0.5, duration=3.0).cargo_metrics()
+    peak_z = float(base["peak_g"].sel(cargo_item="m5", axis="z"))
+    for factor, verdict in ((0.9, "exceeded"), (1.1, "within")):
+        m5 = dataclasses.replace(M5, fragility=factor * peak_z)
+        config = dataclasses.replace(paper_configuration("C"), cargo=(m5,))
+        m = simulate(config, BumpRoad(), 0.5, duration=3.0).cargo_metrics()
+        assert m["fragility_verdict"].sel(cargo_item="m5", axis="z").item() == verdict
+        margin = float(m["fragility_margin"].sel(cargo_item="m5", axis="z"))
+        assert margin == pytest.approx((factor - 1.0) * peak_z, rel=1e-12)
+
+
+def test_a_stiff_cushion_transmits_the_base_motion() -> None:
+    # Base-excited SDOF transmissibility -> 1 for forcing far below f_n (Harris' Shock and
+    # Vibration Handbook, ch. 2): on a 400 Hz cushion the product moves with the pallet, whose
+    # bump response lies below 30 Hz; to 2 % at the peak.
+    m5 = dataclasses.replace(M5, cushion_frequency=400.0, cushion_damping=0.1)
+    config = dataclasses.replace(paper_configuration("C"), cargo=(m5,))
+    m = simulate(config, BumpRoad(), 0.5, duration=3.0).cargo_metrics()
+    product = float(m["product_peak_g"].sel(cargo_item="m5", axis="z"))
+    assert product == pytest.approx(float(m["peak_g"].sel(cargo_item="m5", axis="z")), rel=0.02)
+
+
+def test_profile_margin_is_the_worst_band_margin() -> None:
+    # A trip 10 dB below MIL-STD-810H's vertical plateau everywhere would give +10 dB; here the
+    # check is the definition: the worst of cargoride.cargo.profiles.band_margins per axis.
+    from cargoride.cargo.profiles import band_margins, standard_profile
+    from cargoride.cargo.spectra import Psd
+
+    result = simulate(paper_configuration("C"), BumpRoad(), 0.5, duration=3.0)
+    name = "mil_std_810h_common_carrier"
+    m = result.cargo_metrics(CargoOptions(profile=name))
+    psd = result.psd()
+    one = psd["psd"].sel(cargo_item="m5", axis="z").values
+    expected = band_margins(
+        Psd(psd["frequency"].values, one, psd.attrs["resolution"], psd.attrs["averages"]),
+        standard_profile(name).for_axis("vertical"),
+    ).worst_db
+    assert float(m["profile_margin"].sel(cargo_item="m5", axis="z")) == expected
+    assert m["profile_margin"].attrs["units"] == "dB"
+
+
+def test_psd_integral_is_the_variance() -> None:
+    # Parseval for one boxcar segment (the periodogram): sum(PSD) * df = the variance of the
+    # segment, the 4000 samples of a 4 s segment at 1 kHz (the record has 4001).
+    result = simulate(paper_configuration("C"), BumpRoad(), 0.5, duration=4.0)
+    psd = result.psd(CargoOptions(segment_duration=4.0, window="boxcar"))
+    z = result.data["acc"].sel(cargo_item="m5", axis="z").values[:4000] / 9.80665
+    power = float(psd["psd"].sel(cargo_item="m5", axis="z").sum()) * psd.attrs["resolution"]
+    assert power == pytest.approx(np.var(z), rel=1e-9)
+    assert psd["psd"].attrs["units"] == "g^2/Hz"
+
+
+@pytest.mark.parametrize(
+    "options, field",
+    [
+        ({"band": (200.0, 1.0)}, "cargo.band"),
+        ({"segment_duration": 0.0}, "cargo.segment_duration"),
+        ({"overlap": 1.0}, "overlap"),
+        ({"q": 0.5}, "cargo.q"),
+        ({"profile": "no_such_profile"}, "profile"),
+    ],
+)
+def test_bad_cargo_options_are_refused(options, field) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InputError) as error:
+        CargoOptions(**options)
+    assert field in str(error.value)

@@ -53,7 +53,7 @@ import numpy as np
 import xarray as xr
 
 from cargoride.errors import InputError, SimulationError, UnknownNameError
-from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, RUN_METRICS
+from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, HISTORY_METRICS, RUN_METRICS, summary
 from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
 from cargoride.road import Road
 from cargoride.simulate import simulation_warnings, status_message
@@ -100,7 +100,9 @@ class BatchResult:
     ``rms_acc`` over ``cargo_item``; over ``damper`` the ``peak_stroke`` of each damper [m];
     over ``wheel`` the ``peak_tyre_extension`` (largest ``z_wheel - h``, the tyre's extension
     from its static compression) [m] and the ``lift_off_time`` (first output time at which the
-    tyre force would be tensile, NaN if none) [s]); ``warnings``, the warnings
+    tyre force would be tensile, NaN if none) [s]; with time histories also the
+    :data:`~cargoride.metrics.HISTORY_METRICS`, the items' ``peak_g_x`` .. ``grms_z`` [g],
+    which a metrics-only batch leaves out); ``warnings``, the warnings
     :func:`~cargoride.simulate.simulate` gives the case (damper stroke beyond its limit, tyre
     lift-off) as JSON list text; and the solver's ``status``,
     ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``
@@ -518,6 +520,7 @@ def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Da
     stats = np.zeros((n_cases, N_STATS))
     filled = np.zeros(n_cases, dtype=np.int64)
     per_case: list[xr.Dataset] = []
+    history_metrics: list[xr.Dataset] = []
     models: list[VehicleModel] = []
     descriptions: list[str] = []
     finished: list[tuple[int, int, np.ndarray]] = []
@@ -525,7 +528,7 @@ def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Da
         b = min(a + per_chunk, n_cases)
         cases = [prepare(i) for i in range(a, b)]
         metrics = _channels_of_chunk(
-            cases, t_out, solver, channels, stats[a:b], filled[a:b], per_case
+            cases, t_out, solver, channels, stats[a:b], filled[a:b], per_case, history_metrics
         )
         finished.append((a, b, metrics))
         models += [c.model for c in cases]
@@ -538,18 +541,24 @@ def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Da
     joined = xr.concat(
         per_case, dim="case", join="outer", data_vars="all", coords="minimal", compat="override"
     )
-    summary = _metrics_dataset(models, metrics, stats, filled, t_out)
+    compiled = _metrics_dataset(models, metrics, stats, filled, t_out)
     if CARGO_ITEM in joined.dims:
-        summary = summary.reindex({CARGO_ITEM: joined[CARGO_ITEM].values})
-    out = xr.merge([joined, summary], compat="override", join="outer")
+        compiled = compiled.reindex({CARGO_ITEM: joined[CARGO_ITEM].values})
+    from_histories = xr.concat(history_metrics, dim="case", join="outer").reindex(
+        {CARGO_ITEM: compiled[CARGO_ITEM].values}
+    )
+    out = xr.merge([joined, compiled, from_histories], compat="override", join="outer")
     out["road"] = ("case", np.array(descriptions, dtype=object), {"long_name": "road"})
     return out
 
 
-def _channels_of_chunk(cases, t_out, solver, channels, stats, filled, per_case) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _channels_of_chunk(
+    cases, t_out, solver, channels, stats, filled, per_case, history_metrics
+) -> np.ndarray:  # type: ignore[no-untyped-def]  # noqa: E501
     """Integrate one chunk of cases with their full histories, append each case's Dataset of
-    the requested channels to ``per_case``; fill ``stats`` and ``filled``; return the chunk's
-    finished metrics rows."""
+    the requested channels to ``per_case`` and of its :data:`~cargoride.metrics.HISTORY_METRICS`
+    to ``history_metrics``; fill ``stats`` and ``filled``; return the chunk's finished metrics
+    rows."""
     n, n_out = len(cases), t_out.size
     n_items = max(len(c.model.items) for c in cases)
     out = Histories(
@@ -571,6 +580,7 @@ def _channels_of_chunk(cases, t_out, solver, channels, stats, filled, per_case) 
     for i, c in enumerate(cases):
         k = int(filled[i])
         data = build_dataset(t_out[:k], Histories(*(a[i, :k] for a in out)), c.model, {})
+        history_metrics.append(summary(data, HISTORY_METRICS))
         if channels is not None:
             unknown = [name for name in channels if name not in data.data_vars]
             if unknown:

@@ -16,6 +16,10 @@ Adding a metric is one entry in :data:`METRICS`: a :class:`Metric` with a ``chan
 result Dataset (or of :data:`DERIVED_CHANNELS`) and a ``statistic`` of :data:`STATISTICS` (add
 the statistic there if it is new). Single runs, batches with time histories and studies then
 give it; a metrics-only batch gives it once the compiled pass accumulates it (its ``slot``).
+A metric without a slot (``slot=None``) needs the time histories: single runs, batches with
+histories (any ``channels`` but ``"metrics"``) and studies give it, a metrics-only batch leaves
+it out. The cargo items' ``peak_g_x`` .. ``grms_z`` (peak and Grms of ``acc`` along each axis,
+in g) are such metrics.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import BumpRoad
@@ -35,7 +39,9 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from cargoride.cargo.spectra import DEFAULT_BAND, acceleration_psd, grms
 from cargoride.solver import metrics_layout as layout
+from cargoride.vehicle.assembly import GRAVITY
 from cargoride.vehicle.parameters import CORNERS
 
 PALLET_CHANNELS = ("z_p", "theta_p", "phi_p")
@@ -72,14 +78,23 @@ def largest(signal: np.ndarray) -> float:
     return float(np.max(x)) if x.size else float("nan")
 
 
+def peak_g(signal: np.ndarray) -> float:
+    """max |x| / g of an acceleration in m/s^2 (g = 9.80665 m/s^2). [g]"""
+    return peak(signal) / GRAVITY
+
+
 STATISTICS: dict[str, Callable[[np.ndarray], float]] = {
     "peak": peak,
     "rms": rms,
     "max": largest,
+    "peak_g": peak_g,
 }
 """Statistics of a sampled signal (every sample of the array, any shape)."""
 FIRST_NEGATIVE = "first negative"
 """The statistic "first time the channel is negative" (NaN if never). [s]"""
+GRMS = "grms"
+"""The statistic Grms over :data:`cargoride.cargo.spectra.DEFAULT_BAND` (1-200 Hz) of the
+Welch PSD with the default 2 s segments (:func:`grms_of`). [g]"""
 STEADY_STATE = "steady-state fit"
 """The statistic of the four-post metrics: a sine fitted over the last periods
 (:func:`cargoride.studies.cases.steady_sine`)."""
@@ -91,8 +106,32 @@ def tyre_extension(data: xr.Dataset) -> np.ndarray:
     return np.asarray(wheels - data["road_height"].values)
 
 
+def grms_of(
+    acceleration: np.ndarray,
+    time: np.ndarray,
+    band: tuple[float, float] = DEFAULT_BAND,
+    segment_duration: float = 2.0,
+) -> float:
+    """Grms over ``band`` [Hz] of an acceleration [m/s^2] sampled at ``time`` [s]: the root of
+    the Welch PSD's integral (:func:`cargoride.cargo.spectra.grms`). [g]"""
+    if time.size < 2:
+        return math.nan
+    psd = acceleration_psd(acceleration, 1.0 / float(time[1] - time[0]),
+                           segment_duration=segment_duration)  # fmt: skip
+    return float(grms(psd, band))
+
+
+def _axis_channel(axis: str) -> Callable[[xr.Dataset], np.ndarray]:
+    def channel(data: xr.Dataset) -> np.ndarray:
+        return np.asarray(data["acc"].sel({ITEM_AXIS: axis}).values.T)
+
+    channel.__doc__ = f"Each item's acceleration along {axis} over (time, cargo_item). [m/s^2]"
+    return channel
+
+
 DERIVED_CHANNELS: dict[str, tuple[Callable[[xr.Dataset], np.ndarray], tuple[str, ...]]] = {
     "tyre_extension": (tyre_extension, ("time", "wheel")),
+    **{f"acc_{axis}": (_axis_channel(axis), ("time", CARGO_ITEM)) for axis in ITEM_AXES},
 }
 """Channels computed from a result Dataset's variables: (function, dimensions)."""
 
@@ -149,6 +188,20 @@ METRICS: dict[str, Metric] = {
                "RMS vertical acceleration at the item",
                "RMS vertical acceleration of the pallet at each cargo item's plan position",
                CARGO_ITEM, 1),
+        *(
+            Metric(f"peak_g_{axis}", f"acc_{axis}", "peak_g", "g",
+                   f"peak {name} acceleration of the item in g",
+                   f"peak |{name} acceleration| at each cargo item's box centre (acc, axis "
+                   f"{axis}) over g = 9.80665 m/s^2", CARGO_ITEM)
+            for axis, name in zip(ITEM_AXES, ("longitudinal", "lateral", "vertical"), strict=True)
+        ),
+        *(
+            Metric(f"grms_{axis}", f"acc_{axis}", GRMS, "g",
+                   f"Grms of the item's {name} acceleration",
+                   f"RMS in g of each cargo item's {name} acceleration (acc, axis {axis}) over "
+                   "1-200 Hz, from its Welch PSD with 2 s segments", CARGO_ITEM)
+            for axis, name in zip(ITEM_AXES, ("longitudinal", "lateral", "vertical"), strict=True)
+        ),
         Metric("peak_damper_stroke", "damper_stroke", "peak", "m", "peak damper stroke",
                "peak |extension from static| over the four dampers", slot=layout.M_PEAK_STROKE),
         Metric("peak_damper_force", "damper_force", "peak", "N", "peak damper force",
@@ -178,6 +231,8 @@ METRICS: dict[str, Metric] = {
 """Every metric, by name, in the order of every metrics Dataset."""
 RUN_METRICS = tuple(m for m in METRICS.values() if m.statistic != STEADY_STATE)
 """The metrics of every run (all but the four-post rig's steady-state fit)."""
+HISTORY_METRICS = tuple(m for m in RUN_METRICS if m.slot is None)
+"""The run metrics the compiled pass does not accumulate: computed from the time histories."""
 
 
 def _channel(data: xr.Dataset, name: str) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -191,14 +246,18 @@ def _reduce(metric: Metric, values: np.ndarray, time: np.ndarray) -> float:
     if metric.statistic == FIRST_NEGATIVE:
         negative = values < 0
         return float(time[np.argmax(negative)]) if negative.any() else math.nan
+    if metric.statistic == GRMS:
+        return grms_of(values, time)
     return STATISTICS[metric.statistic](values)
 
 
-def summary(data: xr.Dataset) -> xr.Dataset:
-    """Every metric of :data:`RUN_METRICS` of one result Dataset (:mod:`cargoride.results`)."""
+def summary(data: xr.Dataset, metrics: Iterable[Metric] = RUN_METRICS) -> xr.Dataset:
+    """The ``metrics`` (every one of :data:`RUN_METRICS` by default) of one result Dataset
+    (:mod:`cargoride.results`)."""
     time = data["time"].values
     variables: dict[str, Any] = {}
-    for metric in RUN_METRICS:
+    metrics = tuple(metrics)
+    for metric in metrics:
         values, dims = _channel(data, metric.channel)
         if metric.keeps is None:
             variables[metric.name] = ((), _reduce(metric, values, time), metric.attrs)
@@ -209,9 +268,7 @@ def summary(data: xr.Dataset) -> xr.Dataset:
                 for j in range(values.shape[column])
             ]
             variables[metric.name] = (metric.keeps, np.array(reduced), metric.attrs)
-    coords = {
-        dim: data[dim] for dim in {m.keeps for m in RUN_METRICS if m.keeps} if dim in data.coords
-    }
+    coords = {dim: data[dim] for dim in {m.keeps for m in metrics if m.keeps} if dim in data.coords}
     return xr.Dataset(variables, coords=coords)
 
 
@@ -299,6 +356,9 @@ def amplitude_spectrum(signal: np.ndarray, sample_rate: float) -> tuple[np.ndarr
 
 __all__ = [
     "CARGO_ITEM",
+    "HISTORY_METRICS",
+    "ITEM_AXES",
+    "ITEM_AXIS",
     "METRICS",
     "RUN_METRICS",
     "STATISTICS",
@@ -306,7 +366,9 @@ __all__ = [
     "amplitude_spectrum",
     "flatten",
     "from_records",
+    "grms_of",
     "peak",
+    "peak_g",
     "record",
     "rms",
     "summary",

@@ -35,9 +35,20 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from cargoride.cargo.fatigue import DEFAULT_B
 from cargoride.cargo.kinematics import item_positions, point_acceleration
+from cargoride.cargo.sdof import DEFAULT_Q
+from cargoride.cargo.spectra import DEFAULT_BAND
 from cargoride.errors import InputError
 from cargoride.files import atomic_output
+from cargoride.item_metrics import (
+    CargoOptions,
+    cargo_metrics,
+    item_fds,
+    item_grms,
+    item_psd,
+    item_srs,
+)
 from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS, ITEM_AXES, ITEM_AXIS
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.status import Status
@@ -103,6 +114,30 @@ class Result:
         from cargoride.metrics import summary
 
         return summary(self.data)
+
+    def psd(self, options: CargoOptions | None = None) -> xr.Dataset:
+        """Each item's acceleration PSD per axis [g^2/Hz] (:mod:`cargoride.item_metrics`)."""
+        return item_psd(self.data, options)
+
+    def grms(self, band: tuple[float, float] = DEFAULT_BAND) -> xr.DataArray:
+        """Each item's Grms per axis over ``band`` [Hz] (:mod:`cargoride.item_metrics`)."""
+        return item_grms(self.data, CargoOptions(band=band))
+
+    def srs(self, frequency: np.ndarray | None = None, q: float = DEFAULT_Q) -> xr.Dataset:
+        """Each item's shock response spectra per axis [g] (:mod:`cargoride.item_metrics`)."""
+        return item_srs(self.data, frequency, q)
+
+    def fds(
+        self, frequency: np.ndarray | None = None, b: float = DEFAULT_B, q: float = DEFAULT_Q
+    ) -> xr.Dataset:
+        """Each item's fatigue damage and extreme response spectra per axis
+        (:func:`cargoride.item_metrics.item_fds`)."""
+        return item_fds(self.data, frequency, b, q)
+
+    def cargo_metrics(self, options: CargoOptions | None = None) -> xr.Dataset:
+        """Per item and axis: peak g, Grms, SRS peak, fragility verdict and margin, worst
+        profile margin (:func:`cargoride.item_metrics.cargo_metrics`)."""
+        return cargo_metrics(self.data, options)
 
 
 def build_dataset(

@@ -78,6 +78,9 @@ class CargoItemSpec(_Strict):
     length: float = CargoItem.length
     width: float = CargoItem.width
     height: float = CargoItem.height
+    fragility: float | None = CargoItem.fragility
+    cushion_frequency: float | None = CargoItem.cushion_frequency
+    cushion_damping: float | None = CargoItem.cushion_damping
 
 
 class VehicleSpec(_Strict):

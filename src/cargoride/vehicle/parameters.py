@@ -140,7 +140,11 @@ class CargoItem(_Validated):
     name : label used in results (acceleration at the item's position).
     mass : [kg]
     x, y : plan position of the box centre relative to the pallet centre. [m]
-    length, width, height : box size along x, y, z. [m]
+    length, width, height : box size along x, y, z; the box centre, where the item's
+        acceleration is taken, is ``height / 2`` above the deck. [m]
+    fragility : the product's critical acceleration (ASTM D3332), or None. [g]
+    cushion_frequency, cushion_damping : the product's cushion, natural frequency [Hz] and
+        damping ratio in (0, 1) (:class:`cargoride.cargo.packaging.Cushion`); both or neither.
     """
 
     name: str
@@ -150,6 +154,9 @@ class CargoItem(_Validated):
     length: float = 0.5
     width: float = 0.5
     height: float = 0.5
+    fragility: float | None = None
+    cushion_frequency: float | None = None
+    cushion_damping: float | None = None
 
     def __post_init__(self) -> None:
         if not self.name or not str(self.name).replace("_", "").replace("-", "").isalnum():
@@ -159,6 +166,26 @@ class CargoItem(_Validated):
         check_finite(f"cargo item {self.name!r} y", self.y)
         for name in ("length", "width", "height"):
             check_range(f"cargo item {self.name!r} {name}", getattr(self, name), 0.0, MAX_LENGTH)
+        if self.fragility is not None:
+            check_range(f"cargo item {self.name!r} fragility", self.fragility, 0.0, 1e4, "g")
+        if (self.cushion_frequency is None) != (self.cushion_damping is None):
+            raise InputError(
+                f"cargo item {self.name!r} cushion",
+                f"cushion_frequency={self.cushion_frequency}, "
+                f"cushion_damping={self.cushion_damping}",
+                "both cushion_frequency [Hz] and cushion_damping [-], or neither",
+            )
+        if self.cushion_frequency is not None and self.cushion_damping is not None:
+            check_range(
+                f"cargo item {self.name!r} cushion_frequency", self.cushion_frequency, 0.0, 1e4,
+                "Hz",
+            )  # fmt: skip
+            if not 0.0 < self.cushion_damping < 1.0:
+                raise InputError(
+                    f"cargo item {self.name!r} cushion_damping",
+                    self.cushion_damping,
+                    "a damping ratio in (0, 1)",
+                )
 
 
 @dataclass(frozen=True)

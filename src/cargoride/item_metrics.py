@@ -1,0 +1,279 @@
+"""What each cargo item feels, as xarray: PSD, Grms, SRS, FDS and the per-item cargo metrics of a
+result Dataset (its ``acc(cargo_item, axis, time)``, :mod:`cargoride.results`).
+
+The numbers come from :mod:`cargoride.cargo` (``docs/cargo_metrics.md``); this module labels
+them over ``cargo_item``, ``axis`` (x, y, z) and ``frequency`` with units. Peak g and Grms are
+the registry's definitions (:func:`cargoride.metrics.peak_g`, :func:`cargoride.metrics.grms_of`,
+the metrics ``peak_g_x`` .. ``grms_z``), so :func:`cargo_metrics` gives the same numbers as
+:meth:`cargoride.results.Result.metrics` for the default band and segment length.
+
+>>> from cargoride.presets.paper import paper_configuration
+>>> from cargoride.road import BumpRoad
+>>> from cargoride.simulate import simulate
+>>> r = simulate(paper_configuration("C"), BumpRoad(), 0.5, duration=4.0)
+>>> m = r.cargo_metrics()
+>>> m["peak_g"].dims, m["peak_g"].attrs["units"]
+(('cargo_item', 'axis'), 'g')
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from cargoride.cargo.fatigue import DEFAULT_B, fatigue_spectra_from_time
+from cargoride.cargo.kinematics import AXES
+from cargoride.cargo.packaging import Cushion, cushion_response
+from cargoride.cargo.profiles import Profile, band_margins, standard_profile
+from cargoride.cargo.sdof import DEFAULT_Q
+from cargoride.cargo.shock import octave_grid, shock_response_spectrum
+from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, check_overlap, grms
+from cargoride.errors import InputError, check_positive
+from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
+from cargoride.vehicle.assembly import GRAVITY
+
+FREQUENCY_ATTRS = {"units": "Hz", "long_name": "frequency"}
+
+
+@dataclass(frozen=True)
+class CargoOptions:
+    """How the cargo metrics are computed (the scenario's ``[cargo]`` table).
+
+    Parameters
+    ----------
+    profile : a shipped test profile (:func:`cargoride.cargo.profiles.standard_profiles`) or a
+        profile TOML file to compare each item's PSD with; None for none.
+    band : (f_low, f_high) of the Grms. [Hz]
+    segment_duration : Welch segment length; the PSD's resolution is its inverse. [s]
+    window : the Welch window (a ``scipy.signal.get_window`` name).
+    overlap : fraction of a segment shared with the next, in [0, 1).
+    q : amplification Q = 1 / (2 zeta) of the SRS and FDS oscillators, > 0.5.
+    """
+
+    profile: str | None = None
+    band: tuple[float, float] = DEFAULT_BAND
+    segment_duration: float = 2.0
+    window: str = "hann"
+    overlap: float = 0.5
+    q: float = DEFAULT_Q
+
+    def __post_init__(self) -> None:
+        low, high = self.band
+        if not (math.isfinite(low) and math.isfinite(high) and 0.0 <= low < high):
+            raise InputError(
+                "cargo.band", list(self.band), "[f_low, f_high] in Hz, 0 <= low < high"
+            )
+        check_positive("cargo.segment_duration", self.segment_duration)
+        check_overlap(self.overlap)
+        if not self.q > 0.5:
+            raise InputError("cargo.q", self.q, "a number > 0.5 (an underdamped oscillator)")
+        if self.profile is not None:
+            standard_profile(self.profile)  # a clear error now rather than after the run
+
+    def profile_model(self) -> Profile | None:
+        """The chosen test profile, or None."""
+        return None if self.profile is None else standard_profile(self.profile)
+
+
+def _acceleration(data: xr.Dataset) -> tuple[np.ndarray, float]:
+    """The items' ``acc`` (n_items, 3, n_time) [m/s^2] and the sample rate [Hz]."""
+    time = data["time"].values
+    if time.size < 2:
+        raise InputError("result", f"{time.size} samples", "a record of at least 2 samples")
+    return data["acc"].values, 1.0 / float(time[1] - time[0])
+
+
+def _coords(data: xr.Dataset) -> dict[str, Any]:
+    return {CARGO_ITEM: data[CARGO_ITEM], ITEM_AXIS: data[ITEM_AXIS]}
+
+
+def _welch(data: xr.Dataset, options: CargoOptions) -> Psd:
+    acc, fs = _acceleration(data)
+    return acceleration_psd(
+        acc, fs, segment_duration=options.segment_duration, window=options.window,
+        overlap=options.overlap,
+    )  # fmt: skip
+
+
+def item_psd(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Dataset:
+    """One-sided acceleration PSD of every item and axis by Welch's method.
+
+    Parameters
+    ----------
+    data : a result Dataset.
+    options : segment length, window and overlap (:class:`CargoOptions`).
+
+    Returns
+    -------
+    Dataset with ``psd(cargo_item, axis, frequency)`` [g^2/Hz]; its attrs give the frequency
+    ``resolution`` [Hz] and the number of ``averages``.
+    """
+    options = options or CargoOptions()
+    psd = _welch(data, options)
+    return xr.Dataset(
+        {"psd": ((CARGO_ITEM, ITEM_AXIS, "frequency"), psd.density,
+                 {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"})},
+        coords={**_coords(data), "frequency": ("frequency", psd.frequency, FREQUENCY_ATTRS)},
+        attrs={"resolution": psd.resolution, "averages": psd.averages,
+               "segment_duration": options.segment_duration, "window": options.window,
+               "overlap": options.overlap},
+    )  # fmt: skip
+
+
+def item_grms(data: xr.Dataset, options: CargoOptions | None = None) -> xr.DataArray:
+    """Grms of every item and axis over ``options.band`` from :func:`item_psd`. [g]"""
+    options = options or CargoOptions()
+    value = grms(_welch(data, options), options.band)
+    low, high = options.band
+    return xr.DataArray(
+        value, coords=_coords(data), dims=(CARGO_ITEM, ITEM_AXIS), name="grms",
+        attrs={"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"},
+    )  # fmt: skip
+
+
+def item_srs(
+    data: xr.Dataset, frequency: np.ndarray | None = None, q: float = DEFAULT_Q
+) -> xr.Dataset:
+    """Shock response spectra (maximax, primary, residual) of every item and axis.
+
+    Parameters
+    ----------
+    data : a result Dataset.
+    frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
+    q : Q = 1 / (2 zeta).
+
+    Returns
+    -------
+    Dataset with ``maximax``, ``primary`` and ``residual`` over (cargo_item, axis, frequency)
+    [g]; attrs ``q`` and the free-vibration ``tail_duration`` [s].
+    """
+    acc, fs = _acceleration(data)
+    srs = shock_response_spectrum(acc / GRAVITY, fs, frequency, q=q)
+    dims = (CARGO_ITEM, ITEM_AXIS, "frequency")
+    return xr.Dataset(
+        {name: (dims, getattr(srs, name), {"units": "g", "long_name": f"{name} SRS at the item"})
+         for name in ("maximax", "primary", "residual")},
+        coords={**_coords(data), "frequency": ("frequency", srs.frequency, FREQUENCY_ATTRS)},
+        attrs={"q": srs.q, "tail_duration": srs.tail_duration},
+    )  # fmt: skip
+
+
+def item_fds(
+    data: xr.Dataset,
+    frequency: np.ndarray | None = None,
+    b: float = DEFAULT_B,
+    q: float = DEFAULT_Q,
+) -> xr.Dataset:
+    """Fatigue damage and extreme response spectra (Lalanne) of every item and axis.
+
+    Parameters
+    ----------
+    data : a result Dataset.
+    frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
+    b : S-N exponent.
+    q : Q = 1 / (2 zeta).
+
+    Returns
+    -------
+    Dataset with ``fds`` [1] (Miner damage, unit stress per displacement and S-N constant) and
+    ``ers`` [g] over (cargo_item, axis, frequency); attrs ``b``, ``q``, ``duration`` [s].
+    """
+    acc, fs = _acceleration(data)
+    fn = octave_grid() if frequency is None else np.asarray(frequency, dtype=float)
+    spectra = fatigue_spectra_from_time(acc, fs, fn, b=b, q=q)
+    dims = (CARGO_ITEM, ITEM_AXIS, "frequency")
+    return xr.Dataset(
+        {"fds": (dims, spectra.fds, {"units": "1", "long_name": "fatigue damage spectrum"}),
+         "ers": (dims, spectra.ers, {"units": "g", "long_name": "extreme response spectrum"})},
+        coords={**_coords(data), "frequency": ("frequency", spectra.frequency, FREQUENCY_ATTRS)},
+        attrs={"b": spectra.b, "q": spectra.q, "duration": spectra.duration},
+    )  # fmt: skip
+
+
+def _item_values(data: xr.Dataset, field: str) -> np.ndarray:
+    """A :class:`~cargoride.vehicle.parameters.CargoItem` field of every item of ``data``, from
+    the run's configuration summary (attrs ``configuration``); NaN where not given."""
+    cargo = json.loads(data.attrs.get("configuration", "{}")).get("cargo", [])
+    given = {item["name"]: item.get(field) for item in cargo}
+    values = [given.get(str(name)) for name in data[CARGO_ITEM].values]
+    return np.array([math.nan if v is None else float(v) for v in values], dtype=float)
+
+
+def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Dataset:
+    """Per item and axis: peak g, Grms, SRS peak; fragility margin and verdict; profile margin.
+
+    Parameters
+    ----------
+    data : a result Dataset (its ``acc``; the items' ``fragility``, ``cushion_frequency`` and
+        ``cushion_damping`` from its ``configuration`` attribute).
+    options : band, PSD and SRS settings and the test profile (:class:`CargoOptions`).
+
+    Returns
+    -------
+    Dataset over (cargo_item, axis) with ``peak_g`` [g] (max |acc| / g), ``grms`` [g],
+    ``srs_peak`` [g] (the largest maximax SRS value, 1-200 Hz); if an item has a cushion
+    ``product_peak_g`` [g] (the product on its cushion, NaN for items without); if an item has
+    a fragility ``fragility_margin`` [g] (fragility less the product's peak, the item's own if
+    it has no cushion; negative: exceeded) and ``fragility_verdict`` ("exceeded", "within", or
+    "" for items without); with a profile ``profile_margin`` [dB] (the worst one-third-octave
+    band margin of the item's PSD below the profile axis, negative: the trip is more severe
+    than the test there; attrs name the profile).
+    """
+    options = options or CargoOptions()
+    acc, fs = _acceleration(data)
+    dims = (CARGO_ITEM, ITEM_AXIS)
+    peak = np.max(np.abs(acc), axis=-1) / GRAVITY
+    psd = _welch(data, options)
+    low, high = options.band
+    srs = shock_response_spectrum(acc / GRAVITY, fs, q=options.q)
+    variables: dict[str, Any] = {
+        "peak_g": (dims, peak, {"units": "g", "long_name": "peak acceleration at the item"}),
+        "grms": (dims, grms(psd, options.band),
+                 {"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"}),
+        "srs_peak": (dims, srs.maximax.max(axis=-1),
+                     {"units": "g", "long_name": f"largest maximax SRS value, Q = {srs.q:g}"}),
+    }  # fmt: skip
+    felt = peak
+    frequency, damping = (
+        _item_values(data, "cushion_frequency"),
+        _item_values(data, "cushion_damping"),
+    )
+    cushioned = np.isfinite(frequency)
+    if cushioned.any():
+        product = np.full_like(peak, np.nan)
+        for i in np.flatnonzero(cushioned):
+            product[i] = cushion_response(acc[i], fs, Cushion(frequency[i], damping[i])).peak_g
+        variables["product_peak_g"] = (
+            dims, product, {"units": "g", "long_name": "peak acceleration of the cushioned product"}
+        )  # fmt: skip
+        felt = np.where(cushioned[:, None], product, peak)
+    fragility = _item_values(data, "fragility")
+    if np.isfinite(fragility).any():
+        margin = fragility[:, None] - felt
+        verdict = np.where(np.isnan(margin), "", np.where(margin < 0, "exceeded", "within"))
+        variables["fragility_margin"] = (
+            dims, margin, {"units": "g", "long_name": "fragility less the product's peak"}
+        )  # fmt: skip
+        variables["fragility_verdict"] = (
+            dims, verdict.astype(object), {"long_name": "peak above the fragility?"}
+        )  # fmt: skip
+    profile = options.profile_model()
+    attrs: dict[str, Any] = {"band": list(options.band), "resolution": psd.resolution}
+    if profile is not None:
+        worst = np.empty_like(peak)
+        for k, axis in enumerate(AXES):
+            one = Psd(psd.frequency, psd.density[:, k], psd.resolution, psd.averages)
+            worst[:, k] = band_margins(one, profile.for_axis(axis)).worst_db
+        variables["profile_margin"] = (
+            dims, worst, {"units": "dB", "long_name": f"worst band margin below {profile.name}"}
+        )  # fmt: skip
+        attrs["profile"] = profile.name
+    return xr.Dataset(variables, coords=_coords(data), attrs=attrs)
+
+
+__all__ = ["CargoOptions", "cargo_metrics", "item_fds", "item_grms", "item_psd", "item_srs"]
