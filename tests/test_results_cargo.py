@@ -12,6 +12,7 @@ from cargoride.item_metrics import CargoOptions
 from cargoride.metrics import HISTORY_METRICS
 from cargoride.presets.paper import M5, paper_configuration
 from cargoride.road import BumpRoad
+from cargoride.scenario import load_scenario
 from cargoride.simulate import simulate
 
 
@@ -132,7 +133,8 @@ def test_psd_integral_is_the_variance() -> None:
     [
         ({"band": (200.0, 1.0)}, "cargo.band"),
         ({"segment_duration": 0.0}, "cargo.segment_duration"),
-        ({"overlap": 1.0}, "overlap"),
+        ({"overlap": 1.0}, "cargo.overlap"),
+        ({"window": "no-such-window"}, "window"),
         ({"q": 0.5}, "cargo.q"),
         ({"profile": "no_such_profile"}, "profile"),
     ],
@@ -141,3 +143,70 @@ def test_bad_cargo_options_are_refused(options, field) -> None:  # type: ignore[
     with pytest.raises(InputError) as error:
         CargoOptions(**options)
     assert field in str(error.value)
+
+
+def _scenario_error(tmp_path, text: str) -> InputError:  # type: ignore[no-untyped-def]
+    path = tmp_path / "trip.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(InputError) as error:
+        scenario = load_scenario(path)
+        scenario.configuration()
+        scenario.cargo_options()
+    assert "trip.toml" in str(error.value)  # the file is named
+    return error.value
+
+
+@pytest.mark.parametrize(
+    "text, field, allowed",
+    [
+        ("[cargo]\nprofile = 'mil_std_810x'\n", "profile", "mil_std_810h_common_carrier"),
+        ("[cargo]\nband = [200.0, 1.0]\n", "cargo.band", "low < high"),
+        ("[cargo]\nsegment_duration = -2.0\n", "cargo.segment_duration", "> 0"),
+        ("[cargo]\nbandd = [1.0, 2.0]\n", "cargo", "did you mean 'band'"),
+        (
+            "[vehicle]\ncargo = [{name = 'tv', mass = 30.0, fragility = -1.0}]\n",
+            "cargo item 'tv' fragility",
+            "(0, 10000] g",
+        ),
+        (
+            "[vehicle]\ncargo = [{name = 'tv', mass = 30.0, cushion_frequency = 8.0}]\n",
+            "cargo item 'tv' cushion",
+            "both cushion_frequency",
+        ),
+        (
+            "[vehicle]\ncargo = [{name = 'tv', mass = 30.0, cushion_frequency = 8.0, "
+            "cushion_damping = 1.5}]\n",
+            "cargo item 'tv' cushion_damping",
+            "(0, 1)",
+        ),
+    ],
+)
+def test_bad_cargo_tables_name_file_field_value_and_what_is_allowed(
+    tmp_path, text, field, allowed
+) -> None:  # type: ignore[no-untyped-def]
+    error = _scenario_error(tmp_path, text)
+    assert field in error.field and allowed in error.allowed
+
+
+def test_cargo_table_and_item_packaging_reach_the_metrics(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    # A profile file next to the scenario (a copy of the shipped ASTM D4169 level 2, R5).
+    from cargoride.cargo.profiles import _shipped
+
+    profile = tmp_path / "lab.toml"
+    profile.write_text(_shipped()["astm_d4169_truck_level_2"].read_text(), encoding="utf-8")
+    path = tmp_path / "trip.toml"
+    path.write_text(
+        "duration = 2.0\n[vehicle]\ncargo = [{name = 'tv', mass = 300.0, height = 0.8, "
+        "fragility = 0.01, cushion_frequency = 12.0, cushion_damping = 0.2}]\n"
+        "[cargo]\nprofile = 'lab.toml'\nband = [2.0, 100.0]\nsegment_duration = 1.0\n",
+        encoding="utf-8",
+    )
+    scenario = load_scenario(path)
+    options = scenario.cargo_options()
+    assert options.profile == str(profile) and options.band == (2.0, 100.0)
+    m = scenario.run().cargo_metrics(options)
+    assert m.attrs["resolution"] == 1.0 and "ASTM D4169" in m.attrs["profile"]
+    assert m["fragility_verdict"].sel(cargo_item="tv", axis="z").item() == "exceeded"
+    assert {"product_peak_g", "fragility_margin", "profile_margin"} <= set(m.data_vars)
+    margin = m["profile_margin"].sel(cargo_item="tv")
+    assert np.isnan(margin.sel(axis="x")) and np.isfinite(margin.sel(axis="z"))  # vertical only

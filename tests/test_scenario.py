@@ -148,6 +148,7 @@ SCHEMA_EXCEPTIONS = {
     [
         ("SolverSpec", "cargoride.simulate:SolverOptions"),
         ("CargoItemSpec", "cargoride.vehicle.parameters:CargoItem"),
+        ("CargoSpec", "cargoride.item_metrics:CargoOptions"),
         ("HarmonicSpec", "cargoride.road:HarmonicRoad"),
         ("BumpSpec", "cargoride.road:BumpRoad"),
         ("ISOSpec", "cargoride.road:ISO8608Road"),

@@ -32,7 +32,7 @@ from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import Profile, band_margins, standard_profile
 from cargoride.cargo.sdof import DEFAULT_Q
 from cargoride.cargo.shock import octave_grid, shock_response_spectrum
-from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, check_overlap, grms
+from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, grms
 from cargoride.errors import InputError, check_positive
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
 from cargoride.vehicle.assembly import GRAVITY
@@ -69,11 +69,14 @@ class CargoOptions:
                 "cargo.band", list(self.band), "[f_low, f_high] in Hz, 0 <= low < high"
             )
         check_positive("cargo.segment_duration", self.segment_duration)
-        check_overlap(self.overlap)
+        if not 0.0 <= self.overlap < 1.0:
+            raise InputError("cargo.overlap", self.overlap, "a fraction in [0, 1)")
         if not self.q > 0.5:
             raise InputError("cargo.q", self.q, "a number > 0.5 (an underdamped oscillator)")
         if self.profile is not None:
             standard_profile(self.profile)  # a clear error now rather than after the run
+        if self.window != "hann":
+            acceleration_psd(np.zeros(4), 1.0, segment_duration=4.0, window=self.window)
 
     def profile_model(self) -> Profile | None:
         """The chosen test profile, or None."""
@@ -222,7 +225,7 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     it has no cushion; negative: exceeded) and ``fragility_verdict`` ("exceeded", "within", or
     "" for items without); with a profile ``profile_margin`` [dB] (the worst one-third-octave
     band margin of the item's PSD below the profile axis, negative: the trip is more severe
-    than the test there; attrs name the profile).
+    than the test there; NaN on an axis the profile does not cover; attrs name the profile).
     """
     options = options or CargoOptions()
     acc, fs = _acceleration(data)
@@ -265,8 +268,10 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     profile = options.profile_model()
     attrs: dict[str, Any] = {"band": list(options.band), "resolution": psd.resolution}
     if profile is not None:
-        worst = np.empty_like(peak)
+        worst = np.full_like(peak, np.nan)
         for k, axis in enumerate(AXES):
+            if axis not in profile.axes and "envelope" not in profile.axes:
+                continue  # e.g. ASTM D4169's truck profile is vertical only
             one = Psd(psd.frequency, psd.density[:, k], psd.resolution, psd.averages)
             worst[:, k] = band_margins(one, profile.for_axis(axis)).worst_db
         variables["profile_margin"] = (

@@ -24,6 +24,14 @@ damper current, the duration, the output rate and the solver settings::
     [solver]
     rtol = 1e-6
 
+    [cargo]                  # the cargo metrics (cargoride.item_metrics.CargoOptions)
+    profile = "mil_std_810h_common_carrier"   # a shipped profile, or a profile .toml file
+    band = [1.0, 200.0]      # Grms band [Hz]
+    segment_duration = 2.0   # Welch segment [s]: the PSD resolution is its inverse
+
+Cargo items listed under ``[vehicle] cargo`` may give a ``fragility`` (critical acceleration
+[g]) and a cushion (``cushion_frequency`` [Hz] and ``cushion_damping`` [-], both or neither).
+
 Files are data only (``tomllib``); paths inside a scenario are relative to the scenario file.
 """
 
@@ -42,6 +50,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.errors import InputError, UnknownNameError, with_source
+from cargoride.item_metrics import CargoOptions
 from cargoride.presets.registry import (
     DEFAULT_DAMPER,
     DEFAULT_VEHICLE,
@@ -172,6 +181,17 @@ class SolverSpec(_Strict):
     rhs: str = SolverOptions.rhs
 
 
+class CargoSpec(_Strict):
+    """The ``[cargo]`` table: how the cargo metrics are computed (:class:`CargoOptions`)."""
+
+    profile: str | None = CargoOptions.profile
+    band: tuple[float, float] = CargoOptions.band
+    segment_duration: float = CargoOptions.segment_duration
+    window: str = CargoOptions.window
+    overlap: float = CargoOptions.overlap
+    q: float = CargoOptions.q
+
+
 class Scenario(_Strict):
     """One simulation, as written in a scenario file (see the module docstring)."""
 
@@ -183,6 +203,7 @@ class Scenario(_Strict):
     damper: DamperSpec = Field(default_factory=DamperSpec)
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
     solver: SolverSpec = Field(default_factory=SolverSpec)
+    cargo: CargoSpec = Field(default_factory=CargoSpec)
     base_dir: str = Field(default=".", exclude=True)
     source: str = Field(default="<scenario>", exclude=True)
 
@@ -202,6 +223,15 @@ class Scenario(_Strict):
     def solver_options(self) -> SolverOptions:
         with self._named():
             return SolverOptions(**self.solver.model_dump())
+
+    def cargo_options(self) -> CargoOptions:
+        """The ``[cargo]`` table's options; a profile file relative to the scenario file."""
+        with self._named():
+            options = self.cargo.model_dump()
+            profile = options["profile"]
+            if profile is not None and Path(profile).suffix == ".toml":
+                options["profile"] = str(_resolve(profile, self.base_dir))
+            return CargoOptions(**options)
 
     def resolved(self) -> dict[str, Any]:
         """The full scenario with every default filled in (stored with every result).
