@@ -27,7 +27,7 @@ def test_run_writes_outputs(tmp_path):
     out = tmp_path / "out"
     result = runner.invoke(app, ["run", str(scenario_file(tmp_path)), "-o", str(out)])
     assert result.exit_code == 0, result.output
-    for name in ("results.nc", "summary.csv", "time_history.png", "spectrum.png"):
+    for name in ("results.nc", "summary.csv", "time_history.png", "psd.png"):
         assert (out / name).is_file()
     assert "peak_z_p" in (out / "summary.csv").read_text()
     again = runner.invoke(app, ["run", str(scenario_file(tmp_path)), "-o", str(out)])

@@ -17,6 +17,7 @@ from cargoride.files import atomic_output
 if TYPE_CHECKING:
     import xarray as xr
 
+    from cargoride.item_metrics import CargoOptions
     from cargoride.output_folder import OutputFolder
     from cargoride.scenario import Scenario
 
@@ -34,10 +35,11 @@ def run(
     ] = False,
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
 ) -> None:
-    """Simulate one scenario: writes results.nc, summary.csv and PNG plots."""
+    """Simulate one scenario: writes results.nc, summary.csv, cargo.csv and PNG plots."""
     from cargoride.scenario import load_scenario
 
     spec = load_scenario(scenario)
+    options = spec.cargo_options()
     inputs = input_files(scenario, spec)
     with open_output(output, "run", overwrite=overwrite, inputs=inputs) as folder:
         result = _simulate(spec, folder)
@@ -45,13 +47,19 @@ def run(
         result.save(out / "results.nc")
         metrics = result.metrics()
         write_summary(out / "summary.csv", metrics)
+        cargo = result.cargo_metrics(options) if result.data.sizes["cargo_item"] else None
+        if cargo is not None:
+            write_cargo_table(out / "cargo.csv", cargo)
         if plots:
-            from cargoride.report.result_figures import plot_spectra, plot_time_histories
+            from cargoride.report.result_figures import plot_time_histories
 
             title = f"{spec.name}: {result.data.attrs['road']}"
             save_png(plot_time_histories([result.data], title), out / "time_history.png")
-            save_png(plot_spectra([result.data], title), out / "spectrum.png")
+            if cargo is not None:
+                save_cargo_figures(result, options, title, out)
     show_summary(spec.name, metrics, result.data.attrs)
+    if cargo is not None:
+        show_cargo_table(cargo)
     for warning in result.warnings:
         warn(warning)
     console.print(f"results written to {output}/", highlight=False)
@@ -94,9 +102,85 @@ def write_summary(path: Path, metrics: xr.Dataset) -> None:
             writer.writerow([name, f"{float(value):.6g}", value.attrs["units"]])
 
 
-def show_summary(name: str, metrics: xr.Dataset, attrs: dict[str, Any]) -> None:
-    from cargoride.metrics import flatten
+def save_cargo_figures(result: Any, options: CargoOptions, title: str, out: Path) -> None:
+    """``psd.png`` (each item's PSD over the chosen profile) and ``srs.png``."""
+    from cargoride.report.cargo_figures import plot_item_psd, plot_item_srs
 
+    psd = plot_item_psd(result.psd(options), options.profile_model(), options.band, title)
+    save_png(psd, out / "psd.png")
+    save_png(plot_item_srs(result.srs(q=options.q), title), out / "srs.png")
+
+
+CARGO_COLUMNS = (
+    ("peak_g", "peak", "g", "{:.4g}"),
+    ("grms", "Grms", "g", "{:.4g}"),
+    ("srs_peak", "SRS peak", "g", "{:.4g}"),
+    ("product_peak_g", "product peak", "g", "{:.4g}"),
+    ("fragility_verdict", "fragility", "", "{}"),
+    ("fragility_margin", "fragility margin", "g", "{:+.4g}"),
+    ("profile_margin", "worst profile margin", "dB", "{:+.3g}"),
+)
+"""The per-item cargo table: variable of :func:`cargoride.item_metrics.cargo_metrics`, heading,
+unit and printed format. The product peak appears when an item has a cushion; the fragility
+and profile columns always ("-": no fragility given, no profile chosen or the profile does not
+cover the axis)."""
+ALWAYS_SHOWN = ("peak_g", "grms", "srs_peak", "fragility_verdict", "profile_margin")
+
+
+def _cargo_rows(
+    cargo: xr.Dataset, printed: bool
+) -> tuple[list[tuple[str, str, str]], list[list[str]]]:  # noqa: E501
+    """(variable, heading, unit) of each column and the rows, one per item and axis: printed
+    (formatted, "-" where missing) or for CSV (full precision, empty where missing)."""
+    columns = [c for c in CARGO_COLUMNS if c[0] in cargo or c[0] in ALWAYS_SHOWN]
+    rows = []
+    for item in cargo["cargo_item"].values:
+        for axis in cargo["axis"].values:
+            row = [str(item), str(axis)]
+            for name, _, _, fmt in columns:
+                value = cargo[name].sel(cargo_item=item, axis=axis).item() if name in cargo else ""
+                missing = value == "" or (isinstance(value, float) and value != value)
+                if missing:
+                    row.append("-" if printed else "")
+                else:
+                    row.append(
+                        fmt.format(value) if printed or isinstance(value, str) else f"{value:.6g}"
+                    )
+            rows.append(row)
+    return [(n, h, u) for n, h, u, _ in columns], rows
+
+
+def write_cargo_table(path: Path, cargo: xr.Dataset) -> None:
+    """The per-item cargo table as CSV (``item, axis, peak_g [g], ...``), written atomically."""
+    heads, rows = _cargo_rows(cargo, printed=False)
+    with atomic_output(path) as tmp, tmp.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["item", "axis", *(f"{n} [{u}]" if u else n for n, _, u in heads)])
+        writer.writerows(rows)
+
+
+def show_cargo_table(cargo: xr.Dataset) -> None:
+    """Print what each cargo item feels, in g, per axis."""
+    low, high = cargo.attrs["band"]
+    profile = cargo.attrs.get("profile")
+    title = f"what the cargo feels (Grms {low:g}-{high:g} Hz, PSD resolution "
+    title += f"{cargo.attrs['resolution']:g} Hz" + (f"; profile {profile})" if profile else ")")
+    table = Table(title=title)
+    table.add_column("item")
+    table.add_column("axis")
+    heads, rows = _cargo_rows(cargo, printed=True)
+    for _, heading, unit in heads:
+        table.add_column(f"{heading} [{unit}]" if unit else heading, justify="right")
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+
+
+def show_summary(name: str, metrics: xr.Dataset, attrs: dict[str, Any]) -> None:
+    """Print the run's metrics (the cargo items' peak g and Grms are in the cargo table)."""
+    from cargoride.metrics import HISTORY_METRICS, flatten
+
+    metrics = metrics.drop_vars([m.name for m in HISTORY_METRICS if m.name in metrics])
     table = Table(title=f"{name}  ({attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls)")
     table.add_column("metric")
     table.add_column("value", justify="right")

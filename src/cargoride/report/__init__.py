@@ -11,7 +11,8 @@ _EXPORTS = {
     "write_sweep_report": "cargoride.report.sweep_report",
     "plot_design_loops": "cargoride.report.design_figure",
     "plot_hysteresis": "cargoride.report.hysteresis_figure",
-    "plot_spectra": "cargoride.report.result_figures",
+    "plot_item_psd": "cargoride.report.cargo_figures",
+    "plot_item_srs": "cargoride.report.cargo_figures",
     "plot_time_histories": "cargoride.report.result_figures",
     "plot_sweep": "cargoride.report.sweep_figure",
 }

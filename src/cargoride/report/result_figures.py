@@ -1,4 +1,4 @@
-"""Figures of one or several results: time histories and amplitude spectra of the pallet."""
+"""Figures of one or several results: time histories of the pallet."""
 
 from __future__ import annotations
 
@@ -12,7 +12,6 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from cargoride.metrics import amplitude_spectrum  # noqa: E402
 from cargoride.report.colours import current_colour  # noqa: E402
 
 PALLET = (("z_p", "pallet heave", "m"), ("theta_p", "pallet pitch", "rad"),
@@ -43,29 +42,6 @@ def plot_time_histories(results: Sequence[xr.Dataset], title: str = "") -> Figur
     axes[0].legend(loc="upper right", fontsize=8)
     for ax in axes:
         ax.grid(True, alpha=0.3)
-    if title:
-        fig.suptitle(title)
-    return fig
-
-
-def plot_spectra(results: Sequence[xr.Dataset], title: str = "", f_max: float = 30.0) -> Figure:
-    """Single-sided amplitude spectra of pallet heave, pitch and roll (log axes)."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, layout="constrained")
-    for i, data in enumerate(results):
-        t = data.time.values
-        if t.size < 4:
-            continue
-        rate = 1.0 / float(t[1] - t[0])
-        for ax, (name, long, unit) in zip(axes, PALLET, strict=True):
-            f, a = amplitude_spectrum(data[name].values, rate)
-            keep = (f > 0) & (f <= f_max)
-            ax.loglog(f[keep], np.maximum(a[keep], 1e-12), color=_colour(data, i, len(results)),
-                      lw=1.0, label=_label(data, f"case {i}"))  # fmt: skip
-            ax.set_ylabel(f"{long} amplitude [{unit}]")
-    axes[-1].set_xlabel("frequency [Hz]")
-    axes[0].legend(loc="lower left", fontsize=8)
-    for ax in axes:
-        ax.grid(True, which="both", alpha=0.3)
     if title:
         fig.suptitle(title)
     return fig
