@@ -111,19 +111,22 @@ def grms_of(
     time: np.ndarray,
     band: tuple[float, float] = DEFAULT_BAND,
     segment_duration: float = 2.0,
-) -> float:
-    """Grms over ``band`` [Hz] of an acceleration [m/s^2] sampled at ``time`` [s]: the root of
-    the Welch PSD's integral (:func:`cargoride.cargo.spectra.grms`). [g]"""
+) -> np.ndarray | float:
+    """Grms over ``band`` [Hz] of accelerations [m/s^2] (time along the last axis, any leading
+    shape) sampled at ``time`` [s]: the root of the Welch PSD's integral
+    (:func:`cargoride.cargo.spectra.grms`); NaN for fewer than two samples. [g]"""
+    x = np.asarray(acceleration, dtype=float)
     if time.size < 2:
-        return math.nan
-    psd = acceleration_psd(acceleration, 1.0 / float(time[1] - time[0]),
-                           segment_duration=segment_duration)  # fmt: skip
-    return float(grms(psd, band))
+        return np.full(x.shape[:-1], math.nan) if x.ndim > 1 else math.nan
+    psd = acceleration_psd(x, 1.0 / float(time[1] - time[0]), segment_duration=segment_duration)
+    return grms(psd, band)
 
 
 def _axis_channel(axis: str) -> Callable[[xr.Dataset], np.ndarray]:
+    index = ITEM_AXES.index(axis)  # acc is over (cargo_item, axis, time)
+
     def channel(data: xr.Dataset) -> np.ndarray:
-        return np.asarray(data["acc"].sel({ITEM_AXIS: axis}).values.T)
+        return np.asarray(data["acc"].values[:, index, :].T)
 
     channel.__doc__ = f"Each item's acceleration along {axis} over (time, cargo_item). [m/s^2]"
     return channel
@@ -246,8 +249,6 @@ def _reduce(metric: Metric, values: np.ndarray, time: np.ndarray) -> float:
     if metric.statistic == FIRST_NEGATIVE:
         negative = values < 0
         return float(time[np.argmax(negative)]) if negative.any() else math.nan
-    if metric.statistic == GRMS:
-        return grms_of(values, time)
     return STATISTICS[metric.statistic](values)
 
 
@@ -259,7 +260,11 @@ def summary(data: xr.Dataset, metrics: Iterable[Metric] = RUN_METRICS) -> xr.Dat
     metrics = tuple(metrics)
     for metric in metrics:
         values, dims = _channel(data, metric.channel)
-        if metric.keeps is None:
+        if metric.statistic == GRMS:  # one Welch call for every column (time last)
+            along = np.moveaxis(values, dims.index("time"), -1)
+            value = grms_of(along if metric.keeps else along.reshape(-1), time)
+            variables[metric.name] = (metric.keeps or (), value, metric.attrs)
+        elif metric.keeps is None:
             variables[metric.name] = ((), _reduce(metric, values, time), metric.attrs)
         else:
             column = dims.index(metric.keeps)

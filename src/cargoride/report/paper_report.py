@@ -380,7 +380,7 @@ def _seeds_section(report: Document, study: PaperStudy, tables: Path) -> None:
         )
         + "."
     )
-    data[list(METRICS)].to_dataframe().to_csv(tables / "seeds.csv")
+    data[[name for name in METRICS if name in data]].to_dataframe().to_csv(tables / "seeds.csv")
 
 
 def _comparison_section(report: Document, study: PaperStudy, tables: Path) -> None:
