@@ -210,3 +210,22 @@ def test_cargo_table_and_item_packaging_reach_the_metrics(tmp_path) -> None:  # 
     assert {"product_peak_g", "fragility_margin", "profile_margin"} <= set(m.data_vars)
     margin = m["profile_margin"].sel(cargo_item="tv")
     assert np.isnan(margin.sel(axis="x")) and np.isfinite(margin.sel(axis="z"))  # vertical only
+
+
+def test_resolution_warning_when_coarser_than_the_first_pallet_mode() -> None:
+    # Layout A's lowest pallet-dominated mode (dampers removed) is its heave near 0.5 Hz: a 1 s
+    # segment (1 Hz bins) cannot resolve it, an 8 s segment (0.125 Hz) can.
+    from cargoride.item_metrics import resolution_warning
+    from cargoride.vehicle.assembly import build_model
+
+    model = build_model(paper_configuration("A"))
+    modes = model.modes("removed")
+    first = min(
+        f
+        for f, c in zip(modes.frequencies, modes.dominant_coordinate(), strict=True)
+        if c[-2:] == "_p"
+    )
+    assert 0.3 < first < 1.0
+    message = resolution_warning(1.0, model)
+    assert message is not None and f"{first:.3g} Hz" in message
+    assert resolution_warning(0.125, model) is None

@@ -35,7 +35,7 @@ from cargoride.cargo.shock import octave_grid, shock_response_spectrum
 from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, grms
 from cargoride.errors import InputError, check_positive
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
-from cargoride.vehicle.assembly import GRAVITY
+from cargoride.vehicle.assembly import GRAVITY, VehicleModel
 
 FREQUENCY_ATTRS = {"units": "Hz", "long_name": "frequency"}
 
@@ -281,4 +281,39 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     return xr.Dataset(variables, coords=_coords(data), attrs=attrs)
 
 
-__all__ = ["CargoOptions", "cargo_metrics", "item_fds", "item_grms", "item_psd", "item_srs"]
+def resolution_warning(resolution: float, model: VehicleModel) -> str | None:
+    """A warning if a PSD's resolution is coarser than the first pallet mode, else None.
+
+    Parameters
+    ----------
+    resolution : the PSD's bin spacing (:func:`item_psd`'s ``resolution``). [Hz]
+    model : the assembled model; its lowest mode dominated by the pallet's heave, pitch or
+        roll (dampers removed, :meth:`~cargoride.vehicle.assembly.VehicleModel.modes`).
+
+    Returns
+    -------
+    The warning text, or None if the resolution resolves that mode.
+    """
+    modes = model.modes("removed")
+    pallet = [f for f, c in zip(modes.frequencies, modes.dominant_coordinate(), strict=True)
+              if c.endswith("_p")]  # fmt: skip
+    if not pallet or resolution <= min(pallet):
+        return None
+    first = float(min(pallet))
+    return (
+        f"the PSD resolution {resolution:g} Hz is coarser than the first pallet mode "
+        f"({first:.3g} Hz): give [cargo] segment_duration >= {1.0 / first:.3g} s and a run "
+        f"long enough for several segments (duration >= {20.0 / first:.3g} s for 20 averages "
+        "at half overlap)"
+    )
+
+
+__all__ = [
+    "CargoOptions",
+    "cargo_metrics",
+    "item_fds",
+    "item_grms",
+    "item_psd",
+    "item_srs",
+    "resolution_warning",
+]

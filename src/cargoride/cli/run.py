@@ -60,6 +60,7 @@ def run(
     show_summary(spec.name, metrics, result.data.attrs)
     if cargo is not None:
         show_cargo_table(cargo)
+        _warn_resolution(spec, float(cargo.attrs["resolution"]))
     for warning in result.warnings:
         warn(warning)
     console.print(f"results written to {output}/", highlight=False)
@@ -100,6 +101,15 @@ def write_summary(path: Path, metrics: xr.Dataset) -> None:
         writer.writerow(["metric", "value", "unit"])
         for name, value in flatten(metrics).data_vars.items():
             writer.writerow([name, f"{float(value):.6g}", value.attrs["units"]])
+
+
+def _warn_resolution(spec: Scenario, resolution: float) -> None:
+    from cargoride.item_metrics import resolution_warning
+    from cargoride.vehicle.assembly import build_model
+
+    message = resolution_warning(resolution, build_model(spec.configuration()))
+    if message:
+        warn(message)
 
 
 def save_cargo_figures(result: Any, options: CargoOptions, title: str, out: Path) -> None:
