@@ -385,8 +385,10 @@ def _seeds_section(report: Document, study: PaperStudy, tables: Path) -> None:
     data[[name for name in METRICS if name in data]].to_dataframe().to_csv(tables / "seeds.csv")
 
 
-CARGO_METRICS = ("peak_g_z", "grms_z", "peak_g_y", "grms_y")
-"""The item metrics of the cargo section: vertical and lateral peak and Grms [g]."""
+CARGO_METRICS = {"peak_g_z": "peak z", "grms_z": "Grms z", "peak_g_y": "peak y",
+                 "grms_y": "Grms y"}  # fmt: skip
+"""The item metrics of the cargo section (vertical and lateral peak and Grms [g]) and their
+column labels."""
 
 
 def _cargo_section(report: Document, study: PaperStudy, tables: Path) -> None:
@@ -405,9 +407,9 @@ def _cargo_section(report: Document, study: PaperStudy, tables: Path) -> None:
         items = [str(i) for i in data["cargo_item"].to_numpy()]
         headers = [
             "road",
-            by,
+            "current [A]" if by == "current" else by,
             "geometry",
-            *(f"{item} {m.replace('_', ' ')} [g]" for item in items for m in CARGO_METRICS),
+            *(f"{item} {label} [g]" for item in items for label in CARGO_METRICS.values()),
         ]
         rows = []
         for road in data.road.to_numpy():
