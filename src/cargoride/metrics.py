@@ -39,7 +39,6 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from cargoride.cargo.spectra import DEFAULT_BAND, acceleration_psd, grms
 from cargoride.solver import metrics_layout as layout
 from cargoride.vehicle.assembly import GRAVITY
 from cargoride.vehicle.parameters import CORNERS
@@ -109,12 +108,14 @@ def tyre_extension(data: xr.Dataset) -> np.ndarray:
 def grms_of(
     acceleration: np.ndarray,
     time: np.ndarray,
-    band: tuple[float, float] = DEFAULT_BAND,
+    band: tuple[float, float] = (1.0, 200.0),
     segment_duration: float = 2.0,
 ) -> np.ndarray | float:
     """Grms over ``band`` [Hz] of accelerations [m/s^2] (time along the last axis, any leading
     shape) sampled at ``time`` [s]: the root of the Welch PSD's integral
     (:func:`cargoride.cargo.spectra.grms`); NaN for fewer than two samples. [g]"""
+    from cargoride.cargo.spectra import acceleration_psd, grms  # scipy.signal: on first use
+
     x = np.asarray(acceleration, dtype=float)
     if time.size < 2:
         return np.full(x.shape[:-1], math.nan) if x.ndim > 1 else math.nan

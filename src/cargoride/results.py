@@ -30,31 +30,23 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import xarray as xr
 
-from cargoride.cargo.fatigue import DEFAULT_B
 from cargoride.cargo.kinematics import item_positions, point_acceleration
-from cargoride.cargo.sdof import DEFAULT_Q
-from cargoride.cargo.spectra import DEFAULT_BAND
 from cargoride.errors import InputError
 from cargoride.files import atomic_output
-from cargoride.item_metrics import (
-    CargoOptions,
-    cargo_metrics,
-    item_fds,
-    item_grms,
-    item_psd,
-    item_srs,
-)
 from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS, ITEM_AXES, ITEM_AXIS
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.status import Status
 from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES, PALLET, VehicleModel
 from cargoride.vehicle.parameters import CORNERS
 from cargoride.version import __version__
+
+if TYPE_CHECKING:
+    from cargoride.item_metrics import CargoOptions
 
 RATE_UNITS = {"m": "m/s", "rad": "rad/s"}
 ACC_UNITS = {"m": "m/s^2", "rad": "rad/s^2"}
@@ -117,26 +109,37 @@ class Result:
 
     def psd(self, options: CargoOptions | None = None) -> xr.Dataset:
         """Each item's acceleration PSD per axis [g^2/Hz] (:mod:`cargoride.item_metrics`)."""
+        from cargoride.item_metrics import item_psd
+
         return item_psd(self.data, options)
 
-    def grms(self, band: tuple[float, float] = DEFAULT_BAND) -> xr.DataArray:
+    def grms(self, band: tuple[float, float] = (1.0, 200.0)) -> xr.DataArray:
         """Each item's Grms per axis over ``band`` [Hz] (:mod:`cargoride.item_metrics`)."""
+        from cargoride.item_metrics import CargoOptions, item_grms
+
         return item_grms(self.data, CargoOptions(band=band))
 
-    def srs(self, frequency: np.ndarray | None = None, q: float = DEFAULT_Q) -> xr.Dataset:
-        """Each item's shock response spectra per axis [g] (:mod:`cargoride.item_metrics`)."""
+    def srs(self, frequency: np.ndarray | None = None, q: float = 10.0) -> xr.Dataset:
+        """Each item's shock response spectra per axis [g], Q = ``q``
+        (:mod:`cargoride.item_metrics`)."""
+        from cargoride.item_metrics import item_srs
+
         return item_srs(self.data, frequency, q)
 
     def fds(
-        self, frequency: np.ndarray | None = None, b: float = DEFAULT_B, q: float = DEFAULT_Q
+        self, frequency: np.ndarray | None = None, b: float = 8.0, q: float = 10.0
     ) -> xr.Dataset:
-        """Each item's fatigue damage and extreme response spectra per axis
-        (:func:`cargoride.item_metrics.item_fds`)."""
+        """Each item's fatigue damage and extreme response spectra per axis, S-N exponent ``b``
+        (:mod:`cargoride.item_metrics`)."""
+        from cargoride.item_metrics import item_fds
+
         return item_fds(self.data, frequency, b, q)
 
     def cargo_metrics(self, options: CargoOptions | None = None) -> xr.Dataset:
         """Per item and axis: peak g, Grms, SRS peak, fragility verdict and margin, worst
         profile margin (:func:`cargoride.item_metrics.cargo_metrics`)."""
+        from cargoride.item_metrics import cargo_metrics
+
         return cargo_metrics(self.data, options)
 
 
