@@ -16,10 +16,11 @@ Adding a metric is one entry in :data:`METRICS`: a :class:`Metric` with a ``chan
 result Dataset (or of :data:`DERIVED_CHANNELS`) and a ``statistic`` of :data:`STATISTICS` (add
 the statistic there if it is new). Single runs, batches with time histories and studies then
 give it; a metrics-only batch gives it once the compiled pass accumulates it (its ``slot``).
-A metric without a slot (``slot=None``) needs the time histories: single runs, batches with
-histories (any ``channels`` but ``"metrics"``) and studies give it, a metrics-only batch leaves
-it out. The cargo items' ``peak_g_x`` .. ``grms_z`` (peak and Grms of ``acc`` along each axis,
-in g) are such metrics.
+A metric without a slot (``slot=None``) needs the time histories: single runs and batches with
+histories (any ``channels`` but ``"metrics"``) give it; a metrics-only batch and studies (whose
+cases give the same metrics batched or one by one, :data:`COMPILED_METRICS`) leave it out.
+The cargo items' ``peak_g_x`` .. ``grms_z`` (peak and Grms of ``acc`` along each axis, in g)
+are such metrics.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import BumpRoad
@@ -237,6 +238,9 @@ RUN_METRICS = tuple(m for m in METRICS.values() if m.statistic != STEADY_STATE)
 """The metrics of every run (all but the four-post rig's steady-state fit)."""
 HISTORY_METRICS = tuple(m for m in RUN_METRICS if m.slot is None)
 """The run metrics the compiled pass does not accumulate: computed from the time histories."""
+COMPILED_METRICS = tuple(m for m in RUN_METRICS if m.slot is not None)
+"""The run metrics the compiled pass accumulates: a study's metrics, whether its cases run
+batched (metrics only) or one by one."""
 
 
 def _channel(data: xr.Dataset, name: str) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -362,6 +366,7 @@ def amplitude_spectrum(signal: np.ndarray, sample_rate: float) -> tuple[np.ndarr
 
 __all__ = [
     "CARGO_ITEM",
+    "COMPILED_METRICS",
     "HISTORY_METRICS",
     "ITEM_AXES",
     "ITEM_AXIS",

@@ -52,7 +52,6 @@ SECTIONS = (
     ("table5", "Cargo layouts (paper Table 5, Fig. 10)"),
     ("fig11", "Transmissibility (paper Fig. 11)"),
     ("seeds", "Random road: how much one realisation explains"),
-    ("cargo", "What the cargo feels (Tables 4 and 5 in g)"),
     ("comparison", "Comparison with the paper"),
     ("trends", "The paper's trends"),
     ("discussion", "Discussion of the differences"),
@@ -124,7 +123,6 @@ def write_paper_report(study: PaperStudy, folder: str | Path) -> dict[str, Path]
         _fig11_section(report, study, tables)
     if "seeds" in data:
         _seeds_section(report, study, tables)
-    _cargo_section(report, study, tables)
     _comparison_section(report, study, tables)
     _trends_section(report, study, tables)
     _discussion_section(report, study)
@@ -382,55 +380,7 @@ def _seeds_section(report: Document, study: PaperStudy, tables: Path) -> None:
         )
         + "."
     )
-    data[[name for name in METRICS if name in data]].to_dataframe().to_csv(tables / "seeds.csv")
-
-
-CARGO_METRICS = {"peak_g_z": "peak z", "grms_z": "Grms z", "peak_g_y": "peak y",
-                 "grms_y": "Grms y"}  # fmt: skip
-"""The item metrics of the cargo section (vertical and lateral peak and Grms [g]) and their
-column labels."""
-
-
-def _cargo_section(report: Document, study: PaperStudy, tables: Path) -> None:
-    report.section("cargo")
-    report.paragraph(
-        "The paper tabulates the pallet's motion; cargo is judged by the acceleration each item "
-        "feels at its box centre, in g (g = 9.80665 m/s^2): its peak and its Grms over 1-200 Hz "
-        "(Welch PSD, 2 s Hann segments), vertical (z) and lateral (y), for the cases of Tables 4 "
-        "and 5 (`cargoride.metrics`: `peak_g_z`, `grms_z`, ...). `n/a`: the layout has no such "
-        "item."
-    )
-    for table, by in (("table4", "current"), ("table5", "layout")):
-        data = study.datasets.get(table)
-        if data is None or not all(m in data for m in CARGO_METRICS):
-            continue
-        items = [str(i) for i in data["cargo_item"].to_numpy()]
-        headers = [
-            "road",
-            "current [A]" if by == "current" else by,
-            "geometry",
-            *(f"{item} {label} [g]" for item in items for label in CARGO_METRICS.values()),
-        ]
-        rows = []
-        for road in data.road.to_numpy():
-            for value in data[by].to_numpy():
-                for geometry in data.geometry.to_numpy():
-                    case = data.sel({"road": road, by: value, "geometry": geometry})
-                    rows.append(
-                        [
-                            str(road),
-                            value if by == "layout" else float(value),
-                            str(geometry),
-                            *(
-                                float(case[m].sel(cargo_item=item))
-                                for item in items
-                                for m in CARGO_METRICS
-                            ),
-                        ]
-                    )
-        report.heading(f"Paper {table.replace('table', 'Table ')}: by {by}")
-        report.table(headers, rows)
-        write_csv(tables / f"cargo_{table}.csv", headers, rows)  # fmt: skip
+    data[list(METRICS)].to_dataframe().to_csv(tables / "seeds.csv")
 
 
 def _comparison_section(report: Document, study: PaperStudy, tables: Path) -> None:

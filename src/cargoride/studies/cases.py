@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cargoride.errors import InputError, with_source
-from cargoride.metrics import record, summary
+from cargoride.metrics import COMPILED_METRICS, record, summary
 from cargoride.solver.status import Status
 
 if TYPE_CHECKING:
@@ -115,7 +115,7 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         output["message"] = result.message
         output["warnings"] = result.warnings
         if data.time.size:
-            metrics = record(summary(data))
+            metrics = record(summary(data, COMPILED_METRICS))
             road = scenario.road
             if road.type == "four-post":
                 amplitude, phase, change = steady_sine(
