@@ -149,6 +149,7 @@ SCHEMA_EXCEPTIONS = {
         ("SolverSpec", "cargoride.simulation:SolverOptions"),
         ("ControlSpec", "cargoride.control:ControlLaw"),
         ("CargoItemSpec", "cargoride.vehicle.parameters:CargoItem"),
+        ("CargoSpec", "cargoride.item_metrics:CargoOptions"),
         ("HarmonicSpec", "cargoride.road:HarmonicRoad"),
         ("BumpSpec", "cargoride.road:BumpRoad"),
         ("ISOSpec", "cargoride.road:ISO8608Road"),

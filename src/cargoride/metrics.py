@@ -16,6 +16,11 @@ Adding a metric is one entry in :data:`METRICS`: a :class:`Metric` with a ``chan
 result Dataset (or of :data:`DERIVED_CHANNELS`) and a ``statistic`` of :data:`STATISTICS` (add
 the statistic there if it is new). Single runs, batches with time histories and studies then
 give it; a metrics-only batch gives it once the compiled pass accumulates it (its ``slot``).
+A metric without a slot (``slot=None``) needs the time histories: single runs and batches with
+histories (any ``channels`` but ``"metrics"``) give it; a metrics-only batch and studies (whose
+cases give the same metrics batched or one by one, :data:`COMPILED_METRICS`) leave it out.
+The cargo items' ``peak_g_x`` .. ``grms_z`` (peak and Grms of ``acc`` along each axis, in g)
+are such metrics.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import BumpRoad
@@ -36,13 +41,19 @@ import numpy as np
 import xarray as xr
 
 from cargoride.solver import metrics_layout as layout
+from cargoride.vehicle.assembly import GRAVITY
 from cargoride.vehicle.parameters import CORNERS
 
 PALLET_CHANNELS = ("z_p", "theta_p", "phi_p")
 CARGO_ITEM = "cargo_item"
 """The dimension of the cargo items (named so that it does not shadow ``DataArray.item``)."""
+ITEM_AXIS = "axis"
+"""The dimension of an item's acceleration axes (ISO 8855: x forward, y left, z up)."""
+ITEM_AXES = ("x", "y", "z")
+"""Labels of :data:`ITEM_AXIS`, the axes of :data:`cargoride.cargo.kinematics.AXES`."""
 DIMENSION_ATTRS = {
     CARGO_ITEM: {"long_name": "cargo item"},
+    ITEM_AXIS: {"long_name": "axis (ISO 8855: x longitudinal, y lateral, z vertical)"},
     "damper": {"long_name": "damper corner (front/rear, side)"},
     "wheel": {"long_name": "wheel corner (front/rear, side)"},
 }
@@ -67,14 +78,23 @@ def largest(signal: np.ndarray) -> float:
     return float(np.max(x)) if x.size else float("nan")
 
 
+def peak_g(signal: np.ndarray) -> float:
+    """max |x| / g of an acceleration in m/s^2 (g = 9.80665 m/s^2). [g]"""
+    return peak(signal) / GRAVITY
+
+
 STATISTICS: dict[str, Callable[[np.ndarray], float]] = {
     "peak": peak,
     "rms": rms,
     "max": largest,
+    "peak_g": peak_g,
 }
 """Statistics of a sampled signal (every sample of the array, any shape)."""
 FIRST_NEGATIVE = "first negative"
 """The statistic "first time the channel is negative" (NaN if never). [s]"""
+GRMS = "grms"
+"""The statistic Grms over :data:`cargoride.cargo.spectra.DEFAULT_BAND` (1-200 Hz) of the
+Welch PSD with the default 2 s segments (:func:`grms_of`). [g]"""
 STEADY_STATE = "steady-state fit"
 """The statistic of the four-post metrics: a sine fitted over the last periods
 (:func:`cargoride.studies.cases.steady_sine`)."""
@@ -86,8 +106,37 @@ def tyre_extension(data: xr.Dataset) -> np.ndarray:
     return np.asarray(wheels - data["road_height"].values)
 
 
+def grms_of(
+    acceleration: np.ndarray,
+    time: np.ndarray,
+    band: tuple[float, float] = (1.0, 200.0),
+    segment_duration: float = 2.0,
+) -> np.ndarray | float:
+    """Grms over ``band`` [Hz] of accelerations [m/s^2] (time along the last axis, any leading
+    shape) sampled at ``time`` [s]: the root of the Welch PSD's integral
+    (:func:`cargoride.cargo.spectra.grms`); NaN for fewer than two samples. [g]"""
+    from cargoride.cargo.spectra import acceleration_psd, grms  # scipy.signal: on first use
+
+    x = np.asarray(acceleration, dtype=float)
+    if time.size < 2:
+        return np.full(x.shape[:-1], math.nan) if x.ndim > 1 else math.nan
+    psd = acceleration_psd(x, 1.0 / float(time[1] - time[0]), segment_duration=segment_duration)
+    return grms(psd, band)
+
+
+def _axis_channel(axis: str) -> Callable[[xr.Dataset], np.ndarray]:
+    index = ITEM_AXES.index(axis)  # acc is over (cargo_item, axis, time)
+
+    def channel(data: xr.Dataset) -> np.ndarray:
+        return np.asarray(data["acc"].values[:, index, :].T)
+
+    channel.__doc__ = f"Each item's acceleration along {axis} over (time, cargo_item). [m/s^2]"
+    return channel
+
+
 DERIVED_CHANNELS: dict[str, tuple[Callable[[xr.Dataset], np.ndarray], tuple[str, ...]]] = {
     "tyre_extension": (tyre_extension, ("time", "wheel")),
+    **{f"acc_{axis}": (_axis_channel(axis), ("time", CARGO_ITEM)) for axis in ITEM_AXES},
 }
 """Channels computed from a result Dataset's variables: (function, dimensions)."""
 
@@ -144,6 +193,20 @@ METRICS: dict[str, Metric] = {
                "RMS vertical acceleration at the item",
                "RMS vertical acceleration of the pallet at each cargo item's plan position",
                CARGO_ITEM, 1),
+        *(
+            Metric(f"peak_g_{axis}", f"acc_{axis}", "peak_g", "g",
+                   f"peak {name} acceleration of the item in g",
+                   f"peak |{name} acceleration| at each cargo item's box centre (acc, axis "
+                   f"{axis}) over g = 9.80665 m/s^2", CARGO_ITEM)
+            for axis, name in zip(ITEM_AXES, ("longitudinal", "lateral", "vertical"), strict=True)
+        ),
+        *(
+            Metric(f"grms_{axis}", f"acc_{axis}", GRMS, "g",
+                   f"Grms of the item's {name} acceleration",
+                   f"RMS in g of each cargo item's {name} acceleration (acc, axis {axis}) over "
+                   "1-200 Hz, from its Welch PSD with 2 s segments", CARGO_ITEM)
+            for axis, name in zip(ITEM_AXES, ("longitudinal", "lateral", "vertical"), strict=True)
+        ),
         Metric("peak_damper_stroke", "damper_stroke", "peak", "m", "peak damper stroke",
                "peak |extension from static| over the four dampers", slot=layout.M_PEAK_STROKE),
         Metric("peak_damper_force", "damper_force", "peak", "N", "peak damper force",
@@ -173,6 +236,11 @@ METRICS: dict[str, Metric] = {
 """Every metric, by name, in the order of every metrics Dataset."""
 RUN_METRICS = tuple(m for m in METRICS.values() if m.statistic != STEADY_STATE)
 """The metrics of every run (all but the four-post rig's steady-state fit)."""
+HISTORY_METRICS = tuple(m for m in RUN_METRICS if m.slot is None)
+"""The run metrics the compiled pass does not accumulate: computed from the time histories."""
+COMPILED_METRICS = tuple(m for m in RUN_METRICS if m.slot is not None)
+"""The run metrics the compiled pass accumulates: a study's metrics, whether its cases run
+batched (metrics only) or one by one."""
 
 
 def _channel(data: xr.Dataset, name: str) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -189,13 +257,19 @@ def _reduce(metric: Metric, values: np.ndarray, time: np.ndarray) -> float:
     return STATISTICS[metric.statistic](values)
 
 
-def summary(data: xr.Dataset) -> xr.Dataset:
-    """Every metric of :data:`RUN_METRICS` of one result Dataset (:mod:`cargoride.results`)."""
+def summary(data: xr.Dataset, metrics: Iterable[Metric] = RUN_METRICS) -> xr.Dataset:
+    """The ``metrics`` (every one of :data:`RUN_METRICS` by default) of one result Dataset
+    (:mod:`cargoride.results`)."""
     time = data["time"].values
     variables: dict[str, Any] = {}
-    for metric in RUN_METRICS:
+    metrics = tuple(metrics)
+    for metric in metrics:
         values, dims = _channel(data, metric.channel)
-        if metric.keeps is None:
+        if metric.statistic == GRMS:  # one Welch call for every column (time last)
+            along = np.moveaxis(values, dims.index("time"), -1)
+            value = grms_of(along if metric.keeps else along.reshape(-1), time)
+            variables[metric.name] = (metric.keeps or (), value, metric.attrs)
+        elif metric.keeps is None:
             variables[metric.name] = ((), _reduce(metric, values, time), metric.attrs)
         else:
             column = dims.index(metric.keeps)
@@ -204,9 +278,7 @@ def summary(data: xr.Dataset) -> xr.Dataset:
                 for j in range(values.shape[column])
             ]
             variables[metric.name] = (metric.keeps, np.array(reduced), metric.attrs)
-    coords = {
-        dim: data[dim] for dim in {m.keeps for m in RUN_METRICS if m.keeps} if dim in data.coords
-    }
+    coords = {dim: data[dim] for dim in {m.keeps for m in metrics if m.keeps} if dim in data.coords}
     return xr.Dataset(variables, coords=coords)
 
 
@@ -294,6 +366,10 @@ def amplitude_spectrum(signal: np.ndarray, sample_rate: float) -> tuple[np.ndarr
 
 __all__ = [
     "CARGO_ITEM",
+    "COMPILED_METRICS",
+    "HISTORY_METRICS",
+    "ITEM_AXES",
+    "ITEM_AXIS",
     "METRICS",
     "RUN_METRICS",
     "STATISTICS",
@@ -301,7 +377,9 @@ __all__ = [
     "amplitude_spectrum",
     "flatten",
     "from_records",
+    "grms_of",
     "peak",
+    "peak_g",
     "record",
     "rms",
     "summary",

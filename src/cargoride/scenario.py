@@ -28,6 +28,13 @@ damper current, the duration, the output rate and the solver settings::
     law = "skyhook"          # constant | skyhook | skyhook_continuous | groundhook | hybrid
                              # | add | sh_add (docs/control.md); current is then the initial one
     rate = 1000.0            # [Hz] controller sample-and-hold
+    [cargo]                  # the cargo metrics (cargoride.item_metrics.CargoOptions)
+    profile = "mil_std_810h_common_carrier"   # a shipped profile, or a profile .toml file
+    band = [1.0, 200.0]      # Grms band [Hz]
+    segment_duration = 2.0   # Welch segment [s]: the PSD resolution is its inverse
+
+Cargo items listed under ``[vehicle] cargo`` may give a ``fragility`` (critical acceleration
+[g]) and a cushion (``cushion_frequency`` [Hz] and ``cushion_damping`` [-], both or neither).
 
 Files are data only (``tomllib``); paths inside a scenario are relative to the scenario file.
 """
@@ -55,6 +62,7 @@ from pydantic import (
 from cargoride.control import ControlLaw
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.errors import InputError, UnknownNameError, with_source, within
+from cargoride.item_metrics import CargoOptions
 from cargoride.presets.registry import (
     DEFAULT_DAMPER,
     DEFAULT_VEHICLE,
@@ -108,6 +116,9 @@ class CargoItemSpec(_Strict):
     length: Number = CargoItem.length
     width: Number = CargoItem.width
     height: Number = CargoItem.height
+    fragility: Number | None = CargoItem.fragility
+    cushion_frequency: Number | None = CargoItem.cushion_frequency
+    cushion_damping: Number | None = CargoItem.cushion_damping
 
 
 class VehicleSpec(_Strict):
@@ -210,12 +221,23 @@ class SolverSpec(_Strict):
 
 class ControlSpec(_Strict):
     law: str = ControlLaw.law
-    i_max: float | None = ControlLaw.i_max
-    c_sky: float = ControlLaw.c_sky
-    f_ref: float = ControlLaw.f_ref
-    alpha: float = ControlLaw.alpha
-    crossover: float = ControlLaw.crossover
-    rate: float = ControlLaw.rate
+    i_max: Number | None = ControlLaw.i_max
+    c_sky: Number = ControlLaw.c_sky
+    f_ref: Number = ControlLaw.f_ref
+    alpha: Number = ControlLaw.alpha
+    crossover: Number = ControlLaw.crossover
+    rate: Number = ControlLaw.rate
+
+
+class CargoSpec(_Strict):
+    """The ``[cargo]`` table: how the cargo metrics are computed (:class:`CargoOptions`)."""
+
+    profile: str | None = CargoOptions.profile
+    band: tuple[Number, Number] = CargoOptions.band
+    segment_duration: Number = CargoOptions.segment_duration
+    window: str = CargoOptions.window
+    overlap: Number = CargoOptions.overlap
+    q: Number = CargoOptions.q
 
 
 class Scenario(_Strict):
@@ -230,6 +252,7 @@ class Scenario(_Strict):
     road: RoadSpec = Field(default_factory=lambda: BumpSpec(type="bump"))
     solver: SolverSpec = Field(default_factory=SolverSpec)
     control: ControlSpec = Field(default_factory=ControlSpec)
+    cargo: CargoSpec = Field(default_factory=CargoSpec)
     base_dir: str = Field(default=".", exclude=True)
     source: str = Field(default="<scenario>", exclude=True)
 
@@ -261,6 +284,15 @@ class Scenario(_Strict):
     def control_law(self) -> ControlLaw:
         with self._named():
             return ControlLaw(**self.control.model_dump())
+
+    def cargo_options(self) -> CargoOptions:
+        """The ``[cargo]`` table's options; a profile file relative to the scenario file."""
+        with self._named():
+            options = self.cargo.model_dump()
+            profile = options["profile"]
+            if profile is not None and Path(profile).suffix == ".toml":
+                options["profile"] = str(_resolve(profile, self.base_dir))
+            return CargoOptions(**options)
 
     def resolved(self) -> dict[str, Any]:
         """The full scenario with every default filled in (stored with every result).
