@@ -5,7 +5,6 @@ import dataclasses
 import numpy as np
 import pytest
 import xarray as xr
-from cargoride.simulation import simulate
 
 from cargoride.batch import simulate_batch
 from cargoride.errors import InputError
@@ -14,6 +13,7 @@ from cargoride.metrics import HISTORY_METRICS
 from cargoride.presets.paper import M5, paper_configuration
 from cargoride.road import BumpRoad
 from cargoride.scenario import load_scenario
+from cargoride.simulation import simulate
 
 
 @pytest.fixture(scope="module")
