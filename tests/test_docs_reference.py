@@ -175,4 +175,4 @@ def test_getting_started_python_runs_as_printed(tmp_path, monkeypatch):
     for block in blocks:
         exec(compile(block, "getting_started.md", "exec"), namespace)
     assert (tmp_path / "bump.nc").is_file()
-    assert namespace["again"].data.attrs["status"] == "success"  # type: ignore[attr-defined]
+    assert namespace["again"].ok  # type: ignore[attr-defined]

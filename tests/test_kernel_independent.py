@@ -65,7 +65,7 @@ def _hand_row(corner: str) -> np.ndarray:
 
 
 def _rhs(system, t, x):
-    dx, work = np.empty(N_STATE), new_work()
+    dx, work = np.empty(N_STATE), new_work(system)
     rhs(t, x, dx, system, work)
     return dx, work
 

@@ -221,9 +221,13 @@ def dataclass_rows(cls: type, prefix: str, skip: tuple[str, ...] = ()) -> list[R
 
 def scenario_sections() -> Iterator[tuple[str, list[Row]]]:
     """``(table name, rows)`` of a scenario file, top level first."""
+    from cargoride.control import ControlLaw
+    from cargoride.item_metrics import CargoOptions
     from cargoride.scenario import (
         ROAD_SPECS,
         CargoItemSpec,
+        CargoSpec,
+        ControlSpec,
         DamperSpec,
         Scenario,
         SolverSpec,
@@ -262,6 +266,8 @@ def scenario_sections() -> Iterator[tuple[str, list[Row]]]:
     for kind, spec in ROAD_SPECS.items():
         yield f'[road] type = "{kind}"', model_rows(spec, f"road({kind}).")
     yield "[solver]", model_rows(SolverSpec, "solver.", _solver_options())
+    yield "[control]", model_rows(ControlSpec, "control.", ControlLaw)
+    yield "[cargo]", model_rows(CargoSpec, "cargo.", CargoOptions)
 
 
 def _choices(rows: list[Row], key: str, names: Any) -> list[Row]:

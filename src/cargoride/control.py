@@ -54,7 +54,8 @@ class ControlLaw:
 
     Parameters
     ----------
-    law : one of :data:`LAWS`.
+    law : the control law, one of :data:`LAWS`: ``constant``, ``skyhook``,
+        ``skyhook_continuous``, ``groundhook``, ``hybrid``, ``add``, ``sh_add``. [-]
     i_max : the largest command; ``None`` takes each damper's ``max_input``. [A or V]
     c_sky : skyhook damping of ``skyhook_continuous``. [N s/m]
     f_ref : force that ``c_sky |v_s|`` is compared with (``skyhook_continuous``). [N]

@@ -47,12 +47,12 @@ class CargoOptions:
     Parameters
     ----------
     profile : a shipped test profile (:func:`cargoride.cargo.profiles.standard_profiles`) or a
-        profile TOML file to compare each item's PSD with; None for none.
+        profile TOML file to compare each item's PSD with; None for none. [-]
     band : (f_low, f_high) of the Grms. [Hz]
     segment_duration : Welch segment length; the PSD's resolution is its inverse. [s]
-    window : the Welch window (a ``scipy.signal.get_window`` name).
-    overlap : fraction of a segment shared with the next, in [0, 1).
-    q : amplification Q = 1 / (2 zeta) of the SRS and FDS oscillators, > 0.5.
+    window : the Welch window (a ``scipy.signal.get_window`` name). [-]
+    overlap : fraction of a segment shared with the next, in [0, 1). [-]
+    q : amplification Q = 1 / (2 zeta) of the SRS and FDS oscillators, > 0.5. [-]
     """
 
     profile: str | None = None

@@ -14,6 +14,8 @@ import dataclasses
 import errno
 import functools
 import json
+import os
+import sys
 import time
 import tomllib
 from collections.abc import Callable, Iterator
@@ -47,9 +49,21 @@ class State:
 
 
 STATE = State()
+PIPED_WIDTH = 160
+"""Columns of output that goes to a file or pipe (rich would take 80 and cut table cells)."""
+
+
+def _output_width() -> int | None:
+    """The console width: the terminal's (``None``: rich measures it), ``COLUMNS`` if set, else
+    :data:`PIPED_WIDTH` for a file or pipe, so that no table cell of a captured run is cut."""
+    if "COLUMNS" in os.environ or sys.stdout.isatty():
+        return None
+    return PIPED_WIDTH
+
+
 # Markup and emoji codes off: user text (scenario names, paths, messages) is printed as written,
 # ``[/bold]`` or ``:smile:`` included; styles are given as Text styles, never as markup.
-console = Console(markup=False, emoji=False)
+console = Console(markup=False, emoji=False, width=_output_width())
 err_console = Console(stderr=True, soft_wrap=True, markup=False, emoji=False)
 
 

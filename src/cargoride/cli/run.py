@@ -100,8 +100,11 @@ def input_files(path: Path, spec: Scenario) -> list[Path]:
 
 def save_png(figure: Any, path: Path) -> None:
     """Write a matplotlib figure as a PNG file, atomically."""
+    import matplotlib.pyplot as plt
+
     with atomic_output(path) as tmp:
         figure.savefig(tmp, dpi=120, format="png")
+    plt.close(figure)
 
 
 def write_summary(path: Path, metrics: xr.Dataset) -> None:

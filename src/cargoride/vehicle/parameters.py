@@ -143,8 +143,10 @@ class CargoItem(_Validated):
     length, width, height : box size along x, y, z; the box centre, where the item's
         acceleration is taken, is ``height / 2`` above the deck. [m]
     fragility : the product's critical acceleration (ASTM D3332), or None. [g]
-    cushion_frequency, cushion_damping : the product's cushion, natural frequency [Hz] and
-        damping ratio in (0, 1) (:class:`cargoride.cargo.packaging.Cushion`); both or neither.
+    cushion_frequency : natural frequency of the product on its cushion
+        (:class:`cargoride.cargo.packaging.Cushion`); give ``cushion_damping`` too, or
+        neither. [Hz]
+    cushion_damping : damping ratio of the cushion, in (0, 1); with ``cushion_frequency``. [-]
     """
 
     name: str
