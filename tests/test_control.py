@@ -220,3 +220,20 @@ def test_command_passes_through_the_coil_lag(paper_a):
     rate = np.abs(np.diff(current, axis=0)) * 1000.0  # 1 kHz output
     assert np.all((current >= 0.0) & (current <= I_MAX))
     assert 0.1 * eta * I_MAX < rate.max() <= eta * I_MAX
+
+
+def test_a_study_case_with_a_control_law_runs_that_law():
+    """A sweep case with ``[control]`` gives the metrics of the scenario run alone (before the
+    fix the study's metrics-only batch ran every case at constant current)."""
+    from cargoride.scenario import scenario_from_dict
+    from cargoride.studies.cases import run_chunk
+    from cargoride.studies.grid import make_case
+
+    base = {"duration": 1.0, "sample_rate": 200.0, "road": {"type": "bump"}}
+    laws = ("constant", "skyhook")
+    cases = [make_case(base | {"control": {"law": law}}, study="s") for law in laws]
+    outputs = run_chunk(cases)
+    for law, output in zip(laws, outputs, strict=True):
+        alone = scenario_from_dict(base | {"control": {"law": law}}).run().metrics()
+        assert output["metrics"]["peak_z_p"] == pytest.approx(float(alone["peak_z_p"]), rel=1e-12)
+    assert outputs[0]["metrics"]["rms_z_p"] != outputs[1]["metrics"]["rms_z_p"]

@@ -164,7 +164,8 @@ class _BatchCase:
 
 def _batch_case(case: dict[str, Any]) -> _BatchCase | None:
     """The case built for a metrics-only batch; ``None`` if it keeps histories, drives a
-    four-post rig, uses another solver, or fails to build (:func:`run_case` records why)."""
+    four-post rig, uses another solver or a control law, or fails to build (:func:`run_case`
+    records why)."""
     from cargoride.scenario import scenario_from_dict
 
     if case.get("history"):
@@ -175,7 +176,11 @@ def _batch_case(case: dict[str, Any]) -> _BatchCase | None:
         scenario = scenario_from_dict(
             case["scenario"], source=f"case {case['id']}", base_dir=case.get("base_dir", ".")
         )
-        if scenario.road.type == "four-post" or scenario.solver.method != "dopri5":
+        if (
+            scenario.road.type == "four-post"
+            or scenario.solver.method != "dopri5"
+            or scenario.control.law != "constant"  # a controlled case runs alone (run_case)
+        ):
             return None
         configuration = scenario.configuration()
         road = scenario.road_model()
