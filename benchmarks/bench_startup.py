@@ -24,13 +24,13 @@ ROOT = Path(__file__).resolve().parents[1]
 SIMULATE = (
     "from cargoride.simulation import simulate; from cargoride.presets.paper import "
     "paper_configuration; from cargoride.road import ISO8608Road; "
-    "simulate(paper_configuration('A'), ISO8608Road(), 1.0, 10.0)"
+    "simulate(paper_configuration('A'), ISO8608Road(), 1.0, duration=10.0)"
 )
 BATCH = (
     "from cargoride.batch import simulate_batch; from cargoride.presets.paper import "
     "paper_configuration; from cargoride.road import ISO8608Road; "
     "simulate_batch(paper_configuration('A'), [ISO8608Road(seed=s) for s in range(4)], 1.0, "
-    "10.0, channels='metrics')"
+    "duration=10.0, channels='metrics')"
 )
 
 
@@ -38,8 +38,8 @@ INSIDE = (
     "import time; t0 = time.perf_counter(); import cargoride.simulation as s; "
     "from cargoride.presets.paper import paper_configuration; "
     "from cargoride.road import ISO8608Road; t1 = time.perf_counter(); "
-    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, 10.0); t2 = time.perf_counter(); "
-    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, 10.0); t3 = time.perf_counter(); "
+    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, duration=10.0); t2 = time.perf_counter(); "
+    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, duration=10.0); t3 = time.perf_counter(); "
     "print(t1 - t0, t2 - t1, t3 - t2)"
 )
 
