@@ -38,8 +38,10 @@ INSIDE = (
     "import time; t0 = time.perf_counter(); import cargoride.simulation as s; "
     "from cargoride.presets.paper import paper_configuration; "
     "from cargoride.road import ISO8608Road; t1 = time.perf_counter(); "
-    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, duration=10.0); t2 = time.perf_counter(); "
-    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, duration=10.0); t3 = time.perf_counter(); "
+    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, duration=10.0); "
+    "t2 = time.perf_counter(); "
+    "s.simulate(paper_configuration('A'), ISO8608Road(), 1.0, duration=10.0); "
+    "t3 = time.perf_counter(); "
     "print(t1 - t0, t2 - t1, t3 - t2)"
 )
 
