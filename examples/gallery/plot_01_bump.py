@@ -42,4 +42,4 @@ fig.tight_layout()
 # The Dataset holds every coordinate, rate and acceleration, the damper forces and the
 # accelerations at each cargo item; attributes record the scenario, solver and status.
 data = results[0.5].data
-print(data.damper_force.attrs["units"], data.attrs["status"])
+print(data.damper_force.attrs["units"], results[0.5].status)
