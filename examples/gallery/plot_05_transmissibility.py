@@ -16,8 +16,8 @@ import numpy as np
 from cargoride.batch import simulate_batch
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import FourPostRig
+from cargoride.studies.cases import steady_sine
 from cargoride.studies.paper import linear_transmissibility
-from cargoride.studies.runner import steady_sine
 
 truck = paper_configuration(layout="A")
 frequencies = np.geomspace(0.5, 8.0, 16)  # [Hz]
