@@ -84,6 +84,17 @@ class Target:
     timeout: float = 120.0
 
 
+# The fast tests that judge the road's mutants, in road.py and road_profile.py alike.
+ROAD_TESTS = (
+    "tests/test_road_rate.py",
+    "tests/test_road.py::test_gd0_from_k_and_class",
+    "tests/test_road.py::test_iso_variance_matches_closed_form",
+    "tests/test_road.py::test_periodic_spline_table_matches_scipy",
+    "tests/test_road.py::test_iso_profile_equals_its_plain_definition",
+    "tests/test_road.py::test_periodic_spline_table_equals_its_plain_algorithm",
+    "tests/test_road.py::test_rear_wheels_see_the_road_wheelbase_later",
+)
+
 TARGETS = {
     "spencer": Target(
         "src/cargoride/damper/spencer.py",
@@ -124,15 +135,7 @@ TARGETS = {
             "MeasuredRoad.compile",
             "FourPostRig.compile",
         ),
-        (
-            "tests/test_road_rate.py",
-            "tests/test_road.py::test_gd0_from_k_and_class",
-            "tests/test_road.py::test_iso_variance_matches_closed_form",
-            "tests/test_road.py::test_periodic_spline_table_matches_scipy",
-            "tests/test_road.py::test_iso_profile_equals_its_plain_definition",
-            "tests/test_road.py::test_periodic_spline_table_equals_its_plain_algorithm",
-            "tests/test_road.py::test_rear_wheels_see_the_road_wheelbase_later",
-        ),
+        ROAD_TESTS,
     ),
     "road_profile": Target(
         "src/cargoride/road_profile.py",
@@ -147,15 +150,7 @@ TARGETS = {
             "_tridiagonal_solve",
             "fade_in_ramp",
         ),
-        (
-            "tests/test_road_rate.py",
-            "tests/test_road.py::test_gd0_from_k_and_class",
-            "tests/test_road.py::test_iso_variance_matches_closed_form",
-            "tests/test_road.py::test_periodic_spline_table_matches_scipy",
-            "tests/test_road.py::test_iso_profile_equals_its_plain_definition",
-            "tests/test_road.py::test_periodic_spline_table_equals_its_plain_algorithm",
-            "tests/test_road.py::test_rear_wheels_see_the_road_wheelbase_later",
-        ),
+        ROAD_TESTS,
     ),
     "assembly": Target(
         "src/cargoride/vehicle/assembly.py",
