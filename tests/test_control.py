@@ -16,7 +16,6 @@ import pytest
 
 from cargoride.batch import simulate_batch
 from cargoride.control import LAWS, ControlLaw
-from cargoride.damper.spencer import CurrentLaw
 from cargoride.errors import InputError
 from cargoride.road import BumpRoad, ISO8608Road
 from cargoride.scenario import scenario_from_dict
@@ -129,30 +128,11 @@ def test_batch_equals_single(paper_a):
         assert metrics.data["rms_z_p"].values[c] == pytest.approx(rms, rel=1e-12)
 
 
-def scaled_damper(configuration, scale: float):
-    """The configuration with each damper's force scaled by ``scale`` for a given motion:
-    alpha, c0, c1, k0 and k1 scaled together scale F = c1 y_dot + k1 (x - x0) and leave
-    y_dot and z_dot unchanged (Spencer et al. 1997 model, MODEL.md's form)."""
-
-    def law(p: CurrentLaw) -> CurrentLaw:
-        c = np.array(p.coefficients)
-        scaled = c * scale
-        if p.kind == "exponential":  # c0 + c1 (1 - exp(-c2 I)): c2 is a rate, not a force
-            scaled[2] = c[2]
-        return CurrentLaw(p.kind, tuple(scaled))
-
-    dampers = tuple(
-        replace(d, alpha=law(d.alpha), c0=law(d.c0), c1=law(d.c1), k0=law(d.k0), k1=d.k1 * scale)
-        for d in configuration.secondary.dampers
-    )
-    return replace(configuration, secondary=replace(configuration.secondary, dampers=dampers))
-
-
 def test_skyhook_reduces_pallet_acceleration_against_passive_on(paper_a):
     """Skyhook's purpose (Karnopp et al. 1974): with a damper weak enough not to lock the
     pallet (1/10 of the paper's force), on-off skyhook lowers the pallet's RMS heave
     acceleration against passive-on on an ISO 8608 road (by about 7 % here)."""
-    weak = scaled_damper(paper_a, 0.1)
+    weak = paper_a.with_damper_force_scale(0.1)
     road = ISO8608Road(seed=1)
     on = simulate(weak, road, I_MAX, duration=5.0)
     sky = simulate(weak, road, duration=5.0, control=ControlLaw("skyhook"))

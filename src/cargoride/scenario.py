@@ -60,7 +60,7 @@ from pydantic import (
 )
 
 from cargoride.control import ControlLaw
-from cargoride.damper.spencer import SpencerDamper
+from cargoride.damper.spencer import MAX_FORCE_SCALE, SpencerDamper
 from cargoride.errors import InputError, UnknownNameError, with_source, within
 from cargoride.item_metrics import CargoOptions
 from cargoride.presets.registry import (
@@ -142,6 +142,14 @@ class DamperSpec(_Strict):
     file: str | None = None
     parameters: dict[str, Any] | None = None
     overrides: dict[str, Number] = Field(default_factory=dict)
+    force_scale: Number = Field(
+        default=1.0,
+        gt=0.0,
+        le=MAX_FORCE_SCALE,
+        description="factor on the damper's force for a given motion and current (alpha, c0, "
+        "c1, k0 and k1 scaled together); 0.1 sizes the paper's damper for a pallet it would "
+        "otherwise lock. [-]",
+    )
 
     @model_validator(mode="after")
     def _one_source(self) -> DamperSpec:
@@ -372,7 +380,7 @@ def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
     Returns
     -------
     SpencerDamper
-        With ``overrides`` applied.
+        With ``overrides`` applied, then ``force_scale``.
     """
     if spec.file is not None:
         from cargoride.damper.io import load_damper
@@ -387,7 +395,11 @@ def build_damper(spec: DamperSpec, base_dir: str = ".") -> SpencerDamper:
             raise within(error, "damper.parameters") from None
     else:
         damper = damper_preset(spec.preset or DEFAULT_DAMPER)
-    return damper.with_(**spec.overrides) if spec.overrides else damper
+    damper = damper.with_(**spec.overrides) if spec.overrides else damper
+    try:
+        return damper.force_scaled(spec.force_scale)
+    except InputError as error:
+        raise within(error, "damper") from None
 
 
 def build_configuration(spec: VehicleSpec, damper: SpencerDamper) -> TruckConfiguration:

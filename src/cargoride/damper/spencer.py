@@ -60,6 +60,9 @@ SCALAR_BOUNDS = {
     "stroke": (0.0, 10.0, "m"),
 }
 POSITIVE_SCALARS = ("max_input", "stroke")
+FORCE_PARAMETERS = ("alpha", "c0", "c1", "k0")
+"""The current laws that scale the force for a given motion (with ``k1``)."""
+MAX_FORCE_SCALE = 1000.0
 BOUNDS_NOTE = (
     "physical bounds, 4 or more orders of magnitude beyond every published damper: "
     "Spencer et al. 1997, the paper's identified damper, a published vehicle damper"
@@ -111,6 +114,18 @@ class CurrentLaw:
         if self.kind == "polynomial":
             return np.polynomial.polynomial.polyval(i, np.asarray(c))
         return c[0] + c[1] * (1.0 - np.exp(-c[2] * i))
+
+    def scaled(self, factor: float) -> CurrentLaw:
+        """The law times ``factor`` at every current: every polynomial coefficient, or an
+        exponential law's ``c[0]`` and ``c[1]`` (``c[2]`` is a rate and stays).
+
+        >>> CurrentLaw("exponential", (2.0, 4.0, 1.5)).scaled(0.5).coefficients
+        (1.0, 2.0, 1.5)
+        """
+        c = [float(factor) * value for value in self.coefficients]
+        if self.kind == "exponential":
+            c[2] = self.coefficients[2]
+        return CurrentLaw(self.kind, tuple(c))
 
     def formula(self) -> str:
         """The law as text in ``I`` [A], e.g. ``2.149e+05 + 2.529e+05 (1 - exp(-1.913 I))``.
@@ -242,6 +257,36 @@ class SpencerDamper:
 
                 raise UnknownNameError("damper parameter", key, names)
         return replace(self, **changes)  # type: ignore[arg-type]
+
+    def force_scaled(self, scale: float) -> SpencerDamper:
+        """This damper with its force scaled by ``scale`` for any given motion and current.
+
+        ``alpha``, ``c0``, ``c1``, ``k0`` and ``k1`` scale together: the internal rates
+        ``y_dot = (alpha z + c0 x_dot + k0 (x - y)) / (c0 + c1)`` and ``z_dot`` (Spencer et al.
+        1997, eqs. 2-4) do not change, so ``F = c1 y_dot + k1 (x - x0)`` scales by ``scale``
+        exactly. For a dashpot, ``F = c0(I) x_dot + k1 x`` scales the same way.
+
+        Parameters
+        ----------
+        scale : the force factor, ``0 < scale <= 1000``. [-]
+
+        Returns
+        -------
+        SpencerDamper
+            The scaled damper; its provenance says so.
+
+        >>> dashpot = SpencerDamper(kind="dashpot", c0=CurrentLaw.linear(1000.0, 500.0))
+        >>> float(dashpot.force_scaled(0.1).c0(1.0))
+        150.0
+        """
+        if not (_finite_number(scale) and 0.0 < scale <= MAX_FORCE_SCALE):
+            raise InputError("force_scale", scale, f"a number > 0 and <= {MAX_FORCE_SCALE:g}")
+        if scale == 1.0:
+            return self
+        laws = {name: getattr(self, name).scaled(scale) for name in FORCE_PARAMETERS}
+        note = f"force scaled by {scale:g}"
+        provenance = f"{self.provenance}; {note}" if self.provenance else note
+        return replace(self, k1=self.k1 * scale, provenance=provenance, **laws)
 
     def z_max(self, current: float = 0.0) -> float:
         """Saturation of the Bouc-Wen variable, ``(A / (beta + gamma))^(1/n)``. [m]"""

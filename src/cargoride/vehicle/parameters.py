@@ -312,3 +312,20 @@ class TruckConfiguration(_Validated):
                 raise InputError(
                     "fixed_centre_of_mass", v, f"a number from -{MAX_LENGTH:g} to {MAX_LENGTH:g} m"
                 )
+
+    def with_damper_force_scale(self, scale: float) -> TruckConfiguration:
+        """This configuration with every damper's force scaled by ``scale`` for a given motion
+        (:meth:`cargoride.damper.spencer.SpencerDamper.force_scaled`): a damper sized for
+        another load, with the same current laws' shape.
+
+        Parameters
+        ----------
+        scale : the force factor, ``0 < scale <= 1000``. [-]
+
+        Returns
+        -------
+        TruckConfiguration
+            The same truck, pallet, springs and cargo with the scaled dampers.
+        """
+        dampers = tuple(d.force_scaled(scale) for d in self.secondary.dampers)
+        return replace(self, secondary=replace(self.secondary, dampers=dampers))  # type: ignore[arg-type]
