@@ -94,12 +94,6 @@ def test_command_filter_is_first_order():
     np.testing.assert_allclose(force, expected, rtol=0, atol=1e-8 * expected.max())
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: with eta = 0 ('the current follows its command at once', SpencerDamper) "
-    "prescribed_motion_force keeps the current at its first command: u_dot = 0 and nothing "
-    "sets u to a later command, so a varying command is ignored (100 N throughout here)",
-)
 def test_varying_command_without_lag_follows_each_sample():
     """A command that steps from 0 to 1 A half way, no lag (eta = 0): a dashpot
     c0(I) = 500 + 1000 I gives 500 x_dot, then 1500 x_dot."""

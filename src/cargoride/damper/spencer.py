@@ -387,9 +387,9 @@ def spencer_rates(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: 
 
 @njit(cache=True)
 def _rig_rates(p, x, x_dot, s, command, out):
-    u = s[2]
-    force, y_dot, z_dot = spencer_rates(p, x, x_dot, s[0], s[1], u)
     eta = p[4]
+    u = s[2] if eta > 0.0 else command  # eta = 0: the current follows its command at once
+    force, y_dot, z_dot = spencer_rates(p, x, x_dot, s[0], s[1], u)
     out[0] = y_dot
     out[1] = z_dot
     out[2] = -eta * (u - command) if eta > 0.0 else 0.0
@@ -402,7 +402,8 @@ def prescribed_motion_force(p, t, x, x_dot, command, substeps):
 
     ``x`` [m] and ``x_dot`` [m/s] are sampled with ``t`` and interpolated linearly between
     samples; ``command`` [A] is the commanded current at each sample. The internal states start
-    at rest (``y = z = 0``, current at its first command) and are advanced by classical RK4 with
+    at rest (``y = z = 0``, current at its first command; with ``eta = 0`` the current is the
+    command, held over each sample interval) and are advanced by classical RK4 with
     ``substeps`` steps per sample interval.
     """
     n = t.shape[0]
