@@ -256,3 +256,27 @@ def test_the_vectoriser_changes_no_bit_of_a_result(tmp_path):
     digests = [run.communicate(timeout=600)[0].strip() for run in runs]
     assert all(run.returncode == 0 for run in runs)
     assert len(digests[0]) == 64 and digests[0] == digests[1]
+
+
+def test_scipy_pieces_take_breakpoints_in_order_and_once():
+    """``solve_scipy`` restarts at each breakpoint once, in time order: unsorted and repeated
+    breakpoints give the same solution as the sorted unique ones (a repeated one used to make
+    an empty piece)."""
+    from cargoride.presets.paper import paper_configuration
+    from cargoride.road import BumpRoad
+    from cargoride.solver.case import prepare_case
+    from cargoride.solver.reference import solve_scipy
+
+    case = prepare_case(paper_configuration("A"), BumpRoad(), 0.5, duration=1.0)
+    t_out = np.linspace(0.0, 1.0, 51)
+    kinks = np.sort(np.concatenate([case.breakpoints, [0.25]]))  # the bump's kink(s) and one
+    messy = np.concatenate([kinks[::-1], kinks[:1]])
+
+    def run(breakpoints):
+        return solve_scipy(
+            case.system, case.x0, t_out, 1.0, "RK45", 1e-8, 1e-9, 0.01, breakpoints=breakpoints
+        )
+
+    clean, shuffled = run(kinks), run(messy)
+    assert shuffled.status == 0
+    np.testing.assert_array_equal(shuffled.y, clean.y)

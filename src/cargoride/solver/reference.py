@@ -143,8 +143,8 @@ def solve_scipy(
             return numpy_rhs(t, x, model)
     else:
         f = compiled_rhs(system)
-    edges = [0.0, *[b for b in (breakpoints if breakpoints is not None else []) if 0 < b < t_end]]
-    edges.append(t_end)
+    inside = {float(b) for b in (breakpoints if breakpoints is not None else []) if 0 < b < t_end}
+    edges = [0.0, *sorted(inside), t_end]  # ascending, each once: no empty piece
     x = np.asarray(x0, dtype=float)
     pieces = []
     nfev = 0

@@ -271,8 +271,9 @@ def build_model(config: TruckConfiguration) -> VehicleModel:
         cm = (centre[0] + props.centre[0], centre[1] + props.centre[1])
     else:
         cm = config.fixed_centre_of_mass
-    pitch = config.pallet_pitch_inertia or props.pitch_inertia
-    roll = config.pallet_roll_inertia or props.roll_inertia
+    given = config.pallet_pitch_inertia, config.pallet_roll_inertia  # None: from the layout
+    pitch = props.pitch_inertia if given[0] is None else given[0]
+    roll = props.roll_inertia if given[1] is None else given[1]
 
     m = np.zeros((N_DOF, N_DOF))
     m[:4, :4] = np.eye(4) * truck.wheel_mass
