@@ -221,8 +221,9 @@ def run_programme(
 ) -> list[TestRecord]:
     """The test programme: every frequency at every current (paper §2 by default).
 
-    ``options`` are passed to :func:`run_test` (amplitude, cycles, sample_rate, noise ...); the
-    noise of each record comes from one generator seeded with ``seed``.
+    Every test has the same ``amplitude``; the other ``options`` are passed to :func:`run_test`
+    (cycles, sample rate, noise ...); the noise of each record comes from one generator seeded
+    with ``seed``.
 
     Parameters
     ----------
