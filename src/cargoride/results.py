@@ -26,6 +26,7 @@ Dataset; :func:`save_dataset` compresses every variable (zlib level 4, shuffle).
 
 from __future__ import annotations
 
+import csv
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -38,7 +39,7 @@ import xarray as xr
 from cargoride.cargo.kinematics import item_positions, point_acceleration
 from cargoride.errors import InputError
 from cargoride.files import atomic_output
-from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS, ITEM_AXES, ITEM_AXIS
+from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS, ITEM_AXES, ITEM_AXIS, flatten
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.status import Status
 from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES, PALLET, VehicleModel
@@ -305,6 +306,64 @@ def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
     with atomic_output(path) as tmp, tmp.open("wb") as handle:
         handle.write(image)
     return path
+
+
+def write_summary(path: Path, metrics: xr.Dataset) -> None:
+    """The metrics as CSV rows ``metric, value, unit`` (flat names: ``peak_acc_m5``), written
+    atomically."""
+    with atomic_output(path) as tmp, tmp.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["metric", "value", "unit"])
+        for name, value in flatten(metrics).data_vars.items():
+            writer.writerow([name, f"{float(value):.6g}", value.attrs["units"]])
+
+
+CARGO_COLUMNS = (
+    ("peak_g", "peak", "g", "{:.4g}"),
+    ("grms", "Grms", "g", "{:.4g}"),
+    ("srs_peak", "SRS peak", "g", "{:.4g}"),
+    ("product_peak_g", "product peak", "g", "{:.4g}"),
+    ("fragility_verdict", "fragility", "", "{}"),
+    ("fragility_margin", "fragility margin", "g", "{:+.4g}"),
+    ("profile_margin", "worst profile margin", "dB", "{:+.3g}"),
+)
+"""The per-item cargo table: variable of :func:`cargoride.item_metrics.cargo_metrics`, heading,
+unit and printed format. The product peak appears when an item has a cushion; the fragility
+and profile columns always ("-": no fragility given, no profile chosen or the profile does not
+cover the axis)."""
+ALWAYS_SHOWN = ("peak_g", "grms", "srs_peak", "fragility_verdict", "profile_margin")
+
+
+def cargo_rows(
+    cargo: xr.Dataset, printed: bool
+) -> tuple[list[tuple[str, str, str]], list[list[str]]]:
+    """(variable, heading, unit) of each column and the rows, one per item and axis: printed
+    (formatted, "-" where missing) or for CSV (full precision, empty where missing)."""
+    columns = [c for c in CARGO_COLUMNS if c[0] in cargo or c[0] in ALWAYS_SHOWN]
+    rows = []
+    for item in cargo["cargo_item"].values:
+        for axis in cargo["axis"].values:
+            row = [str(item), str(axis)]
+            for name, _, _, fmt in columns:
+                value = cargo[name].sel(cargo_item=item, axis=axis).item() if name in cargo else ""
+                missing = value == "" or (isinstance(value, float) and value != value)
+                if missing:
+                    row.append("-" if printed else "")
+                else:
+                    row.append(
+                        fmt.format(value) if printed or isinstance(value, str) else f"{value:.6g}"
+                    )
+            rows.append(row)
+    return [(n, h, u) for n, h, u, _ in columns], rows
+
+
+def write_cargo_table(path: Path, cargo: xr.Dataset) -> None:
+    """The per-item cargo table as CSV (``item, axis, peak_g [g], ...``), written atomically."""
+    heads, rows = cargo_rows(cargo, printed=False)
+    with atomic_output(path) as tmp, tmp.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["item", "axis", *(f"{n} [{u}]" if u else n for n, _, u in heads)])
+        writer.writerows(rows)
 
 
 def load_result(path: str | Path) -> Result:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -46,6 +45,7 @@ def run(
     ] = False,
 ) -> None:
     """Simulate one scenario: writes results.nc, summary.csv, cargo.csv and PNG plots."""
+    from cargoride.results import write_cargo_table, write_summary
     from cargoride.scenario import load_scenario
 
     spec = load_scenario(scenario)
@@ -107,18 +107,6 @@ def save_png(figure: Any, path: Path) -> None:
     plt.close(figure)
 
 
-def write_summary(path: Path, metrics: xr.Dataset) -> None:
-    """The metrics as CSV rows ``metric, value, unit`` (flat names: ``peak_acc_m5``), written
-    atomically."""
-    from cargoride.metrics import flatten
-
-    with atomic_output(path) as tmp, tmp.open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(["metric", "value", "unit"])
-        for name, value in flatten(metrics).data_vars.items():
-            writer.writerow([name, f"{float(value):.6g}", value.attrs["units"]])
-
-
 def describe(spec: Scenario) -> str:
     """The scenario in words from its values: road, layout, damper and current."""
     road = spec.road
@@ -161,54 +149,6 @@ def save_cargo_figures(result: Any, options: CargoOptions, title: str, out: Path
     save_png(plot_item_srs(result.srs(q=options.q), title), out / "srs.png")
 
 
-CARGO_COLUMNS = (
-    ("peak_g", "peak", "g", "{:.4g}"),
-    ("grms", "Grms", "g", "{:.4g}"),
-    ("srs_peak", "SRS peak", "g", "{:.4g}"),
-    ("product_peak_g", "product peak", "g", "{:.4g}"),
-    ("fragility_verdict", "fragility", "", "{}"),
-    ("fragility_margin", "fragility margin", "g", "{:+.4g}"),
-    ("profile_margin", "worst profile margin", "dB", "{:+.3g}"),
-)
-"""The per-item cargo table: variable of :func:`cargoride.item_metrics.cargo_metrics`, heading,
-unit and printed format. The product peak appears when an item has a cushion; the fragility
-and profile columns always ("-": no fragility given, no profile chosen or the profile does not
-cover the axis)."""
-ALWAYS_SHOWN = ("peak_g", "grms", "srs_peak", "fragility_verdict", "profile_margin")
-
-
-def _cargo_rows(
-    cargo: xr.Dataset, printed: bool
-) -> tuple[list[tuple[str, str, str]], list[list[str]]]:  # noqa: E501
-    """(variable, heading, unit) of each column and the rows, one per item and axis: printed
-    (formatted, "-" where missing) or for CSV (full precision, empty where missing)."""
-    columns = [c for c in CARGO_COLUMNS if c[0] in cargo or c[0] in ALWAYS_SHOWN]
-    rows = []
-    for item in cargo["cargo_item"].values:
-        for axis in cargo["axis"].values:
-            row = [str(item), str(axis)]
-            for name, _, _, fmt in columns:
-                value = cargo[name].sel(cargo_item=item, axis=axis).item() if name in cargo else ""
-                missing = value == "" or (isinstance(value, float) and value != value)
-                if missing:
-                    row.append("-" if printed else "")
-                else:
-                    row.append(
-                        fmt.format(value) if printed or isinstance(value, str) else f"{value:.6g}"
-                    )
-            rows.append(row)
-    return [(n, h, u) for n, h, u, _ in columns], rows
-
-
-def write_cargo_table(path: Path, cargo: xr.Dataset) -> None:
-    """The per-item cargo table as CSV (``item, axis, peak_g [g], ...``), written atomically."""
-    heads, rows = _cargo_rows(cargo, printed=False)
-    with atomic_output(path) as tmp, tmp.open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(["item", "axis", *(f"{n} [{u}]" if u else n for n, _, u in heads)])
-        writer.writerows(rows)
-
-
 def show_cargo_table(cargo: xr.Dataset) -> None:
     """Print what each cargo item feels, in g, per axis."""
     low, high = cargo.attrs["band"]
@@ -218,7 +158,9 @@ def show_cargo_table(cargo: xr.Dataset) -> None:
     table = Table(title=title)
     table.add_column("item")
     table.add_column("axis")
-    heads, rows = _cargo_rows(cargo, printed=True)
+    from cargoride.results import cargo_rows
+
+    heads, rows = cargo_rows(cargo, printed=True)
     for _, heading, unit in heads:
         table.add_column(f"{heading} [{unit}]" if unit else heading, justify="right")
     for row in rows:

@@ -1,0 +1,594 @@
+"""The dashboard's page: controls, Bokeh figures fed by column data sources, and callbacks.
+
+Every control sets one scenario key (:mod:`cargoride.dashboard.design`). A change re-simulates
+the design and replaces the data of the figures' sources, so that only the new arrays travel to
+the browser (docs/dashboard.md). A refused value shows the scenario reader's message under its
+control and keeps the last good result on the page.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import math
+import tempfile
+import threading
+from collections.abc import Callable
+from functools import partial
+from pathlib import Path
+from typing import Any, Literal
+
+import panel as pn
+from bokeh.models import ColumnDataSource, LinearColorMapper
+from bokeh.palettes import Category10_10, RdYlGn11
+from bokeh.plotting import figure
+
+from cargoride.cargo.kinematics import AXES
+from cargoride.cargo.profiles import standard_profiles
+from cargoride.control import LAWS
+from cargoride.dashboard.design import (
+    FILE_CARGO,
+    FRAGILITY,
+    ROAD_TYPES,
+    Evaluation,
+    apply,
+    describe_design,
+    evaluate,
+    get_value,
+    monte_carlo,
+    monte_carlo_table,
+    scenario_toml,
+)
+from cargoride.errors import CargorideError, InputError
+from cargoride.metrics import ITEM_AXES
+from cargoride.presets.paper import LAYOUTS
+from cargoride.presets.registry import VEHICLE_PRESETS
+from cargoride.results import cargo_rows, write_cargo_table
+from cargoride.scenario import ROAD_SPECS
+from cargoride.vehicle.assembly import GRAVITY
+
+NO_PROFILE = "none"
+ISO_K = "k"
+MARGIN_RANGE = {"dB": 12.0, "g": 0.5}
+"""Half-width of the top view's colour scale: red at -range, green at +range."""
+WIDGET_WIDTH = 280
+PLOT: dict[str, Any] = {
+    "height": 260, "sizing_mode": "stretch_width", "tools": "pan,wheel_zoom,box_zoom,reset",
+}  # fmt: skip
+
+
+def _float(key: str, label: str, **kw: Any) -> pn.widgets.FloatInput:
+    return pn.widgets.FloatInput(name=label, width=WIDGET_WIDTH, css_classes=[_css(key)], **kw)
+
+
+def _css(key: str) -> str:
+    """The CSS class of the control of ``key`` (``road.speed`` -> ``cr-road-speed``)."""
+    return "cr-" + key.replace(".", "-").replace("_", "-")
+
+
+class Dashboard:
+    """One browser session's page for the scenario dict ``base`` (read from ``source``)."""
+
+    def __init__(self, base: dict[str, Any], source: str, base_dir: str) -> None:
+        self.base, self.source, self.base_dir = base, source, base_dir
+        self.last: Evaluation | None = None
+        self.pinned: Evaluation | None = None
+        self.runs = 0
+        self.controls = self._controls()
+        self.errors = {key: self._error_pane(key) for key in self.controls}
+        self.status = pn.pane.HTML("", css_classes=["cr-status"], sizing_mode="stretch_width")
+        self.general_error = pn.pane.HTML("", css_classes=["cr-error-general"], visible=False)
+        self.axis = pn.widgets.RadioButtonGroup(
+            name="axis", options=list(ITEM_AXES), value="z", css_classes=["cr-axis"]
+        )
+        self.axis.param.watch(lambda _: self.render(), "value")
+        self._figures()
+        self.table = pn.pane.HTML("", css_classes=["cr-table"], sizing_mode="stretch_width")
+        self.pinned_table = pn.pane.HTML("", css_classes=["cr-pinned-table"])
+        self._compare_buttons()
+        self._exports()
+        self._monte_carlo_panel()
+        for key, widget in self.controls.items():
+            event = "value_throttled" if isinstance(widget, pn.widgets.FloatSlider) else "value"
+            widget.param.watch(partial(self._changed, key), event)
+        self._show_road_fields()
+        self.update()
+        self.layout = self._layout()
+
+    # -- controls ------------------------------------------------------------------------------
+
+    def _controls(self) -> dict[str, Any]:
+        base = self.base
+        layouts = [*LAYOUTS, *([FILE_CARGO] if "cargo" in base.get("vehicle", {}) else [])]
+        road_types = list(ROAD_TYPES)
+        if base.get("road", {}).get("type") not in (None, *ROAD_TYPES):
+            road_types.append(base["road"]["type"])
+        profile = get_value(base, "cargo.profile")
+        road_class = get_value(base, "road.class")
+        k = get_value(base, "road.k")
+        law = get_value(base, "control.law")
+        current = get_value(base, "current")
+        current = float(current if not isinstance(current, list) else current[0])
+        select = pn.widgets.Select
+        controls: dict[str, Any] = {
+            "vehicle.preset": select(name="vehicle preset", options=list(VEHICLE_PRESETS)),
+            "vehicle.layout": select(name="cargo layout", options=layouts),
+            FRAGILITY: _float(FRAGILITY, "fragility of every item [g] (empty: none)"),
+            "cargo.profile": select(
+                name="test profile (PSD, margins)", options=[NO_PROFILE, *standard_profiles()]
+            ),
+            "road.type": select(name="road type", options=road_types),
+            "road.class": select(name="ISO 8608 class (or k)", options=[ISO_K, *"ABCDEFGH"]),
+            "road.k": _float("road.k", "ISO 8608 roughness k [-]"),
+            "road.seed": pn.widgets.IntInput(
+                name="road seed", width=WIDGET_WIDTH, css_classes=[_css("road.seed")]
+            ),
+            "road.speed": _float("road.speed", "speed [m/s]"),
+            "road.height": _float("road.height", "bump / wave height [m]"),
+            "road.length": _float("road.length", "bump length [m]"),
+            "road.wavelength": _float("road.wavelength", "wavelength [m]"),
+            "road.amplitude": _float("road.amplitude", "rig amplitude [m]"),
+            "road.frequency": _float("road.frequency", "rig frequency [Hz]"),
+            "current": pn.widgets.FloatSlider(
+                name="damper current [A] (law constant)", start=0.0, end=2.0, step=0.05,
+                value=current, width=WIDGET_WIDTH, css_classes=[_css("current")],
+            ),
+            "control.law": select(name="control law", options=list(LAWS)),
+            "control.i_max": _float("control.i_max", "I_max [A] (empty: damper's max)"),
+            "control.c_sky": _float("control.c_sky", "c_sky [N s/m] (skyhook_continuous)"),
+            "control.f_ref": _float("control.f_ref", "F_ref [N] (skyhook_continuous)"),
+            "control.alpha": _float("control.alpha", "alpha [-] (hybrid)"),
+            "control.crossover": _float("control.crossover", "crossover [rad/s] (sh_add)"),
+            "control.rate": _float("control.rate", "controller rate [Hz]"),
+            "vehicle.secondary.spring_stiffness": _float(
+                "vehicle.secondary.spring_stiffness", "spring rate, each corner [N/m]"
+            ),
+            "duration": _float("duration", "duration [s]"),
+        }  # fmt: skip
+        for key, widget in controls.items():
+            if isinstance(widget, pn.widgets.Select):
+                widget.width = WIDGET_WIDTH
+                widget.css_classes = [_css(key)]
+            if key in ("current",):
+                continue
+            value = get_value(base, key)
+            if key == "cargo.profile":
+                value = NO_PROFILE if profile is None else profile
+            elif key == "road.class":
+                value = ISO_K if road_class is None else road_class
+            elif key == "road.k":
+                value = k
+            elif key == "control.law":
+                value = law
+            if value is not None or isinstance(widget, pn.widgets.FloatInput):
+                widget.value = value
+        return controls
+
+    def _error_pane(self, key: str) -> pn.pane.HTML:
+        return pn.pane.HTML(
+            "", css_classes=["cr-error", f"{_css(key)}-error"], visible=False,
+            styles={"color": "#b00020"}, width=WIDGET_WIDTH,
+        )  # fmt: skip
+
+    def values(self) -> dict[str, Any]:
+        """The controls' values as scenario keys (hidden road fields left out)."""
+        values: dict[str, Any] = {}
+        road_type = self.controls["road.type"].value
+        valid = self._road_keys(road_type)
+        for key, widget in self.controls.items():
+            value = widget.value
+            if key.startswith("road.") and key != "road.type" and key not in valid:
+                continue
+            if key == "cargo.profile":
+                value = None if value == NO_PROFILE else value
+            elif key == "road.class":
+                value = None if value == ISO_K else value
+            elif key == "road.k" and self.controls["road.class"].value != ISO_K:
+                value = None
+            elif key == "vehicle.layout" and value == FILE_CARGO:
+                pass
+            values[key] = value
+        return values
+
+    @staticmethod
+    def _road_keys(road_type: str) -> set[str]:
+        spec = ROAD_SPECS[road_type]
+        return {f"road.{f.alias or name}" for name, f in spec.model_fields.items()}
+
+    def _show_road_fields(self) -> None:
+        valid = self._road_keys(self.controls["road.type"].value)
+        for key, widget in self.controls.items():
+            if key.startswith("road.") and key != "road.type":
+                widget.visible = key in valid
+
+    def _changed(self, key: str, _event: Any) -> None:
+        if key == "road.type":
+            self._show_road_fields()
+        self.update()
+
+    # -- running ----------------------------------------------------------------------------------
+
+    def update(self) -> None:
+        """Simulate the controls' design; show it, or the error next to its control."""
+        try:
+            evaluation = evaluate(apply(self.base, self.values()), self.source, self.base_dir)
+        except CargorideError as error:
+            self.show_error(error)
+            return
+        self.last = evaluation
+        self.runs += 1
+        with pn.io.hold():
+            self.clear_errors()
+            self.render()
+
+    def show_error(self, error: CargorideError) -> None:
+        """The error's message (as ``cargoride run`` prints it) under the control it names,
+        or above the figures; the figures keep the last good result."""
+        text = f"error: {html.escape(str(error))}"
+        key = self._control_of(error)
+        with pn.io.hold():
+            self.clear_errors()
+            if key is None:
+                self.general_error.object = f'<span style="color:#b00020">{text}</span>'
+                self.general_error.visible = True
+            else:
+                self.errors[key].object = text
+                self.errors[key].visible = True
+
+    def _control_of(self, error: CargorideError) -> str | None:
+        """The control whose value ``error`` names (``secondary.spring_stiffness[fl]`` ->
+        ``vehicle.secondary.spring_stiffness``), or None."""
+        if not isinstance(error, InputError):
+            return None
+        field = error.field.split("[")[0]
+        if "fragility" in field:
+            return FRAGILITY
+        for key in self.controls:
+            if key == field or key.endswith(f".{field}") or field.startswith(f"{key}."):
+                return key
+        if field.startswith("road.class") or field.startswith("road.k"):
+            return "road.k"
+        return None
+
+    def clear_errors(self) -> None:
+        for pane in (*self.errors.values(), self.general_error):
+            pane.object = ""
+            pane.visible = False
+
+    # -- figures -------------------------------------------------------------------------------
+
+    def _figures(self) -> None:
+        def lines() -> ColumnDataSource:
+            return ColumnDataSource({"xs": [], "ys": [], "color": [], "name": []})
+
+        self.sources: dict[str, ColumnDataSource] = {}
+        self.pinned_sources: dict[str, ColumnDataSource] = {}
+        specs: dict[str, tuple[str, str, Literal["linear", "log"]]] = {
+            "acc": ("item acceleration [g]", "time [s]", "linear"),
+            "pallet": ("pallet heave [mm], pitch and roll [mrad]", "time [s]", "linear"),
+            "psd": ("item PSD [g^2/Hz] and test profile", "frequency [Hz]", "log"),
+            "srs": ("item SRS, maximax [g]", "natural frequency [Hz]", "log"),
+            "stroke": ("damper stroke [mm]", "time [s]", "linear"),
+            "current": ("damper current [A]", "time [s]", "linear"),
+        }
+        self.plots: dict[str, Any] = {}
+        for name, (title, x_label, scale) in specs.items():
+            plot = figure(
+                title=title, x_axis_label=x_label, x_axis_type=scale, y_axis_type=scale, **PLOT
+            )
+            self.sources[name], self.pinned_sources[name] = lines(), lines()
+            plot.multi_line(
+                "xs", "ys", source=self.sources[name], line_color="color", legend_field="name",
+                line_width=1.5,
+            )  # fmt: skip
+            plot.multi_line(
+                "xs", "ys", source=self.pinned_sources[name], line_color="color",
+                line_dash="dashed", line_alpha=0.6, line_width=1.2,
+            )  # fmt: skip
+            plot.legend.click_policy = "hide"
+            plot.legend.label_text_font_size = "8pt"
+            self.plots[name] = plot
+        self.profile_source = ColumnDataSource({"x": [], "y": []})
+        self.plots["psd"].line(
+            "x", "y", source=self.profile_source, line_color="black", line_width=2.5,
+            legend_label="test profile",
+        )  # fmt: skip
+        top = figure(
+            title="top view: items coloured by their margin", x_axis_label="x [m] (forward)",
+            y_axis_label="y [m] (left)", match_aspect=True, height=300,
+            sizing_mode="stretch_width", tools="hover,reset",
+            tooltips=[("item", "@name"), ("margin", "@label")],
+        )  # fmt: skip
+        self.pallet_source = ColumnDataSource({"x": [0.0], "y": [0.0], "w": [0.0], "h": [0.0]})
+        top.rect(
+            "x", "y", "w", "h", source=self.pallet_source, fill_color="#dddddd",
+            line_color="black",
+        )  # fmt: skip
+        self.mapper = LinearColorMapper(palette=list(reversed(RdYlGn11)), low=-1.0, high=1.0)
+        self.items_source = ColumnDataSource(
+            {"x": [], "y": [], "w": [], "h": [], "margin": [], "name": [], "label": []}
+        )
+        top.rect(
+            "x", "y", "w", "h", source=self.items_source, line_color="black",
+            fill_color={"field": "margin", "transform": self.mapper},
+        )  # fmt: skip
+        top.text(
+            "x", "y", text="label", source=self.items_source, text_align="center",
+            text_baseline="middle", text_font_size="9pt",
+        )  # fmt: skip
+        self.plots["top"] = top
+
+    def render(self) -> None:
+        """Put the last good result (and the pinned one, dashed) into the figures and tables."""
+        if self.last is None:
+            return
+        with pn.io.hold():
+            self._fill(self.sources, self.last, pinned=False)
+            if self.pinned is not None:
+                self._fill(self.pinned_sources, self.pinned, pinned=True)
+            else:
+                for source in self.pinned_sources.values():
+                    source.data = {"xs": [], "ys": [], "color": [], "name": []}
+            self._fill_profile(self.last)
+            self._fill_top(self.last)
+            self.table.object = _table_html(self.last, "current design")
+            self.pinned_table.object = (
+                "" if self.pinned is None else _table_html(self.pinned, "pinned design")
+            )
+            pinned = "" if self.pinned is None else describe_design(self.pinned.data)
+            self.pinned_label.object = pinned and f"pinned: {html.escape(pinned)} (dashed lines)"
+            seconds = self.last.seconds
+            self.status.object = (
+                f'<span data-run="{self.runs}">run {self.runs}: {describe_design(self.last.data)}'
+                f" - simulated and analysed in {1e3 * seconds:.0f} ms</span>"
+            )
+
+    def _fill(self, sources: dict[str, ColumnDataSource], ev: Evaluation, pinned: bool) -> None:
+        data = ev.result.data
+        time = data["time"].values
+        k = ITEM_AXES.index(self.axis.value)
+        items = [str(i) for i in data["cargo_item"].values]
+        suffix = " (pinned)" if pinned else ""
+        colours = Category10_10
+
+        def put(name: str, xs: list, ys: list, names: list[str]) -> None:
+            sources[name].data = {
+                "xs": xs, "ys": ys, "color": [colours[i % 10] for i in range(len(ys))],
+                "name": [n + suffix for n in names],
+            }  # fmt: skip
+
+        acc = data["acc"].values[:, k, :] / GRAVITY
+        put("acc", [time] * len(items), list(acc), items)
+        pallet = [1e3 * data[name].values for name in ("z_p", "theta_p", "phi_p")]
+        put("pallet", [time] * 3, pallet, ["heave z_p", "pitch theta_p", "roll phi_p"])
+        frequency = ev.psd["frequency"].values
+        keep = frequency > 0
+        psd = ev.psd["psd"].values[:, k, :]
+        put("psd", [frequency[keep]] * len(items), [p[keep] for p in psd], items)
+        srs_f = ev.srs["frequency"].values
+        put("srs", [srs_f] * len(items), list(ev.srs["maximax"].values[:, k, :]), items)
+        dampers = [str(d) for d in data["damper"].values]
+        stroke = 1e3 * data["damper_stroke"].values.T
+        put("stroke", [time] * 4, list(stroke), dampers)
+        put("current", [time] * 4, list(data["damper_current"].values.T), dampers)
+
+    def _fill_profile(self, ev: Evaluation) -> None:
+        profile = ev.profile
+        axis = AXES[ITEM_AXES.index(self.axis.value)]
+        if profile is None or (axis not in profile.axes and "envelope" not in profile.axes):
+            self.profile_source.data = {"x": [], "y": []}
+            return
+        line = profile.for_axis(axis)
+        self.profile_source.data = {"x": list(line.frequency), "y": list(line.density)}
+
+    def _fill_top(self, ev: Evaluation) -> None:
+        length, width = ev.pallet
+        self.pallet_source.data = {"x": [0.0], "y": [0.0], "w": [length], "h": [width]}
+        margins = ev.margins()
+        unit = ev.margin_unit
+        span = MARGIN_RANGE[unit]
+        self.mapper.low, self.mapper.high = -span, span
+        names, xs, ys, ws, hs = zip(*ev.items, strict=True) if ev.items else ([],) * 5
+        values = [margins.get(n, math.nan) for n in names]
+        labels = [
+            f"{n}: {v:+.3g} {unit}" if math.isfinite(v) else f"{n}: no margin"
+            for n, v in zip(names, values, strict=True)
+        ]
+        self.items_source.data = {
+            "x": list(xs), "y": list(ys), "w": list(ws), "h": list(hs),
+            "margin": [v if math.isfinite(v) else 0.0 for v in values],
+            "name": list(names), "label": labels,
+        }  # fmt: skip
+
+    # -- compare and export -------------------------------------------------------------------
+
+    def _compare_buttons(self) -> None:
+        self.pin = pn.widgets.Button(name="pin this design", css_classes=["cr-pin"])
+        self.unpin = pn.widgets.Button(name="unpin", css_classes=["cr-unpin"])
+        self.pinned_label = pn.pane.HTML("", css_classes=["cr-pinned-label"])
+
+        def pin(_: Any) -> None:
+            self.pinned = self.last
+            self.render()
+
+        def unpin(_: Any) -> None:
+            self.pinned = None
+            self.render()
+
+        self.pin.on_click(pin)
+        self.unpin.on_click(unpin)
+
+    def _exports(self) -> None:
+        def toml() -> io.BytesIO:
+            assert self.last is not None
+            return io.BytesIO(scenario_toml(self.last.data, self.base_dir).encode())
+
+        def written(name: str, write: Callable[[Path], Any]) -> io.BytesIO:
+            with tempfile.TemporaryDirectory() as folder:
+                path = Path(folder) / name
+                write(path)
+                return io.BytesIO(path.read_bytes())
+
+        def netcdf() -> io.BytesIO:
+            assert self.last is not None
+            return written("results.nc", self.last.result.save)
+
+        def csv() -> io.BytesIO:
+            assert self.last is not None
+            cargo = self.last.cargo
+            return written("cargo.csv", lambda path: write_cargo_table(path, cargo))
+
+        self.downloads = [
+            pn.widgets.FileDownload(
+                callback=callback, filename=name, label=f"export {name}", embed=False,
+                css_classes=[f"cr-export-{name.split('.')[-1]}"], button_type="default",
+            )  # fmt: skip
+            for callback, name in ((toml, "scenario.toml"), (netcdf, "results.nc"),
+                                   (csv, "cargo.csv"))
+        ]  # fmt: skip
+
+    # -- Monte Carlo in the background ------------------------------------------------------------
+
+    def _monte_carlo_panel(self) -> None:
+        self.mc_seeds = pn.widgets.IntInput(
+            name="seeds", value=200, start=1, width=100, css_classes=["cr-mc-seeds"]
+        )
+        self.mc_start = pn.widgets.Button(name="run Monte Carlo", css_classes=["cr-mc-start"])
+        self.mc_cancel = pn.widgets.Button(
+            name="cancel", disabled=True, css_classes=["cr-mc-cancel"]
+        )
+        self.mc_progress = pn.indicators.Progress(
+            value=0, max=100, width=300, css_classes=["cr-mc-progress"]
+        )
+        self.mc_result = pn.pane.HTML("", css_classes=["cr-mc-result"])
+        self._cancel = threading.Event()
+        self._worker: threading.Thread | None = None
+        self.mc_start.on_click(lambda _: self.start_monte_carlo())
+        self.mc_cancel.on_click(lambda _: self._cancel.set())
+
+    def start_monte_carlo(self) -> None:
+        """Run the last good design over ``seeds`` road seeds in a thread; the page stays live
+        and shows the progress; cancel stops after the running chunk."""
+        if self.last is None or (self._worker is not None and self._worker.is_alive()):
+            return
+        scenario = self.last.scenario
+        if scenario.road.type != "iso8608":
+            self.mc_result.object = (
+                "a Monte Carlo varies the ISO 8608 road seed: choose road type iso8608"
+            )
+            return
+        seeds = list(range(int(self.mc_seeds.value or 1)))
+        document = pn.state.curdoc
+        self._cancel.clear()
+        self.mc_start.disabled, self.mc_cancel.disabled = True, False
+        self.mc_progress.value = 0
+        self.mc_result.object = f"running {len(seeds)} seeds ..."
+
+        def later(function: Callable[..., None], *args: Any) -> None:
+            if document is None:
+                function(*args)
+            else:
+                document.add_next_tick_callback(partial(function, *args))
+
+        def work() -> None:
+            try:
+                metrics = monte_carlo(
+                    scenario, seeds, lambda done, total: later(self._mc_progress, done, total),
+                    self._cancel.is_set,
+                )  # fmt: skip
+            except CargorideError as error:
+                later(self._mc_done, None, f"error: {html.escape(str(error))}")
+                return
+            later(self._mc_done, metrics, "")
+
+        self._worker = threading.Thread(target=work, daemon=True, name="monte-carlo")
+        self._worker.start()
+
+    def _mc_progress(self, done: int, total: int) -> None:
+        self.mc_progress.value = int(100 * done / total)
+
+    def _mc_done(self, metrics: Any, message: str) -> None:
+        self.mc_start.disabled, self.mc_cancel.disabled = False, True
+        if metrics is None:
+            self.mc_result.object = message or "cancelled before the first chunk"
+            return
+        n = metrics.sizes["case"]
+        cancelled = " (cancelled)" if self._cancel.is_set() else ""
+        rows = "".join(
+            f"<tr><td>{name}</td><td>{unit}</td><td>{mean:.4g}</td><td>{std:.4g}</td>"
+            f"<td>{p95:.4g}</td></tr>"
+            for name, unit, mean, std, p95 in monte_carlo_table(metrics)
+        )
+        self.mc_result.object = (
+            f'<p data-cases="{n}">{n} seeds done{cancelled}</p><table class="cr-mc-table">'
+            "<tr><th>metric</th><th>unit</th><th>mean</th><th>std</th><th>95th pct</th></tr>"
+            f"{rows}</table>"
+        )
+
+    # -- page ------------------------------------------------------------------------------------
+
+    def _layout(self) -> pn.Row:
+        def control(key: str) -> pn.Column:
+            return pn.Column(self.controls[key], self.errors[key], margin=0)
+
+        groups = {
+            "design": ["vehicle.preset", "vehicle.layout", FRAGILITY, "cargo.profile"],
+            "road": [k for k in self.controls if k.startswith("road.")],
+            "dampers and springs": [
+                "current",
+                "control.law",
+                "control.i_max",
+                "control.c_sky",
+                "control.f_ref",
+                "control.alpha",
+                "control.crossover",
+                "control.rate",
+                "vehicle.secondary.spring_stiffness",
+            ],  # fmt: skip
+            "run": ["duration"],
+        }
+        sidebar = pn.Column(width=WIDGET_WIDTH + 30, scroll=True, height=900)
+        sidebar.append(pn.pane.Markdown(f"**cargoride dashboard** - {html.escape(self.source)}"))
+        for title, keys in groups.items():
+            sidebar.append(pn.pane.Markdown(f"#### {title}"))
+            sidebar.extend(control(key) for key in keys)
+        compare = pn.Row(self.pin, self.unpin, *self.downloads)
+        plots = self.plots
+        main = pn.Column(
+            self.status, self.general_error, compare, self.pinned_label,
+            pn.Row(pn.pane.Markdown("item axis:"), self.axis),
+            pn.Row(self.table, self.pinned_table, sizing_mode="stretch_width"),
+            pn.Row(pn.pane.Bokeh(plots["acc"]), pn.pane.Bokeh(plots["pallet"]),
+                   sizing_mode="stretch_width"),
+            pn.Row(pn.pane.Bokeh(plots["psd"]), pn.pane.Bokeh(plots["srs"]),
+                   sizing_mode="stretch_width"),
+            pn.Row(pn.pane.Bokeh(plots["stroke"]), pn.pane.Bokeh(plots["current"]),
+                   sizing_mode="stretch_width"),
+            pn.Row(pn.pane.Bokeh(plots["top"]), sizing_mode="stretch_width"),
+            pn.pane.Markdown("#### Monte Carlo over road seeds (ISO 8608 road)"),
+            pn.Row(self.mc_seeds, self.mc_start, self.mc_cancel, self.mc_progress),
+            self.mc_result,
+            sizing_mode="stretch_width",
+        )  # fmt: skip
+        return pn.Row(sidebar, main, sizing_mode="stretch_width")
+
+
+def _table_html(ev: Evaluation, title: str) -> str:
+    """The per-item cargo table (the CLI's columns and formats) as HTML; every cell carries its
+    item, axis and variable as data attributes."""
+    heads, rows = cargo_rows(ev.cargo, printed=True)
+    head = "".join(f"<th>{h} [{u}]</th>" if u else f"<th>{h}</th>" for _, h, u in heads)
+    body = []
+    for row in rows:
+        item, axis, *cells = row
+        tds = "".join(
+            f'<td data-item="{item}" data-axis="{axis}" data-var="{name}">{html.escape(cell)}</td>'
+            for (name, _, _), cell in zip(heads, cells, strict=True)
+        )
+        body.append(f"<tr><td>{html.escape(item)}</td><td>{axis}</td>{tds}</tr>")
+    profile = ev.cargo.attrs.get("profile")
+    caption = f"{title}" + (f"; profile {html.escape(profile)}" if profile else "")
+    return (
+        f'<table class="cr-cargo" style="font-size:9pt"><caption>{caption}</caption>'
+        f"<tr><th>item</th><th>axis</th>{head}</tr>{''.join(body)}</table>"
+    )
