@@ -75,11 +75,12 @@ def test_presets_and_modes(tmp_path):
     assert "secondary_fl" in modes.output
 
 
-NUMERICS = ("numpy", "xarray", "pandas", "numba", "matplotlib", "scipy", "h5py")
+NUMERICS = ("numpy", "xarray", "pandas", "numba", "matplotlib", "scipy", "h5py", "panel", "bokeh")
 HELP = """
 import sys
 from cargoride.cli import app
-for arguments in (["--help"], ["run", "--help"], ["study", "sweep", "--help"]):
+HELPS = (["--help"], ["run", "--help"], ["study", "sweep", "--help"], ["dashboard", "--help"])
+for arguments in HELPS:
     try:
         app(arguments)
     except SystemExit:

@@ -77,7 +77,9 @@ class Dashboard:
         self.controls = self._controls()
         self.errors = {key: self._error_pane(key) for key in self.controls}
         self.status = pn.pane.HTML("", css_classes=["cr-status"], sizing_mode="stretch_width")
-        self.general_error = pn.pane.HTML("", css_classes=["cr-error-general"], visible=False)
+        self.general_error = pn.pane.HTML(
+            "", css_classes=["cr-error-general"], visible=False, styles={"color": "#b00020"}
+        )
         self.axis = pn.widgets.RadioButtonGroup(
             name="axis", options=list(ITEM_AXES), value="z", css_classes=["cr-axis"]
         )
@@ -185,8 +187,8 @@ class Dashboard:
                 value = None if value == ISO_K else value
             elif key == "road.k" and self.controls["road.class"].value != ISO_K:
                 value = None
-            elif key == "vehicle.layout" and value == FILE_CARGO:
-                pass
+            elif isinstance(widget, pn.widgets.FloatInput) and value is not None:
+                value = float(value)  # the browser sends -1 for -1.0
             values[key] = value
         return values
 
@@ -224,12 +226,12 @@ class Dashboard:
     def show_error(self, error: CargorideError) -> None:
         """The error's message (as ``cargoride run`` prints it) under the control it names,
         or above the figures; the figures keep the last good result."""
-        text = f"error: {html.escape(str(error))}"
+        text = f'<span class="cr-message">error: {html.escape(str(error))}</span>'
         key = self._control_of(error)
         with pn.io.hold():
             self.clear_errors()
             if key is None:
-                self.general_error.object = f'<span style="color:#b00020">{text}</span>'
+                self.general_error.object = text
                 self.general_error.visible = True
             else:
                 self.errors[key].object = text
@@ -515,8 +517,9 @@ class Dashboard:
         n = metrics.sizes["case"]
         cancelled = " (cancelled)" if self._cancel.is_set() else ""
         rows = "".join(
-            f"<tr><td>{name}</td><td>{unit}</td><td>{mean:.4g}</td><td>{std:.4g}</td>"
-            f"<td>{p95:.4g}</td></tr>"
+            f'<tr><td>{name}</td><td>{unit}</td><td data-metric="{name}" data-stat="mean">'
+            f'{mean:.4g}</td><td data-metric="{name}" data-stat="std">{std:.4g}</td>'
+            f'<td data-metric="{name}" data-stat="p95">{p95:.4g}</td></tr>'
             for name, unit, mean, std, p95 in monte_carlo_table(metrics)
         )
         self.mc_result.object = (

@@ -1,0 +1,126 @@
+"""The dashboard's designs without a browser: controls -> scenario dict -> TOML -> scenario."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cargoride.batch import simulate_batch
+from cargoride.dashboard.design import (
+    DEFAULT_SCENARIO,
+    FRAGILITY,
+    apply,
+    evaluate,
+    get_value,
+    monte_carlo,
+    read_design,
+    scenario_toml,
+)
+from cargoride.errors import InputError
+from cargoride.item_metrics import CargoOptions
+from cargoride.presets.paper import LAYOUTS, paper_configuration
+from cargoride.road import BumpRoad, ISO8608Road
+from cargoride.scenario import load_scenario
+from cargoride.simulation import simulate
+
+EXAMPLES = Path(__file__).parents[1] / "examples"
+
+
+def test_default_design_is_the_paper_bump():
+    """The start values are the paper's speed bump (paper §4.1.1: 0.15 m, 1.2 m, 1.5 m/s)."""
+    assert get_value(DEFAULT_SCENARIO, "road.speed") == 1.5
+    assert get_value(DEFAULT_SCENARIO, "road.height") == 0.15
+    assert get_value(DEFAULT_SCENARIO, "control.law") == "constant"
+    assert get_value(DEFAULT_SCENARIO, "vehicle.secondary.spring_stiffness") == 25_000.0
+    assert get_value(DEFAULT_SCENARIO, FRAGILITY) is None
+
+
+def test_evaluation_is_simulate_on_the_same_scenario():
+    """The dashboard's numbers are simulate()'s: the same road, layout and current, built
+    here from the library's own classes."""
+    data = apply(DEFAULT_SCENARIO, {"road.speed": 2.0, "current": 1.0, "duration": 4.0})
+    evaluation = evaluate(data, "<test>", ".")
+    direct = simulate(
+        paper_configuration("A", "paper-table3"),
+        BumpRoad(height=0.15, length=1.2, speed=2.0),
+        1.0,
+        duration=4.0,
+    )
+    options = CargoOptions(profile="astm_d4169_truck_level_1")
+    expected = direct.cargo_metrics(options)
+    np.testing.assert_array_equal(evaluation.cargo["peak_g"], expected["peak_g"])
+    np.testing.assert_array_equal(evaluation.cargo["profile_margin"], expected["profile_margin"])
+    margins = evaluation.margins()
+    worst = expected["profile_margin"].sel(cargo_item="m5").min()
+    assert margins["m5"] == pytest.approx(float(worst))
+
+
+def test_road_type_keeps_only_its_keys_and_class_excludes_k():
+    data = apply(DEFAULT_SCENARIO, {"road.type": "iso8608", "road.class": "C", "road.seed": 3})
+    assert data["road"] == {"type": "iso8608", "class": "C", "seed": 3}
+    assert load_scenario_dict(data).road_model() == ISO8608Road(road_class="C", k=None, seed=3)
+
+
+def test_fragility_reaches_every_item_and_the_verdict():
+    data = apply(DEFAULT_SCENARIO, {FRAGILITY: 0.3, "duration": 4.0})
+    assert [item["name"] for item in data["vehicle"]["cargo"]] == [c.name for c in LAYOUTS["A"]]
+    cargo = evaluate(data, "<test>", ".").cargo
+    peak = cargo["peak_g"].sel(axis="z").values
+    assert list(cargo["fragility_verdict"].sel(axis="z").values) == [
+        "exceeded" if p > 0.3 else "within" for p in peak
+    ]
+
+
+def test_toml_export_loads_back(tmp_path):
+    data = apply(
+        DEFAULT_SCENARIO,
+        {"control.law": "skyhook", "road.speed": 3.0, "vehicle.secondary.spring_stiffness": 3e4},
+    )
+    path = tmp_path / "exported.toml"
+    path.write_text(scenario_toml(data, "."))
+    scenario = load_scenario(path)
+    assert scenario.control_law().law == "skyhook"
+    assert scenario.road_model() == BumpRoad(height=0.15, length=1.2, speed=3.0)
+    assert scenario.configuration().secondary.spring_stiffness == (3e4,) * 4
+
+
+def test_bad_value_is_the_scenario_readers_error():
+    data = apply(DEFAULT_SCENARIO, {"road.speed": -1.0})
+    with pytest.raises(InputError) as caught:
+        evaluate(data, "<test>", ".")
+    assert caught.value.field == "road.speed"
+
+
+def test_read_design_refuses_a_bad_file(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text('[road]\ntype = "bump"\nspeeed = 1.0\n')
+    with pytest.raises(InputError, match="did you mean 'speed'"):
+        read_design(path)
+    data, source, _ = read_design(EXAMPLES / "bump.toml")
+    assert source.endswith("bump.toml") and data["current"] == 0.5
+
+
+def test_monte_carlo_is_simulate_batch_per_seed_and_cancels():
+    data = apply(DEFAULT_SCENARIO, {"road.type": "iso8608", "duration": 2.0})
+    scenario = load_scenario_dict(data)
+    seen = []
+    metrics = monte_carlo(scenario, range(6), progress=lambda d, t: seen.append((d, t)), chunk=4)
+    assert seen == [(4, 6), (6, 6)]
+    road = scenario.road_model()
+    direct = simulate_batch(
+        scenario.configuration(), [dataclasses.replace(road, seed=s) for s in range(6)], 0.5,
+        duration=2.0, channels="metrics", workers=1,
+    )  # fmt: skip
+    np.testing.assert_array_equal(metrics["rms_z_p"].values, direct.data["rms_z_p"].values)
+    assert monte_carlo(scenario, range(6), cancelled=lambda: True) is None
+    with pytest.raises(InputError, match="iso8608"):
+        monte_carlo(load_scenario_dict(DEFAULT_SCENARIO), range(2))
+
+
+def load_scenario_dict(data):
+    from cargoride.scenario import scenario_from_dict
+
+    return scenario_from_dict(dict(data))
