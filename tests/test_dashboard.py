@@ -10,12 +10,10 @@ browser here: Debian's ``chromium`` is launched through ``executable_path``.
 from __future__ import annotations
 
 import os
-import queue
 import re
 import shutil
 import subprocess
 import sys
-import threading
 
 import numpy as np
 import pytest
@@ -27,7 +25,7 @@ from playwright.sync_api import expect  # noqa: E402
 
 from cargoride.batch import simulate_batch  # noqa: E402
 from cargoride.dashboard.design import DEFAULT_SCENARIO, scenario_toml  # noqa: E402
-from cargoride.dashboard.serve import free_port  # noqa: E402
+from cargoride.dashboard.serve import launch  # noqa: E402
 from cargoride.item_metrics import CargoOptions  # noqa: E402
 from cargoride.presets.paper import paper_configuration  # noqa: E402
 from cargoride.road import BumpRoad, ISO8608Road  # noqa: E402
@@ -55,22 +53,8 @@ def server(tmp_path_factory):
     folder = tmp_path_factory.mktemp("dashboard")
     scenario = folder / "scenario.toml"
     scenario.write_text(scenario_toml(DEFAULT_SCENARIO, str(folder)))
-    command = [sys.executable, "-m", "cargoride.cli", "dashboard", str(scenario), "--no-browser"]
-    command += ["--port", str(free_port())]
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    process = subprocess.Popen(
-        command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
-    )
-    lines: queue.Queue[str] = queue.Queue()
-    threading.Thread(
-        target=lambda: [lines.put(line) for line in process.stdout], daemon=True
-    ).start()
-    address = None
+    process, address = launch(scenario)
     try:
-        while address is None:
-            line = lines.get(timeout=120)
-            found = re.search(r"dashboard at (http://\S+/)", line)
-            address = found.group(1) if found else None
         yield address, scenario
     finally:
         process.terminate()

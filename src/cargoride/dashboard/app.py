@@ -18,6 +18,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import panel as pn
 from bokeh.models import ColumnDataSource, LinearColorMapper
 from bokeh.palettes import Category10_10, RdYlGn11
@@ -52,6 +53,8 @@ ISO_K = "k"
 MARGIN_RANGE = {"dB": 12.0, "g": 0.5}
 """Half-width of the top view's colour scale: red at -range, green at +range."""
 WIDGET_WIDTH = 280
+HISTORY_POINTS = 1200
+"""Points per line of a time-history figure (:func:`envelope`); the tables use every sample."""
 PLOT: dict[str, Any] = {
     "height": 260, "sizing_mode": "stretch_width", "tools": "pan,wheel_zoom,box_zoom,reset",
 }  # fmt: skip
@@ -359,10 +362,13 @@ class Dashboard:
                 "name": [n + suffix for n in names],
             }  # fmt: skip
 
-        acc = data["acc"].values[:, k, :] / GRAVITY
-        put("acc", [time] * len(items), list(acc), items)
-        pallet = [1e3 * data[name].values for name in ("z_p", "theta_p", "phi_p")]
-        put("pallet", [time] * 3, pallet, ["heave z_p", "pitch theta_p", "roll phi_p"])
+        def history(name: str, values: np.ndarray, names: list[str]) -> None:
+            t, shown = envelope(time, values)
+            put(name, list(t), list(shown), names)
+
+        history("acc", data["acc"].values[:, k, :] / GRAVITY, items)
+        pallet = np.array([1e3 * data[name].values for name in ("z_p", "theta_p", "phi_p")])
+        history("pallet", pallet, ["heave z_p", "pitch theta_p", "roll phi_p"])
         frequency = ev.psd["frequency"].values
         keep = frequency > 0
         psd = ev.psd["psd"].values[:, k, :]
@@ -370,9 +376,8 @@ class Dashboard:
         srs_f = ev.srs["frequency"].values
         put("srs", [srs_f] * len(items), list(ev.srs["maximax"].values[:, k, :]), items)
         dampers = [str(d) for d in data["damper"].values]
-        stroke = 1e3 * data["damper_stroke"].values.T
-        put("stroke", [time] * 4, list(stroke), dampers)
-        put("current", [time] * 4, list(data["damper_current"].values.T), dampers)
+        history("stroke", 1e3 * data["damper_stroke"].values.T, dampers)
+        history("current", data["damper_current"].values.T, dampers)
 
     def _fill_profile(self, ev: Evaluation) -> None:
         profile = ev.profile
@@ -574,6 +579,37 @@ class Dashboard:
             sizing_mode="stretch_width",
         )  # fmt: skip
         return pn.Row(sidebar, main, sizing_mode="stretch_width")
+
+
+def envelope(
+    time: np.ndarray, values: np.ndarray, points: int = HISTORY_POINTS
+) -> tuple[np.ndarray, np.ndarray]:
+    """A time history thinned for display: the minimum and the maximum of each of
+    ``points / 2`` equal runs of samples, in time order, so that every peak stays visible.
+
+    Parameters
+    ----------
+    time : (n,) sample times. [s]
+    values : (lines, n) the histories.
+    points : at most this many points per line are kept. [-]
+
+    Returns
+    -------
+    (time, values), each (lines, m) with m <= ``points``: every line its own sample times;
+    unchanged (``time`` broadcast) if there are no more than ``points`` samples.
+    """
+    n = time.size
+    runs = points // 2
+    if n <= points:
+        return np.broadcast_to(time, values.shape), values
+    size = n // runs
+    used = runs * size
+    blocks = values[:, :used].reshape(values.shape[0], runs, size)
+    low, high = blocks.argmin(axis=2), blocks.argmax(axis=2)
+    first, second = np.minimum(low, high), np.maximum(low, high)
+    index = np.arange(runs) * size
+    picks = np.stack([index + first, index + second], axis=2).reshape(values.shape[0], -1)
+    return time[picks], np.take_along_axis(values, picks, axis=1)
 
 
 def _table_html(ev: Evaluation, title: str) -> str:

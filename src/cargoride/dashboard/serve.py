@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import os
+import queue
+import re
 import socket
+import subprocess
+import sys
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -55,3 +61,50 @@ def free_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         return int(probe.getsockname()[1])
+
+
+def launch(
+    scenario: str | Path | None = None, port: int = 0, timeout: float = 120.0
+) -> tuple[subprocess.Popen[str], str]:
+    """Start ``cargoride dashboard`` in a child process (for tests and benchmarks).
+
+    Parameters
+    ----------
+    scenario : the scenario file, or None for the paper's speed bump.
+    port : the local port; 0 picks a free one. [-]
+    timeout : how long to wait for the server to listen. [s]
+
+    Returns
+    -------
+    (process, address): the running server (its output piped; terminate it when done) and the
+    page's address.
+    """
+    port = port or free_port()
+    command = [sys.executable, "-m", "cargoride.cli", "dashboard", "--no-browser"]
+    command += ["--port", str(port), *([str(scenario)] if scenario is not None else [])]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    process = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
+    )
+    lines: queue.Queue[str] = queue.Queue()
+    assert process.stdout is not None
+    output = process.stdout
+
+    def forward() -> None:
+        for line in output:
+            lines.put(line)
+
+    threading.Thread(target=forward, daemon=True).start()
+    seen: list[str] = []
+    while True:
+        try:
+            line = lines.get(timeout=timeout)
+        except queue.Empty:
+            process.terminate()
+            raise RuntimeError(f"the dashboard did not start: {''.join(seen)}") from None
+        seen.append(line)
+        found = re.search(r"dashboard at (http://\S+/)", line)
+        if found:
+            return process, found.group(1)
+        if process.poll() is not None:
+            raise RuntimeError(f"the dashboard did not start: {''.join(seen)}")
