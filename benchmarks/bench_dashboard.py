@@ -7,9 +7,10 @@ cargo metrics, PSD and SRS, and sends the new data of every figure and table; th
 from the key press until the page shows the run's number (its status line, sent in the same
 message as the figures' data) and the browser has drawn a frame after it. Then the same on the
 ISO 8608 road (k = 7) at 12 m/s. Prints the median and 90th percentile over the changes, and the
-server's share (simulation and analysis, as the page reports it). Saves a screenshot.
+server's share (simulation and analysis, as the page reports it), and the latency of a change
+that sends new figure data without simulating (the item axis). Saves a screenshot.
 
-Run: ``.venv/bin/python benchmarks/bench_dashboard.py [--changes 25] [--screenshot out/dashboard.png]``.
+Run: ``.venv/bin/python benchmarks/bench_dashboard.py [--changes 25] [--screenshot PNG]``.
 """
 
 from __future__ import annotations
@@ -27,20 +28,26 @@ from playwright.sync_api import sync_playwright
 from cargoride.dashboard.serve import launch
 
 FLOOR = 0.300  # [s] the issue's target: a median under 300 ms on 2 cores
-RUN_IS = """([selector, run]) => {
-    const find = (root) => {
-        const hit = root.querySelector(selector);
+RUN_IS = """([selector, run, name = "data-run"]) => {
+    // the status pane's element is found once (a deep search through the shadow roots of
+    // Bokeh's layout), then only its own small subtree is searched on each frame
+    const find = (root, wanted) => {
+        const hit = root.querySelector(wanted);
         if (hit) return hit;
         for (const element of root.querySelectorAll("*")) {
             if (element.shadowRoot) {
-                const deep = find(element.shadowRoot);
+                const deep = find(element.shadowRoot, wanted);
                 if (deep) return deep;
             }
         }
         return null;
     };
-    const span = find(document);
-    return span !== null && span.getAttribute("data-run") === String(run);
+    if (!window.crStatus || !window.crStatus.isConnected) {
+        window.crStatus = find(document, ".cr-status");
+    }
+    const host = window.crStatus;
+    const span = host && find(host.shadowRoot || host, selector);
+    return span !== null && span !== undefined && span.getAttribute(name) === String(run);
 }"""
 
 
@@ -52,14 +59,36 @@ def changes(page, count: int) -> tuple[list[float], list[float]]:
     for k in range(count):
         run = int(status.get_attribute("data-run"))
         key = "ArrowRight" if (k // 10) % 2 == 0 else "ArrowLeft"  # stay inside 0 .. 2 A
+        handle.focus()  # outside the timing: Playwright's actionability checks take frames
         started = time.perf_counter()
-        handle.press(key)
+        page.keyboard.press(key)
         page.wait_for_function(RUN_IS, arg=["span[data-run]", run + 1], polling="raf")
         page.evaluate("() => new Promise(requestAnimationFrame)")  # the frame that shows it
         latencies.append(time.perf_counter() - started)
         found = re.search(r"in (\d+) ms", status.text_content())
         server.append(float(found.group(1)) / 1e3 if found else float("nan"))
     return latencies, server
+
+
+def redraws(page, count: int) -> list[float]:
+    """Switch the item axis (x <-> z) ``count`` times: the figures get new data without a new
+    simulation; each change's latency [s] (the page's cost of one update without the solver)."""
+    status = page.locator(".cr-status span[data-run]")
+    latencies = []
+    buttons = page.locator(".cr-axis button")
+    centres = []
+    for n in (0, 2):
+        box = buttons.nth(n).bounding_box()
+        centres.append((box["x"] + box["width"] / 2, box["y"] + box["height"] / 2))
+    for k in range(count):
+        render = int(status.get_attribute("data-render"))
+        started = time.perf_counter()
+        page.mouse.click(*centres[k % 2])
+        arg = ["span[data-run]", render + 1, "data-render"]
+        page.wait_for_function(RUN_IS, arg=arg, polling="raf")
+        page.evaluate("() => new Promise(requestAnimationFrame)")
+        latencies.append(time.perf_counter() - started)
+    return latencies
 
 
 def report(name: str, latencies: list[float], server: list[float]) -> None:
@@ -99,6 +128,11 @@ def main() -> None:
             speed.press("Enter")
             page.wait_for_function(RUN_IS, arg=["span[data-run]", run + 2])
             report("ISO 8608 k = 7, 12 m/s", *changes(page, args.changes))
+            redrawn = redraws(page, args.changes)
+            print(
+                f"axis switch (new figure data, no simulation): median "
+                f"{1e3 * statistics.median(redrawn):.0f} ms over {len(redrawn)} changes"
+            )
             args.screenshot.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(args.screenshot), full_page=True)
             print(f"screenshot: {args.screenshot}")

@@ -33,8 +33,10 @@ from cargoride.scenario import load_scenario  # noqa: E402
 from cargoride.simulation import simulate  # noqa: E402
 
 CHROMIUM = os.environ.get("CARGORIDE_CHROMIUM") or shutil.which("chromium")
+# CI installs chromium (.ci/run), so there a missing browser fails the tests instead of skipping
 pytestmark = pytest.mark.skipif(
-    CHROMIUM is None, reason="no chromium executable (apt-get install chromium; .ci/run does)"
+    CHROMIUM is None and os.environ.get("CI") != "true",
+    reason="no chromium executable (apt-get install chromium; .ci/run does)",
 )
 PROFILE = "astm_d4169_truck_level_1"
 LOAD_TIMEOUT = 120_000  # [ms] the server's first page loads the compiled solver

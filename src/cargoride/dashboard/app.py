@@ -53,7 +53,7 @@ ISO_K = "k"
 MARGIN_RANGE = {"dB": 12.0, "g": 0.5}
 """Half-width of the top view's colour scale: red at -range, green at +range."""
 WIDGET_WIDTH = 280
-HISTORY_POINTS = 1200
+HISTORY_POINTS = 800
 """Points per line of a time-history figure (:func:`envelope`); the tables use every sample."""
 PLOT: dict[str, Any] = {
     "height": 260, "sizing_mode": "stretch_width", "tools": "pan,wheel_zoom,box_zoom,reset",
@@ -77,6 +77,7 @@ class Dashboard:
         self.last: Evaluation | None = None
         self.pinned: Evaluation | None = None
         self.runs = 0
+        self.renders = 0
         self.controls = self._controls()
         self.errors = {key: self._error_pane(key) for key in self.controls}
         self.status = pn.pane.HTML("", css_classes=["cr-status"], sizing_mode="stretch_width")
@@ -343,8 +344,10 @@ class Dashboard:
             pinned = "" if self.pinned is None else describe_design(self.pinned.data)
             self.pinned_label.object = pinned and f"pinned: {html.escape(pinned)} (dashed lines)"
             seconds = self.last.seconds
+            self.renders += 1
             self.status.object = (
-                f'<span data-run="{self.runs}">run {self.runs}: {describe_design(self.last.data)}'
+                f'<span data-run="{self.runs}" data-render="{self.renders}">run {self.runs}: '
+                f"{describe_design(self.last.data)}"
                 f" - simulated and analysed in {1e3 * seconds:.0f} ms</span>"
             )
 
