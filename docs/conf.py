@@ -80,6 +80,7 @@ API_MODULES = [
     "cargoride.cargo.comfort",
     "cargoride.cargo.nonstationary",
     "cargoride.cargo.profiles",
+    "cargoride.dashboard.design",
 ]
 
 
