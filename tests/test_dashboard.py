@@ -14,6 +14,7 @@ import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,6 +27,7 @@ from playwright.sync_api import expect  # noqa: E402
 from cargoride.batch import simulate_batch  # noqa: E402
 from cargoride.dashboard.design import DEFAULT_SCENARIO, scenario_toml  # noqa: E402
 from cargoride.dashboard.serve import launch  # noqa: E402
+from cargoride.errors import InputError  # noqa: E402
 from cargoride.item_metrics import CargoOptions  # noqa: E402
 from cargoride.presets.paper import paper_configuration  # noqa: E402
 from cargoride.road import BumpRoad, ISO8608Road  # noqa: E402
@@ -39,6 +41,7 @@ pytestmark = pytest.mark.skipif(
     reason="no chromium executable (apt-get install chromium; .ci/run does)",
 )
 PROFILE = "astm_d4169_truck_level_1"
+EXAMPLES = Path(__file__).parents[1] / "examples"
 LOAD_TIMEOUT = 120_000  # [ms] the server's first page loads the compiled solver
 UPDATE_TIMEOUT = 30_000  # [ms]
 
@@ -215,6 +218,30 @@ def test_monte_carlo_cancels_and_the_page_stays_live(page):
     done = page.locator(".cr-mc-result p[data-cases]")
     expect(done).to_contain_text("cancelled", timeout=60_000)
     assert 0 < int(done.get_attribute("data-cases")) < 100_000
+
+
+def test_a_scenario_file_loads_into_every_control(page, tmp_path):
+    missing = tmp_path / "missing.toml"
+    box = page.locator(".cr-scenario-file input")
+    box.fill(str(missing))
+    box.press("Enter")
+    with pytest.raises(InputError) as refused:
+        load_scenario(missing)
+    message = page.locator(".cr-scenario-file-error .cr-message")
+    expect(message).to_have_text(f"error: {refused.value}", timeout=UPDATE_TIMEOUT)
+    path = tmp_path / "harmonic.toml"
+    text = (EXAMPLES / "harmonic.toml").read_text()
+    path.write_text(text + '\n[cargo]\nprofile = "astm_d4169_truck_level_1"\n')
+    before = run_number(page)
+    box.fill(str(path))
+    box.press("Enter")
+    expect(page.locator(".cr-status span[data-run]")).to_have_attribute(
+        "data-run", str(before + 1), timeout=UPDATE_TIMEOUT
+    )
+    scenario = load_scenario(path)
+    expect(page.locator(".cr-road-type select")).to_have_value("harmonic")
+    assert float(page.locator(".cr-road-speed input").input_value()) == scenario.road.speed
+    assert_page_shows(page, scenario.run().cargo_metrics(scenario.cargo_options()))
 
 
 def test_no_request_leaves_the_machine(page):

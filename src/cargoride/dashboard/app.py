@@ -38,6 +38,7 @@ from cargoride.dashboard.design import (
     get_value,
     monte_carlo,
     monte_carlo_table,
+    read_design,
     scenario_toml,
 )
 from cargoride.errors import CargorideError, InputError
@@ -78,8 +79,17 @@ class Dashboard:
         self.pinned: Evaluation | None = None
         self.runs = 0
         self.renders = 0
+        self._loading = False
         self.controls = self._controls()
+        self._set_controls()
         self.errors = {key: self._error_pane(key) for key in self.controls}
+        self.file = pn.widgets.TextInput(
+            name="scenario file (Enter loads it)", placeholder="path/to/scenario.toml",
+            width=WIDGET_WIDTH, css_classes=["cr-scenario-file"],
+        )  # fmt: skip
+        self.file_error = self._error_pane("scenario-file")
+        self.file.param.watch(lambda event: self.load(event.new) if event.new else None, "value")
+        self.title = pn.pane.Markdown(_title(source))
         self.status = pn.pane.HTML("", css_classes=["cr-status"], sizing_mode="stretch_width")
         self.general_error = pn.pane.HTML(
             "", css_classes=["cr-error-general"], visible=False, styles={"color": "#b00020"}
@@ -104,26 +114,15 @@ class Dashboard:
     # -- controls ------------------------------------------------------------------------------
 
     def _controls(self) -> dict[str, Any]:
-        base = self.base
-        layouts = [*LAYOUTS, *([FILE_CARGO] if "cargo" in base.get("vehicle", {}) else [])]
-        road_types = list(ROAD_TYPES)
-        if base.get("road", {}).get("type") not in (None, *ROAD_TYPES):
-            road_types.append(base["road"]["type"])
-        profile = get_value(base, "cargo.profile")
-        road_class = get_value(base, "road.class")
-        k = get_value(base, "road.k")
-        law = get_value(base, "control.law")
-        current = get_value(base, "current")
-        current = float(current if not isinstance(current, list) else current[0])
         select = pn.widgets.Select
         controls: dict[str, Any] = {
             "vehicle.preset": select(name="vehicle preset", options=list(VEHICLE_PRESETS)),
-            "vehicle.layout": select(name="cargo layout", options=layouts),
+            "vehicle.layout": select(name="cargo layout", options=list(LAYOUTS)),
             FRAGILITY: _float(FRAGILITY, "fragility of every item [g] (empty: none)"),
             "cargo.profile": select(
                 name="test profile (PSD, margins)", options=[NO_PROFILE, *standard_profiles()]
             ),
-            "road.type": select(name="road type", options=road_types),
+            "road.type": select(name="road type", options=list(ROAD_TYPES)),
             "road.class": select(name="ISO 8608 class (or k)", options=[ISO_K, *"ABCDEFGH"]),
             "road.k": _float("road.k", "ISO 8608 roughness k [-]"),
             "road.seed": pn.widgets.IntInput(
@@ -137,7 +136,7 @@ class Dashboard:
             "road.frequency": _float("road.frequency", "rig frequency [Hz]"),
             "current": pn.widgets.FloatSlider(
                 name="damper current [A] (law constant)", start=0.0, end=2.0, step=0.05,
-                value=current, width=WIDGET_WIDTH, css_classes=[_css("current")],
+                width=WIDGET_WIDTH, css_classes=[_css("current")],
             ),
             "control.law": select(name="control law", options=list(LAWS)),
             "control.i_max": _float("control.i_max", "I_max [A] (empty: damper's max)"),
@@ -155,20 +154,48 @@ class Dashboard:
             if isinstance(widget, pn.widgets.Select):
                 widget.width = WIDGET_WIDTH
                 widget.css_classes = [_css(key)]
-            if key in ("current",):
-                continue
+        return controls
+
+    def _set_controls(self) -> None:
+        """Every control to the value of :attr:`base` (a file's value or the default)."""
+        base = self.base
+        self.controls["vehicle.layout"].options = [
+            *LAYOUTS, *([FILE_CARGO] if "cargo" in base.get("vehicle", {}) else [])
+        ]  # fmt: skip
+        road_type = base.get("road", {}).get("type", "bump")
+        self.controls["road.type"].options = [
+            *ROAD_TYPES, *([road_type] if road_type not in ROAD_TYPES else [])
+        ]  # fmt: skip
+        for key, widget in self.controls.items():
             value = get_value(base, key)
             if key == "cargo.profile":
-                value = NO_PROFILE if profile is None else profile
+                value = NO_PROFILE if value is None else value
             elif key == "road.class":
-                value = ISO_K if road_class is None else road_class
-            elif key == "road.k":
-                value = k
-            elif key == "control.law":
-                value = law
+                value = ISO_K if value is None else value
+            elif key == "current":
+                value = float(value[0] if isinstance(value, list) else value)
             if value is not None or isinstance(widget, pn.widgets.FloatInput):
                 widget.value = value
-        return controls
+
+    def load(self, path: str) -> None:
+        """Start again from the scenario file ``path``: every control takes its value; a bad
+        file shows its error under the file control and changes nothing."""
+        try:
+            self.base, self.source, self.base_dir = read_design(path)
+        except CargorideError as error:
+            with pn.io.hold():
+                self.clear_errors()
+                self.file_error.object = _message(error)
+                self.file_error.visible = True
+            return
+        self._loading = True
+        try:
+            self._set_controls()
+        finally:
+            self._loading = False
+        self.title.object = _title(self.source)
+        self._show_road_fields()
+        self.update()
 
     def _error_pane(self, key: str) -> pn.pane.HTML:
         return pn.pane.HTML(
@@ -208,6 +235,8 @@ class Dashboard:
                 widget.visible = key in valid
 
     def _changed(self, key: str, _event: Any) -> None:
+        if self._loading:
+            return
         if key == "road.type":
             self._show_road_fields()
         self.update()
@@ -230,7 +259,7 @@ class Dashboard:
     def show_error(self, error: CargorideError) -> None:
         """The error's message (as ``cargoride run`` prints it) under the control it names,
         or above the figures; the figures keep the last good result."""
-        text = f'<span class="cr-message">error: {html.escape(str(error))}</span>'
+        text = _message(error)
         key = self._control_of(error)
         with pn.io.hold():
             self.clear_errors()
@@ -257,7 +286,7 @@ class Dashboard:
         return None
 
     def clear_errors(self) -> None:
-        for pane in (*self.errors.values(), self.general_error):
+        for pane in (*self.errors.values(), self.general_error, self.file_error):
             pane.object = ""
             pane.visible = False
 
@@ -559,7 +588,7 @@ class Dashboard:
             "run": ["duration"],
         }
         sidebar = pn.Column(width=WIDGET_WIDTH + 30, scroll=True, height=900)
-        sidebar.append(pn.pane.Markdown(f"**cargoride dashboard** - {html.escape(self.source)}"))
+        sidebar.extend([self.title, self.file, self.file_error])
         for title, keys in groups.items():
             sidebar.append(pn.pane.Markdown(f"#### {title}"))
             sidebar.extend(control(key) for key in keys)
@@ -582,6 +611,15 @@ class Dashboard:
             sizing_mode="stretch_width",
         )  # fmt: skip
         return pn.Row(sidebar, main, sizing_mode="stretch_width")
+
+
+def _title(source: str) -> str:
+    return f"**cargoride dashboard** - {html.escape(source)}"
+
+
+def _message(error: BaseException) -> str:
+    """An error as ``cargoride run`` prints it (``error: <file>: <field> = ...``), as HTML."""
+    return f'<span class="cr-message">error: {html.escape(str(error))}</span>'
 
 
 def envelope(
