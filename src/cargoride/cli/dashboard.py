@@ -39,4 +39,7 @@ def dashboard(
     def announce(url: str) -> None:
         console.print(Text(f"cargoride dashboard at {url} (Ctrl-C stops it)"), soft_wrap=True)
 
-    serve(scenario, port=port, show=not no_browser, announce=announce)
+    try:
+        serve(scenario, port=port, show=not no_browser, announce=announce)
+    except KeyboardInterrupt:  # Ctrl-C is how the dashboard is meant to stop: no error
+        console.print("dashboard stopped")
