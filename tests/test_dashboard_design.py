@@ -124,3 +124,15 @@ def load_scenario_dict(data):
     from cargoride.scenario import scenario_from_dict
 
     return scenario_from_dict(dict(data))
+
+
+def test_command_refuses_a_missing_file_before_serving(tmp_path):
+    """``cargoride dashboard`` checks its scenario file first: exit 2 and the reader's message."""
+    from typer.testing import CliRunner
+
+    from cargoride.cli import app
+
+    missing = tmp_path / "missing.toml"
+    done = CliRunner().invoke(app, ["dashboard", str(missing), "--no-browser", "--port", "0"])
+    assert done.exit_code == 2
+    assert f"scenario file = '{missing}' is not allowed: an existing TOML file" in done.output
