@@ -51,23 +51,38 @@ RUN_IS = """([selector, run, name = "data-run"]) => {
 }"""
 
 
-def changes(page, count: int) -> tuple[list[float], list[float]]:
-    """Move the current slider ``count`` steps; each change's latency and server time [s]."""
+LISTEN = """() => {
+    // the time the browser last applied a change from the server to its document [ms]
+    if (!window.crListening) {
+        for (const doc of Bokeh.documents) {
+            doc.on_change(() => { window.crChanged = performance.now(); });
+        }
+        window.crListening = true;
+    }
+    return performance.now();
+}"""
+
+
+def changes(page, count: int) -> tuple[list[float], list[float], list[float]]:
+    """Move the current slider ``count`` steps; each change's latency, server time and time
+    until the browser had the new data [s]."""
     status = page.locator(".cr-status span[data-run]")
     handle = page.locator(".cr-current .noUi-handle")
-    latencies, server = [], []
+    latencies, server, arrived = [], [], []
     for k in range(count):
         run = int(status.get_attribute("data-run"))
         key = "ArrowRight" if (k // 10) % 2 == 0 else "ArrowLeft"  # stay inside 0 .. 2 A
         handle.focus()  # outside the timing: Playwright's actionability checks take frames
+        pressed = page.evaluate(LISTEN)
         started = time.perf_counter()
         page.keyboard.press(key)
         page.wait_for_function(RUN_IS, arg=["span[data-run]", run + 1], polling="raf")
         page.evaluate("() => new Promise(requestAnimationFrame)")  # the frame that shows it
         latencies.append(time.perf_counter() - started)
+        arrived.append((page.evaluate("() => window.crChanged") - pressed) / 1e3)
         found = re.search(r"in (\d+) ms", status.text_content())
         server.append(float(found.group(1)) / 1e3 if found else float("nan"))
-    return latencies, server
+    return latencies, server, arrived
 
 
 def redraws(page, count: int) -> list[float]:
@@ -91,14 +106,15 @@ def redraws(page, count: int) -> list[float]:
     return latencies
 
 
-def report(name: str, latencies: list[float], server: list[float]) -> None:
+def report(name: str, latencies: list[float], server: list[float], arrived: list[float]) -> None:
     median = statistics.median(latencies)
     p90 = statistics.quantiles(latencies, n=10)[-1]
     verdict = "under" if median < FLOOR else "OVER"
     print(
         f"{name}: {len(latencies)} changes, median {1e3 * median:.0f} ms, 90th pct "
         f"{1e3 * p90:.0f} ms ({verdict} the {1e3 * FLOOR:.0f} ms floor); server (simulate and "
-        f"analyse) median {1e3 * statistics.median(server):.0f} ms"
+        f"analyse) median {1e3 * statistics.median(server):.0f} ms; the browser had the new "
+        f"data after {1e3 * statistics.median(arrived):.0f} ms (median)"
     )
 
 
