@@ -1,4 +1,6 @@
-"""Results of one simulation: an xarray Dataset with labels and units, saved as netCDF.
+"""Results of one simulation: an xarray Dataset with labels and units, saved as netCDF; the
+metrics and the per-item cargo table as CSV (:func:`write_summary`, :func:`write_cargo_table`,
+the files of ``cargoride run`` and the dashboard's export).
 
 Variables (all over ``time`` [s]):
 
