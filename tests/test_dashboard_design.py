@@ -77,7 +77,12 @@ def test_fragility_reaches_every_item_and_the_verdict():
 def test_toml_export_loads_back(tmp_path):
     data = apply(
         DEFAULT_SCENARIO,
-        {"control.law": "skyhook", "road.speed": 3.0, "vehicle.secondary.spring_stiffness": 3e4},
+        {
+            "control.law": "skyhook",
+            "road.speed": 3.0,
+            "vehicle.secondary.spring_stiffness": 3e4,
+            "damper.force_scale": 0.1,
+        },
     )
     path = tmp_path / "exported.toml"
     path.write_text(scenario_toml(data, "."))
@@ -85,6 +90,7 @@ def test_toml_export_loads_back(tmp_path):
     assert scenario.control_law().law == "skyhook"
     assert scenario.road_model() == BumpRoad(height=0.15, length=1.2, speed=3.0)
     assert scenario.configuration().secondary.spring_stiffness == (3e4,) * 4
+    assert scenario.damper.force_scale == 0.1
 
 
 def test_bad_value_is_the_scenario_readers_error():

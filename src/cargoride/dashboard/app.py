@@ -148,6 +148,9 @@ class Dashboard:
             "vehicle.secondary.spring_stiffness": _float(
                 "vehicle.secondary.spring_stiffness", "spring rate, each corner [N/m]"
             ),
+            "damper.force_scale": _float(
+                "damper.force_scale", "damper force scale [-] (0.1: sized for this pallet)"
+            ),
             "duration": _float("duration", "duration [s]"),
         }  # fmt: skip
         for key, widget in controls.items():
