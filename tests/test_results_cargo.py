@@ -11,7 +11,7 @@ from cargoride.errors import InputError
 from cargoride.item_metrics import CargoOptions
 from cargoride.metrics import HISTORY_METRICS
 from cargoride.presets.paper import M5, paper_configuration
-from cargoride.road import BumpRoad
+from cargoride.road import BumpRoad, ISO8608Road
 from cargoride.scenario import load_scenario
 from cargoride.simulation import simulate
 
@@ -42,11 +42,12 @@ def test_item_longitudinal_acceleration_is_h_times_pitch_acceleration(layout_c) 
 
 def test_batch_with_histories_and_single_run_give_identical_cargo_metrics() -> None:
     # Bit for bit: both reduce the same histories with the registry's definitions; the
-    # metrics-only batch leaves the history metrics out (cargoride.metrics, slot None).
+    # metrics-only batch leaves the history metrics (the band-limited Grms, which needs the
+    # Welch PSD) out (cargoride.metrics, slot None).
     configs = [paper_configuration("A"), paper_configuration("C")]
     batch = simulate_batch(configs, BumpRoad(), 0.5, duration=3.0, channels=None, workers=1)
     names = [m.name for m in HISTORY_METRICS]
-    assert names == [f"{s}_{a}" for s in ("peak_g", "grms") for a in ("x", "y", "z")]
+    assert names == [f"grms_{a}" for a in ("x", "y", "z")]
     for case, config in enumerate(configs):
         single = simulate(config, BumpRoad(), 0.5, duration=3.0)
         one, own = batch.metrics(case), single.metrics()
@@ -55,8 +56,10 @@ def test_batch_with_histories_and_single_run_give_identical_cargo_metrics() -> N
         cargo = single.cargo_metrics()
         for axis in ("x", "y", "z"):
             np.testing.assert_array_equal(
-                cargo["peak_g"].sel(axis=axis).values, single.metrics()[f"peak_g_{axis}"].values
+                cargo["peak_g"].sel(axis=axis).values, own[f"peak_g_{axis}"].values
             )
+            compiled = one[f"peak_g_{axis}"].sel(cargo_item=own["cargo_item"]).values
+            np.testing.assert_allclose(compiled, own[f"peak_g_{axis}"].values, rtol=1e-12)
             np.testing.assert_allclose(  # Welch over (item, axis) at once: equal to rounding
                 cargo["grms"].sel(axis=axis).values,
                 single.metrics()[f"grms_{axis}"].values,
@@ -64,6 +67,26 @@ def test_batch_with_histories_and_single_run_give_identical_cargo_metrics() -> N
             )
     only = simulate_batch(configs, BumpRoad(), 0.5, duration=3.0, channels="metrics", workers=1)
     assert not set(names) & set(only.data.data_vars)
+
+
+def test_metrics_only_batch_gives_each_items_peak_and_rms_g_of_its_history() -> None:
+    # The compiled pass (its own row sums, running peaks and sums of squares) against numpy on
+    # the history of the same case: max |a| / g and sqrt(mean a^2) / g, g = 9.80665 m/s^2
+    # (CGPM 1901), for three items of layout A on a rough road (ISO 8608 class C), which pitches
+    # and rolls the pallet: all three axes are non-zero.
+    config, road = paper_configuration("A", geometry="layout"), ISO8608Road(seed=11)
+    only = simulate_batch(config, [road], 0.5, duration=2.0, channels="metrics", workers=1)
+    acc = simulate(config, road, 0.5, duration=2.0).data["acc"]
+    for axis in ("x", "y", "z"):
+        values = acc.sel(axis=axis).values  # (cargo_item, time)
+        assert np.all(np.abs(values).max(axis=1) > 1e-3)
+        for name, expected in (
+            (f"peak_g_{axis}", np.abs(values).max(axis=1) / 9.80665),
+            (f"rms_g_{axis}", np.sqrt(np.mean(values**2, axis=1)) / 9.80665),
+        ):
+            got = only.data[name].isel(case=0).sel(cargo_item=acc["cargo_item"]).values
+            np.testing.assert_allclose(got, expected, rtol=1e-12, err_msg=name)
+            assert only.data[name].attrs["units"] == "g"
 
 
 def test_peak_g_is_the_peak_acceleration_over_standard_gravity(layout_c) -> None:  # type: ignore[no-untyped-def]

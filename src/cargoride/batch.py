@@ -52,14 +52,23 @@ import numba
 import numpy as np
 import xarray as xr
 
+from cargoride.cargo.kinematics import axis_rows
 from cargoride.control import ControlLaw
 from cargoride.errors import InputError, SimulationError, UnknownNameError
-from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, HISTORY_METRICS, RUN_METRICS, summary
+from cargoride.metrics import (
+    CARGO_ITEM,
+    FIRST_NEGATIVE,
+    HISTORY_METRICS,
+    IN_G,
+    RUN_METRICS,
+    summary,
+)
 from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
 from cargoride.road import Road
 from cargoride.simulation import simulation_warnings, status_message
 from cargoride.solver.batch_loops import (
     Histories,
+    StackedCases,
     run_channels_parallel,
     run_metrics_serial,
     stack_cases,
@@ -74,6 +83,7 @@ from cargoride.solver.case import (
 from cargoride.solver.dopri5 import N_STATS
 from cargoride.solver.kernel import N_DAMPER, N_DOF, N_STATE
 from cargoride.solver.metrics_layout import (
+    ITEM_SLOTS,
     M_DAMPER_STROKE,
     M_LIFT_OFF,
     N_METRICS_FIXED,
@@ -83,7 +93,7 @@ from cargoride.solver.metrics_layout import (
 from cargoride.solver.options import SolverOptions
 from cargoride.solver.status import Status, status_attrs
 from cargoride.solver.system import STATE_NAMES, default_atol, pack_model
-from cargoride.vehicle.assembly import VehicleModel, build_model
+from cargoride.vehicle.assembly import GRAVITY, VehicleModel, build_model
 from cargoride.vehicle.parameters import TruckConfiguration
 
 Configuration = TruckConfiguration | VehicleModel
@@ -98,12 +108,13 @@ class BatchResult:
     ``data`` is an xarray Dataset over ``case``: the requested channels over (case, time, ...)
     unless metrics only were asked for; the metrics of :meth:`cargoride.results.Result.metrics`
     (:data:`cargoride.metrics.RUN_METRICS`: ``peak_z_p``, ``rms_z_p``, ..., ``peak_acc`` and
-    ``rms_acc`` over ``cargo_item``; over ``damper`` the ``peak_stroke`` of each damper [m];
-    over ``wheel`` the ``peak_tyre_extension`` (largest ``z_wheel - h``, the tyre's extension
-    from its static compression) [m] and the ``lift_off_time`` (first output time at which the
-    tyre force would be tensile, NaN if none) [s]; with time histories also the
-    :data:`~cargoride.metrics.HISTORY_METRICS`, the items' ``peak_g_x`` .. ``grms_z`` [g],
-    which a metrics-only batch leaves out); ``warnings``, the warnings
+    ``rms_acc`` over ``cargo_item``, and the items' peak ``peak_g_x`` .. ``peak_g_z`` and
+    broadband RMS ``rms_g_x`` .. ``rms_g_z`` [g]; over ``damper`` the ``peak_stroke`` of each
+    damper [m]; over ``wheel`` the ``peak_tyre_extension`` (largest ``z_wheel - h``, the tyre's
+    extension from its static compression) [m] and the ``lift_off_time`` (first output time at
+    which the tyre force would be tensile, NaN if none) [s]; with time histories also the
+    :data:`~cargoride.metrics.HISTORY_METRICS`, the items' 1-200 Hz ``grms_x`` .. ``grms_z``
+    [g], which a metrics-only batch leaves out); ``warnings``, the warnings
     :func:`~cargoride.simulation.simulate` gives the case (damper stroke beyond its limit, tyre
     lift-off) as JSON list text; and the solver's ``status``,
     ``steps``, ``rejected_steps``, ``rhs_calls``, ``fail_time``, ``fail_state`` and ``samples``
@@ -348,11 +359,8 @@ def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels) -> xr.Datas
 
     def run(a: int, b: int, cases: list[PreparedCase]) -> None:
         """Integrate the packed cases ``a .. b-1``; keep their models and metrics."""
-        n_items = max(len(c.model.items) for c in cases)
-        metrics = new_metrics(b - a, n_items)
-        run_metrics_serial(
-            stack_cases(cases, n_items), t_out, atol, metrics, stats[a:b], filled[a:b]
-        )
+        stacked, metrics = _stacked(cases)
+        run_metrics_serial(stacked, t_out, atol, metrics, stats[a:b], filled[a:b])
         _finish_metrics(metrics, filled[a:b])
         finished[a] = ([c.model for c in cases], metrics)  # not the road tables
 
@@ -420,6 +428,15 @@ def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-un
             raise
 
 
+def _stacked(cases: list[PreparedCase]) -> tuple[StackedCases, np.ndarray]:
+    """The chunk's ``cases`` stacked for the compiled loops, each with the rows of its items'
+    accelerations along x, y, z (:func:`~cargoride.cargo.kinematics.axis_rows`), and their
+    empty metrics rows."""
+    rows = [axis_rows(c.model).reshape(-1, N_DOF) for c in cases]
+    n_items = max(len(c.model.items) for c in cases)
+    return stack_cases(cases, rows), new_metrics(len(cases), n_items)
+
+
 def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
     """Sums of squares to RMS (in place); NaN for a case without samples."""
     n = filled.astype(float)[:, None]
@@ -460,7 +477,10 @@ def _metrics_dataset(models, metrics, stats, filled, t_out, labels=None) -> xr.D
                 if layout:  # a whole layout at once: its cases' rows, its items' columns
                     where = np.ix_(cases, [column[name] for name in layout])
                     first = N_METRICS_FIXED + slot
-                    values[where] = metrics[cases, first : first + 2 * len(layout) : 2]
+                    end = first + ITEM_SLOTS * len(layout)
+                    values[where] = metrics[cases, first:end:ITEM_SLOTS]
+            if metric.statistic in IN_G:  # the compiled pass holds m/s^2
+                values = values / GRAVITY
         elif metric.statistic == FIRST_NEGATIVE:
             values = lift_off
         elif metric.keeps is not None:
@@ -585,15 +605,14 @@ def _channels_of_chunk(
     to ``history_metrics``; fill ``stats`` and ``filled``; return the chunk's finished metrics
     rows."""
     n, n_out = len(cases), t_out.size
-    n_items = max(len(c.model.items) for c in cases)
     out = Histories(
         np.empty((n, n_out, N_STATE)),
         np.empty((n, n_out, N_DOF)),
         *(np.empty((n, n_out, N_DAMPER)) for _ in range(5)),
     )
-    metrics = new_metrics(n, n_items)
+    stacked, metrics = _stacked(cases)
     run_channels_parallel(
-        stack_cases(cases, n_items),
+        stacked,
         t_out,
         default_atol(solver.atol_scale),
         out,

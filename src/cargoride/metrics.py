@@ -19,8 +19,11 @@ give it; a metrics-only batch gives it once the compiled pass accumulates it (it
 A metric without a slot (``slot=None``) needs the time histories: single runs and batches with
 histories (any ``channels`` but ``"metrics"``) give it; a metrics-only batch and studies (whose
 cases give the same metrics batched or one by one, :data:`COMPILED_METRICS`) leave it out.
-The cargo items' ``peak_g_x`` .. ``grms_z`` (peak and Grms of ``acc`` along each axis, in g)
-are such metrics.
+The cargo items' ``grms_x`` .. ``grms_z`` (Grms over 1-200 Hz of ``acc`` along each axis, from
+its Welch PSD) are such metrics: a spectrum needs the history. Their peak ``peak_g_x`` ..
+``peak_g_z`` and broadband RMS ``rms_g_x`` .. ``rms_g_z`` (in g, over every output sample: all
+frequencies from 0 Hz to the Nyquist frequency, so not the band-limited Grms) have slots, and so
+are in metrics-only batches and studies.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import BumpRoad
@@ -83,13 +86,23 @@ def peak_g(signal: np.ndarray) -> float:
     return peak(signal) / GRAVITY
 
 
+def rms_g(signal: np.ndarray) -> float:
+    """sqrt(mean(x^2)) / g of an acceleration in m/s^2 over equally spaced samples: the
+    broadband RMS (every frequency the samples hold, the mean included). [g]"""
+    return rms(signal) / GRAVITY
+
+
 STATISTICS: dict[str, Callable[[np.ndarray], float]] = {
     "peak": peak,
     "rms": rms,
     "max": largest,
     "peak_g": peak_g,
+    "rms_g": rms_g,
 }
 """Statistics of a sampled signal (every sample of the array, any shape)."""
+IN_G = ("peak_g", "rms_g")
+"""The statistics in g of an acceleration whose compiled slot holds the value in m/s^2 (a
+metrics-only batch divides it by g = 9.80665 m/s^2, as :func:`peak_g` and :func:`rms_g` do)."""
 FIRST_NEGATIVE = "first negative"
 """The statistic "first time the channel is negative" (NaN if never). [s]"""
 GRMS = "grms"
@@ -156,7 +169,8 @@ class Metric:
     keeps : the dimension it keeps (``cargo_item``, ``damper``, ``wheel``) or ``None`` (one
         value over every sample and every channel element).
     slot : where the compiled metrics pass keeps it (``layout.M_*``; for ``cargo_item``
-        metrics the offset in each item's pair); ``None`` if it does not.
+        metrics the offset in each item's block of ``layout.ITEM_SLOTS``: peak and sum of
+        squares along x, y, z); ``None`` if it does not.
     """
 
     name: str
@@ -176,6 +190,8 @@ class Metric:
 
 _PALLET = {"z_p": ("pallet heave", "m"), "theta_p": ("pallet pitch", "rad"),
            "phi_p": ("pallet roll", "rad")}  # fmt: skip
+_AXIS_NAMES = ("longitudinal", "lateral", "vertical")
+_Z = ITEM_AXES.index("z")
 METRICS: dict[str, Metric] = {
     m.name: m
     for m in (
@@ -188,24 +204,32 @@ METRICS: dict[str, Metric] = {
         Metric("peak_acc", "item_acceleration", "peak", "m/s^2",
                "peak vertical acceleration at the item",
                "peak |vertical acceleration| of the pallet at each cargo item's plan position",
-               CARGO_ITEM, 0),
+               CARGO_ITEM, 2 * _Z),
         Metric("rms_acc", "item_acceleration", "rms", "m/s^2",
                "RMS vertical acceleration at the item",
                "RMS vertical acceleration of the pallet at each cargo item's plan position",
-               CARGO_ITEM, 1),
+               CARGO_ITEM, 2 * _Z + 1),
         *(
             Metric(f"peak_g_{axis}", f"acc_{axis}", "peak_g", "g",
                    f"peak {name} acceleration of the item in g",
                    f"peak |{name} acceleration| at each cargo item's box centre (acc, axis "
-                   f"{axis}) over g = 9.80665 m/s^2", CARGO_ITEM)
-            for axis, name in zip(ITEM_AXES, ("longitudinal", "lateral", "vertical"), strict=True)
+                   f"{axis}) over g = 9.80665 m/s^2", CARGO_ITEM, 2 * a)
+            for a, (axis, name) in enumerate(zip(ITEM_AXES, _AXIS_NAMES, strict=True))
+        ),
+        *(
+            Metric(f"rms_g_{axis}", f"acc_{axis}", "rms_g", "g",
+                   f"broadband RMS {name} acceleration of the item in g",
+                   f"RMS over every output sample (0 Hz to the Nyquist frequency, not the "
+                   f"1-200 Hz Grms) of each cargo item's {name} acceleration (acc, axis {axis}) "
+                   "over g = 9.80665 m/s^2", CARGO_ITEM, 2 * a + 1)
+            for a, (axis, name) in enumerate(zip(ITEM_AXES, _AXIS_NAMES, strict=True))
         ),
         *(
             Metric(f"grms_{axis}", f"acc_{axis}", GRMS, "g",
                    f"Grms of the item's {name} acceleration",
                    f"RMS in g of each cargo item's {name} acceleration (acc, axis {axis}) over "
                    "1-200 Hz, from its Welch PSD with 2 s segments", CARGO_ITEM)
-            for axis, name in zip(ITEM_AXES, ("longitudinal", "lateral", "vertical"), strict=True)
+            for axis, name in zip(ITEM_AXES, _AXIS_NAMES, strict=True)
         ),
         Metric("peak_damper_stroke", "damper_stroke", "peak", "m", "peak damper stroke",
                "peak |extension from static| over the four dampers", slot=layout.M_PEAK_STROKE),
@@ -238,6 +262,9 @@ RUN_METRICS = tuple(m for m in METRICS.values() if m.statistic != STEADY_STATE)
 """The metrics of every run (all but the four-post rig's steady-state fit)."""
 HISTORY_METRICS = tuple(m for m in RUN_METRICS if m.slot is None)
 """The run metrics the compiled pass does not accumulate: computed from the time histories."""
+ITEM_AXIS_METRICS = tuple(m for m in RUN_METRICS if m.channel in DERIVED_CHANNELS and
+                          m.channel.startswith("acc_"))  # fmt: skip
+"""The run metrics of the items' accelerations along x, y, z (``acc``), in g."""
 COMPILED_METRICS = tuple(m for m in RUN_METRICS if m.slot is not None)
 """The run metrics the compiled pass accumulates: a study's metrics, whether its cases run
 batched (metrics only) or one by one."""
@@ -368,7 +395,9 @@ __all__ = [
     "CARGO_ITEM",
     "COMPILED_METRICS",
     "HISTORY_METRICS",
+    "IN_G",
     "ITEM_AXES",
+    "ITEM_AXIS_METRICS",
     "ITEM_AXIS",
     "METRICS",
     "RUN_METRICS",
@@ -382,5 +411,6 @@ __all__ = [
     "peak_g",
     "record",
     "rms",
+    "rms_g",
     "summary",
 ]

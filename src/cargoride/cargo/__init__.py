@@ -24,6 +24,7 @@ _EXPORTS = {
     "rainflow_cycles": "cargoride.cargo.fatigue",
     "response_rms_from_psd": "cargoride.cargo.fatigue",
     "AXES": "cargoride.cargo.kinematics",
+    "axis_rows": "cargoride.cargo.kinematics",
     "in_g": "cargoride.cargo.kinematics",
     "item_positions": "cargoride.cargo.kinematics",
     "point_acceleration": "cargoride.cargo.kinematics",

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from cargoride.errors import InputError
-from cargoride.vehicle.assembly import GRAVITY, VehicleModel
+from cargoride.vehicle.assembly import GRAVITY, N_DOF, PALLET, VehicleModel
 
 AXES = ("longitudinal", "lateral", "vertical")
 
@@ -59,6 +59,41 @@ def item_positions(model: VehicleModel) -> np.ndarray:
         [(x, y, 0.5 * heights[name] - centre_height) for name, (x, y) in model.items.items()],
         dtype=float,
     ).reshape(-1, 3)
+
+
+def axis_rows(model: VehicleModel) -> np.ndarray:
+    """Rows mapping the generalised accelerations to each item's acceleration along x, y, z.
+
+    Parameters
+    ----------
+    model : the assembled model (its items, cargo boxes and pallet mass properties).
+
+    Returns
+    -------
+    (n_items, 3, 10) rows: item i's acceleration along axis a (:data:`AXES`) is
+    ``rows[i, a] @ q''``. [m/s^2 per unit of q'']
+
+    Notes
+    -----
+    The inertial kinematics of :func:`point_acceleration` (no tilt term): x = h theta_p'',
+    y = -h phi_p'' and z the model's own vertical row at the item's plan position
+    (:meth:`~cargoride.vehicle.assembly.VehicleModel.item_rows`), so that the compiled metrics
+    pass gives what the ``acc`` channel of a run holds.
+
+    Examples
+    --------
+    >>> from cargoride.presets.paper import paper_configuration
+    >>> from cargoride.vehicle.assembly import build_model
+    >>> rows = axis_rows(build_model(paper_configuration("C", geometry="layout")))
+    >>> rows.shape, round(float(rows[0, 0, 8]), 3), round(float(rows[0, 1, 9]), 3)
+    ((1, 3, 10), 0.106, -0.106)
+    """
+    height = item_positions(model)[:, 2]
+    rows = np.zeros((height.size, 3, N_DOF))
+    rows[:, 0, PALLET + 1] = height
+    rows[:, 1, PALLET + 2] = -height
+    rows[:, 2] = model.item_rows()
+    return rows
 
 
 def point_acceleration(

@@ -227,11 +227,11 @@ def show_cargo_table(cargo: xr.Dataset) -> None:
 
 
 def show_summary(title: str, metrics: xr.Dataset, attrs: dict[str, Any] | None) -> None:
-    """Print the run's metrics (the cargo items' peak g and Grms are in the cargo table);
-    ``attrs`` (``--verbose``) adds the solver's steps and RHS calls."""
-    from cargoride.metrics import HISTORY_METRICS, flatten
+    """Print the run's metrics but those of the items' three axes (their peak g and Grms are
+    in the cargo table); ``attrs`` (``--verbose``) adds the solver's steps and RHS calls."""
+    from cargoride.metrics import ITEM_AXIS_METRICS, flatten
 
-    metrics = metrics.drop_vars([m.name for m in HISTORY_METRICS if m.name in metrics])
+    metrics = metrics.drop_vars([m.name for m in ITEM_AXIS_METRICS if m.name in metrics])
     table = Table(title=title)
     if attrs is not None:
         table.caption = f"{attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls"

@@ -29,7 +29,8 @@ class StackedCases(NamedTuple):
 
     ``settings`` holds :attr:`PreparedCase.settings` of each case, whose maximum step depends
     on the case's road; ``breakpoints`` is padded with ``inf``; ``rows`` holds each case's
-    item rows (:meth:`VehicleModel.item_rows`), ``counts`` how many of them.
+    rows of item accelerations (:func:`cargoride.cargo.kinematics.axis_rows`, item-major: the
+    row of item i along axis a is ``3 i + a``), ``counts`` how many of them.
     """
 
     systems: np.ndarray
@@ -53,13 +54,15 @@ class Histories(NamedTuple):
     road_rate: np.ndarray
 
 
-def stack_cases(cases: list[PreparedCase], n_items: int) -> StackedCases:
-    """The prepared ``cases`` padded to common arrays with room for ``n_items`` items.
+def stack_cases(cases: list[PreparedCase], item_rows: list[np.ndarray]) -> StackedCases:
+    """The prepared ``cases`` padded to common arrays.
 
     Parameters
     ----------
     cases : the prepared cases of one chunk (at least one).
-    n_items : the most cargo items of any case; sets the width of ``rows``. [-]
+    item_rows : for each case, the (n_rows, 10) rows whose products with the generalised
+        accelerations the compiled metrics pass reduces (peak and sum of squares of each):
+        :func:`cargoride.cargo.kinematics.axis_rows` of the case's model, item-major.
 
     Returns
     -------
@@ -69,14 +72,13 @@ def stack_cases(cases: list[PreparedCase], n_items: int) -> StackedCases:
     n = len(cases)
     systems = np.zeros((n, max(c.system.size for c in cases)))
     breakpoints = np.full((n, max(1, max(c.breakpoints.size for c in cases))), np.inf)
-    rows = np.zeros((n, max(1, n_items), N_DOF))
+    rows = np.zeros((n, max(1, max(r.shape[0] for r in item_rows)), N_DOF))
     counts = np.zeros(n, dtype=np.int64)
-    for i, c in enumerate(cases):
+    for i, (c, case_rows) in enumerate(zip(cases, item_rows, strict=True)):
         systems[i, : c.system.size] = c.system
         breakpoints[i, : c.breakpoints.size] = c.breakpoints
-        item_rows = c.model.item_rows()
-        rows[i, : item_rows.shape[0]] = item_rows
-        counts[i] = item_rows.shape[0]
+        rows[i, : case_rows.shape[0]] = case_rows
+        counts[i] = case_rows.shape[0]
     x0 = np.stack([c.x0 for c in cases])
     settings = np.stack([c.settings for c in cases])
     return StackedCases(systems, x0, settings, breakpoints, rows, counts)

@@ -395,9 +395,10 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
     and roll [rad]; peak |damper stroke| [m]; peak |damper force| [N]; peak |stroke| of each
     damper [m]; the largest extension ``x_wheel - h`` of each tyre from its static compression
     [m]; the first sample at which each tyre's force ``static load - kt (x_wheel - h)`` would be
-    tensile (inf if none); then for each item the peak and sum of squares of its vertical
-    acceleration [m/s^2] (``item_rows`` (n_items, 10) as :meth:`VehicleModel.item_rows`). An
-    RMS is ``sqrt(sum of squares / samples)``.
+    tensile (inf if none); then for each of the ``n_items`` rows of ``item_rows`` (n_rows, 10)
+    the peak and sum of squares of its product with the generalised accelerations: an item's
+    acceleration along x, y, z [m/s^2] (:func:`cargoride.cargo.kinematics.axis_rows`). An RMS
+    is ``sqrt(sum of squares / samples)``.
     """
     dx = np.empty(N_STATE)
     work = new_work(system)

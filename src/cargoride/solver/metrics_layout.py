@@ -1,6 +1,7 @@
 """Layout of a metrics vector of the compiled metrics pass
-(:func:`cargoride.solver.kernel.accumulate_metrics`), one row per case: a fixed block, then a
-pair (peak, sum of squares) per cargo item. Plain numpy, so that the metrics registry
+(:func:`cargoride.solver.kernel.accumulate_metrics`), one row per case: a fixed block, then for
+each cargo item a pair (peak, sum of squares) per axis x, y, z of its acceleration
+(:data:`ITEM_SLOTS` slots: the pair of axis a at ``2 a``). Plain numpy, so that the metrics registry
 (:mod:`cargoride.metrics`) can name the slots without loading the compiler."""
 
 from __future__ import annotations
@@ -16,17 +17,21 @@ M_TYRE_EXTENSION = 12  # largest x_wheel - h of each tyre (4) [m]
 M_LIFT_OFF = 16  # first sample at which each tyre's force would be tensile (4; inf: none)
 N_METRICS_FIXED = 20
 SUM_OF_SQUARES_FIXED = (1, 3, 5)  # slots holding sums of squares in the fixed block
+ITEM_AXES = 3  # x, y, z: the rows of each item (cargoride.cargo.kinematics.axis_rows)
+ITEM_SLOTS = 2 * ITEM_AXES  # (peak, sum of squares) per axis of each item
 
 
 def new_metrics(n_cases: int, n_items: int) -> np.ndarray:
     """Empty metrics vectors for :func:`accumulate_metrics`, one row per case."""
-    metrics = np.zeros((n_cases, N_METRICS_FIXED + 2 * max(1, n_items)))
+    metrics = np.zeros((n_cases, N_METRICS_FIXED + ITEM_SLOTS * max(1, n_items)))
     metrics[:, M_TYRE_EXTENSION : M_TYRE_EXTENSION + 4] = -np.inf
     metrics[:, M_LIFT_OFF : M_LIFT_OFF + 4] = np.inf
     return metrics
 
 
 __all__ = [
+    "ITEM_AXES",
+    "ITEM_SLOTS",
     "M_DAMPER_STROKE",
     "M_LIFT_OFF",
     "M_PEAK_FORCE",
