@@ -47,9 +47,10 @@ def main() -> None:
         road.compile(3.8, DURATION)
     pin_threads({0})
     three_axis = batch._stacked
-    times: dict[str, list[float]] = {"vertical rows only": [], "x, y, z rows": []}
+    variants = (("vertical rows only", vertical_only), ("x, y, z rows", three_axis))
+    times: dict[str, list[float]] = {label: [] for label, _ in variants}
     for _ in range(repeats):
-        for label, stacking in (("vertical rows only", vertical_only), ("x, y, z rows", three_axis)):
+        for label, stacking in variants:
             batch._stacked = stacking
             start = time.perf_counter()
             out = simulate_batch(config, roads, CURRENT, **options)
