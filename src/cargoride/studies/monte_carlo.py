@@ -1,0 +1,197 @@
+"""Monte Carlo over road seeds: the metrics of many realisations of one random road, and their
+mean, spread and percentiles.
+
+:func:`seed_statistics` reduces any metrics Dataset (a batch's, a study's) over one dimension
+into a ``statistic`` dimension: ``mean``, ``std`` (sample standard deviation, ``ddof = 1``),
+``sem`` (standard error of the mean, ``std / sqrt(n)``) and the percentiles asked for (``p5``,
+``p50``, ``p95`` by default; linear interpolation between order statistics, numpy's default).
+:func:`road_seed_monte_carlo` runs the seeds as one metrics-only batch
+(:func:`cargoride.batch.simulate_batch`, ``channels="metrics"``), whose metrics include every
+cargo item's peak and broadband RMS in g along x, y, z (``peak_g_*``, ``rms_g_*``).
+
+>>> from cargoride.presets.paper import paper_configuration
+>>> from cargoride.road import ISO8608Road
+>>> mc = road_seed_monte_carlo(paper_configuration("A", "layout"), ISO8608Road(), range(4),
+...                            0.5, duration=2.0, sample_rate=200.0, workers=1)
+>>> mc.statistics["rms_g_z"].dims, mc.statistics["statistic"].values.tolist()
+(('statistic', 'cargo_item'), ['mean', 'std', 'sem', 'p5', 'p50', 'p95'])
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from cargoride.batch import Configuration, simulate_batch
+from cargoride.errors import InputError
+from cargoride.road import ISO8608Road
+from cargoride.solver.case import Current
+
+DEFAULT_PERCENTILES = (5.0, 50.0, 95.0)
+"""The percentiles :func:`seed_statistics` gives by default. [%]"""
+STATISTIC = "statistic"
+"""The dimension of :func:`seed_statistics`' output."""
+
+
+def percentile_label(q: float) -> str:
+    """The ``statistic`` label of a percentile.
+
+    Parameters
+    ----------
+    q : the percentile. [%]
+
+    Returns
+    -------
+    str
+        ``p5``, ``p50``, ``p97.5``, ...
+    """
+    return f"p{q:g}"
+
+
+def seed_statistics(
+    data: xr.Dataset, dim: str = "seed", percentiles: Iterable[float] = DEFAULT_PERCENTILES
+) -> xr.Dataset:
+    """Mean, standard deviation, standard error of the mean and percentiles over ``dim``.
+
+    Parameters
+    ----------
+    data : metrics over ``dim`` (and any other dimensions); variables that are not numbers, or
+        do not have ``dim``, are left out.
+    dim : the dimension of the realisations (road seeds).
+    percentiles : the percentiles to give, each in [0, 100]. [%]
+
+    Returns
+    -------
+    xr.Dataset
+        Each numeric variable over ``statistic`` (``mean``, ``std`` with ``ddof = 1``, ``sem``
+        = std / sqrt(n), n the values that are not NaN, then ``p<q>``) and its other
+        dimensions, with its attributes; the attribute ``realisations`` is the size of ``dim``.
+    """
+    qs = [float(q) for q in percentiles]
+    bad = [q for q in qs if not 0.0 <= q <= 100.0]
+    if bad:
+        raise InputError("percentiles", bad[0], "percentiles from 0 to 100 [%]")
+    if dim not in data.dims:
+        raise InputError(
+            "dim", dim, f"a dimension of the metrics: {', '.join(map(str, data.dims))}"
+        )
+    labels = ["mean", "std", "sem", *(percentile_label(q) for q in qs)]
+    out: dict[str, xr.DataArray] = {}
+    for name, variable in data.data_vars.items():
+        if dim not in variable.dims or not np.issubdtype(variable.dtype, np.number):
+            continue
+        values = variable.astype(float)
+        std = values.std(dim, ddof=1) if values.sizes[dim] > 1 else values.isel({dim: 0}) * np.nan
+        parts = [values.mean(dim), std, std / np.sqrt(values.count(dim))]
+        if qs:
+            with warnings.catch_warnings():  # all NaN (a tyre that never lifts off): NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
+                quantiles = values.quantile([q / 100.0 for q in qs], dim).drop_vars("quantile")
+            parts += [quantiles.isel(quantile=k) for k in range(len(qs))]
+        stacked = xr.concat(parts, dim=STATISTIC, coords="minimal", compat="override")
+        stacked.attrs = dict(variable.attrs)
+        out[str(name)] = stacked
+    result = xr.Dataset(out, attrs={"realisations": data.sizes[dim]})
+    return result.assign_coords({STATISTIC: (STATISTIC, labels)})
+
+
+@dataclass
+class MonteCarloResult:
+    """Per-seed metrics (``data``, over ``seed``) and their :func:`seed_statistics`."""
+
+    data: xr.Dataset
+    statistics: xr.Dataset
+
+
+def road_seed_monte_carlo(
+    configuration: Configuration,
+    road: ISO8608Road,
+    seeds: Iterable[int],
+    current: Current = 0.0,
+    *,
+    duration: float = 10.0,
+    sample_rate: float = 1000.0,
+    workers: int | None = None,
+    percentiles: Sequence[float] = DEFAULT_PERCENTILES,
+) -> MonteCarloResult:
+    """The metrics of ``road`` with each of ``seeds``, metrics only, and their statistics.
+
+    Parameters
+    ----------
+    configuration : the truck (configuration or assembled model).
+    road : the random road; its ``seed`` is replaced by each of ``seeds``.
+    seeds : the road seeds (distinct whole numbers).
+    current : damper current of every case. [A]
+    duration : simulated time of each case. [s]
+    sample_rate : output rate, over which peaks and RMS are taken. [Hz]
+    workers : threads (:func:`~cargoride.batch.simulate_batch`); ``None``: every core.
+    percentiles : the percentiles of :func:`seed_statistics`. [%]
+
+    Returns
+    -------
+    MonteCarloResult
+        ``data``: the batch's metrics over ``seed``; ``statistics``: their mean, spread and
+        percentiles over the seeds.
+    """
+    seed_list = [int(s) for s in seeds]
+    if not seed_list or len(set(seed_list)) != len(seed_list):
+        raise InputError("seeds", seed_list[:5], "at least one seed, each once")
+    roads = [dataclasses.replace(road, seed=s) for s in seed_list]
+    out = simulate_batch(
+        configuration,
+        roads,
+        current,
+        duration=duration,
+        sample_rate=sample_rate,
+        channels="metrics",
+        workers=workers,
+    )
+    data = out.data.rename({"case": "seed"}).assign_coords(
+        seed=("seed", seed_list, {"long_name": "road seed"})
+    )
+    data.attrs["monte_carlo"] = f"{len(seed_list)} road seeds"
+    solver_variables = ["status", "steps", "rejected_steps", "rhs_calls", "fail_time", "samples"]
+    stats = seed_statistics(data.drop_vars(solver_variables), "seed", percentiles)
+    return MonteCarloResult(data, stats)
+
+
+def percentile_standard_error(std: float, n: int, q: float) -> float:
+    """Large-sample standard error of a percentile of ``n`` draws of a normal variable.
+
+    Parameters
+    ----------
+    std : the variable's standard deviation.
+    n : number of draws.
+    q : the percentile, strictly between 0 and 100. [%]
+
+    Returns
+    -------
+    float
+        ``sqrt(p (1 - p) / n) / f(x_p)``, ``f`` the normal density at the ``p = q / 100``
+        quantile (Kendall & Stuart, *The Advanced Theory of Statistics*, vol. 1, §10.10):
+        1.2533 std / sqrt(n) for the median.
+    """
+    from scipy.stats import norm  # on first use
+
+    p = q / 100.0
+    if not 0.0 < p < 1.0 or n < 1:
+        raise InputError("q", q, "a percentile strictly between 0 and 100 and n >= 1")
+    density = float(norm.pdf(norm.ppf(p))) / std
+    return math.sqrt(p * (1.0 - p) / n) / density
+
+
+__all__ = [
+    "DEFAULT_PERCENTILES",
+    "STATISTIC",
+    "MonteCarloResult",
+    "percentile_label",
+    "percentile_standard_error",
+    "road_seed_monte_carlo",
+    "seed_statistics",
+]
