@@ -80,6 +80,30 @@ def test_paper_report_writes_tables_and_results(paper_report):
     assert "10 mm" in html  # the stated four-post amplitude
 
 
+def test_what_the_cargo_feels_matches_the_studys_compiled_item_peaks(paper_report):
+    # Two implementations of each item's peak vertical g: the study's compiled metrics pass
+    # (table4.nc, peak_g_z) and the report's rerun with histories (numpy on acc, cargo.csv).
+    import csv
+
+    import xarray as xr
+
+    rows = list(csv.DictReader((paper_report / "tables" / "cargo.csv").read_text().splitlines()))
+    assert {r["table"] for r in rows} == {"4", "5"}
+    table4 = xr.load_dataset(paper_report / "table4.nc", engine="h5netcdf")
+    checked = 0
+    for row in (r for r in rows if r["table"] == "4"):
+        study = table4["peak_g_z"].sel(
+            road=row["road"], current=float(row["current [A]"]), geometry=TINY.geometries[0],
+            cargo_item=row["item"],
+        )  # fmt: skip
+        assert float(row["peak z [g]"]) == pytest.approx(float(study), rel=1e-12), row
+        assert float(row["SRS peak z [g]"]) >= float(row["Grms z [g]"]) > 0.0
+        checked += 1
+    assert checked == 3 * len(TINY.table4_currents) * 3  # roads x currents x layout A's items
+    html = (paper_report / "report.html").read_text()
+    assert "vertical Grms by at most" in html
+
+
 SWEEP = """
 name = "bump current x seed"
 history = ["z_p"]

@@ -50,6 +50,7 @@ SECTIONS = (
     ("damper", "The MR damper (paper §2: Fig. 2, Table 2)"),
     ("table4", "Currents on three roads (paper Table 4, Figs. 7-9)"),
     ("table5", "Cargo layouts (paper Table 5, Fig. 10)"),
+    ("cargo", "What the cargo feels (Tables 4 and 5 in g)"),
     ("fig11", "Transmissibility (paper Fig. 11)"),
     ("seeds", "Random road: how much one realisation explains"),
     ("comparison", "Comparison with the paper"),
@@ -119,6 +120,7 @@ def write_paper_report(study: PaperStudy, folder: str | Path) -> dict[str, Path]
         _table4_section(report, study, tables, primary)
     if "table5" in data:
         _table5_section(report, study, tables, primary)
+    _cargo_section(report, study, tables, primary)
     if "fig11" in data:
         _fig11_section(report, study, tables)
     if "seeds" in data:
@@ -305,6 +307,73 @@ def _table5_section(report: Document, study: PaperStudy, tables: Path, primary: 
             f"Paper Fig. 10: pallet motion on the harmonic road for the three layouts at "
             f"{current:g} A (line style: layout), geometry {geometry}.",
         )  # fmt: skip
+
+
+def _largest_change(rows: list[dict[str, Any]], metric: str) -> tuple[float, str]:
+    """The largest relative spread (max / min - 1) of ``metric`` among the rows of one road and
+    item (over the currents or layouts the rows hold), and where it is (road, item)."""
+    groups: dict[tuple[str, str], list[float]] = {}
+    for row in rows:
+        groups.setdefault((row["road"], row["item"]), []).append(float(row[metric]))
+    spread = {key: max(v) / min(v) - 1.0 for key, v in groups.items() if len(v) > 1 and min(v) > 0}
+    if not spread:
+        return math.nan, ""
+    worst = max(spread, key=lambda key: spread[key])
+    return spread[worst], f"the {worst[0]} road, item {worst[1]}"
+
+
+def _cargo_section(report: Document, study: PaperStudy, tables: Path, primary: str) -> None:
+    report.section("cargo")
+    rows = study.cargo
+    if not rows:
+        report.paragraph("Not computed: this run had neither Table 4 nor Table 5.")
+        return
+    options = study.options
+    report.paragraph(
+        f"Tables 4 and 5 again, in what damages cargo: each item's acceleration at its box "
+        f"centre in g (geometry {primary}, {options.duration:g} s at {options.sample_rate:g} Hz; "
+        "the cases ran again with their histories). Vertical peak, Grms over 1-200 Hz (Welch, "
+        "2 s Hann segments) and the largest maximax shock response spectrum value (Q = 10, "
+        "1-200 Hz), and the longitudinal and lateral peaks:"
+    )
+    headers = ["table", "road", "current [A]", "layout", "item", "peak z [g]", "Grms z [g]",
+               "SRS peak z [g]", "peak x [g]", "peak y [g]"]  # fmt: skip
+    columns = ("peak_g_z", "grms_z", "srs_peak_z", "peak_g_x", "peak_g_y")
+    body = [[r["table"], r["road"], r["current"], r["layout"], r["item"],
+             *(float(r[c]) for c in columns)] for r in rows]  # fmt: skip
+    report.table(headers, body)
+    write_csv(tables / "cargo.csv", headers, body)
+    points = []
+    currents = [r for r in rows if r["table"] == "4"]
+    change, where = _largest_change(currents, "grms_z")
+    if where:
+        peak, at = _largest_change(currents, "peak_g_z")
+        points.append(
+            f"The current ({', '.join(f'{c:g}' for c in options.table4_currents)} A) changes an "
+            f"item's vertical Grms by at most {100 * change:.1f} % ({where}) and its vertical "
+            f"peak by at most {100 * peak:.1f} % ({at}). "
+            + ("The cargo barely notices the current: the dampers lock the pallet to the "
+               "chassis at every current (their yield force exceeds what the road asks of "
+               "them), so what reaches the cargo is the chassis' motion." if change < 0.1 else
+               "The current matters to the cargo here.")
+        )  # fmt: skip
+    layouts = [r for r in rows if r["table"] == "5"]
+    change, where = _largest_change(layouts, "grms_z")
+    if where:
+        points.append(
+            f"Across the layouts (at {options.table5_current:g} A) the same item's vertical "
+            f"Grms changes by at most {100 * change:.1f} % ({where}): the items' position on "
+            "the pallet (pitch and roll add to the heave away from the centre) and the cargo "
+            "mass both enter."
+        )
+    worst = max(rows, key=lambda r: float(r["peak_g_z"]))
+    points.append(
+        f"The largest vertical peak is {float(worst['peak_g_z']):.3g} g (item {worst['item']}, "
+        f"{worst['road']} road, layout {worst['layout']}, {float(worst['current']):g} A); its "
+        f"SRS peak, {float(worst['srs_peak_z']):.3g} g, is what a product resonating between "
+        "1 and 200 Hz with Q = 10 would see."
+    )
+    report.items(points)
 
 
 def _fig11_section(report: Document, study: PaperStudy, tables: Path) -> None:

@@ -336,6 +336,58 @@ def damper_table2(currents: tuple[float, ...] = TABLE2_CURRENTS) -> dict[str, An
     }
 
 
+CARGO_FEEL_COLUMNS = ("peak_g_z", "grms_z", "srs_peak_z", "peak_g_x", "peak_g_y")
+"""The item metrics of :func:`cargo_feel`, in g."""
+
+
+def cargo_feel(options: PaperStudyOptions, geometry: str) -> list[dict[str, Any]]:
+    """What each cargo item feels in the cases of Tables 4 and 5, in one geometry mode.
+
+    Parameters
+    ----------
+    options : the study's roads' duration, output rate and currents.
+    geometry : the geometry mode (``paper-table3`` or ``layout``).
+
+    Returns
+    -------
+    list of dict
+        One row per case and item: ``table`` (``"4"``: layout A at each Table 4 current;
+        ``"5"``: each layout at the Table 5 current), ``road``, ``current`` [A], ``layout``,
+        ``item`` and :data:`CARGO_FEEL_COLUMNS` [g]: the vertical peak, Grms (1-200 Hz, Welch,
+        2 s segments) and largest maximax SRS value (Q = 10) and the longitudinal and lateral
+        peaks (:meth:`cargoride.results.Result.cargo_metrics`).
+
+    Notes
+    -----
+    The study keeps the pallet's displacements only, so these cases run again with their
+    histories (:func:`cargoride.simulation.simulate`), the cases of the study's own scenarios.
+    """
+    from cargoride.presets.paper import PAPER_ROADS, paper_configuration
+    from cargoride.simulation import simulate
+
+    cases = [("4", road, current, "A") for road in PAPER_ROADS for current in
+             options.table4_currents]  # fmt: skip
+    cases += [("5", road, options.table5_current, layout) for road in PAPER_ROADS
+              for layout in LAYOUTS]  # fmt: skip
+    rows = []
+    for table, road, current, layout in cases:
+        result = simulate(
+            paper_configuration(layout, geometry), PAPER_ROADS[road], current,
+            duration=options.duration, sample_rate=options.sample_rate,
+        )  # fmt: skip
+        felt = result.cargo_metrics()
+        for item in felt["cargo_item"].values:
+            one = felt.sel(cargo_item=item)
+            values = {
+                f"{name}_{axis}": float(one[name].sel(axis=axis))
+                for name, axis in (("peak_g", "z"), ("grms", "z"), ("srs_peak", "z"),
+                                   ("peak_g", "x"), ("peak_g", "y"))
+            }  # fmt: skip
+            rows.append({"table": table, "road": road, "current": float(current),
+                         "layout": layout, "item": str(item), **values})  # fmt: skip
+    return rows
+
+
 @dataclass(frozen=True)
 class ModelFacts:
     """Masses, centre of mass, first modes and static sag of one layout in one geometry mode.
@@ -445,6 +497,8 @@ class PaperStudy:
     stats: RunStats
     discussion: Discussion
     timings: dict[str, float] = field(default_factory=dict)
+    cargo: list[dict[str, Any]] = field(default_factory=list)
+    """:func:`cargo_feel` in the first geometry mode (empty without Tables 4 and 5)."""
 
 
 def run_paper_study(
@@ -500,6 +554,9 @@ def run_paper_study(
             linear[geometry] = {"frequency": f, **linear_transmissibility(f, geometry)}
     facts = model_facts(options.geometries)
     discussion = discuss(datasets, comparison, claims, linear)
+    phase("what the cargo feels (Tables 4 and 5 again, with the items' histories)")
+    both = {"table4", "table5"} <= set(studies)
+    felt = cargo_feel(options, options.geometries[0]) if both else []
     finished = time.perf_counter()
     return PaperStudy(
         options=options,
@@ -512,13 +569,16 @@ def run_paper_study(
         stats=stats,
         discussion=discussion,
         timings={"simulation": simulated - started, "analysis": finished - simulated},
+        cargo=felt,
     )
 
 
 __all__ = [
+    "CARGO_FEEL_COLUMNS",
     "ModelFacts",
     "PaperStudy",
     "PaperStudyOptions",
+    "cargo_feel",
     "compare_with_paper",
     "damper_table2",
     "equivalent_damping_ratio",
