@@ -198,3 +198,23 @@ def test_fixed_step_solver_is_accepted():
         {"solver": {"fixed_step": True, "max_step": 1e-3}}
     ).solver_options()
     assert options.fixed_step and options.max_step == 1e-3
+
+
+def test_an_iso_road_without_duration_runs_long_enough_for_twenty_psd_averages():
+    # Welch (1967): a PSD at resolution df = 1 / T_seg averages the record's segments; 20
+    # disjoint 2 s segments (0.5 Hz, below the pallet's first modes) and one more for the start
+    # from rest are 42 s, and half-overlapping segments then number 41.
+    from cargoride.cargo.spectra import acceleration_psd
+
+    iso = scenario_from_dict({"road": {"type": "iso8608"}})
+    assert iso.duration == 42.0 and iso.resolved()["duration"] == 42.0
+    fs = 100.0
+    psd = acceleration_psd(np.zeros(int(iso.duration * fs) + 1), fs)
+    assert psd.resolution == 0.5 and psd.averages == 41
+    longer = scenario_from_dict({"road": {"type": "iso8608"}, "cargo": {"segment_duration": 4.0}})
+    assert longer.duration == 84.0
+    assert scenario_from_dict({"road": {"type": "iso8608"}, "duration": 5.0}).duration == 5.0
+    assert scenario_from_dict({"road": {"type": "bump"}}).duration == 10.0
+    bad = scenario_from_dict({"road": {"type": "iso8608"}, "cargo": {"segment_duration": -1.0}})
+    with pytest.raises(InputError, match="segment_duration"):  # in its own field, not here
+        bad.cargo_options()

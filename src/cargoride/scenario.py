@@ -4,7 +4,7 @@ A scenario names a vehicle preset (with overrides), a cargo layout, the dampers,
 damper current, the duration, the output rate and the solver settings::
 
     name = "paper bump at 0.5 A"
-    duration = 10.0          # [s]
+    duration = 10.0          # [s]; default 10 s, or 42 s on an ISO 8608 road (item PSDs)
     sample_rate = 1000.0     # [Hz]
     current = 0.5            # [A], one value or four (fl, fr, rl, rr)
 
@@ -255,6 +255,24 @@ class Scenario(_Strict):
     cargo: CargoSpec = Field(default_factory=CargoSpec)
     base_dir: str = Field(default=".", exclude=True)
     source: str = Field(default="<scenario>", exclude=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _random_road_duration(cls, data: Any) -> Any:
+        """Without ``duration``, an ISO 8608 road runs long enough for its item PSDs:
+        :func:`cargoride.cargo.spectra.random_road_duration` of the ``[cargo]`` table's
+        segment (42 s for 2 s segments); every other road 10 s."""
+        if not isinstance(data, dict) or "duration" in data:
+            return data
+        road, cargo = data.get("road"), data.get("cargo")
+        if not isinstance(road, dict) or road.get("type") != "iso8608":
+            return data
+        from cargoride.cargo.spectra import random_road_duration
+
+        segment = cargo.get("segment_duration") if isinstance(cargo, dict) else None
+        if not (isinstance(segment, int | float) and not isinstance(segment, bool) and segment > 0):
+            segment = CargoOptions.segment_duration  # an invalid one fails in its own field
+        return {**data, "duration": random_road_duration(float(segment))}
 
     def configuration(self) -> TruckConfiguration:
         """The truck, pallet, cargo and dampers this scenario describes."""

@@ -59,6 +59,7 @@ _EXPORTS = {
     "grms": "cargoride.cargo.spectra",
     "loglog_interpolate": "cargoride.cargo.spectra",
     "record_duration": "cargoride.cargo.spectra",
+    "random_road_duration": "cargoride.cargo.spectra",
 }
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -136,6 +136,40 @@ def record_duration(resolution: float, averages: int = 20, overlap: float = 0.5)
     return (1.0 + (averages - 1) * (1.0 - overlap)) / resolution
 
 
+RANDOM_ROAD_AVERAGES = 20
+"""Disjoint Welch segments a random-road run holds by default (:func:`random_road_duration`)."""
+
+
+def random_road_duration(
+    segment_duration: float = 2.0, averages: int = RANDOM_ROAD_AVERAGES
+) -> float:
+    """Default duration of a random-road run: long enough for its PSD at the resolution asked.
+
+    Parameters
+    ----------
+    segment_duration : the Welch segment; the lowest frequency of interest is resolved at
+        1 / segment_duration (0.5 Hz for 2 s, below the pallet's first modes). [s]
+    averages : disjoint segments (independent averages), >= 1.
+
+    Returns
+    -------
+    float
+        ``(averages + 1) segment_duration`` [s]: ``averages`` disjoint segments and one more
+        for the run's start from rest (the road's fade-in and the transient). With half
+        overlapping segments (the default) the Welch average then has ``2 averages + 1``
+        segments.
+
+    Examples
+    --------
+    >>> random_road_duration()  # 20 disjoint 2 s segments (0.5 Hz resolution) and one more
+    42.0
+    """
+    check_positive("cargo.segment_duration", segment_duration)
+    if not isinstance(averages, int | np.integer) or averages < 1:
+        raise InputError("averages", averages, "a whole number >= 1")
+    return float((averages + 1) * segment_duration)
+
+
 def grms(psd: Psd, band: tuple[float, float] = DEFAULT_BAND) -> np.ndarray | float:
     """RMS over a band from a PSD: sqrt(sum of the density over the bins in the band * df).
 
