@@ -7,6 +7,7 @@ import re
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 from typer.testing import CliRunner
@@ -160,7 +161,16 @@ def test_sweep_of_seeds_only_reports_one_summary_row(tmp_path):
     header = rows[0].split(",")
     values = dict(zip(header, rows[1].split(","), strict=True))
     assert float(values["rms_z_p_mean"]) == pytest.approx(float(data["rms_z_p"].mean()), rel=1e-12)
+    # numpy's percentile (linear between order statistics) of the cases' worst-item RMS g
+    worst = data["rms_g_z"].max("cargo_item").values
+    assert float(values["worst_rms_g_z_p50"]) == pytest.approx(np.percentile(worst, 50), rel=1e-12)
+    assert float(values["worst_peak_g_z_p95"]) == pytest.approx(
+        np.percentile(data["peak_g_z"].max("cargo_item").values, 95), rel=1e-12
+    )
     data.close()
+    report = (out / "report.md").read_text()
+    assert "0 s of wall time" not in report and "0.0 s" not in report
+    assert "percentiles" in report
 
 
 def test_sweep_rejects_a_misspelt_field(tmp_path):

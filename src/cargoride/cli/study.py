@@ -133,8 +133,8 @@ def _print_stats(stats: Any, total: float) -> None:
     console.print(
         f"{stats.cases} cases ({stats.ran} run, {stats.resumed} resumed, {stats.failed} failed) "
         f"on the {stats.executor} executor with {stats.workers} worker(s) in "
-        f"{stats.wall_time:.1f} s (the report's time; case wall time {stats.case_time:.1f} s, "
-        f"CPU {stats.case_cpu_time:.1f} s); total with set-up and report {total:.1f} s"
+        f"{stats.wall_time:.1f} s (the report's time; case wall time {stats.case_time:.3g} s, "
+        f"CPU {stats.case_cpu_time:.3g} s); total with set-up and report {total:.1f} s"
     )
 
 

@@ -39,7 +39,8 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
     Returns
     -------
     A figure with one panel per metric (units on the axes from the variables' attributes), the
-    legend in the spare panel or below; each Monte Carlo band hatched, its edges dotted.
+    legend (one line per combination of the other axes; none without other axes) in the spare
+    panel or below; each Monte Carlo band hatched, its edges dotted.
     """
     ordinary, carlo = grid_axes(data)
     x_dim = (ordinary or carlo)[0]
@@ -88,7 +89,9 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
     spare = axes.ravel()[len(metrics) :]
     for ax in spare:
         ax.set_axis_off()
-    if spare.size:
+    if not others:  # one line per panel, named by the panel's own axis label: no legend
+        pass
+    elif spare.size:
         spare[0].legend(handles, labels, loc="center", fontsize="medium", title=title)
     else:
         figure.legend(handles, labels, loc="outside lower center", fontsize="medium",

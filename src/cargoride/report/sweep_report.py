@@ -1,4 +1,5 @@
-"""A sweep's report: the grid, the metrics (with Monte Carlo means and spreads), the failures.
+"""A sweep's report: the grid, the metrics (with Monte Carlo means, spreads and percentiles,
+the cargo's worst item), the failures.
 
 Written by ``cargoride study sweep`` into the output folder: ``report.md``, a self-contained
 ``report.html``, ``tables/results.csv`` (and ``tables/monte_carlo.csv``) and a figure.
@@ -13,9 +14,10 @@ from typing import Any
 import pandas as pd
 import xarray as xr
 
-from cargoride.metrics import flatten
+from cargoride.metrics import CARGO_ITEM, flatten
 from cargoride.report.document import Document
 from cargoride.solver.status import Status
+from cargoride.studies.monte_carlo import seed_statistics
 from cargoride.studies.runner import StudyResult
 
 SWEEP_SECTIONS = (
@@ -40,7 +42,7 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     dict[str, Path]
         The report files written, by name (``markdown``, ``html``).
     """
-    from cargoride.report.sweep_figure import grid_axes, plot_sweep
+    from cargoride.report.sweep_figure import DEFAULT_METRICS, grid_axes, plot_sweep
 
     folder = Path(folder)
     data = result.data
@@ -65,7 +67,12 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     left_out = f" (the swept fields {', '.join(swept)} left out)" if swept else ""
     report.paragraph(f"Base scenario{left_out}: `{json.dumps(base, sort_keys=True)}`")
     report.section("results")
-    report.figure(plot_sweep(data), "sweep", "Metrics against the first axis of the sweep.")
+    data = _with_worst_items(data)
+    report.figure(
+        plot_sweep(data, (*DEFAULT_METRICS, *WORST_ITEM)),
+        "sweep",
+        "Metrics against the first axis of the sweep; the cargo's are the worst item's.",
+    )
     metrics = [
         v for v in data.data_vars if data[v].dtype.kind == "f" and "time" not in data[v].dims
     ]
@@ -74,14 +81,21 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     frame = flat.assign(status=data["status"]).to_dataframe()
     frame.to_csv(tables / "results.csv")
     if carlo:
-        grouped = flat.mean(carlo).rename({m: f"{m}_mean" for m in columns})
-        spread = flat.std(carlo).rename({m: f"{m}_std" for m in columns})
-        _table_frame(grouped.merge(spread)).to_csv(tables / "monte_carlo.csv")
+        stacked = flat.stack(realisation=carlo).drop_vars(["realisation", *carlo])
+        stats = seed_statistics(stacked, "realisation")
+        wide = xr.Dataset(
+            {f"{m}_{label}": stats[m].sel(statistic=label, drop=True) for m in columns
+             for label in stats["statistic"].values}
+        )  # fmt: skip
+        _table_frame(wide).to_csv(tables / "monte_carlo.csv")
+        labels = ", ".join(str(v) for v in stats["statistic"].values)
         report.paragraph(
-            f"Mean and standard deviation over {', '.join(carlo)}: `tables/monte_carlo.csv`."
+            f"Over {', '.join(carlo)} ({stats.attrs['realisations']} realisations) each metric's "
+            f"{labels} (mean, standard deviation, standard error of the mean, percentiles): "
+            "`tables/monte_carlo.csv`."
         )
     shown_metrics = [m for m in ("peak_z_p", "rms_z_p", "rms_theta_p", "rms_phi_p",
-                                 "transmissibility") if m in data]  # fmt: skip
+                                 "transmissibility", *WORST_ITEM) if m in data]  # fmt: skip
     view = data[shown_metrics].mean(carlo) if carlo else data[shown_metrics]
     flat = _table_frame(view).reset_index()
     headers = [str(c) for c in flat.columns]
@@ -98,13 +112,37 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
              for idx, m in messages.loc[failed.index, "message"].items()],
         )  # fmt: skip
     report.section("reproduce")
-    stats = result.stats
+    run = result.stats
     report.paragraph(
-        f"{stats.cases} cases ({stats.ran} simulated, {stats.resumed} resumed, {stats.failed} "
-        f"failed) on the {stats.executor} executor with {stats.workers} worker(s) in "
-        f"{stats.wall_time:.1f} s."
+        f"{run.cases} cases ({run.ran} simulated, {run.resumed} resumed, {run.failed} "
+        f"failed) on the {run.executor} executor with {run.workers} worker(s) in "
+        f"{run.wall_time:.3g} s of wall time; the simulated cases took {run.case_time:.3g} s of "
+        f"wall time and {run.case_cpu_time:.3g} s of CPU time between them (resumed cases "
+        "count none; start-up, compilation and writing are the rest)."
     )
     return report.write(f"cargoride sweep: {data.attrs.get('study', 'sweep')}")
+
+
+WORST_ITEM = {"worst_peak_g_z": "worst item's peak vertical acc.",
+              "worst_rms_g_z": "worst item's RMS vertical acc."}  # fmt: skip
+"""The cargo metrics of a sweep's figure and table (the largest over the cargo items of
+``peak_g_z`` and of the broadband ``rms_g_z``), with their labels."""
+
+
+def _with_worst_items(data: xr.Dataset) -> xr.Dataset:
+    """``data`` with :data:`WORST_ITEM`: the largest ``peak_g_z`` and ``rms_g_z`` over the
+    cargo items (NaN for an item a case does not have is skipped), where the study has them."""
+    out = data
+    for name, long_name in WORST_ITEM.items():
+        source = name.removeprefix("worst_")
+        if source in data and CARGO_ITEM in data[source].dims:
+            worst = data[source].max(CARGO_ITEM)
+            description = f"largest over the cargo items of {source}"
+            out = out.assign({name: worst.assign_attrs(
+                units=data[source].attrs.get("units", "g"), long_name=long_name,
+                description=description,
+            )})  # fmt: skip
+    return out
 
 
 def _without(scenario: dict[str, Any], fields: list[str]) -> dict[str, Any]:
