@@ -54,7 +54,8 @@ def test_run_prints_and_writes_the_cargo_table_in_g(tmp_path: Path, monkeypatch)
     verdict = "exceeded" if float(tv["z"]["peak_g [g]"]) > 0.05 else "within"
     assert tv["z"]["fragility_verdict"] == verdict
     assert all(r["fragility_verdict"] == "" for r in rows if r["item"] == "crate")
-    assert {"psd.png", "srs.png", "time_history.png"} <= {p.name for p in out.iterdir()}
+    figures = {"psd.png", "srs.png", "fds.png", "cargo_lights.png", "time_history.png"}
+    assert figures <= {p.name for p in out.iterdir()}
     assert not (out / "spectrum.png").exists()  # the PSD figure replaced the amplitude spectrum
 
 
@@ -65,3 +66,14 @@ def test_bad_cargo_table_exit_code_two(tmp_path: Path) -> None:
     assert result.exit_code == 2
     assert "profile" in result.output and "Traceback" not in result.output
     assert not (tmp_path / "o").exists()  # refused before any output
+
+
+def test_traffic_light_thresholds() -> None:
+    # red below zero margin, amber below the "close" margin, green above, grey for NaN
+    from cargoride.report.cargo_figures import CLOSE_PROFILE_DB, traffic_light
+
+    assert traffic_light(-0.01, 0.2) == "exceeded"
+    assert traffic_light(0.1, 0.2) == "close"
+    assert traffic_light(0.3, 0.2) == "within"
+    assert traffic_light(float("nan"), 0.2) == "none"
+    assert traffic_light(2.9, CLOSE_PROFILE_DB) == "close"  # under 3 dB: within a factor 2

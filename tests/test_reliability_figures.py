@@ -22,7 +22,7 @@ def test_run_with_mathtext_in_the_name_writes_its_figures(tmp_path, name):
     )
     result = runner.invoke(app, ["run", str(path), "-o", str(tmp_path / "out")])
     assert result.exit_code == 0, result.output
-    for figure in ("time_history.png", "psd.png", "srs.png"):
+    for figure in ("time_history.png", "psd.png", "srs.png", "fds.png", "cargo_lights.png"):
         assert (tmp_path / "out" / figure).stat().st_size > 1000
 
 

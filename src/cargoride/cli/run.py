@@ -66,7 +66,7 @@ def run(
             title = describe(spec)
             save_png(plot_time_histories([result.data], title), out / "time_history.png")
             if cargo is not None:
-                save_cargo_figures(result, options, title, out)
+                save_cargo_figures(result, options, cargo, title, out)
     console.print(Text(f"scenario: {spec.name}"), soft_wrap=True)
     show_summary(describe(spec), metrics, result.data.attrs if verbose else None)
     console.print(Text(f"damper control: {spec.control_law().describe()}"), soft_wrap=True)
@@ -152,13 +152,24 @@ def _warn_resolution(spec: Scenario, resolution: float) -> None:
         warn(message)
 
 
-def save_cargo_figures(result: Any, options: CargoOptions, title: str, out: Path) -> None:
-    """``psd.png`` (each item's PSD over the chosen profile) and ``srs.png``."""
-    from cargoride.report.cargo_figures import plot_item_psd, plot_item_srs
+def save_cargo_figures(
+    result: Any, options: CargoOptions, cargo: xr.Dataset, title: str, out: Path
+) -> None:
+    """``psd.png`` (each item's PSD over the chosen profile), ``srs.png``, ``fds.png`` and
+    ``cargo_lights.png`` (fragility and profile margins of ``cargo``, the run's cargo
+    metrics)."""
+    from cargoride.report.cargo_figures import (
+        plot_item_fds,
+        plot_item_psd,
+        plot_item_srs,
+        plot_traffic_light,
+    )
 
     psd = plot_item_psd(result.psd(options), options.profile_model(), options.band, title)
     save_png(psd, out / "psd.png")
     save_png(plot_item_srs(result.srs(q=options.q), title), out / "srs.png")
+    save_png(plot_item_fds(result.fds(q=options.q), title), out / "fds.png")
+    save_png(plot_traffic_light(cargo, title), out / "cargo_lights.png")
 
 
 CARGO_COLUMNS = (

@@ -67,7 +67,7 @@ def plot_time_histories(results: Sequence[xr.Dataset], title: str = "") -> Figur
                 color=colour if several else f"C{k}", ls=ITEM_STYLES[k % len(ITEM_STYLES)],
                 label=f"item {item}" + (f", {label}" if several else ""),
             )  # fmt: skip
-    axes[-1].set_ylabel("item acceleration [m/s$^2$]")
+    axes[-1].set_ylabel("item vertical acceleration [m/s$^2$]")
     axes[-1].set_xlabel("time [s]")
     if len(results) > 1:
         axes[0].legend(loc="best", fontsize=8)
