@@ -25,9 +25,9 @@ from cargoride.cargo.nonstationary import kurtosis, moving_rms
 from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import band_margins, standard_profile
 from cargoride.cargo.shock import (
-    item_shock_response_spectra,
     octave_grid,
     shock_response_spectrum,
+    shock_response_spectrum_by_scaling,
 )
 from cargoride.cargo.spectra import acceleration_psd, grms
 from cargoride.presets.paper import paper_configuration
@@ -68,7 +68,7 @@ def main() -> None:
         return grms(acceleration_psd(acc, SAMPLE_RATE)), shock_response_spectrum(acc, SAMPLE_RATE)
 
     def floor_by_linearity():  # type: ignore[no-untyped-def]
-        spectrum = item_shock_response_spectra(positions, *pallet, SAMPLE_RATE)
+        spectrum = shock_response_spectrum_by_scaling(acc, SAMPLE_RATE)
         return grms(acceleration_psd(acc, SAMPLE_RATE)), spectrum
 
     timed = {
@@ -78,10 +78,10 @@ def main() -> None:
             acc, SAMPLE_RATE
         ),
         "PSD + Grms + SRS (the issue's floor)": floor,
-        "item SRS by linearity (3 items + 2 records)": lambda: item_shock_response_spectra(
-            positions, *pallet, SAMPLE_RATE
+        "SRS by scaling (3 items + 2 records)": lambda: shock_response_spectrum_by_scaling(
+            acc, SAMPLE_RATE
         ),
-        "PSD + Grms + item SRS by linearity": floor_by_linearity,
+        "PSD + Grms + SRS by scaling (Result.srs)": floor_by_linearity,
         "cushion response (3 axes x 3 items)": lambda: cushion_response(
             acc, SAMPLE_RATE, Cushion(np.array([8.0, 8.0, 12.0]), 0.2)
         ),

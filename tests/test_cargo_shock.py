@@ -4,7 +4,11 @@ import numpy as np
 import pytest
 
 from cargoride.cargo.kinematics import point_acceleration
-from cargoride.cargo.shock import item_shock_response_spectra, octave_grid, shock_response_spectrum
+from cargoride.cargo.shock import (
+    octave_grid,
+    shock_response_spectrum,
+    shock_response_spectrum_by_scaling,
+)
 from cargoride.errors import InputError
 
 # REFERENCES R8: SRS / A of a half-sine pulse A sin(pi t / T) against x = fn T (Smallwood,
@@ -85,12 +89,36 @@ def test_input_errors(kwargs: dict, field: str) -> None:
 
 
 def test_item_spectra_by_linearity_equal_the_direct_ones() -> None:
-    # The filter is linear from rest: SRS(c x) = |c| SRS(x); the item function filters the
-    # pallet's pitch and roll once and scales them by each item's |h|.
+    # The filter is linear from rest: SRS(c x) = |c| SRS(x); an item's longitudinal and
+    # lateral accelerations h theta'' and -h phi'' are filtered once for every item.
     rng = np.random.default_rng(12)
     z_dd, theta_dd, phi_dd = rng.standard_normal((3, 3000))
     positions = np.array([[1.0, 0.3, 0.4], [-0.8, -0.2, -0.1], [0.0, 0.5, 0.25]])
-    fast = item_shock_response_spectra(positions, z_dd, theta_dd, phi_dd, 1000.0)
-    direct = shock_response_spectrum(point_acceleration(positions, z_dd, theta_dd, phi_dd), 1000.0)
+    acc = point_acceleration(positions, z_dd, theta_dd, phi_dd)
+    fast = shock_response_spectrum_by_scaling(acc, 1000.0)
+    direct = shock_response_spectrum(acc, 1000.0)
     for name in ("maximax", "primary", "residual"):
         np.testing.assert_allclose(getattr(fast, name), getattr(direct, name), rtol=1e-10, atol=0)
+
+
+def test_srs_by_scaling_equals_the_direct_srs_of_every_record() -> None:
+    # The SDOF filter is linear and starts at rest (Smallwood 1981's ramp-invariant recursion
+    # is a linear difference equation), so the SRS of c x is |c| times that of x: the shortcut
+    # must give the direct filter's numbers for records that are and are not scalings.
+    from cargoride.cargo.shock import scaled_records
+
+    rng = np.random.default_rng(7)
+    base = rng.normal(size=(2, 3000))
+    records = np.stack([base[0], -0.3 * base[0], base[1], 2.5 * base[1], base[0] + base[1]])
+    reference, scale = scaled_records(records)
+    assert reference.tolist() == [0, 0, 2, 2, 4]
+    np.testing.assert_allclose(scale, [1.0, -0.3, 1.0, 2.5, 1.0], rtol=1e-14)
+    fast = shock_response_spectrum_by_scaling(records.reshape(5, 1, -1), 1000.0)
+    direct = shock_response_spectrum(records, 1000.0)
+    # the residual (free vibration after the record) of a record is a few per cent of its
+    # maximax where the forced response cancels: its rounding is 1e-12 of that, not of itself
+    for name, rtol in (("maximax", 1e-12), ("primary", 1e-12), ("residual", 1e-10)):
+        np.testing.assert_allclose(
+            getattr(fast, name)[:, 0], getattr(direct, name), rtol=rtol, err_msg=name
+        )
+    assert fast.maximax.shape == (5, 1, direct.frequency.size)

@@ -31,7 +31,7 @@ from cargoride.cargo.kinematics import AXES
 from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import Profile, band_margins, standard_profile
 from cargoride.cargo.sdof import DEFAULT_Q
-from cargoride.cargo.shock import octave_grid, shock_response_spectrum
+from cargoride.cargo.shock import octave_grid, shock_response_spectrum_by_scaling
 from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, grms
 from cargoride.errors import InputError, check_positive
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
@@ -156,7 +156,7 @@ def item_srs(
     [g]; attrs ``q`` and the free-vibration ``tail_duration`` [s].
     """
     acc, fs = _acceleration(data)
-    srs = shock_response_spectrum(acc / GRAVITY, fs, frequency, q=q)
+    srs = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, frequency, q=q)
     dims = (CARGO_ITEM, ITEM_AXIS, "frequency")
     return xr.Dataset(
         {name: (dims, getattr(srs, name), {"units": "g", "long_name": f"{name} SRS at the item"})
@@ -233,7 +233,7 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     peak = np.max(np.abs(acc), axis=-1) / GRAVITY
     psd = _welch(data, options)
     low, high = options.band
-    srs = shock_response_spectrum(acc / GRAVITY, fs, q=options.q)
+    srs = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, q=options.q)
     variables: dict[str, Any] = {
         "peak_g": (dims, peak, {"units": "g", "long_name": "peak acceleration at the item"}),
         "grms": (dims, grms(psd, options.band),

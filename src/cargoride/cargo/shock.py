@@ -18,7 +18,6 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from cargoride.cargo.kinematics import AXES, point_acceleration
 from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies, ramp_invariant_filter
 from cargoride.errors import InputError, check_positive
 from cargoride.solver.compiler import VectorisingCompiler
@@ -136,78 +135,92 @@ def shock_response_spectrum(
     return ShockSpectrum(fn, np.maximum(primary, residual), primary, residual, float(q), tail)
 
 
-def item_shock_response_spectra(
-    positions: np.ndarray,
-    heave_acceleration: np.ndarray,
-    pitch_acceleration: np.ndarray,
-    roll_acceleration: np.ndarray,
+def scaled_records(records: np.ndarray, rtol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    """Which records are scalings ``c x`` of an earlier one.
+
+    Parameters
+    ----------
+    records : (n, n_time) signals.
+    rtol : a record is ``c`` times a reference when ``max |x - c r| <= rtol max |x|``, with
+        ``c = <x, r> / <r, r>`` (least squares).
+
+    Returns
+    -------
+    (reference, scale): for each record the index of the record it is a scaling of (itself
+    if none) and the factor ``c`` (1 for a record of its own; 0 for an all-zero record, whose
+    reference is then itself).
+
+    Examples
+    --------
+    >>> x = np.array([[1.0, -2.0, 3.0], [-0.5, 1.0, -1.5], [1.0, 1.0, 0.0]])
+    >>> reference, scale = scaled_records(x)
+    >>> reference.tolist(), scale.tolist()
+    ([0, 0, 2], [1.0, -0.5, 1.0])
+    """
+    x = np.asarray(records, dtype=float)
+    reference = np.arange(x.shape[0])
+    scale = np.ones(x.shape[0])
+    own: list[int] = []
+    for i in range(x.shape[0]):
+        size = float(np.max(np.abs(x[i]), initial=0.0))
+        for j in own:
+            c = float(x[i] @ x[j]) / float(x[j] @ x[j])
+            if float(np.max(np.abs(x[i] - c * x[j]))) <= rtol * size:
+                reference[i], scale[i] = j, c
+                break
+        else:
+            if size > 0.0:
+                own.append(i)
+    return reference, scale
+
+
+def shock_response_spectrum_by_scaling(
+    records: np.ndarray,
     sample_rate: float,
     frequency: np.ndarray | None = None,
     *,
     q: float = DEFAULT_Q,
-    tail_duration: float | None = None,
 ) -> ShockSpectrum:
-    """SRS of every item's acceleration on its three axes, from the pallet's motion.
+    """:func:`shock_response_spectrum` of many records, filtering only those that are not
+    scalings of another (:func:`scaled_records`).
 
-    The same numbers as :func:`shock_response_spectrum` of
-    :func:`cargoride.cargo.kinematics.point_acceleration` (inertial, no tilt), for less work:
-    the filter is linear and starts at rest, so the SRS of ``c x(t)`` is ``|c|`` times that of
-    ``x``. An item's longitudinal acceleration ``h theta''`` and lateral ``-h phi''`` are
-    scalings of two pallet signals; only the vertical ones are filtered item by item
-    (n_items + 2 records instead of 3 n_items).
+    The oscillator is linear and starts at rest, so the SRS (maximax, primary and residual) of
+    ``c x(t)`` is ``|c|`` times that of ``x``: a cargo item's longitudinal and lateral
+    accelerations, ``h theta_p''`` and ``-h phi_p''``, are scalings of the pallet's pitch and
+    roll accelerations, so for n items the 3 n records need n + 2 filter runs.
 
     Parameters
     ----------
-    positions : (n_items, 3) positions (x, y, h) relative to the pallet's centre of mass. [m]
-    heave_acceleration, pitch_acceleration, roll_acceleration : the pallet's z'', theta''
-        and phi'' over time. [m/s^2], [rad/s^2]
+    records : (..., n_time) accelerations (any leading shape).
     sample_rate : [Hz]
-    frequency, q, tail_duration : as :func:`shock_response_spectrum`.
+    frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
+    q : Q = 1 / (2 zeta).
 
     Returns
     -------
-    :class:`ShockSpectrum` with arrays (n_items, 3, n_freq) over
-    :data:`cargoride.cargo.kinematics.AXES`. [m/s^2]
-
-    Examples
-    --------
-    >>> t = np.arange(2000) / 1000.0
-    >>> theta_dd = np.sin(2 * np.pi * 5 * t)
-    >>> s = item_shock_response_spectra(np.array([[0.0, 0.0, 0.5]]), 0 * t, theta_dd, 0 * t,
-    ...                                 1000.0, np.array([5.0]))
-    >>> direct = shock_response_spectrum(0.5 * theta_dd, 1000.0, np.array([5.0]))
-    >>> round(float(s.maximax[0, 0, 0]), 3), bool(np.isclose(s.maximax[0, 0, 0], direct.maximax[0]))
-    (4.809, True)
+    ShockSpectrum
+        Arrays (..., n_freq), equal to :func:`shock_response_spectrum`'s to rounding.
     """
-    p = np.asarray(positions, dtype=float)
-    vertical = point_acceleration(p, heave_acceleration, pitch_acceleration, roll_acceleration)[
-        :, AXES.index("vertical")
-    ]
-    own = shock_response_spectrum(
-        vertical, sample_rate, frequency, q=q, tail_duration=tail_duration
-    )
-    rotations = np.stack(
-        [np.asarray(v, dtype=float).reshape(-1) for v in (pitch_acceleration, roll_acceleration)]
-    )
-    turned = shock_response_spectrum(
-        rotations, sample_rate, own.frequency, q=q, tail_duration=own.tail_duration
-    )
-    lever = np.abs(p[:, 2])[:, None]
+    x = np.asarray(records, dtype=float)
+    flat = x.reshape(-1, x.shape[-1])
+    reference, scale = scaled_records(flat)
+    own = np.unique(reference)
+    filtered = shock_response_spectrum(flat[own], sample_rate, frequency, q=q)
+    row = {int(k): n for n, k in enumerate(own)}
+    pick = np.array([row[int(k)] for k in reference])
+    factor = np.abs(scale)[:, None]
 
-    def assemble(spectrum_v: np.ndarray, spectrum_r: np.ndarray) -> np.ndarray:
-        out = np.empty((p.shape[0], 3, own.frequency.size))
-        out[:, AXES.index("longitudinal")] = lever * spectrum_r[0]
-        out[:, AXES.index("lateral")] = lever * spectrum_r[1]
-        out[:, AXES.index("vertical")] = spectrum_v
-        return out
+    def spread(values: np.ndarray) -> np.ndarray:
+        out = factor * values[pick]
+        return out.reshape((*x.shape[:-1], filtered.frequency.size))
 
     return ShockSpectrum(
-        own.frequency,
-        assemble(own.maximax, turned.maximax),
-        assemble(own.primary, turned.primary),
-        assemble(own.residual, turned.residual),
-        own.q,
-        own.tail_duration,
+        filtered.frequency,
+        spread(filtered.maximax),
+        spread(filtered.primary),
+        spread(filtered.residual),
+        filtered.q,
+        filtered.tail_duration,
     )
 
 
