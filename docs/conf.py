@@ -67,6 +67,7 @@ API_MODULES = [
     "cargoride.studies.sweep",
     "cargoride.studies.executors",
     "cargoride.studies.paper",
+    "cargoride.studies.monte_carlo",
     "cargoride.solver.options",
     "cargoride.solver.case",
     "cargoride.solver.status",

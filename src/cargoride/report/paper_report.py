@@ -352,19 +352,26 @@ def _cargo_section(report: Document, study: PaperStudy, tables: Path, primary: s
             f"The current ({', '.join(f'{c:g}' for c in options.table4_currents)} A) changes an "
             f"item's vertical Grms by at most {100 * change:.1f} % ({where}) and its vertical "
             f"peak by at most {100 * peak:.1f} % ({at}). "
-            + ("The cargo barely notices the current: the dampers lock the pallet to the "
-               "chassis at every current (their yield force exceeds what the road asks of "
-               "them), so what reaches the cargo is the chassis' motion." if change < 0.1 else
+            + ("The cargo barely notices the current, as expected if the dampers lock the "
+               "pallet to the chassis at every current (their yield force above what the road "
+               "asks of them; compare the removed and locked modes of the model section): "
+               "what reaches the cargo is then the chassis' motion." if change < 0.1 else
                "The current matters to the cargo here.")
         )  # fmt: skip
     layouts = [r for r in rows if r["table"] == "5"]
     change, where = _largest_change(layouts, "grms_z")
     if where:
+        road, item = where.removeprefix("the ").split(" road, item ")
+        same = sorted((float(r["grms_z"]), r["layout"]) for r in layouts
+                      if r["road"] == road and r["item"] == item)  # fmt: skip
+        masses = {layout: LAYOUT_CARGO_MASS[layout] for _, layout in same}
         points.append(
             f"Across the layouts (at {options.table5_current:g} A) the same item's vertical "
-            f"Grms changes by at most {100 * change:.1f} % ({where}): the items' position on "
-            "the pallet (pitch and roll add to the heave away from the centre) and the cargo "
-            "mass both enter."
+            f"Grms changes by at most {100 * change:.1f} % ({where}): {same[0][0]:.3g} g in "
+            f"layout {same[0][1]} ({masses[same[0][1]]:g} kg of cargo) to {same[-1][0]:.3g} g "
+            f"in layout {same[-1][1]} ({masses[same[-1][1]]:g} kg). The cargo mass and the "
+            "items' places on the pallet (pitch and roll add to the heave away from the "
+            "centre) both enter."
         )
     worst = max(rows, key=lambda r: float(r["peak_g_z"]))
     points.append(
