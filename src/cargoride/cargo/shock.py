@@ -164,7 +164,8 @@ def scaled_records(records: np.ndarray, rtol: float = 1e-12) -> tuple[np.ndarray
     for i in range(x.shape[0]):
         size = float(np.max(np.abs(x[i]), initial=0.0))
         for j in own:
-            c = float(x[i] @ x[j]) / float(x[j] @ x[j])
+            # elementwise sums, not BLAS dot: a threaded BLAS spins for 1-D products this short
+            c = float(np.sum(x[i] * x[j])) / float(np.sum(x[j] * x[j]))
             if float(np.max(np.abs(x[i] - c * x[j]))) <= rtol * size:
                 reference[i], scale[i] = j, c
                 break
