@@ -7,6 +7,7 @@ import re
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 from typer.testing import CliRunner
@@ -80,6 +81,30 @@ def test_paper_report_writes_tables_and_results(paper_report):
     assert "10 mm" in html  # the stated four-post amplitude
 
 
+def test_what_the_cargo_feels_matches_the_studys_compiled_item_peaks(paper_report):
+    # Two implementations of each item's peak vertical g: the study's compiled metrics pass
+    # (table4.nc, peak_g_z) and the report's rerun with histories (numpy on acc, cargo.csv).
+    import csv
+
+    import xarray as xr
+
+    rows = list(csv.DictReader((paper_report / "tables" / "cargo.csv").read_text().splitlines()))
+    assert {r["table"] for r in rows} == {"4", "5"}
+    table4 = xr.load_dataset(paper_report / "table4.nc", engine="h5netcdf")
+    checked = 0
+    for row in (r for r in rows if r["table"] == "4"):
+        study = table4["peak_g_z"].sel(
+            road=row["road"], current=float(row["current [A]"]), geometry=TINY.geometries[0],
+            cargo_item=row["item"],
+        )  # fmt: skip
+        assert float(row["peak z [g]"]) == pytest.approx(float(study), rel=1e-12), row
+        assert float(row["SRS peak z [g]"]) >= float(row["Grms z [g]"]) > 0.0
+        checked += 1
+    assert checked == 3 * len(TINY.table4_currents) * 3  # roads x currents x layout A's items
+    html = (paper_report / "report.html").read_text()
+    assert "vertical Grms by at most" in html
+
+
 SWEEP = """
 name = "bump current x seed"
 history = ["z_p"]
@@ -136,7 +161,16 @@ def test_sweep_of_seeds_only_reports_one_summary_row(tmp_path):
     header = rows[0].split(",")
     values = dict(zip(header, rows[1].split(","), strict=True))
     assert float(values["rms_z_p_mean"]) == pytest.approx(float(data["rms_z_p"].mean()), rel=1e-12)
+    # numpy's percentile (linear between order statistics) of the cases' worst-item RMS g
+    worst = data["rms_g_z"].max("cargo_item").values
+    assert float(values["worst_rms_g_z_p50"]) == pytest.approx(np.percentile(worst, 50), rel=1e-12)
+    assert float(values["worst_peak_g_z_p95"]) == pytest.approx(
+        np.percentile(data["peak_g_z"].max("cargo_item").values, 95), rel=1e-12
+    )
     data.close()
+    report = (out / "report.md").read_text()
+    assert "0 s of wall time" not in report and "0.0 s" not in report
+    assert "percentiles" in report
 
 
 def test_sweep_rejects_a_misspelt_field(tmp_path):

@@ -24,6 +24,7 @@ _EXPORTS = {
     "rainflow_cycles": "cargoride.cargo.fatigue",
     "response_rms_from_psd": "cargoride.cargo.fatigue",
     "AXES": "cargoride.cargo.kinematics",
+    "axis_rows": "cargoride.cargo.kinematics",
     "in_g": "cargoride.cargo.kinematics",
     "item_positions": "cargoride.cargo.kinematics",
     "point_acceleration": "cargoride.cargo.kinematics",
@@ -49,15 +50,17 @@ _EXPORTS = {
     "base_response": "cargoride.cargo.sdof",
     "ramp_invariant_filter": "cargoride.cargo.sdof",
     "ShockSpectrum": "cargoride.cargo.shock",
-    "item_shock_response_spectra": "cargoride.cargo.shock",
     "octave_grid": "cargoride.cargo.shock",
+    "scaled_records": "cargoride.cargo.shock",
     "shock_response_spectrum": "cargoride.cargo.shock",
+    "shock_response_spectrum_by_scaling": "cargoride.cargo.shock",
     "Psd": "cargoride.cargo.spectra",
     "acceleration_psd": "cargoride.cargo.spectra",
     "breakpoint_power": "cargoride.cargo.spectra",
     "grms": "cargoride.cargo.spectra",
     "loglog_interpolate": "cargoride.cargo.spectra",
     "record_duration": "cargoride.cargo.spectra",
+    "random_road_duration": "cargoride.cargo.spectra",
 }
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
