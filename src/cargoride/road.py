@@ -1,4 +1,5 @@
-"""Road inputs (docs/model.md): harmonic, half-sine bump, ISO 8608 random, measured, four-post rig.
+"""Road inputs (docs/model.md): harmonic, half-sine and haversine bumps, ISO 8608 random, measured,
+four-post rig.
 
 A road gives the height under each wheel as a function of time. On a road the front wheels at
 time t see ``h(s0 + V t)`` and the rear wheels ``h(s0 + V t - wheelbase)``; a four-post rig moves
@@ -8,7 +9,7 @@ into Python, plus the times of the road's kinks so that the integrator stops at 
 
 Compiled representation (``kind``): 0 sine ``H sin(2 pi s / lambda + phase)``; 1 half-sine bump
 ``H sin(pi (s - s_b) / L)`` on ``s_b <= s <= s_b + L``; 2 cubic spline tables, one per track,
-on a uniform grid of spacing ``ds`` starting at ``s_first``.
+on a uniform grid of spacing ``ds`` starting at ``s_first`` (a haversine bump is one of them).
 """
 
 from __future__ import annotations
@@ -158,6 +159,76 @@ class BumpRoad:
             np.array([t for t in times if 0 < t < duration]),
             self.length / self.speed,
             f"speed bump: {self.height} m high, {self.length} m long at {self.speed} m/s",
+        )
+
+
+HAVERSINE_SEGMENTS = 200
+"""Cubic segments of a compiled haversine bump: the interpolant's error is below
+``H (2 pi / n)^4 / 768``, 2e-9 of the height for 200."""
+
+
+@dataclass(frozen=True)
+class HaversineBumpRoad:
+    """A haversine ("1 - cos") bump ``h = height/2 (1 - cos(2 pi (s - s_b) / length))`` on
+    ``s_b <= s <= s_b + length``, flat elsewhere: the ISO discrete obstacle of quarter-car
+    benchmarks (its slope is continuous at the edges, unlike the half-sine :class:`BumpRoad`).
+
+    Compiled as a cubic spline: exact values and slopes at :data:`HAVERSINE_SEGMENTS` + 1
+    knots (cubic Hermite segments), between two zero segments that cover the flat road.
+
+    Parameters
+    ----------
+    height : height of the bump. [m]
+    length : length of the bump along the road. [m]
+    speed : driving speed. [m/s]
+    distance : road ahead of the front axle before the bump at t = 0. [m]
+    """
+
+    height: float = 0.05
+    length: float = 1.0
+    speed: float = 12.5
+    distance: float = 6.25
+
+    def __post_init__(self) -> None:
+        check_positive("road.height", self.height)
+        check_positive("road.length", self.length)
+        check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
+        check_finite("road.distance", self.distance)
+        if self.distance < 0:
+            raise InputError("road.distance", self.distance, ">= 0 (bump ahead of the truck)")
+
+    def profile(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Height [m] and slope dh/ds [-] of the bump at distances ``s`` [m]."""
+        tau = (np.asarray(s, dtype=float) - self.distance) / self.length
+        on = (tau >= 0.0) & (tau <= 1.0)
+        w = 2.0 * np.pi * tau
+        height = np.where(on, 0.5 * self.height * (1.0 - np.cos(w)), 0.0)
+        slope = np.where(on, 0.5 * self.height * 2.0 * np.pi / self.length * np.sin(w), 0.0)
+        return height, slope
+
+    def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
+        n = HAVERSINE_SEGMENTS
+        ds = self.length / n
+        knots = self.distance + ds * np.arange(n + 1)
+        f, m = self.profile(knots)
+        secant = np.diff(f) / ds
+        segments = np.zeros((n + 2, 4))  # highest power first, in d = s - knot
+        segments[1:-1, 0] = (m[:-1] + m[1:] - 2.0 * secant) / ds**2
+        segments[1:-1, 1] = (3.0 * secant - 2.0 * m[:-1] - m[1:]) / ds
+        segments[1:-1, 2] = m[:-1]
+        segments[1:-1, 3] = f[:-1]
+        edges = [self.distance, self.distance + self.length]
+        times = sorted({(e + off) / self.speed for e in edges for off in (0.0, wheelbase)})
+        return CompiledRoad(
+            SPLINE,
+            np.array([self.distance - ds, ds]),
+            np.stack([segments, segments]),
+            self.speed,
+            0.0,
+            _offsets(wheelbase),
+            np.array([t for t in times if 0 < t < duration]),
+            self.length / self.speed,
+            f"haversine bump: {self.height} m high, {self.length} m long at {self.speed} m/s",
         )
 
 
@@ -430,4 +501,4 @@ class FourPostRig:
         )
 
 
-Road = HarmonicRoad | BumpRoad | ISO8608Road | MeasuredRoad | FourPostRig
+Road = HarmonicRoad | BumpRoad | HaversineBumpRoad | ISO8608Road | MeasuredRoad | FourPostRig

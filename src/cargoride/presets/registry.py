@@ -16,11 +16,13 @@ from cargoride.errors import UnknownNameError
 if TYPE_CHECKING:
     from cargoride.damper.spencer import SpencerDamper
     from cargoride.vehicle.parameters import TruckConfiguration
+    from cargoride.vehicle.quarter_car import QuarterCar
 
 DAMPER_PRESETS: dict[str, str] = {
     "paper-prototype": "cargoride.presets.paper_damper:paper_prototype_damper",
     "paper-reference": "cargoride.presets.paper_damper:paper_reference_damper",
     "spencer1997": "cargoride.presets.spencer1997:spencer1997",
+    "baig-vehicle": "cargoride.presets.baig:baig_vehicle_damper",
 }
 """Damper preset name -> ``module:function`` returning the :class:`SpencerDamper`."""
 
@@ -29,6 +31,12 @@ VEHICLE_PRESETS: dict[str, str] = {
 }
 """Vehicle preset name -> ``module:function(layout, geometry, damper)`` returning the
 :class:`TruckConfiguration`."""
+
+QUARTER_CAR_PRESETS: dict[str, str] = {
+    "baig": "cargoride.presets.baig:baig_quarter_car",
+}
+"""Quarter-car preset name -> ``module:function`` returning the
+:class:`~cargoride.vehicle.quarter_car.QuarterCar`."""
 
 DEFAULT_DAMPER = "paper-prototype"
 DEFAULT_VEHICLE = "paper"
@@ -72,11 +80,28 @@ def vehicle_preset(name: str, field: str = "vehicle.preset") -> Callable[..., Tr
     return _load(VEHICLE_PRESETS, name, field)
 
 
+def quarter_car_preset(name: str, field: str = "quarter_car.preset") -> QuarterCar:
+    """A named quarter car.
+
+    Parameters
+    ----------
+    name : a key of :data:`QUARTER_CAR_PRESETS`.
+    field : how the caller names the setting, for the error of an unknown name.
+
+    Returns
+    -------
+    QuarterCar
+    """
+    return _load(QUARTER_CAR_PRESETS, name, field)()  # type: ignore[no-any-return]
+
+
 __all__ = [
     "DAMPER_PRESETS",
     "DEFAULT_DAMPER",
     "DEFAULT_VEHICLE",
+    "QUARTER_CAR_PRESETS",
     "VEHICLE_PRESETS",
     "damper_preset",
+    "quarter_car_preset",
     "vehicle_preset",
 ]

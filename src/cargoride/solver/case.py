@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Generic, TypeVar, overload
 
 import numpy as np
 
@@ -30,11 +31,13 @@ from cargoride.solver.options import SolverOptions
 from cargoride.solver.system import initial_state, pack_system
 from cargoride.vehicle.assembly import VehicleModel, build_model
 from cargoride.vehicle.parameters import CORNERS, TruckConfiguration
+from cargoride.vehicle.quarter_car import AssembledModel, LumpedModel
 
 MAX_SAMPLES = 10_000_000
 """Most output samples of one run (about 8 GB of channels)."""
 
 Current = float | Sequence[float]
+ModelT = TypeVar("ModelT", bound=AssembledModel, covariant=True)
 
 
 def output_times(duration: float, sample_rate: float) -> np.ndarray:
@@ -66,7 +69,7 @@ def output_times(duration: float, sample_rate: float) -> np.ndarray:
     return np.arange(n_out) / sample_rate
 
 
-def damper_commands(current: Current, model: VehicleModel) -> np.ndarray:
+def damper_commands(current: Current, model: AssembledModel) -> np.ndarray:
     """Commanded input of each damper, corner order, checked against the dampers' range.
 
     ``current`` is one value for every damper or four (fl, fr, rl, rr), in the dampers'
@@ -98,12 +101,12 @@ def damper_commands(current: Current, model: VehicleModel) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class PreparedCase:
+class PreparedCase(Generic[ModelT]):
     """One case packed for the compiled integrator.
 
     Parameters
     ----------
-    model : the assembled vehicle model.
+    model : the assembled vehicle model (or a lumped car's).
     command : commanded input of each damper, corner order (with a control law, the initial
         one). [A or V]
     control : the dampers' control law.
@@ -117,7 +120,7 @@ class PreparedCase:
     road : the compiled road's one-line description.
     """
 
-    model: VehicleModel
+    model: ModelT
     command: np.ndarray
     control: ControlLaw
     system: np.ndarray
@@ -129,6 +132,7 @@ class PreparedCase:
     road: str
 
 
+@overload
 def prepare_case(
     configuration: TruckConfiguration | VehicleModel,
     road: Road,
@@ -138,13 +142,38 @@ def prepare_case(
     solver: SolverOptions | None = None,
     blocks: dict[int, np.ndarray] | None = None,
     control: ControlLaw | None = None,
-) -> PreparedCase:
+) -> PreparedCase[VehicleModel]: ...
+
+
+@overload
+def prepare_case(
+    configuration: LumpedModel,
+    road: Road,
+    current: Current = 0.0,
+    *,
+    duration: float,
+    solver: SolverOptions | None = None,
+    blocks: dict[int, np.ndarray] | None = None,
+    control: ControlLaw | None = None,
+) -> PreparedCase[LumpedModel]: ...
+
+
+def prepare_case(
+    configuration: TruckConfiguration | AssembledModel,
+    road: Road,
+    current: Current = 0.0,
+    *,
+    duration: float,
+    solver: SolverOptions | None = None,
+    blocks: dict[int, np.ndarray] | None = None,
+    control: ControlLaw | None = None,
+) -> PreparedCase[AssembledModel]:
     """Check and pack one case: the model (built unless given), the damper commands, the
     compiled road, the system, the initial state, the step limit and the breakpoints.
 
     Parameters
     ----------
-    configuration : the truck configuration, or its assembled model.
+    configuration : the truck configuration, or its assembled model (or a lumped car's).
     road : the road, compiled here for the model's wheelbase and ``duration``.
     current : damper input, one value or four (corner order); with a control law the initial
         one. [A or V]
@@ -164,7 +193,11 @@ def prepare_case(
             f"at most {MAX_SAMPLES:.0e} controller samples over the duration "
             f"({MAX_SAMPLES / duration:.4g} Hz for {duration:g} s)",
         )
-    model = configuration if isinstance(configuration, VehicleModel) else build_model(configuration)
+    model = (
+        build_model(configuration)
+        if isinstance(configuration, TruckConfiguration)
+        else configuration
+    )
     command = damper_commands(current, model)
     compiled = road.compile(model.wheelbase, duration)
     h_max = solver.step_limit(compiled.shortest_feature)

@@ -9,8 +9,9 @@ from cargoride.damper.spencer import PACK_SIZE, pack
 from cargoride.road import BUMP, SINE, WHEEL_TRACKS, CompiledRoad
 from cargoride.solver import kernel as k
 from cargoride.solver.kernel import N_STATE, U0
-from cargoride.vehicle.assembly import COORDINATES, PALLET, VehicleModel
+from cargoride.vehicle.assembly import COORDINATES, PALLET
 from cargoride.vehicle.parameters import CORNERS
+from cargoride.vehicle.quarter_car import AssembledModel
 
 STATE_NAMES = (
     [f"q:{c}" for c in COORDINATES]
@@ -19,14 +20,14 @@ STATE_NAMES = (
 )
 
 
-def linear_matrix(model: VehicleModel) -> np.ndarray:
+def linear_matrix(model: AssembledModel) -> np.ndarray:
     """``M^-1 [-K, -C, B_k, B_c]`` (10 x 28)."""
     minv = np.linalg.inv(model.M)
     return np.ascontiguousarray(minv @ np.hstack([-model.K, -model.C, model.B_k, model.B_c]))
 
 
 def pack_system(
-    model: VehicleModel,
+    model: AssembledModel,
     road: CompiledRoad,
     command: np.ndarray,
     model_blocks: dict[int, np.ndarray] | None = None,
@@ -41,7 +42,7 @@ def pack_system(
 
     Parameters
     ----------
-    model : the assembled vehicle model.
+    model : the assembled vehicle model (or a lumped car's, :mod:`cargoride.vehicle.quarter_car`).
     road : the compiled road (its table and header).
     command : the commanded input of each damper, corner order. [A or V]
     model_blocks : :func:`pack_model` of ``model``, reused; ``None`` computes it.
@@ -69,7 +70,7 @@ def pack_system(
     return np.concatenate(parts)
 
 
-def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
+def pack_model(model: AssembledModel) -> dict[int, np.ndarray]:
     """The blocks of the system vector that depend on the model only, by header slot.
 
     Parameters
@@ -87,11 +88,11 @@ def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
         k.S_LIN: np.hstack([linear_matrix(model), minv @ model.damper_rows.T]).T,
         k.S_JD: model.damper_rows.copy(),
         k.S_DAMPERS: pack(list(model.dampers)),
-        k.S_TYRES: np.r_[model.static_tyre_load(), model.config.truck.tyre_stiffness],
+        k.S_TYRES: np.r_[model.static_tyre_load(), model.tyre_stiffness],
     }
 
 
-def control_block(model: VehicleModel, control: ControlLaw) -> np.ndarray:
+def control_block(model: AssembledModel, control: ControlLaw) -> np.ndarray:
     """The control law of each damper packed with its sensors, ``(4, kernel.N_CONTROL)``: the
     law's parameters (:meth:`ControlLaw.pack`), then the rows mapping q to the vertical
     displacement of the damper's mount on the pallet and on the chassis."""

@@ -113,6 +113,11 @@ class VehicleModel:
     def dampers(self):  # type: ignore[no-untyped-def]
         return self.config.secondary.dampers
 
+    @property
+    def tyre_stiffness(self) -> float:
+        """Vertical stiffness of each tyre. [N/m]"""
+        return self.config.truck.tyre_stiffness
+
     def item_rows(self) -> np.ndarray:
         """(n_items, 10) rows giving the vertical displacement at each cargo item."""
         return np.array([point_row(PALLET, x, y) for x, y in self.items.values()]).reshape(
