@@ -43,6 +43,7 @@ suppress_warnings = ["myst.header", "config.cache"]
 API_MODULES = [
     "cargoride.simulation",
     "cargoride.batch",
+    "cargoride.quarter_car",
     "cargoride.results",
     "cargoride.metrics",
     "cargoride.road",
@@ -51,6 +52,7 @@ API_MODULES = [
     "cargoride.vehicle.parameters",
     "cargoride.vehicle.layout",
     "cargoride.vehicle.assembly",
+    "cargoride.vehicle.quarter_car",
     "cargoride.damper.spencer",
     "cargoride.damper.design",
     "cargoride.damper.sizing",
@@ -63,6 +65,7 @@ API_MODULES = [
     "cargoride.presets.registry",
     "cargoride.presets.paper",
     "cargoride.presets.paper_damper",
+    "cargoride.presets.baig",
     "cargoride.studies.runner",
     "cargoride.studies.sweep",
     "cargoride.studies.executors",

@@ -118,6 +118,25 @@ class HarmonicRoad:
         )
 
 
+def _check_bump(bump: BumpRoad | HaversineBumpRoad) -> None:
+    """Refuse a bump's non-positive height or length, speed out of range, negative distance."""
+    check_positive("road.height", bump.height)
+    check_positive("road.length", bump.length)
+    check_range("road.speed", bump.speed, 0.0, MAX_SPEED, "m/s")
+    check_finite("road.distance", bump.distance)
+    if bump.distance < 0:
+        raise InputError("road.distance", bump.distance, ">= 0 (bump ahead of the truck)")
+
+
+def _edge_times(
+    bump: BumpRoad | HaversineBumpRoad, wheelbase: float, duration: float
+) -> np.ndarray:
+    """Times [s] inside ``(0, duration)`` at which an axle reaches an edge of the bump."""
+    edges = [bump.distance, bump.distance + bump.length]
+    times = sorted({(e + off) / bump.speed for e in edges for off in (0.0, wheelbase)})
+    return np.array([t for t in times if 0 < t < duration])
+
+
 @dataclass(frozen=True)
 class BumpRoad:
     """A half-sine speed bump of ``height`` and ``length`` (paper eq. 28).
@@ -139,16 +158,9 @@ class BumpRoad:
     distance: float = 1.0
 
     def __post_init__(self) -> None:
-        check_positive("road.height", self.height)
-        check_positive("road.length", self.length)
-        check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
-        check_finite("road.distance", self.distance)
-        if self.distance < 0:
-            raise InputError("road.distance", self.distance, ">= 0 (bump ahead of the truck)")
+        _check_bump(self)
 
     def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
-        edges = [self.distance, self.distance + self.length]
-        times = sorted({(e + off) / self.speed for e in edges for off in (0.0, wheelbase)})
         return CompiledRoad(
             BUMP,
             np.array([self.height, self.length, self.distance]),
@@ -156,7 +168,7 @@ class BumpRoad:
             self.speed,
             0.0,
             _offsets(wheelbase),
-            np.array([t for t in times if 0 < t < duration]),
+            _edge_times(self, wheelbase, duration),
             self.length / self.speed,
             f"speed bump: {self.height} m high, {self.length} m long at {self.speed} m/s",
         )
@@ -190,12 +202,7 @@ class HaversineBumpRoad:
     distance: float = 6.25
 
     def __post_init__(self) -> None:
-        check_positive("road.height", self.height)
-        check_positive("road.length", self.length)
-        check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
-        check_finite("road.distance", self.distance)
-        if self.distance < 0:
-            raise InputError("road.distance", self.distance, ">= 0 (bump ahead of the truck)")
+        _check_bump(self)
 
     def profile(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Height [m] and slope dh/ds [-] of the bump at distances ``s`` [m]."""
@@ -217,8 +224,6 @@ class HaversineBumpRoad:
         segments[1:-1, 1] = (3.0 * secant - 2.0 * m[:-1] - m[1:]) / ds
         segments[1:-1, 2] = m[:-1]
         segments[1:-1, 3] = f[:-1]
-        edges = [self.distance, self.distance + self.length]
-        times = sorted({(e + off) / self.speed for e in edges for off in (0.0, wheelbase)})
         return CompiledRoad(
             SPLINE,
             np.array([self.distance - ds, ds]),
@@ -226,7 +231,7 @@ class HaversineBumpRoad:
             self.speed,
             0.0,
             _offsets(wheelbase),
-            np.array([t for t in times if 0 < t < duration]),
+            _edge_times(self, wheelbase, duration),
             self.length / self.speed,
             f"haversine bump: {self.height} m high, {self.length} m long at {self.speed} m/s",
         )

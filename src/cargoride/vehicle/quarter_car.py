@@ -26,6 +26,7 @@ import numpy as np
 from cargoride.damper.spencer import CurrentLaw, SpencerDamper
 from cargoride.errors import InputError, check_non_negative, check_positive
 from cargoride.vehicle.assembly import CHASSIS, GRAVITY, N_DOF, PALLET, VehicleModel
+from cargoride.vehicle.parameters import _Validated
 
 WHEEL_INDEX = 0  # z_fl
 IDLE_MASS = 1.0  # [kg] of each coordinate a lumped car does not use
@@ -45,7 +46,7 @@ def idle_damper(damper: SpencerDamper) -> SpencerDamper:
 
 
 @dataclass(frozen=True)
-class QuarterCar:
+class QuarterCar(_Validated):
     """A quarter car: sprung mass, suspension spring and one MR damper, unsprung mass, tyre.
 
     Parameters
@@ -103,13 +104,9 @@ class QuarterCar:
             self.damper,
         )
 
-    def with_(self, **changes: object) -> QuarterCar:
-        """A copy with some fields changed."""
-        return _replace(self, changes)
-
 
 @dataclass(frozen=True)
-class ThreeMassCar:
+class ThreeMassCar(_Validated):
     """Wheel, chassis and pallet in a column: the smallest model of a secondary suspension.
 
     Parameters
@@ -171,10 +168,6 @@ class ThreeMassCar:
             _row(p) - _row(c),
             self.damper,
         )
-
-    def with_(self, **changes: object) -> ThreeMassCar:
-        """A copy with some fields changed."""
-        return _replace(self, changes)
 
 
 LumpedCar = QuarterCar | ThreeMassCar
@@ -303,18 +296,6 @@ def _lumped(
         tyre_stiffness=tyre[0],
         notes=[f"{name}: a lumped car in the 10-DOF layout (docs/quarter_car.md)"],
     )
-
-
-def _replace(car: LumpedCar, changes: dict[str, object]):  # type: ignore[no-untyped-def]
-    from dataclasses import fields, replace
-
-    from cargoride.errors import UnknownNameError
-
-    names = {f.name for f in fields(car)}
-    for key in changes:
-        if key not in names:
-            raise UnknownNameError(f"{type(car).__name__} field", key, names)
-    return replace(car, **changes)  # type: ignore[arg-type]
 
 
 __all__ = [
