@@ -19,6 +19,7 @@ from cargoride.presets.baig import baig_quarter_car, baig_vehicle_damper
 from cargoride.presets.registry import damper_preset, quarter_car_preset
 from cargoride.quarter_car import simulate_quarter_car
 from cargoride.road import FourPostRig, HaversineBumpRoad
+from cargoride.solver.options import SolverOptions
 from cargoride.vehicle.quarter_car import QuarterCar, ThreeMassCar
 
 # Baig's bump benchmark: haversine bump 0.05 m high, 1.0 m long at 45 km/h from t = 0.5 s,
@@ -251,3 +252,56 @@ def test_presets_and_inputs() -> None:
         simulate_quarter_car(baig_quarter_car(), FourPostRig(), initial_current=3.0, duration=0.1)
     with pytest.raises(InputError, match="current"):
         simulate_quarter_car(baig_quarter_car(), FourPostRig(), 2.5, duration=0.1)
+
+
+def _independent_switching_run(  # type: ignore[no-untyped-def]
+    car: QuarterCar, law: str, road: FourPostRig, t_out: np.ndarray
+):
+    """The quarter car with a variable dashpot ``c0(I) (v_s - v_u)`` under an on-off law held
+    for each 1 ms controller period, integrated by scipy's RK45 period by period: an
+    implementation that shares nothing with the compiled kernel."""
+    from scipy.integrate import solve_ivp
+
+    ms, mu, ks, kt = car.sprung_mass, car.unsprung_mass, car.spring_stiffness, car.tyre_stiffness
+    i_max = car.damper.max_input
+    w = 2 * np.pi * road.frequency
+
+    def rates(t, s, command):  # type: ignore[no-untyped-def]
+        zs, zu, vs, vu = s
+        h, hd = road.amplitude * np.sin(w * t), road.amplitude * w * np.cos(w * t)
+        f = float(car.damper.c0(command)) * (vs - vu)
+        return [vs, vu, (-ks * (zs - zu) - f) / ms, (ks * (zs - zu) + f - kt * (zu - h)) / mu]
+
+    def command(s) -> float:  # type: ignore[no-untyped-def]
+        vs, vu = s[2], s[3]
+        sensed = vs if law == "skyhook" else -vu  # Karnopp et al. 1974; Valasek et al. 1997
+        return i_max if sensed * (vs - vu) >= 0.0 else 0.0
+
+    state = np.zeros(4)
+    out = np.empty((t_out.size, 2))
+    out[0] = state[:2]
+    for k in range(t_out.size - 1):
+        sol = solve_ivp(
+            rates, (t_out[k], t_out[k + 1]), state, args=(command(state),), rtol=1e-11, atol=1e-13
+        )
+        state = sol.y[:, -1]
+        out[k + 1] = state[:2]
+    return out
+
+
+@pytest.mark.parametrize("law", ["skyhook", "groundhook"])
+def test_switching_law_against_an_independent_implementation(law: str) -> None:
+    """Sensors, law, sample-and-hold and damper of the compiled run against a scipy
+    implementation of the same quarter car (a variable dashpot between the masses, the law's
+    command held at 1 kHz): the sprung and unsprung heave agree to 1e-6 of their peaks."""
+    dashpot = SpencerDamper(kind="dashpot", c0=CurrentLaw.linear(300.0, 1200.0))
+    car = baig_quarter_car().with_(damper=dashpot)
+    road = FourPostRig(0.02, 1.5)
+    data = simulate_quarter_car(
+        car, road, 0.0, control=ControlLaw(law, rate=1000.0), duration=1.5, sample_rate=1000.0,
+        solver=SolverOptions(rtol=1e-10),
+    )  # fmt: skip
+    expected = _independent_switching_run(car, law, road, data.time.values)
+    for i, name in enumerate(("z_s", "z_u")):
+        peak = np.max(np.abs(expected[:, i]))
+        np.testing.assert_allclose(data[name].values, expected[:, i], atol=1e-6 * peak)
