@@ -268,7 +268,7 @@ def _independent_switching_run(  # type: ignore[no-untyped-def]
 
     def rates(t, s, command):  # type: ignore[no-untyped-def]
         zs, zu, vs, vu = s
-        h, hd = road.amplitude * np.sin(w * t), road.amplitude * w * np.cos(w * t)
+        h = road.amplitude * np.sin(w * t)  # no tyre damping: the rate is not needed
         f = float(car.damper.c0(command)) * (vs - vu)
         return [vs, vu, (-ks * (zs - zu) - f) / ms, (ks * (zs - zu) + f - kt * (zu - h)) / mu]
 
