@@ -152,6 +152,7 @@ SCHEMA_EXCEPTIONS = {
         ("CargoSpec", "cargoride.item_metrics:CargoOptions"),
         ("HarmonicSpec", "cargoride.road:HarmonicRoad"),
         ("BumpSpec", "cargoride.road:BumpRoad"),
+        ("HaversineSpec", "cargoride.road:HaversineBumpRoad"),
         ("ISOSpec", "cargoride.road:ISO8608Road"),
         ("MeasuredSpec", "cargoride.road:MeasuredRoad"),
         ("FourPostSpec", "cargoride.road:FourPostRig"),

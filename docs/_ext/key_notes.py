@@ -75,6 +75,17 @@ KEY_NOTES: dict[str, Note] = {
     "road(bump).distance": Note(
         "Distance the front axle travels from t = 0 to the bump's leading edge.", "m", ">= 0"
     ),
+    "road(haversine).type": Note(
+        "A haversine bump `H/2 (1 - cos(2 pi (s - s_b) / L))` on both tracks (the quarter-car "
+        "benchmarks' discrete obstacle).",
+        _NAMES,
+    ),
+    "road(haversine).height": Note("Height of the bump.", "m", "> 0"),
+    "road(haversine).length": Note("Length of the bump along the road.", "m", "> 0"),
+    "road(haversine).speed": _SPEED,
+    "road(haversine).distance": Note(
+        "Distance the front axle travels from t = 0 to the bump's leading edge.", "m", ">= 0"
+    ),
     "road(iso8608).type": Note("A random road of ISO 8608 (paper eq. 29).", _NAMES),
     "road(iso8608).speed": _SPEED,
     "road(iso8608).k": Note(

@@ -73,6 +73,7 @@ from cargoride.road import (
     BumpRoad,
     FourPostRig,
     HarmonicRoad,
+    HaversineBumpRoad,
     ISO8608Road,
     MeasuredRoad,
     Road,
@@ -176,6 +177,14 @@ class BumpSpec(_Strict):
     distance: Number = BumpRoad.distance
 
 
+class HaversineSpec(_Strict):
+    type: Literal["haversine"]
+    height: Number = HaversineBumpRoad.height
+    length: Number = HaversineBumpRoad.length
+    speed: Number = HaversineBumpRoad.speed
+    distance: Number = HaversineBumpRoad.distance
+
+
 class ISOSpec(_Strict):
     type: Literal["iso8608"]
     speed: Number = ISO8608Road.speed
@@ -211,7 +220,8 @@ class FourPostSpec(_Strict):
 
 
 RoadSpec = Annotated[
-    HarmonicSpec | BumpSpec | ISOSpec | MeasuredSpec | FourPostSpec, Field(discriminator="type")
+    HarmonicSpec | BumpSpec | HaversineSpec | ISOSpec | MeasuredSpec | FourPostSpec,
+    Field(discriminator="type"),
 ]
 
 
@@ -475,6 +485,8 @@ def build_road(spec: Any, base_dir: str = ".") -> Road:
         return HarmonicRoad(**data)
     if kind == "bump":
         return BumpRoad(**data)
+    if kind == "haversine":
+        return HaversineBumpRoad(**data)
     if kind == "iso8608":
         if data["k"] is None and data["road_class"] is None:
             del data["k"]  # ISO8608Road's default roughness
@@ -525,6 +537,7 @@ def load_scenario(path: str | Path) -> Scenario:
 ROAD_SPECS: dict[str, type[BaseModel]] = {
     "harmonic": HarmonicSpec,
     "bump": BumpSpec,
+    "haversine": HaversineSpec,
     "iso8608": ISOSpec,
     "measured": MeasuredSpec,
     "four-post": FourPostSpec,

@@ -47,10 +47,17 @@ def presets(ctx: typer.Context) -> None:
 
 
 def _road_models() -> dict[str, type]:
-    from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, MeasuredRoad
+    from cargoride.road import (
+        BumpRoad,
+        FourPostRig,
+        HarmonicRoad,
+        HaversineBumpRoad,
+        ISO8608Road,
+        MeasuredRoad,
+    )
 
-    return {"harmonic": HarmonicRoad, "bump": BumpRoad, "iso8608": ISO8608Road,
-            "measured": MeasuredRoad, "four-post": FourPostRig}  # fmt: skip
+    return {"harmonic": HarmonicRoad, "bump": BumpRoad, "haversine": HaversineBumpRoad,
+            "iso8608": ISO8608Road, "measured": MeasuredRoad, "four-post": FourPostRig}  # fmt: skip
 
 
 def _road_parameters(kind: str) -> list[tuple[str, str, str, str]]:

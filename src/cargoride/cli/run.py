@@ -122,8 +122,9 @@ def write_summary(path: Path, metrics: xr.Dataset) -> None:
 def describe(spec: Scenario) -> str:
     """The scenario in words from its values: road, layout, damper and current."""
     road = spec.road
-    if road.type == "bump":
-        what = f"bump {road.height:g} m high, {road.length:g} m long at {road.speed:g} m/s"
+    if road.type in ("bump", "haversine"):
+        shape = "bump" if road.type == "bump" else "haversine bump"
+        what = f"{shape} {road.height:g} m high, {road.length:g} m long at {road.speed:g} m/s"
     elif road.type == "harmonic":
         what = f"harmonic road {road.height:g} m, wavelength {road.wavelength:g} m"
         what += f" at {road.speed:g} m/s"
