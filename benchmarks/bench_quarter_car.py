@@ -5,6 +5,7 @@ The four cases of the peer table (passive-off, passive-on, on-off and continuous
 cost of one right-hand-side call of the lumped car against the truck's in the same process:
 the car runs on the truck's kernel (docs/quarter_car.md), so a call costs the same. Times are
 the best of a few runs; on a loaded machine only the ratios and step counts mean anything.
+Writes ``docs/figures/quarter_car_bump.png``: the four peer cases over time.
 
 Run: ``.venv/bin/python benchmarks/bench_quarter_car.py``.
 """
@@ -12,20 +13,26 @@ Run: ``.venv/bin/python benchmarks/bench_quarter_car.py``.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
-import numpy as np
-from _common import best_time, machine
-from numba import njit
+import matplotlib
 
-from cargoride.control import ControlLaw
-from cargoride.presets.baig import baig_quarter_car
-from cargoride.presets.paper import paper_configuration
-from cargoride.quarter_car import simulate_quarter_car
-from cargoride.road import HaversineBumpRoad, ISO8608Road
-from cargoride.simulation import simulate
-from cargoride.solver.case import prepare_case
-from cargoride.solver.kernel import N_STATE, new_work, rhs
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from _common import best_time, machine  # noqa: E402
+from numba import njit  # noqa: E402
 
+from cargoride.control import ControlLaw  # noqa: E402
+from cargoride.presets.baig import baig_quarter_car  # noqa: E402
+from cargoride.presets.paper import paper_configuration  # noqa: E402
+from cargoride.quarter_car import simulate_quarter_car  # noqa: E402
+from cargoride.road import HaversineBumpRoad, ISO8608Road  # noqa: E402
+from cargoride.simulation import simulate  # noqa: E402
+from cargoride.solver.case import prepare_case  # noqa: E402
+from cargoride.solver.kernel import N_STATE, new_work, rhs  # noqa: E402
+
+FIGURE = Path(__file__).resolve().parents[1] / "docs" / "figures" / "quarter_car_bump.png"
 ROAD = HaversineBumpRoad(height=0.05, length=1.0, speed=12.5, distance=6.25)
 CASES = {
     "passive-off": (0.0, None),
@@ -58,6 +65,7 @@ def main() -> None:
     print(machine())
     print(f"load average {os.getloadavg()[0]:.2f} (1 min)")
     car = baig_quarter_car()
+    runs = {}
     header = ("case", "time [s]", "runs/s", "steps", "rejected", "rhs calls")
     print("\n{:28s} {:>9s} {:>7s} {:>7s} {:>9s} {:>10s}".format(*header))
     for name, (voltage, law) in CASES.items():
@@ -70,6 +78,7 @@ def main() -> None:
 
         run()  # compile, warm up
         elapsed, data = best_time(run, repeat=10)
+        runs[name] = data
         a = data.attrs
         print(
             f"{name:28s} {elapsed:9.4f} {1 / elapsed:7.1f} {a['steps']:7d} "
@@ -83,6 +92,34 @@ def main() -> None:
         f"\nright-hand side: quarter car {1e9 * t_quarter:.0f} ns, truck {1e9 * t_truck:.0f} ns "
         f"per call (ratio {t_quarter / t_truck:.2f})"
     )
+    plot(runs)
+    print(f"figure written to {FIGURE}")
+
+
+def plot(runs: dict) -> None:  # type: ignore[type-arg]
+    """Sprung heave and acceleration, damper stroke and force of the four peer cases."""
+    panels = (
+        ("z_s", 1e3, "heave z_s [mm]"),
+        ("a_s", 1.0, "accel. a_s [m/s$^2$]"),
+        ("stroke", 1e3, "stroke z_s - z_u [mm]"),
+        ("force", 1.0, "damper force [N]"),
+    )
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 9), sharex=True)
+    for ax, (name, scale, label) in zip(axes, panels, strict=True):
+        for case in list(CASES)[:4]:
+            data = runs[case]
+            ax.plot(data.time, scale * data[name], lw=1.0, label=case.removesuffix(" 20 kHz"))
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].plot(runs["passive-off"].time, 1e3 * runs["passive-off"].road, "k--", lw=0.8,
+                 label="road")  # fmt: skip
+    axes[0].legend(fontsize=8, ncol=3)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title("Baig's quarter car over a haversine bump 0.05 m x 1.0 m at 45 km/h")
+    fig.tight_layout()
+    FIGURE.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(FIGURE, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":
