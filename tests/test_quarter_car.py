@@ -248,6 +248,10 @@ def test_presets_and_inputs() -> None:
     assert damper_preset("baig-vehicle") == baig_vehicle_damper()
     with pytest.raises(InputError, match="quarter_car.sprung_mass"):
         baig_quarter_car().with_(sprung_mass=-1.0)
+    with pytest.raises(InputError, match="three_mass_car.primary_damping"):
+        ThreeMassCar(damper=baig_vehicle_damper(), primary_damping=float("nan"))
+    with pytest.raises(InputError, match="quarter_car.damper"):
+        QuarterCar(damper="baig-vehicle")  # type: ignore[arg-type]
     with pytest.raises(InputError, match="initial_current"):
         simulate_quarter_car(baig_quarter_car(), FourPostRig(), initial_current=3.0, duration=0.1)
     with pytest.raises(InputError, match="current"):

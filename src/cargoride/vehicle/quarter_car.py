@@ -18,15 +18,21 @@ Equations (sprung ``s``, unsprung ``u``, extension ``x = z_s - z_u``, damper ten
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Literal
 
 import numpy as np
 
 from cargoride.damper.spencer import CurrentLaw, SpencerDamper
-from cargoride.errors import InputError, check_non_negative, check_positive
+from cargoride.errors import InputError, check_range
 from cargoride.vehicle.assembly import CHASSIS, GRAVITY, N_DOF, PALLET, VehicleModel
-from cargoride.vehicle.parameters import _Validated
+from cargoride.vehicle.parameters import (
+    MAX_DAMPING,
+    MAX_MASS,
+    MAX_STIFFNESS,
+    _Validated,
+    check_up_to,
+)
 
 WHEEL_INDEX = 0  # z_fl
 IDLE_MASS = 1.0  # [kg] of each coordinate a lumped car does not use
@@ -77,10 +83,7 @@ class QuarterCar(_Validated):
     coordinates = ("z_u", "z_s")
 
     def __post_init__(self) -> None:
-        for name in ("sprung_mass", "unsprung_mass", "spring_stiffness", "tyre_stiffness"):
-            check_positive(f"quarter_car.{name}", getattr(self, name))
-        for name in ("spring_damping", "tyre_damping"):
-            check_non_negative(f"quarter_car.{name}", getattr(self, name))
+        _check_car(self, "quarter_car")
         if self.damper_mount not in ("suspension", "sky"):
             raise InputError("quarter_car.damper_mount", self.damper_mount, "suspension or sky")
 
@@ -135,17 +138,7 @@ class ThreeMassCar(_Validated):
     coordinates = ("z_w", "z_c", "z_p")
 
     def __post_init__(self) -> None:
-        for name in (
-            "wheel_mass",
-            "chassis_mass",
-            "pallet_mass",
-            "tyre_stiffness",
-            "primary_stiffness",
-            "secondary_stiffness",
-        ):
-            check_positive(f"three_mass_car.{name}", getattr(self, name))
-        for name in ("tyre_damping", "primary_damping"):
-            check_non_negative(f"three_mass_car.{name}", getattr(self, name))
+        _check_car(self, "three_mass_car")
 
     def assemble(self) -> LumpedModel:
         """The car in the 10-DOF layout (module docstring).
@@ -245,6 +238,21 @@ class LumpedModel:
             w = 2.0 * np.pi * f
             out.append(np.linalg.solve(k - w**2 * m + 1j * w * c, b[0] + 1j * w * b[1]))
         return np.array(out)
+
+
+def _check_car(car: QuarterCar | ThreeMassCar, prefix: str) -> None:
+    """Masses and stiffnesses in ``(0, max]``, dampings in ``[0, max]`` (the truck's bounds,
+    :mod:`cargoride.vehicle.parameters`), and a :class:`SpencerDamper`."""
+    for name in (f.name for f in fields(car)):
+        value, field = getattr(car, name), f"{prefix}.{name}"
+        if name.endswith("_mass"):
+            check_range(field, value, 0.0, MAX_MASS, "kg")
+        elif name.endswith("_stiffness"):
+            check_range(field, value, 0.0, MAX_STIFFNESS, "N/m")
+        elif name.endswith("_damping"):
+            check_up_to(field, value, MAX_DAMPING, "N s/m")
+    if not isinstance(car.damper, SpencerDamper):
+        raise InputError(f"{prefix}.damper", car.damper, "a SpencerDamper")
 
 
 AssembledModel = VehicleModel | LumpedModel
