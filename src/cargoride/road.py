@@ -176,7 +176,7 @@ class BumpRoad:
 
 HAVERSINE_SEGMENTS = 200
 """Cubic segments of a compiled haversine bump: the interpolant's error is below
-``H (2 pi / n)^4 / 768``, 2e-9 of the height for 200."""
+``H (2 pi / n)^4 / 768``, 1.3e-9 of the height for 200."""
 
 
 @dataclass(frozen=True)
