@@ -309,3 +309,23 @@ def test_switching_law_against_an_independent_implementation(law: str) -> None:
     for i, name in enumerate(("z_s", "z_u")):
         peak = np.max(np.abs(expected[:, i]))
         np.testing.assert_allclose(data[name].values, expected[:, i], atol=1e-6 * peak)
+
+
+def test_paper_corner_shares_out_the_truck() -> None:
+    """The paper truck's corner: four corners weigh what the truck does (its static tyre loads
+    from the 10-DOF assembly, an independent sum), with the truck's damper, scaled on request;
+    it runs over the paper's bump."""
+    from cargoride.presets.paper import paper_configuration
+    from cargoride.presets.paper_corner import paper_corner
+    from cargoride.road import BumpRoad
+    from cargoride.vehicle.assembly import build_model
+
+    corner = quarter_car_preset("paper-corner")
+    assert isinstance(corner, ThreeMassCar)
+    truck = paper_configuration("A")
+    loads = build_model(truck).static_tyre_load()
+    assert 4 * corner.assemble().static_tyre_load()[0] == pytest.approx(loads.sum(), rel=1e-12)
+    assert corner.damper == truck.secondary.dampers[0]
+    assert paper_corner("A", 0.1).damper == truck.secondary.dampers[0].force_scaled(0.1)
+    data = simulate_quarter_car(corner, BumpRoad(), 1.0, duration=3.0)
+    assert int(data.status) == 0 and float(np.max(data.z_p)) > 0.0

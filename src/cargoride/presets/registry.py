@@ -16,7 +16,7 @@ from cargoride.errors import UnknownNameError
 if TYPE_CHECKING:
     from cargoride.damper.spencer import SpencerDamper
     from cargoride.vehicle.parameters import TruckConfiguration
-    from cargoride.vehicle.quarter_car import QuarterCar
+    from cargoride.vehicle.quarter_car import LumpedCar
 
 DAMPER_PRESETS: dict[str, str] = {
     "paper-prototype": "cargoride.presets.paper_damper:paper_prototype_damper",
@@ -34,9 +34,11 @@ VEHICLE_PRESETS: dict[str, str] = {
 
 QUARTER_CAR_PRESETS: dict[str, str] = {
     "baig": "cargoride.presets.baig:baig_quarter_car",
+    "paper-corner": "cargoride.presets.paper_corner:paper_corner",
 }
-"""Quarter-car preset name -> ``module:function`` returning the
-:class:`~cargoride.vehicle.quarter_car.QuarterCar`."""
+"""Lumped-car preset name -> ``module:function`` returning the
+:class:`~cargoride.vehicle.quarter_car.QuarterCar` or
+:class:`~cargoride.vehicle.quarter_car.ThreeMassCar`."""
 
 DEFAULT_DAMPER = "paper-prototype"
 DEFAULT_VEHICLE = "paper"
@@ -80,8 +82,8 @@ def vehicle_preset(name: str, field: str = "vehicle.preset") -> Callable[..., Tr
     return _load(VEHICLE_PRESETS, name, field)
 
 
-def quarter_car_preset(name: str, field: str = "quarter_car.preset") -> QuarterCar:
-    """A named quarter car.
+def quarter_car_preset(name: str, field: str = "quarter_car.preset") -> LumpedCar:
+    """A named quarter car or three-mass car, with its defaults.
 
     Parameters
     ----------
@@ -90,7 +92,7 @@ def quarter_car_preset(name: str, field: str = "quarter_car.preset") -> QuarterC
 
     Returns
     -------
-    QuarterCar
+    QuarterCar or ThreeMassCar
     """
     return _load(QUARTER_CAR_PRESETS, name, field)()  # type: ignore[no-any-return]
 
