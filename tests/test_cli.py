@@ -70,6 +70,9 @@ def test_presets_and_modes(tmp_path):
     result = runner.invoke(app, ["presets"])
     assert result.exit_code == 0
     assert "paper-prototype" in result.output and "spencer1997" in result.output
+    assert "baig" in result.output and "paper-corner" in result.output
+    shown = runner.invoke(app, ["presets", "show", "baig"])
+    assert shown.exit_code == 0 and "22000" in shown.output and "sprung_mass" in shown.output
     modes = runner.invoke(app, ["modes", str(scenario_file(tmp_path))])
     assert modes.exit_code == 0
     assert "secondary_fl" in modes.output

@@ -94,7 +94,13 @@ def _shown(value: Any) -> str:
 def command_table() -> None:
     """Print every preset and road type with its description."""
     from cargoride.presets.paper import LAYOUTS
-    from cargoride.presets.registry import DAMPER_PRESETS, VEHICLE_PRESETS, damper_preset
+    from cargoride.presets.registry import (
+        DAMPER_PRESETS,
+        QUARTER_CAR_PRESETS,
+        VEHICLE_PRESETS,
+        damper_preset,
+        quarter_car_preset,
+    )
     from cargoride.scenario import ROAD_SPECS
 
     table = Table(title="cargoride presets (details: cargoride presets show NAME)")
@@ -108,6 +114,9 @@ def command_table() -> None:
         table.add_row("layout", name, f"{', '.join(i.name for i in items)}: {mass:g} kg cargo")
     for name in DAMPER_PRESETS:
         table.add_row("damper", name, damper_preset(name).provenance)
+    for name in QUARTER_CAR_PRESETS:
+        car = quarter_car_preset(name)
+        table.add_row("lumped car", name, f"{car.name} (Python API: simulate_quarter_car)")
     for kind in ROAD_SPECS:
         fields = ", ".join(
             f"{key} = {default}" + (f" {unit}" if unit not in ("", "-") else "")
@@ -123,11 +132,13 @@ def show(
 ) -> None:
     """Every value of one preset or road type, with its unit and source."""
     from cargoride.presets.paper import LAYOUTS
-    from cargoride.presets.registry import DAMPER_PRESETS, VEHICLE_PRESETS
+    from cargoride.presets.registry import DAMPER_PRESETS, QUARTER_CAR_PRESETS, VEHICLE_PRESETS
     from cargoride.scenario import ROAD_SPECS
 
     if name in DAMPER_PRESETS:
         _show_damper(name)
+    elif name in QUARTER_CAR_PRESETS:
+        _show_lumped_car(name)
     elif name in VEHICLE_PRESETS:
         _show_vehicle(name)
     elif name in LAYOUTS:
@@ -138,7 +149,7 @@ def show(
             table.add_row(*row)
         console.print(table)
     else:
-        names = [*VEHICLE_PRESETS, *LAYOUTS, *DAMPER_PRESETS, *ROAD_SPECS]
+        names = [*VEHICLE_PRESETS, *LAYOUTS, *DAMPER_PRESETS, *QUARTER_CAR_PRESETS, *ROAD_SPECS]
         raise UnknownNameError("preset", name, names)
 
 
@@ -170,6 +181,22 @@ def _show_damper(name: str) -> None:
         table.add_row(field.name, shown, doc.unit, doc.text)
     console.print(table)
     console.print(f"source: {damper.provenance}", highlight=False)
+
+
+def _show_lumped_car(name: str) -> None:
+    from cargoride.docfields import field_docs
+    from cargoride.presets.registry import quarter_car_preset
+
+    car = quarter_car_preset(name)
+    docs = field_docs(type(car))
+    table = _values_table(f"{type(car).__name__} {name!r}: {car.name}")
+    for field in dataclasses.fields(car):
+        if field.name in ("damper", "name"):
+            continue
+        doc = docs[field.name]
+        table.add_row(field.name, _shown(getattr(car, field.name)), doc.unit, doc.text)
+    console.print(table)
+    console.print(f"damper: {car.damper.provenance}", highlight=False)
 
 
 def _show_vehicle(name: str) -> None:

@@ -118,8 +118,10 @@ class ThreeMassCar(_Validated):
     wheel_mass : unsprung mass. [kg]
     chassis_mass : the chassis' share carried by this wheel. [kg]
     pallet_mass : the loaded pallet's share. [kg]
-    tyre_stiffness, tyre_damping : the tyre. [N/m, N s/m]
-    primary_stiffness, primary_damping : the primary suspension, wheel to chassis. [N/m, N s/m]
+    tyre_stiffness : vertical tyre stiffness. [N/m]
+    tyre_damping : vertical tyre damping. [N s/m]
+    primary_stiffness : the primary spring, wheel to chassis. [N/m]
+    primary_damping : the primary damper, wheel to chassis. [N s/m]
     secondary_stiffness : the secondary spring, chassis to pallet, parallel to the damper. [N/m]
     name : a label.
     """
