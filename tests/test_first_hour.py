@@ -52,7 +52,7 @@ def test_help_keeps_lowercase_units(command, units):
 def test_flags_show_no_type_and_defaults_are_stated():
     text = help_text("damper", "test")
     assert "--overwrite <bool>" not in text and "--help <bool>" not in text
-    assert "[default: paper-prototype]" in text
+    assert "[default: paper-prototype]" in " ".join(text.split())  # however the help wraps
     assert "every core" in help_text("damper", "fit")
 
 

@@ -329,3 +329,19 @@ def test_paper_corner_shares_out_the_truck() -> None:
     assert paper_corner("A", 0.1).damper == truck.secondary.dampers[0].force_scaled(0.1)
     data = simulate_quarter_car(corner, BumpRoad(), 1.0, duration=3.0)
     assert int(data.status) == 0 and float(np.max(data.z_p)) > 0.0
+
+
+def test_each_entry_point_names_the_other() -> None:
+    """A lumped car given to the truck's entry points, or a truck to the quarter car's, is
+    refused with a message naming the right one."""
+    from cargoride.batch import simulate_batch
+    from cargoride.presets.paper import paper_configuration
+    from cargoride.simulation import simulate
+
+    car = baig_quarter_car()
+    with pytest.raises(InputError, match="simulate_quarter_car"):
+        simulate(car, FourPostRig(), duration=0.1)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="simulate_quarter_car"):
+        simulate_batch(car.assemble(), [FourPostRig()], duration=0.1)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="cargoride.simulate"):
+        simulate_quarter_car(paper_configuration("A"), FourPostRig(), duration=0.1)  # type: ignore[arg-type]

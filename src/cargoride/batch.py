@@ -68,6 +68,7 @@ from cargoride.solver.case import (
     MAX_SAMPLES,
     Current,
     PreparedCase,
+    check_truck,
     output_times,
     prepare_case,
 )
@@ -303,6 +304,7 @@ def _prepare(configuration, road, current, duration, solver, models, control) ->
     this call."""
     key = id(configuration)
     if key not in models:
+        check_truck(configuration)
         if isinstance(configuration, VehicleModel):
             models[key] = (configuration, pack_model(configuration))
         else:

@@ -31,7 +31,7 @@ from cargoride.solver.kernel import N_DOF, N_STATE, U0, outputs
 from cargoride.solver.options import SolverOptions
 from cargoride.solver.status import Status, status_attrs
 from cargoride.solver.system import STATE_NAMES, default_atol
-from cargoride.vehicle.quarter_car import LumpedCar, LumpedModel
+from cargoride.vehicle.quarter_car import LumpedCar, LumpedModel, QuarterCar, ThreeMassCar
 from cargoride.version import __version__
 
 
@@ -78,6 +78,13 @@ def simulate_quarter_car(
     solver = solver or SolverOptions()
     if solver.method != "dopri5":
         raise InputError("solver.method", solver.method, "dopri5 (the compiled integrator)")
+    if not isinstance(car, QuarterCar | ThreeMassCar | LumpedModel):
+        raise InputError(
+            "car",
+            type(car).__name__,
+            "a QuarterCar, a ThreeMassCar or its LumpedModel (a truck runs with "
+            "cargoride.simulate)",
+        )
     model = car if isinstance(car, LumpedModel) else car.assemble()
     t_out = output_times(duration, sample_rate)
     case = prepare_case(model, road, current, duration=duration, solver=solver, control=control)

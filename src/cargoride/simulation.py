@@ -22,7 +22,7 @@ from cargoride.errors import InputError, SimulationError
 from cargoride.results import Result, build_dataset, file_attrs
 from cargoride.road import Road
 from cargoride.solver.batch_loops import Histories
-from cargoride.solver.case import Current, PreparedCase, output_times, prepare_case
+from cargoride.solver.case import Current, PreparedCase, check_truck, output_times, prepare_case
 from cargoride.solver.dopri5 import N_STATS, integrate
 from cargoride.solver.kernel import N_STATE, outputs
 from cargoride.solver.options import METHODS, SolverOptions
@@ -68,6 +68,7 @@ def simulate(
     Result
         The Dataset of :mod:`cargoride.results` over the output times computed.
     """
+    check_truck(configuration)
     solver = solver or SolverOptions()
     t_out = output_times(duration, sample_rate)
     case = prepare_case(

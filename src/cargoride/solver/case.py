@@ -100,6 +100,23 @@ def damper_commands(current: Current, model: AssembledModel) -> np.ndarray:
     return values
 
 
+def check_truck(configuration: object) -> None:
+    """Refuse anything but a truck configuration or its model, naming the quarter-car entry
+    point for a lumped car (which ``simulate`` and ``simulate_batch`` do not take).
+
+    Parameters
+    ----------
+    configuration : what the caller gave as the configuration.
+    """
+    if not isinstance(configuration, TruckConfiguration | VehicleModel):
+        raise InputError(
+            "configuration",
+            type(configuration).__name__,
+            "a TruckConfiguration or its VehicleModel (a quarter car or three-mass car runs "
+            "with cargoride.simulate_quarter_car)",
+        )
+
+
 @dataclass(frozen=True)
 class PreparedCase(Generic[ModelT]):
     """One case packed for the compiled integrator.
@@ -218,4 +235,11 @@ def prepare_case(
     )
 
 
-__all__ = ["MAX_SAMPLES", "PreparedCase", "damper_commands", "output_times", "prepare_case"]
+__all__ = [
+    "MAX_SAMPLES",
+    "PreparedCase",
+    "check_truck",
+    "damper_commands",
+    "output_times",
+    "prepare_case",
+]
