@@ -23,6 +23,7 @@ ANYTHING = st.one_of(
 ROADS = {
     "harmonic": ("height", "wavelength", "speed"),
     "bump": ("height", "length", "speed", "distance"),
+    "haversine": ("height", "length", "speed", "distance"),
     "iso8608": ("speed", "k", "class", "seed", "spacing", "fade_in", "coherence"),
     "four-post": ("amplitude", "frequency"),
     "measured": ("file", "speed"),
@@ -49,6 +50,12 @@ VALID_ROADS = {
         "speed": st.floats(1.0, 25.0),
     },
     "bump": {
+        "height": st.floats(0.01, 0.2),
+        "length": st.floats(0.3, 3.0),
+        "speed": st.floats(0.5, 15.0),
+        "distance": st.floats(0.0, 2.0),
+    },
+    "haversine": {
         "height": st.floats(0.01, 0.2),
         "length": st.floats(0.3, 3.0),
         "speed": st.floats(0.5, 15.0),
@@ -160,6 +167,10 @@ def run_or_reject(data: dict) -> bool:
         if road.get("type") in ("harmonic", "bump", "four-post") and isinstance(bound, float):
             # the road never leaves +-H (eq. 27, 28), and starts level for a bump
             assert np.abs(result.data["road_height"].values).max() <= bound * (1 + 1e-12)
+        if road.get("type") == "haversine" and isinstance(bound, float):
+            # 0 .. H, to the compiled spline's error (below 1.3e-9 H: HAVERSINE_SEGMENTS)
+            heights = result.data["road_height"].values
+            assert heights.max() <= bound * (1 + 2e-9) and heights.min() >= -2e-9 * bound
     else:
         assert "at t =" in result.message
     return True
