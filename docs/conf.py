@@ -66,7 +66,7 @@ API_MODULES = [
     "cargoride.presets.paper",
     "cargoride.presets.paper_damper",
     "cargoride.presets.baig",
-    "cargoride.presets.paper_corner",
+    "cargoride.presets.corner",
     "cargoride.studies.runner",
     "cargoride.studies.sweep",
     "cargoride.studies.executors",

@@ -14,7 +14,7 @@ _EXPORTS = {
     "quarter_car_preset": "cargoride.presets.registry",
     "baig_quarter_car": "cargoride.presets.baig",
     "baig_vehicle_damper": "cargoride.presets.baig",
-    "paper_corner": "cargoride.presets.paper_corner",
+    "paper_corner": "cargoride.presets.corner",
     "LAYOUTS": "cargoride.presets.paper",
     "LAYOUT_CARGO_MASS": "cargoride.presets.paper",
     "PAPER_RIG": "cargoride.presets.paper",

@@ -34,7 +34,7 @@ VEHICLE_PRESETS: dict[str, str] = {
 
 QUARTER_CAR_PRESETS: dict[str, str] = {
     "baig": "cargoride.presets.baig:baig_quarter_car",
-    "paper-corner": "cargoride.presets.paper_corner:paper_corner",
+    "paper-corner": "cargoride.presets.corner:paper_corner",
 }
 """Lumped-car preset name -> ``module:function`` returning the
 :class:`~cargoride.vehicle.quarter_car.QuarterCar` or
