@@ -110,8 +110,9 @@ def save_png(figure: Any, path: Path) -> None:
 def describe(spec: Scenario) -> str:
     """The scenario in words from its values: road, layout, damper and current."""
     road = spec.road
-    if road.type == "bump":
-        what = f"bump {road.height:g} m high, {road.length:g} m long at {road.speed:g} m/s"
+    if road.type in ("bump", "haversine"):
+        shape = "bump" if road.type == "bump" else "haversine bump"
+        what = f"{shape} {road.height:g} m high, {road.length:g} m long at {road.speed:g} m/s"
     elif road.type == "harmonic":
         what = f"harmonic road {road.height:g} m, wavelength {road.wavelength:g} m"
         what += f" at {road.speed:g} m/s"
