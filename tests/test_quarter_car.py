@@ -315,8 +315,8 @@ def test_paper_corner_shares_out_the_truck() -> None:
     """The paper truck's corner: four corners weigh what the truck does (its static tyre loads
     from the 10-DOF assembly, an independent sum), with the truck's damper, scaled on request;
     it runs over the paper's bump."""
-    from cargoride.presets.paper import paper_configuration
     from cargoride.presets.corner import paper_corner
+    from cargoride.presets.paper import paper_configuration
     from cargoride.road import BumpRoad
     from cargoride.vehicle.assembly import build_model
 
