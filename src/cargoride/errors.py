@@ -69,6 +69,22 @@ class SimulationError(CargorideError, RuntimeError):
         super().__init__(message)
 
 
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a compiled integration (:mod:`cargoride.solver.interrupt`).
+
+    A ``KeyboardInterrupt``, so that a script stops as on any Ctrl-C, that carries what was
+    computed: ``partial`` is the :class:`cargoride.results.Result` up to ``time`` [s] (status
+    ``INTERRUPTED``) of :func:`cargoride.simulation.simulate`, or the
+    :class:`cargoride.batch.BatchResult` of the cases that ran of
+    :func:`cargoride.batch.simulate_batch`.
+    """
+
+    def __init__(self, message: str, time: float, partial: object = None):
+        self.time = time
+        self.partial = partial
+        super().__init__(message)
+
+
 class OutputError(CargorideError, RuntimeError):
     """A file could not be written (a full disk, a file size limit): ``path`` and ``reason``.
 

@@ -18,12 +18,13 @@ from typing import Any
 import numpy as np
 
 from cargoride.control import ControlLaw
-from cargoride.errors import InputError, SimulationError
+from cargoride.errors import InputError, RunInterrupted, SimulationError
 from cargoride.results import Result, build_dataset, file_attrs
 from cargoride.road import Road
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.case import Current, PreparedCase, output_times, prepare_case
 from cargoride.solver.dopri5 import N_STATS, integrate
+from cargoride.solver.interrupt import interruptible, run_compiled
 from cargoride.solver.kernel import N_STATE, outputs
 from cargoride.solver.options import METHODS, SolverOptions
 from cargoride.solver.reference import solve_scipy
@@ -59,7 +60,10 @@ def simulate(
     solver : integrator settings (default :class:`SolverOptions`).
     scenario : the resolved scenario, kept in the result's attributes.
     throw : on a numerical failure raise :class:`~cargoride.errors.SimulationError` carrying
-        the partial result; with ``False`` return the partial result (``ok`` false).
+        the partial result; with ``False`` return the partial result (``ok`` false). Ctrl-C
+        during the compiled integration raises :class:`~cargoride.errors.RunInterrupted` (a
+        ``KeyboardInterrupt``) carrying the partial result (status ``INTERRUPTED``) whatever
+        ``throw`` says.
     control : the dampers' semi-active control law (:class:`~cargoride.control.ControlLaw`);
         default the constant ``current``, which is then the initial command of a law.
 
@@ -80,9 +84,10 @@ def simulate(
     model = case.model
     atol = default_atol(solver.atol_scale)
     if solver.method == "dopri5":
-        x_out, stats, filled = integrate(
-            case.system, case.x0, t_out, case.settings, atol, case.breakpoints
-        )
+        with interruptible() as abort:
+            x_out, stats, filled = run_compiled(
+                integrate, case.system, case.x0, t_out, case.settings, atol, case.breakpoints, abort
+            )
     else:
         x_out, stats, filled = _run_scipy(case, t_out, solver, atol)
     status = Status(int(stats[0]))
@@ -117,6 +122,8 @@ def simulate(
     )
     data["status"] = ((), int(status), status_attrs())
     result = Result(data)
+    if status is Status.INTERRUPTED:
+        raise RunInterrupted(str(attrs["message"]), float(stats[6]), result)
     if not status.ok and throw:
         raise SimulationError(str(attrs["message"]), float(stats[6]), _state_name(stats), result)
     return result
@@ -132,6 +139,8 @@ def status_message(status: int, fail_time: float, state: str, steps: int) -> str
     status = Status(status)
     if status.ok:
         return status.message
+    if status is Status.INTERRUPTED:
+        return f"{status.message} at t = {fail_time:.6g} s; the result holds the samples before"
     message = (
         f"{status.message} at t = {fail_time:.6g} s (state {state}); "
         "the result holds the samples computed before the failure"

@@ -18,7 +18,7 @@ from cargoride.cli.common import (
     open_output,
     warn,
 )
-from cargoride.errors import SimulationError
+from cargoride.errors import RunInterrupted, SimulationError
 from cargoride.files import atomic_output
 
 if TYPE_CHECKING:
@@ -79,17 +79,30 @@ def run(
 
 
 def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
-    """Run ``spec``; a failed run's partial result is written into the folder first."""
+    """Run ``spec``; a failed or interrupted run's partial result is written into the folder
+    first."""
     announce_compiling()
     with console.status(Text(f"simulating {spec.duration:g} s: {describe(spec)} ...")):
         try:
             return spec.run()
         except SimulationError as error:
-            if error.partial is not None:
-                path = folder.path / "results.partial.nc"
-                error.partial.save(path)  # type: ignore[attr-defined]
-                err_console.print(f"partial result kept in {path}", highlight=False)
+            _keep_partial(error.partial, folder)
             raise
+        except RunInterrupted as interrupt:
+            where = _keep_partial(interrupt.partial, folder, announce=False)
+            interrupt.add_note(f"stopped at t = {interrupt.time:.6g} s; the samples up to there: {where}")
+            raise
+
+
+def _keep_partial(partial: Any, folder: OutputFolder, announce: bool = True) -> Path | None:
+    """Write a partial result as ``results.partial.nc`` in the output folder; its path."""
+    if partial is None:
+        return None
+    path = folder.path / "results.partial.nc"
+    partial.save(path)
+    if announce:
+        err_console.print(f"partial result kept in {path}", highlight=False)
+    return path
 
 
 def input_files(path: Path, spec: Scenario) -> list[Path]:

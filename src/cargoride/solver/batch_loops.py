@@ -89,6 +89,7 @@ def run_metrics_serial(
     metrics: np.ndarray,
     stats: np.ndarray,
     filled: np.ndarray,
+    abort: np.ndarray | None = None,
 ) -> None:
     """Integrate the stacked ``cases`` one after the other, metrics only: ``metrics`` (rows of
     :func:`~cargoride.solver.metrics_layout.new_metrics`), ``stats`` and ``filled`` (output samples
@@ -105,6 +106,9 @@ def run_metrics_serial(
     stats : the integrator statistics to fill, one row of ``N_STATS`` per case (status,
         steps, rejected steps, rhs calls, min and max step, fail time, fail state).
     filled : the number of output samples computed, one per case (filled in).
+    abort : the abort flag (:data:`cargoride.solver.interrupt.ABORT`): once non-zero, the case
+        running stops and the cases after it do not start (status ``INTERRUPTED``); ``None``:
+        none.
     """
     _metrics_serial(
         cases.systems,
@@ -118,6 +122,7 @@ def run_metrics_serial(
         metrics,
         stats,
         filled,
+        np.zeros(1, dtype=np.int64) if abort is None else abort,
     )
 
 
@@ -129,6 +134,7 @@ def run_channels_parallel(
     metrics: np.ndarray,
     stats: np.ndarray,
     filled: np.ndarray,
+    abort: np.ndarray | None = None,
 ) -> None:
     """Integrate the stacked ``cases`` on numba's thread pool, one case per thread at a time,
     with their full histories (``out``) and metrics, all filled in place.
@@ -145,6 +151,7 @@ def run_channels_parallel(
     stats : the integrator statistics to fill, one row of ``N_STATS`` per case (status,
         steps, rejected steps, rhs calls, min and max step, fail time, fail state).
     filled : the number of output samples computed, one per case (filled in).
+    abort : the abort flag, as for :func:`run_metrics_serial`.
     """
     _channels_chunk(
         cases.systems,
@@ -159,6 +166,7 @@ def run_channels_parallel(
         metrics,
         stats,
         filled,
+        np.zeros(1, dtype=np.int64) if abort is None else abort,
     )
 
 
@@ -175,6 +183,7 @@ def _metrics_serial(
     metrics,
     stats,
     filled,
+    abort,
 ):
     """Metrics-only cases one after the other in this thread, compiled and without the GIL
     (no numba thread pool: once started, GNU OpenMP aborts a forked process at its first
@@ -191,6 +200,7 @@ def _metrics_serial(
             counts[c],
             metrics[c],
             BLOCK,
+            abort,
         )
         stats[c] = case_stats
         filled[c] = n
@@ -218,6 +228,7 @@ def _channels_chunk(
     metrics,
     stats,
     filled,
+    abort,
 ):
     for c in prange(systems.shape[0]):
         x_out, case_stats, n = integrate(
@@ -227,6 +238,7 @@ def _channels_chunk(
             settings[c],
             atol,
             breakpoints[c],
+            abort,
         )
         stats[c] = case_stats
         filled[c] = n

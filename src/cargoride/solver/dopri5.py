@@ -6,7 +6,9 @@ DOPRI5 (Hairer, Norsett, Wanner, *Solving ODEs I*, §II.4): the scaled error is 
 ``err_i / (atol_i + rtol max(|x_i|, |x_new_i|))``. The integration stops at every breakpoint
 (a kink of the road input, or a sample of a control law's sample-and-hold, where
 :func:`~cargoride.solver.kernel.update_commands` sets the command held until the next sample)
-and never takes a step longer than ``h_max``.
+and never takes a step longer than ``h_max``. It reads an abort flag (``abort[0]``, set by
+Ctrl-C through :mod:`cargoride.solver.interrupt`) before every step and stops there as
+``INTERRUPTED``, keeping the samples computed: one load per step of six right-hand sides.
 
 The whole loop runs compiled: no Python call per step. The stage sums, error estimate and
 dense output are written with explicit fused multiply-adds (:func:`cargoride.solver.fma.fma`,
@@ -64,12 +66,13 @@ DENSE = np.array(
     ]
 )
 
-SUCCESS, NON_FINITE, DIVERGED, STEP_UNDERFLOW, TOO_MANY_STEPS = (
+SUCCESS, NON_FINITE, DIVERGED, STEP_UNDERFLOW, TOO_MANY_STEPS, INTERRUPTED = (
     int(Status.SUCCESS),
     int(Status.NON_FINITE),
     int(Status.DIVERGED),
     int(Status.STEP_UNDERFLOW),
     int(Status.TOO_MANY_STEPS),
+    int(Status.INTERRUPTED),
 )  # stats[0] (plain ints for the compiled loop)
 # stats vector: status, steps, rejected, rhs calls, min step, max step, fail time, fail state
 N_STATS = 8
@@ -113,18 +116,13 @@ def solver_settings(
     return np.array(values, dtype=float)
 
 
-@njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
-def integrate(
-    system,
-    x0,
-    t_out,
-    settings,
-    atol,
-    breakpoints,
-):
+@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
+def integrate(system, x0, t_out, settings, atol, breakpoints, abort=None):
     """Integrate from t = 0 to the end time; return (states at ``t_out``, stats, last filled
     row). ``settings`` is :func:`solver_settings`'s vector; ``atol`` the absolute tolerance of each
-    state; ``breakpoints`` the times of the road's kinks [s].
+    state; ``breakpoints`` the times of the road's kinks [s]; ``abort`` a 1-element int array
+    (:data:`cargoride.solver.interrupt.ABORT`) whose non-zero value stops the run as
+    interrupted, or ``None``.
 
     ``x_out`` rows after the last filled one are NaN if the integration stopped early. A fixed
     step takes every step at the maximum step without error control (convergence studies).
@@ -142,6 +140,7 @@ def integrate(
         np.zeros((0, N_DOF)),
         0,
         np.zeros(0),
+        _flag(abort),
     )
     return x_out, stats, filled
 
@@ -158,6 +157,7 @@ def integrate_metrics(
     n_items,
     metrics,
     block,
+    abort=None,
 ):
     """As :func:`integrate`, but keep no history: the samples pass ``block`` at a time through
     :func:`cargoride.solver.kernel.accumulate_metrics` into ``metrics`` (a row of
@@ -179,7 +179,16 @@ def integrate_metrics(
         item_rows,
         n_items,
         metrics,
+        _flag(abort),
     )
+
+
+@njit(cache=True, error_model="numpy")
+def _flag(abort):
+    """``abort``, or a flag of its own that nothing sets when it is ``None``."""
+    if abort is None:
+        return np.zeros(1, dtype=np.int64)
+    return abort
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -210,6 +219,7 @@ def _integrate(
     item_rows,
     n_items,
     metrics,
+    abort,
 ):
     """The DP5(4) loop. Samples go to ``x_buffer`` rows ``i_out - base``; with ``reduce`` a full
     buffer is handed to :func:`accumulate_metrics` and refilled from its first row."""
@@ -271,6 +281,9 @@ def _integrate(
             t_stop = breakpoints[i_bp]
         if steps >= max_steps:
             status = TOO_MANY_STEPS
+            break
+        if abort[0] != 0:  # Ctrl-C (cargoride.solver.interrupt)
+            status = INTERRUPTED
             break
         last = False
         if t + h >= t_stop - 1e-12 * max(1.0, abs(t_stop)):

@@ -17,7 +17,7 @@ import numpy as np
 
 
 class Status(IntEnum):
-    """How a run ended. The values 0-4 are the compiled integrator's (``stats[0]``)."""
+    """How a run ended. The values 0-4 and 7 are the compiled integrator's (``stats[0]``)."""
 
     SUCCESS = 0
     NON_FINITE = 1
@@ -29,6 +29,9 @@ class Status(IntEnum):
     compile); its message says why."""
     NOT_RUN = 6
     """A study case that has not run yet (missing from the case folder)."""
+    INTERRUPTED = 7
+    """The run was stopped by Ctrl-C (:mod:`cargoride.solver.interrupt`); the compiled
+    integrator writes it too."""
 
     @property
     def ok(self) -> bool:
@@ -49,6 +52,7 @@ _MESSAGES = {
     Status.TOO_MANY_STEPS: "the maximum number of steps was reached",
     Status.ERROR: "the case could not be simulated",
     Status.NOT_RUN: "the case has not run",
+    Status.INTERRUPTED: "the run was interrupted (Ctrl-C)",
 }
 
 
