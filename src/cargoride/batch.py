@@ -53,7 +53,7 @@ import numpy as np
 import xarray as xr
 
 from cargoride.control import ControlLaw
-from cargoride.errors import InputError, SimulationError, UnknownNameError
+from cargoride.errors import InputError, RunInterrupted, SimulationError, UnknownNameError
 from cargoride.metrics import CARGO_ITEM, FIRST_NEGATIVE, HISTORY_METRICS, RUN_METRICS, summary
 from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
 from cargoride.road import Road
@@ -72,6 +72,7 @@ from cargoride.solver.case import (
     prepare_case,
 )
 from cargoride.solver.dopri5 import N_STATS
+from cargoride.solver.interrupt import interruptible, requested, run_compiled
 from cargoride.solver.kernel import N_DAMPER, N_DOF, N_STATE
 from cargoride.solver.metrics_layout import (
     M_DAMPER_STROKE,
@@ -173,6 +174,9 @@ def simulate_batch(
     labels : a name for each case (the ``case`` coordinate); default ``0 .. n-1``.
     throw : raise :class:`~cargoride.errors.SimulationError` naming the first failed case;
         with ``False`` failed cases are recorded (``status`` != 0, NaN after the failure).
+        Ctrl-C stops the cases running, starts no more and raises
+        :class:`~cargoride.errors.RunInterrupted` carrying the cases that ran (finished, or
+        ``INTERRUPTED`` with their samples so far), whatever ``throw`` says.
     control : the dampers' control law (:class:`~cargoride.control.ControlLaw`) for every
         case, or a list with one per case; default the constant ``currents``.
 
@@ -211,12 +215,14 @@ def simulate_batch(
             control_list[index],
         )
 
-    if metrics_only:
-        data = _run_metrics(prepare, n_cases, t_out, solver, n_workers, case_labels)
-    else:
-        with _numba_threads(n_workers):
-            data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers)
-        data = data.assign_coords(case=("case", case_labels, {"long_name": "case"}))
+    with interruptible(deferred=True) as abort:  # Ctrl-C: the cases that ran are kept
+        if metrics_only:
+            data = _run_metrics(prepare, n_cases, t_out, solver, n_workers, case_labels, abort)
+        else:
+            data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers, abort)
+            ran = case_labels[: data.sizes["case"]]
+            data = data.assign_coords(case=("case", ran, {"long_name": "case"}))
+        interrupted = requested()
     data.attrs.update(file_attrs("cargoride batch"))
     data.attrs["solver"] = json.dumps(asdict(solver))
     laws = [(law or ControlLaw()).attrs() for law in control_list]
@@ -224,6 +230,13 @@ def simulate_batch(
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
     result = BatchResult(data)
+    if interrupted:
+        finished = int(np.sum(result.ok))
+        raise RunInterrupted(
+            f"{finished} of {n_cases} cases finished, {data.sizes['case'] - finished} stopped",
+            float(np.nanmax(data["fail_time"].values, initial=0.0)),
+            result,
+        )
     failed = np.flatnonzero(~result.ok)
     if throw and failed.size:
         first = int(failed[0])
@@ -336,10 +349,11 @@ def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:
     return bounds
 
 
-def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels, abort) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Metrics only, in chunks of cases packed in Python and integrated by the serial compiled
     loop, which releases the GIL. A batch of one chunk, or on one worker, runs in the calling
-    thread; otherwise :func:`_run_threads` packs in one thread while the others integrate."""
+    thread; otherwise :func:`_run_threads` packs in one thread while the others integrate.
+    Once ``abort`` is set no chunk starts: the Dataset holds the chunks that ran."""
     bounds = _chunk_bounds(n_cases, n_workers)
     atol = default_atol(solver.atol_scale)
     stats = np.zeros((n_cases, N_STATS))
@@ -350,8 +364,9 @@ def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels) -> xr.Datas
         """Integrate the packed cases ``a .. b-1``; keep their models and metrics."""
         n_items = max(len(c.model.items) for c in cases)
         metrics = new_metrics(b - a, n_items)
-        run_metrics_serial(
-            stack_cases(cases, n_items), t_out, atol, metrics, stats[a:b], filled[a:b]
+        stacked = stack_cases(cases, n_items)
+        run_compiled(
+            run_metrics_serial, stacked, t_out, atol, metrics, stats[a:b], filled[a:b], abort
         )
         _finish_metrics(metrics, filled[a:b])
         finished[a] = ([c.model for c in cases], metrics)  # not the road tables
@@ -364,16 +379,22 @@ def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels) -> xr.Datas
             # ten-second cases, 3 % more time)
             cases = [prepare(i) for i in range(a, b)]
             run(a, b, cases)
+            if requested():
+                break
     else:
         _run_threads(prepare, run, bounds, threads)
-    width = max(finished[a][1].shape[1] for a, _ in bounds)
-    metrics = np.full((n_cases, width), np.nan)
+    ran = [(a, b) for a, b in bounds if a in finished]  # all of them unless interrupted
+    cases_ran = np.concatenate([np.arange(a, b) for a, b in ran])
+    width = max(finished[a][1].shape[1] for a, _ in ran)
+    metrics = np.full((cases_ran.size, width), np.nan)
     models: list[VehicleModel] = []
-    for a, b in bounds:
+    for a, b in ran:
         chunk_models, chunk_metrics = finished.pop(a)
-        metrics[a:b, : chunk_metrics.shape[1]] = chunk_metrics
+        row = len(models)
+        metrics[row : row + b - a, : chunk_metrics.shape[1]] = chunk_metrics
         models += chunk_models
-    return _metrics_dataset(models, metrics, stats, filled, t_out, labels)
+    labels_ran = [labels[i] for i in cases_ran]
+    return _metrics_dataset(models, metrics, stats[cases_ran], filled[cases_ran], t_out, labels_ran)
 
 
 def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-untyped-def]
@@ -406,6 +427,8 @@ def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-un
                 run(*item)
             except BaseException as error:  # re-raised by the caller through the future
                 failure = error
+                stop.set()
+            if requested():  # Ctrl-C: no chunk starts after this one
                 stop.set()
         if failure is not None:
             raise failure
@@ -528,11 +551,12 @@ def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers, abort) -> xr.Dataset:  # type: ignore[no-untyped-def]
     """Time histories: the cases in chunks of about ``CHANNEL_SAMPLES`` output samples (at least
     one case per worker), each chunk integrated in one parallel call and labelled, and only the
     requested channels of each case kept, so that the full histories of at most one chunk are
-    in memory at a time."""
+    in memory at a time. Once ``abort`` is set no chunk starts: the Dataset holds the first
+    cases, those that ran."""
     n_out = t_out.size
     if n_cases * n_out > MAX_SAMPLES:
         raise InputError(
@@ -553,14 +577,27 @@ def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Da
         b = min(a + per_chunk, n_cases)
         cases = [prepare(i) for i in range(a, b)]
         metrics = _channels_of_chunk(
-            cases, t_out, solver, channels, stats[a:b], filled[a:b], per_case, history_metrics
+            cases,
+            t_out,
+            solver,
+            channels,
+            stats[a:b],
+            filled[a:b],
+            per_case,
+            history_metrics,
+            n_workers,
+            abort,
         )
         finished.append((a, b, metrics))
         models += [c.model for c in cases]
         descriptions += [c.road for c in cases]
         del cases
+        if requested():
+            break
+    ran = finished[-1][1]  # the first cases, all of them unless interrupted
+    stats, filled = stats[:ran], filled[:ran]
     width = max(m.shape[1] for _, _, m in finished)
-    metrics = np.full((n_cases, width), np.nan)
+    metrics = np.full((ran, width), np.nan)
     for a, b, chunk_metrics in finished:
         metrics[a:b, : chunk_metrics.shape[1]] = chunk_metrics
     joined = xr.concat(
@@ -577,8 +614,15 @@ def _run_channels(prepare, n_cases, t_out, solver, channels, n_workers) -> xr.Da
     return out
 
 
+def _channels_on_threads(n_workers: int, *args: Any) -> None:
+    """:func:`run_channels_parallel` on ``n_workers`` of numba's threads (a setting of the
+    calling thread, which :func:`~cargoride.solver.interrupt.run_compiled` may change)."""
+    with _numba_threads(n_workers):
+        run_channels_parallel(*args)
+
+
 def _channels_of_chunk(
-    cases, t_out, solver, channels, stats, filled, per_case, history_metrics
+    cases, t_out, solver, channels, stats, filled, per_case, history_metrics, n_workers, abort
 ) -> np.ndarray:  # type: ignore[no-untyped-def]  # noqa: E501
     """Integrate one chunk of cases with their full histories, append each case's Dataset of
     the requested channels to ``per_case`` and of its :data:`~cargoride.metrics.HISTORY_METRICS`
@@ -592,7 +636,9 @@ def _channels_of_chunk(
         *(np.empty((n, n_out, N_DAMPER)) for _ in range(5)),
     )
     metrics = new_metrics(n, n_items)
-    run_channels_parallel(
+    run_compiled(
+        _channels_on_threads,
+        n_workers,
         stack_cases(cases, n_items),
         t_out,
         default_atol(solver.atol_scale),
@@ -600,6 +646,7 @@ def _channels_of_chunk(
         metrics,
         stats,
         filled,
+        abort,
     )
     _finish_metrics(metrics, filled)
     for i, c in enumerate(cases):

@@ -90,7 +90,9 @@ def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
             raise
         except RunInterrupted as interrupt:
             where = _keep_partial(interrupt.partial, folder, announce=False)
-            interrupt.add_note(f"stopped at t = {interrupt.time:.6g} s; the samples up to there: {where}")
+            interrupt.add_note(
+                f"stopped at t = {interrupt.time:.6g} s; the samples up to there: {where}"
+            )
             raise
 
 

@@ -162,14 +162,25 @@ class ProcessExecutor(_Closing):
     def map_chunks(
         self, function: ChunkFunction, chunks: Sequence[Chunk]
     ) -> Iterator[tuple[int, Chunk]]:
-        """Submit every chunk; yield each as it finishes. Pending chunks are cancelled on exit."""
+        """Submit every chunk; yield each as it finishes. Pending chunks are cancelled on exit;
+        on Ctrl-C the workers are stopped at once (the chunks in flight are lost, the finished
+        ones are the runner's)."""
         futures = {self._pool.submit(function, chunk): i for i, chunk in enumerate(chunks)}
         try:
             for future in concurrent.futures.as_completed(futures):
                 yield futures[future], future.result()
+        except KeyboardInterrupt:
+            self._stop_workers()
+            raise
         finally:
             for future in futures:
                 future.cancel()
+
+    def _stop_workers(self) -> None:
+        """Terminate the worker processes: they ignore SIGINT and would otherwise finish their
+        chunks (minutes of compiled integration) before ``close`` returns."""
+        for process in list(getattr(self._pool, "_processes", {}).values()):
+            process.terminate()
 
     def close(self) -> None:
         """Stop the worker processes (pending chunks are dropped)."""
