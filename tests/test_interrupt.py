@@ -1,0 +1,214 @@
+"""Ctrl-C during a long compiled integration (issue 12, item 5).
+
+Before the abort flag (``cargoride.solver.interrupt``) a SIGINT was seen only when the compiled
+call returned: ``cargoride run`` of a long scenario went on to its end time (or crashed), and a
+batch or study ran its chunk to the end. Each test here sends SIGINT while the integration
+runs and checks the stop (within a second in the library), what is kept and the exit code.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from cargoride.batch import simulate_batch
+from cargoride.errors import RunInterrupted
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import HarmonicRoad
+from cargoride.simulation import simulate
+from cargoride.solver.status import Status
+
+# A road the integrator must follow all the way (a bump would let it take long steps), at an
+# output rate that keeps the samples few: 20 m/s over 1 m waves, 10 Hz.
+ROAD = HarmonicRoad(height=0.01, wavelength=1.0, speed=20.0)
+LONG = """\
+name = "long"
+duration = {duration}
+sample_rate = 10.0
+current = 0.5
+road = {{ type = "harmonic", height = 0.01, wavelength = 1.0, speed = 20.0 }}
+"""
+SWEEP = """\
+name = "long sweep"
+
+[base]
+duration = 1500.0
+sample_rate = 10.0
+road = { type = "harmonic", height = 0.01, wavelength = 1.0, speed = 20.0 }
+
+[[axis]]
+name = "current"
+field = "current"
+values = [0.0, 0.4, 0.8, 1.2, 1.6, 2.0]
+units = "A"
+"""
+# ``python -m cargoride.cli`` with Ctrl-C's usual meaning (a background job of a
+# non-interactive shell inherits SIGINT ignored).
+CLI_WITH_SIGINT = (
+    "import runpy, signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "runpy.run_module('cargoride.cli', run_name='__main__', alter_sys=True)"
+)
+
+
+@contextlib.contextmanager
+def sigint_after(seconds: float) -> Iterator[list[float]]:
+    """Send this process SIGINT after ``seconds``; yields a list that receives the send time."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    sent: list[float] = []
+
+    def send() -> None:
+        time.sleep(seconds)
+        sent.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    thread = threading.Thread(target=send, daemon=True)
+    thread.start()
+    try:
+        yield sent
+    finally:
+        thread.join()
+        signal.signal(signal.SIGINT, previous)
+
+
+@pytest.fixture(scope="module")
+def configuration():  # type: ignore[no-untyped-def]
+    config = paper_configuration("A")
+    simulate(config, ROAD, 0.5, duration=0.1, sample_rate=10.0)  # compiled before the clock
+    simulate_batch(config, ROAD, [0.5, 1.0], duration=0.1, sample_rate=10.0, channels="metrics")
+    simulate_batch(config, ROAD, [0.5, 1.0], duration=0.1, sample_rate=10.0, workers=1)
+    return config
+
+
+def test_simulate_stops_within_a_second_and_keeps_the_samples(configuration):
+    """A 5000-s run (tens of seconds here) stopped after 2 s: RunInterrupted, a
+    KeyboardInterrupt, within a second, with the samples up to the stop."""
+    with sigint_after(2.0) as sent, pytest.raises(RunInterrupted) as caught:
+        simulate(configuration, ROAD, 0.5, duration=5000.0, sample_rate=10.0)
+    latency = time.perf_counter() - sent[0]
+    assert latency < 1.0, latency
+    interrupt = caught.value
+    assert isinstance(interrupt, KeyboardInterrupt)
+    data = interrupt.partial.data
+    assert int(data["status"]) == Status.INTERRUPTED
+    assert 0.0 < interrupt.time < 5000.0
+    # the samples are those up to the stop, finite, on the 10 Hz grid
+    assert data.sizes["time"] == int(np.floor(interrupt.time * 10.0 + 1e-9)) + 1
+    assert np.isfinite(data["z_p"].values).all()
+    assert "interrupted" in str(interrupt)
+
+
+def test_an_interrupted_run_gives_the_samples_of_an_uninterrupted_one(configuration):
+    """The stop cuts the history; it does not change it (the same steps up to the stop, so
+    the same samples as a run that goes on one second longer)."""
+    with sigint_after(1.5), pytest.raises(RunInterrupted) as caught:
+        simulate(configuration, ROAD, 0.5, duration=3000.0, sample_rate=10.0)
+    cut = caught.value.partial.data
+    n = cut.sizes["time"]
+    whole = simulate(configuration, ROAD, 0.5, duration=(n - 1) / 10.0 + 1.0, sample_rate=10.0).data
+    np.testing.assert_array_equal(cut["z_p"].values, whole["z_p"].values[:n])
+
+
+@pytest.mark.parametrize(
+    ("channels", "workers"),
+    [("metrics", 1), ("metrics", 2), (None, 2)],
+    ids=["metrics-1-thread", "metrics-2-threads", "histories-2-threads"],
+)
+def test_batch_keeps_its_finished_cases(configuration, channels, workers):
+    """Twelve 300-s cases; SIGINT after 3 s: the cases that finished are kept whole (their
+    metrics equal a single run's to rounding), the ones running are INTERRUPTED, and no case
+    starts after the signal."""
+    roads = [ROAD] * 12
+    with sigint_after(3.0) as sent, pytest.raises(RunInterrupted) as caught:
+        simulate_batch(configuration, roads, [0.5] * 12, duration=300.0, sample_rate=10.0,
+                       channels=channels, workers=workers)  # fmt: skip
+    assert time.perf_counter() - sent[0] < 5.0
+    data = caught.value.partial.data
+    status = data["status"].values
+    assert set(np.unique(status)) <= {Status.SUCCESS, Status.INTERRUPTED}
+    finished = np.flatnonzero(status == Status.SUCCESS)
+    assert 0 < finished.size < 12, status
+    assert (status == Status.INTERRUPTED).any()
+    assert f"{finished.size} of 12 cases finished" in str(caught.value)
+    single = simulate(configuration, ROAD, 0.5, duration=300.0, sample_rate=10.0).metrics()
+    for case in finished:
+        assert float(data["peak_z_p"].values[case]) == pytest.approx(
+            float(single["peak_z_p"]), rel=1e-12
+        )
+
+
+def cargoride(*arguments: str, cwd: Path) -> subprocess.Popen:
+    """``cargoride ...`` in its own session, with SIGINT as Ctrl-C gives it."""
+    command = [sys.executable, "-c", CLI_WITH_SIGINT, *arguments]
+    return subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)  # fmt: skip
+
+
+def wait_for(path_glob: str, folder: Path, process: subprocess.Popen) -> None:
+    deadline = time.monotonic() + 300.0
+    while not list(folder.glob(path_glob)) and process.poll() is None:
+        assert time.monotonic() < deadline, "never started"
+        time.sleep(0.05)
+    assert process.poll() is None, process.communicate()
+
+
+def interrupt(process: subprocess.Popen) -> tuple[int, str, float]:
+    """SIGINT to ``process``; (exit code, stderr, seconds until it exited)."""
+    process.send_signal(signal.SIGINT)
+    sent = time.perf_counter()
+    _, err = process.communicate(timeout=120)
+    return process.returncode, err, time.perf_counter() - sent
+
+
+@pytest.mark.slow
+def test_cargoride_run_interrupted_exits_130_with_the_partial_result(tmp_path, configuration):
+    """``cargoride run`` of a 20 000-s scenario (minutes), SIGINT once it integrates: exit 130
+    within seconds (the partial result is written first), the message, results.partial.nc."""
+    (tmp_path / "long.toml").write_text(LONG.format(duration=20000.0))
+    process = cargoride("run", "long.toml", "-o", "out", "--no-plots", cwd=tmp_path)
+    wait_for("out/.cargoride-output.json", tmp_path, process)  # inputs checked, folder made
+    time.sleep(4.0)  # loading the compiled solver, then integrating
+    code, err, seconds = interrupt(process)
+    assert code == 130, err
+    assert seconds < 15.0, seconds  # stops within a second; writing and exiting take longer
+    assert "interrupted:" in err and "results.partial.nc" in err and "Traceback" not in err
+    with xr.open_dataset(tmp_path / "out" / "results.partial.nc", engine="h5netcdf") as data:
+        assert int(data["status"]) == Status.INTERRUPTED
+        assert 1 < data.sizes["time"] < 200_001
+    assert not (tmp_path / "out" / "results.nc").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("executor", [["--serial"], ["--workers", "2"]], ids=["serial", "pool"])
+def test_study_interrupted_in_a_long_case_keeps_finished_cases_and_resumes(tmp_path, executor):
+    """Six 1500-s cases; SIGINT once the first is written, while the next integrate: exit 130
+    within seconds (before: when the chunks in flight finished), the finished cases kept,
+    and ``--resume`` runs only the others."""
+    (tmp_path / "sweep.toml").write_text(SWEEP)
+    process = cargoride("study", "sweep", "sweep.toml", "-o", "out", *executor, "--no-progress",
+                        cwd=tmp_path)  # fmt: skip
+    wait_for("out/cases/*.json", tmp_path, process)
+    time.sleep(0.5)
+    code, err, seconds = interrupt(process)
+    assert code == 130, err
+    assert seconds < 15.0, seconds
+    assert "interrupted:" in err and "--resume" in err and "Traceback" not in err
+    kept = len(list((tmp_path / "out" / "cases").glob("*.json")))
+    assert 0 < kept < 6
+    resumed = subprocess.run(
+        [sys.executable, "-m", "cargoride.cli", "study", "sweep", "sweep.toml", "-o", "out",
+         "--resume", "--serial", "--no-progress"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"({6 - kept} run, {kept} resumed, 0 failed)" in resumed.stdout
