@@ -27,7 +27,7 @@ def test_examples_load_and_run(name):
     "data, where, hint",
     [
         ({"durration": 3}, "durration", "did you mean 'duration'"),
-        ({"road": {"type": "bump", "heigth": 0.1}}, "road.heigth", "did you mean 'height'"),
+        ({"road": {"type": "bump", "heigth": 0.1}}, "'heigth' in [road]", "did you mean 'height'"),
         ({"road": {"type": "bumpy"}}, "road.type", "harmonic"),
         ({"vehicle": {"truck": {"wheel_mas": 3}}}, "wheel_mas", "did you mean 'wheel_mass'"),
         ({"duration": "long"}, "duration", "valid number"),

@@ -31,7 +31,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from cargoride.errors import InputError, check_finite, check_positive
+from cargoride.errors import InputError, UnknownNameError, check_finite, check_positive
 
 LAWS = (
     "constant",
@@ -74,7 +74,7 @@ class ControlLaw:
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
-            raise InputError("control.law", self.law, f"one of {', '.join(LAWS)}")
+            raise UnknownNameError("control.law", str(self.law), LAWS)
         if self.i_max is not None:
             check_positive("control.i_max", self.i_max)
         check_finite("control.c_sky", self.c_sky)
@@ -132,7 +132,16 @@ class ControlLaw:
             **self.attrs(),
             "i_max": "the damper's max_input" if self.i_max is None else self.i_max,
         }
-        values = ", ".join(f"{name} = {shown[name]}" for name in used)
+        units = {"i_max": " A", "c_sky": " N s/m", "f_ref": " N", "crossover": " rad/s",
+                 "rate": " Hz"}  # fmt: skip
+        if self.i_max is None:
+            units["i_max"] = ""
+        values = ", ".join(
+            f"{name} = {shown[name]:g}{units.get(name, '')}"
+            if isinstance(shown[name], float)
+            else f"{name} = {shown[name]}"
+            for name in used
+        )
         return f"{self.law} ({values})" if values else self.law
 
 

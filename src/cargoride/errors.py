@@ -38,7 +38,26 @@ class InputError(CargorideError, ValueError):
         self.allowed = allowed
         self.source = source
         where = f"{source}: " if source else ""
-        super().__init__(f"{where}{field} = {value!r} is not allowed: {allowed}")
+        super().__init__(f"{where}{self.describe()}")
+
+    def describe(self) -> str:
+        """The message without the file: field, value, what is allowed."""
+        return f"{self.field} = {self.value!r} is not allowed: {self.allowed}"
+
+
+def closest(name: str, valid: Iterable[str], n: int) -> list[str]:
+    """The ``n`` valid names closest to ``name`` (:func:`difflib.get_close_matches`, cutoff
+    0.5), compared without case and with ``-`` and spaces as ``_``: ``c`` finds ``C``,
+    ``astm-trck`` finds ``astm_d4169_truck_level_1``."""
+
+    def plain(text: str) -> str:
+        return text.lower().replace("-", "_").replace(" ", "_")
+
+    by_plain: dict[str, str] = {}
+    for candidate in valid:
+        by_plain.setdefault(plain(candidate), candidate)
+    found = difflib.get_close_matches(plain(name), list(by_plain), n=n, cutoff=0.5)
+    return [by_plain[f] for f in found]
 
 
 class UnknownNameError(InputError, KeyError):
@@ -46,12 +65,34 @@ class UnknownNameError(InputError, KeyError):
 
     def __init__(self, field: str, value: str, valid: Iterable[str], source: str | None = None):
         valid = sorted(valid)
-        close = difflib.get_close_matches(str(value), valid, n=3, cutoff=0.5)
+        close = closest(str(value), valid, 3)
         hint = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
         super().__init__(field, value, f"{hint}valid names: {', '.join(valid)}", source)
 
     def __str__(self) -> str:  # KeyError would otherwise quote the message
         return Exception.__str__(self)
+
+
+class UnknownKeyError(UnknownNameError):
+    """A key of a file's table that the table does not have; suggests the closest valid key.
+
+    ``field`` is the table (``""`` at the top of the file), ``value`` the key.
+
+    >>> str(UnknownKeyError("", "duraton", ["current", "duration", "name"], "s.toml"))
+    "s.toml: unknown key 'duraton'; did you mean 'duration'? valid keys: current, duration, name"
+    """
+
+    def __init__(self, table: str, key: str, valid: Iterable[str], source: str | None = None):
+        valid = sorted(valid)
+        close = closest(str(key), valid, 1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        listed = f"valid keys: {', '.join(valid)}" if valid else "the table takes no such key"
+        InputError.__init__(self, table, key, f"{hint}{listed}", source)
+
+    def describe(self) -> str:
+        """The message without the file: the key, its table, the closest and valid keys."""
+        table = f" in [{self.field}]" if self.field else ""
+        return f"unknown key {self.value!r}{table}; {self.allowed}"
 
 
 class SimulationError(CargorideError, RuntimeError):
@@ -129,9 +170,9 @@ def within(error: InputError, prefix: str) -> InputError:
         ('damper.parameters.laws', "damper.parameters.laws = 'x' is not allowed: a table")
     """
     named = copy.copy(error)
-    named.field = f"{prefix}.{error.field}"
+    named.field = f"{prefix}.{error.field}" if error.field else prefix
     where = f"{error.source}: " if error.source else ""
-    named.args = (f"{where}{named.field} = {error.value!r} is not allowed: {error.allowed}",)
+    named.args = (f"{where}{named.describe()}",)
     return named
 
 

@@ -43,8 +43,9 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import difflib
 import hashlib
+import re
+import typing
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal
@@ -61,7 +62,7 @@ from pydantic import (
 
 from cargoride.control import ControlLaw
 from cargoride.damper.spencer import SpencerDamper
-from cargoride.errors import InputError, UnknownNameError, with_source, within
+from cargoride.errors import InputError, UnknownKeyError, UnknownNameError, with_source, within
 from cargoride.item_metrics import CargoOptions
 from cargoride.presets.registry import (
     DEFAULT_DAMPER,
@@ -441,7 +442,7 @@ def _override(cls: type, base: Any, changes: dict[str, Any], where: str) -> Any:
     names = {f.name for f in dataclasses.fields(cls)} - {"dampers"}
     for key in changes:
         if key not in names:
-            raise UnknownNameError(f"{where} key", key, names)
+            raise UnknownKeyError(where, key, names)
     return base.with_(**changes) if changes else base
 
 
@@ -535,17 +536,26 @@ def _input_error(error: ValidationError, source: str) -> InputError:
     location = ".".join(str(p) for p in shown if not _is_type_tag(p))
     value = first.get("input")
     if first["type"] == "extra_forbidden":
-        key = str(loc[-1])
-        valid = _valid_keys(loc[:-1])
-        close = difflib.get_close_matches(key, valid, n=1, cutoff=0.5)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        return InputError(
-            location, key, f"no such key{hint}; valid keys: {', '.join(valid)}", source
-        )
+        table = ".".join(str(p) for p in shown[:-1] if not _is_type_tag(p))
+        return UnknownKeyError(table, str(loc[-1]), _valid_keys(loc[:-1]), source)
     if first["type"] in ("union_tag_invalid", "union_tag_not_found"):
         tag = value.get("type") if isinstance(value, dict) else value
-        return InputError("road.type", tag, f"one of {', '.join(ROAD_SPECS)}", source)
+        return UnknownNameError("road.type", str(tag), ROAD_SPECS, source)
+    if first["type"] == "literal_error" and isinstance(value, str):
+        allowed = re.findall(r"'([^']*)'", str(first.get("ctx", {}).get("expected", "")))
+        return UnknownNameError(location, value, allowed, source)
     return InputError(location, value, first["msg"], source)
+
+
+def _model_in(annotation: Any) -> type[BaseModel] | None:
+    """The table type in a field's annotation (``list[CargoItemSpec] | None``), if any."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for argument in typing.get_args(annotation):
+        found = _model_in(argument)
+        if found is not None:
+            return found
+    return None
 
 
 def _valid_keys(location: list) -> list[str]:
@@ -556,12 +566,12 @@ def _valid_keys(location: list) -> list[str]:
         if part == "road" and model is Scenario:
             model = ROAD_SPECS.get(str(parts.pop(0))) if parts else None
             continue
+        if isinstance(part, int):  # an item of a list of tables (vehicle.cargo.0)
+            continue
         field = model.model_fields.get(str(part))
         if field is None:
             return []
-        annotation = field.annotation
-        is_model = isinstance(annotation, type) and issubclass(annotation, BaseModel)
-        model = annotation if is_model else None  # type: ignore[assignment]
+        model = _model_in(field.annotation)
     if model is None:
         return []
     internal = ("base_dir", "source")

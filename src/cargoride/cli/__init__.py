@@ -14,9 +14,9 @@ from typing import Annotated
 
 import typer
 
-from cargoride.cli.common import STATE
+from cargoride.cli.common import STATE, short_help
 from cargoride.cli.damper import damper_app
-from cargoride.cli.presets import presets_app
+from cargoride.cli.presets import presets, presets_app
 from cargoride.cli.run import run_app
 from cargoride.cli.study import study_app
 
@@ -37,7 +37,7 @@ def main(
 
 
 app.add_typer(run_app)
-app.add_typer(presets_app, name="presets")
+app.add_typer(presets_app, name="presets", short_help=short_help(presets))
 app.add_typer(damper_app, name="damper", help="Damper design, test rig, fitting.")
 app.add_typer(study_app, name="study", help="Batches of scenarios and the paper study.")
 

@@ -13,6 +13,7 @@ import contextlib
 import dataclasses
 import errno
 import functools
+import inspect
 import json
 import os
 import sys
@@ -154,12 +155,19 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
+def short_help(function: Callable[..., Any]) -> str | None:
+    """The first paragraph of ``function``'s docstring, whole: click's own short help stops at
+    the first ". " ("Tables 2, 4, 5 and Figs.") and at 45 characters."""
+    text = inspect.getdoc(function)
+    return " ".join(text.split("\n\n")[0].split()) if text else None
+
+
 def command(app: typer.Typer, name: str | None = None) -> Callable[..., Any]:
     """Register ``function`` as a command of ``app`` behind :func:`handle_errors`, so that no
     command can miss the mapping."""
 
     def register(function: Callable[..., Any]) -> Callable[..., Any]:
-        app.command(name)(handle_errors(function))
+        app.command(name, short_help=short_help(function))(handle_errors(function))
         return function
 
     return register

@@ -75,7 +75,31 @@ def run(
         _warn_resolution(spec, float(cargo.attrs["resolution"]))
     for warning in result.warnings:
         warn(warning)
+    _notice_fixed_centre_of_mass(spec, result.data.attrs)
     console.print(f"results written to {output}/", highlight=False)
+
+
+def _notice_fixed_centre_of_mass(spec: Scenario, attrs: dict[str, Any]) -> None:
+    """Say it when a custom cargo layout keeps the paper's fixed centre of mass by default.
+
+    The default ``geometry = "paper-table3"`` stays (the paper's layouts and study need it);
+    with ``vehicle.cargo`` items and no ``geometry`` given, the notice says where the centre of
+    mass is and how to take it from the items instead."""
+    import json
+
+    vehicle = spec.vehicle
+    if vehicle.cargo is None or "geometry" in vehicle.model_fields_set:
+        return
+    notes = [n for n in json.loads(attrs.get("notes", "[]")) if n.startswith("geometry ")]
+    where = f" ({notes[0]})" if notes else ""
+    err_console.print(
+        Text.assemble(
+            ("notice:", "cyan"),
+            " custom cargo items with the default vehicle.geometry = 'paper-table3': the pallet's "
+            f"centre of mass stays at the paper's Table 3 position{where}; set "
+            "vehicle.geometry = 'layout' to take it from the items",
+        )
+    )
 
 
 def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
@@ -254,7 +278,11 @@ def show_summary(title: str, metrics: xr.Dataset, attrs: dict[str, Any] | None) 
     table.add_column("value", justify="right")
     table.add_column("unit")
     for key, value in flatten(metrics).data_vars.items():
-        table.add_row(str(key), f"{float(value):.4g}", value.attrs["units"])
+        number = float(value)
+        if number != number:  # NaN: nothing happened (no lift-off) or nothing to measure
+            table.add_row(str(key), "none", "")
+        else:
+            table.add_row(str(key), f"{number:.4g}", value.attrs["units"])
     console.print(table)
 
 

@@ -43,7 +43,7 @@ from cargoride.damper.spencer import (
     SpencerDamper,
     parameter_units,
 )
-from cargoride.errors import InputError, UnknownNameError
+from cargoride.errors import InputError, UnknownKeyError, UnknownNameError
 from cargoride.files import atomic_write
 from cargoride.toml_files import read_toml
 
@@ -101,7 +101,7 @@ def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> Spe
     """
     for key in data:
         if key not in TOP_KEYS:
-            raise UnknownNameError("damper file key", key, TOP_KEYS, source)
+            raise UnknownKeyError("", key, TOP_KEYS, source)
     if data.get("format", FORMAT) != FORMAT:
         raise InputError("format", data["format"], f"{FORMAT!r}", source)
     if data.get("version", VERSION) != VERSION:
@@ -203,7 +203,7 @@ def _law(name: str, entry: object, source: str) -> CurrentLaw:
         raise InputError(f"laws.{name}", entry, "a number or {kind, coefficients}", source)
     for key in entry:
         if key not in LAW_KEYS:
-            raise UnknownNameError(f"laws.{name} key", key, LAW_KEYS, source)
+            raise UnknownKeyError(f"laws.{name}", key, LAW_KEYS, source)
     kind = entry.get("kind", "polynomial")
     if kind not in LAW_KINDS:
         raise UnknownNameError(f"laws.{name}.kind", str(kind), LAW_KINDS, source)

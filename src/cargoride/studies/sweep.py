@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from cargoride.errors import InputError, with_source
+from cargoride.errors import InputError, UnknownKeyError, with_source
 from cargoride.studies.grid import HISTORY_UNITS, MAX_CASES, Axis, Study
 from cargoride.toml_files import read_toml
 
@@ -157,6 +157,18 @@ class SweepSpec(_Strict):
     axis: list[AxisSpec]
 
 
+_TABLES: dict[str, type[BaseModel]] = {"axis": AxisSpec, "range": _Range, "linspace": _Span,
+                                        "logspace": _Span}  # fmt: skip
+
+
+def _table_keys(location: Sequence[object]) -> list[str]:
+    """The keys of the sweep table at ``location`` (``("axis", 0, "range")``)."""
+    model: type[BaseModel] = SweepSpec
+    for part in location:
+        model = _TABLES.get(str(part), model)
+    return list(model.model_fields)
+
+
 def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str = ".") -> Study:
     """Validate a sweep given as a dict and return its :class:`Study` (every case checked)."""
     from cargoride.scenario import load_scenario, scenario_from_dict
@@ -169,6 +181,10 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
         where = ".".join(str(p) for p in first["loc"])
         if first["type"] == "missing":
             raise InputError(where, None, "a value is required", source) from None
+        if first["type"] == "extra_forbidden":
+            table = ".".join(str(p) for p in first["loc"][:-1])
+            valid = _table_keys(first["loc"][:-1])
+            raise UnknownKeyError(table, str(first["loc"][-1]), valid, source) from None
         raise InputError(where or "sweep", first.get("input"), first["msg"], source) from None
     if not spec.axis:
         raise InputError("axis", [], "at least one [[axis]] table", source)
