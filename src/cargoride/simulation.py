@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict
 from typing import Any
@@ -249,6 +250,44 @@ def small_angle_warnings(peak_angles: Mapping[str, float]) -> list[str]:
     return out
 
 
+WARNING_KINDS = (
+    ("a wheel leaves the road", "wheel leaves the road"),
+    ("a damper's stroke exceeds its limit", "mm exceeds its"),
+    ("the pallet angle is beyond the small-angle model", "beyond the small-angle model"),
+)
+"""The kinds of :func:`simulation_warnings`: (what is said, the text that marks it)."""
+_FROM_TIME = re.compile(r"from t = ([-+0-9.eE]+) s")
+
+
+def count_warnings(case_warnings: Iterable[str | Iterable[str]]) -> list[str]:
+    """Warnings counted per case: "63 of 180 cases: a wheel leaves the road (first at t =
+    0.52 s)", one line per kind that occurs (:data:`WARNING_KINDS`); none: an empty list.
+
+    Parameters
+    ----------
+    case_warnings : each case's warnings, as a list of texts or one text (a study Dataset's
+        ``warnings`` variable joins them with "; ").
+
+    Returns
+    -------
+    list of str
+        One line per kind of warning: how many cases gave it, and the earliest time for a
+        tyre lift-off. [s]
+    """
+    texts = [w if isinstance(w, str) else " ".join(w) for w in case_warnings]
+    lines = []
+    for said, mark in WARNING_KINDS:
+        cases = [t for t in texts if mark in t]
+        if not cases:
+            continue
+        line = f"{len(cases)} of {len(texts)} cases: {said}"
+        times = [float(m) for t in cases for m in _FROM_TIME.findall(t)]
+        if times and mark == WARNING_KINDS[0][1]:
+            line += f" (first at t = {min(times):.6g} s)"
+        lines.append(line)
+    return lines
+
+
 def configuration_summary(model: VehicleModel) -> str:
     """A JSON summary of the assembled model (masses, centre of mass, dampers' provenance)."""
     cfg = model.config
@@ -269,6 +308,8 @@ def configuration_summary(model: VehicleModel) -> str:
 __all__ = [
     "METHODS",
     "SolverOptions",
+    "WARNING_KINDS",
+    "count_warnings",
     "simulate",
     "simulation_warnings",
     "small_angle_warnings",

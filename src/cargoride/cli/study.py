@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from cargoride.cli.common import Phases, announce_compiling, command, console, open_output
+from cargoride.cli.common import Phases, announce_compiling, command, console, open_output, warn
 from cargoride.errors import InputError
 
 if TYPE_CHECKING:
@@ -84,6 +84,7 @@ def paper(
         paths = write_paper_report(study, folder.path)
         phases.end()
     _print_stats(study.stats, time.perf_counter() - started)
+    _print_warnings(*study.datasets.values())
     html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
     console.print(f"report: {html} and {markdown}", highlight=False)
 
@@ -124,6 +125,7 @@ def sweep(
         paths = write_sweep_report(result, out)
         phases.end()
     _print_stats(result.stats, time.perf_counter() - started)
+    _print_warnings(result.data)
     html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
     console.print(f"report: {html} and {markdown}", highlight=False)
 
@@ -136,6 +138,16 @@ def _print_stats(stats: Any, total: float) -> None:
         f"{stats.wall_time:.1f} s (the report's time; case wall time {stats.case_time:.1f} s, "
         f"CPU {stats.case_cpu_time:.1f} s); total with set-up and report {total:.1f} s"
     )
+
+
+def _print_warnings(*datasets: Any) -> None:
+    """Each kind of warning with the number of cases that gave it (``count_warnings``)."""
+    from cargoride.simulation import count_warnings
+
+    for data in datasets:
+        if "warnings" in data:
+            for line in count_warnings(data["warnings"].values.ravel().tolist()):
+                warn(line)
 
 
 def _file_name(name: str) -> str:

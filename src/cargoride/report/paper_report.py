@@ -40,7 +40,7 @@ from cargoride.report.paper_figure import (
     plot_seed_spread,
     plot_transmissibility,
 )
-from cargoride.simulation import SolverOptions
+from cargoride.simulation import SolverOptions, count_warnings
 from cargoride.studies.cases import STEADY_PERIODS
 from cargoride.studies.paper import PaperStudy
 from cargoride.studies.paper_claims import TOLERANCE, seed_trend
@@ -529,6 +529,15 @@ def _reproduce_section(report: Document, study: PaperStudy) -> None:
         "time). Results: `table4.nc`, `table5.nc`, "
         "`fig11.nc`, `seeds.nc` (xarray, one dimension per grid axis), CSV tables in "
         "`tables/`, figures in `figures/`."
+    )
+    warned = [
+        f"{name}: {line}"
+        for name, data in study.datasets.items()
+        if "warnings" in data
+        for line in count_warnings(data["warnings"].values.ravel().tolist())
+    ]
+    report.paragraph(
+        "Warnings: " + "; ".join(warned) + "." if warned else "No case gave a warning."
     )
 
 

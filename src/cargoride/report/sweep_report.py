@@ -15,13 +15,14 @@ import xarray as xr
 
 from cargoride.metrics import flatten
 from cargoride.report.document import Document
+from cargoride.simulation import count_warnings
 from cargoride.solver.status import Status
 from cargoride.studies.runner import StudyResult
 
 SWEEP_SECTIONS = (
     ("grid", "The grid"),
     ("results", "Results"),
-    ("failures", "Failed cases"),
+    ("failures", "Failed cases and warnings"),
     ("reproduce", "How this report was made"),
 )
 """Section ids and titles of a sweep's report."""
@@ -88,8 +89,15 @@ def write_sweep_report(result: StudyResult, folder: str | Path) -> dict[str, Pat
     report.table(headers, flat.to_numpy().tolist()[:200])
     report.section("failures")
     failed = frame[frame["status"] != Status.SUCCESS]
+    warned = count_warnings(data["warnings"].values.ravel().tolist())
+    if warned:
+        report.paragraph(
+            "Warnings: " + "; ".join(warned) + " (each case's are in the Dataset's `warnings`)."
+        )
     if failed.empty:
-        report.paragraph("Every case succeeded.")
+        report.paragraph(
+            "Every case reached its end time" + ("." if warned else ", without a warning.")
+        )
     else:
         messages = data["message"].to_dataframe()
         report.table(
