@@ -47,8 +47,8 @@ def test_sweep_report_and_command_count_the_cases_that_warned(tmp_path):
     from cargoride.cli import app
 
     (tmp_path / "w.toml").write_text(SWEEP)
-    result = CliRunner().invoke(app, ["study", "sweep", str(tmp_path / "w.toml"), "-o",
-                                      str(tmp_path / "out"), "--serial", "--no-progress"])  # fmt: skip
+    arguments = ["study", "sweep", str(tmp_path / "w.toml"), "-o", str(tmp_path / "out")]
+    result = CliRunner().invoke(app, [*arguments, "--serial", "--no-progress"])
     assert result.exit_code == 0, result.output
     line = "1 of 2 cases: the pallet angle is beyond the small-angle model"
     assert line in " ".join(result.output.split())
