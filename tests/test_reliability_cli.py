@@ -186,7 +186,7 @@ def test_the_installed_command_prints_no_traceback_unless_debug(files):
     assert plain.stdout == ""
     debug = subprocess.run([*command, "--debug", "run", str(files["misspelt"])], **options)
     assert debug.returncode == 1
-    assert "Traceback" in debug.stderr and "InputError" in debug.stderr
+    assert "Traceback" in debug.stderr and "UnknownKeyError" in debug.stderr
 
 
 def test_brackets_in_messages_are_printed_not_taken_for_markup(tmp_path):
