@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -212,3 +213,28 @@ def test_study_interrupted_in_a_long_case_keeps_finished_cases_and_resumes(tmp_p
     )  # fmt: skip
     assert resumed.returncode == 0, resumed.stderr
     assert f"({6 - kept} run, {kept} resumed, 0 failed)" in resumed.stdout
+
+
+def test_a_forked_child_runs_compiled_calls_without_the_parents_helper_thread():
+    """A fork copies only the calling thread: the child must not wait on the parent's helper
+    thread, which it does not have (a ``fork``-started pool, a forked reader)."""
+    from cargoride.solver import interrupt
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with interrupt.interruptible() as abort:
+            assert interrupt.run_compiled(lambda flag: int(flag[0]) + 1, abort) == 1
+        read, write = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: answer through the pipe, then leave at once
+            with interrupt.interruptible() as abort:
+                os.write(write, bytes([interrupt.run_compiled(lambda f: int(f[0]) + 2, abort)]))
+            os._exit(0)
+        os.close(write)
+        ready, _, _ = select.select([read], [], [], 60.0)
+        if not ready:  # before: the child waited for ever on a thread it does not have
+            os.kill(pid, signal.SIGKILL)
+        _, status = os.waitpid(pid, 0)
+        assert ready and os.read(read, 1) == b"\x02" and status == 0
+    finally:
+        signal.signal(signal.SIGINT, previous)

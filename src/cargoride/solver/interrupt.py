@@ -17,6 +17,7 @@ the call (which releases the GIL) on a helper thread and waits for it.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import threading
 from collections.abc import Callable, Iterator
@@ -32,6 +33,14 @@ ABORT = np.zeros(1, dtype=np.int64)
 _T = TypeVar("_T")
 _lock = threading.Lock()
 _state: dict[str, Any] = {"depth": 0, "previous": None, "in_flight": 0, "helper": None}
+
+
+def _forget_in_child() -> None:
+    """A forked child has none of the parent's threads: no helper, no call in flight."""
+    _state.update(depth=0, previous=None, in_flight=0, helper=None)
+
+
+os.register_at_fork(after_in_child=_forget_in_child)
 
 
 def _on_sigint(signum: int, frame: FrameType | None) -> None:
