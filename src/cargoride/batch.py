@@ -10,7 +10,9 @@ next chunk of packed cases as soon as it is free and integrating it in compiled 
 releases the GIL, while one more thread packs (no thread waits at the end of a chunk, and
 numba's thread pool is not used, so that a process that forks, a pool of study workers, can
 use it). A metrics-only batch of a single chunk, or on one worker, starts no thread: it packs
-and integrates in the calling thread.
+and integrates in the calling thread (in the main thread, the compiled call waits on
+:mod:`cargoride.solver.interrupt`'s helper thread, so that Ctrl-C stops it and the finished
+cases are kept).
 
 What comes back is what the caller asks for, so that memory stays bounded however many cases
 run: every channel of ``simulate()``'s Dataset with a leading ``case`` dimension, a chosen list
