@@ -272,7 +272,6 @@ def inputs(damper: str) -> list[Input]:
     for name, files in [
         ("scenario missing", {}),
         ("scenario is a folder", {"s.toml/x": ""}),
-        ("scenario empty", {"s.toml": ""}),
         ("scenario binary", {"s.toml": "\x00\xff\xfe junk"}),
         ("scenario invalid TOML", {"s.toml": "duration = = 1\n"}),
         ("scenario nested 5000 deep", {"s.toml": deep}),
@@ -311,6 +310,15 @@ def inputs(damper: str) -> list[Input]:
         ),
     ]:
         add(Input("files", name, run, {2}, files))  # type: ignore[arg-type]
+    add(
+        Input(
+            "files",
+            "scenario empty: every key has its default, the default scenario runs",
+            run,
+            {0},
+            {"s.toml": ""},
+        )
+    )
     add(
         Input(
             "files",
@@ -436,7 +444,6 @@ def inputs(damper: str) -> list[Input]:
             "base scenario missing",
             'scenario = "nope.toml"\n' + SWEEP.split("[base]")[0] + SWEEP.split("}\n", 1)[1],
         ),
-        ("a value out of range", SWEEP.replace("2.0]", "9.0]")),
         (
             "range start = true",
             SWEEP.replace("values = [0.0, 1.0, 2.0]", "range = { start = true, stop = 2 }"),
@@ -452,6 +459,16 @@ def inputs(damper: str) -> list[Input]:
                 says="did you mean" if "misspelt" in name else None,
             )
         )
+    add(
+        Input(
+            "sweep",
+            "a current out of range: that case is recorded as failed, the others run",
+            sweep,
+            {0},
+            {"w.toml": SWEEP.replace("2.0]", "9.0]")},
+            says="0 resumed, 1 failed",
+        )
+    )
     add(
         Input(
             "sweep",
