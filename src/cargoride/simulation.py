@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict
 from typing import Any
@@ -18,12 +19,13 @@ from typing import Any
 import numpy as np
 
 from cargoride.control import ControlLaw
-from cargoride.errors import InputError, SimulationError
+from cargoride.errors import InputError, RunInterrupted, SimulationError
 from cargoride.results import Result, build_dataset, file_attrs
 from cargoride.road import Road
 from cargoride.solver.batch_loops import Histories
 from cargoride.solver.case import Current, PreparedCase, check_truck, output_times, prepare_case
 from cargoride.solver.dopri5 import N_STATS, integrate
+from cargoride.solver.interrupt import interruptible, run_compiled
 from cargoride.solver.kernel import N_STATE, outputs
 from cargoride.solver.options import METHODS, SolverOptions
 from cargoride.solver.reference import solve_scipy
@@ -59,7 +61,10 @@ def simulate(
     solver : integrator settings (default :class:`SolverOptions`).
     scenario : the resolved scenario, kept in the result's attributes.
     throw : on a numerical failure raise :class:`~cargoride.errors.SimulationError` carrying
-        the partial result; with ``False`` return the partial result (``ok`` false).
+        the partial result; with ``False`` return the partial result (``ok`` false). Ctrl-C
+        during the compiled integration raises :class:`~cargoride.errors.RunInterrupted` (a
+        ``KeyboardInterrupt``) carrying the partial result (status ``INTERRUPTED``) whatever
+        ``throw`` says.
     control : the dampers' semi-active control law (:class:`~cargoride.control.ControlLaw`);
         default the constant ``current``, which is then the initial command of a law.
 
@@ -81,9 +86,10 @@ def simulate(
     model = case.model
     atol = default_atol(solver.atol_scale)
     if solver.method == "dopri5":
-        x_out, stats, filled = integrate(
-            case.system, case.x0, t_out, case.settings, atol, case.breakpoints
-        )
+        with interruptible() as abort:
+            x_out, stats, filled = run_compiled(
+                integrate, case.system, case.x0, t_out, case.settings, atol, case.breakpoints, abort
+            )
     else:
         x_out, stats, filled = _run_scipy(case, t_out, solver, atol)
     status = Status(int(stats[0]))
@@ -118,6 +124,8 @@ def simulate(
     )
     data["status"] = ((), int(status), status_attrs())
     result = Result(data)
+    if status is Status.INTERRUPTED:
+        raise RunInterrupted(str(attrs["message"]), float(stats[6]), result)
     if not status.ok and throw:
         raise SimulationError(str(attrs["message"]), float(stats[6]), _state_name(stats), result)
     return result
@@ -133,6 +141,8 @@ def status_message(status: int, fail_time: float, state: str, steps: int) -> str
     status = Status(status)
     if status.ok:
         return status.message
+    if status is Status.INTERRUPTED:
+        return f"{status.message} at t = {fail_time:.6g} s; the result holds the samples before"
     message = (
         f"{status.message} at t = {fail_time:.6g} s (state {state}); "
         "the result holds the samples computed before the failure"
@@ -241,6 +251,44 @@ def small_angle_warnings(peak_angles: Mapping[str, float]) -> list[str]:
     return out
 
 
+WARNING_KINDS = (
+    ("a wheel leaves the road", "wheel leaves the road"),
+    ("a damper's stroke exceeds its limit", "mm exceeds its"),
+    ("the pallet angle is beyond the small-angle model", "beyond the small-angle model"),
+)
+"""The kinds of :func:`simulation_warnings`: (what is said, the text that marks it)."""
+_FROM_TIME = re.compile(r"from t = ([-+0-9.eE]+) s")
+
+
+def count_warnings(case_warnings: Iterable[str | Iterable[str]]) -> list[str]:
+    """Warnings counted per case: "63 of 180 cases: a wheel leaves the road (first at t =
+    0.52 s)", one line per kind that occurs (:data:`WARNING_KINDS`); none: an empty list.
+
+    Parameters
+    ----------
+    case_warnings : each case's warnings, as a list of texts or one text (a study Dataset's
+        ``warnings`` variable joins them with "; ").
+
+    Returns
+    -------
+    list of str
+        One line per kind of warning: how many cases gave it, and the earliest time for a
+        tyre lift-off. [s]
+    """
+    texts = [w if isinstance(w, str) else " ".join(w) for w in case_warnings]
+    lines = []
+    for said, mark in WARNING_KINDS:
+        cases = [t for t in texts if mark in t]
+        if not cases:
+            continue
+        line = f"{len(cases)} of {len(texts)} cases: {said}"
+        times = [float(m) for t in cases for m in _FROM_TIME.findall(t)]
+        if times and mark == WARNING_KINDS[0][1]:
+            line += f" (first at t = {min(times):.6g} s)"
+        lines.append(line)
+    return lines
+
+
 def configuration_summary(model: VehicleModel) -> str:
     """A JSON summary of the assembled model (masses, centre of mass, dampers' provenance)."""
     cfg = model.config
@@ -261,6 +309,8 @@ def configuration_summary(model: VehicleModel) -> str:
 __all__ = [
     "METHODS",
     "SolverOptions",
+    "WARNING_KINDS",
+    "count_warnings",
     "simulate",
     "simulation_warnings",
     "small_angle_warnings",
