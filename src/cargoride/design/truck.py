@@ -1,0 +1,500 @@
+"""The truck's design search, declared in a TOML file (docs/design.md)::
+
+    name = "pallet suspension for layout A"
+    scenario = "base.toml"        # optional base scenario file (relative to this file)
+    generations = 40
+    population = 48
+    seed = 1
+
+    [base]                        # optional changes to the base scenario (vehicle, damper, ...)
+    duration = 10.0
+
+    [variables]                   # the design space; any subset of VARIABLES
+    spring_stiffness = { low = 10000.0, high = 60000.0 }   # [N/m], the four corners alike
+    force_scale = { low = 0.02, high = 1.0 }               # [-] on the base damper's force
+    current = { low = 0.0, high = 1.6 }                    # [A], the constant current
+    law = { options = ["constant", "skyhook"] }            # control law (docs/control.md)
+    mounts = { options = [{ corner_front = 1.52, corner_rear = 1.52 },
+                          { corner_front = 1.2, corner_rear = 1.2 }] }
+
+    [[roads]]                     # the road set every design runs (common random numbers)
+    name = "iso"
+    type = "iso8608"
+    seeds = 6                     # Monte Carlo: seeds 0 .. 5 (or a list of seeds)
+    [[roads]]
+    name = "bump"
+    type = "bump"
+    height = 0.1
+
+    [[objectives]]
+    metric = "worst_item_rms_acc" # a name of ROAD_METRICS
+    roads = "iso"                 # the road group; default every road
+    k = 1.0                       # mean + k * std over the group's roads
+
+    [constraints]
+    stroke_limit = 0.05           # [m] peak damper stroke on every road
+    tyre_lift_off = false         # true allows a tyre to leave the road
+    static_sag = 0.08             # [m] or "levelling" (a levelling system takes up the sag)
+
+Every generation of designs runs as one metrics-only :func:`cargoride.batch.simulate_batch`
+call over designs x roads, on all cores.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import xarray as xr
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from cargoride.batch import simulate_batch
+from cargoride.control import LAWS, ControlLaw
+from cargoride.design.engine import Constraint, Objective
+from cargoride.design.space import Choice, Continuous, Design, DesignSpace, Integer, Variable
+from cargoride.errors import InputError, UnknownNameError, with_source
+from cargoride.road import ISO8608Road, Road
+from cargoride.scenario import Scenario, load_scenario, scenario_from_dict
+from cargoride.studies.grid import merge
+from cargoride.toml_files import read_toml
+from cargoride.vehicle.parameters import TruckConfiguration
+
+G = 9.80665  # standard gravity [m/s^2]
+MOUNT_KEYS = ("corner_front", "corner_rear", "corner_left", "corner_right")
+GAINS = ("c_sky", "f_ref", "alpha", "crossover", "i_max")
+VARIABLES = {
+    "spring_stiffness": "secondary spring rate of each corner [N/m]",
+    "force_scale": "factor on the base damper's force for a given motion [-]",
+    "current": "constant damper current (law constant; the initial one otherwise) [A]",
+    "law": f"control law, options among {', '.join(LAWS)}",
+    "c_sky": "skyhook gain [N s/m]",
+    "f_ref": "reference force of the continuous laws [N]",
+    "alpha": "hybrid blend [-]",
+    "crossover": "ADD crossover [rad/s]",
+    "i_max": "largest current a law commands [A]",
+    "mounts": f"spring/damper corner positions, options of tables of {', '.join(MOUNT_KEYS)} [m]",
+}
+
+
+@dataclass(frozen=True)
+class RoadMetric:
+    """One number per run from a metrics-only batch Dataset (vectorised over ``case``)."""
+
+    units: str
+    description: str
+    of: Callable[[xr.Dataset], np.ndarray]
+
+
+def _worst_item(name: str) -> Callable[[xr.Dataset], np.ndarray]:
+    return lambda data: np.asarray(data[name].max("cargo_item").values, dtype=float)
+
+
+ROAD_METRICS: dict[str, RoadMetric] = {
+    # The cargo objectives. Per-item Grms of the metrics-only batches is not there yet: the RMS
+    # vertical acceleration at each item's plan position stands in (one line to swap).
+    "worst_item_rms_acc": RoadMetric(
+        "m/s^2", "largest RMS vertical acceleration over the cargo items", _worst_item("rms_acc")
+    ),
+    "worst_item_peak_acc": RoadMetric(
+        "m/s^2", "largest peak vertical acceleration over the cargo items", _worst_item("peak_acc")
+    ),
+    "rms_pallet_heave": RoadMetric(
+        "m", "RMS pallet heave", lambda d: np.asarray(d["rms_z_p"].values, dtype=float)
+    ),
+    "peak_damper_stroke": RoadMetric(
+        "m",
+        "peak stroke over the four dampers",
+        lambda d: np.asarray(d["peak_damper_stroke"].values, dtype=float),
+    ),
+    "lift_off": RoadMetric(
+        "1",
+        "1 if a tyre leaves the road, else 0",
+        lambda d: np.asarray(np.isfinite(d["lift_off_time"].values).any(axis=-1), dtype=float),
+    ),
+}
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class VariableSpec(_Strict):
+    low: float | None = Field(default=None, allow_inf_nan=False)
+    high: float | None = Field(default=None, allow_inf_nan=False)
+    type: Literal["continuous", "integer"] = "continuous"
+    options: list[Any] | None = None
+
+
+class ObjectiveSpec(_Strict):
+    metric: str
+    roads: str | None = None
+    k: float = Field(default=0.0, allow_inf_nan=False)
+    sense: Literal["min", "max"] = "min"
+
+
+class ConstraintSpec(_Strict):
+    stroke_limit: float | None = Field(default=None, gt=0.0, allow_inf_nan=False)
+    tyre_lift_off: bool = True
+    static_sag: float | Literal["levelling"] = "levelling"
+
+
+class DesignSpec(_Strict):
+    name: str = "design"
+    description: str = ""
+    scenario: str | None = None
+    base: dict[str, Any] = Field(default_factory=dict)
+    generations: int = Field(default=40, ge=1, le=100_000, strict=True)
+    population: int = Field(default=48, ge=2, le=100_000, strict=True)
+    seed: int = Field(default=1, ge=0, strict=True)
+    method: Literal["auto", "nsga2", "ga", "de"] = "auto"
+    variables: dict[str, VariableSpec]
+    roads: list[dict[str, Any]]
+    objectives: list[ObjectiveSpec]
+    constraints: ConstraintSpec = Field(default_factory=ConstraintSpec)
+
+
+@dataclass
+class RoadSet:
+    """The roads every design runs, in groups (a Monte Carlo group holds one road per seed)."""
+
+    roads: tuple[Road, ...]
+    labels: tuple[str, ...]
+    groups: dict[str, tuple[int, ...]]
+
+
+@dataclass
+class TruckEvaluation:
+    """What one design gave: each road metric over the road set, and its static sag [m]."""
+
+    design: Design
+    values: dict[str, np.ndarray]
+    static_sag: float
+    warnings: list[str] = field(default_factory=list)
+
+
+@dataclass
+class TruckProblem:
+    """A truck design search: the base scenario, the space, the roads, objectives, limits.
+
+    Attributes
+    ----------
+    name, description : labels.
+    scenario : the base scenario (vehicle, damper, current, control, solver, duration).
+    space : the design space.
+    roads : the road set.
+    objectives, constraints : the engine's objectives and constraints.
+    generations, population, seed, method : the engine's settings.
+    source : the file it was read from.
+    """
+
+    name: str
+    description: str
+    scenario: Scenario
+    space: DesignSpace
+    roads: RoadSet
+    objectives: tuple[Objective, ...]
+    constraints: tuple[Constraint, ...]
+    generations: int = 40
+    population: int = 48
+    seed: int = 1
+    method: str = "auto"
+    source: str = "<design>"
+
+    def configuration(self, design: Design) -> TruckConfiguration:
+        """The truck of ``design`` (variables it leaves out keep the base scenario's values).
+
+        Parameters
+        ----------
+        design : variable name to value.
+
+        Returns
+        -------
+        TruckConfiguration
+        """
+        config = self.scenario.configuration()
+        secondary = config.secondary
+        if "spring_stiffness" in design:
+            secondary = secondary.with_(spring_stiffness=(float(design["spring_stiffness"]),) * 4)
+        if "mounts" in design:
+            secondary = secondary.with_(**design["mounts"])
+        config = replace(config, secondary=secondary)
+        scale = float(design.get("force_scale", 1.0))
+        return config.with_damper_force_scale(scale) if scale != 1.0 else config
+
+    def control(self, design: Design) -> ControlLaw:
+        """The control law of ``design``.
+
+        Parameters
+        ----------
+        design : variable name to value.
+
+        Returns
+        -------
+        ControlLaw
+        """
+        law = self.scenario.control_law()
+        changes = {k: design[k] for k in ("law", *GAINS) if k in design}
+        return replace(law, **changes) if changes else law
+
+    def current(self, design: Design) -> Any:
+        """The constant (or initial) damper current of ``design`` [A]."""
+        return float(design["current"]) if "current" in design else self.scenario.current
+
+    def evaluate(self, designs: list[Design], workers: int | None = None) -> list[TruckEvaluation]:
+        """Run every design on every road in ONE metrics-only batch.
+
+        Parameters
+        ----------
+        designs : the designs of a generation.
+        workers : threads (default every core).
+
+        Returns
+        -------
+        list of TruckEvaluation
+            One per design.
+        """
+        n_roads = len(self.roads.roads)
+        configs = [self.configuration(d) for d in designs]
+        controls = [self.control(d) for d in designs]
+        currents = [self.current(d) for d in designs]
+        s = self.scenario
+        out = simulate_batch(
+            [c for c in configs for _ in range(n_roads)],
+            list(self.roads.roads) * len(designs),
+            [i for i in currents for _ in range(n_roads)],
+            duration=s.duration,
+            sample_rate=s.sample_rate,
+            solver=s.solver_options(),
+            channels="metrics",
+            workers=workers,
+            throw=False,
+            control=[c for c in controls for _ in range(n_roads)],
+        )
+        ok = out.ok
+        values = {}
+        for name, metric in ROAD_METRICS.items():
+            v = metric.of(out.data)
+            values[name] = np.where(ok, v, np.nan).reshape(len(designs), n_roads)
+        evaluations = []
+        for j, (design, config) in enumerate(zip(designs, configs, strict=True)):
+            notes = [
+                f"road {self.roads.labels[r]}: {out.message(j * n_roads + r)}"
+                for r in range(n_roads)
+                if not ok[j * n_roads + r]
+            ]
+            evaluations.append(
+                TruckEvaluation(
+                    design, {k: v[j] for k, v in values.items()}, static_sag(config), notes
+                )
+            )
+        return evaluations
+
+
+def static_sag(config: TruckConfiguration) -> float:
+    """Mean static deflection of the secondary springs under the loaded pallet: m g / sum k [m]."""
+    mass = config.pallet.mass + sum(item.mass for item in config.cargo)
+    return mass * G / sum(config.secondary.spring_stiffness)
+
+
+def _aggregate(values: np.ndarray, k: float) -> float:
+    """mean + k std over a group's roads (population std; NaN if a run failed)."""
+    return float(np.mean(values) + k * np.std(values)) if values.size else math.nan
+
+
+def _objective(spec: ObjectiveSpec, roads: RoadSet, source: str) -> Objective:
+    if spec.metric not in ROAD_METRICS:
+        raise UnknownNameError("objectives.metric", spec.metric, ROAD_METRICS, source)
+    group = spec.roads or "all"
+    if group not in roads.groups:
+        raise UnknownNameError("objectives.roads", group, roads.groups, source)
+    rows = np.array(roads.groups[group])
+    name = spec.metric if group == "all" else f"{spec.metric}:{group}"
+    if spec.k:
+        name += f"+{spec.k:g}std"
+    metric, k = spec.metric, spec.k
+    return Objective(name, lambda e: _aggregate(e.values[metric][rows], k), spec.sense)
+
+
+def _constraints(spec: ConstraintSpec) -> tuple[Constraint, ...]:
+    out = []
+    if spec.stroke_limit is not None:
+        out.append(
+            Constraint(
+                "peak_damper_stroke",
+                lambda e: float(np.max(e.values["peak_damper_stroke"])),
+                spec.stroke_limit,
+            )
+        )
+    if not spec.tyre_lift_off:
+        out.append(Constraint("lift_off", lambda e: float(np.max(e.values["lift_off"])), 0.0))
+    if spec.static_sag != "levelling":
+        out.append(Constraint("static_sag", lambda e: e.static_sag, float(spec.static_sag)))
+    return tuple(out)
+
+
+def _variable(name: str, spec: VariableSpec, source: str) -> Variable:
+    if name not in VARIABLES:
+        raise UnknownNameError("variables", name, VARIABLES, source)
+    where = f"variables.{name}"
+    if spec.options is not None:
+        if spec.low is not None or spec.high is not None:
+            raise InputError(where, "options and low/high", "either options or low and high")
+        for option in spec.options:
+            _check_option(name, option, source)
+        return Choice(name, tuple(spec.options))
+    if spec.low is None or spec.high is None:
+        raise InputError(where, spec.model_dump(), "low and high, or options", source)
+    if name in ("law", "mounts"):
+        raise InputError(where, spec.model_dump(), "options (a choice variable)", source)
+    try:
+        if spec.type == "integer":
+            if spec.low != int(spec.low) or spec.high != int(spec.high):
+                raise InputError(f"{where} bounds", [spec.low, spec.high], "whole numbers")
+            return Integer(name, int(spec.low), int(spec.high))
+        return Continuous(name, spec.low, spec.high)
+    except InputError as error:
+        raise with_source(error, source) from None
+
+
+def _check_option(name: str, option: Any, source: str) -> None:
+    where = f"variables.{name}.options"
+    if name == "law":
+        if option not in LAWS:
+            raise UnknownNameError(where, str(option), LAWS, source)
+    elif name == "mounts":
+        if not isinstance(option, dict) or not option:
+            raise InputError(where, option, f"tables of {', '.join(MOUNT_KEYS)} [m]", source)
+        for key in option:
+            if key not in MOUNT_KEYS:
+                raise UnknownNameError(f"{where} key", key, MOUNT_KEYS, source)
+    elif isinstance(option, bool) or not isinstance(option, int | float):
+        raise InputError(where, option, "numbers", source)
+
+
+def _road_set(entries: list[dict[str, Any]], source: str, base_dir: str) -> RoadSet:
+    if not entries:
+        raise InputError("roads", [], "at least one [[roads]] table", source)
+    roads: list[Road] = []
+    labels: list[str] = []
+    groups: dict[str, list[int]] = {}
+    for i, entry in enumerate(entries):
+        table = dict(entry)
+        name = str(table.pop("name", table.get("type", f"road{i}")))
+        if name == "all" or name in groups:
+            raise InputError(f"roads[{i}].name", name, "a unique group name other than 'all'")
+        seeds = table.pop("seeds", None)
+        where = f"{source} roads[{i}]"
+        road = scenario_from_dict({"road": table}, where, base_dir).road_model()
+        if seeds is None:
+            variants: list[Road] = [road]
+        else:
+            if not isinstance(road, ISO8608Road):
+                raise InputError(f"roads[{i}].seeds", seeds, "only for type = 'iso8608'", source)
+            ok = isinstance(seeds, int) and not isinstance(seeds, bool) and 1 <= seeds <= 10_000
+            listed = isinstance(seeds, list) and all(
+                isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds
+            )
+            if not (ok or (listed and seeds)):
+                raise InputError(
+                    f"roads[{i}].seeds", seeds, "a count 1 .. 10000 or a list of seeds", source
+                )
+            variants = [replace(road, seed=s) for s in (range(seeds) if ok else seeds)]
+        groups[name] = []
+        for j, variant in enumerate(variants):
+            groups[name].append(len(roads))
+            roads.append(variant)
+            labels.append(name if len(variants) == 1 else f"{name}[{j}]")
+    groups_t = {k: tuple(v) for k, v in groups.items()}
+    groups_t["all"] = tuple(range(len(roads)))
+    return RoadSet(tuple(roads), tuple(labels), groups_t)
+
+
+def design_from_dict(
+    data: dict[str, Any], source: str = "<design>", base_dir: str = "."
+) -> TruckProblem:
+    """Validate a design file given as a dict (see the module docstring).
+
+    Parameters
+    ----------
+    data : the file's tables.
+    source : the file's name, for errors.
+    base_dir : the folder relative paths are taken from.
+
+    Returns
+    -------
+    TruckProblem
+    """
+    try:
+        spec = DesignSpec.model_validate(data)
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        if first["type"] == "missing":
+            raise InputError(where, None, "a value is required", source) from None
+        raise InputError(where or "design", first.get("input"), first["msg"], source) from None
+    base: dict[str, Any] = {}
+    if spec.scenario is not None:
+        path = Path(spec.scenario)
+        base = load_scenario(path if path.is_absolute() else Path(base_dir) / path).resolved()
+        base.pop("road", None)
+    scenario = scenario_from_dict(merge(base, spec.base), f"{source} [base]", base_dir)
+    if not spec.variables:
+        raise InputError("variables", {}, "at least one design variable", source)
+    variables = tuple(_variable(n, v, source) for n, v in spec.variables.items())
+    roads = _road_set(spec.roads, source, base_dir)
+    if not spec.objectives:
+        raise InputError("objectives", [], "at least one [[objectives]] table", source)
+    objectives = tuple(_objective(o, roads, source) for o in spec.objectives)
+    names = [o.name for o in objectives]
+    if len(set(names)) < len(names):
+        raise InputError("objectives", names, "different objectives", source)
+    problem = TruckProblem(
+        spec.name,
+        spec.description,
+        scenario,
+        DesignSpace(variables),
+        roads,
+        objectives,
+        _constraints(spec.constraints),
+        spec.generations,
+        spec.population,
+        spec.seed,
+        spec.method,
+        source,
+    )
+    try:  # every choice builds: a mount outside the pallet fails here, not in generation 7
+        for variable in variables:
+            for value in _probe_values(variable):
+                problem.configuration({variable.name: value})
+                problem.control({variable.name: value})
+    except InputError as error:
+        raise with_source(error, source) from None
+    return problem
+
+
+def _probe_values(variable: Variable) -> Sequence[Any]:
+    if isinstance(variable, Choice):
+        return variable.options
+    return [variable.low, variable.high]
+
+
+def load_design(path: str | Path) -> TruckProblem:
+    """Read and validate a design TOML file.
+
+    Parameters
+    ----------
+    path : the design file; relative paths inside it are taken from its folder.
+
+    Returns
+    -------
+    TruckProblem
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("design file", str(path), "an existing TOML file")
+    data = read_toml(path, "design file")
+    return design_from_dict(data, str(path), str(path.parent.resolve()))

@@ -1,0 +1,105 @@
+"""The truck design file: validation, one batch per generation, the road set, the limits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cargoride.batch import simulate_batch
+from cargoride.design.truck import ROAD_METRICS, design_from_dict, static_sag
+from cargoride.errors import InputError
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import BumpRoad, ISO8608Road
+
+
+def spec(**changes):
+    data = {
+        "base": {"duration": 1.0, "sample_rate": 200.0},
+        "variables": {
+            "spring_stiffness": {"low": 20_000.0, "high": 60_000.0},
+            "force_scale": {"low": 0.05, "high": 1.0},
+            "law": {"options": ["constant", "skyhook"]},
+        },
+        "roads": [
+            {"name": "iso", "type": "iso8608", "seeds": 2},
+            {"type": "bump", "height": 0.1},
+        ],
+        "objectives": [
+            {"metric": "worst_item_rms_acc", "roads": "iso", "k": 1.0},
+            {"metric": "worst_item_peak_acc", "roads": "bump"},
+        ],
+        "constraints": {"stroke_limit": 0.05, "tyre_lift_off": False, "static_sag": 0.2},
+    }
+    data.update(changes)
+    return data
+
+
+def test_file_builds_the_space_roads_and_limits():
+    problem = design_from_dict(spec())
+    assert problem.space.names == ("spring_stiffness", "force_scale", "law")
+    assert problem.roads.labels == ("iso[0]", "iso[1]", "bump")
+    assert [r.seed for r in problem.roads.roads[:2]] == [0, 1]  # common random numbers
+    assert [o.name for o in problem.objectives] == [
+        "worst_item_rms_acc:iso+1std",
+        "worst_item_peak_acc:bump",
+    ]
+    assert [c.name for c in problem.constraints] == ["peak_damper_stroke", "lift_off", "static_sag"]
+
+
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [
+        (
+            {"variables": {"spring_rate": {"low": 1.0, "high": 2.0}}},
+            "did you mean 'spring_stiffness'",
+        ),
+        ({"variables": {"force_scale": {"low": 2.0, "high": 1.0}}}, "low < high"),
+        ({"variables": {"law": {"options": ["skyhok"]}}}, "did you mean 'skyhook'"),
+        ({"variables": {"mounts": {"options": [{"corner_front": -1.0}]}}}, "corner_front"),
+        ({"roads": [{"type": "bump", "heigth": 0.1}]}, "no such key"),
+        ({"roads": [{"type": "bump", "seeds": 3}]}, "only for type = 'iso8608'"),
+        ({"objectives": [{"metric": "grms"}]}, "valid names"),
+        ({"objectives": [{"metric": "lift_off", "roads": "rough"}]}, "valid names: all, bump, iso"),
+        ({"generations": 0}, "generations"),
+    ],
+)
+def test_bad_input_names_field_and_value(changes, match):
+    with pytest.raises(InputError, match=match) as caught:
+        design_from_dict(spec(**changes), source="d.toml")
+    assert "d.toml" in str(caught.value)
+
+
+def test_static_sag_is_weight_over_spring_rates():
+    config = paper_configuration("A")
+    mass = config.pallet.mass + sum(i.mass for i in config.cargo)
+    assert static_sag(config) == pytest.approx(mass * 9.80665 / (4 * 25_000.0), rel=1e-12)
+
+
+def test_generation_is_one_batch_equal_to_direct_runs():
+    """A design's metrics are those of its own truck run directly on the same roads."""
+    problem = design_from_dict(spec())
+    designs = [
+        {"spring_stiffness": 30_000.0, "force_scale": 0.1, "law": "constant"},
+        {"spring_stiffness": 50_000.0, "force_scale": 0.5, "law": "constant"},
+    ]
+    evaluations = problem.evaluate(designs, workers=1)
+    roads = [ISO8608Road(seed=0), ISO8608Road(seed=1), BumpRoad(height=0.1)]
+    for design, evaluation in zip(designs, evaluations, strict=True):
+        base = paper_configuration("A")
+        config = base.with_damper_force_scale(design["force_scale"]).with_(
+            secondary=base.with_damper_force_scale(design["force_scale"]).secondary.with_(
+                spring_stiffness=(design["spring_stiffness"],) * 4
+            )
+        )
+        direct = simulate_batch(
+            config, roads, 0.0, duration=1.0, sample_rate=200.0, channels="metrics", workers=1
+        )
+        worst = direct.data["rms_acc"].max("cargo_item").values
+        np.testing.assert_allclose(evaluation.values["worst_item_rms_acc"], worst, rtol=1e-12)
+        assert evaluation.static_sag == pytest.approx(
+            2621.0 * 9.80665 / (4 * design["spring_stiffness"]), rel=0.01
+        )
+    objective = problem.objectives[0]
+    iso = evaluations[0].values["worst_item_rms_acc"][:2]
+    assert objective.function(evaluations[0]) == pytest.approx(iso.mean() + iso.std())
+    assert set(ROAD_METRICS) >= {"worst_item_rms_acc", "peak_damper_stroke", "lift_off"}
