@@ -103,3 +103,14 @@ def test_generation_is_one_batch_equal_to_direct_runs():
     iso = evaluations[0].values["worst_item_rms_acc"][:2]
     assert objective.function(evaluations[0]) == pytest.approx(iso.mean() + iso.std())
     assert set(ROAD_METRICS) >= {"worst_item_rms_acc", "peak_damper_stroke", "lift_off"}
+
+
+def test_shipped_example_is_valid():
+    from pathlib import Path
+
+    from cargoride.design.truck import load_design
+
+    examples = Path(__file__).parents[1] / "examples"
+    for path in sorted(examples.glob("design*.toml")):
+        problem = load_design(path)
+        assert problem.objectives and problem.roads.roads

@@ -146,9 +146,9 @@ def test_scenario_examples_of_the_docs_are_valid(page):
     text = (DOCS / page).read_text(encoding="utf-8")
     blocks = re.findall(r"```toml\n(.*?)```", text, re.S)
     examples = DOCS.parent / "examples"
-    blocks += [
-        p.read_text() for p in sorted(examples.glob("*.toml")) if not p.stem.startswith("sweep")
-    ]
+    other = ("sweep", "design")  # sweep and design files, not scenarios
+    files = sorted(examples.glob("*.toml"))
+    blocks += [p.read_text() for p in files if not p.stem.startswith(other)]
     for block in blocks:
         scenario = scenario_from_dict(tomllib.loads(block), source=page)
         scenario.configuration()

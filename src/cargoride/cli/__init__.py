@@ -3,9 +3,10 @@
 One package on top of every other: :mod:`~cargoride.cli.common` (the ``--debug`` state, the
 consoles, the exception -> message and exit code mapping every command goes through),
 :mod:`~cargoride.cli.run` (``run``, ``modes``), :mod:`~cargoride.cli.presets`
-(``presets``), :mod:`~cargoride.cli.damper` (``damper ...``) and :mod:`~cargoride.cli.study`
-(``study ...``). Exit codes: 0 success, 2 bad input, 1 a run that failed, 130 interrupted. The
-numerics are imported inside the commands, so that ``cargoride --help`` answers at once.
+(``presets``), :mod:`~cargoride.cli.damper` (``damper ...``), :mod:`~cargoride.cli.study`
+(``study ...``) and :mod:`~cargoride.cli.design` (``design ...``). Exit codes: 0 success,
+2 bad input, 1 a run that failed, 130 interrupted. The numerics are imported inside the
+commands, so that ``cargoride --help`` answers at once.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import typer
 
 from cargoride.cli.common import STATE
 from cargoride.cli.damper import damper_app
+from cargoride.cli.design import design_app
 from cargoride.cli.presets import presets_app
 from cargoride.cli.run import run_app
 from cargoride.cli.study import study_app
@@ -40,5 +42,6 @@ app.add_typer(run_app)
 app.add_typer(presets_app, name="presets")
 app.add_typer(damper_app, name="damper", help="Damper design, test rig, fitting.")
 app.add_typer(study_app, name="study", help="Batches of scenarios and the paper study.")
+app.add_typer(design_app, name="design", help="Design search of the secondary suspension.")
 
 __all__ = ["app"]

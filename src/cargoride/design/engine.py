@@ -73,6 +73,7 @@ class DesignResult:
     generation : the generation (1, 2, ...) that evaluated each row.
     front : the rows of the final non-dominated feasible set (for one objective, the best),
         sorted by the first objective.
+    signs : per objective 1 (minimised) or -1 (maximised): ``F * signs`` is minimised.
     """
 
     space: DesignSpace
@@ -83,6 +84,7 @@ class DesignResult:
     G: np.ndarray
     generation: np.ndarray
     front: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    signs: np.ndarray = field(default_factory=lambda: np.ones(0))
 
     def designs(self, rows: Sequence[int] | np.ndarray | None = None) -> list[Design]:
         """The designs of ``rows`` (default the front).
@@ -267,6 +269,7 @@ def _result(space, objectives, constraints, algorithm, rows, signs) -> DesignRes
     if front_rows.size:
         front_rows = front_rows[np.argsort(F[front_rows, 0] * signs[0], kind="stable")]
     result.front = front_rows
+    result.signs = signs
     return result
 
 

@@ -1,0 +1,92 @@
+"""``cargoride design``: the design search of the secondary suspension (a thin layer over
+:mod:`cargoride.design`)."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from cargoride.cli.common import Phases, announce_compiling, command, console, open_output
+
+design_app = typer.Typer(
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+
+@command(design_app)
+def optimise(
+    design_file: Annotated[Path, typer.Argument(help="Design TOML file (docs/design.md).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")] = Path(
+        "out/design"
+    ),
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace a previous cargoride output in that folder.")
+    ] = False,
+    resume: Annotated[
+        bool, typer.Option(help="Continue from the checkpoint in the output folder.")
+    ] = False,
+    workers: Annotated[
+        int | None, typer.Option(help="Threads of each generation's batch (default: every core).")
+    ] = None,
+    progress: Annotated[
+        bool, typer.Option(help="Show a progress bar with the best so far.")
+    ] = True,
+) -> None:
+    """Search the design space of DESIGN_FILE: writes the front, a report and the tables."""
+    from cargoride.design.search import run_design
+    from cargoride.design.truck import load_design
+    from cargoride.report.design_report import write_design_report
+
+    started = time.perf_counter()
+    phases = Phases(progress)
+    phases("reading the design file")
+    problem = load_design(design_file)
+    with open_output(
+        output, "design optimise", overwrite=overwrite, resume=resume, inputs=[design_file]
+    ) as folder:
+        announce_compiling()
+        phases(
+            f"{problem.generations} generations x {problem.population} designs x "
+            f"{len(problem.roads.roads)} roads"
+        )
+        with Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+            disable=not progress,
+        ) as bar:
+            task = bar.add_task("generation", total=problem.generations)
+
+            def show(done: int, total: int, best: dict[str, float]) -> None:
+                shown = ", ".join(
+                    f"{k} {v:.4g}" if math.isfinite(v) else f"{k} -" for k, v in best.items()
+                )
+                bar.update(task, completed=done, description=f"best: {shown}")
+
+            run = run_design(problem, folder.path, resume=resume, workers=workers, progress=show)
+        phases("writing the report")
+        paths = write_design_report(run, folder.path)
+        phases.end()
+    if run.recommended >= 0:
+        design = run.result.designs([run.recommended])[0]
+        console.print(f"recommended design: {design}", highlight=False)
+    console.print(
+        f"active constraint(s): {', '.join(run.active) or 'none'}; "
+        f"{time.perf_counter() - started:.1f} s",
+        highlight=False,
+    )
+    shown = output / paths["markdown"].relative_to(folder.path)
+    console.print(f"report: {shown}", highlight=False)
+
+
+__all__ = ["design_app"]

@@ -1,0 +1,121 @@
+"""``cargoride design optimise``: outputs, a resumed run equal to an uninterrupted one, errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+from typer.testing import CliRunner
+
+from cargoride.cli import app
+from cargoride.design.engine import DesignResult
+from cargoride.design.search import active_constraints, recommend
+from cargoride.design.space import Continuous, DesignSpace
+
+runner = CliRunner()
+
+DESIGN = """
+name = "cli design"
+generations = {generations}
+population = 4
+seed = 3
+[base]
+duration = 0.5
+sample_rate = 200.0
+[variables]
+spring_stiffness = {{ low = 20000.0, high = 60000.0 }}
+force_scale = {{ low = 0.05, high = 1.0 }}
+[[roads]]
+name = "iso"
+type = "iso8608"
+seeds = 2
+[[roads]]
+type = "bump"
+height = 0.05
+[[objectives]]
+metric = "worst_item_rms_acc"
+roads = "iso"
+[[objectives]]
+metric = "worst_item_peak_acc"
+roads = "bump"
+[constraints]
+stroke_limit = 0.05
+static_sag = 0.2
+"""
+
+
+def design_file(tmp_path: Path, generations: int = 2) -> Path:
+    path = tmp_path / "design.toml"
+    path.write_text(DESIGN.format(generations=generations))
+    return path
+
+
+def test_optimise_writes_front_report_and_resumes(tmp_path):
+    out = tmp_path / "out"
+    result = runner.invoke(
+        app, ["design", "optimise", str(design_file(tmp_path, 3)), "-o", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    for name in (
+        "designs.nc",
+        "designs.csv",
+        "front.csv",
+        "comparison.csv",
+        "report.md",
+        "figures/front.png",
+        "checkpoint.pickle",
+    ):
+        assert (out / name).is_file(), name
+    comparison = pd.read_csv(out / "comparison.csv", index_col=0)
+    assert list(comparison.index) == ["recommended", "paper 0 A", "paper 1.6 A"]
+    assert (
+        "Active constraint" in (out / "report.md").read_text()
+        or "No constraint" in (out / "report.md").read_text()
+    )
+    whole = xr.load_dataset(out / "designs.nc", engine="h5netcdf")
+    # two generations, then resumed to three: the same designs as the uninterrupted run
+    part = tmp_path / "part"
+    first = runner.invoke(
+        app, ["design", "optimise", str(design_file(tmp_path, 2)), "-o", str(part)]
+    )
+    assert first.exit_code == 0, first.output
+    resumed = runner.invoke(
+        app, ["design", "optimise", str(design_file(tmp_path, 3)), "-o", str(part), "--resume"]
+    )
+    assert resumed.exit_code == 0, resumed.output
+    again = xr.load_dataset(part / "designs.nc", engine="h5netcdf")
+    for name in ("spring_stiffness", "force_scale", "objective_0", "objective_1", "on_front"):
+        np.testing.assert_array_equal(whole[name].values, again[name].values)
+
+
+def test_bad_design_file_exit_code_two(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(DESIGN.format(generations=2).replace("force_scale", "force_scal"))
+    result = runner.invoke(app, ["design", "optimise", str(path), "-o", str(tmp_path / "o")])
+    assert result.exit_code == 2
+    assert "force_scal" in result.output and "Traceback" not in result.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_recommended_and_active_constraint():
+    """f1 = x^2 and f2 = (1 - x)^2 trade along x: scaled to 0 .. 1 over the front
+    {0, 0.25, 0.5, 0.75}, x = 0.5 is nearest the ideal point (distance 0.487 against 0.545
+    for x = 0.25 and 1 for x = 0 and 0.75). With both objectives falling
+    in x (f = (x - 1)^2, (x - 1.2)^2) and x <= 0.5, the best feasible design sits on the
+    limit and the infeasible x = 0.75 beats it in both: the limit is active; x <= 2 is not."""
+    space = DesignSpace((Continuous("x", 0.0, 1.0),))
+    X = np.array([[0.0], [0.25], [0.5], [0.75]])
+    x = X[:, 0]
+
+    def result(F, G, front):
+        return DesignResult(
+            space, ("f1", "f2"), ("x",), X, F, G, np.ones(4, int), np.array(front), np.ones(2)
+        )
+
+    trade = result(np.column_stack([x**2, (1 - x) ** 2]), X - 1.0, [0, 1, 2, 3])
+    assert recommend(trade) == 2
+    falling = np.column_stack([(x - 1) ** 2, (x - 1.2) ** 2])
+    assert active_constraints(result(falling, X - 0.5, [2]), 2, [0.5]) == ["x"]
+    assert active_constraints(result(falling, X - 2.0, [3]), 3, [2.0]) == []
