@@ -31,6 +31,7 @@ DESIGN_FREQUENCY = 1.0  # [Hz]
 DESIGN_AMPLITUDE = 0.015  # [m]
 OFF_STATE_TARGET = 3000.0  # [N] at 0 A
 ON_STATE_TARGET = 6500.0  # [N] at 2 A
+LONGEST_VALVE = 10.0  # the longest active length (and path width) the sizing tries [m]
 
 
 def peak_forces(
@@ -158,12 +159,92 @@ def size_to_targets(
             off_state_force,
             f"> {off_state_excess(shortest) + off_state_force:.0f} N, the minor losses alone",
         )
-    active_length = brentq(off_state_excess, shortest, 10.0, xtol=1e-12)
+    if off_state_excess(LONGEST_VALVE) < 0.0:
+        raise InputError(
+            "off_state_force",
+            off_state_force,
+            f"< {off_state_excess(LONGEST_VALVE) + off_state_force:.0f} N, the force of a "
+            f"{LONGEST_VALVE:g} m valve",
+        )
+    active_length = brentq(off_state_excess, shortest, LONGEST_VALVE, xtol=1e-12)
     geometry = replace(geometry, active_length=active_length)
 
     def on_state_excess(path_width: float) -> float:
         sized = replace(geometry, magnetic_path_width=path_width)
         return float(damper_force(speed, sized.max_current, sized)) - on_state_force
 
-    path_width = brentq(on_state_excess, 1e-3 * geometry.gap, 10.0, xtol=1e-12)
+    narrowest = 1e-3 * geometry.gap
+    if on_state_excess(narrowest) < 0.0:
+        raise InputError(
+            "on_state_force",
+            on_state_force,
+            f"< {on_state_excess(narrowest) + on_state_force:.0f} N, the force of the "
+            "strongest field this coil gives",
+        )
+    path_width = brentq(on_state_excess, narrowest, LONGEST_VALVE, xtol=1e-12)
     return replace(geometry, magnetic_path_width=path_width)
+
+
+def size_for_forces(
+    geometry: DamperGeometry,
+    off_state_force: float,
+    on_state_force: float,
+    frequency: float = DESIGN_FREQUENCY,
+    amplitude: float = DESIGN_AMPLITUDE,
+    gap_step: float = 1e-4,
+    min_active_length: float = 0.0,
+) -> DamperGeometry:
+    """The geometry for two peak-force targets, widening the valve gap when it must.
+
+    :func:`size_to_targets` solves the active length and the magnetic path width; a target
+    below what the minor losses of ``geometry``'s valve give alone (a damper sized for a much
+    lighter load) cannot be met by a shorter valve, so the radial gap ``d`` is widened in steps
+    of ``gap_step`` (the bore kept: the piston shrinks to ``D_in - 2 d``, the coil stays the
+    same depth below the pole, ``d_c - d`` kept) until it can, and until the solved active
+    length is at least ``min_active_length`` (a valve a few millimetres long, not a knife edge).
+
+    Parameters
+    ----------
+    geometry : the starting damper (its bore, rod, coils, turns and fluid are kept).
+    off_state_force : peak force of the sinusoidal test at 0 A. [N]
+    on_state_force : peak force at ``geometry.max_current``. [N]
+    frequency : test frequency. [Hz]
+    amplitude : test amplitude. [m]
+    gap_step : the step the gap is widened by. [m]
+    min_active_length : the shortest active length accepted. [m]
+
+    Returns
+    -------
+    DamperGeometry
+        The sized geometry.
+    """
+    check_positive("gap_step", gap_step)
+    recess = geometry.coil_gap - geometry.gap
+    room = 0.5 * (geometry.bore_diameter - geometry.rod_diameter)
+    gap, steps = geometry.gap, 0
+    last: InputError | None = None
+    while gap + recess < room:
+        try:
+            trial = replace(
+                geometry,
+                gap=gap,
+                piston_diameter=geometry.bore_diameter - 2.0 * gap,
+                coil_gap=gap + recess,
+            )
+            sized = size_to_targets(trial, off_state_force, on_state_force, frequency, amplitude)
+            if sized.active_length >= min_active_length:
+                return sized
+        except InputError as error:
+            if error.field == "turns":  # the coil no longer fits below the wider gap
+                break
+            if error.field != "off_state_force":
+                raise
+            last = error
+        steps += 1
+        gap = round(geometry.gap + steps * gap_step, 12)
+    raise InputError(
+        "off_state_force",
+        off_state_force,
+        f"a force this bore reaches with a valve gap up to {room - recess:.4g} m and an active "
+        f"length of at least {min_active_length:g} m ({last.allowed if last else 'too long'})",
+    )

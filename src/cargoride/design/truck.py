@@ -209,7 +209,8 @@ class TruckProblem:
 
         Parameters
         ----------
-        design : variable name to value.
+        design : variable name to value; ``"damper"`` may give a
+            :class:`~cargoride.damper.spencer.SpencerDamper` for the four corners.
 
         Returns
         -------
@@ -221,6 +222,8 @@ class TruckProblem:
             secondary = secondary.with_(spring_stiffness=(float(design["spring_stiffness"]),) * 4)
         if "mounts" in design:
             secondary = secondary.with_(**design["mounts"])
+        if "damper" in design:  # a damper object (the hardware chain), not a file variable
+            secondary = secondary.with_(dampers=(design["damper"],) * 4)
         config = replace(config, secondary=secondary)
         scale = float(design.get("force_scale", 1.0))
         return config.with_damper_force_scale(scale) if scale != 1.0 else config
