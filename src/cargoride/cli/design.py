@@ -89,4 +89,45 @@ def optimise(
     console.print(f"report: {shown}", highlight=False)
 
 
+@command(design_app)
+def screen(
+    design_file: Annotated[Path, typer.Argument(help="Design TOML file (docs/design.md).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")] = Path(
+        "out/screen"
+    ),
+    samples: Annotated[
+        int, typer.Option(help="Base sample size N (a power of 2): N (D + 2) designs run.")
+    ] = 16,
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace a previous cargoride output in that folder.")
+    ] = False,
+    workers: Annotated[
+        int | None, typer.Option(help="Threads of the batch (default: every core).")
+    ] = None,
+) -> None:
+    """Sobol screening of DESIGN_FILE's space: writes sobol.csv (S1, ST per objective)."""
+    from cargoride.design.screening import sobol_screening
+    from cargoride.design.truck import load_design
+    from cargoride.files import atomic_write
+
+    problem = load_design(design_file)
+    n = samples * (len(problem.space.variables) + 2)
+    with open_output(output, "design screen", overwrite=overwrite, inputs=[design_file]) as folder:
+        announce_compiling()
+        console.print(f"{n} designs x {len(problem.roads.roads)} roads in one batch")
+        outputs = [*problem.objectives, *problem.constraints]
+        table = sobol_screening(
+            problem.space,
+            lambda designs: problem.evaluate(designs, workers),
+            outputs,  # type: ignore[arg-type]
+            samples,
+            problem.seed,
+        )
+        path = atomic_write(
+            folder.path / "sobol.csv", lambda h: table.to_csv(h, lineterminator="\n")
+        )
+    console.print(table.round(3).to_string(), highlight=False)
+    console.print(f"table: {output / path.name}", highlight=False)
+
+
 __all__ = ["design_app"]
