@@ -102,11 +102,15 @@ def main() -> None:
         seed=1,
     )
     engine = (time.perf_counter() - started) / generations
+    cpu = (process_cpu_time() - cpu) / generations
+    overhead = engine - evaluating[0] / generations
     print(
-        f"engine: {runs / engine:.1f} runs/s ({engine:.1f} s a generation; "
-        f"{engine / plain:.3f} x the plain batch)"
+        f"engine: {runs / engine:.1f} runs/s ({engine:.1f} s a generation, of which "
+        f"{overhead:.2f} s outside the batch); CPU {1e3 * cpu / runs:.1f} ms a run"
     )
     print(f"40 generations at this rate: {40 * engine:.0f} s (target 120 s)")
+    idle = 40 * (cpu / 2 + overhead)
+    print(f"40 generations on 2 free cores (CPU time / 2 + the engine's own time): {idle:.0f} s")
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ with it on the design's road set, next to the force-scaled damper the search use
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -111,6 +112,7 @@ def hardware_chain(
     design: Design,
     options: FitOptions | None = None,
     workers: int | None = None,
+    programme: dict[str, Any] | None = None,
 ) -> HardwareDesign:
     """Geometry, virtual rig, identification and a confirming truck run for ``design``.
 
@@ -120,6 +122,9 @@ def hardware_chain(
     design : the design; ``force_scale`` 1 when it has none.
     options : identification settings (default :class:`FitOptions`).
     workers : threads of the confirming batch.
+    programme : the rig's test programme (options of :func:`cargoride.damper.rig.run_programme`);
+        default the paper's (``PROTOTYPE_RECORDS``: 0.25 and 0.5 Hz, +-15 mm, 0 to 2 A in 0.5 A
+        steps, 1 % load-cell noise).
 
     Returns
     -------
@@ -127,7 +132,8 @@ def hardware_chain(
     """
     scale = float(design.get("force_scale", 1.0))
     geometry = geometry_for_force_scale(scale)
-    records = run_programme(design_model_force(geometry), **PROTOTYPE_RECORDS)  # type: ignore[arg-type]
+    tests = PROTOTYPE_RECORDS if programme is None else programme
+    records = run_programme(design_model_force(geometry), **tests)  # type: ignore[arg-type]
     fit = fit_records(records, options, max_input=geometry.max_current)
     with_damper = {k: v for k, v in design.items() if k != "force_scale"}
     scaled, identified = problem.evaluate([design, {**with_damper, "damper": fit.damper}], workers)

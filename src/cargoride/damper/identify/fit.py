@@ -240,7 +240,9 @@ def _global_local(
         packs = [_pack_local(template, options, th) for th in thetas.T]
         return pool.costs(packs, short_indices)
 
-    x0 = None if previous is None else np.clip(previous, lower, upper)
+    # strictly inside the box: scipy rejects an x0 on a bound after its own rescaling
+    inset = 1e-9 * (upper - lower)
+    x0 = None if previous is None else np.clip(previous, lower + inset, upper - inset)
     found = differential_evolution(
         population_cost,
         list(zip(lower, upper, strict=True)),
