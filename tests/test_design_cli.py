@@ -70,6 +70,9 @@ def test_optimise_writes_front_report_and_resumes(tmp_path):
         assert (out / name).is_file(), name
     comparison = pd.read_csv(out / "comparison.csv", index_col=0)
     assert list(comparison.index) == ["recommended", "paper 0 A", "paper 1.6 A"]
+    # the paper's 3 kN damper locks the 2621 kg pallet even at 0 A (the paper study's finding)
+    assert comparison.loc["paper 0 A", "limit at 0 A"] == "locked"
+    assert "locks the pallet" in (out / "report.md").read_text()
     assert (
         "Active constraint" in (out / "report.md").read_text()
         or "No constraint" in (out / "report.md").read_text()

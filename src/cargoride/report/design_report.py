@@ -112,6 +112,18 @@ def write_design_report(run: DesignRun, folder: str | Path) -> dict[str, Path]:
         table = run.comparison[columns]
         rows = [[label, *table.loc[label].tolist()] for label in table.index]
         report.table(["design", *columns], rows)
+        locked = [
+            label
+            for label in run.comparison.index
+            if run.comparison.loc[label, "limit at 0 A"] == "locked"
+        ]
+        if locked:
+            report.paragraph(
+                f"Warning: the damper of {', '.join(locked)} locks the pallet to the chassis "
+                "even at 0 A (equivalent damping above the critical damping of a corner on a "
+                "+-15 mm stroke at the heave frequency): the suspension does not isolate, "
+                "whatever the current."
+            )
         if run.active:
             report.paragraph(
                 f"Active constraint(s) at the recommended design: {', '.join(run.active)} "
