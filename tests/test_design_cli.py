@@ -65,7 +65,7 @@ def test_optimise_writes_front_report_and_resumes(tmp_path):
         "comparison.csv",
         "report.md",
         "figures/front.png",
-        "checkpoint.pickle",
+        "checkpoint.npz",
     ):
         assert (out / name).is_file(), name
     comparison = pd.read_csv(out / "comparison.csv", index_col=0)

@@ -132,7 +132,12 @@ def test_resumed_run_equals_uninterrupted(tmp_path):
     def evaluate(designs):
         return quarter_car([{"c": d["c"] * d["k"] / d["n"]} for d in designs])
 
-    whole = optimise(space, evaluate, [ACC, TYRE], generations=6, population=10, seed=4)
+    def run(evaluator, seed=4, **options):
+        return optimise(
+            space, evaluator, [ACC, TYRE], generations=6, population=10, seed=seed, **options
+        )
+
+    whole = run(evaluate)
     calls = []
 
     def interrupted(designs):
@@ -141,34 +146,14 @@ def test_resumed_run_equals_uninterrupted(tmp_path):
             raise KeyboardInterrupt
         return evaluate(designs)
 
-    path = tmp_path / "checkpoint.pickle"
+    path = tmp_path / "checkpoint.npz"
     with pytest.raises(KeyboardInterrupt):
-        optimise(
-            space, interrupted, [ACC, TYRE], generations=6, population=10, seed=4, checkpoint=path
-        )
-    resumed = optimise(
-        space,
-        evaluate,
-        [ACC, TYRE],
-        generations=6,
-        population=10,
-        seed=4,
-        checkpoint=path,
-        resume=True,
-    )
+        run(interrupted, checkpoint=path)
+    resumed = run(evaluate, checkpoint=path, resume=True)
     for name in ("X", "F", "G", "generation", "front"):
         assert np.array_equal(getattr(whole, name), getattr(resumed, name)), name
     with pytest.raises(InputError, match="same search"):
-        optimise(
-            space,
-            evaluate,
-            [ACC, TYRE],
-            generations=6,
-            population=10,
-            seed=5,
-            checkpoint=path,
-            resume=True,
-        )
+        run(evaluate, seed=5, checkpoint=path, resume=True)
 
 
 def test_space_decodes_integers_and_choices():

@@ -13,6 +13,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from cargoride.errors import InputError
 
 MAX_DEPTH = 32
@@ -72,3 +74,25 @@ def depth(data: object) -> int:
 
 def _reason(error: OSError) -> str:
     return error.strerror or type(error).__name__
+
+
+def schema_error(error: ValidationError, source: str, what: str) -> InputError:
+    """The :class:`InputError` of the first problem pydantic found in a file's tables.
+
+    Parameters
+    ----------
+    error : pydantic's error.
+    source : the file, for the message.
+    what : the name shown when the problem is with the whole file (``"sweep"``).
+
+    Returns
+    -------
+    InputError
+        Naming the dotted field, the value and pydantic's reason ("a value is required" for
+        a missing key).
+    """
+    first = error.errors()[0]
+    where = ".".join(str(p) for p in first["loc"])
+    if first["type"] == "missing":
+        return InputError(where, None, "a value is required", source)
+    return InputError(where or what, first.get("input"), first["msg"], source)

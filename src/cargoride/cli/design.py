@@ -20,22 +20,25 @@ design_app = typer.Typer(
     rich_markup_mode=None,
 )
 
+DesignFile = Annotated[Path, typer.Argument(help="Design TOML file (docs/design.md).")]
+Output = Annotated[Path, typer.Option("-o", "--output", help="Output folder.")]
+Overwrite = Annotated[
+    bool, typer.Option(help="Replace a previous cargoride output in that folder.")
+]
+Workers = Annotated[
+    int | None, typer.Option(help="Threads of each batch (default: every core).", min=1)
+]
+
 
 @command(design_app)
 def optimise(
-    design_file: Annotated[Path, typer.Argument(help="Design TOML file (docs/design.md).")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")] = Path(
-        "out/design"
-    ),
-    overwrite: Annotated[
-        bool, typer.Option(help="Replace a previous cargoride output in that folder.")
-    ] = False,
+    design_file: DesignFile,
+    output: Output = Path("out/design"),
+    overwrite: Overwrite = False,
     resume: Annotated[
         bool, typer.Option(help="Continue from the checkpoint in the output folder.")
     ] = False,
-    workers: Annotated[
-        int | None, typer.Option(help="Threads of each generation's batch (default: every core).")
-    ] = None,
+    workers: Workers = None,
     progress: Annotated[
         bool, typer.Option(help="Show a progress bar with the best so far.")
     ] = True,
@@ -91,19 +94,13 @@ def optimise(
 
 @command(design_app)
 def screen(
-    design_file: Annotated[Path, typer.Argument(help="Design TOML file (docs/design.md).")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")] = Path(
-        "out/screen"
-    ),
+    design_file: DesignFile,
+    output: Output = Path("out/screen"),
     samples: Annotated[
         int, typer.Option(help="Base sample size N (a power of 2): N (D + 2) designs run.")
     ] = 16,
-    overwrite: Annotated[
-        bool, typer.Option(help="Replace a previous cargoride output in that folder.")
-    ] = False,
-    workers: Annotated[
-        int | None, typer.Option(help="Threads of the batch (default: every core).")
-    ] = None,
+    overwrite: Overwrite = False,
+    workers: Workers = None,
 ) -> None:
     """Sobol screening of DESIGN_FILE's space: writes sobol.csv (S1, ST per objective)."""
     from cargoride.design.screening import sobol_screening

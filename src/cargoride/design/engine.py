@@ -4,24 +4,25 @@ Objectives and constraints are named functions of an *evaluation*, whatever the 
 returns for one design (a dict of metrics, a Dataset row); the evaluator gets a whole
 generation at once, so that a truck search runs each generation as one batch. Several
 objectives run NSGA-II (Deb et al. 2002), one objective a genetic algorithm or differential
-evolution. The run is seeded (pymoo's own ``numpy.random.Generator``), and after every
-generation the algorithm's whole state is written to a checkpoint (atomically,
-:func:`cargoride.files.atomic_output`); a run resumed from it continues exactly as the
-uninterrupted run would have, generation for generation.
+evolution. The run is seeded (pymoo's own ``numpy.random.Generator``), so that the designs of
+every generation follow from the seed and the evaluations before it. After every generation
+the evaluated designs and their values are written to a checkpoint (numbers only, a ``.npz``
+file read without unpickling, written atomically by :func:`cargoride.files.atomic_output`); a
+resumed run replays the algorithm from the seed with the stored values instead of evaluating
+(checking that it asks for the very designs stored) and continues exactly as the uninterrupted
+run would have.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import pickle
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pymoo.core.evaluator import Evaluator as PymooEvaluator
 from pymoo.core.problem import Problem
 from pymoo.core.termination import NoTermination
 from pymoo.problems.static import StaticProblem
@@ -33,17 +34,18 @@ from cargoride.files import atomic_output
 Evaluation = Any
 Evaluator = Callable[[list[Design]], Sequence[Evaluation]]
 METHODS = ("auto", "nsga2", "ga", "de")
-CHECKPOINT_FORMAT = "cargoride-design-checkpoint-1"
+CHECKPOINT_FORMAT = "cargoride-design-checkpoint-2"
 FAILED = 1e30  # what a non-finite objective or constraint value is replaced by [-]
 
 
 @dataclass(frozen=True)
 class Objective:
-    """A quantity to minimise (or maximise): ``function(evaluation) -> float``."""
+    """A quantity to minimise (or maximise): ``function(evaluation) -> float`` [``units``]."""
 
     name: str
     function: Callable[[Evaluation], float]
     sense: Literal["min", "max"] = "min"
+    units: str = ""
 
     def __post_init__(self) -> None:
         if self.sense not in ("min", "max"):
@@ -196,31 +198,48 @@ def optimise(
     n_obj, n_con = len(objectives), len(constraints)
     signs = np.array([-1.0 if o.sense == "max" else 1.0 for o in objectives])
     key = _fingerprint(space, objectives, constraints, population, seed, method)
-    state = _load(checkpoint, key) if resume and checkpoint is not None else None
-    if state is None:
-        algorithm = make_algorithm(method, n_obj, population)
-        algorithm.setup(_Box(space, n_obj, n_con), termination=NoTermination(), seed=seed)
-        state = {"format": CHECKPOINT_FORMAT, "key": key, "algorithm": algorithm, "rows": []}
-    algorithm = state["algorithm"]
-    rows: list[tuple[np.ndarray, np.ndarray, np.ndarray, int]] = state["rows"]
+    stored = _load(checkpoint, key) if resume and checkpoint is not None else []
+    algorithm = make_algorithm(method, n_obj, population)
+    algorithm.setup(_Box(space, n_obj, n_con), termination=NoTermination(), seed=seed)
+    rows: list[tuple[np.ndarray, np.ndarray, np.ndarray, int]] = []
     while len(rows) < generations:
         pop = algorithm.ask()
         X = np.asarray(pop.get("X"), dtype=float)
-        values = list(evaluate(space.decode_all(X)))
-        if len(values) != len(X):
-            raise InputError("evaluator", len(values), f"one evaluation per design ({len(X)})")
-        F = _finite([[o.function(v) for o in objectives] for v in values], n_obj)
-        G = _finite([[c.function(v) - c.upper for c in constraints] for v in values], n_con)
-        pop_F = F * signs
-        known = {"F": pop_F, "G": G} if n_con else {"F": pop_F}
-        PymooEvaluator().eval(StaticProblem(algorithm.problem, **known), pop)
+        done = len(rows)
+        if done < len(stored):  # replay: the values this generation had
+            X_stored, F, G = stored[done]
+            if not np.array_equal(X_stored, X):
+                raise InputError(
+                    "checkpoint",
+                    str(checkpoint),
+                    f"a checkpoint this search reproduces (generation {done + 1} asks for "
+                    "other designs: written by another version of cargoride or pymoo?)",
+                )
+        else:
+            values = list(evaluate(space.decode_all(X)))
+            if len(values) != len(X):
+                raise InputError("evaluator", len(values), f"one evaluation per design ({len(X)})")
+            F = _finite([[o.function(v) for o in objectives] for v in values], n_obj)
+            G = _finite([[c.function(v) - c.upper for c in constraints] for v in values], n_con)
+        known = {"F": F * signs, "G": G} if n_con else {"F": F * signs}
+        _set_values(pop, StaticProblem(algorithm.problem, **known), X)
         algorithm.tell(infills=pop)
-        rows.append((X, F, G, len(rows) + 1))
-        if checkpoint is not None:
-            _save(checkpoint, state)
+        rows.append((X, F, G, done + 1))
+        if checkpoint is not None and done >= len(stored):
+            _save(checkpoint, key, rows)
         if progress is not None:
             progress(len(rows), generations, _best(rows, objectives))
     return _result(space, objectives, constraints, algorithm, rows, signs)
+
+
+def _set_values(pop, problem: Problem, X: np.ndarray) -> None:  # type: ignore[no-untyped-def]
+    """Give the population its known values, as pymoo's ``Evaluator`` does (F, G, H and the
+    constraint violation and feasibility derived from them)."""
+    out = problem.evaluate(X, return_values_of=["F", "G", "H"], return_as_dictionary=True)
+    for name, value in out.items():
+        if value is not None:
+            pop.set(name, value)
+    pop.apply(lambda individual: individual.evaluated.update(out.keys()))
 
 
 def _finite(values: list[list[float]], width: int) -> np.ndarray:
@@ -291,29 +310,37 @@ def _fingerprint(space, objectives, constraints, population, seed, method) -> st
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _save(path: str | Path, state: dict) -> None:
+def _save(path: str | Path, key: str, rows: list) -> None:
+    """Write the designs and values of every generation so far (arrays only)."""
+    arrays: dict[str, np.ndarray] = {"format": np.array(CHECKPOINT_FORMAT), "key": np.array(key)}
+    for i, (X, F, G, _) in enumerate(rows):
+        arrays.update({f"X{i}": X, f"F{i}": F, f"G{i}": G})
     with atomic_output(path) as tmp, tmp.open("wb") as handle:
-        pickle.dump(state, handle, protocol=pickle.HIGHEST_PROTOCOL)
+        np.savez(handle, **arrays)  # type: ignore[arg-type]
 
 
-def _load(path: str | Path, key: str) -> dict | None:
-    """The state in the checkpoint ``path``, None if there is none yet."""
+def _load(path: str | Path, key: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The stored generations of the checkpoint ``path``; none if it does not exist yet."""
     path = Path(path)
     if not path.exists():
-        return None
+        return []
     try:
-        with path.open("rb") as handle:
-            state = pickle.load(handle)  # noqa: S301 - a file this run's own command wrote
-    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError) as error:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+    except (OSError, ValueError, EOFError) as error:
         reason = f"a readable design checkpoint ({error})"
         raise InputError("checkpoint", str(path), reason) from None
-    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+    if str(arrays.get("format", "")) != CHECKPOINT_FORMAT:
         raise InputError("checkpoint", str(path), f"a {CHECKPOINT_FORMAT} file")
-    if state.get("key") != key:
+    if str(arrays.get("key", "")) != key:
         raise InputError(
             "checkpoint",
             str(path),
             "a checkpoint of the same search (design space, objectives, constraints, "
             "population, seed and method); start a new output folder for a changed search",
         )
-    return state
+    stored: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    while f"X{len(stored)}" in arrays:
+        i = len(stored)
+        stored.append((arrays[f"X{i}"], arrays[f"F{i}"], arrays[f"G{i}"]))
+    return stored

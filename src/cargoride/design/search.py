@@ -29,7 +29,7 @@ from cargoride.results import file_attrs, save_dataset
 from cargoride.vehicle.assembly import build_model
 from cargoride.vehicle.locking import Locking, locking
 
-CHECKPOINT = "checkpoint.pickle"
+CHECKPOINT = "checkpoint.npz"
 PAPER_DESIGNS = {
     "paper 0 A": {"force_scale": 1.0, "current": 0.0, "law": "constant"},
     "paper 1.6 A": {"force_scale": 1.0, "current": 1.6, "law": "constant"},
@@ -173,6 +173,7 @@ def _comparison(
         row.update({o.name: o.function(evaluation) for o in problem.objectives})
         for c in problem.constraints:
             row[f"{c.name} (limit {c.upper:g})"] = c.function(evaluation)
+        row["feasible"] = all(c.function(evaluation) <= c.upper for c in problem.constraints)
         if not any(c.name == "static_sag" for c in problem.constraints):
             row["static_sag"] = evaluation.static_sag
         verdict = locking_at_zero(problem, design)

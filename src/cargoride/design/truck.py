@@ -60,7 +60,7 @@ from cargoride.errors import InputError, UnknownNameError, with_source
 from cargoride.road import ISO8608Road, Road
 from cargoride.scenario import Scenario, load_scenario, scenario_from_dict
 from cargoride.studies.grid import merge
-from cargoride.toml_files import read_toml
+from cargoride.toml_files import read_toml, schema_error
 from cargoride.vehicle.parameters import TruckConfiguration
 
 G = 9.80665  # standard gravity [m/s^2]
@@ -319,7 +319,8 @@ def _objective(spec: ObjectiveSpec, roads: RoadSet, source: str) -> Objective:
     if spec.k:
         name += f"+{spec.k:g}std"
     metric, k = spec.metric, spec.k
-    return Objective(name, lambda e: _aggregate(e.values[metric][rows], k), spec.sense)
+    units = ROAD_METRICS[metric].units
+    return Objective(name, lambda e: _aggregate(e.values[metric][rows], k), spec.sense, units)
 
 
 def _constraints(spec: ConstraintSpec) -> tuple[Constraint, ...]:
@@ -434,11 +435,7 @@ def design_from_dict(
     try:
         spec = DesignSpec.model_validate(data)
     except ValidationError as error:
-        first = error.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        if first["type"] == "missing":
-            raise InputError(where, None, "a value is required", source) from None
-        raise InputError(where or "design", first.get("input"), first["msg"], source) from None
+        raise schema_error(error, source, "design") from None
     base: dict[str, Any] = {}
     if spec.scenario is not None:
         path = Path(spec.scenario)

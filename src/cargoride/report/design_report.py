@@ -52,15 +52,15 @@ def plot_front(run: DesignRun) -> Figure:
             if label in comparison.index:
                 px, py = comparison.loc[label, names[0]], comparison.loc[label, names[1]]
                 axes.plot(px, py, marker, c="k", ms=11 if marker == "*" else 8, label=label)
-        axes.set_xlabel(names[0])
-        axes.set_ylabel(names[1])
+        axes.set_xlabel(_label(run, 0))
+        axes.set_ylabel(_label(run, 1))
     else:
         axes.scatter(result.generation, F[:, 0], s=8, c="tab:blue", alpha=0.4, label="designs")
         for label, style in (("paper 0 A", "--"), ("paper 1.6 A", ":")):
             if label in comparison.index:
                 axes.axhline(comparison.loc[label, names[0]], ls=style, c="k", label=label)
         axes.set_xlabel("generation")
-        axes.set_ylabel(names[0])
+        axes.set_ylabel(_label(run, 0))
     axes.legend(fontsize="small")
     axes.grid(alpha=0.3)
     axes.set_title(run.problem.name)
@@ -135,6 +135,11 @@ def write_design_report(run: DesignRun, folder: str | Path) -> dict[str, Path]:
     report.section("reproduce")
     report.paragraph(f"`cargoride design optimise {problem.source} -o OUT/`")
     return report.write(f"cargoride design search: {problem.name}")
+
+
+def _label(run: DesignRun, index: int) -> str:
+    objective = run.problem.objectives[index]
+    return f"{objective.name} [{objective.units}]" if objective.units else objective.name
 
 
 def _range(variable: Variable) -> str:

@@ -43,7 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from cargoride.errors import InputError, with_source
 from cargoride.studies.grid import HISTORY_UNITS, MAX_CASES, Axis, Study
-from cargoride.toml_files import read_toml
+from cargoride.toml_files import read_toml, schema_error
 
 
 class _Strict(BaseModel):
@@ -165,11 +165,7 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as error:
-        first = error.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        if first["type"] == "missing":
-            raise InputError(where, None, "a value is required", source) from None
-        raise InputError(where or "sweep", first.get("input"), first["msg"], source) from None
+        raise schema_error(error, source, "sweep") from None
     if not spec.axis:
         raise InputError("axis", [], "at least one [[axis]] table", source)
     unknown = [c for c in spec.history if c not in HISTORY_UNITS]
