@@ -75,7 +75,17 @@ def run(
         _warn_resolution(spec, float(cargo.attrs["resolution"]))
     for warning in result.warnings:
         warn(warning)
+    _warn_locking(spec)
     console.print(f"results written to {output}/", highlight=False)
+
+
+def _warn_locking(spec: Scenario) -> None:
+    """Warn when the scenario's dampers lock the pallet at 0 A."""
+    from cargoride.vehicle.locking import locking_at_zero_current, locking_warning
+
+    text = locking_warning(locking_at_zero_current(spec.model()))
+    if text:
+        warn(text)
 
 
 def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
@@ -303,3 +313,4 @@ def modes(
         f"(locked above 1, removed below {LIGHT:g}).",
         highlight=False,
     )
+    _warn_locking(spec)

@@ -24,10 +24,9 @@ from cargoride.design.engine import FAILED, DesignResult, optimise
 from cargoride.design.space import Choice, Design
 from cargoride.design.truck import TruckEvaluation, TruckProblem
 from cargoride.files import atomic_write
-from cargoride.presets.paper_damper import TABLE2_AMPLITUDE
 from cargoride.results import file_attrs, save_dataset
 from cargoride.vehicle.assembly import build_model
-from cargoride.vehicle.locking import Locking, locking
+from cargoride.vehicle.locking import locking_at_zero_current
 
 CHECKPOINT = "checkpoint.npz"
 PAPER_DESIGNS = {
@@ -48,7 +47,8 @@ class DesignRun:
     recommended : the row of the recommended design in ``result``.
     comparison : objectives and constraint values of the recommended design and the paper's
         designs, one row each (a DataFrame indexed by design label), with each damper's
-        equivalent damping ratio at 0 A and the limit it points to (:func:`locking_at_zero`).
+        equivalent damping ratio at 0 A and the limit it points to
+        (:func:`cargoride.vehicle.locking.locking_at_zero_current`).
     active : the constraints that bind at the recommendation: a design that breaks only that
         constraint is better in every objective, or the recommendation is within 2 % of it.
     files : the files written, by name.
@@ -176,31 +176,12 @@ def _comparison(
         row["feasible"] = all(c.function(evaluation) <= c.upper for c in problem.constraints)
         if not any(c.name == "static_sag" for c in problem.constraints):
             row["static_sag"] = evaluation.static_sag
-        verdict = locking_at_zero(problem, design)
+        verdict = locking_at_zero_current(build_model(problem.configuration(design)))
         row["damping ratio at 0 A"] = verdict.damping_ratio
         row["limit at 0 A"] = verdict.limit
         row["variables"] = json.dumps(design, sort_keys=True)
         rows.append(row)
     return pd.DataFrame(rows).set_index("design")
-
-
-def locking_at_zero(problem: TruckProblem, design: Design) -> Locking:
-    """The locking verdict of ``design``'s damper at 0 A (:func:`cargoride.vehicle.locking.locking`
-    on a +-15 mm stroke at the pallet's heave frequency with the dampers removed).
-
-    Parameters
-    ----------
-    problem : the search.
-    design : the design.
-
-    Returns
-    -------
-    Locking
-        ``limit`` is ``"locked"`` when the damper at 0 A holds the pallet to the chassis.
-    """
-    model = build_model(problem.configuration(design))
-    heave = float(model.modes("removed").frequencies[0])
-    return locking(model, 0.0, heave, TABLE2_AMPLITUDE)
 
 
 def _plain(value: Any) -> Any:

@@ -61,4 +61,45 @@ def locking(model: VehicleModel, current: float, frequency: float, amplitude: fl
     return Locking(ratio, equivalent, critical, frequency, amplitude, current, limit)
 
 
-__all__ = ["LIGHT", "Locking", "locking"]
+def locking_at_zero_current(model: VehicleModel, amplitude: float = 0.015) -> Locking:
+    """:func:`locking` at 0 A on a stroke of ``amplitude`` [m] (default +-15 mm, the paper's
+    damper test) at the pallet's heave frequency with the dampers removed: whether the damper
+    holds the pallet to the chassis even with the coil off.
+
+    Parameters
+    ----------
+    model : the assembled model.
+    amplitude : the stroke amplitude. [m]
+
+    Returns
+    -------
+    Locking
+        ``limit == "locked"`` when the pallet moves with the chassis at 0 A.
+    """
+    heave = float(model.modes("removed").frequencies[0])
+    return locking(model, 0.0, heave, amplitude)
+
+
+def locking_warning(verdict: Locking) -> str | None:
+    """The warning for a damper that locks the pallet at 0 A (None if it does not).
+
+    Parameters
+    ----------
+    verdict : the verdict of :func:`locking_at_zero_current`.
+
+    Returns
+    -------
+    str or None
+    """
+    if verdict.limit != "locked":
+        return None
+    return (
+        f"the dampers lock the pallet to the chassis even at 0 A: equivalent damping "
+        f"{verdict.equivalent_damping:.3g} N s/m on a +-{1e3 * verdict.amplitude:g} mm stroke at "
+        f"{verdict.frequency:.2f} Hz is {verdict.damping_ratio:.2f} times the critical damping "
+        f"of a corner; the suspension cannot isolate at any current (a damper force scale "
+        f"of about {0.5 / verdict.damping_ratio:.2g} gives a damping ratio of 0.5)"
+    )
+
+
+__all__ = ["LIGHT", "Locking", "locking", "locking_at_zero_current", "locking_warning"]

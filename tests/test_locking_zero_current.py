@@ -1,0 +1,32 @@
+"""The 0 A locking verdict and its warning (``run``, ``modes``, the design report).
+
+The force scale multiplies the damper's force for a given motion exactly
+(``SpencerDamper.force_scaled``), so the energy per cycle, the equivalent viscous damping
+``c_eq = E / (pi omega X^2)`` (Chopra, *Dynamics of Structures*, ch. 3) and the damping ratio
+scale by the same factor on the same stroke.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from cargoride.presets.paper import paper_configuration
+from cargoride.vehicle.assembly import build_model
+from cargoride.vehicle.locking import locking_at_zero_current, locking_warning
+
+
+def test_paper_damper_locks_the_pallet_at_zero_current():
+    verdict = locking_at_zero_current(build_model(paper_configuration("A")))
+    assert verdict.limit == "locked" and verdict.damping_ratio > 1.0
+    text = locking_warning(verdict)
+    assert text is not None and "even at 0 A" in text
+
+
+@pytest.mark.parametrize("scale", [0.5, 0.05])
+def test_damping_ratio_scales_with_the_force_scale(scale):
+    base = locking_at_zero_current(build_model(paper_configuration("A")))
+    scaled = locking_at_zero_current(
+        build_model(paper_configuration("A").with_damper_force_scale(scale))
+    )
+    assert scaled.damping_ratio == pytest.approx(scale * base.damping_ratio, rel=1e-9)
+    assert (locking_warning(scaled) is None) == (scaled.damping_ratio < 1.0)
