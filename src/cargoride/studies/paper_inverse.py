@@ -29,7 +29,7 @@ SCALES = tuple(float(s) for s in np.geomspace(0.003, 3.0, 16))
 
 def _crossings(scales: np.ndarray, values: np.ndarray, target: float) -> list[float]:
     """Scales where ``values - target`` changes sign, interpolated linearly in log s."""
-    found = []
+    found: list[float] = []
     diff = values - target
     for k in range(len(scales) - 1):
         a, b = diff[k], diff[k + 1]
