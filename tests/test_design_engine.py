@@ -166,3 +166,36 @@ def test_space_decodes_integers_and_choices():
         Continuous("x", 1.0, 1.0)
     with pytest.raises(InputError, match="unique"):
         DesignSpace((Integer("n", 1, 3), Integer("n", 1, 3)))
+
+
+def test_checkpoint_the_replay_does_not_reproduce_is_refused(tmp_path):
+    space = DesignSpace((Continuous("c", 100.0, 6000.0),))
+    path = tmp_path / "checkpoint.npz"
+    optimise(space, quarter_car, [ACC, TYRE], generations=2, population=6, seed=1, checkpoint=path)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    arrays["X1"] = arrays["X1"] + 1.0  # designs the seeded search never asks for
+    np.savez(path, **arrays)
+    with pytest.raises(InputError, match="generation 2 asks for other designs"):
+        optimise(
+            space,
+            quarter_car,
+            [ACC, TYRE],
+            generations=3,
+            population=6,
+            seed=1,
+            checkpoint=path,
+            resume=True,
+        )
+    path.write_bytes(b"not a checkpoint")
+    with pytest.raises(InputError, match="readable design checkpoint"):
+        optimise(
+            space,
+            quarter_car,
+            [ACC, TYRE],
+            generations=3,
+            population=6,
+            seed=1,
+            checkpoint=path,
+            resume=True,
+        )
