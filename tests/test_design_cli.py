@@ -122,3 +122,16 @@ def test_recommended_and_active_constraint():
     falling = np.column_stack([(x - 1) ** 2, (x - 1.2) ** 2])
     assert active_constraints(result(falling, X - 0.5, [2]), 2, [0.5]) == ["x"]
     assert active_constraints(result(falling, X - 2.0, [3]), 3, [2.0]) == []
+
+
+def test_screen_writes_sobol_table(tmp_path):
+    out = tmp_path / "screen"
+    command = ["design", "screen", str(design_file(tmp_path)), "-o", str(out), "--samples", "2"]
+    result = runner.invoke(app, command)
+    assert result.exit_code == 0, result.output
+    table = pd.read_csv(out / "sobol.csv")
+    assert set(table["variable"]) == {"spring_stiffness", "force_scale"}
+    assert {"S1", "ST", "S1_conf", "ST_conf"} <= set(table.columns)
+    assert "static_sag" in set(table["output"])
+    bad = runner.invoke(app, [*command[:-1], "3", "--overwrite"])
+    assert bad.exit_code == 2 and "power of 2" in bad.output
