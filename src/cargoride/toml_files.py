@@ -10,10 +10,13 @@ raise it later in the code that copies, merges or hashes the data.
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from cargoride.errors import InputError
+from pydantic import ValidationError
+
+from cargoride.errors import InputError, UnknownKeyError
 
 MAX_DEPTH = 32
 """Most levels of nested tables and arrays in a file. A scenario needs 4 (``vehicle.cargo``
@@ -72,3 +75,36 @@ def depth(data: object) -> int:
 
 def _reason(error: OSError) -> str:
     return error.strerror or type(error).__name__
+
+
+def schema_error(
+    error: ValidationError,
+    source: str,
+    what: str,
+    table_keys: Callable[[Sequence[object]], list[str]] | None = None,
+) -> InputError:
+    """The :class:`InputError` of the first problem pydantic found in a file's tables.
+
+    Parameters
+    ----------
+    error : pydantic's error.
+    source : the file, for the message.
+    what : the name shown when the problem is with the whole file (``"sweep"``).
+    table_keys : the valid keys of the table at a location (``("axis", 0)``), for an unknown
+        key's "did you mean" hint; ``None``: no hint.
+
+    Returns
+    -------
+    InputError
+        Naming the dotted field, the value and pydantic's reason ("a value is required" for
+        a missing key).
+    """
+    first = error.errors()[0]
+    where = ".".join(str(p) for p in first["loc"])
+    if first["type"] == "missing":
+        return InputError(where, None, "a value is required", source)
+    if first["type"] == "extra_forbidden" and table_keys is not None:
+        table = ".".join(str(p) for p in first["loc"][:-1])
+        valid = table_keys(first["loc"][:-1])
+        return UnknownKeyError(table, str(first["loc"][-1]), valid, source)
+    return InputError(where or what, first.get("input"), first["msg"], source)

@@ -76,6 +76,7 @@ def run(
     for warning in result.warnings:
         warn(warning)
     _notice_fixed_centre_of_mass(spec, result.data.attrs)
+    _warn_locking(spec)
     console.print(f"results written to {output}/", highlight=False)
 
 
@@ -100,6 +101,15 @@ def _notice_fixed_centre_of_mass(spec: Scenario, attrs: dict[str, Any]) -> None:
             "vehicle.geometry = 'layout' to take it from the items",
         )
     )
+
+
+def _warn_locking(spec: Scenario) -> None:
+    """Warn when the scenario's dampers lock the pallet at 0 A."""
+    from cargoride.vehicle.locking import locking_at_zero_current, locking_warning
+
+    text = locking_warning(locking_at_zero_current(spec.model()))
+    if text:
+        warn(text)
 
 
 def _simulate(spec: Scenario, folder: OutputFolder) -> Any:
@@ -300,3 +310,4 @@ def modes(
         f"(locked above 1, removed below {LIGHT:g}).",
         highlight=False,
     )
+    _warn_locking(spec)

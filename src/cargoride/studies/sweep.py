@@ -41,9 +41,9 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from cargoride.errors import InputError, UnknownKeyError, with_source
+from cargoride.errors import InputError, with_source
 from cargoride.studies.grid import HISTORY_UNITS, MAX_CASES, Axis, Study
-from cargoride.toml_files import read_toml
+from cargoride.toml_files import read_toml, schema_error
 
 
 class _Strict(BaseModel):
@@ -177,15 +177,7 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as error:
-        first = error.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        if first["type"] == "missing":
-            raise InputError(where, None, "a value is required", source) from None
-        if first["type"] == "extra_forbidden":
-            table = ".".join(str(p) for p in first["loc"][:-1])
-            valid = _table_keys(first["loc"][:-1])
-            raise UnknownKeyError(table, str(first["loc"][-1]), valid, source) from None
-        raise InputError(where or "sweep", first.get("input"), first["msg"], source) from None
+        raise schema_error(error, source, "sweep", _table_keys) from None
     if not spec.axis:
         raise InputError("axis", [], "at least one [[axis]] table", source)
     unknown = [c for c in spec.history if c not in HISTORY_UNITS]
