@@ -114,3 +114,24 @@ def test_shipped_example_is_valid():
     for path in sorted(examples.glob("design*.toml")):
         problem = load_design(path)
         assert problem.objectives and problem.roads.roads
+
+
+def test_item_metrics_in_g_are_the_batch_item_metrics():
+    """The g-based cargo objectives read the metrics-only batch's per-item values along each
+    axis (the largest over the items), the same numbers the batch reports."""
+    import xarray as xr
+
+    data = xr.Dataset(
+        {
+            f"{kind}_g_{axis}": (
+                ("case", "cargo_item"),
+                np.array([[0.1, 0.3], [0.2, 0.05]]) * (i + 1),
+            )
+            for i, axis in enumerate("zxy")
+            for kind in ("rms", "peak")
+        }
+    )
+    for i, axis in enumerate("zxy"):
+        for kind in ("rms", "peak"):
+            got = ROAD_METRICS[f"worst_item_{kind}_g_{axis}"].of(data)
+            np.testing.assert_array_equal(got, np.array([0.3, 0.2]) * (i + 1))

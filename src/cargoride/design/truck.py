@@ -89,13 +89,32 @@ class RoadMetric:
     of: Callable[[xr.Dataset], np.ndarray]
 
 
+AXIS_NAMES = {"z": "vertical", "x": "longitudinal", "y": "lateral"}
+
+
 def _worst_item(name: str) -> Callable[[xr.Dataset], np.ndarray]:
     return lambda data: np.asarray(data[name].max("cargo_item").values, dtype=float)
 
 
 ROAD_METRICS: dict[str, RoadMetric] = {
-    # The cargo objectives. Per-item Grms of the metrics-only batches is not there yet: the RMS
-    # vertical acceleration at each item's plan position stands in (one line to swap).
+    # The cargo objectives: each item's acceleration at its centre of mass, from the compiled
+    # metrics pass (broadband RMS and peak in g along x, y, z; the 1-200 Hz Grms needs histories)
+    **{
+        f"worst_item_rms_g_{axis}": RoadMetric(
+            "g",
+            f"largest broadband RMS {name} acceleration over the cargo items",
+            _worst_item(f"rms_g_{axis}"),
+        )
+        for axis, name in AXIS_NAMES.items()
+    },
+    **{
+        f"worst_item_peak_g_{axis}": RoadMetric(
+            "g",
+            f"largest peak {name} acceleration over the cargo items",
+            _worst_item(f"peak_g_{axis}"),
+        )
+        for axis, name in AXIS_NAMES.items()
+    },
     "worst_item_rms_acc": RoadMetric(
         "m/s^2", "largest RMS vertical acceleration over the cargo items", _worst_item("rms_acc")
     ),
