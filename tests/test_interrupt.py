@@ -91,29 +91,42 @@ def configuration():  # type: ignore[no-untyped-def]
     return config
 
 
-def test_simulate_stops_within_a_second_and_keeps_the_samples(configuration):
-    """A 5000-s run (tens of seconds here) stopped after 2 s: RunInterrupted, a
+@pytest.fixture(scope="module")
+def speed(configuration):  # type: ignore[no-untyped-def]
+    """Simulated seconds per wall-clock second on this machine now (the slower of two runs), so
+    that the runs below last long enough wall-clock time on a fast or a loaded machine."""
+    rates = []
+    for _ in range(2):
+        start = time.perf_counter()
+        simulate(configuration, ROAD, 0.5, duration=100.0, sample_rate=10.0)
+        rates.append(100.0 / (time.perf_counter() - start))
+    return min(rates)
+
+
+def test_simulate_stops_within_a_second_and_keeps_the_samples(configuration, speed):
+    """A run of about 30 s wall-clock time stopped after 2 s: RunInterrupted, a
     KeyboardInterrupt, within a second, with the samples up to the stop."""
+    duration = round(30.0 * speed)
     with sigint_after(2.0) as sent, pytest.raises(RunInterrupted) as caught:
-        simulate(configuration, ROAD, 0.5, duration=5000.0, sample_rate=10.0)
+        simulate(configuration, ROAD, 0.5, duration=duration, sample_rate=10.0)
     latency = time.perf_counter() - sent[0]
     assert latency < 1.0, latency
     interrupt = caught.value
     assert isinstance(interrupt, KeyboardInterrupt)
     data = interrupt.partial.data
     assert int(data["status"]) == Status.INTERRUPTED
-    assert 0.0 < interrupt.time < 5000.0
+    assert 0.0 < interrupt.time < duration
     # the samples are those up to the stop, finite, on the 10 Hz grid
     assert data.sizes["time"] == int(np.floor(interrupt.time * 10.0 + 1e-9)) + 1
     assert np.isfinite(data["z_p"].values).all()
     assert "interrupted" in str(interrupt)
 
 
-def test_an_interrupted_run_gives_the_samples_of_an_uninterrupted_one(configuration):
+def test_an_interrupted_run_gives_the_samples_of_an_uninterrupted_one(configuration, speed):
     """The stop cuts the history; it does not change it (the same steps up to the stop, so
     the same samples as a run that goes on one second longer)."""
     with sigint_after(1.5), pytest.raises(RunInterrupted) as caught:
-        simulate(configuration, ROAD, 0.5, duration=3000.0, sample_rate=10.0)
+        simulate(configuration, ROAD, 0.5, duration=round(30.0 * speed), sample_rate=10.0)
     cut = caught.value.partial.data
     n = cut.sizes["time"]
     whole = simulate(configuration, ROAD, 0.5, duration=(n - 1) / 10.0 + 1.0, sample_rate=10.0).data
@@ -125,13 +138,14 @@ def test_an_interrupted_run_gives_the_samples_of_an_uninterrupted_one(configurat
     [("metrics", 1), ("metrics", 2), (None, 2)],
     ids=["metrics-1-thread", "metrics-2-threads", "histories-2-threads"],
 )
-def test_batch_keeps_its_finished_cases(configuration, channels, workers):
-    """Twelve 300-s cases; SIGINT after 3 s: the cases that finished are kept whole (their
-    metrics equal a single run's to rounding), the ones running are INTERRUPTED, and no case
-    starts after the signal."""
+def test_batch_keeps_its_finished_cases(configuration, speed, channels, workers):
+    """Twelve cases of about 1 s wall-clock time each; SIGINT after 2.5 s: the cases that
+    finished are kept whole (their metrics equal a single run's to rounding), the ones running
+    are INTERRUPTED, and no case starts after the signal."""
     roads = [ROAD] * 12
-    with sigint_after(3.0) as sent, pytest.raises(RunInterrupted) as caught:
-        simulate_batch(configuration, roads, [0.5] * 12, duration=300.0, sample_rate=10.0,
+    duration = round(1.0 * speed)
+    with sigint_after(2.5) as sent, pytest.raises(RunInterrupted) as caught:
+        simulate_batch(configuration, roads, [0.5] * 12, duration=duration, sample_rate=10.0,
                        channels=channels, workers=workers)  # fmt: skip
     assert time.perf_counter() - sent[0] < 5.0
     data = caught.value.partial.data
@@ -141,7 +155,7 @@ def test_batch_keeps_its_finished_cases(configuration, channels, workers):
     assert 0 < finished.size < 12, status
     assert (status == Status.INTERRUPTED).any()
     assert f"{finished.size} of 12 cases finished" in str(caught.value)
-    single = simulate(configuration, ROAD, 0.5, duration=300.0, sample_rate=10.0).metrics()
+    single = simulate(configuration, ROAD, 0.5, duration=duration, sample_rate=10.0).metrics()
     for case in finished:
         assert float(data["peak_z_p"].values[case]) == pytest.approx(
             float(single["peak_z_p"]), rel=1e-12

@@ -27,7 +27,7 @@
     height = 0.1
 
     [[objectives]]
-    metric = "worst_item_rms_acc" # a name of ROAD_METRICS
+    metric = "worst_item_rms_g_z" # a name of ROAD_METRICS
     roads = "iso"                 # the road group; default every road
     k = 1.0                       # mean + k * std over the group's roads
 
