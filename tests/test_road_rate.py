@@ -139,3 +139,42 @@ def test_measured_road_on_an_uneven_grid_is_resampled():
     np.testing.assert_allclose(h[:, 3], 0.02 * np.cos(s[:, 3] / 3), atol=1e-7)
     np.testing.assert_allclose(hd[:, 1], -0.02 / 3 * np.sin(s[:, 1] / 3) * speed, atol=1e-5)
     np.testing.assert_allclose(hd[:, 2], 0.01 / 2 * np.cos(s[:, 2] / 2) * speed, atol=1e-5)
+
+
+def test_uneven_profile_is_resampled_up_to_its_last_sample():
+    """A kink in the last segment: distances every 0.5 m (one moved by 0.25 m, so the grid is
+    resampled at the median step), zero height except 10 mm at the last distance. A cubic
+    spline passes through its knots, so the front wheels reach exactly 10 mm at the last
+    distance, and 0 one step before; a resampled grid that stopped one sample early would
+    extrapolate its last cubic there instead."""
+    speed = 2.0
+    d = np.arange(0.0, 10.01, 0.5)
+    d[3] = 1.25
+    left = np.zeros(d.size)
+    left[-1] = 0.01
+    road = MeasuredRoad(tuple(d), tuple(left), tuple(np.zeros(d.size)), speed)
+    compiled = road.compile(WHEELBASE, 1.0)
+    t = (np.array([d[-2], d[-1]]) - WHEELBASE) / speed  # the front axle starts at d[0] + wheelbase
+    h, _ = road_heights(compiled, t)
+    np.testing.assert_allclose(h[:, 0], [0.0, 0.01], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(h[:, 1], [0.0, 0.0], rtol=0, atol=1e-15)
+
+
+def test_shortest_feature_of_each_road():
+    """The time over the shortest feature, from which the solver caps its step at a quarter
+    (``SolverOptions.max_step``): half a period of the shortest wave (two samples per period,
+    Nyquist-Shannon): lambda / (2 V) for the harmonic road, 1 / (2 n_max V) for ISO 8608's
+    upper band limit n_max = 2.83 cycles/m, 1 / (2 f) for the rig; the bump's length L / V;
+    a measured profile's sample step ds / V."""
+    speed = 4.0
+    harmonic = HarmonicRoad(0.05, 3.0, speed).compile(WHEELBASE, 1.0)
+    assert harmonic.shortest_feature == pytest.approx(3.0 / (2 * speed), rel=1e-15)
+    iso = ISO8608Road(road_class="B", speed=speed, seed=1).compile(WHEELBASE, 1.0)
+    assert iso.shortest_feature == pytest.approx(1.0 / (2 * 2.83 * speed), rel=1e-15)
+    rig = FourPostRig(0.01, 2.5).compile(WHEELBASE, 1.0)
+    assert rig.shortest_feature == pytest.approx(1.0 / (2 * 2.5), rel=1e-15)
+    bump = BumpRoad(0.1, 1.2, speed, 1.0).compile(WHEELBASE, 1.0)
+    assert bump.shortest_feature == pytest.approx(1.2 / speed, rel=1e-15)
+    d = np.arange(0.0, 20.0, 0.1)
+    measured = MeasuredRoad(tuple(d), tuple(0 * d), tuple(0 * d), speed).compile(WHEELBASE, 1.0)
+    assert measured.shortest_feature == pytest.approx(0.1 / speed, rel=1e-12)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import contextlib
 import json
 import os
 import random
@@ -29,6 +30,7 @@ import subprocess
 import sys
 import time
 import tomllib
+from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,6 +40,8 @@ from cosmic_ray.work_item import TestOutcome, WorkerOutcome, WorkResult
 
 ROOT = Path(__file__).resolve().parents[1]
 COSMIC_RAY = Path(sys.executable).with_name("cosmic-ray")
+FORK = ROOT / "tools" / "mutation_fork.py"
+SOCKET = "fork.sock"
 EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.toml"
 
 # One or two replacements per construct: arithmetic swapped for its inverse, comparisons moved
@@ -93,6 +97,8 @@ ROAD_TESTS = (
     "tests/test_road.py::test_iso_profile_equals_its_plain_definition",
     "tests/test_road.py::test_periodic_spline_table_equals_its_plain_algorithm",
     "tests/test_road.py::test_rear_wheels_see_the_road_wheelbase_later",
+    "tests/test_property_files.py::"
+    "test_measured_road_of_uneven_tiny_steps_is_refused_not_resampled_forever",
 )
 
 TARGETS = {
@@ -134,21 +140,6 @@ TARGETS = {
             "ISO8608Road.compile",
             "MeasuredRoad.compile",
             "FourPostRig.compile",
-        ),
-        ROAD_TESTS,
-    ),
-    "road_profile": Target(
-        "src/cargoride/road_profile.py",
-        (
-            "_spectrum_magnitude",
-            "iso8608_profile",
-            "spline_table",
-            "periodic_spline_table",
-            "_factorise",
-            "_periodic_spline_solve",
-            "_segment",
-            "_tridiagonal_solve",
-            "fade_in_ramp",
         ),
         ROAD_TESTS,
     ),
@@ -201,6 +192,21 @@ TARGETS = {
         ("tests/test_metrics_closed_forms.py",),
         disable_jit=False,
     ),
+    "road_profile": Target(
+        "src/cargoride/road_profile.py",
+        (
+            "_spectrum_magnitude",
+            "iso8608_profile",
+            "spline_table",
+            "periodic_spline_table",
+            "_factorise",
+            "_periodic_spline_solve",
+            "_segment",
+            "_tridiagonal_solve",
+            "fade_in_ramp",
+        ),
+        ROAD_TESTS,
+    ),
 }
 
 
@@ -247,12 +253,53 @@ def _environment(copy: Path, target: Target) -> dict[str, str]:
     env["NUMBA_CACHE_DIR"] = str(copy / ".numba")
     env["NUMBA_DISABLE_JIT"] = "1" if target.disable_jit else "0"
     env["PYTHONDONTWRITEBYTECODE"] = "1"
+    # One BLAS thread: a forked child (tools/mutation_fork.py) would wait for the parent's
+    # pool, and the cores are the other job's.
+    env.update(OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     return env
 
 
-def _test_command(target: Target) -> str:
+def _test_command(target: Target, copy: Path) -> str:
+    """The fork server's client (:mod:`mutation_fork`) asking for the target's fast tests."""
     tests = " ".join(target.tests)
-    return f"{sys.executable} -m pytest -x -q -p no:cacheprovider -m 'not slow' {tests}"
+    return (
+        f"{sys.executable} {FORK} run {copy / SOCKET} -x -q -p no:cacheprovider -m 'not slow' "
+        f"{tests}"
+    )
+
+
+def _write_config(copy: Path, target: Target) -> Path:
+    """The copy's cosmic-ray configuration, with the target's tests as they are listed now."""
+    config = copy / "cosmic-ray.toml"
+    config.write_text(
+        "[cosmic-ray]\n"
+        f'module-path = "{target.module}"\n'
+        f"timeout = {target.timeout}\n"
+        "excluded-modules = []\n"
+        f'test-command = "{_test_command(target, copy)}"\n'
+        "[cosmic-ray.distributor]\n"
+        'name = "local"\n'
+    )
+    return config
+
+
+@contextlib.contextmanager
+def _fork_server(copy: Path, env: dict[str, str], target: Target) -> Iterator[None]:
+    """A :mod:`mutation_fork` server in the copy for as long as the block runs."""
+    socket_path = copy / SOCKET
+    socket_path.unlink(missing_ok=True)
+    command = [sys.executable, str(FORK), "serve", str(socket_path), str(int(target.timeout))]
+    server = subprocess.Popen(command, cwd=copy, env=env)
+    try:
+        while not socket_path.exists():
+            if server.poll() is not None:
+                raise RuntimeError(f"the fork server of {target.module} stopped at start")
+            time.sleep(0.1)
+        yield
+    finally:
+        server.terminate()
+        server.wait()
+        socket_path.unlink(missing_ok=True)
 
 
 def _filter(session: Path, copy: Path, target: Target) -> None:
@@ -304,16 +351,7 @@ def run_target(
         shutil.rmtree(copy)
     _copy_repository(copy)
     env = _environment(copy, target)
-    config = copy / "cosmic-ray.toml"
-    config.write_text(
-        "[cosmic-ray]\n"
-        f'module-path = "{target.module}"\n'
-        f"timeout = {target.timeout}\n"
-        "excluded-modules = []\n"
-        f'test-command = "{_test_command(target)}"\n'
-        "[cosmic-ray.distributor]\n"
-        'name = "local"\n'
-    )
+    config = _write_config(copy, target)
     started = time.monotonic()
     session = copy / "session.sqlite"
     subprocess.run([COSMIC_RAY, "init", config, session], cwd=copy, env=env, check=True)
@@ -323,13 +361,19 @@ def run_target(
     if count:
         with use_db(str(session), WorkDB.Mode.open) as db:
             return {"target": name, "mutants": db.num_work_items - db.num_results}
-    baseline = subprocess.run(
-        _test_command(target), shell=True, cwd=copy, env=env, capture_output=True, text=True
-    )
-    if baseline.returncode != 0:
-        raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
-    baseline_seconds = time.monotonic() - started
-    subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
+    with _fork_server(copy, env, target):
+        baseline = subprocess.run(
+            _test_command(target, copy),
+            shell=True,
+            cwd=copy,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        if baseline.returncode != 0:
+            raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
+        baseline_seconds = time.monotonic() - started
+        subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
     return _collect(name, target, copy, started, baseline_seconds)
 
 
@@ -345,12 +389,13 @@ def _keep_sample(session: Path, sample: int) -> None:
         db.set_multiple_results([j for j in pending if j not in keep], skipped)
 
 
-def _refresh(copy: Path) -> None:
-    """The copy's sources and tests as they are in the repository now (a run that was stopped
-    may have left a mutant in place)."""
+def _refresh(copy: Path, target: Target) -> None:
+    """The copy's sources, tests and test command as they are in the repository now (a run
+    that was stopped may have left a mutant in place)."""
     for name in ("src", "tests"):
         shutil.rmtree(copy / name)
         shutil.copytree(ROOT / name, copy / name, ignore=shutil.ignore_patterns("__pycache__"))
+    _write_config(copy, target)
 
 
 def _continue_sample(name: str, target: Target, copy: Path, sample: int) -> dict[str, object]:
@@ -359,9 +404,10 @@ def _continue_sample(name: str, target: Target, copy: Path, sample: int) -> dict
     with sqlite3.connect(session) as db:  # forget an earlier sample's skips
         db.execute("DELETE FROM work_results WHERE output = ?", (NOT_SAMPLED,))
     _keep_sample(session, sample)
-    _refresh(copy)
+    _refresh(copy, target)
     env = _environment(copy, target)
-    subprocess.run([COSMIC_RAY, "exec", copy / "cosmic-ray.toml", session], cwd=copy, env=env)
+    with _fork_server(copy, env, target):
+        subprocess.run([COSMIC_RAY, "exec", copy / "cosmic-ray.toml", session], cwd=copy, env=env)
     return _collect(name, target, copy, started, 0.0)
 
 
@@ -377,10 +423,12 @@ def _rerun_survivors(name: str, target: Target, copy: Path) -> dict[str, object]
         ]
     with sqlite3.connect(session) as db:
         db.executemany("DELETE FROM work_results WHERE job_id = ?", [(j,) for j in survivors])
-    _refresh(copy)
+    _refresh(copy, target)
     env = _environment(copy, target)
-    config = copy / "cosmic-ray.toml"
-    subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
+    with _fork_server(copy, env, target):
+        subprocess.run(
+            [COSMIC_RAY, "exec", copy / "cosmic-ray.toml", session], cwd=copy, env=env, check=True
+        )
     return _collect(name, target, copy, started, 0.0)
 
 
