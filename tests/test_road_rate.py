@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.interpolate
 
+from cargoride.errors import InputError
 from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, MeasuredRoad
 from cargoride.solver.system import road_heights
 
@@ -178,3 +180,39 @@ def test_shortest_feature_of_each_road():
     d = np.arange(0.0, 20.0, 0.1)
     measured = MeasuredRoad(tuple(d), tuple(0 * d), tuple(0 * d), speed).compile(WHEELBASE, 1.0)
     assert measured.shortest_feature == pytest.approx(0.1 / speed, rel=1e-12)
+
+
+def test_iso_road_table_is_the_periodic_spline_of_its_profile():
+    """An ISO 8608 profile is a sum of harmonics of its length, so it is periodic; its table
+    must be scipy's ``CubicSpline(bc_type="periodic")`` through the faded profile (an
+    independent implementation; a natural or not-a-knot spline differs at both ends)."""
+    road = ISO8608Road(road_class="C", speed=5.0, seed=3, spacing=0.05, fade_in=1.0)
+    compiled = road.compile(WHEELBASE, 2.0)
+    s, h = road.profile(5.0 * 2.0 + WHEELBASE + 4 * 0.05)
+    closed = np.concatenate([h, h[:, :1]], axis=1)
+    grid = np.arange(s.size + 1) * 0.05
+    reference = scipy.interpolate.CubicSpline(grid, closed, axis=1, bc_type="periodic")
+    expected = np.transpose(reference.c, (2, 1, 0))
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(compiled.table, expected, rtol=0, atol=1e-11 * scale)
+
+
+def test_iso_fade_in_is_a_half_cosine():
+    """Over the first ``fade_in`` metres the profile is the unfaded one times
+    ``(1 - cos(pi s / fade_in)) / 2``, and unchanged beyond (a fade-in shorter than 1 m too)."""
+    fade = 0.5
+    plain = ISO8608Road(road_class="D", seed=5, fade_in=0.0).profile(20.0)
+    s, faded = ISO8608Road(road_class="D", seed=5, fade_in=fade).profile(20.0)
+    weight = np.where(s < fade, 0.5 * (1.0 - np.cos(np.pi * s / fade)), 1.0)
+    np.testing.assert_allclose(faded, plain[1] * weight, rtol=1e-15, atol=0)
+    assert np.abs(faded[:, s < fade]).max() < np.abs(plain[1][:, s < fade]).max()
+
+
+def test_measured_profile_shorter_than_the_run_is_refused():
+    """The front axle starts ``wheelbase`` into the profile and drives ``V T``: a 10 m profile
+    serves 3.8 m + 2 m/s * 3 s = 9.8 m and is refused for 3.2 s (10.2 m)."""
+    d = np.arange(0.0, 10.001, 0.1)
+    road = MeasuredRoad(tuple(d), tuple(0 * d), tuple(0 * d), 2.0)
+    assert road.compile(WHEELBASE, 3.0).start == pytest.approx(WHEELBASE)
+    with pytest.raises(InputError, match="profile length"):
+        road.compile(WHEELBASE, 3.2)

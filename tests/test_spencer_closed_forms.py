@@ -41,13 +41,13 @@ def test_compiled_laws_and_rates_equal_the_equations(u):
     exponential law for A (exercising both law kinds in the compiled evaluation)."""
     damper = spencer1997().with_(
         A=CurrentLaw("exponential", (301.0, 50.0, 2.0)),
-        gamma=CurrentLaw("polynomial", (3.63e6, 1e5, 2e4)),
+        gamma=CurrentLaw("polynomial", (3.63e6, 1e5, 2e4, 3e3, 4e2, 5e1)),  # all 6 slots
     )
     p = damper.pack()
     x, x_dot, y, z = 0.004, -0.13, 0.001, 0.003
     alpha, c0, c1 = 14000.0 + 69500.0 * u, 2100.0 + 350.0 * u, 28300.0 + 295.0 * u
     k0, beta, k1, x0 = 4690.0, 3.63e6, 500.0, 0.143
-    gamma = 3.63e6 + 1e5 * u + 2e4 * u**2
+    gamma = 3.63e6 + 1e5 * u + 2e4 * u**2 + 3e3 * u**3 + 4e2 * u**4 + 5e1 * u**5
     a = 301.0 + 50.0 * (1.0 - math.exp(-2.0 * u))
     y_dot = (alpha * z + c0 * x_dot + k0 * (x - y)) / (c0 + c1)
     r = x_dot - y_dot
@@ -132,6 +132,22 @@ def test_dynamic_range_of_a_current_dependent_dashpot():
     damper = SpencerDamper(kind="dashpot", c0=CurrentLaw("polynomial", (800.0, 0.0, 800.0)))
     ratios = peak_force_ratio(damper, [0.5, 1.0, 2.0], frequency=5.0, cycles=1.5)
     np.testing.assert_allclose(ratios, [1.25, 2.0, 5.0], rtol=1e-12)
+
+
+def test_dynamic_range_is_taken_over_the_last_cycle():
+    """Paper Table 2's dynamic range is a steady-cycle ratio: peak |F| over the last period
+    ``1 / f``. Started at rest, the Spencer et al. 1997 damper's internal displacement relaxes
+    with ``(c0 + c1) / k0`` = 6.5 s, so at 5 Hz over 1.5 cycles the first half cycle differs
+    and the whole record's ratio (1.35) is not the last cycle's (1.25)."""
+    damper, frequency = spencer1997(), 5.0
+    peaks, whole = [], []
+    for current in (0.0, 1.0):
+        t, _, _, f = harmonic_force(damper, frequency, 0.015, current, cycles=1.5)
+        peaks.append(np.abs(f[t >= t[-1] - 1.0 / frequency]).max())
+        whole.append(np.abs(f).max())
+    ratio = peak_force_ratio(damper, [1.0], frequency=frequency, cycles=1.5)
+    assert ratio[0] == pytest.approx(peaks[1] / peaks[0], rel=1e-12)
+    assert abs(whole[1] / whole[0] - ratio[0]) > 0.05
 
 
 def test_rig_integrates_the_internal_state_to_its_closed_form():
