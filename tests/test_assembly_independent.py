@@ -265,7 +265,7 @@ def test_locked_modes_are_the_rigid_truck(model):
 
 
 def test_frequency_response_by_hand(model):
-    """``(K - w^2 M + i w C)^-1 (B_k + i w B_c) 1`` (REFERENCES R3: steady state of a linear
+    """``(K - w^2 M + i w C)^-1 (B_k + i w B_c) 1`` (the steady state of a linear
     model under a unit four-post input) from the hand matrices, dampers as dashpots of
     1500 N s/m, tyre damping 300 N s/m: complex values, so that a sign of the damping or of
     the tyre's rate term shows in the phase."""

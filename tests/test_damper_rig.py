@@ -83,7 +83,8 @@ def test_bad_settings_are_rejected(damper):
 
 
 def test_voltage_damper_on_the_rig():
-    # REFERENCES.md R1: Spencer's damper, 2.5 Hz, +-1.5 cm; every loop dissipates energy.
+    # Spencer, Dyke, Sain & Carlson 1997 (J. Eng. Mech. 123(3)): their damper, 2.5 Hz, +-1.5 cm;
+    # every loop dissipates energy.
     r = run_test(spencer1997(), 2.5, PAPER_AMPLITUDE, 1.5, sample_rate=1000.0)
     assert np.all(r.check().cycle_energies() > 0)
 

@@ -129,7 +129,7 @@ def test_saved_file_is_compressed_cf_and_reads_back_bit_identical(bump_result, t
 
 
 def test_voltage_driven_damper_input_is_in_volts():
-    """The Spencer et al. (1997) damper is driven by a voltage (REFERENCES.md: Spencer 1997)."""
+    """The Spencer et al. (1997) damper is driven by a voltage (their command voltage u)."""
     from cargoride.presets.paper import paper_configuration
     from cargoride.presets.spencer1997 import spencer1997
 

@@ -189,7 +189,7 @@ def test_bad_cargo_tables_name_file_field_value_and_what_is_allowed(
 
 
 def test_cargo_table_and_item_packaging_reach_the_metrics(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    # A profile file next to the scenario (a copy of the shipped ASTM D4169 level 2, R5).
+    # A profile file next to the scenario (a copy of the shipped ASTM D4169 assurance level II).
     from cargoride.cargo.profiles import _shipped
 
     profile = tmp_path / "lab.toml"

@@ -1,4 +1,4 @@
-"""Road inputs (MODEL.md §3) and the ISO 8608 generator (REFERENCES.md R2)."""
+"""Road inputs (MODEL.md §3) and the ISO 8608 generator (ISO 8608:2016)."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ WHEELBASE = 3.8
 
 
 def test_gd0_from_k_and_class():
-    """R2: k gives 2^(2k-1) 1e-6 m^3, the class upper limits; letters the geometric means."""
+    """ISO 8608: k gives 2^(2k-1) 1e-6 m^3, the class upper limits; letters the geometric means."""
     assert iso8608_gd0(k=7) == pytest.approx(8192e-6)
     assert iso8608_gd0(k=3) == pytest.approx(32e-6)  # upper limit of A
     assert iso8608_gd0("A") == pytest.approx(16e-6)
@@ -36,7 +36,7 @@ def test_gd0_from_k_and_class():
 
 @pytest.mark.parametrize("letter, rms_mm", [("A", 3.81), ("C", 15.23), ("E", 60.9)])
 def test_iso_variance_matches_closed_form(letter, rms_mm):
-    """R2: sigma^2 = Gd(n0) n0^2 (1/n1 - 1/n2); RMS over 0.011..2.83 cycles/m tabulated."""
+    """ISO 8608: sigma^2 = Gd(n0) n0^2 (1/n1 - 1/n2); RMS over 0.011..2.83 cycles/m tabulated."""
     gd0 = iso8608_gd0(letter)
     expected = gd0 * ISO_N0**2 * (1 / ISO_BAND[0] - 1 / ISO_BAND[1])
     variances = [np.var(iso8608_profile(500.0, gd0, seed)[1], axis=1) for seed in range(8)]

@@ -1,4 +1,4 @@
-"""The compiled integrator and right-hand side against references (REFERENCES.md R3, scipy)."""
+"""The compiled integrator and right-hand side against references (linear closed forms, scipy)."""
 
 from __future__ import annotations
 
@@ -97,7 +97,7 @@ def test_observed_order_of_convergence():
 
 
 def test_steady_state_matches_frequency_response():
-    """REFERENCES.md R3: a harmonic four-post input run to steady state matches
+    """The steady state of a linear system: a harmonic four-post input run to steady state matches
     ``(K - w^2 M + i w C)^-1 B`` (MR dampers replaced by linear dashpots), to 1e-4."""
     c = 2500.0
     config = paper_configuration("A", "layout", damper=dashpot(c))

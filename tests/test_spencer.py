@@ -1,4 +1,5 @@
-"""Tests of the Spencer (1997) model against exact consequences (REFERENCES.md R1)."""
+"""Tests of the Spencer model against exact consequences (Spencer, Dyke, Sain & Carlson 1997,
+"Phenomenological model for magnetorheological dampers", J. Eng. Mech. 123(3) 230-238)."""
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from cargoride.damper.spencer import (
 )
 from cargoride.presets.spencer1997 import spencer1997
 
-# REFERENCES.md R1: Spencer et al. (1997), J. Eng. Mech. 123(3), their test 2.5 Hz, +-1.5 cm.
+# Spencer, Dyke, Sain & Carlson (1997), J. Eng. Mech. 123(3), their test 2.5 Hz, +-1.5 cm.
 FREQUENCY = 2.5
 AMPLITUDE = 0.015
 VOLTAGES = (0.0, 0.75, 1.5, 2.25)
@@ -23,8 +24,8 @@ def _last_cycle(t, frequency):
 
 
 def test_dashpot_limit_is_exact():
-    # R1: with alpha = 0, k0 = 0, x0 = 0 the model is a dashpot c0 c1 / (c0 + c1) in parallel
-    # with k1: 1955 N s/m at 0 V.
+    # Spencer et al. 1997, eqs. 1-3: with alpha = 0, k0 = 0, x0 = 0 the model is a dashpot
+    # c0 c1 / (c0 + c1) in parallel with k1: 1955 N s/m at 0 V.
     damper = spencer1997().with_(alpha=0.0, k0=0.0, x0=0.0)
     c0, c1 = 2100.0, 28300.0
     assert c0 * c1 / (c0 + c1) == pytest.approx(1955.0, abs=0.5)
@@ -39,7 +40,7 @@ def test_dashpot_limit_is_exact():
 
 
 def test_z_saturates_at_published_value():
-    # R1: |z|max = (A / (beta + gamma))^(1/n) = 6.44e-3 m.
+    # Spencer et al. 1997 (Bouc-Wen saturation): |z|max = (A / (beta + gamma))^(1/n) = 6.44e-3 m.
     damper = spencer1997()
     assert damper.z_max(0.0) == pytest.approx(6.44e-3, rel=1e-3)
     z_max = damper.z_max(0.0)
@@ -66,14 +67,15 @@ def test_peak_force_grows_with_voltage():
         t, _, _, f = harmonic_force(spencer1997(), FREQUENCY, AMPLITUDE, voltage, cycles=3.0)
         peaks.append(np.max(np.abs(f[_last_cycle(t, FREQUENCY)])))
     assert np.all(np.diff(peaks) > 0)
-    # R1, unverified: roughly 0.5-0.6 kN at 0 V and 1.5 kN at 2.25 V: a loose sanity check.
+    # Spencer et al. 1997's published loops (read off, unverified): roughly 0.5-0.6 kN at 0 V
+    # and 1.5 kN at 2.25 V: a loose sanity check.
     assert 300.0 < peaks[0] < 900.0
     assert 1000.0 < peaks[-1] < 2000.0
 
 
 def test_accumulator_offset_k1_x0():
-    # R1: the loop is shifted by k1 x0 = 71.5 N; with tension positive the mean force over a
-    # steady cycle is -k1 x0 (c1 y_dot and k1 x average to zero).
+    # Spencer et al. 1997, eq. 3: the loop is shifted by k1 x0 = 71.5 N; with tension positive
+    # the mean force over a steady cycle is -k1 x0 (c1 y_dot and k1 x average to zero).
     damper = spencer1997()
     assert damper.k1 * damper.x0 == pytest.approx(71.5)
     t, _, _, f = harmonic_force(damper, FREQUENCY, AMPLITUDE, 0.0, cycles=6.0)

@@ -1,4 +1,4 @@
-"""A study's four-post transmissibility against the linear closed form (REFERENCES: the
+"""A study's four-post transmissibility against the linear closed form (the
 steady-state response of ``M q'' + C q' + K q = B r`` to ``r = R e^{i w t}`` is
 ``(K - w^2 M + i w C)^-1 B R``), with the MR damper in its linear limit: a dashpot (Spencer et
 al. 1997: alpha = k0 = 0 leaves the dashpot c0 c1 / (c0 + c1))."""

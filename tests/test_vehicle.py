@@ -92,7 +92,8 @@ def test_modes_locked_dampers_have_seven():
 
 
 def test_one_dof_reduction_matches_closed_form():
-    """REFERENCES.md R3: T = sqrt((1 + (2 zeta r)^2) / ((1 - r^2)^2 + (2 zeta r)^2)).
+    """One DOF under harmonic base motion (closed form):
+    T = sqrt((1 + (2 zeta r)^2) / ((1 - r^2)^2 + (2 zeta r)^2)).
 
     Tyres and primary springs made rigid, layout C centred: the pallet heave is a one-DOF
     base-excited oscillator of mass 1521 kg on 4 springs and 4 dashpots.
@@ -110,7 +111,7 @@ def test_one_dof_reduction_matches_closed_form():
     response = model.frequency_response(r * wn, damper_damping=c)
     closed = np.sqrt((1 + (2 * zeta * r) ** 2) / ((1 - r**2) ** 2 + (2 * zeta * r) ** 2))
     np.testing.assert_allclose(np.abs(response[:, 7]), closed, rtol=1e-6)
-    assert closed[2] == pytest.approx(5.099, abs=1e-3)  # R3: zeta = 0.1, T(1) = 5.099
+    assert closed[2] == pytest.approx(5.099, abs=1e-3)  # closed form: T(1) = 5.099, zeta 0.1
     assert np.abs(response[3, 7]) == pytest.approx(1.0, rel=1e-6)  # T = 1 at r = sqrt 2
 
 
