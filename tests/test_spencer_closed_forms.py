@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.integrate
 
 from cargoride.damper.spencer import (
     CurrentLaw,
@@ -148,6 +149,40 @@ def test_dynamic_range_is_taken_over_the_last_cycle():
     ratio = peak_force_ratio(damper, [1.0], frequency=frequency, cycles=1.5)
     assert ratio[0] == pytest.approx(peaks[1] / peaks[0], rel=1e-12)
     assert abs(whole[1] / whole[0] - ratio[0]) > 0.05
+
+
+def test_rig_force_of_the_full_model_matches_an_independent_integration():
+    """Spencer et al. 1997, eqs. 1-3 with Table 1's parameters at 1 V, written out here and
+    integrated by scipy's RK45 at rtol 1e-10 for x = X sin(w t) (2.5 Hz, +-15 mm, their test),
+    from rest: the rig's force matches to 2e-4 of its peak after the first 10 ms (RK4 over
+    motion sampled at 4 kHz; z rises within the first samples, where it is within 2e-3).
+    The Bouc-Wen state z enters the force through alpha z, so a rig that fed it the wrong
+    state would be off by about alpha |z|max."""
+    u, amplitude, frequency = 1.0, 0.015, 2.5
+    alpha, c0, c1 = 14000.0 + 69500.0 * u, 2100.0 + 350.0 * u, 28300.0 + 295.0 * u
+    k0, k1, x0, gamma, beta, a, n = 4690.0, 500.0, 0.143, 3.63e6, 3.63e6, 301.0, 2
+    w = 2 * np.pi * frequency
+
+    def rates(time, state):
+        y, z = state
+        x, v = amplitude * np.sin(w * time), amplitude * w * np.cos(w * time)
+        y_dot = (alpha * z + c0 * v + k0 * (x - y)) / (c0 + c1)
+        r = v - y_dot
+        z_dot = -gamma * abs(r) * z * abs(z) ** (n - 1) - beta * r * abs(z) ** n + a * r
+        return [y_dot, z_dot]
+
+    t, x, v, force = harmonic_force(
+        spencer1997(), frequency, amplitude, u, cycles=1.0, sample_rate=4000.0
+    )
+    solution = scipy.integrate.solve_ivp(
+        rates, (0.0, t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-10, atol=1e-13, method="RK45"
+    )
+    y, z = solution.y
+    y_dot = (alpha * z + c0 * v + k0 * (x - y)) / (c0 + c1)
+    expected = c1 * y_dot + k1 * (x - x0)
+    scale, late = np.abs(expected).max(), t >= 0.01
+    np.testing.assert_allclose(force[late], expected[late], rtol=0, atol=2e-4 * scale)
+    np.testing.assert_allclose(force, expected, rtol=0, atol=2e-3 * scale)
 
 
 def test_rig_integrates_the_internal_state_to_its_closed_form():

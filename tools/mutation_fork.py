@@ -20,9 +20,11 @@ import os
 import signal
 import socket
 import sys
+import time
 import traceback
 
 EXIT_MARK = b"\0exit "
+TIMES = "fork-times.txt"  # in the server's folder: CPU [s], wall [s], exit code per request
 
 
 def _preload() -> None:
@@ -67,12 +69,16 @@ def serve(path: str, timeout: int) -> None:
         with connection:
             request = connection.makefile("rb").readline()
             arguments = json.loads(request)
+            started = time.monotonic()
             pid = os.fork()
             if pid == 0:
                 server.close()
                 _child(connection, arguments, timeout)
-            _, status = os.waitpid(pid, 0)
+            _, status, usage = os.wait4(pid, 0)
             code = os.waitstatus_to_exitcode(status)
+            with open(TIMES, "a") as times:  # CPU and wall seconds of each request
+                cpu = usage.ru_utime + usage.ru_stime
+                times.write(f"{cpu:.3f} {time.monotonic() - started:.3f} {code}\n")
             try:
                 connection.sendall(EXIT_MARK + str(code).encode())
             except OSError:  # the client was stopped (cosmic-ray's timeout)
