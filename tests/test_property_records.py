@@ -188,9 +188,24 @@ def test_any_csv_record_reads_or_gets_a_clean_error(text, name):
         read_or_reject(path, "csv records")
 
 
-@SETTINGS
-@given(st.binary(max_size=300), st.sampled_from(["r_0.5Hz_1A.csv", "r.txt", "r_1Hz_0A.mat"]))
+JUNK = (st.binary(max_size=300), st.sampled_from(["r_0.5Hz_1A.csv", "r.txt", "r_1Hz_0A.mat"]))
+
+
+@settings(SETTINGS, max_examples=min(EXAMPLES, 80))  # a quick run; the full count under slow
+@given(*JUNK)
 def test_binary_junk_gets_a_clean_error(junk, name):
+    read_junk(junk, name)
+
+
+@pytest.mark.slow
+@SETTINGS
+@given(*JUNK)
+def test_binary_junk_gets_a_clean_error_full_count(junk, name):
+    read_junk(junk, name)
+
+
+def read_junk(junk: bytes, name: str) -> None:
+    """Write ``junk`` as a record file ``name`` and read it: a record or a clean error."""
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / name
         path.write_bytes(junk)
