@@ -210,10 +210,26 @@ TARGETS = {
 }
 
 
+# The cargo metrics: every function (less validation and messages), judged by the module's own
+# test file. control.py is not a target: it holds the laws' parameters and their packing; the
+# laws themselves run in solver/kernel.py, and its tests need the compiled kernel.
+CARGO_MODULES = ("comfort", "fatigue", "kinematics", "nonstationary", "packaging", "sdof", "shock",
+                 "spectra")  # fmt: skip
+TARGETS.update(
+    {
+        f"cargo_{name}": Target(
+            f"src/cargoride/cargo/{name}.py", ("**",), (f"tests/test_cargo_{name}.py",)
+        )
+        for name in CARGO_MODULES
+    }
+)
+
+
 def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
-    """Line numbers of ``functions`` (``"Class.method"`` or ``"*"`` for module-level assignments)
-    in ``source``, less the lines of validation: ``raise`` statements and the tests of ``if``
-    statements whose body only raises, and f-strings (messages)."""
+    """Line numbers of ``functions`` (``"Class.method"``, ``"*"`` for module-level assignments,
+    ``"**"`` for every function and method) in ``source``, less the lines of validation:
+    ``raise`` statements, the tests of ``if`` statements whose body only raises, and f-strings
+    (messages)."""
     tree = ast.parse(source)
     lines: set[int] = set()
 
@@ -227,7 +243,8 @@ def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
         if isinstance(node, ast.ClassDef):
             candidates = [(f"{node.name}.{getattr(n, 'name', '')}", n) for n in node.body]
         for name, candidate in candidates:
-            if name in functions and isinstance(candidate, ast.FunctionDef):
+            wanted = name in functions or "**" in functions
+            if wanted and isinstance(candidate, ast.FunctionDef):
                 body_start = candidate.body[0]
                 lines.update(range(body_start.lineno, candidate.end_lineno + 1))  # type: ignore[operator]
                 if isinstance(body_start, ast.Expr) and isinstance(body_start.value, ast.Constant):
