@@ -378,18 +378,21 @@ def run_target(
     if count:
         with use_db(str(session), WorkDB.Mode.open) as db:
             return {"target": name, "mutants": db.num_work_items - db.num_results}
+    # The unmutated tests once in a plain pytest, without the fork server's time limit: a
+    # compiled target (metrics) fills the copy's numba cache here, which its mutants reuse.
+    tests = " ".join(target.tests)
+    baseline = subprocess.run(
+        f"{sys.executable} -m pytest -x -q -p no:cacheprovider -m 'not slow' {tests}",
+        shell=True,
+        cwd=copy,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    if baseline.returncode != 0:
+        raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
+    baseline_seconds = time.monotonic() - started
     with _fork_server(copy, env, target):
-        baseline = subprocess.run(
-            _test_command(target, copy),
-            shell=True,
-            cwd=copy,
-            env=env,
-            capture_output=True,
-            text=True,
-        )
-        if baseline.returncode != 0:
-            raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
-        baseline_seconds = time.monotonic() - started
         subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
     return _collect(name, target, copy, started, baseline_seconds)
 
