@@ -228,7 +228,8 @@ TARGETS.update(
 def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
     """Line numbers of ``functions`` (``"Class.method"``, ``"*"`` for module-level assignments,
     ``"**"`` for every function and method) in ``source``, less the lines of validation:
-    ``raise`` statements, the tests of ``if`` statements whose body only raises, and f-strings
+    ``raise`` statements, the tests of ``if`` statements whose body only raises, an assignment
+    whose name only such a test reads next (the size checked before a refusal), and f-strings
     (messages)."""
     tree = ast.parse(source)
     lines: set[int] = set()
@@ -252,9 +253,29 @@ def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
                 for sub in ast.walk(candidate):
                     if isinstance(sub, ast.Raise | ast.JoinedStr):
                         lines.difference_update(span(sub))
-                    if isinstance(sub, ast.If) and all(isinstance(s, ast.Raise) for s in sub.body):
-                        lines.difference_update(span(sub.test))
+                    if _only_raises(sub):
+                        lines.difference_update(span(sub.test))  # type: ignore[attr-defined]
+                    body = getattr(sub, "body", None)
+                    if isinstance(body, list):  # a value computed only for the check after it
+                        for i, first in enumerate(body[:-1]):
+                            if _checked_then_dropped(first, body[i + 1], body[i + 2 :]):
+                                lines.difference_update(span(first))
     return lines
+
+
+def _only_raises(node: ast.AST) -> bool:
+    return isinstance(node, ast.If) and all(isinstance(s, ast.Raise) for s in node.body)
+
+
+def _checked_then_dropped(first: ast.stmt, then: ast.stmt, rest: list[ast.stmt]) -> bool:
+    """``first`` assigns a name that the next statement, an ``if`` that only raises, tests and
+    that no later statement reads."""
+    if not (isinstance(first, ast.Assign) and _only_raises(then)):
+        return False
+    names = {t.id for t in first.targets if isinstance(t, ast.Name)}
+    tested = {n.id for n in ast.walk(then.test) if isinstance(n, ast.Name)}  # type: ignore[attr-defined]
+    later = {n.id for s in rest for n in ast.walk(s) if isinstance(n, ast.Name)}
+    return bool(names & tested) and not names & later
 
 
 def _copy_repository(destination: Path) -> None:
