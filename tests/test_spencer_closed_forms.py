@@ -77,6 +77,16 @@ def test_other_exponents(n):
     assert no_saturation.z_max() == math.inf  # beta = gamma = 0: z grows without bound
 
 
+def test_dashpot_kind_carries_the_accumulator():
+    """A dashpot in the damper's place keeps Spencer et al. 1997's accumulator term (eq. 3):
+    ``F = c0 x' + k1 (x - x0)``, the internal states at rest."""
+    damper = SpencerDamper(kind="dashpot", c0=CurrentLaw.constant(900.0), k1=500.0, x0=0.143)
+    for x, x_dot in ((0.01, 0.2), (-0.03, -0.5)):
+        force, y_rate, z_rate = spencer_rates(damper.pack(), x, x_dot, 0.0, 0.0, 0.0)
+        assert force == pytest.approx(900.0 * x_dot + 500.0 * (x - 0.143), rel=1e-14)
+        assert (y_rate, z_rate) == (x_dot, 0.0)
+
+
 def test_command_filter_is_first_order():
     """u_dot = -eta (u - v) (Spencer et al. 1997, eta = 190 1/s): the current starts at the
     first command (0) and the command steps to 1.5 A after the first sample, t1; with the
