@@ -87,20 +87,22 @@ def test_dashpot_kind_carries_the_accumulator():
         assert (y_rate, z_rate) == (x_dot, 0.0)
 
 
-def test_command_filter_is_first_order():
-    """u_dot = -eta (u - v) (Spencer et al. 1997, eta = 190 1/s): the current starts at the
-    first command (0) and the command steps to 1.5 A after the first sample, t1; with the
-    force linear in u for a dashpot of c0(u) = 1000 + 2000 u at constant x_dot,
-    F(t) = (1000 + 3000 (1 - e^(-eta (t - t1)))) x_dot, to RK4 accuracy."""
+@pytest.mark.parametrize("eta", [190.0, 0.8])
+def test_command_filter_is_first_order(eta):
+    """u_dot = -eta (u - v) (Spencer et al. 1997, eta = 190 1/s; and a slow 0.8 1/s): the
+    current starts at the first command (0) and the command steps to 1.5 A after the first
+    sample, t1; with the force linear in u for a dashpot of c0(u) = 1000 + 2000 u at constant
+    x_dot, F(t) = (1000 + 3000 (1 - e^(-eta (t - t1)))) x_dot, to RK4 accuracy, over 9.5 time
+    constants."""
     damper = SpencerDamper(
-        kind="dashpot", c0=CurrentLaw.linear(1000.0, 2000.0), eta=190.0, max_input=2.0
+        kind="dashpot", c0=CurrentLaw.linear(1000.0, 2000.0), eta=eta, max_input=2.0
     )
-    t = np.linspace(0.0, 0.05, 2001)
+    t = np.linspace(0.0, 9.5 / eta, 2001)
     v = np.full_like(t, 0.1)
     command = np.full_like(t, 1.5)
     command[0] = 0.0
     force = force_history(damper, t, 0.1 * t, v, command)
-    lagged = 1.0 - np.exp(-190.0 * np.clip(t - t[1], 0.0, None))
+    lagged = 1.0 - np.exp(-eta * np.clip(t - t[1], 0.0, None))
     expected = (1000.0 + 3000.0 * lagged) * 0.1
     np.testing.assert_allclose(force, expected, rtol=0, atol=1e-8 * expected.max())
 
