@@ -87,6 +87,15 @@ def test_dashpot_kind_carries_the_accumulator():
         assert (y_rate, z_rate) == (x_dot, 0.0)
 
 
+def test_z_max_of_a_weak_hysteresis():
+    """``|z|max = (A / (beta + gamma))^(1/n)`` (Spencer et al. 1997) also for beta + gamma
+    below 1 m^-2, and unbounded for beta + gamma = 0 (no saturation)."""
+    weak = spencer1997().with_(beta=CurrentLaw.constant(0.2), gamma=CurrentLaw.constant(0.3))
+    assert weak.z_max() == pytest.approx((301.0 / 0.5) ** 0.5, rel=1e-14)
+    none = weak.with_(beta=CurrentLaw.constant(0.0), gamma=CurrentLaw.constant(0.0))
+    assert none.z_max() == math.inf
+
+
 @pytest.mark.parametrize("eta", [190.0, 0.8])
 def test_command_filter_is_first_order(eta):
     """u_dot = -eta (u - v) (Spencer et al. 1997, eta = 190 1/s; and a slow 0.8 1/s): the
