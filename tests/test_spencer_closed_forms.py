@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.integrate
 
 from cargoride.damper.spencer import (
     CurrentLaw,
@@ -41,13 +42,13 @@ def test_compiled_laws_and_rates_equal_the_equations(u):
     exponential law for A (exercising both law kinds in the compiled evaluation)."""
     damper = spencer1997().with_(
         A=CurrentLaw("exponential", (301.0, 50.0, 2.0)),
-        gamma=CurrentLaw("polynomial", (3.63e6, 1e5, 2e4)),
+        gamma=CurrentLaw("polynomial", (3.63e6, 1e5, 2e4, 3e3, 4e2, 5e1)),  # all 6 slots
     )
     p = damper.pack()
     x, x_dot, y, z = 0.004, -0.13, 0.001, 0.003
     alpha, c0, c1 = 14000.0 + 69500.0 * u, 2100.0 + 350.0 * u, 28300.0 + 295.0 * u
     k0, beta, k1, x0 = 4690.0, 3.63e6, 500.0, 0.143
-    gamma = 3.63e6 + 1e5 * u + 2e4 * u**2
+    gamma = 3.63e6 + 1e5 * u + 2e4 * u**2 + 3e3 * u**3 + 4e2 * u**4 + 5e1 * u**5
     a = 301.0 + 50.0 * (1.0 - math.exp(-2.0 * u))
     y_dot = (alpha * z + c0 * x_dot + k0 * (x - y)) / (c0 + c1)
     r = x_dot - y_dot
@@ -76,20 +77,41 @@ def test_other_exponents(n):
     assert no_saturation.z_max() == math.inf  # beta = gamma = 0: z grows without bound
 
 
-def test_command_filter_is_first_order():
-    """u_dot = -eta (u - v) (Spencer et al. 1997, eta = 190 1/s): the current starts at the
-    first command (0) and the command steps to 1.5 A after the first sample, t1; with the
-    force linear in u for a dashpot of c0(u) = 1000 + 2000 u at constant x_dot,
-    F(t) = (1000 + 3000 (1 - e^(-eta (t - t1)))) x_dot, to RK4 accuracy."""
+def test_dashpot_kind_carries_the_accumulator():
+    """A dashpot in the damper's place keeps Spencer et al. 1997's accumulator term (eq. 3):
+    ``F = c0 x' + k1 (x - x0)``, the internal states at rest."""
+    damper = SpencerDamper(kind="dashpot", c0=CurrentLaw.constant(900.0), k1=500.0, x0=0.143)
+    for x, x_dot in ((0.01, 0.2), (-0.03, -0.5)):
+        force, y_rate, z_rate = spencer_rates(damper.pack(), x, x_dot, 0.0, 0.0, 0.0)
+        assert force == pytest.approx(900.0 * x_dot + 500.0 * (x - 0.143), rel=1e-14)
+        assert (y_rate, z_rate) == (x_dot, 0.0)
+
+
+def test_z_max_of_a_weak_hysteresis():
+    """``|z|max = (A / (beta + gamma))^(1/n)`` (Spencer et al. 1997) also for beta + gamma
+    below 1 m^-2, and unbounded for beta + gamma = 0 (no saturation)."""
+    weak = spencer1997().with_(beta=CurrentLaw.constant(0.2), gamma=CurrentLaw.constant(0.3))
+    assert weak.z_max() == pytest.approx((301.0 / 0.5) ** 0.5, rel=1e-14)
+    none = weak.with_(beta=CurrentLaw.constant(0.0), gamma=CurrentLaw.constant(0.0))
+    assert none.z_max() == math.inf
+
+
+@pytest.mark.parametrize("eta", [190.0, 0.8])
+def test_command_filter_is_first_order(eta):
+    """u_dot = -eta (u - v) (Spencer et al. 1997, eta = 190 1/s; and a slow 0.8 1/s): the
+    current starts at the first command (0) and the command steps to 1.5 A after the first
+    sample, t1; with the force linear in u for a dashpot of c0(u) = 1000 + 2000 u at constant
+    x_dot, F(t) = (1000 + 3000 (1 - e^(-eta (t - t1)))) x_dot, to RK4 accuracy, over 9.5 time
+    constants."""
     damper = SpencerDamper(
-        kind="dashpot", c0=CurrentLaw.linear(1000.0, 2000.0), eta=190.0, max_input=2.0
+        kind="dashpot", c0=CurrentLaw.linear(1000.0, 2000.0), eta=eta, max_input=2.0
     )
-    t = np.linspace(0.0, 0.05, 2001)
+    t = np.linspace(0.0, 9.5 / eta, 2001)
     v = np.full_like(t, 0.1)
     command = np.full_like(t, 1.5)
     command[0] = 0.0
     force = force_history(damper, t, 0.1 * t, v, command)
-    lagged = 1.0 - np.exp(-190.0 * np.clip(t - t[1], 0.0, None))
+    lagged = 1.0 - np.exp(-eta * np.clip(t - t[1], 0.0, None))
     expected = (1000.0 + 3000.0 * lagged) * 0.1
     np.testing.assert_allclose(force, expected, rtol=0, atol=1e-8 * expected.max())
 
@@ -126,6 +148,56 @@ def test_dynamic_range_of_a_current_dependent_dashpot():
     damper = SpencerDamper(kind="dashpot", c0=CurrentLaw("polynomial", (800.0, 0.0, 800.0)))
     ratios = peak_force_ratio(damper, [0.5, 1.0, 2.0], frequency=5.0, cycles=1.5)
     np.testing.assert_allclose(ratios, [1.25, 2.0, 5.0], rtol=1e-12)
+
+
+def test_dynamic_range_is_taken_over_the_last_cycle():
+    """Paper Table 2's dynamic range is a steady-cycle ratio: peak |F| over the last period
+    ``1 / f``. Started at rest, the Spencer et al. 1997 damper's internal displacement relaxes
+    with ``(c0 + c1) / k0`` = 6.5 s, so at 5 Hz over 1.5 cycles the first half cycle differs
+    and the whole record's ratio (1.35) is not the last cycle's (1.25)."""
+    damper, frequency = spencer1997(), 5.0
+    peaks, whole = [], []
+    for current in (0.0, 1.0):
+        t, _, _, f = harmonic_force(damper, frequency, 0.015, current, cycles=1.5)
+        peaks.append(np.abs(f[t >= t[-1] - 1.0 / frequency]).max())
+        whole.append(np.abs(f).max())
+    ratio = peak_force_ratio(damper, [1.0], frequency=frequency, cycles=1.5)
+    assert ratio[0] == pytest.approx(peaks[1] / peaks[0], rel=1e-12)
+    assert abs(whole[1] / whole[0] - ratio[0]) > 0.05
+
+
+def test_rig_force_of_the_full_model_matches_an_independent_integration():
+    """Spencer et al. 1997, eqs. 1-3 with Table 1's parameters at 1 V, written out here and
+    integrated by scipy's RK45 at rtol 1e-10 for x = X sin(w t) (2.5 Hz, +-15 mm, their test),
+    from rest: the rig's force matches to 2e-4 of its peak after the first 10 ms (RK4 over
+    motion sampled at 4 kHz; z rises within the first samples, where it is within 2e-3).
+    The Bouc-Wen state z enters the force through alpha z, so a rig that fed it the wrong
+    state would be off by about alpha |z|max."""
+    u, amplitude, frequency = 1.0, 0.015, 2.5
+    alpha, c0, c1 = 14000.0 + 69500.0 * u, 2100.0 + 350.0 * u, 28300.0 + 295.0 * u
+    k0, k1, x0, gamma, beta, a, n = 4690.0, 500.0, 0.143, 3.63e6, 3.63e6, 301.0, 2
+    w = 2 * np.pi * frequency
+
+    def rates(time, state):
+        y, z = state
+        x, v = amplitude * np.sin(w * time), amplitude * w * np.cos(w * time)
+        y_dot = (alpha * z + c0 * v + k0 * (x - y)) / (c0 + c1)
+        r = v - y_dot
+        z_dot = -gamma * abs(r) * z * abs(z) ** (n - 1) - beta * r * abs(z) ** n + a * r
+        return [y_dot, z_dot]
+
+    t, x, v, force = harmonic_force(
+        spencer1997(), frequency, amplitude, u, cycles=1.0, sample_rate=4000.0
+    )
+    solution = scipy.integrate.solve_ivp(
+        rates, (0.0, t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-10, atol=1e-13, method="RK45"
+    )
+    y, z = solution.y
+    y_dot = (alpha * z + c0 * v + k0 * (x - y)) / (c0 + c1)
+    expected = c1 * y_dot + k1 * (x - x0)
+    scale, late = np.abs(expected).max(), t >= 0.01
+    np.testing.assert_allclose(force[late], expected[late], rtol=0, atol=2e-4 * scale)
+    np.testing.assert_allclose(force, expected, rtol=0, atol=2e-3 * scale)
 
 
 def test_rig_integrates_the_internal_state_to_its_closed_form():
