@@ -12,7 +12,7 @@ from cargoride.cargo.comfort import (
 )
 from cargoride.errors import InputError, UnknownNameError
 
-# REFERENCES R4: ISO 8041-1 Annex B weighting factors, at the nominal frequencies 10^(n/10) Hz.
+# ISO 8041-1 Annex B weighting factors, at the nominal frequencies 10^(n/10) Hz.
 ISO8041 = [("Wk", 0, 0.4825), ("Wk", 8, 1.054), ("Wk", 12, 0.7743), ("Wd", 0, 1.011)]
 
 

@@ -21,7 +21,7 @@ WIDE = np.array([0.0, 1e6])  # a flat PSD over all the oscillators' response
 
 
 def test_rainflow_counts_of_the_astm_e1049_sequence() -> None:
-    # REFERENCES R10: ASTM E1049-85, example sequence and its (range, count) pairs.
+    # ASTM E1049-85, example sequence and its (range, count) pairs.
     cycles = rainflow_cycles(np.array([-2, 1, -3, 5, -1, 3, -4, 4, -2.0]))
     assert cycles.tolist() == [[3, 0.5], [4, 1.5], [6, 0.5], [8, 1.0], [9, 0.5]]
 
@@ -32,7 +32,8 @@ def test_rainflow_ignores_points_between_reversals() -> None:
 
 
 def test_flat_psd_response_rms_matches_closed_form() -> None:
-    # REFERENCES R10: flat G gives sigma_z^2 = G Q / (4 wn^3) and n0+ = fn exactly.
+    # Lalanne (Mechanical Vibration and Shock Analysis, vol. 5): flat G gives
+    # sigma_z^2 = G Q / (4 wn^3) and n0+ = fn exactly.
     g, q = 0.02, 10.0
     sz, sv = response_rms_from_psd(WIDE, np.full(2, g), FN, q)
     wn = 2 * np.pi * FN
@@ -42,7 +43,7 @@ def test_flat_psd_response_rms_matches_closed_form() -> None:
 
 @pytest.mark.parametrize("b", [4.0, 8.0])
 def test_flat_psd_fds_and_ers_match_closed_forms(b: float) -> None:
-    # REFERENCES R10 (Lalanne vol. 4 eq. 4.41, vol. 5 ch. 2): narrow band, Rayleigh peaks.
+    # Lalanne (vol. 4 eq. 4.41, vol. 5 ch. 2): narrow band, Rayleigh peaks.
     g, q, duration = 0.01, 10.0, 1800.0
     s = fatigue_spectra_from_psd(WIDE, np.full(2, g), FN, duration, b=b, q=q)
     wn = 2 * np.pi * FN

@@ -9,7 +9,8 @@ from cargoride.vehicle.assembly import GRAVITY
 
 
 def test_rms_under_white_base_acceleration_matches_closed_form() -> None:
-    # REFERENCES R11 (and R10): a 1-DOF isolator under white base acceleration of one-sided
+    # Crandall & Mark (1963), Miles' equation: a 1-DOF isolator under white base
+    # acceleration of one-sided
     # PSD W0 has RMS absolute acceleration^2 = (pi/2) fn W0 (Q + 1/Q), and RMS relative
     # displacement^2 = W0 Q / (4 wn^3) (W0 in (m/s^2)^2/Hz).
     fs, duration, w0 = 1000.0, 2000.0, 0.02
@@ -33,7 +34,7 @@ def test_per_axis_cushions_and_peaks() -> None:
     base = np.stack([GRAVITY * np.sin(2 * np.pi * f * t) for f in (4.0, 8.0, 12.0)])
     r = cushion_response(base[None], fs, Cushion(np.array([4.0, 8.0, 12.0]), 0.1))
     assert r.acceleration.shape == (1, 3, 20000)
-    # each axis at its own resonance: REFERENCES R3, T(1) = 5.099 at zeta = 0.1
+    # each axis at its own resonance: base-excitation closed form, T(1) = 5.099 at zeta = 0.1
     np.testing.assert_allclose(r.peak_g[0], 5.099, rtol=3e-3)
     # deflection amplitude at resonance: a / (2 zeta wn^2)
     wn = 2 * np.pi * np.array([4.0, 8.0, 12.0])

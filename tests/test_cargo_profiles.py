@@ -16,9 +16,9 @@ from cargoride.cargo.profiles import (
 from cargoride.cargo.spectra import Psd
 from cargoride.errors import InputError, UnknownNameError
 
-# REFERENCES R9: MIL-STD-810H Method 514, common carrier, printed overall levels [g]
+# MIL-STD-810H Method 514.8 Annex A, common carrier, printed overall levels [g]
 MIL_810H = {"vertical": 1.08, "lateral": 0.21, "longitudinal": 0.76, "envelope": 1.17}
-# REFERENCES R5: ASTM D4169 (pre-2016) truck, assurance levels I / II / III [g]
+# ASTM D4169 (pre-2016 editions) truck, assurance levels I / II / III [g]
 D4169 = {1: 0.73, 2: 0.52, 3: 0.37}
 
 
@@ -45,7 +45,7 @@ def test_mil_std_810g_is_810h_from_10_hz() -> None:
         standard_profile("mil_std_810g_common_carrier"),
         standard_profile("mil_std_810h_common_carrier"),
     )
-    assert abs(g.axes["vertical"].grms - 1.04) <= 0.005  # REFERENCES R9: 810G vertical 1.04 Grms
+    assert abs(g.axes["vertical"].grms - 1.04) <= 0.005  # MIL-STD-810G: vertical 1.04 Grms
     f = np.geomspace(10.0, 500.0, 500)
     for axis in MIL_810H:
         assert g.axes[axis].frequency[0] == 10.0
@@ -58,7 +58,7 @@ def test_mil_std_810g_is_810h_from_10_hz() -> None:
 def test_astm_d4169_grms_matches_printed_levels(level: int, printed: float) -> None:
     p = standard_profile(f"astm_d4169_truck_level_{level}")
     assert not p.verified and "UNVERIFIED" in p.notes
-    # level II's breakpoints integrate to 0.517 (R5); I and III are its shape scaled by the
+    # level II's breakpoints integrate to 0.517 (ASTM D4169); I and III are its shape scaled by the
     # printed levels' ratio squared, so all three are 0.6 % below their printed levels
     assert p.axes["vertical"].grms == pytest.approx(printed, rel=7e-3)
     assert p.for_axis("vertical") is p.axes["vertical"]

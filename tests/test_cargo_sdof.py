@@ -27,7 +27,7 @@ def test_filters_equal_the_first_order_hold_solution(fn: float, zeta: float, dt:
 
 
 def test_steady_state_transmissibility_matches_closed_form() -> None:
-    # REFERENCES R3 (base excitation): T(r = 1, zeta = 0.1) = 5.099; T(r = sqrt 2) = 1.
+    # Base-excitation closed form: T(r = 1, zeta = 0.1) = 5.099; T(r = sqrt 2) = 1.
     fs, fn, zeta = 2000.0, 10.0, 0.1
     t = np.arange(int(40 * fs)) / fs
     for r, expected in ((1.0, 5.099), (np.sqrt(2.0), 1.0)):

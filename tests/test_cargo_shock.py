@@ -11,7 +11,7 @@ from cargoride.cargo.shock import (
 )
 from cargoride.errors import InputError
 
-# REFERENCES R8: SRS / A of a half-sine pulse A sin(pi t / T) against x = fn T (Smallwood,
+# SRS / A of a half-sine pulse A sin(pi t / T) against x = fn T (Smallwood,
 # Shock Vib. Bull. 51, 1981; the same values by three methods to 4 digits).
 X = np.array([0.1, 0.2, 0.5, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0, 10.0])
 UNDAMPED = np.array(
@@ -32,7 +32,8 @@ def test_half_sine_maximax_matches_published_table(q: float, table: np.ndarray) 
 
 
 def test_undamped_residual_closed_form() -> None:
-    # REFERENCES R8: undamped residual 4 x |cos(pi x)| / |1 - 4 x^2| (pi/2 at x = 1/2).
+    # Closed form (Harris' Shock and Vibration Handbook): undamped residual
+    # 4 x |cos(pi x)| / |1 - 4 x^2| (pi/2 at x = 1/2).
     s = half_sine_srs(1e8)
     with np.errstate(divide="ignore", invalid="ignore"):
         closed = np.where(

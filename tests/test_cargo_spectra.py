@@ -66,7 +66,7 @@ def test_grms_over_a_band() -> None:
 
 
 def test_breakpoint_power_closed_forms() -> None:
-    # REFERENCES R9 (MIL-STD-810H Annex A): a segment of slope m integrates to
+    # MIL-STD-810H Method 514.8 Annex A: a segment of slope m integrates to
     # G1 f1 / (m + 1) ((f2/f1)^(m+1) - 1), and to G1 f1 ln(f2/f1) for m = -1.
     assert breakpoint_power(np.array([10.0, 100.0]), np.array([0.1, 0.01])) == pytest.approx(
         0.1 * 10 * np.log(10)

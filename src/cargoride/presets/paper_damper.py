@@ -45,7 +45,7 @@ _DAMPING_SLOPE = 0.5  # post-yield damping growth [1/A]
 
 def paper_reference_damper() -> SpencerDamper:
     """The reference parameter set (an assumption meeting Table 2; see the module doc)."""
-    alpha0 = _SCALE * 14000.0  # 140 N/cm in R1
+    alpha0 = _SCALE * 14000.0  # 140 N/cm in Spencer et al. (1997), Table 1
     c00 = _SCALE * 2100.0  # 21.0 N s/cm
     c10 = _SCALE * 28300.0  # 283 N s/cm
     return SpencerDamper(
