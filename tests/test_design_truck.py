@@ -56,7 +56,10 @@ def test_file_builds_the_space_roads_and_limits():
         ({"variables": {"force_scale": {"low": 2.0, "high": 1.0}}}, "low < high"),
         ({"variables": {"law": {"options": ["skyhok"]}}}, "did you mean 'skyhook'"),
         ({"variables": {"mounts": {"options": [{"corner_front": -1.0}]}}}, "corner_front"),
-        ({"roads": [{"type": "bump", "heigth": 0.1}]}, "no such key"),
+        (
+            {"roads": [{"type": "bump", "heigth": 0.1}]},
+            "unknown key .heigth. in \\[road\\]; did you mean .height.",
+        ),
         ({"roads": [{"type": "bump", "seeds": 3}]}, "only for type = 'iso8608'"),
         ({"objectives": [{"metric": "grms"}]}, "valid names"),
         ({"objectives": [{"metric": "lift_off", "roads": "rough"}]}, "valid names: all, bump, iso"),
