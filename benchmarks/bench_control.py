@@ -3,8 +3,11 @@
 One 10 s paper scenario (ISO 8608 k = 7 at 12 m/s, 1 kHz output, the paper damper of
 configuration A) integrated at a constant current and under each control law of
 :mod:`cargoride.control` (controller at 1 kHz, sample-and-hold as integrator breakpoints), then a
-batch of 8 ISO seeds at constant current and under on-off skyhook. Prints each law's time, steps
-and right-hand-side calls, and their ratios to the constant current. Times are the best of a few
+batch of 8 ISO seeds at constant current and under on-off skyhook, then one chunk of control-study
+cases (every law of ``cargoride study control`` on one ISO seed, both damper force scales) run
+as a study runs them (one metrics batch, each case with its own law) and one by one (each case
+alone, as studies ran controlled cases before). Prints each law's time, steps and
+right-hand-side calls, and their ratios to the constant current. Times are the best of a few
 runs; on a loaded machine only the ratios (and the step counts) mean anything.
 
 Run: ``.venv/bin/python benchmarks/bench_control.py``.
@@ -21,6 +24,8 @@ from cargoride.control import LAWS, ControlLaw
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
+from cargoride.studies.cases import run_case, run_chunk
+from cargoride.studies.control import ControlStudyOptions, control_studies
 
 DURATION = 10.0
 ROAD = ISO8608Road(seed=1)
@@ -64,7 +69,22 @@ def main() -> None:
         f"constant {batch['constant']:.3f} s, skyhook {batch['skyhook']:.3f} s, "
         f"ratio {batch['skyhook'] / batch['constant']:.2f}"
     )
+    study_chunk()
     print(f"load average {os.getloadavg()[0]:.2f} (1 min)")
+
+
+def study_chunk() -> None:
+    """One chunk of control-study cases batched (as a study runs it) and one by one."""
+    options = ControlStudyOptions(roads=("random",), seeds=())
+    chunk = control_studies(options)["control_roads"].cases()
+    run_chunk(chunk[:2])  # warm up both paths
+    run_case(chunk[0])
+    batched, _ = best_time(lambda: run_chunk(chunk), repeat=3)
+    alone, _ = best_time(lambda: [run_case(case) for case in chunk], repeat=3)
+    print(
+        f"\ncontrol-study chunk of {len(chunk)} cases (8 laws x 2 force scales, ISO seed 1): "
+        f"batched {batched:.3f} s, one by one {alone:.3f} s, speed-up {alone / batched:.2f}"
+    )
 
 
 if __name__ == "__main__":

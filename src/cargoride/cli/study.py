@@ -1,4 +1,5 @@
-"""``cargoride study``: the paper study and user-defined sweeps (a thin layer over the library)."""
+"""``cargoride study``: the paper study, the control study and user-defined sweeps (a thin
+layer over the library)."""
 
 from __future__ import annotations
 
@@ -82,6 +83,39 @@ def paper(
         study.timings["total"] = time.perf_counter() - started
         phases("writing the report (tables and figures)")
         paths = write_paper_report(study, folder.path)
+        phases.end()
+    _print_stats(study.stats, time.perf_counter() - started)
+    html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
+    console.print(f"report: {html} and {markdown}", highlight=False)
+
+
+@command(study_app)
+def control(
+    output: Output = Path("out/control"),
+    overwrite: Overwrite = False,
+    resume: Resume = False,
+    workers: Workers = None,
+    serial: Serial = False,
+    dask: Dask = False,
+    scheduler: Scheduler = None,
+    progress: Progress = True,
+) -> None:
+    """Every control law against passive-off and -on: paper roads, ISO seeds, two dampers."""
+    from cargoride.report.control_report import write_control_report
+    from cargoride.studies.control import run_control_study
+
+    started = time.perf_counter()
+    kind = _executor_kind(serial, dask, scheduler)
+    phases = Phases(progress)
+    phases("starting the control study")
+    with open_output(output, "study control", overwrite=overwrite, resume=resume) as folder:
+        announce_compiling()
+        with _executor(kind, workers, scheduler) as executor:
+            study = run_control_study(
+                folder.path, executor, resume=resume, progress=progress, phase=phases
+            )
+        phases("writing the report (tables and figures)")
+        paths = write_control_report(study, folder.path)
         phases.end()
     _print_stats(study.stats, time.perf_counter() - started)
     html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))

@@ -5,12 +5,12 @@ A case that needs no more than its metrics (it keeps no time histories, its road
 four-post rig, whose steady-state fit needs the heave history, and its solver is the compiled
 ``"dopri5"``) runs through :func:`cargoride.batch.simulate_batch` with ``channels="metrics"``,
 together with the cases of its chunk that share its duration, output rate and solver
-settings: no Dataset is built for it. Every other case runs alone through
-:meth:`Scenario.run <cargoride.scenario.Scenario.run>` (:func:`run_case`). A case's batch
-metrics do not depend on the cases it shares a batch with, and equal :func:`run_case`'s to
-rounding (the sums of squares run in another order); its message and warnings are the same
-texts. Every case runs with ``throw=False``: a failure is recorded in its output (``status``,
-``message``), never raised.
+settings, each with its own control law: no Dataset is built for it. Every other case runs
+alone through :meth:`Scenario.run <cargoride.scenario.Scenario.run>` (:func:`run_case`). A
+case's batch metrics do not depend on the cases it shares a batch with, and equal
+:func:`run_case`'s to rounding (the sums of squares run in another order); its message and
+warnings are the same texts. Every case runs with ``throw=False``: a failure is recorded in its
+output (``status``, ``message``), never raised.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from cargoride.metrics import COMPILED_METRICS, record, summary
 from cargoride.solver.status import Status
 
 if TYPE_CHECKING:
+    from cargoride.control import ControlLaw
     from cargoride.road import Road
     from cargoride.scenario import Scenario
     from cargoride.solver.options import SolverOptions
@@ -153,6 +154,7 @@ class _BatchCase:
     configuration: TruckConfiguration
     road: Road
     solver: SolverOptions
+    control: ControlLaw
     elapsed: float  # wall time of building it [s]
     cpu_time: float  # CPU time of building it [s]
 
@@ -164,8 +166,7 @@ class _BatchCase:
 
 def _batch_case(case: dict[str, Any]) -> _BatchCase | None:
     """The case built for a metrics-only batch; ``None`` if it keeps histories, drives a
-    four-post rig, uses another solver or a control law, or fails to build (:func:`run_case`
-    records why)."""
+    four-post rig, uses another solver, or fails to build (:func:`run_case` records why)."""
     from cargoride.scenario import scenario_from_dict
 
     if case.get("history"):
@@ -176,15 +177,12 @@ def _batch_case(case: dict[str, Any]) -> _BatchCase | None:
         scenario = scenario_from_dict(
             case["scenario"], source=f"case {case['id']}", base_dir=case.get("base_dir", ".")
         )
-        if (
-            scenario.road.type == "four-post"
-            or scenario.solver.method != "dopri5"
-            or scenario.control.law != "constant"  # a controlled case runs alone (run_case)
-        ):
+        if scenario.road.type == "four-post" or scenario.solver.method != "dopri5":
             return None
         configuration = scenario.configuration()
         road = scenario.road_model()
         solver = scenario.solver_options()
+        control = scenario.control_law()
     except Exception:  # run_case records the error
         return None
     return _BatchCase(
@@ -193,6 +191,7 @@ def _batch_case(case: dict[str, Any]) -> _BatchCase | None:
         configuration,
         road,
         solver,
+        control,
         time.perf_counter() - start,
         time.process_time() - cpu_start,
     )
@@ -220,6 +219,7 @@ def _run_batch(members: list[_BatchCase]) -> list[dict[str, Any]]:
             channels="metrics",
             workers=1,
             throw=False,
+            control=[m.control for m in members],
         )
     except Exception as error:  # recorded on its case; the other cases go on
         if len(members) > 1:
