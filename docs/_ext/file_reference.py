@@ -221,7 +221,7 @@ def dataclass_rows(cls: type, prefix: str, skip: tuple[str, ...] = ()) -> list[R
 
 def scenario_sections() -> Iterator[tuple[str, list[Row]]]:
     """``(table name, rows)`` of a scenario file, top level first."""
-    from cargoride.control import ControlLaw
+    from cargoride.control import ControlLaw, Sensor
     from cargoride.item_metrics import CargoOptions
     from cargoride.scenario import (
         ROAD_SPECS,
@@ -230,6 +230,7 @@ def scenario_sections() -> Iterator[tuple[str, list[Row]]]:
         ControlSpec,
         DamperSpec,
         Scenario,
+        SensorSpec,
         SolverSpec,
         VehicleSpec,
     )
@@ -267,6 +268,7 @@ def scenario_sections() -> Iterator[tuple[str, list[Row]]]:
         yield f'[road] type = "{kind}"', model_rows(spec, f"road({kind}).")
     yield "[solver]", model_rows(SolverSpec, "solver.", _solver_options())
     yield "[control]", model_rows(ControlSpec, "control.", ControlLaw)
+    yield "[control.sensors.NAME]", model_rows(SensorSpec, "control.sensors.", Sensor)
     yield "[cargo]", model_rows(CargoSpec, "cargo.", CargoOptions)
 
 

@@ -23,15 +23,29 @@ sh_add              the skyhook rule if ``a_s^2 - w_c^2 v_s^2 <= 0``, else the A
 Every law but ``constant`` is sampled and held at ``rate``: the integrator stops at each
 controller sample, evaluates the law on the state there and holds the command until the next
 sample, so the right-hand side stays smooth inside every step (docs/control.md).
+
+The controller does not need to see the true state: each sensor of :data:`SENSORS` may have
+seeded noise, a first-order low-pass and a delay (:class:`Sensor`), applied at the controller
+samples in that order; the held command may be slew-rate limited (``slew_rate``, at most
+``slew_rate / rate`` of change from one sample to the next).
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 
-from cargoride.errors import InputError, check_finite, check_positive
+from cargoride.errors import (
+    InputError,
+    check_finite,
+    check_non_negative,
+    check_positive,
+    within,
+)
 
 LAWS = (
     "constant",
@@ -46,6 +60,60 @@ LAWS = (
 
 N_LAW_PARAMETERS = 6
 """Packed per damper: law id, I_max [A], c_sky [N s/m], F_ref [N], alpha [-], w_c [rad/s]."""
+SENSORS = ("v_s", "v_u", "a_s", "v_rel", "stroke", "force")
+"""The controller's sensors at each damper, in their compiled order: the pallet's absolute
+vertical velocity [m/s] and acceleration [m/s^2] at the mount (``v_s``, ``a_s``), the chassis'
+velocity there (``v_u``), the extension rate (``v_rel``) and extension from static
+(``stroke``) [m], and the damper force (``force``, tension positive) [N]."""
+N_SENSOR_PARAMETERS = 3
+"""Packed per sensor: the low-pass' coefficient per sample (1: none), the delay in samples and
+the noise's standard deviation."""
+N_CONTROLLER_PARAMETERS = len(SENSORS) * N_SENSOR_PARAMETERS + 3
+"""Packed per damper by :meth:`ControlLaw.pack_controller`: every sensor's parameters, then the
+largest change of the command per sample [A], the noise seed and the delay buffer's length."""
+MAX_DELAY_SAMPLES = 10_000
+"""The longest sensor delay in controller samples (the delay buffer's length)."""
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """What a controller's sensor does to the true signal, at each controller sample.
+
+    Parameters
+    ----------
+    noise : standard deviation of the Gaussian noise added (seeded by ``ControlLaw.seed``).
+        [the sensor's unit]
+    cutoff : cut-off of a first-order low-pass on the noisy signal, ``None`` for none; sampled
+        at the controller rate as ``y_n = y_(n-1) + a (x_n - y_(n-1))``, ``a = 1 - exp(-2 pi
+        cutoff / rate)``, which is exact for a signal held between samples. [Hz]
+    delay : the filtered signal reaches the law this late, rounded to whole controller
+        samples; before the first ``delay`` the law sees the first sample's value. [s]
+    """
+
+    noise: float = 0.0
+    cutoff: float | None = None
+    delay: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_non_negative("noise", self.noise)
+        if self.cutoff is not None:
+            check_positive("cutoff", self.cutoff)
+        check_non_negative("delay", self.delay)
+
+    def pack(self, rate: float) -> tuple[float, float, float]:
+        """``(a, delay in samples, noise)`` at the controller ``rate`` [Hz] (``a = 1``: none).
+
+        Parameters
+        ----------
+        rate : controller sample rate. [Hz]
+
+        Returns
+        -------
+        tuple of float
+            The low-pass coefficient [-], the delay [samples] and the noise [sensor unit].
+        """
+        a = 1.0 if self.cutoff is None else -math.expm1(-2.0 * math.pi * self.cutoff / rate)
+        return a, float(round(self.delay * rate)), float(self.noise)
 
 
 @dataclass(frozen=True)
@@ -62,6 +130,11 @@ class ControlLaw:
     alpha : weight of the skyhook part of ``hybrid``, 0 (groundhook) .. 1 (skyhook). [-]
     crossover : crossover frequency ``w_c`` of ``sh_add``. [rad/s]
     rate : controller sample rate (sample-and-hold). [Hz]
+    slew_rate : largest rate of change of the command, ``None`` for none; the held command
+        changes by at most ``slew_rate / rate`` from one sample to the next. [A/s or V/s]
+    sensors : a :class:`Sensor` (or the dict of its fields) by name of :data:`SENSORS`; a
+        sensor not named is ideal (the true state). [-]
+    seed : seed of the sensors' noise (bit-identical runs for one seed). [-]
     """
 
     law: str = "constant"
@@ -71,6 +144,9 @@ class ControlLaw:
     alpha: float = 0.5
     crossover: float = 2.0 * np.pi * 3.0
     rate: float = 1000.0
+    slew_rate: float | None = None
+    sensors: Mapping[str, Sensor] = field(default_factory=dict)
+    seed: int = 0
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
@@ -86,6 +162,38 @@ class ControlLaw:
             raise InputError("control.alpha", self.alpha, "a weight in 0 .. 1")
         check_positive("control.crossover", self.crossover)
         check_positive("control.rate", self.rate)
+        if self.slew_rate is not None:
+            check_positive("control.slew_rate", self.slew_rate)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
+            raise InputError("control.seed", self.seed, "a whole number")
+        if not 0 <= int(self.seed) < 2**63:
+            raise InputError("control.seed", self.seed, "a whole number in 0 .. 2^63 - 1")
+        object.__setattr__(self, "sensors", self._sensors(self.sensors))
+
+    def _sensors(self, given: Mapping[str, Any]) -> dict[str, Sensor]:
+        """``given`` checked: known names, each a :class:`Sensor`, delays within the buffer."""
+        if not isinstance(given, Mapping):
+            raise InputError("control.sensors", given, f"a table by sensor ({', '.join(SENSORS)})")
+        out = {}
+        for name, sensor in given.items():
+            if name not in SENSORS:
+                raise InputError("control.sensors", name, f"one of {', '.join(SENSORS)}")
+            where = f"control.sensors.{name}"
+            if isinstance(sensor, Mapping):
+                unknown = set(sensor) - {"noise", "cutoff", "delay"}
+                if unknown:
+                    raise InputError(where, sorted(unknown)[0], "noise, cutoff or delay")
+                try:
+                    sensor = Sensor(**sensor)
+                except InputError as error:
+                    raise within(error, where) from None
+            if not isinstance(sensor, Sensor):
+                raise InputError(where, sensor, "a Sensor or a table of noise, cutoff, delay")
+            if sensor.delay * self.rate > MAX_DELAY_SAMPLES:
+                most = f"at most {MAX_DELAY_SAMPLES} controller samples"
+                raise InputError(f"{where}.delay", sensor.delay, most)
+            out[name] = sensor
+        return out
 
     @property
     def switching(self) -> bool:
@@ -106,6 +214,29 @@ class ControlLaw:
             rows[k] = (law, i_max, self.c_sky, self.f_ref, self.alpha, self.crossover)
         return rows
 
+    def pack_controller(self, n_dampers: int) -> np.ndarray:
+        """The sensors and actuator of each damper, ``(n_dampers, N_CONTROLLER_PARAMETERS)``.
+
+        Parameters
+        ----------
+        n_dampers : the number of dampers (one identical row each). [-]
+
+        Returns
+        -------
+        numpy.ndarray
+            Per damper: ``(a, delay [samples], noise)`` of each sensor of :data:`SENSORS`, the
+            largest command change per sample [A] (inf: no slew limit), the seed and the delay
+            buffer's length (0 without a delay).
+        """
+        row: list[float] = []
+        for name in SENSORS:
+            row += self.sensors.get(name, Sensor()).pack(self.rate)
+        delays = row[1::N_SENSOR_PARAMETERS]
+        step = math.inf if self.slew_rate is None else self.slew_rate / self.rate
+        longest = max(delays)
+        row += [step, float(self.seed), longest + 1.0 if longest > 0 else 0.0]
+        return np.tile(np.asarray(row, dtype=float), (n_dampers, 1))
+
     def sample_times(self, duration: float) -> np.ndarray:
         """The controller's sample times inside ``(0, duration)`` (none for ``constant``). [s]"""
         if not self.switching:
@@ -115,7 +246,9 @@ class ControlLaw:
 
     def attrs(self) -> dict[str, object]:
         """The law's settings, for the provenance attributes of a result."""
-        return asdict(self)
+        out = asdict(self)
+        out["sensors"] = {name: asdict(sensor) for name, sensor in self.sensors.items()}
+        return out
 
     def describe(self) -> str:
         """One line naming the law and the settings it uses."""
@@ -132,8 +265,20 @@ class ControlLaw:
             **self.attrs(),
             "i_max": "the damper's max_input" if self.i_max is None else self.i_max,
         }
+        if self.switching:
+            used += ("slew_rate",) if self.slew_rate is not None else ()
+            used += ("sensors", "seed") if self.sensors else ()
         values = ", ".join(f"{name} = {shown[name]}" for name in used)
         return f"{self.law} ({values})" if values else self.law
 
 
-__all__ = ["LAWS", "N_LAW_PARAMETERS", "ControlLaw"]
+__all__ = [
+    "LAWS",
+    "MAX_DELAY_SAMPLES",
+    "N_CONTROLLER_PARAMETERS",
+    "N_LAW_PARAMETERS",
+    "N_SENSOR_PARAMETERS",
+    "SENSORS",
+    "ControlLaw",
+    "Sensor",
+]

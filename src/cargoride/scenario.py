@@ -28,6 +28,10 @@ damper current, the duration, the output rate and the solver settings::
     law = "skyhook"          # constant | skyhook | skyhook_continuous | groundhook | hybrid
                              # | add | sh_add (docs/control.md); current is then the initial one
     rate = 1000.0            # [Hz] controller sample-and-hold
+    slew_rate = 200.0        # [A/s] optional limit on the command's rate of change
+    seed = 0                 # the sensors' noise seed
+    [control.sensors.v_s]    # optional, per sensor (v_s, v_u, a_s, v_rel, stroke, force)
+    noise = 0.01             # std in the sensor's unit; cutoff [Hz] low-pass; delay [s]
     [cargo]                  # the cargo metrics (cargoride.item_metrics.CargoOptions)
     profile = "mil_std_810h_common_carrier"   # a shipped profile, or a profile .toml file
     band = [1.0, 200.0]      # Grms band [Hz]
@@ -59,7 +63,7 @@ from pydantic import (
     model_validator,
 )
 
-from cargoride.control import ControlLaw
+from cargoride.control import ControlLaw, Sensor
 from cargoride.damper.spencer import MAX_FORCE_SCALE, SpencerDamper
 from cargoride.errors import InputError, UnknownNameError, with_source, within
 from cargoride.item_metrics import CargoOptions
@@ -227,6 +231,14 @@ class SolverSpec(_Strict):
     rhs: str = SolverOptions.rhs
 
 
+class SensorSpec(_Strict):
+    """One sensor of ``[control.sensors]`` (:class:`cargoride.control.Sensor`)."""
+
+    noise: Number = Sensor.noise
+    cutoff: Number | None = Sensor.cutoff
+    delay: Number = Sensor.delay
+
+
 class ControlSpec(_Strict):
     law: str = ControlLaw.law
     i_max: Number | None = ControlLaw.i_max
@@ -235,6 +247,9 @@ class ControlSpec(_Strict):
     alpha: Number = ControlLaw.alpha
     crossover: Number = ControlLaw.crossover
     rate: Number = ControlLaw.rate
+    slew_rate: Number | None = ControlLaw.slew_rate
+    sensors: dict[str, SensorSpec] = Field(default_factory=dict)
+    seed: Annotated[int, Strict()] = ControlLaw.seed
 
 
 class CargoSpec(_Strict):

@@ -11,7 +11,10 @@ State vector (``N_STATE = 32``), in this order::
 The coil follows its command ``u_dot = -eta (u - I_cmd)``. The command of each damper is held
 in ``work[COMMAND:COMMAND + 4]``: the constant current of ``S_COMMAND``, or what the damper's
 control law (:func:`law_command`, :mod:`cargoride.control`) gave at the last controller sample
-(:func:`update_commands`, called by the integrator at each sample).
+on what its sensors measured (:func:`sense`: noise, low-pass, delay), slew-rate limited
+(:func:`update_commands`, called by the integrator at each sample). The sensors' filter
+states, the sample counter and the delay buffers are kept in ``work`` too (``SAMPLE``,
+``FILTERS``, ``RING``).
 
 The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``;
 each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2).
@@ -34,7 +37,8 @@ import math
 import numpy as np
 from numba import njit
 
-from cargoride.control import N_LAW_PARAMETERS
+from cargoride.control import N_CONTROLLER_PARAMETERS, N_LAW_PARAMETERS, N_SENSOR_PARAMETERS
+from cargoride.control import SENSORS as SENSOR_NAMES
 from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
@@ -57,11 +61,21 @@ N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
 N_LAWS = 7
 CACHE = 12  # work[CACHE + 8 k] = current of damper k, then its 7 evaluated parameters
 COMMAND = CACHE + N_DAMPER * (1 + N_LAWS)  # work[COMMAND + k] = held command of damper k
-WORK_SIZE = COMMAND + N_DAMPER
+N_SENSORS = len(SENSOR_NAMES)
+SAMPLE = COMMAND + N_DAMPER  # work[SAMPLE] = controller samples taken so far
+FILTERS = SAMPLE + 1  # work[FILTERS + N_SENSORS k + s] = low-pass state of sensor s, damper k
+WORK_SIZE = FILTERS + N_DAMPER * N_SENSORS  # then the delay buffers (RING), if any
+RING = WORK_SIZE  # work[RING + (N_SENSORS k + s) L + n % L]: sensor s of damper k at sample n
 # Control laws by id (the order of cargoride.control.LAWS)
 LAW_CONSTANT, LAW_SKYHOOK, LAW_SKYHOOK_CONTINUOUS, LAW_GROUNDHOOK = 0.0, 1.0, 2.0, 3.0
 LAW_HYBRID, LAW_ADD, LAW_SH_ADD = 4.0, 5.0, 6.0
-N_CONTROL = N_LAW_PARAMETERS + 2 * N_DOF  # then the pallet's and the chassis' mount rows
+C_SENSORS = N_LAW_PARAMETERS + 2 * N_DOF  # after the law, the pallet's and chassis' mount rows
+C_SLEW = C_SENSORS + N_SENSORS * N_SENSOR_PARAMETERS  # largest command change per sample [A]
+C_SEED = C_SLEW + 1  # the noise seed
+C_RING = C_SLEW + 2  # length L of each sensor's delay buffer (0: no delay)
+N_CONTROL = N_LAW_PARAMETERS + 2 * N_DOF + N_CONTROLLER_PARAMETERS
+SENSOR_V_S, SENSOR_V_U, SENSOR_A_S, SENSOR_V_REL, SENSOR_STROKE, SENSOR_FORCE = range(6)
+GOLDEN = np.uint64(0x9E3779B97F4A7C15)  # 2^64 / golden ratio, splitmix64's increment
 
 # Layout of the flat system vector. Scalars first, then offsets of the blocks that follow.
 S_ROAD_KIND, S_SPEED, S_START = 0, 1, 2
@@ -87,21 +101,83 @@ U_PACK = np.uint64(PACK_SIZE)
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def new_work(system):
     """Scratch space for :func:`rhs` with an empty parameter cache, the commands at their
-    constant (or initial) values."""
-    work = np.zeros(WORK_SIZE)
+    constant (or initial) values, no controller sample taken and the sensors' low-pass states
+    unset (NaN), and room for the delay buffers."""
+    ring = int(system[int(system[S_CONTROL]) + C_RING])
+    work = np.zeros(WORK_SIZE + N_DAMPER * N_SENSORS * ring)
     command = int(system[S_COMMAND])
     for k in range(N_DAMPER):
         work[CACHE + 8 * k] = np.nan
         work[COMMAND + k] = system[command + k]
+    for i in range(N_DAMPER * N_SENSORS):
+        work[FILTERS + i] = np.nan
     return work
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def law_command(law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel):
-    """The command [A] of one control law (``LAW_*``) from its sensors: the pallet's absolute
-    velocity ``v_s`` [m/s] and acceleration ``a_s`` [m/s^2] at the mount, the chassis'
-    velocity ``v_u`` [m/s] there and the extension rate ``v_rel`` [m/s]. Definitions and
-    sources: :mod:`cargoride.control`. Adding a law is one branch here."""
+def _mix(z):
+    """splitmix64's finaliser (Steele, Lea, Flood 2014): a bijection of 64-bit words."""
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True, error_model="numpy")
+def noise_normal(seed, stream, sample):
+    """A standard normal number for ``(seed, stream, sample)``, the same whatever ran before.
+
+    Counter-based: two splitmix64 words of the key give two uniforms in (0, 1], turned into a
+    normal by Box-Muller (``sqrt(-2 ln u1) cos(2 pi u2)``), so that a sensor's noise at a
+    sample depends on nothing but its seed, stream (damper and sensor) and sample index:
+    bit-identical across runs, threads, batches and single runs.
+    """
+    key = _mix(_mix(np.uint64(seed) + GOLDEN) + np.uint64(stream) * GOLDEN)
+    z1 = _mix(key + np.uint64(2 * sample + 1) * GOLDEN)
+    z2 = _mix(key + np.uint64(2 * sample + 2) * GOLDEN)
+    u1 = (float(z1 >> np.uint64(11)) + 1.0) * 2.0**-53
+    u2 = float(z2 >> np.uint64(11)) * 2.0**-53
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@njit(cache=True, error_model="numpy")
+def sense(system, c, work, k, sensor, value, sample):
+    """What sensor ``sensor`` (``SENSOR_*``) of damper ``k`` reports at controller sample
+    ``sample`` for the true ``value``: plus seeded noise, through the first-order low-pass,
+    then delayed by whole samples (the first sample's value before the delay has passed).
+    ``c`` is the damper's row in the control block; the filter and the delay buffer live in
+    ``work``. An ideal sensor returns ``value`` itself."""
+    p = c + C_SENSORS + N_SENSOR_PARAMETERS * sensor
+    a = system[p]
+    delay = int(system[p + 1])
+    std = system[p + 2]
+    stream = N_SENSORS * k + sensor
+    if std > 0.0:
+        value += std * noise_normal(int(system[c + C_SEED]), stream, sample)
+    if a < 1.0:
+        f = FILTERS + stream
+        if work[f] != work[f]:  # the first sample: the filter starts at rest on it
+            work[f] = value
+        else:
+            work[f] += a * (value - work[f])
+        value = work[f]
+    if delay > 0:
+        length = int(system[c + C_RING])
+        base = RING + stream * length
+        if sample == 0:
+            for i in range(length):
+                work[base + i] = value
+        work[base + sample % length] = value
+        value = work[base + (sample - delay) % length]
+    return value
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def law_command(law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel, stroke, force):
+    """The command [A] of one control law (``LAW_*``) from what its sensors measure: the
+    pallet's absolute velocity ``v_s`` [m/s] and acceleration ``a_s`` [m/s^2] at the mount,
+    the chassis' velocity ``v_u`` [m/s] there, the extension rate ``v_rel`` [m/s] and
+    extension ``stroke`` [m], and the damper force ``force`` [N] (tension positive).
+    Definitions and sources: :mod:`cargoride.control`. Adding a law is one branch here."""
     if law == LAW_SKYHOOK:
         return i_max if v_s * v_rel >= 0.0 else 0.0
     if law == LAW_SKYHOOK_CONTINUOUS:
@@ -124,13 +200,17 @@ def law_command(law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel
 
 @njit(cache=True, error_model="numpy")
 def update_commands(x, dx, system, work):
-    """Sample the control laws at state ``x`` (``dx`` its rates, for the accelerations) and
-    hold their commands in ``work``, and the coil rates in ``dx``. With no coil lag
-    (``eta = 0``) the current ``x[U0 + k]`` jumps to its command; return whether one did (the
-    forces in ``dx`` are then stale)."""
+    """Sample the control laws at state ``x`` (``dx`` its rates, for the accelerations, and
+    ``work`` the damper forces of the right-hand side there) through the sensors
+    (:func:`sense`), limit each command's change to the slew limit, hold the commands in
+    ``work``, and the coil rates in ``dx``. With no coil lag (``eta = 0``) the current
+    ``x[U0 + k]`` jumps to its command; return whether one did (the forces in ``dx`` are then
+    stale)."""
     control = int(system[S_CONTROL])
     dampers = int(system[S_DAMPERS])
     motion = damper_motion(system, x)
+    sample = int(work[SAMPLE])
+    work[SAMPLE] = sample + 1
     jumped = False
     for k in range(N_DAMPER):
         c = control + k * N_CONTROL
@@ -150,11 +230,16 @@ def update_commands(x, dx, system, work):
             system[c + 3],
             system[c + 4],
             system[c + 5],
-            v_s,
-            v_u,
-            a_s,
-            motion[4 + k],
+            sense(system, c, work, k, SENSOR_V_S, v_s, sample),
+            sense(system, c, work, k, SENSOR_V_U, v_u, sample),
+            sense(system, c, work, k, SENSOR_A_S, a_s, sample),
+            sense(system, c, work, k, SENSOR_V_REL, motion[4 + k], sample),
+            sense(system, c, work, k, SENSOR_STROKE, motion[k], sample),
+            sense(system, c, work, k, SENSOR_FORCE, -work[8 + k], sample),
         )
+        held = work[COMMAND + k]
+        step = system[c + C_SLEW]
+        command = min(max(command, held - step), held + step)
         work[COMMAND + k] = command
         eta = system[dampers + k * PACK_SIZE + 4]
         if eta == 0.0 and x[U0 + k] != command:

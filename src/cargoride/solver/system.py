@@ -93,13 +93,15 @@ def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
 
 def control_block(model: VehicleModel, control: ControlLaw) -> np.ndarray:
     """The control law of each damper packed with its sensors, ``(4, kernel.N_CONTROL)``: the
-    law's parameters (:meth:`ControlLaw.pack`), then the rows mapping q to the vertical
-    displacement of the damper's mount on the pallet and on the chassis."""
+    law's parameters (:meth:`ControlLaw.pack`), the rows mapping q to the vertical
+    displacement of the damper's mount on the pallet and on the chassis, then the sensors and
+    the actuator (:meth:`ControlLaw.pack_controller`)."""
     pallet = model.damper_rows.copy()
     pallet[:, :PALLET] = 0.0  # a damper row is pallet point minus chassis point
     chassis = pallet - model.damper_rows
     max_inputs = np.array([d.max_input for d in model.dampers])
-    return np.hstack([control.pack(max_inputs), pallet, chassis])
+    controller = control.pack_controller(len(max_inputs))
+    return np.hstack([control.pack(max_inputs), pallet, chassis, controller])
 
 
 def _road_header(road: CompiledRoad) -> np.ndarray:
