@@ -37,7 +37,7 @@ def command(law: str, v_s: float, v_u: float, a_s: float, alpha: float = 0.5) ->
     law_id = float(LAWS.index(law))
     v_rel = v_s - v_u
     return kernel.law_command(
-        law_id, I_MAX, 2200.0, 2000.0, alpha, 10.0, v_s, v_u, a_s, v_rel, 0.0, 0.0
+        law_id, I_MAX, 2200.0, 2000.0, alpha, 10.0, v_s, v_u, a_s, v_rel, 0.0, 0.0, 0.0, 0.0
     )
 
 

@@ -149,3 +149,12 @@ def test_the_cli_offers_the_control_study():
     result = CliRunner().invoke(app, ["study", "control", "--help"])
     assert result.exit_code == 0
     assert "passive" in result.output
+
+
+def test_a_controlled_run_s_title_names_the_law_not_a_current():
+    from cargoride.cli.run import describe
+
+    base = {"road": {"type": "bump"}, "damper": {"force_scale": 0.1}}
+    title = describe(scenario_from_dict(base | {"control": {"law": "skyhook"}}))
+    assert "under skyhook control from 0 A" in title and "force x 0.1" in title
+    assert describe(scenario_from_dict(base | {"current": 0.5})).endswith("at 0.5 A")

@@ -18,7 +18,17 @@ hybrid              ``sigma = alpha v_s - (1 - alpha) v_u``; ``I_max`` if ``sigm
 add                 ``I_max`` if ``a_s v_rel > 0`` else 0 (Savaresi et al. 2005)
 sh_add              the skyhook rule if ``a_s^2 - w_c^2 v_s^2 <= 0``, else the ADD rule
                     (Savaresi, Spelta 2007; ``w_c`` the crossover frequency)
+clipped_optimal     ``I_max`` if ``(f_c - f) f > 0`` else 0, ``f`` the measured damper force,
+                    ``f_c`` the desired force of an LQR on the linear model (Dyke, Spencer,
+                    Sain, Carlson 1996)
+force_tracking      the current at which the damper model, its internal states held, gives
+                    ``f_c`` (bisection in ``[0, I_max]``; the nearer bound if none does)
 =================== ======================================================================
+
+The desired forces ``f_c = -K [q, v]`` of the two last laws come from full-state feedback of
+the linear model with the four damper forces as inputs (:func:`cargoride.solver.system.
+lqr_gains`): Bryson's rule weights the pallet's heave, pitch and roll by ``1 /
+lqr_displacement^2`` and their rates by ``1 / lqr_velocity^2``, each force by ``1 / f_ref^2``.
 
 Every law but ``constant`` is sampled and held at ``rate``: the integrator stops at each
 controller sample, evaluates the law on the state there and holds the command until the next
@@ -55,8 +65,12 @@ LAWS = (
     "hybrid",
     "add",
     "sh_add",
+    "clipped_optimal",
+    "force_tracking",
 )
 """The control laws, in the order of their compiled id (``kernel.LAW_*``)."""
+DESIRED_FORCE_LAWS = ("clipped_optimal", "force_tracking")
+"""The laws that follow the LQR's desired force."""
 
 N_LAW_PARAMETERS = 6
 """Packed per damper: law id, I_max [A], c_sky [N s/m], F_ref [N], alpha [-], w_c [rad/s]."""
@@ -126,10 +140,15 @@ class ControlLaw:
         ``skyhook_continuous``, ``groundhook``, ``hybrid``, ``add``, ``sh_add``. [-]
     i_max : the largest command; ``None`` takes each damper's ``max_input``. [A or V]
     c_sky : skyhook damping of ``skyhook_continuous``. [N s/m]
-    f_ref : force that ``c_sky |v_s|`` is compared with (``skyhook_continuous``). [N]
+    f_ref : force that ``c_sky |v_s|`` is compared with (``skyhook_continuous``); the force
+        the LQR of ``clipped_optimal`` and ``force_tracking`` weighs as 1. [N]
     alpha : weight of the skyhook part of ``hybrid``, 0 (groundhook) .. 1 (skyhook). [-]
     crossover : crossover frequency ``w_c`` of ``sh_add``. [rad/s]
     rate : controller sample rate (sample-and-hold). [Hz]
+    lqr_displacement : the pallet heave [m] (and pitch, roll [rad]) the LQR of
+        ``clipped_optimal`` and ``force_tracking`` weighs as 1 (Bryson's rule); ``inf``: no
+        weight. [m or rad]
+    lqr_velocity : the same for their rates; ``inf``: no weight. [m/s or rad/s]
     slew_rate : largest rate of change of the command, ``None`` for none; the held command
         changes by at most ``slew_rate / rate`` from one sample to the next. [A/s or V/s]
     sensors : a :class:`Sensor` (or the dict of its fields) by name of :data:`SENSORS`; a
@@ -144,6 +163,8 @@ class ControlLaw:
     alpha: float = 0.5
     crossover: float = 2.0 * np.pi * 3.0
     rate: float = 1000.0
+    lqr_displacement: float = 0.01
+    lqr_velocity: float = 0.1
     slew_rate: float | None = None
     sensors: Mapping[str, Sensor] = field(default_factory=dict)
     seed: int = 0
@@ -162,6 +183,10 @@ class ControlLaw:
             raise InputError("control.alpha", self.alpha, "a weight in 0 .. 1")
         check_positive("control.crossover", self.crossover)
         check_positive("control.rate", self.rate)
+        for name in ("lqr_displacement", "lqr_velocity"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and value > 0.0 and value == value):
+                raise InputError(f"control.{name}", value, "a positive number or inf (no weight)")
         if self.slew_rate is not None:
             check_positive("control.slew_rate", self.slew_rate)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
@@ -260,6 +285,8 @@ class ControlLaw:
             "hybrid": ("i_max", "alpha", "rate"),
             "add": ("i_max", "rate"),
             "sh_add": ("i_max", "crossover", "rate"),
+            "clipped_optimal": ("i_max", "f_ref", "lqr_displacement", "lqr_velocity", "rate"),
+            "force_tracking": ("i_max", "f_ref", "lqr_displacement", "lqr_velocity", "rate"),
         }[self.law]
         shown = {
             **self.attrs(),
@@ -273,6 +300,7 @@ class ControlLaw:
 
 
 __all__ = [
+    "DESIRED_FORCE_LAWS",
     "LAWS",
     "MAX_DELAY_SAMPLES",
     "N_CONTROLLER_PARAMETERS",

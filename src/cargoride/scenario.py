@@ -26,7 +26,8 @@ damper current, the duration, the output rate and the solver settings::
 
     [control]                # optional: a semi-active law instead of the constant current
     law = "skyhook"          # constant | skyhook | skyhook_continuous | groundhook | hybrid
-                             # | add | sh_add (docs/control.md); current is then the initial one
+                             # | add | sh_add | clipped_optimal | force_tracking
+                             # (docs/control.md); current is then the initial one
     rate = 1000.0            # [Hz] controller sample-and-hold
     slew_rate = 200.0        # [A/s] optional limit on the command's rate of change
     seed = 0                 # the sensors' noise seed
@@ -247,6 +248,8 @@ class ControlSpec(_Strict):
     alpha: Number = ControlLaw.alpha
     crossover: Number = ControlLaw.crossover
     rate: Number = ControlLaw.rate
+    lqr_displacement: Number = ControlLaw.lqr_displacement
+    lqr_velocity: Number = ControlLaw.lqr_velocity
     slew_rate: Number | None = ControlLaw.slew_rate
     sensors: dict[str, SensorSpec] = Field(default_factory=dict)
     seed: Annotated[int, Strict()] = ControlLaw.seed

@@ -120,7 +120,8 @@ def write_summary(path: Path, metrics: xr.Dataset) -> None:
 
 
 def describe(spec: Scenario) -> str:
-    """The scenario in words from its values: road, layout, damper and current."""
+    """The scenario in words from its values: road, layout, damper and current (or the control
+    law and its initial current)."""
     road = spec.road
     if road.type == "bump":
         what = f"bump {road.height:g} m high, {road.length:g} m long at {road.speed:g} m/s"
@@ -140,7 +141,10 @@ def describe(spec: Scenario) -> str:
     source = damper.file or damper.preset or "damper parameters"
     current = spec.current
     amps = f"{current:g}" if isinstance(current, float) else ", ".join(f"{c:g}" for c in current)
-    return f"{what}; {cargo}; {source} damper at {amps} A"
+    scale = f" (force x {damper.force_scale:g})" if damper.force_scale != 1.0 else ""
+    law = spec.control_law()
+    command = f"under {law.law} control from {amps} A" if law.switching else f"at {amps} A"
+    return f"{what}; {cargo}; {source} damper{scale} {command}"
 
 
 def _warn_resolution(spec: Scenario, resolution: float) -> None:

@@ -39,7 +39,7 @@ from numba import njit
 
 from cargoride.control import N_CONTROLLER_PARAMETERS, N_LAW_PARAMETERS, N_SENSOR_PARAMETERS
 from cargoride.control import SENSORS as SENSOR_NAMES
-from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core
+from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core, spencer_rates
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 from cargoride.solver.metrics_layout import (
@@ -69,11 +69,13 @@ RING = WORK_SIZE  # work[RING + (N_SENSORS k + s) L + n % L]: sensor s of damper
 # Control laws by id (the order of cargoride.control.LAWS)
 LAW_CONSTANT, LAW_SKYHOOK, LAW_SKYHOOK_CONTINUOUS, LAW_GROUNDHOOK = 0.0, 1.0, 2.0, 3.0
 LAW_HYBRID, LAW_ADD, LAW_SH_ADD = 4.0, 5.0, 6.0
+LAW_CLIPPED_OPTIMAL, LAW_FORCE_TRACKING = 7.0, 8.0
 C_SENSORS = N_LAW_PARAMETERS + 2 * N_DOF  # after the law, the pallet's and chassis' mount rows
 C_SLEW = C_SENSORS + N_SENSORS * N_SENSOR_PARAMETERS  # largest command change per sample [A]
 C_SEED = C_SLEW + 1  # the noise seed
 C_RING = C_SLEW + 2  # length L of each sensor's delay buffer (0: no delay)
-N_CONTROL = N_LAW_PARAMETERS + 2 * N_DOF + N_CONTROLLER_PARAMETERS
+C_GAINS = C_SENSORS + N_CONTROLLER_PARAMETERS  # the LQR's gains on [q, v] (desired force)
+N_CONTROL = C_GAINS + 2 * N_DOF
 SENSOR_V_S, SENSOR_V_U, SENSOR_A_S, SENSOR_V_REL, SENSOR_STROKE, SENSOR_FORCE = range(6)
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)  # 2^64 / golden ratio, splitmix64's increment
 
@@ -172,12 +174,17 @@ def sense(system, c, work, k, sensor, value, sample):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def law_command(law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel, stroke, force):
+def law_command(
+    law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel, stroke, force, desired,
+    tracked,
+):  # fmt: skip
     """The command [A] of one control law (``LAW_*``) from what its sensors measure: the
     pallet's absolute velocity ``v_s`` [m/s] and acceleration ``a_s`` [m/s^2] at the mount,
     the chassis' velocity ``v_u`` [m/s] there, the extension rate ``v_rel`` [m/s] and
-    extension ``stroke`` [m], and the damper force ``force`` [N] (tension positive).
-    Definitions and sources: :mod:`cargoride.control`. Adding a law is one branch here."""
+    extension ``stroke`` [m], and the damper force ``force`` [N] (tension positive); for the
+    laws that follow a desired force, that force ``desired`` [N] and the current ``tracked``
+    [A] at which the damper model gives it (:func:`track_force`). Definitions and sources:
+    :mod:`cargoride.control`. Adding a law is one branch here."""
     if law == LAW_SKYHOOK:
         return i_max if v_s * v_rel >= 0.0 else 0.0
     if law == LAW_SKYHOOK_CONTINUOUS:
@@ -195,7 +202,37 @@ def law_command(law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel
         if a_s * a_s - crossover * crossover * v_s * v_s <= 0.0:
             return i_max if v_s * v_rel >= 0.0 else 0.0
         return i_max if a_s * v_rel > 0.0 else 0.0
+    if law == LAW_CLIPPED_OPTIMAL:
+        return i_max if (desired - force) * force > 0.0 else 0.0
+    if law == LAW_FORCE_TRACKING:
+        return tracked
     return 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def track_force(p, desired, i_max, x, x_dot, y, z):
+    """The input in ``[0, i_max]`` at which packed damper ``p`` gives the force ``desired``
+    [N] at extension ``x`` [m], rate ``x_dot`` [m/s] and internal states ``y``, ``z`` held:
+    bisection on a bracket (to 1e-9 of ``i_max``), else the bound whose force is nearer."""
+    low, high = 0.0, i_max
+    f_low = spencer_rates(p, x, x_dot, y, z, low)[0] - desired
+    f_high = spencer_rates(p, x, x_dot, y, z, high)[0] - desired
+    if f_low * f_high > 0.0 or f_low != f_low or f_high != f_high:
+        return low if abs(f_low) <= abs(f_high) else high
+    if f_low == 0.0:
+        return low
+    for _ in range(64):
+        if high - low <= 1e-9 * i_max:
+            break
+        mid = 0.5 * (low + high)
+        f_mid = spencer_rates(p, x, x_dot, y, z, mid)[0] - desired
+        if f_mid == 0.0:
+            return mid
+        if (f_mid < 0.0) == (f_low < 0.0):
+            low, f_low = mid, f_mid
+        else:
+            high = mid
+    return 0.5 * (low + high)
 
 
 @njit(cache=True, error_model="numpy")
@@ -217,6 +254,21 @@ def update_commands(x, dx, system, work):
         law = system[c]
         if law == LAW_CONSTANT:
             continue
+        desired = tracked = 0.0
+        if law == LAW_CLIPPED_OPTIMAL or law == LAW_FORCE_TRACKING:
+            for j in range(2 * N_DOF):
+                desired -= system[c + C_GAINS + j] * x[j]
+        if law == LAW_FORCE_TRACKING:
+            p = dampers + k * PACK_SIZE
+            tracked = track_force(
+                system[p : p + PACK_SIZE],
+                desired,
+                system[c + 1],
+                motion[k],
+                motion[4 + k],
+                x[Y0 + k],
+                x[Z0 + k],
+            )
         v_s = v_u = a_s = 0.0
         for j in range(N_DOF):
             pallet = system[c + N_LAW_PARAMETERS + j]
@@ -236,6 +288,8 @@ def update_commands(x, dx, system, work):
             sense(system, c, work, k, SENSOR_V_REL, motion[4 + k], sample),
             sense(system, c, work, k, SENSOR_STROKE, motion[k], sample),
             sense(system, c, work, k, SENSOR_FORCE, -work[8 + k], sample),
+            desired,
+            tracked,
         )
         held = work[COMMAND + k]
         step = system[c + C_SLEW]

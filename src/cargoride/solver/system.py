@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cargoride.control import ControlLaw
+from cargoride.control import DESIRED_FORCE_LAWS, ControlLaw
 from cargoride.damper.spencer import PACK_SIZE, pack
 from cargoride.road import BUMP, SINE, WHEEL_TRACKS, CompiledRoad
 from cargoride.solver import kernel as k
@@ -101,7 +101,66 @@ def control_block(model: VehicleModel, control: ControlLaw) -> np.ndarray:
     chassis = pallet - model.damper_rows
     max_inputs = np.array([d.max_input for d in model.dampers])
     controller = control.pack_controller(len(max_inputs))
-    return np.hstack([control.pack(max_inputs), pallet, chassis, controller])
+    gains = np.zeros((len(max_inputs), 2 * k.N_DOF))
+    if control.law in DESIRED_FORCE_LAWS:
+        gains = lqr_gains(model, control)
+    return np.hstack([control.pack(max_inputs), pallet, chassis, controller, gains])
+
+
+def lqr_gains(model: VehicleModel, control: ControlLaw) -> np.ndarray:
+    """Full-state feedback ``f_c = -K [q, v]`` of the four damper forces (tension positive).
+
+    The linear model ``x' = A x + B f`` (``A = [[0, I], [-M^-1 K, -M^-1 C]]``, ``B = [[0],
+    [-M^-1 J_d^T]]``, the road left out) and the cost ``integral x^T Q x + f^T R f dt`` with
+    Bryson's rule: ``1 / lqr_displacement^2`` on the pallet's heave, pitch and roll,
+    ``1 / lqr_velocity^2`` on their rates, ``R = I / f_ref^2`` (Dyke, Spencer, Sain, Carlson
+    1996 design the primary controller of clipped-optimal control the same way, as an LQR).
+
+    Parameters
+    ----------
+    model : the assembled vehicle model.
+    control : the law (its ``lqr_displacement``, ``lqr_velocity`` and ``f_ref``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``K``, (4, 20): one row per damper over ``[q, v]``. [N/m, N s/m]
+    """
+    n = k.N_DOF
+    minv = np.linalg.inv(model.M)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ model.K, -minv @ model.C]])
+    b = np.vstack([np.zeros((n, k.N_DAMPER)), -minv @ model.damper_rows.T])
+    q = np.zeros(2 * n)
+    for c in range(PALLET, PALLET + 3):  # heave, pitch, roll
+        q[c] = control.lqr_displacement**-2.0
+        q[n + c] = control.lqr_velocity**-2.0
+    r = np.eye(k.N_DAMPER) / control.f_ref**2
+    return lqr_gain(a, b, np.diag(q), r)
+
+
+def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """The LQR gain ``K = R^-1 B^T P`` of ``x' = A x + B u``, ``u = -K x``, cost ``x^T Q x +
+    u^T R u``; ``P`` from the continuous algebraic Riccati equation.
+
+    scipy's ``solve_continuous_are`` is the solver python-control's ``lqr`` itself uses
+    without slycot; calling it directly keeps one dependency fewer for one gain.
+
+    Parameters
+    ----------
+    a, b : the state and input matrices.
+    q, r : the state and input weights (``q`` symmetric >= 0, ``r`` symmetric > 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``K``, one row per input.
+    """
+    from scipy.linalg import solve_continuous_are
+
+    if not np.any(q):  # no weight on the state: no feedback (P = 0 for a stable A)
+        return np.zeros((b.shape[1], a.shape[0]))
+    p = solve_continuous_are(a, b, q, r)
+    return np.asarray(np.linalg.solve(r, b.T @ p))
 
 
 def _road_header(road: CompiledRoad) -> np.ndarray:
