@@ -20,7 +20,7 @@ import os
 from _common import best_time, machine
 
 from cargoride.batch import simulate_batch
-from cargoride.control import LAWS, ControlLaw
+from cargoride.control import FEEDBACK_LAWS, ControlLaw
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
@@ -37,7 +37,7 @@ def main() -> None:
     print(f"load average {os.getloadavg()[0]:.2f} (1 min)")
     configuration = paper_configuration("A")
     runs = {}
-    for law in LAWS:
+    for law in ("constant", *FEEDBACK_LAWS):
         control = ControlLaw(law)
         simulate(configuration, ROAD, duration=1.0, control=control)  # compile, warm up
         runs[law] = best_time(
@@ -54,6 +54,18 @@ def main() -> None:
         print(
             f"{law:20s} {elapsed:9.4f} {elapsed / base_time:6.2f} {result.data.attrs['steps']:7d} "
             f"{calls:10d} {calls / base.data.attrs['rhs_calls']:6.2f}"
+        )
+    for rate in (500.0, 200.0):
+        control = ControlLaw("skyhook", rate=rate)
+        elapsed, result = best_time(
+            lambda control=control: simulate(
+                configuration, ROAD, duration=DURATION, control=control
+            ),
+            repeat=5,
+        )
+        print(
+            f"{'skyhook ' + f'{rate:g} Hz':20s} {elapsed:9.4f} {elapsed / base_time:6.2f} "
+            f"{result.data.attrs['steps']:7d}"
         )
     batch = {}
     for law in ("constant", "skyhook"):

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from cargoride.batch import simulate_batch
-from cargoride.control import LAWS, ControlLaw
+from cargoride.control import FEEDBACK_LAWS, LAWS, ControlLaw
 from cargoride.errors import InputError
 from cargoride.road import BumpRoad, ISO8608Road
 from cargoride.scenario import scenario_from_dict
@@ -99,7 +99,7 @@ def test_hybrid_limits_bit_for_bit(paper_a, alpha, equal):
     same(hybrid, simulate(paper_a, road, duration=DURATION, control=ControlLaw(equal)))
 
 
-@pytest.mark.parametrize("law", LAWS[1:])
+@pytest.mark.parametrize("law", FEEDBACK_LAWS)
 def test_simulated_current_within_limits_and_held(paper_a, law):
     """The paper damper has no coil lag: its current is the held command, within [0, I_max],
     constant between the 1 kHz controller samples (output at 10 kHz: changes only between

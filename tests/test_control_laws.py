@@ -27,10 +27,10 @@ from cargoride.vehicle.assembly import PALLET, build_model
 I_MAX = 2.0
 
 
-def command(law: str, force: float, desired: float, tracked: float = 0.0) -> float:
+def command(law: str, force: float, desired: float, computed: float = 0.0) -> float:
     return kernel.law_command(
         float(LAWS.index(law)), I_MAX, 0.0, 1.0, 0.5, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, force,
-        desired, tracked,
+        desired, computed,
     )  # fmt: skip
 
 
@@ -77,8 +77,35 @@ def test_clipped_optimal_is_dyke_et_al_s_rule(force, desired, expected):
     assert command("clipped_optimal", force, desired) == expected
 
 
-def test_force_tracking_returns_the_tracked_current():
-    assert command("force_tracking", 10.0, 20.0, tracked=0.75) == 0.75
+def test_force_tracking_and_schedule_return_the_computed_current_within_limits():
+    for law in ("force_tracking", "schedule"):
+        assert command(law, 10.0, 20.0, computed=0.75) == 0.75
+        assert command(law, 10.0, 20.0, computed=2.5) == I_MAX
+
+
+def test_the_schedule_is_interpolated_at_the_controller_samples(paper_a):
+    """With no coil lag the current is the held command: at 1 kHz output each output sample
+    holds the schedule's value at the sample before (linear between the table's points, the
+    end values outside)."""
+    table = ((0.1, 0.0), (0.3, 2.0), (0.35, 0.5), (0.6, 0.5))
+    law = ControlLaw("schedule", schedule=table)
+    result = simulate(paper_a, ISO8608Road(seed=1), duration=0.8, control=law)
+    current = result.data["damper_current"].values[:, 0]
+    t = result.data.time.values
+    held = np.interp(np.maximum(t - 1e-3, 0.0), *np.array(table).T)
+    np.testing.assert_allclose(current[1:], held[1:], rtol=0, atol=1e-12)
+    assert current[0] == 0.0
+
+
+def test_a_bad_schedule_is_refused(paper_a):
+    from cargoride.errors import InputError
+
+    for table in ([], [(0.0, 1.0), (0.0, 2.0)], [(0.0, -1.0)], [(0.0, math.nan)], [(1.0,)]):
+        with pytest.raises(InputError, match="control.schedule"):
+            ControlLaw("schedule", schedule=table)
+    with pytest.raises(InputError, match="control.schedule"):
+        law = ControlLaw("schedule", schedule=[(0.0, 5.0)])  # above the 2 A max_input
+        simulate(paper_a, ISO8608Road(), duration=0.1, control=law)
 
 
 def test_the_inverse_damper_model_gives_the_desired_force(paper_a):

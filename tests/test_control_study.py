@@ -14,7 +14,7 @@ import xarray as xr
 from typer.testing import CliRunner
 
 from cargoride.cli import app
-from cargoride.control import LAWS
+from cargoride.control import FEEDBACK_LAWS
 from cargoride.metrics import CARGO_ITEM
 from cargoride.scenario import scenario_from_dict
 from cargoride.studies import cases as case_runner
@@ -41,11 +41,11 @@ SMALL = ControlStudyOptions(
 def test_the_grids_cover_every_law_road_seed_and_damper():
     studies = control_studies()
     roads, seeds = studies["control_roads"], studies["control_seeds"]
-    assert roads.shape == (2, 3, 2 + len(LAWS) - 1)
-    assert seeds.shape == (2, 10, 2 + len(LAWS) - 1)
+    assert roads.shape == (2, 3, 2 + len(FEEDBACK_LAWS))
+    assert seeds.shape == (2, 10, 2 + len(FEEDBACK_LAWS))
     ids = {c["id"] for s in studies.values() for c in s.cases()}
     # The random road of control_roads is seed 1 of control_seeds: the same case, run once.
-    assert len(ids) == 2 * (2 + len(LAWS) - 1) * (3 + 10 - 1)
+    assert len(ids) == 2 * (2 + len(FEEDBACK_LAWS)) * (3 + 10 - 1)
     by_coords = {tuple(c["coords"].values()): c["scenario"] for c in roads.cases()}
     on = by_coords[(0.1, "bump", "passive-on")]
     assert on["current"] == 2.0  # the paper damper's max_input [A]

@@ -23,6 +23,8 @@ clipped_optimal     ``I_max`` if ``(f_c - f) f > 0`` else 0, ``f`` the measured 
                     Sain, Carlson 1996)
 force_tracking      the current at which the damper model, its internal states held, gives
                     ``f_c`` (bisection in ``[0, I_max]``; the nearer bound if none does)
+schedule            a table of ``(t, I)``: ``I`` interpolated linearly at the sample's time,
+                    the first and last values held before and after the table
 =================== ======================================================================
 
 The desired forces ``f_c = -K [q, v]`` of the two last laws come from full-state feedback of
@@ -67,10 +69,15 @@ LAWS = (
     "sh_add",
     "clipped_optimal",
     "force_tracking",
+    "schedule",
 )
 """The control laws, in the order of their compiled id (``kernel.LAW_*``)."""
 DESIRED_FORCE_LAWS = ("clipped_optimal", "force_tracking")
 """The laws that follow the LQR's desired force."""
+FEEDBACK_LAWS = tuple(law for law in LAWS if law not in ("constant", "schedule"))
+"""The laws that read the state (every law but the constant current and the time schedule)."""
+MAX_SCHEDULE = 100_000
+"""The most points of a ``schedule`` table."""
 
 N_LAW_PARAMETERS = 6
 """Packed per damper: law id, I_max [A], c_sky [N s/m], F_ref [N], alpha [-], w_c [rad/s]."""
@@ -154,6 +161,7 @@ class ControlLaw:
     sensors : a :class:`Sensor` (or the dict of its fields) by name of :data:`SENSORS`; a
         sensor not named is ideal (the true state). [-]
     seed : seed of the sensors' noise (bit-identical runs for one seed). [-]
+    schedule : the ``(t [s], I [A])`` points of the ``schedule`` law, times increasing. [s, A]
     """
 
     law: str = "constant"
@@ -168,6 +176,7 @@ class ControlLaw:
     slew_rate: float | None = None
     sensors: Mapping[str, Sensor] = field(default_factory=dict)
     seed: int = 0
+    schedule: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
@@ -194,6 +203,27 @@ class ControlLaw:
         if not 0 <= int(self.seed) < 2**63:
             raise InputError("control.seed", self.seed, "a whole number in 0 .. 2^63 - 1")
         object.__setattr__(self, "sensors", self._sensors(self.sensors))
+        object.__setattr__(self, "schedule", self._schedule(self.schedule))
+
+    def _schedule(self, given: Any) -> tuple[tuple[float, float], ...]:
+        """``given`` checked: pairs of finite numbers, times >= 0 and increasing, I >= 0."""
+        try:
+            table = np.asarray(given, dtype=float).reshape(-1, 2) if len(given) else None
+        except (TypeError, ValueError):
+            raise InputError("control.schedule", given, "a list of [t, I] pairs") from None
+        if table is None:
+            if self.law == "schedule":
+                raise InputError("control.schedule", [], "at least one [t, I] pair")
+            return ()
+        if len(table) != len(given) or len(table) > MAX_SCHEDULE:
+            raise InputError("control.schedule", given, f"up to {MAX_SCHEDULE} [t, I] pairs")
+        if not np.all(np.isfinite(table)):
+            raise InputError("control.schedule", given, "finite times [s] and currents [A]")
+        if table[0, 0] < 0.0 or np.any(np.diff(table[:, 0]) <= 0.0):
+            raise InputError("control.schedule", given, "times >= 0 s, strictly increasing")
+        if np.any(table[:, 1] < 0.0):
+            raise InputError("control.schedule", given, "currents >= 0 A")
+        return tuple((float(t), float(i)) for t, i in table)
 
     def _sensors(self, given: Mapping[str, Any]) -> dict[str, Sensor]:
         """``given`` checked: known names, each a :class:`Sensor`, delays within the buffer."""
@@ -235,6 +265,10 @@ class ControlLaw:
             i_max = float(limit) if self.i_max is None else float(self.i_max)
             if i_max > limit:
                 raise InputError("control.i_max", i_max, f"at most the damper's max_input {limit}")
+            if self.schedule and max(i for _, i in self.schedule) > i_max:
+                raise InputError(
+                    "control.schedule", max(i for _, i in self.schedule), f"currents <= {i_max}"
+                )
             law = float(LAWS.index(self.law))
             rows[k] = (law, i_max, self.c_sky, self.f_ref, self.alpha, self.crossover)
         return rows
@@ -262,6 +296,17 @@ class ControlLaw:
         row += [step, float(self.seed), longest + 1.0 if longest > 0 else 0.0]
         return np.tile(np.asarray(row, dtype=float), (n_dampers, 1))
 
+    def pack_schedule(self) -> np.ndarray:
+        """The schedule for the kernel: its length ``n``, then ``n`` times [s], ``n`` currents [A].
+
+        Returns
+        -------
+        numpy.ndarray
+            ``[n, t_0 .. t_(n-1), I_0 .. I_(n-1)]`` (``[0]`` without a schedule).
+        """
+        table = np.asarray(self.schedule, dtype=float).reshape(-1, 2)
+        return np.r_[float(len(table)), table[:, 0], table[:, 1]]
+
     def sample_times(self, duration: float) -> np.ndarray:
         """The controller's sample times inside ``(0, duration)`` (none for ``constant``). [s]"""
         if not self.switching:
@@ -287,6 +332,7 @@ class ControlLaw:
             "sh_add": ("i_max", "crossover", "rate"),
             "clipped_optimal": ("i_max", "f_ref", "lqr_displacement", "lqr_velocity", "rate"),
             "force_tracking": ("i_max", "f_ref", "lqr_displacement", "lqr_velocity", "rate"),
+            "schedule": ("schedule", "rate"),
         }[self.law]
         shown = {
             **self.attrs(),
@@ -301,7 +347,9 @@ class ControlLaw:
 
 __all__ = [
     "DESIRED_FORCE_LAWS",
+    "FEEDBACK_LAWS",
     "LAWS",
+    "MAX_SCHEDULE",
     "MAX_DELAY_SAMPLES",
     "N_CONTROLLER_PARAMETERS",
     "N_LAW_PARAMETERS",

@@ -26,8 +26,9 @@ damper current, the duration, the output rate and the solver settings::
 
     [control]                # optional: a semi-active law instead of the constant current
     law = "skyhook"          # constant | skyhook | skyhook_continuous | groundhook | hybrid
-                             # | add | sh_add | clipped_optimal | force_tracking
+                             # | add | sh_add | clipped_optimal | force_tracking | schedule
                              # (docs/control.md); current is then the initial one
+                             # schedule = [[0.0, 0.0], [2.0, 1.5]]: (t [s], I [A]) points
     rate = 1000.0            # [Hz] controller sample-and-hold
     slew_rate = 200.0        # [A/s] optional limit on the command's rate of change
     seed = 0                 # the sensors' noise seed
@@ -253,6 +254,7 @@ class ControlSpec(_Strict):
     slew_rate: Number | None = ControlLaw.slew_rate
     sensors: dict[str, SensorSpec] = Field(default_factory=dict)
     seed: Annotated[int, Strict()] = ControlLaw.seed
+    schedule: tuple[tuple[Number, Number], ...] = ControlLaw.schedule
 
 
 class CargoSpec(_Strict):

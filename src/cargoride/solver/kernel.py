@@ -69,7 +69,7 @@ RING = WORK_SIZE  # work[RING + (N_SENSORS k + s) L + n % L]: sensor s of damper
 # Control laws by id (the order of cargoride.control.LAWS)
 LAW_CONSTANT, LAW_SKYHOOK, LAW_SKYHOOK_CONTINUOUS, LAW_GROUNDHOOK = 0.0, 1.0, 2.0, 3.0
 LAW_HYBRID, LAW_ADD, LAW_SH_ADD = 4.0, 5.0, 6.0
-LAW_CLIPPED_OPTIMAL, LAW_FORCE_TRACKING = 7.0, 8.0
+LAW_CLIPPED_OPTIMAL, LAW_FORCE_TRACKING, LAW_SCHEDULE = 7.0, 8.0, 9.0
 C_SENSORS = N_LAW_PARAMETERS + 2 * N_DOF  # after the law, the pallet's and chassis' mount rows
 C_SLEW = C_SENSORS + N_SENSORS * N_SENSOR_PARAMETERS  # largest command change per sample [A]
 C_SEED = C_SLEW + 1  # the noise seed
@@ -176,15 +176,17 @@ def sense(system, c, work, k, sensor, value, sample):
 @njit(cache=True, inline="always", error_model="numpy")
 def law_command(
     law, i_max, c_sky, f_ref, alpha, crossover, v_s, v_u, a_s, v_rel, stroke, force, desired,
-    tracked,
+    computed,
 ):  # fmt: skip
     """The command [A] of one control law (``LAW_*``) from what its sensors measure: the
     pallet's absolute velocity ``v_s`` [m/s] and acceleration ``a_s`` [m/s^2] at the mount,
     the chassis' velocity ``v_u`` [m/s] there, the extension rate ``v_rel`` [m/s] and
     extension ``stroke`` [m], and the damper force ``force`` [N] (tension positive); for the
-    laws that follow a desired force, that force ``desired`` [N] and the current ``tracked``
-    [A] at which the damper model gives it (:func:`track_force`). Definitions and sources:
-    :mod:`cargoride.control`. Adding a law is one branch here."""
+    laws that follow a desired force, that force ``desired`` [N]; ``computed`` [A], the
+    command a law takes from the model or a table: the current at which the damper model gives
+    the desired force (``force_tracking``, :func:`track_force`) or the schedule's
+    (``schedule``, :func:`scheduled`). Definitions and sources: :mod:`cargoride.control`.
+    Adding a law is one branch here."""
     if law == LAW_SKYHOOK:
         return i_max if v_s * v_rel >= 0.0 else 0.0
     if law == LAW_SKYHOOK_CONTINUOUS:
@@ -204,9 +206,32 @@ def law_command(
         return i_max if a_s * v_rel > 0.0 else 0.0
     if law == LAW_CLIPPED_OPTIMAL:
         return i_max if (desired - force) * force > 0.0 else 0.0
-    if law == LAW_FORCE_TRACKING:
-        return tracked
+    if law == LAW_FORCE_TRACKING or law == LAW_SCHEDULE:
+        return min(max(computed, 0.0), i_max)
     return 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def scheduled(system, t):
+    """The schedule's current [A] at ``t`` [s]: linear between its points, its first and last
+    value before and after them (the table after the four control rows)."""
+    s = int(system[S_CONTROL]) + N_DAMPER * N_CONTROL
+    n = int(system[s])
+    times = s + 1
+    values = s + 1 + n
+    if t <= system[times]:
+        return system[values]
+    if t >= system[times + n - 1]:
+        return system[values + n - 1]
+    low, high = 0, n - 1  # system[times + low] < t < system[times + high]
+    while high - low > 1:
+        mid = (low + high) // 2
+        if system[times + mid] <= t:
+            low = mid
+        else:
+            high = mid
+    share = (t - system[times + low]) / (system[times + high] - system[times + low])
+    return system[values + low] + share * (system[values + high] - system[values + low])
 
 
 @njit(cache=True, error_model="numpy")
@@ -254,13 +279,15 @@ def update_commands(x, dx, system, work):
         law = system[c]
         if law == LAW_CONSTANT:
             continue
-        desired = tracked = 0.0
+        desired = computed = 0.0
+        if law == LAW_SCHEDULE:
+            computed = scheduled(system, sample * system[S_PERIOD])
         if law == LAW_CLIPPED_OPTIMAL or law == LAW_FORCE_TRACKING:
             for j in range(2 * N_DOF):
                 desired -= system[c + C_GAINS + j] * x[j]
         if law == LAW_FORCE_TRACKING:
             p = dampers + k * PACK_SIZE
-            tracked = track_force(
+            computed = track_force(
                 system[p : p + PACK_SIZE],
                 desired,
                 system[c + 1],
@@ -289,7 +316,7 @@ def update_commands(x, dx, system, work):
             sense(system, c, work, k, SENSOR_STROKE, motion[k], sample),
             sense(system, c, work, k, SENSOR_FORCE, -work[8 + k], sample),
             desired,
-            tracked,
+            computed,
         )
         held = work[COMMAND + k]
         step = system[c + C_SLEW]

@@ -92,10 +92,11 @@ def pack_model(model: VehicleModel) -> dict[int, np.ndarray]:
 
 
 def control_block(model: VehicleModel, control: ControlLaw) -> np.ndarray:
-    """The control law of each damper packed with its sensors, ``(4, kernel.N_CONTROL)``: the
-    law's parameters (:meth:`ControlLaw.pack`), the rows mapping q to the vertical
-    displacement of the damper's mount on the pallet and on the chassis, then the sensors and
-    the actuator (:meth:`ControlLaw.pack_controller`)."""
+    """The control law of each damper packed with its sensors, ``(4, kernel.N_CONTROL)``
+    flattened, then the schedule (:meth:`ControlLaw.pack_schedule`). A damper's row: the law's
+    parameters (:meth:`ControlLaw.pack`), the rows mapping q to the vertical displacement of
+    the damper's mount on the pallet and on the chassis, the sensors and the actuator
+    (:meth:`ControlLaw.pack_controller`), the LQR's gains (:func:`lqr_gains`)."""
     pallet = model.damper_rows.copy()
     pallet[:, :PALLET] = 0.0  # a damper row is pallet point minus chassis point
     chassis = pallet - model.damper_rows
@@ -104,7 +105,8 @@ def control_block(model: VehicleModel, control: ControlLaw) -> np.ndarray:
     gains = np.zeros((len(max_inputs), 2 * k.N_DOF))
     if control.law in DESIRED_FORCE_LAWS:
         gains = lqr_gains(model, control)
-    return np.hstack([control.pack(max_inputs), pallet, chassis, controller, gains])
+    rows = np.hstack([control.pack(max_inputs), pallet, chassis, controller, gains])
+    return np.r_[rows.ravel(), control.pack_schedule()]
 
 
 def lqr_gains(model: VehicleModel, control: ControlLaw) -> np.ndarray:

@@ -9,9 +9,9 @@ lock the pallet to the chassis):
 - ``control_seeds``: damper force scale x ISO 8608 road seed x law (a Monte Carlo axis).
 
 The laws are ``passive-off`` (constant 0 A), ``passive-on`` (constant at the damper's
-``max_input``) and each switching law of :data:`cargoride.control.LAWS` at its default
-settings, its command starting at 0 A. Every case is a metrics-only scenario, so the cases of a
-chunk run together in one compiled batch, each with its own law
+``max_input``) and each law that reads the state (:data:`cargoride.control.FEEDBACK_LAWS`)
+at its default settings, its command starting at 0 A. Every case is a metrics-only scenario,
+so the cases of a chunk run together in one compiled batch, each with its own law
 (:mod:`cargoride.studies.cases`).
 
 :func:`compare_laws` reduces the two grids to one table over (force scale, road, law): the
@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from cargoride.control import LAWS
+from cargoride.control import FEEDBACK_LAWS
 from cargoride.metrics import CARGO_ITEM
 from cargoride.presets.paper import paper_road_table
 from cargoride.presets.registry import DEFAULT_DAMPER, DEFAULT_VEHICLE, damper_preset
@@ -64,7 +64,7 @@ class ControlStudyOptions:
     Parameters
     ----------
     force_scales : damper force scales (``[damper] force_scale``). [-]
-    laws : the switching laws compared with the passive settings (names of ``LAWS``).
+    laws : the laws compared with the passive settings (names of ``FEEDBACK_LAWS``).
     roads : the paper roads of ``control_roads`` (``harmonic``, ``bump``, ``random``).
     seeds : the ISO 8608 seeds of ``control_seeds`` (empty: no such grid). [-]
     duration : simulated time of every case. [s]
@@ -74,7 +74,7 @@ class ControlStudyOptions:
     """
 
     force_scales: tuple[float, ...] = (1.0, 0.1)
-    laws: tuple[str, ...] = LAWS[1:]
+    laws: tuple[str, ...] = FEEDBACK_LAWS
     roads: tuple[str, ...] = ("harmonic", "bump", "random")
     seeds: tuple[int, ...] = tuple(range(1, 11))
     duration: float = 10.0
