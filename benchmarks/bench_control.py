@@ -88,13 +88,16 @@ def main() -> None:
 def study_chunk() -> None:
     """One chunk of control-study cases batched (as a study runs it) and one by one."""
     options = ControlStudyOptions(roads=("random",), seeds=())
-    chunk = control_studies(options)["control_roads"].cases()
+    study = control_studies(options)["control_roads"]
+    chunk = study.cases()
+    laws, scales = study.shape[2], study.shape[0]
     run_chunk(chunk[:2])  # warm up both paths
     run_case(chunk[0])
     batched, _ = best_time(lambda: run_chunk(chunk), repeat=3)
     alone, _ = best_time(lambda: [run_case(case) for case in chunk], repeat=3)
     print(
-        f"\ncontrol-study chunk of {len(chunk)} cases (8 laws x 2 force scales, ISO seed 1): "
+        f"\ncontrol-study chunk of {len(chunk)} cases ({laws} laws x {scales} force scales, "
+        "ISO seed 1): "
         f"batched {batched:.3f} s, one by one {alone:.3f} s, speed-up {alone / batched:.2f}"
     )
 
