@@ -70,23 +70,8 @@ def paper(
     from cargoride.report.paper_report import write_paper_report
     from cargoride.studies.paper import run_paper_study
 
-    started = time.perf_counter()
-    kind = _executor_kind(serial, dask, scheduler)
-    phases = Phases(progress)
-    phases("starting the paper study")
-    with open_output(output, "study paper", overwrite=overwrite, resume=resume) as folder:
-        announce_compiling()
-        with _executor(kind, workers, scheduler) as executor:
-            study = run_paper_study(
-                folder.path, executor, resume=resume, progress=progress, phase=phases
-            )
-        study.timings["total"] = time.perf_counter() - started
-        phases("writing the report (tables and figures)")
-        paths = write_paper_report(study, folder.path)
-        phases.end()
-    _print_stats(study.stats, time.perf_counter() - started)
-    html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))
-    console.print(f"report: {html} and {markdown}", highlight=False)
+    options = (overwrite, resume, workers, serial, dask, scheduler, progress)
+    _report_study("paper", output, options, run_paper_study, write_paper_report)
 
 
 @command(study_app)
@@ -104,18 +89,26 @@ def control(
     from cargoride.report.control_report import write_control_report
     from cargoride.studies.control import run_control_study
 
+    options = (overwrite, resume, workers, serial, dask, scheduler, progress)
+    _report_study("control", output, options, run_control_study, write_control_report)
+
+
+def _report_study(name: str, output: Path, options: tuple[Any, ...], run: Any, write: Any) -> None:
+    """Run a built-in study (``run(folder, executor, resume=, progress=, phase=)``) into
+    ``output`` and write its report (``write(study, folder)``); ``options`` are the command's
+    overwrite, resume, workers, serial, dask, scheduler and progress."""
+    overwrite, resume, workers, serial, dask, scheduler, progress = options
     started = time.perf_counter()
     kind = _executor_kind(serial, dask, scheduler)
     phases = Phases(progress)
-    phases("starting the control study")
-    with open_output(output, "study control", overwrite=overwrite, resume=resume) as folder:
+    phases(f"starting the {name} study")
+    with open_output(output, f"study {name}", overwrite=overwrite, resume=resume) as folder:
         announce_compiling()
         with _executor(kind, workers, scheduler) as executor:
-            study = run_control_study(
-                folder.path, executor, resume=resume, progress=progress, phase=phases
-            )
+            study = run(folder.path, executor, resume=resume, progress=progress, phase=phases)
+        study.timings["total"] = time.perf_counter() - started
         phases("writing the report (tables and figures)")
-        paths = write_control_report(study, folder.path)
+        paths = write(study, folder.path)
         phases.end()
     _print_stats(study.stats, time.perf_counter() - started)
     html, markdown = (_shown(folder, output, paths[k]) for k in ("html", "markdown"))

@@ -36,9 +36,9 @@ from cargoride.control import FEEDBACK_LAWS
 from cargoride.metrics import CARGO_ITEM
 from cargoride.presets.paper import paper_road_table
 from cargoride.presets.registry import DEFAULT_DAMPER, DEFAULT_VEHICLE, damper_preset
-from cargoride.studies.executors import Executor, SerialExecutor
+from cargoride.studies.executors import Executor
 from cargoride.studies.grid import Axis, Study
-from cargoride.studies.runner import RunStats, run_cases
+from cargoride.studies.runner import RunStats, run_grids
 
 PASSIVE = ("passive-off", "passive-on")
 """The two passive settings every law is compared with: constant 0 A and constant max_input."""
@@ -350,18 +350,10 @@ def run_control_study(
 
     options = options or ControlStudyOptions()
     out = Path(out)
-    studies = control_studies(options)
-    cases = [case for study in studies.values() for case in study.cases()]
-    phase = phase or (lambda name: None)
+    datasets, stats, simulated = run_grids(
+        control_studies(options), out, executor, resume, progress, phase, "control study"
+    )
     started = time.perf_counter()
-    phase(f"running the {len({case['id'] for case in cases})} cases")
-    outputs, stats = run_cases(
-        cases, executor or SerialExecutor(), out / "cases", resume, progress,
-        description="control study",
-    )  # fmt: skip
-    simulated = time.perf_counter()
-    phase("assembling and comparing the laws")
-    datasets = {name: study.assemble(outputs) for name, study in studies.items()}
     comparison = compare_laws(datasets)
     for name, data in {**datasets, "control_comparison": comparison}.items():
         save_dataset(data, out / f"{name}.nc")
@@ -370,7 +362,7 @@ def run_control_study(
         datasets=datasets,
         comparison=comparison,
         stats=stats,
-        timings={"simulation": simulated - started, "analysis": time.perf_counter() - simulated},
+        timings={"simulation": simulated, "analysis": time.perf_counter() - started},
     )
 
 

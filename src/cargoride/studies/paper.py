@@ -40,11 +40,11 @@ from cargoride.presets.paper import (
 )
 from cargoride.presets.paper_damper import TABLE2_AMPLITUDE, TABLE2_CURRENTS, TABLE2_FREQUENCY
 from cargoride.presets.registry import DEFAULT_DAMPER, DEFAULT_VEHICLE
-from cargoride.studies.executors import Executor, SerialExecutor
+from cargoride.studies.executors import Executor
 from cargoride.studies.grid import Axis, Study
 from cargoride.studies.paper_claims import check_claims
 from cargoride.studies.paper_discussion import Discussion, discuss
-from cargoride.studies.runner import RunStats, run_cases
+from cargoride.studies.runner import RunStats, run_grids
 
 GEOMETRIES = ("paper-table3", "layout")
 PALLET_CHANNELS = ("z_p", "theta_p", "phi_p")
@@ -468,24 +468,18 @@ def run_paper_study(
 
     options = options or PaperStudyOptions()
     out = Path(out)
-    studies = paper_studies(options)
-    cases = [case for study in studies.values() for case in study.cases()]
     phase = phase or (lambda name: None)
+    datasets, stats, simulated = run_grids(
+        paper_studies(options), out, executor, resume, progress, phase, "paper study"
+    )
     started = time.perf_counter()
-    phase(f"running the {len({case['id'] for case in cases})} cases")
-    outputs, stats = run_cases(
-        cases, executor or SerialExecutor(), out / "cases", resume, progress,
-        description="paper study",
-    )  # fmt: skip
-    simulated = time.perf_counter()
-    phase("assembling and saving the study datasets")
-    datasets = {name: study.assemble(outputs) for name, study in studies.items()}
     for name in ("table5",):
         if name in datasets:
             cargo = [LAYOUT_CARGO_MASS[str(k)] for k in datasets[name].layout.values]
             datasets[name] = datasets[name].assign_coords(
                 cargo_mass=("layout", cargo, {"units": "kg", "long_name": "cargo mass"})
             )
+    phase("saving the study datasets")
     for name, data in datasets.items():
         save_dataset(data, out / f"{name}.nc")
     phase("comparing with the paper")
@@ -511,7 +505,7 @@ def run_paper_study(
         facts=facts,
         stats=stats,
         discussion=discussion,
-        timings={"simulation": simulated - started, "analysis": finished - simulated},
+        timings={"simulation": simulated, "analysis": finished - started},
     )
 
 

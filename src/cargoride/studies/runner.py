@@ -113,6 +113,46 @@ def run_cases(
     return outputs, stats
 
 
+def run_grids(
+    studies: dict[str, Study],
+    folder: str | Path,
+    executor: Executor | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    phase: Callable[[str], None] | None = None,
+    description: str = "cases",
+) -> tuple[dict[str, xr.Dataset], RunStats, float]:
+    """Run the cases of several grids together (a case two grids share runs once), each
+    written to ``folder/cases/``, and assemble each grid's Dataset.
+
+    Parameters
+    ----------
+    studies : the grids, by name.
+    folder : the output folder (the cases go to its ``cases/``).
+    executor : where the chunks run; default :class:`SerialExecutor`.
+    resume : load the cases already in ``folder/cases/`` instead of running them again.
+    progress : show a rich progress bar.
+    phase : called with the name of each phase as it starts.
+    description : label of the progress bar.
+
+    Returns
+    -------
+    tuple
+        The Datasets by grid name, the run statistics and the wall time of the cases [s].
+    """
+    cases = [case for study in studies.values() for case in study.cases()]
+    phase = phase or (lambda name: None)
+    started = time.perf_counter()
+    phase(f"running the {len({case['id'] for case in cases})} cases")
+    outputs, stats = run_cases(
+        cases, executor or SerialExecutor(), Path(folder) / "cases", resume, progress,
+        description=description,
+    )  # fmt: skip
+    elapsed = time.perf_counter() - started
+    phase("assembling the study datasets")
+    return {name: study.assemble(outputs) for name, study in studies.items()}, stats, elapsed
+
+
 @dataclass
 class StudyResult:
     """A study's Dataset and the statistics of the run that produced it."""
@@ -151,4 +191,4 @@ def run_study(
     return StudyResult(study.assemble(outputs), stats)
 
 
-__all__ = ["RunStats", "StudyResult", "run_cases", "run_study"]
+__all__ = ["RunStats", "StudyResult", "run_cases", "run_grids", "run_study"]
