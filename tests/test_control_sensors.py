@@ -168,3 +168,21 @@ def test_sensor_settings_in_a_scenario_and_their_errors():
         assert caught.value.field == field
     with pytest.raises(InputError, match="delay"):
         ControlLaw("skyhook", sensors={"v_s": Sensor(delay=20.0)})  # 20 000 samples
+
+
+def test_the_controller_settings_are_in_the_provenance(paper_a, tmp_path):
+    """The law, its sensors, slew limit and seed travel with the result into its netCDF file
+    and with a batch's Dataset."""
+    import json
+
+    import xarray as xr
+
+    law = ControlLaw("skyhook", slew_rate=300.0, seed=2, sensors={"a_s": Sensor(cutoff=40.0)})
+    result = simulate(paper_a, ISO8608Road(seed=1), duration=0.2, control=law)
+    result.save(tmp_path / "r.nc")
+    saved = json.loads(xr.open_dataset(tmp_path / "r.nc", engine="h5netcdf").attrs["control"])
+    assert saved["law"] == "skyhook" and saved["slew_rate"] == 300.0 and saved["seed"] == 2
+    assert saved["sensors"] == {"a_s": {"noise": 0.0, "cutoff": 40.0, "delay": 0.0}}
+    assert ControlLaw(**saved) == law  # the settings rebuild the law
+    batch = simulate_batch(paper_a, ISO8608Road(seed=1), duration=0.2, control=law)
+    assert json.loads(batch.data.attrs["control"]) == saved
