@@ -102,7 +102,10 @@ def _setup_section(report: Document, study: ControlStudy) -> None:
             f"{passive_on_current():g} A (the damper's largest command).",
             f"Switching laws ({', '.join(options.laws)}) at their default settings "
             f"(`c_sky = {law.c_sky:g}` N s/m, `f_ref = {law.f_ref:g}` N, `alpha = "
-            f"{law.alpha:g}`, `crossover = {law.crossover:.3g}` rad/s), sampled and held at "
+            f"{law.alpha:g}`, `crossover = {law.crossover:.3g}` rad/s; the LQR of "
+            f"clipped-optimal and force tracking weighs the pallet's heave, pitch and roll by "
+            f"`1 / {law.lqr_displacement:g}^2`, their rates by `1 / {law.lqr_velocity:g}^2`), "
+            "ideal sensors, no slew limit, sampled and held at "
             f"{options.rate:g} Hz, between 0 A and the damper's largest command "
             "(docs/control.md gives each law's rule and source).",
             "Cargo quantities: the pallet's vertical acceleration at each cargo item's plan "
