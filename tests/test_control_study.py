@@ -158,3 +158,5 @@ def test_a_controlled_run_s_title_names_the_law_not_a_current():
     title = describe(scenario_from_dict(base | {"control": {"law": "skyhook"}}))
     assert "under skyhook control from 0 A" in title and "force x 0.1" in title
     assert describe(scenario_from_dict(base | {"current": 0.5})).endswith("at 0.5 A")
+    iso = describe(scenario_from_dict({"road": {"type": "iso8608"}}))
+    assert "(k = 7, seed 0)" in iso  # the default k, not None

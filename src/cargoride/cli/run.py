@@ -129,7 +129,8 @@ def describe(spec: Scenario) -> str:
         what = f"harmonic road {road.height:g} m, wavelength {road.wavelength:g} m"
         what += f" at {road.speed:g} m/s"
     elif road.type == "iso8608":
-        grade = f"class {road.road_class}" if road.road_class else f"k = {road.k}"
+        k = road.k if road.k is not None else getattr(spec.road_model(), "k", None)
+        grade = f"class {road.road_class}" if road.road_class else f"k = {k:g}"
         what = f"ISO 8608 road ({grade}, seed {road.seed}) at {road.speed:g} m/s"
     elif road.type == "measured":
         what = f"measured road {road.file} at {road.speed:g} m/s"

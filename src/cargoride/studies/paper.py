@@ -479,7 +479,6 @@ def run_paper_study(
             datasets[name] = datasets[name].assign_coords(
                 cargo_mass=("layout", cargo, {"units": "kg", "long_name": "cargo mass"})
             )
-    phase("saving the study datasets")
     for name, data in datasets.items():
         save_dataset(data, out / f"{name}.nc")
     phase("comparing with the paper")

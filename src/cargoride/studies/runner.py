@@ -123,7 +123,7 @@ def run_grids(
     description: str = "cases",
 ) -> tuple[dict[str, xr.Dataset], RunStats, float]:
     """Run the cases of several grids together (a case two grids share runs once), each
-    written to ``folder/cases/``, and assemble each grid's Dataset.
+    written to ``folder/cases/``, and assemble each grid's Dataset (the callers save them).
 
     Parameters
     ----------
@@ -149,7 +149,7 @@ def run_grids(
         description=description,
     )  # fmt: skip
     elapsed = time.perf_counter() - started
-    phase("assembling the study datasets")
+    phase("assembling and saving the study datasets")
     return {name: study.assemble(outputs) for name, study in studies.items()}, stats, elapsed
 
 
