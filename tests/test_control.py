@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from cargoride.batch import simulate_batch
-from cargoride.control import LAWS, ControlLaw
+from cargoride.control import FEEDBACK_LAWS, LAWS, ControlLaw
 from cargoride.errors import InputError
 from cargoride.road import BumpRoad, ISO8608Road
 from cargoride.scenario import scenario_from_dict
@@ -36,7 +36,9 @@ def same(a, b) -> None:
 def command(law: str, v_s: float, v_u: float, a_s: float, alpha: float = 0.5) -> float:
     law_id = float(LAWS.index(law))
     v_rel = v_s - v_u
-    return kernel.law_command(law_id, I_MAX, 2200.0, 2000.0, alpha, 10.0, v_s, v_u, a_s, v_rel)
+    return kernel.law_command(
+        law_id, I_MAX, 2200.0, 2000.0, alpha, 10.0, v_s, v_u, a_s, v_rel, 0.0, 0.0, 0.0, 0.0
+    )
 
 
 @pytest.mark.parametrize("current", [0.0, I_MAX])
@@ -97,7 +99,7 @@ def test_hybrid_limits_bit_for_bit(paper_a, alpha, equal):
     same(hybrid, simulate(paper_a, road, duration=DURATION, control=ControlLaw(equal)))
 
 
-@pytest.mark.parametrize("law", LAWS[1:])
+@pytest.mark.parametrize("law", FEEDBACK_LAWS)
 def test_simulated_current_within_limits_and_held(paper_a, law):
     """The paper damper has no coil lag: its current is the held command, within [0, I_max],
     constant between the 1 kHz controller samples (output at 10 kHz: changes only between

@@ -157,7 +157,8 @@ def save_png(figure: Any, path: Path) -> None:
 
 
 def describe(spec: Scenario) -> str:
-    """The scenario in words from its values: road, layout, damper and current."""
+    """The scenario in words from its values: road, layout, damper and current (or the control
+    law and its initial current)."""
     road = spec.road
     if road.type in ("bump", "haversine"):
         shape = "bump" if road.type == "bump" else "haversine bump"
@@ -166,7 +167,8 @@ def describe(spec: Scenario) -> str:
         what = f"harmonic road {road.height:g} m, wavelength {road.wavelength:g} m"
         what += f" at {road.speed:g} m/s"
     elif road.type == "iso8608":
-        grade = f"class {road.road_class}" if road.road_class else f"k = {road.k}"
+        k = road.k if road.k is not None else getattr(spec.road_model(), "k", None)
+        grade = f"class {road.road_class}" if road.road_class else f"k = {k:g}"
         what = f"ISO 8608 road ({grade}, seed {road.seed}) at {road.speed:g} m/s"
     elif road.type == "measured":
         what = f"measured road {road.file} at {road.speed:g} m/s"
@@ -178,7 +180,10 @@ def describe(spec: Scenario) -> str:
     source = damper.file or damper.preset or "damper parameters"
     current = spec.current
     amps = f"{current:g}" if isinstance(current, float) else ", ".join(f"{c:g}" for c in current)
-    return f"{what}; {cargo}; {source} damper at {amps} A"
+    scale = f" (force x {damper.force_scale:g})" if damper.force_scale != 1.0 else ""
+    law = spec.control_law()
+    command = f"under {law.law} control from {amps} A" if law.switching else f"at {amps} A"
+    return f"{what}; {cargo}; {source} damper{scale} {command}"
 
 
 def _warn_resolution(spec: Scenario, resolution: float) -> None:
