@@ -166,12 +166,14 @@ def test_semi_active_dissipates_per_cycle(law: str) -> None:
     the wheel-hop frequency) the damper's work per cycle ``integral F dx`` is >= 0 for every
     law (the Bouc-Wen storage and the accumulator return over a steady cycle)."""
     car = baig_quarter_car()
+    # a schedule ramps the command over the run (its table is the law's only input)
+    extra = {"schedule": ((0.0, 0.0), (4.0, 2.0))} if law == "schedule" else {}
     for frequency in (1.25, 10.0):
         data = simulate_quarter_car(
             car,
             FourPostRig(0.02, frequency),
             1.0,
-            control=ControlLaw(law, rate=5000.0),
+            control=ControlLaw(law, rate=5000.0, **extra),
             duration=4.0,
             sample_rate=400.0 * frequency,
         )

@@ -129,16 +129,31 @@ def lqr_gains(model: AssembledModel, control: ControlLaw) -> np.ndarray:
     numpy.ndarray
         ``K``, (4, 20): one row per damper over ``[q, v]``. [N/m, N s/m]
     """
-    n = k.N_DOF
-    minv = np.linalg.inv(model.M)
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ model.K, -minv @ model.C]])
-    b = np.vstack([np.zeros((n, k.N_DAMPER)), -minv @ model.damper_rows.T])
+    # Only the coordinates that something acts on: a lumped car's idle coordinates (free,
+    # massive, unforced: uncontrollable double integrators) would leave the Riccati equation
+    # without a stabilising solution; their gains are zero.
+    coupled = (model.K != 0) | (model.C != 0)
+    np.fill_diagonal(coupled, False)
+    active = np.flatnonzero(
+        coupled.any(axis=0) | coupled.any(axis=1) | (model.damper_rows != 0).any(axis=0)
+    )
+    n = active.size
+    minv = np.linalg.inv(model.M)[np.ix_(active, active)]
+    stiffness, damping = model.K[np.ix_(active, active)], model.C[np.ix_(active, active)]
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ stiffness, -minv @ damping]])
+    b = np.vstack([np.zeros((n, k.N_DAMPER)), -minv @ model.damper_rows[:, active].T])
     q = np.zeros(2 * n)
     for c in range(PALLET, PALLET + 3):  # heave, pitch, roll
-        q[c] = control.lqr_displacement**-2.0
-        q[n + c] = control.lqr_velocity**-2.0
+        if c in active:
+            i = int(np.flatnonzero(active == c)[0])
+            q[i] = control.lqr_displacement**-2.0
+            q[n + i] = control.lqr_velocity**-2.0
     r = np.eye(k.N_DAMPER) / control.f_ref**2
-    return lqr_gain(a, b, np.diag(q), r)
+    gains = np.zeros((k.N_DAMPER, 2 * k.N_DOF))
+    reduced = lqr_gain(a, b, np.diag(q), r)
+    gains[:, active] = reduced[:, :n]
+    gains[:, k.N_DOF + active] = reduced[:, n:]
+    return gains
 
 
 def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
