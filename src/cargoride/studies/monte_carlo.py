@@ -8,6 +8,10 @@ into a ``statistic`` dimension: ``mean``, ``std`` (sample standard deviation, ``
 :func:`road_seed_monte_carlo` runs the seeds as one metrics-only batch
 (:func:`cargoride.batch.simulate_batch`, ``channels="metrics"``), whose metrics include every
 cargo item's peak and broadband RMS in g along x, y, z (``peak_g_*``, ``rms_g_*``).
+:func:`road_seed_psd_monte_carlo` keeps the items' accelerations (``acc``) a chunk of seeds at a
+time and gives the statistics over the seeds of each item's Welch PSD per frequency and of its
+band Grms per axis (:mod:`cargoride.cargo.spectra`, the settings of
+:class:`~cargoride.item_metrics.CargoOptions`).
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
@@ -29,7 +33,10 @@ import numpy as np
 import xarray as xr
 
 from cargoride.batch import Configuration, simulate_batch
-from cargoride.errors import InputError
+from cargoride.cargo.spectra import acceleration_psd, grms, random_road_duration
+from cargoride.errors import InputError, check_positive
+from cargoride.item_metrics import FREQUENCY_ATTRS, CargoOptions
+from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
 from cargoride.road import ISO8608Road
 from cargoride.solver.case import Current
 
@@ -161,6 +168,122 @@ def road_seed_monte_carlo(
     return MonteCarloResult(data, stats)
 
 
+PSD_CHUNK = 16
+"""Seeds :func:`road_seed_psd_monte_carlo` simulates at a time (their histories in memory)."""
+
+
+def road_seed_psd_monte_carlo(
+    configuration: Configuration,
+    road: ISO8608Road,
+    seeds: Iterable[int],
+    current: Current = 0.0,
+    *,
+    duration: float | None = None,
+    sample_rate: float = 1000.0,
+    options: CargoOptions | None = None,
+    skip: float = 0.0,
+    workers: int | None = None,
+    percentiles: Sequence[float] = DEFAULT_PERCENTILES,
+    chunk: int = PSD_CHUNK,
+) -> xr.Dataset:
+    """Statistics over road seeds of each item's acceleration PSD per frequency and band Grms.
+
+    Parameters
+    ----------
+    configuration : the truck (configuration or assembled model).
+    road : the random road; its ``seed`` is replaced by each of ``seeds``.
+    seeds : the road seeds (distinct whole numbers).
+    current : damper current of every case. [A]
+    duration : simulated time of each case; ``None``: ``random_road_duration`` of the Welch
+        segment (20 disjoint segments and one more). [s]
+    sample_rate : output rate, the PSD's sampling rate. [Hz]
+    options : Welch segment, window, overlap and Grms band (:class:`CargoOptions`).
+    skip : time cut from the start of each record before the PSD (the run starts at rest and
+        the road fades in), in [0, duration). [s]
+    workers : threads (:func:`~cargoride.batch.simulate_batch`); ``None``: every core.
+    percentiles : the percentiles of :func:`seed_statistics`. [%]
+    chunk : seeds simulated at a time: the histories of ``chunk`` cases (``acc`` only) are in
+        memory at once, and the per-seed PSDs of all seeds (seeds x items x 3 x frequencies).
+
+    Returns
+    -------
+    xr.Dataset
+        ``psd(statistic, cargo_item, axis, frequency)`` [g^2/Hz] and
+        ``grms(statistic, cargo_item, axis)`` [g]: their ``mean``, ``std``, ``sem`` and
+        percentiles over the seeds (:func:`seed_statistics`); ``seed_grms(seed, cargo_item,
+        axis)`` [g], the Grms of each seed, equal to :meth:`cargoride.results.Result.grms` of
+        the same run when ``skip`` is 0. Attributes: ``realisations``, the PSD's
+        ``resolution`` [Hz] and ``averages`` per seed, the Welch settings, ``band`` [Hz],
+        ``duration``, ``skip`` [s] and ``sample_rate`` [Hz].
+    """
+    options = options or CargoOptions()
+    seed_list = [int(s) for s in seeds]
+    if not seed_list or len(set(seed_list)) != len(seed_list):
+        raise InputError("seeds", seed_list[:5], "at least one seed, each once")
+    if not isinstance(chunk, int) or chunk < 1:
+        raise InputError("chunk", chunk, "a whole number of seeds >= 1")
+    if duration is None:
+        duration = random_road_duration(options.segment_duration)
+    check_positive("duration", duration)
+    if not 0.0 <= skip < duration:
+        raise InputError("skip", skip, f"a time in [0, {duration:g}) s (the duration)")
+    psds, values = [], []
+    for start in range(0, len(seed_list), chunk):
+        roads = [dataclasses.replace(road, seed=s) for s in seed_list[start : start + chunk]]
+        batch = simulate_batch(
+            configuration,
+            roads,
+            current,
+            duration=duration,
+            sample_rate=sample_rate,
+            channels=["acc"],
+            workers=workers,
+        ).data
+        acc = batch["acc"].sel(time=slice(skip, None))
+        acc = acc.transpose("case", CARGO_ITEM, ITEM_AXIS, "time")
+        psd = acceleration_psd(
+            acc.values,
+            sample_rate,
+            segment_duration=options.segment_duration,
+            window=options.window,
+            overlap=options.overlap,
+        )
+        psds.append(psd.density)
+        values.append(grms(psd, options.band))
+        coords = {CARGO_ITEM: batch[CARGO_ITEM], ITEM_AXIS: batch[ITEM_AXIS]}
+    seed = ("seed", seed_list, {"long_name": "road seed"})
+    low, high = options.band
+    grms_attrs = {"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"}
+    per_seed = xr.Dataset(
+        {
+            "psd": (
+                ("seed", CARGO_ITEM, ITEM_AXIS, "frequency"),
+                np.concatenate(psds),
+                {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"},
+            ),
+            "grms": (("seed", CARGO_ITEM, ITEM_AXIS), np.concatenate(values), grms_attrs),
+        },
+        coords={**coords, "seed": seed, "frequency": ("frequency", psd.frequency, FREQUENCY_ATTRS)},
+    )
+    out = seed_statistics(per_seed, "seed", percentiles)
+    out["seed_grms"] = per_seed["grms"].assign_attrs(
+        long_name=f"Grms {low:g}-{high:g} Hz at the item, per road seed"
+    )
+    out.attrs.update(
+        resolution=psd.resolution,
+        averages=psd.averages,
+        segment_duration=options.segment_duration,
+        window=options.window,
+        overlap=options.overlap,
+        band=[low, high],
+        duration=float(duration),
+        skip=float(skip),
+        sample_rate=float(sample_rate),
+        monte_carlo=f"{len(seed_list)} road seeds",
+    )
+    return out
+
+
 def percentile_standard_error(std: float, n: int, q: float) -> float:
     """Large-sample standard error of a percentile of ``n`` draws of a normal variable.
 
@@ -193,5 +316,6 @@ __all__ = [
     "percentile_label",
     "percentile_standard_error",
     "road_seed_monte_carlo",
+    "road_seed_psd_monte_carlo",
     "seed_statistics",
 ]
