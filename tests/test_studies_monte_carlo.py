@@ -4,17 +4,23 @@ form on an ISO 8608 road."""
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable
+
 import numpy as np
 import pytest
+import scipy.signal
 import xarray as xr
 
 from cargoride.errors import InputError
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.road_profile import ISO_BAND
+from cargoride.simulation import simulate
 from cargoride.studies.monte_carlo import (
     percentile_standard_error,
     road_seed_monte_carlo,
+    road_seed_psd_monte_carlo,
     seed_statistics,
 )
 from cargoride.vehicle import build_model
@@ -50,27 +56,39 @@ def test_percentile_standard_error_of_the_median() -> None:
     assert percentile_standard_error(2.0, 100, 50) == pytest.approx(np.sqrt(np.pi / 2) * 0.2)
 
 
-def linear_item_rms_g(model, gd0: float) -> np.ndarray:  # type: ignore[no-untyped-def]
-    """Stationary RMS [g] of each item's vertical acceleration: sigma^2 = integral over the ISO
-    8608 band of Gd(n) |H(2 pi n v)|^2 dn, Gd(n) = Gd(n0) (n / n0)^-2 with n0 = 0.1 cycles/m
-    (ISO 8608:2016), H the linear model's response, ``-w^2 row (K - w^2 M + i w C)^-1
-    (B_k + i w B_c) u`` with u = (1, 1, e^-iwT, e^-iwT): identical tracks, the rear axle a
-    wheelbase T = L / v behind (the response spectral density is |H|^2 times the input's:
-    Newland, An Introduction to Random Vibrations, ch. 7)."""
+def item_response(model, frequency: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """|H(f)|^2 [1/s^4] of each item's vertical acceleration per road height on identical
+    tracks: ``H = -w^2 row (K - w^2 M + i w C)^-1 (B_k + i w B_c) u``, u = (1, 1, e^-iwT,
+    e^-iwT), the rear axle a wheelbase T = L / v behind; shape (n_freq, n_items)."""
     c = model.C + C_DAMPER * model.damper_rows.T @ model.damper_rows
     delay = model.config.truck.wheelbase / SPEED
-    n = np.geomspace(*ISO_BAND, 20001)
     rows = model.item_rows()
-    response = np.empty((n.size, rows.shape[0]))
-    for i, spatial in enumerate(n):
-        w = 2.0 * np.pi * spatial * SPEED
+    response = np.empty((np.size(frequency), rows.shape[0]))
+    for i, f in enumerate(np.atleast_1d(frequency)):
+        w = 2.0 * np.pi * f
         u = np.array([1.0, 1.0, np.exp(-1j * w * delay), np.exp(-1j * w * delay)])
         q = np.linalg.solve(
             model.K - w**2 * model.M + 1j * w * c, (model.B_k + 1j * w * model.B_c) @ u
         )
         response[i] = np.abs(w**2 * (rows @ q)) ** 2
-    psd = gd0 * (n / 0.1) ** -2
-    return np.sqrt(np.trapezoid(psd[:, None] * response, n, axis=0)) / G
+    return response
+
+
+def road_psd(frequency: np.ndarray, gd0: float) -> np.ndarray:
+    """One-sided road-height PSD [m^2/Hz] in time at speed v: G(f) = Gd(f / v) / v, Gd(n) =
+    Gd(n0) (n / n0)^-2 with n0 = 0.1 cycles/m inside the band (ISO 8608:2016)."""
+    n = np.asarray(frequency) / SPEED
+    inside = (n >= ISO_BAND[0]) & (n <= ISO_BAND[1])
+    return np.where(inside, gd0 * (n / 0.1) ** -2.0, 0.0) / SPEED
+
+
+def linear_item_rms_g(model, gd0: float) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Stationary RMS [g] of each item's vertical acceleration: sigma^2 = integral over the ISO
+    8608 band of Gd(n) |H(2 pi n v)|^2 dn (the response spectral density is |H|^2 times the
+    input's: Newland, An Introduction to Random Vibrations, ch. 7)."""
+    f = np.geomspace(*ISO_BAND, 20001) * SPEED
+    density = road_psd(f, gd0)[:, None] * item_response(model, f)
+    return np.sqrt(np.trapezoid(density, f, axis=0)) / G
 
 
 def test_median_item_rms_over_seeds_is_the_linear_closed_form() -> None:
@@ -93,3 +111,82 @@ def test_median_item_rms_over_seeds_is_the_linear_closed_form() -> None:
         assert sigma * (1.0 - start) - 3.0 * error <= median <= sigma + 3.0 * error, item
         assert float(one.sel(statistic="p5")) < median < float(one.sel(statistic="p95"))
         assert error < 0.01 * sigma  # the check is tight: 24 seeds of 60 s
+
+
+def expected_welch(density: Callable[[np.ndarray], np.ndarray], frequency: np.ndarray,
+                   fs: float, nperseg: int) -> np.ndarray:  # fmt: skip
+    """Expected value of a one-sided Welch estimate (periodic Hann, ``nperseg`` samples) of a
+    process of one-sided PSD ``density``: E P(f) = integral over nu > 0 of S(nu) (K(f - nu) +
+    K(f + nu)) dnu, K = |W|^2 / (fs sum w^2) the window's spectral kernel (Bendat & Piersol,
+    Random Data, 4th ed., §8.5: the estimate is the true PSD smoothed by the window). The
+    kernel comes from a zero-padded FFT, on whose grid the integral is a sum."""
+    pad = 64 * nperseg
+    w = scipy.signal.get_window("hann", nperseg)
+    kernel = np.abs(np.fft.fft(w, pad)) ** 2 / (fs * np.sum(w**2))
+    dnu = fs / pad
+    j = np.arange(1, pad // 2)
+    s = density(j * dnu)
+    out = []
+    for f in frequency:
+        k = round(f / dnu)
+        weight = kernel[(k - j) % pad] + kernel[(k + j) % pad]
+        out.append(weight @ s * dnu)
+    return np.array(out)
+
+
+def test_mean_item_psd_over_seeds_is_the_linear_closed_form() -> None:
+    config = paper_configuration("A", "layout", damper=dashpot(C_DAMPER))
+    road = ISO8608Road(speed=SPEED, k=7.0, coherence="identical")
+    skip = (road.fade_in + config.truck.wheelbase) / SPEED + 2.0  # start from rest, fade-in
+    fs, seeds = 200.0, 16
+    mc = road_seed_psd_monte_carlo(
+        config, road, range(seeds), 0.0, duration=40.0, sample_rate=fs, skip=skip, workers=2,
+        chunk=6,
+    )  # fmt: skip
+    model = build_model(config)
+    frequency = np.arange(1.0, 10.01, 0.5)
+    expected = expected_welch(
+        lambda f: road_psd(f, road.gd0)[:, None] * item_response(model, f) / G**2,
+        frequency, fs, round(2.0 * fs),
+    )  # fmt: skip
+    psd = mc["psd"].sel(axis="z", cargo_item=list(model.items), frequency=frequency)
+    psd = psd.transpose("statistic", "frequency", "cargo_item")
+    mean, sem = psd.sel(statistic="mean").values, psd.sel(statistic="sem").values
+    # Identical tracks put deep wheelbase notches in |H|^2 (front and rear inputs cancel):
+    # the window's smoothing changes the expected estimate by up to a factor 40 there.
+    assert np.all(np.abs(mean - expected) <= 3.0 * sem)
+    assert np.all(sem < 0.05 * expected)  # the check is tight: 16 seeds of 40 s
+
+
+def test_per_seed_psd_and_grms_are_single_runs_and_percentiles_numpys() -> None:
+    config = paper_configuration("A", "layout")
+    road, seeds, duration, fs = ISO8608Road(), [3, 7, 11], 6.0, 200.0
+    mc = road_seed_psd_monte_carlo(
+        config, road, seeds, 0.5, duration=duration, sample_rate=fs, workers=1, chunk=2,
+        percentiles=(10.0, 50.0, 90.0),
+    )  # fmt: skip
+    runs = [
+        simulate(config, dataclasses.replace(road, seed=s), 0.5, duration=duration, sample_rate=fs)
+        for s in seeds
+    ]
+    order = ("cargo_item", "axis")
+    for seed, run in zip(seeds, runs, strict=True):
+        single = run.grms().transpose(*order)
+        one = mc["seed_grms"].sel(seed=seed, cargo_item=single["cargo_item"]).transpose(*order)
+        np.testing.assert_allclose(one.values, single.values, rtol=1e-12, atol=0.0)
+    grms = mc["seed_grms"].transpose("seed", *order).values
+    psds = np.stack([r.psd()["psd"].sel(cargo_item=mc["cargo_item"]).values for r in runs])
+    assert mc["psd"].attrs["units"] == "g^2/Hz" and mc["grms"].attrs["units"] == "g"
+    assert mc["statistic"].values.tolist() == ["mean", "std", "sem", "p10", "p50", "p90"]
+    for q in (10.0, 50.0, 90.0):
+        label = f"p{q:g}"
+        got = mc["grms"].sel(statistic=label).transpose(*order).values
+        np.testing.assert_allclose(got, np.percentile(grms, q, axis=0), rtol=1e-14)
+        psd = mc["psd"].sel(statistic=label).transpose(*order, "frequency").values
+        np.testing.assert_allclose(psd, np.percentile(psds, q, axis=0), rtol=1e-12)
+    mean = mc["psd"].sel(statistic="mean").transpose(*order, "frequency").values
+    np.testing.assert_allclose(mean, psds.mean(axis=0), rtol=1e-12)
+    with pytest.raises(InputError, match="skip"):
+        road_seed_psd_monte_carlo(config, road, seeds, duration=duration, skip=duration)
+    with pytest.raises(InputError, match="seeds"):
+        road_seed_psd_monte_carlo(config, road, [1, 1], duration=duration)
