@@ -146,9 +146,7 @@ def road_seed_monte_carlo(
         ``data``: the batch's metrics over ``seed``; ``statistics``: their mean, spread and
         percentiles over the seeds.
     """
-    seed_list = [int(s) for s in seeds]
-    if not seed_list or len(set(seed_list)) != len(seed_list):
-        raise InputError("seeds", seed_list[:5], "at least one seed, each once")
+    seed_list = _seed_list(seeds)
     roads = [dataclasses.replace(road, seed=s) for s in seed_list]
     out = simulate_batch(
         configuration,
@@ -217,9 +215,7 @@ def road_seed_psd_monte_carlo(
         ``duration``, ``skip`` [s] and ``sample_rate`` [Hz].
     """
     options = options or CargoOptions()
-    seed_list = [int(s) for s in seeds]
-    if not seed_list or len(set(seed_list)) != len(seed_list):
-        raise InputError("seeds", seed_list[:5], "at least one seed, each once")
+    seed_list = _seed_list(seeds)
     if not isinstance(chunk, int) or chunk < 1:
         raise InputError("chunk", chunk, "a whole number of seeds >= 1")
     if duration is None:
@@ -282,6 +278,14 @@ def road_seed_psd_monte_carlo(
         monte_carlo=f"{len(seed_list)} road seeds",
     )
     return out
+
+
+def _seed_list(seeds: Iterable[int]) -> list[int]:
+    """The seeds as a list of whole numbers, checked: at least one, each once."""
+    seed_list = [int(s) for s in seeds]
+    if not seed_list or len(set(seed_list)) != len(seed_list):
+        raise InputError("seeds", seed_list[:5], "at least one seed, each once")
+    return seed_list
 
 
 def percentile_standard_error(std: float, n: int, q: float) -> float:
