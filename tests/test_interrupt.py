@@ -252,3 +252,35 @@ def test_a_forked_child_runs_compiled_calls_without_the_parents_helper_thread():
         assert ready and os.read(read, 1) == b"\x02" and status == 0
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_a_ctrl_c_that_python_swallows_still_ends_the_command_with_130(capsys):
+    """A SIGINT whose KeyboardInterrupt is raised inside a weak-reference callback is only
+    printed by Python ("Exception ignored in ..."), and the command would go on and exit 0
+    (seen after `cargoride run` had finished integrating): the CLI counts the signal and ends
+    the command with exit code 130 all the same."""
+    import weakref
+
+    import typer
+
+    from cargoride.cli.common import handle_errors
+
+    def command() -> str:
+        class Box:
+            pass
+
+        box = Box()
+        keep = weakref.ref(box, lambda _: os.kill(os.getpid(), signal.SIGINT))
+        del box  # the callbacks run here, and their KeyboardInterrupt is swallowed
+        assert keep() is None
+        return "went on"
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(typer.Exit) as caught:
+            handle_errors(command)()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert caught.value.exit_code == 130
+    assert "interrupted (Ctrl-C)" in capsys.readouterr().err

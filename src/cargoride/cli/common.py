@@ -21,7 +21,7 @@ import time
 import tomllib
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import click
 import typer
@@ -132,27 +132,58 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
 
     @functools.wraps(function)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
-        try:
-            return function(*args, **kwargs)
-        except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
-            raise
-        except KeyboardInterrupt as interrupt:
-            if STATE.debug:
+        with _counting_sigint() as received:
+            try:
+                result = function(*args, **kwargs)
+            except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
                 raise
-            err_console.print(
-                Text.assemble(
-                    ("interrupted:", "bold red"),
-                    " what was finished is kept; a study continues with --resume",
-                )
-            )
-            _print_notes(interrupt)
-            raise typer.Exit(INTERRUPTED) from None
-        except Exception as error:
-            if STATE.debug:
-                raise
-            raise typer.Exit(report_error(error)) from None
+            except KeyboardInterrupt as interrupt:
+                if STATE.debug:
+                    raise
+                _interrupted(interrupt)
+            except Exception as error:
+                if STATE.debug:
+                    raise
+                raise typer.Exit(report_error(error)) from None
+            if received():  # a Ctrl-C that Python swallowed on the way (in a callback)
+                _interrupted(None)
+            return result
 
     return wrapper
+
+
+@contextlib.contextmanager
+def _counting_sigint() -> Iterator[Callable[[], int]]:
+    """Within, SIGINT raises ``KeyboardInterrupt`` as usual and is counted; yields the number
+    received since entry (0 where the handler is not Python's own: a worker, a test)."""
+    import signal
+    import threading
+
+    from cargoride.solver import interrupt
+
+    start = interrupt.received()
+    install = threading.current_thread() is threading.main_thread() and (
+        signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    )
+    previous = signal.signal(signal.SIGINT, interrupt.counting_int_handler) if install else None
+    try:
+        yield lambda: interrupt.received() - start
+    finally:
+        if install:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _interrupted(interrupt: KeyboardInterrupt | None) -> NoReturn:
+    """The message of an interrupted command, then exit 130."""
+    err_console.print(
+        Text.assemble(
+            ("interrupted (Ctrl-C):", "bold red"),
+            " files already finished are kept; a study continues with --resume",
+        )
+    )
+    if interrupt is not None:
+        _print_notes(interrupt)
+    raise typer.Exit(INTERRUPTED) from None
 
 
 def short_help(function: Callable[..., Any]) -> str | None:

@@ -32,7 +32,9 @@ ABORT = np.zeros(1, dtype=np.int64)
 
 _T = TypeVar("_T")
 _lock = threading.Lock()
-_state: dict[str, Any] = {"depth": 0, "previous": None, "in_flight": 0, "helper": None}
+_state: dict[str, Any] = {
+    "depth": 0, "previous": None, "in_flight": 0, "helper": None, "received": 0
+}  # fmt: skip
 
 
 def _forget_in_child() -> None:
@@ -47,8 +49,24 @@ def _on_sigint(signum: int, frame: FrameType | None) -> None:
     """SIGINT inside :func:`interruptible`: stop the compiled calls in flight; with none in
     flight (Python code between them) raise ``KeyboardInterrupt`` at once, as usual."""
     ABORT[0] = 1
+    _state["received"] += 1
     if not _state["in_flight"]:
         raise KeyboardInterrupt
+
+
+def counting_int_handler(signum: int, frame: FrameType | None) -> None:
+    """Python's own SIGINT handler (raise ``KeyboardInterrupt``) that also counts the signal
+    (:func:`received`), so that a caller can tell an interrupt that Python swallowed: one
+    raised inside a weak-reference callback or a ``__del__`` is only printed ("Exception
+    ignored in ..."), and the program would go on. :func:`interruptible` installs over it as
+    over Python's own."""
+    _state["received"] += 1
+    signal.default_int_handler(signum, frame)
+
+
+def received() -> int:
+    """How many SIGINTs :func:`counting_int_handler` and :func:`interruptible` have seen."""
+    return int(_state["received"])
 
 
 def requested() -> bool:
@@ -75,10 +93,9 @@ def interruptible(deferred: bool = False) -> Iterator[np.ndarray]:
     numpy.ndarray
         :data:`ABORT`, to pass to the compiled calls.
     """
-    install = (
-        threading.current_thread() is threading.main_thread()
-        and signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    )
+    install = threading.current_thread() is threading.main_thread() and signal.getsignal(
+        signal.SIGINT
+    ) in (signal.default_int_handler, counting_int_handler)
     with _lock:
         outermost = _state["depth"] == 0
         _state["depth"] += 1
@@ -141,4 +158,11 @@ def run_compiled(function: Callable[..., _T], *args: Any) -> _T:
             _state["in_flight"] -= 1
 
 
-__all__ = ["ABORT", "interruptible", "requested", "run_compiled"]
+__all__ = [
+    "ABORT",
+    "counting_int_handler",
+    "interruptible",
+    "received",
+    "requested",
+    "run_compiled",
+]
