@@ -64,6 +64,19 @@ def test_file_builds_the_space_roads_and_limits():
         ({"objectives": [{"metric": "grms"}]}, "valid names"),
         ({"objectives": [{"metric": "lift_off", "roads": "rough"}]}, "valid names: all, bump, iso"),
         ({"generations": 0}, "generations"),
+        (  # the paper damper takes 0 .. 2 A: refused before the search, by its key
+            {"variables": {"current": {"low": 0.0, "high": 16.0}}},
+            "variables.current.high = 16.0 is not allowed: 0 .. 2 ",
+        ),
+        ({"generation": 3}, "unknown key 'generation'; did you mean 'generations'"),
+        (
+            {"constraints": {"stroke_limt": 0.05}},
+            "unknown key 'stroke_limt' in \\[constraints\\]; did you mean 'stroke_limit'",
+        ),
+        (
+            {"objectives": [{"metric": "lift_off", "kk": 1.0}]},
+            "unknown key 'kk' in \\[objectives.0\\]; did you mean 'k'",
+        ),
     ],
 )
 def test_bad_input_names_field_and_value(changes, match):

@@ -12,9 +12,9 @@ from __future__ import annotations
 import tomllib
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from cargoride.errors import InputError, UnknownKeyError
 
@@ -75,6 +75,33 @@ def depth(data: object) -> int:
 
 def _reason(error: OSError) -> str:
     return error.strerror or type(error).__name__
+
+
+def model_keys(model: type[BaseModel]) -> Callable[[Sequence[object]], list[str]]:
+    """For :func:`schema_error`: the keys of the table of ``model`` at a location
+    (``("objectives", 0)`` -> the keys of an objective table), following nested models through
+    lists and dicts; a location part that is not a key (a list index, a user's name) is passed
+    over."""
+
+    def nested(annotation: Any) -> type[BaseModel] | None:
+        if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+            return annotation
+        for argument in get_args(annotation):
+            found = nested(argument)
+            if found is not None:
+                return found
+        return None
+
+    def keys(location: Sequence[object]) -> list[str]:
+        current = model
+        for part in location:
+            field = current.model_fields.get(str(part))
+            inner = nested(field.annotation) if field is not None else None
+            if inner is not None:
+                current = inner
+        return list(current.model_fields)
+
+    return keys
 
 
 def schema_error(

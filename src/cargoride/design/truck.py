@@ -60,7 +60,7 @@ from cargoride.errors import InputError, UnknownNameError, with_source
 from cargoride.road import ISO8608Road, Road
 from cargoride.scenario import Scenario, load_scenario, scenario_from_dict
 from cargoride.studies.grid import merge
-from cargoride.toml_files import read_toml, schema_error
+from cargoride.toml_files import model_keys, read_toml, schema_error
 from cargoride.vehicle.parameters import TruckConfiguration
 
 G = 9.80665  # standard gravity [m/s^2]
@@ -454,7 +454,7 @@ def design_from_dict(
     try:
         spec = DesignSpec.model_validate(data)
     except ValidationError as error:
-        raise schema_error(error, source, "design") from None
+        raise schema_error(error, source, "design", model_keys(DesignSpec)) from None
     base: dict[str, Any] = {}
     if spec.scenario is not None:
         path = Path(spec.scenario)
@@ -485,20 +485,34 @@ def design_from_dict(
         spec.method,
         source,
     )
-    try:  # every choice builds: a mount outside the pallet fails here, not in generation 7
-        for variable in variables:
-            for value in _probe_values(variable):
-                problem.configuration({variable.name: value})
+    # every bound and choice builds, named as the file writes it: a mount outside the pallet
+    # or a current beyond the damper's range fails here, not in generation 7
+    for variable in variables:
+        for where, value in _probe_values(variable):
+            try:
+                configuration = problem.configuration({variable.name: value})
                 problem.control({variable.name: value})
-    except InputError as error:
-        raise with_source(error, source) from None
+                if variable.name == "current":
+                    _check_current(value, configuration)
+            except InputError as error:
+                field = f"variables.{variable.name}.{where}"
+                raise InputError(field, value, error.allowed, source) from None
     return problem
 
 
-def _probe_values(variable: Variable) -> Sequence[Any]:
+def _probe_values(variable: Variable) -> Sequence[tuple[str, Any]]:
+    """(the key that holds it, value) of every bound or option of ``variable``."""
     if isinstance(variable, Choice):
-        return variable.options
-    return [variable.low, variable.high]
+        return [("options", option) for option in variable.options]
+    return [("low", variable.low), ("high", variable.high)]
+
+
+def _check_current(value: Any, configuration: TruckConfiguration) -> None:
+    """A design current within every damper's input range."""
+    limit = min(d.max_input for d in configuration.secondary.dampers)
+    for current in np.atleast_1d(np.asarray(value, dtype=float)):
+        if not 0.0 <= current <= limit:
+            raise InputError("current", float(current), f"0 .. {limit:g} (the dampers' max_input)")
 
 
 def load_design(path: str | Path) -> TruckProblem:
