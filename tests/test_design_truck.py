@@ -151,3 +151,12 @@ def test_item_metrics_in_g_are_the_batch_item_metrics():
         for kind in ("rms", "peak"):
             got = ROAD_METRICS[f"worst_item_{kind}_g_{axis}"].of(data)
             np.testing.assert_array_equal(got, np.array([0.3, 0.2]) * (i + 1))
+
+
+def test_a_design_is_described_with_units_and_four_digits():
+    from cargoride.design.truck import describe_design
+
+    text = describe_design(
+        {"force_scale": 0.12971234, "spring_stiffness": 42951.2888, "current": 1.4412}
+    )
+    assert text == "spring_stiffness = 42951 N/m, force_scale = 0.1297, current = 1.441 A"

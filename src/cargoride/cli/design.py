@@ -45,7 +45,7 @@ def optimise(
 ) -> None:
     """Search the design space of DESIGN_FILE: writes the front, a report and the tables."""
     from cargoride.design.search import run_design
-    from cargoride.design.truck import load_design
+    from cargoride.design.truck import describe_design, load_design
     from cargoride.report.design_report import write_design_report
 
     started = time.perf_counter()
@@ -82,7 +82,7 @@ def optimise(
         phases.end()
     if run.recommended >= 0:
         design = run.result.designs([run.recommended])[0]
-        console.print(f"recommended design: {design}", highlight=False)
+        console.print(f"recommended design: {describe_design(design)}", highlight=False)
     console.print(
         f"active constraint(s): {', '.join(run.active) or 'none'}; "
         f"{time.perf_counter() - started:.1f} s",

@@ -43,7 +43,8 @@ call over designs x roads, on all cores.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+import re
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -135,6 +136,37 @@ ROAD_METRICS: dict[str, RoadMetric] = {
         lambda d: np.asarray(np.isfinite(d["lift_off_time"].values).any(axis=-1), dtype=float),
     ),
 }
+
+
+def describe_design(design: Mapping[str, Any]) -> str:
+    """A design's values for people: 4 significant digits and the unit of each variable
+    (:data:`VARIABLES`), e.g. ``spring_stiffness = 42951 N/m, force_scale = 0.1297``.
+
+    Parameters
+    ----------
+    design : variable name -> value.
+
+    Returns
+    -------
+    str
+        One line, in the variables' order of :data:`VARIABLES`.
+    """
+
+    def number(value: float) -> str:
+        return f"{value:.0f}" if abs(value) >= 1000 else f"{value:.4g}"
+
+    def shown(name: str, value: Any) -> str:
+        unit = re.search(r"\[([^\]]+)\]$", VARIABLES.get(name, ""))
+        suffix = f" {unit.group(1)}" if unit and unit.group(1) != "-" else ""
+        if isinstance(value, float):
+            return f"{name} = {number(value)}{suffix}"
+        if isinstance(value, Mapping):
+            inner = ", ".join(f"{k} = {number(v)}" for k, v in value.items())
+            return f"{name} = {{{inner}}}{suffix}"
+        return f"{name} = {value}{suffix}"
+
+    order = [n for n in VARIABLES if n in design] + [n for n in design if n not in VARIABLES]
+    return ", ".join(shown(name, design[name]) for name in order)
 
 
 class _Strict(BaseModel):

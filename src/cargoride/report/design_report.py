@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 from cargoride.design.engine import FAILED
 from cargoride.design.search import DesignRun
 from cargoride.design.space import Choice, Variable
+from cargoride.design.truck import describe_design
 from cargoride.report.document import Document
 
 DESIGN_SECTIONS = (
@@ -107,7 +108,7 @@ def write_design_report(run: DesignRun, folder: str | Path) -> dict[str, Path]:
         report.paragraph("No evaluated design keeps every constraint.")
     else:
         design = result.designs([run.recommended])[0]
-        report.paragraph(f"Recommended design: `{json.dumps(design, sort_keys=True)}`.")
+        report.paragraph(f"Recommended design: {describe_design(design)}.")
         columns = [c for c in run.comparison.columns if c != "variables"]
         table = run.comparison[columns]
         rows = [[label, *table.loc[label].tolist()] for label in table.index]
