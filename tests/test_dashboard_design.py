@@ -142,3 +142,24 @@ def test_command_refuses_a_missing_file_before_serving(tmp_path):
     done = CliRunner().invoke(app, ["dashboard", str(missing), "--no-browser", "--port", "0"])
     assert done.exit_code == 2
     assert f"scenario file = '{missing}' is not allowed: an existing TOML file" in done.output
+
+
+def test_a_port_in_use_is_bad_input_naming_the_port():
+    """``cargoride dashboard --port N`` on a port another program holds: exit 2 and a message
+    naming the option and the way out, not a bare "Address already in use"."""
+    import socket
+    import subprocess
+    import sys
+
+    with socket.socket() as holder:
+        holder.bind(("127.0.0.1", 0))
+        holder.listen()
+        port = holder.getsockname()[1]
+        command = ["dashboard", "--no-browser", "--port", str(port)]
+        done = subprocess.run(
+            [sys.executable, "-m", "cargoride.cli", *command],
+            capture_output=True, text=True, timeout=300,
+        )  # fmt: skip
+    assert done.returncode == 2, done.stderr
+    assert f"--port = {port} is not allowed: a free local port" in done.stderr
+    assert "Traceback" not in done.stderr

@@ -3,6 +3,7 @@ only when the command runs, so that ``cargoride --help`` stays quick)."""
 
 from __future__ import annotations
 
+import errno
 from pathlib import Path
 from typing import Annotated
 
@@ -43,3 +44,10 @@ def dashboard(
         serve(scenario, port=port, show=not no_browser, announce=announce)
     except KeyboardInterrupt:  # Ctrl-C is how the dashboard is meant to stop: no error
         console.print("dashboard stopped")
+    except OSError as error:
+        if error.errno != errno.EADDRINUSE:
+            raise
+        from cargoride.errors import InputError
+
+        allowed = "a free local port (this one is in use: another --port, or 0 for any free one)"
+        raise InputError("--port", port, allowed) from None

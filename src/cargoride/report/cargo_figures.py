@@ -140,7 +140,7 @@ def plot_item_fds(fds: xr.Dataset, title: str = "") -> Figure:
     _legend(fig, axes)
     axes[0].set_ylabel(
         f"fatigue damage [1], b = {fds.attrs['b']:g}, Q = {fds.attrs['q']:g}, "
-        f"{fds.attrs['duration']:g} s"
+        f"{fds.attrs['duration']:.4g} s"
     )
     return fig
 
