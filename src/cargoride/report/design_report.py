@@ -4,7 +4,9 @@ recommended design next to the paper's at 0 A and 1.6 A, and the constraint that
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -113,6 +115,13 @@ def write_design_report(run: DesignRun, folder: str | Path) -> dict[str, Path]:
         table = run.comparison[columns]
         rows = [[label, *table.loc[label].tolist()] for label in table.index]
         report.table(["design", *columns], rows)
+        broken = _broken_constraints(run.comparison)
+        if broken:
+            report.paragraph(
+                "Why the others are not feasible: "
+                + "; ".join(f"{label} breaks {', '.join(why)}" for label, why in broken.items())
+                + "."
+            )
         locked = [
             label
             for label in run.comparison.index
@@ -147,3 +156,21 @@ def _range(variable: Variable) -> str:
     if isinstance(variable, Choice):
         return ", ".join(json.dumps(o, sort_keys=True) for o in variable.options)
     return f"{variable.low} .. {variable.high}"
+
+
+def _broken_constraints(comparison: Any) -> dict[str, list[str]]:
+    """The constraints each row of the comparison breaks: ``name (value > limit)``, from its
+    ``"name (limit L)"`` columns."""
+    broken: dict[str, list[str]] = {}
+    for column in comparison.columns:
+        match = re.fullmatch(r"(.+) \(limit (.+)\)", str(column))
+        if match is None:
+            continue
+        limit = float(match.group(2))
+        for label in comparison.index:
+            value = float(comparison.loc[label, column])
+            if value > limit * (1.0 + 1e-12):
+                broken.setdefault(str(label), []).append(
+                    f"{match.group(1)} ({value:.3g} > {limit:g})"
+                )
+    return broken
