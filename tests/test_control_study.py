@@ -17,6 +17,7 @@ from cargoride.cli import app
 from cargoride.control import FEEDBACK_LAWS
 from cargoride.metrics import CARGO_ITEM
 from cargoride.scenario import scenario_from_dict
+from cargoride.simulation import count_warnings
 from cargoride.studies import cases as case_runner
 from cargoride.studies.control import (
     COMPARED,
@@ -143,6 +144,15 @@ def test_a_small_control_study_writes_its_report(tmp_path):
     assert (tmp_path / "figures" / "control_scale_0.1.png").is_file()
     assert (tmp_path / "tables" / "control.csv").read_text().count("\n") == 2 * 3 * 4 + 1
     assert xr.open_dataset(tmp_path / "control_comparison.nc", engine="h5netcdf").sizes["law"] == 4
+    # the warnings are counted per grid and damper force scale, as the console counts them
+    markdown = paths["markdown"].read_text()
+    assert "Warnings (cases of each grid that gave one)" in markdown or (
+        "No case gave a warning." in markdown
+    )
+    for name, data in study.datasets.items():
+        for scale in data["force_scale"].values:
+            for line in count_warnings(data["warnings"].sel(force_scale=scale).values.ravel()):
+                assert f"{name}, force scale {float(scale):g}: {line}" in markdown
 
 
 def test_the_cli_offers_the_control_study():

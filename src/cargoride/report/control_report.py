@@ -12,6 +12,7 @@ from pathlib import Path
 from cargoride.control import ControlLaw
 from cargoride.report.control_figure import LABELS, plot_control
 from cargoride.report.document import Document, pct, write_csv
+from cargoride.simulation import count_warnings
 from cargoride.studies.control import (
     COMPARED,
     PASSIVE,
@@ -109,10 +110,22 @@ def _setup_section(report: Document, study: ControlStudy) -> None:
             f"{options.rate:g} Hz, between 0 A and the damper's largest command "
             "(docs/control.md gives each law's rule and source).",
             "Cargo quantities: the pallet's vertical acceleration at each cargo item's plan "
-            "position (`peak_acc`, `rms_acc`), the largest over the items. The items' Grms and "
-            "peak g in three axes need the time histories and are not in a metrics-only "
-            "study.",
+            "position (`peak_acc`, `rms_acc`), the largest over the items. The study Datasets "
+            "also hold each item's peak and broadband RMS in g along x, y and z (`peak_g_*`, "
+            "`rms_g_*`); the 1-200 Hz Grms needs time histories, which a study does not keep.",
         ]
+    )
+    warned = [
+        f"{name}, force scale {float(scale):g}: {line}"
+        for name, data in study.datasets.items()
+        if "warnings" in data and "force_scale" in data["warnings"].dims
+        for scale in data["force_scale"].values
+        for line in count_warnings(data["warnings"].sel(force_scale=scale).values.ravel().tolist())
+    ]
+    report.paragraph(
+        "Warnings (cases of each grid that gave one): " + "; ".join(warned) + "."
+        if warned
+        else "No case gave a warning."
     )
 
 
