@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cargoride.damper.spencer import CurrentLaw
 from cargoride.presets.spencer1997 import spencer1997
 from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, MeasuredRoad
 from cargoride.solver.kernel import (
@@ -128,13 +129,16 @@ def test_each_damper_force_acts_at_its_corner():
     assert rates[0] - rates[1] == pytest.approx(-0.08 * (0.5 + 0.7), rel=1e-12)
 
 
-def test_spencer_equations_in_the_kernel():
-    """Spencer et al. (1997), eqs. 1-3 with their Table 1 parameters at voltage u (linear laws
-    p = p_a + p_b u): F = c1 y_dot + k1 (x - x0); y_dot = (alpha z + c0 x_dot + k0 (x - y)) /
-    (c0 + c1); z_dot = -gamma |x_dot - y_dot| z |z| - beta (x_dot - y_dot) z^2 + A (x_dot - y_dot);
+@pytest.mark.parametrize("beta", [3.63e6, 1.0e6])
+def test_spencer_equations_in_the_kernel(beta):
+    """Spencer et al. (1997), eqs. 1-3 with their Table 1 parameters (and once with beta apart
+    from gamma, so that the two shape parameters cannot stand for each other) at voltage u
+    (linear laws p = p_a + p_b u): F = c1 y_dot + k1 (x - x0);
+    y_dot = (alpha z + c0 x_dot + k0 (x - y)) / (c0 + c1);
+    z_dot = -gamma |x_dot - y_dot| z |z| - beta (x_dot - y_dot) z^2 + A (x_dot - y_dot);
     the command filter u_dot = -eta (u - v) with eta = 190 1/s, and the voltage held to
     0 .. 2.25 V in the laws."""
-    model = build_model(configuration(spencer1997()))
+    model = build_model(configuration(spencer1997().with_(beta=CurrentLaw.constant(beta))))
     command = np.array([0.5, 1.0, 2.25, 0.0])
     system = pack_system(model, BumpRoad(distance=100.0).compile(model.wheelbase, 1.0), command)
     rng = np.random.default_rng(3)
@@ -149,7 +153,7 @@ def test_spencer_equations_in_the_kernel():
     for k in range(4):
         u = min(max(x[28 + k], 0.0), 2.25)
         alpha, c0, c1 = 14000.0 + 69500.0 * u, 2100.0 + 350.0 * u, 28300.0 + 295.0 * u
-        k0, gamma, beta, a, k1, x0 = 4690.0, 3.63e6, 3.63e6, 301.0, 500.0, 0.143
+        k0, gamma, a, k1, x0 = 4690.0, 3.63e6, 301.0, 500.0, 0.143
         y, z = x[20 + k], x[24 + k]
         y_dot = (alpha * z + c0 * rate[k] + k0 * (stroke[k] - y)) / (c0 + c1)
         r = rate[k] - y_dot
@@ -188,6 +192,7 @@ def test_outputs_per_corner_and_lift_off():
     np.testing.assert_allclose(velocity, x[:, 10:20] @ rows.T, rtol=1e-12, atol=1e-16)
     np.testing.assert_allclose(force, C_DAMPER * velocity, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(h, h_road)
+    np.testing.assert_array_equal(hd, road_heights(road, t)[1])
     metrics = new_metrics(1, 0)[0]
     accumulate_metrics(t, x, n, 10, system, np.zeros((0, 10)), 0, metrics)
     np.testing.assert_array_equal(metrics[16:20], [np.inf, np.inf, 12, np.inf])
@@ -224,3 +229,35 @@ def test_each_corner_uses_its_own_damper():
     _, work = _rhs(system, 0.2, x)
     stroke_rates = np.array([_hand_row(c) for c in CORNERS]) @ x[10:20]
     np.testing.assert_allclose(-work[8:12], np.array(rates) * stroke_rates, rtol=1e-12)
+
+
+def test_metrics_of_hand_states_reduce_the_outputs():
+    """accumulate_metrics on given states: the peak force over the dampers (the fl dashpot, ten
+    times the others, carries it), a tyre lifting off at the very first sample, and the peak
+    and sum of squares of each of three item rows, all equal to numpy's reduction of
+    outputs() on the same states."""
+    config = configuration()
+    dampers = tuple(dashpot(c) for c in (10 * C_DAMPER, C_DAMPER, C_DAMPER, C_DAMPER))
+    model = build_model(config.with_(secondary=config.secondary.with_(dampers=dampers)))
+    road = BumpRoad(distance=100.0).compile(model.wheelbase, 1.0)  # flat under the wheels
+    system = pack_system(model, road, np.zeros(4))
+    rng = np.random.default_rng(8)
+    t = np.array([0.0, 0.1, 0.2, 0.3, 0.4])
+    x = np.zeros((t.size, N_STATE))
+    x[:, :20] = rng.normal(scale=0.01, size=(t.size, 20))
+    x[:, ZC] = 0.5  # chassis heave far above every other coordinate
+    x[0, 0] = model.static_tyre_load()[0] / KT + 1e-3  # fl lifts off at sample 0
+    n = t.size
+    acc, force = np.empty((n, 10)), np.empty((n, 4))
+    stroke, velocity, h, hd = (np.empty((n, 4)) for _ in range(4))
+    outputs(t, x, system, acc, force, stroke, velocity, h, hd)
+    assert np.argmax(np.max(np.abs(force), axis=0)) == 0
+    rows = rng.normal(size=(3, 10))
+    metrics = new_metrics(1, 1)[0]
+    accumulate_metrics(t, x, n, 0, system, rows, 3, metrics)
+    assert metrics[7] == np.max(np.abs(force))
+    np.testing.assert_array_equal(metrics[16:20], [0, np.inf, np.inf, np.inf])
+    np.testing.assert_array_equal(metrics[12:16], np.max(x[:, :4] - h, axis=0))
+    item = acc @ rows.T
+    np.testing.assert_allclose(metrics[20::2], np.max(np.abs(item), axis=0), rtol=1e-12)
+    np.testing.assert_allclose(metrics[21::2], np.sum(item**2, axis=0), rtol=1e-12)

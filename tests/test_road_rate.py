@@ -15,7 +15,17 @@ import pytest
 import scipy.interpolate
 
 from cargoride.errors import InputError
-from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, MeasuredRoad
+from cargoride.road import (
+    BUMP,
+    SINE,
+    SPLINE,
+    BumpRoad,
+    CompiledRoad,
+    FourPostRig,
+    HarmonicRoad,
+    ISO8608Road,
+    MeasuredRoad,
+)
 from cargoride.solver.system import road_heights
 
 WHEELBASE = 3.8
@@ -216,3 +226,62 @@ def test_measured_profile_shorter_than_the_run_is_refused():
     assert road.compile(WHEELBASE, 3.0).start == pytest.approx(WHEELBASE)
     with pytest.raises(InputError, match="profile length"):
         road.compile(WHEELBASE, 3.2)
+
+
+def _compiled(kind, params, table=None, speed=1.0):
+    """A compiled road built by hand: the kernel's contract (road.py module docstring) for
+    parameters no preset road uses (a sine's phase, a spline evaluated off its grid)."""
+    return CompiledRoad(
+        kind,
+        np.asarray(params, dtype=float),
+        np.zeros((2, 1, 4)) if table is None else table,
+        speed,
+        0.0,
+        OFFSETS,
+        np.zeros(0),
+        1.0,
+        "hand-made",
+    )
+
+
+def test_sine_road_with_a_phase_closed_form():
+    """Kind 0 is ``H sin(2 pi s / lambda + phase)``: rate ``H (2 pi V / lambda) cos(2 pi s /
+    lambda + phase)``, the phase in both."""
+    height, wavelength, phase, speed = 0.03, 2.7, 0.9, 3.0
+    road = _compiled(SINE, (height, wavelength, phase), speed=speed)
+    t = np.linspace(0.0, 2.0, 101)
+    h, hd = road_heights(road, t)
+    arg = 2 * np.pi * (speed * t[:, None] + OFFSETS) / wavelength + phase
+    np.testing.assert_allclose(h, height * np.sin(arg), rtol=0, atol=1e-14)
+    rate = height * 2 * np.pi * speed / wavelength * np.cos(arg)
+    np.testing.assert_allclose(hd, rate, rtol=0, atol=1e-13)
+
+
+def test_bump_edges_belong_to_the_flat_road():
+    """The half sine ``H sin(pi (s - s_b) / L)`` holds on the open interval ``s_b < s < s_b + L``:
+    exactly at either edge (a kink) the height and the rate are the flat road's, 0."""
+    height, length, distance = 0.1, 0.5, 1.25  # binary fractions: s hits the edges exactly
+    road = _compiled(BUMP, (height, length, distance))
+    h, hd = road_heights(road, np.array([distance, distance + length]))
+    np.testing.assert_array_equal(h[:, :2], 0.0)
+    np.testing.assert_array_equal(hd[:, :2], 0.0)
+
+
+def test_spline_off_its_grid_extends_its_end_segments():
+    """Before the first knot the kernel evaluates the first cubic, at and after the last knot the
+    last one (``c0 d^3 + c1 d^2 + c2 d + c3``, d from the segment's knot): checked with numpy's
+    polyval on a hand table of three segments."""
+    rng = np.random.default_rng(4)
+    table = rng.normal(size=(2, 3, 4))
+    first, spacing = 2.0, 0.5
+    road = _compiled(SPLINE, (first, spacing, 1 / spacing), table)
+    s = np.array([first - 0.3, first - 1e-9, first + 3 * spacing, first + 3 * spacing + 0.2])
+    h, hd = road_heights(road, s)  # speed 1: t is s; the front wheels see s itself
+    segment = np.array([0, 0, 2, 2])
+    d = s - (first + segment * spacing)
+    for wheel, track in ((0, 0), (1, 1)):
+        coefficients = table[track, segment]
+        expected = [np.polyval(c, x) for c, x in zip(coefficients, d, strict=True)]
+        slope = [np.polyval(np.polyder(c), x) for c, x in zip(coefficients, d, strict=True)]
+        np.testing.assert_allclose(h[:, wheel], expected, rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(hd[:, wheel], slope, rtol=1e-13, atol=1e-15)

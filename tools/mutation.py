@@ -179,6 +179,10 @@ TARGETS = {
             "tests/test_kernel_independent.py",
             "tests/test_road_rate.py",
             "tests/test_dense_output.py::test_metrics_run_reduces_the_history",
+            "tests/test_control_sensors.py::test_new_work_layout_with_delay_buffers",
+            "tests/test_control_sensors.py::"
+            "test_the_low_pass_step_response_is_the_sampled_first_order_one",
+            "tests/test_control_sensors.py::test_the_delay_shifts_by_whole_samples",
         ),
     ),
     "dopri5": Target(
