@@ -8,8 +8,9 @@ all four posts with the same signal of time and no delay. Every road compiles to
 into Python, plus the times of the road's kinks so that the integrator stops at them.
 
 Compiled representation (``kind``): 0 sine ``H sin(2 pi s / lambda + phase)``; 1 half-sine bump
-``H sin(pi (s - s_b) / L)`` on ``s_b <= s <= s_b + L``; 2 cubic spline tables, one per track,
-on a uniform grid of spacing ``ds`` starting at ``s_first`` (a haversine bump is one of them).
+``H sin(pi (s - s_b) / L)`` on ``s_b < s < s_b + L`` (0 elsewhere, the edges too); 2 cubic
+spline tables, one per track, on a uniform grid of spacing ``ds`` starting at ``s_first`` (a
+haversine bump is one of them), the end segments extended beyond the grid.
 """
 
 from __future__ import annotations
