@@ -190,12 +190,13 @@ def test_the_controller_settings_are_in_the_provenance(paper_a, tmp_path):
 
 def test_new_work_layout_with_delay_buffers(paper_a):
     """The kernel's work array (solver/kernel.py): WORK_SIZE slots, then one delay buffer of L
-    samples per damper and sensor (L = 3 for 3 ms at 1 kHz); the commands at their initial
-    values and every sensor filter unset (NaN) until its first sample."""
+    samples per damper and sensor (L = 4 for 3 ms at 1 kHz: the sample itself and the three
+    before it); the commands at their initial values and every sensor filter unset (NaN) until
+    its first sample."""
     law = ControlLaw("skyhook", sensors={"a_s": Sensor(delay=0.003, cutoff=30.0)})
     system = prepare_case(paper_a, ISO8608Road(seed=1), 0.0, duration=0.1, control=law).system
     work = kernel.new_work(system)
-    assert work.size == kernel.WORK_SIZE + kernel.N_DAMPER * kernel.N_SENSORS * 3
+    assert work.size == kernel.WORK_SIZE + kernel.N_DAMPER * kernel.N_SENSORS * 4
     filters = work[kernel.FILTERS : kernel.FILTERS + kernel.N_DAMPER * kernel.N_SENSORS]
     assert np.all(np.isnan(filters))
     command = int(system[kernel.S_COMMAND])
