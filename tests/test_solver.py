@@ -185,7 +185,10 @@ def test_max_step_below_shortest_feature():
     result = simulate(
         paper_configuration("A"), BumpRoad(length=0.05, speed=10.0), 0.0, duration=2.0
     )
-    assert result.data.attrs["max_step_taken"] <= 0.25 * 0.05 / 10.0 + 1e-15
+    attrs = result.data.attrs
+    assert attrs["max_step_taken"] <= 0.25 * 0.05 / 10.0 + 1e-15
+    # the step statistics bound the mean step: min <= duration / steps <= max
+    assert 0.0 < attrs["min_step"] <= 2.0 / attrs["steps"] <= attrs["max_step_taken"]
     assert np.max(np.abs(result.data.road_height.values)) > 0.14  # the bump was seen
 
 
