@@ -196,7 +196,7 @@ def test_cargoride_run_interrupted_exits_130_with_the_partial_result(tmp_path, c
     code, err, seconds = interrupt(process)
     assert code == 130, err
     assert seconds < 15.0, seconds  # stops within a second; writing and exiting take longer
-    assert "interrupted:" in err and "results.partial.nc" in err and "Traceback" not in err
+    assert "interrupted (Ctrl-C):" in err and "results.partial.nc" in err and "Traceback" not in err
     with xr.open_dataset(tmp_path / "out" / "results.partial.nc", engine="h5netcdf") as data:
         assert int(data["status"]) == Status.INTERRUPTED
         assert 1 < data.sizes["time"] < 200_001
@@ -217,7 +217,7 @@ def test_study_interrupted_in_a_long_case_keeps_finished_cases_and_resumes(tmp_p
     code, err, seconds = interrupt(process)
     assert code == 130, err
     assert seconds < 15.0, seconds
-    assert "interrupted:" in err and "--resume" in err and "Traceback" not in err
+    assert "interrupted (Ctrl-C):" in err and "--resume" in err and "Traceback" not in err
     kept = len(list((tmp_path / "out" / "cases").glob("*.json")))
     assert 0 < kept < 6
     resumed = subprocess.run(
