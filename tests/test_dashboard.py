@@ -36,10 +36,14 @@ from cargoride.simulation import simulate  # noqa: E402
 
 CHROMIUM = os.environ.get("CARGORIDE_CHROMIUM") or shutil.which("chromium")
 # CI installs chromium (.ci/run), so there a missing browser fails the tests instead of skipping
-pytestmark = pytest.mark.skipif(
-    CHROMIUM is None and os.environ.get("CI") != "true",
-    reason="no chromium executable (apt-get install chromium; .ci/run does)",
-)
+# A browser session takes about two minutes: these run with `make test-slow` (CI runs both)
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        CHROMIUM is None and os.environ.get("CI") != "true",
+        reason="no chromium executable (apt-get install chromium; .ci/run does)",
+    ),
+]
 PROFILE = "astm_d4169_truck_level_1"
 EXAMPLES = Path(__file__).parents[1] / "examples"
 LOAD_TIMEOUT = 120_000  # [ms] the server's first page loads the compiled solver
