@@ -163,3 +163,29 @@ def test_a_port_in_use_is_bad_input_naming_the_port():
     assert done.returncode == 2, done.stderr
     assert f"--port = {port} is not allowed: a free local port" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+# Panel 1.9 announces renames for 2.0 (``name`` -> ``label``, ``button_type`` -> ``color``); the
+# page keeps the names Panel 1.4 knows.
+@pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
+def test_psd_title_says_when_the_profile_has_no_curve_for_the_axis():
+    """ASTM D4169 truck profiles are vertical only (ASTM D4169-09, schedule E): on the x axis
+    the page must say that the profile has no curve there instead of a legend without a
+    line."""
+    import time
+
+    from cargoride.dashboard.app import Dashboard
+
+    page = Dashboard({}, "<dashboard>", ".")
+    assert page.plots["psd"].title.text.endswith("(no test profile chosen)")
+    page.controls["cargo.profile"].value = "astm_d4169_truck_level_1"
+    for _ in range(200):
+        if page.last is not None and page.last.profile is not None:
+            break
+        time.sleep(0.05)
+    page.render()
+    assert page.plots["psd"].title.text == "item PSD [g^2/Hz] and test profile"
+    assert len(page.profile_source.data["x"]) > 0
+    page.axis.value = "x"
+    assert page.plots["psd"].title.text.endswith("the profile has no longitudinal axis")
+    assert len(page.profile_source.data["x"]) == 0

@@ -417,9 +417,16 @@ class Dashboard:
     def _fill_profile(self, ev: Evaluation) -> None:
         profile = ev.profile
         axis = AXES[ITEM_AXES.index(self.axis.value)]
+        title = self.plots["psd"].title
         if profile is None or (axis not in profile.axes and "envelope" not in profile.axes):
             self.profile_source.data = {"x": [], "y": []}
+            title.text = (
+                "item PSD [g^2/Hz] (no test profile chosen)"
+                if profile is None
+                else f"item PSD [g^2/Hz]; the profile has no {axis} axis"
+            )
             return
+        title.text = "item PSD [g^2/Hz] and test profile"
         line = profile.for_axis(axis)
         self.profile_source.data = {"x": list(line.frequency), "y": list(line.density)}
 
