@@ -160,3 +160,41 @@ def test_a_design_is_described_with_units_and_four_digits():
         {"force_scale": 0.12971234, "spring_stiffness": 42951.2888, "current": 1.4412}
     )
     assert text == "spring_stiffness = 42951 N/m, force_scale = 0.1297, current = 1.441 A"
+
+
+def test_per_corner_spring_rates_reach_their_corners_and_exclude_the_common_rate():
+    """A per-corner design variable sets that corner's spring alone (corner order fl, fr, rl,
+    rr); its run equals the hand-built truck's; the static sag is m g / sum k."""
+    variables = {
+        "spring_stiffness_fl": {"low": 20_000.0, "high": 60_000.0},
+        "spring_stiffness_rr": {"low": 20_000.0, "high": 60_000.0},
+    }
+    problem = design_from_dict(spec(variables=variables))
+    design = {"spring_stiffness_fl": 22_000.0, "spring_stiffness_rr": 55_000.0}
+    base = paper_configuration("A")
+    _, k_fr, k_rl, _ = base.secondary.spring_stiffness
+    rates = (22_000.0, k_fr, k_rl, 55_000.0)
+    assert problem.configuration(design).secondary.spring_stiffness == rates
+    (evaluation,) = problem.evaluate([design], workers=1)
+    by_hand = base.with_(secondary=base.secondary.with_(spring_stiffness=rates))
+    direct = simulate_batch(
+        by_hand,
+        [ISO8608Road(seed=0), ISO8608Road(seed=1), BumpRoad(height=0.1)],
+        0.0,
+        duration=1.0,
+        sample_rate=200.0,
+        channels="metrics",
+        workers=1,
+    )
+    np.testing.assert_allclose(
+        evaluation.values["worst_item_rms_acc"],
+        direct.data["rms_acc"].max("cargo_item").values,
+        rtol=1e-12,
+    )
+    mass = by_hand.pallet.mass + sum(i.mass for i in by_hand.cargo)
+    assert evaluation.static_sag == pytest.approx(mass * 9.80665 / sum(rates), rel=1e-12)
+    both = {**variables, "spring_stiffness": {"low": 20_000.0, "high": 60_000.0}}
+    with pytest.raises(InputError, match="either spring_stiffness"):
+        design_from_dict(spec(variables=both))
+    with pytest.raises(InputError, match="did you mean 'spring_stiffness_fr' or 'spring_stiff"):
+        design_from_dict(spec(variables={"spring_stiffness_fk": {"low": 1.0, "high": 2.0}}))

@@ -11,6 +11,7 @@
 
     [variables]                   # the design space; any subset of VARIABLES
     spring_stiffness = { low = 10000.0, high = 60000.0 }   # [N/m], the four corners alike
+    # or per corner: spring_stiffness_fl, _fr, _rl, _rr (a corner left out keeps the base's)
     force_scale = { low = 0.02, high = 1.0 }               # [-] on the base damper's force
     current = { low = 0.0, high = 1.6 }                    # [A], the constant current
     law = { options = ["constant", "skyhook"] }            # control law (docs/control.md)
@@ -62,13 +63,17 @@ from cargoride.road import ISO8608Road, Road
 from cargoride.scenario import Scenario, load_scenario, scenario_from_dict
 from cargoride.studies.grid import merge
 from cargoride.toml_files import model_keys, read_toml, schema_error
-from cargoride.vehicle.parameters import TruckConfiguration
+from cargoride.vehicle.parameters import CORNERS, TruckConfiguration
 
 G = 9.80665  # standard gravity [m/s^2]
 MOUNT_KEYS = ("corner_front", "corner_rear", "corner_left", "corner_right")
 GAINS = ("c_sky", "f_ref", "alpha", "crossover", "i_max")
 VARIABLES = {
     "spring_stiffness": "secondary spring rate of each corner [N/m]",
+    **{
+        f"spring_stiffness_{corner}": f"secondary spring rate of corner {corner} alone [N/m]"
+        for corner in CORNERS
+    },
     "force_scale": "factor on the base damper's force for a given motion [-]",
     "current": "constant damper current (law constant; the initial one otherwise) [A]",
     "law": f"control law, options among {', '.join(LAWS)}",
@@ -271,6 +276,12 @@ class TruckProblem:
         secondary = config.secondary
         if "spring_stiffness" in design:
             secondary = secondary.with_(spring_stiffness=(float(design["spring_stiffness"]),) * 4)
+        if any(f"spring_stiffness_{corner}" in design for corner in CORNERS):
+            rates = tuple(
+                float(design.get(f"spring_stiffness_{corner}", rate))
+                for corner, rate in zip(CORNERS, secondary.spring_stiffness, strict=True)
+            )
+            secondary = secondary.with_(spring_stiffness=rates)
         if "mounts" in design:
             secondary = secondary.with_(**design["mounts"])
         if "damper" in design:  # a damper object (the hardware chain), not a file variable
@@ -496,6 +507,14 @@ def design_from_dict(
     if not spec.variables:
         raise InputError("variables", {}, "at least one design variable", source)
     variables = tuple(_variable(n, v, source) for n, v in spec.variables.items())
+    corners = [n for n in spec.variables if n.startswith("spring_stiffness_")]
+    if corners and "spring_stiffness" in spec.variables:
+        raise InputError(
+            "variables",
+            ["spring_stiffness", *corners],
+            "either spring_stiffness (the four corners alike) or per-corner rates",
+            source,
+        )
     roads = _road_set(spec.roads, source, base_dir)
     if not spec.objectives:
         raise InputError("objectives", [], "at least one [[objectives]] table", source)
