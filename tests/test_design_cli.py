@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
@@ -138,3 +139,19 @@ def test_screen_writes_sobol_table(tmp_path):
     assert "static_sag" in set(table["output"])
     bad = runner.invoke(app, [*command[:-1], "3", "--overwrite"])
     assert bad.exit_code == 2 and "power of 2" in bad.output
+
+
+@pytest.mark.slow
+def test_optimise_on_dask_writes_the_same_front(tmp_path):
+    """``--dask`` runs every generation in chunks on a local cluster of two workers, and
+    writes its files while the cluster exists (xarray would take a cluster lock for them):
+    the designs are those of the run without it, to the last digit."""
+    path = design_file(tmp_path, 2)
+    here, dask = tmp_path / "here", tmp_path / "dask"
+    plain = runner.invoke(app, ["design", "optimise", str(path), "-o", str(here), "--workers", "1"])
+    assert plain.exit_code == 0, plain.output
+    args = ["design", "optimise", str(path), "-o", str(dask), "--dask", "--workers", "2"]
+    on_dask = runner.invoke(app, args)
+    assert on_dask.exit_code == 0, on_dask.output
+    assert (here / "designs.csv").read_bytes() == (dask / "designs.csv").read_bytes()
+    assert (dask / "designs.nc").is_file() and (dask / "report.md").is_file()

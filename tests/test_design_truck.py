@@ -198,3 +198,44 @@ def test_per_corner_spring_rates_reach_their_corners_and_exclude_the_common_rate
         design_from_dict(spec(variables=both))
     with pytest.raises(InputError, match="did you mean 'spring_stiffness_fr' or 'spring_stiff"):
         design_from_dict(spec(variables={"spring_stiffness_fk": {"low": 1.0, "high": 2.0}}))
+
+
+def _executor_designs():
+    return [
+        {"spring_stiffness": 30_000.0 + 2000.0 * i, "force_scale": 0.1 + 0.1 * i, "law": law}
+        for i, law in enumerate(["constant", "skyhook", "constant"])
+    ]
+
+
+def _same_evaluations(left, right):
+    for a, b in zip(left, right, strict=True):
+        assert a.values.keys() == b.values.keys()
+        for name in a.values:
+            np.testing.assert_array_equal(a.values[name], b.values[name])
+        assert a.static_sag == b.static_sag
+
+
+def test_chunked_generation_on_an_executor_is_the_one_batch():
+    """A generation split into chunks (two per worker) gives every design bit for bit the
+    numbers of the single batch: a case's run does not depend on its batch."""
+    from cargoride.studies.executors import SerialExecutor
+
+    problem = design_from_dict(spec())
+    designs = _executor_designs()
+    with SerialExecutor() as executor:
+        _same_evaluations(
+            problem.evaluate(designs, workers=1), problem.evaluate(designs, executor=executor)
+        )
+
+
+@pytest.mark.slow
+def test_generation_on_a_dask_cluster_is_the_one_batch():
+    """The same on a Dask LocalCluster of two worker processes (about 30 s to start)."""
+    from cargoride.studies.executors import make_executor
+
+    problem = design_from_dict(spec())
+    designs = _executor_designs()
+    with make_executor("dask", 2) as executor:
+        _same_evaluations(
+            problem.evaluate(designs, workers=1), problem.evaluate(designs, executor=executor)
+        )

@@ -28,8 +28,10 @@ Dataset; :func:`save_dataset` compresses every variable (zlib level 4, shuffle).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -288,6 +290,18 @@ def file_attrs(title: str) -> dict[str, str]:
     }
 
 
+def _local_write_lock() -> contextlib.AbstractContextManager[object]:
+    """While a Dask distributed ``Client`` exists (a study or design search on Dask), xarray
+    takes a cluster-wide lock named after the write's target, which fails for the in-memory
+    image :func:`save_dataset` makes; the image is written here by one thread, so Dask's
+    synchronous scheduler (and with it a local lock) is the right one."""
+    if "distributed" not in sys.modules:
+        return contextlib.nullcontext()
+    import dask
+
+    return dask.config.set(scheduler="synchronous")  # type: ignore[no-any-return]
+
+
 def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
     """Write ``data`` to netCDF (h5netcdf) via a temporary file and an atomic rename, every
     numeric variable compressed (:data:`COMPRESSION`), with the CF file attributes of
@@ -304,7 +318,8 @@ def save_dataset(data: xr.Dataset, path: str | Path) -> Path:
         if variable.dtype.kind in "fiub" and variable.ndim > 0
     }
     attrs = file_attrs(path.stem) | data.attrs
-    image = data.assign_attrs(attrs).to_netcdf(engine="h5netcdf", encoding=encoding)
+    with _local_write_lock():
+        image = data.assign_attrs(attrs).to_netcdf(engine="h5netcdf", encoding=encoding)
     with atomic_output(path) as tmp, tmp.open("wb") as handle:
         handle.write(image)
     return path

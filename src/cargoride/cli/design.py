@@ -12,6 +12,7 @@ import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from cargoride.cli.common import Phases, announce_compiling, command, console, open_output
+from cargoride.cli.study import Dask, Scheduler
 
 design_app = typer.Typer(
     no_args_is_help=True,
@@ -42,8 +43,13 @@ def optimise(
     progress: Annotated[
         bool, typer.Option(help="Show a progress bar with the best so far.")
     ] = True,
+    dask: Dask = False,
+    scheduler: Scheduler = None,
 ) -> None:
-    """Search the design space of DESIGN_FILE: writes the front, a report and the tables."""
+    """Search the design space of DESIGN_FILE: writes the front, a report and the tables.
+
+    With --dask or --scheduler every generation runs in chunks on the Dask cluster (--workers:
+    the local cluster's worker processes); the front is the same as without."""
     from cargoride.design.search import run_design
     from cargoride.design.truck import describe_design, load_design
     from cargoride.report.design_report import write_design_report
@@ -76,7 +82,17 @@ def optimise(
                 )
                 bar.update(task, completed=done, description=f"best: {shown}")
 
-            run = run_design(problem, folder.path, resume=resume, workers=workers, progress=show)
+            if dask or scheduler:
+                from cargoride.studies.executors import make_executor
+
+                with make_executor("dask", workers, scheduler) as executor:
+                    run = run_design(
+                        problem, folder.path, resume=resume, progress=show, executor=executor
+                    )
+            else:
+                run = run_design(
+                    problem, folder.path, resume=resume, workers=workers, progress=show
+                )
         phases("writing the report")
         paths = write_design_report(run, folder.path)
         phases.end()

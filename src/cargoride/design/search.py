@@ -25,6 +25,7 @@ from cargoride.design.space import Choice, Design
 from cargoride.design.truck import TruckEvaluation, TruckProblem
 from cargoride.files import atomic_write
 from cargoride.results import file_attrs, save_dataset
+from cargoride.studies.executors import Executor
 from cargoride.vehicle.assembly import build_model
 from cargoride.vehicle.locking import locking_at_zero_current
 
@@ -118,6 +119,7 @@ def run_design(
     resume: bool = False,
     workers: int | None = None,
     progress: Callable[[int, int, dict[str, float]], None] | None = None,
+    executor: Executor | None = None,
 ) -> DesignRun:
     """Run the design search of ``problem`` into ``folder`` (see the module docstring).
 
@@ -128,6 +130,8 @@ def run_design(
     resume : continue from the checkpoint in ``folder``.
     workers : threads of each generation's batch (default every core).
     progress : as :func:`cargoride.design.engine.optimise`.
+    executor : run each generation in chunks on this executor (e.g. a Dask cluster,
+        :func:`cargoride.studies.executors.make_executor`); ``None``: one batch here.
 
     Returns
     -------
@@ -136,7 +140,7 @@ def run_design(
     folder = Path(folder)
     result = optimise(
         problem.space,
-        lambda designs: problem.evaluate(designs, workers),
+        lambda designs: problem.evaluate(designs, workers, executor),
         problem.objectives,
         problem.constraints,
         generations=problem.generations,
@@ -153,7 +157,7 @@ def run_design(
     labelled: dict[str, Design] = dict(PAPER_DESIGNS)
     if row >= 0:
         labelled = {"recommended": result.designs([row])[0], **labelled}
-    evaluations = problem.evaluate(list(labelled.values()), workers)
+    evaluations = problem.evaluate(list(labelled.values()), workers, executor)
     comparison = _comparison(problem, labelled, evaluations)
     files = {
         "designs.nc": save_dataset(designs_dataset(problem, result), folder / "designs.nc"),

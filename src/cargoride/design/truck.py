@@ -61,6 +61,7 @@ from cargoride.design.space import Choice, Continuous, Design, DesignSpace, Inte
 from cargoride.errors import InputError, UnknownNameError, with_source
 from cargoride.road import ISO8608Road, Road
 from cargoride.scenario import Scenario, load_scenario, scenario_from_dict
+from cargoride.studies.executors import Executor
 from cargoride.studies.grid import merge
 from cargoride.toml_files import model_keys, read_toml, schema_error
 from cargoride.vehicle.parameters import CORNERS, TruckConfiguration
@@ -309,13 +310,18 @@ class TruckProblem:
         """The constant (or initial) damper current of ``design`` [A]."""
         return float(design["current"]) if "current" in design else self.scenario.current
 
-    def evaluate(self, designs: list[Design], workers: int | None = None) -> list[TruckEvaluation]:
-        """Run every design on every road in ONE metrics-only batch.
+    def evaluate(
+        self, designs: list[Design], workers: int | None = None, executor: Executor | None = None
+    ) -> list[TruckEvaluation]:
+        """Run every design on every road in ONE metrics-only batch (or in chunks of it on an
+        executor's workers, e.g. a Dask cluster; the numbers are the same).
 
         Parameters
         ----------
         designs : the designs of a generation.
-        workers : threads (default every core).
+        workers : threads of the batch in this process (default every core); unused with an
+            executor, whose chunks run one thread each.
+        executor : a :mod:`cargoride.studies.executors` executor; ``None`` runs here.
 
         Returns
         -------
@@ -324,39 +330,77 @@ class TruckProblem:
         """
         n_roads = len(self.roads.roads)
         configs = [self.configuration(d) for d in designs]
-        controls = [self.control(d) for d in designs]
-        currents = [self.current(d) for d in designs]
         s = self.scenario
-        out = simulate_batch(
-            [c for c in configs for _ in range(n_roads)],
-            list(self.roads.roads) * len(designs),
-            [i for i in currents for _ in range(n_roads)],
-            duration=s.duration,
-            sample_rate=s.sample_rate,
-            solver=s.solver_options(),
-            channels="metrics",
-            workers=workers,
-            throw=False,
-            control=[c for c in controls for _ in range(n_roads)],
-        )
-        ok = out.ok
-        values = {}
-        for name, metric in ROAD_METRICS.items():
-            v = metric.of(out.data)
-            values[name] = np.where(ok, v, np.nan).reshape(len(designs), n_roads)
+        settings = {
+            "duration": s.duration,
+            "sample_rate": s.sample_rate,
+            "solver": s.solver_options(),
+        }
+        cases = [
+            {"configuration": config, "road": road, "current": self.current(d),
+             "control": self.control(d), **settings}
+            for d, config in zip(designs, configs, strict=True)
+            for road in self.roads.roads
+        ]  # fmt: skip
+        if executor is None:
+            rows = _metrics_of_cases(cases, workers)
+        else:
+            size = max(1, -(-len(cases) // (2 * executor.workers)))
+            chunks = [cases[i : i + size] for i in range(0, len(cases), size)]
+            parts: list[list[dict[str, Any]]] = [[] for _ in chunks]
+            for index, part in executor.map_chunks(_metrics_of_cases, chunks):
+                parts[index] = part
+            rows = [row for part in parts for row in part]
+        ok = np.array([row["ok"] for row in rows], dtype=bool)
+        messages = [row["message"] for row in rows]
+        values = {name: np.array([row[name] for row in rows], dtype=float) for name in ROAD_METRICS}
+        table = {
+            name: np.where(ok, v, np.nan).reshape(len(designs), n_roads)
+            for name, v in values.items()
+        }
         evaluations = []
         for j, (design, config) in enumerate(zip(designs, configs, strict=True)):
             notes = [
-                f"road {self.roads.labels[r]}: {out.message(j * n_roads + r)}"
+                f"road {self.roads.labels[r]}: {messages[j * n_roads + r]}"
                 for r in range(n_roads)
                 if not ok[j * n_roads + r]
             ]
             evaluations.append(
                 TruckEvaluation(
-                    design, {k: v[j] for k, v in values.items()}, static_sag(config), notes
+                    design, {k: v[j] for k, v in table.items()}, static_sag(config), notes
                 )
             )
         return evaluations
+
+
+def _metrics_of_cases(cases: list[dict[str, Any]], workers: int | None = 1) -> list[dict[str, Any]]:
+    """The road metrics of ``cases`` (each a dict of ``configuration``, ``road``, ``current``,
+    ``control``, ``duration``, ``sample_rate``, ``solver``) in one metrics-only batch: per case
+    a dict of every :data:`ROAD_METRICS` value, ``ok`` and ``message`` (a module function, so
+    that a process or a Dask worker can run a chunk of them)."""
+    first = cases[0]
+    out = simulate_batch(
+        [c["configuration"] for c in cases],
+        [c["road"] for c in cases],
+        [c["current"] for c in cases],
+        duration=first["duration"],
+        sample_rate=first["sample_rate"],
+        solver=first["solver"],
+        channels="metrics",
+        workers=workers,
+        throw=False,
+        control=[c["control"] for c in cases],
+    )
+    ok = np.asarray(out.ok, dtype=bool)
+    values = {name: metric.of(out.data) for name, metric in ROAD_METRICS.items()}
+    return [
+        {
+            **{name: float(v[i]) for name, v in values.items()},
+            "ok": bool(ok[i]),
+            "message": "" if ok[i] else out.message(i),
+        }
+        for i in range(len(cases))
+    ]
 
 
 def static_sag(config: TruckConfiguration) -> float:
