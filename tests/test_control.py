@@ -219,3 +219,33 @@ def test_a_study_case_with_a_control_law_runs_that_law():
         alone = scenario_from_dict(base | {"control": {"law": law}}).run().metrics()
         assert output["metrics"]["peak_z_p"] == pytest.approx(float(alone["peak_z_p"]), rel=1e-12)
     assert outputs[0]["metrics"]["rms_z_p"] != outputs[1]["metrics"]["rms_z_p"]
+
+
+def test_a_sweep_over_a_control_gain_runs_each_case_with_its_gain():
+    """examples/sweep_skyhook_gain.toml sweeps ``control.c_sky``: every case's law carries
+    its gain, and a case of the study is ``simulate()`` of that scenario (the same numbers);
+    between the smallest and the largest gain the pallet's RMS heave differs (the gain acts)."""
+    from pathlib import Path
+
+    from cargoride.studies.runner import run_study
+    from cargoride.studies.sweep import load_sweep
+
+    path = Path(__file__).parents[1] / "examples" / "sweep_skyhook_gain.toml"
+    study = load_sweep(path)
+    cases = study.cases()
+    gains = [case["scenario"]["control"]["c_sky"] for case in cases]
+    np.testing.assert_allclose(gains, np.logspace(2.0, 4.0, 5), rtol=1e-12)
+    short = replace(study, base={**study.base, "duration": 5.0})
+    data = run_study(short, progress=False).data
+    rms = data["rms_z_p"].values
+    assert abs(rms[0] - rms[-1]) > 0.05 * rms[0]
+    scenario = scenario_from_dict(short.cases()[-1]["scenario"], "case 4", str(path.parent))
+    direct = simulate(
+        scenario.configuration(),
+        scenario.road_model(),
+        current=scenario.current,
+        duration=scenario.duration,
+        sample_rate=scenario.sample_rate,
+        control=scenario.control_law(),
+    )
+    assert rms[-1] == pytest.approx(float(direct.metrics()["rms_z_p"]), rel=1e-12)
