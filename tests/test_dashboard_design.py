@@ -189,3 +189,16 @@ def test_psd_title_says_when_the_profile_has_no_curve_for_the_axis():
     page.axis.value = "x"
     assert page.plots["psd"].title.text.endswith("the profile has no longitudinal axis")
     assert len(page.profile_source.data["x"]) == 0
+
+
+@pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
+def test_every_control_is_on_the_page():
+    """Each control (the damper force scale was once built but left off the sidebar) is in
+    the page's layout."""
+    from cargoride.dashboard.app import Dashboard
+
+    page = Dashboard({}, "<dashboard>", ".")
+    layout = page._layout()
+    on_page = {id(o) for o in layout.select()}
+    missing = [key for key, widget in page.controls.items() if id(widget) not in on_page]
+    assert not missing

@@ -594,6 +594,7 @@ class Dashboard:
                 "control.crossover",
                 "control.rate",
                 "vehicle.secondary.spring_stiffness",
+                "damper.force_scale",
             ],  # fmt: skip
             "run": ["duration"],
         }
