@@ -224,6 +224,33 @@ def test_monte_carlo_cancels_and_the_page_stays_live(page):
     assert 0 < int(done.get_attribute("data-cases")) < 100_000
 
 
+def test_design_search_in_the_background_and_apply_the_best(page):
+    """The design search runs while the page stays live; its best is shown next to the page's
+    design, and "apply the best" re-runs the page with the best force scale."""
+    page.locator(".cr-duration input").fill("2")
+    page.locator(".cr-duration input").press("Enter")
+    page.locator(".cr-ds-generations input").fill("2")
+    page.locator(".cr-ds-generations input").press("Enter")
+    page.locator(".cr-ds-start button").click()
+    result = page.locator(".cr-ds-result p")
+    expect(result).to_contain_text("2 generation(s)", timeout=180_000)
+    best = float(page.locator('.cr-ds-result [data-value="best"]').text_content())
+    start = float(page.locator('.cr-ds-result [data-value="start"]').text_content())
+    assert best > 0 and start > 0
+    scale = page.locator('.cr-ds-result tr:has-text("damper.force_scale") td[data-design="best"]')
+    chosen = float(scale.text_content())
+    if best < start:
+        before = run_number(page)
+        page.locator(".cr-ds-apply button").click()
+        expect(page.locator(".cr-status span[data-run]")).not_to_have_attribute(
+            "data-run", str(before), timeout=UPDATE_TIMEOUT
+        )
+        shown = float(page.locator(".cr-damper-force-scale input").input_value())
+        assert shown == pytest.approx(chosen, rel=1e-3)
+    else:
+        expect(page.locator(".cr-ds-apply button")).to_be_disabled()
+
+
 def test_a_scenario_file_loads_into_every_control(page, tmp_path):
     missing = tmp_path / "missing.toml"
     box = page.locator(".cr-scenario-file input")

@@ -202,3 +202,68 @@ def test_every_control_is_on_the_page():
     on_page = {id(o) for o in layout.select()}
     missing = [key for key, widget in page.controls.items() if id(widget) not in on_page]
     assert not missing
+
+
+def test_design_search_finds_what_direct_runs_confirm_and_cancels():
+    """The page's design search: its best value is the worst item's vertical RMS acceleration
+    (mean + 1 std over 4 ISO 8608 seeds) of the best design run directly; a design it calls
+    better than the page's is better in those direct runs; cancelling before the first
+    generation keeps nothing."""
+    from cargoride.dashboard.design import SEARCH_SEEDS, design_search
+
+    data = apply(
+        read_design(None)[0],
+        {"road.type": "iso8608", "road.k": 7.0, "road.speed": 12.0, "duration": 2.0},
+    )
+    out = design_search(data, "<page>", ".", generations=2, population=6)
+    assert out.generations == 2 and not out.cancelled and out.best is not None
+    assert out.objective == "worst_item_rms_g_z+1std"
+
+    def direct(scale: float, rate: float) -> float:
+        base = paper_configuration("A")
+        config = base.with_damper_force_scale(scale)
+        config = config.with_(secondary=config.secondary.with_(spring_stiffness=(rate,) * 4))
+        roads = [ISO8608Road(k=7.0, speed=12.0, seed=s) for s in range(SEARCH_SEEDS)]
+        batch = simulate_batch(
+            config, roads, 0.5, duration=2.0, sample_rate=1000.0, channels="metrics", workers=1
+        )
+        worst = batch.data["rms_g_z"].max("cargo_item").values
+        return float(worst.mean() + worst.std())
+
+    best = direct(out.best["damper.force_scale"], out.best["vehicle.secondary.spring_stiffness"])
+    assert out.best_value == pytest.approx(best, rel=1e-9)
+    assert out.start_value == pytest.approx(direct(1.0, 25_000.0), rel=1e-9)
+    assert out.best_value <= out.start_value
+    stopped = design_search(
+        data, "<page>", ".", generations=2, population=6, cancelled=lambda: True
+    )
+    assert stopped.cancelled and stopped.generations == 0 and stopped.best is None
+
+
+@pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
+def test_page_design_search_runs_in_the_background_and_applies_the_best():
+    """The page's search runs in a thread, shows its best next to the page's design, and
+    "apply the best" sets the force scale and spring rate controls to it."""
+    import time
+
+    from cargoride.dashboard.app import Dashboard
+
+    page = Dashboard({}, "<dashboard>", ".")
+    page.controls["duration"].value = 2.0
+    for _ in range(400):
+        if page.last is not None and page.last.data.get("duration") == 2.0:
+            break
+        time.sleep(0.05)
+    page.ds_generations.value = 2
+    page.start_search()
+    assert page._ds_worker is not None
+    page._ds_worker.join(timeout=300)
+    assert "generation(s)" in page.ds_result.object
+    best = page._ds_best
+    assert best is not None and set(best) == {
+        "damper.force_scale",
+        "vehicle.secondary.spring_stiffness",
+    }
+    page.apply_best()
+    for key, value in best.items():
+        assert page.controls[key].value == pytest.approx(value, rel=1e-3)

@@ -32,8 +32,10 @@ from cargoride.dashboard.design import (
     FRAGILITY,
     ROAD_TYPES,
     Evaluation,
+    SearchOutcome,
     apply,
     describe_design,
+    design_search,
     evaluate,
     get_value,
     monte_carlo,
@@ -104,6 +106,7 @@ class Dashboard:
         self._compare_buttons()
         self._exports()
         self._monte_carlo_panel()
+        self._search_panel()
         for key, widget in self.controls.items():
             event = "value_throttled" if isinstance(widget, pn.widgets.FloatSlider) else "value"
             widget.param.watch(partial(self._changed, key), event)
@@ -527,17 +530,11 @@ class Dashboard:
             )
             return
         seeds = list(range(int(self.mc_seeds.value or 1)))
-        document = pn.state.curdoc
+        later = self._later(pn.state.curdoc)
         self._cancel.clear()
         self.mc_start.disabled, self.mc_cancel.disabled = True, False
         self.mc_progress.value = 0
         self.mc_result.object = f"running {len(seeds)} seeds ..."
-
-        def later(function: Callable[..., None], *args: Any) -> None:
-            if document is None:
-                function(*args)
-            else:
-                document.add_next_tick_callback(partial(function, *args))
 
         def work() -> None:
             try:
@@ -574,6 +571,107 @@ class Dashboard:
             "<tr><th>metric</th><th>unit</th><th>mean</th><th>std</th><th>95th pct</th></tr>"
             f"{rows}</table>"
         )
+
+    # -- design search in the background ----------------------------------------------------------
+
+    def _search_panel(self) -> None:
+        self.ds_generations = pn.widgets.IntInput(
+            name="generations", value=8, start=1, end=200, width=100,
+            css_classes=["cr-ds-generations"],
+        )  # fmt: skip
+        self.ds_start = pn.widgets.Button(name="search design", css_classes=["cr-ds-start"])
+        self.ds_cancel = pn.widgets.Button(
+            name="cancel", disabled=True, css_classes=["cr-ds-cancel"]
+        )
+        self.ds_apply = pn.widgets.Button(
+            name="apply the best", disabled=True, css_classes=["cr-ds-apply"]
+        )
+        self.ds_progress = pn.indicators.Progress(
+            value=0, max=100, width=300, css_classes=["cr-ds-progress"]
+        )
+        self.ds_result = pn.pane.HTML("", css_classes=["cr-ds-result"])
+        self._ds_cancel = threading.Event()
+        self._ds_worker: threading.Thread | None = None
+        self._ds_best: dict[str, float] | None = None
+        self.ds_start.on_click(lambda _: self.start_search())
+        self.ds_cancel.on_click(lambda _: self._ds_cancel.set())
+        self.ds_apply.on_click(lambda _: self.apply_best())
+
+    def start_search(self) -> None:
+        """Search the damper force scale and spring rate around the last good design in a
+        thread (:func:`cargoride.dashboard.design.design_search`); cancel stops after the
+        running generation and keeps the best so far."""
+        if self.last is None or (self._ds_worker is not None and self._ds_worker.is_alive()):
+            return
+        data, generations = dict(self.last.data), int(self.ds_generations.value or 1)
+        later = self._later(pn.state.curdoc)
+        self._ds_cancel.clear()
+        self.ds_start.disabled, self.ds_cancel.disabled, self.ds_apply.disabled = True, False, True
+        self.ds_progress.value = 0
+        self.ds_result.object = f"searching {generations} generations ..."
+
+        def work() -> None:
+            try:
+                outcome = design_search(
+                    data, self.source, self.base_dir, generations,
+                    progress=lambda done, total: later(self._ds_progress, done, total),
+                    cancelled=self._ds_cancel.is_set,
+                )  # fmt: skip
+            except CargorideError as error:
+                later(self._ds_done, None, f"error: {html.escape(str(error))}")
+                return
+            later(self._ds_done, outcome, "")
+
+        self._ds_worker = threading.Thread(target=work, daemon=True, name="design-search")
+        self._ds_worker.start()
+
+    def _ds_progress(self, done: int, total: int) -> None:
+        self.ds_progress.value = int(100 * done / total)
+
+    def _ds_done(self, outcome: SearchOutcome | None, message: str) -> None:
+        self.ds_start.disabled, self.ds_cancel.disabled = False, True
+        if outcome is None:
+            self.ds_result.object = message
+            return
+        stopped = " (cancelled)" if outcome.cancelled else ""
+        head = f"<p>{outcome.generations} generation(s){stopped}; {outcome.objective}"
+        if outcome.best is None:
+            self.ds_result.object = head + ": no design kept the limits</p>"
+            return
+        self._ds_best = outcome.best
+        better = outcome.best_value < outcome.start_value
+        self.ds_apply.disabled = not better
+        verdict = "better than" if better else "no better than"
+        rows = "".join(
+            f"<tr><td>{key}</td><td data-design='start'>{outcome.start[key]:.4g}</td>"
+            f"<td data-design='best'>{value:.4g}</td></tr>"
+            for key, value in outcome.best.items()
+        )
+        self.ds_result.object = (
+            f"{head}: best <b data-value='best'>{outcome.best_value:.4g}</b> {outcome.units}, "
+            f"{verdict} the page's <span data-value='start'>{outcome.start_value:.4g}</span> "
+            f"{outcome.units}</p><table class='cr-ds-table'><tr><th>control</th>"
+            f"<th>page</th><th>best</th></tr>{rows}</table>"
+        )
+
+    def apply_best(self) -> None:
+        """Set the controls to the best design of the last search (the page re-runs)."""
+        if self._ds_best is None:
+            return
+        for key, value in self._ds_best.items():
+            self.controls[key].value = float(f"{value:.4g}")
+
+    @staticmethod
+    def _later(document: Any) -> Callable[..., None]:
+        """A function that runs ``function(*args)`` in the page's next tick (now without one)."""
+
+        def later(function: Callable[..., None], *args: Any) -> None:
+            if document is None:
+                function(*args)
+            else:
+                document.add_next_tick_callback(partial(function, *args))
+
+        return later
 
     # -- page ------------------------------------------------------------------------------------
 
@@ -619,6 +717,10 @@ class Dashboard:
             pn.pane.Markdown("#### Monte Carlo over road seeds (ISO 8608 road)"),
             pn.Row(self.mc_seeds, self.mc_start, self.mc_cancel, self.mc_progress),
             self.mc_result,
+            pn.pane.Markdown("#### Design search (damper force scale, spring rate)"),
+            pn.Row(self.ds_generations, self.ds_start, self.ds_cancel, self.ds_apply,
+                   self.ds_progress),
+            self.ds_result,
             sizing_mode="stretch_width",
         )  # fmt: skip
         return pn.Row(sidebar, main, sizing_mode="stretch_width")

@@ -350,3 +350,138 @@ def describe_design(data: Mapping[str, Any]) -> str:
     damper = f"{current} A" if control == "constant" else control
     shown = {k: v for k, v in road.items() if k != "type"}
     return f"{road.get('type', 'bump')} {json.dumps(shown)}; {damper}"
+
+
+SEARCH_BOUNDS = {
+    "damper.force_scale": (0.02, 1.0),
+    "vehicle.secondary.spring_stiffness": (1.5e4, 1.2e5),
+}
+"""The dashboard's design search: the control it varies -> its (low, high) bounds (force scale
+[-], spring rate of each corner [N/m])."""
+SEARCH_SEEDS = 4
+"""ISO 8608 road seeds every design of the search runs (common random numbers)."""
+
+
+class SearchCancelled(Exception):
+    """Raised inside a dashboard search when the user cancels it."""
+
+
+@dataclass
+class SearchOutcome:
+    """What the dashboard's design search found.
+
+    Attributes
+    ----------
+    objective : the metric minimised (``worst_item_rms_g_z+1std`` or ``worst_item_peak_g_z``).
+    units : its units.
+    best : the best feasible design found, control key -> value (None if none).
+    best_value : its objective.
+    start_value : the objective of the design the search started from (the page's).
+    start : the page's values of the varied controls.
+    generations : generations finished (fewer than asked when cancelled).
+    cancelled : True if the user stopped it.
+    """
+
+    objective: str
+    units: str
+    best: dict[str, float] | None
+    best_value: float
+    start_value: float
+    start: dict[str, float]
+    generations: int
+    cancelled: bool
+
+
+def design_search(
+    data: Mapping[str, Any],
+    source: str,
+    base_dir: str,
+    generations: int = 8,
+    population: int = 12,
+    progress: Callable[[int, int], None] | None = None,
+    cancelled: Callable[[], bool] | None = None,
+) -> SearchOutcome:
+    """A small design search around the page's design (:mod:`cargoride.design`): the damper
+    force scale and the corners' common spring rate (:data:`SEARCH_BOUNDS`), everything else
+    as the page sets it; on an ISO 8608 road the worst item's vertical RMS acceleration, mean
+    + 1 std over :data:`SEARCH_SEEDS` seeds, else its vertical peak, is minimised, with the
+    damper strokes within +-50 mm and the tyres on the road.
+
+    Parameters
+    ----------
+    data : the page's scenario dict (:func:`apply`).
+    source, base_dir : as :func:`evaluate`.
+    generations, population : of the genetic algorithm.
+    progress : called with (generations done, generations) after each.
+    cancelled : asked before each generation; True stops the search (best so far kept).
+
+    Returns
+    -------
+    SearchOutcome
+    """
+    from cargoride.design.engine import optimise
+    from cargoride.design.truck import ROAD_METRICS, design_from_dict
+
+    scenario = scenario_from_dict(copy.deepcopy(dict(data)), source, base_dir)
+    start = {key: float(get_value(data, key)) for key in SEARCH_BOUNDS}
+    start["damper.force_scale"] = float(scenario.damper.force_scale)
+    base = copy.deepcopy(dict(data))
+    road = base.pop("road", {})
+    base.setdefault("damper", {})["force_scale"] = 1.0
+    base.get("vehicle", {}).get("secondary", {}).pop("spring_stiffness", None)
+    iso = scenario.road.type == "iso8608"
+    metric = "worst_item_rms_g_z" if iso else "worst_item_peak_g_z"
+    names = {
+        "damper.force_scale": "force_scale",
+        "vehicle.secondary.spring_stiffness": "spring_stiffness",
+    }
+    spec = {
+        "base": base,
+        "variables": {names[k]: {"low": lo, "high": hi} for k, (lo, hi) in SEARCH_BOUNDS.items()},
+        "roads": [{**road, "name": "road", **({"seeds": SEARCH_SEEDS} if iso else {})}],
+        "objectives": [{"metric": metric, "k": 1.0 if iso else 0.0}],
+        "constraints": {"stroke_limit": 0.05, "tyre_lift_off": False},
+        "generations": generations,
+        "population": population,
+        "method": "ga",
+    }
+    problem = design_from_dict(spec, source, base_dir)
+    (objective,) = problem.objectives
+    seen: list[tuple[float, dict[str, float]]] = []
+    done = [0]
+
+    def evaluate(designs: list[dict[str, Any]]) -> list[Any]:
+        if cancelled is not None and cancelled():
+            raise SearchCancelled
+        evaluations = problem.evaluate(designs, workers=1)
+        for e in evaluations:
+            value = objective.function(e)
+            if math.isfinite(value) and all(c.function(e) <= c.upper for c in problem.constraints):
+                seen.append((value, dict(e.design)))
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], generations)
+        return evaluations
+
+    first = {names[k]: v for k, v in start.items()}
+    start_value = objective.function(problem.evaluate([first], workers=1)[0])
+    stopped = False
+    try:
+        optimise(
+            problem.space, evaluate, problem.objectives, problem.constraints,
+            generations=generations, population=population, seed=problem.seed, method="ga",
+        )  # fmt: skip
+    except SearchCancelled:
+        stopped = True
+    best_value, best = min(seen, key=lambda row: row[0]) if seen else (math.nan, None)
+    keys = {v: k for k, v in names.items()}
+    return SearchOutcome(
+        objective=objective.name,
+        units=ROAD_METRICS[metric].units,
+        best=None if best is None else {keys[n]: float(v) for n, v in best.items()},
+        best_value=float(best_value),
+        start_value=float(start_value),
+        start=start,
+        generations=done[0],
+        cancelled=stopped,
+    )
