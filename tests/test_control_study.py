@@ -146,7 +146,7 @@ def test_a_small_control_study_writes_its_report(tmp_path):
     assert xr.open_dataset(tmp_path / "control_comparison.nc", engine="h5netcdf").sizes["law"] == 4
     # the warnings are counted per grid and damper force scale, as the console counts them
     markdown = paths["markdown"].read_text()
-    assert "Warnings (cases of each grid that gave one)" in markdown or (
+    assert "Warnings (the cases of each grid that gave one)" in markdown or (
         "No case gave a warning." in markdown
     )
     for name, data in study.datasets.items():

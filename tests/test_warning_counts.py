@@ -55,3 +55,24 @@ def test_sweep_report_and_command_count_the_cases_that_warned(tmp_path):
     report = (tmp_path / "out" / "report.md").read_text()
     assert line in report and "Every case reached its end time." in report
     assert "Every case succeeded" not in report
+
+
+def test_report_warnings_paragraph_counts_each_grid_and_split_value():
+    """The one paragraph the paper and control reports share: per grid, and per value of a
+    split dimension in the grids that have it (a grid without it is counted whole)."""
+    import numpy as np
+    import xarray as xr
+
+    from cargoride.report.document import warnings_paragraph
+
+    lift = "a wheel leaves the road (first at t = 0.5 s)"
+    grid = xr.Dataset(
+        {"warnings": (("force_scale", "road"), np.array([[lift, ""], ["", ""]], dtype=object))},
+        coords={"force_scale": [1.0, 0.1], "road": ["bump", "random"]},
+    )
+    flat = xr.Dataset({"warnings": ("case", np.array(["", lift, lift], dtype=object))})
+    text = warnings_paragraph({"roads": grid, "seeds": flat}, "force_scale", "force scale")
+    assert "roads, force scale 1: 1 of 2 cases: a wheel leaves the road" in text
+    assert "force scale 0.1" not in text
+    assert "seeds: 2 of 3 cases: a wheel leaves the road" in text
+    assert warnings_paragraph({"seeds": flat.isel(case=[0])}) == "No case gave a warning."

@@ -11,8 +11,13 @@ from pathlib import Path
 
 from cargoride.control import ControlLaw
 from cargoride.report.control_figure import LABELS, plot_control
-from cargoride.report.document import Document, pct, write_csv
-from cargoride.simulation import count_warnings
+from cargoride.report.document import (
+    Document,
+    pct,
+    run_statistics,
+    warnings_paragraph,
+    write_csv,
+)
 from cargoride.studies.control import (
     COMPARED,
     PASSIVE,
@@ -115,18 +120,7 @@ def _setup_section(report: Document, study: ControlStudy) -> None:
             "`rms_g_*`); the 1-200 Hz Grms needs time histories, which a study does not keep.",
         ]
     )
-    warned = [
-        f"{name}, force scale {float(scale):g}: {line}"
-        for name, data in study.datasets.items()
-        if "warnings" in data and "force_scale" in data["warnings"].dims
-        for scale in data["force_scale"].values
-        for line in count_warnings(data["warnings"].sel(force_scale=scale).values.ravel().tolist())
-    ]
-    report.paragraph(
-        "Warnings (cases of each grid that gave one): " + "; ".join(warned) + "."
-        if warned
-        else "No case gave a warning."
-    )
+    report.paragraph(warnings_paragraph(study.datasets, "force_scale", "force scale"))
 
 
 def _findings_section(report: Document, found: list[Finding], same: dict[str, str]) -> None:
@@ -196,13 +190,9 @@ def _write_table(study: ControlStudy, path: Path) -> None:
 
 def _reproduce_section(report: Document, study: ControlStudy) -> None:
     report.section("reproduce")
-    stats = study.stats
     report.paragraph(
-        f"`cargoride study control -o OUT/` ran {stats.cases} cases ({stats.ran} simulated, "
-        f"{stats.resumed} resumed from `cases/`, {stats.failed} failed) on the "
-        f"{stats.executor} executor with {stats.workers} worker(s) in {stats.wall_time:.1f} s "
-        f"({stats.case_time:.1f} s of case wall time, {stats.case_cpu_time:.1f} s of case CPU "
-        "time); the cases of a chunk run as one metrics-only batch, each with its own law."
+        run_statistics("cargoride study control -o OUT/", study.stats)
+        + "; the cases of a chunk run as one metrics-only batch, each with its own law."
     )
 
 

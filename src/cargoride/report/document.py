@@ -14,10 +14,15 @@ import html
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.figure import Figure
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from cargoride.studies.runner import RunStats
 
 
 @dataclass
@@ -208,3 +213,62 @@ def write_csv(path: Path, headers: list[str], rows: list[list[Any]]) -> None:
         writer.writerow(headers)
         for row in rows:
             writer.writerow([repr(v) if isinstance(v, float) else v for v in row])
+
+
+def run_statistics(command: str, stats: RunStats) -> str:
+    """The sentence of a study report on what its run did (no final full stop).
+
+    Parameters
+    ----------
+    command : the command that made the report, shown as code.
+    stats : the run's statistics.
+
+    Returns
+    -------
+    str
+        Cases, how many were simulated, resumed and failed, the executor, its workers and the
+        wall, case wall and case CPU times [s].
+    """
+    return (
+        f"`{command}` ran {stats.cases} cases ({stats.ran} simulated, {stats.resumed} resumed "
+        f"from `cases/`, {stats.failed} failed) on the {stats.executor} executor with "
+        f"{stats.workers} worker(s) in {stats.wall_time:.1f} s ({stats.case_time:.1f} s of case "
+        f"wall time, {stats.case_cpu_time:.1f} s of case CPU time)"
+    )
+
+
+def warnings_paragraph(
+    datasets: dict[str, xr.Dataset], split: str | None = None, label: str = ""
+) -> str:
+    """The paragraph of a study report on the warnings its cases gave.
+
+    Parameters
+    ----------
+    datasets : the study's grids by name (those with a ``warnings`` variable count).
+    split : a dimension to count separately along (its values shown with ``label``), in the
+        grids that have it.
+    label : how the values of ``split`` are named (``"force scale"``).
+
+    Returns
+    -------
+    str
+        Each kind of warning with the number of cases of each grid that gave it, or that no
+        case gave one.
+    """
+    from cargoride.simulation import count_warnings
+
+    lines = []
+    for name, data in datasets.items():
+        if "warnings" not in data:
+            continue
+        warned = data["warnings"]
+        if split is not None and split in warned.dims:
+            parts = [(f"{name}, {label} {float(v):g}", warned.sel({split: v})) for v in
+                     warned[split].values]  # fmt: skip
+        else:
+            parts = [(name, warned)]
+        for where, values in parts:
+            lines += [f"{where}: {line}" for line in count_warnings(values.values.ravel().tolist())]
+    if not lines:
+        return "No case gave a warning."
+    return "Warnings (the cases of each grid that gave one): " + "; ".join(lines) + "."

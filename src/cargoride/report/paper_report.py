@@ -32,7 +32,15 @@ from cargoride.presets.paper import (
 )
 from cargoride.presets.paper_damper import paper_geometry
 from cargoride.report.design_figure import plot_design_loops
-from cargoride.report.document import Document, pct, sci, write_csv, yes
+from cargoride.report.document import (
+    Document,
+    pct,
+    run_statistics,
+    sci,
+    warnings_paragraph,
+    write_csv,
+    yes,
+)
 from cargoride.report.paper_figure import (
     plot_comparison,
     plot_current_histories,
@@ -40,7 +48,7 @@ from cargoride.report.paper_figure import (
     plot_seed_spread,
     plot_transmissibility,
 )
-from cargoride.simulation import SolverOptions, count_warnings
+from cargoride.simulation import SolverOptions
 from cargoride.studies.cases import STEADY_PERIODS
 from cargoride.studies.paper import PaperStudy
 from cargoride.studies.paper_claims import TOLERANCE, seed_trend
@@ -596,25 +604,12 @@ def _claim_points(study: PaperStudy) -> list[str]:
 
 def _reproduce_section(report: Document, study: PaperStudy) -> None:
     report.section("reproduce")
-    stats = study.stats
     report.paragraph(
-        f"`cargoride study paper -o OUT/` ran {stats.cases} cases ({stats.ran} simulated, "
-        f"{stats.resumed} resumed from `cases/`, {stats.failed} failed) on the "
-        f"{stats.executor} executor with {stats.workers} worker(s) in {stats.wall_time:.1f} s "
-        f"({stats.case_time:.1f} s of case wall time, {stats.case_cpu_time:.1f} s of case CPU "
-        "time). Results: `table4.nc`, `table5.nc`, "
-        "`fig11.nc`, `seeds.nc` (xarray, one dimension per grid axis), CSV tables in "
-        "`tables/`, figures in `figures/`."
+        run_statistics("cargoride study paper -o OUT/", study.stats)
+        + ". Results: `table4.nc`, `table5.nc`, `fig11.nc`, `seeds.nc` (xarray, one dimension "
+        "per grid axis), CSV tables in `tables/`, figures in `figures/`."
     )
-    warned = [
-        f"{name}: {line}"
-        for name, data in study.datasets.items()
-        if "warnings" in data
-        for line in count_warnings(data["warnings"].values.ravel().tolist())
-    ]
-    report.paragraph(
-        "Warnings: " + "; ".join(warned) + "." if warned else "No case gave a warning."
-    )
+    report.paragraph(warnings_paragraph(study.datasets))
 
 
 __all__ = ["SECTIONS", "write_paper_report"]
