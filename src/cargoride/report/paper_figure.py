@@ -295,10 +295,53 @@ def plot_seed_spread(
     return figure
 
 
+def plot_sized(
+    paper: xr.Dataset,
+    sized: xr.Dataset,
+    published: Sequence[dict[str, Any]],
+    geometry: str,
+    scale: float,
+) -> Figure:
+    """Table 4 with the paper's damper and with the sized one, against the current: RMS
+    pallet heave (with the paper's values) and the worst cargo item's RMS g, one column per road.
+
+    ``paper`` and ``sized`` are Table 4 Datasets (road x current x geometry); ``published`` the
+    paper's Table 4 rows (:func:`cargoride.studies.paper_values.paper_values`).
+    """
+    roads = [str(r) for r in paper.road.to_numpy()]
+    figure = _figure(4.0 * len(roads), 6.4)
+    axes = figure.subplots(2, len(roads), squeeze=False)
+    quantities = (("rms_z_p", "RMS pallet heave [m]"), ("rms_g_z", "worst item's RMS g [g]"))
+    for (q, (name, label)), (c, road) in itertools.product(enumerate(quantities),
+                                                           enumerate(roads)):  # fmt: skip
+        ax = axes[q, c]
+        for data, style, what in ((paper, "o-", "paper's damper"),
+                                  (sized, "s--", f"damper x {scale:.3g}")):  # fmt: skip
+            values = data[name].sel(road=road, geometry=geometry)
+            if "cargo_item" in values.dims:
+                values = values.max("cargo_item")
+            ax.plot(values.current, values, style, color="0.2" if style == "o-" else "tab:blue",
+                    label=f"cargoride, {what}")  # fmt: skip
+        rows = [r for r in published if str(r["table"]) == "4" and r["road"] == road
+                and r["metric"] == name]  # fmt: skip
+        if rows:
+            ax.plot([r["current"] for r in rows], [r["value"] for r in rows], "x", color="tab:red",
+                    markersize=8, label="the paper (Table 4)")  # fmt: skip
+        ax.set_xlabel("damper current [A]")
+        ax.set_ylabel(label)
+        ax.set_title(f"{road} road")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    figure.suptitle(f"Table 4 with the paper's damper and with a damper sized for the pallet "
+                    f"(force x {scale:.3g}), layout A, geometry {geometry}")  # fmt: skip
+    return figure
+
+
 __all__ = [
     "plot_comparison",
     "plot_current_histories",
     "plot_layout_histories",
     "plot_seed_spread",
+    "plot_sized",
     "plot_transmissibility",
 ]

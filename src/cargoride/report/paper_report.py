@@ -46,12 +46,14 @@ from cargoride.report.paper_figure import (
     plot_current_histories,
     plot_layout_histories,
     plot_seed_spread,
+    plot_sized,
     plot_transmissibility,
 )
 from cargoride.simulation import SolverOptions
 from cargoride.studies.cases import STEADY_PERIODS
 from cargoride.studies.paper import PaperStudy
 from cargoride.studies.paper_claims import TOLERANCE, seed_trend
+from cargoride.studies.paper_inverse import implied_force_range, sized_findings
 
 SECTIONS = (
     ("model", "Model and assumptions"),
@@ -63,6 +65,8 @@ SECTIONS = (
     ("seeds", "Random road: how much one realisation explains"),
     ("comparison", "Comparison with the paper"),
     ("trends", "The paper's trends"),
+    ("inverse", "Which damper force gives the paper's heave"),
+    ("sized", "The study again with a damper sized for the pallet"),
     ("discussion", "Discussion of the differences"),
     ("reproduce", "How this report was made"),
 )
@@ -135,6 +139,8 @@ def write_paper_report(study: PaperStudy, folder: str | Path) -> dict[str, Path]
         _seeds_section(report, study, tables)
     _comparison_section(report, study, tables)
     _trends_section(report, study, tables)
+    _inverse_section(report, study, tables)
+    _sized_section(report, study, tables)
     _discussion_section(report, study)
     _reproduce_section(report, study)
 
@@ -517,6 +523,189 @@ def _trends_section(report: Document, study: PaperStudy, tables: Path) -> None:
             for c in study.claims]  # fmt: skip
     report.table(headers, rows)
     write_csv(tables / "claims.csv", headers, rows)
+
+
+METRIC_WORDS = {"peak_z_p": "peak heave [m]", "rms_z_p": "RMS heave [m]"}
+
+
+def _inverse_section(report: Document, study: PaperStudy, tables: Path) -> None:
+    report.section("inverse")
+    table = study.inverse
+    if table is None or "inverse" not in study.datasets:
+        report.paragraph("Not computed: this run had no damper force scales (`inverse_scales`).")
+        return
+    scales = [float(s) for s in study.datasets["inverse"].force_scale.values]
+    step = (scales[-1] / scales[0]) ** (1.0 / (len(scales) - 1)) if len(scales) > 1 else math.nan
+    report.paragraph(
+        "The paper's truck (layout A, geometry "
+        f"{study.options.geometries[0]}) on Table 4's roads and currents, with every damper's "
+        f"force scaled by s (`[damper] force_scale`) over {len(scales)} values from "
+        f"{scales[0]:g} to {scales[-1]:g} (evenly spaced in log s, a factor {step:.3g} apart). "
+        "For each heave value of the paper's Table 4 the table gives what cargoride gives with "
+        "the paper's damper (s = 1), the range it covers over the scales, and the scale at which "
+        "it equals the paper's value (interpolated linearly in log s between the two scales "
+        "around it; the one nearest s = 1 if there are several, all of them in "
+        '`tables/inverse.csv`). "none" means no scale of the paper\'s damper gives that value.'
+    )
+    headers = ["road", "quantity", "current [A]", "paper", "cargoride, s = 1",
+               "cargoride over s", "s giving the paper's value"]  # fmt: skip
+    rows = [[r["road"], METRIC_WORDS[r["metric"]], r["current"], r["paper"], r["at_scale_1"],
+             f"{r['lowest']:.3g} - {r['highest']:.3g}",
+             f"{r['force_scale']:.3g}" if math.isfinite(r["force_scale"]) else "none"]
+            for r in table.to_dict("records")]  # fmt: skip
+    report.table(headers, rows)
+    write_csv(tables / "inverse.csv", [*table.columns], table.values.tolist())
+    found = int(np.isfinite(table["force_scale"]).sum())
+    points = [
+        f"{found} of the {len(table)} heave values of Table 4 can be reproduced by some force "
+        f"scale of the paper's damper; {len(table) - found} lie outside anything it gives."
+    ]
+    implied = implied_force_range(table)
+    table2 = {float(r["current"]): r["paper"] for r in _table(study, "2")}
+    complete = implied[np.isfinite(implied["implied_range"])]
+    for r in complete.to_dict("records"):
+        top = float(r["top_current"])
+        below = max((c for c in table2 if c <= top), default=math.nan)
+        above = min((c for c in table2 if c >= top), default=math.nan)
+        bracket = [f"{table2[c]:.3g} at {c:g} A" for c in dict.fromkeys((below, above))
+                   if math.isfinite(c)]  # fmt: skip
+        points.append(
+            f"The {r['road']} road's {METRIC_WORDS[r['metric']].split(' [')[0]} is reproduced "
+            f"at both 0 A (s = {r['scale_at_0A']:.3g}) and {top:g} A (s = "
+            f"{r['scale_at_top']:.3g}): the paper's numbers imply a damper whose force at "
+            f"{top:g} A is {r['implied_range']:.3g} times its force at 0 A, where the paper's "
+            f"own damper test (Table 2) gives {' and '.join(bracket)} over 0 A, and a damper of "
+            f"{100 * r['scale_at_0A']:.2g} % to {100 * r['scale_at_top']:.2g} % of the paper's "
+            "force level: a far lighter damper than its own design."
+        )
+    if complete.empty:
+        points.append(
+            "No road and quantity is reproduced at both the lowest and the highest current, so "
+            "the paper's numbers imply no dynamic range that can be set against Table 2's."
+        )
+    report.items(points)
+
+
+def _sized_section(report: Document, study: PaperStudy, tables: Path) -> None:
+    report.section("sized")
+    data = study.datasets
+    if "sized_table4" not in data or "table4" not in data:
+        report.paragraph("Not computed: this run had no damper force scales to size from.")
+        return
+    scale = study.sized_scale
+    geometry = study.options.geometries[0]
+    off = min(study.options.table4_currents)
+    ratio = study.damper["damping_ratio"]["damping_ratio"]
+    if study.sizing is not None:
+        sizing = study.sizing
+        roads = [c for c in sizing.columns if c != "score"]
+        report.paragraph(
+            "The force scale is the one of the scales above whose runs at "
+            f"{off:g} A give the cargo the least vertical RMS acceleration: for each scale, the "
+            "worst item's broadband RMS g on each road over the same with the paper's damper, "
+            "and the geometric mean of these ratios over the roads (each road counts alike):"
+        )
+        body = [[float(s), *(float(sizing.loc[s, r]) for r in roads), float(sizing.loc[s, "score"])]
+                for s in sizing.index]  # fmt: skip
+        report.table(["force scale", *(f"{r} road" for r in roads), "geometric mean"], body)
+        write_csv(tables / "sizing.csv", ["force_scale", *roads, "score"], body)
+        chosen = sizing.loc[scale]
+        report.paragraph(
+            f"The best is s = {scale:.3g} (geometric mean {chosen['score']:.3g}: "
+            + ", ".join(f"{r} road {pct(float(chosen[r]) - 1.0)}" for r in roads)
+            + " against the paper's damper). As a dashpot its off-state force gives the loaded "
+            f"pallet a heave damping ratio of about {ratio * scale:.2g} (the paper's damper: "
+            f"{ratio:.2g}; the ratio scales with the force)."
+        )
+    else:
+        report.paragraph(f"The force scale was given: s = {scale:.3g}.")
+    paper4, sized4 = data["table4"], data["sized_table4"]
+    report.paragraph(
+        f"Tables 4 and 5 ran again with the damper's force scaled by {scale:.3g} "
+        f"(`sized_table4.nc`, `sized_table5.nc`). Geometry {geometry}, the paper's damper next "
+        "to the sized one:"
+    )
+    headers = ["road", "current [A]", "RMS heave, paper [m]", "RMS heave, s = 1 [m]",
+               f"RMS heave, s = {scale:.3g} [m]", "worst item RMS g, s = 1",
+               f"worst item RMS g, s = {scale:.3g}", "peak stroke, s = 1 [mm]",
+               f"peak stroke, s = {scale:.3g} [mm]"]  # fmt: skip
+    published = {(r["road"], float(r["current"])): r["paper"] for r in _table(study, "4")
+                 if r["metric"] == "rms_z_p" and r["geometry"] == geometry}  # fmt: skip
+    rows = []
+    for road in paper4.road.to_numpy():
+        for current in paper4.current.to_numpy():
+            where = {"road": road, "current": current, "geometry": geometry}
+            a, b = paper4.sel(where), sized4.sel(where)
+            rows.append([str(road), float(current),
+                         published.get((str(road), float(current)), math.nan),
+                         float(a["rms_z_p"]), float(b["rms_z_p"]),
+                         float(a["rms_g_z"].max()), float(b["rms_g_z"].max()),
+                         1e3 * float(a["peak_damper_stroke"]),
+                         1e3 * float(b["peak_damper_stroke"])])  # fmt: skip
+    report.table(headers, rows)
+    write_csv(tables / "sized_table4.csv", headers, rows)
+    report.figure(
+        plot_sized(paper4, sized4, _published(study), geometry, scale),
+        "sized_table4",
+        f"Table 4 against the current with the paper's damper and the damper x {scale:.3g}: RMS "
+        "pallet heave (with the paper's values) and the worst cargo item's broadband RMS g.",
+    )
+    report.heading("The paper's trends with each damper")
+    paired = {(c["claim"], c["geometry"]): c for c in study.sized_claims}
+    trends: list[list[Any]] = []
+    for c in study.claims:
+        other = paired.get((c["claim"], c["geometry"]))
+        if other is None:
+            continue
+        trends.append([c["claim"], c["geometry"], pct(c["paper_change"]), pct(c["our_change"]),
+                     yes(c["holds"]), pct(other["our_change"]), yes(other["holds"])])  # fmt: skip
+    headers = ["claim", "geometry", "paper's change", "change, s = 1", "holds, s = 1",
+               f"change, s = {scale:.3g}", f"holds, s = {scale:.3g}"]  # fmt: skip
+    report.paragraph(
+        f"Geometry {geometry} (both modes: `tables/sized_claims.csv`); a trend holds when the "
+        f"change goes the stated way by more than {100 * TOLERANCE:g} %:"
+    )
+    report.table(headers, [row for row in trends if row[1] == geometry])
+    write_csv(tables / "sized_claims.csv", headers, trends)
+    report.items(_sized_points(study, scale, geometry))
+
+
+def _published(study: PaperStudy) -> list[dict[str, Any]]:
+    """The paper's Table 4 rows as the comparison holds them (``value`` = the paper's)."""
+    return [{**r, "value": r["paper"]} for r in _table(study, "4")]
+
+
+def _sized_points(study: PaperStudy, scale: float, geometry: str) -> list[str]:
+    """What the sized re-run shows, each statement computed from the two studies' numbers."""
+    data = study.datasets
+    found = sized_findings(
+        data["table4"], data["sized_table4"], study.comparison, study.claims,
+        study.sized_claims, geometry,
+    )  # fmt: skip
+    points = []
+    for f in found["heave"]:
+        points.append(
+            f"{f['road'].capitalize()} road, RMS heave from {f['low']:g} to {f['high']:g} A: "
+            f"{pct(f['paper'])} in the paper, {pct(f['at_1'])} with the paper's damper, "
+            f"{pct(f['sized'])} with the damper x {scale:.3g}."
+        )
+    for f in found["cargo"]:
+        points.append(
+            f"{f['road'].capitalize()} road, worst item's RMS g from {f['low']:g} to "
+            f"{f['high']:g} A: {pct(f['at_1'])} with the paper's damper, {pct(f['sized'])} "
+            f"with the damper x {scale:.3g} (at 0 A the sized damper gives "
+            f"{pct(f['sized_vs_paper'])} against the paper's)."
+        )
+    held = found["held"]
+    points.append(
+        f"Of the paper's {held['checked']} trends (geometry {geometry}), {held['at_1']} hold "
+        f"with the paper's damper and {held['sized']} with the damper x {scale:.3g}"
+        + (f"; with the sized damper these hold too: {'; '.join(held['gained'])}"
+           if held["gained"] else "")
+        + (f"; these no longer hold: {'; '.join(held['lost'])}" if held["lost"] else "")
+        + "."
+    )  # fmt: skip
+    return points
 
 
 def _discussion_section(report: Document, study: PaperStudy) -> None:

@@ -19,8 +19,6 @@ paper's text states), never typed in.
 
 from __future__ import annotations
 
-import csv
-import importlib.resources
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -28,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import xarray as xr
 
 from cargoride.damper.sizing import DESIGN_AMPLITUDE, DESIGN_FREQUENCY
@@ -44,6 +43,12 @@ from cargoride.studies.executors import Executor
 from cargoride.studies.grid import Axis, Study
 from cargoride.studies.paper_claims import check_claims
 from cargoride.studies.paper_discussion import Discussion, discuss
+from cargoride.studies.paper_inverse import (
+    SCALES,
+    inverse_table,
+    sized_force_scale,
+)
+from cargoride.studies.paper_values import paper_values
 from cargoride.studies.runner import RunStats, run_grids
 
 GEOMETRIES = ("paper-table3", "layout")
@@ -67,6 +72,11 @@ class PaperStudyOptions:
     settle_time : simulated time allowed for the transient before the two fitted windows of
         :data:`cargoride.studies.cases.STEADY_PERIODS` periods each. [s]
     seeds : random-road seeds of the ``seeds`` study (empty: no such study). [-]
+    inverse_scales : damper force scales of the ``inverse`` study (Table 4's roads and currents
+        in the first geometry mode; empty: neither it nor the sized studies). [-]
+    sized_scale : the damper force scale of the ``sized_table4`` and ``sized_table5`` studies;
+        ``None``: :func:`cargoride.studies.paper_inverse.sized_force_scale` of the ``inverse``
+        study. [-]
     """
 
     geometries: tuple[str, ...] = GEOMETRIES
@@ -81,6 +91,8 @@ class PaperStudyOptions:
     rig_amplitude: float = PAPER_RIG.amplitude
     settle_time: float = 15.0
     seeds: tuple[int, ...] = tuple(range(1, 11))
+    inverse_scales: tuple[float, ...] = SCALES
+    sized_scale: float | None = None
 
     def four_post_duration(self, frequency: float) -> float:
         """Simulated time at ``frequency`` [Hz]: settling time + 20 periods. [s]
@@ -110,39 +122,69 @@ def _road_axis() -> Axis:
     )
 
 
-def paper_studies(options: PaperStudyOptions | None = None) -> dict[str, Study]:
-    """The paper study's grids (see the module docstring), by name."""
-    options = options or PaperStudyOptions()
-    road_base = {
+def _road_base(options: PaperStudyOptions, force_scale: float = 1.0) -> dict[str, Any]:
+    damper: dict[str, Any] = {"preset": DEFAULT_DAMPER}
+    if force_scale != 1.0:
+        damper["force_scale"] = force_scale
+    return {
         "duration": options.duration,
         "sample_rate": options.sample_rate,
         "vehicle": {"preset": DEFAULT_VEHICLE, "layout": "A"},
-        "damper": {"preset": DEFAULT_DAMPER},
+        "damper": damper,
     }
+
+
+def road_grids(
+    options: PaperStudyOptions, force_scale: float = 1.0, prefix: str = ""
+) -> dict[str, Study]:
+    """The road grids of Tables 4 and 5 with the paper's damper scaled by ``force_scale``.
+
+    Parameters
+    ----------
+    options : the study's roads' duration, output rate, currents and geometry modes.
+    force_scale : the damper force scale (``[damper] force_scale``); 1: the paper's damper,
+        whose grids keep the pallet's time histories (Figs. 7-10). [-]
+    prefix : put before the grids' names (``sized_``).
+
+    Returns
+    -------
+    dict[str, Study]
+        ``<prefix>table4`` (road x current x geometry, layout A) and ``<prefix>table5`` (road x
+        layout x geometry at the Table 5 current).
+    """
+    base = _road_base(options, force_scale)
+    history = PALLET_CHANNELS if force_scale == 1.0 else ()
+    damper = "" if force_scale == 1.0 else f", damper force scale {force_scale:.3g}"
     current = Axis.over("current", "current", options.table4_currents, "A", "damper current")
-    studies = {
-        "table4": Study(
-            "table4",
-            road_base,
+    layout = Axis.over("layout", "vehicle.layout", tuple(LAYOUTS), long_name="cargo layout")
+    return {
+        f"{prefix}table4": Study(
+            f"{prefix}table4",
+            base,
             (_road_axis(), current, _geometry_axis(options)),
-            history=PALLET_CHANNELS,
-            description="paper Table 4 and Figs. 7-9: three roads at three currents, layout A",
+            history=history,
+            description="paper Table 4 and Figs. 7-9: three roads at three currents, layout A"
+            + damper,
         ),
-        "table5": Study(
-            "table5",
-            {**road_base, "current": options.table5_current},
-            (
-                _road_axis(),
-                Axis.over("layout", "vehicle.layout", tuple(LAYOUTS), long_name="cargo layout"),
-                _geometry_axis(options),
-            ),
-            history=PALLET_CHANNELS,
+        f"{prefix}table5": Study(
+            f"{prefix}table5",
+            {**base, "current": options.table5_current},
+            (_road_axis(), layout, _geometry_axis(options)),
+            history=history,
             description=(
                 f"paper Table 5 and Fig. 10: three roads, layouts A, B, C at "
-                f"{options.table5_current:g} A"
+                f"{options.table5_current:g} A{damper}"
             ),
         ),
     }
+
+
+def paper_studies(options: PaperStudyOptions | None = None) -> dict[str, Study]:
+    """The paper study's grids (see the module docstring), by name."""
+    options = options or PaperStudyOptions()
+    road_base = _road_base(options)
+    studies = road_grids(options)
+    current = Axis.over("current", "current", options.table4_currents, "A", "damper current")
     if options.frequencies:
         frequency = Axis.choices(
             "frequency",
@@ -174,6 +216,27 @@ def paper_studies(options: PaperStudyOptions | None = None) -> dict[str, Study]:
                 "steady-state pallet-heave transmissibility"
             ),
         )
+    if options.inverse_scales:
+        primary = options.geometries[0]
+        studies["inverse"] = Study(
+            "inverse",
+            {**road_base, "vehicle": {**road_base["vehicle"], "geometry": primary}},
+            (
+                _road_axis(),
+                current,
+                Axis.over(
+                    "force_scale",
+                    "damper.force_scale",
+                    options.inverse_scales,
+                    "1",
+                    "damper force scale",
+                ),
+            ),  # fmt: skip
+            description=(
+                f"Table 4's roads and currents with the damper's force scaled, layout A, "
+                f"geometry {primary}: which scale gives the paper's heave"
+            ),
+        )
     if options.seeds:
         studies["seeds"] = Study(
             "seeds",
@@ -186,25 +249,6 @@ def paper_studies(options: PaperStudyOptions | None = None) -> dict[str, Study]:
             description="Table 4's random road over several road realisations (seeds)",
         )
     return studies
-
-
-def paper_values(path: str | Path | None = None) -> list[dict[str, Any]]:
-    """The paper's published values (Tables 2, 4, 5) from ``cargoride/data/paper_values.csv``.
-
-    Each row: ``table``, ``row``, ``column`` (as the paper labels them), ``road``, ``layout``,
-    ``current`` [A], ``metric`` (our name), ``value``, ``unit``, ``note``.
-    """
-    if path is None:
-        text = importlib.resources.files("cargoride").joinpath("data/paper_values.csv").read_text()
-    else:
-        text = Path(path).read_text()
-    rows = []
-    for row in csv.DictReader(line for line in text.splitlines() if not line.startswith("#")):
-        row = dict(row)
-        row["value"] = float(row["value"])
-        row["current"] = float(row["current"]) if row["current"] else math.nan
-        rows.append(row)
-    return rows
 
 
 def our_value(datasets: dict[str, xr.Dataset], row: dict[str, Any], geometry: str) -> float:
@@ -499,6 +543,15 @@ class PaperStudy:
     timings: dict[str, float] = field(default_factory=dict)
     cargo: list[dict[str, Any]] = field(default_factory=list)
     """:func:`cargo_feel` in the first geometry mode (empty without Tables 4 and 5)."""
+    inverse: pd.DataFrame | None = None
+    """:func:`cargoride.studies.paper_inverse.inverse_table` of the ``inverse`` study."""
+    sizing: pd.DataFrame | None = None
+    """:func:`cargoride.studies.paper_inverse.sized_force_scale`'s table (None when the
+    scale was given)."""
+    sized_scale: float = math.nan
+    """The damper force scale of the ``sized_table4`` and ``sized_table5`` studies. [-]"""
+    sized_claims: list[dict[str, Any]] = field(default_factory=list)
+    """:func:`cargoride.studies.paper_claims.check_claims` of the sized studies."""
 
 
 def run_paper_study(
@@ -527,8 +580,13 @@ def run_paper_study(
     datasets, stats, simulated = run_grids(
         studies, out, executor, resume, progress, phase, "paper study"
     )
+    values = paper_values() if values is None else values
+    sized = _sized_studies(options, datasets, out, executor, resume, progress, phase)
+    datasets.update(sized.datasets)
+    stats = stats.plus(sized.stats)
+    simulated += sized.stats.wall_time
     started = time.perf_counter()
-    for name in ("table5",):
+    for name in ("table5", "sized_table5"):
         if name in datasets:
             cargo = [LAYOUT_CARGO_MASS[str(k)] for k in datasets[name].layout.values]
             datasets[name] = datasets[name].assign_coords(
@@ -538,7 +596,6 @@ def run_paper_study(
         save_dataset(data, out / f"{name}.nc")
     phase("comparing with the paper")
     damper = damper_table2()
-    values = paper_values() if values is None else values
     comparison = compare_with_paper(datasets, values, damper["identified"])
     claims = check_claims(datasets, values)
     linear: dict[str, dict[str, np.ndarray]] = {}
@@ -564,7 +621,54 @@ def run_paper_study(
         discussion=discussion,
         timings={"simulation": simulated, "analysis": finished - started},
         cargo=felt,
+        inverse=sized.inverse,
+        sizing=sized.sizing,
+        sized_scale=sized.scale,
+        sized_claims=check_claims(
+            {k.removeprefix("sized_"): v for k, v in datasets.items() if k.startswith("sized_")},
+            values,
+        ),
     )
+
+
+@dataclass
+class _Sized:
+    """The inverse table, the sized damper's scale and the sized studies' Datasets."""
+
+    datasets: dict[str, xr.Dataset]
+    stats: RunStats
+    inverse: pd.DataFrame | None = None
+    sizing: pd.DataFrame | None = None
+    scale: float = math.nan
+
+
+def _sized_studies(
+    options: PaperStudyOptions,
+    datasets: dict[str, xr.Dataset],
+    out: Path,
+    executor: Executor | None,
+    resume: bool,
+    progress: bool,
+    phase: Callable[[str], None],
+) -> _Sized:
+    """The inverse table from the ``inverse`` study, the force scale sized for the pallet and
+    the Table 4 and 5 grids run again with it (their cases in ``out/cases/``, resumable)."""
+    if "inverse" not in datasets or "table4" not in datasets:
+        return _Sized({}, RunStats())
+    reference = datasets["table4"].sel(geometry=options.geometries[0])
+    inverse = inverse_table(datasets["inverse"], reference)
+    sizing = None
+    scale = options.sized_scale
+    if scale is None:
+        lowest = min(options.table4_currents)
+        scale, sizing = sized_force_scale(datasets["inverse"], reference, lowest)
+    if not math.isfinite(scale):
+        return _Sized({}, RunStats(), inverse, sizing, scale)
+    grids = road_grids(options, scale, prefix="sized_")
+    sized, stats, _ = run_grids(
+        grids, out, executor, resume, progress, phase, f"Tables 4 and 5, damper x {scale:.3g}"
+    )
+    return _Sized(sized, stats, inverse, sizing, scale)
 
 
 __all__ = [
@@ -580,5 +684,6 @@ __all__ = [
     "model_facts",
     "paper_studies",
     "paper_values",
+    "road_grids",
     "run_paper_study",
 ]

@@ -42,6 +42,30 @@ class RunStats:
     workers: int = 1
     executor: str = "serial"
 
+    def plus(self, other: RunStats) -> RunStats:
+        """The statistics of this run and ``other`` run one after the other on the same
+        executor (counts and times added).
+
+        Parameters
+        ----------
+        other : the later run.
+
+        Returns
+        -------
+        RunStats
+        """
+        return RunStats(
+            cases=self.cases + other.cases,
+            ran=self.ran + other.ran,
+            resumed=self.resumed + other.resumed,
+            failed=self.failed + other.failed,
+            wall_time=self.wall_time + other.wall_time,
+            case_time=self.case_time + other.case_time,
+            case_cpu_time=self.case_cpu_time + other.case_cpu_time,
+            workers=self.workers,
+            executor=self.executor,
+        )
+
     def throughput(self) -> float:
         """Cases run per second of wall time. [1/s]"""
         return self.ran / self.wall_time if self.wall_time > 0 else math.nan
