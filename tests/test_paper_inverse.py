@@ -35,3 +35,40 @@ def test_found_scale_reproduces_the_paper_bump_heave():
     assert float(out.data["rms_z_p"].values[0]) == pytest.approx(row["paper"], rel=0.05)
     ranges = implied_force_range(table)
     assert set(ranges["road"]) == {"bump"} and len(ranges) == 2
+
+
+def _synthetic_grid(worst: np.ndarray, status: np.ndarray | None = None):
+    import xarray as xr
+
+    scales = [0.01, 0.1, 1.0]
+    roads = ["bump", "random"]
+    values = worst.reshape(len(roads), 1, len(scales), 1)  # road, current, scale, item
+    grid = xr.Dataset(
+        {
+            "rms_g_z": (("road", "current", "force_scale", "cargo_item"), values),
+            "status": (
+                ("road", "current", "force_scale"),
+                np.zeros(values.shape[:3], int) if status is None else status,
+            ),
+        },  # fmt: skip
+        coords={"road": roads, "current": [0.0], "force_scale": scales, "cargo_item": ["m1"]},
+    )
+    reference = grid.isel(force_scale=-1, drop=True)
+    return grid, reference
+
+
+def test_sized_scale_minimises_the_geometric_mean_of_the_roads_ratios():
+    from cargoride.studies.paper_inverse import sized_force_scale
+
+    # bump: 0.5 x, 0.8 x, 1 x the paper's; random: 3 x, 1 x, 1 x -> geometric means
+    # sqrt(1.5) = 1.22, sqrt(0.8) = 0.894, 1: s = 0.1 (a plain mean of the ratios agrees;
+    # the minimum of the bump road alone, s = 0.01, is not chosen)
+    grid, reference = _synthetic_grid(np.array([0.5, 0.8, 1.0, 3.0, 1.0, 1.0]))
+    scale, table = sized_force_scale(grid, reference)
+    assert scale == 0.1
+    np.testing.assert_allclose(table["score"], [math.sqrt(1.5), math.sqrt(0.8), 1.0])
+    # a failed run at s = 0.1 (status not success) rules that scale out
+    status = np.zeros((2, 1, 3), int)
+    status[1, 0, 1] = 3
+    scale, table = sized_force_scale(*_synthetic_grid(np.array([0.5, 0.8, 1, 3, 1, 1]), status))
+    assert scale == 1.0 and math.isnan(table.loc[0.1, "score"])

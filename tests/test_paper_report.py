@@ -20,8 +20,9 @@ from cargoride.studies.paper import PaperStudyOptions, run_paper_study
 
 PNG = b"\x89PNG\r\n\x1a\n"
 TINY = PaperStudyOptions(
-    duration=1.5, sample_rate=100.0, frequencies=(0.8, 3.0), settle_time=2.0, seeds=(1, 2)
-)
+    duration=1.5, sample_rate=100.0, frequencies=(0.8, 3.0), settle_time=2.0, seeds=(1, 2),
+    inverse_scales=(0.01, 0.05, 0.25, 1.0),
+)  # fmt: skip
 
 
 class _Collector(HTMLParser):
@@ -57,23 +58,29 @@ def check_report(folder: Path, sections: tuple[tuple[str, str], ...]) -> _Collec
 
 
 @pytest.fixture(scope="module")
-def paper_report(tmp_path_factory):
+def paper_study(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper_report")
     study = run_paper_study(out, SerialExecutor(), progress=False, options=TINY)
     write_paper_report(study, out)
-    return out
+    return out, study
+
+
+@pytest.fixture(scope="module")
+def paper_report(paper_study):
+    return paper_study[0]
 
 
 def test_paper_report_has_every_section_and_image(paper_report):
     page = check_report(paper_report, SECTIONS)
-    # Fig. 2, Figs. 7-9 and 10 in both geometry modes, Fig. 11, comparison, seeds
-    assert len(page.images) == 1 + 2 * 4 + 3
+    # Fig. 2, Figs. 7-9 and 10 in both geometry modes, Fig. 11, comparison, seeds, sized
+    assert len(page.images) == 1 + 2 * 4 + 3 + 1
 
 
 def test_paper_report_writes_tables_and_results(paper_report):
-    for name in ("table2", "table4", "table5", "fig11", "seeds", "comparison", "claims"):
+    for name in ("table2", "table4", "table5", "fig11", "seeds", "comparison", "claims",
+                 "inverse", "sizing", "sized_table4", "sized_claims"):  # fmt: skip
         assert (paper_report / "tables" / f"{name}.csv").is_file(), name
-    for name in ("table4", "table5", "fig11", "seeds"):
+    for name in ("table4", "table5", "fig11", "seeds", "inverse", "sized_table4", "sized_table5"):
         assert (paper_report / f"{name}.nc").is_file()
     comparison = (paper_report / "tables" / "comparison.csv").read_text()
     assert "Speed Bump / 0 A" in comparison and "paper-table3" in comparison
@@ -196,3 +203,58 @@ def test_paper_report_cites_nothing_a_reader_cannot_open(paper_report):
         text = (paper_report / name).read_text()
         assert not re.search(r"\bE\d{1,2}\b", text), name
         assert "MODEL.md" not in text and "../shared" not in text, name
+
+
+def test_report_inverse_table_is_inverse_force_scales_on_the_same_grid(paper_study):
+    """Two paths to the inverse table: the paper study's resumable ``inverse`` grid (cases in
+    chunks, the s = 1 values from Table 4's runs with histories) and ``inverse_force_scales``
+    (one batch with its own s = 1 runs). Same scales, roads, currents, duration and rate."""
+    import pandas as pd
+
+    from cargoride.studies.paper_inverse import inverse_force_scales
+
+    folder, _ = paper_study
+    report = pd.read_csv(folder / "tables" / "inverse.csv")
+    alone = inverse_force_scales(
+        TINY.inverse_scales, duration=TINY.duration, sample_rate=TINY.sample_rate, workers=1
+    )
+    assert len(report) == len(alone) == 15  # Table 4's heave rows
+    for column in ("paper", "at_scale_1", "lowest", "highest", "force_scale"):
+        np.testing.assert_allclose(report[column], alone[column], rtol=1e-9, err_msg=column)
+    markdown = (folder / "report.md").read_text()
+    for scale in alone["force_scale"]:
+        assert (f"| {scale:.3g} |" if np.isfinite(scale) else "| none |") in markdown
+
+
+def test_sized_scale_and_its_statements_follow_from_the_saved_grids(paper_study):
+    """The sized scale is the geometric-mean minimiser of the worst item's RMS g at 0 A over
+    the roads (recomputed here with numpy from inverse.nc and table4.nc), the sized grids ran
+    with it, and the report's heave statements are the saved grids' changes."""
+    import json
+
+    folder, study = paper_study
+    inverse = xr.load_dataset(folder / "inverse.nc", engine="h5netcdf")
+    table4 = xr.load_dataset(folder / "table4.nc", engine="h5netcdf")
+    sized4 = xr.load_dataset(folder / "sized_table4.nc", engine="h5netcdf")
+    roads = [str(r) for r in inverse.road.values]
+    worst = inverse["rms_g_z"].max("cargo_item").sel(current=0.0)
+    paper = table4["rms_g_z"].max("cargo_item").sel(current=0.0, geometry=TINY.geometries[0])
+    scores = [
+        np.prod([float(worst.sel(road=r, force_scale=s) / paper.sel(road=r)) for r in roads])
+        ** (1 / len(roads))
+        for s in inverse.force_scale.values
+    ]
+    chosen = float(inverse.force_scale.values[int(np.argmin(scores))])
+    assert study.sized_scale == chosen
+    assert json.loads(sized4.attrs["base_scenario"])["damper"]["force_scale"] == chosen
+    markdown = (folder / "report.md").read_text()
+    geometry = TINY.geometries[0]
+    for road in roads:
+        heave = sized4["rms_z_p"].sel(road=road, geometry=geometry)
+        change = float(heave.sel(current=1.6) / heave.sel(current=0.0)) - 1.0
+        assert f"with the damper x {chosen:.3g}" in markdown
+        start = f"- {road.capitalize()} road, RMS heave"
+        line = next(x for x in markdown.splitlines() if x.startswith(start))
+        assert line.endswith(f"{100 * change:+.1f} % with the damper x {chosen:.3g}."), line
+    held = sum(1 for c in study.sized_claims if c["geometry"] == geometry and c["holds"])
+    assert f"and {held} with the damper x {chosen:.3g}" in markdown
