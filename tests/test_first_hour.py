@@ -24,8 +24,9 @@ runner = CliRunner()
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 # The paper report's test study (tests/test_paper_report.py), small enough for a CLI run.
 TINY = PaperStudyOptions(
-    duration=1.5, sample_rate=100.0, frequencies=(0.8, 3.0), settle_time=2.0, seeds=(1, 2)
-)
+    duration=1.5, sample_rate=100.0, frequencies=(0.8, 3.0), settle_time=2.0, seeds=(1, 2),
+    inverse_scales=(0.01, 0.05, 0.25, 1.0),
+)  # fmt: skip
 
 
 def help_text(*command: str) -> str:

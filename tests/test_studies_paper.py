@@ -25,6 +25,7 @@ TINY = PaperStudyOptions(
     frequencies=(0.8, 3.0),
     settle_time=2.0,
     seeds=(1, 2),
+    inverse_scales=(0.05, 1.0),
 )
 
 
@@ -129,3 +130,30 @@ def test_seed_trend_counts_the_seeds(tiny):
     data["rms_z_p"].loc[{"current": 1.6}] = 0.5 * data["rms_z_p"].sel(current=0.0)
     halved = seed_trend(data)["paper-table3"]
     assert halved["falls"] == 2 and halved["median_change"] == pytest.approx(-0.5)
+
+
+@pytest.mark.slow
+def test_the_sized_cases_are_stored_and_resumed(tmp_path):
+    """The inverse and sized grids' cases go to cases/ like the others: a resumed run loads
+    them all, and a deleted sized case is the only one that runs again. A sized case that the
+    inverse grid ran already (same scale, current and geometry) runs once and counts once."""
+    import json
+
+    options = PaperStudyOptions(
+        geometries=("paper-table3",), duration=1.0, sample_rate=100.0, frequencies=(),
+        seeds=(), inverse_scales=(0.05, 1.0), sized_scale=0.05,
+    )  # fmt: skip
+    first = run_paper_study(tmp_path, SerialExecutor(), progress=False, options=options)
+    # table4 9 + table5 9 + inverse 18 + sized 18, of which sized_table4's 9 are inverse cases
+    assert (first.stats.cases, first.stats.ran, first.stats.resumed) == (45, 45, 0)
+    records = [json.loads(p.read_text()) for p in (tmp_path / "cases").glob("*.json")]
+    assert len(records) == 45
+    again = run_paper_study(tmp_path, SerialExecutor(), progress=False, options=options,
+                            resume=True)  # fmt: skip
+    assert (again.stats.cases, again.stats.ran, again.stats.resumed) == (45, 0, 45)
+    sized5 = next(r for r in records if r["study"] == "sized_table5")
+    (tmp_path / "cases" / f"{sized5['id']}.json").unlink()
+    third = run_paper_study(tmp_path, SerialExecutor(), progress=False, options=options,
+                            resume=True)  # fmt: skip
+    assert (third.stats.ran, third.stats.resumed) == (1, 44)
+    assert third.datasets["sized_table5"].equals(first.datasets["sized_table5"])

@@ -581,7 +581,7 @@ def run_paper_study(
         studies, out, executor, resume, progress, phase, "paper study"
     )
     values = paper_values() if values is None else values
-    sized = _sized_studies(options, datasets, out, executor, resume, progress, phase)
+    sized = _sized_studies(options, datasets, out, executor, progress, phase, _case_ids(studies))
     datasets.update(sized.datasets)
     stats = stats.plus(sized.stats)
     simulated += sized.stats.wall_time
@@ -647,12 +647,14 @@ def _sized_studies(
     datasets: dict[str, xr.Dataset],
     out: Path,
     executor: Executor | None,
-    resume: bool,
     progress: bool,
     phase: Callable[[str], None],
+    before: set[str],
 ) -> _Sized:
     """The inverse table from the ``inverse`` study, the force scale sized for the pallet and
-    the Table 4 and 5 grids run again with it (their cases in ``out/cases/``, resumable)."""
+    the Table 4 and 5 grids run again with it (their cases in ``out/cases/``; a case already
+    there, run before by this study or by the run it resumes, is loaded, not run again);
+    ``before`` holds the ids of the cases the first grids ran, counted once."""
     if "inverse" not in datasets or "table4" not in datasets:
         return _Sized({}, RunStats())
     reference = datasets["table4"].sel(geometry=options.geometries[0])
@@ -665,10 +667,20 @@ def _sized_studies(
     if not math.isfinite(scale):
         return _Sized({}, RunStats(), inverse, sizing, scale)
     grids = road_grids(options, scale, prefix="sized_")
+    # The sized grids' cases in the inverse grid's geometry at its current (those of a scale
+    # of that grid) ran already: they are loaded from the case folder, not run again, and
+    # counted once.
+    shared = len(_case_ids(grids) & before)
     sized, stats, _ = run_grids(
-        grids, out, executor, resume, progress, phase, f"Tables 4 and 5, damper x {scale:.3g}"
+        grids, out, executor, True, progress, phase, f"Tables 4 and 5, damper x {scale:.3g}"
     )
+    stats.resumed -= shared
+    stats.cases -= shared
     return _Sized(sized, stats, inverse, sizing, scale)
+
+
+def _case_ids(studies: dict[str, Study]) -> set[str]:
+    return {case["id"] for study in studies.values() for case in study.cases()}
 
 
 __all__ = [
