@@ -25,13 +25,16 @@ pytest.importorskip("playwright", reason="playwright is not installed (the test 
 from playwright.sync_api import expect  # noqa: E402
 
 from cargoride.batch import simulate_batch  # noqa: E402
-from cargoride.dashboard.design import DEFAULT_SCENARIO, scenario_toml  # noqa: E402
+from cargoride.dashboard.design import DEFAULT_SCENARIO  # noqa: E402
 from cargoride.dashboard.serve import launch  # noqa: E402
 from cargoride.errors import InputError  # noqa: E402
 from cargoride.item_metrics import CargoOptions  # noqa: E402
 from cargoride.presets.paper import paper_configuration  # noqa: E402
 from cargoride.road import BumpRoad, ISO8608Road  # noqa: E402
-from cargoride.scenario import load_scenario  # noqa: E402
+from cargoride.scenario import (
+    load_scenario,  # noqa: E402
+    scenario_toml,  # noqa: E402
+)
 from cargoride.simulation import simulate  # noqa: E402
 
 CHROMIUM = os.environ.get("CARGORIDE_CHROMIUM") or shutil.which("chromium")

@@ -17,13 +17,12 @@ from cargoride.dashboard.design import (
     get_value,
     monte_carlo,
     read_design,
-    scenario_toml,
 )
 from cargoride.errors import InputError
 from cargoride.item_metrics import CargoOptions
 from cargoride.presets.paper import LAYOUTS, paper_configuration
 from cargoride.road import BumpRoad, ISO8608Road
-from cargoride.scenario import load_scenario
+from cargoride.scenario import load_scenario, scenario_toml
 from cargoride.simulation import simulate
 
 EXAMPLES = Path(__file__).parents[1] / "examples"

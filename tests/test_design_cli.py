@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
@@ -81,6 +83,7 @@ def test_optimise_writes_front_report_and_resumes(tmp_path):
         or "No constraint" in (out / "report.md").read_text()
     )
     whole = xr.load_dataset(out / "designs.nc", engine="h5netcdf")
+    _recommended_runs_as_the_search_ran_it(out, tmp_path)
     # two generations, then resumed to three: the same designs as the uninterrupted run
     part = tmp_path / "part"
     first = runner.invoke(
@@ -91,6 +94,7 @@ def test_optimise_writes_front_report_and_resumes(tmp_path):
         app, ["design", "optimise", str(design_file(tmp_path, 3)), "-o", str(part), "--resume"]
     )
     assert resumed.exit_code == 0, resumed.output
+    assert "2 of 3 generations came from the checkpoint, 1 ran" in resumed.output
     again = xr.load_dataset(part / "designs.nc", engine="h5netcdf")
     for name in ("spring_stiffness", "force_scale", "objective_0", "objective_1", "on_front"):
         np.testing.assert_array_equal(whole[name].values, again[name].values)
@@ -136,5 +140,48 @@ def test_screen_writes_sobol_table(tmp_path):
     assert set(table["variable"]) == {"spring_stiffness", "force_scale"}
     assert {"S1", "ST", "S1_conf", "ST_conf"} <= set(table.columns)
     assert "static_sag" in set(table["output"])
+    # 2 samples cannot screen: the warning gives SALib's own widest interval from sobol.csv
+    widest = table.loc[table[["S1_conf", "ST_conf"]].max(axis=1).idxmax()]
+    text = " ".join(result.output.split())
+    assert "Sobol indices have a 95 % interval wider than +-0.1" in text
+    assert f"+- {max(widest['S1_conf'], widest['ST_conf']):.2f}" in text
     bad = runner.invoke(app, [*command[:-1], "3", "--overwrite"])
     assert bad.exit_code == 2 and "power of 2" in bad.output
+
+
+def _recommended_runs_as_the_search_ran_it(out: Path, tmp_path: Path) -> None:
+    """recommended.toml is a scenario `cargoride run` simulates: on the search's first road
+    (the ISO road, seed 0) its metrics are the recommended design's in designs.nc, which the
+    search computed in a metrics-only batch (the same run to rounding)."""
+    from cargoride.design.truck import load_design
+    from cargoride.scenario import load_scenario
+
+    path = out / "recommended.toml"
+    result = runner.invoke(app, ["run", str(path), "-o", str(tmp_path / "run"), "--no-plots"])
+    assert result.exit_code == 0, result.output
+    scenario = load_scenario(path)
+    assert scenario.road.type == "iso8608" and scenario.road.seed == 0  # type: ignore[union-attr]
+    comparison = pd.read_csv(out / "comparison.csv", index_col=0)
+    design = json.loads(comparison.loc["recommended", "variables"])
+    assert scenario.damper.force_scale == pytest.approx(design["force_scale"], rel=1e-15)
+    assert scenario.configuration().secondary.spring_stiffness == (design["spring_stiffness"],) * 4
+    problem = load_design(tmp_path / "design.toml")
+    (evaluation,) = problem.evaluate([design], workers=1)
+    ran = scenario.run().metrics()
+    heave = evaluation.values["rms_pallet_heave"][0]
+    assert float(ran["rms_z_p"]) == pytest.approx(heave, rel=1e-9)
+    assert float(ran["peak_damper_stroke"].max()) == pytest.approx(
+        evaluation.values["peak_damper_stroke"][0], rel=1e-9
+    )
+    assert float(ran["rms_acc"].max()) == pytest.approx(
+        evaluation.values["worst_item_rms_acc"][0], rel=1e-9
+    )
+    # and the objective the search stored for it is the same runs' mean over the ISO seeds
+    front = pd.read_csv(out / "front.csv", index_col=0)
+    same = (front["spring_stiffness"] == design["spring_stiffness"]) & (
+        front["force_scale"] == design["force_scale"]
+    )
+    assert same.sum() == 1
+    assert float(front.loc[same, "worst_item_rms_acc:iso"].iloc[0]) == pytest.approx(
+        float(np.mean(evaluation.values["worst_item_rms_acc"][:2])), rel=1e-12
+    )

@@ -119,8 +119,10 @@ def test_table2_and_damping_ratio(tiny):
 
 def test_study_results_saved_as_netcdf(tiny, tmp_path):
     assert tiny.stats.failed == 0
-    assert set(tiny.datasets) == {"table4", "table5", "fig11", "seeds"}
-    assert tiny.datasets["table5"]["cargo_mass"].attrs["units"] == "kg"
+    assert set(tiny.datasets) == {"table4", "table5", "fig11", "seeds", "inverse",
+                                  "sized_table4", "sized_table5"}  # fmt: skip
+    for name in ("table5", "sized_table5"):
+        assert tiny.datasets[name]["cargo_mass"].attrs["units"] == "kg"
 
 
 def test_seed_trend_counts_the_seeds(tiny):

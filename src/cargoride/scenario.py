@@ -48,14 +48,16 @@ Files are data only (``tomllib``); paths inside a scenario are relative to the s
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import hashlib
 import re
 import typing
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
+import tomli_w
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -641,3 +643,27 @@ def _valid_keys(location: list) -> list[str]:
     return sorted(
         (f.alias or name) for name, f in model.model_fields.items() if name not in internal
     )
+
+
+def without_none(value: Any) -> Any:
+    """``value`` with every None entry of its tables dropped (TOML has no null).
+
+    >>> without_none({"a": None, "b": [{"c": None, "d": 1}]})
+    {'b': [{'d': 1}]}
+    """
+    if isinstance(value, dict):
+        return {k: without_none(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list):
+        return [without_none(v) for v in value]
+    return value
+
+
+def scenario_toml(data: Mapping[str, Any], base_dir: str) -> str:
+    """The scenario dict as TOML text that :func:`cargoride.scenario.load_scenario` reads back;
+    a damper or road file is given by its absolute path, so the file loads from anywhere."""
+    data = copy.deepcopy(dict(data))
+    for table in ("damper", "road"):
+        file = data.get(table, {}).get("file")
+        if file is not None and not Path(file).is_absolute():
+            data[table]["file"] = str((Path(base_dir) / file).resolve())
+    return tomli_w.dumps(without_none(data))

@@ -11,7 +11,7 @@ from typing import Annotated
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from cargoride.cli.common import Phases, announce_compiling, command, console, open_output
+from cargoride.cli.common import Phases, announce_compiling, command, console, open_output, warn
 
 design_app = typer.Typer(
     no_args_is_help=True,
@@ -80,9 +80,18 @@ def optimise(
         phases("writing the report")
         paths = write_design_report(run, folder.path)
         phases.end()
+    if resume:
+        replayed = run.result.resumed
+        console.print(
+            f"resumed: {replayed} of {problem.generations} generations came from the checkpoint, "
+            f"{problem.generations - replayed} ran",
+            highlight=False,
+        )
     if run.recommended >= 0:
         design = run.result.designs([run.recommended])[0]
         console.print(f"recommended design: {describe_design(design)}", highlight=False)
+        shown = output / run.files["recommended.toml"].relative_to(folder.path)
+        console.print(f"as a scenario: cargoride run {shown}", highlight=False)
     console.print(
         f"active constraint(s): {', '.join(run.active) or 'none'}; "
         f"{time.perf_counter() - started:.1f} s",
@@ -103,7 +112,7 @@ def screen(
     workers: Workers = None,
 ) -> None:
     """Sobol screening of DESIGN_FILE's space: writes sobol.csv (S1, ST per objective)."""
-    from cargoride.design.screening import sobol_screening
+    from cargoride.design.screening import WIDE, sobol_screening, wide_intervals
     from cargoride.design.truck import load_design
     from cargoride.files import atomic_write
 
@@ -125,6 +134,16 @@ def screen(
         )
     console.print(table.round(3).to_string(), highlight=False)
     console.print(f"table: {output / path.name}", highlight=False)
+    wide = wide_intervals(table)
+    if len(wide):
+        top = wide.iloc[0]
+        warn(
+            f"{len(wide)} of {2 * len(table)} Sobol indices have a 95 % interval wider than "
+            f"+-{WIDE:g} (the widest: {top['index']} of {top['variable']} for {top['output']}, "
+            f"{top['value']:.2f} +- {top['half_width']:.2f}): with --samples {samples} they "
+            "cannot tell a variable that matters from one that can be fixed; raise --samples "
+            "(the width falls as 1 / sqrt(N): four times the samples for half the width)"
+        )
 
 
 __all__ = ["design_app"]

@@ -39,14 +39,13 @@ from cargoride.dashboard.design import (
     monte_carlo,
     monte_carlo_table,
     read_design,
-    scenario_toml,
 )
 from cargoride.errors import CargorideError, InputError
 from cargoride.metrics import ITEM_AXES
 from cargoride.presets.paper import LAYOUTS
 from cargoride.presets.registry import VEHICLE_PRESETS
 from cargoride.results import cargo_rows, write_cargo_table
-from cargoride.scenario import ROAD_SPECS
+from cargoride.scenario import ROAD_SPECS, scenario_toml
 from cargoride.vehicle.assembly import GRAVITY
 
 NO_PROFILE = "none"

@@ -19,13 +19,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import tomli_w
 import xarray as xr
 
 from cargoride.cargo.profiles import Profile
 from cargoride.errors import InputError
 from cargoride.results import Result
-from cargoride.scenario import ROAD_SPECS, Scenario, scenario_from_dict
+from cargoride.scenario import ROAD_SPECS, Scenario, scenario_from_dict, without_none
 from cargoride.toml_files import read_toml
 
 FRAGILITY = "fragility"
@@ -131,7 +130,7 @@ def apply(base: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str, Any]:
         scenario = scenario_from_dict(copy.deepcopy(data))
         items = [_item_dict(item) for item in scenario.configuration().cargo]
         vehicle["cargo"] = [{**item, "fragility": fragility} for item in items]
-    return _without_none(data)
+    return without_none(data)
 
 
 def _item_dict(item: Any) -> dict[str, Any]:
@@ -152,26 +151,6 @@ def _set(data: dict[str, Any], key: str, value: Any) -> None:
         node.pop(last, None)
     else:
         node[last] = value
-
-
-def _without_none(value: Any) -> Any:
-    """``value`` with every None entry of its tables dropped (TOML has no null)."""
-    if isinstance(value, dict):
-        return {k: _without_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list):
-        return [_without_none(v) for v in value]
-    return value
-
-
-def scenario_toml(data: Mapping[str, Any], base_dir: str) -> str:
-    """The scenario dict as TOML text that :func:`cargoride.scenario.load_scenario` reads back;
-    a damper or road file is given by its absolute path, so the file loads from anywhere."""
-    data = copy.deepcopy(dict(data))
-    for table in ("damper", "road"):
-        file = data.get(table, {}).get("file")
-        if file is not None and not Path(file).is_absolute():
-            data[table]["file"] = str((Path(base_dir) / file).resolve())
-    return tomli_w.dumps(_without_none(data))
 
 
 @dataclass

@@ -76,6 +76,7 @@ class DesignResult:
     front : the rows of the final non-dominated feasible set (for one objective, the best),
         sorted by the first objective.
     signs : per objective 1 (minimised) or -1 (maximised): ``F * signs`` is minimised.
+    resumed : how many of the generations were read from the checkpoint, not evaluated.
     """
 
     space: DesignSpace
@@ -87,6 +88,7 @@ class DesignResult:
     generation: np.ndarray
     front: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     signs: np.ndarray = field(default_factory=lambda: np.ones(0))
+    resumed: int = 0
 
     def designs(self, rows: Sequence[int] | np.ndarray | None = None) -> list[Design]:
         """The designs of ``rows`` (default the front).
@@ -229,7 +231,9 @@ def optimise(
             _save(checkpoint, key, rows)
         if progress is not None:
             progress(len(rows), generations, _best(rows, objectives))
-    return _result(space, objectives, constraints, algorithm, rows, signs)
+    result = _result(space, objectives, constraints, algorithm, rows, signs)
+    result.resumed = min(len(stored), len(rows))
+    return result
 
 
 def _set_values(pop, problem: Problem, X: np.ndarray) -> None:  # type: ignore[no-untyped-def]

@@ -77,3 +77,36 @@ def sobol_screening(
                 }
             )
     return pd.DataFrame(rows).set_index(["output", "variable"])
+
+
+WIDE = 0.1
+"""A Sobol index whose 95 % bootstrap half-width exceeds this cannot tell a variable that
+matters from one that can be fixed (the indices lie in 0 .. 1). [-]"""
+
+
+def wide_intervals(table: pd.DataFrame, width: float = WIDE) -> pd.DataFrame:
+    """The indices of a :func:`sobol_screening` table too uncertain to screen with.
+
+    Parameters
+    ----------
+    table : the screening table (``S1``, ``S1_conf``, ``ST``, ``ST_conf`` per output and
+        variable).
+    width : the largest 95 % half-width accepted. [-]
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per index whose half-width exceeds ``width`` (NaN counts as too wide):
+        ``output``, ``variable``, ``index`` (``S1`` or ``ST``), ``value``, ``half_width``;
+        the widest first.
+    """
+    rows = []
+    for (output, variable), row in table.iterrows():
+        for index in ("S1", "ST"):
+            half = float(row[f"{index}_conf"])
+            if not half <= width:
+                rows.append({"output": output, "variable": variable, "index": index,
+                             "value": float(row[index]), "half_width": half})  # fmt: skip
+    columns = ["output", "variable", "index", "value", "half_width"]
+    wide = pd.DataFrame(rows, columns=columns)
+    return wide.sort_values("half_width", ascending=False, na_position="first", ignore_index=True)

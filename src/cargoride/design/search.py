@@ -4,8 +4,8 @@
 checkpoint in the output folder, picks the recommended design from the front, evaluates it
 next to the paper's design (the base truck with the base damper, force scale 1, constant 0 A
 and 1.6 A) on the same road set, finds which constraint binds at the recommendation, and
-writes ``designs.nc`` (every evaluated design), ``designs.csv``, ``front.csv`` and
-``comparison.csv``.
+writes ``designs.nc`` (every evaluated design), ``designs.csv``, ``front.csv``,
+``comparison.csv`` and ``recommended.toml`` (the recommended design as a scenario file).
 """
 
 from __future__ import annotations
@@ -22,13 +22,14 @@ import xarray as xr
 
 from cargoride.design.engine import FAILED, DesignResult, optimise
 from cargoride.design.space import Choice, Design
-from cargoride.design.truck import TruckEvaluation, TruckProblem
+from cargoride.design.truck import TruckEvaluation, TruckProblem, describe_design
 from cargoride.files import atomic_write
 from cargoride.results import file_attrs, save_dataset
 from cargoride.vehicle.assembly import build_model
 from cargoride.vehicle.locking import locking_at_zero_current
 
 CHECKPOINT = "checkpoint.npz"
+RECOMMENDED = "recommended.toml"
 PAPER_DESIGNS = {
     "paper 0 A": {"force_scale": 1.0, "current": 0.0, "law": "constant"},
     "paper 1.6 A": {"force_scale": 1.0, "current": 1.6, "law": "constant"},
@@ -157,11 +158,50 @@ def run_design(
     comparison = _comparison(problem, labelled, evaluations)
     files = {
         "designs.nc": save_dataset(designs_dataset(problem, result), folder / "designs.nc"),
+        **(
+            {
+                RECOMMENDED: write_recommended(
+                    problem, result.designs([row])[0], folder / RECOMMENDED
+                )
+            }
+            if row >= 0
+            else {}
+        ),
         "designs.csv": _write_csv(_table(problem, result, None), folder / "designs.csv"),
         "front.csv": _write_csv(_table(problem, result, result.front), folder / "front.csv"),
         "comparison.csv": _write_csv(comparison, folder / "comparison.csv"),
     }
     return DesignRun(problem, result, row, comparison, active, files)
+
+
+def write_recommended(problem: TruckProblem, design: Design, path: Path) -> Path:
+    """Write ``design`` as a scenario file on the road set's first road, which ``cargoride
+    run`` simulates as the search did (:meth:`TruckProblem.scenario_dict`).
+
+    Parameters
+    ----------
+    problem : the search.
+    design : the design (the recommended one).
+    path : the file written (atomically).
+
+    Returns
+    -------
+    Path
+    """
+    from cargoride.scenario import scenario_toml
+
+    roads = problem.roads.labels
+    header = [
+        f"# The recommended design of the search {problem.name!r} ({problem.source}):",
+        f"# {describe_design(design)}.",
+        f"# On its first road, {roads[0]!r}; the search also ran it on: "
+        + (", ".join(roads[1:]) or "no other road")
+        + ". Change [road] to run another.",
+        "",
+    ]
+    scenario = scenario_toml(problem.scenario_dict(design), problem.scenario.base_dir)
+    text = "\n".join(header) + scenario
+    return atomic_write(path, lambda handle: handle.write(text))
 
 
 def _comparison(

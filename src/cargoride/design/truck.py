@@ -42,6 +42,7 @@ call over designs x roads, on all cores.
 
 from __future__ import annotations
 
+import copy
 import math
 import re
 from collections.abc import Callable, Mapping, Sequence
@@ -210,11 +211,13 @@ class DesignSpec(_Strict):
 
 @dataclass
 class RoadSet:
-    """The roads every design runs, in groups (a Monte Carlo group holds one road per seed)."""
+    """The roads every design runs, in groups (a Monte Carlo group holds one road per seed),
+    each with its scenario ``[road]`` table (``tables``; a Monte Carlo road with its seed)."""
 
     roads: tuple[Road, ...]
     labels: tuple[str, ...]
     groups: dict[str, tuple[int, ...]]
+    tables: tuple[dict[str, Any], ...] = ()
 
 
 @dataclass
@@ -297,6 +300,39 @@ class TruckProblem:
     def current(self, design: Design) -> Any:
         """The constant (or initial) damper current of ``design`` [A]."""
         return float(design["current"]) if "current" in design else self.scenario.current
+
+    def scenario_dict(self, design: Design, road: int = 0) -> dict[str, Any]:
+        """``design`` on the road set's road ``road`` as a scenario dict (the schema of
+        :mod:`cargoride.scenario`): the base scenario with the design's variables written into
+        the tables that hold them, so that ``cargoride run`` simulates what the search did.
+
+        Parameters
+        ----------
+        design : variable name to value (of the file's variables).
+        road : index into :attr:`roads`.
+
+        Returns
+        -------
+        dict
+            The scenario, validated (:func:`cargoride.scenario.scenario_from_dict`).
+        """
+        data = self.scenario.resolved()
+        data["name"] = f"{self.name}: {describe_design(design)}"
+        data["road"] = dict(self.roads.tables[road])
+        vehicle, damper = data["vehicle"], data["damper"]
+        secondary = vehicle.setdefault("secondary", {})
+        if "spring_stiffness" in design:
+            secondary["spring_stiffness"] = float(design["spring_stiffness"])
+        if "mounts" in design:
+            secondary.update({k: float(v) for k, v in design["mounts"].items()})
+        damper["force_scale"] = self.scenario.damper.force_scale * float(
+            design.get("force_scale", 1.0)
+        )
+        if "current" in design:
+            data["current"] = float(design["current"])
+        data["control"].update({k: design[k] for k in ("law", *GAINS) if k in design})
+        scenario_from_dict(copy.deepcopy(data), f"{self.source} (a design)", self.scenario.base_dir)
+        return data
 
     def evaluate(self, designs: list[Design], workers: int | None = None) -> list[TruckEvaluation]:
         """Run every design on every road in ONE metrics-only batch.
@@ -435,6 +471,7 @@ def _road_set(entries: list[dict[str, Any]], source: str, base_dir: str) -> Road
         raise InputError("roads", [], "at least one [[roads]] table", source)
     roads: list[Road] = []
     labels: list[str] = []
+    tables: list[dict[str, Any]] = []
     groups: dict[str, list[int]] = {}
     for i, entry in enumerate(entries):
         table = dict(entry)
@@ -446,6 +483,7 @@ def _road_set(entries: list[dict[str, Any]], source: str, base_dir: str) -> Road
         road = scenario_from_dict({"road": table}, where, base_dir).road_model()
         if seeds is None:
             variants: list[Road] = [road]
+            changes: list[dict[str, Any]] = [{}]
         else:
             if not isinstance(road, ISO8608Road):
                 raise InputError(f"roads[{i}].seeds", seeds, "only for type = 'iso8608'", source)
@@ -458,14 +496,16 @@ def _road_set(entries: list[dict[str, Any]], source: str, base_dir: str) -> Road
                     f"roads[{i}].seeds", seeds, "a count 1 .. 10000 or a list of seeds", source
                 )
             variants = [replace(road, seed=s) for s in (range(seeds) if ok else seeds)]
+            changes = [{"seed": s} for s in (range(seeds) if ok else seeds)]
         groups[name] = []
         for j, variant in enumerate(variants):
             groups[name].append(len(roads))
             roads.append(variant)
             labels.append(name if len(variants) == 1 else f"{name}[{j}]")
+            tables.append({**table, **changes[j]})
     groups_t = {k: tuple(v) for k, v in groups.items()}
     groups_t["all"] = tuple(range(len(roads)))
-    return RoadSet(tuple(roads), tuple(labels), groups_t)
+    return RoadSet(tuple(roads), tuple(labels), groups_t, tuple(tables))
 
 
 def design_from_dict(
