@@ -795,8 +795,10 @@ def _reproduce_section(report: Document, study: PaperStudy) -> None:
     report.section("reproduce")
     report.paragraph(
         run_statistics("cargoride study paper -o OUT/", study.stats)
-        + ". Results: `table4.nc`, `table5.nc`, `fig11.nc`, `seeds.nc` (xarray, one dimension "
-        "per grid axis), CSV tables in `tables/`, figures in `figures/`."
+        + ". Results: "
+        + ", ".join(f"`{name}.nc`" for name in study.datasets)
+        + " (xarray, one dimension per grid axis), CSV tables in `tables/`, figures in "
+        "`figures/`."
     )
     report.paragraph(warnings_paragraph(study.datasets))
 

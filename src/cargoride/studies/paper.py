@@ -1,6 +1,6 @@
 """The paper study: the seed paper's §4 (Tables 4 and 5, Figs. 7-11) and §2 (Fig. 2, Table 2).
 
-Four grids of scenarios, each in both geometry modes (docs/model.md: ``paper-table3``: the
+Grids of scenarios, in both geometry modes (docs/model.md: ``paper-table3``: the
 loaded pallet's centre of mass at Table 3's point for every layout, as the paper computes;
 ``layout``: the centre of mass of the cargo items):
 
@@ -11,6 +11,12 @@ loaded pallet's centre of mass at Table 3's point for every layout, as the paper
   steady-state pallet-heave amplitude over the input amplitude (transmissibility);
 - ``seeds``: the random road of Table 4 over several road seeds (the paper's realisation is
   unknown), to show how much of a random-road difference one seed explains.
+- ``inverse``: Table 4's roads and currents with the damper's force scaled over a log grid
+  (the first geometry mode): which scale gives the paper's heave
+  (:mod:`cargoride.studies.paper_inverse`);
+- ``sized_table4``, ``sized_table5``: Tables 4 and 5 again with the damper sized for the
+  pallet, the scale of the ``inverse`` grid that gives the cargo the least RMS g at 0 A (they
+  run after the others).
 
 The comparison with the paper is computed from ``cargoride/data/paper_values.csv`` (the
 paper's values with their table, row and column) and from :data:`CLAIMS` (the trends the
