@@ -587,7 +587,9 @@ def run_paper_study(
         studies, out, executor, resume, progress, phase, "paper study"
     )
     values = paper_values() if values is None else values
-    sized = _sized_studies(options, datasets, out, executor, progress, phase, _case_ids(studies))
+    sized = _sized_studies(
+        options, datasets, out, executor, progress, phase, _case_ids(studies), values
+    )
     datasets.update(sized.datasets)
     stats = stats.plus(sized.stats)
     simulated += sized.stats.wall_time
@@ -656,15 +658,17 @@ def _sized_studies(
     progress: bool,
     phase: Callable[[str], None],
     before: set[str],
+    values: list[dict[str, Any]],
 ) -> _Sized:
     """The inverse table from the ``inverse`` study, the force scale sized for the pallet and
     the Table 4 and 5 grids run again with it (their cases in ``out/cases/``; a case already
     there, run before by this study or by the run it resumes, is loaded, not run again);
-    ``before`` holds the ids of the cases the first grids ran, counted once."""
+    ``before`` holds the ids of the cases the first grids ran, counted once; ``values`` are the
+    paper's."""
     if "inverse" not in datasets or "table4" not in datasets:
         return _Sized({}, RunStats())
     reference = datasets["table4"].sel(geometry=options.geometries[0])
-    inverse = inverse_table(datasets["inverse"], reference)
+    inverse = inverse_table(datasets["inverse"], reference, values)
     sizing = None
     scale = options.sized_scale
     if scale is None:
