@@ -14,17 +14,23 @@ import time
 from cargoride.studies.cases import warm_up
 from cargoride.studies.executors import SerialExecutor
 from cargoride.studies.paper import PaperStudyOptions, paper_studies, road_grids
+from cargoride.studies.paper_inverse import sized_force_scale
 from cargoride.studies.runner import run_study
-
-SIZED = 0.234  # the scale the default study sizes the damper to (docs/paper_study.md)
 
 
 def main() -> None:
     options = PaperStudyOptions()
-    grids = paper_studies(options) | road_grids(options, SIZED, prefix="sized_")
+    grids = paper_studies(options)
     warm_up()
-    times = {}
+    times, data = {}, {}
     for name, study in grids.items():
+        wall, cpu = time.perf_counter(), time.process_time()
+        data[name] = run_study(study, SerialExecutor(), progress=False).data
+        times[name] = (len(study.cases()), time.perf_counter() - wall, time.process_time() - cpu)
+    reference = data["table4"].sel(geometry=options.geometries[0])
+    scale, _ = sized_force_scale(data["inverse"], reference)
+    print(f"sized force scale {scale:.3g}")
+    for name, study in road_grids(options, scale, prefix="sized_").items():
         wall, cpu = time.perf_counter(), time.process_time()
         run_study(study, SerialExecutor(), progress=False)
         times[name] = (len(study.cases()), time.perf_counter() - wall, time.process_time() - cpu)
@@ -37,6 +43,7 @@ def main() -> None:
     new = sum(times[n][2] for n in added)
     old = sum(v[2] for n, v in times.items() if n not in added)
     print(f"CPU of the added grids over the others: {new:.2f} / {old:.2f} = {new / old:.2f}")
+    print("(the study runs 9 of sized_table4's cases once: they are inverse cases)")
 
 
 if __name__ == "__main__":

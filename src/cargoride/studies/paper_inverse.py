@@ -32,9 +32,9 @@ from cargoride.solver.status import Status
 from cargoride.studies.paper_values import paper_values
 
 HEAVE_METRICS = ("peak_z_p", "rms_z_p")
-SCALES = tuple(float(s) for s in np.round(np.geomspace(0.003, 1.0, 9), 6))
-"""The force scales tried: 0.003 to 1, 9 points evenly spaced in log s (a factor 2.07 between
-neighbours). [-]"""
+SCALES = tuple(float(s) for s in np.round(np.geomspace(0.01, 1.0, 7), 6))
+"""The force scales tried: 0.01 to 1, 7 points evenly spaced in log s (a factor 2.15 between
+neighbours). Below 0.01 no Table 4 value is reproduced and a run costs several times more. [-]"""
 
 
 def _crossings(scales: np.ndarray, values: np.ndarray, target: float) -> list[float]:
