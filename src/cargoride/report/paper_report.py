@@ -576,7 +576,12 @@ def _inverse_section(report: Document, study: PaperStudy, tables: Path) -> None:
             f"{top:g} A is {r['implied_range']:.3g} times its force at 0 A, where the paper's "
             f"own damper test (Table 2) gives {' and '.join(bracket)} over 0 A, and a damper of "
             f"{100 * r['scale_at_0A']:.2g} % to {100 * r['scale_at_top']:.2g} % of the paper's "
-            "force level: a far lighter damper than its own design."
+            "force level"
+            + (
+                ": a far lighter damper than its own design."
+                if max(r["scale_at_0A"], r["scale_at_top"]) < 0.5
+                else "."
+            )
         )
     if complete.empty:
         points.append(
