@@ -157,6 +157,7 @@ def _recommended_runs_as_the_search_ran_it(out: Path, tmp_path: Path) -> None:
     from cargoride.scenario import load_scenario
 
     path = out / "recommended.toml"
+    assert "`cargoride run recommended.toml -o OUT/`" in (out / "report.md").read_text()
     result = runner.invoke(app, ["run", str(path), "-o", str(tmp_path / "run"), "--no-plots"])
     assert result.exit_code == 0, result.output
     scenario = load_scenario(path)

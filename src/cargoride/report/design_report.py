@@ -142,6 +142,11 @@ def write_design_report(run: DesignRun, folder: str | Path) -> dict[str, Path]:
             )
         else:
             report.paragraph("No constraint is active at the recommended design.")
+        if "recommended.toml" in run.files:
+            report.paragraph(
+                "The recommended design as a scenario file, on the search's first road "
+                f"({run.problem.roads.labels[0]}): `cargoride run recommended.toml -o OUT/`."
+            )
     report.section("reproduce")
     report.paragraph(f"`cargoride design optimise {problem.source} -o OUT/`")
     return report.write(f"cargoride design search: {problem.name}")
