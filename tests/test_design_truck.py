@@ -193,6 +193,10 @@ def test_per_corner_spring_rates_reach_their_corners_and_exclude_the_common_rate
     )
     mass = by_hand.pallet.mass + sum(i.mass for i in by_hand.cargo)
     assert evaluation.static_sag == pytest.approx(mass * 9.80665 / sum(rates), rel=1e-12)
+    from cargoride.scenario import scenario_from_dict
+
+    written = scenario_from_dict(problem.scenario_dict(design))  # what recommended.toml holds
+    assert written.configuration().secondary.spring_stiffness == rates
     both = {**variables, "spring_stiffness": {"low": 20_000.0, "high": 60_000.0}}
     with pytest.raises(InputError, match="either spring_stiffness"):
         design_from_dict(spec(variables=both))
