@@ -16,10 +16,12 @@ from typer.testing import CliRunner
 from cargoride.cli import app
 from cargoride.control import FEEDBACK_LAWS
 from cargoride.metrics import CARGO_ITEM
+from cargoride.presets.paper_damper import paper_prototype_damper
 from cargoride.scenario import scenario_from_dict
 from cargoride.simulation import count_warnings
 from cargoride.studies import cases as case_runner
 from cargoride.studies.control import (
+    COIL_POWER,
     COMPARED,
     SEEDS_ROAD,
     ControlStudyOptions,
@@ -149,6 +151,12 @@ def test_a_small_control_study_writes_its_report(tmp_path):
     assert "Warnings (cases of each grid that gave one)" in markdown or (
         "No case gave a warning." in markdown
     )
+    # the coil power I^2 R (6.77 ohm, derived): 0 W passive-off, 4 * 2^2 R passive-on (2 A)
+    r = paper_prototype_damper().coil_resistance
+    assert np.all(c[COIL_POWER].sel(law="passive-off").to_numpy() == 0.0)
+    np.testing.assert_allclose(c[COIL_POWER].sel(law="passive-on").to_numpy(), 16 * r, rtol=1e-12)
+    assert np.all(c[COIL_POWER].sel(law="skyhook").to_numpy() > 0.0)
+    assert "coil power [W]" in markdown
     for name, data in study.datasets.items():
         for scale in data["force_scale"].values:
             for line in count_warnings(data["warnings"].sel(force_scale=scale).values.ravel()):

@@ -274,8 +274,9 @@ def test_metrics_run_reduces_the_history(linear_truck):
         assert metrics[7] == pytest.approx(np.max(np.abs(force)), rel=1e-12)
         np.testing.assert_array_equal(metrics[8:12], np.max(np.abs(stroke), axis=0))
         np.testing.assert_allclose(metrics[12:16], np.max(x[:, :4] - h, axis=0), rtol=1e-12)
-        assert metrics[20] == pytest.approx(np.max(np.abs(item)), rel=1e-12)
-        assert metrics[21] == pytest.approx(np.sum(item**2), rel=1e-12)
+        np.testing.assert_allclose(metrics[20:24], np.sum(x[:, 28:32] ** 2, axis=0), rtol=1e-12)
+        assert metrics[24] == pytest.approx(np.max(np.abs(item)), rel=1e-12)
+        assert metrics[25] == pytest.approx(np.sum(item**2), rel=1e-12)
     again = new_metrics(1, 1)[0]
     accumulate_metrics(t_out, x, n, 0, system, rows, 1, again)
     np.testing.assert_array_equal(again, metrics)

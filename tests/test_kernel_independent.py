@@ -246,6 +246,7 @@ def test_metrics_of_hand_states_reduce_the_outputs():
     x = np.zeros((t.size, N_STATE))
     x[:, :20] = rng.normal(scale=0.01, size=(t.size, 20))
     x[:, ZC] = 0.5  # chassis heave far above every other coordinate
+    x[:, 28:32] = rng.uniform(0.0, 2.0, size=(t.size, 4))  # the coil currents [A]
     x[0, 0] = model.static_tyre_load()[0] / KT + 1e-3  # fl lifts off at sample 0
     n = t.size
     acc, force = np.empty((n, 10)), np.empty((n, 4))
@@ -258,6 +259,7 @@ def test_metrics_of_hand_states_reduce_the_outputs():
     assert metrics[7] == np.max(np.abs(force))
     np.testing.assert_array_equal(metrics[16:20], [0, np.inf, np.inf, np.inf])
     np.testing.assert_array_equal(metrics[12:16], np.max(x[:, :4] - h, axis=0))
+    np.testing.assert_allclose(metrics[20:24], np.sum(x[:, 28:32] ** 2, axis=0), rtol=1e-12)
     item = acc @ rows.T
-    np.testing.assert_allclose(metrics[20::2], np.max(np.abs(item), axis=0), rtol=1e-12)
-    np.testing.assert_allclose(metrics[21::2], np.sum(item**2, axis=0), rtol=1e-12)
+    np.testing.assert_allclose(metrics[24::2], np.max(np.abs(item), axis=0), rtol=1e-12)
+    np.testing.assert_allclose(metrics[25::2], np.sum(item**2, axis=0), rtol=1e-12)

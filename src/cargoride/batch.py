@@ -59,6 +59,8 @@ from cargoride.control import ControlLaw
 from cargoride.errors import InputError, RunInterrupted, SimulationError, UnknownNameError
 from cargoride.metrics import (
     CARGO_ITEM,
+    COIL_POWER,
+    ENERGY,
     FIRST_NEGATIVE,
     HISTORY_METRICS,
     IN_G,
@@ -85,11 +87,12 @@ from cargoride.solver.case import (
 )
 from cargoride.solver.dopri5 import N_STATS
 from cargoride.solver.interrupt import interruptible, requested, run_compiled
-from cargoride.solver.kernel import N_DAMPER, N_DOF, N_STATE
+from cargoride.solver.kernel import N_DAMPER, N_DOF, N_RECORD, N_STATE
 from cargoride.solver.metrics_layout import (
     ITEM_SLOTS,
     M_DAMPER_STROKE,
     M_LIFT_OFF,
+    MEAN_FIXED,
     N_METRICS_FIXED,
     SUM_OF_SQUARES_FIXED,
     new_metrics,
@@ -466,11 +469,12 @@ def _stacked(cases: list[PreparedCase]) -> tuple[StackedCases, np.ndarray]:
 
 
 def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
-    """Sums of squares to RMS (in place); NaN for a case without samples."""
+    """Sums of squares to RMS, sums to means (in place); NaN for a case without samples."""
     n = filled.astype(float)[:, None]
     rms = [*SUM_OF_SQUARES_FIXED, *range(N_METRICS_FIXED + 1, metrics.shape[1], 2)]
     with np.errstate(invalid="ignore", divide="ignore"):
         metrics[:, rms] = np.sqrt(metrics[:, rms] / n)
+        metrics[:, MEAN_FIXED] = metrics[:, MEAN_FIXED] / n
     metrics[filled == 0] = np.nan
 
 
@@ -509,6 +513,8 @@ def _metrics_dataset(models, metrics, stats, filled, t_out, labels=None) -> xr.D
                     values[where] = metrics[cases, first:end:ITEM_SLOTS]
             if metric.statistic in IN_G:  # the compiled pass holds m/s^2
                 values = values / GRAVITY
+        elif metric.channel == COIL_POWER:
+            values = _coil_power(metric, metrics[:, slot : slot + N_DAMPER], models, t_out, filled)
         elif metric.statistic == FIRST_NEGATIVE:
             values = lift_off
         elif metric.keeps is not None:
@@ -541,6 +547,23 @@ def _metrics_dataset(models, metrics, stats, filled, t_out, labels=None) -> xr.D
     if labels is not None:
         coords["case"] = ("case", labels, {"long_name": "case"})
     return xr.Dataset(variables, coords=coords)
+
+
+def _coil_power(metric, mean_squares, models, t_out, filled) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """A coil power metric (:data:`cargoride.metrics.COIL_POWER`) of each case from the mean
+    ``I^2`` of its dampers [A^2] and their coil resistances (NaN: none): per damper, in total
+    [W], or the energy over the run's duration (``t_out[filled - 1]``) [J]."""
+    resistance = np.array(
+        [[np.nan if d.coil_resistance is None else d.coil_resistance for d in m.dampers]
+         for m in models]
+    ).reshape(-1, N_DAMPER)  # fmt: skip
+    power = mean_squares * resistance
+    if metric.statistic == "mean":
+        return power
+    total = power.sum(axis=1)
+    if metric.statistic == ENERGY:
+        return total * np.where(filled > 0, t_out[np.maximum(filled - 1, 0)] - t_out[0], np.nan)
+    return total
 
 
 def _stats_variables(stats: np.ndarray, filled: np.ndarray) -> dict[str, Any]:
@@ -655,7 +678,7 @@ def _channels_of_chunk(
     rows."""
     n, n_out = len(cases), t_out.size
     out = Histories(
-        np.empty((n, n_out, N_STATE)),
+        np.empty((n, n_out, N_RECORD)),
         np.empty((n, n_out, N_DOF)),
         *(np.empty((n, n_out, N_DAMPER)) for _ in range(5)),
     )

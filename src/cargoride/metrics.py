@@ -3,10 +3,11 @@ amplitude spectra (paper Figs. 7-10).
 
 Each :class:`Metric` is defined once: its name, the result channel it reduces over time, the
 statistic (peak ``max |x|`` and RMS ``sqrt(mean x^2)``, paper Tables 4 and 5; the largest
-value; the first time a value is negative), units, long name, description, the dimension it
-keeps (``cargo_item``, ``damper``, ``wheel`` or none) and where the compiled metrics pass
-(:func:`cargoride.solver.kernel.accumulate_metrics`) keeps it. Every metrics Dataset is built
-from this registry with the same names, dimensions and attributes:
+value; the first time a value is negative; a mean; an energy), units, long name,
+description, the dimension it keeps (``cargo_item``, ``damper``, ``wheel`` or none) and where
+the compiled metrics pass (:func:`cargoride.solver.kernel.accumulate_metrics`) keeps it.
+Every metrics Dataset is built from this registry with the same names, dimensions and
+attributes:
 :meth:`cargoride.results.Result.metrics` (:func:`summary`), a batch's metrics
 (:func:`cargoride.batch.simulate_batch`) and a study's (:mod:`cargoride.studies.runner`).
 Flat names such as ``peak_acc_m5`` exist only in CSV columns and tables, made by
@@ -23,7 +24,9 @@ The cargo items' ``grms_x`` .. ``grms_z`` (Grms over 1-200 Hz of ``acc`` along e
 its Welch PSD) are such metrics: a spectrum needs the history. Their peak ``peak_g_x`` ..
 ``peak_g_z`` and broadband RMS ``rms_g_x`` .. ``rms_g_z`` (in g, over every output sample: all
 frequencies from 0 Hz to the Nyquist frequency, so not the band-limited Grms) have slots, and so
-are in metrics-only batches and studies.
+are in metrics-only batches and studies. So are the coil power metrics (``mean_coil_power``
+per damper, ``total_coil_power`` [W] and ``coil_energy`` [J], from ``I^2 R`` of the actual
+current and each damper's ``coil_resistance``): the compiled pass holds the mean of ``I^2``.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import BumpRoad
@@ -92,12 +95,27 @@ def rms_g(signal: np.ndarray) -> float:
     return rms(signal) / GRAVITY
 
 
+def mean(signal: np.ndarray) -> float:
+    """The mean of every sample."""
+    x = np.asarray(signal, dtype=float)
+    return float(np.mean(x)) if x.size else float("nan")
+
+
+def total_mean(signal: np.ndarray) -> float:
+    """The sum over the channel's elements of their means over time (time the first axis):
+    the mean of their total."""
+    x = np.asarray(signal, dtype=float)
+    return float(np.sum(np.mean(x, axis=0))) if x.size else float("nan")
+
+
 STATISTICS: dict[str, Callable[[np.ndarray], float]] = {
     "peak": peak,
     "rms": rms,
     "max": largest,
     "peak_g": peak_g,
     "rms_g": rms_g,
+    "mean": mean,
+    "total mean": total_mean,
 }
 """Statistics of a sampled signal (every sample of the array, any shape)."""
 IN_G = ("peak_g", "rms_g")
@@ -108,6 +126,13 @@ FIRST_NEGATIVE = "first negative"
 GRMS = "grms"
 """The statistic Grms over :data:`cargoride.cargo.spectra.DEFAULT_BAND` (1-200 Hz) of the
 Welch PSD with the default 2 s segments (:func:`grms_of`). [g]"""
+ENERGY = "energy"
+"""The statistic "time integral of a power" over the run: its :func:`total_mean` times the
+run's duration (last minus first output time). [J]"""
+COIL_POWER = "coil_power"
+"""The channel of the coil power metrics; the compiled pass holds the mean of ``I^2`` (its
+:data:`~cargoride.solver.metrics_layout.MEAN_FIXED` slots), which a metrics-only batch
+multiplies by each damper's ``coil_resistance``."""
 STEADY_STATE = "steady-state fit"
 """The statistic of the four-post metrics: a sine fitted over the last periods
 (:func:`cargoride.studies.cases.steady_sine`)."""
@@ -162,7 +187,8 @@ class Metric:
     ----------
     name : variable name in every metrics Dataset.
     channel : the result Dataset's variable (or :data:`DERIVED_CHANNELS` entry) it reduces.
-    statistic : a key of :data:`STATISTICS`, :data:`FIRST_NEGATIVE` or :data:`STEADY_STATE`.
+    statistic : a key of :data:`STATISTICS`, :data:`FIRST_NEGATIVE`, :data:`ENERGY` or
+        :data:`STEADY_STATE`.
     units : units of the value (UDUNITS).
     long_name : a short label (CF ``long_name``).
     description : what it is, one sentence.
@@ -245,6 +271,17 @@ METRICS: dict[str, Metric] = {
                "first time of a tensile tyre force",
                "first output time at which the linear tyre force would be tensile (the wheel "
                "leaves the road); NaN if never", "wheel", layout.M_LIFT_OFF),
+        Metric("mean_coil_power", COIL_POWER, "mean", "W", "mean coil power of each damper",
+               "mean over the run of I^2 R, I each damper's actual coil current (damper_current, "
+               "after the slew limit and the coil's lag) and R its coil_resistance; NaN when "
+               "the damper has no coil resistance (not known, or a voltage-driven damper)",
+               "damper", layout.M_CURRENT_SQUARES),
+        Metric("total_coil_power", COIL_POWER, "total mean", "W", "mean coil power in total",
+               "the four dampers' mean coil power I^2 R summed; NaN when a damper has no coil "
+               "resistance", slot=layout.M_CURRENT_SQUARES),
+        Metric("coil_energy", COIL_POWER, ENERGY, "J", "coil energy over the run",
+               "total_coil_power times the run's duration (last minus first output time): the "
+               "energy the four coils dissipate", slot=layout.M_CURRENT_SQUARES),
         Metric("heave_amplitude", "z_p", STEADY_STATE, "m", "steady-state heave amplitude",
                "amplitude of the sine fitted to the pallet heave over the last periods "
                "(four-post rig)"),
@@ -265,6 +302,8 @@ HISTORY_METRICS = tuple(m for m in RUN_METRICS if m.slot is None)
 ITEM_AXIS_METRICS = tuple(m for m in RUN_METRICS if m.channel in DERIVED_CHANNELS and
                           m.channel.startswith("acc_"))  # fmt: skip
 """The run metrics of the items' accelerations along x, y, z (``acc``), in g."""
+COIL_POWER_METRICS = tuple(m for m in RUN_METRICS if m.channel == COIL_POWER)
+"""The coil power metrics (per damper and in total [W], energy [J])."""
 COMPILED_METRICS = tuple(m for m in RUN_METRICS if m.slot is not None)
 """The run metrics the compiled pass accumulates: a study's metrics, whether its cases run
 batched (metrics only) or one by one."""
@@ -281,6 +320,8 @@ def _reduce(metric: Metric, values: np.ndarray, time: np.ndarray) -> float:
     if metric.statistic == FIRST_NEGATIVE:
         negative = values < 0
         return float(time[np.argmax(negative)]) if negative.any() else math.nan
+    if metric.statistic == ENERGY:
+        return total_mean(values) * float(time[-1] - time[0]) if time.size else math.nan
     return STATISTICS[metric.statistic](values)
 
 
@@ -393,7 +434,10 @@ def amplitude_spectrum(signal: np.ndarray, sample_rate: float) -> tuple[np.ndarr
 
 __all__ = [
     "CARGO_ITEM",
+    "COIL_POWER",
+    "COIL_POWER_METRICS",
     "COMPILED_METRICS",
+    "ENERGY",
     "HISTORY_METRICS",
     "IN_G",
     "ITEM_AXES",
@@ -407,10 +451,12 @@ __all__ = [
     "flatten",
     "from_records",
     "grms_of",
+    "mean",
     "peak",
     "peak_g",
     "record",
     "rms",
     "rms_g",
     "summary",
+    "total_mean",
 ]

@@ -72,8 +72,9 @@ def simulate_quarter_car(
     xarray.Dataset
         Over ``time`` [s]: each coordinate of the car (``z_s``, ``z_u``; ``z_w``, ``z_c``,
         ``z_p``) with its rate ``v_*`` and acceleration ``a_*``, the damper's ``stroke``,
-        ``stroke_rate``, ``force`` (tension positive) and ``current``, the ``road`` height and
-        ``road_rate`` under the wheel, the ``tyre_deflection`` and the run's ``status``.
+        ``stroke_rate``, ``force`` (tension positive), ``current`` and ``command`` (as
+        ``damper_current`` and ``damper_command`` of :mod:`cargoride.results`), the ``road``
+        height and ``road_rate`` under the wheel, the ``tyre_deflection`` and the run's ``status``.
     """
     solver = solver or SolverOptions()
     if solver.method != "dopri5":
@@ -120,6 +121,7 @@ def simulate_quarter_car(
         stroke_rate=(velocity[:, 0], "m/s", "damper extension rate"),
         force=(force[:, 0], "N", "damper tension"),
         current=(x[:, U0], unit, "damper input"),
+        command=(x[:, N_STATE], unit, "commanded damper input (the control law's, held)"),
         road=(h[:, 0], "m", "road height under the wheel"),
         road_rate=(hd[:, 0], "m/s", "road height rate under the wheel"),
         tyre_deflection=(x[:, wheel] - h[:, 0], "m", "tyre extension (wheel minus road)"),

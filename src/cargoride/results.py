@@ -8,7 +8,13 @@ Variables (all over ``time`` [s]):
   and its acceleration (``*_acc``);
 - over ``damper`` (fl, fr, rl, rr): ``damper_force`` [N] (tension positive), ``damper_stroke``
   [m] (extension from the static position), ``damper_velocity`` [m/s], ``damper_current``
-  (the dampers' input: [A] for current-driven dampers, [V] for voltage-driven ones);
+  (the dampers' input: [A] for current-driven dampers, [V] for voltage-driven ones, after the
+  coil's lag ``eta`` and the command's slew limit) and ``damper_command`` (the command of the
+  damper's control law at the last controller sample before each output time, before the slew
+  limit; the constant command without a law);
+- ``coil_power`` [W] over (``time``, ``damper``), ``I^2 R`` of the actual current with each
+  damper's ``coil_resistance`` [ohm] (in its attributes, a JSON list; NaN power when not
+  known or for a voltage-driven damper);
 - over ``cargo_item`` (cargo items): ``item_displacement`` [m] and ``item_acceleration``
   [m/s^2], vertical, at each item's plan position on the pallet;
 - ``acc`` over (``cargo_item``, ``axis``, ``time``): each item's acceleration at its box centre
@@ -43,6 +49,7 @@ from cargoride.errors import InputError
 from cargoride.files import atomic_output
 from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS, ITEM_AXES, ITEM_AXIS, flatten
 from cargoride.solver.batch_loops import Histories
+from cargoride.solver.kernel import N_RECORD, N_STATE
 from cargoride.solver.status import Status
 from cargoride.vehicle.assembly import COORDINATE_UNITS, COORDINATES, PALLET, VehicleModel
 from cargoride.vehicle.parameters import CORNERS
@@ -195,8 +202,28 @@ def build_dataset(
         {
             "units": units[0] if len(units) == 1 else " or ".join(units),
             "long_name": "coil current" if units == ["A"] else "damper input (current or voltage)",
+            "description": "the input after the command's slew limit and the coil's lag (eta)",
         },
     )
+    data["damper_command"] = (
+        ("time", "damper"),
+        states[:, N_STATE:N_RECORD],
+        {
+            "units": data["damper_current"][2]["units"],
+            "long_name": "commanded damper input (the control law's, held)",
+        },
+    )
+    resistance = np.array(
+        [np.nan if d.coil_resistance is None else d.coil_resistance for d in model.dampers]
+    )
+    data["coil_power"] = (
+        ("time", "damper"),
+        states[:, 28:32] ** 2 * resistance,
+        {"units": "W", "long_name": "coil power I^2 R",
+         "description": "I^2 R of the actual current (damper_current) and each damper's "
+         "coil_resistance [ohm]; NaN without one (not known, or a voltage-driven damper)",
+         "coil_resistance": json.dumps([None if r != r else float(r) for r in resistance])},
+    )  # fmt: skip
     data["damper_z"] = (
         ("time", "damper"),
         states[:, 24:28],

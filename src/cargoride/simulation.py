@@ -26,7 +26,7 @@ from cargoride.solver.batch_loops import Histories
 from cargoride.solver.case import Current, PreparedCase, check_truck, output_times, prepare_case
 from cargoride.solver.dopri5 import N_STATS, integrate
 from cargoride.solver.interrupt import interruptible, run_compiled
-from cargoride.solver.kernel import N_STATE, outputs
+from cargoride.solver.kernel import N_RECORD, N_STATE, outputs
 from cargoride.solver.options import METHODS, SolverOptions
 from cargoride.solver.reference import solve_scipy
 from cargoride.solver.status import Status, status_attrs
@@ -172,8 +172,9 @@ def _run_scipy(
         breakpoints=case.breakpoints,
         rhs_kind=solver.rhs,
     )
-    x_out = np.full((t_out.size, N_STATE), np.nan)
-    x_out[: sol.y.shape[1]] = sol.y.T
+    x_out = np.full((t_out.size, N_RECORD), np.nan)
+    x_out[: sol.y.shape[1], :N_STATE] = sol.y.T
+    x_out[: sol.y.shape[1], N_STATE:] = case.command  # constant: no law runs under scipy
     stats = np.zeros(N_STATS)
     stats[0] = Status.SUCCESS if sol.status == 0 else Status.NON_FINITE
     stats[3] = sol.nfev

@@ -70,6 +70,9 @@ def run(
     console.print(Text(f"scenario: {spec.name}"), soft_wrap=True)
     show_summary(describe(spec), metrics, result.data.attrs if verbose else None)
     console.print(Text(f"damper control: {spec.control_law().describe()}"), soft_wrap=True)
+    line = coil_power_line(spec, metrics)
+    if line:
+        console.print(Text(line), soft_wrap=True)
     if cargo is not None:
         show_cargo_table(cargo)
         _warn_resolution(spec, float(cargo.attrs["resolution"]))
@@ -78,6 +81,25 @@ def run(
     _notice_fixed_centre_of_mass(spec, result.data.attrs)
     _warn_locking(spec)
     console.print(f"results written to {output}/", highlight=False)
+
+
+def coil_power_line(spec: Scenario, metrics: xr.Dataset) -> str:
+    """The run's coil power and energy in one line, when a law runs or a current is not zero
+    (empty otherwise); says why there is none for dampers without a coil resistance."""
+    currents = [spec.current] if isinstance(spec.current, float | int) else list(spec.current)
+    if not spec.control_law().switching and not any(currents):
+        return ""
+    power = float(metrics["total_coil_power"])
+    if power != power:  # NaN
+        return (
+            "coil power: not known (the damper has no coil_resistance, or is voltage-driven: "
+            "no coil current)"
+        )
+    per_damper = ", ".join(f"{float(p):.3g}" for p in metrics["mean_coil_power"].values)
+    return (
+        f"coil power I^2 R: {power:.4g} W mean in total ({per_damper} W per damper), "
+        f"{float(metrics['coil_energy']):.4g} J over the run"
+    )
 
 
 def _notice_fixed_centre_of_mass(spec: Scenario, attrs: dict[str, Any]) -> None:
@@ -236,10 +258,12 @@ def show_cargo_table(cargo: xr.Dataset) -> None:
 
 def show_summary(title: str, metrics: xr.Dataset, attrs: dict[str, Any] | None) -> None:
     """Print the run's metrics but those of the items' three axes (their peak g and Grms are
-    in the cargo table); ``attrs`` (``--verbose``) adds the solver's steps and RHS calls."""
-    from cargoride.metrics import ITEM_AXIS_METRICS, flatten
+    in the cargo table) and the coil power's (:func:`coil_power_line`); ``attrs``
+    (``--verbose``) adds the solver's steps and RHS calls."""
+    from cargoride.metrics import COIL_POWER_METRICS, ITEM_AXIS_METRICS, flatten
 
-    metrics = metrics.drop_vars([m.name for m in ITEM_AXIS_METRICS if m.name in metrics])
+    shown_apart = [m.name for m in (*ITEM_AXIS_METRICS, *COIL_POWER_METRICS)]
+    metrics = metrics.drop_vars([name for name in shown_apart if name in metrics])
     table = Table(title=title)
     if attrs is not None:
         table.caption = f"{attrs.get('steps')} steps, {attrs.get('rhs_calls')} RHS calls"

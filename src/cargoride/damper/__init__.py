@@ -8,6 +8,7 @@ from cargoride.exports import lazy_exports
 # Public name -> the module that defines it, imported on first use (cargoride.exports).
 _EXPORTS = {
     "DamperGeometry": "cargoride.damper.design",
+    "coil_resistance": "cargoride.damper.design",
     "damper_force": "cargoride.damper.design",
     "design_test": "cargoride.damper.sizing",
     "peak_forces": "cargoride.damper.sizing",

@@ -189,6 +189,47 @@ class DamperGeometry:
         """Radial depth of one coil's winding (square packing of round wire). [m]"""
         return self.turns * self.wire_diameter**2 / self.coil_length
 
+    @property
+    def mean_turn_diameter(self) -> float:
+        """Diameter of a coil's mean turn: the winding fills ``winding_depth`` inwards from
+        the coil surface at ``bore_diameter / 2 - coil_gap``. [m]"""
+        return self.bore_diameter - 2.0 * self.coil_gap - self.winding_depth
+
+    @property
+    def wire_length(self) -> float:
+        """Length of the winding wire of every coil, ``n N pi D_mean``. [m]"""
+        return self.coils * self.turns * math.pi * self.mean_turn_diameter
+
+
+COPPER_RESISTIVITY = 1.0 / 58e6
+"""Resistivity of annealed copper at 20 degC, 1/58 ohm mm^2/m = 1.72e-8 ohm m (IEC 60028,
+the International Annealed Copper Standard). [ohm m]"""
+
+
+def coil_resistance(geometry: DamperGeometry, resistivity: float = COPPER_RESISTIVITY) -> float:
+    """DC resistance of the damper's coils in series (one current through all of them),
+    ``R = rho L_wire / (pi d_w^2 / 4)``, from the winding's geometry: derived, not measured.
+
+    Parameters
+    ----------
+    geometry : the damper (coils, turns, wire diameter, bore, coil gap, coil length).
+    resistivity : the wire's resistivity; default copper at 20 degC. [ohm m]
+
+    Returns
+    -------
+    float
+        The resistance. [ohm]
+
+    Examples
+    --------
+    >>> from cargoride.presets.paper_damper import paper_geometry
+    >>> round(coil_resistance(paper_geometry()), 2)
+    6.77
+    """
+    check_positive("resistivity", resistivity)
+    wire_area = 0.25 * math.pi * geometry.wire_diameter**2
+    return resistivity * geometry.wire_length / wire_area
+
 
 class MinorLossCoefficients(NamedTuple):
     """The experimental loss coefficients of eq. (12). [-]"""

@@ -15,6 +15,7 @@ coefficients = [...]}`` (or a bare number for a constant)::
     eta = 0.0
     max_input = 2.0
     stroke = 0.15
+    coil_resistance = 6.77   # optional [ohm]
     provenance = "Identified by ..."
 
     [laws]
@@ -50,8 +51,10 @@ from cargoride.toml_files import read_toml
 FORMAT = "cargoride-damper"
 VERSION = 1
 SCALARS = ("n", "k1", "x0", "eta", "max_input", "stroke")
+OPTIONAL_SCALARS = ("coil_resistance",)
+"""Scalars a damper may not have (left out of the file when it has none)."""
 STRINGS = ("kind", "input_name", "provenance")
-TOP_KEYS = ("format", "version", *STRINGS, *SCALARS, "laws")
+TOP_KEYS = ("format", "version", *STRINGS, *SCALARS, *OPTIONAL_SCALARS, "laws")
 LAW_KEYS = ("kind", "coefficients")
 HEADER = "# cargoride damper (SI units: N, m, s, A)\n"
 
@@ -73,6 +76,9 @@ def damper_to_dict(damper: SpencerDamper) -> dict[str, Any]:
         out[key] = getattr(damper, key)
     for key in SCALARS:
         out[key] = float(getattr(damper, key))
+    for key in OPTIONAL_SCALARS:
+        if getattr(damper, key) is not None:
+            out[key] = float(getattr(damper, key))
     out["provenance"] = damper.provenance
     laws: dict[str, Any] = {}
     for name in CURRENT_PARAMETERS:
@@ -112,7 +118,7 @@ def damper_from_dict(data: dict[str, Any], source: str = "<damper data>") -> Spe
             if not isinstance(data[key], str):
                 raise InputError(key, data[key], "a string", source)
             kwargs[key] = data[key]
-    for key in SCALARS:
+    for key in (*SCALARS, *OPTIONAL_SCALARS):
         if key in data:
             value = data[key]
             if isinstance(value, bool) or not isinstance(value, int | float):
@@ -160,7 +166,7 @@ def save_damper(damper: SpencerDamper, path: str | Path) -> Path:
     top = []
     for line in tomli_w.dumps(data).splitlines():
         key = line.split(" = ")[0]
-        unit = units.get(key, "") if key in SCALARS else ""
+        unit = units.get(key, "") if key in SCALARS + OPTIONAL_SCALARS else ""
         top.append(f"{line}  # [{unit}]" if unit else line)
     given = "coil current I [A]" if damper.input_name == "current" else "command voltage I [V]"
     lines = [HEADER + "\n".join(top) + "\n", f"[laws]  # each a function of the {given}"]

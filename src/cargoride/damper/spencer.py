@@ -60,6 +60,7 @@ SCALAR_BOUNDS = {
     "stroke": (0.0, 10.0, "m"),
 }
 POSITIVE_SCALARS = ("max_input", "stroke")
+MAX_COIL_RESISTANCE = 1e4  # [ohm]: MR damper coils have a few ohms
 FORCE_PARAMETERS = ("alpha", "c0", "c1", "k0")
 """The current laws that scale the force for a given motion (with ``k1``)."""
 MAX_FORCE_SCALE = 1000.0
@@ -184,6 +185,9 @@ class SpencerDamper:
         (used for tests against closed forms).
     input_name : what the laws take: ``"current"`` (in A) or ``"voltage"`` (in V).
     provenance : where the numbers come from.
+    coil_resistance : resistance of the coil (its coils in series), for the coil power
+        ``I^2 R``; ``None``: not known. A voltage-driven damper has none: its input is a
+        driver's command, not the coil current. [ohm]
     """
 
     alpha: CurrentLaw = field(default_factory=lambda: CurrentLaw.constant(0.0))
@@ -202,6 +206,7 @@ class SpencerDamper:
     kind: Literal["spencer", "dashpot"] = "spencer"
     input_name: Literal["current", "voltage"] = "current"
     provenance: str = ""
+    coil_resistance: float | None = None
 
     def __post_init__(self) -> None:
         for name in CURRENT_PARAMETERS:
@@ -224,6 +229,8 @@ class SpencerDamper:
                 kind = "> 0" if name in POSITIVE_SCALARS else f">= {low:g}"
                 allowed = f"a number {kind} and <= {high:g} {unit} ({BOUNDS_NOTE})"
                 raise InputError(f"damper {name}", value, allowed)
+        if self.coil_resistance is not None:
+            self._check_coil_resistance()
         with np.errstate(over="ignore", invalid="ignore"):  # an overflowing law is refused below
             at = self.at(np.linspace(0.0, self.max_input, 9))
         over = f"over 0..{self.max_input:g} {self.input_unit}"
@@ -239,6 +246,21 @@ class SpencerDamper:
             for name in ("alpha", "k0", "gamma", "beta", "A"):
                 if np.any(at[name] < 0):
                     raise InputError(f"damper {name}", float(np.min(at[name])), f">= 0 {over}")
+
+    def _check_coil_resistance(self) -> None:
+        value = self.coil_resistance
+        if self.input_name != "current":
+            raise InputError(
+                "damper coil_resistance",
+                value,
+                "none for a voltage-driven damper (its input in V is a driver's command, not "
+                "the coil current)",
+            )
+        if not (_finite_number(value) and 0.0 < value <= MAX_COIL_RESISTANCE):  # type: ignore[operator]
+            raise InputError(
+                "damper coil_resistance", value, f"a number > 0 and <= {MAX_COIL_RESISTANCE:g} ohm"
+            )
+        object.__setattr__(self, "coil_resistance", float(value))  # type: ignore[arg-type]
 
     @property
     def input_unit(self) -> str:

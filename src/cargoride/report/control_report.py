@@ -14,6 +14,7 @@ from cargoride.report.control_figure import LABELS, plot_control
 from cargoride.report.document import Document, pct, write_csv
 from cargoride.simulation import count_warnings
 from cargoride.studies.control import (
+    COIL_POWER,
     COMPARED,
     PASSIVE,
     SAME,
@@ -54,6 +55,7 @@ def write_control_report(study: ControlStudy, folder: str | Path) -> dict[str, P
     tables = folder / "tables"
     tables.mkdir(parents=True, exist_ok=True)
     comparison = study.comparison
+    power = COIL_POWER in comparison
     found = findings(comparison)
     _setup_section(report, study)
     report.section("results")
@@ -73,8 +75,9 @@ def write_control_report(study: ControlStudy, folder: str | Path) -> dict[str, P
                 rows.append(
                     [str(road), str(law)]
                     + [float(comparison[f"{q}_vs_passive"].sel(where)) for q in COMPARED]
+                    + ([float(comparison[COIL_POWER].sel(where))] if power else [])
                 )
-        report.table(["road", "law", *COMPARED], rows)
+        report.table(["road", "law", *COMPARED, *(["coil power [W]"] if power else [])], rows)
     _write_table(study, tables / "control.csv")
     report.paragraph(
         "Every value and ratio: `tables/control.csv`; the grids: `control_roads.nc`, "

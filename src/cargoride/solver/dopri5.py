@@ -29,11 +29,13 @@ from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 from cargoride.solver.kernel import (
     N_DOF,
+    N_RECORD,
     N_STATE,
     S_PERIOD,
     U0,
     accumulate_metrics,
     new_work,
+    record_command,
     rhs,
     update_commands,
 )
@@ -118,16 +120,18 @@ def solver_settings(
 
 @njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def integrate(system, x0, t_out, settings, atol, breakpoints, abort=None):
-    """Integrate from t = 0 to the end time; return (states at ``t_out``, stats, last filled
-    row). ``settings`` is :func:`solver_settings`'s vector; ``atol`` the absolute tolerance of each
-    state; ``breakpoints`` the times of the road's kinks [s]; ``abort`` a 1-element int array
+    """Integrate from t = 0 to the end time; return (samples at ``t_out``, stats, last filled
+    row). Each sample is a row of ``N_RECORD``: the state, then the dampers' commands
+    (:func:`~cargoride.solver.kernel.record_command`). ``settings`` is
+    :func:`solver_settings`'s vector; ``atol`` the absolute tolerance of each state;
+    ``breakpoints`` the times of the road's kinks [s]; ``abort`` a 1-element int array
     (:data:`cargoride.solver.interrupt.ABORT`) whose non-zero value stops the run as
     interrupted, or ``None``.
 
     ``x_out`` rows after the last filled one are NaN if the integration stopped early. A fixed
     step takes every step at the maximum step without error control (convergence studies).
     """
-    x_out = np.full((t_out.shape[0], N_STATE), np.nan)
+    x_out = np.full((t_out.shape[0], N_RECORD), np.nan)
     stats, filled = _integrate(
         system,
         x0,
@@ -166,7 +170,7 @@ def integrate_metrics(
     The steps, and so the samples, are exactly those of :func:`integrate`: memory stays at
     ``block`` samples however long the run.
     """
-    buffer = np.full((min(block, t_out.shape[0]), N_STATE), np.nan)
+    buffer = np.full((min(block, t_out.shape[0]), N_RECORD), np.nan)
     return _integrate(
         system,
         x0,
@@ -253,7 +257,8 @@ def _integrate(
     t = 0.0
     i_out = 0
     while i_out < n_out and t_out[i_out] <= 0.0:
-        x_buffer[i_out - base] = x
+        x_buffer[i_out - base, :n] = x
+        record_command(x_buffer[i_out - base], work)
         i_out += 1
         if reduce and i_out - base == block:
             accumulate_metrics(
@@ -351,6 +356,7 @@ def _integrate(
             for i in range(n):
                 poly = fma(theta, fma(theta, fma(theta, dq[3, i], dq[2, i]), dq[1, i]), dq[0, i])
                 x_buffer[i_out - base, i] = fma(h * theta, poly, x[i])
+            record_command(x_buffer[i_out - base], work)
             i_out += 1
             if reduce and i_out - base == block:
                 accumulate_metrics(

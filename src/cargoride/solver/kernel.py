@@ -8,13 +8,16 @@ State vector (``N_STATE = 32``), in this order::
     z[4]   Bouc-Wen evolutionary variable of each damper     [m]
     u[4]   coil current of each damper                       [A]
 
+A recorded sample (``N_RECORD`` values, the integrator's output rows) is the state followed by
+each damper's command as its law set it (:func:`record_command`).
+
 The coil follows its command ``u_dot = -eta (u - I_cmd)``. The command of each damper is held
 in ``work[COMMAND:COMMAND + 4]``: the constant current of ``S_COMMAND``, or what the damper's
 control law (:func:`law_command`, :mod:`cargoride.control`) gave at the last controller sample
 on what its sensors measured (:func:`sense`: noise, low-pass, delay), slew-rate limited
 (:func:`update_commands`, called by the integrator at each sample). The sensors' filter
-states, the sample counter and the delay buffers are kept in ``work`` too (``SAMPLE``,
-``FILTERS``, ``RING``).
+states, the sample counter, the laws' commands before the slew limit and the delay buffers
+are kept in ``work`` too (``SAMPLE``, ``FILTERS``, ``LAW_OUTPUT``, ``RING``).
 
 The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``;
 each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2).
@@ -43,6 +46,7 @@ from cargoride.damper.spencer import PACK_SIZE, evaluate_laws, spencer_core, spe
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 from cargoride.solver.metrics_layout import (
+    M_CURRENT_SQUARES,
     M_DAMPER_STROKE,
     M_LIFT_OFF,
     M_PEAK_FORCE,
@@ -55,6 +59,7 @@ from cargoride.vehicle.assembly import N_DOF
 
 N_DAMPER = 4
 N_STATE = 2 * N_DOF + 3 * N_DAMPER
+N_RECORD = N_STATE + N_DAMPER  # a recorded sample: the state, then each damper's held command
 Y0, Z0, U0 = 2 * N_DOF, 2 * N_DOF + N_DAMPER, 2 * N_DOF + 2 * N_DAMPER
 N_LIN = 2 * N_DOF + 8  # columns of lin: q, v, h (4), h' (4)
 N_COLUMNS = N_LIN + N_DAMPER  # columns of [lin, M^-1 J_d^T]: q, v, h, h', -F
@@ -64,7 +69,8 @@ COMMAND = CACHE + N_DAMPER * (1 + N_LAWS)  # work[COMMAND + k] = held command of
 N_SENSORS = len(SENSOR_NAMES)
 SAMPLE = COMMAND + N_DAMPER  # work[SAMPLE] = controller samples taken so far
 FILTERS = SAMPLE + 1  # work[FILTERS + N_SENSORS k + s] = low-pass state of sensor s, damper k
-WORK_SIZE = FILTERS + N_DAMPER * N_SENSORS  # then the delay buffers (RING), if any
+LAW_OUTPUT = FILTERS + N_DAMPER * N_SENSORS  # work[LAW_OUTPUT + k] = law's command, unlimited
+WORK_SIZE = LAW_OUTPUT + N_DAMPER  # then the delay buffers (RING), if any
 RING = WORK_SIZE  # work[RING + (N_SENSORS k + s) L + n % L]: sensor s of damper k at sample n
 # Control laws by id (the order of cargoride.control.LAWS)
 LAW_CONSTANT, LAW_SKYHOOK, LAW_SKYHOOK_CONTINUOUS, LAW_GROUNDHOOK = 0.0, 1.0, 2.0, 3.0
@@ -111,6 +117,7 @@ def new_work(system):
     for k in range(N_DAMPER):
         work[CACHE + 8 * k] = np.nan
         work[COMMAND + k] = system[command + k]
+        work[LAW_OUTPUT + k] = system[command + k]
     for i in range(N_DAMPER * N_SENSORS):
         work[FILTERS + i] = np.nan
     return work
@@ -318,6 +325,7 @@ def update_commands(x, dx, system, work):
             desired,
             computed,
         )
+        work[LAW_OUTPUT + k] = command
         held = work[COMMAND + k]
         step = system[c + C_SLEW]
         command = min(max(command, held - step), held + step)
@@ -328,6 +336,16 @@ def update_commands(x, dx, system, work):
             jumped = True
         dx[U0 + k] = coil_rate(eta, x[U0 + k], command)
     return jumped
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def record_command(row, work):
+    """Write each damper's command [A or V] after the state in a recorded ``row``
+    (``row[N_STATE:N_RECORD]``): what its law gave at the last controller sample before the
+    row's time (at a sample's own time, the one before it), before the slew limit, or the
+    constant command."""
+    for k in range(N_DAMPER):
+        row[N_STATE + k] = work[LAW_OUTPUT + k]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -561,7 +579,8 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
     and roll [rad]; peak |damper stroke| [m]; peak |damper force| [N]; peak |stroke| of each
     damper [m]; the largest extension ``x_wheel - h`` of each tyre from its static compression
     [m]; the first sample at which each tyre's force ``static load - kt (x_wheel - h)`` would be
-    tensile (inf if none); then for each of the ``n_items`` rows of ``item_rows`` (n_rows, 10)
+    tensile (inf if none); the sum of squares of each damper's input ``u`` [A^2 or V^2] (the
+    coil power's ``I^2``); then for each of the ``n_items`` rows of ``item_rows`` (n_rows, 10)
     the peak and sum of squares of its product with the generalised accelerations: an item's
     acceleration along x, y, z [m/s^2] (:func:`cargoride.cargo.kinematics.axis_rows`). An RMS
     is ``sqrt(sum of squares / samples)``.
@@ -582,6 +601,7 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
             metrics[M_PEAK_STROKE] = max(metrics[M_PEAK_STROKE], abs(motion[k]))
             metrics[M_PEAK_FORCE] = max(metrics[M_PEAK_FORCE], abs(work[8 + k]))
             metrics[M_DAMPER_STROKE + k] = max(metrics[M_DAMPER_STROKE + k], abs(motion[k]))
+            metrics[M_CURRENT_SQUARES + k] += x[U0 + k] * x[U0 + k]
         for w in range(4):  # the wheels' heave z_fl .. z_rr are states 0..3, h is in work[0:4]
             extension = x[w] - work[w]
             metrics[M_TYRE_EXTENSION + w] = max(metrics[M_TYRE_EXTENSION + w], extension)

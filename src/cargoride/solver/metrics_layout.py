@@ -15,8 +15,10 @@ M_PEAK_FORCE = 7  # peak |force| over every damper [N]
 M_DAMPER_STROKE = 8  # peak |stroke| of each damper (4) [m]
 M_TYRE_EXTENSION = 12  # largest x_wheel - h of each tyre (4) [m]
 M_LIFT_OFF = 16  # first sample at which each tyre's force would be tensile (4; inf: none)
-N_METRICS_FIXED = 20
-SUM_OF_SQUARES_FIXED = (1, 3, 5)  # slots holding sums of squares in the fixed block
+M_CURRENT_SQUARES = 20  # sum of squares of each damper's actual input (4) [A^2 or V^2]
+N_METRICS_FIXED = 24
+SUM_OF_SQUARES_FIXED = (1, 3, 5)  # slots holding sums of squares in the fixed block (RMS)
+MEAN_FIXED = tuple(range(M_CURRENT_SQUARES, M_CURRENT_SQUARES + 4))  # sums to means
 ITEM_AXES = 3  # x, y, z: the rows of each item (cargoride.cargo.kinematics.axis_rows)
 ITEM_SLOTS = 2 * ITEM_AXES  # (peak, sum of squares) per axis of each item
 
@@ -32,6 +34,8 @@ def new_metrics(n_cases: int, n_items: int) -> np.ndarray:
 __all__ = [
     "ITEM_AXES",
     "ITEM_SLOTS",
+    "MEAN_FIXED",
+    "M_CURRENT_SQUARES",
     "M_DAMPER_STROKE",
     "M_LIFT_OFF",
     "M_PEAK_FORCE",

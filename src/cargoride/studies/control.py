@@ -55,6 +55,8 @@ COMPARED = {
     "peak_damper_stroke": ("peak_damper_stroke", None),
 }
 """The compared quantities: name -> (study metric, dimension taken the largest value over)."""
+COIL_POWER = "total_coil_power"
+"""The study metric of the electric cost, kept as it is (W; passive-off's is 0, no ratio)."""
 
 
 @dataclass(frozen=True)
@@ -176,20 +178,23 @@ def compare_laws(datasets: dict[str, xr.Dataset]) -> xr.Dataset:
         ratio to passive-off) and ``q_vs_passive`` (its ratio to the smaller of passive-off and
         passive-on); the road :data:`SEEDS_ROAD` holds the means over the seeds of
         ``control_seeds`` and the ratios' smallest and largest value over the seeds
-        (``q_vs_off_min``, ``q_vs_off_max``; for one road the ratio itself).
+        (``q_vs_off_min``, ``q_vs_off_max``; for one road the ratio itself); and the mean
+        coil power in total, :data:`COIL_POWER` [W], as it is (the seed mean for the seeds).
     """
     parts = []
     for name, data in datasets.items():
         q = _quantities(data)
         ratios = _ratios(q)
+        power = data[[COIL_POWER]] if COIL_POWER in data else xr.Dataset()
         if name == "control_seeds":
             spread = {f"{v}_vs_off_min": ratios[f"{v}_vs_off"].min("seed") for v in COMPARED}
             spread |= {f"{v}_vs_off_max": ratios[f"{v}_vs_off"].max("seed") for v in COMPARED}
             mean = q.mean("seed", keep_attrs=True)
-            part = mean.merge(_ratios(mean)).merge(xr.Dataset(spread))
+            power = power.mean("seed", keep_attrs=True) if power.data_vars else power
+            part = mean.merge(_ratios(mean)).merge(xr.Dataset(spread)).merge(power)
             part = part.expand_dims(road=[SEEDS_ROAD])
         else:
-            part = q.merge(ratios)
+            part = q.merge(ratios).merge(power)
             for v in COMPARED:
                 part[f"{v}_vs_off_min"] = part[f"{v}_vs_off"]
                 part[f"{v}_vs_off_max"] = part[f"{v}_vs_off"]
@@ -367,6 +372,7 @@ def run_control_study(
 
 
 __all__ = [
+    "COIL_POWER",
     "COMPARED",
     "PASSIVE",
     "SAME",
