@@ -140,6 +140,10 @@ SCHEMA_EXCEPTIONS = {
         "right": "read from the file",
         "source": "the file's path",
     },
+    "ControlLaw": {
+        "type": "the file's road tag",
+        "schedule_file": "read into the law's schedule (cargoride.control.read_schedule)",
+    },
 }
 
 

@@ -47,10 +47,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from cargoride.csv_files import read_csv_table
 from cargoride.errors import (
     InputError,
     UnknownNameError,
@@ -356,6 +358,53 @@ class ControlLaw:
         return f"{self.law} ({values})" if values else self.law
 
 
+SCHEDULE_FIELD = "control.schedule_file"
+
+
+def read_schedule(path: str | Path, i_max: float = math.inf) -> tuple[tuple[float, float], ...]:
+    """The ``(t [s], I [A])`` points of a schedule file: a CSV of two columns, time and
+    current, a header line optional (:func:`cargoride.csv_files.read_csv_table`).
+
+    Parameters
+    ----------
+    path : the CSV file.
+    i_max : the largest current allowed (the law's ``i_max`` or the damper's
+        ``max_input``). [A]
+
+    Returns
+    -------
+    tuple of (float, float)
+        The points, checked: at most :data:`MAX_SCHEDULE`, finite, times >= 0 s and strictly
+        increasing, currents in ``[0, i_max]``; an error names the file, the line and the
+        value. [s, A]
+    """
+    table = read_csv_table(path, SCHEDULE_FIELD, ("t [s]", "I [A]"))
+    values, lines = table.values, table.lines
+    if len(values) > MAX_SCHEDULE:
+        raise InputError(
+            SCHEDULE_FIELD, str(path), f"at most {MAX_SCHEDULE} points (it has {len(values)})"
+        )
+    t, current = values[:, 0], values[:, 1]
+    later = np.r_[False, np.diff(t) <= 0.0]
+    checks = (  # what is wrong on a line, the column named (None: the row), what is allowed
+        (~np.isfinite(values).all(axis=1), None, "finite numbers: t [s], I [A]"),
+        (t < 0.0, 0, "a time >= 0 s"),
+        (current < 0.0, 1, "a current >= 0 A"),
+        (current > i_max, 1, f"a current <= {i_max:g} A (the law's i_max or the damper's)"),
+        (later, 0, "a time after the line before's (times strictly increasing)"),
+    )
+    for bad, column, allowed in checks:
+        if bad.any():
+            k = int(np.argmax(bad))
+            where = f"{path}: line {lines[k]}"
+            if column is None:
+                raise InputError(where, values[k].tolist(), allowed)
+            if bad is later:
+                allowed = f"{allowed}: after {t[k - 1]:g} s"
+            raise InputError(f"{where}: {('t', 'I')[column]}", float(values[k, column]), allowed)
+    return tuple((float(t), float(i)) for t, i in values)
+
+
 __all__ = [
     "DESIRED_FORCE_LAWS",
     "FEEDBACK_LAWS",
@@ -368,4 +417,5 @@ __all__ = [
     "SENSORS",
     "ControlLaw",
     "Sensor",
+    "read_schedule",
 ]

@@ -15,7 +15,6 @@ haversine bump is one of them), the end segments extended beyond the grid.
 
 from __future__ import annotations
 
-import csv
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +23,7 @@ from typing import Literal
 import numpy as np
 import scipy.interpolate
 
+from cargoride.csv_files import read_csv_table
 from cargoride.errors import (
     InputError,
     UnknownNameError,
@@ -404,37 +404,11 @@ class MeasuredRoad:
     @classmethod
     def from_csv(cls, path: str | Path, speed: float = 10.0) -> MeasuredRoad:
         """Read a CSV with columns distance, left, right (a header line is allowed)."""
-        path = Path(path)
-        if not path.is_file():
-            raise InputError("road.file", str(path), "an existing CSV file")
-        try:
-            text = path.read_text(encoding="utf-8-sig")
-        except UnicodeDecodeError as exc:
-            raise InputError(
-                "road.file", str(path), f"a UTF-8 CSV text file (byte {exc.start} is not text)"
-            ) from None
-        if "\0" in text:
-            raise InputError("road.file", str(path), "a CSV text file (it holds NUL bytes)")
-        rows: list[list[float]] = []
+        table = read_csv_table(path, "road.file", ("distance", "left", "right"))
         scales = np.ones(3)
-        for number, row in enumerate(csv.reader(text.splitlines()), start=1):
-            if not row or row[0].lstrip().startswith("#"):
-                continue
-            try:
-                values = [float(v) for v in row]
-            except ValueError:
-                if not rows:
-                    scales = header_scales(row, f"{path}: line {number}")
-                    continue  # a header line
-                raise InputError(f"{path}: line {number}", row, "three numbers") from None
-            if len(values) != 3:
-                raise InputError(
-                    f"{path}: line {number}", row, "three columns: distance, left, right"
-                )
-            rows.append(values)
-        if not rows:
-            raise InputError("road.file", str(path), "a CSV with rows distance, left, right")
-        data = np.array(rows) * scales
+        if table.header is not None:
+            scales = header_scales(table.header, f"{path}: line {table.header_line}")
+        data = table.values * scales
         return cls(tuple(data[:, 0]), tuple(data[:, 1]), tuple(data[:, 2]), speed, str(path))
 
     def compile(self, wheelbase: float, duration: float) -> CompiledRoad:

@@ -28,7 +28,8 @@ damper current, the duration, the output rate and the solver settings::
     law = "skyhook"          # constant | skyhook | skyhook_continuous | groundhook | hybrid
                              # | add | sh_add | clipped_optimal | force_tracking | schedule
                              # (docs/control.md); current is then the initial one
-                             # schedule = [[0.0, 0.0], [2.0, 1.5]]: (t [s], I [A]) points
+                             # schedule = [[0.0, 0.0], [2.0, 1.5]]: (t [s], I [A]) points,
+                             # or schedule_file = "profile.csv" (columns t [s], I [A])
     rate = 1000.0            # [Hz] controller sample-and-hold
     slew_rate = 200.0        # [A/s] optional limit on the command's rate of change
     seed = 0                 # the sensors' noise seed
@@ -66,7 +67,7 @@ from pydantic import (
     model_validator,
 )
 
-from cargoride.control import ControlLaw, Sensor
+from cargoride.control import ControlLaw, Sensor, read_schedule
 from cargoride.damper.spencer import MAX_FORCE_SCALE, SpencerDamper
 from cargoride.errors import InputError, UnknownKeyError, UnknownNameError, with_source, within
 from cargoride.item_metrics import CargoOptions
@@ -266,6 +267,7 @@ class ControlSpec(_Strict):
     sensors: dict[str, SensorSpec] = Field(default_factory=dict)
     seed: Annotated[int, Strict()] = ControlLaw.seed
     schedule: tuple[tuple[Number, Number], ...] = ControlLaw.schedule
+    schedule_file: str | None = None
 
 
 class CargoSpec(_Strict):
@@ -339,8 +341,21 @@ class Scenario(_Strict):
             return SolverOptions(**self.solver.model_dump())
 
     def control_law(self) -> ControlLaw:
+        """The ``[control]`` table's law; a ``schedule_file`` read relative to the scenario
+        file (:func:`cargoride.control.read_schedule`), its currents checked against the
+        law's (or the damper's) largest, naming the line."""
         with self._named():
-            return ControlLaw(**self.control.model_dump())
+            settings = self.control.model_dump()
+            file = settings.pop("schedule_file")
+            if file is None:
+                return ControlLaw(**settings)
+            if settings["law"] != "schedule" or settings["schedule"]:
+                raise InputError(
+                    "control.schedule_file", file, 'with law = "schedule" and no inline schedule'
+                )
+            path = _resolve(file, self.base_dir, "control.schedule_file")
+            i_max = settings["i_max"] or self.damper_model().max_input
+            return ControlLaw(**{**settings, "schedule": read_schedule(path, i_max)})
 
     def cargo_options(self) -> CargoOptions:
         """The ``[cargo]`` table's options; a profile file relative to the scenario file."""
@@ -354,8 +369,8 @@ class Scenario(_Strict):
     def resolved(self) -> dict[str, Any]:
         """The full scenario with every default filled in (stored with every result).
 
-        A damper file is replaced by its parameters and a road file by its absolute path, so
-        that the record re-runs the same simulation from anywhere.
+        A damper file is replaced by its parameters and a road or schedule file by its
+        absolute path, so that the record re-runs the same simulation from anywhere.
         """
         data = self.model_dump(mode="json", by_alias=True)
         if self.damper.file is not None:
@@ -370,6 +385,9 @@ class Scenario(_Strict):
                 "parameters": parameters,
                 "overrides": dict(self.damper.overrides),
             }
+        if self.control.schedule_file is not None:
+            path = _resolve(self.control.schedule_file, self.base_dir, "control.schedule_file")
+            data["control"]["schedule_file"] = str(path)
         if data["road"]["type"] == "measured":
             path = _resolve(self.road.file, self.base_dir)  # type: ignore[union-attr]
             data["road"]["file"] = str(path)

@@ -164,8 +164,8 @@ def _keep_partial(partial: Any, folder: OutputFolder, announce: bool = True) -> 
 
 
 def input_files(path: Path, spec: Scenario) -> list[Path]:
-    """The scenario file and the files it names (a measured road, a damper file)."""
-    names = [getattr(spec.road, "file", None), spec.damper.file]
+    """The scenario file and the files it names (a measured road, a damper file, a schedule)."""
+    names = [getattr(spec.road, "file", None), spec.damper.file, spec.control.schedule_file]
     return [path, *(Path(spec.base_dir) / name for name in names if name)]
 
 

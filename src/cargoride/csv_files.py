@@ -1,0 +1,87 @@
+"""Reading the CSV tables of numbers a user writes (a measured road, a current schedule): one
+reader for all.
+
+Blank lines and lines starting with ``#`` are skipped; a row that is not numbers before the
+first row of numbers is the header (the last such row). Every problem becomes an
+:class:`~cargoride.errors.InputError` naming the file, and for a bad row its line: missing,
+not UTF-8 text, NUL bytes, a row that is not numbers or has the wrong number of columns, no
+rows.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from cargoride.errors import InputError
+
+_COUNTS = {1: "one", 2: "two", 3: "three", 4: "four"}
+
+
+class CsvTable(NamedTuple):
+    """The numbers of a CSV file: ``values`` (rows, columns), each row's ``lines`` (1-based line
+    numbers in the file), the ``header`` cells (``None`` without one) and its ``header_line``."""
+
+    values: np.ndarray
+    lines: list[int]
+    header: list[str] | None
+    header_line: int
+
+
+def read_csv_table(path: str | Path, field: str, columns: tuple[str, ...]) -> CsvTable:
+    """Read the CSV file ``path`` of rows of ``len(columns)`` numbers.
+
+    Parameters
+    ----------
+    path : the CSV file.
+    field : the input that names the file (``"road.file"``), in errors about the whole file.
+    columns : the columns' names, in order (in the errors).
+
+    Returns
+    -------
+    CsvTable
+        The rows as floats, their line numbers and the header, if any.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(field, str(path), "an existing CSV file")
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            field, str(path), f"a UTF-8 CSV text file (byte {exc.start} is not text)"
+        ) from None
+    except OSError as exc:
+        raise InputError(field, str(path), f"a readable file ({exc.strerror})") from None
+    if "\0" in text:
+        raise InputError(field, str(path), "a CSV text file (it holds NUL bytes)")
+    count = _COUNTS.get(len(columns), str(len(columns)))
+    rows: list[list[float]] = []
+    lines: list[int] = []
+    header: list[str] | None = None
+    header_line = 0
+    for number, row in enumerate(csv.reader(text.splitlines()), start=1):
+        if not row or row[0].lstrip().startswith("#"):
+            continue
+        try:
+            values = [float(v) for v in row]
+        except ValueError:
+            if not rows:
+                header, header_line = row, number
+                continue
+            raise InputError(f"{path}: line {number}", row, f"{count} numbers") from None
+        if len(values) != len(columns):
+            raise InputError(
+                f"{path}: line {number}", row, f"{count} columns: {', '.join(columns)}"
+            )
+        rows.append(values)
+        lines.append(number)
+    if not rows:
+        raise InputError(field, str(path), f"a CSV with rows {', '.join(columns)}")
+    return CsvTable(np.array(rows), lines, header, header_line)
+
+
+__all__ = ["CsvTable", "read_csv_table"]
