@@ -91,3 +91,10 @@ def test_the_law_keeps_the_points_in_its_provenance(tmp_path):
     (tmp_path / "p.csv").write_text("0.0, 0.5\n1.0, 1.5\n")
     law = ControlLaw("schedule", schedule=read_schedule(tmp_path / "p.csv"))
     assert law.attrs()["schedule"] == ((0.0, 0.5), (1.0, 1.5))
+
+
+def test_a_long_schedule_is_described_in_a_few_words():
+    table = tuple((0.01 * i, 0.001 * i) for i in range(1000))
+    text = ControlLaw("schedule", schedule=table).describe()
+    assert "1000 points, 0 to 9.99 s, up to 0.999" in text and len(text) < 120
+    assert "(0.0, 0.0), (0.2, 2.0)" in ControlLaw("schedule", schedule=TABLE[:2]).describe()

@@ -81,6 +81,8 @@ FEEDBACK_LAWS = tuple(law for law in LAWS if law not in ("constant", "schedule")
 """The laws that read the state (every law but the constant current and the time schedule)."""
 MAX_SCHEDULE = 100_000
 """The most points of a ``schedule`` table."""
+SHOWN_SCHEDULE = 4
+"""The most points :meth:`ControlLaw.describe` shows; a longer table is summarised."""
 
 N_LAW_PARAMETERS = 6
 """Packed per damper: law id, I_max [A], c_sky [N s/m], F_ref [N], alpha [-], w_c [rad/s]."""
@@ -341,6 +343,10 @@ class ControlLaw:
             **self.attrs(),
             "i_max": "the damper's max_input" if self.i_max is None else self.i_max,
         }
+        if len(self.schedule) > SHOWN_SCHEDULE:  # a long table (a file) in a few words
+            (t0, _), (t1, _) = self.schedule[0], self.schedule[-1]
+            most = max(i for _, i in self.schedule)
+            shown["schedule"] = f"{len(self.schedule)} points, {t0:g} to {t1:g} s, up to {most:g}"
         if self.switching:
             used += ("slew_rate",) if self.slew_rate is not None else ()
             used += ("sensors", "seed") if self.sensors else ()
