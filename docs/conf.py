@@ -84,6 +84,7 @@ API_MODULES = [
     "cargoride.solver.case",
     "cargoride.solver.status",
     "cargoride.toml_files",
+    "cargoride.csv_files",
     "cargoride.output_folder",
     "cargoride.cargo.kinematics",
     "cargoride.cargo.packaging",

@@ -31,6 +31,20 @@ class CsvTable(NamedTuple):
     header_line: int
 
 
+def read_text(path: Path, field: str, kind: str, encoding: str = "utf-8") -> str:
+    """The text of a user's file; an :class:`InputError` naming it (``field``) if it is not
+    readable or not UTF-8 text (``kind``: ``"CSV"``, ``"TOML"``, in the message)."""
+    try:
+        return path.read_text(encoding=encoding)
+    except UnicodeDecodeError as error:
+        raise InputError(
+            field, str(path), f"a UTF-8 {kind} text file (byte {error.start} is not text)"
+        ) from None
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise InputError(field, str(path), f"a readable file ({reason})") from None
+
+
 def read_csv_table(path: str | Path, field: str, columns: tuple[str, ...]) -> CsvTable:
     """Read the CSV file ``path`` of rows of ``len(columns)`` numbers.
 
@@ -48,14 +62,7 @@ def read_csv_table(path: str | Path, field: str, columns: tuple[str, ...]) -> Cs
     path = Path(path)
     if not path.is_file():
         raise InputError(field, str(path), "an existing CSV file")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputError(
-            field, str(path), f"a UTF-8 CSV text file (byte {exc.start} is not text)"
-        ) from None
-    except OSError as exc:
-        raise InputError(field, str(path), f"a readable file ({exc.strerror})") from None
+    text = read_text(path, field, "CSV", "utf-8-sig")
     if "\0" in text:
         raise InputError(field, str(path), "a CSV text file (it holds NUL bytes)")
     count = _COUNTS.get(len(columns), str(len(columns)))
@@ -84,4 +91,4 @@ def read_csv_table(path: str | Path, field: str, columns: tuple[str, ...]) -> Cs
     return CsvTable(np.array(rows), lines, header, header_line)
 
 
-__all__ = ["CsvTable", "read_csv_table"]
+__all__ = ["CsvTable", "read_csv_table", "read_text"]

@@ -16,6 +16,7 @@ from typing import Any, get_args
 
 from pydantic import BaseModel, ValidationError
 
+from cargoride.csv_files import read_text
 from cargoride.errors import InputError, UnknownKeyError
 
 MAX_DEPTH = 32
@@ -30,15 +31,7 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
     Raises :class:`InputError` naming the file for a missing or unreadable file, bytes that are
     not UTF-8, invalid TOML, and nesting deeper than :data:`MAX_DEPTH`.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as error:
-        raise InputError(
-            what, str(path), f"a UTF-8 TOML text file (byte {error.start} is not text)"
-        ) from None
-    except OSError as error:
-        raise InputError(what, str(path), f"a readable file ({_reason(error)})") from None
+    text = read_text(Path(path), what, "TOML")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -71,10 +64,6 @@ def depth(data: object) -> int:
         deepest = max(deepest, level)
         stack.extend((child, level + 1) for child in children)
     return deepest
-
-
-def _reason(error: OSError) -> str:
-    return error.strerror or type(error).__name__
 
 
 def model_keys(model: type[BaseModel]) -> Callable[[Sequence[object]], list[str]]:
