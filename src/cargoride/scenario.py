@@ -267,7 +267,11 @@ class ControlSpec(_Strict):
     sensors: dict[str, SensorSpec] = Field(default_factory=dict)
     seed: Annotated[int, Strict()] = ControlLaw.seed
     schedule: tuple[tuple[Number, Number], ...] = ControlLaw.schedule
-    schedule_file: str | None = None
+    schedule_file: str | None = Field(
+        default=None,
+        description="a CSV file of the schedule law's points, columns t [s] and I [A] (a header "
+        "line optional), relative to the scenario file; instead of an inline schedule. [-]",
+    )
 
 
 class CargoSpec(_Strict):
