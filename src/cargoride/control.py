@@ -308,13 +308,6 @@ class ControlLaw:
         table = np.asarray(self.schedule, dtype=float).reshape(-1, 2)
         return np.r_[float(len(table)), table[:, 0], table[:, 1]]
 
-    def sample_times(self, duration: float) -> np.ndarray:
-        """The controller's sample times inside ``(0, duration)`` (none for ``constant``). [s]"""
-        if not self.switching:
-            return np.zeros(0)
-        n = int(np.floor(duration * self.rate - 1e-9))
-        return np.arange(1, n + 1) / self.rate
-
     def attrs(self) -> dict[str, object]:
         """The law's settings, for the provenance attributes of a result."""
         out = asdict(self)

@@ -132,8 +132,8 @@ class PreparedCase(Generic[ModelT]):
     duration : simulated time. [s]
     settings : the integrator's settings vector (:meth:`SolverOptions.settings`).
     h_max : longest step. [s]
-    breakpoints : times of the road's kinks and of the controller's samples, where the
-        integration stops. [s]
+    breakpoints : times of the road's kinks, where the integration stops (a control law's
+        samples are not: steps span them while the held command does not change). [s]
     road : the compiled road's one-line description.
     """
 
@@ -218,9 +218,6 @@ def prepare_case(
     command = damper_commands(current, model)
     compiled = road.compile(model.wheelbase, duration)
     h_max = solver.step_limit(compiled.shortest_feature)
-    breakpoints = compiled.breakpoints
-    if control.switching:
-        breakpoints = np.union1d(breakpoints, control.sample_times(duration))
     return PreparedCase(
         model=model,
         command=command,
@@ -230,7 +227,7 @@ def prepare_case(
         duration=float(duration),
         settings=solver.settings(duration, h_max),
         h_max=h_max,
-        breakpoints=np.ascontiguousarray(breakpoints, dtype=float),
+        breakpoints=np.ascontiguousarray(compiled.breakpoints, dtype=float),
         road=compiled.description,
     )
 

@@ -29,13 +29,17 @@ from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 from cargoride.solver.kernel import (
     N_DOF,
+    N_DAMPER,
     N_STATE,
     S_PERIOD,
+    SAMPLE,
     U0,
     accumulate_metrics,
     new_work,
+    hold_commands,
+    laws_need_rates,
     rhs,
-    update_commands,
+    sample_laws,
 )
 from cargoride.solver.status import Status
 
@@ -192,10 +196,22 @@ def _flag(abort):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _on_grid(t, period):
-    """Whether the breakpoint ``t`` [s] is one of the controller's samples ``n period``."""
-    r = t / period
-    return abs(r - math.floor(r + 0.5)) < 1e-6
+def _dense_coefficients(k1, k3, k4, k5, k6, k7, dq):
+    """The quartic interpolant's coefficients ``dq`` (4, n) of an accepted step, once per step
+    (Shampine 1986)."""
+    for c in range(4):  # state index innermost: vectorised
+        for i in range(k1.shape[0]):
+            s = fma(k5[i], DENSE[4, c], fma(k4[i], DENSE[3, c], k3[i] * DENSE[2, c]))
+            s = fma(k7[i], DENSE[6, c], fma(k6[i], DENSE[5, c], s))
+            dq[c, i] = fma(k1[i], DENSE[0, c], s)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _dense_state(theta, h, x, dq, out):
+    """The state at ``t + theta h`` of the step of length ``h`` [s] from ``x`` into ``out``."""
+    for i in range(x.shape[0]):
+        poly = fma(theta, fma(theta, fma(theta, dq[3, i], dq[2, i]), dq[1, i]), dq[0, i])
+        out[i] = fma(h * theta, poly, x[i])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -249,6 +265,9 @@ def _integrate(
     x_new = np.empty(n)
     squares = np.empty(n)
     dq = np.empty((4, n))
+    x_k = np.empty(n)  # the state at a controller sample inside a step, and its rates
+    dx_k = np.zeros(n)
+    commands = np.empty(N_DAMPER)
     x = x0.copy()
     t = 0.0
     i_out = 0
@@ -263,9 +282,15 @@ def _integrate(
     rhs(t, x, k1, system, work)
     n_rhs = 1
     period = system[S_PERIOD]
-    if period > 0.0 and update_commands(x, k1, system, work):  # the controller's first sample
-        rhs(t, x, k1, system, work)
-        n_rhs += 1
+    n_samples = 0  # controller samples k period in [0, t_end)
+    needs_rates = False
+    if period > 0.0:
+        n_samples = int(math.floor(t_end / period - 1e-9)) + 1
+        needs_rates = laws_need_rates(system)
+        if sample_laws(x, k1, system, work, commands):  # the controller's first sample
+            hold_commands(x, system, work, commands)
+            rhs(t, x, k1, system, work)
+            n_rhs += 1
     h = min(h_first, h_max)
     err_old = 1e-4
     i_bp = 0
@@ -337,20 +362,38 @@ def _integrate(
                 stats[7] = worst
                 break
             continue
-        # accepted: dense output for the samples inside (t, t + h]
+        # accepted: the controller's samples inside (t, t + h], then the output samples
         t_new = t_stop if last else t + h
-        if i_out < n_out and t_out[i_out] <= t_new:
-            # the interpolant's coefficients once per step, not once per sample
-            for c in range(4):  # state index innermost: vectorised
+        dense = False
+        switched = False
+        while work[SAMPLE] < n_samples:
+            t_k = work[SAMPLE] * period
+            if t_k > t_new + 1e-12 * max(1.0, t_new):
+                break
+            if t_k >= t_new - 1e-12 * max(1.0, t_new):  # at the step's end
+                t_k = t_new
                 for i in range(n):
-                    s = fma(k5[i], DENSE[4, c], fma(k4[i], DENSE[3, c], k3[i] * DENSE[2, c]))
-                    s = fma(k7[i], DENSE[6, c], fma(k6[i], DENSE[5, c], s))
-                    dq[c, i] = fma(k1[i], DENSE[0, c], s)
+                    x_k[i] = x_new[i]
+            else:
+                if not dense:
+                    _dense_coefficients(k1, k3, k4, k5, k6, k7, dq)
+                    dense = True
+                _dense_state((t_k - t) / h, h, x, dq, x_k)
+            if needs_rates:
+                rhs(t_k, x_k, dx_k, system, work)
+                n_rhs += 1
+            if sample_laws(x_k, dx_k, system, work, commands):
+                # the held command changes at t_k: the step ends there, on the dense output
+                switched = True
+                last = last and t_k == t_new
+                t_new = t_k
+                for i in range(n):
+                    x_new[i] = x_k[i]
+                break
+        if not dense and i_out < n_out and t_out[i_out] <= t_new:
+            _dense_coefficients(k1, k3, k4, k5, k6, k7, dq)
         while i_out < n_out and t_out[i_out] <= t_new:
-            theta = (t_out[i_out] - t) / h
-            for i in range(n):
-                poly = fma(theta, fma(theta, fma(theta, dq[3, i], dq[2, i]), dq[1, i]), dq[0, i])
-                x_buffer[i_out - base, i] = fma(h * theta, poly, x[i])
+            _dense_state((t_out[i_out] - t) / h, h, x, dq, x_buffer[i_out - base])
             i_out += 1
             if reduce and i_out - base == block:
                 accumulate_metrics(
@@ -358,8 +401,9 @@ def _integrate(
                 )
                 base = i_out
         steps += 1
-        stats[4] = min(stats[4], h)
-        stats[5] = max(stats[5], h)
+        h_taken = t_new - t if switched else h
+        stats[4] = min(stats[4], h_taken)
+        stats[5] = max(stats[5], h_taken)
         t = t_new
         x, x_new = x_new, x  # x_new is overwritten by the next step
         over = False
@@ -372,14 +416,13 @@ def _integrate(
                     stats[7] = i
                     break
             break
+        if switched:
+            hold_commands(x, system, work, commands)
         if last and t < t_end:
             i_bp += 1
+        if (last or switched) and t < t_end:
             rhs(t, x, k1, system, work)  # the input has a kink here: no FSAL across it
             n_rhs += 1
-            if period > 0.0 and _on_grid(t, period):  # a controller sample: a new command
-                if update_commands(x, k1, system, work):
-                    rhs(t, x, k1, system, work)
-                    n_rhs += 1
         else:
             k1, k7 = k7, k1  # first same as last; k7 is overwritten by the next step
         if not fixed_step:

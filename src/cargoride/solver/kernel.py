@@ -12,7 +12,7 @@ The coil follows its command ``u_dot = -eta (u - I_cmd)``. The command of each d
 in ``work[COMMAND:COMMAND + 4]``: the constant current of ``S_COMMAND``, or what the damper's
 control law (:func:`law_command`, :mod:`cargoride.control`) gave at the last controller sample
 on what its sensors measured (:func:`sense`: noise, low-pass, delay), slew-rate limited
-(:func:`update_commands`, called by the integrator at each sample). The sensors' filter
+(:func:`sample_laws` and :func:`hold_commands`, called by the integrator at each sample). The sensors' filter
 states, the sample counter and the delay buffers are kept in ``work`` too (``SAMPLE``,
 ``FILTERS``, ``RING``).
 
@@ -261,22 +261,37 @@ def track_force(p, desired, i_max, x, x_dot, y, z):
 
 
 @njit(cache=True, error_model="numpy")
-def update_commands(x, dx, system, work):
-    """Sample the control laws at state ``x`` (``dx`` its rates, for the accelerations, and
-    ``work`` the damper forces of the right-hand side there) through the sensors
-    (:func:`sense`), limit each command's change to the slew limit, hold the commands in
-    ``work``, and the coil rates in ``dx``. With no coil lag (``eta = 0``) the current
-    ``x[U0 + k]`` jumps to its command; return whether one did (the forces in ``dx`` are then
-    stale)."""
+def laws_need_rates(system):
+    """Whether a damper's law reads the rates or the damper forces at a sample (``add`` and
+    ``sh_add`` the pallet's acceleration, ``clipped_optimal`` the measured force): only then
+    does a sample inside a step cost a right-hand side (:func:`sample_laws`)."""
+    control = int(system[S_CONTROL])
+    for k in range(N_DAMPER):
+        law = system[control + k * N_CONTROL]
+        if law == LAW_ADD or law == LAW_SH_ADD or law == LAW_CLIPPED_OPTIMAL:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def sample_laws(x, dx, system, work, commands):
+    """Take the next controller sample at state ``x``: the control laws on what the sensors
+    measure (:func:`sense`, whose filters and delay buffers advance by one sample), each
+    command's change limited to the slew limit, into ``commands`` (4) without holding them.
+    ``dx`` holds the rates at ``x`` and ``work[8:12]`` minus the damper forces there, as the
+    right-hand side leaves them; both are read only if :func:`laws_need_rates`. Return whether
+    a command differs from the held one (:func:`hold_commands` then holds it)."""
     control = int(system[S_CONTROL])
     dampers = int(system[S_DAMPERS])
     motion = damper_motion(system, x)
     sample = int(work[SAMPLE])
     work[SAMPLE] = sample + 1
-    jumped = False
+    changed = False
     for k in range(N_DAMPER):
         c = control + k * N_CONTROL
         law = system[c]
+        held = work[COMMAND + k]
+        commands[k] = held
         if law == LAW_CONSTANT:
             continue
         desired = computed = 0.0
@@ -318,16 +333,22 @@ def update_commands(x, dx, system, work):
             desired,
             computed,
         )
-        held = work[COMMAND + k]
         step = system[c + C_SLEW]
-        command = min(max(command, held - step), held + step)
-        work[COMMAND + k] = command
-        eta = system[dampers + k * PACK_SIZE + 4]
-        if eta == 0.0 and x[U0 + k] != command:
-            x[U0 + k] = command
-            jumped = True
-        dx[U0 + k] = coil_rate(eta, x[U0 + k], command)
-    return jumped
+        commands[k] = min(max(command, held - step), held + step)
+        changed |= commands[k] != held
+    return changed
+
+
+@njit(cache=True, error_model="numpy")
+def hold_commands(x, system, work, commands):
+    """Hold ``commands`` (4) [A] until the next controller sample; with no coil lag
+    (``eta = 0``) the current ``x[U0 + k]`` jumps to its command. The rates at ``x`` change
+    with the commands: the caller evaluates the right-hand side again."""
+    dampers = int(system[S_DAMPERS])
+    for k in range(N_DAMPER):
+        work[COMMAND + k] = commands[k]
+        if system[dampers + k * PACK_SIZE + 4] == 0.0:
+            x[U0 + k] = commands[k]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
