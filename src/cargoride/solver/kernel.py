@@ -64,7 +64,8 @@ COMMAND = CACHE + N_DAMPER * (1 + N_LAWS)  # work[COMMAND + k] = held command of
 N_SENSORS = len(SENSOR_NAMES)
 SAMPLE = COMMAND + N_DAMPER  # work[SAMPLE] = controller samples taken so far
 FILTERS = SAMPLE + 1  # work[FILTERS + N_SENSORS k + s] = low-pass state of sensor s, damper k
-WORK_SIZE = FILTERS + N_DAMPER * N_SENSORS  # then the delay buffers (RING), if any
+IDEAL = FILTERS + N_DAMPER * N_SENSORS  # work[IDEAL + k] = 1 if damper k's sensors are ideal
+WORK_SIZE = IDEAL + N_DAMPER  # then the delay buffers (RING), if any
 RING = WORK_SIZE  # work[RING + (N_SENSORS k + s) L + n % L]: sensor s of damper k at sample n
 # Control laws by id (the order of cargoride.control.LAWS)
 LAW_CONSTANT, LAW_SKYHOOK, LAW_SKYHOOK_CONTINUOUS, LAW_GROUNDHOOK = 0.0, 1.0, 2.0, 3.0
@@ -103,14 +104,22 @@ U_PACK = np.uint64(PACK_SIZE)
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def new_work(system):
     """Scratch space for :func:`rhs` with an empty parameter cache, the commands at their
-    constant (or initial) values, no controller sample taken and the sensors' low-pass states
-    unset (NaN), and room for the delay buffers."""
-    ring = int(system[int(system[S_CONTROL]) + C_RING])
+    constant (or initial) values, no controller sample taken, the sensors' low-pass states
+    unset (NaN), which dampers' sensors are all ideal (no noise, low-pass or delay: their
+    samples skip :func:`sense`), and room for the delay buffers."""
+    control = int(system[S_CONTROL])
+    ring = int(system[control + C_RING])
     work = np.zeros(WORK_SIZE + N_DAMPER * N_SENSORS * ring)
     command = int(system[S_COMMAND])
     for k in range(N_DAMPER):
         work[CACHE + 8 * k] = np.nan
         work[COMMAND + k] = system[command + k]
+        ideal = 1.0
+        for sensor in range(N_SENSORS):
+            p = control + k * N_CONTROL + C_SENSORS + N_SENSOR_PARAMETERS * sensor
+            if system[p] < 1.0 or system[p + 1] > 0.0 or system[p + 2] > 0.0:
+                ideal = 0.0
+        work[IDEAL + k] = ideal
     for i in range(N_DAMPER * N_SENSORS):
         work[FILTERS + i] = np.nan
     return work
@@ -317,6 +326,14 @@ def sample_laws(x, dx, system, work, commands):
             v_s += pallet * x[N_DOF + j]
             a_s += pallet * dx[N_DOF + j]
             v_u += system[c + N_LAW_PARAMETERS + N_DOF + j] * x[N_DOF + j]
+        v_rel, stroke, force = motion[4 + k], motion[k], -work[8 + k]
+        if work[IDEAL + k] == 0.0:  # what the sensors report (an ideal one the value itself)
+            v_s = sense(system, c, work, k, SENSOR_V_S, v_s, sample)
+            v_u = sense(system, c, work, k, SENSOR_V_U, v_u, sample)
+            a_s = sense(system, c, work, k, SENSOR_A_S, a_s, sample)
+            v_rel = sense(system, c, work, k, SENSOR_V_REL, v_rel, sample)
+            stroke = sense(system, c, work, k, SENSOR_STROKE, stroke, sample)
+            force = sense(system, c, work, k, SENSOR_FORCE, force, sample)
         command = law_command(
             law,
             system[c + 1],
@@ -324,12 +341,12 @@ def sample_laws(x, dx, system, work, commands):
             system[c + 3],
             system[c + 4],
             system[c + 5],
-            sense(system, c, work, k, SENSOR_V_S, v_s, sample),
-            sense(system, c, work, k, SENSOR_V_U, v_u, sample),
-            sense(system, c, work, k, SENSOR_A_S, a_s, sample),
-            sense(system, c, work, k, SENSOR_V_REL, motion[4 + k], sample),
-            sense(system, c, work, k, SENSOR_STROKE, motion[k], sample),
-            sense(system, c, work, k, SENSOR_FORCE, -work[8 + k], sample),
+            v_s,
+            v_u,
+            a_s,
+            v_rel,
+            stroke,
+            force,
             desired,
             computed,
         )
