@@ -32,9 +32,10 @@ the linear model with the four damper forces as inputs (:func:`cargoride.solver.
 lqr_gains`): Bryson's rule weights the pallet's heave, pitch and roll by ``1 /
 lqr_displacement^2`` and their rates by ``1 / lqr_velocity^2``, each force by ``1 / f_ref^2``.
 
-Every law but ``constant`` is sampled and held at ``rate``: the integrator stops at each
-controller sample, evaluates the law on the state there and holds the command until the next
-sample, so the right-hand side stays smooth inside every step (docs/control.md).
+Every law but ``constant`` is sampled and held at ``rate``: the law is evaluated on the state
+at each controller sample and its command held until the next sample. The integrator's steps
+span the samples while the command does not change and end at a sample where it does, so the
+right-hand side stays smooth inside every step (docs/control.md).
 
 The controller does not need to see the true state: each sensor of :data:`SENSORS` may have
 seeded noise, a first-order low-pass and a delay (:class:`Sensor`), applied at the controller

@@ -4,11 +4,23 @@ Coefficients: Dormand and Prince (1980); the quartic dense output is Shampine's 
 one scipy's ``RK45`` uses. Step-size control is Hairer's PI controller (``beta = 0.04``) of
 DOPRI5 (Hairer, Norsett, Wanner, *Solving ODEs I*, §II.4): the scaled error is the RMS of
 ``err_i / (atol_i + rtol max(|x_i|, |x_new_i|))``. The integration stops at every breakpoint
-(a kink of the road input, or a sample of a control law's sample-and-hold, where
-:func:`~cargoride.solver.kernel.update_commands` sets the command held until the next sample)
-and never takes a step longer than ``h_max``. It reads an abort flag (``abort[0]``, set by
-Ctrl-C through :mod:`cargoride.solver.interrupt`) before every step and stops there as
-``INTERRUPTED``, keeping the samples computed: one load per step of six right-hand sides.
+(a kink of the road input) and never takes a step longer than ``h_max``.
+
+A control law's sample-and-hold (period ``S_PERIOD``) is discontinuous in time, but only where
+the held command changes, so a step may span the controller's samples: after each accepted
+step the samples inside it are taken in order on the state there, from the dense output
+(:func:`~cargoride.solver.kernel.sample_laws`; the sensors advance one sample each); at the
+first sample whose command differs from the held one, the step ends there, on the dense
+output, the new command is held (:func:`~cargoride.solver.kernel.hold_commands`) and the
+integration restarts from that state (no FSAL across it). A law that does not switch costs no
+step, an on-off law one truncated step per switch (docs/control.md). The state at a sample
+inside a step is the interpolant's (4th order), not a step's end: at ``rtol = 1e-6`` the runs
+agree with stopping at every sample to a few 1e-6 of each state's peak
+(tests/test_control_sampling.py).
+
+It reads an abort flag (``abort[0]``, set by Ctrl-C through :mod:`cargoride.solver.interrupt`)
+before every step and stops there as ``INTERRUPTED``, keeping the samples computed: one load
+per step of six right-hand sides.
 
 The whole loop runs compiled: no Python call per step. The stage sums, error estimate and
 dense output are written with explicit fused multiply-adds (:func:`cargoride.solver.fma.fma`,
@@ -28,16 +40,16 @@ from numba import njit
 from cargoride.solver.compiler import VectorisingCompiler
 from cargoride.solver.fma import fma
 from cargoride.solver.kernel import (
-    N_DOF,
     N_DAMPER,
+    N_DOF,
     N_STATE,
     S_PERIOD,
     SAMPLE,
     U0,
     accumulate_metrics,
-    new_work,
     hold_commands,
     laws_need_rates,
+    new_work,
     rhs,
     sample_laws,
 )

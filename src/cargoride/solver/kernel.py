@@ -12,9 +12,9 @@ The coil follows its command ``u_dot = -eta (u - I_cmd)``. The command of each d
 in ``work[COMMAND:COMMAND + 4]``: the constant current of ``S_COMMAND``, or what the damper's
 control law (:func:`law_command`, :mod:`cargoride.control`) gave at the last controller sample
 on what its sensors measured (:func:`sense`: noise, low-pass, delay), slew-rate limited
-(:func:`sample_laws` and :func:`hold_commands`, called by the integrator at each sample). The sensors' filter
-states, the sample counter and the delay buffers are kept in ``work`` too (``SAMPLE``,
-``FILTERS``, ``RING``).
+(:func:`sample_laws` at each controller sample, :func:`hold_commands` where the command
+changes; both called by the integrator). The sensors' filter states, the sample counter and
+the delay buffers are kept in ``work`` too (``SAMPLE``, ``FILTERS``, ``RING``).
 
 The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``;
 each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2).
