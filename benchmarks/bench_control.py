@@ -2,13 +2,16 @@
 
 One 10 s paper scenario (ISO 8608 k = 7 at 12 m/s, 1 kHz output, the paper damper of
 configuration A) integrated at a constant current and under each control law of
-:mod:`cargoride.control` (controller at 1 kHz, sample-and-hold as integrator breakpoints), then a
-batch of 8 ISO seeds at constant current and under on-off skyhook, then one chunk of control-study
-cases (every law of ``cargoride study control`` on one ISO seed, both damper force scales) run
-as a study runs them (one metrics batch, each case with its own law) and one by one (each case
-alone, as studies ran controlled cases before). Prints each law's time, steps and
-right-hand-side calls, and their ratios to the constant current. Times are the best of a few
-runs; on a loaded machine only the ratios (and the step counts) mean anything.
+:mod:`cargoride.control` (controller at 1 kHz: the steps span the samples and end at a sample
+only where the held command changes), then on-off skyhook integrated as before (a breakpoint at
+every sample), skyhook at slower controllers, then a batch of 8 ISO seeds at constant current
+and under on-off skyhook, then one chunk of control-study cases (every law of ``cargoride
+study control`` on one ISO seed, both damper force scales) run as a study runs them (one
+metrics batch, each case with its own law) and one by one. Prints each law's time through
+``simulate()`` and of the compiled integration alone (CPU time of the process), the steps,
+rejected steps, right-hand-side calls and samples that changed a command, and the ratios to the
+constant current. Times are the best of a few runs; on a loaded machine only the ratios (and
+the step counts) mean anything.
 
 Run: ``.venv/bin/python benchmarks/bench_control.py``.
 """
@@ -17,13 +20,17 @@ from __future__ import annotations
 
 import os
 
-from _common import best_time, machine
+import numpy as np
+from _common import best_time, machine, process_cpu_time
 
 from cargoride.batch import simulate_batch
 from cargoride.control import FEEDBACK_LAWS, ControlLaw
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
+from cargoride.solver.case import output_times, prepare_case
+from cargoride.solver.dopri5 import integrate
+from cargoride.solver.system import default_atol
 from cargoride.studies.cases import run_case, run_chunk
 from cargoride.studies.control import ControlStudyOptions, control_studies
 
@@ -32,44 +39,70 @@ ROAD = ISO8608Road(seed=1)
 BATCH_ROADS = [ISO8608Road(seed=s) for s in range(8)]
 
 
+def integration(configuration, control: ControlLaw, every_sample: bool = False):
+    """Best CPU time [s] of the compiled integration alone, and its stats; ``every_sample``
+    makes each controller sample a breakpoint (the integration before the samples moved
+    inside the steps)."""
+    case = prepare_case(configuration, ROAD, duration=DURATION, control=control)
+    breakpoints = case.breakpoints
+    if every_sample and control.switching:
+        n = int(np.floor(DURATION * control.rate - 1e-9))
+        breakpoints = np.union1d(breakpoints, np.arange(1, n + 1) / control.rate)
+    t_out = output_times(DURATION, 1000.0)
+    atol = default_atol(1.0)
+    best, stats = np.inf, None
+    for _ in range(7):
+        start = process_cpu_time()
+        _, stats, _ = integrate(case.system, case.x0, t_out, case.settings, atol, breakpoints)
+        best = min(best, process_cpu_time() - start)
+    return best, stats
+
+
+def switching_samples(result) -> int:
+    """Samples at which a command changed (the paper damper has no coil lag: its current jumps
+    to the held command, so they are the changes of the 1 kHz output's current)."""
+    current = result.data["damper_current"].values
+    return int(np.count_nonzero(np.any(np.diff(current, axis=0) != 0.0, axis=1)))
+
+
 def main() -> None:
     print(machine())
     print(f"load average {os.getloadavg()[0]:.2f} (1 min)")
     configuration = paper_configuration("A")
-    runs = {}
-    for law in ("constant", *FEEDBACK_LAWS):
-        control = ControlLaw(law)
-        simulate(configuration, ROAD, duration=1.0, control=control)  # compile, warm up
-        runs[law] = best_time(
-            lambda control=control: simulate(
-                configuration, ROAD, duration=DURATION, control=control
-            ),
-            repeat=5,
-        )
-    base_time, base = runs["constant"]
-    header = ("law", "time [s]", "ratio", "steps", "rhs calls", "ratio")
-    print("\n{:20s} {:>9s} {:>6s} {:>7s} {:>10s} {:>6s}".format(*header))
-    for law, (elapsed, result) in runs.items():
-        calls = result.data.attrs["rhs_calls"]
-        print(
-            f"{law:20s} {elapsed:9.4f} {elapsed / base_time:6.2f} {result.data.attrs['steps']:7d} "
-            f"{calls:10d} {calls / base.data.attrs['rhs_calls']:6.2f}"
-        )
+    rows = [(law, ControlLaw(law), False) for law in ("constant", *FEEDBACK_LAWS)]
+    rows.append(("skyhook, every sample", ControlLaw("skyhook"), True))
     for rate in (500.0, 200.0):
-        control = ControlLaw("skyhook", rate=rate)
-        elapsed, result = best_time(
-            lambda control=control: simulate(
-                configuration, ROAD, duration=DURATION, control=control
-            ),
-            repeat=5,
-        )
+        rows.append((f"skyhook {rate:g} Hz", ControlLaw("skyhook", rate=rate), False))
+    header = ("law", "time [s]", "ratio", "integ.", "steps", "rejected", "rhs calls", "ratio",
+              "switches")  # fmt: skip
+    print("\n{:22s} {:>9s} {:>6s} {:>6s} {:>7s} {:>8s} {:>10s} {:>6s} {:>8s}".format(*header))
+    base = None
+    for name, control, every_sample in rows:
+        integrated, stats = integration(configuration, control, every_sample)
+        elapsed = np.nan
+        switches = ""
+        if not every_sample:
+            simulate(configuration, ROAD, duration=1.0, control=control)  # compile, warm up
+            elapsed, result = best_time(
+                lambda control=control: simulate(
+                    configuration, ROAD, duration=DURATION, control=control
+                ),
+                repeat=5,
+            )
+            switches = f"{switching_samples(result):8d}"
+        if base is None:
+            base = (elapsed, integrated, stats[3])
         print(
-            f"{'skyhook ' + f'{rate:g} Hz':20s} {elapsed:9.4f} {elapsed / base_time:6.2f} "
-            f"{result.data.attrs['steps']:7d}"
+            f"{name:22s} {elapsed:9.4f} {elapsed / base[0]:6.2f} {integrated / base[1]:6.2f} "
+            f"{int(stats[1]):7d} {int(stats[2]):8d} {int(stats[3]):10d} "
+            f"{stats[3] / base[2]:6.2f} {switches}"
         )
     batch = {}
     for law in ("constant", "skyhook"):
         control = ControlLaw(law)
+        simulate_batch(
+            configuration, BATCH_ROADS[:2], duration=1.0, control=control, channels="metrics"
+        )
         batch[law], _ = best_time(
             lambda control=control: simulate_batch(
                 configuration, BATCH_ROADS, duration=DURATION, control=control, channels="metrics"
