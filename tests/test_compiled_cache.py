@@ -9,7 +9,10 @@ from cargoride.compiled_cache import drop_stale, sources_digest
 
 def make_package(root):
     (root / "solver").mkdir(parents=True)
-    (root / "solver" / "kernel.py").write_text("@njit(cache=True)\ndef rhs(): pass\n")
+    (root / "solver" / "kernel.py").write_text(
+        "from pkg.control import N\n@njit(cache=True)\ndef rhs(): pass\n"
+    )
+    (root / "control.py").write_text("N = 3\n")
     (root / "solver" / "dopri5.py").write_text("@njit(cache=True)\ndef step(): rhs()\n")
     (root / "plain.py").write_text("x = 1\n")
     (root / "solver" / "pipeline.py").write_text("import numba\nSLP = 1\n")
@@ -37,7 +40,13 @@ def test_cache_dropped_only_when_a_compiled_source_changes(tmp_path, monkeypatch
     (package / "plain.py").write_text("x = 2\n")  # not compiled: no effect
     assert not drop_stale(package)
     # the trap: kernel.py changes, dopri5.py (whose cache holds the old kernel) does not
-    (package / "solver" / "kernel.py").write_text("@njit(cache=True)\ndef rhs(): return 1\n")
+    (package / "solver" / "kernel.py").write_text(
+        "from pkg.control import N\n@njit(cache=True)\ndef rhs(): return 1\n"
+    )
+    assert drop_stale(package)
+    fake_cache(cache)
+    # a constant a compiled module imports from a plain module (frozen into compiled code)
+    (package / "control.py").write_text("N = 4\n")
     assert drop_stale(package)
     fake_cache(cache)
     # a module without cache=True that shapes compiled code (an intrinsic, a pipeline)

@@ -5,8 +5,10 @@ compiled function of another module keeps the old callee after that module is ed
 ``solver/dopri5.py``'s integrator after a change of ``solver/kernel.py``): it would silently run
 the old kernel against the new data layout. :func:`drop_stale` fixes that by keying the whole
 cache on one digest of every module that compiles with ``cache=True`` or shapes compiled code
-(imports numba: the FMA intrinsic, the vectorising pipeline): when the digest changes, every
-cached function of the package is dropped and recompiles on its next call.
+(imports numba: the FMA intrinsic, the vectorising pipeline), and of every module of the
+package those import from (constants read by compiled code are frozen into it): when the
+digest changes, every cached function of the package is dropped and recompiles on its next
+call.
 """
 
 from __future__ import annotations
@@ -22,12 +24,28 @@ STAMP = "cargoride-compiled-sources.sha256"
 
 def sources_digest(package: Path = PACKAGE) -> str:
     """SHA-256 over the paths and contents of the package's modules that use ``cache=True`` or
-    import numba."""
-    digest = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
+    import numba, and of the package's modules that the ``cache=True`` ones import from (their
+    constants, such as ``control.py``'s parameter counts in ``solver/kernel.py``, are frozen
+    into the compiled code)."""
+    compiled, cached = set(), set()
+    for path in package.rglob("*.py"):
         text = path.read_bytes()
+        if b"cache=True" in text:
+            cached.add(path)
         if b"cache=True" in text or re.search(rb"^(from|import) numba", text, re.MULTILINE):
-            digest.update(str(path.relative_to(package)).encode() + b"\0" + text + b"\0")
+            compiled.add(path)
+    imported = set()
+    pattern = rb"^from " + re.escape(package.name.encode()) + rb"\.([\w.]+) import"
+    for path in cached:
+        for name in re.findall(pattern, path.read_bytes(), re.MULTILINE):
+            module = package.joinpath(*name.decode().split("."))
+            for candidate in (module.with_suffix(".py"), module / "__init__.py"):
+                if candidate.is_file():
+                    imported.add(candidate)
+    digest = hashlib.sha256()
+    for path in sorted(compiled | imported):
+        text = path.read_bytes()
+        digest.update(str(path.relative_to(package)).encode() + b"\0" + text + b"\0")
     return digest.hexdigest()
 
 
