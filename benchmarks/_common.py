@@ -245,13 +245,19 @@ def numbalsoda_calls(p: Problem, method: str, rtol: float) -> int:
     return _numbalsoda(p, method, rtol, True)[1]
 
 
-def best_time(fn: Callable[[], object], repeat: int, budget: float = 20.0) -> tuple[float, object]:
-    """Shortest of ``repeat`` timed calls (fewer if the calls exceed ``budget`` seconds)."""
+def best_time(
+    fn: Callable[[], object],
+    repeat: int,
+    budget: float = 20.0,
+    clock: Callable[[], float] = time.perf_counter,
+) -> tuple[float, object]:
+    """Shortest of ``repeat`` timed calls (fewer if the calls exceed ``budget`` seconds) on
+    ``clock`` (wall time; :func:`process_cpu_time` on a loaded machine)."""
     best, out, spent = np.inf, None, 0.0
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         out = fn()
-        elapsed = time.perf_counter() - start
+        elapsed = clock() - start
         best, spent = min(best, elapsed), spent + elapsed
         if spent > budget:
             break

@@ -8,10 +8,11 @@ every sample), skyhook at slower controllers, then a batch of 8 ISO seeds at con
 and under on-off skyhook, then one chunk of control-study cases (every law of ``cargoride
 study control`` on one ISO seed, both damper force scales) run as a study runs them (one
 metrics batch, each case with its own law) and one by one. Prints each law's time through
-``simulate()`` and of the compiled integration alone (CPU time of the process), the steps,
+``simulate()`` and the ratio of the compiled integration alone, the steps,
 rejected steps, right-hand-side calls and samples that changed a command, and the ratios to the
-constant current. Times are the best of a few runs; on a loaded machine only the ratios (and
-the step counts) mean anything.
+constant current. Times are the best of a few runs, in CPU time of the process (every thread)
+but for the study chunk; on a loaded machine only the ratios (and the step counts) mean
+anything.
 
 Run: ``.venv/bin/python benchmarks/bench_control.py``.
 """
@@ -88,6 +89,7 @@ def main() -> None:
                     configuration, ROAD, duration=DURATION, control=control
                 ),
                 repeat=5,
+                clock=process_cpu_time,
             )
             switches = f"{switching_samples(result):8d}"
         if base is None:
@@ -108,6 +110,7 @@ def main() -> None:
                 configuration, BATCH_ROADS, duration=DURATION, control=control, channels="metrics"
             ),
             repeat=3,
+            clock=process_cpu_time,
         )
     print(
         f"\nbatch of {len(BATCH_ROADS)} ISO cases, metrics only: "
