@@ -321,11 +321,13 @@ def sample_laws(x, dx, system, work, commands):
                 x[Z0 + k],
             )
         v_s = v_u = a_s = 0.0
+        rows = np.uint64(c + N_LAW_PARAMETERS)  # unsigned offsets (see rhs)
         for j in range(N_DOF):
-            pallet = system[c + N_LAW_PARAMETERS + j]
-            v_s += pallet * x[N_DOF + j]
-            a_s += pallet * dx[N_DOF + j]
-            v_u += system[c + N_LAW_PARAMETERS + N_DOF + j] * x[N_DOF + j]
+            i = np.uint64(j)
+            pallet = system[rows + i]
+            v_s += pallet * x[U_DOF + i]
+            a_s += pallet * dx[U_DOF + i]
+            v_u += system[rows + U_DOF + i] * x[U_DOF + i]
         v_rel, stroke, force = motion[4 + k], motion[k], -work[8 + k]
         if work[IDEAL + k] == 0.0:  # what the sensors report (an ideal one the value itself)
             v_s = sense(system, c, work, k, SENSOR_V_S, v_s, sample)
