@@ -73,7 +73,8 @@ def test_samples_inside_steps_agree_with_a_breakpoint_at_every_sample(
     """At the default ``rtol = 1e-6`` within ``tolerance`` of the reference (measured:
     8e-7 schedule, 1.7e-6 skyhook, 3.9e-6 add, 5.6e-6 continuous skyhook; stopping at
     every sample at ``rtol = 1e-6`` gives 0.4-2.8e-6), and within 1e-8 at ``rtol = 1e-10``:
-    the held command is the same law on the same samples, only the integration differs."""
+    the held command is the same law on the same samples, only the integration differs.
+    A sample's interpolation at ``0.999 theta`` fails all four cases (3.5e-3 for skyhook)."""
     control = ControlLaw(law, **settings)
     reference, _ = run(paper, control, 1e-10, True)
     x, _ = run(paper, control, 1e-6, False)
