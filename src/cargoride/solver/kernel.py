@@ -15,9 +15,10 @@ The coil follows its command ``u_dot = -eta (u - I_cmd)``. The command of each d
 in ``work[COMMAND:COMMAND + 4]``: the constant current of ``S_COMMAND``, or what the damper's
 control law (:func:`law_command`, :mod:`cargoride.control`) gave at the last controller sample
 on what its sensors measured (:func:`sense`: noise, low-pass, delay), slew-rate limited
-(:func:`update_commands`, called by the integrator at each sample). The sensors' filter
-states, the sample counter, the laws' commands before the slew limit and the delay buffers
-are kept in ``work`` too (``SAMPLE``, ``FILTERS``, ``LAW_OUTPUT``, ``RING``).
+(:func:`sample_laws` at each controller sample, :func:`hold_commands` where the command
+changes; both called by the integrator). The sensors' filter states, the sample counter, the
+laws' commands before the slew limit, which dampers have ideal sensors and the delay buffers
+are kept in ``work`` too (``SAMPLE``, ``FILTERS``, ``LAW_OUTPUT``, ``IDEAL``, ``RING``).
 
 The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``;
 each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2).
@@ -70,7 +71,8 @@ N_SENSORS = len(SENSOR_NAMES)
 SAMPLE = COMMAND + N_DAMPER  # work[SAMPLE] = controller samples taken so far
 FILTERS = SAMPLE + 1  # work[FILTERS + N_SENSORS k + s] = low-pass state of sensor s, damper k
 LAW_OUTPUT = FILTERS + N_DAMPER * N_SENSORS  # work[LAW_OUTPUT + k] = law's command, unlimited
-WORK_SIZE = LAW_OUTPUT + N_DAMPER  # then the delay buffers (RING), if any
+IDEAL = LAW_OUTPUT + N_DAMPER  # work[IDEAL + k] = 1 if damper k's sensors are ideal
+WORK_SIZE = IDEAL + N_DAMPER  # then the delay buffers (RING), if any
 RING = WORK_SIZE  # work[RING + (N_SENSORS k + s) L + n % L]: sensor s of damper k at sample n
 # Control laws by id (the order of cargoride.control.LAWS)
 LAW_CONSTANT, LAW_SKYHOOK, LAW_SKYHOOK_CONTINUOUS, LAW_GROUNDHOOK = 0.0, 1.0, 2.0, 3.0
@@ -109,15 +111,23 @@ U_PACK = np.uint64(PACK_SIZE)
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def new_work(system):
     """Scratch space for :func:`rhs` with an empty parameter cache, the commands at their
-    constant (or initial) values, no controller sample taken and the sensors' low-pass states
-    unset (NaN), and room for the delay buffers."""
-    ring = int(system[int(system[S_CONTROL]) + C_RING])
+    constant (or initial) values, no controller sample taken, the sensors' low-pass states
+    unset (NaN), which dampers' sensors are all ideal (no noise, low-pass or delay: their
+    samples skip :func:`sense`), and room for the delay buffers."""
+    control = int(system[S_CONTROL])
+    ring = int(system[control + C_RING])
     work = np.zeros(WORK_SIZE + N_DAMPER * N_SENSORS * ring)
     command = int(system[S_COMMAND])
     for k in range(N_DAMPER):
         work[CACHE + 8 * k] = np.nan
         work[COMMAND + k] = system[command + k]
         work[LAW_OUTPUT + k] = system[command + k]
+        ideal = 1.0
+        for sensor in range(N_SENSORS):
+            p = control + k * N_CONTROL + C_SENSORS + N_SENSOR_PARAMETERS * sensor
+            if system[p] < 1.0 or system[p + 1] > 0.0 or system[p + 2] > 0.0:
+                ideal = 0.0
+        work[IDEAL + k] = ideal
     for i in range(N_DAMPER * N_SENSORS):
         work[FILTERS + i] = np.nan
     return work
@@ -268,22 +278,39 @@ def track_force(p, desired, i_max, x, x_dot, y, z):
 
 
 @njit(cache=True, error_model="numpy")
-def update_commands(x, dx, system, work):
-    """Sample the control laws at state ``x`` (``dx`` its rates, for the accelerations, and
-    ``work`` the damper forces of the right-hand side there) through the sensors
-    (:func:`sense`), limit each command's change to the slew limit, hold the commands in
-    ``work``, and the coil rates in ``dx``. With no coil lag (``eta = 0``) the current
-    ``x[U0 + k]`` jumps to its command; return whether one did (the forces in ``dx`` are then
-    stale)."""
+def laws_need_rates(system):
+    """Whether a damper's law reads the rates or the damper forces at a sample (``add`` and
+    ``sh_add`` the pallet's acceleration, ``clipped_optimal`` the measured force): only then
+    does a sample inside a step cost a right-hand side (:func:`sample_laws`)."""
+    control = int(system[S_CONTROL])
+    for k in range(N_DAMPER):
+        law = system[control + k * N_CONTROL]
+        if law == LAW_ADD or law == LAW_SH_ADD or law == LAW_CLIPPED_OPTIMAL:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def sample_laws(x, dx, system, work, commands):
+    """Take the next controller sample at state ``x``: the control laws on what the sensors
+    measure (:func:`sense`, whose filters and delay buffers advance by one sample), each
+    command's change limited to the slew limit, into ``commands[:4]`` without holding them,
+    and the laws' outputs before that limit into ``commands[4:8]``.
+    ``dx`` holds the rates at ``x`` and ``work[8:12]`` minus the damper forces there, as the
+    right-hand side leaves them; both are read only if :func:`laws_need_rates`. Return whether
+    a command differs from the held one (:func:`hold_commands` then holds it)."""
     control = int(system[S_CONTROL])
     dampers = int(system[S_DAMPERS])
     motion = damper_motion(system, x)
     sample = int(work[SAMPLE])
     work[SAMPLE] = sample + 1
-    jumped = False
+    changed = False
     for k in range(N_DAMPER):
         c = control + k * N_CONTROL
         law = system[c]
+        held = work[COMMAND + k]
+        commands[k] = held
+        commands[N_DAMPER + k] = work[LAW_OUTPUT + k]
         if law == LAW_CONSTANT:
             continue
         desired = computed = 0.0
@@ -304,11 +331,21 @@ def update_commands(x, dx, system, work):
                 x[Z0 + k],
             )
         v_s = v_u = a_s = 0.0
+        rows = np.uint64(c + N_LAW_PARAMETERS)  # unsigned offsets (see rhs)
         for j in range(N_DOF):
-            pallet = system[c + N_LAW_PARAMETERS + j]
-            v_s += pallet * x[N_DOF + j]
-            a_s += pallet * dx[N_DOF + j]
-            v_u += system[c + N_LAW_PARAMETERS + N_DOF + j] * x[N_DOF + j]
+            i = np.uint64(j)
+            pallet = system[rows + i]
+            v_s += pallet * x[U_DOF + i]
+            a_s += pallet * dx[U_DOF + i]
+            v_u += system[rows + U_DOF + i] * x[U_DOF + i]
+        v_rel, stroke, force = motion[4 + k], motion[k], -work[8 + k]
+        if work[IDEAL + k] == 0.0:  # what the sensors report (an ideal one the value itself)
+            v_s = sense(system, c, work, k, SENSOR_V_S, v_s, sample)
+            v_u = sense(system, c, work, k, SENSOR_V_U, v_u, sample)
+            a_s = sense(system, c, work, k, SENSOR_A_S, a_s, sample)
+            v_rel = sense(system, c, work, k, SENSOR_V_REL, v_rel, sample)
+            stroke = sense(system, c, work, k, SENSOR_STROKE, stroke, sample)
+            force = sense(system, c, work, k, SENSOR_FORCE, force, sample)
         command = law_command(
             law,
             system[c + 1],
@@ -316,26 +353,34 @@ def update_commands(x, dx, system, work):
             system[c + 3],
             system[c + 4],
             system[c + 5],
-            sense(system, c, work, k, SENSOR_V_S, v_s, sample),
-            sense(system, c, work, k, SENSOR_V_U, v_u, sample),
-            sense(system, c, work, k, SENSOR_A_S, a_s, sample),
-            sense(system, c, work, k, SENSOR_V_REL, motion[4 + k], sample),
-            sense(system, c, work, k, SENSOR_STROKE, motion[k], sample),
-            sense(system, c, work, k, SENSOR_FORCE, -work[8 + k], sample),
+            v_s,
+            v_u,
+            a_s,
+            v_rel,
+            stroke,
+            force,
             desired,
             computed,
         )
-        work[LAW_OUTPUT + k] = command
-        held = work[COMMAND + k]
+        commands[N_DAMPER + k] = command
         step = system[c + C_SLEW]
-        command = min(max(command, held - step), held + step)
-        work[COMMAND + k] = command
-        eta = system[dampers + k * PACK_SIZE + 4]
-        if eta == 0.0 and x[U0 + k] != command:
-            x[U0 + k] = command
-            jumped = True
-        dx[U0 + k] = coil_rate(eta, x[U0 + k], command)
-    return jumped
+        commands[k] = min(max(command, held - step), held + step)
+        changed |= commands[k] != held
+    return changed
+
+
+@njit(cache=True, error_model="numpy")
+def hold_commands(x, system, work, commands):
+    """Hold ``commands[:4]`` [A] until the next controller sample (and record the laws'
+    unlimited outputs ``commands[4:8]`` for :func:`record_command`); with no coil lag
+    (``eta = 0``) the current ``x[U0 + k]`` jumps to its command. The rates at ``x`` change
+    with the commands: the caller evaluates the right-hand side again."""
+    dampers = int(system[S_DAMPERS])
+    for k in range(N_DAMPER):
+        work[COMMAND + k] = commands[k]
+        work[LAW_OUTPUT + k] = commands[N_DAMPER + k]
+        if system[dampers + k * PACK_SIZE + 4] == 0.0:
+            x[U0 + k] = commands[k]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
