@@ -106,14 +106,9 @@ def test_srs_by_scaling_equals_the_direct_srs_of_every_record() -> None:
     # The SDOF filter is linear and starts at rest (Smallwood 1981's ramp-invariant recursion
     # is a linear difference equation), so the SRS of c x is |c| times that of x: the shortcut
     # must give the direct filter's numbers for records that are and are not scalings.
-    from cargoride.cargo.shock import scaled_records
-
     rng = np.random.default_rng(7)
     base = rng.normal(size=(2, 3000))
     records = np.stack([base[0], -0.3 * base[0], base[1], 2.5 * base[1], base[0] + base[1]])
-    reference, scale = scaled_records(records)
-    assert reference.tolist() == [0, 0, 2, 2, 4]
-    np.testing.assert_allclose(scale, [1.0, -0.3, 1.0, 2.5, 1.0], rtol=1e-14)
     fast = shock_response_spectrum_by_scaling(records.reshape(5, 1, -1), 1000.0)
     direct = shock_response_spectrum(records, 1000.0)
     # the residual (free vibration after the record) of a record is a few per cent of its

@@ -32,7 +32,13 @@ from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import Profile, band_margins, standard_profile
 from cargoride.cargo.sdof import DEFAULT_Q
 from cargoride.cargo.shock import octave_grid, shock_response_spectrum_by_scaling
-from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, grms
+from cargoride.cargo.spectra import (
+    DEFAULT_BAND,
+    Psd,
+    acceleration_psd,
+    acceleration_psd_by_linearity,
+    grms,
+)
 from cargoride.errors import InputError, check_positive
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
 from cargoride.vehicle.assembly import GRAVITY, VehicleModel
@@ -96,8 +102,11 @@ def _coords(data: xr.Dataset) -> dict[str, Any]:
 
 
 def _welch(data: xr.Dataset, options: CargoOptions) -> Psd:
+    """The items' Welch PSD: the rigid pallet's three motions span every item's x, y and z,
+    so three records are transformed
+    (:func:`~cargoride.cargo.spectra.acceleration_psd_by_linearity`)."""
     acc, fs = _acceleration(data)
-    return acceleration_psd(
+    return acceleration_psd_by_linearity(
         acc, fs, segment_duration=options.segment_duration, window=options.window,
         overlap=options.overlap,
     )  # fmt: skip

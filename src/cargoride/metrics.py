@@ -127,13 +127,16 @@ def grms_of(
 ) -> np.ndarray | float:
     """Grms over ``band`` [Hz] of accelerations [m/s^2] (time along the last axis, any leading
     shape) sampled at ``time`` [s]: the root of the Welch PSD's integral
-    (:func:`cargoride.cargo.spectra.grms`); NaN for fewer than two samples. [g]"""
-    from cargoride.cargo.spectra import acceleration_psd, grms  # scipy.signal: on first use
+    (:func:`cargoride.cargo.spectra.grms`); NaN for fewer than two samples. Records that are
+    linear combinations of others share their transforms
+    (:func:`cargoride.cargo.spectra.acceleration_psd_by_linearity`). [g]"""
+    from cargoride.cargo.spectra import acceleration_psd_by_linearity, grms  # on first use
 
     x = np.asarray(acceleration, dtype=float)
     if time.size < 2:
         return np.full(x.shape[:-1], math.nan) if x.ndim > 1 else math.nan
-    psd = acceleration_psd(x, 1.0 / float(time[1] - time[0]), segment_duration=segment_duration)
+    fs = 1.0 / float(time[1] - time[0])
+    psd = acceleration_psd_by_linearity(x, fs, segment_duration=segment_duration)
     return grms(psd, band)
 
 
@@ -147,9 +150,14 @@ def _axis_channel(axis: str) -> Callable[[xr.Dataset], np.ndarray]:
     return channel
 
 
+ITEM_AXIS_CHANNELS = tuple(f"acc_{axis}" for axis in ITEM_AXES)
+"""The derived channels of ``acc`` along x, y, z (over time and cargo item)."""
 DERIVED_CHANNELS: dict[str, tuple[Callable[[xr.Dataset], np.ndarray], tuple[str, ...]]] = {
     "tyre_extension": (tyre_extension, ("time", "wheel")),
-    **{f"acc_{axis}": (_axis_channel(axis), ("time", CARGO_ITEM)) for axis in ITEM_AXES},
+    **{
+        channel: (_axis_channel(axis), ("time", CARGO_ITEM))
+        for channel, axis in zip(ITEM_AXIS_CHANNELS, ITEM_AXES, strict=True)
+    },
 }
 """Channels computed from a result Dataset's variables: (function, dimensions)."""
 
@@ -290,7 +298,14 @@ def summary(data: xr.Dataset, metrics: Iterable[Metric] = RUN_METRICS) -> xr.Dat
     time = data["time"].values
     variables: dict[str, Any] = {}
     metrics = tuple(metrics)
+    item_grms: np.ndarray | None = None  # (cargo_item, axis), one Welch call for all
     for metric in metrics:
+        if metric.statistic == GRMS and metric.channel in ITEM_AXIS_CHANNELS:
+            if item_grms is None:
+                item_grms = np.asarray(grms_of(data["acc"].values, time))
+            column = ITEM_AXIS_CHANNELS.index(metric.channel)
+            variables[metric.name] = (metric.keeps, item_grms[..., column], metric.attrs)
+            continue
         values, dims = _channel(data, metric.channel)
         if metric.statistic == GRMS:  # one Welch call for every column (time last)
             along = np.moveaxis(values, dims.index("time"), -1)

@@ -7,7 +7,7 @@ every oscillator completes a cycle), *maximax* the larger of the two. Q = 10 is 
 (Smallwood 1981; ISO 18431-4). Frequencies are on a fractional-octave grid, 1/12 octave by
 default.
 
-The recursion runs compiled, eight frequencies at a time (see :func:`_peaks`), and keeps only
+The recursion runs compiled, four frequencies at a time (see :func:`_peaks`), and keeps only
 the running peaks, no response history.
 """
 
@@ -18,9 +18,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from cargoride.cargo.linear import linear_basis
 from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies, ramp_invariant_filter
 from cargoride.errors import InputError, check_positive
 from cargoride.solver.compiler import VectorisingCompiler
+from cargoride.solver.fma import fma
 
 DEFAULT_RANGE = (1.0, 200.0)  # [Hz]
 
@@ -135,46 +137,6 @@ def shock_response_spectrum(
     return ShockSpectrum(fn, np.maximum(primary, residual), primary, residual, float(q), tail)
 
 
-def scaled_records(records: np.ndarray, rtol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
-    """Which records are scalings ``c x`` of an earlier one.
-
-    Parameters
-    ----------
-    records : (n, n_time) signals.
-    rtol : a record is ``c`` times a reference when ``max |x - c r| <= rtol max |x|``, with
-        ``c = <x, r> / <r, r>`` (least squares).
-
-    Returns
-    -------
-    (reference, scale): for each record the index of the record it is a scaling of (itself
-    if none) and the factor ``c`` (1 for a record of its own; 0 for an all-zero record, whose
-    reference is then itself).
-
-    Examples
-    --------
-    >>> x = np.array([[1.0, -2.0, 3.0], [-0.5, 1.0, -1.5], [1.0, 1.0, 0.0]])
-    >>> reference, scale = scaled_records(x)
-    >>> reference.tolist(), scale.tolist()
-    ([0, 0, 2], [1.0, -0.5, 1.0])
-    """
-    x = np.asarray(records, dtype=float)
-    reference = np.arange(x.shape[0])
-    scale = np.ones(x.shape[0])
-    own: list[int] = []
-    for i in range(x.shape[0]):
-        size = float(np.max(np.abs(x[i]), initial=0.0))
-        for j in own:
-            # elementwise sums, not BLAS dot: a threaded BLAS spins for 1-D products this short
-            c = float(np.sum(x[i] * x[j])) / float(np.sum(x[j] * x[j]))
-            if float(np.max(np.abs(x[i] - c * x[j]))) <= rtol * size:
-                reference[i], scale[i] = j, c
-                break
-        else:
-            if size > 0.0:
-                own.append(i)
-    return reference, scale
-
-
 def shock_response_spectrum_by_scaling(
     records: np.ndarray,
     sample_rate: float,
@@ -182,13 +144,16 @@ def shock_response_spectrum_by_scaling(
     *,
     q: float = DEFAULT_Q,
 ) -> ShockSpectrum:
-    """:func:`shock_response_spectrum` of many records, filtering only those that are not
-    scalings of another (:func:`scaled_records`).
+    """:func:`shock_response_spectrum` of many records, filtering a record that is a scaling of
+    another only once.
 
     The oscillator is linear and starts at rest, so the SRS (maximax, primary and residual) of
     ``c x(t)`` is ``|c|`` times that of ``x``: a cargo item's longitudinal and lateral
     accelerations, ``h theta_p''`` and ``-h phi_p''``, are scalings of the pallet's pitch and
-    roll accelerations, so for n items the 3 n records need n + 2 filter runs.
+    roll accelerations, so for n items the 3 n records need n + 2 filter runs. Which records
+    are scalings (to 1e-12 of their peak) :func:`cargoride.cargo.linear.linear_basis` finds;
+    a record that combines several others (an item's vertical acceleration) is filtered
+    itself, since its peaks are not those of its parts.
 
     Parameters
     ----------
@@ -204,16 +169,18 @@ def shock_response_spectrum_by_scaling(
     """
     x = np.asarray(records, dtype=float)
     flat = x.reshape(-1, x.shape[-1])
-    reference, scale = scaled_records(flat)
+    fit = linear_basis(flat)
+    column, factor = fit.scaling()
+    if fit.basis.size == 0:  # every record all zero
+        column = np.full(flat.shape[0], -1)
+    reference = np.where(column >= 0, fit.basis[np.maximum(column, 0)], np.arange(flat.shape[0]))
     own = np.unique(reference)
     filtered = shock_response_spectrum(flat[own], sample_rate, frequency, q=q)
-    row = {int(k): n for n, k in enumerate(own)}
-    pick = np.array([row[int(k)] for k in reference])
-    factor = np.abs(scale)[:, None]
+    pick = np.searchsorted(own, reference)
+    scale = np.abs(np.where(column >= 0, factor, 1.0))[:, None]
 
     def spread(values: np.ndarray) -> np.ndarray:
-        out = factor * values[pick]
-        return out.reshape((*x.shape[:-1], filtered.frequency.size))
+        return (scale * values[pick]).reshape((*x.shape[:-1], filtered.frequency.size))
 
     return ShockSpectrum(
         filtered.frequency,
@@ -225,7 +192,7 @@ def shock_response_spectrum_by_scaling(
     )
 
 
-LANES = 8  # frequencies advanced together by one pass of the compiled loop
+LANES = 4  # frequencies advanced together by one pass of the compiled loop
 
 
 def _blocks(b: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -239,48 +206,42 @@ def _blocks(b: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 @numba.njit(cache=True, pipeline_class=VectorisingCompiler)
 def _peaks(signals, n_tail, c, primary, residual):  # type: ignore[no-untyped-def]
-    """Running peaks |y| of eight filters at a time over each signal, then over n_tail zeros.
+    """Running peaks |y| of four filters at a time over each signal, then over n_tail zeros.
 
-    The eight recursions are written out as scalars: independent chains hide the latency of
-    one, and LLVM's SLP vectoriser packs them into vector registers. Measured on a 10 s,
-    1 kHz record, 9 signals x 92 frequencies, same process and load: 8 lanes 1.5x faster
-    than 4, 16 lanes only 1.1x faster than 8 (register pressure); a loop over a frequency
-    array at each sample, or over small local arrays, 2-3x slower than 4 lanes.
+    y[k] = -a1 y[k-1] - a2 y[k-2] + b0 x[k] + b1 x[k-1] + b2 x[k-2] as fused multiply-adds
+    with the y[k-1] term last, so that one sample waits on the last one's output for a single
+    FMA (summed left to right, a multiply and three adds). The four recursions are written out
+    as scalars, which LLVM's SLP vectoriser packs into one vector register. Measured on a 10 s,
+    1 kHz record, 6 records x 92 frequencies, same process (2 loaded cores, AMD EPYC with
+    AVX2): 2.1 ms for 4 lanes, 2.4 ms for two records x 8 lanes, 6-12 ms for 8 lanes (not
+    vectorised); the left-to-right sum over 8 lanes took 2.9 ms.
     """
     n = signals.shape[1]
     for s in range(signals.shape[0]):
         for blk in range(c.shape[0]):
-            b00, b01, b02, b03, b04, b05, b06, b07 = c[blk, 0]
-            b10, b11, b12, b13, b14, b15, b16, b17 = c[blk, 1]
-            b20, b21, b22, b23, b24, b25, b26, b27 = c[blk, 2]
-            a10, a11, a12, a13, a14, a15, a16, a17 = c[blk, 3]
-            a20, a21, a22, a23, a24, a25, a26, a27 = c[blk, 4]
-            u0 = u1 = u2 = u3 = u4 = u5 = u6 = u7 = 0.0  # y[k-1]
-            v0 = v1 = v2 = v3 = v4 = v5 = v6 = v7 = 0.0  # y[k-2]
+            b00, b01, b02, b03 = c[blk, 0]
+            b10, b11, b12, b13 = c[blk, 1]
+            b20, b21, b22, b23 = c[blk, 2]
+            a10, a11, a12, a13 = c[blk, 3]
+            a20, a21, a22, a23 = c[blk, 4]
+            u0 = u1 = u2 = u3 = 0.0  # y[k-1]
+            v0 = v1 = v2 = v3 = 0.0  # y[k-2]
             x1 = x2 = 0.0
             for phase in range(2):  # 0: the record, 1: the free-vibration tail
-                p0 = p1 = p2 = p3 = p4 = p5 = p6 = p7 = 0.0
+                p0 = p1 = p2 = p3 = 0.0
                 for k in range(n if phase == 0 else n_tail):
                     x0 = signals[s, k] if phase == 0 else 0.0
-                    y0 = b00 * x0 + b10 * x1 + b20 * x2 + a10 * u0 + a20 * v0
-                    y1 = b01 * x0 + b11 * x1 + b21 * x2 + a11 * u1 + a21 * v1
-                    y2 = b02 * x0 + b12 * x1 + b22 * x2 + a12 * u2 + a22 * v2
-                    y3 = b03 * x0 + b13 * x1 + b23 * x2 + a13 * u3 + a23 * v3
-                    y4 = b04 * x0 + b14 * x1 + b24 * x2 + a14 * u4 + a24 * v4
-                    y5 = b05 * x0 + b15 * x1 + b25 * x2 + a15 * u5 + a25 * v5
-                    y6 = b06 * x0 + b16 * x1 + b26 * x2 + a16 * u6 + a26 * v6
-                    y7 = b07 * x0 + b17 * x1 + b27 * x2 + a17 * u7 + a27 * v7
-                    v0, v1, v2, v3, v4, v5, v6, v7 = u0, u1, u2, u3, u4, u5, u6, u7
-                    u0, u1, u2, u3, u4, u5, u6, u7 = y0, y1, y2, y3, y4, y5, y6, y7
+                    y0 = fma(a10, u0, fma(a20, v0, fma(b20, x2, fma(b10, x1, b00 * x0))))
+                    y1 = fma(a11, u1, fma(a21, v1, fma(b21, x2, fma(b11, x1, b01 * x0))))
+                    y2 = fma(a12, u2, fma(a22, v2, fma(b22, x2, fma(b12, x1, b02 * x0))))
+                    y3 = fma(a13, u3, fma(a23, v3, fma(b23, x2, fma(b13, x1, b03 * x0))))
+                    v0, v1, v2, v3 = u0, u1, u2, u3
+                    u0, u1, u2, u3 = y0, y1, y2, y3
                     p0 = max(p0, abs(y0))
                     p1 = max(p1, abs(y1))
                     p2 = max(p2, abs(y2))
                     p3 = max(p3, abs(y3))
-                    p4 = max(p4, abs(y4))
-                    p5 = max(p5, abs(y5))
-                    p6 = max(p6, abs(y6))
-                    p7 = max(p7, abs(y7))
                     x2 = x1
                     x1 = x0
                 out = primary if phase == 0 else residual
-                out[s, blk] = (p0, p1, p2, p3, p4, p5, p6, p7)
+                out[s, blk] = (p0, p1, p2, p3)

@@ -1,12 +1,14 @@
 """Acceleration power spectral density in g^2/Hz, Grms, and the power of breakpoint profiles.
 
-The PSD is Welch's averaged periodogram (``scipy.signal.welch``), one-sided and scaled as a
-density, so that its integral over frequency is the variance of the signal (Parseval). Grms
-over a band is the square root of that integral over the band. Test profiles are given as
-breakpoints joined by straight lines on log-log axes, as MIL-STD-810H Method 514 and ASTM
-D4169 print them; their power is integrated exactly: the area between breakpoints (f1, G1),
-(f2, G2) with slope m = ln(G2/G1) / ln(f2/f1) is G1 f1 / (m + 1) ((f2/f1)^(m+1) - 1), and
-G1 f1 ln(f2/f1) for m = -1.
+The PSD is Welch's averaged periodogram (the numbers of ``scipy.signal.welch``, computed here so
+that records that are linear combinations of others share their segment transforms:
+:func:`acceleration_psd_by_linearity`), one-sided and scaled as a density, so that its
+integral over frequency is the variance of the signal (Parseval). Grms over a band is the
+square root of that integral over the band. Test profiles are given as breakpoints joined by
+straight lines on log-log axes, as MIL-STD-810H Method 514 and ASTM D4169 print them; their
+power is integrated exactly: the area between breakpoints (f1, G1), (f2, G2) with slope
+m = ln(G2/G1) / ln(f2/f1) is G1 f1 / (m + 1) ((f2/f1)^(m+1) - 1), and G1 f1 ln(f2/f1) for
+m = -1.
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.fft
 import scipy.signal
 
 from cargoride.cargo.kinematics import in_g
+from cargoride.cargo.linear import linear_basis
 from cargoride.errors import InputError, check_positive, check_range
 
 DEFAULT_BAND = (1.0, 200.0)  # [Hz]
@@ -83,7 +87,7 @@ def acceleration_psd(
     Returns
     -------
     :class:`Psd` in g^2/Hz with its resolution and number of averages. The segments' means are
-    removed (``detrend="constant"``).
+    removed (``detrend="constant"``); the numbers are ``scipy.signal.welch``'s (tested).
 
     Examples
     --------
@@ -93,22 +97,103 @@ def acceleration_psd(
     (0.5, 9, 0.7071)
     """
     x = in_g(acceleration)
-    fs = check_positive("sample_rate", sample_rate)
-    check_positive("segment_duration", segment_duration)
-    check_overlap(overlap)
-    n = x.shape[-1]
-    if n < 2:
-        raise InputError("acceleration", f"{n} samples", "a record of at least 2 samples")
-    nperseg = min(n, max(2, round(segment_duration * fs)))
-    noverlap = min(nperseg - 1, round(overlap * nperseg))
-    try:
-        frequency, density = scipy.signal.welch(
-            x, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, axis=-1
-        )
-    except ValueError as error:
-        raise InputError("window", window, f"a scipy.signal window name ({error})") from None
-    averages = 1 + (n - nperseg) // (nperseg - noverlap)
-    return Psd(frequency, density, fs / nperseg, int(averages))
+    welch = _Welch.of(x.shape[-1], sample_rate, segment_duration, window, overlap)
+    return welch.psd(welch.power(welch.spectra(x)))
+
+
+def acceleration_psd_by_linearity(
+    acceleration: np.ndarray,
+    sample_rate: float,
+    *,
+    segment_duration: float = 2.0,
+    window: str = "hann",
+    overlap: float = 0.5,
+) -> Psd:
+    """:func:`acceleration_psd` of records of which many are linear combinations of a few.
+
+    Welch's segment spectra are linear in the record: the spectra of ``w @ basis`` are
+    ``w @`` the basis' spectra. :func:`cargoride.cargo.linear.linear_basis` finds the basis
+    (to 1e-12 of each record's peak); only its records are transformed, a scaling ``c x`` of
+    one of them has ``c^2`` times its PSD, and every other record's segment spectra are the
+    combination of the basis' before their squared magnitudes are averaged. The 3 n records
+    of n cargo items on the rigid pallet (x, y, z) need three transforms instead of 3 n.
+
+    Parameters
+    ----------
+    acceleration : samples along the last axis, any leading shape; the basis is sought over
+        every record, so give one case's records (a batch of cases has no common basis). [m/s^2]
+    sample_rate : [Hz]
+    segment_duration, window, overlap : as for :func:`acceleration_psd`.
+
+    Returns
+    -------
+    Psd
+        :func:`acceleration_psd`'s, to rounding (tested against ``scipy.signal.welch`` of each
+        record to 1e-12 of its largest density).
+    """
+    x = in_g(acceleration)
+    welch = _Welch.of(x.shape[-1], sample_rate, segment_duration, window, overlap)
+    flat = x.reshape(-1, x.shape[-1])
+    fit = linear_basis(flat)
+    spectra = welch.spectra(flat[fit.basis])  # (n_basis, segments, frequencies)
+    own = welch.power(spectra)
+    column, factor = fit.scaling()
+    power = np.empty((flat.shape[0], own.shape[-1]))
+    single = column >= 0
+    power[single] = factor[single, None] ** 2 * own[column[single]]
+    for r in np.flatnonzero(~single):  # elementwise sums: no BLAS threads for 3 x 3 weights
+        mixed = sum(w * s for w, s in zip(fit.weights[r], spectra, strict=True) if w != 0.0)
+        power[r] = welch.power(np.asarray(mixed))
+    return welch.psd(power.reshape(*x.shape[:-1], -1))
+
+
+@dataclass(frozen=True)
+class _Welch:
+    """Welch's segmentation of a record (``scipy.signal.welch``'s, density scaling)."""
+
+    sample_rate: float
+    nperseg: int
+    step: int
+    averages: int
+    taper: np.ndarray
+
+    @classmethod
+    def of(
+        cls, n: int, sample_rate: float, segment_duration: float, window: str, overlap: float
+    ) -> _Welch:
+        fs = check_positive("sample_rate", sample_rate)
+        check_positive("segment_duration", segment_duration)
+        check_overlap(overlap)
+        if n < 2:
+            raise InputError("acceleration", f"{n} samples", "a record of at least 2 samples")
+        nperseg = min(n, max(2, round(segment_duration * fs)))
+        noverlap = min(nperseg - 1, round(overlap * nperseg))
+        try:
+            taper = scipy.signal.get_window(window, nperseg)
+        except ValueError as error:
+            raise InputError("window", window, f"a scipy.signal window name ({error})") from None
+        step = nperseg - noverlap
+        return cls(fs, nperseg, step, 1 + (n - nperseg) // step, taper)
+
+    def spectra(self, x: np.ndarray) -> np.ndarray:
+        """(..., segments, frequencies) rFFTs of the windowed segments, means removed."""
+        segments = np.lib.stride_tricks.sliding_window_view(x, self.nperseg, axis=-1)
+        segments = segments[..., :: self.step, :][..., : self.averages, :]
+        tapered = segments - segments.mean(axis=-1, keepdims=True)
+        tapered *= self.taper  # in place: one temporary of the segments' size, not two
+        return np.asarray(scipy.fft.rfft(tapered, axis=-1, overwrite_x=True))
+
+    def power(self, spectra: np.ndarray) -> np.ndarray:
+        """One-sided density from segment spectra: the mean of |X|^2 over the segments, scaled
+        by 1 / (fs sum w^2) and doubled but at 0 Hz (and at Nyquist for an even segment)."""
+        power = (spectra.real**2 + spectra.imag**2).mean(axis=-2)
+        power *= 1.0 / (self.sample_rate * float(np.sum(self.taper**2)))
+        power[..., 1 : None if self.nperseg % 2 else -1] *= 2.0
+        return np.asarray(power)
+
+    def psd(self, density: np.ndarray) -> Psd:
+        frequency = np.fft.rfftfreq(self.nperseg, 1.0 / self.sample_rate)
+        return Psd(frequency, density, self.sample_rate / self.nperseg, int(self.averages))
 
 
 def record_duration(resolution: float, averages: int = 20, overlap: float = 0.5) -> float:

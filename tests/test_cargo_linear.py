@@ -1,0 +1,146 @@
+"""Spectra of records that are linear combinations of a few: equal to the direct computation.
+
+A rigid pallet's items move as combinations of its heave, pitch and roll (small-angle rigid-body
+kinematics, MODEL.md §7), so their Welch PSD and shock response spectra can be formed from
+three transforms. The references are independent implementations applied to every item signal
+on its own: ``scipy.signal.welch`` (Welch 1967) and the direct ramp-invariant SRS filter
+(Smallwood 1981), one record at a time.
+"""
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from cargoride.cargo.kinematics import point_acceleration
+from cargoride.cargo.linear import linear_basis
+from cargoride.cargo.shock import shock_response_spectrum, shock_response_spectrum_by_scaling
+from cargoride.cargo.spectra import acceleration_psd, acceleration_psd_by_linearity
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import ISO8608Road
+from cargoride.simulation import simulate
+from cargoride.vehicle.assembly import GRAVITY
+
+# items off the pallet's centre in x and y, at different heights, one at the centre's height
+POSITIONS = np.array([[0.7, 0.3, 0.4], [-0.5, -0.25, 0.1], [0.2, -0.4, 0.25], [1.1, 0.05, 0.0]])
+
+
+@pytest.fixture(scope="module")
+def run():  # type: ignore[no-untyped-def]
+    """Paper layout A (m1 at (0.76, -0.305), m2 at (1.76, -0.605), m3 at (-0.24, -0.005) m
+    from the pallet's centre) on an ISO 8608 class-D road with independent tracks."""
+    road = ISO8608Road(k=7.0, speed=12.0, seed=3)
+    return simulate(paper_configuration("A"), road, 1.0, duration=5.0)
+
+
+def welch(x: np.ndarray, fs: float, seconds: float = 2.0, window: str = "hann", overlap=0.5):  # type: ignore[no-untyped-def]
+    nperseg = min(x.shape[-1], round(seconds * fs))
+    noverlap = min(nperseg - 1, round(overlap * nperseg))
+    return scipy.signal.welch(
+        x / GRAVITY, fs, window=window, nperseg=nperseg, noverlap=noverlap, axis=-1
+    )
+
+
+def assert_close_to_each_peak(fast: np.ndarray, direct: np.ndarray, rtol: float) -> None:
+    """Every spectrum equal to ``rtol`` of its own largest value (a density far below its peak
+    holds the transform's rounding of the peak, in either implementation)."""
+    scale = np.max(np.abs(direct), axis=-1, keepdims=True)
+    assert np.all(scale > 0)
+    assert np.max(np.abs(fast - direct) / scale) <= rtol
+
+
+def assert_srs_equal(fast, where: tuple[int, int], direct, only: str | None = None) -> None:  # type: ignore[no-untyped-def]
+    """Maximax and primary equal to 1e-12 of themselves, the residual to 1e-12 of the record's
+    largest maximax: the free vibration after a record can be a few per cent of the forced
+    peak (where it cancels), and its rounding is that of the forced response."""
+    scale = float(np.max(direct.maximax))
+    for name in (only,) if only else ("maximax", "primary", "residual"):
+        ours = (fast if only else getattr(fast, name))[where]
+        theirs = getattr(direct, name)
+        atol = 1e-12 * scale if name == "residual" else 0.0
+        np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=atol, err_msg=f"{name} {where}")
+
+
+def test_basis_of_scalings_and_combinations() -> None:
+    rng = np.random.default_rng(1)
+    a, b, c = rng.standard_normal((3, 2000))
+    records = np.stack([a, -2.0 * a, b, np.zeros(2000), a - 3.0 * b, c, 0.5 * c + b])
+    fit = linear_basis(records)
+    assert fit.basis.tolist() == [0, 2, 5]
+    np.testing.assert_allclose(
+        fit.weights,
+        [[1, 0, 0], [-2, 0, 0], [0, 1, 0], [0, 0, 0], [1, -3, 0], [0, 0, 1], [0, 1, 0.5]],
+        rtol=1e-12,
+        atol=1e-12,
+    )
+    column, factor = fit.scaling()
+    assert column.tolist() == [0, 0, 1, 0, -1, 2, -1]
+    assert factor.tolist()[:4] == [1.0, -2.0, 1.0, 0.0]
+    assert np.max(np.abs(fit.weights @ records[fit.basis] - records)) < 1e-13
+
+
+def test_independent_records_are_their_own_basis() -> None:
+    records = np.random.default_rng(2).standard_normal((5, 500))
+    records[3] += 1e-9 * records[0]  # nearly, not exactly, a scaling of another: its own
+    fit = linear_basis(records)
+    assert fit.basis.tolist() == [0, 1, 2, 3, 4]
+    np.testing.assert_array_equal(fit.weights, np.eye(5))
+
+
+@pytest.mark.parametrize(
+    ("seconds", "window", "overlap", "n"),
+    [(2.0, "hann", 0.5, 10_001), (3.0, "boxcar", 0.25, 9_999), (1.001, "hamming", 0.6, 5_001)],
+)
+def test_psd_equals_scipy_welch(seconds: float, window: str, overlap: float, n: int) -> None:
+    rng = np.random.default_rng(3)
+    x = GRAVITY * rng.standard_normal((2, n)).cumsum(axis=-1)  # red noise: a wide range
+    frequency, direct = welch(x, 1000.0, seconds, window, overlap)
+    psd = acceleration_psd(x, 1000.0, segment_duration=seconds, window=window, overlap=overlap)
+    np.testing.assert_array_equal(psd.frequency, frequency)
+    assert_close_to_each_peak(psd.density, direct, 1e-12)
+
+
+def test_psd_by_linearity_equals_welch_of_each_item_signal() -> None:
+    rng = np.random.default_rng(4)
+    pallet = rng.standard_normal((3, 10_001))  # heave, pitch, roll accelerations
+    acc = point_acceleration(POSITIONS, *pallet)
+    psd = acceleration_psd_by_linearity(acc, 1000.0)
+    assert psd.density.shape == (4, 3, psd.frequency.size)
+    for item in range(4):
+        for axis in range(3):
+            record = acc[item, axis]
+            if not record.any():
+                np.testing.assert_array_equal(psd.density[item, axis], 0.0)  # h = 0: x, y
+                continue
+            frequency, direct = welch(record, 1000.0)
+            np.testing.assert_array_equal(psd.frequency, frequency)
+            assert_close_to_each_peak(psd.density[item, axis], direct, 1e-12)
+
+
+def test_srs_by_scaling_equals_the_srs_of_each_item_signal() -> None:
+    rng = np.random.default_rng(5)
+    pallet = rng.standard_normal((3, 3000))
+    acc = point_acceleration(POSITIONS, *pallet)
+    fast = shock_response_spectrum_by_scaling(acc, 1000.0)
+    for item in range(4):
+        for axis in range(3):
+            assert_srs_equal(fast, (item, axis), shock_response_spectrum(acc[item, axis], 1e3))
+
+
+def test_result_psd_grms_and_srs_equal_the_direct_ones(run) -> None:  # type: ignore[no-untyped-def]
+    data = run.data
+    acc = data["acc"].values
+    assert np.abs(data["phi_p_acc"].values).max() > 0.01  # the tracks differ: the pallet rolls
+    psd, srs = run.psd(), run.srs()
+    for item in range(acc.shape[0]):
+        for axis in range(3):
+            frequency, direct = welch(acc[item, axis], 1000.0)
+            assert_close_to_each_peak(psd["psd"].values[item, axis], direct, 1e-12)
+            one = shock_response_spectrum(acc[item, axis] / GRAVITY, 1000.0)
+            for name in ("maximax", "primary", "residual"):
+                assert_srs_equal(srs[name].values, (item, axis), one, name)
+    band = (frequency >= 1.0) & (frequency <= 200.0)
+    direct_grms = np.sqrt(welch(acc, 1000.0)[1][..., band].sum(axis=-1) * 0.5)
+    np.testing.assert_allclose(run.grms().values, direct_grms, rtol=1e-12)
+    metrics = run.metrics()
+    for k, axis in enumerate("xyz"):
+        np.testing.assert_allclose(metrics[f"grms_{axis}"].values, direct_grms[:, k], rtol=1e-12)
