@@ -7,12 +7,15 @@ the same process: the case's integration (the compiled integrator alone, as
 ``bench_single.py`` times it; the issue's floor: "PSD, Grms and SRS for all items cost at most
 the integration"; ``simulate()`` as a whole is printed too) and ``scipy.signal.lfilter`` of one
 second-order filter over one 10 001-sample signal (a machine-independent unit of filtering
-work).
+work). The floor's rows are then timed again alternating with the integration, round by round,
+so that a loaded machine slows both alike.
 
 Run: ``.venv/bin/python benchmarks/bench_cargo_metrics.py``
 """
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 import scipy.signal
@@ -29,7 +32,7 @@ from cargoride.cargo.shock import (
     shock_response_spectrum,
     shock_response_spectrum_by_scaling,
 )
-from cargoride.cargo.spectra import acceleration_psd, grms
+from cargoride.cargo.spectra import acceleration_psd, acceleration_psd_by_linearity, grms
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
@@ -37,10 +40,11 @@ from cargoride.vehicle.assembly import build_model
 
 SAMPLE_RATE = 1000.0
 DURATION = 10.0
+ROUNDS = 40
 
 
 def main() -> None:
-    print(f"machine: {machine()}\n")
+    print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}\n")
     model = build_model(paper_configuration("A"))
     road = ISO8608Road(k=7.0, speed=12.0, seed=0)
 
@@ -63,25 +67,32 @@ def main() -> None:
     vertical = standard_profile("mil_std_810h_common_carrier").axes["vertical"]
     psd = acceleration_psd(acc, SAMPLE_RATE)
     shock_response_spectrum(acc, SAMPLE_RATE)  # compile
+    acceleration_psd_by_linearity(acc, SAMPLE_RATE)
 
     def floor():  # type: ignore[no-untyped-def]
-        return grms(acceleration_psd(acc, SAMPLE_RATE)), shock_response_spectrum(acc, SAMPLE_RATE)
+        psd = acceleration_psd_by_linearity(acc, SAMPLE_RATE)
+        return grms(psd), shock_response_spectrum_by_scaling(acc, SAMPLE_RATE)
 
-    def floor_by_linearity():  # type: ignore[no-untyped-def]
-        spectrum = shock_response_spectrum_by_scaling(acc, SAMPLE_RATE)
-        return grms(acceleration_psd(acc, SAMPLE_RATE)), spectrum
+    def user_calls():  # type: ignore[no-untyped-def]
+        return result.psd(), result.grms(), result.srs()
 
     timed = {
-        "PSD (Welch, 2 s Hann, 50 %)": lambda: acceleration_psd(acc, SAMPLE_RATE),
+        "PSD, scipy.signal.welch of the 9 records": lambda: scipy.signal.welch(
+            acc, SAMPLE_RATE, nperseg=2000, noverlap=1000, axis=-1
+        ),
+        "PSD (Welch, 2 s Hann, 50 %), 9 transforms": lambda: acceleration_psd(acc, SAMPLE_RATE),
+        "PSD by linearity (3 transforms)": lambda: acceleration_psd_by_linearity(acc, SAMPLE_RATE),
         "Grms 1-200 Hz from the PSD": lambda: grms(psd),
         f"SRS maximax/primary/residual, {fn.size} freq": lambda: shock_response_spectrum(
             acc, SAMPLE_RATE
         ),
-        "PSD + Grms + SRS (the issue's floor)": floor,
         "SRS by scaling (3 items + 2 records)": lambda: shock_response_spectrum_by_scaling(
             acc, SAMPLE_RATE
         ),
-        "PSD + Grms + SRS by scaling (Result.srs)": floor_by_linearity,
+        "PSD + Grms + SRS by linearity (the floor)": floor,
+        "Result.psd() + .grms() + .srs() (xarray)": user_calls,
+        "Result.cargo_metrics()": result.cargo_metrics,
+        "Result.metrics() (grms_x..z included)": result.metrics,
         "cushion response (3 axes x 3 items)": lambda: cushion_response(
             acc, SAMPLE_RATE, Cushion(np.array([8.0, 8.0, 12.0]), 0.2)
         ),
@@ -103,6 +114,19 @@ def main() -> None:
     for name, fn_call in timed.items():
         t, _ = best_time(fn_call, 10)
         print(f"{name:44s} {1e3 * t:8.2f} {t / t_case:14.2f} {t / t_filter:10.1f}")
+    floors = {
+        "integration": lambda: run_cargoride(packed),
+        "PSD + Grms + SRS by linearity": floor,
+        "Result.psd() + .grms() + .srs()": user_calls,
+        "Result.cargo_metrics()": result.cargo_metrics,
+    }
+    best = dict.fromkeys(floors, np.inf)
+    for _ in range(ROUNDS):  # alternating, so that a loaded machine slows all alike
+        for name, fn_call in floors.items():
+            best[name] = min(best[name], best_time(fn_call, 1)[0])
+    print(f"\nalternating, best of {ROUNDS} rounds (the issue's floor: <= 1 x the integration)")
+    for name, t in best.items():
+        print(f"{name:44s} {1e3 * t:8.2f} {t / best['integration']:14.2f}")
 
 
 if __name__ == "__main__":

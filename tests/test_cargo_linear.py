@@ -144,3 +144,16 @@ def test_result_psd_grms_and_srs_equal_the_direct_ones(run) -> None:  # type: ig
     metrics = run.metrics()
     for k, axis in enumerate("xyz"):
         np.testing.assert_allclose(metrics[f"grms_{axis}"].values, direct_grms[:, k], rtol=1e-12)
+
+
+def test_a_record_with_nan_is_its_own_basis_and_its_spectra_are_nan() -> None:
+    rng = np.random.default_rng(6)
+    a = rng.standard_normal(3000)
+    records = np.stack([np.full(3000, np.nan), a, 2.0 * a])
+    fit = linear_basis(records)
+    assert fit.basis.tolist() == [0, 1]
+    np.testing.assert_array_equal(fit.weights, [[1, 0], [0, 1], [0, 2]])
+    psd = acceleration_psd_by_linearity(records, 1000.0)
+    assert np.isnan(psd.density[0]).all() and np.isfinite(psd.density[1:]).all()
+    srs = shock_response_spectrum_by_scaling(records, 1000.0)
+    np.testing.assert_allclose(srs.maximax[2], 2.0 * srs.maximax[1], rtol=1e-15)

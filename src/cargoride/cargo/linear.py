@@ -64,7 +64,9 @@ def linear_basis(records: np.ndarray, rtol: float = 1e-12) -> LinearBasis:
     records : (n, n_time) signals.
     rtol : a record is a combination ``w @ records[basis]`` when
         ``max |x - w @ records[basis]| <= rtol max |x|``; a scaling of one basis record is
-        tried first (least-squares factor), then the least-squares combination of all.
+        tried first (least-squares factor), then the least-squares combination of all. A
+        record that is not finite everywhere is a basis record of its own and is not used to
+        fit the others.
 
     Returns
     -------
@@ -84,10 +86,20 @@ def linear_basis(records: np.ndarray, rtol: float = 1e-12) -> LinearBasis:
         raise InputError("records", x.shape, "an array of shape (n_records, n_time)")
     if not rtol >= 0.0:
         raise InputError("rtol", rtol, "a tolerance >= 0")
-    weights = np.zeros((x.shape[0], x.shape[0]))
-    basis = np.zeros(x.shape[0], dtype=np.int64)
-    count = _fit(x, float(rtol), weights, basis)
-    return LinearBasis(basis[:count].copy(), np.ascontiguousarray(weights[:, :count]))
+    finite = np.flatnonzero(np.isfinite(x).all(axis=1))
+    weights = np.zeros((finite.size, finite.size))
+    basis = np.zeros(finite.size, dtype=np.int64)
+    count = _fit(np.ascontiguousarray(x[finite]), float(rtol), weights, basis)
+    if finite.size == x.shape[0]:
+        return LinearBasis(basis[:count].copy(), np.ascontiguousarray(weights[:, :count]))
+    # a record with NaN or inf (an item a case does not have) is its own basis record
+    others = np.setdiff1d(np.arange(x.shape[0]), finite)
+    order = np.concatenate([finite[basis[:count]], others])
+    full = np.zeros((x.shape[0], order.size))
+    full[finite, :count] = weights[:, :count]
+    full[others, count + np.arange(others.size)] = 1.0
+    sort = np.argsort(order, kind="stable")
+    return LinearBasis(order[sort], np.ascontiguousarray(full[:, sort]))
 
 
 CHUNK = 512  # samples a fit is checked over before it may stop early

@@ -13,6 +13,7 @@ the running peaks, no response history.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numba
@@ -127,8 +128,7 @@ def shock_response_spectrum(
     x = np.asarray(acceleration, dtype=float)
     lead = x.shape[:-1]
     signals = np.ascontiguousarray(x.reshape(-1, x.shape[-1]))
-    b, a = ramp_invariant_filter(fn, 1.0 / (2.0 * q), 1.0 / fs)
-    coefficients = _blocks(b, a)
+    coefficients = _blocks(fn.astype(float).tobytes(), float(q), fs)
     primary = np.empty((signals.shape[0], *coefficients.shape[::2]))
     residual = np.empty_like(primary)
     _peaks(signals, int(np.ceil(tail * fs)), coefficients, primary, residual)
@@ -195,13 +195,19 @@ def shock_response_spectrum_by_scaling(
 LANES = 4  # frequencies advanced together by one pass of the compiled loop
 
 
-def _blocks(b: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """(n_block, 5, LANES) coefficients b0, b1, b2, -a1, -a2; padding lanes are all zero."""
+@functools.lru_cache(maxsize=32)
+def _blocks(frequencies: bytes, q: float, sample_rate: float) -> np.ndarray:
+    """(n_block, 5, LANES) coefficients b0, b1, b2, -a1, -a2 of the oscillators at the float64
+    ``frequencies`` [Hz]; padding lanes are all zero. Kept per grid (read-only): the design
+    of the default 92 filters took about as long as filtering one 10 s record."""
+    b, a = ramp_invariant_filter(np.frombuffer(frequencies), 1.0 / (2.0 * q), 1.0 / sample_rate)
     n_block = -(-b.shape[0] // LANES)
     c = np.zeros((n_block * LANES, 5))
     c[: b.shape[0], :3] = b
     c[: b.shape[0], 3:] = -a[:, 1:]
-    return np.ascontiguousarray(c.reshape(n_block, LANES, 5).transpose(0, 2, 1))
+    blocks = np.ascontiguousarray(c.reshape(n_block, LANES, 5).transpose(0, 2, 1))
+    blocks.flags.writeable = False
+    return blocks
 
 
 @numba.njit(cache=True, pipeline_class=VectorisingCompiler)

@@ -13,6 +13,7 @@ m = -1.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,10 +142,24 @@ def acceleration_psd_by_linearity(
     power = np.empty((flat.shape[0], own.shape[-1]))
     single = column >= 0
     power[single] = factor[single, None] ** 2 * own[column[single]]
-    for r in np.flatnonzero(~single):  # elementwise sums: no BLAS threads for 3 x 3 weights
-        mixed = sum(w * s for w, s in zip(fit.weights[r], spectra, strict=True) if w != 0.0)
-        power[r] = welch.power(np.asarray(mixed))
+    mixed = np.flatnonzero(~single)
+    if mixed.size:
+        combined = np.zeros((mixed.size, *spectra.shape[1:]), dtype=spectra.dtype)
+        for j, basis_spectra in enumerate(spectra):  # elementwise: no BLAS threads for 3 x 3
+            combined += fit.weights[mixed, j, None, None] * basis_spectra
+        power[mixed] = welch.power(combined)
     return welch.psd(power.reshape(*x.shape[:-1], -1))
+
+
+@functools.lru_cache(maxsize=16)
+def _taper(window: str, nperseg: int) -> np.ndarray:
+    """``scipy.signal.get_window(window, nperseg)``, read-only, kept (about 0.3 ms a call)."""
+    try:
+        taper = scipy.signal.get_window(window, nperseg)
+    except (ValueError, TypeError) as error:
+        raise InputError("window", window, f"a scipy.signal window name ({error})") from None
+    taper.flags.writeable = False
+    return np.asarray(taper)
 
 
 @dataclass(frozen=True)
@@ -168,12 +183,8 @@ class _Welch:
             raise InputError("acceleration", f"{n} samples", "a record of at least 2 samples")
         nperseg = min(n, max(2, round(segment_duration * fs)))
         noverlap = min(nperseg - 1, round(overlap * nperseg))
-        try:
-            taper = scipy.signal.get_window(window, nperseg)
-        except ValueError as error:
-            raise InputError("window", window, f"a scipy.signal window name ({error})") from None
         step = nperseg - noverlap
-        return cls(fs, nperseg, step, 1 + (n - nperseg) // step, taper)
+        return cls(fs, nperseg, step, 1 + (n - nperseg) // step, _taper(window, nperseg))
 
     def spectra(self, x: np.ndarray) -> np.ndarray:
         """(..., segments, frequencies) rFFTs of the windowed segments, means removed."""

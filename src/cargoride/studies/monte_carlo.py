@@ -33,7 +33,7 @@ import numpy as np
 import xarray as xr
 
 from cargoride.batch import Configuration, simulate_batch
-from cargoride.cargo.spectra import acceleration_psd, grms, random_road_duration
+from cargoride.cargo.spectra import acceleration_psd_by_linearity, grms, random_road_duration
 from cargoride.errors import InputError, check_positive
 from cargoride.item_metrics import FREQUENCY_ATTRS, CargoOptions
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
@@ -237,15 +237,16 @@ def road_seed_psd_monte_carlo(
         ).data
         acc = batch["acc"].sel(time=slice(skip, None))
         acc = acc.transpose("case", CARGO_ITEM, ITEM_AXIS, "time")
-        psd = acceleration_psd(
-            acc.values,
-            sample_rate,
-            segment_duration=options.segment_duration,
-            window=options.window,
-            overlap=options.overlap,
-        )
-        psds.append(psd.density)
-        values.append(grms(psd, options.band))
+        for one in acc.values:  # each case's items span its pallet's three motions
+            psd = acceleration_psd_by_linearity(
+                one,
+                sample_rate,
+                segment_duration=options.segment_duration,
+                window=options.window,
+                overlap=options.overlap,
+            )
+            psds.append(psd.density)
+            values.append(grms(psd, options.band))
         coords = {CARGO_ITEM: batch[CARGO_ITEM], ITEM_AXIS: batch[ITEM_AXIS]}
     seed = ("seed", seed_list, {"long_name": "road seed"})
     low, high = options.band
@@ -254,10 +255,10 @@ def road_seed_psd_monte_carlo(
         {
             "psd": (
                 ("seed", CARGO_ITEM, ITEM_AXIS, "frequency"),
-                np.concatenate(psds),
+                np.stack(psds),
                 {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"},
             ),
-            "grms": (("seed", CARGO_ITEM, ITEM_AXIS), np.concatenate(values), grms_attrs),
+            "grms": (("seed", CARGO_ITEM, ITEM_AXIS), np.stack(values), grms_attrs),
         },
         coords={**coords, "seed": seed, "frequency": ("frequency", psd.frequency, FREQUENCY_ATTRS)},
     )

@@ -1,0 +1,74 @@
+"""Benchmark: a Monte Carlo that gives each item's 1-200 Hz band Grms per axis against the
+metrics-only Monte Carlo (peaks and broadband RMS), on the same seeds, one core.
+
+``n`` ten-second ISO 8608 roads (k = 7, 12 m/s, seeds 0..n-1, layout A: three items, 1 A,
+1 kHz output). The baseline is :func:`cargoride.studies.monte_carlo.road_seed_monte_carlo`
+(one metrics-only batch); the band Grms comes from
+:func:`cargoride.studies.monte_carlo.road_seed_psd_monte_carlo` (chunks of seeds with their
+pallet accelerations kept, each item's Welch PSD and Grms). The two alternate, best of
+``repeats`` each, with every thread of the process pinned to one CPU. The issue's floor: the
+band-Grms Monte Carlo within 1.5x of the metrics-only one.
+
+Run: ``.venv/bin/python benchmarks/bench_band_grms.py [n_cases] [repeats]``
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numpy as np
+from _common import CURRENT, DURATION, machine, pin_threads
+
+from cargoride.item_metrics import CargoOptions
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import ISO8608Road
+from cargoride.studies.monte_carlo import road_seed_monte_carlo, road_seed_psd_monte_carlo
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 200
+    repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+    config = paper_configuration("A", geometry="layout")
+    road = ISO8608Road(k=7.0, speed=12.0)
+    seeds = range(n)
+    options = CargoOptions()
+
+    def metrics_only():  # type: ignore[no-untyped-def]
+        return road_seed_monte_carlo(
+            config, road, seeds, CURRENT, duration=DURATION, workers=1
+        ).statistics
+
+    def band_grms():  # type: ignore[no-untyped-def]
+        return road_seed_psd_monte_carlo(
+            config, road, seeds, CURRENT, duration=DURATION, options=options, workers=1
+        )
+
+    road_seed_monte_carlo(config, road, range(2), CURRENT, duration=1.0, workers=1)  # compile
+    road_seed_psd_monte_carlo(config, road, range(2), CURRENT, duration=4.0, workers=1)
+    pin_threads({0})
+    variants = {"metrics only (peak, RMS g)": metrics_only, "band Grms per item": band_grms}
+    times: dict[str, list[float]] = {label: [] for label in variants}
+    outputs = {}
+    for _ in range(repeats):
+        for label, run in variants.items():
+            start = time.perf_counter()
+            outputs[label] = run()
+            times[label].append(time.perf_counter() - start)
+    pin_threads(set(range(os.cpu_count() or 1)))
+    print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}")
+    print(f"{n} ISO k=7 cases, {DURATION:g} s at 1 kHz, layout A (3 items), 1 core")
+    best = {label: min(t) for label, t in times.items()}
+    for label, t in best.items():
+        print(f"{label:>28}: {n / t:7.1f} cases/s (best of {repeats}: {t:.2f} s)")
+    ratio = best["band Grms per item"] / best["metrics only (peak, RMS g)"]
+    print(f"time ratio band Grms / metrics only: {ratio:.3f} (floor 1.5)")
+    grms = outputs["band Grms per item"]["grms"].sel(statistic="mean").values
+    rms = outputs["metrics only (peak, RMS g)"]["rms_g_z"].sel(statistic="mean").values
+    print(f"mean Grms 1-200 Hz, z, per item: {np.round(grms[:, 2], 4).tolist()} g")
+    print(f"mean broadband RMS, z, per item: {np.round(rms, 4).tolist()} g")
+
+
+if __name__ == "__main__":
+    main()
