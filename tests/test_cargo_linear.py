@@ -157,3 +157,11 @@ def test_a_record_with_nan_is_its_own_basis_and_its_spectra_are_nan() -> None:
     assert np.isnan(psd.density[0]).all() and np.isfinite(psd.density[1:]).all()
     srs = shock_response_spectrum_by_scaling(records, 1000.0)
     np.testing.assert_allclose(srs.maximax[2], 2.0 * srs.maximax[1], rtol=1e-15)
+
+
+def test_all_zero_records_have_zero_spectra() -> None:
+    zeros = np.zeros((2, 3, 4000))
+    fit = linear_basis(zeros.reshape(6, -1))
+    assert fit.basis.size == 0 and fit.scaling()[0].tolist() == [-1] * 6
+    np.testing.assert_array_equal(acceleration_psd_by_linearity(zeros, 1000.0).density, 0.0)
+    np.testing.assert_array_equal(shock_response_spectrum_by_scaling(zeros, 1000.0).maximax, 0.0)

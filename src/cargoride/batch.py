@@ -63,6 +63,7 @@ from cargoride.metrics import (
     HISTORY_METRICS,
     IN_G,
     RUN_METRICS,
+    source_variables,
     summary,
 )
 from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
@@ -673,14 +674,18 @@ def _channels_of_chunk(
         abort,
     )
     _finish_metrics(metrics, filled)
+    # only the variables asked for and those the history metrics reduce
+    names = None if channels is None else {*channels, *source_variables(HISTORY_METRICS)}
     for i, c in enumerate(cases):
         k = int(filled[i])
-        data = build_dataset(t_out[:k], Histories(*(a[i, :k] for a in out)), c.model, {})
+        histories = Histories(*(a[i, :k] for a in out))
+        data = build_dataset(t_out[:k], histories, c.model, {}, names)
         history_metrics.append(summary(data, HISTORY_METRICS))
         if channels is not None:
             unknown = [name for name in channels if name not in data.data_vars]
             if unknown:
-                raise UnknownNameError("channels", unknown[0], [str(v) for v in data.data_vars])
+                known = build_dataset(t_out[:k], histories, c.model, {}).data_vars
+                raise UnknownNameError("channels", unknown[0], [str(v) for v in known])
             data = data[list(channels)]
         data.attrs = {}
         per_case.append(data.copy(deep=True) if channels is not None else data)

@@ -160,6 +160,26 @@ DERIVED_CHANNELS: dict[str, tuple[Callable[[xr.Dataset], np.ndarray], tuple[str,
     },
 }
 """Channels computed from a result Dataset's variables: (function, dimensions)."""
+DERIVED_SOURCES: dict[str, tuple[str, ...]] = {
+    "tyre_extension": (*(f"z_{corner}" for corner in CORNERS), "road_height"),
+    **dict.fromkeys(ITEM_AXIS_CHANNELS, ("acc",)),
+}
+"""The result Dataset's variables each derived channel is computed from."""
+
+
+def source_variables(metrics: Iterable[Metric]) -> set[str]:
+    """The result Dataset's variables that ``metrics`` reduce (a derived channel's sources).
+
+    Parameters
+    ----------
+    metrics : entries of :data:`METRICS`.
+
+    Returns
+    -------
+    set of str
+        Variable names of :func:`cargoride.results.build_dataset`.
+    """
+    return {name for m in metrics for name in DERIVED_SOURCES.get(m.channel, (m.channel,))}
 
 
 @dataclass(frozen=True)
@@ -427,5 +447,6 @@ __all__ = [
     "record",
     "rms",
     "rms_g",
+    "source_variables",
     "summary",
 ]

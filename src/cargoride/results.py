@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -151,11 +151,14 @@ def build_dataset(
     histories: Histories,
     model: VehicleModel,
     attrs: Mapping[str, Any],
+    names: Collection[str] | None = None,
 ) -> xr.Dataset:
     """Assemble the result Dataset of ``model`` from the integrator's arrays over ``time`` [s].
 
     ``histories`` holds the states and the outputs of
-    :func:`cargoride.solver.kernel.outputs` over ``time``.
+    :func:`cargoride.solver.kernel.outputs` over ``time``. ``names``: only these variables
+    (every one if None); xarray's constructor costs about a millisecond per ten variables,
+    more than the arrays.
     """
     states, acceleration, damper_force, damper_stroke, damper_velocity = histories[:5]
     road_height, road_rate = histories[5:]
@@ -241,6 +244,8 @@ def build_dataset(
         CARGO_ITEM: (CARGO_ITEM, list(model.items), CARGO_ITEM_ATTRS),
         ITEM_AXIS: (ITEM_AXIS, list(ITEM_AXES), DIMENSION_ATTRS[ITEM_AXIS]),
     }
+    if names is not None:
+        data = {name: value for name, value in data.items() if name in names}
     return xr.Dataset(data, coords=coords, attrs={k: v for k, v in attrs.items()})
 
 

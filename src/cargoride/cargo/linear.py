@@ -47,8 +47,11 @@ class LinearBasis:
         -------
         (column, factor): the column of ``weights`` (the basis record) and the factor ``c`` of
         each record whose weights have at most one non-zero entry; column -1 (factor 0) for a
-        record that mixes several basis records. An all-zero record is column 0, factor 0.
+        record that mixes several basis records. An all-zero record is column 0, factor 0
+        (column -1 if there is no basis: every record is all zero).
         """
+        if self.weights.shape[1] == 0:
+            return np.full(self.weights.shape[0], -1), np.zeros(self.weights.shape[0])
         nonzero = self.weights != 0.0
         single = nonzero.sum(axis=1) <= 1
         column = np.where(single, np.argmax(nonzero, axis=1), -1)

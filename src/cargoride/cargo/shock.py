@@ -171,8 +171,6 @@ def shock_response_spectrum_by_scaling(
     flat = x.reshape(-1, x.shape[-1])
     fit = linear_basis(flat)
     column, factor = fit.scaling()
-    if fit.basis.size == 0:  # every record all zero
-        column = np.full(flat.shape[0], -1)
     reference = np.where(column >= 0, fit.basis[np.maximum(column, 0)], np.arange(flat.shape[0]))
     own = np.unique(reference)
     filtered = shock_response_spectrum(flat[own], sample_rate, frequency, q=q)

@@ -97,9 +97,13 @@ def seed_statistics(
         std = values.std(dim, ddof=1) if values.sizes[dim] > 1 else values.isel({dim: 0}) * np.nan
         parts = [values.mean(dim), std, std / np.sqrt(values.count(dim))]
         if qs:
+            # numpy's NaN-skipping quantile runs one slice at a time (a per-seed PSD has
+            # items x 3 x frequencies of them); without NaN both give the same numbers
+            skipna = bool(values.isnull().any())
             with warnings.catch_warnings():  # all NaN (a tyre that never lifts off): NaN
                 warnings.simplefilter("ignore", RuntimeWarning)
-                quantiles = values.quantile([q / 100.0 for q in qs], dim).drop_vars("quantile")
+                quantiles = values.quantile([q / 100.0 for q in qs], dim, skipna=skipna)
+                quantiles = quantiles.drop_vars("quantile")
             parts += [quantiles.isel(quantile=k) for k in range(len(qs))]
         stacked = xr.concat(parts, dim=STATISTIC, coords="minimal", compat="override")
         stacked.attrs = dict(variable.attrs)
