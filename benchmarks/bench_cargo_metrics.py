@@ -16,6 +16,7 @@ Run: ``.venv/bin/python benchmarks/bench_cargo_metrics.py``
 from __future__ import annotations
 
 import os
+import time
 
 import numpy as np
 import scipy.signal
@@ -121,12 +122,21 @@ def main() -> None:
         "Result.cargo_metrics()": result.cargo_metrics,
     }
     best = dict.fromkeys(floors, np.inf)
+    cpu = dict.fromkeys(floors, np.inf)
     for _ in range(ROUNDS):  # alternating, so that a loaded machine slows all alike
         for name, fn_call in floors.items():
-            best[name] = min(best[name], best_time(fn_call, 1)[0])
-    print(f"\nalternating, best of {ROUNDS} rounds (the issue's floor: <= 1 x the integration)")
+            start, start_cpu = time.perf_counter(), time.thread_time()
+            fn_call()
+            cpu[name] = min(cpu[name], time.thread_time() - start_cpu)
+            best[name] = min(best[name], time.perf_counter() - start)
+    print(f"\nalternating, best of {ROUNDS} rounds (the issue's floor: <= 1 x the integration);")
+    print("CPU time of this thread too: a call longer than the scheduler's slice is preempted")
+    print("on a loaded machine, its CPU time is not")
+    print(f"{'':44s} {'ms':>8s} {'ratio':>8s} {'CPU ms':>8s} {'ratio':>8s}")
     for name, t in best.items():
-        print(f"{name:44s} {1e3 * t:8.2f} {t / best['integration']:14.2f}")
+        ratio, c = t / best["integration"], cpu[name]
+        cpu_ratio = c / cpu["integration"]
+        print(f"{name:44s} {1e3 * t:8.2f} {ratio:8.2f} {1e3 * c:8.2f} {cpu_ratio:8.2f}")
 
 
 if __name__ == "__main__":

@@ -171,11 +171,13 @@ def shock_response_spectrum_by_scaling(
     flat = x.reshape(-1, x.shape[-1])
     fit = linear_basis(flat)
     column, factor = fit.scaling()
-    reference = np.where(column >= 0, fit.basis[np.maximum(column, 0)], np.arange(flat.shape[0]))
+    single = column >= 0
+    reference = np.arange(flat.shape[0])  # the record filtered for each record
+    reference[single] = fit.basis[column[single]]
     own = np.unique(reference)
     filtered = shock_response_spectrum(flat[own], sample_rate, frequency, q=q)
     pick = np.searchsorted(own, reference)
-    scale = np.abs(np.where(column >= 0, factor, 1.0))[:, None]
+    scale = np.abs(np.where(single, factor, 1.0))[:, None]
 
     def spread(values: np.ndarray) -> np.ndarray:
         return (scale * values[pick]).reshape((*x.shape[:-1], filtered.frequency.size))
