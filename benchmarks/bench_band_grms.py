@@ -4,10 +4,10 @@ metrics-only Monte Carlo (peaks and broadband RMS), on the same seeds, one core.
 ``n`` ten-second ISO 8608 roads (k = 7, 12 m/s, seeds 0..n-1, layout A: three items, 1 A,
 1 kHz output). The baseline is :func:`cargoride.studies.monte_carlo.road_seed_monte_carlo`
 (one metrics-only batch); the band Grms comes from
-:func:`cargoride.studies.monte_carlo.road_seed_psd_monte_carlo` (chunks of seeds with their
-pallet accelerations kept, each item's Welch PSD and Grms). The two alternate, best of
-``repeats`` each, with every thread of the process pinned to one CPU. The issue's floor: the
-band-Grms Monte Carlo within 1.5x of the metrics-only one.
+:func:`cargoride.studies.monte_carlo.road_seed_psd_monte_carlo` (chunks of 16 seeds with the
+items' accelerations ``acc`` kept, each seed's Welch PSD and Grms per item and axis). The two
+alternate, best of ``repeats`` each, with every thread of the process pinned to one CPU. The
+issue's floor: the band-Grms Monte Carlo within 1.5x of the metrics-only one.
 
 Run: ``.venv/bin/python benchmarks/bench_band_grms.py [n_cases] [repeats]``
 """
