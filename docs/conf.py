@@ -86,6 +86,7 @@ API_MODULES = [
     "cargoride.toml_files",
     "cargoride.output_folder",
     "cargoride.cargo.kinematics",
+    "cargoride.cargo.linear",
     "cargoride.cargo.packaging",
     "cargoride.cargo.spectra",
     "cargoride.cargo.shock",
