@@ -87,6 +87,7 @@ API_MODULES = [
     "cargoride.csv_files",
     "cargoride.output_folder",
     "cargoride.cargo.kinematics",
+    "cargoride.cargo.linear",
     "cargoride.cargo.packaging",
     "cargoride.cargo.spectra",
     "cargoride.cargo.shock",

@@ -33,7 +33,7 @@ import numpy as np
 import xarray as xr
 
 from cargoride.batch import Configuration, simulate_batch
-from cargoride.cargo.spectra import acceleration_psd, grms, random_road_duration
+from cargoride.cargo.spectra import acceleration_psd_by_linearity, grms, random_road_duration
 from cargoride.errors import InputError, check_positive
 from cargoride.item_metrics import FREQUENCY_ATTRS, CargoOptions
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
@@ -97,9 +97,13 @@ def seed_statistics(
         std = values.std(dim, ddof=1) if values.sizes[dim] > 1 else values.isel({dim: 0}) * np.nan
         parts = [values.mean(dim), std, std / np.sqrt(values.count(dim))]
         if qs:
+            # numpy's NaN-skipping quantile runs one slice at a time (a per-seed PSD has
+            # items x 3 x frequencies of them); without NaN both give the same numbers
+            skipna = bool(values.isnull().any())
             with warnings.catch_warnings():  # all NaN (a tyre that never lifts off): NaN
                 warnings.simplefilter("ignore", RuntimeWarning)
-                quantiles = values.quantile([q / 100.0 for q in qs], dim).drop_vars("quantile")
+                quantiles = values.quantile([q / 100.0 for q in qs], dim, skipna=skipna)
+                quantiles = quantiles.drop_vars("quantile")
             parts += [quantiles.isel(quantile=k) for k in range(len(qs))]
         stacked = xr.concat(parts, dim=STATISTIC, coords="minimal", compat="override")
         stacked.attrs = dict(variable.attrs)
@@ -237,15 +241,16 @@ def road_seed_psd_monte_carlo(
         ).data
         acc = batch["acc"].sel(time=slice(skip, None))
         acc = acc.transpose("case", CARGO_ITEM, ITEM_AXIS, "time")
-        psd = acceleration_psd(
-            acc.values,
-            sample_rate,
-            segment_duration=options.segment_duration,
-            window=options.window,
-            overlap=options.overlap,
-        )
-        psds.append(psd.density)
-        values.append(grms(psd, options.band))
+        for one in acc.values:  # each case's items span its pallet's three motions
+            psd = acceleration_psd_by_linearity(
+                one,
+                sample_rate,
+                segment_duration=options.segment_duration,
+                window=options.window,
+                overlap=options.overlap,
+            )
+            psds.append(psd.density)
+            values.append(grms(psd, options.band))
         coords = {CARGO_ITEM: batch[CARGO_ITEM], ITEM_AXIS: batch[ITEM_AXIS]}
     seed = ("seed", seed_list, {"long_name": "road seed"})
     low, high = options.band
@@ -254,10 +259,10 @@ def road_seed_psd_monte_carlo(
         {
             "psd": (
                 ("seed", CARGO_ITEM, ITEM_AXIS, "frequency"),
-                np.concatenate(psds),
+                np.stack(psds),
                 {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"},
             ),
-            "grms": (("seed", CARGO_ITEM, ITEM_AXIS), np.concatenate(values), grms_attrs),
+            "grms": (("seed", CARGO_ITEM, ITEM_AXIS), np.stack(values), grms_attrs),
         },
         coords={**coords, "seed": seed, "frequency": ("frequency", psd.frequency, FREQUENCY_ATTRS)},
     )
