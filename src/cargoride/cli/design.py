@@ -127,4 +127,59 @@ def screen(
     console.print(f"table: {output / path.name}", highlight=False)
 
 
+@command(design_app)
+def hardware(
+    design_file: DesignFile,
+    design_output: Annotated[
+        Path, typer.Argument(help="Output folder of `cargoride design optimise` for that file.")
+    ],
+    output: Output = Path("out/hardware"),
+    quick: Annotated[
+        bool,
+        typer.Option(help="A short rig programme and identification (a first look, not a fit)."),
+    ] = False,
+    overwrite: Overwrite = False,
+    workers: Workers = None,
+) -> None:
+    """Take the recommended design of DESIGN_OUTPUT to hardware: size the damper's geometry
+    for its force, test it on the virtual rig, identify a Spencer damper (written as
+    damper.toml) and confirm it on the truck (docs/design.md)."""
+    from cargoride.design.hardware import (
+        QUICK_FIT,
+        QUICK_PROGRAMME,
+        hardware_chain,
+        recommended_design,
+    )
+    from cargoride.design.truck import describe_design, load_design
+    from cargoride.report.hardware_report import write_hardware
+
+    started = time.perf_counter()
+    problem = load_design(design_file)
+    design = recommended_design(design_output)
+    console.print(f"recommended design: {describe_design(design)}", highlight=False)
+    with open_output(
+        output, "design hardware", overwrite=overwrite, inputs=[design_file]
+    ) as folder:
+        announce_compiling()
+        chain = hardware_chain(
+            problem,
+            design,
+            QUICK_FIT if quick else None,
+            workers,
+            QUICK_PROGRAMME if quick else None,
+        )
+        paths = write_hardware(chain, problem, folder.path, str(design_output))
+    for current, error in chain.nrmse_by_current().items():
+        console.print(f"NRMSE at {current:g} A: {100 * error:.2f} %", highlight=False)
+    for name, units, scaled, identified in chain.objectives(problem):
+        console.print(
+            f"{name}: force-scaled {scaled:.4g}, identified {identified:.4g} {units} "
+            f"({100 * (identified / scaled - 1):+.1f} %)",
+            highlight=False,
+        )
+    console.print(f"{time.perf_counter() - started:.1f} s", highlight=False)
+    console.print(f"damper: {output / paths['damper'].name}", highlight=False)
+    console.print(f"report: {output / paths['markdown'].name}", highlight=False)
+
+
 __all__ = ["design_app"]

@@ -82,10 +82,12 @@ def stable_substeps(
     for i, name in enumerate(CURRENT_PARAMETERS):
         row = packed[HEADER + i * LAW_ROW : HEADER + (i + 1) * LAW_ROW]
         c = row[1:]
-        if row[0] == 0.0:
-            values[name] = float(np.polynomial.polynomial.polyval(current, c))
-        else:
+        if row[0] == 1.0:
             values[name] = float(c[0] + c[1] * (1.0 - math.exp(-c[2] * current)))
+        else:
+            values[name] = float(np.polynomial.polynomial.polyval(current, c))
+            if row[0] == 2.0:  # clamped
+                values[name] = max(values[name], 0.0)
     n = packed[1]
     damping = max(values["c0"] + values["c1"], 1e-30)
     shape = max(values["beta"] + values["gamma"], 0.0)

@@ -26,7 +26,7 @@ from numba import njit
 
 from cargoride.errors import InputError, check_finite, check_positive
 
-LAW_KINDS = ("polynomial", "exponential")
+LAW_KINDS = ("polynomial", "exponential", "clamped")
 MAX_LAW_COEFFICIENTS = 6
 CURRENT_PARAMETERS = ("alpha", "c0", "c1", "k0", "gamma", "beta", "A")
 DAMPER_KINDS = ("spencer", "dashpot")
@@ -76,9 +76,12 @@ class CurrentLaw:
     ``polynomial``: ``p(I) = c[0] + c[1] I + c[2] I^2 + ...`` (up to 6 coefficients).
     ``exponential``: ``p(I) = c[0] + c[1] (1 - exp(-c[2] I))``, a law that saturates as the
     fluid does.
+    ``clamped``: ``p(I) = max(0, c[0] + c[1] I + ...)``, a polynomial that is zero below a
+    threshold, as the yield stress of the paper's design model is (eq. 4 with ``a3 < 0``: no
+    field force below about 0.9 A in the paper's geometry).
     """
 
-    kind: Literal["polynomial", "exponential"] = "polynomial"
+    kind: Literal["polynomial", "exponential", "clamped"] = "polynomial"
     coefficients: tuple[float, ...] = (0.0,)
 
     def __post_init__(self) -> None:
@@ -113,6 +116,8 @@ class CurrentLaw:
         c = self.coefficients
         if self.kind == "polynomial":
             return np.polynomial.polynomial.polyval(i, np.asarray(c))
+        if self.kind == "clamped":
+            return np.maximum(np.polynomial.polynomial.polyval(i, np.asarray(c)), 0.0)
         return c[0] + c[1] * (1.0 - np.exp(-c[2] * i))
 
     def scaled(self, factor: float) -> CurrentLaw:
@@ -137,7 +142,8 @@ class CurrentLaw:
         if self.kind == "exponential":
             return f"{c[0]:.4g} + {c[1]:.4g} (1 - exp(-{c[2]:.4g} I))"
         powers = ["", " I", *(f" I^{k}" for k in range(2, len(c)))]
-        return " + ".join(f"{value:.4g}{power}" for value, power in zip(c, powers, strict=False))
+        text = " + ".join(f"{value:.4g}{power}" for value, power in zip(c, powers, strict=False))
+        return f"max(0, {text})" if self.kind == "clamped" else text
 
     def row(self) -> np.ndarray:
         """This law as one row of the packed parameter vector."""
@@ -319,11 +325,11 @@ def pack(dampers: list[SpencerDamper] | tuple[SpencerDamper, ...]) -> np.ndarray
 def law_value(p: np.ndarray, index: int, u: float) -> float:
     """Evaluate current law ``index`` of packed damper ``p`` at input ``u``."""
     base = HEADER + index * LAW_ROW
-    if p[base] == 0.0:
+    if p[base] != 1.0:
         value = 0.0
         for k in range(MAX_LAW_COEFFICIENTS - 1, -1, -1):
             value = value * u + p[base + 1 + k]
-        return value
+        return max(value, 0.0) if p[base] == 2.0 else value
     return p[base + 1] + p[base + 2] * (1.0 - math.exp(-p[base + 3] * u))
 
 

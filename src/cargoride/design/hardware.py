@@ -15,13 +15,17 @@ with it on the design's road set, next to the force-scaled damper the search use
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from dataclasses import dataclass, fields
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from cargoride.damper.design import DamperGeometry, damper_force
 from cargoride.damper.identify import FitOptions, FitResult, fit_records
+from cargoride.damper.records import TestRecord
 from cargoride.damper.rig import run_programme
 from cargoride.damper.sizing import (
     OFF_STATE_TARGET,
@@ -31,10 +35,15 @@ from cargoride.damper.sizing import (
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.design.space import Design
 from cargoride.design.truck import TruckEvaluation, TruckProblem
-from cargoride.errors import check_positive
+from cargoride.docfields import field_docs
+from cargoride.errors import InputError, check_positive
 from cargoride.presets.paper_damper import PROTOTYPE_RECORDS, paper_geometry
 
 MIN_ACTIVE_LENGTH = 0.005  # shortest valve under a pole accepted [m]
+QUICK_PROGRAMME = {**PROTOTYPE_RECORDS, "frequencies": (0.5,)}
+"""A short rig programme (0.5 Hz only) for a first look and the fast tests."""
+QUICK_FIT = FitOptions(popsize=6, maxiter=15, max_nfev=20)
+"""A short identification for a first look and the fast tests."""
 
 
 def geometry_for_force_scale(
@@ -60,6 +69,32 @@ def geometry_for_force_scale(
         scale * ON_STATE_TARGET,
         min_active_length=MIN_ACTIVE_LENGTH,
     )
+
+
+def recommended_design(folder: str | Path) -> Design:
+    """The recommended design of a finished search, read from the ``comparison.csv`` that
+    :func:`cargoride.design.search.run_design` writes.
+
+    Parameters
+    ----------
+    folder : the output folder of ``cargoride design optimise``.
+
+    Returns
+    -------
+    Design
+        Variable name to value.
+    """
+    path = Path(folder) / "comparison.csv"
+    if not path.is_file():
+        raise InputError(
+            "design output", str(folder), "the output folder of `cargoride design optimise`"
+        )
+    table = pd.read_csv(path, index_col="design")
+    if "recommended" not in table.index or "variables" not in table.columns:
+        raise InputError(
+            "comparison.csv", str(path), "a search with a recommended (feasible) design"
+        )
+    return dict(json.loads(str(table.loc["recommended", "variables"])))
 
 
 def design_model_force(geometry: DamperGeometry):  # type: ignore[no-untyped-def]
@@ -90,13 +125,15 @@ class HardwareDesign:
     ----------
     design : the design (its ``force_scale``).
     geometry : the design-model geometry that delivers its force level.
-    fit : the Spencer damper identified from the virtual tests of that geometry.
+    records : the virtual rig's records of that geometry.
+    fit : the Spencer damper identified from those records.
     scaled, identified : the truck's evaluation with the force-scaled base damper (what the
         search used) and with the identified damper, on the design's road set.
     """
 
     design: Design
     geometry: DamperGeometry
+    records: list[TestRecord]
     fit: FitResult
     scaled: TruckEvaluation
     identified: TruckEvaluation
@@ -105,6 +142,49 @@ class HardwareDesign:
     def damper(self) -> SpencerDamper:
         """The identified damper."""
         return self.fit.damper
+
+    def nrmse_by_current(self) -> dict[float, float]:
+        """The largest record NRMSE of the fit at each test current. [A] -> [-]"""
+        out: dict[float, float] = {}
+        for current, error in zip(self.fit.currents, self.fit.nrmse, strict=True):
+            out[float(current)] = max(out.get(float(current), 0.0), float(error))
+        return dict(sorted(out.items()))
+
+    def objectives(self, problem: TruckProblem) -> list[tuple[str, str, float, float]]:
+        """``(name, units, force-scaled, identified)`` of each of the search's objectives.
+
+        Parameters
+        ----------
+        problem : the design search (its objectives).
+
+        Returns
+        -------
+        list of tuple
+        """
+        return [
+            (o.name, o.units, float(o.function(self.scaled)), float(o.function(self.identified)))
+            for o in problem.objectives
+        ]
+
+
+def geometry_rows(geometry: DamperGeometry) -> list[tuple[str, float, str]]:
+    """The geometry's dimensions and fluid as ``(field, value, unit)`` rows, SI.
+
+    Parameters
+    ----------
+    geometry : the damper.
+
+    Returns
+    -------
+    list of tuple
+        One row per number of :class:`DamperGeometry` (the yield coefficients left out).
+    """
+    docs = field_docs(DamperGeometry)
+    return [
+        (f.name, float(getattr(geometry, f.name)), docs[f.name].unit if f.name in docs else "")
+        for f in fields(geometry)
+        if f.name != "yield_coefficients"
+    ]
 
 
 def hardware_chain(
@@ -137,4 +217,4 @@ def hardware_chain(
     fit = fit_records(records, options, max_input=geometry.max_current)
     with_damper = {k: v for k, v in design.items() if k != "force_scale"}
     scaled, identified = problem.evaluate([design, {**with_damper, "damper": fit.damper}], workers)
-    return HardwareDesign(design, geometry, fit, scaled, identified)
+    return HardwareDesign(design, geometry, records, fit, scaled, identified)

@@ -23,6 +23,8 @@ def _law(p: np.ndarray, index: int, u: float) -> float:
     row = p[HEADER + index * LAW_ROW : HEADER + (index + 1) * LAW_ROW]
     if row[0] == 0:
         return float(np.polynomial.polynomial.polyval(u, row[1:]))
+    if row[0] == 2:  # clamped: max(0, polynomial)
+        return max(float(np.polynomial.polynomial.polyval(u, row[1:])), 0.0)
     return float(row[1] + row[2] * (1.0 - np.exp(-row[3] * u)))
 
 

@@ -322,7 +322,7 @@ class _Joint:
                     lower.append(-np.inf)
                     upper.append(np.inf)
                     scale.append(
-                        magnitude / max_input ** (j if self.kinds[name] == "polynomial" else 0)
+                        magnitude / max_input ** (0 if self.kinds[name] == "exponential" else j)
                     )
         theta += [shared_theta[4], shared_theta[5]]
         lower += [shared_theta[4] - 5.0, -1.0]

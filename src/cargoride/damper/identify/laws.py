@@ -6,21 +6,19 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.optimize import (
-    minimize_scalar,
-)
+from scipy.optimize import least_squares, minimize_scalar
 
 from cargoride.damper.identify.options import LawChoice
-from cargoride.damper.spencer import (
-    CurrentLaw,
-)
+from cargoride.damper.spencer import LAW_KINDS, CurrentLaw
 from cargoride.errors import UnknownNameError
 
 
 def fit_law(currents: np.ndarray, values: np.ndarray, kind: str, degree: int = 1) -> CurrentLaw:
     """Least-squares law of ``kind`` through ``values`` at ``currents`` [A].
 
-    ``polynomial`` of ``degree``, or ``exponential`` ``c0 + c1 (1 - exp(-c2 I))`` (linear in
+    ``polynomial`` of ``degree``; ``clamped``, ``max(0, polynomial of degree)``, by least
+    squares from the polynomial through the values above 1 % of the largest (a threshold law
+    sees its zeros only as a bound); or ``exponential`` ``c0 + c1 (1 - exp(-c2 I))`` (linear in
     ``c0, c1`` for a given rate ``c2``, which is searched over 0.05 to 20 1/A).
     """
     i = np.asarray(currents, dtype=float)
@@ -28,8 +26,10 @@ def fit_law(currents: np.ndarray, values: np.ndarray, kind: str, degree: int = 1
     if kind == "polynomial":
         degree = min(degree, i.size - 1)
         return CurrentLaw("polynomial", tuple(np.polynomial.polynomial.polyfit(i, y, degree)))
+    if kind == "clamped":
+        return _fit_clamped(i, y, min(degree, i.size - 1))
     if kind != "exponential":
-        raise UnknownNameError("law kind", kind, ("polynomial", "exponential"))
+        raise UnknownNameError("law kind", kind, LAW_KINDS)
 
     def linear_part(log_rate: float) -> tuple[float, np.ndarray]:
         basis = np.column_stack([np.ones_like(i), 1.0 - np.exp(-math.exp(log_rate) * i)])
@@ -45,15 +45,32 @@ def fit_law(currents: np.ndarray, values: np.ndarray, kind: str, degree: int = 1
     return CurrentLaw("exponential", (float(coef[0]), float(coef[1]), math.exp(found.x)))
 
 
+def _fit_clamped(i: np.ndarray, y: np.ndarray, degree: int) -> CurrentLaw:
+    """``max(0, p(I))`` nearest ``y`` in least squares (see :func:`fit_law`)."""
+    above = y > 0.01 * float(np.max(np.abs(y)))
+    starts = [np.polynomial.polynomial.polyfit(i, y, degree)]
+    if np.count_nonzero(above) > degree:
+        starts.append(np.polynomial.polynomial.polyfit(i[above], y[above], degree))
+    scale = float(np.max(np.abs(y))) or 1.0
+
+    def residual(c: np.ndarray) -> np.ndarray:
+        return np.maximum(np.polynomial.polynomial.polyval(i, c), 0.0) - y
+
+    fits = [least_squares(residual, start, x_scale=scale) for start in starts]
+    best = min(fits, key=lambda fit: float(np.sum(fit.fun**2)))
+    return CurrentLaw("clamped", tuple(float(c) for c in best.x))
+
+
 def select_law(
     name: str,
     currents: np.ndarray,
     values: np.ndarray,
-    kinds: Sequence[str] = ("polynomial", "exponential"),
+    kinds: Sequence[str] = LAW_KINDS,
     max_degree: int = 2,
     max_current: float | None = None,
 ) -> LawChoice:
-    """The law with the smallest AICc among a constant, polynomials and an exponential.
+    """The law with the smallest AICc among a constant, polynomials, an exponential and
+    clamped polynomials (``kinds``).
 
     ``AICc = m ln(RSS / m) + 2 k + 2 k (k + 1) / (m - k - 1)`` with ``m`` currents and ``k``
     coefficients (plain AIC where ``m - k - 1 <= 0``); a law must stay >= 0 (> 0 for ``c0`` and
@@ -72,6 +89,9 @@ def select_law(
             candidates.append((f"polynomial {degree}", fit_law(i, y, "polynomial", degree)))
     if "exponential" in kinds and m >= 4:
         candidates.append(("exponential", fit_law(i, y, "exponential")))
+    if "clamped" in kinds:  # last: chosen only where the threshold fits strictly better
+        for degree in range(1, min(max_degree, m - 2) + 1):
+            candidates.append((f"clamped {degree}", fit_law(i, y, "clamped", degree)))
     scores: dict[str, float] = {}
     best: tuple[float, str, CurrentLaw] | None = None
     for label, law in candidates:

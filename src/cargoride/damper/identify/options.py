@@ -10,6 +10,7 @@ import numpy as np
 
 from cargoride.damper.spencer import (
     CURRENT_PARAMETERS,
+    LAW_KINDS,
     CurrentLaw,
     SpencerDamper,
     parameter_units,
@@ -32,7 +33,8 @@ class FitOptions:
         k0``) are constant; ``gamma`` and ``beta`` are always constant.
     A : the fixed Bouc-Wen scale (a gauge, see the module doc). [-]
     n : Bouc-Wen exponent, fixed. [-]
-    law_kinds : law families to try: ``"polynomial"``, ``"exponential"``.
+    law_kinds : law families to try: ``"polynomial"``, ``"exponential"``, ``"clamped"``
+        (a polynomial held at 0 below its root: a field force with a threshold).
     max_degree : highest polynomial degree tried.
     warmup_cycles : periods at the start of each record left out of the residual. [-]
     global_cycles : periods after the warm-up that the global search scores (the local stages
@@ -50,7 +52,7 @@ class FitOptions:
     current_dependent: tuple[str, ...] = ("alpha", "c0", "c1")
     A: float = 301.0
     n: float = 2.0
-    law_kinds: tuple[str, ...] = ("polynomial", "exponential")
+    law_kinds: tuple[str, ...] = LAW_KINDS
     max_degree: int = 2
     warmup_cycles: float = 1.0
     global_cycles: float = 1.0
@@ -70,8 +72,8 @@ class FitOptions:
             if name not in LAWS_FITTED:
                 raise UnknownNameError("current_dependent parameter", name, LAWS_FITTED)
         for kind in self.law_kinds:
-            if kind not in ("polynomial", "exponential"):
-                raise UnknownNameError("law kind", kind, ("polynomial", "exponential"))
+            if kind not in LAW_KINDS:
+                raise UnknownNameError("law kind", kind, LAW_KINDS)
         if self.parallel not in ("threads", "processes"):
             raise UnknownNameError("parallel", self.parallel, ("threads", "processes"))
         if self.workers < 1:
