@@ -12,8 +12,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cargoride.damper.design import damper_force
+from cargoride.damper.design import damper_force, mr_force
+from cargoride.damper.identify import select_law
+from cargoride.damper.io import load_damper, save_damper
 from cargoride.damper.sizing import size_for_forces
+from cargoride.damper.spencer import CurrentLaw, SpencerDamper, law_value
 from cargoride.design.hardware import (
     MIN_ACTIVE_LENGTH,
     design_model_force,
@@ -21,6 +24,7 @@ from cargoride.design.hardware import (
 )
 from cargoride.errors import InputError
 from cargoride.presets.paper_damper import paper_geometry
+from cargoride.solver.reference import _law as reference_law
 
 
 def sampled_peak(geometry, current):
@@ -56,3 +60,34 @@ def test_design_model_on_the_rig_is_eq_1():
     force = design_model_force(geometry)(np.zeros(3), np.zeros(3), v, 1.0)
     np.testing.assert_array_equal(force, damper_force(v, 1.0, geometry))
     assert force[0] < 0 < force[2] and force[1] == 0.0  # tension for extension
+
+
+CURRENTS = np.array([0.0, 0.5, 1.0, 1.5, 2.0])  # the paper's test currents (seed paper §2)
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.15])
+def test_clamped_law_is_the_design_models_yield_force(scale):
+    # Seed paper eq. 4: tau_y = a1 B^2 + a2 B + a3 with a3 < 0, zero below its root, and
+    # B proportional to I (eq. 6), so F_MR(I) (eq. 2) is max(0, quadratic in I): from the five
+    # test currents the clamped law must give the force at every current between them.
+    geometry = geometry_for_force_scale(scale)
+    choice = select_law("alpha", CURRENTS, mr_force(CURRENTS, geometry), max_current=2.0)
+    assert choice.law.kind == "clamped"
+    grid = np.linspace(0.0, 2.0, 81)
+    np.testing.assert_allclose(
+        choice.law(grid), mr_force(grid, geometry), rtol=0, atol=1e-6 * mr_force(2.0, geometry)
+    )
+    assert float(mr_force(0.5, geometry)) == 0.0 < float(mr_force(1.0, geometry))
+
+
+def test_clamped_law_compiled_reference_and_file_agree(tmp_path):
+    law = CurrentLaw("clamped", (-1000.0, 400.0, 900.0))  # root at 0.86 A
+    damper = SpencerDamper(alpha=law, c0=CurrentLaw.constant(1e3), c1=CurrentLaw.constant(1e4))
+    packed = damper.pack()
+    for u in (0.0, 0.5, 0.86, 1.0, 2.0):
+        by_hand = max(0.0, -1000.0 + 400.0 * u + 900.0 * u * u)
+        assert law_value(packed, 0, u) == pytest.approx(by_hand, abs=1e-9)
+        assert reference_law(packed, 0, u) == pytest.approx(by_hand, abs=1e-9)
+        assert float(law(u)) == pytest.approx(by_hand, abs=1e-9)
+    assert load_damper(save_damper(damper, tmp_path / "d.toml")).alpha == law
+    assert law.formula().startswith("max(0, ")

@@ -16,7 +16,7 @@ with it on the design's road set, next to the force-scaled damper the search use
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +42,16 @@ from cargoride.presets.paper_damper import PROTOTYPE_RECORDS, paper_geometry
 MIN_ACTIVE_LENGTH = 0.005  # shortest valve under a pole accepted [m]
 QUICK_PROGRAMME = {**PROTOTYPE_RECORDS, "frequencies": (0.5,)}
 """A short rig programme (0.5 Hz only) for a first look and the fast tests."""
-QUICK_FIT = FitOptions(popsize=6, maxiter=15, max_nfev=20)
+CHAIN_FIT = FitOptions(current_dependent=("alpha",))
+"""The identification of a design-model damper: only the yield force follows the current.
+
+The design model's passive force (eq. 13) does not depend on the current, and its field
+force (eqs. 2-4) is zero below the threshold where eq. 4 turns positive; fitted per current,
+the records below the threshold (no yield force) are best met by a different split of the
+damping between ``c0`` and ``c1`` than those above, a step no current law follows. With
+``c0``, ``c1`` and ``k0`` shared, ``alpha`` alone gets a law (a ``clamped`` polynomial
+follows eq. 4's threshold)."""
+QUICK_FIT = replace(CHAIN_FIT, popsize=6, maxiter=15, max_nfev=20)
 """A short identification for a first look and the fast tests."""
 
 
@@ -200,7 +209,7 @@ def hardware_chain(
     ----------
     problem : the design search the design comes from (its base truck and roads).
     design : the design; ``force_scale`` 1 when it has none.
-    options : identification settings (default :class:`FitOptions`).
+    options : identification settings (default :data:`CHAIN_FIT`).
     workers : threads of the confirming batch.
     programme : the rig's test programme (options of :func:`cargoride.damper.rig.run_programme`);
         default the paper's (``PROTOTYPE_RECORDS``: 0.25 and 0.5 Hz, +-15 mm, 0 to 2 A in 0.5 A
@@ -214,7 +223,7 @@ def hardware_chain(
     geometry = geometry_for_force_scale(scale)
     tests = PROTOTYPE_RECORDS if programme is None else programme
     records = run_programme(design_model_force(geometry), **tests)  # type: ignore[arg-type]
-    fit = fit_records(records, options, max_input=geometry.max_current)
+    fit = fit_records(records, options or CHAIN_FIT, max_input=geometry.max_current)
     with_damper = {k: v for k, v in design.items() if k != "force_scale"}
     scaled, identified = problem.evaluate([design, {**with_damper, "damper": fit.damper}], workers)
     return HardwareDesign(design, geometry, records, fit, scaled, identified)

@@ -89,9 +89,11 @@ def select_law(
             candidates.append((f"polynomial {degree}", fit_law(i, y, "polynomial", degree)))
     if "exponential" in kinds and m >= 4:
         candidates.append(("exponential", fit_law(i, y, "exponential")))
-    if "clamped" in kinds:  # last: chosen only where the threshold fits strictly better
+    if "clamped" in kinds:  # one that never clamps on 0..top is a polynomial, tried above
         for degree in range(1, min(max_degree, m - 2) + 1):
-            candidates.append((f"clamped {degree}", fit_law(i, y, "clamped", degree)))
+            law = fit_law(i, y, "clamped", degree)
+            if np.any(np.polynomial.polynomial.polyval(grid, law.coefficients) < 0.0):
+                candidates.append((f"clamped {degree}", law))
     scores: dict[str, float] = {}
     best: tuple[float, str, CurrentLaw] | None = None
     for label, law in candidates:
