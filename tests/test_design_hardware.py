@@ -9,9 +9,15 @@ sampled test (eq. 1 at every sample), not from the sizing's own peak-speed short
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
+import json
+from pathlib import Path
 
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from cargoride.cli import app
 from cargoride.damper.design import damper_force, mr_force
 from cargoride.damper.identify import select_law
 from cargoride.damper.io import load_damper, save_damper
@@ -21,9 +27,13 @@ from cargoride.design.hardware import (
     MIN_ACTIVE_LENGTH,
     design_model_force,
     geometry_for_force_scale,
+    hardware_chain,
+    recommended_design,
 )
+from cargoride.design.truck import load_design
 from cargoride.errors import InputError
 from cargoride.presets.paper_damper import paper_geometry
+from cargoride.scenario import scenario_from_dict
 from cargoride.solver.reference import _law as reference_law
 
 
@@ -62,6 +72,12 @@ def test_design_model_on_the_rig_is_eq_1():
     assert force[0] < 0 < force[2] and force[1] == 0.0  # tension for extension
 
 
+runner = CliRunner()
+QUICK_NRMSE = 0.035  # measured 1.5 to 2.9 % (docs/design.md)
+CONFIRMATION_TOLERANCE = 0.06  # measured within 5.6 % (docs/design.md)
+# The full programme (0.25 and 0.5 Hz) at s = 0.15, largest NRMSE per current: measured
+# 1.8, 1.7, 2.4, 3.8, 6.5 % at 0, 0.5, 1, 1.5, 2 A (docs/design.md).
+FULL_NRMSE = {0.0: 0.025, 0.5: 0.025, 1.0: 0.03, 1.5: 0.045, 2.0: 0.07}
 CURRENTS = np.array([0.0, 0.5, 1.0, 1.5, 2.0])  # the paper's test currents (seed paper §2)
 
 
@@ -91,3 +107,95 @@ def test_clamped_law_compiled_reference_and_file_agree(tmp_path):
         assert float(law(u)) == pytest.approx(by_hand, abs=1e-9)
     assert load_damper(save_damper(damper, tmp_path / "d.toml")).alpha == law
     assert law.formula().startswith("max(0, ")
+
+
+HARDWARE_DESIGN = """
+name = "hardware chain"
+generations = 1
+population = 4
+[base]
+duration = 10.0
+sample_rate = 200.0
+[variables]
+spring_stiffness = { low = 20000.0, high = 60000.0 }
+force_scale = { low = 0.05, high = 1.0 }
+current = { low = 0.0, high = 1.6 }
+[[roads]]
+name = "iso"
+type = "iso8608"
+class = "C"
+speed = 15.0
+seeds = 1
+[[objectives]]
+metric = "worst_item_rms_g_z"
+roads = "iso"
+"""
+
+
+def fake_search(tmp_path, design):
+    """A design file and the comparison.csv of a search that recommended ``design``."""
+    path = tmp_path / "design.toml"
+    path.write_text(HARDWARE_DESIGN)
+    out = tmp_path / "search"
+    out.mkdir()
+    table = pd.DataFrame({"design": ["recommended"], "variables": [json.dumps(design)]})
+    table.to_csv(out / "comparison.csv", index=False)
+    return path, out
+
+
+def test_recommended_design_is_read_back(tmp_path):
+    design = {"spring_stiffness": 40000.0, "force_scale": 0.15, "current": 0.8}
+    _, out = fake_search(tmp_path, design)
+    assert recommended_design(out) == design
+    with pytest.raises(InputError, match="design optimise"):
+        recommended_design(tmp_path / "nowhere")
+    pd.DataFrame({"design": ["paper 0 A"], "variables": ["{}"]}).to_csv(
+        out / "comparison.csv", index=False
+    )
+    with pytest.raises(InputError, match="recommended"):
+        recommended_design(out)
+
+
+@pytest.mark.slow
+def test_design_hardware_command_quick(tmp_path):
+    # The quick programme (0.5 Hz, 0..2 A, 1 % noise) and the short identification: the
+    # command writes a damper file a scenario loads, the records, the tables and the report.
+    design = {"spring_stiffness": 40000.0, "force_scale": 0.15, "current": 0.8}
+    path, search = fake_search(tmp_path, design)
+    out = tmp_path / "hw"
+    result = runner.invoke(
+        app, ["design", "hardware", str(path), str(search), "-o", str(out), "--quick"]
+    )
+    assert result.exit_code == 0, result.output
+    for name in ("damper.toml", "nrmse.csv", "objectives.csv", "report.md", "figures/loops.png"):
+        assert (out / name).is_file(), name
+    assert len(list((out / "records").glob("*.csv"))) == 5
+    scenario = scenario_from_dict({"damper": {"file": str(out / "damper.toml")}})
+    assert scenario.damper_model().alpha.kind == "clamped"
+    nrmse = pd.read_csv(out / "nrmse.csv")
+    assert nrmse["NRMSE [-]"].max() < QUICK_NRMSE
+    objectives = pd.read_csv(out / "objectives.csv")
+    assert np.all(np.abs(objectives["difference [-]"]) < CONFIRMATION_TOLERANCE)
+    report = (out / "report.md").read_text()
+    assert "magnetic_path_width" in report and "NRMSE" in report
+
+
+@pytest.mark.slow
+def test_chain_closes_at_the_full_programme():
+    # s = 0.15 on the paper's programme (0.25 and 0.5 Hz, 0..2 A, 1 % noise) and the default
+    # identification; the confirming run on the example search's roads (ISO 8608 class C at
+    # 15 m/s, three seeds, and a 0.1 m bump) at three currents.
+    problem = load_design(Path(__file__).parents[1] / "examples" / "design.toml")
+    design = {"spring_stiffness": 40000.0, "force_scale": 0.15, "current": 0.8}
+    chain = hardware_chain(problem, design)
+    for current, error in chain.nrmse_by_current().items():
+        assert error < FULL_NRMSE[current], (current, error)
+    assert chain.damper.alpha.kind == "clamped"
+    for current in (0.0, 1.6):
+        at = {**design, "current": current}
+        scaled, identified = problem.evaluate([at, {**at, "damper": chain.damper, "force_scale": 1}])
+        for objective in problem.objectives:
+            a, b = objective.function(scaled), objective.function(identified)
+            assert abs(b / a - 1.0) < CONFIRMATION_TOLERANCE, (objective.name, current, a, b)
+    for name, _, a, b in chain.objectives(problem):
+        assert abs(b / a - 1.0) < CONFIRMATION_TOLERANCE, (name, a, b)

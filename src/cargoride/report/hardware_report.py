@@ -85,7 +85,7 @@ def write_hardware(
     write_records(chain.records, folder / "records", overwrite=True)
     by_current = chain.nrmse_by_current()
     nrmse_rows = [
-        [label, i, f, e]
+        [label, float(i), float(f), float(e)]
         for label, i, f, e in zip(
             chain.fit.labels, chain.fit.currents, chain.fit.frequencies, chain.fit.nrmse,
             strict=True,
