@@ -1,8 +1,8 @@
 """Damper files: a :class:`~cargoride.damper.spencer.SpencerDamper` as plain TOML data.
 
 A damper file holds numbers and strings only (no code is run to read it), in SI units, with
-each current-dependent parameter as a law ``{kind = "polynomial" | "exponential",
-coefficients = [...]}`` (or a bare number for a constant)::
+each current-dependent parameter as a law ``{kind = "polynomial" | "exponential" |
+"clamped", coefficients = [...]}`` (or a bare number for a constant)::
 
     # cargoride damper (SI units: N, m, s, A)
     format = "cargoride-damper"

@@ -16,8 +16,9 @@ The procedure, :func:`fit_records`, follows the usual laboratory practice:
    ``k0``, ``gamma``, ``beta``, as in Spencer et al. 1997) are set to the median of the
    per-current values, and the current-dependent ones are re-fitted per current with that shape.
 3. **Current laws.** For each current-dependent parameter, a constant, polynomial (degree 1 to
-   ``max_degree``) and exponential law (``c0 + c1 (1 - exp(-c2 I))``) are fitted to the
-   per-current values and the one with the smallest corrected Akaike criterion
+   ``max_degree``), exponential (``c0 + c1 (1 - exp(-c2 I))``) and clamped polynomial law
+   (``max(0, polynomial)``, a force with a threshold current, tried where it clamps) are
+   fitted to the per-current values and the one with the smallest corrected Akaike criterion
    ``AICc = m ln(RSS / m) + 2 k + 2 k (k + 1) / (m - k - 1)`` (m currents, k coefficients) is
    kept: fit quality with a penalty for extra terms.
 4. **Joint refinement.** Every law coefficient and the shared shape are refined together by least
