@@ -193,8 +193,8 @@ def test_chain_closes_at_the_full_programme():
     assert chain.damper.alpha.kind == "clamped"
     for current in (0.0, 1.6):
         at = {**design, "current": current}
-        identified = {**at, "damper": chain.damper, "force_scale": 1.0}
-        scaled, identified = problem.evaluate([at, identified])
+        with_damper = {**at, "damper": chain.damper, "force_scale": 1.0}
+        scaled, identified = problem.evaluate([at, with_damper])
         for objective in problem.objectives:
             a, b = objective.function(scaled), objective.function(identified)
             assert abs(b / a - 1.0) < CONFIRMATION_TOLERANCE, (objective.name, current, a, b)

@@ -136,7 +136,9 @@ def hardware(
     output: Output = Path("out/hardware"),
     quick: Annotated[
         bool,
-        typer.Option(help="A short rig programme and identification (a first look, not a fit)."),
+        typer.Option(
+            help="Test at 0.5 Hz only; a short identification (population 6, 15 iterations)."
+        ),
     ] = False,
     overwrite: Overwrite = False,
     workers: Workers = None,
