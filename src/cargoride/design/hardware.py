@@ -15,13 +15,17 @@ with it on the design's road set, next to the force-scaled damper the search use
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from cargoride.damper.design import DamperGeometry, damper_force
 from cargoride.damper.identify import FitOptions, FitResult, fit_records
+from cargoride.damper.records import TestRecord
 from cargoride.damper.rig import run_programme
 from cargoride.damper.sizing import (
     OFF_STATE_TARGET,
@@ -31,10 +35,24 @@ from cargoride.damper.sizing import (
 from cargoride.damper.spencer import SpencerDamper
 from cargoride.design.space import Design
 from cargoride.design.truck import TruckEvaluation, TruckProblem
-from cargoride.errors import check_positive
+from cargoride.docfields import field_docs
+from cargoride.errors import InputError, check_positive
 from cargoride.presets.paper_damper import PROTOTYPE_RECORDS, paper_geometry
 
 MIN_ACTIVE_LENGTH = 0.005  # shortest valve under a pole accepted [m]
+QUICK_PROGRAMME = {**PROTOTYPE_RECORDS, "frequencies": (0.5,)}
+"""A short rig programme (0.5 Hz only) for a first look and the fast tests."""
+CHAIN_FIT = FitOptions(current_dependent=("alpha",))
+"""The identification of a design-model damper: only the yield force follows the current.
+
+The design model's passive force (eq. 13) does not depend on the current, and its field
+force (eqs. 2-4) is zero below the threshold where eq. 4 turns positive; fitted per current,
+the records below the threshold (no yield force) are best met by a different split of the
+damping between ``c0`` and ``c1`` than those above, a step no current law follows. With
+``c0``, ``c1`` and ``k0`` shared, ``alpha`` alone gets a law (a ``clamped`` polynomial
+follows eq. 4's threshold)."""
+QUICK_FIT = replace(CHAIN_FIT, popsize=6, maxiter=15, max_nfev=20)
+"""A short identification for a first look and the fast tests."""
 
 
 def geometry_for_force_scale(
@@ -60,6 +78,32 @@ def geometry_for_force_scale(
         scale * ON_STATE_TARGET,
         min_active_length=MIN_ACTIVE_LENGTH,
     )
+
+
+def recommended_design(folder: str | Path) -> Design:
+    """The recommended design of a finished search, read from the ``comparison.csv`` that
+    :func:`cargoride.design.search.run_design` writes.
+
+    Parameters
+    ----------
+    folder : the output folder of ``cargoride design optimise``.
+
+    Returns
+    -------
+    Design
+        Variable name to value.
+    """
+    path = Path(folder) / "comparison.csv"
+    if not path.is_file():
+        raise InputError(
+            "design output", str(folder), "the output folder of `cargoride design optimise`"
+        )
+    table = pd.read_csv(path, index_col="design")
+    if "recommended" not in table.index or "variables" not in table.columns:
+        raise InputError(
+            "comparison.csv", str(path), "a search with a recommended (feasible) design"
+        )
+    return dict(json.loads(str(table.loc["recommended", "variables"])))
 
 
 def design_model_force(geometry: DamperGeometry):  # type: ignore[no-untyped-def]
@@ -90,13 +134,15 @@ class HardwareDesign:
     ----------
     design : the design (its ``force_scale``).
     geometry : the design-model geometry that delivers its force level.
-    fit : the Spencer damper identified from the virtual tests of that geometry.
+    records : the virtual rig's records of that geometry.
+    fit : the Spencer damper identified from those records.
     scaled, identified : the truck's evaluation with the force-scaled base damper (what the
         search used) and with the identified damper, on the design's road set.
     """
 
     design: Design
     geometry: DamperGeometry
+    records: list[TestRecord]
     fit: FitResult
     scaled: TruckEvaluation
     identified: TruckEvaluation
@@ -105,6 +151,49 @@ class HardwareDesign:
     def damper(self) -> SpencerDamper:
         """The identified damper."""
         return self.fit.damper
+
+    def nrmse_by_current(self) -> dict[float, float]:
+        """The largest record NRMSE of the fit at each test current. [A] -> [-]"""
+        out: dict[float, float] = {}
+        for current, error in zip(self.fit.currents, self.fit.nrmse, strict=True):
+            out[float(current)] = max(out.get(float(current), 0.0), float(error))
+        return dict(sorted(out.items()))
+
+    def objectives(self, problem: TruckProblem) -> list[tuple[str, str, float, float]]:
+        """``(name, units, force-scaled, identified)`` of each of the search's objectives.
+
+        Parameters
+        ----------
+        problem : the design search (its objectives).
+
+        Returns
+        -------
+        list of tuple
+        """
+        return [
+            (o.name, o.units, float(o.function(self.scaled)), float(o.function(self.identified)))
+            for o in problem.objectives
+        ]
+
+
+def geometry_rows(geometry: DamperGeometry) -> list[tuple[str, float, str]]:
+    """The geometry's dimensions and fluid as ``(field, value, unit)`` rows, SI.
+
+    Parameters
+    ----------
+    geometry : the damper.
+
+    Returns
+    -------
+    list of tuple
+        One row per number of :class:`DamperGeometry` (the yield coefficients left out).
+    """
+    docs = field_docs(DamperGeometry)
+    return [
+        (f.name, float(getattr(geometry, f.name)), docs[f.name].unit if f.name in docs else "")
+        for f in fields(geometry)
+        if f.name != "yield_coefficients"
+    ]
 
 
 def hardware_chain(
@@ -120,7 +209,7 @@ def hardware_chain(
     ----------
     problem : the design search the design comes from (its base truck and roads).
     design : the design; ``force_scale`` 1 when it has none.
-    options : identification settings (default :class:`FitOptions`).
+    options : identification settings (default :data:`CHAIN_FIT`).
     workers : threads of the confirming batch.
     programme : the rig's test programme (options of :func:`cargoride.damper.rig.run_programme`);
         default the paper's (``PROTOTYPE_RECORDS``: 0.25 and 0.5 Hz, +-15 mm, 0 to 2 A in 0.5 A
@@ -134,7 +223,7 @@ def hardware_chain(
     geometry = geometry_for_force_scale(scale)
     tests = PROTOTYPE_RECORDS if programme is None else programme
     records = run_programme(design_model_force(geometry), **tests)  # type: ignore[arg-type]
-    fit = fit_records(records, options, max_input=geometry.max_current)
+    fit = fit_records(records, options or CHAIN_FIT, max_input=geometry.max_current)
     with_damper = {k: v for k, v in design.items() if k != "force_scale"}
     scaled, identified = problem.evaluate([design, {**with_damper, "damper": fit.damper}], workers)
-    return HardwareDesign(design, geometry, fit, scaled, identified)
+    return HardwareDesign(design, geometry, records, fit, scaled, identified)
