@@ -62,3 +62,27 @@ def test_scenario_key_scales_every_damper():
 def test_bad_scale_is_refused_with_the_key(bad):
     with pytest.raises(InputError, match=r"damper\.force_scale = .* is not allowed: Input"):
         scenario_from_dict({"road": {"type": "bump"}, "damper": {"force_scale": bad}})
+
+
+def test_record_of_a_file_damper_keeps_its_scale_and_overrides(tmp_path):
+    """A result's stored scenario (``Scenario.resolved``) replaces a damper file by its
+    parameters: read back, it is the same scaled damper (overrides first, then the scale, as
+    the scenario reader applies them), not the file's damper at scale 1."""
+    from cargoride.damper.io import save_damper
+
+    save_damper(damper_preset("paper-prototype"), tmp_path / "damper.toml")
+    data = {
+        "road": {"type": "bump"},
+        "damper": {
+            "file": "damper.toml",
+            "force_scale": 0.1,
+            "overrides": {"eta": 50.0, "k1": 1000.0},
+        },
+    }
+    scenario = scenario_from_dict(data, "s.toml", str(tmp_path))
+    again = scenario_from_dict(scenario.resolved(), "record", str(tmp_path))
+    assert again.configuration() == scenario.configuration()
+    (damper, *_) = again.configuration().secondary.dampers
+    expected = damper_preset("paper-prototype").with_(eta=50.0, k1=1000.0).force_scaled(0.1)
+    assert float(damper.alpha(1.0)) == pytest.approx(float(expected.alpha(1.0)), rel=1e-15)
+    assert damper.eta == 50.0 and damper.k1 == pytest.approx(100.0, rel=1e-15)

@@ -382,14 +382,17 @@ class Scenario(_Strict):
         if self.damper.file is not None:
             from cargoride.damper.io import damper_to_dict
 
-            without_overrides = self.damper.model_copy(update={"overrides": {}})
+            # the file's own parameters; the overrides, then the force scale, apply to them
+            # when the record is read, as they did here
+            as_filed = self.damper.model_copy(update={"overrides": {}, "force_scale": 1.0})
             with self._named():
-                parameters = damper_to_dict(build_damper(without_overrides, self.base_dir))
+                parameters = damper_to_dict(build_damper(as_filed, self.base_dir))
             data["damper"] = {
                 "preset": None,
                 "file": None,
                 "parameters": parameters,
                 "overrides": dict(self.damper.overrides),
+                "force_scale": self.damper.force_scale,
             }
         if self.control.schedule_file is not None:
             path = _resolve(self.control.schedule_file, self.base_dir, "control.schedule_file")
