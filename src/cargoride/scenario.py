@@ -51,7 +51,6 @@ import contextlib
 import dataclasses
 import hashlib
 import re
-import typing
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal
@@ -86,7 +85,7 @@ from cargoride.road import (
     Road,
 )
 from cargoride.simulation import SolverOptions
-from cargoride.toml_files import read_toml
+from cargoride.toml_files import model_keys, read_toml
 from cargoride.vehicle.parameters import (
     CargoItem,
     Pallet,
@@ -547,7 +546,7 @@ def scenario_from_dict(
     """Validate a scenario given as a dict; errors name the source, the key and the value."""
     for internal in ("base_dir", "source"):
         if internal in data:
-            raise UnknownNameError("scenario key", internal, _valid_keys([]), source)
+            raise UnknownNameError("scenario key", internal, _SCENARIO_KEYS([]), source)
     try:
         return Scenario.model_validate({**data, "base_dir": base_dir, "source": source})
     except ValidationError as error:
@@ -583,6 +582,10 @@ ROAD_SPECS: dict[str, type[BaseModel]] = {
 }
 
 
+_SCENARIO_KEYS = model_keys(Scenario)
+"""The keys of a scenario table at a pydantic error location (``("road", "bump")``)."""
+
+
 def _is_type_tag(part: object) -> bool:
     """Whether a pydantic error location part names a member of a union (``float``,
     ``list[float]``, ``function-before[...]``) rather than a key."""
@@ -600,7 +603,7 @@ def _input_error(error: ValidationError, source: str) -> InputError:
     value = first.get("input")
     if first["type"] == "extra_forbidden":
         table = ".".join(str(p) for p in shown[:-1] if not _is_type_tag(p))
-        return UnknownKeyError(table, str(loc[-1]), _valid_keys(loc[:-1]), source)
+        return UnknownKeyError(table, str(loc[-1]), _SCENARIO_KEYS(loc[:-1]), source)
     if first["type"] in ("union_tag_invalid", "union_tag_not_found"):
         tag = value.get("type") if isinstance(value, dict) else value
         return UnknownNameError("road.type", str(tag), ROAD_SPECS, source)
@@ -608,36 +611,3 @@ def _input_error(error: ValidationError, source: str) -> InputError:
         allowed = re.findall(r"'([^']*)'", str(first.get("ctx", {}).get("expected", "")))
         return UnknownNameError(location, value, allowed, source)
     return InputError(location, value, first["msg"], source)
-
-
-def _model_in(annotation: Any) -> type[BaseModel] | None:
-    """The table type in a field's annotation (``list[CargoItemSpec] | None``), if any."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    for argument in typing.get_args(annotation):
-        found = _model_in(argument)
-        if found is not None:
-            return found
-    return None
-
-
-def _valid_keys(location: list) -> list[str]:
-    model: type[BaseModel] | None = Scenario
-    parts = list(location)
-    while parts and model is not None:
-        part = parts.pop(0)
-        if part == "road" and model is Scenario:
-            model = ROAD_SPECS.get(str(parts.pop(0))) if parts else None
-            continue
-        if isinstance(part, int):  # an item of a list of tables (vehicle.cargo.0)
-            continue
-        field = model.model_fields.get(str(part))
-        if field is None:
-            return []
-        model = _model_in(field.annotation)
-    if model is None:
-        return []
-    internal = ("base_dir", "source")
-    return sorted(
-        (f.alias or name) for name, f in model.model_fields.items() if name not in internal
-    )

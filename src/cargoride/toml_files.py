@@ -12,9 +12,11 @@ from __future__ import annotations
 import tomllib
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, get_args
+from types import UnionType
+from typing import Annotated, Any, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
+from pydantic.fields import FieldInfo
 
 from cargoride.errors import InputError, UnknownKeyError
 
@@ -78,30 +80,75 @@ def _reason(error: OSError) -> str:
 
 
 def model_keys(model: type[BaseModel]) -> Callable[[Sequence[object]], list[str]]:
-    """For :func:`schema_error`: the keys of the table of ``model`` at a location
-    (``("objectives", 0)`` -> the keys of an objective table), following nested models through
-    lists and dicts; a location part that is not a key (a list index, a user's name) is passed
-    over."""
+    """The valid keys of the table of ``model`` at a pydantic error location, for the "did you
+    mean" hint of :func:`schema_error` and every file's unknown-key error.
 
-    def nested(annotation: Any) -> type[BaseModel] | None:
-        if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-            return annotation
-        for argument in get_args(annotation):
-            found = nested(argument)
-            if found is not None:
-                return found
-        return None
+    The walk follows the field annotations: a nested model, a list or tuple of them (the next
+    location part is the index), a dict of them (the part is the user's name), and a union of
+    models, where the part is pydantic's tag: the value of the discriminator field
+    (``("road", "bump")`` -> the keys of the ``type = "bump"`` road) or the model's class name.
+    Keys are shown by their alias (``class``, not ``road_class``); fields excluded from dumps
+    (``exclude=True``: internal) are left out.
+
+    Parameters
+    ----------
+    model : the pydantic model of the whole file.
+
+    Returns
+    -------
+    Callable[[Sequence[object]], list[str]]
+        The sorted keys at a location (``("objectives", 0)`` -> the keys of an objective
+        table); an empty list where the location is not a table.
+    """
 
     def keys(location: Sequence[object]) -> list[str]:
-        current = model
-        for part in location:
-            field = current.model_fields.get(str(part))
-            inner = nested(field.annotation) if field is not None else None
-            if inner is not None:
-                current = inner
-        return list(current.model_fields)
+        table = _table_at(model, list(location))
+        if table is None:
+            return []
+        fields = table.model_fields.items()
+        return sorted(f.alias or name for name, f in fields if not f.exclude)
 
     return keys
+
+
+def _table_at(model: type[BaseModel], parts: list[object]) -> type[BaseModel] | None:
+    """The model of the table the location ``parts`` leads to from ``model``, if any."""
+    if not parts:
+        return model
+    field = model.model_fields.get(str(parts[0]))
+    if field is None:
+        return None
+    return _inside(field.annotation, field.discriminator, parts[1:])
+
+
+def _inside(annotation: Any, discriminator: object, parts: list[object]) -> type[BaseModel] | None:
+    """The table ``parts`` leads to inside a field of type ``annotation``."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return _table_at(annotation, parts)
+    origin, arguments = get_origin(annotation), get_args(annotation)
+    if origin is Annotated:
+        tags = [m.discriminator for m in arguments[1:] if isinstance(m, FieldInfo)]
+        return _inside(arguments[0], next(iter(tags), discriminator), parts)
+    if origin in (list, tuple, dict) and parts:  # parts[0]: an index or a user's name
+        return _inside(arguments[-1] if origin is not tuple else arguments[0], None, parts[1:])
+    if origin in (Union, UnionType):
+        members = [a for a in arguments if a is not type(None)]
+        if len(members) == 1:
+            return _inside(members[0], discriminator, parts)
+        tagged = {tag: m for m in members for tag in _tags(m, discriminator)}
+        if parts and str(parts[0]) in tagged:
+            return _table_at(tagged[str(parts[0])], parts[1:])
+    return None
+
+
+def _tags(member: Any, discriminator: object) -> list[str]:
+    """pydantic's location tags of a union member: its class name and, for a discriminated
+    union, the values of its discriminator field."""
+    if not (isinstance(member, type) and issubclass(member, BaseModel)):
+        return []
+    field = member.model_fields.get(discriminator) if isinstance(discriminator, str) else None
+    values = get_args(field.annotation) if field is not None else ()
+    return [member.__name__, *(str(v) for v in values)]
 
 
 def schema_error(

@@ -43,7 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from cargoride.errors import InputError, with_source
 from cargoride.studies.grid import HISTORY_UNITS, MAX_CASES, Axis, Study
-from cargoride.toml_files import read_toml, schema_error
+from cargoride.toml_files import model_keys, read_toml, schema_error
 
 
 class _Strict(BaseModel):
@@ -157,18 +157,6 @@ class SweepSpec(_Strict):
     axis: list[AxisSpec]
 
 
-_TABLES: dict[str, type[BaseModel]] = {"axis": AxisSpec, "range": _Range, "linspace": _Span,
-                                        "logspace": _Span}  # fmt: skip
-
-
-def _table_keys(location: Sequence[object]) -> list[str]:
-    """The keys of the sweep table at ``location`` (``("axis", 0, "range")``)."""
-    model: type[BaseModel] = SweepSpec
-    for part in location:
-        model = _TABLES.get(str(part), model)
-    return list(model.model_fields)
-
-
 def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str = ".") -> Study:
     """Validate a sweep given as a dict and return its :class:`Study` (every case checked)."""
     from cargoride.scenario import load_scenario, scenario_from_dict
@@ -177,7 +165,7 @@ def sweep_from_dict(data: dict[str, Any], source: str = "<sweep>", base_dir: str
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as error:
-        raise schema_error(error, source, "sweep", _table_keys) from None
+        raise schema_error(error, source, "sweep", model_keys(SweepSpec)) from None
     if not spec.axis:
         raise InputError("axis", [], "at least one [[axis]] table", source)
     unknown = [c for c in spec.history if c not in HISTORY_UNITS]
