@@ -284,3 +284,29 @@ def test_a_ctrl_c_that_python_swallows_still_ends_the_command_with_130(capsys):
         signal.signal(signal.SIGINT, previous)
     assert caught.value.exit_code == 130
     assert "interrupted (Ctrl-C)" in capsys.readouterr().err
+
+
+def test_one_handler_counts_raises_outside_and_sets_the_flag_inside():
+    """The CLI's counting handler and the abort-flag handler are one (``on_sigint``): outside
+    ``interruptible`` a SIGINT is counted and raises at once, as Python's own handler does;
+    inside it with a compiled call in flight (``deferred``) it is counted and only sets the
+    flag; ``interruptible`` keeps the CLI's handler installed instead of stacking another."""
+    from cargoride.solver import interrupt
+
+    previous = signal.signal(signal.SIGINT, interrupt.on_sigint)
+    try:
+        start = interrupt.received()
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs at the next bytecode
+        assert interrupt.received() == start + 1
+        with interrupt.interruptible(deferred=True) as abort:
+            assert signal.getsignal(signal.SIGINT) is interrupt.on_sigint
+            assert abort[0] == 0
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.1)
+            assert interrupt.requested() and abort[0] == 1
+        assert interrupt.received() == start + 2
+        assert signal.getsignal(signal.SIGINT) is interrupt.on_sigint
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -154,8 +154,9 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
 
 @contextlib.contextmanager
 def _counting_sigint() -> Iterator[Callable[[], int]]:
-    """Within, SIGINT raises ``KeyboardInterrupt`` as usual and is counted; yields the number
-    received since entry (0 where the handler is not Python's own: a worker, a test)."""
+    """Within, SIGINT is taken by :func:`cargoride.solver.interrupt.on_sigint` (counted, and
+    raising ``KeyboardInterrupt`` outside a compiled call); yields the number received since
+    entry (0 where the handler is not Python's own: a worker, a test)."""
     import signal
     import threading
 
@@ -165,7 +166,7 @@ def _counting_sigint() -> Iterator[Callable[[], int]]:
     install = threading.current_thread() is threading.main_thread() and (
         signal.getsignal(signal.SIGINT) is signal.default_int_handler
     )
-    previous = signal.signal(signal.SIGINT, interrupt.counting_int_handler) if install else None
+    previous = signal.signal(signal.SIGINT, interrupt.on_sigint) if install else None
     try:
         yield lambda: interrupt.received() - start
     finally:

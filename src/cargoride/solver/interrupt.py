@@ -45,27 +45,32 @@ def _forget_in_child() -> None:
 os.register_at_fork(after_in_child=_forget_in_child)
 
 
-def _on_sigint(signum: int, frame: FrameType | None) -> None:
-    """SIGINT inside :func:`interruptible`: stop the compiled calls in flight; with none in
-    flight (Python code between them) raise ``KeyboardInterrupt`` at once, as usual."""
-    ABORT[0] = 1
-    _state["received"] += 1
-    if not _state["in_flight"]:
-        raise KeyboardInterrupt
+def on_sigint(signum: int, frame: FrameType | None) -> None:
+    """The one SIGINT handler: count the signal (:func:`received`); inside
+    :func:`interruptible` also set :data:`ABORT`, which stops the compiled calls in flight;
+    with none in flight (Python code, or outside :func:`interruptible`) raise
+    ``KeyboardInterrupt`` as Python's own handler does.
 
+    The count lets a caller tell an interrupt that Python swallowed: one raised inside a
+    weak-reference callback or a ``__del__`` is only printed ("Exception ignored in ..."), and
+    the program would go on. The CLI installs it for a whole command; :func:`interruptible`
+    installs it where Python's own handler is in place.
 
-def counting_int_handler(signum: int, frame: FrameType | None) -> None:
-    """Python's own SIGINT handler (raise ``KeyboardInterrupt``) that also counts the signal
-    (:func:`received`), so that a caller can tell an interrupt that Python swallowed: one
-    raised inside a weak-reference callback or a ``__del__`` is only printed ("Exception
-    ignored in ..."), and the program would go on. :func:`interruptible` installs over it as
-    over Python's own."""
+    Parameters
+    ----------
+    signum : the signal's number.
+    frame : the interrupted frame.
+    """
     _state["received"] += 1
+    if _state["depth"]:
+        ABORT[0] = 1
+        if _state["in_flight"]:
+            return
     signal.default_int_handler(signum, frame)
 
 
 def received() -> int:
-    """How many SIGINTs :func:`counting_int_handler` and :func:`interruptible` have seen."""
+    """How many SIGINTs :func:`on_sigint` has seen in this process."""
     return int(_state["received"])
 
 
@@ -93,9 +98,9 @@ def interruptible(deferred: bool = False) -> Iterator[np.ndarray]:
     numpy.ndarray
         :data:`ABORT`, to pass to the compiled calls.
     """
-    install = threading.current_thread() is threading.main_thread() and signal.getsignal(
-        signal.SIGINT
-    ) in (signal.default_int_handler, counting_int_handler)
+    install = threading.current_thread() is threading.main_thread() and (
+        signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    )
     with _lock:
         outermost = _state["depth"] == 0
         _state["depth"] += 1
@@ -103,7 +108,7 @@ def interruptible(deferred: bool = False) -> Iterator[np.ndarray]:
     if outermost:
         ABORT[0] = 0
         if install:
-            _state["previous"] = signal.signal(signal.SIGINT, _on_sigint)
+            _state["previous"] = signal.signal(signal.SIGINT, on_sigint)
     try:
         yield ABORT
     finally:
@@ -141,8 +146,10 @@ def run_compiled(function: Callable[..., _T], *args: Any) -> _T:
     with _lock:
         _state["in_flight"] += 1
     try:
-        if signal.getsignal(signal.SIGINT) is not _on_sigint or (
-            threading.current_thread() is not threading.main_thread()
+        if (
+            signal.getsignal(signal.SIGINT) is not on_sigint
+            or not _state["depth"]
+            or threading.current_thread() is not threading.main_thread()
         ):
             return function(*args)
         if _state["helper"] is None:
@@ -160,8 +167,8 @@ def run_compiled(function: Callable[..., _T], *args: Any) -> _T:
 
 __all__ = [
     "ABORT",
-    "counting_int_handler",
     "interruptible",
+    "on_sigint",
     "received",
     "requested",
     "run_compiled",
