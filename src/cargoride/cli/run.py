@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -45,39 +46,80 @@ def run(
     ] = False,
 ) -> None:
     """Simulate one scenario: writes results.nc, summary.csv, cargo.csv and PNG plots."""
-    from cargoride.results import write_cargo_table, write_summary
     from cargoride.scenario import load_scenario
 
     spec = load_scenario(scenario)
-    options = spec.cargo_options()
     inputs = input_files(scenario, spec)
     with open_output(output, "run", overwrite=overwrite, inputs=inputs) as folder:
         result = _simulate(spec, folder)
-        out = folder.path
-        result.save(out / "results.nc")
-        metrics = result.metrics()
-        write_summary(out / "summary.csv", metrics)
-        cargo = result.cargo_metrics(options) if result.data.sizes["cargo_item"] else None
-        if cargo is not None:
-            write_cargo_table(out / "cargo.csv", cargo)
-        if plots:
-            from cargoride.report.result_figures import plot_time_histories
-
-            title = describe(spec)
-            save_png(plot_time_histories([result.data], title), out / "time_history.png")
-            if cargo is not None:
-                save_cargo_figures(result, options, cargo, title, out)
-    console.print(Text(f"scenario: {spec.name}"), soft_wrap=True)
-    show_summary(describe(spec), metrics, result.data.attrs if verbose else None)
-    console.print(Text(f"damper control: {spec.control_law().describe()}"), soft_wrap=True)
+        with console.status(Text("writing results.nc ...")) as status:
+            metrics, cargo = write_outputs(
+                spec, result, folder.path, plots, lambda what: status.update(Text(f"{what} ..."))
+            )
+    show_header(spec)
+    show_summary("metrics", metrics, result.data.attrs if verbose else None)
     if cargo is not None:
+        from cargoride.report.cargo_figures import comparison_hints
+
         show_cargo_table(cargo)
+        for hint in comparison_hints(cargo):
+            err_console.print(Text.assemble(("notice:", "cyan"), f" {hint}"))
         _warn_resolution(spec, float(cargo.attrs["resolution"]))
     for warning in result.warnings:
         warn(warning)
     _notice_fixed_centre_of_mass(spec, result.data.attrs)
     _warn_locking(spec)
     console.print(f"results written to {output}/", highlight=False)
+
+
+def write_outputs(
+    spec: Scenario, result: Any, out: Path, plots: bool, step: Callable[[str], None]
+) -> tuple[xr.Dataset, xr.Dataset | None]:
+    """Write a run's files into ``out``: results.nc, summary.csv, cargo.csv and the plots;
+    ``step`` is told each thing being done (the console's status line).
+
+    Parameters
+    ----------
+    spec : the scenario.
+    result : its :class:`~cargoride.results.Result`.
+    out : the folder.
+    plots : also write the PNG plots.
+    step : called with the name of each step as it starts.
+
+    Returns
+    -------
+    tuple
+        The run's metrics and its cargo metrics (None without cargo items).
+    """
+    from cargoride.results import write_cargo_table, write_summary
+
+    options = spec.cargo_options()
+    result.save(out / "results.nc")
+    step("metrics, summary.csv")
+    metrics = result.metrics()
+    write_summary(out / "summary.csv", metrics)
+    cargo = None
+    if result.data.sizes["cargo_item"]:
+        step("cargo metrics (PSD, SRS), cargo.csv")
+        cargo = result.cargo_metrics(options)
+        write_cargo_table(out / "cargo.csv", cargo)
+    if plots:
+        from cargoride.report.result_figures import plot_time_histories
+
+        title = describe(spec)
+        step("plotting time_history.png")
+        save_png(plot_time_histories([result.data], title), out / "time_history.png")
+        if cargo is not None:
+            save_cargo_figures(result, options, cargo, title, out, step)
+    return metrics, cargo
+
+
+def show_header(spec: Scenario) -> None:
+    """Print the scenario's name, what it simulates and its damper control, each a paragraph
+    of its own (wrapped at the terminal's width, not into a table's title)."""
+    console.print(Text(f"scenario: {spec.name}"))
+    console.print(Text(describe(spec)), style="dim")
+    console.print(Text(f"damper control: {spec.control_law().describe()}"))
 
 
 def _notice_fixed_centre_of_mass(spec: Scenario, attrs: dict[str, Any]) -> None:
@@ -196,11 +238,16 @@ def _warn_resolution(spec: Scenario, resolution: float) -> None:
 
 
 def save_cargo_figures(
-    result: Any, options: CargoOptions, cargo: xr.Dataset, title: str, out: Path
+    result: Any,
+    options: CargoOptions,
+    cargo: xr.Dataset,
+    title: str,
+    out: Path,
+    step: Callable[[str], None] = lambda what: None,
 ) -> None:
     """``psd.png`` (each item's PSD over the chosen profile), ``srs.png``, ``fds.png`` and
     ``cargo_lights.png`` (fragility and profile margins of ``cargo``, the run's cargo
-    metrics)."""
+    metrics); ``step`` is told what is being done (the console's status line)."""
     from cargoride.report.cargo_figures import (
         plot_item_fds,
         plot_item_psd,
@@ -208,10 +255,14 @@ def save_cargo_figures(
         plot_traffic_light,
     )
 
+    step("plotting psd.png")
     psd = plot_item_psd(result.psd(options), options.profile_model(), options.band, title)
     save_png(psd, out / "psd.png")
+    step("computing the SRS, plotting srs.png")
     save_png(plot_item_srs(result.srs(q=options.q), title), out / "srs.png")
+    step("computing the fatigue damage spectrum (rainflow), plotting fds.png")
     save_png(plot_item_fds(result.fds(q=options.q), title), out / "fds.png")
+    step("plotting cargo_lights.png")
     save_png(plot_traffic_light(cargo, title), out / "cargo_lights.png")
 
 

@@ -5,6 +5,7 @@ items whose curves overlap (m3 and m4 of layout A, placed symmetrically) stay ap
 
 from __future__ import annotations
 
+from textwrap import fill
 from typing import Any
 
 import matplotlib
@@ -173,6 +174,33 @@ def traffic_light(margin: float, close: float) -> str:
     return "exceeded" if margin < 0 else "close" if margin < close else "within"
 
 
+FRAGILITY_HINT = (
+    "no item has a fragility: give each [[vehicle.cargo]] item its critical acceleration in g, "
+    "e.g. fragility = 40.0"
+)
+PROFILE_HINT = (
+    'no test profile: set [cargo] profile = "astm_d4169_truck_level_2" (or another shipped '
+    "profile, or a profile TOML file)"
+)
+
+
+def comparison_hints(cargo: xr.Dataset) -> list[str]:
+    """How to set what the cargo's traffic lights compare with, where nothing is set.
+
+    Parameters
+    ----------
+    cargo : :func:`cargoride.item_metrics.cargo_metrics` of a result.
+
+    Returns
+    -------
+    list[str]
+        :data:`FRAGILITY_HINT` when no item has a fragility, :data:`PROFILE_HINT` when no
+        profile is chosen; empty when both are set.
+    """
+    hints = [] if "fragility_margin" in cargo else [FRAGILITY_HINT]
+    return hints if cargo.attrs.get("profile") else [*hints, PROFILE_HINT]
+
+
 def plot_traffic_light(cargo: xr.Dataset, title: str = "") -> Figure:
     """Per item and axis: fragility margin and worst profile margin as traffic lights.
 
@@ -223,6 +251,10 @@ def plot_traffic_light(cargo: xr.Dataset, title: str = "") -> Figure:
     panels[1].set_title("profile margin: worst one-third-octave band")
     if profile:
         panels[1].set_xlabel(f"below {profile}", fontsize=8)
+    hints = comparison_hints(cargo)
+    for panel, hint in ((panels[0], FRAGILITY_HINT), (panels[1], PROFILE_HINT)):
+        if hint in hints:
+            panel.set_xlabel(fill(hint, 70), fontsize=8, color="firebrick")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in TRAFFIC_COLOURS.values()]
     fig.legend(handles, ["exceeded", "close", "within", "not compared"], ncols=4,
                loc="outside lower center", frameon=False, fontsize=8)  # fmt: skip
