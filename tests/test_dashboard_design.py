@@ -163,3 +163,21 @@ def test_a_port_in_use_is_bad_input_naming_the_port():
     assert done.returncode == 2, done.stderr
     assert f"--port = {port} is not allowed: a free local port" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_the_dashboard_prints_one_address():
+    """Before: Panel's "Launching server at http://127.0.0.1:PORT" and then the CLI's
+    "cargoride dashboard at http://localhost:PORT/" (``pn.serve`` took ``print=False`` as a
+    server option; its switch is ``verbose``)."""
+    pytest.importorskip("panel")
+    from cargoride.dashboard.serve import launch
+
+    printed: list[str] = []
+    process, address = launch(printed=printed)
+    process.terminate()
+    process.wait(timeout=60)
+    assert process.stdout is not None
+    process.stdout.close()
+    assert [line for line in printed if "http" in line] == [
+        f"cargoride dashboard at {address} (Ctrl-C stops it)\n"
+    ]

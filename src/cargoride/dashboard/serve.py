@@ -47,7 +47,7 @@ def serve(
     server = pn.serve(
         {"/": page}, port=port, address="127.0.0.1", show=False, start=False,
         title="cargoride dashboard", websocket_origin=[f"localhost:{port}", f"127.0.0.1:{port}"],
-        print=False,
+        verbose=False,  # Panel's own "Launching server at ...": the CLI prints the address
     )  # fmt: skip
     url = f"http://localhost:{port}/"
     announce(url)
@@ -64,7 +64,10 @@ def free_port() -> int:
 
 
 def launch(
-    scenario: str | Path | None = None, port: int = 0, timeout: float = 120.0
+    scenario: str | Path | None = None,
+    port: int = 0,
+    timeout: float = 120.0,
+    printed: list[str] | None = None,
 ) -> tuple[subprocess.Popen[str], str]:
     """Start ``cargoride dashboard`` in a child process (for tests and benchmarks).
 
@@ -73,6 +76,7 @@ def launch(
     scenario : the scenario file, or None for the paper's speed bump.
     port : the local port; 0 picks a free one. [-]
     timeout : how long to wait for the server to listen. [s]
+    printed : if given, receives the lines the command printed up to the address.
 
     Returns
     -------
@@ -95,7 +99,7 @@ def launch(
             lines.put(line)
 
     threading.Thread(target=forward, daemon=True).start()
-    seen: list[str] = []
+    seen: list[str] = [] if printed is None else printed
     while True:
         try:
             line = lines.get(timeout=timeout)
