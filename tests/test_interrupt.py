@@ -28,6 +28,7 @@ from cargoride.errors import RunInterrupted
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import HarmonicRoad
 from cargoride.simulation import simulate
+from cargoride.solver.options import SolverOptions
 from cargoride.solver.status import Status
 
 # A road the integrator must follow all the way (a bump would let it take long steps), at an
@@ -133,6 +134,46 @@ def test_an_interrupted_run_gives_the_samples_of_an_uninterrupted_one(configurat
     np.testing.assert_array_equal(cut["z_p"].values, whole["z_p"].values[:n])
 
 
+def test_a_scipy_method_stops_like_the_compiled_path_and_keeps_the_samples(configuration):
+    """Before: a plain KeyboardInterrupt out of ``solve_ivp``, no partial result. Now the flag
+    stops it after its current step: RunInterrupted with the samples up to the stop, the same
+    as those of a run that goes on (the same steps: the event only watches the flag)."""
+    solver = SolverOptions(method="scipy-RK45")
+    with sigint_after(2.0) as sent, pytest.raises(RunInterrupted) as caught:
+        simulate(configuration, ROAD, 0.5, duration=5000.0, sample_rate=10.0, solver=solver)
+    latency = time.perf_counter() - sent[0]
+    assert latency < 1.0, latency
+    data = caught.value.partial.data
+    assert int(data["status"]) == Status.INTERRUPTED
+    assert 0.0 < caught.value.time < 5000.0
+    assert data.sizes["time"] == int(np.floor(caught.value.time * 10.0 + 1e-9)) + 1
+    n = data.sizes["time"]
+    whole = simulate(configuration, ROAD, 0.5, duration=(n - 1) / 10.0 + 1.0, sample_rate=10.0,
+                     solver=solver).data  # fmt: skip
+    np.testing.assert_array_equal(data["z_p"].values, whole["z_p"].values[:n])
+
+
+def test_the_quarter_car_stops_within_a_second_and_keeps_the_samples():
+    """Before: its compiled call did not poll the flag, so Ctrl-C was seen only when the call
+    returned (the whole run later), as a plain KeyboardInterrupt."""
+    from cargoride.presets.baig import baig_quarter_car
+    from cargoride.quarter_car import simulate_quarter_car
+
+    car = baig_quarter_car()
+    simulate_quarter_car(car, ROAD, 0.5, duration=0.1, sample_rate=10.0)  # compiled
+    start = time.perf_counter()
+    simulate_quarter_car(car, ROAD, 0.5, duration=200.0, sample_rate=10.0)
+    duration = round(30.0 * 200.0 / (time.perf_counter() - start))
+    with sigint_after(2.0) as sent, pytest.raises(RunInterrupted) as caught:
+        simulate_quarter_car(car, ROAD, 0.5, duration=duration, sample_rate=10.0)
+    latency = time.perf_counter() - sent[0]
+    assert latency < 1.0, latency
+    data = caught.value.partial
+    assert int(data["status"]) == Status.INTERRUPTED
+    assert data.sizes["time"] == int(np.floor(caught.value.time * 10.0 + 1e-9)) + 1
+    assert np.isfinite(data["z_s"].values).all()
+
+
 @pytest.mark.parametrize(
     ("channels", "workers"),
     [("metrics", 1), ("metrics", 2), (None, 2)],
@@ -186,10 +227,15 @@ def interrupt(process: subprocess.Popen) -> tuple[int, str, float]:
 
 
 @pytest.mark.slow
-def test_cargoride_run_interrupted_exits_130_with_the_partial_result(tmp_path, configuration):
+@pytest.mark.parametrize("method", ["dopri5", "scipy-RK45"])
+def test_cargoride_run_interrupted_exits_130_with_the_partial_result(
+    tmp_path, configuration, method
+):
     """``cargoride run`` of a 20 000-s scenario (minutes), SIGINT once it integrates: exit 130
-    within seconds (the partial result is written first), the message, results.partial.nc."""
-    (tmp_path / "long.toml").write_text(LONG.format(duration=20000.0))
+    within seconds (the partial result is written first), the message, results.partial.nc.
+    Before, a scipy method ended with a plain KeyboardInterrupt: exit 130, no partial result."""
+    solver = f'\n[solver]\nmethod = "{method}"\n'
+    (tmp_path / "long.toml").write_text(LONG.format(duration=20000.0) + solver)
     process = cargoride("run", "long.toml", "-o", "out", "--no-plots", cwd=tmp_path)
     wait_for("out/.cargoride-output.json", tmp_path, process)  # inputs checked, folder made
     time.sleep(4.0)  # loading the compiled solver, then integrating

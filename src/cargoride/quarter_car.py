@@ -21,12 +21,13 @@ import numpy as np
 import xarray as xr
 
 from cargoride.control import ControlLaw
-from cargoride.errors import InputError, SimulationError
+from cargoride.errors import InputError, RunInterrupted, SimulationError
 from cargoride.results import file_attrs
 from cargoride.road import Road
 from cargoride.simulation import status_message
 from cargoride.solver.case import Current, output_times, prepare_case
 from cargoride.solver.dopri5 import integrate
+from cargoride.solver.interrupt import interruptible, run_compiled
 from cargoride.solver.kernel import N_DOF, N_STATE, U0, outputs
 from cargoride.solver.options import SolverOptions
 from cargoride.solver.status import Status, status_attrs
@@ -65,7 +66,9 @@ def simulate_quarter_car(
     solver : integrator settings (default :class:`SolverOptions`); the compiled DP5(4) only.
     initial_current : the coil's input at t = 0; ``None`` starts it at its command. [A or V]
     throw : on a numerical failure raise :class:`~cargoride.errors.SimulationError` (the
-        partial Dataset in its ``partial``); with ``False`` return the partial Dataset.
+        partial Dataset in its ``partial``); with ``False`` return the partial Dataset. Ctrl-C
+        raises :class:`~cargoride.errors.RunInterrupted` (a ``KeyboardInterrupt``) with the
+        Dataset up to the stop in its ``partial``, whatever ``throw`` says.
 
     Returns
     -------
@@ -97,7 +100,10 @@ def simulate_quarter_car(
             )
         x0[U0 : U0 + 4] = initial_current
     atol = default_atol(solver.atol_scale)
-    x_out, stats, filled = integrate(case.system, x0, t_out, case.settings, atol, case.breakpoints)
+    with interruptible() as abort:
+        x_out, stats, filled = run_compiled(
+            integrate, case.system, x0, t_out, case.settings, atol, case.breakpoints, abort
+        )
     t, x = t_out[:filled], np.ascontiguousarray(x_out[:filled])
     n = t.size
     acc, force = np.empty((n, N_DOF)), np.empty((n, 4))
@@ -145,6 +151,8 @@ def simulate_quarter_car(
         },
     )
     data["status"] = ((), int(status), status_attrs())
+    if status is Status.INTERRUPTED:
+        raise RunInterrupted(str(data.attrs["message"]), float(stats[6]), data)
     if not status.ok and throw:
         raise SimulationError(str(data.attrs["message"]), float(stats[6]), state, data)
     return data

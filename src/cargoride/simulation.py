@@ -62,9 +62,9 @@ def simulate(
     scenario : the resolved scenario, kept in the result's attributes.
     throw : on a numerical failure raise :class:`~cargoride.errors.SimulationError` carrying
         the partial result; with ``False`` return the partial result (``ok`` false). Ctrl-C
-        during the compiled integration raises :class:`~cargoride.errors.RunInterrupted` (a
-        ``KeyboardInterrupt``) carrying the partial result (status ``INTERRUPTED``) whatever
-        ``throw`` says.
+        during the integration (compiled or scipy's) raises
+        :class:`~cargoride.errors.RunInterrupted` (a ``KeyboardInterrupt``) carrying the
+        partial result (status ``INTERRUPTED``) whatever ``throw`` says.
     control : the dampers' semi-active control law (:class:`~cargoride.control.ControlLaw`);
         default the constant ``current``, which is then the initial command of a law.
 
@@ -90,8 +90,9 @@ def simulate(
             x_out, stats, filled = run_compiled(
                 integrate, case.system, case.x0, t_out, case.settings, atol, case.breakpoints, abort
             )
-    else:
-        x_out, stats, filled = _run_scipy(case, t_out, solver, atol)
+    else:  # Python code: SIGINT only sets the flag, which stops solve_ivp after its step
+        with interruptible(deferred=True) as abort:
+            x_out, stats, filled = _run_scipy(case, t_out, solver, atol, abort)
     status = Status(int(stats[0]))
     keep = slice(0, filled)
     t_kept, x_kept = t_out[keep], np.ascontiguousarray(x_out[keep])
@@ -157,9 +158,14 @@ def status_message(status: int, fail_time: float, state: str, steps: int) -> str
 
 
 def _run_scipy(
-    case: PreparedCase, t_out: np.ndarray, solver: SolverOptions, atol: np.ndarray
+    case: PreparedCase,
+    t_out: np.ndarray,
+    solver: SolverOptions,
+    atol: np.ndarray,
+    abort: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """A scipy method on the prepared case: (states at ``t_out``, stats, samples filled)."""
+    """A scipy method on the prepared case: (states at ``t_out``, stats, samples filled);
+    ``abort`` stops it as interrupted."""
     sol = solve_scipy(
         case.system,
         case.x0,
@@ -171,13 +177,16 @@ def _run_scipy(
         max_step=case.h_max,
         breakpoints=case.breakpoints,
         rhs_kind=solver.rhs,
+        abort=abort,
     )
     x_out = np.full((t_out.size, N_STATE), np.nan)
     x_out[: sol.y.shape[1]] = sol.y.T
     stats = np.zeros(N_STATS)
     stats[0] = Status.SUCCESS if sol.status == 0 else Status.NON_FINITE
+    if sol.interrupted:
+        stats[0] = Status.INTERRUPTED
     stats[3] = sol.nfev
-    stats[6] = sol.t[-1] if sol.t.size else 0.0
+    stats[6] = sol.t_stop if sol.interrupted else sol.t[-1] if sol.t.size else 0.0
     stats[7] = -1
     return x_out, stats, sol.y.shape[1]
 

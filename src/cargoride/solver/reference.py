@@ -109,6 +109,7 @@ def solve_scipy(
     max_step: float = np.inf,
     breakpoints: np.ndarray | None = None,
     rhs_kind: str = "compiled",
+    abort: np.ndarray | None = None,
 ) -> scipy.integrate._ivp.ivp.OdeResult:
     """Integrate with ``scipy.integrate.solve_ivp``, piecewise between the road's breakpoints.
 
@@ -128,12 +129,16 @@ def solve_scipy(
     breakpoints : times of the road's kinks, where the integration restarts; ``None`` for
         none. [s]
     rhs_kind : the right-hand side: ``"compiled"`` (the numba kernel) or ``"numpy"``.
+    abort : the abort flag (:data:`cargoride.solver.interrupt.ABORT`), or None: once non-zero,
+        the integration stops after its current step, as the compiled one does (a terminal
+        ``solve_ivp`` event that changes sign when the flag is set).
 
     Returns
     -------
     scipy.integrate._ivp.ivp.OdeResult
         ``t`` and ``y`` up to the last output time reached; ``status`` and ``message`` of the
-        first failing piece, if any.
+        first failing piece, if any; ``interrupted`` (the flag stopped it) and ``t_stop``, the
+        time reached [s].
     """
     f: Callable[[float, np.ndarray], np.ndarray]
     if rhs_kind == "numpy":
@@ -149,21 +154,40 @@ def solve_scipy(
     pieces = []
     nfev = 0
     status, message = 0, "The solver successfully reached the end of the integration interval."
+    events = [] if abort is None else [_abort_event(abort)]
+    interrupted, t_stop = False, 0.0
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         mask = (t_out >= a) & ((t_out < b) if b < t_end else (t_out <= b))
         t_eval = t_out[mask]
         if not t_eval.size or t_eval[-1] < b:
             t_eval = np.append(t_eval, b)
         sol = scipy.integrate.solve_ivp(
-            f, (a, b), x, method=method, t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step
-        )
+            f, (a, b), x, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+            max_step=max_step, events=events,
+        )  # fmt: skip
         nfev += sol.nfev
         pieces.append(sol.y[:, : int(mask.sum())])
+        t_stop = float(sol.t[-1]) if sol.t.size else a
+        if abort is not None and abort[0]:
+            interrupted, t_stop = True, float(sol.t_events[0][0]) if sol.status == 1 else t_stop
+            break
         if sol.status != 0:
             status, message = sol.status, sol.message
             break
         x = sol.y[:, -1]
     y = np.hstack(pieces)
     return scipy.integrate._ivp.ivp.OdeResult(
-        t=t_out[: y.shape[1]], y=y, nfev=nfev, status=status, message=message
-    )
+        t=t_out[: y.shape[1]], y=y, nfev=nfev, status=status, message=message,
+        interrupted=interrupted, t_stop=t_stop,
+    )  # fmt: skip
+
+
+def _abort_event(abort: np.ndarray) -> Callable[[float, np.ndarray], float]:
+    """A terminal ``solve_ivp`` event: 1 while ``abort`` is 0, then 0 (a sign change that
+    ``solve_ivp`` finds at the step's start: the root finder meets a zero there)."""
+
+    def event(t: float, x: np.ndarray) -> float:
+        return 0.0 if abort[0] else 1.0
+
+    event.terminal = True  # type: ignore[attr-defined]
+    return event
