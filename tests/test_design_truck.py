@@ -134,23 +134,27 @@ def test_shipped_example_is_valid():
 
 def test_item_metrics_in_g_are_the_batch_item_metrics():
     """The g-based cargo objectives read the metrics-only batch's per-item values along each
-    axis (the largest over the items), the same numbers the batch reports."""
-    import xarray as xr
-
-    data = xr.Dataset(
-        {
-            f"{kind}_g_{axis}": (
-                ("case", "cargo_item"),
-                np.array([[0.1, 0.3], [0.2, 0.05]]) * (i + 1),
-            )
-            for i, axis in enumerate("zxy")
-            for kind in ("rms", "peak")
+    axis, the largest over the items: checked against numpy on the time histories of a batch
+    of the same cases (``acc``, each item's acceleration along x, y, z [m/s^2]), peak |a| and
+    RMS over every output sample over standard gravity g = 9.80665 m/s^2 (ISO 80000-3). Before,
+    the test fed a synthetic Dataset to the code and compared it with itself."""
+    config = paper_configuration("A")
+    roads = [ISO8608Road(k=6.0, speed=15.0, seed=s) for s in (1, 2)]
+    kwargs = {"duration": 1.0, "sample_rate": 200.0}
+    metrics = simulate_batch(config, roads, [0.2, 1.0], channels="metrics", **kwargs).data
+    histories = simulate_batch(config, roads, [0.2, 1.0], **kwargs).data
+    acc = histories["acc"].transpose("case", "cargo_item", "axis", "time").values / 9.80665
+    axes = list(histories["axis"].values)
+    assert acc.shape[:3] == (2, 3, 3) and np.abs(acc).max() > 0.01  # items move
+    for axis in "zxy":
+        along = acc[:, :, axes.index(axis), :]
+        expected = {
+            "peak": np.abs(along).max(axis=2).max(axis=1),
+            "rms": np.sqrt((along**2).mean(axis=2)).max(axis=1),
         }
-    )
-    for i, axis in enumerate("zxy"):
-        for kind in ("rms", "peak"):
-            got = ROAD_METRICS[f"worst_item_{kind}_g_{axis}"].of(data)
-            np.testing.assert_array_equal(got, np.array([0.3, 0.2]) * (i + 1))
+        for kind, values in expected.items():
+            got = ROAD_METRICS[f"worst_item_{kind}_g_{axis}"].of(metrics)
+            np.testing.assert_allclose(got, values, rtol=1e-9, err_msg=f"{kind} {axis}")
 
 
 def test_a_design_is_described_with_units_and_four_digits():
