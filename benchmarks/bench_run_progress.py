@@ -2,10 +2,10 @@
 
 One long run (300 s at 1 kHz on an ISO 8608 road, layout A's three items) is simulated once;
 then :func:`cargoride.cli.run.write_outputs` (results.nc, summary.csv, cargo metrics, the five
-plots) is timed alternately with the status line (a rich ``Console.status`` on a console
-forced to be a terminal, its spinner thread refreshing, each step updating it) and with a
-no-op step, ``--rounds`` times each; the best time of each and their ratio are printed, in CPU
-time of the process (all threads, the spinner's included: steady on a loaded machine) and in
+plots) is timed with the status line (a rich ``Console.status`` on a console forced to be a
+terminal, its spinner thread refreshing, each step updating it) and with a no-op step,
+``--rounds`` times each, the two alternating which goes first; the best time of each and their
+ratio are printed, in CPU time of the process (all threads, the spinner's included) and in
 wall-clock time.
 
 Run: ``.venv/bin/python benchmarks/bench_run_progress.py [--duration 300] [--rounds 3]``.
@@ -43,8 +43,8 @@ def main() -> None:
     times: dict[str, list[tuple[float, float]]] = {"status line": [], "no output": []}
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder)
-        for _ in range(args.rounds):
-            for name in times:
+        for round_ in range(args.rounds):
+            for name in list(times)[:: 1 if round_ % 2 else -1]:  # alternate: no order bias
                 start = (time.process_time(), time.perf_counter())
                 if name == "status line":
                     console = Console(file=io.StringIO(), force_terminal=True, width=80)
@@ -56,6 +56,9 @@ def main() -> None:
                     write_outputs(spec, result, out, True, lambda w: None)
                 end = (time.process_time(), time.perf_counter())
                 times[name].append((end[0] - start[0], end[1] - start[1]))
+    for name, runs in times.items():
+        print(f"{name}, each round (CPU, wall-clock) [s]: "
+              + ", ".join(f"({c:.2f}, {w:.2f})" for c, w in runs))  # fmt: skip
     for clock, which in (("CPU", 0), ("wall-clock", 1)):
         best = {name: min(t[which] for t in runs) for name, runs in times.items()}
         print(
