@@ -266,3 +266,21 @@ def test_page_design_search_runs_in_the_background_and_applies_the_best():
     page.apply_best()
     for key, value in best.items():
         assert page.controls[key].value == pytest.approx(value, rel=1e-3)
+
+
+def test_the_dashboard_prints_one_address():
+    """Before: Panel's "Launching server at http://127.0.0.1:PORT" and then the CLI's
+    "cargoride dashboard at http://localhost:PORT/" (``pn.serve`` took ``print=False`` as a
+    server option; its switch is ``verbose``)."""
+    pytest.importorskip("panel")
+    from cargoride.dashboard.serve import launch
+
+    printed: list[str] = []
+    process, address = launch(printed=printed)
+    process.terminate()
+    process.wait(timeout=60)
+    assert process.stdout is not None
+    process.stdout.close()
+    assert [line for line in printed if "http" in line] == [
+        f"cargoride dashboard at {address} (Ctrl-C stops it)\n"
+    ]
