@@ -20,9 +20,12 @@ from __future__ import annotations
 
 import argparse
 import ast
+import compileall
 import contextlib
 import json
+import math
 import os
+import py_compile
 import random
 import shutil
 import sqlite3
@@ -79,7 +82,8 @@ OPERATORS = {
 @dataclass(frozen=True)
 class Target:
     """A module, the physics functions of it to mutate (``"*"``: module-level statements too),
-    the fast tests that judge its mutants and whether the numba JIT is disabled for them."""
+    the fast tests that judge its mutants, whether the numba JIT is disabled for them and the
+    wall time a mutant's tests may take (its CPU time: :func:`_cpu_limit`)."""
 
     module: str
     functions: tuple[str, ...]
@@ -192,7 +196,21 @@ TARGETS = {
     ),
     "metrics": Target(
         "src/cargoride/metrics.py",
-        ("peak", "rms", "largest", "tyre_extension", "_reduce", "amplitude_spectrum", "summary"),
+        (
+            "*",
+            "peak",
+            "rms",
+            "largest",
+            "peak_g",
+            "rms_g",
+            "tyre_extension",
+            "grms_of",
+            "_axis_channel",
+            "_channel",
+            "_reduce",
+            "summary",
+            "amplitude_spectrum",
+        ),
         ("tests/test_metrics_closed_forms.py",),
         disable_jit=False,
     ),
@@ -287,7 +305,19 @@ def _copy_repository(destination: Path) -> None:
     destination.mkdir(parents=True)
     for name in ("src", "tests"):
         shutil.copytree(ROOT / name, destination / name, ignore=ignore)
+        _compile(destination / name)
     shutil.copy(ROOT / "pyproject.toml", destination / "pyproject.toml")
+
+
+def _compile(folder: Path) -> None:
+    """Byte-code of every module in ``folder``, checked by the hash of its source: the mutated
+    module's no longer matches and is compiled afresh (never written back,
+    ``PYTHONDONTWRITEBYTECODE``); the others load without a compile (0.2 s a child). A
+    timestamp check could load a stale mutant: two mutants of one size written within a
+    second."""
+    compileall.compile_dir(
+        folder, quiet=1, invalidation_mode=py_compile.PycInvalidationMode.CHECKED_HASH
+    )
 
 
 def _environment(copy: Path, target: Target) -> dict[str, str]:
@@ -302,11 +332,13 @@ def _environment(copy: Path, target: Target) -> dict[str, str]:
 
 
 def _test_command(target: Target, copy: Path) -> str:
-    """The fork server's client (:mod:`mutation_fork`) asking for the target's fast tests."""
+    """The fork server's client (:mod:`mutation_fork`) asking for the target's fast tests,
+    with plain asserts (a failure is all a mutant needs; rewriting the test modules' asserts
+    took 0.3 s per child)."""
     tests = " ".join(target.tests)
     return (
-        f"{sys.executable} {FORK} run {copy / SOCKET} -x -q -p no:cacheprovider -m 'not slow' "
-        f"{tests}"
+        f"{sys.executable} {FORK} run {copy / SOCKET} -x -q -p no:cacheprovider --assert=plain "
+        f"-m 'not slow' {tests}"
     )
 
 
@@ -316,7 +348,7 @@ def _write_config(copy: Path, target: Target) -> Path:
     config.write_text(
         "[cosmic-ray]\n"
         f'module-path = "{target.module}"\n'
-        f"timeout = {target.timeout}\n"
+        f"timeout = {2 * target.timeout}\n"  # the fork server's limits stop a mutant first
         "excluded-modules = []\n"
         f'test-command = "{_test_command(target, copy)}"\n'
         "[cosmic-ray.distributor]\n"
@@ -330,7 +362,8 @@ def _fork_server(copy: Path, env: dict[str, str], target: Target) -> Iterator[No
     """A :mod:`mutation_fork` server in the copy for as long as the block runs."""
     socket_path = copy / SOCKET
     socket_path.unlink(missing_ok=True)
-    command = [sys.executable, str(FORK), "serve", str(socket_path), str(int(target.timeout))]
+    cpu = str(_cpu_limit(copy))
+    command = [sys.executable, str(FORK), "serve", str(socket_path), str(int(target.timeout)), cpu]
     server = subprocess.Popen(command, cwd=copy, env=env)
     try:
         while not socket_path.exists():
@@ -342,6 +375,18 @@ def _fork_server(copy: Path, env: dict[str, str], target: Target) -> Iterator[No
         server.terminate()
         server.wait()
         socket_path.unlink(missing_ok=True)
+
+
+CPU_LIMIT_FILE = "cpu-limit.txt"  # in the target's copy, written by the baseline run
+
+
+def _cpu_limit(copy: Path) -> int:
+    """The CPU seconds a mutant's tests may take: three times the unmutated tests' in a plain
+    pytest (start-up included, which the fork server's children do not pay), at least 15 s.
+    A CPU limit, unlike a wall-time one, does not kill a slow survivor on a loaded machine."""
+    path = copy / CPU_LIMIT_FILE
+    baseline = float(path.read_text()) if path.is_file() else 10.0
+    return max(15, math.ceil(3 * baseline))
 
 
 def _filter(session: Path, copy: Path, target: Target) -> None:
@@ -406,17 +451,22 @@ def run_target(
     # The unmutated tests once in a plain pytest, without the fork server's time limit: a
     # compiled target (metrics) fills the copy's numba cache here, which its mutants reuse.
     tests = " ".join(target.tests)
-    baseline = subprocess.run(
-        f"{sys.executable} -m pytest -x -q -p no:cacheprovider -m 'not slow' {tests}",
-        shell=True,
-        cwd=copy,
-        env=env,
-        capture_output=True,
-        text=True,
-    )
+    log = copy / "baseline.txt"
+    with log.open("w") as out:
+        baseline = subprocess.Popen(
+            f"{sys.executable} -m pytest -x -q -p no:cacheprovider -m 'not slow' {tests}",
+            shell=True,
+            cwd=copy,
+            env=env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+        )
+        _, status, usage = os.wait4(baseline.pid, 0)  # its own CPU, not the other targets'
+    baseline.returncode = os.waitstatus_to_exitcode(status)
     if baseline.returncode != 0:
-        raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
+        raise RuntimeError(f"{name}: the unmutated tests fail:\n{log.read_text()[-3000:]}")
     baseline_seconds = time.monotonic() - started
+    (copy / CPU_LIMIT_FILE).write_text(f"{usage.ru_utime + usage.ru_stime:.2f}\n")
     with _fork_server(copy, env, target):
         subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
     return _collect(name, target, copy, started, baseline_seconds)
@@ -440,6 +490,7 @@ def _refresh(copy: Path, target: Target) -> None:
     for name in ("src", "tests"):
         shutil.rmtree(copy / name)
         shutil.copytree(ROOT / name, copy / name, ignore=shutil.ignore_patterns("__pycache__"))
+        _compile(copy / name)
     _write_config(copy, target)
 
 

@@ -9,7 +9,7 @@ it sends the pytest arguments, prints the child's output and exits with its exit
 
 Usage::
 
-    python tools/mutation_fork.py serve SOCKET TIMEOUT    # in the copy's folder and environment
+    python tools/mutation_fork.py serve SOCKET TIMEOUT CPU  # in the copy's folder and environment
     python tools/mutation_fork.py run SOCKET PYTEST-ARGS  # the test command
 """
 
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import resource
 import signal
 import socket
 import sys
@@ -28,7 +29,13 @@ TIMES = "fork-times.txt"  # in the server's folder: CPU [s], wall [s], exit code
 
 
 def _preload() -> None:
-    """The libraries the package and its fast tests import, without the package itself."""
+    """The libraries the package and its fast tests import, without the package itself, and
+    pytest's plugins (playwright's alone took 0.3 s per child); then every object is moved
+    out of the collector's reach (``gc.freeze``), so that the collections of pytest's
+    shutdown in each child do not walk them (0.3 s a child)."""
+    import gc
+    import importlib.metadata
+
     import hypothesis  # noqa: F401
     import numba  # noqa: F401
     import numpy  # noqa: F401
@@ -40,9 +47,17 @@ def _preload() -> None:
     import scipy.signal  # noqa: F401
     import xarray  # noqa: F401
 
+    for plugin in importlib.metadata.entry_points(group="pytest11"):
+        plugin.load()
+    gc.freeze()
 
-def _child(connection: socket.socket, arguments: list[str], timeout: int) -> None:
-    signal.alarm(timeout)  # a mutant that loops for ever ends with the alarm's default action
+
+def _child(connection: socket.socket, arguments: list[str], timeout: int, cpu: int) -> None:
+    # A mutant that loops for ever (or crawls: a step-size mutant of the integrator) ends with
+    # SIGXCPU after ``cpu`` seconds of CPU, whatever the machine's load; the alarm after
+    # ``timeout`` seconds of wall time is the backstop.
+    resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
+    signal.alarm(timeout)
     os.dup2(connection.fileno(), 1)
     os.dup2(connection.fileno(), 2)
     import pytest
@@ -58,8 +73,9 @@ def _child(connection: socket.socket, arguments: list[str], timeout: int) -> Non
         os._exit(code)
 
 
-def serve(path: str, timeout: int) -> None:
-    """Answer requests on the unix socket ``path`` one at a time, each in a forked child."""
+def serve(path: str, timeout: int, cpu: int) -> None:
+    """Answer requests on the unix socket ``path`` one at a time, each in a forked child that
+    may take ``timeout`` seconds of wall time and ``cpu`` seconds of CPU."""
     _preload()
     server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     server.bind(path)
@@ -73,7 +89,7 @@ def serve(path: str, timeout: int) -> None:
             pid = os.fork()
             if pid == 0:
                 server.close()
-                _child(connection, arguments, timeout)
+                _child(connection, arguments, timeout, cpu)
             _, status, usage = os.wait4(pid, 0)
             code = os.waitstatus_to_exitcode(status)
             with open(TIMES, "a") as times:  # CPU and wall seconds of each request
@@ -103,7 +119,7 @@ def run(path: str, arguments: list[str]) -> int:
 def main() -> None:
     command, path, *rest = sys.argv[1:]
     if command == "serve":
-        serve(path, int(rest[0]))
+        serve(path, int(rest[0]), int(rest[1]))
     else:
         sys.exit(run(path, rest))
 
