@@ -412,3 +412,41 @@ def test_blow_up_stops_as_non_finite_and_names_a_state(linear_truck):
         )
     assert stats[0] == dp.NON_FINITE
     assert 0 <= stats[7] < 32 and stats[6] < 200.0
+
+
+@pytest.mark.parametrize(
+    "h_first, h, t_end, steps, shortest",
+    [
+        (0.01, 0.03, 0.1, 4, 0.01),
+        (0.03, 0.03, 0.1, 4, 0.01),
+        (0.005 - 0.75e-12, 0.005 - 0.75e-12, 0.01, 3, 1.5e-12),
+        (0.005 - 0.25e-12, 0.005 - 0.25e-12, 0.01, 2, 0.005 - 0.25e-12),
+    ],
+)
+def test_fixed_steps_end_at_the_stop_and_report_their_extremes(
+    linear_truck, h_first, h, t_end, steps, shortest
+):
+    """Fixed steps of h after a first one of min(h_first, h): the last step is cut to end at
+    the stop (0.01 + 3 x 0.03 = 0.1; 3 x 0.03 + 0.01); a step that would end short of it by
+    more than 1e-12 max(1, |t_stop|) s is taken as it is (a sliver of 1.5e-12 s follows), one
+    that would end closer is stretched to it (no sliver). The statistics are the shortest and
+    the longest step taken, wherever in the run they fall."""
+    system, _, x0 = linear_truck
+    settings = solver_settings(t_end, 1e-6, h, h_first, fixed_step=True)
+    _, stats, _ = integrate(system, x0, np.array([t_end]), settings, default_atol(), np.zeros(0))
+    assert stats[0] == dp.SUCCESS and stats[1] == steps and stats[6] == t_end
+    assert stats[4] == pytest.approx(shortest, rel=1e-3, abs=1e-17)
+    assert stats[5] == pytest.approx(max(h, shortest), rel=1e-12)
+
+
+def test_divergence_stops_the_run_and_names_the_state_beyond_the_limit(linear_truck):
+    """A wheel displaced by 50 mm against a divergence limit of 40 mm: the run stops after its
+    first step as diverged and names that state (index 2, the rear-left wheel's heave), the
+    only one beyond the limit."""
+    system, _, _ = linear_truck
+    x0 = np.zeros(32)
+    x0[2] = 0.05
+    settings = solver_settings(1.0, 1e-6, 0.01, 1e-4, divergence_limit=0.04)
+    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
+    assert stats[0] == dp.DIVERGED and stats[1] == 1 and stats[7] == 2
+    assert stats[6] == pytest.approx(1e-4, rel=1e-12)

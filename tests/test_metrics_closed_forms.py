@@ -12,10 +12,14 @@ from cargoride.batch import simulate_batch
 from cargoride.metrics import (
     CARGO_ITEM,
     COMPILED_METRICS,
+    GRMS,
+    ITEM_AXIS_METRICS,
     PALLET_CHANNELS,
     RUN_METRICS,
     STATISTICS,
+    Metric,
     amplitude_spectrum,
+    grms_of,
     largest,
     peak,
     peak_g,
@@ -191,3 +195,28 @@ def test_compiled_slots_hold_the_metric_of_their_name():
         np.testing.assert_allclose(
             got.values, expected[metric.name].values, rtol=1e-9, atol=1e-300, err_msg=metric.name
         )
+
+
+def test_grms_of_short_records_and_of_every_sample_at_once():
+    """Fewer than two samples have no spectrum: NaN, one per leading index (a float for a
+    single record); two samples already have one. A Grms metric that keeps no dimension
+    takes every sample of the channel as one record: for one item, that item's Grms (a 10 Hz
+    sine of amplitude a: a / sqrt(2) / g, Parseval's theorem)."""
+    one = grms_of(np.ones((2, 3, 1)), np.array([0.0]))
+    assert isinstance(one, np.ndarray) and one.shape == (2, 3) and np.isnan(one).all()
+    single = grms_of(np.ones(1), np.array([0.0]))
+    assert isinstance(single, float) and np.isnan(single)
+    assert np.isfinite(grms_of(np.array([1.0, -1.0]), np.array([0.0, 0.001])))
+    data = _hand_result().isel(cargo_item=[1])
+    every = Metric("grms_all", "acc_y", GRMS, "g", "Grms", "every sample")
+    out = summary(data, [every])
+    assert out["grms_all"].dims == ()
+    assert float(out["grms_all"]) == pytest.approx(0.25 / np.sqrt(2) / G, rel=1e-6)
+
+
+def test_item_axis_metrics_are_those_of_the_box_accelerations():
+    """ITEM_AXIS_METRICS: the metrics of the items' accelerations along x, y, z (``acc``) in
+    g, and no other (the CLI's table leaves them out)."""
+    names = {m.name for m in ITEM_AXIS_METRICS}
+    assert names == {f"{s}_{axis}" for s in ("peak_g", "rms_g", "grms") for axis in "xyz"}
+    assert all(m.channel.startswith("acc_") for m in ITEM_AXIS_METRICS)
