@@ -23,6 +23,7 @@ from cargoride.road import (
     CompiledRoad,
     FourPostRig,
     HarmonicRoad,
+    HaversineBumpRoad,
     ISO8608Road,
     MeasuredRoad,
 )
@@ -285,3 +286,33 @@ def test_spline_off_its_grid_extends_its_end_segments():
         slope = [np.polyval(np.polyder(c), x) for c, x in zip(coefficients, d, strict=True)]
         np.testing.assert_allclose(h[:, wheel], expected, rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(hd[:, wheel], slope, rtol=1e-13, atol=1e-15)
+
+
+def test_haversine_bump_height_rate_and_breakpoints_closed_form():
+    """The "1 - cos" bump h = H/2 (1 - cos(2 pi (s - s_b) / L)) on s_b <= s <= s_b + L, else 0;
+    h' = V H/2 (2 pi / L) sin(2 pi (s - s_b) / L). Compiled as cubic Hermite segments of
+    ds = L / 200 through exact values and slopes: the height within ds^4 / 384 max|h''''|
+    (the Hermite interpolation error bound), the rate within ds^3 / 72 max|h''''| V of it
+    (its derivative's bound, with a factor of 2 to spare). Breakpoints where each axle reaches
+    an edge, inside the run only; the shortest feature the bump's length in time, L / V."""
+    height, length, speed, distance = 0.05, 0.8, 4.0, 0.6
+    bump = HaversineBumpRoad(height, length, speed, distance)
+    road = bump.compile(WHEELBASE, 1.2)
+    t = np.linspace(0.0, 1.2, 2401)
+    h, hd = road_heights(road, t)
+    s = speed * t[:, None] + OFFSETS
+    w = 2 * np.pi / length
+    inside = (s >= distance) & (s <= distance + length)
+    fourth = height / 2 * w**4  # max |h''''|
+    ds = length / 200
+    exact = np.where(inside, height / 2 * (1 - np.cos(w * (s - distance))), 0.0)
+    np.testing.assert_allclose(h, exact, rtol=0, atol=ds**4 / 384 * fourth)
+    rate = np.where(inside, speed * height / 2 * w * np.sin(w * (s - distance)), 0.0)
+    np.testing.assert_allclose(hd, rate, rtol=0, atol=2 * ds**3 / 72 * fourth * speed)
+    before, quarter, after = distance - 0.1, distance + length / 4, distance + 1.5 * length
+    height_at, slope_at = bump.profile(np.array([before, quarter, after]))
+    np.testing.assert_allclose(height_at, [0.0, height / 2, 0.0], atol=1e-15)
+    np.testing.assert_allclose(slope_at, [0.0, height / 2 * w, 0.0], rtol=1e-14)
+    edges = np.array([distance, distance + length, distance + WHEELBASE])  # not the rear
+    np.testing.assert_allclose(road.breakpoints, edges / speed, rtol=1e-15)  # exit at 1.3 s
+    assert road.shortest_feature == pytest.approx(length / speed, rel=1e-15)

@@ -9,7 +9,8 @@ The numba kernels run with ``NUMBA_DISABLE_JIT=1``: a mutated kernel would other
 
 Usage::
 
-    python tools/mutation.py                    # every target, a report in out/mutation
+    python tools/mutation.py                    # the floor's targets, a report in out/mutation
+    python tools/mutation.py all                # every target (road_profile, cargo too)
     python tools/mutation.py road spencer -j 1  # some targets
 
 A surviving mutant listed in ``tools/mutation_equivalent.toml`` (module, operator, source line)
@@ -46,6 +47,7 @@ COSMIC_RAY = Path(sys.executable).with_name("cosmic-ray")
 FORK = ROOT / "tools" / "mutation_fork.py"
 SOCKET = "fork.sock"
 EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.toml"
+HARNESS_ERROR = 3  # mutation_fork.HARNESS_ERROR: a child that ended with the server's fault
 
 # One or two replacements per construct: arithmetic swapped for its inverse, comparisons moved
 # across their boundary or reversed, conditions negated, numbers +-1, loops run zero times.
@@ -137,7 +139,10 @@ TARGETS = {
         (
             "_offsets",
             "HarmonicRoad.compile",
+            "_edge_times",
             "BumpRoad.compile",
+            "HaversineBumpRoad.profile",
+            "HaversineBumpRoad.compile",
             "iso8608_gd0",
             "ISO8608Road.gd0",
             "ISO8608Road.profile",
@@ -173,6 +178,7 @@ TARGETS = {
             "road_inputs",
             "damper_motion",
             "_column_sums",
+            "coil_rate",
             "rhs",
             "damper_inputs",
             "outputs",
@@ -245,6 +251,11 @@ TARGETS.update(
         for name in CARGO_MODULES
     }
 )
+
+
+# Issue 19's floor, the longest first: with --jobs 2 the others fill the second core while
+# dopri5 runs (docs/performance.md, "Mutation run", for the measured times).
+FLOOR = ("dopri5", "kernel", "spencer", "road", "assembly", "metrics")
 
 
 def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
@@ -370,6 +381,15 @@ def _fork_server(copy: Path, env: dict[str, str], target: Target) -> Iterator[No
             if server.poll() is not None:
                 raise RuntimeError(f"the fork server of {target.module} stopped at start")
             time.sleep(0.1)
+        for attempt in ("first", "second"):  # a fault of the server's own shows by the second
+            check = subprocess.run(
+                _test_command(target, copy), shell=True, cwd=copy, env=env, capture_output=True
+            )
+            if check.returncode != 0:
+                raise RuntimeError(
+                    f"{target.module}: the unmutated tests fail in the fork server's {attempt} "
+                    f"child:\n{check.stdout.decode()[-3000:]}"
+                )
         yield
     finally:
         server.terminate()
@@ -569,7 +589,10 @@ def _collect(
         else:
             survivors.append(entry)
     judged = len(rows) - incompetent - len(equivalent)
+    times = copy / "fork-times.txt"  # children that ended with the server's own fault
+    codes = [line.split()[-1] for line in times.read_text().splitlines()] if times.is_file() else []
     return {
+        "harness_errors": codes.count(str(HARNESS_ERROR)),
         "target": name,
         "module": target.module,
         "mutants": len(rows),
@@ -600,6 +623,12 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
             f"{len(equivalent)} | {len(survived)} | {r['score']:.3f} |"
         )
     for r in results:
+        if r.get("harness_errors"):
+            lines.append(
+                f"\n**{r['module']}: {r['harness_errors']} children ended with exit code "
+                f"{HARNESS_ERROR}** (the fork server's fault or pytest's internal error): the "
+                "mutants they count as killed were not judged; run again."
+            )
         for kind in ("survived", "equivalent"):
             for m in r[kind]:  # type: ignore[attr-defined]
                 reason = f" ({m['reason']})" if "reason" in m else ""
@@ -613,7 +642,9 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("targets", nargs="*", help=f"some of {', '.join(TARGETS)} (all)")
+    parser.add_argument(
+        "targets", nargs="*", help=f"some of {', '.join(TARGETS)}; 'all'; default the floor's"
+    )
     parser.add_argument("-j", "--jobs", type=int, default=2, help="targets run at once")
     parser.add_argument("--work", type=Path, default=Path("/tmp/cargoride-mutation"))
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
@@ -623,7 +654,7 @@ def main() -> None:
         "--sample", type=int, help="run at most this many more mutants (0: report the last run)"
     )
     args = parser.parse_args()
-    names = args.targets or list(TARGETS)
+    names = list(TARGETS) if args.targets == ["all"] else args.targets or list(FLOOR)
     unknown = sorted(set(names) - set(TARGETS))
     if unknown:
         parser.error(f"unknown targets {unknown}: choose from {', '.join(TARGETS)}")

@@ -26,6 +26,8 @@ import traceback
 
 EXIT_MARK = b"\0exit "
 TIMES = "fork-times.txt"  # in the server's folder: CPU [s], wall [s], exit code per request
+HARNESS_ERROR = 3  # the child's exit code when the server, not the tests, failed (pytest's own
+# internal error has the same code): a mutant "killed" so is not, and tools/mutation.py says so
 
 
 def _preload() -> None:
@@ -53,17 +55,18 @@ def _preload() -> None:
 
 
 def _child(connection: socket.socket, arguments: list[str], timeout: int, cpu: int) -> None:
-    # A mutant that loops for ever (or crawls: a step-size mutant of the integrator) ends with
-    # SIGXCPU after ``cpu`` seconds of CPU, whatever the machine's load; the alarm after
-    # ``timeout`` seconds of wall time is the backstop.
-    resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
-    signal.alarm(timeout)
     os.dup2(connection.fileno(), 1)
     os.dup2(connection.fileno(), 2)
-    import pytest
+    code = HARNESS_ERROR
+    try:
+        # A mutant that loops for ever (or crawls: a step-size mutant of the integrator) ends
+        # with SIGXCPU after ``cpu`` seconds of CPU, whatever the machine's load; the alarm
+        # after ``timeout`` seconds of wall time is the backstop.
+        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
+        signal.alarm(timeout)
+        import pytest
 
-    code = 3
-    try:  # hypothesis's plugin was imported before pytest could rewrite its asserts: no matter
+        # hypothesis's plugin was imported before pytest could rewrite its asserts: no matter
         code = int(pytest.main(["-W", "ignore::pytest.PytestAssertRewriteWarning", *arguments]))
     except BaseException:
         traceback.print_exc()
@@ -93,8 +96,8 @@ def serve(path: str, timeout: int, cpu: int) -> None:
             _, status, usage = os.wait4(pid, 0)
             code = os.waitstatus_to_exitcode(status)
             with open(TIMES, "a") as times:  # CPU and wall seconds of each request
-                cpu = usage.ru_utime + usage.ru_stime
-                times.write(f"{cpu:.3f} {time.monotonic() - started:.3f} {code}\n")
+                used = usage.ru_utime + usage.ru_stime
+                times.write(f"{used:.3f} {time.monotonic() - started:.3f} {code}\n")
             try:
                 connection.sendall(EXIT_MARK + str(code).encode())
             except OSError:  # the client was stopped (cosmic-ray's timeout)
