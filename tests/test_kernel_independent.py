@@ -17,6 +17,7 @@ from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, Mea
 from cargoride.solver.kernel import (
     N_STATE,
     accumulate_metrics,
+    coil_rate,
     new_work,
     outputs,
     rhs,
@@ -127,6 +128,15 @@ def test_each_damper_force_acts_at_its_corner():
     np.testing.assert_allclose(dx[10:20], np.linalg.solve(model.M, generalised), rtol=1e-10)
     # each corner's own stroke rate: the left corners rise with the roll rate
     assert rates[0] - rates[1] == pytest.approx(-0.08 * (0.5 + 0.7), rel=1e-12)
+
+
+@pytest.mark.parametrize("eta", [0.5, 190.0])
+def test_coil_rate_is_the_first_order_command_filter(eta):
+    """Spencer et al. (1997), the command filter u_dot = -eta (u - v), for a slow coil (0.5 1/s) and
+    Table 1's 190 1/s; with eta = 0 (no lag) no rate, the current is set to its command."""
+    for u, command in ((2.0, 0.5), (0.25, 1.75), (1.0, 1.0)):
+        assert coil_rate(eta, u, command) == pytest.approx(-eta * (u - command), rel=1e-15)
+        assert coil_rate(0.0, u, command) == 0.0
 
 
 @pytest.mark.parametrize("beta", [3.63e6, 1.0e6])

@@ -209,9 +209,11 @@ def test_grms_of_short_records_and_of_every_sample_at_once():
     assert np.isfinite(grms_of(np.array([1.0, -1.0]), np.array([0.0, 0.001])))
     data = _hand_result().isel(cargo_item=[1])
     every = Metric("grms_all", "acc_y", GRMS, "g", "Grms", "every sample")
-    out = summary(data, [every])
-    assert out["grms_all"].dims == ()
+    roll = Metric("grms_roll", "phi_p", GRMS, "g", "Grms", "a channel over time alone")
+    out = summary(data, [every, roll])
+    assert out["grms_all"].dims == () and out["grms_roll"].dims == ()
     assert float(out["grms_all"]) == pytest.approx(0.25 / np.sqrt(2) / G, rel=1e-6)
+    assert float(out["grms_roll"]) == pytest.approx(0.001 / np.sqrt(2) / G, rel=1e-6)
 
 
 def test_item_axis_metrics_are_those_of_the_box_accelerations():

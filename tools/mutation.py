@@ -91,7 +91,7 @@ class Target:
     functions: tuple[str, ...]
     tests: tuple[str, ...]
     disable_jit: bool = True
-    timeout: float = 120.0
+    timeout: float = 600.0  # wall time [s]; the CPU limit (_cpu_limit) stops a crawling mutant
 
 
 # The fast tests that judge the road's mutants, in road.py and road_profile.py alike.
