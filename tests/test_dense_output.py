@@ -170,143 +170,7 @@ def _fixed_run(system, x0, h: float, thetas: np.ndarray, t_end: float = 1.0):
     return t_out, x
 
 
-def test_dense_output_between_steps_converges_at_fifth_order(linear_truck):
-    """Samples at theta = 0.2, 0.5, 0.8 of fixed steps: an order-4 interpolant's error is
-    O(h^5) per step and does not accumulate, the step solution's global error O(h^5): the
-    observed order between steps is 5 (4.5 .. 5.6), the error there at most that at the
-    steps' ends times 3 (the interpolant adds no error of a lower order)."""
-    system, a, x0 = linear_truck
-    between = np.array([0.2, 0.5, 0.8])
-    errors = []
-    for h in (0.04, 0.02, 0.01):
-        t, x = _fixed_run(system, x0, h, between)
-        errors.append(_relative_error(x, _exact(a, x0, t)))
-        t_end, x_end = _fixed_run(system, x0, h, np.array([1.0]))
-        at_steps = _relative_error(x_end, _exact(a, x0, t_end))
-        assert errors[-1] <= 3.0 * at_steps, (h, errors[-1], at_steps)
-    order = np.polyfit(np.log([0.04, 0.02, 0.01]), np.log(errors), 1)[0]
-    assert 4.5 < order < 5.6, (order, errors)
-    assert errors[-1] < 1e-7
-
-
-def test_adaptive_run_matches_free_vibration(linear_truck):
-    """Error control (steps up to 0.1 s, so that the tolerance sets them): samples at 1 kHz,
-    nearly all between steps, within rtol of the exact free vibration relative to its
-    amplitude, and the error proportional to rtol (an error-per-step controller, Hairer et al.
-    §II.4): 100 times tighter, at least 20 times smaller."""
-    system, a, x0 = linear_truck
-    t_out = np.arange(0.0, 1.0005, 0.001)
-    exact = _exact(a, x0, t_out)
-    errors = []
-    for rtol in (1e-4, 1e-6, 1e-8):
-        settings = solver_settings(1.0, rtol, 0.1)
-        atol = default_atol(rtol / 1e-6)
-        x, stats, filled = integrate(system, x0, t_out, settings, atol, np.zeros(0))
-        assert stats[0] == dp.SUCCESS and filled == t_out.size
-        errors.append(_relative_error(x, exact))
-        assert errors[-1] < rtol
-    assert errors[0] > 20 * errors[1] > 400 * errors[2]
-
-
-def test_step_count_close_to_scipy_rk45(linear_truck):
-    """scipy's RK45 is the same Dormand-Prince pair with the same error norm (an I controller
-    where DOPRI5 has a PI one, Hairer et al. §IV.2): at the same tolerances the accepted steps
-    agree within 25 % and few steps are rejected."""
-    system, a, x0 = linear_truck
-    rtol, h_max = 1e-7, 5e-3
-    atol = default_atol(0.1)
-    settings = solver_settings(1.0, rtol, h_max, 1e-4)
-    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
-    reference = scipy.integrate.solve_ivp(
-        lambda t, y: a @ y,
-        (0.0, 1.0),
-        x0[:20],
-        "RK45",
-        rtol=rtol,
-        atol=atol[:20],
-        max_step=h_max,
-        first_step=1e-4,
-    )
-    accepted = reference.t.size - 1
-    assert abs(stats[1] - accepted) <= 0.25 * accepted, (stats[1], accepted)
-    assert stats[2] <= 0.1 * stats[1]
-    assert stats[3] == 6 * (stats[1] + stats[2]) + 1  # FSAL: six new stages a step
-
-
-def test_run_stops_at_every_breakpoint(linear_truck):
-    """A step never crosses a breakpoint: with breakpoints every 0.0731 s and a long maximum
-    step the solution still matches the exact one, and the shortest step is no longer than
-    the spacing that is left at the end."""
-    system, a, x0 = linear_truck
-    breakpoints = np.arange(0.0731, 1.0, 0.0731)
-    t_out = np.array([0.5, 1.0])
-    settings = solver_settings(1.0, 1e-8, 0.05, 1e-4)
-    x, stats, _ = integrate(system, x0, t_out, settings, default_atol(0.01), breakpoints)
-    assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
-    assert stats[3] == 6 * (stats[1] + stats[2]) + 1 + breakpoints.size  # no FSAL over a kink
-    assert stats[1] >= 1.0 / 0.05 + breakpoints.size
-
-
-def test_metrics_run_reduces_the_history(linear_truck):
-    """integrate_metrics takes the same steps as integrate: its peaks and sums of squares are
-    those of the full history, reduced here with numpy, at any block size."""
-    system, a, x0 = linear_truck
-    t_out = np.arange(0.0, 1.0005, 0.01)
-    settings = solver_settings(1.0, 1e-6, 5e-3)
-    x, _, _ = integrate(system, x0, t_out, settings, default_atol(), np.zeros(0))
-    n = t_out.size
-    acc, force = np.empty((n, 10)), np.empty((n, 4))
-    stroke, velocity, h, hd = (np.empty((n, 4)) for _ in range(4))
-    outputs(t_out, x, system, acc, force, stroke, velocity, h, hd)
-    rows = np.zeros((1, 10))
-    rows[0, 7:10] = (1.0, 0.3, -0.2)  # an item 0.3 m behind, 0.2 m right of the centre of mass
-    item = acc @ rows[0]
-    for block in (7, 1000):
-        metrics = new_metrics(1, 1)[0]
-        stats, filled = integrate_metrics(
-            system, x0, t_out, settings, default_atol(), np.zeros(0), rows, 1, metrics, block
-        )
-        assert filled == n
-        for c, name in enumerate((7, 8, 9)):
-            assert metrics[2 * c] == np.max(np.abs(x[:, name]))
-            assert metrics[2 * c + 1] == pytest.approx(np.sum(x[:, name] ** 2), rel=1e-12)
-        assert metrics[6] == np.max(np.abs(stroke))
-        assert metrics[7] == pytest.approx(np.max(np.abs(force)), rel=1e-12)
-        np.testing.assert_array_equal(metrics[8:12], np.max(np.abs(stroke), axis=0))
-        np.testing.assert_allclose(metrics[12:16], np.max(x[:, :4] - h, axis=0), rtol=1e-12)
-        assert metrics[20] == pytest.approx(np.max(np.abs(item)), rel=1e-12)
-        assert metrics[21] == pytest.approx(np.sum(item**2), rel=1e-12)
-    again = new_metrics(1, 1)[0]
-    accumulate_metrics(t_out, x, n, 0, system, rows, 1, again)
-    np.testing.assert_array_equal(again, metrics)
-
-
-def test_forced_vibration_with_time_dependent_input():
-    """A four-post input h = R sin(w t) (2 Hz, 10 mm) makes the stage times count: the run
-    matches ``x = expm(A t) (x0 - x_p(0)) + x_p(t)``, x_p = Im(X e^{iwt}) the steady state with
-    ``(iw - A) X = [0; M^-1 (B_k + iw B_c) 1 R]`` (closed form of a linear system)."""
-    model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
-    amplitude, frequency = 0.01, 2.0
-    road = FourPostRig(amplitude, frequency).compile(model.wheelbase, 1.0)
-    system = pack_system(model, road, np.zeros(4))
-    minv = np.linalg.inv(model.M)
-    damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
-    a = np.block([[np.zeros((10, 10)), np.eye(10)], [-minv @ model.K, -minv @ damping]])
-    w = 2 * np.pi * frequency
-    forcing = np.concatenate([np.zeros(10), minv @ (model.B_k + 1j * w * model.B_c) @ np.ones(4)])
-    steady = np.linalg.solve(1j * w * np.eye(20) - a, forcing * amplitude)
-    t_out = np.linspace(0.0, 1.0, 201)
-    x0 = np.zeros(32)
-    exact = np.array(
-        [
-            scipy.linalg.expm(a * t) @ (x0[:20] - steady.imag) + (steady * np.exp(1j * w * t)).imag
-            for t in t_out
-        ]
-    )
-    settings = solver_settings(1.0, 1e-9, 0.1)
-    x, stats, _ = integrate(system, x0, t_out, settings, default_atol(1e-3), np.zeros(0))
-    assert stats[0] == dp.SUCCESS
-    assert _relative_error(x, exact) < 1e-7
+# The quick tests first: a mutant that slows the integration down fails one of these (-x).
 
 
 def _dp5_step(a: np.ndarray, x0: np.ndarray, h: float, rtol: float, atol) -> tuple:
@@ -450,3 +314,142 @@ def test_divergence_stops_the_run_and_names_the_state_beyond_the_limit(linear_tr
     _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
     assert stats[0] == dp.DIVERGED and stats[1] == 1 and stats[7] == 2
     assert stats[6] == pytest.approx(1e-4, rel=1e-12)
+
+
+def test_dense_output_between_steps_converges_at_fifth_order(linear_truck):
+    """Samples at theta = 0.2, 0.5, 0.8 of fixed steps: an order-4 interpolant's error is
+    O(h^5) per step and does not accumulate, the step solution's global error O(h^5): the
+    observed order between steps is 5 (4.5 .. 5.6), the error there at most that at the
+    steps' ends times 3 (the interpolant adds no error of a lower order)."""
+    system, a, x0 = linear_truck
+    between = np.array([0.2, 0.5, 0.8])
+    errors = []
+    for h in (0.04, 0.02, 0.01):
+        t, x = _fixed_run(system, x0, h, between)
+        errors.append(_relative_error(x, _exact(a, x0, t)))
+        t_end, x_end = _fixed_run(system, x0, h, np.array([1.0]))
+        at_steps = _relative_error(x_end, _exact(a, x0, t_end))
+        assert errors[-1] <= 3.0 * at_steps, (h, errors[-1], at_steps)
+    order = np.polyfit(np.log([0.04, 0.02, 0.01]), np.log(errors), 1)[0]
+    assert 4.5 < order < 5.6, (order, errors)
+    assert errors[-1] < 1e-7
+
+
+def test_adaptive_run_matches_free_vibration(linear_truck):
+    """Error control (steps up to 0.1 s, so that the tolerance sets them): samples at 1 kHz,
+    nearly all between steps, within rtol of the exact free vibration relative to its
+    amplitude, and the error proportional to rtol (an error-per-step controller, Hairer et al.
+    §II.4): 100 times tighter, at least 20 times smaller."""
+    system, a, x0 = linear_truck
+    t_out = np.arange(0.0, 1.0005, 0.001)
+    exact = _exact(a, x0, t_out)
+    errors = []
+    for rtol in (1e-4, 1e-6, 1e-8):
+        settings = solver_settings(1.0, rtol, 0.1)
+        atol = default_atol(rtol / 1e-6)
+        x, stats, filled = integrate(system, x0, t_out, settings, atol, np.zeros(0))
+        assert stats[0] == dp.SUCCESS and filled == t_out.size
+        errors.append(_relative_error(x, exact))
+        assert errors[-1] < rtol
+    assert errors[0] > 20 * errors[1] > 400 * errors[2]
+
+
+def test_step_count_close_to_scipy_rk45(linear_truck):
+    """scipy's RK45 is the same Dormand-Prince pair with the same error norm (an I controller
+    where DOPRI5 has a PI one, Hairer et al. §IV.2): at the same tolerances the accepted steps
+    agree within 25 % and few steps are rejected."""
+    system, a, x0 = linear_truck
+    rtol, h_max = 1e-7, 5e-3
+    atol = default_atol(0.1)
+    settings = solver_settings(1.0, rtol, h_max, 1e-4)
+    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    reference = scipy.integrate.solve_ivp(
+        lambda t, y: a @ y,
+        (0.0, 1.0),
+        x0[:20],
+        "RK45",
+        rtol=rtol,
+        atol=atol[:20],
+        max_step=h_max,
+        first_step=1e-4,
+    )
+    accepted = reference.t.size - 1
+    assert abs(stats[1] - accepted) <= 0.25 * accepted, (stats[1], accepted)
+    assert stats[2] <= 0.1 * stats[1]
+    assert stats[3] == 6 * (stats[1] + stats[2]) + 1  # FSAL: six new stages a step
+
+
+def test_run_stops_at_every_breakpoint(linear_truck):
+    """A step never crosses a breakpoint: with breakpoints every 0.0731 s and a long maximum
+    step the solution still matches the exact one, and the shortest step is no longer than
+    the spacing that is left at the end."""
+    system, a, x0 = linear_truck
+    breakpoints = np.arange(0.0731, 1.0, 0.0731)
+    t_out = np.array([0.5, 1.0])
+    settings = solver_settings(1.0, 1e-8, 0.05, 1e-4)
+    x, stats, _ = integrate(system, x0, t_out, settings, default_atol(0.01), breakpoints)
+    assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
+    assert stats[3] == 6 * (stats[1] + stats[2]) + 1 + breakpoints.size  # no FSAL over a kink
+    assert stats[1] >= 1.0 / 0.05 + breakpoints.size
+
+
+def test_metrics_run_reduces_the_history(linear_truck):
+    """integrate_metrics takes the same steps as integrate: its peaks and sums of squares are
+    those of the full history, reduced here with numpy, at any block size."""
+    system, a, x0 = linear_truck
+    t_out = np.arange(0.0, 1.0005, 0.01)
+    settings = solver_settings(1.0, 1e-6, 5e-3)
+    x, _, _ = integrate(system, x0, t_out, settings, default_atol(), np.zeros(0))
+    n = t_out.size
+    acc, force = np.empty((n, 10)), np.empty((n, 4))
+    stroke, velocity, h, hd = (np.empty((n, 4)) for _ in range(4))
+    outputs(t_out, x, system, acc, force, stroke, velocity, h, hd)
+    rows = np.zeros((1, 10))
+    rows[0, 7:10] = (1.0, 0.3, -0.2)  # an item 0.3 m behind, 0.2 m right of the centre of mass
+    item = acc @ rows[0]
+    for block in (7, 1000):
+        metrics = new_metrics(1, 1)[0]
+        stats, filled = integrate_metrics(
+            system, x0, t_out, settings, default_atol(), np.zeros(0), rows, 1, metrics, block
+        )
+        assert filled == n
+        for c, name in enumerate((7, 8, 9)):
+            assert metrics[2 * c] == np.max(np.abs(x[:, name]))
+            assert metrics[2 * c + 1] == pytest.approx(np.sum(x[:, name] ** 2), rel=1e-12)
+        assert metrics[6] == np.max(np.abs(stroke))
+        assert metrics[7] == pytest.approx(np.max(np.abs(force)), rel=1e-12)
+        np.testing.assert_array_equal(metrics[8:12], np.max(np.abs(stroke), axis=0))
+        np.testing.assert_allclose(metrics[12:16], np.max(x[:, :4] - h, axis=0), rtol=1e-12)
+        assert metrics[20] == pytest.approx(np.max(np.abs(item)), rel=1e-12)
+        assert metrics[21] == pytest.approx(np.sum(item**2), rel=1e-12)
+    again = new_metrics(1, 1)[0]
+    accumulate_metrics(t_out, x, n, 0, system, rows, 1, again)
+    np.testing.assert_array_equal(again, metrics)
+
+
+def test_forced_vibration_with_time_dependent_input():
+    """A four-post input h = R sin(w t) (2 Hz, 10 mm) makes the stage times count: the run
+    matches ``x = expm(A t) (x0 - x_p(0)) + x_p(t)``, x_p = Im(X e^{iwt}) the steady state with
+    ``(iw - A) X = [0; M^-1 (B_k + iw B_c) 1 R]`` (closed form of a linear system)."""
+    model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
+    amplitude, frequency = 0.01, 2.0
+    road = FourPostRig(amplitude, frequency).compile(model.wheelbase, 1.0)
+    system = pack_system(model, road, np.zeros(4))
+    minv = np.linalg.inv(model.M)
+    damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
+    a = np.block([[np.zeros((10, 10)), np.eye(10)], [-minv @ model.K, -minv @ damping]])
+    w = 2 * np.pi * frequency
+    forcing = np.concatenate([np.zeros(10), minv @ (model.B_k + 1j * w * model.B_c) @ np.ones(4)])
+    steady = np.linalg.solve(1j * w * np.eye(20) - a, forcing * amplitude)
+    t_out = np.linspace(0.0, 1.0, 201)
+    x0 = np.zeros(32)
+    exact = np.array(
+        [
+            scipy.linalg.expm(a * t) @ (x0[:20] - steady.imag) + (steady * np.exp(1j * w * t)).imag
+            for t in t_out
+        ]
+    )
+    settings = solver_settings(1.0, 1e-9, 0.1)
+    x, stats, _ = integrate(system, x0, t_out, settings, default_atol(1e-3), np.zeros(0))
+    assert stats[0] == dp.SUCCESS
+    assert _relative_error(x, exact) < 1e-7
