@@ -18,8 +18,10 @@ import pytest
 import scipy.integrate
 import scipy.linalg
 
+from cargoride.control import ControlLaw
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import BumpRoad, FourPostRig
+from cargoride.simulation import simulate
 from cargoride.solver import dopri5 as dp
 from cargoride.solver.dopri5 import integrate, integrate_metrics, solver_settings
 from cargoride.solver.kernel import accumulate_metrics, outputs
@@ -453,3 +455,27 @@ def test_forced_vibration_with_time_dependent_input():
     x, stats, _ = integrate(system, x0, t_out, settings, default_atol(1e-3), np.zeros(0))
     assert stats[0] == dp.SUCCESS
     assert _relative_error(x, exact) < 1e-7
+
+
+def test_a_run_stopped_before_its_first_step_keeps_its_initial_state(linear_truck):
+    """Ctrl-C before the first step (the abort flag already set): the run stops as
+    interrupted at t = 0 with the sample at t = 0, the initial state, and no other."""
+    system, _, x0 = linear_truck
+    settings = solver_settings(1.0, 1e-6, 0.01)
+    abort = np.ones(1, dtype=np.int64)
+    t_out = np.array([0.0, 0.5])
+    x, stats, filled = integrate(system, x0, t_out, settings, default_atol(), np.zeros(0), abort)
+    assert stats[0] == dp.INTERRUPTED and stats[1] == 0 and filled == 1
+    np.testing.assert_array_equal(x[0], x0)
+    assert np.isnan(x[1]).all()
+
+
+def test_the_controller_samples_its_first_command_at_the_start(paper_a):
+    """A controller's first sample is at t = 0: a schedule of 1.5 A from the start, with no
+    coil lag, holds every current at 1.5 A from the first step on (the output at t = 0 is the
+    initial state, 0 A), not only from the second sample at 1 ms."""
+    law = ControlLaw("schedule", schedule=((0.0, 1.5), (1.0, 1.5)))
+    result = simulate(paper_a, BumpRoad(), duration=0.003, control=law)
+    current = result.data["damper_current"].values
+    assert (current[0] == 0.0).all()
+    np.testing.assert_array_equal(current[1:], 1.5)
