@@ -301,6 +301,7 @@ def test_fixed_steps_end_at_the_stop_and_report_their_extremes(
     settings = solver_settings(t_end, 1e-6, h, h_first, fixed_step=True)
     _, stats, _ = integrate(system, x0, np.array([t_end]), settings, default_atol(), np.zeros(0))
     assert stats[0] == dp.SUCCESS and stats[1] == steps and stats[6] == t_end
+    assert stats[7] == -1  # a run that succeeds blames no state
     assert stats[4] == pytest.approx(shortest, rel=1e-3, abs=1e-17)
     assert stats[5] == pytest.approx(max(h, shortest), rel=1e-12)
 
@@ -466,6 +467,7 @@ def test_a_run_stopped_before_its_first_step_keeps_its_initial_state(linear_truc
     t_out = np.array([0.0, 0.5])
     x, stats, filled = integrate(system, x0, t_out, settings, default_atol(), np.zeros(0), abort)
     assert stats[0] == dp.INTERRUPTED and stats[1] == 0 and filled == 1
+    assert stats[7] == -1  # no state to blame (batch.py: no fail_state)
     np.testing.assert_array_equal(x[0], x0)
     assert np.isnan(x[1]).all()
 
