@@ -67,29 +67,6 @@ def test_amplitude_spectrum_lines(n):
         assert nyquist[:-1].max() < 1e-12
 
 
-def test_summary_of_a_run():
-    """summary() holds max |x| and sqrt(mean x^2) of every pallet channel, item acceleration
-    and damper channel of the run (written here with numpy on the Dataset's arrays)."""
-    result = simulate(paper_configuration("A"), BumpRoad(), 0.5, duration=3.0, sample_rate=200.0)
-    data = result.data
-    out = summary(data)
-    for name in PALLET_CHANNELS:
-        values = data[name].values
-        assert float(out[f"peak_{name}"]) == np.abs(values).max()
-        assert float(out[f"rms_{name}"]) == pytest.approx(np.sqrt(np.mean(values**2)), rel=1e-14)
-    acceleration = data["item_acceleration"]
-    items = acceleration.coords[acceleration.dims[-1]].values
-    for i, item in enumerate(items):
-        values = acceleration.values[:, i] if acceleration.dims[0] == "time" else None
-        assert values is not None
-        at = {acceleration.dims[-1]: item}
-        assert float(out["peak_acc"].sel(at)) == np.abs(values).max()
-        rms = float(out["rms_acc"].sel(at))
-        assert rms == pytest.approx(np.sqrt(np.mean(values**2)), rel=1e-14)
-    assert float(out["peak_damper_stroke"]) == np.abs(data["damper_stroke"].values).max()
-    assert float(out["peak_damper_force"]) == np.abs(data["damper_force"].values).max()
-
-
 G = 9.80665  # standard gravity [m/s^2] (3rd CGPM, 1901)
 CORNER_NAMES = ("fl", "fr", "rl", "rr")
 AMPLITUDES = np.array([[0.5, 1.5, 3.0], [2.0, 0.25, 4.0]])  # acc of items a, b along x, y, z
@@ -179,24 +156,6 @@ def test_largest_and_the_statistics_in_g():
     assert STATISTICS["max"](x) == 1.5 and STATISTICS["peak_g"](x) == 3.0 / G
 
 
-def test_compiled_slots_hold_the_metric_of_their_name():
-    """A metrics-only batch (the compiled pass, read back through each metric's slot) gives
-    every compiled metric as summary() reduces it from the same case's history (the closed
-    forms above), for a layout of three items whose accelerations differ along every axis."""
-    configuration = paper_configuration("C", "layout")
-    road, current = BumpRoad(distance=0.5), (0.2, 0.4, 0.6, 0.8)
-    history = simulate(configuration, road, current, duration=1.0).data
-    batch = simulate_batch([configuration], [road], [current], duration=1.0, channels="metrics")
-    expected = summary(history, COMPILED_METRICS)
-    for metric in COMPILED_METRICS:
-        got = batch.data[metric.name].isel(case=0)
-        if metric.keeps == CARGO_ITEM:
-            got = got.sel(cargo_item=history[CARGO_ITEM].values)
-        np.testing.assert_allclose(
-            got.values, expected[metric.name].values, rtol=1e-9, atol=1e-300, err_msg=metric.name
-        )
-
-
 def test_grms_of_short_records_and_of_every_sample_at_once():
     """Fewer than two samples have no spectrum: NaN, one per leading index (a float for a
     single record); two samples already have one. A Grms metric that keeps no dimension
@@ -222,3 +181,47 @@ def test_item_axis_metrics_are_those_of_the_box_accelerations():
     names = {m.name for m in ITEM_AXIS_METRICS}
     assert names == {f"{s}_{axis}" for s in ("peak_g", "rms_g", "grms") for axis in "xyz"}
     assert all(m.channel.startswith("acc_") for m in ITEM_AXIS_METRICS)
+
+
+# The runs last: a mutant fails the hand-made signals' tests above without a compiled call.
+
+
+def test_summary_of_a_run():
+    """summary() holds max |x| and sqrt(mean x^2) of every pallet channel, item acceleration
+    and damper channel of the run (written here with numpy on the Dataset's arrays)."""
+    result = simulate(paper_configuration("A"), BumpRoad(), 0.5, duration=3.0, sample_rate=200.0)
+    data = result.data
+    out = summary(data)
+    for name in PALLET_CHANNELS:
+        values = data[name].values
+        assert float(out[f"peak_{name}"]) == np.abs(values).max()
+        assert float(out[f"rms_{name}"]) == pytest.approx(np.sqrt(np.mean(values**2)), rel=1e-14)
+    acceleration = data["item_acceleration"]
+    items = acceleration.coords[acceleration.dims[-1]].values
+    for i, item in enumerate(items):
+        values = acceleration.values[:, i] if acceleration.dims[0] == "time" else None
+        assert values is not None
+        at = {acceleration.dims[-1]: item}
+        assert float(out["peak_acc"].sel(at)) == np.abs(values).max()
+        rms = float(out["rms_acc"].sel(at))
+        assert rms == pytest.approx(np.sqrt(np.mean(values**2)), rel=1e-14)
+    assert float(out["peak_damper_stroke"]) == np.abs(data["damper_stroke"].values).max()
+    assert float(out["peak_damper_force"]) == np.abs(data["damper_force"].values).max()
+
+
+def test_compiled_slots_hold_the_metric_of_their_name():
+    """A metrics-only batch (the compiled pass, read back through each metric's slot) gives
+    every compiled metric as summary() reduces it from the same case's history (the closed
+    forms above), for a layout of three items whose accelerations differ along every axis."""
+    configuration = paper_configuration("C", "layout")
+    road, current = BumpRoad(distance=0.5), (0.2, 0.4, 0.6, 0.8)
+    history = simulate(configuration, road, current, duration=1.0).data
+    batch = simulate_batch([configuration], [road], [current], duration=1.0, channels="metrics")
+    expected = summary(history, COMPILED_METRICS)
+    for metric in COMPILED_METRICS:
+        got = batch.data[metric.name].isel(case=0)
+        if metric.keeps == CARGO_ITEM:
+            got = got.sel(cargo_item=history[CARGO_ITEM].values)
+        np.testing.assert_allclose(
+            got.values, expected[metric.name].values, rtol=1e-9, atol=1e-300, err_msg=metric.name
+        )
