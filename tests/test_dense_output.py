@@ -309,7 +309,7 @@ def test_fixed_steps_end_at_the_stop_and_report_their_extremes(
 def test_divergence_stops_the_run_and_names_the_state_beyond_the_limit(linear_truck):
     """A wheel displaced by 50 mm against a divergence limit of 40 mm: the run stops after its
     first step as diverged and names that state (index 2, the rear-left wheel's heave), the
-    only one beyond the limit."""
+    only one beyond the limit (``solver_settings``: a state beyond the limit stops the run)."""
     system, _, _ = linear_truck
     x0 = np.zeros(32)
     x0[2] = 0.05
@@ -317,6 +317,12 @@ def test_divergence_stops_the_run_and_names_the_state_beyond_the_limit(linear_tr
     _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
     assert stats[0] == dp.DIVERGED and stats[1] == 1 and stats[7] == 2
     assert stats[6] == pytest.approx(1e-4, rel=1e-12)
+    # A state exactly at the limit is not beyond it: a dashpot's Bouc-Wen z (state 24) has no
+    # rate and stays at 0.04; one step allowed, the run ends on its step budget.
+    x0[2], x0[24] = 0.0, 0.04
+    settings = solver_settings(1.0, 1e-6, 0.01, 1e-4, divergence_limit=0.04, max_steps=1)
+    _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
+    assert stats[0] == dp.TOO_MANY_STEPS and stats[1] == 1
 
 
 def test_dense_output_between_steps_converges_at_fifth_order(linear_truck):
@@ -481,3 +487,14 @@ def test_the_controller_samples_its_first_command_at_the_start(paper_a):
     current = result.data["damper_current"].values
     assert (current[0] == 0.0).all()
     np.testing.assert_array_equal(current[1:], 1.5)
+
+
+def test_samples_that_end_before_the_end_time(linear_truck):
+    """Output times that end before the end time: the run still goes on to it, and its one
+    sample at 0.25 s is the free vibration's there (closed form expm(A t) x0)."""
+    system, a, x0 = linear_truck
+    t_out = np.array([0.25])
+    settings = solver_settings(0.5, 1e-8, 0.05)
+    x, stats, filled = integrate(system, x0, t_out, settings, default_atol(0.01), np.zeros(0))
+    assert stats[0] == dp.SUCCESS and stats[6] == 0.5 and filled == 1
+    assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
