@@ -158,7 +158,8 @@ def test_largest_and_the_statistics_in_g():
 
 def test_grms_of_short_records_and_of_every_sample_at_once():
     """Fewer than two samples have no spectrum: NaN, one per leading index (a float for a
-    single record); two samples already have one. A Grms metric that keeps no dimension
+    single record); two samples already have one; the band's frequencies are those of the
+    samples' rate (1 / the time step). A Grms metric that keeps no dimension
     takes every sample of the channel as one record: for one item, that item's Grms (a 10 Hz
     sine of amplitude a: a / sqrt(2) / g, Parseval's theorem)."""
     one = grms_of(np.ones((2, 3, 1)), np.array([0.0]))
@@ -166,6 +167,11 @@ def test_grms_of_short_records_and_of_every_sample_at_once():
     single = grms_of(np.ones(1), np.array([0.0]))
     assert isinstance(single, float) and np.isnan(single)
     assert np.isfinite(grms_of(np.array([1.0, -1.0]), np.array([0.0, 0.001])))
+    # The band is in Hz of the samples' own rate: at 1 kHz a 150 Hz sine is inside 1-200 Hz
+    # (a / sqrt(2) / g), a 250 Hz one outside it.
+    t = 1.0 + np.arange(10_000) / 1000.0
+    inside, outside = (grms_of(2.0 * np.sin(2 * np.pi * f * t), t) for f in (150.0, 250.0))
+    assert inside == pytest.approx(2.0 / np.sqrt(2) / G, rel=1e-6) and outside < 1e-3 * inside
     data = _hand_result().isel(cargo_item=[1])
     every = Metric("grms_all", "acc_y", GRMS, "g", "Grms", "every sample")
     roll = Metric("grms_roll", "phi_p", GRMS, "g", "Grms", "a channel over time alone")

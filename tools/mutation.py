@@ -255,7 +255,7 @@ TARGETS.update(
 
 # Issue 19's floor, the longest first: with --jobs 2 the others fill the second core while
 # dopri5 runs (docs/performance.md, "Mutation run", for the measured times).
-FLOOR = ("dopri5", "kernel", "spencer", "road", "assembly", "metrics")
+FLOOR = ("dopri5", "road", "spencer", "kernel", "metrics", "assembly")
 
 
 def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
