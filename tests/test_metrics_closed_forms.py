@@ -162,8 +162,12 @@ def test_grms_of_short_records_and_of_every_sample_at_once():
     samples' rate (1 / the time step). A Grms metric that keeps no dimension
     takes every sample of the channel as one record: for one item, that item's Grms (a 10 Hz
     sine of amplitude a: a / sqrt(2) / g, Parseval's theorem)."""
-    one = grms_of(np.ones((2, 3, 1)), np.array([0.0]))
-    assert isinstance(one, np.ndarray) and one.shape == (2, 3) and np.isnan(one).all()
+    for shape in (
+        (4, 1),
+        (2, 3, 1),
+    ):  # (items, time) as summary() passes it; and (items, axes, time)
+        one = grms_of(np.ones(shape), np.array([0.0]))
+        assert isinstance(one, np.ndarray) and one.shape == shape[:-1] and np.isnan(one).all()
     single = grms_of(np.ones(1), np.array([0.0]))
     assert isinstance(single, float) and np.isnan(single)
     assert np.isfinite(grms_of(np.array([1.0, -1.0]), np.array([0.0, 0.001])))
