@@ -238,7 +238,7 @@ def test_breakpoints_at_or_before_the_start_are_passed_over(linear_truck):
     system, a, x0 = linear_truck
     t_out = np.array([0.0, 0.25, 0.5])
     settings = solver_settings(0.5, 1e-8, 0.05, 1e-4)
-    breakpoints = np.array([-1.0, 0.0, 0.3])
+    breakpoints = np.array([-1.0, -0.5, 0.0, 0.3])
     x, stats, filled = integrate(system, x0, t_out, settings, default_atol(0.01), breakpoints)
     assert stats[0] == dp.SUCCESS and filled == 3
     assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
@@ -306,20 +306,22 @@ def test_fixed_steps_end_at_the_stop_and_report_their_extremes(
     assert stats[5] == pytest.approx(max(h, shortest), rel=1e-12)
 
 
-def test_divergence_stops_the_run_and_names_the_state_beyond_the_limit(linear_truck):
+@pytest.mark.parametrize("case", ["one", "two"])
+def test_divergence_stops_the_run_and_names_the_state_beyond_the_limit(linear_truck, case):
     """A wheel displaced by 50 mm against a divergence limit of 40 mm: the run stops after its
     first step as diverged and names that state (index 2, the rear-left wheel's heave), the
     only one beyond the limit (``solver_settings``: a state beyond the limit stops the run)."""
     system, _, _ = linear_truck
     x0 = np.zeros(32)
     x0[2] = 0.05
+    x0[3] = 0.06 * (case == "two")  # two beyond the limit: the first is named
     settings = solver_settings(1.0, 1e-6, 0.01, 1e-4, divergence_limit=0.04)
     _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
     assert stats[0] == dp.DIVERGED and stats[1] == 1 and stats[7] == 2
     assert stats[6] == pytest.approx(1e-4, rel=1e-12)
     # A state exactly at the limit is not beyond it: a dashpot's Bouc-Wen z (state 24) has no
     # rate and stays at 0.04; one step allowed, the run ends on its step budget.
-    x0[2], x0[24] = 0.0, 0.04
+    x0[2], x0[3], x0[24] = 0.0, 0.0, 0.04
     settings = solver_settings(1.0, 1e-6, 0.01, 1e-4, divergence_limit=0.04, max_steps=1)
     _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
     assert stats[0] == dp.TOO_MANY_STEPS and stats[1] == 1
@@ -498,3 +500,47 @@ def test_samples_that_end_before_the_end_time(linear_truck):
     x, stats, filled = integrate(system, x0, t_out, settings, default_atol(0.01), np.zeros(0))
     assert stats[0] == dp.SUCCESS and stats[6] == 0.5 and filled == 1
     assert _relative_error(x, _exact(a, x0, t_out)) < 1e-6
+
+
+def test_the_blamed_state_is_the_one_whose_tolerance_fails(linear_truck):
+    """A tolerance that only state 12 (a velocity) can fail, 1e-300 where every other state has
+    1e30, no relative tolerance: the step shrinks until the run stops, and the failure names
+    state 12, the largest scaled error, not the last state looked at."""
+    system, _, x0 = linear_truck
+    atol = np.full(32, 1e30)
+    atol[12] = 1e-300
+    settings = solver_settings(1.0, 0.0, 0.01, 1e-3)
+    with np.errstate(all="ignore"):  # the squared scaled error overflows (run as Python, it warns)
+        _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    assert stats[0] in (dp.NON_FINITE, dp.STEP_UNDERFLOW) and stats[7] == 12
+
+
+def test_fixed_steps_of_a_forced_vibration_converge_at_fifth_order():
+    """The four-post input of the forced-vibration test at 2.3 Hz, fixed steps of 12.3 and
+    6.15 ms: within 3e-6 of the closed form and 20 times closer at half the step (order 5:
+    32 times). The stages see the input at their own times t + c_i h; the second stage enters
+    the step only at O(h^4) (b A^3 e_2 = -1/72 for DP5), which an adaptive run at a tight
+    tolerance does not show."""
+    model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
+    amplitude, frequency = 0.01, 2.3
+    road = FourPostRig(amplitude, frequency).compile(model.wheelbase, 0.5)
+    system = pack_system(model, road, np.zeros(4))
+    minv = np.linalg.inv(model.M)
+    damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
+    a = np.block([[np.zeros((10, 10)), np.eye(10)], [-minv @ model.K, -minv @ damping]])
+    w = 2 * np.pi * frequency
+    forcing = np.concatenate([np.zeros(10), minv @ (model.B_k + 1j * w * model.B_c) @ np.ones(4)])
+    steady = np.linalg.solve(1j * w * np.eye(20) - a, forcing * amplitude)
+    t_out = np.linspace(0.0, 0.5, 11)
+    exact = np.array(
+        [
+            scipy.linalg.expm(a * t) @ -steady.imag + (steady * np.exp(1j * w * t)).imag
+            for t in t_out
+        ]
+    )
+    errors = []
+    for h in (0.0123, 0.00615):
+        settings = solver_settings(0.5, 1e-6, h, h, fixed_step=True)
+        x, _, _ = integrate(system, np.zeros(32), t_out, settings, default_atol(), np.zeros(0))
+        errors.append(_relative_error(x, exact))
+    assert errors[0] < 3e-6 and errors[0] > 20 * errors[1], errors
