@@ -513,6 +513,13 @@ def test_the_blamed_state_is_the_one_whose_tolerance_fails(linear_truck):
     with np.errstate(all="ignore"):  # the squared scaled error overflows (run as Python, it warns)
         _, stats, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
     assert stats[0] in (dp.NON_FINITE, dp.STEP_UNDERFLOW) and stats[7] == 12
+    # The smallest step allowed is 1e-14 max(1, t_end): run to 100 s, the same failure gives up
+    # below 1e-12 s; every try's error overflows, so each shrinks the step by FAC_MIN = 0.2:
+    # 1e-3 s 0.2^13 = 8.2e-13 s is the first below it, after 13 rejections and no step.
+    settings = solver_settings(100.0, 0.0, 0.01, 1e-3)
+    with np.errstate(all="ignore"):
+        _, longer, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    assert longer[0] == dp.NON_FINITE and longer[1] == 0 and longer[2] == 13
 
 
 def test_fixed_steps_of_a_forced_vibration_converge_at_fifth_order():
