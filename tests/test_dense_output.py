@@ -438,13 +438,13 @@ def test_metrics_run_reduces_the_history(linear_truck):
     np.testing.assert_array_equal(again, metrics)
 
 
-def test_forced_vibration_with_time_dependent_input():
-    """A four-post input h = R sin(w t) (2 Hz, 10 mm) makes the stage times count: the run
-    matches ``x = expm(A t) (x0 - x_p(0)) + x_p(t)``, x_p = Im(X e^{iwt}) the steady state with
-    ``(iw - A) X = [0; M^-1 (B_k + iw B_c) 1 R]`` (closed form of a linear system)."""
+def _four_post_truck(frequency: float, t_out: np.ndarray, amplitude: float = 0.01):
+    """The linear truck on a four-post input h = R sin(w t) from rest: the packed system and
+    the exact ``x = expm(A t) (x0 - x_p(0)) + x_p(t)`` at ``t_out``, x_p = Im(X e^{iwt}) the
+    steady state with ``(iw - A) X = [0; M^-1 (B_k + iw B_c) 1 R]`` (closed form of a linear
+    system)."""
     model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
-    amplitude, frequency = 0.01, 2.0
-    road = FourPostRig(amplitude, frequency).compile(model.wheelbase, 1.0)
+    road = FourPostRig(amplitude, frequency).compile(model.wheelbase, float(t_out[-1]))
     system = pack_system(model, road, np.zeros(4))
     minv = np.linalg.inv(model.M)
     damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
@@ -452,16 +452,19 @@ def test_forced_vibration_with_time_dependent_input():
     w = 2 * np.pi * frequency
     forcing = np.concatenate([np.zeros(10), minv @ (model.B_k + 1j * w * model.B_c) @ np.ones(4)])
     steady = np.linalg.solve(1j * w * np.eye(20) - a, forcing * amplitude)
+    exact = [
+        scipy.linalg.expm(a * t) @ -steady.imag + (steady * np.exp(1j * w * t)).imag for t in t_out
+    ]
+    return system, np.array(exact)
+
+
+def test_forced_vibration_with_time_dependent_input():
+    """A four-post input h = R sin(w t) (2 Hz, 10 mm) makes the stage times count: the run
+    matches the closed form of the linear system (:func:`_four_post_truck`)."""
     t_out = np.linspace(0.0, 1.0, 201)
-    x0 = np.zeros(32)
-    exact = np.array(
-        [
-            scipy.linalg.expm(a * t) @ (x0[:20] - steady.imag) + (steady * np.exp(1j * w * t)).imag
-            for t in t_out
-        ]
-    )
+    system, exact = _four_post_truck(2.0, t_out)
     settings = solver_settings(1.0, 1e-9, 0.1)
-    x, stats, _ = integrate(system, x0, t_out, settings, default_atol(1e-3), np.zeros(0))
+    x, stats, _ = integrate(system, np.zeros(32), t_out, settings, default_atol(1e-3), np.zeros(0))
     assert stats[0] == dp.SUCCESS
     assert _relative_error(x, exact) < 1e-7
 
@@ -528,23 +531,8 @@ def test_fixed_steps_of_a_forced_vibration_converge_at_fifth_order():
     32 times). The stages see the input at their own times t + c_i h; the second stage enters
     the step only at O(h^4) (b A^3 e_2 = -1/72 for DP5), which an adaptive run at a tight
     tolerance does not show."""
-    model = build_model(paper_configuration("A", "layout", damper=dashpot(DAMPER_DAMPING)))
-    amplitude, frequency = 0.01, 2.3
-    road = FourPostRig(amplitude, frequency).compile(model.wheelbase, 0.5)
-    system = pack_system(model, road, np.zeros(4))
-    minv = np.linalg.inv(model.M)
-    damping = model.C + DAMPER_DAMPING * model.damper_rows.T @ model.damper_rows
-    a = np.block([[np.zeros((10, 10)), np.eye(10)], [-minv @ model.K, -minv @ damping]])
-    w = 2 * np.pi * frequency
-    forcing = np.concatenate([np.zeros(10), minv @ (model.B_k + 1j * w * model.B_c) @ np.ones(4)])
-    steady = np.linalg.solve(1j * w * np.eye(20) - a, forcing * amplitude)
     t_out = np.linspace(0.0, 0.5, 11)
-    exact = np.array(
-        [
-            scipy.linalg.expm(a * t) @ -steady.imag + (steady * np.exp(1j * w * t)).imag
-            for t in t_out
-        ]
-    )
+    system, exact = _four_post_truck(2.3, t_out)
     errors = []
     for h in (0.0123, 0.00615):
         settings = solver_settings(0.5, 1e-6, h, h, fixed_step=True)
