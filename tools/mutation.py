@@ -9,7 +9,8 @@ The numba kernels run with ``NUMBA_DISABLE_JIT=1``: a mutated kernel would other
 
 Usage::
 
-    python tools/mutation.py                    # every target, a report in out/mutation
+    python tools/mutation.py                    # the floor's targets, a report in out/mutation
+    python tools/mutation.py all                # every target (road_profile, cargo too)
     python tools/mutation.py road spencer -j 1  # some targets
 
 A surviving mutant listed in ``tools/mutation_equivalent.toml`` (module, operator, source line)
@@ -20,9 +21,12 @@ from __future__ import annotations
 
 import argparse
 import ast
+import compileall
 import contextlib
 import json
+import math
 import os
+import py_compile
 import random
 import shutil
 import sqlite3
@@ -43,6 +47,7 @@ COSMIC_RAY = Path(sys.executable).with_name("cosmic-ray")
 FORK = ROOT / "tools" / "mutation_fork.py"
 SOCKET = "fork.sock"
 EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.toml"
+HARNESS_ERROR = 3  # mutation_fork.HARNESS_ERROR: a child that ended with the server's fault
 
 # One or two replacements per construct: arithmetic swapped for its inverse, comparisons moved
 # across their boundary or reversed, conditions negated, numbers +-1, loops run zero times.
@@ -79,13 +84,14 @@ OPERATORS = {
 @dataclass(frozen=True)
 class Target:
     """A module, the physics functions of it to mutate (``"*"``: module-level statements too),
-    the fast tests that judge its mutants and whether the numba JIT is disabled for them."""
+    the fast tests that judge its mutants, whether the numba JIT is disabled for them and the
+    wall time a mutant's tests may take (its CPU time: :func:`_cpu_limit`)."""
 
     module: str
     functions: tuple[str, ...]
     tests: tuple[str, ...]
     disable_jit: bool = True
-    timeout: float = 120.0
+    timeout: float = 600.0  # wall time [s]; the CPU limit (_cpu_limit) stops a crawling mutant
 
 
 # The fast tests that judge the road's mutants, in road.py and road_profile.py alike.
@@ -133,7 +139,10 @@ TARGETS = {
         (
             "_offsets",
             "HarmonicRoad.compile",
+            "_edge_times",
             "BumpRoad.compile",
+            "HaversineBumpRoad.profile",
+            "HaversineBumpRoad.compile",
             "iso8608_gd0",
             "ISO8608Road.gd0",
             "ISO8608Road.profile",
@@ -169,6 +178,7 @@ TARGETS = {
             "road_inputs",
             "damper_motion",
             "_column_sums",
+            "coil_rate",
             "rhs",
             "damper_inputs",
             "outputs",
@@ -192,7 +202,21 @@ TARGETS = {
     ),
     "metrics": Target(
         "src/cargoride/metrics.py",
-        ("peak", "rms", "largest", "tyre_extension", "_reduce", "amplitude_spectrum", "summary"),
+        (
+            "*",
+            "peak",
+            "rms",
+            "largest",
+            "peak_g",
+            "rms_g",
+            "tyre_extension",
+            "grms_of",
+            "_axis_channel",
+            "_channel",
+            "_reduce",
+            "summary",
+            "amplitude_spectrum",
+        ),
         ("tests/test_metrics_closed_forms.py",),
         disable_jit=False,
     ),
@@ -227,6 +251,11 @@ TARGETS.update(
         for name in CARGO_MODULES
     }
 )
+
+
+# Issue 19's floor, the longest first: with --jobs 2 the others fill the second core while
+# dopri5 runs (docs/performance.md, "Mutation run", for the measured times).
+FLOOR = ("dopri5", "road", "spencer", "kernel", "metrics", "assembly")
 
 
 def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
@@ -287,7 +316,19 @@ def _copy_repository(destination: Path) -> None:
     destination.mkdir(parents=True)
     for name in ("src", "tests"):
         shutil.copytree(ROOT / name, destination / name, ignore=ignore)
+        _compile(destination / name)
     shutil.copy(ROOT / "pyproject.toml", destination / "pyproject.toml")
+
+
+def _compile(folder: Path) -> None:
+    """Byte-code of every module in ``folder``, checked by the hash of its source: the mutated
+    module's no longer matches and is compiled afresh (never written back,
+    ``PYTHONDONTWRITEBYTECODE``); the others load without a compile (0.2 s a child). A
+    timestamp check could load a stale mutant: two mutants of one size written within a
+    second."""
+    compileall.compile_dir(
+        folder, quiet=1, invalidation_mode=py_compile.PycInvalidationMode.CHECKED_HASH
+    )
 
 
 def _environment(copy: Path, target: Target) -> dict[str, str]:
@@ -302,11 +343,13 @@ def _environment(copy: Path, target: Target) -> dict[str, str]:
 
 
 def _test_command(target: Target, copy: Path) -> str:
-    """The fork server's client (:mod:`mutation_fork`) asking for the target's fast tests."""
+    """The fork server's client (:mod:`mutation_fork`) asking for the target's fast tests,
+    with plain asserts (a failure is all a mutant needs; rewriting the test modules' asserts
+    took 0.3 s per child)."""
     tests = " ".join(target.tests)
     return (
-        f"{sys.executable} {FORK} run {copy / SOCKET} -x -q -p no:cacheprovider -m 'not slow' "
-        f"{tests}"
+        f"{sys.executable} {FORK} run {copy / SOCKET} -x -q -p no:cacheprovider --assert=plain "
+        f"-m 'not slow' {tests}"
     )
 
 
@@ -316,7 +359,7 @@ def _write_config(copy: Path, target: Target) -> Path:
     config.write_text(
         "[cosmic-ray]\n"
         f'module-path = "{target.module}"\n'
-        f"timeout = {target.timeout}\n"
+        f"timeout = {2 * target.timeout}\n"  # the fork server's limits stop a mutant first
         "excluded-modules = []\n"
         f'test-command = "{_test_command(target, copy)}"\n'
         "[cosmic-ray.distributor]\n"
@@ -330,18 +373,40 @@ def _fork_server(copy: Path, env: dict[str, str], target: Target) -> Iterator[No
     """A :mod:`mutation_fork` server in the copy for as long as the block runs."""
     socket_path = copy / SOCKET
     socket_path.unlink(missing_ok=True)
-    command = [sys.executable, str(FORK), "serve", str(socket_path), str(int(target.timeout))]
+    cpu = str(_cpu_limit(copy))
+    command = [sys.executable, str(FORK), "serve", str(socket_path), str(int(target.timeout)), cpu]
     server = subprocess.Popen(command, cwd=copy, env=env)
     try:
         while not socket_path.exists():
             if server.poll() is not None:
                 raise RuntimeError(f"the fork server of {target.module} stopped at start")
             time.sleep(0.1)
+        for attempt in ("first", "second"):  # a fault of the server's own shows by the second
+            check = subprocess.run(
+                _test_command(target, copy), shell=True, cwd=copy, env=env, capture_output=True
+            )
+            if check.returncode != 0:
+                raise RuntimeError(
+                    f"{target.module}: the unmutated tests fail in the fork server's {attempt} "
+                    f"child:\n{check.stdout.decode()[-3000:]}"
+                )
         yield
     finally:
         server.terminate()
         server.wait()
         socket_path.unlink(missing_ok=True)
+
+
+CPU_LIMIT_FILE = "cpu-limit.txt"  # in the target's copy, written by the baseline run
+
+
+def _cpu_limit(copy: Path) -> int:
+    """The CPU seconds a mutant's tests may take: three times the unmutated tests' in a plain
+    pytest (start-up included, which the fork server's children do not pay), at least 15 s.
+    A CPU limit, unlike a wall-time one, does not kill a slow survivor on a loaded machine."""
+    path = copy / CPU_LIMIT_FILE
+    baseline = float(path.read_text()) if path.is_file() else 10.0
+    return max(15, math.ceil(3 * baseline))
 
 
 def _filter(session: Path, copy: Path, target: Target) -> None:
@@ -406,17 +471,22 @@ def run_target(
     # The unmutated tests once in a plain pytest, without the fork server's time limit: a
     # compiled target (metrics) fills the copy's numba cache here, which its mutants reuse.
     tests = " ".join(target.tests)
-    baseline = subprocess.run(
-        f"{sys.executable} -m pytest -x -q -p no:cacheprovider -m 'not slow' {tests}",
-        shell=True,
-        cwd=copy,
-        env=env,
-        capture_output=True,
-        text=True,
-    )
+    log = copy / "baseline.txt"
+    with log.open("w") as out:
+        baseline = subprocess.Popen(
+            f"{sys.executable} -m pytest -x -q -p no:cacheprovider -m 'not slow' {tests}",
+            shell=True,
+            cwd=copy,
+            env=env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+        )
+        _, status, usage = os.wait4(baseline.pid, 0)  # its own CPU, not the other targets'
+    baseline.returncode = os.waitstatus_to_exitcode(status)
     if baseline.returncode != 0:
-        raise RuntimeError(f"{name}: the unmutated tests fail:\n{baseline.stdout[-3000:]}")
+        raise RuntimeError(f"{name}: the unmutated tests fail:\n{log.read_text()[-3000:]}")
     baseline_seconds = time.monotonic() - started
+    (copy / CPU_LIMIT_FILE).write_text(f"{usage.ru_utime + usage.ru_stime:.2f}\n")
     with _fork_server(copy, env, target):
         subprocess.run([COSMIC_RAY, "exec", config, session], cwd=copy, env=env, check=True)
     return _collect(name, target, copy, started, baseline_seconds)
@@ -440,6 +510,7 @@ def _refresh(copy: Path, target: Target) -> None:
     for name in ("src", "tests"):
         shutil.rmtree(copy / name)
         shutil.copytree(ROOT / name, copy / name, ignore=shutil.ignore_patterns("__pycache__"))
+        _compile(copy / name)
     _write_config(copy, target)
 
 
@@ -518,7 +589,10 @@ def _collect(
         else:
             survivors.append(entry)
     judged = len(rows) - incompetent - len(equivalent)
+    times = copy / "fork-times.txt"  # children that ended with the server's own fault
+    codes = [line.split()[-1] for line in times.read_text().splitlines()] if times.is_file() else []
     return {
+        "harness_errors": codes.count(str(HARNESS_ERROR)),
         "target": name,
         "module": target.module,
         "mutants": len(rows),
@@ -549,6 +623,12 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
             f"{len(equivalent)} | {len(survived)} | {r['score']:.3f} |"
         )
     for r in results:
+        if r.get("harness_errors"):
+            lines.append(
+                f"\n**{r['module']}: {r['harness_errors']} children ended with exit code "
+                f"{HARNESS_ERROR}** (the fork server's fault or pytest's internal error): the "
+                "mutants they count as killed were not judged; run again."
+            )
         for kind in ("survived", "equivalent"):
             for m in r[kind]:  # type: ignore[attr-defined]
                 reason = f" ({m['reason']})" if "reason" in m else ""
@@ -562,7 +642,9 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("targets", nargs="*", help=f"some of {', '.join(TARGETS)} (all)")
+    parser.add_argument(
+        "targets", nargs="*", help=f"some of {', '.join(TARGETS)}; 'all'; default the floor's"
+    )
     parser.add_argument("-j", "--jobs", type=int, default=2, help="targets run at once")
     parser.add_argument("--work", type=Path, default=Path("/tmp/cargoride-mutation"))
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
@@ -572,7 +654,7 @@ def main() -> None:
         "--sample", type=int, help="run at most this many more mutants (0: report the last run)"
     )
     args = parser.parse_args()
-    names = args.targets or list(TARGETS)
+    names = list(TARGETS) if args.targets == ["all"] else args.targets or list(FLOOR)
     unknown = sorted(set(names) - set(TARGETS))
     if unknown:
         parser.error(f"unknown targets {unknown}: choose from {', '.join(TARGETS)}")
