@@ -480,7 +480,7 @@ def test_a_run_stopped_before_its_first_step_keeps_its_initial_state(linear_truc
     x, stats, filled = integrate(system, x0, t_out, settings, default_atol(), np.zeros(0), abort)
     assert stats[0] == dp.INTERRUPTED and stats[1] == 0 and filled == 1
     assert stats[7] == -1  # no state to blame (batch.py: no fail_state)
-    np.testing.assert_array_equal(x[0], x0)
+    np.testing.assert_array_equal(x[0, : x0.size], x0)  # then the dampers' commands
     assert np.isnan(x[1]).all()
 
 

@@ -72,6 +72,9 @@ CORNER_NAMES = ("fl", "fr", "rl", "rr")
 AMPLITUDES = np.array([[0.5, 1.5, 3.0], [2.0, 0.25, 4.0]])  # acc of items a, b along x, y, z
 
 
+COIL_MEANS = np.array([2.0, 5.0, 0.5, 8.0])  # [W], each damper's mean coil power
+
+
 def _hand_result() -> xr.Dataset:
     """A result Dataset of hand-made signals over 10 s at 1 kHz, starting at t = 1 s: sines of
     whole periods (peak a at the crests, RMS a / sqrt 2) of a different amplitude in every
@@ -97,6 +100,7 @@ def _hand_result() -> xr.Dataset:
         "damper_force": (("time", "damper"), np.outer(ten_hz, [300.0, -800.0, 500.0, 100.0])),
         "road_height": (("time", "wheel"), np.outer(0.01 * one_hz, np.ones(4))),
         "tyre_force": (("time", "wheel"), tyre_force),
+        "coil_power": (("time", "damper"), np.outer(1.0 + one_hz, COIL_MEANS)),  # [W]
     }
     for corner, offset in zip(CORNER_NAMES, wheel_offset, strict=True):
         data[f"z_{corner}"] = ("time", offset + 0.005 * one_hz)
@@ -139,6 +143,11 @@ def test_every_run_metric_of_hand_signals():
             rtol = 1e-6 if statistic == "grms" else 1e-9
             np.testing.assert_allclose(variable.values, values[:, j], rtol=rtol, err_msg=axis)
     np.testing.assert_allclose(out["peak_stroke"].values, [0.004, 0.007, 0.002, 0.005], rtol=1e-9)
+    # the coil power (I^2 R) 1 + sin over whole periods: its mean per damper, their sum, and
+    # the sum times the run's length, 10 s less one sample
+    np.testing.assert_allclose(out["mean_coil_power"].values, COIL_MEANS, rtol=1e-9)
+    assert float(out["total_coil_power"]) == pytest.approx(COIL_MEANS.sum(), rel=1e-9)
+    assert float(out["coil_energy"]) == pytest.approx(COIL_MEANS.sum() * 9.999, rel=1e-9)
     np.testing.assert_allclose(
         out["peak_tyre_extension"].values, np.array([0.001, -0.002, 0.003, 0.0]) + 0.005, rtol=1e-9
     )

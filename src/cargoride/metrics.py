@@ -361,7 +361,7 @@ def summary(data: xr.Dataset, metrics: Iterable[Metric] = RUN_METRICS) -> xr.Dat
     metrics = tuple(metrics)
     item_grms: np.ndarray | None = None  # (cargo_item, axis), one Welch call for all
     for metric in metrics:
-        if metric.statistic == GRMS and metric.channel in ITEM_AXIS_CHANNELS:
+        if metric.statistic == GRMS and metric.channel in ITEM_AXIS_CHANNELS and metric.keeps:
             if item_grms is None:
                 item_grms = np.asarray(grms_of(data["acc"].values, time))
             column = ITEM_AXIS_CHANNELS.index(metric.channel)
