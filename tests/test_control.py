@@ -249,3 +249,25 @@ def test_a_sweep_over_a_control_gain_runs_each_case_with_its_gain():
         control=scenario.control_law(),
     )
     assert rms[-1] == pytest.approx(float(direct.metrics()["rms_z_p"]), rel=1e-12)
+
+
+def test_a_logspace_sweep_is_drawn_on_a_logarithmic_axis():
+    """A gain swept in a geometric progression (examples/sweep_skyhook_gain.toml: 100 to
+    10 000 N s/m) is drawn on a log axis, so its points are evenly spaced as chosen; an
+    evenly spaced (linspace) axis stays linear."""
+    import xarray as xr
+
+    from cargoride.report.sweep_figure import plot_sweep
+
+    def study(values):
+        coords = {"c_sky": ("c_sky", values, {"units": "N s/m"})}
+        variables = {
+            "status": ("c_sky", np.zeros(len(values), dtype=int)),
+            "rms_z_p": ("c_sky", np.linspace(0.04, 0.035, len(values)), {"units": "m"}),
+        }
+        return xr.Dataset(variables, coords=coords)
+
+    log = plot_sweep(study(np.logspace(2.0, 4.0, 5)), ["rms_z_p"])
+    assert log.axes[0].get_xscale() == "log"
+    linear = plot_sweep(study(np.linspace(100.0, 10_000.0, 5)), ["rms_z_p"])
+    assert linear.axes[0].get_xscale() == "linear"

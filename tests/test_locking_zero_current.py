@@ -30,3 +30,19 @@ def test_damping_ratio_scales_with_the_force_scale(scale):
     )
     assert scaled.damping_ratio == pytest.approx(scale * base.damping_ratio, rel=1e-9)
     assert (locking_warning(scaled) is None) == (scaled.damping_ratio < 1.0)
+
+
+def test_suggested_force_scale_is_absolute_for_a_scaled_damper():
+    """A damper already at force scale 0.5 that still locks: the warning suggests the scale to
+    set, 0.5 * 0.5 / ratio (the ratio is proportional to the scale, above), which gives a
+    damping ratio of 0.5 when set (checked by running the verdict at it)."""
+    config = paper_configuration("A").with_damper_force_scale(0.5)
+    verdict = locking_at_zero_current(build_model(config))
+    assert verdict.limit == "locked"
+    text = locking_warning(verdict, 0.5)
+    suggested = 0.5 * 0.5 / verdict.damping_ratio
+    assert text is not None and f"force_scale = {suggested:.2g} instead of 0.5" in text
+    at_it = locking_at_zero_current(
+        build_model(paper_configuration("A").with_damper_force_scale(suggested))
+    )
+    assert at_it.damping_ratio == pytest.approx(0.5, rel=1e-6)

@@ -95,3 +95,20 @@ def test_each_step_after_the_integration_is_announced(short_run, tmp_path):
              "fds.png", "cargo_lights.png"}  # fmt: skip
     assert names <= {p.name for p in tmp_path.iterdir()}
     assert cargo is not None and "peak_z_p" in metrics
+
+
+def test_a_band_above_half_the_sample_rate_is_named(tmp_path):
+    """At 200 samples/s the PSD ends at the Nyquist frequency, 100 Hz (Shannon): a 1-200 Hz
+    Grms covers 1-100 Hz only, and the run says so with the sample rate that would cover it;
+    at 1 kHz it says nothing."""
+    from cargoride.item_metrics import band_warning
+
+    assert band_warning((1.0, 200.0), 1000.0) is None
+    assert band_warning((1.0, 200.0), 400.0) is None
+    path = tmp_path / "bump.toml"
+    path.write_text(SHORT.replace("sample_rate = 1000.0", "sample_rate = 200.0"))
+    result = CliRunner().invoke(app, ["run", str(path), "-o", str(tmp_path / "o"), "--no-plots"])
+    assert result.exit_code == 0, result.output
+    flat = " ".join(result.output.split())
+    assert "the Grms band 1-200 Hz reaches above half the sample rate (100 Hz)" in flat
+    assert "give sample_rate >= 400 Hz" in flat

@@ -317,8 +317,33 @@ def resolution_warning(resolution: float, model: VehicleModel) -> str | None:
     )
 
 
+def band_warning(band: tuple[float, float], sample_rate: float) -> str | None:
+    """A warning if the Grms band reaches above the Nyquist frequency of the output samples
+    (the PSD ends there, so the Grms covers less than its label says), else None.
+
+    Parameters
+    ----------
+    band : (f_low, f_high) of the Grms ([cargo] band). [Hz]
+    sample_rate : the run's output sample rate. [Hz]
+
+    Returns
+    -------
+    The warning text, or None if the band lies below ``sample_rate / 2``.
+    """
+    low, high = band
+    nyquist = sample_rate / 2.0
+    if high <= nyquist:
+        return None
+    return (
+        f"the Grms band {low:g}-{high:g} Hz reaches above half the sample rate "
+        f"({nyquist:g} Hz): the PSD, the Grms and the profile margins stop at {nyquist:g} Hz; "
+        f"give sample_rate >= {2.0 * high:g} Hz for the whole band"
+    )
+
+
 __all__ = [
     "CargoOptions",
+    "band_warning",
     "cargo_metrics",
     "item_fds",
     "item_grms",

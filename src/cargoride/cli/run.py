@@ -171,7 +171,7 @@ def _warn_locking(spec: Scenario) -> None:
     """Warn when the scenario's dampers lock the pallet at 0 A."""
     from cargoride.vehicle.locking import locking_at_zero_current, locking_warning
 
-    text = locking_warning(locking_at_zero_current(spec.model()))
+    text = locking_warning(locking_at_zero_current(spec.model()), spec.damper.force_scale)
     if text:
         warn(text)
 
@@ -251,10 +251,13 @@ def describe(spec: Scenario) -> str:
 
 
 def _warn_resolution(spec: Scenario, resolution: float) -> None:
-    from cargoride.item_metrics import resolution_warning
+    from cargoride.item_metrics import band_warning, resolution_warning
     from cargoride.vehicle.assembly import build_model
 
     message = resolution_warning(resolution, build_model(spec.configuration()))
+    if message:
+        warn(message)
+    message = band_warning(spec.cargo_options().band, spec.sample_rate)
     if message:
         warn(message)
 

@@ -28,6 +28,16 @@ def grid_axes(data: xr.Dataset) -> tuple[list[str], list[str]]:
     return [d for d in dims if d not in carlo], carlo
 
 
+def _geometric(values: np.ndarray) -> bool:
+    """True for three or more positive values in a geometric progression spanning at least a
+    decade (a ``logspace`` axis), drawn on a logarithmic axis."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 3 or not (v > 0).all() or v.max() < 10.0 * v.min():
+        return False
+    ratios = v[1:] / v[:-1]
+    return bool(np.allclose(ratios, ratios[0], rtol=1e-6))
+
+
 def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Figure:
     """Each metric against the sweep's first ordinary axis (or its first axis).
 
@@ -53,6 +63,7 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
     x_values = data[x_dim].to_numpy()
     numeric = np.issubdtype(x_values.dtype, np.number)
     x = x_values if numeric else np.arange(x_values.size)
+    logarithmic = numeric and _geometric(x_values)
     combinations = list(itertools.product(*(data[d].to_numpy() for d in others)))[:MAX_LINES]
     for ax, metric in zip(axes.ravel(), metrics, strict=False):
         for k, combination in enumerate(combinations):
@@ -83,6 +94,8 @@ def plot_sweep(data: xr.Dataset, metrics: Sequence[str] = DEFAULT_METRICS) -> Fi
         ax.set_xlabel(plain(f"{x_dim} [{x_units}]" if x_units else x_dim))
         if not numeric:
             ax.set_xticks(x, [plain(v) for v in x_values])
+        if logarithmic:  # a logspace axis: its points evenly spaced, as they were chosen
+            ax.set_xscale("log")
         ax.grid(True, alpha=0.3)
     handles, labels = axes.ravel()[0].get_legend_handles_labels()
     title = f"mean, band min to max over {', '.join(carlo)}" if carlo else None

@@ -80,12 +80,15 @@ def locking_at_zero_current(model: VehicleModel, amplitude: float = 0.015) -> Lo
     return locking(model, 0.0, heave, amplitude)
 
 
-def locking_warning(verdict: Locking) -> str | None:
+def locking_warning(verdict: Locking, force_scale: float = 1.0) -> str | None:
     """The warning for a damper that locks the pallet at 0 A (None if it does not).
 
     Parameters
     ----------
     verdict : the verdict of :func:`locking_at_zero_current`.
+    force_scale : the force scale the verdict's dampers already have (``[damper]
+        force_scale``): the damping ratio is proportional to it, so the scale suggested for
+        a ratio of 0.5 is ``force_scale * 0.5 / ratio``. [-]
 
     Returns
     -------
@@ -97,8 +100,9 @@ def locking_warning(verdict: Locking) -> str | None:
         f"the dampers lock the pallet to the chassis even at 0 A: equivalent damping "
         f"{verdict.equivalent_damping:.3g} N s/m on a +-{1e3 * verdict.amplitude:g} mm stroke at "
         f"{verdict.frequency:.2f} Hz is {verdict.damping_ratio:.2f} times the critical damping "
-        f"of a corner; the suspension cannot isolate at any current (a damper force scale "
-        f"of about {0.5 / verdict.damping_ratio:.2g} gives a damping ratio of 0.5)"
+        f"of a corner; the suspension cannot isolate at any current ([damper] force_scale "
+        f"= {force_scale * 0.5 / verdict.damping_ratio:.2g} instead of {force_scale:.4g} gives "
+        f"a damping ratio of 0.5)"
     )
 
 
