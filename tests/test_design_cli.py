@@ -75,6 +75,8 @@ def test_optimise_writes_front_report_and_resumes(tmp_path):
     # the paper's 3 kN damper locks the 2621 kg pallet even at 0 A (the paper study's finding)
     assert comparison.loc["paper 0 A", "limit at 0 A"] == "locked"
     assert "locks the pallet" in (out / "report.md").read_text()
+    # the objectives' units in the text and the comparison's header (g and m/s^2 side by side)
+    assert "| worst_item_rms_acc:iso [m/s^2] |" in (out / "report.md").read_text()
     # an infeasible row names the limits it breaks, with its value, from the comparison table
     for label in comparison.index[~comparison["feasible"].astype(bool)]:
         assert f"{label} breaks " in (out / "report.md").read_text()

@@ -96,8 +96,9 @@ def write_design_report(run: DesignRun, folder: str | Path) -> dict[str, Path]:
     report.paragraph(
         f"{result.generation.max()} generations x {problem.population} designs on "
         f"{len(problem.roads.roads)} roads ({', '.join(problem.roads.labels)}), the same roads "
-        f"for every design; seed {problem.seed}. Objectives: {', '.join(result.objectives)}. "
-        f"Constraints: {limits}."
+        f"for every design; seed {problem.seed}. Objectives: "
+        f"{', '.join(f'{o.name} [{o.units}]' if o.units else o.name for o in problem.objectives)}"
+        f". Constraints: {limits}."
     )
     report.section("front")
     report.figure(plot_front(run), "front", "Objectives of every evaluated design.")
@@ -114,7 +115,8 @@ def write_design_report(run: DesignRun, folder: str | Path) -> dict[str, Path]:
         columns = [c for c in run.comparison.columns if c != "variables"]
         table = run.comparison[columns]
         rows = [[label, *table.loc[label].tolist()] for label in table.index]
-        report.table(["design", *columns], rows)
+        units = {o.name: o.units for o in problem.objectives if o.units}
+        report.table(["design", *(f"{c} [{units[c]}]" if c in units else c for c in columns)], rows)
         broken = _broken_constraints(run.comparison)
         if broken:
             report.paragraph(
