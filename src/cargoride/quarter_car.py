@@ -9,7 +9,7 @@ and damper are kept (docs/quarter_car.md).
 >>> from cargoride.road import HaversineBumpRoad
 >>> data = simulate_quarter_car(baig_quarter_car(), HaversineBumpRoad(), 0.0, duration=1.0)
 >>> sorted(data.data_vars)[:4]
-['a_s', 'a_u', 'current', 'force']
+['a_s', 'a_u', 'command', 'current']
 """
 
 from __future__ import annotations
