@@ -403,7 +403,6 @@ def design_search(
 
     scenario = scenario_from_dict(copy.deepcopy(dict(data)), source, base_dir)
     start = {key: float(get_value(data, key)) for key in SEARCH_BOUNDS}
-    start["damper.force_scale"] = float(scenario.damper.force_scale)
     base = copy.deepcopy(dict(data))
     road = base.pop("road", {})
     base.setdefault("damper", {})["force_scale"] = 1.0
