@@ -300,3 +300,39 @@ def test_every_batch_variable_and_coordinate_has_cf_attributes(configurations, c
             assert "units" in variable.attrs, name
     assert out.data.attrs["Conventions"] == "CF-1.10"
     assert list(out.data.status.attrs["flag_values"]) == [int(s) for s in Status]
+
+
+@pytest.mark.parametrize("workers", [1, 2], ids=["serial", "parallel"])
+def test_kept_accelerations_are_the_item_channels_and_leave_the_metrics_alone(
+    configurations, full, workers
+):
+    from cargoride.cargo.kinematics import axis_rows
+    from cargoride.vehicle import build_model
+
+    plain = simulate_batch(
+        configurations, ROADS, CURRENTS, duration=DURATION, channels="metrics", workers=workers
+    )
+    kept = simulate_batch(
+        configurations,
+        ROADS,
+        CURRENTS,
+        duration=DURATION,
+        channels="metrics",
+        workers=workers,
+        accelerations=True,
+    )
+    assert plain.accelerations is None and kept.accelerations is not None
+    for name, variable in plain.data.data_vars.items():
+        np.testing.assert_array_equal(kept.data[name].values, variable.values, err_msg=name)
+    q_dd = kept.accelerations
+    assert q_dd.dims == ("case", "time", "dof") and q_dd.sizes["dof"] == 10
+    np.testing.assert_array_equal(q_dd["time"].values, full.data["time"].values)
+    for case, config in enumerate(configurations):
+        model = build_model(config)
+        acc = full.data["acc"].isel(case=case).sel(cargo_item=list(model.items)).values
+        # the item channels from the history path (cargoride.results.item_axes_acceleration)
+        # against axis_rows times the kept q'': the same numbers to rounding
+        items = np.einsum("iad,td->iat", axis_rows(model), q_dd.isel(case=case).values)
+        assert np.all(np.abs(items - acc) <= 1e-13 * np.abs(acc).max(axis=-1, keepdims=True))
+    with pytest.raises(InputError, match="accelerations"):
+        simulate_batch(configurations[0], ROADS[0], duration=DURATION, accelerations=True)

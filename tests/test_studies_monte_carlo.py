@@ -176,6 +176,9 @@ def test_per_seed_psd_and_grms_are_single_runs_and_percentiles_numpys() -> None:
         np.testing.assert_allclose(one.values, single.values, rtol=1e-12, atol=0.0)
     grms = mc["seed_grms"].transpose("seed", *order).values
     psds = np.stack([r.psd()["psd"].sel(cargo_item=mc["cargo_item"]).values for r in runs])
+    # the Monte Carlo's PSD is a quadratic form in the pallet's cross spectra, which rounds at
+    # eps times them: to 1e-12 of each item and axis' largest density
+    scale = psds.max(axis=(0, -1))[..., None]
     assert mc["psd"].attrs["units"] == "g^2/Hz" and mc["grms"].attrs["units"] == "g"
     assert mc["statistic"].values.tolist() == ["mean", "std", "sem", "p10", "p50", "p90"]
     for q in (10.0, 50.0, 90.0):
@@ -183,9 +186,9 @@ def test_per_seed_psd_and_grms_are_single_runs_and_percentiles_numpys() -> None:
         got = mc["grms"].sel(statistic=label).transpose(*order).values
         np.testing.assert_allclose(got, np.percentile(grms, q, axis=0), rtol=1e-14)
         psd = mc["psd"].sel(statistic=label).transpose(*order, "frequency").values
-        np.testing.assert_allclose(psd, np.percentile(psds, q, axis=0), rtol=1e-12)
+        assert np.all(np.abs(psd - np.percentile(psds, q, axis=0)) <= 1e-12 * scale)
     mean = mc["psd"].sel(statistic="mean").transpose(*order, "frequency").values
-    np.testing.assert_allclose(mean, psds.mean(axis=0), rtol=1e-12)
+    assert np.all(np.abs(mean - psds.mean(axis=0)) <= 1e-12 * scale)
     with pytest.raises(InputError, match="skip"):
         road_seed_psd_monte_carlo(config, road, seeds, duration=duration, skip=duration)
     with pytest.raises(InputError, match="seeds"):

@@ -68,13 +68,20 @@ from cargoride.metrics import (
     source_variables,
     summary,
 )
-from cargoride.results import CARGO_ITEM_ATTRS, build_dataset, corner_coords, file_attrs
+from cargoride.results import (
+    CARGO_ITEM_ATTRS,
+    TIME_ATTRS,
+    build_dataset,
+    corner_coords,
+    file_attrs,
+)
 from cargoride.road import Road
 from cargoride.simulation import simulation_warnings, status_message
 from cargoride.solver.batch_loops import (
     Histories,
     StackedCases,
     run_channels_parallel,
+    run_metrics_accelerations_serial,
     run_metrics_serial,
     stack_cases,
 )
@@ -130,6 +137,10 @@ class BatchResult:
     """
 
     data: xr.Dataset
+    accelerations: xr.DataArray | None = None
+    """With ``accelerations=True``: the generalised accelerations q'' of each case over
+    (case, time, dof) [m/s^2, rad/s^2] (dof 0-9: wheels fl, fr, rl, rr, chassis heave, pitch,
+    roll, pallet heave, pitch, roll), NaN after a failure; ``None`` otherwise."""
 
     @property
     def ok(self) -> np.ndarray:
@@ -172,6 +183,7 @@ def simulate_batch(
     labels: Sequence[str] | None = None,
     throw: bool = True,
     control: ControlLaw | Sequence[ControlLaw] | None = None,
+    accelerations: bool = False,
 ) -> BatchResult:
     """Simulate many scenarios that share duration, output rate and solver in one compiled call.
 
@@ -197,6 +209,10 @@ def simulate_batch(
         ``INTERRUPTED`` with their samples so far), whatever ``throw`` says.
     control : the dampers' control law (:class:`~cargoride.control.ControlLaw`) for every
         case, or a list with one per case; default the constant ``currents``.
+    accelerations : with ``channels="metrics"``, also keep each case's generalised
+        accelerations (:attr:`BatchResult.accelerations`), from the metrics pass's own
+        right-hand side calls: what a spectrum of the cargo items needs (their accelerations
+        are :func:`~cargoride.cargo.kinematics.axis_rows` times q''), 80 bytes a sample.
 
     Returns
     -------
@@ -216,6 +232,9 @@ def simulate_batch(
     metrics_only = isinstance(channels, str)
     if metrics_only and channels != "metrics":
         raise UnknownNameError("channels", str(channels), ("metrics",))
+    if accelerations and not metrics_only:
+        raise InputError("accelerations", accelerations, 'False unless channels="metrics"')
+    kept = np.full((n_cases, t_out.size, N_DOF), np.nan) if accelerations else None
     most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     n_workers = most if workers is None else int(workers)
     if not 1 <= n_workers <= most:
@@ -235,7 +254,9 @@ def simulate_batch(
 
     with interruptible(deferred=True) as abort:  # Ctrl-C: the cases that ran are kept
         if metrics_only:
-            data = _run_metrics(prepare, n_cases, t_out, solver, n_workers, case_labels, abort)
+            data, ran_cases = _run_metrics(
+                prepare, n_cases, t_out, solver, n_workers, case_labels, abort, kept
+            )
         else:
             data = _run_channels(prepare, n_cases, t_out, solver, channels, n_workers, abort)
             ran = case_labels[: data.sizes["case"]]
@@ -247,7 +268,9 @@ def simulate_batch(
     data.attrs["control"] = json.dumps(laws[0] if all(law == laws[0] for law in laws) else laws)
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
-    result = BatchResult(data)
+    result = BatchResult(
+        data, None if kept is None else _accelerations(kept[ran_cases], data, t_out)
+    )
     if interrupted:
         finished = int(np.sum(result.ok))
         raise RunInterrupted(
@@ -368,11 +391,15 @@ def _chunk_bounds(n_cases: int, n_workers: int) -> list[tuple[int, int]]:
     return bounds
 
 
-def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels, abort) -> xr.Dataset:  # type: ignore[no-untyped-def]
+def _run_metrics(
+    prepare, n_cases, t_out, solver, n_workers, labels, abort, kept=None
+) -> tuple[xr.Dataset, np.ndarray]:  # type: ignore[no-untyped-def]  # noqa: E501
     """Metrics only, in chunks of cases packed in Python and integrated by the serial compiled
     loop, which releases the GIL. A batch of one chunk, or on one worker, runs in the calling
     thread; otherwise :func:`_run_threads` packs in one thread while the others integrate.
-    Once ``abort`` is set no chunk starts: the Dataset holds the chunks that ran."""
+    Once ``abort`` is set no chunk starts: the Dataset holds the chunks that ran, whose case
+    indices come with it. With ``kept`` (n_cases, n_out, 10) each case's generalised
+    accelerations are filled in."""
     bounds = _chunk_bounds(n_cases, n_workers)
     atol = default_atol(solver.atol_scale)
     stats = np.zeros((n_cases, N_STATS))
@@ -382,9 +409,22 @@ def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels, abort) -> x
     def run(a: int, b: int, cases: list[PreparedCase]) -> None:
         """Integrate the packed cases ``a .. b-1``; keep their models and metrics."""
         stacked, metrics = _stacked(cases)
-        run_compiled(
-            run_metrics_serial, stacked, t_out, atol, metrics, stats[a:b], filled[a:b], abort
-        )
+        if kept is None:
+            run_compiled(
+                run_metrics_serial, stacked, t_out, atol, metrics, stats[a:b], filled[a:b], abort
+            )
+        else:
+            run_compiled(
+                run_metrics_accelerations_serial,
+                stacked,
+                t_out,
+                atol,
+                metrics,
+                kept[a:b],
+                stats[a:b],
+                filled[a:b],
+                abort,
+            )
         _finish_metrics(metrics, filled[a:b])
         finished[a] = ([c.model for c in cases], metrics)  # not the road tables
 
@@ -411,7 +451,8 @@ def _run_metrics(prepare, n_cases, t_out, solver, n_workers, labels, abort) -> x
         metrics[row : row + b - a, : chunk_metrics.shape[1]] = chunk_metrics
         models += chunk_models
     labels_ran = [labels[i] for i in cases_ran]
-    return _metrics_dataset(models, metrics, stats[cases_ran], filled[cases_ran], t_out, labels_ran)
+    data = _metrics_dataset(models, metrics, stats[cases_ran], filled[cases_ran], t_out, labels_ran)
+    return data, cases_ran
 
 
 def _run_threads(prepare, run, bounds, n_workers) -> None:  # type: ignore[no-untyped-def]
@@ -477,6 +518,18 @@ def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
         metrics[:, rms] = np.sqrt(metrics[:, rms] / n)
         metrics[:, MEAN_FIXED] = metrics[:, MEAN_FIXED] / n
     metrics[filled == 0] = np.nan
+
+
+def _accelerations(kept: np.ndarray, data: xr.Dataset, t_out: np.ndarray) -> xr.DataArray:
+    """The kept generalised accelerations of the cases that ran (their rows of ``kept``), NaN
+    after each one's last sample, labelled like ``data``."""
+    kept[np.arange(t_out.size)[None, :] >= data["samples"].values[:, None]] = np.nan
+    return xr.DataArray(
+        kept,
+        dims=("case", "time", "dof"),
+        coords={"case": data["case"], "time": ("time", t_out, TIME_ATTRS)},
+        attrs={"units": "m/s^2 or rad/s^2", "long_name": "generalised accelerations q''"},
+    )
 
 
 def _lift_off_times(metrics: np.ndarray, t_out: np.ndarray) -> np.ndarray:

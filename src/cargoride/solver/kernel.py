@@ -616,7 +616,9 @@ def road_history(t_out, system, h_out, hd_out):
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
-def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_items, metrics):
+def accumulate_metrics(
+    t_block, x_block, n, first_sample, system, item_rows, n_items, metrics, accelerations=None
+):
     """Add ``n`` samples to running peaks and sums of squares (``metrics``, updated in place).
 
     ``first_sample`` is the index of the block's first sample in the whole record. Layout of
@@ -628,7 +630,9 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
     coil power's ``I^2``); then for each of the ``n_items`` rows of ``item_rows`` (n_rows, 10)
     the peak and sum of squares of its product with the generalised accelerations: an item's
     acceleration along x, y, z [m/s^2] (:func:`cargoride.cargo.kinematics.axis_rows`). An RMS
-    is ``sqrt(sum of squares / samples)``.
+    is ``sqrt(sum of squares / samples)``. With ``accelerations`` (n_samples, 10), row
+    ``first_sample + s`` receives the generalised accelerations q'' of sample ``s`` [m/s^2,
+    rad/s^2], the numbers of :func:`outputs`' ``acc`` (the same right-hand side call).
     """
     dx = np.empty(N_STATE)
     work = new_work(system)
@@ -659,3 +663,6 @@ def accumulate_metrics(t_block, x_block, n, first_sample, system, item_rows, n_i
             o = N_METRICS_FIXED + 2 * i
             metrics[o] = max(metrics[o], abs(a))
             metrics[o + 1] += a * a
+        if accelerations is not None:
+            for j in range(N_DOF):
+                accelerations[first_sample + s, j] = dx[N_DOF + j]

@@ -8,10 +8,13 @@ into a ``statistic`` dimension: ``mean``, ``std`` (sample standard deviation, ``
 :func:`road_seed_monte_carlo` runs the seeds as one metrics-only batch
 (:func:`cargoride.batch.simulate_batch`, ``channels="metrics"``), whose metrics include every
 cargo item's peak and broadband RMS in g along x, y, z (``peak_g_*``, ``rms_g_*``).
-:func:`road_seed_psd_monte_carlo` keeps the items' accelerations (``acc``) a chunk of seeds at a
-time and gives the statistics over the seeds of each item's Welch PSD per frequency and of its
-band Grms per axis (:mod:`cargoride.cargo.spectra`, the settings of
-:class:`~cargoride.item_metrics.CargoOptions`).
+:func:`road_seed_psd_monte_carlo` gives the statistics over the seeds of each item's Welch PSD
+per frequency and of its band Grms per axis (the settings of
+:class:`~cargoride.item_metrics.CargoOptions`): a metrics-only batch a chunk of seeds at a time
+that keeps the generalised accelerations, the real cross-spectral matrix of the pallet's
+heave, pitch and roll accelerations per seed, and each item's PSD and band power as quadratic
+forms in it (:mod:`cargoride.cargo.cross_spectra`, the weights of
+:func:`cargoride.cargo.kinematics.axis_rows`): no record of an item, no Dataset per seed.
 
 >>> from cargoride.presets.paper import paper_configuration
 >>> from cargoride.road import ISO8608Road
@@ -33,12 +36,16 @@ import numpy as np
 import xarray as xr
 
 from cargoride.batch import Configuration, simulate_batch
-from cargoride.cargo.spectra import acceleration_psd_by_linearity, grms, random_road_duration
+from cargoride.cargo.cross_spectra import combination_grms, combination_psd, real_cross_spectra
+from cargoride.cargo.kinematics import axis_rows
+from cargoride.cargo.spectra import random_road_duration
 from cargoride.errors import InputError, check_positive
 from cargoride.item_metrics import FREQUENCY_ATTRS, CargoOptions
-from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
+from cargoride.metrics import CARGO_ITEM, DIMENSION_ATTRS, ITEM_AXES, ITEM_AXIS
+from cargoride.results import CARGO_ITEM_ATTRS
 from cargoride.road import ISO8608Road
-from cargoride.solver.case import Current
+from cargoride.solver.case import Current, check_truck, output_times
+from cargoride.vehicle.assembly import VehicleModel, build_model
 
 DEFAULT_PERCENTILES = (5.0, 50.0, 95.0)
 """The percentiles :func:`seed_statistics` gives by default. [%]"""
@@ -204,8 +211,9 @@ def road_seed_psd_monte_carlo(
         the road fades in), in [0, duration). [s]
     workers : threads (:func:`~cargoride.batch.simulate_batch`); ``None``: every core.
     percentiles : the percentiles of :func:`seed_statistics`. [%]
-    chunk : seeds simulated at a time: the histories of ``chunk`` cases (``acc`` only) are in
-        memory at once, and the per-seed PSDs of all seeds (seeds x items x 3 x frequencies).
+    chunk : seeds simulated at a time: the generalised accelerations of ``chunk`` cases (80
+        bytes a sample) are in memory at once, and the per-seed PSDs of all seeds (seeds x
+        items x 3 x frequencies).
 
     Returns
     -------
@@ -227,31 +235,42 @@ def road_seed_psd_monte_carlo(
     check_positive("duration", duration)
     if not 0.0 <= skip < duration:
         raise InputError("skip", skip, f"a time in [0, {duration:g}) s (the duration)")
+    check_truck(configuration)
+    model = configuration if isinstance(configuration, VehicleModel) else build_model(configuration)
+    rows = axis_rows(model)  # (items, 3, 10): each item's acceleration along x, y, z from q''
+    basis = np.flatnonzero(np.any(rows != 0.0, axis=(0, 1)))  # the pallet's heave, pitch, roll
+    weights = rows[..., basis]
+    t_out = output_times(duration, sample_rate)
+    first = int(np.searchsorted(t_out, skip, side="left"))
     psds, values = [], []
     for start in range(0, len(seed_list), chunk):
         roads = [dataclasses.replace(road, seed=s) for s in seed_list[start : start + chunk]]
-        batch = simulate_batch(
+        kept = simulate_batch(
             configuration,
             roads,
             current,
             duration=duration,
             sample_rate=sample_rate,
-            channels=["acc"],
+            channels="metrics",
             workers=workers,
-        ).data
-        acc = batch["acc"].sel(time=slice(skip, None))
-        acc = acc.transpose("case", CARGO_ITEM, ITEM_AXIS, "time")
-        for one in acc.values:  # each case's items span its pallet's three motions
-            psd = acceleration_psd_by_linearity(
-                one,
+            accelerations=True,
+        ).accelerations
+        assert kept is not None
+        for one in kept.values[:, first:, basis]:  # each case's basis records (time, basis)
+            cross = real_cross_spectra(
+                one.T,
                 sample_rate,
                 segment_duration=options.segment_duration,
                 window=options.window,
                 overlap=options.overlap,
             )
+            psd = combination_psd(cross, weights)
             psds.append(psd.density)
-            values.append(grms(psd, options.band))
-        coords = {CARGO_ITEM: batch[CARGO_ITEM], ITEM_AXIS: batch[ITEM_AXIS]}
+            values.append(combination_grms(cross, weights, options.band))
+    coords = {
+        CARGO_ITEM: (CARGO_ITEM, list(model.items), CARGO_ITEM_ATTRS),
+        ITEM_AXIS: (ITEM_AXIS, list(ITEM_AXES), DIMENSION_ATTRS[ITEM_AXIS]),
+    }
     seed = ("seed", seed_list, {"long_name": "road seed"})
     low, high = options.band
     grms_attrs = {"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"}
