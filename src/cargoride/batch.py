@@ -234,7 +234,7 @@ def simulate_batch(
         raise UnknownNameError("channels", str(channels), ("metrics",))
     if accelerations and not metrics_only:
         raise InputError("accelerations", accelerations, 'False unless channels="metrics"')
-    kept = np.full((n_cases, t_out.size, N_DOF), np.nan) if accelerations else None
+    kept = np.empty((n_cases, t_out.size, N_DOF)) if accelerations else None
     most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     n_workers = most if workers is None else int(workers)
     if not 1 <= n_workers <= most:
@@ -269,7 +269,7 @@ def simulate_batch(
     data.attrs["duration"] = float(duration)
     data.attrs["sample_rate"] = float(sample_rate)
     result = BatchResult(
-        data, None if kept is None else _accelerations(kept[ran_cases], data, t_out)
+        data, None if kept is None else _accelerations(kept, ran_cases, data, t_out)
     )
     if interrupted:
         finished = int(np.sum(result.ok))
@@ -520,10 +520,15 @@ def _finish_metrics(metrics: np.ndarray, filled: np.ndarray) -> None:
     metrics[filled == 0] = np.nan
 
 
-def _accelerations(kept: np.ndarray, data: xr.Dataset, t_out: np.ndarray) -> xr.DataArray:
-    """The kept generalised accelerations of the cases that ran (their rows of ``kept``), NaN
-    after each one's last sample, labelled like ``data``."""
-    kept[np.arange(t_out.size)[None, :] >= data["samples"].values[:, None]] = np.nan
+def _accelerations(
+    kept: np.ndarray, ran: np.ndarray, data: xr.Dataset, t_out: np.ndarray
+) -> xr.DataArray:
+    """The kept generalised accelerations of the cases that ran (rows ``ran`` of ``kept``),
+    NaN after each one's last sample, labelled like ``data``."""
+    if ran.size < kept.shape[0] or np.any(ran != np.arange(ran.size)):  # interrupted
+        kept = kept[ran]
+    for case, samples in enumerate(data["samples"].values):
+        kept[case, samples:] = np.nan
     return xr.DataArray(
         kept,
         dims=("case", "time", "dof"),

@@ -80,12 +80,14 @@ def real_cross_spectra(
     if x.ndim != 2:
         raise InputError("acceleration", x.shape, "records of shape (n_records, n_time)")
     welch = _Welch.of(x.shape[-1], sample_rate, segment_duration, window, overlap)
-    spectra = welch.spectra(x)  # (n, segments, frequencies)
-    re = np.ascontiguousarray(spectra.real.transpose(2, 0, 1))  # (frequencies, n, segments)
-    im = np.ascontiguousarray(spectra.imag.transpose(2, 0, 1))
-    products = re @ re.transpose(0, 2, 1) + im @ im.transpose(0, 2, 1)  # sum over segments
-    scale = welch.power(np.ones((1, 1, spectra.shape[-1])))[0]  # per bin, for one segment
-    density = products * (scale / welch.averages)[:, None, None]
+    spectra = np.ascontiguousarray(welch.spectra(x))  # (n, segments, frequencies)
+    parts = spectra.view(np.float64)  # real and imaginary parts interleaved
+    scale = welch.power(np.ones((1, 1, spectra.shape[-1])))[0] / welch.averages  # per bin
+    density = np.empty((spectra.shape[-1], x.shape[0], x.shape[0]))
+    for i in range(x.shape[0]):  # a few records: elementwise products, no BLAS call per bin
+        for j in range(i, x.shape[0]):
+            both = (parts[i] * parts[j]).sum(axis=0)  # sum over the segments
+            density[:, i, j] = density[:, j, i] = (both[0::2] + both[1::2]) * scale
     psd = welch.psd(density)
     return CrossSpectra(psd.frequency, density, psd.resolution, psd.averages)
 
@@ -124,7 +126,8 @@ def combination_psd(cross: CrossSpectra, weights: np.ndarray) -> Psd:
         [g^2/Hz]
     """
     w = _weights(weights, cross.density.shape[-1])
-    density = np.einsum("...i,fij,...j->...f", w, cross.density, w)
+    flat = w.reshape(-1, w.shape[-1])
+    density = (flat.T[None] * (cross.density @ flat.T)).sum(axis=1).T.reshape(*w.shape[:-1], -1)
     return Psd(cross.frequency, np.maximum(density, 0.0), cross.resolution, cross.averages)
 
 
