@@ -157,6 +157,14 @@ def test_a_failed_case_is_recorded_or_raised():
     )
     assert not out.ok.any()
     assert (out.data["samples"].values < 501).all()
+    kept = simulate_batch(
+        config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics", throw=False,
+        accelerations=True,
+    ).accelerations  # fmt: skip
+    assert kept is not None
+    for case, samples in enumerate(out.data["samples"].values):  # NaN after the failure
+        assert np.isfinite(kept.values[case, :samples]).all()
+        assert np.isnan(kept.values[case, samples:]).all()
     with pytest.raises(SimulationError, match="case 0"):
         simulate_batch(config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics")
 
