@@ -81,7 +81,6 @@ from cargoride.solver.batch_loops import (
     Histories,
     StackedCases,
     run_channels_parallel,
-    run_metrics_accelerations_serial,
     run_metrics_serial,
     stack_cases,
 )
@@ -409,22 +408,17 @@ def _run_metrics(
     def run(a: int, b: int, cases: list[PreparedCase]) -> None:
         """Integrate the packed cases ``a .. b-1``; keep their models and metrics."""
         stacked, metrics = _stacked(cases)
-        if kept is None:
-            run_compiled(
-                run_metrics_serial, stacked, t_out, atol, metrics, stats[a:b], filled[a:b], abort
-            )
-        else:
-            run_compiled(
-                run_metrics_accelerations_serial,
-                stacked,
-                t_out,
-                atol,
-                metrics,
-                kept[a:b],
-                stats[a:b],
-                filled[a:b],
-                abort,
-            )
+        run_compiled(
+            run_metrics_serial,
+            stacked,
+            t_out,
+            atol,
+            metrics,
+            stats[a:b],
+            filled[a:b],
+            abort,
+            None if kept is None else kept[a:b],
+        )
         _finish_metrics(metrics, filled[a:b])
         finished[a] = ([c.model for c in cases], metrics)  # not the road tables
 

@@ -92,10 +92,13 @@ def run_metrics_serial(
     stats: np.ndarray,
     filled: np.ndarray,
     abort: np.ndarray | None = None,
+    accelerations: np.ndarray | None = None,
 ) -> None:
     """Integrate the stacked ``cases`` one after the other, metrics only: ``metrics`` (rows of
     :func:`~cargoride.solver.metrics_layout.new_metrics`), ``stats`` and ``filled`` (output samples
-    computed) are filled in place.
+    computed) are filled in place; with ``accelerations``, also each case's generalised
+    accelerations, the only history a spectrum of the cargo items needs (their accelerations
+    are the rows of :func:`cargoride.cargo.kinematics.axis_rows` times q'').
 
     Parameters
     ----------
@@ -111,6 +114,10 @@ def run_metrics_serial(
     abort : the abort flag (:data:`cargoride.solver.interrupt.ABORT`): once non-zero, the case
         running stops and the cases after it do not start (status ``INTERRUPTED``); ``None``:
         none.
+    accelerations : ``None``, or (n_cases, n_out, 10) to fill with the generalised
+        accelerations at the output times, up to each case's ``filled`` samples, from the
+        metrics pass's own right-hand side calls (the metrics stay bit-identical; each case is
+        integrated with its history of states, then passed over once). [m/s^2, rad/s^2]
     """
     _metrics_serial(
         cases.systems,
@@ -125,44 +132,7 @@ def run_metrics_serial(
         stats,
         filled,
         np.zeros(1, dtype=np.int64) if abort is None else abort,
-    )
-
-
-def run_metrics_accelerations_serial(
-    cases: StackedCases,
-    t_out: np.ndarray,
-    atol: np.ndarray,
-    metrics: np.ndarray,
-    accelerations: np.ndarray,
-    stats: np.ndarray,
-    filled: np.ndarray,
-    abort: np.ndarray | None = None,
-) -> None:
-    """As :func:`run_metrics_serial`, and keep each case's generalised accelerations: the
-    metrics (bit-identical to :func:`run_metrics_serial`'s) and the histories of q'' from the
-    same right-hand side calls, the only history a spectrum of the cargo items needs (their
-    accelerations are the rows of :func:`cargoride.cargo.kinematics.axis_rows` times q'').
-
-    Parameters
-    ----------
-    cases, t_out, atol, metrics, stats, filled, abort : as for :func:`run_metrics_serial`.
-    accelerations : (n_cases, n_out, 10) the generalised accelerations at the output times,
-        filled in place up to each case's ``filled`` samples. [m/s^2, rad/s^2]
-    """
-    _metrics_accelerations_serial(
-        cases.systems,
-        cases.x0,
-        t_out,
-        cases.settings,
-        atol,
-        cases.breakpoints,
-        cases.rows,
-        cases.counts,
-        metrics,
         accelerations,
-        stats,
-        filled,
-        np.zeros(1, dtype=np.int64) if abort is None else abort,
     )
 
 
@@ -224,11 +194,24 @@ def _metrics_serial(
     stats,
     filled,
     abort,
+    accelerations,
 ):
     """Metrics-only cases one after the other in this thread, compiled and without the GIL
     (no numba thread pool: once started, GNU OpenMP aborts a forked process at its first
-    parallel loop, and a pool of study workers forks)."""
+    parallel loop, and a pool of study workers forks). With ``accelerations`` (not ``None``)
+    each case is integrated with its history of states, then its metrics and accelerations
+    come from one pass over the samples."""
     for c in range(systems.shape[0]):
+        if accelerations is not None:
+            x_out, case_stats, n = integrate(
+                systems[c], x0[c], t_out, settings[c], atol, breakpoints[c], abort
+            )
+            stats[c] = case_stats
+            filled[c] = n
+            accumulate_metrics(
+                t_out, x_out, n, 0, systems[c], rows[c], counts[c], metrics[c], accelerations[c]
+            )
+            continue
         case_stats, n = integrate_metrics(
             systems[c],
             x0[c],
@@ -244,36 +227,6 @@ def _metrics_serial(
         )
         stats[c] = case_stats
         filled[c] = n
-
-
-@njit(cache=True, nogil=True, error_model="numpy", pipeline_class=VectorisingCompiler)
-def _metrics_accelerations_serial(
-    systems,
-    x0,
-    t_out,
-    settings,
-    atol,
-    breakpoints,
-    rows,
-    counts,
-    metrics,
-    accelerations,
-    stats,
-    filled,
-    abort,
-):
-    """Cases one after the other in this thread (no thread pool, as :func:`_metrics_serial`),
-    each integrated with its history of states, then its metrics and accelerations in one pass
-    over the samples."""
-    for c in range(systems.shape[0]):
-        x_out, case_stats, n = integrate(
-            systems[c], x0[c], t_out, settings[c], atol, breakpoints[c], abort
-        )
-        stats[c] = case_stats
-        filled[c] = n
-        accumulate_metrics(
-            t_out, x_out, n, 0, systems[c], rows[c], counts[c], metrics[c], accelerations[c]
-        )
 
 
 @njit(
@@ -333,7 +286,6 @@ __all__ = [
     "Histories",
     "StackedCases",
     "run_channels_parallel",
-    "run_metrics_accelerations_serial",
     "run_metrics_serial",
     "stack_cases",
 ]
