@@ -4,10 +4,12 @@ metrics-only Monte Carlo (peaks and broadband RMS), on the same seeds, one core.
 ``n`` ten-second ISO 8608 roads (k = 7, 12 m/s, seeds 0..n-1, layout A: three items, 1 A,
 1 kHz output). The baseline is :func:`cargoride.studies.monte_carlo.road_seed_monte_carlo`
 (one metrics-only batch); the band Grms comes from
-:func:`cargoride.studies.monte_carlo.road_seed_psd_monte_carlo` (chunks of 16 seeds with the
-items' accelerations ``acc`` kept, each seed's Welch PSD and Grms per item and axis). The two
-alternate, best of ``repeats`` each, with every thread of the process pinned to one CPU. The
-issue's floor: the band-Grms Monte Carlo within 1.5x of the metrics-only one.
+:func:`cargoride.studies.monte_carlo.road_seed_psd_monte_carlo` (metrics-only batches of 16
+seeds that keep the generalised accelerations, each seed's cross-spectral matrix of the
+pallet's heave, pitch and roll, each item's PSD and Grms per axis as quadratic forms). The two
+alternate, best of ``repeats`` each in wall and in CPU time, with every thread of the process
+pinned to one CPU. The issue's floor: the band-Grms Monte Carlo within 1.5x of the
+metrics-only one.
 
 Run: ``.venv/bin/python benchmarks/bench_band_grms.py [n_cases] [repeats]``
 """
@@ -50,12 +52,14 @@ def main() -> None:
     pin_threads({0})
     variants = {"metrics only (peak, RMS g)": metrics_only, "band Grms per item": band_grms}
     times: dict[str, list[float]] = {label: [] for label in variants}
+    cpu: dict[str, list[float]] = {label: [] for label in variants}
     outputs = {}
     for _ in range(repeats):
         for label, run in variants.items():
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             outputs[label] = run()
             times[label].append(time.perf_counter() - start)
+            cpu[label].append(time.process_time() - start_cpu)
     pin_threads(set(range(os.cpu_count() or 1)))
     print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}")
     print(f"{n} ISO k=7 cases, {DURATION:g} s at 1 kHz, layout A (3 items), 1 core")
@@ -64,6 +68,9 @@ def main() -> None:
         print(f"{label:>28}: {n / t:7.1f} cases/s (best of {repeats}: {t:.2f} s)")
     ratio = best["band Grms per item"] / best["metrics only (peak, RMS g)"]
     print(f"time ratio band Grms / metrics only: {ratio:.3f} (floor 1.5)")
+    best_cpu = {label: min(t) for label, t in cpu.items()}
+    cpu_ratio = best_cpu["band Grms per item"] / best_cpu["metrics only (peak, RMS g)"]
+    print(f"CPU-time ratio (best of {repeats} each, less moved by the load): {cpu_ratio:.3f}")
     grms = outputs["band Grms per item"]["grms"].sel(statistic="mean").values
     rms = outputs["metrics only (peak, RMS g)"]["rms_g_z"].sel(statistic="mean").values
     print(f"mean Grms 1-200 Hz, z, per item: {np.round(grms[:, 2], 4).tolist()} g")

@@ -90,6 +90,7 @@ API_MODULES = [
     "cargoride.cargo.linear",
     "cargoride.cargo.packaging",
     "cargoride.cargo.spectra",
+    "cargoride.cargo.cross_spectra",
     "cargoride.cargo.shock",
     "cargoride.cargo.fatigue",
     "cargoride.cargo.comfort",
