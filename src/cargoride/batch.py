@@ -22,7 +22,10 @@ histories). Metrics-only batches are run in chunks of at most ``CASES_PER_CHUNK`
 and each case's samples pass :data:`cargoride.solver.batch_loops.BLOCK` at a time through the
 metrics
 (:func:`cargoride.solver.dopri5.integrate_metrics`), so that a 10 000-case Monte Carlo holds no
-more than a few chunks of roads and one block of samples per thread in memory. The metrics
+more than a few chunks of roads and one block of samples per thread in memory. With
+``accelerations=True`` a metrics-only batch also keeps each case's generalised accelerations
+from the same pass (80 bytes a sample), the one history the cargo items' spectra need
+(:func:`cargoride.studies.monte_carlo.road_seed_psd_monte_carlo`). The metrics
 are those of :meth:`cargoride.results.Result.metrics`, equal to ``simulate()``'s to rounding
 (the sums run sample by sample instead of numpy's pairwise order). Each case carries the
 warnings ``simulate()`` gives it (damper stroke beyond its limit, tyre lift-off from a given
