@@ -2,8 +2,9 @@
 
 :func:`stack_cases` pads the prepared cases of a chunk to common 2-D arrays
 (:class:`StackedCases`); :func:`run_metrics_serial` integrates them one after the other in the
-calling thread, metrics only (and, if asked, the generalised accelerations), without the GIL; :func:`run_channels_parallel` integrates them on
-numba's thread pool with their full histories. Each case runs the very integrator
+calling thread, metrics only (and, if asked, the generalised accelerations), without the
+GIL; :func:`run_channels_parallel` integrates them on numba's thread pool with their full
+histories. Each case runs the very integrator
 :func:`cargoride.simulation.simulate` runs, so a case's samples are bit-identical to a single
 run's.
 """
