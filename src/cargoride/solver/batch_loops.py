@@ -2,8 +2,9 @@
 
 :func:`stack_cases` pads the prepared cases of a chunk to common 2-D arrays
 (:class:`StackedCases`); :func:`run_metrics_serial` integrates them one after the other in the
-calling thread, metrics only, without the GIL; :func:`run_channels_parallel` integrates them on
-numba's thread pool with their full histories. Each case runs the very integrator
+calling thread, metrics only (and, if asked, the generalised accelerations), without the
+GIL; :func:`run_channels_parallel` integrates them on numba's thread pool with their full
+histories. Each case runs the very integrator
 :func:`cargoride.simulation.simulate` runs, so a case's samples are bit-identical to a single
 run's.
 """
@@ -92,10 +93,13 @@ def run_metrics_serial(
     stats: np.ndarray,
     filled: np.ndarray,
     abort: np.ndarray | None = None,
+    accelerations: np.ndarray | None = None,
 ) -> None:
     """Integrate the stacked ``cases`` one after the other, metrics only: ``metrics`` (rows of
     :func:`~cargoride.solver.metrics_layout.new_metrics`), ``stats`` and ``filled`` (output samples
-    computed) are filled in place.
+    computed) are filled in place; with ``accelerations``, also each case's generalised
+    accelerations, the only history a spectrum of the cargo items needs (their accelerations
+    are the rows of :func:`cargoride.cargo.kinematics.axis_rows` times q'').
 
     Parameters
     ----------
@@ -111,6 +115,10 @@ def run_metrics_serial(
     abort : the abort flag (:data:`cargoride.solver.interrupt.ABORT`): once non-zero, the case
         running stops and the cases after it do not start (status ``INTERRUPTED``); ``None``:
         none.
+    accelerations : ``None``, or (n_cases, n_out, 10) to fill with the generalised
+        accelerations at the output times, up to each case's ``filled`` samples, from the
+        metrics pass's own right-hand side calls (the metrics stay bit-identical; each case is
+        integrated with its history of states, then passed over once). [m/s^2, rad/s^2]
     """
     _metrics_serial(
         cases.systems,
@@ -125,6 +133,7 @@ def run_metrics_serial(
         stats,
         filled,
         np.zeros(1, dtype=np.int64) if abort is None else abort,
+        accelerations,
     )
 
 
@@ -186,11 +195,24 @@ def _metrics_serial(
     stats,
     filled,
     abort,
+    accelerations,
 ):
     """Metrics-only cases one after the other in this thread, compiled and without the GIL
     (no numba thread pool: once started, GNU OpenMP aborts a forked process at its first
-    parallel loop, and a pool of study workers forks)."""
+    parallel loop, and a pool of study workers forks). With ``accelerations`` (not ``None``)
+    each case is integrated with its history of states, then its metrics and accelerations
+    come from one pass over the samples."""
     for c in range(systems.shape[0]):
+        if accelerations is not None:
+            x_out, case_stats, n = integrate(
+                systems[c], x0[c], t_out, settings[c], atol, breakpoints[c], abort
+            )
+            stats[c] = case_stats
+            filled[c] = n
+            accumulate_metrics(
+                t_out, x_out, n, 0, systems[c], rows[c], counts[c], metrics[c], accelerations[c]
+            )
+            continue
         case_stats, n = integrate_metrics(
             systems[c],
             x0[c],
