@@ -34,7 +34,9 @@ from cargoride.cargo.shock import (
     shock_response_spectrum_by_scaling,
 )
 from cargoride.cargo.spectra import acceleration_psd, acceleration_psd_by_linearity, grms
+from cargoride.item_metrics import CargoOptions
 from cargoride.presets.paper import paper_configuration
+from cargoride.results import Result
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
 from cargoride.vehicle.assembly import build_model
@@ -75,7 +77,19 @@ def main() -> None:
         return grms(psd), shock_response_spectrum_by_scaling(acc, SAMPLE_RATE)
 
     def user_calls():  # type: ignore[no-untyped-def]
-        return result.psd(), result.grms(), result.srs()
+        fresh = Result(data)  # a new Result: nothing computed yet
+        return fresh.psd(), fresh.grms(), fresh.srs()
+
+    def cargo_metrics():  # type: ignore[no-untyped-def]
+        return Result(data).cargo_metrics()
+
+    def run_path():  # type: ignore[no-untyped-def]
+        """What ``cargoride run`` computes for its summary, cargo table and PSD/SRS figures
+        (``cli/run.py`` write_outputs, without the files and the FDS)."""
+        fresh, options = Result(data), CargoOptions()
+        fresh.metrics()
+        fresh.cargo_metrics(options)
+        return fresh.psd(options), fresh.srs(q=options.q)
 
     timed = {
         "PSD, scipy.signal.welch of the 9 records": lambda: scipy.signal.welch(
@@ -92,8 +106,9 @@ def main() -> None:
         ),
         "PSD + Grms + SRS by linearity (the floor)": floor,
         "Result.psd() + .grms() + .srs() (xarray)": user_calls,
-        "Result.cargo_metrics()": result.cargo_metrics,
-        "Result.metrics() (grms_x..z included)": result.metrics,
+        "Result.cargo_metrics()": cargo_metrics,
+        "Result.metrics() (grms_x..z included)": lambda: Result(data).metrics(),
+        "cargoride run: metrics, cargo, psd(), srs()": run_path,
         "cushion response (3 axes x 3 items)": lambda: cushion_response(
             acc, SAMPLE_RATE, Cushion(np.array([8.0, 8.0, 12.0]), 0.2)
         ),
@@ -119,7 +134,8 @@ def main() -> None:
         "integration": lambda: run_cargoride(packed),
         "PSD + Grms + SRS by linearity": floor,
         "Result.psd() + .grms() + .srs()": user_calls,
-        "Result.cargo_metrics()": result.cargo_metrics,
+        "Result.cargo_metrics()": cargo_metrics,
+        "cargoride run: metrics, cargo, psd(), srs()": run_path,
     }
     best = dict.fromkeys(floors, np.inf)
     cpu = dict.fromkeys(floors, np.inf)
