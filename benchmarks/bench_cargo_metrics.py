@@ -33,7 +33,7 @@ from cargoride.cargo.shock import (
     shock_response_spectrum,
     shock_response_spectrum_by_scaling,
 )
-from cargoride.cargo.spectra import acceleration_psd, acceleration_psd_by_linearity, grms
+from cargoride.cargo.spectra import acceleration_psd, grms
 from cargoride.item_metrics import CargoOptions
 from cargoride.presets.paper import paper_configuration
 from cargoride.results import Result
@@ -70,10 +70,10 @@ def main() -> None:
     vertical = standard_profile("mil_std_810h_common_carrier").axes["vertical"]
     psd = acceleration_psd(acc, SAMPLE_RATE)
     shock_response_spectrum(acc, SAMPLE_RATE)  # compile
-    acceleration_psd_by_linearity(acc, SAMPLE_RATE)
+    records = acc.reshape(-1, acc.shape[-1])
 
     def floor():  # type: ignore[no-untyped-def]
-        psd = acceleration_psd_by_linearity(acc, SAMPLE_RATE)
+        psd = acceleration_psd(acc, SAMPLE_RATE)
         return grms(psd), shock_response_spectrum_by_scaling(acc, SAMPLE_RATE)
 
     def user_calls():  # type: ignore[no-untyped-def]
@@ -95,8 +95,10 @@ def main() -> None:
         "PSD, scipy.signal.welch of the 9 records": lambda: scipy.signal.welch(
             acc, SAMPLE_RATE, nperseg=2000, noverlap=1000, axis=-1
         ),
-        "PSD (Welch, 2 s Hann, 50 %), 9 transforms": lambda: acceleration_psd(acc, SAMPLE_RATE),
-        "PSD by linearity (3 transforms)": lambda: acceleration_psd_by_linearity(acc, SAMPLE_RATE),
+        "PSD (Welch, 2 s Hann, 50 %), 9 records alone": lambda: [
+            acceleration_psd(r, SAMPLE_RATE) for r in records
+        ],
+        "PSD of the 9 records together (3 transforms)": lambda: acceleration_psd(acc, SAMPLE_RATE),
         "Grms 1-200 Hz from the PSD": lambda: grms(psd),
         f"SRS maximax/primary/residual, {fn.size} freq": lambda: shock_response_spectrum(
             acc, SAMPLE_RATE

@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 import scipy.signal
 
+from cargoride.cargo import spectra
 from cargoride.cargo.kinematics import point_acceleration
 from cargoride.cargo.linear import linear_basis
 from cargoride.cargo.shock import shock_response_spectrum, shock_response_spectrum_by_scaling
-from cargoride.cargo.spectra import acceleration_psd, acceleration_psd_by_linearity
+from cargoride.cargo.spectra import acceleration_psd
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
@@ -99,11 +100,20 @@ def test_psd_equals_scipy_welch(seconds: float, window: str, overlap: float, n: 
     assert_close_to_each_peak(psd.density, direct, 1e-12)
 
 
-def test_psd_by_linearity_equals_welch_of_each_item_signal() -> None:
+def test_psd_of_items_equals_welch_of_each_item_signal(monkeypatch) -> None:  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(4)
     pallet = rng.standard_normal((3, 10_001))  # heave, pitch, roll accelerations
     acc = point_acceleration(POSITIONS, *pallet)
-    psd = acceleration_psd_by_linearity(acc, 1000.0)
+    transformed = []
+    original = spectra._Welch.spectra
+
+    def counting(self, x):  # type: ignore[no-untyped-def]
+        transformed.append(x.reshape(-1, x.shape[-1]).shape[0])
+        return original(self, x)
+
+    monkeypatch.setattr(spectra._Welch, "spectra", counting)
+    psd = acceleration_psd(acc, 1000.0)
+    assert transformed == [3]  # the pallet's three motions, not the 12 item records
     assert psd.density.shape == (4, 3, psd.frequency.size)
     for item in range(4):
         for axis in range(3):
@@ -153,7 +163,7 @@ def test_a_record_with_nan_is_its_own_basis_and_its_spectra_are_nan() -> None:
     fit = linear_basis(records)
     assert fit.basis.tolist() == [0, 1]
     np.testing.assert_array_equal(fit.weights, [[1, 0], [0, 1], [0, 2]])
-    psd = acceleration_psd_by_linearity(records, 1000.0)
+    psd = acceleration_psd(records, 1000.0)
     assert np.isnan(psd.density[0]).all() and np.isfinite(psd.density[1:]).all()
     srs = shock_response_spectrum_by_scaling(records, 1000.0)
     np.testing.assert_allclose(srs.maximax[2], 2.0 * srs.maximax[1], rtol=1e-15)
@@ -163,5 +173,5 @@ def test_all_zero_records_have_zero_spectra() -> None:
     zeros = np.zeros((2, 3, 4000))
     fit = linear_basis(zeros.reshape(6, -1))
     assert fit.basis.size == 0 and fit.scaling()[0].tolist() == [-1] * 6
-    np.testing.assert_array_equal(acceleration_psd_by_linearity(zeros, 1000.0).density, 0.0)
+    np.testing.assert_array_equal(acceleration_psd(zeros, 1000.0).density, 0.0)
     np.testing.assert_array_equal(shock_response_spectrum_by_scaling(zeros, 1000.0).maximax, 0.0)

@@ -30,15 +30,9 @@ from cargoride.cargo.fatigue import DEFAULT_B, fatigue_spectra_from_time
 from cargoride.cargo.kinematics import AXES
 from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import Profile, band_margins, standard_profile
-from cargoride.cargo.sdof import DEFAULT_Q
-from cargoride.cargo.shock import octave_grid, shock_response_spectrum_by_scaling
-from cargoride.cargo.spectra import (
-    DEFAULT_BAND,
-    Psd,
-    acceleration_psd,
-    acceleration_psd_by_linearity,
-    grms,
-)
+from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies
+from cargoride.cargo.shock import ShockSpectrum, octave_grid, shock_response_spectrum_by_scaling
+from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, grms
 from cargoride.errors import InputError, check_positive
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
 from cargoride.vehicle.assembly import GRAVITY, VehicleModel
@@ -101,24 +95,120 @@ def _coords(data: xr.Dataset) -> dict[str, Any]:
     return {CARGO_ITEM: data[CARGO_ITEM], ITEM_AXIS: data[ITEM_AXIS]}
 
 
-def _welch(data: xr.Dataset, options: CargoOptions) -> Psd:
-    """The items' Welch PSD: the rigid pallet's three motions span every item's x, y and z,
-    so three records are transformed
-    (:func:`~cargoride.cargo.spectra.acceleration_psd_by_linearity`)."""
-    acc, fs = _acceleration(data)
-    return acceleration_psd_by_linearity(
-        acc, fs, segment_duration=options.segment_duration, window=options.window,
-        overlap=options.overlap,
-    )  # fmt: skip
+def _sources(data: xr.Dataset) -> tuple[Any, ...]:
+    """What the spectra are computed from: the ``acc`` array and the ``time`` index (the
+    sample rate; an index's ``values`` are a new array each time)."""
+    time = data.xindexes["time"] if "time" in data.xindexes else data.variables["time"].values
+    return data.variables["acc"].values, time
 
 
-def item_psd(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Dataset:
+class ItemSpectra:
+    """The items' PSD and SRS of one result Dataset, each computed once for its options.
+
+    The PSD is kept per (segment duration, window, overlap), the SRS per (frequency grid, Q);
+    :meth:`cargoride.results.Result.psd`, ``.grms()``, ``.srs()`` and ``.cargo_metrics()``
+    share one. The spectra belong to the ``acc`` and ``time`` arrays they were computed from
+    (:meth:`fits`); writing into those arrays in place is not noticed. :meth:`psd` and
+    :meth:`srs` hand out the kept arrays (:func:`item_psd` and :func:`item_srs` copies).
+
+    Parameters
+    ----------
+    data : a result Dataset (its ``acc`` and ``time``).
+
+    Attributes
+    ----------
+    computed : how many spectra were computed rather than found kept, by kind ("psd", "srs").
+    """
+
+    def __init__(self, data: xr.Dataset) -> None:
+        self._data = data
+        self._sources = _sources(data)
+        self._psd: dict[tuple[float, str, float], Psd] = {}
+        self._srs: dict[tuple[bytes, float], ShockSpectrum] = {}
+        self.computed = {"psd": 0, "srs": 0}
+
+    def fits(self, data: xr.Dataset) -> bool:
+        """Are these the spectra of ``data``: its ``acc`` and ``time`` the very arrays they
+        were computed from?
+
+        Parameters
+        ----------
+        data : a result Dataset.
+
+        Returns
+        -------
+        bool
+            False once ``acc`` or ``time`` has been replaced (or ``data`` is another run's,
+            or a copy).
+        """
+        variables = data.variables
+        if "acc" not in variables or "time" not in variables:
+            return False
+        return all(a is b for a, b in zip(_sources(data), self._sources, strict=True))
+
+    def psd(self, options: CargoOptions) -> Psd:
+        """The items' Welch PSD (:func:`~cargoride.cargo.spectra.acceleration_psd`: the rigid
+        pallet's three motions span every item's x, y and z, so three records are
+        transformed).
+
+        Parameters
+        ----------
+        options : its segment duration, window and overlap.
+
+        Returns
+        -------
+        Psd
+            In g^2/Hz over (cargo_item, axis, frequency).
+        """
+        key = (float(options.segment_duration), options.window, float(options.overlap))
+        if key not in self._psd:
+            acc, fs = _acceleration(self._data)
+            self._psd[key] = acceleration_psd(
+                acc, fs, segment_duration=options.segment_duration, window=options.window,
+                overlap=options.overlap,
+            )  # fmt: skip
+            self.computed["psd"] += 1
+        return self._psd[key]
+
+    def srs(self, frequency: np.ndarray | None, q: float) -> ShockSpectrum:
+        """The items' shock response spectra in g
+        (:func:`~cargoride.cargo.shock.shock_response_spectrum_by_scaling`).
+
+        Parameters
+        ----------
+        frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
+        q : Q = 1 / (2 zeta).
+
+        Returns
+        -------
+        ShockSpectrum
+            Over (cargo_item, axis, frequency). [g]
+        """
+        fn = octave_grid() if frequency is None else check_frequencies("frequency", frequency)
+        key = (fn.reshape(-1).tobytes(), float(q))
+        if key not in self._srs:
+            acc, fs = _acceleration(self._data)
+            self._srs[key] = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, fn, q=q)
+            self.computed["srs"] += 1
+        return self._srs[key]
+
+
+def _spectra(data: xr.Dataset, spectra: ItemSpectra | None) -> ItemSpectra:
+    """``spectra`` if they are those of ``data`` (a Result's), else new ones (computed on
+    demand)."""
+    return spectra if spectra is not None and spectra.fits(data) else ItemSpectra(data)
+
+
+def item_psd(
+    data: xr.Dataset, options: CargoOptions | None = None, spectra: ItemSpectra | None = None
+) -> xr.Dataset:
     """One-sided acceleration PSD of every item and axis by Welch's method.
 
     Parameters
     ----------
     data : a result Dataset.
     options : segment length, window and overlap (:class:`CargoOptions`).
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
 
     Returns
     -------
@@ -126,9 +216,9 @@ def item_psd(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Datase
     ``resolution`` [Hz] and the number of ``averages``.
     """
     options = options or CargoOptions()
-    psd = _welch(data, options)
+    psd = _spectra(data, spectra).psd(options)
     return xr.Dataset(
-        {"psd": ((CARGO_ITEM, ITEM_AXIS, "frequency"), psd.density,
+        {"psd": ((CARGO_ITEM, ITEM_AXIS, "frequency"), psd.density.copy(),
                  {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"})},
         coords={**_coords(data), "frequency": ("frequency", psd.frequency, FREQUENCY_ATTRS)},
         attrs={"resolution": psd.resolution, "averages": psd.averages,
@@ -137,10 +227,23 @@ def item_psd(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Datase
     )  # fmt: skip
 
 
-def item_grms(data: xr.Dataset, options: CargoOptions | None = None) -> xr.DataArray:
-    """Grms of every item and axis over ``options.band`` from :func:`item_psd`. [g]"""
+def item_grms(
+    data: xr.Dataset, options: CargoOptions | None = None, spectra: ItemSpectra | None = None
+) -> xr.DataArray:
+    """Grms of every item and axis over ``options.band`` from :func:`item_psd`.
+
+    Parameters
+    ----------
+    data : a result Dataset.
+    options : the band and the PSD's segment length, window and overlap.
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
+
+    Returns
+    -------
+    DataArray ``grms(cargo_item, axis)``. [g]
+    """
     options = options or CargoOptions()
-    value = grms(_welch(data, options), options.band)
+    value = grms(_spectra(data, spectra).psd(options), options.band)
     low, high = options.band
     return xr.DataArray(
         value, coords=_coords(data), dims=(CARGO_ITEM, ITEM_AXIS), name="grms",
@@ -149,7 +252,10 @@ def item_grms(data: xr.Dataset, options: CargoOptions | None = None) -> xr.DataA
 
 
 def item_srs(
-    data: xr.Dataset, frequency: np.ndarray | None = None, q: float = DEFAULT_Q
+    data: xr.Dataset,
+    frequency: np.ndarray | None = None,
+    q: float = DEFAULT_Q,
+    spectra: ItemSpectra | None = None,
 ) -> xr.Dataset:
     """Shock response spectra (maximax, primary, residual) of every item and axis.
 
@@ -158,17 +264,18 @@ def item_srs(
     data : a result Dataset.
     frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
     q : Q = 1 / (2 zeta).
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
 
     Returns
     -------
     Dataset with ``maximax``, ``primary`` and ``residual`` over (cargo_item, axis, frequency)
     [g]; attrs ``q`` and the free-vibration ``tail_duration`` [s].
     """
-    acc, fs = _acceleration(data)
-    srs = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, frequency, q=q)
+    srs = _spectra(data, spectra).srs(frequency, q)
     dims = (CARGO_ITEM, ITEM_AXIS, "frequency")
     return xr.Dataset(
-        {name: (dims, getattr(srs, name), {"units": "g", "long_name": f"{name} SRS at the item"})
+        {name: (dims, getattr(srs, name).copy(),
+                {"units": "g", "long_name": f"{name} SRS at the item"})
          for name in ("maximax", "primary", "residual")},
         coords={**_coords(data), "frequency": ("frequency", srs.frequency, FREQUENCY_ATTRS)},
         attrs={"q": srs.q, "tail_duration": srs.tail_duration},
@@ -216,7 +323,9 @@ def _item_values(data: xr.Dataset, field: str) -> np.ndarray:
     return np.array([math.nan if v is None else float(v) for v in values], dtype=float)
 
 
-def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Dataset:
+def cargo_metrics(
+    data: xr.Dataset, options: CargoOptions | None = None, spectra: ItemSpectra | None = None
+) -> xr.Dataset:
     """Per item and axis: peak g, Grms, SRS peak; fragility margin and verdict; profile margin.
 
     Parameters
@@ -224,6 +333,7 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     data : a result Dataset (its ``acc``; the items' ``fragility``, ``cushion_frequency`` and
         ``cushion_damping`` from its ``configuration`` attribute).
     options : band, PSD and SRS settings and the test profile (:class:`CargoOptions`).
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
 
     Returns
     -------
@@ -240,9 +350,10 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     acc, fs = _acceleration(data)
     dims = (CARGO_ITEM, ITEM_AXIS)
     peak = np.max(np.abs(acc), axis=-1) / GRAVITY
-    psd = _welch(data, options)
+    kept = _spectra(data, spectra)
+    psd = kept.psd(options)
     low, high = options.band
-    srs = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, q=options.q)
+    srs = kept.srs(None, options.q)
     variables: dict[str, Any] = {
         "peak_g": (dims, peak, {"units": "g", "long_name": "peak acceleration at the item"}),
         "grms": (dims, grms(psd, options.band),
@@ -343,6 +454,7 @@ def band_warning(band: tuple[float, float], sample_rate: float) -> str | None:
 
 __all__ = [
     "CargoOptions",
+    "ItemSpectra",
     "band_warning",
     "cargo_metrics",
     "item_fds",

@@ -154,14 +154,14 @@ def grms_of(
     shape) sampled at ``time`` [s]: the root of the Welch PSD's integral
     (:func:`cargoride.cargo.spectra.grms`); NaN for fewer than two samples. Records that are
     linear combinations of others share their transforms
-    (:func:`cargoride.cargo.spectra.acceleration_psd_by_linearity`). [g]"""
-    from cargoride.cargo.spectra import acceleration_psd_by_linearity, grms  # on first use
+    (:func:`cargoride.cargo.spectra.acceleration_psd`). [g]"""
+    from cargoride.cargo.spectra import acceleration_psd, grms  # on first use
 
     x = np.asarray(acceleration, dtype=float)
     if time.size < 2:
         return np.full(x.shape[:-1], math.nan) if x.ndim > 1 else math.nan
     fs = 1.0 / float(time[1] - time[0])
-    psd = acceleration_psd_by_linearity(x, fs, segment_duration=segment_duration)
+    psd = acceleration_psd(x, fs, segment_duration=segment_duration)
     return grms(psd, band)
 
 
@@ -353,13 +353,27 @@ def _reduce(metric: Metric, values: np.ndarray, time: np.ndarray) -> float:
     return STATISTICS[metric.statistic](values)
 
 
-def summary(data: xr.Dataset, metrics: Iterable[Metric] = RUN_METRICS) -> xr.Dataset:
+def summary(
+    data: xr.Dataset, metrics: Iterable[Metric] = RUN_METRICS, item_grms: np.ndarray | None = None
+) -> xr.Dataset:
     """The ``metrics`` (every one of :data:`RUN_METRICS` by default) of one result Dataset
-    (:mod:`cargoride.results`)."""
+    (:mod:`cargoride.results`).
+
+    Parameters
+    ----------
+    data : a result Dataset.
+    metrics : the metrics to compute.
+    item_grms : (cargo_item, axis) each item's Grms as :func:`grms_of` gives it from ``acc``
+        (a Result's kept PSD, :meth:`cargoride.results.Result.metrics`); computed if None. [g]
+
+    Returns
+    -------
+    xarray.Dataset
+        One variable per metric, with its units.
+    """
     time = data["time"].values
     variables: dict[str, Any] = {}
     metrics = tuple(metrics)
-    item_grms: np.ndarray | None = None  # (cargo_item, axis), one Welch call for all
     for metric in metrics:
         if metric.statistic == GRMS and metric.channel in ITEM_AXIS_CHANNELS and metric.keeps:
             if item_grms is None:

@@ -39,7 +39,7 @@ import csv
 import json
 import sys
 from collections.abc import Collection, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -58,7 +58,7 @@ from cargoride.vehicle.parameters import CORNERS
 from cargoride.version import __version__
 
 if TYPE_CHECKING:
-    from cargoride.item_metrics import CargoOptions
+    from cargoride.item_metrics import CargoOptions, ItemSpectra
 
 RATE_UNITS = {"m": "m/s", "rad": "rad/s"}
 ACC_UNITS = {"m": "m/s^2", "rad": "rad/s^2"}
@@ -78,9 +78,25 @@ LONG_NAMES = {
 
 @dataclass
 class Result:
-    """One simulation's result. ``data`` is the Dataset described in the module docstring."""
+    """One simulation's result. ``data`` is the Dataset described in the module docstring.
+
+    The items' spectra are kept once computed (:class:`cargoride.item_metrics.ItemSpectra`):
+    :meth:`psd`, :meth:`grms`, :meth:`srs`, :meth:`cargo_metrics` and the ``grms_*`` of
+    :meth:`metrics` compute each PSD (per segment, window, overlap) and SRS (per frequency
+    grid and Q) once. Replacing ``data``, or its ``acc`` or ``time``, drops them; after writing
+    into those arrays in place, make a new ``Result(data)``.
+    """
 
     data: xr.Dataset
+    _spectra: ItemSpectra | None = field(default=None, init=False, repr=False, compare=False)
+
+    def spectra(self) -> ItemSpectra:
+        """The items' spectra computed so far, those of the current ``data``."""
+        from cargoride.item_metrics import ItemSpectra
+
+        if self._spectra is None or not self._spectra.fits(self.data):
+            self._spectra = ItemSpectra(self.data)
+        return self._spectra
 
     @property
     def status(self) -> Status:
@@ -115,28 +131,34 @@ class Result:
         """Every metric of :data:`cargoride.metrics.RUN_METRICS` (peak and RMS of pallet heave,
         pitch and roll, of the accelerations at the cargo items, damper strokes and forces,
         ...), with their units."""
+        from cargoride.cargo.spectra import DEFAULT_BAND, grms
+        from cargoride.item_metrics import CargoOptions
         from cargoride.metrics import summary
 
-        return summary(self.data)
+        item_grms = None  # the registry's grms_x..z: the default PSD's (grms_of's)
+        if "acc" in self.data and self.data.sizes["time"] >= 2:
+            psd = self.spectra().psd(CargoOptions(segment_duration=2.0))
+            item_grms = np.asarray(grms(psd, DEFAULT_BAND))
+        return summary(self.data, item_grms=item_grms)
 
     def psd(self, options: CargoOptions | None = None) -> xr.Dataset:
         """Each item's acceleration PSD per axis [g^2/Hz] (:mod:`cargoride.item_metrics`)."""
         from cargoride.item_metrics import item_psd
 
-        return item_psd(self.data, options)
+        return item_psd(self.data, options, self.spectra())
 
     def grms(self, band: tuple[float, float] = (1.0, 200.0)) -> xr.DataArray:
         """Each item's Grms per axis over ``band`` [Hz] (:mod:`cargoride.item_metrics`)."""
         from cargoride.item_metrics import CargoOptions, item_grms
 
-        return item_grms(self.data, CargoOptions(band=band))
+        return item_grms(self.data, CargoOptions(band=band), self.spectra())
 
     def srs(self, frequency: np.ndarray | None = None, q: float = 10.0) -> xr.Dataset:
         """Each item's shock response spectra per axis [g], Q = ``q``
         (:mod:`cargoride.item_metrics`)."""
         from cargoride.item_metrics import item_srs
 
-        return item_srs(self.data, frequency, q)
+        return item_srs(self.data, frequency, q, self.spectra())
 
     def fds(
         self, frequency: np.ndarray | None = None, b: float = 8.0, q: float = 10.0
@@ -152,7 +174,7 @@ class Result:
         profile margin (:func:`cargoride.item_metrics.cargo_metrics`)."""
         from cargoride.item_metrics import cargo_metrics
 
-        return cargo_metrics(self.data, options)
+        return cargo_metrics(self.data, options, self.spectra())
 
 
 def build_dataset(

@@ -57,7 +57,6 @@ _EXPORTS = {
     "shock_response_spectrum_by_scaling": "cargoride.cargo.shock",
     "Psd": "cargoride.cargo.spectra",
     "acceleration_psd": "cargoride.cargo.spectra",
-    "acceleration_psd_by_linearity": "cargoride.cargo.spectra",
     "breakpoint_power": "cargoride.cargo.spectra",
     "grms": "cargoride.cargo.spectra",
     "loglog_interpolate": "cargoride.cargo.spectra",

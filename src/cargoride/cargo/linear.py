@@ -5,7 +5,7 @@ is a linear combination of the pallet's heave, pitch and roll accelerations
 (:mod:`cargoride.cargo.kinematics`): ``h theta''``, ``-h phi''`` and
 ``z'' - x theta'' + y phi''``. The 3 n records of n items span three signals. Welch's PSD and
 the shock response filter are linear in the record, so they need to transform only a basis
-(:func:`cargoride.cargo.spectra.acceleration_psd_by_linearity`,
+(:func:`cargoride.cargo.spectra.acceleration_psd`,
 :func:`cargoride.cargo.shock.shock_response_spectrum_by_scaling`).
 
 :func:`linear_basis` finds the basis greedily from the records themselves, in their order: a

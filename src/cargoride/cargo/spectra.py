@@ -1,9 +1,9 @@
 """Acceleration power spectral density in g^2/Hz, Grms, and the power of breakpoint profiles.
 
 The PSD is Welch's averaged periodogram (the numbers of ``scipy.signal.welch``, computed here so
-that records that are linear combinations of others share their segment transforms:
-:func:`acceleration_psd_by_linearity`), one-sided and scaled as a density, so that its
-integral over frequency is the variance of the signal (Parseval). Grms over a band is the
+that records that are linear combinations of others share their segment transforms), one-sided
+and scaled as a density, so that its integral over frequency is the variance of the signal
+(Parseval). Grms over a band is the
 square root of that integral over the band. Test profiles are given as breakpoints joined by
 straight lines on log-log axes, as MIL-STD-810H Method 514 and ASTM D4169 print them; their
 power is integrated exactly: the area between breakpoints (f1, G1), (f2, G2) with slope
@@ -74,11 +74,23 @@ def acceleration_psd(
     window: str = "hann",
     overlap: float = 0.5,
 ) -> Psd:
-    """One-sided acceleration PSD in g^2/Hz by Welch's method.
+    """One-sided acceleration PSD in g^2/Hz by Welch's method, transforming only a basis of
+    the records.
+
+    Welch's segment spectra are linear in the record: the spectra of ``w @ basis`` are
+    ``w @`` the basis' spectra. :func:`cargoride.cargo.linear.linear_basis` finds the records
+    that are linear combinations of others (to 1e-12 of each record's peak); only a basis is
+    transformed, a scaling ``c x`` of a basis record has ``c^2`` times its PSD, and every
+    other combination's segment spectra are formed from the basis' before their squared
+    magnitudes are averaged. The 3 n records of n cargo items on the rigid pallet (x, y, z)
+    need three transforms instead of 3 n. Records that are no combination of others (one
+    record; independent signals) are transformed directly, as ``scipy.signal.welch`` does.
 
     Parameters
     ----------
     acceleration : samples along the last axis, any leading shape (items, axes). [m/s^2]
+        The basis is sought over every record, comparing each with the basis so far: give
+        one case's records, not a batch of many cases, whose records share no basis.
     sample_rate : [Hz]
     segment_duration : length of each Welch segment, which sets the resolution
         df = 1 / segment_duration; cut to the record's length if longer. [s]
@@ -87,8 +99,10 @@ def acceleration_psd(
 
     Returns
     -------
-    :class:`Psd` in g^2/Hz with its resolution and number of averages. The segments' means are
-    removed (``detrend="constant"``); the numbers are ``scipy.signal.welch``'s (tested).
+    Psd
+        The density in g^2/Hz with its resolution and number of averages. The segments'
+        means are removed (``detrend="constant"``); the numbers are ``scipy.signal.welch``'s
+        of each record (tested to 1e-12 of its largest density).
 
     Examples
     --------
@@ -99,43 +113,10 @@ def acceleration_psd(
     """
     x = in_g(acceleration)
     welch = _Welch.of(x.shape[-1], sample_rate, segment_duration, window, overlap)
-    return welch.psd(welch.power(welch.spectra(x)))
-
-
-def acceleration_psd_by_linearity(
-    acceleration: np.ndarray,
-    sample_rate: float,
-    *,
-    segment_duration: float = 2.0,
-    window: str = "hann",
-    overlap: float = 0.5,
-) -> Psd:
-    """:func:`acceleration_psd` of records of which many are linear combinations of a few.
-
-    Welch's segment spectra are linear in the record: the spectra of ``w @ basis`` are
-    ``w @`` the basis' spectra. :func:`cargoride.cargo.linear.linear_basis` finds the basis
-    (to 1e-12 of each record's peak); only its records are transformed, a scaling ``c x`` of
-    one of them has ``c^2`` times its PSD, and every other record's segment spectra are the
-    combination of the basis' before their squared magnitudes are averaged. The 3 n records
-    of n cargo items on the rigid pallet (x, y, z) need three transforms instead of 3 n.
-
-    Parameters
-    ----------
-    acceleration : samples along the last axis, any leading shape; the basis is sought over
-        every record, so give one case's records (a batch of cases has no common basis). [m/s^2]
-    sample_rate : [Hz]
-    segment_duration, window, overlap : as for :func:`acceleration_psd`.
-
-    Returns
-    -------
-    Psd
-        :func:`acceleration_psd`'s, to rounding (tested against ``scipy.signal.welch`` of each
-        record to 1e-12 of its largest density).
-    """
-    x = in_g(acceleration)
-    welch = _Welch.of(x.shape[-1], sample_rate, segment_duration, window, overlap)
     flat = x.reshape(-1, x.shape[-1])
-    fit = linear_basis(flat)
+    fit = linear_basis(flat) if flat.shape[0] > 1 else None
+    if fit is None or fit.basis.size == flat.shape[0]:  # no record combines others
+        return welch.psd(welch.power(welch.spectra(x)))
     spectra = welch.spectra(flat[fit.basis])  # (n_basis, segments, frequencies)
     own = welch.power(spectra)
     column, factor = fit.scaling()
@@ -149,6 +130,11 @@ def acceleration_psd_by_linearity(
             combined += fit.weights[mixed, j, None, None] * basis_spectra
         power[mixed] = welch.power(combined)
     return welch.psd(power.reshape(*x.shape[:-1], -1))
+
+
+acceleration_psd_by_linearity = acceleration_psd
+"""The former name of :func:`acceleration_psd` (not exported): ``studies.monte_carlo`` still
+imports it."""
 
 
 @functools.lru_cache(maxsize=16)
