@@ -16,6 +16,7 @@ from cargoride.cargo.kinematics import point_acceleration
 from cargoride.cargo.linear import linear_basis
 from cargoride.cargo.shock import shock_response_spectrum, shock_response_spectrum_by_scaling
 from cargoride.cargo.spectra import acceleration_psd
+from cargoride.errors import InputError
 from cargoride.presets.paper import paper_configuration
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
@@ -175,3 +176,16 @@ def test_all_zero_records_have_zero_spectra() -> None:
     assert fit.basis.size == 0 and fit.scaling()[0].tolist() == [-1] * 6
     np.testing.assert_array_equal(acceleration_psd(zeros, 1000.0).density, 0.0)
     np.testing.assert_array_equal(shock_response_spectrum_by_scaling(zeros, 1000.0).maximax, 0.0)
+
+
+def test_a_basis_found_before_gives_the_same_spectra_and_must_fit_the_records() -> None:
+    rng = np.random.default_rng(7)
+    acc = point_acceleration(POSITIONS, *rng.standard_normal((3, 4000)))
+    fit = linear_basis(acc.reshape(-1, 4000) / GRAVITY)
+    psd = acceleration_psd(acc, 1000.0)
+    np.testing.assert_array_equal(acceleration_psd(acc, 1000.0, basis=fit).density, psd.density)
+    srs = shock_response_spectrum_by_scaling(acc / GRAVITY, 1000.0)
+    again = shock_response_spectrum_by_scaling(acc / GRAVITY, 1000.0, basis=fit)
+    np.testing.assert_array_equal(again.maximax, srs.maximax)
+    with pytest.raises(InputError, match="basis"):
+        acceleration_psd(acc[:2], 1000.0, basis=fit)  # 6 records, a basis of 12

@@ -25,9 +25,11 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from xarray.indexes import PandasIndex
 
 from cargoride.cargo.fatigue import DEFAULT_B, fatigue_spectra_from_time
-from cargoride.cargo.kinematics import AXES
+from cargoride.cargo.kinematics import AXES, in_g
+from cargoride.cargo.linear import LinearBasis, linear_basis
 from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import Profile, band_margins, standard_profile
 from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies
@@ -84,15 +86,28 @@ class CargoOptions:
 
 
 def _acceleration(data: xr.Dataset) -> tuple[np.ndarray, float]:
-    """The items' ``acc`` (n_items, 3, n_time) [m/s^2] and the sample rate [Hz]."""
-    time = data["time"].values
+    """The items' ``acc`` (n_items, 3, n_time) [m/s^2] and the sample rate [Hz] (read from
+    ``data.variables``: ``data[name]`` builds a DataArray with every coordinate)."""
+    time = data.variables["time"].values
     if time.size < 2:
         raise InputError("result", f"{time.size} samples", "a record of at least 2 samples")
-    return data["acc"].values, 1.0 / float(time[1] - time[0])
+    return data.variables["acc"].values, 1.0 / float(time[1] - time[0])
 
 
-def _coords(data: xr.Dataset) -> dict[str, Any]:
-    return {CARGO_ITEM: data[CARGO_ITEM], ITEM_AXIS: data[ITEM_AXIS]}
+def _coords(data: xr.Dataset, frequency: np.ndarray | None = None) -> xr.Coordinates:
+    """The ``cargo_item`` and ``axis`` coordinates of ``data`` with its indexes, and
+    ``frequency`` [Hz] if given: a Dataset made with them builds no index (half its cost)."""
+    names = (CARGO_ITEM, ITEM_AXIS)
+    coords = {name: data.variables[name] for name in names}
+    indexes = {name: data.xindexes[name] for name in names if name in data.xindexes}
+    if frequency is not None:
+        variable = xr.Variable("frequency", frequency, FREQUENCY_ATTRS)
+        index = PandasIndex(frequency, "frequency")
+        coords.update(index.create_variables({"frequency": variable}))
+        indexes["frequency"] = index
+    if len(indexes) < len(coords):  # a coordinate without its index: xarray makes them all
+        return xr.Coordinates({name: coords[name] for name in coords})
+    return xr.Coordinates(coords, indexes=indexes)
 
 
 def _sources(data: xr.Dataset) -> tuple[Any, ...]:
@@ -125,6 +140,8 @@ class ItemSpectra:
         self._sources = _sources(data)
         self._psd: dict[tuple[float, str, float], Psd] = {}
         self._srs: dict[tuple[bytes, float], ShockSpectrum] = {}
+        self._coords: dict[bytes | None, xr.Coordinates] = {}
+        self._basis: LinearBasis | None = None
         self.computed = {"psd": 0, "srs": 0}
 
     def fits(self, data: xr.Dataset) -> bool:
@@ -165,7 +182,7 @@ class ItemSpectra:
             acc, fs = _acceleration(self._data)
             self._psd[key] = acceleration_psd(
                 acc, fs, segment_duration=options.segment_duration, window=options.window,
-                overlap=options.overlap,
+                overlap=options.overlap, basis=self.basis(),
             )  # fmt: skip
             self.computed["psd"] += 1
         return self._psd[key]
@@ -188,9 +205,43 @@ class ItemSpectra:
         key = (fn.reshape(-1).tobytes(), float(q))
         if key not in self._srs:
             acc, fs = _acceleration(self._data)
-            self._srs[key] = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, fn, q=q)
+            self._srs[key] = shock_response_spectrum_by_scaling(
+                acc / GRAVITY, fs, fn, q=q, basis=self.basis()
+            )
             self.computed["srs"] += 1
         return self._srs[key]
+
+    def basis(self) -> LinearBasis:
+        """The :func:`~cargoride.cargo.linear.linear_basis` of the items' records in g, found
+        once for the PSD and the SRS (the pallet's three motions for a rigid pallet).
+
+        Returns
+        -------
+        LinearBasis
+            Of ``acc`` / g flattened to (cargo_item x axis, time).
+        """
+        if self._basis is None:
+            acc = _acceleration(self._data)[0]
+            self._basis = linear_basis(in_g(acc).reshape(-1, acc.shape[-1]))
+        return self._basis
+
+    def coords(self, frequency: np.ndarray | None = None) -> xr.Coordinates:
+        """The ``cargo_item`` and ``axis`` coordinates of the data, and ``frequency`` if given,
+        built once each.
+
+        Parameters
+        ----------
+        frequency : the spectrum's frequencies, or None for (cargo_item, axis) only. [Hz]
+
+        Returns
+        -------
+        xarray.Coordinates
+            With their indexes (index coordinates cannot be written into).
+        """
+        key = None if frequency is None else frequency.tobytes()
+        if key not in self._coords:
+            self._coords[key] = _coords(self._data, frequency)
+        return self._coords[key]
 
 
 def _spectra(data: xr.Dataset, spectra: ItemSpectra | None) -> ItemSpectra:
@@ -216,11 +267,12 @@ def item_psd(
     ``resolution`` [Hz] and the number of ``averages``.
     """
     options = options or CargoOptions()
-    psd = _spectra(data, spectra).psd(options)
+    kept = _spectra(data, spectra)
+    psd = kept.psd(options)
     return xr.Dataset(
         {"psd": ((CARGO_ITEM, ITEM_AXIS, "frequency"), psd.density.copy(),
                  {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"})},
-        coords={**_coords(data), "frequency": ("frequency", psd.frequency, FREQUENCY_ATTRS)},
+        coords=kept.coords(psd.frequency),
         attrs={"resolution": psd.resolution, "averages": psd.averages,
                "segment_duration": options.segment_duration, "window": options.window,
                "overlap": options.overlap},
@@ -243,10 +295,11 @@ def item_grms(
     DataArray ``grms(cargo_item, axis)``. [g]
     """
     options = options or CargoOptions()
-    value = grms(_spectra(data, spectra).psd(options), options.band)
+    kept = _spectra(data, spectra)
+    value = grms(kept.psd(options), options.band)
     low, high = options.band
     return xr.DataArray(
-        value, coords=_coords(data), dims=(CARGO_ITEM, ITEM_AXIS), name="grms",
+        value, coords=kept.coords(), dims=(CARGO_ITEM, ITEM_AXIS), name="grms",
         attrs={"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"},
     )  # fmt: skip
 
@@ -271,13 +324,14 @@ def item_srs(
     Dataset with ``maximax``, ``primary`` and ``residual`` over (cargo_item, axis, frequency)
     [g]; attrs ``q`` and the free-vibration ``tail_duration`` [s].
     """
-    srs = _spectra(data, spectra).srs(frequency, q)
+    kept = _spectra(data, spectra)
+    srs = kept.srs(frequency, q)
     dims = (CARGO_ITEM, ITEM_AXIS, "frequency")
     return xr.Dataset(
         {name: (dims, getattr(srs, name).copy(),
                 {"units": "g", "long_name": f"{name} SRS at the item"})
          for name in ("maximax", "primary", "residual")},
-        coords={**_coords(data), "frequency": ("frequency", srs.frequency, FREQUENCY_ATTRS)},
+        coords=kept.coords(srs.frequency),
         attrs={"q": srs.q, "tail_duration": srs.tail_duration},
     )  # fmt: skip
 
@@ -309,18 +363,22 @@ def item_fds(
     return xr.Dataset(
         {"fds": (dims, spectra.fds, {"units": "1", "long_name": "fatigue damage spectrum"}),
          "ers": (dims, spectra.ers, {"units": "g", "long_name": "extreme response spectrum"})},
-        coords={**_coords(data), "frequency": ("frequency", spectra.frequency, FREQUENCY_ATTRS)},
+        coords=_coords(data, spectra.frequency),
         attrs={"b": spectra.b, "q": spectra.q, "duration": spectra.duration},
     )  # fmt: skip
 
 
-def _item_values(data: xr.Dataset, field: str) -> np.ndarray:
-    """A :class:`~cargoride.vehicle.parameters.CargoItem` field of every item of ``data``, from
+def _item_values(data: xr.Dataset, *fields: str) -> list[np.ndarray]:
+    """:class:`~cargoride.vehicle.parameters.CargoItem` fields of every item of ``data``, from
     the run's configuration summary (attrs ``configuration``); NaN where not given."""
     cargo = json.loads(data.attrs.get("configuration", "{}")).get("cargo", [])
-    given = {item["name"]: item.get(field) for item in cargo}
-    values = [given.get(str(name)) for name in data[CARGO_ITEM].values]
-    return np.array([math.nan if v is None else float(v) for v in values], dtype=float)
+    names = [str(name) for name in data.variables[CARGO_ITEM].values]
+    out = []
+    for field in fields:
+        given = {item["name"]: item.get(field) for item in cargo}
+        values = [given.get(name) for name in names]
+        out.append(np.array([math.nan if v is None else float(v) for v in values], dtype=float))
+    return out
 
 
 def cargo_metrics(
@@ -362,9 +420,8 @@ def cargo_metrics(
                      {"units": "g", "long_name": f"largest maximax SRS value, Q = {srs.q:g}"}),
     }  # fmt: skip
     felt = peak
-    frequency, damping = (
-        _item_values(data, "cushion_frequency"),
-        _item_values(data, "cushion_damping"),
+    frequency, damping, fragility = _item_values(
+        data, "cushion_frequency", "cushion_damping", "fragility"
     )
     cushioned = np.isfinite(frequency)
     if cushioned.any():
@@ -375,7 +432,6 @@ def cargo_metrics(
             dims, product, {"units": "g", "long_name": "peak acceleration of the cushioned product"}
         )  # fmt: skip
         felt = np.where(cushioned[:, None], product, peak)
-    fragility = _item_values(data, "fragility")
     if np.isfinite(fragility).any():
         margin = fragility[:, None] - felt
         verdict = np.where(np.isnan(margin), "", np.where(margin < 0, "exceeded", "within"))
@@ -398,7 +454,7 @@ def cargo_metrics(
             dims, worst, {"units": "dB", "long_name": f"worst band margin below {profile.name}"}
         )  # fmt: skip
         attrs["profile"] = profile.name
-    return xr.Dataset(variables, coords=_coords(data), attrs=attrs)
+    return xr.Dataset(variables, coords=kept.coords(), attrs=attrs)
 
 
 def resolution_warning(resolution: float, model: VehicleModel) -> str | None:

@@ -28,6 +28,7 @@ _EXPORTS = {
     "in_g": "cargoride.cargo.kinematics",
     "item_positions": "cargoride.cargo.kinematics",
     "LinearBasis": "cargoride.cargo.linear",
+    "check_basis": "cargoride.cargo.linear",
     "linear_basis": "cargoride.cargo.linear",
     "point_acceleration": "cargoride.cargo.kinematics",
     "MovingRms": "cargoride.cargo.nonstationary",

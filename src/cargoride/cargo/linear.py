@@ -105,6 +105,26 @@ def linear_basis(records: np.ndarray, rtol: float = 1e-12) -> LinearBasis:
     return LinearBasis(order[sort], np.ascontiguousarray(full[:, sort]))
 
 
+def check_basis(basis: LinearBasis, n_records: int) -> LinearBasis:
+    """Check that a basis found before is one of ``n_records`` records.
+
+    Parameters
+    ----------
+    basis : a :func:`linear_basis` result.
+    n_records : the number of records it is to describe.
+
+    Returns
+    -------
+    ``basis`` if its weights have a row per record; else :class:`InputError`.
+    """
+    if basis.weights.shape[0] != n_records:
+        raise InputError(
+            "basis", f"weights for {basis.weights.shape[0]} records",
+            f"the linear_basis of these {n_records} records",
+        )  # fmt: skip
+    return basis
+
+
 CHUNK = 512  # samples a fit is checked over before it may stop early
 
 
@@ -178,4 +198,4 @@ def _fit(x, rtol, weights, basis):  # type: ignore[no-untyped-def]
     return count
 
 
-__all__ = ["LinearBasis", "linear_basis"]
+__all__ = ["LinearBasis", "check_basis", "linear_basis"]

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from cargoride.cargo.linear import linear_basis
+from cargoride.cargo.linear import LinearBasis, check_basis, linear_basis
 from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies, ramp_invariant_filter
 from cargoride.errors import InputError, check_positive
 from cargoride.solver.compiler import VectorisingCompiler
@@ -143,6 +143,7 @@ def shock_response_spectrum_by_scaling(
     frequency: np.ndarray | None = None,
     *,
     q: float = DEFAULT_Q,
+    basis: LinearBasis | None = None,
 ) -> ShockSpectrum:
     """:func:`shock_response_spectrum` of many records, filtering a record that is a scaling of
     another only once.
@@ -161,6 +162,8 @@ def shock_response_spectrum_by_scaling(
     sample_rate : [Hz]
     frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
     q : Q = 1 / (2 zeta).
+    basis : the records' :func:`~cargoride.cargo.linear.linear_basis` (of the records
+        flattened to (n_records, n_time)) if found already; sought here if None.
 
     Returns
     -------
@@ -169,7 +172,7 @@ def shock_response_spectrum_by_scaling(
     """
     x = np.asarray(records, dtype=float)
     flat = x.reshape(-1, x.shape[-1])
-    fit = linear_basis(flat)
+    fit = linear_basis(flat) if basis is None else check_basis(basis, flat.shape[0])
     column, factor = fit.scaling()
     single = column >= 0
     reference = np.arange(flat.shape[0])  # the record filtered for each record

@@ -21,7 +21,7 @@ import scipy.fft
 import scipy.signal
 
 from cargoride.cargo.kinematics import in_g
-from cargoride.cargo.linear import linear_basis
+from cargoride.cargo.linear import LinearBasis, check_basis, linear_basis
 from cargoride.errors import InputError, check_positive, check_range
 
 DEFAULT_BAND = (1.0, 200.0)  # [Hz]
@@ -73,6 +73,7 @@ def acceleration_psd(
     segment_duration: float = 2.0,
     window: str = "hann",
     overlap: float = 0.5,
+    basis: LinearBasis | None = None,
 ) -> Psd:
     """One-sided acceleration PSD in g^2/Hz by Welch's method, transforming only a basis of
     the records.
@@ -96,6 +97,8 @@ def acceleration_psd(
         df = 1 / segment_duration; cut to the record's length if longer. [s]
     window : any window name ``scipy.signal.get_window`` knows ("hann", "boxcar", ...).
     overlap : fraction of a segment shared with the next, in [0, 1).
+    basis : the records' :func:`~cargoride.cargo.linear.linear_basis` (of the records
+        flattened to (n_records, n_time)) if found already; sought here if None.
 
     Returns
     -------
@@ -114,7 +117,9 @@ def acceleration_psd(
     x = in_g(acceleration)
     welch = _Welch.of(x.shape[-1], sample_rate, segment_duration, window, overlap)
     flat = x.reshape(-1, x.shape[-1])
-    fit = linear_basis(flat) if flat.shape[0] > 1 else None
+    fit = check_basis(basis, flat.shape[0]) if basis is not None else None
+    if fit is None and flat.shape[0] > 1:
+        fit = linear_basis(flat)
     if fit is None or fit.basis.size == flat.shape[0]:  # no record combines others
         return welch.psd(welch.power(welch.spectra(x)))
     spectra = welch.spectra(flat[fit.basis])  # (n_basis, segments, frequencies)
