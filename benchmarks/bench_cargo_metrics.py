@@ -10,6 +10,12 @@ second-order filter over one 10 001-sample signal (a machine-independent unit of
 work). The floor's rows are then timed again alternating with the integration, round by round,
 so that a loaded machine slows both alike.
 
+The user calls each start from a new ``Result`` of the case's Dataset (a Result keeps the
+spectra it computed): ``Result.psd()`` + ``.grms()`` + ``.srs()``, ``Result.cargo_metrics()``,
+and what ``cargoride run`` computes for its summary, cargo table and PSD and SRS figures
+(``.metrics()``, ``.cargo_metrics()``, ``.psd()``, ``.srs()``); the same three calls again on
+a Result that has its spectra show what the xarray Datasets cost alone.
+
 Run: ``.venv/bin/python benchmarks/bench_cargo_metrics.py``
 """
 
@@ -80,6 +86,12 @@ def main() -> None:
         fresh = Result(data)  # a new Result: nothing computed yet
         return fresh.psd(), fresh.grms(), fresh.srs()
 
+    kept = Result(data)
+    kept.psd(), kept.srs()
+
+    def user_calls_kept():  # type: ignore[no-untyped-def]
+        return kept.psd(), kept.grms(), kept.srs()
+
     def cargo_metrics():  # type: ignore[no-untyped-def]
         return Result(data).cargo_metrics()
 
@@ -108,6 +120,7 @@ def main() -> None:
         ),
         "PSD + Grms + SRS by linearity (the floor)": floor,
         "Result.psd() + .grms() + .srs() (xarray)": user_calls,
+        "the same, spectra kept (xarray only)": user_calls_kept,
         "Result.cargo_metrics()": cargo_metrics,
         "Result.metrics() (grms_x..z included)": lambda: Result(data).metrics(),
         "cargoride run: metrics, cargo, psd(), srs()": run_path,

@@ -94,6 +94,48 @@ def _acceleration(data: xr.Dataset) -> tuple[np.ndarray, float]:
     return data.variables["acc"].values, 1.0 / float(time[1] - time[0])
 
 
+_FRAMES: dict[tuple[Any, ...], xr.Dataset] = {}
+"""Empty Datasets of item coordinates (:func:`_labelled`), by their coordinates and variables."""
+KEPT_FRAMES = 64
+
+
+def _labelled(
+    data: xr.Dataset,
+    variables: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, str]]],
+    frequency: np.ndarray | None = None,
+    attrs: dict[str, Any] | None = None,
+) -> xr.Dataset:
+    """``variables`` ({name: (dims, values, attrs)}, copied) over the ``cargo_item`` and
+    ``axis`` coordinates of ``data`` and ``frequency`` [Hz] if given.
+
+    Made as a copy of an empty Dataset of those coordinates and variable names, kept for the
+    next result with the same items and frequencies: xarray builds a Dataset (indexes,
+    alignment) in three times what the copy takes, half a millisecond for a PSD.
+    """
+    items = data.variables[CARGO_ITEM]
+    axes = data.variables[ITEM_AXIS]
+    key = (
+        tuple(items.values.tolist()), tuple(axes.values.tolist()),
+        repr(sorted(items.attrs.items())), repr(sorted(axes.attrs.items())),
+        None if frequency is None else frequency.tobytes(),
+        tuple((name, dims, values.dtype.str) for name, (dims, values, _) in variables.items()),
+    )  # fmt: skip
+    frame = _FRAMES.get(key)
+    if frame is None:
+        if len(_FRAMES) >= KEPT_FRAMES:
+            _FRAMES.clear()
+        empty = {
+            name: (dims, np.zeros_like(values)) for name, (dims, values, _) in variables.items()
+        }
+        frame = _FRAMES[key] = xr.Dataset(empty, coords=_coords(data, frequency))
+    out = frame.copy(deep=False, data={name: np.array(values) for name, (_, values, _) in
+                                       variables.items()})  # fmt: skip
+    for name, (_, _, variable_attrs) in variables.items():
+        out.variables[name].attrs = dict(variable_attrs)
+    out.attrs = dict(attrs or {})
+    return out
+
+
 def _coords(data: xr.Dataset, frequency: np.ndarray | None = None) -> xr.Coordinates:
     """The ``cargo_item`` and ``axis`` coordinates of ``data`` with its indexes, and
     ``frequency`` [Hz] if given: a Dataset made with them builds no index (half its cost)."""
@@ -140,7 +182,6 @@ class ItemSpectra:
         self._sources = _sources(data)
         self._psd: dict[tuple[float, str, float], Psd] = {}
         self._srs: dict[tuple[bytes, float], ShockSpectrum] = {}
-        self._coords: dict[bytes | None, xr.Coordinates] = {}
         self._basis: LinearBasis | None = None
         self.computed = {"psd": 0, "srs": 0}
 
@@ -225,24 +266,6 @@ class ItemSpectra:
             self._basis = linear_basis(in_g(acc).reshape(-1, acc.shape[-1]))
         return self._basis
 
-    def coords(self, frequency: np.ndarray | None = None) -> xr.Coordinates:
-        """The ``cargo_item`` and ``axis`` coordinates of the data, and ``frequency`` if given,
-        built once each.
-
-        Parameters
-        ----------
-        frequency : the spectrum's frequencies, or None for (cargo_item, axis) only. [Hz]
-
-        Returns
-        -------
-        xarray.Coordinates
-            With their indexes (index coordinates cannot be written into).
-        """
-        key = None if frequency is None else frequency.tobytes()
-        if key not in self._coords:
-            self._coords[key] = _coords(self._data, frequency)
-        return self._coords[key]
-
 
 def _spectra(data: xr.Dataset, spectra: ItemSpectra | None) -> ItemSpectra:
     """``spectra`` if they are those of ``data`` (a Result's), else new ones (computed on
@@ -269,13 +292,14 @@ def item_psd(
     options = options or CargoOptions()
     kept = _spectra(data, spectra)
     psd = kept.psd(options)
-    return xr.Dataset(
-        {"psd": ((CARGO_ITEM, ITEM_AXIS, "frequency"), psd.density.copy(),
+    return _labelled(
+        data,
+        {"psd": ((CARGO_ITEM, ITEM_AXIS, "frequency"), psd.density,
                  {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"})},
-        coords=kept.coords(psd.frequency),
-        attrs={"resolution": psd.resolution, "averages": psd.averages,
-               "segment_duration": options.segment_duration, "window": options.window,
-               "overlap": options.overlap},
+        psd.frequency,
+        {"resolution": psd.resolution, "averages": psd.averages,
+         "segment_duration": options.segment_duration, "window": options.window,
+         "overlap": options.overlap},
     )  # fmt: skip
 
 
@@ -298,10 +322,8 @@ def item_grms(
     kept = _spectra(data, spectra)
     value = grms(kept.psd(options), options.band)
     low, high = options.band
-    return xr.DataArray(
-        value, coords=kept.coords(), dims=(CARGO_ITEM, ITEM_AXIS), name="grms",
-        attrs={"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"},
-    )  # fmt: skip
+    attrs = {"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"}
+    return _labelled(data, {"grms": ((CARGO_ITEM, ITEM_AXIS), np.asarray(value), attrs)})["grms"]
 
 
 def item_srs(
@@ -327,12 +349,12 @@ def item_srs(
     kept = _spectra(data, spectra)
     srs = kept.srs(frequency, q)
     dims = (CARGO_ITEM, ITEM_AXIS, "frequency")
-    return xr.Dataset(
-        {name: (dims, getattr(srs, name).copy(),
-                {"units": "g", "long_name": f"{name} SRS at the item"})
+    return _labelled(
+        data,
+        {name: (dims, getattr(srs, name), {"units": "g", "long_name": f"{name} SRS at the item"})
          for name in ("maximax", "primary", "residual")},
-        coords=kept.coords(srs.frequency),
-        attrs={"q": srs.q, "tail_duration": srs.tail_duration},
+        srs.frequency,
+        {"q": srs.q, "tail_duration": srs.tail_duration},
     )  # fmt: skip
 
 
@@ -454,7 +476,7 @@ def cargo_metrics(
             dims, worst, {"units": "dB", "long_name": f"worst band margin below {profile.name}"}
         )  # fmt: skip
         attrs["profile"] = profile.name
-    return xr.Dataset(variables, coords=kept.coords(), attrs=attrs)
+    return _labelled(data, variables, attrs=attrs)
 
 
 def resolution_warning(resolution: float, model: VehicleModel) -> str | None:
