@@ -341,7 +341,8 @@ def _channel(data: xr.Dataset, name: str) -> tuple[np.ndarray, tuple[str, ...]]:
     if name in DERIVED_CHANNELS:
         function, dims = DERIVED_CHANNELS[name]
         return function(data), dims
-    return data[name].values, tuple(str(d) for d in data[name].dims)
+    variable = data.variables[name]  # not data[name]: a DataArray with every coordinate
+    return variable.values, tuple(str(d) for d in variable.dims)
 
 
 def _reduce(metric: Metric, values: np.ndarray, time: np.ndarray) -> float:
