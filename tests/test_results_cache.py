@@ -83,6 +83,11 @@ def test_cached_spectra_equal_fresh_ones_to_the_bit(run: Result, counted) -> Non
                     assert ours[key].values.tobytes() == variable.values.tobytes(), (name, key)
     assert counted == {"psd": 5, "srs": 3}  # the Result: one PSD, one SRS
     assert result.spectra().computed == {"psd": 1, "srs": 1}
+    acc = data["acc"].values  # and the cargo functions themselves, each finding its basis
+    assert (cached["psd"]["psd"].values.tobytes()
+            == spectra.acceleration_psd(acc, 1000.0).density.tobytes())  # fmt: skip
+    srs = item_metrics.shock_response_spectrum_by_scaling(acc / GRAVITY, 1000.0)
+    assert cached["srs"]["maximax"].values.tobytes() == srs.maximax.tobytes()
 
 
 def test_writing_into_a_returned_spectrum_leaves_the_kept_one(run: Result) -> None:
