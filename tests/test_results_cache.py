@@ -151,3 +151,12 @@ def test_cargoride_run_computes_each_spectrum_once(tmp_path: Path, counted) -> N
     write_outputs(scenario, result, tmp_path, True, steps.append)
     assert "plotting psd.png" in steps and any("srs.png" in step for step in steps)
     assert counted == {"psd": 1, "srs": 1}
+
+
+def test_the_dashboard_evaluation_computes_each_spectrum_once(counted) -> None:  # type: ignore[no-untyped-def]
+    """The dashboard's evaluation shows the cargo table, the PSD and the SRS of one run."""
+    from cargoride.dashboard.design import DEFAULT_SCENARIO, evaluate
+
+    evaluation = evaluate(DEFAULT_SCENARIO, "dashboard", ".")
+    assert evaluation.psd["psd"].sizes["cargo_item"] == evaluation.cargo.sizes["cargo_item"]
+    assert counted == {"psd": 1, "srs": 1}
