@@ -10,6 +10,12 @@ second-order filter over one 10 001-sample signal (a machine-independent unit of
 work). The floor's rows are then timed again alternating with the integration, round by round,
 so that a loaded machine slows both alike.
 
+The user calls each start from a new ``Result`` of the case's Dataset (a Result keeps the
+spectra it computed): ``Result.psd()`` + ``.grms()`` + ``.srs()``, ``Result.cargo_metrics()``,
+and what ``cargoride run`` computes for its summary, cargo table and PSD and SRS figures
+(``.metrics()``, ``.cargo_metrics()``, ``.psd()``, ``.srs()``); the same three calls again on
+a Result that has its spectra show what the xarray Datasets cost alone.
+
 Run: ``.venv/bin/python benchmarks/bench_cargo_metrics.py``
 """
 
@@ -33,8 +39,10 @@ from cargoride.cargo.shock import (
     shock_response_spectrum,
     shock_response_spectrum_by_scaling,
 )
-from cargoride.cargo.spectra import acceleration_psd, acceleration_psd_by_linearity, grms
+from cargoride.cargo.spectra import acceleration_psd, grms
+from cargoride.item_metrics import CargoOptions
 from cargoride.presets.paper import paper_configuration
+from cargoride.results import Result
 from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
 from cargoride.vehicle.assembly import build_model
@@ -68,21 +76,41 @@ def main() -> None:
     vertical = standard_profile("mil_std_810h_common_carrier").axes["vertical"]
     psd = acceleration_psd(acc, SAMPLE_RATE)
     shock_response_spectrum(acc, SAMPLE_RATE)  # compile
-    acceleration_psd_by_linearity(acc, SAMPLE_RATE)
+    records = acc.reshape(-1, acc.shape[-1])
 
     def floor():  # type: ignore[no-untyped-def]
-        psd = acceleration_psd_by_linearity(acc, SAMPLE_RATE)
+        psd = acceleration_psd(acc, SAMPLE_RATE)
         return grms(psd), shock_response_spectrum_by_scaling(acc, SAMPLE_RATE)
 
     def user_calls():  # type: ignore[no-untyped-def]
-        return result.psd(), result.grms(), result.srs()
+        fresh = Result(data)  # a new Result: nothing computed yet
+        return fresh.psd(), fresh.grms(), fresh.srs()
+
+    kept = Result(data)
+    kept.psd(), kept.srs()
+
+    def user_calls_kept():  # type: ignore[no-untyped-def]
+        return kept.psd(), kept.grms(), kept.srs()
+
+    def cargo_metrics():  # type: ignore[no-untyped-def]
+        return Result(data).cargo_metrics()
+
+    def run_path():  # type: ignore[no-untyped-def]
+        """What ``cargoride run`` computes for its summary, cargo table and PSD/SRS figures
+        (``cli/run.py`` write_outputs, without the files and the FDS)."""
+        fresh, options = Result(data), CargoOptions()
+        fresh.metrics()
+        fresh.cargo_metrics(options)
+        return fresh.psd(options), fresh.srs(q=options.q)
 
     timed = {
         "PSD, scipy.signal.welch of the 9 records": lambda: scipy.signal.welch(
             acc, SAMPLE_RATE, nperseg=2000, noverlap=1000, axis=-1
         ),
-        "PSD (Welch, 2 s Hann, 50 %), 9 transforms": lambda: acceleration_psd(acc, SAMPLE_RATE),
-        "PSD by linearity (3 transforms)": lambda: acceleration_psd_by_linearity(acc, SAMPLE_RATE),
+        "PSD (Welch, 2 s Hann, 50 %), 9 records alone": lambda: [
+            acceleration_psd(r, SAMPLE_RATE) for r in records
+        ],
+        "PSD of the 9 records together (3 transforms)": lambda: acceleration_psd(acc, SAMPLE_RATE),
         "Grms 1-200 Hz from the PSD": lambda: grms(psd),
         f"SRS maximax/primary/residual, {fn.size} freq": lambda: shock_response_spectrum(
             acc, SAMPLE_RATE
@@ -92,8 +120,10 @@ def main() -> None:
         ),
         "PSD + Grms + SRS by linearity (the floor)": floor,
         "Result.psd() + .grms() + .srs() (xarray)": user_calls,
-        "Result.cargo_metrics()": result.cargo_metrics,
-        "Result.metrics() (grms_x..z included)": result.metrics,
+        "the same, spectra kept (xarray only)": user_calls_kept,
+        "Result.cargo_metrics()": cargo_metrics,
+        "Result.metrics() (grms_x..z included)": lambda: Result(data).metrics(),
+        "cargoride run: metrics, cargo, psd(), srs()": run_path,
         "cushion response (3 axes x 3 items)": lambda: cushion_response(
             acc, SAMPLE_RATE, Cushion(np.array([8.0, 8.0, 12.0]), 0.2)
         ),
@@ -119,7 +149,8 @@ def main() -> None:
         "integration": lambda: run_cargoride(packed),
         "PSD + Grms + SRS by linearity": floor,
         "Result.psd() + .grms() + .srs()": user_calls,
-        "Result.cargo_metrics()": result.cargo_metrics,
+        "Result.cargo_metrics()": cargo_metrics,
+        "cargoride run: metrics, cargo, psd(), srs()": run_path,
     }
     best = dict.fromkeys(floors, np.inf)
     cpu = dict.fromkeys(floors, np.inf)

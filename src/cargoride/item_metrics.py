@@ -25,20 +25,16 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from xarray.indexes import PandasIndex
 
 from cargoride.cargo.fatigue import DEFAULT_B, fatigue_spectra_from_time
-from cargoride.cargo.kinematics import AXES
+from cargoride.cargo.kinematics import AXES, in_g
+from cargoride.cargo.linear import LinearBasis, linear_basis
 from cargoride.cargo.packaging import Cushion, cushion_response
 from cargoride.cargo.profiles import Profile, band_margins, standard_profile
-from cargoride.cargo.sdof import DEFAULT_Q
-from cargoride.cargo.shock import octave_grid, shock_response_spectrum_by_scaling
-from cargoride.cargo.spectra import (
-    DEFAULT_BAND,
-    Psd,
-    acceleration_psd,
-    acceleration_psd_by_linearity,
-    grms,
-)
+from cargoride.cargo.sdof import DEFAULT_Q, check_frequencies
+from cargoride.cargo.shock import ShockSpectrum, octave_grid, shock_response_spectrum_by_scaling
+from cargoride.cargo.spectra import DEFAULT_BAND, Psd, acceleration_psd, grms
 from cargoride.errors import InputError, check_positive
 from cargoride.metrics import CARGO_ITEM, ITEM_AXIS
 from cargoride.vehicle.assembly import GRAVITY, VehicleModel
@@ -90,35 +86,203 @@ class CargoOptions:
 
 
 def _acceleration(data: xr.Dataset) -> tuple[np.ndarray, float]:
-    """The items' ``acc`` (n_items, 3, n_time) [m/s^2] and the sample rate [Hz]."""
-    time = data["time"].values
+    """The items' ``acc`` (n_items, 3, n_time) [m/s^2] and the sample rate [Hz] (read from
+    ``data.variables``: ``data[name]`` builds a DataArray with every coordinate)."""
+    time = data.variables["time"].values
     if time.size < 2:
         raise InputError("result", f"{time.size} samples", "a record of at least 2 samples")
-    return data["acc"].values, 1.0 / float(time[1] - time[0])
+    return data.variables["acc"].values, 1.0 / float(time[1] - time[0])
 
 
-def _coords(data: xr.Dataset) -> dict[str, Any]:
-    return {CARGO_ITEM: data[CARGO_ITEM], ITEM_AXIS: data[ITEM_AXIS]}
+_FRAMES: dict[tuple[Any, ...], xr.Dataset] = {}
+"""Empty Datasets of item coordinates (:func:`_labelled`), by their coordinates and variables."""
+KEPT_FRAMES = 64
 
 
-def _welch(data: xr.Dataset, options: CargoOptions) -> Psd:
-    """The items' Welch PSD: the rigid pallet's three motions span every item's x, y and z,
-    so three records are transformed
-    (:func:`~cargoride.cargo.spectra.acceleration_psd_by_linearity`)."""
-    acc, fs = _acceleration(data)
-    return acceleration_psd_by_linearity(
-        acc, fs, segment_duration=options.segment_duration, window=options.window,
-        overlap=options.overlap,
+def _labelled(
+    data: xr.Dataset,
+    variables: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, str]]],
+    frequency: np.ndarray | None = None,
+    attrs: dict[str, Any] | None = None,
+) -> xr.Dataset:
+    """``variables`` ({name: (dims, values, attrs)}, copied) over the ``cargo_item`` and
+    ``axis`` coordinates of ``data`` and ``frequency`` [Hz] if given.
+
+    Made as a copy of an empty Dataset of those coordinates and variable names, kept for the
+    next result with the same items and frequencies: xarray builds a Dataset (indexes,
+    alignment) in three times what the copy takes, half a millisecond for a PSD.
+    """
+    items = data.variables[CARGO_ITEM]
+    axes = data.variables[ITEM_AXIS]
+    key = (
+        tuple(items.values.tolist()), tuple(axes.values.tolist()),
+        repr(sorted(items.attrs.items())), repr(sorted(axes.attrs.items())),
+        None if frequency is None else frequency.tobytes(),
+        tuple((name, dims, values.dtype.str) for name, (dims, values, _) in variables.items()),
     )  # fmt: skip
+    frame = _FRAMES.get(key)
+    if frame is None:
+        if len(_FRAMES) >= KEPT_FRAMES:
+            _FRAMES.clear()
+        empty = {
+            name: (dims, np.zeros_like(values)) for name, (dims, values, _) in variables.items()
+        }
+        frame = _FRAMES[key] = xr.Dataset(empty, coords=_coords(data, frequency))
+    out = frame.copy(deep=False, data={name: np.array(values) for name, (_, values, _) in
+                                       variables.items()})  # fmt: skip
+    for name, (_, _, variable_attrs) in variables.items():
+        out.variables[name].attrs = dict(variable_attrs)
+    out.attrs = dict(attrs or {})
+    return out
 
 
-def item_psd(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Dataset:
+def _coords(data: xr.Dataset, frequency: np.ndarray | None = None) -> xr.Coordinates:
+    """The ``cargo_item`` and ``axis`` coordinates of ``data`` with its indexes, and
+    ``frequency`` [Hz] if given: a Dataset made with them builds no index (half its cost)."""
+    names = (CARGO_ITEM, ITEM_AXIS)
+    coords = {name: data.variables[name] for name in names}
+    indexes = {name: data.xindexes[name] for name in names if name in data.xindexes}
+    if frequency is not None:
+        variable = xr.Variable("frequency", frequency, FREQUENCY_ATTRS)
+        index = PandasIndex(frequency, "frequency")
+        coords.update(index.create_variables({"frequency": variable}))
+        indexes["frequency"] = index
+    if len(indexes) < len(coords):  # a coordinate without its index: xarray makes them all
+        return xr.Coordinates({name: coords[name] for name in coords})
+    return xr.Coordinates(coords, indexes=indexes)
+
+
+def _sources(data: xr.Dataset) -> tuple[Any, ...]:
+    """What the spectra are computed from: the ``acc`` array and the ``time`` index (the
+    sample rate; an index's ``values`` are a new array each time)."""
+    time = data.xindexes["time"] if "time" in data.xindexes else data.variables["time"].values
+    return data.variables["acc"].values, time
+
+
+class ItemSpectra:
+    """The items' PSD and SRS of one result Dataset, each computed once for its options.
+
+    The PSD is kept per (segment duration, window, overlap), the SRS per (frequency grid, Q);
+    :meth:`cargoride.results.Result.psd`, ``.grms()``, ``.srs()`` and ``.cargo_metrics()``
+    share one. The spectra belong to the ``acc`` and ``time`` arrays they were computed from
+    (:meth:`fits`); writing into those arrays in place is not noticed. :meth:`psd` and
+    :meth:`srs` hand out the kept arrays (:func:`item_psd` and :func:`item_srs` copies).
+
+    Parameters
+    ----------
+    data : a result Dataset (its ``acc`` and ``time``).
+
+    Attributes
+    ----------
+    computed : how many spectra were computed rather than found kept, by kind ("psd", "srs").
+    """
+
+    def __init__(self, data: xr.Dataset) -> None:
+        self._data = data
+        self._sources = _sources(data)
+        self._psd: dict[tuple[float, str, float], Psd] = {}
+        self._srs: dict[tuple[bytes, float], ShockSpectrum] = {}
+        self._basis: LinearBasis | None = None
+        self.computed = {"psd": 0, "srs": 0}
+
+    def fits(self, data: xr.Dataset) -> bool:
+        """Are these the spectra of ``data``: its ``acc`` and ``time`` the very arrays they
+        were computed from?
+
+        Parameters
+        ----------
+        data : a result Dataset.
+
+        Returns
+        -------
+        bool
+            False once ``acc`` or ``time`` has been replaced (or ``data`` is another run's,
+            or a copy).
+        """
+        variables = data.variables
+        if "acc" not in variables or "time" not in variables:
+            return False
+        return all(a is b for a, b in zip(_sources(data), self._sources, strict=True))
+
+    def psd(self, options: CargoOptions) -> Psd:
+        """The items' Welch PSD (:func:`~cargoride.cargo.spectra.acceleration_psd`: the rigid
+        pallet's three motions span every item's x, y and z, so three records are
+        transformed).
+
+        Parameters
+        ----------
+        options : its segment duration, window and overlap.
+
+        Returns
+        -------
+        Psd
+            In g^2/Hz over (cargo_item, axis, frequency).
+        """
+        key = (float(options.segment_duration), options.window, float(options.overlap))
+        if key not in self._psd:
+            acc, fs = _acceleration(self._data)
+            self._psd[key] = acceleration_psd(
+                acc, fs, segment_duration=options.segment_duration, window=options.window,
+                overlap=options.overlap, basis=self.basis(),
+            )  # fmt: skip
+            self.computed["psd"] += 1
+        return self._psd[key]
+
+    def srs(self, frequency: np.ndarray | None, q: float) -> ShockSpectrum:
+        """The items' shock response spectra in g
+        (:func:`~cargoride.cargo.shock.shock_response_spectrum_by_scaling`).
+
+        Parameters
+        ----------
+        frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
+        q : Q = 1 / (2 zeta).
+
+        Returns
+        -------
+        ShockSpectrum
+            Over (cargo_item, axis, frequency). [g]
+        """
+        fn = octave_grid() if frequency is None else check_frequencies("frequency", frequency)
+        key = (fn.reshape(-1).tobytes(), float(q))
+        if key not in self._srs:
+            acc, fs = _acceleration(self._data)
+            self._srs[key] = shock_response_spectrum_by_scaling(
+                acc / GRAVITY, fs, fn, q=q, basis=self.basis()
+            )
+            self.computed["srs"] += 1
+        return self._srs[key]
+
+    def basis(self) -> LinearBasis:
+        """The :func:`~cargoride.cargo.linear.linear_basis` of the items' records in g, found
+        once for the PSD and the SRS (the pallet's three motions for a rigid pallet).
+
+        Returns
+        -------
+        LinearBasis
+            Of ``acc`` / g flattened to (cargo_item x axis, time).
+        """
+        if self._basis is None:
+            acc = _acceleration(self._data)[0]
+            self._basis = linear_basis(in_g(acc).reshape(-1, acc.shape[-1]))
+        return self._basis
+
+
+def _spectra(data: xr.Dataset, spectra: ItemSpectra | None) -> ItemSpectra:
+    """``spectra`` if they are those of ``data`` (a Result's), else new ones (computed on
+    demand)."""
+    return spectra if spectra is not None and spectra.fits(data) else ItemSpectra(data)
+
+
+def item_psd(
+    data: xr.Dataset, options: CargoOptions | None = None, spectra: ItemSpectra | None = None
+) -> xr.Dataset:
     """One-sided acceleration PSD of every item and axis by Welch's method.
 
     Parameters
     ----------
     data : a result Dataset.
     options : segment length, window and overlap (:class:`CargoOptions`).
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
 
     Returns
     -------
@@ -126,30 +290,47 @@ def item_psd(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Datase
     ``resolution`` [Hz] and the number of ``averages``.
     """
     options = options or CargoOptions()
-    psd = _welch(data, options)
-    return xr.Dataset(
+    kept = _spectra(data, spectra)
+    psd = kept.psd(options)
+    return _labelled(
+        data,
         {"psd": ((CARGO_ITEM, ITEM_AXIS, "frequency"), psd.density,
                  {"units": "g^2/Hz", "long_name": "acceleration PSD at the item"})},
-        coords={**_coords(data), "frequency": ("frequency", psd.frequency, FREQUENCY_ATTRS)},
-        attrs={"resolution": psd.resolution, "averages": psd.averages,
-               "segment_duration": options.segment_duration, "window": options.window,
-               "overlap": options.overlap},
+        psd.frequency,
+        {"resolution": psd.resolution, "averages": psd.averages,
+         "segment_duration": options.segment_duration, "window": options.window,
+         "overlap": options.overlap},
     )  # fmt: skip
 
 
-def item_grms(data: xr.Dataset, options: CargoOptions | None = None) -> xr.DataArray:
-    """Grms of every item and axis over ``options.band`` from :func:`item_psd`. [g]"""
+def item_grms(
+    data: xr.Dataset, options: CargoOptions | None = None, spectra: ItemSpectra | None = None
+) -> xr.DataArray:
+    """Grms of every item and axis over ``options.band`` from :func:`item_psd`.
+
+    Parameters
+    ----------
+    data : a result Dataset.
+    options : the band and the PSD's segment length, window and overlap.
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
+
+    Returns
+    -------
+    DataArray ``grms(cargo_item, axis)``. [g]
+    """
     options = options or CargoOptions()
-    value = grms(_welch(data, options), options.band)
+    kept = _spectra(data, spectra)
+    value = grms(kept.psd(options), options.band)
     low, high = options.band
-    return xr.DataArray(
-        value, coords=_coords(data), dims=(CARGO_ITEM, ITEM_AXIS), name="grms",
-        attrs={"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"},
-    )  # fmt: skip
+    attrs = {"units": "g", "long_name": f"Grms {low:g}-{high:g} Hz at the item"}
+    return _labelled(data, {"grms": ((CARGO_ITEM, ITEM_AXIS), np.asarray(value), attrs)})["grms"]
 
 
 def item_srs(
-    data: xr.Dataset, frequency: np.ndarray | None = None, q: float = DEFAULT_Q
+    data: xr.Dataset,
+    frequency: np.ndarray | None = None,
+    q: float = DEFAULT_Q,
+    spectra: ItemSpectra | None = None,
 ) -> xr.Dataset:
     """Shock response spectra (maximax, primary, residual) of every item and axis.
 
@@ -158,20 +339,22 @@ def item_srs(
     data : a result Dataset.
     frequency : natural frequencies; 1-200 Hz on a 1/12-octave grid if None. [Hz]
     q : Q = 1 / (2 zeta).
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
 
     Returns
     -------
     Dataset with ``maximax``, ``primary`` and ``residual`` over (cargo_item, axis, frequency)
     [g]; attrs ``q`` and the free-vibration ``tail_duration`` [s].
     """
-    acc, fs = _acceleration(data)
-    srs = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, frequency, q=q)
+    kept = _spectra(data, spectra)
+    srs = kept.srs(frequency, q)
     dims = (CARGO_ITEM, ITEM_AXIS, "frequency")
-    return xr.Dataset(
+    return _labelled(
+        data,
         {name: (dims, getattr(srs, name), {"units": "g", "long_name": f"{name} SRS at the item"})
          for name in ("maximax", "primary", "residual")},
-        coords={**_coords(data), "frequency": ("frequency", srs.frequency, FREQUENCY_ATTRS)},
-        attrs={"q": srs.q, "tail_duration": srs.tail_duration},
+        srs.frequency,
+        {"q": srs.q, "tail_duration": srs.tail_duration},
     )  # fmt: skip
 
 
@@ -202,21 +385,27 @@ def item_fds(
     return xr.Dataset(
         {"fds": (dims, spectra.fds, {"units": "1", "long_name": "fatigue damage spectrum"}),
          "ers": (dims, spectra.ers, {"units": "g", "long_name": "extreme response spectrum"})},
-        coords={**_coords(data), "frequency": ("frequency", spectra.frequency, FREQUENCY_ATTRS)},
+        coords=_coords(data, spectra.frequency),
         attrs={"b": spectra.b, "q": spectra.q, "duration": spectra.duration},
     )  # fmt: skip
 
 
-def _item_values(data: xr.Dataset, field: str) -> np.ndarray:
-    """A :class:`~cargoride.vehicle.parameters.CargoItem` field of every item of ``data``, from
+def _item_values(data: xr.Dataset, *fields: str) -> list[np.ndarray]:
+    """:class:`~cargoride.vehicle.parameters.CargoItem` fields of every item of ``data``, from
     the run's configuration summary (attrs ``configuration``); NaN where not given."""
     cargo = json.loads(data.attrs.get("configuration", "{}")).get("cargo", [])
-    given = {item["name"]: item.get(field) for item in cargo}
-    values = [given.get(str(name)) for name in data[CARGO_ITEM].values]
-    return np.array([math.nan if v is None else float(v) for v in values], dtype=float)
+    names = [str(name) for name in data.variables[CARGO_ITEM].values]
+    out = []
+    for field in fields:
+        given = {item["name"]: item.get(field) for item in cargo}
+        values = [given.get(name) for name in names]
+        out.append(np.array([math.nan if v is None else float(v) for v in values], dtype=float))
+    return out
 
 
-def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.Dataset:
+def cargo_metrics(
+    data: xr.Dataset, options: CargoOptions | None = None, spectra: ItemSpectra | None = None
+) -> xr.Dataset:
     """Per item and axis: peak g, Grms, SRS peak; fragility margin and verdict; profile margin.
 
     Parameters
@@ -224,6 +413,7 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     data : a result Dataset (its ``acc``; the items' ``fragility``, ``cushion_frequency`` and
         ``cushion_damping`` from its ``configuration`` attribute).
     options : band, PSD and SRS settings and the test profile (:class:`CargoOptions`).
+    spectra : the spectra of ``data`` kept so far (a Result's); computed here if None.
 
     Returns
     -------
@@ -240,9 +430,10 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
     acc, fs = _acceleration(data)
     dims = (CARGO_ITEM, ITEM_AXIS)
     peak = np.max(np.abs(acc), axis=-1) / GRAVITY
-    psd = _welch(data, options)
+    kept = _spectra(data, spectra)
+    psd = kept.psd(options)
     low, high = options.band
-    srs = shock_response_spectrum_by_scaling(acc / GRAVITY, fs, q=options.q)
+    srs = kept.srs(None, options.q)
     variables: dict[str, Any] = {
         "peak_g": (dims, peak, {"units": "g", "long_name": "peak acceleration at the item"}),
         "grms": (dims, grms(psd, options.band),
@@ -251,9 +442,8 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
                      {"units": "g", "long_name": f"largest maximax SRS value, Q = {srs.q:g}"}),
     }  # fmt: skip
     felt = peak
-    frequency, damping = (
-        _item_values(data, "cushion_frequency"),
-        _item_values(data, "cushion_damping"),
+    frequency, damping, fragility = _item_values(
+        data, "cushion_frequency", "cushion_damping", "fragility"
     )
     cushioned = np.isfinite(frequency)
     if cushioned.any():
@@ -264,7 +454,6 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
             dims, product, {"units": "g", "long_name": "peak acceleration of the cushioned product"}
         )  # fmt: skip
         felt = np.where(cushioned[:, None], product, peak)
-    fragility = _item_values(data, "fragility")
     if np.isfinite(fragility).any():
         margin = fragility[:, None] - felt
         verdict = np.where(np.isnan(margin), "", np.where(margin < 0, "exceeded", "within"))
@@ -287,7 +476,7 @@ def cargo_metrics(data: xr.Dataset, options: CargoOptions | None = None) -> xr.D
             dims, worst, {"units": "dB", "long_name": f"worst band margin below {profile.name}"}
         )  # fmt: skip
         attrs["profile"] = profile.name
-    return xr.Dataset(variables, coords=_coords(data), attrs=attrs)
+    return _labelled(data, variables, attrs=attrs)
 
 
 def resolution_warning(resolution: float, model: VehicleModel) -> str | None:
@@ -343,6 +532,7 @@ def band_warning(band: tuple[float, float], sample_rate: float) -> str | None:
 
 __all__ = [
     "CargoOptions",
+    "ItemSpectra",
     "band_warning",
     "cargo_metrics",
     "item_fds",
