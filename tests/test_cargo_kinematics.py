@@ -1,4 +1,4 @@
-"""Item accelerations from the pallet's heave, pitch and roll (MODEL.md §1, §7)."""
+"""Item accelerations from the pallet's heave, pitch and roll (docs/cargo_metrics.md)."""
 
 import numpy as np
 import pytest
@@ -38,7 +38,7 @@ def test_items_symmetric_about_the_centre_see_mirrored_accelerations() -> None:
 
 
 def test_roll_left_side_up_moves_a_high_point_right() -> None:
-    # MODEL.md §1: phi about +x, left side up; a point above the axis moves to -y.
+    # ISO 8855 (docs/model.md): phi about +x, left side up; a point above the axis moves to -y.
     a = point_acceleration(np.array([[0.0, 0.0, 0.5]]), [0.0], [0.0], [2.0])
     assert a[0, LAT, 0] == pytest.approx(-1.0)
 

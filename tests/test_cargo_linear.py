@@ -1,7 +1,7 @@
 """Spectra of records that are linear combinations of a few: equal to the direct computation.
 
 A rigid pallet's items move as combinations of its heave, pitch and roll (small-angle rigid-body
-kinematics, MODEL.md §7), so their Welch PSD and shock response spectra can be formed from
+kinematics, docs/cargo_metrics.md), so their Welch PSD and shock response spectra can be formed from
 three transforms. The references are independent implementations applied to every item signal
 on its own: ``scipy.signal.welch`` (Welch 1967) and the direct ramp-invariant SRS filter
 (Smallwood 1981), one record at a time.

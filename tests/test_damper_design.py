@@ -1,4 +1,4 @@
-"""Tests of the MR damper design model (seed paper eqs. 1-13, MODEL.md §5)."""
+"""Tests of the MR damper design model (seed paper eqs. 1-13, docs/guide/damper.md)."""
 
 from __future__ import annotations
 
@@ -100,7 +100,8 @@ def test_yield_stress_by_hand(geometry):
 
 
 def test_yield_stress_is_clamped_at_zero_at_small_field(geometry):
-    # 0.05 T = 500 G: 0.3575 + 0.237 - 1 = -0.4055 kPa < 0, clamped (MODEL.md §8 E13).
+    # 0.05 T = 500 G: 0.3575 + 0.237 - 1 = -0.4055 kPa < 0, clamped
+    # (docs/guide/errata.md, "Negative yield stress").
     assert yield_stress(0.05, geometry) == 0.0
     assert yield_stress(0.0, geometry) == 0.0
     b = np.linspace(0.0, 1.0, 1001)

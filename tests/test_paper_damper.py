@@ -32,7 +32,7 @@ def test_prototype_is_the_identified_set():
     damper = paper_prototype_damper()
     assert "identified" in damper.provenance
     assert "benchmarks/identify_paper_damper.py" in damper.provenance
-    assert damper.k1 == 0.0 and damper.x0 == 0.0  # double-ended: no accumulator (MODEL.md §4)
+    assert damper.k1 == 0.0 and damper.x0 == 0.0  # double-ended: no accumulator (docs/model.md)
     reference = paper_reference_damper()
     for current in (0.0, 0.75, 2.0):
         assert _peak(damper, current) == pytest.approx(_peak(reference, current), rel=0.01)

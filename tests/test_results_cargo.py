@@ -1,4 +1,4 @@
-"""The cargo items' three-axis accelerations and cargo metrics of a Result (MODEL.md §7)."""
+"""The cargo items' three-axis accelerations and cargo metrics (docs/cargo_metrics.md)."""
 
 import dataclasses
 
@@ -23,9 +23,9 @@ def layout_c():  # type: ignore[no-untyped-def]
 
 
 def test_item_longitudinal_acceleration_is_h_times_pitch_acceleration(layout_c) -> None:  # type: ignore[no-untyped-def]
-    # Hand computation (MODEL.md §2, §7): the frame's plate is in the deck plane, the box centre
-    # 0.5 m above it, so the loaded pallet's centre of mass is 1200 * 0.5 / 1521 m above the
-    # deck and the item's centre h = 0.5 - 600 / 1521 m above it; a_x = h theta_p''.
+    # Hand computation (docs/cargo_metrics.md): the frame's plate is in the deck plane, the
+    # box centre 0.5 m above it, so the loaded pallet's centre of mass is 1200 * 0.5 / 1521 m
+    # above the deck and the item's centre h = 0.5 - 600 / 1521 m above it; a_x = h theta_p''.
     h = 0.5 - 1200.0 * 0.5 / (1200.0 + 321.0)
     data = layout_c.data
     acc = data["acc"].sel(cargo_item="m5")

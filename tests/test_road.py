@@ -1,4 +1,4 @@
-"""Road inputs (MODEL.md §3) and the ISO 8608 generator (ISO 8608:2016)."""
+"""Road inputs (docs/model.md, "Roads") and the ISO 8608 generator (ISO 8608:2016)."""
 
 from __future__ import annotations
 
@@ -82,7 +82,7 @@ def test_iso_seed_reproducible_and_tracks_independent():
 
 
 def test_rear_wheels_see_the_road_wheelbase_later():
-    """MODEL.md §3: rear wheels see h(V t - wheelbase)."""
+    """docs/model.md, "Roads": rear wheels see h(V t - wheelbase)."""
     road = BumpRoad(height=0.15, length=1.2, speed=1.5, distance=1.0).compile(WHEELBASE, 10.0)
     t = np.linspace(0, 10, 20001)
     h, hd = road_heights(road, t)

@@ -42,7 +42,7 @@ def relative_error(result, reference) -> float:
 
 @pytest.mark.parametrize("road", [BumpRoad(), ISO8608Road(seed=5), HarmonicRoad()])
 def test_compiled_rhs_equals_numpy_rhs(road, paper_a):
-    """The compiled kernel and the independent numpy version of MODEL.md agree."""
+    """The compiled kernel and the independent numpy version of the model's equations agree."""
     model = build_model(paper_a)
     system = pack_system(model, road.compile(model.wheelbase, 10.0), np.full(4, 0.7))
     unpacked = unpack_system(system)

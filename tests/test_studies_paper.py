@@ -55,8 +55,9 @@ def test_paper_values_file_has_tables_2_4_5_with_rows_and_columns():
     assert tables == {"2", "4", "5"}
     bump = [r for r in values if r["row"] == "Speed Bump / 0 A" and r["metric"] == "peak_z_p"]
     assert len(bump) == 1 and bump[0]["value"] == 0.16 and bump[0]["unit"] == "m"
-    assert any("E10" in r["note"] for r in values)
-    assert any("E11" in r["note"] for r in values)
+    # Table 4/5 typos: an RMS value above its own peak
+    assert any("0.16 rad exceeds its peak 0.042 rad" in r["note"] for r in values)
+    assert any("0.068 rad exceeds its peak 0.011 rad" in r["note"] for r in values)
     assert len([r for r in values if str(r["table"]) == "2"]) == 4
 
 

@@ -1,4 +1,4 @@
-"""Model assembly from geometry (MODEL.md §2): matrices, masses, static sag, modes."""
+"""Model assembly from geometry (docs/model.md): matrices, masses, static sag, modes."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def test_total_mass_configuration_a(paper_a):
 
 
 def test_static_sag_hand_values(paper_a):
-    """Mean sag = weight carried / (4 k): MODEL.md §2 and §8 E14 (0.26 m and 0.43 m)."""
+    """Mean sag = weight carried / (4 k): docs/guide/errata.md, "Static sag" (0.26, 0.43 m)."""
     sag = build_model(paper_a).static_sag()
     g = GRAVITY
     secondary = np.mean([sag[f"secondary_{c}"] for c in ("fl", "fr", "rl", "rr")])

@@ -4,7 +4,7 @@ the files of ``cargoride run`` and the dashboard's export).
 
 Variables (all over ``time`` [s]):
 
-- every generalised coordinate of MODEL.md §1 (``z_fl`` .. ``phi_p``), its rate (``*_rate``)
+- every generalised coordinate (docs/model.md: ``z_fl`` .. ``phi_p``), its rate (``*_rate``)
   and its acceleration (``*_acc``);
 - over ``damper`` (fl, fr, rl, rr): ``damper_force`` [N] (tension positive), ``damper_stroke``
   [m] (extension from the static position), ``damper_velocity`` [m/s], ``damper_current``
@@ -303,7 +303,7 @@ def build_dataset(
 def item_axes_acceleration(
     model: VehicleModel, acceleration: np.ndarray, vertical: np.ndarray
 ) -> np.ndarray:
-    """Each item's acceleration along x, y, z at its box centre (MODEL.md §7).
+    """Each item's acceleration along x, y, z at its box centre (docs/cargo_metrics.md).
 
     Parameters
     ----------

@@ -326,7 +326,7 @@ class Scenario(_Strict):
             return build_configuration(self.vehicle, self.damper_model())
 
     def model(self) -> VehicleModel:
-        """The assembled 10-DOF model of :meth:`configuration` (MODEL.md §2)."""
+        """The assembled 10-DOF model of :meth:`configuration` (docs/model.md)."""
         from cargoride.vehicle.assembly import build_model
 
         configuration = self.configuration()

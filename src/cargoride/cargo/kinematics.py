@@ -1,4 +1,5 @@
-"""Acceleration of a point on the pallet from the pallet's heave, pitch and roll (MODEL.md §7).
+"""Acceleration of a point on the pallet from the pallet's heave, pitch and roll
+(docs/cargo_metrics.md).
 
 Axes are ISO 8855: x forward, y left, z up; pitch theta about +y (nose down positive), roll phi
 about +x (left side up positive). For a point at (x, y, h) relative to the loaded pallet's
@@ -6,13 +7,13 @@ centre of mass, small angles, the rigid-body acceleration is
 
     a_x = h theta''            (longitudinal; the chassis' own surge is zero in this model)
     a_y = -h phi''             (lateral)
-    a_z = z'' - x theta'' + y phi''   (vertical, MODEL.md §1: w = z - x theta + y phi).
+    a_z = z'' - x theta'' + y phi''   (vertical, docs/model.md: w = z - x theta + y phi).
 
 With ``include_tilt`` the longitudinal and lateral channels are the specific force in the
 pallet's axes, what an accelerometer fixed to the item reads and what its restraints carry:
 a tilted deck adds the component of gravity along it, ``a_x - g theta`` and ``a_y + g phi``
 (gravity in the body frame is (g sin theta, -g sin phi, -g) to first order). The default is
-the inertial acceleration that MODEL.md §7 specifies; the tilt term matters for pallet pitch and
+the inertial acceleration at the point; the tilt term matters for pallet pitch and
 roll modes near 1 Hz, where g theta is of the order of h theta'' (their ratio is
 g / (h w^2)). The vertical channel is about static equilibrium: the static 1 g is not in it.
 """
@@ -41,7 +42,7 @@ def item_positions(model: VehicleModel) -> np.ndarray:
     Notes
     -----
     (x, y) are the plan positions the model uses for the item rows; h is the box centre's
-    height above the deck (half its height, MODEL.md §2: boxes stand on the deck) less the
+    height above the deck (half its height, boxes stand on the deck) less the
     height of the loaded pallet's centre of mass above the deck (the frame's plate in the deck
     plane, the items' boxes above it: :func:`cargoride.vehicle.layout.mass_properties`).
 

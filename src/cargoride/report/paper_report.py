@@ -8,7 +8,6 @@ solver option or study setting that defines it; none is typed into the text.
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 from typing import Any
 
@@ -79,15 +78,6 @@ WHEELBASE = PAPER_CONFIGURATION.truck.wheelbase  # [m]
 
 def _mm(metres: float) -> str:
     return f"{1e3 * metres:g} mm"
-
-
-_SPEC_REFERENCE = re.compile(r"MODEL\.md E\d+:\s*")
-
-
-def _note(text: str) -> str:
-    """A paper-value note without its specification reference (``MODEL.md E10: ``), which a
-    reader of the report cannot look up; the note itself says what is wrong."""
-    return _SPEC_REFERENCE.sub("", text)
 
 
 def _roads_text() -> str:
@@ -489,10 +479,10 @@ def _comparison_section(report: Document, study: PaperStudy, tables: Path) -> No
     )
     headers = ["table", "row", "column", "geometry", "paper", "ours", "difference", "note"]
     body = [[r["table"], r["row"], r["column"], r["geometry"], r["paper"], r["ours"],
-             pct(r["relative_difference"]), _note(r["note"])] for r in rows]  # fmt: skip
+             pct(r["relative_difference"]), r["note"]] for r in rows]  # fmt: skip
     report.table(headers, body)
     full = [[r["table"], r["row"], r["column"], r["geometry"], r["metric"], r["unit"],
-             r["paper"], r["ours"], r["relative_difference"], _note(r["note"])]
+             r["paper"], r["ours"], r["relative_difference"], r["note"]]
             for r in study.comparison]  # fmt: skip
     write_csv(tables / "comparison.csv",
                ["table", "row", "column", "geometry", "metric", "unit", "paper", "ours",

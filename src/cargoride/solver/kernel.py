@@ -2,7 +2,7 @@
 
 State vector (``N_STATE = 32``), in this order::
 
-    q[10]  generalised coordinates (MODEL.md §1)            [m, rad]
+    q[10]  generalised coordinates (docs/model.md)            [m, rad]
     v[10]  their rates                                       [m/s, rad/s]
     y[4]   Spencer internal displacement of each damper      [m]
     z[4]   Bouc-Wen evolutionary variable of each damper     [m]
@@ -21,7 +21,7 @@ laws' commands before the slew limit, which dampers have ideal sensors and the d
 are kept in ``work`` too (``SAMPLE``, ``FILTERS``, ``LAW_OUTPUT``, ``IDEAL``, ``RING``).
 
 The linear part is one matrix ``lin = M^-1 [-K, -C, B_k, B_c]`` acting on ``[q, v, h, h']``;
-each MR damper adds ``-M^-1 J_d^T F`` (MODEL.md §2).
+each MR damper adds ``-M^-1 J_d^T F`` (docs/model.md, "Elements and assembly").
 
 The whole model travels as one flat float vector ``system`` (built by
 :func:`cargoride.solver.system.pack_system`; layout in the ``S_*`` constants below), so that

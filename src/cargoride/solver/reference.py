@@ -1,8 +1,8 @@
 """The readable reference: the same model as a numpy right-hand side, and scipy's solvers.
 
-:func:`numpy_rhs` is written independently of the compiled kernel, straight from MODEL.md
-(element rows, Spencer's equations, the road functions), so that the two check each other. Both
-can be handed to ``scipy.integrate.solve_ivp`` by :func:`solve_scipy`.
+:func:`numpy_rhs` is written independently of the compiled kernel, straight from the model's
+equations of docs/model.md (element rows, Spencer's equations, the road functions), so that the
+two check each other. Both can be handed to ``scipy.integrate.solve_ivp`` by :func:`solve_scipy`.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ def _law(p: np.ndarray, index: int, u: float) -> float:
 
 
 def _spencer(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: float):
-    """MODEL.md §4, written out again (not the compiled version)."""
+    """The Spencer damper (docs/model.md), written out again, not compiled."""
     params = {name: _law(p, i, u) for i, name in enumerate(CURRENT_PARAMETERS)}
     n, k1, x0 = p[1], p[2], p[3]
     if p[0] == 1:
@@ -46,7 +46,7 @@ def _spencer(p: np.ndarray, x: float, x_dot: float, y: float, z: float, u: float
 
 
 def _road(t: float, m: dict) -> tuple[np.ndarray, np.ndarray]:
-    """MODEL.md §3: heights and rates under fl, fr, rl, rr."""
+    """Road heights (docs/model.md, "Roads"): heights and rates under fl, fr, rl, rr."""
     params, speed = m["params"], m["speed"]
     s = m["start"] + speed * t + m["offsets"]
     if m["kind"] == 0:
