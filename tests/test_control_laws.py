@@ -59,6 +59,26 @@ def test_the_truck_lqr_damps_the_pallet_and_no_weight_gives_no_feedback(paper_a)
     assert not np.any(lqr_gains(model, none))
 
 
+def test_the_lqr_gains_are_kept_per_model_and_weights(paper_a):
+    """A second call with an equal model and weights returns the kept gains (no Riccati solve);
+    a model changed in place (a stiffer suspension) or other weights get their own: the
+    closed loop of the changed model with its gains is stable, and they differ."""
+    model = build_model(paper_a)
+    law = ControlLaw("clipped_optimal")
+    first = lqr_gains(model, law)
+    assert lqr_gains(build_model(paper_a), law) is first and not first.flags.writeable
+    heavier = ControlLaw("clipped_optimal", lqr_velocity=0.05)
+    assert np.abs(lqr_gains(model, heavier)).max() > np.abs(first).max()
+    model.K = 2.0 * model.K
+    stiffer = lqr_gains(model, law)
+    assert not np.allclose(stiffer, first)
+    n = 10
+    minv = np.linalg.inv(model.M)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ model.K, -minv @ model.C]])
+    b = np.vstack([np.zeros((n, 4)), -minv @ model.damper_rows.T])
+    assert np.linalg.eigvals(a - b @ stiffer).real.max() < 0.0
+
+
 @pytest.mark.parametrize(
     ("force", "desired", "expected"),
     [

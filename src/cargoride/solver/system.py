@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from cargoride.control import DESIRED_FORCE_LAWS, ControlLaw
@@ -119,6 +121,9 @@ def lqr_gains(model: AssembledModel, control: ControlLaw) -> np.ndarray:
     ``1 / lqr_velocity^2`` on their rates, ``R = I / f_ref^2`` (Dyke, Spencer, Sain, Carlson
     1996 design the primary controller of clipped-optimal control the same way, as an LQR).
 
+    The Riccati solve (about 20 ms) is kept for the last 64 models and weights: a batch or a
+    study of one truck solves it once.
+
     Parameters
     ----------
     model : the assembled vehicle model.
@@ -127,32 +132,59 @@ def lqr_gains(model: AssembledModel, control: ControlLaw) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        ``K``, (4, 20): one row per damper over ``[q, v]``. [N/m, N s/m]
+        ``K``, (4, 20), read-only: one row per damper over ``[q, v]``. [N/m, N s/m]
     """
+    matrices = (model.M, model.K, model.C, model.damper_rows)
+    return _lqr_gains(
+        *(np.ascontiguousarray(m, dtype=float).tobytes() for m in matrices),
+        float(control.lqr_displacement),
+        float(control.lqr_velocity),
+        float(control.f_ref),
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _lqr_gains(
+    m_bytes: bytes,
+    k_bytes: bytes,
+    c_bytes: bytes,
+    rows_bytes: bytes,
+    displacement: float,
+    velocity: float,
+    f_ref: float,
+) -> np.ndarray:
+    """:func:`lqr_gains` of the model's ``M``, ``K``, ``C`` and damper rows (their bytes, the
+    cache's key) and the law's Bryson weights."""
+    square = (k.N_DOF, k.N_DOF)
+    m_full = np.frombuffer(m_bytes).reshape(square)
+    k_full = np.frombuffer(k_bytes).reshape(square)
+    c_full = np.frombuffer(c_bytes).reshape(square)
+    damper_rows = np.frombuffer(rows_bytes).reshape(k.N_DAMPER, k.N_DOF)
     # Only the coordinates that something acts on: a lumped car's idle coordinates (free,
     # massive, unforced: uncontrollable double integrators) would leave the Riccati equation
     # without a stabilising solution; their gains are zero.
-    coupled = (model.K != 0) | (model.C != 0)
+    coupled = (k_full != 0) | (c_full != 0)
     np.fill_diagonal(coupled, False)
     active = np.flatnonzero(
-        coupled.any(axis=0) | coupled.any(axis=1) | (model.damper_rows != 0).any(axis=0)
+        coupled.any(axis=0) | coupled.any(axis=1) | (damper_rows != 0).any(axis=0)
     )
     n = active.size
-    minv = np.linalg.inv(model.M)[np.ix_(active, active)]
-    stiffness, damping = model.K[np.ix_(active, active)], model.C[np.ix_(active, active)]
+    minv = np.linalg.inv(m_full)[np.ix_(active, active)]
+    stiffness, damping = k_full[np.ix_(active, active)], c_full[np.ix_(active, active)]
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ stiffness, -minv @ damping]])
-    b = np.vstack([np.zeros((n, k.N_DAMPER)), -minv @ model.damper_rows[:, active].T])
+    b = np.vstack([np.zeros((n, k.N_DAMPER)), -minv @ damper_rows[:, active].T])
     q = np.zeros(2 * n)
     for c in range(PALLET, PALLET + 3):  # heave, pitch, roll
         if c in active:
             i = int(np.flatnonzero(active == c)[0])
-            q[i] = control.lqr_displacement**-2.0
-            q[n + i] = control.lqr_velocity**-2.0
-    r = np.eye(k.N_DAMPER) / control.f_ref**2
+            q[i] = displacement**-2.0
+            q[n + i] = velocity**-2.0
+    r = np.eye(k.N_DAMPER) / f_ref**2
     gains = np.zeros((k.N_DAMPER, 2 * k.N_DOF))
     reduced = lqr_gain(a, b, np.diag(q), r)
     gains[:, active] = reduced[:, :n]
     gains[:, k.N_DOF + active] = reduced[:, n:]
+    gains.flags.writeable = False
     return gains
 
 
