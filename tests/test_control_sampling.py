@@ -71,7 +71,7 @@ def test_samples_inside_steps_agree_with_a_breakpoint_at_every_sample(
     paper, law, settings, tolerance
 ):
     """At the default ``rtol = 1e-6`` within ``tolerance`` of the reference (measured:
-    8e-7 schedule, 1.7e-6 skyhook, 3.9e-6 add, 5.6e-6 continuous skyhook; stopping at
+    8e-7 schedule, 1.1e-6 skyhook, 5.6e-6 add, 5.6e-6 continuous skyhook; stopping at
     every sample at ``rtol = 1e-6`` gives 0.4-2.8e-6), and within 1e-8 at ``rtol = 1e-10``:
     the held command is the same law on the same samples, only the integration differs.
     A sample's interpolation at ``0.999 theta`` fails all four cases (3.5e-3 for skyhook)."""
@@ -86,9 +86,10 @@ def test_samples_inside_steps_agree_with_a_breakpoint_at_every_sample(
 def test_on_off_skyhook_costs_a_few_steps_per_switch(paper):
     """A step ends at a sample only where the command changes: on-off skyhook (Karnopp,
     Crosby, Harwood 1974) takes at most the constant current's steps plus four per switching
-    sample (the truncated step and the Bouc-Wen transient after the jump of the current:
-    11 362 against 7 012 + 4 x 1478), and under 0.7 of the steps of stopping at every one of
-    the 10 000 samples (17 367)."""
+    sample (the truncated step and the steps that resolve the ringing the force's jump
+    excites: 11 387 against 7 012 + 4 x 1478), at most 21 right-hand sides more per switching
+    sample (20.7: 75 238 against 44 647), and under 0.7 of the steps of stopping at every one
+    of the 10 000 samples (17 367)."""
     control = ControlLaw("skyhook")
     constant = simulate(paper, ROAD, duration=DURATION)
     result = simulate(paper, ROAD, duration=DURATION, control=control)
@@ -99,6 +100,7 @@ def test_on_off_skyhook_costs_a_few_steps_per_switch(paper):
     assert 1000 < switches < 2000  # 1478 samples change the command of at least one damper
     steps = result.data.attrs["steps"]
     assert steps <= constant.data.attrs["steps"] + 4 * switches
+    assert result.data.attrs["rhs_calls"] <= constant.data.attrs["rhs_calls"] + 21 * switches
     _, every = run(paper, control, 1e-6, True)
     assert steps < 0.7 * every[1]
 
