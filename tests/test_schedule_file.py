@@ -59,6 +59,13 @@ def test_a_schedule_file_runs_as_the_inline_table(tmp_path):
         ("0.0, 0.0\n0.1, 1.0, 3.0\n", r"profile\.csv: line 2 .*two columns: t \[s\], I \[A\]"),
         ("0.0, 0.0\n0.1, one\n", r"profile\.csv: line 2 .*two numbers"),
         ("t, I\n", r"control\.schedule_file .*profile\.csv.*a CSV with rows"),
+        # the separator of some locales' spreadsheets (RFC 4180 CSV separates with commas)
+        (
+            "t;I\n0.0;0.0\n0.1;1.0\n",
+            r"profile\.csv: line 2 = \['0\.0;0\.0'\].*separated by "
+            r"commas \(this line uses ';'\)",
+        ),
+        ("0.0\t0.0\n", r"profile\.csv: line 1 = \['0\.0\\t0\.0'\].*commas \(this line uses tabs\)"),
     ],
 )
 def test_bad_schedule_files_name_the_file_line_and_value(tmp_path, csv, match):

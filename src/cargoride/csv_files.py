@@ -4,8 +4,8 @@ reader for all.
 Blank lines and lines starting with ``#`` are skipped; a row that is not numbers before the
 first row of numbers is the header (the last such row). Every problem becomes an
 :class:`~cargoride.errors.InputError` naming the file, and for a bad row its line: missing,
-not UTF-8 text, NUL bytes, a row that is not numbers or has the wrong number of columns, no
-rows.
+not UTF-8 text, NUL bytes, a row that is not numbers or has the wrong number of columns, a
+row of numbers separated by another character than the comma (``;``, tabs), no rows.
 """
 
 from __future__ import annotations
@@ -76,6 +76,7 @@ def read_csv_table(path: str | Path, field: str, columns: tuple[str, ...]) -> Cs
         try:
             values = [float(v) for v in row]
         except ValueError:
+            _reject_other_separators(path, number, row)
             if not rows:
                 header, header_line = row, number
                 continue
@@ -89,6 +90,27 @@ def read_csv_table(path: str | Path, field: str, columns: tuple[str, ...]) -> Cs
     if not rows:
         raise InputError(field, str(path), f"a CSV with rows {', '.join(columns)}")
     return CsvTable(np.array(rows), lines, header, header_line)
+
+
+_SEPARATORS = {";": "';'", "\t": "tabs", "|": "'|'"}
+"""Separators other than the comma that spreadsheets write, with their names in messages."""
+
+
+def _reject_other_separators(path: Path, number: int, row: list[str]) -> None:
+    """An :class:`InputError` naming the line if ``row`` is numbers split by another separator
+    than the comma (a ``;`` CSV of a spreadsheet with a decimal-comma locale)."""
+    for separator, name in _SEPARATORS.items():
+        cells = [c for cell in row for c in cell.split(separator)]
+        if len(cells) <= len(row):
+            continue
+        try:
+            [float(c) for c in cells]
+        except ValueError:
+            continue
+        raise InputError(
+            f"{path}: line {number}", row,
+            f"numbers separated by commas (this line uses {name})",
+        )  # fmt: skip
 
 
 __all__ = ["CsvTable", "read_csv_table", "read_text"]
