@@ -204,3 +204,39 @@ def _recommended_runs_as_the_search_ran_it(out: Path, tmp_path: Path) -> None:
     assert float(front.loc[same, "worst_item_rms_acc:iso"].iloc[0]) == pytest.approx(
         float(np.mean(evaluation.values["worst_item_rms_acc"][:2])), rel=1e-12
     )
+
+
+def test_the_progress_line_fits_80_columns_and_says_what_it_shows():
+    """The optimise progress line (text, bar, generations, time) at 80 columns: the text is
+    not cut by the table (it used to be: every objective's name and value), three objectives
+    with units fit, and a fourth is ellipsised by the text itself."""
+    import io
+
+    from rich.console import Console
+
+    from cargoride.cli import design
+
+    best = {"worst_item_rms_g_z:iso+1std": 0.0123456, "worst_item_peak_acc:bump": 12.3456,
+            "worst_item_rms_acc": float("nan")}  # fmt: skip
+    units = ["g", "m/s^2", "m/s^2"]
+    text = design.best_so_far(best, units)
+    assert text == "best each: 0.0123 g | 12.3 m/s^2 | - m/s^2"
+    longer = design.best_so_far({**best, "peak_g": 1.5}, [*units, "g"])
+    assert len(longer) == design.DESCRIPTION_WIDTH and longer.endswith("…")
+    bar, screen = design.progress_bar(), Console(width=80, file=io.StringIO(), record=True)
+    for description in (text, longer):
+        task = bar.add_task(description, total=120, completed=117)
+        screen.print(bar.make_tasks_table([t for t in bar.tasks if t.id == task]))
+    lines = screen.export_text().splitlines()
+    assert len(lines) == 2 and all(len(line) <= 80 for line in lines), lines
+    assert lines[0].startswith(text) and "117/120" in lines[0]
+    assert lines[1].startswith(longer)
+
+
+def test_optimise_says_what_its_progress_bar_shows(tmp_path):
+    out = tmp_path / "out"
+    args = ["design", "optimise", str(design_file(tmp_path, 1)), "-o", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "the best feasible value of each objective so far" in result.output
+    assert "worst_item_rms_acc:iso [m/s^2]" in result.output

@@ -31,6 +31,36 @@ Workers = Annotated[
 ]
 
 
+DESCRIPTION_WIDTH = 44
+"""Characters of the progress line's text: with the bar, count and time it fits 80 columns."""
+
+
+def progress_bar(disable: bool = False) -> Progress:
+    """The search's progress line: the best so far, a bar, generations done, time."""
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(bar_width=12),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        disable=disable,
+    )
+
+
+def best_so_far(best: dict[str, float], units: list[str]) -> str:
+    """The progress line's text: each objective's best feasible value so far, in the order of
+    the design file, ``-`` while no design is feasible (cut to :data:`DESCRIPTION_WIDTH`).
+
+    >>> best_so_far({"worst_item_rms_g_z:iso+1std": 0.0123456, "peak:bump": math.nan},
+    ...             ["g", "m/s^2"])
+    'best each: 0.0123 g | - m/s^2'
+    """
+    values = [f"{v:.3g}" if math.isfinite(v) else "-" for v in best.values()]
+    shown = [f"{v} {u}".strip() for v, u in zip(values, units, strict=True)]
+    text = "best each: " + " | ".join(shown)
+    return text if len(text) <= DESCRIPTION_WIDTH else text[: DESCRIPTION_WIDTH - 1] + "…"
+
+
 @command(design_app)
 def optimise(
     design_file: DesignFile,
@@ -66,21 +96,19 @@ def optimise(
             f"{problem.generations} generations x {problem.population} designs x "
             f"{len(problem.roads.roads)} roads"
         )
-        with Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=console,
-            disable=not progress,
-        ) as bar:
+        if progress:
+            console.print(
+                "the bar shows the best feasible value of each objective so far, each on its "
+                "own (from different designs; the recommended design comes at the end): "
+                + ", ".join(f"{o.name} [{o.units}]" for o in problem.objectives),
+                highlight=False,
+            )
+        with progress_bar(disable=not progress) as bar:
             task = bar.add_task("generation", total=problem.generations)
+            units = [o.units for o in problem.objectives]
 
             def show(done: int, total: int, best: dict[str, float]) -> None:
-                shown = ", ".join(
-                    f"{k} {v:.4g}" if math.isfinite(v) else f"{k} -" for k, v in best.items()
-                )
-                bar.update(task, completed=done, description=f"best: {shown}")
+                bar.update(task, completed=done, description=best_so_far(best, units))
 
             if dask or scheduler:
                 from cargoride.studies.executors import make_executor
