@@ -93,16 +93,23 @@ def test_interrupted_study_resumes_with_identical_results(tmp_path):
         if len(finished) == 3:
             raise KeyboardInterrupt
 
+    phases: list[str] = []
     with pytest.raises(KeyboardInterrupt):
-        run_study(study, SerialExecutor(), folder, progress=False, chunk_size=2, on_case=interrupt)
+        run_study(study, SerialExecutor(), folder, progress=False, chunk_size=2, on_case=interrupt,
+                  phase=phases.append)  # fmt: skip
     assert CaseStore(folder).done() == set(finished)
-    resumed = run_study(study, SerialExecutor(), folder, resume=True, progress=False)
+    resumed = run_study(study, SerialExecutor(), folder, resume=True, progress=False,
+                        phase=phases.append, of="small")  # fmt: skip
     assert resumed.stats.resumed == 3
     assert resumed.stats.ran == len(study.cases()) - 3
     xr.testing.assert_identical(resumed.data, reference)
-    again = run_study(study, SerialExecutor(), folder, resume=True, progress=False)
+    again = run_study(study, SerialExecutor(), folder, resume=True, progress=False,
+                      phase=phases.append)  # fmt: skip
     assert again.stats.ran == 0
     xr.testing.assert_identical(again.data, reference)
+    n = len(study.cases())  # the phase lines count the loaded cases apart from those that run
+    assert phases == [f"running the {n} cases", f"running {n - 3} of {n} cases of small; 3 loaded",
+                      f"running 0 of {n} cases; {n} loaded"]  # fmt: skip
 
 
 def test_case_ids_depend_on_the_scenario_only():

@@ -144,9 +144,11 @@ def sweep(
     ) as folder:
         out = folder.path
         announce_compiling()
-        phases(f"running the {len(study.cases())} cases of {study.name}")
         with _executor(kind, workers, scheduler) as executor:
-            result = run_study(study, executor, out / "cases", resume=resume, progress=progress)
+            result = run_study(
+                study, executor, out / "cases", resume=resume, progress=progress, phase=phases,
+                of=study.name,
+            )  # fmt: skip
         phases("writing the dataset and the report")
         save_dataset(result.data, out / f"{_file_name(study.name)}.nc")
         paths = write_sweep_report(result, out)

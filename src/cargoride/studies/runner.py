@@ -80,6 +80,8 @@ def run_cases(
     chunk_size: int | None = None,
     on_case: Callable[[dict[str, Any]], None] | None = None,
     description: str = "cases",
+    phase: Callable[[str], None] | None = None,
+    of: str = "",
 ) -> tuple[dict[str, dict[str, Any]], RunStats]:
     """Run ``cases`` (skipping those already in ``folder`` if ``resume``); outputs by id.
 
@@ -93,6 +95,8 @@ def run_cases(
     chunk_size : cases per chunk; default about four chunks per worker, at most 4 cases.
     on_case : called with each finished output after it is written (tests interrupt here).
     description : label of the progress bar.
+    phase : called with :func:`running` once the cases to run are known.
+    of : what the cases are of, in that phase's text (``"bump sweep"``).
     """
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
@@ -106,6 +110,8 @@ def run_cases(
         outputs.update(store.resume(set(unique)))
         stats.resumed = len(outputs)
     pending = [c for c in unique.values() if c["id"] not in outputs]
+    if phase is not None:
+        phase(running(len(unique), stats.resumed, of))
     # Longest first (by simulated duration), so that the last chunks to finish are short ones.
     pending.sort(key=lambda c: -float(c["scenario"].get("duration", 10.0)))
     # Small chunks: an interruption loses only the chunks in flight, and the load balances.
@@ -135,6 +141,18 @@ def run_cases(
     stats.failed = sum(1 for o in outputs.values() if o["status"] != Status.SUCCESS)
     stats.wall_time = time.perf_counter() - started
     return outputs, stats
+
+
+def running(cases: int, loaded: int, of: str = "") -> str:
+    """The phase line of a run of ``cases`` of which ``loaded`` come from a previous run.
+
+    >>> running(36, 0), running(36, 9, "the paper study")
+    ('running the 36 cases', 'running 27 of 36 cases of the paper study; 9 loaded')
+    """
+    of = f" of {of}" if of else ""
+    if not loaded:
+        return f"running the {cases} cases{of}"
+    return f"running {cases - loaded} of {cases} cases{of}; {loaded} loaded"
 
 
 def run_grids(
@@ -167,10 +185,9 @@ def run_grids(
     cases = [case for study in studies.values() for case in study.cases()]
     phase = phase or (lambda name: None)
     started = time.perf_counter()
-    phase(f"running the {len({case['id'] for case in cases})} cases")
     outputs, stats = run_cases(
         cases, executor or SerialExecutor(), Path(folder) / "cases", resume, progress,
-        description=description,
+        description=description, phase=phase,
     )  # fmt: skip
     elapsed = time.perf_counter() - started
     phase("assembling and saving the study datasets")
@@ -202,7 +219,8 @@ def run_study(
     folder : where every finished case is written; ``None`` keeps them in memory only.
     resume : load the cases already in ``folder`` instead of running them again.
     progress : show a rich progress bar.
-    **options : forwarded to :func:`run_cases` (``chunk_size``, ``on_case``).
+    **options : forwarded to :func:`run_cases` (``chunk_size``, ``on_case``, ``phase``,
+        ``of``).
 
     Returns
     -------
@@ -215,4 +233,4 @@ def run_study(
     return StudyResult(study.assemble(outputs), stats)
 
 
-__all__ = ["RunStats", "StudyResult", "run_cases", "run_grids", "run_study"]
+__all__ = ["RunStats", "StudyResult", "run_cases", "run_grids", "run_study", "running"]
