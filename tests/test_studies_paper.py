@@ -11,7 +11,7 @@ from cargoride.studies.executors import SerialExecutor
 from cargoride.studies.paper import (
     PaperStudyOptions,
     compare_with_paper,
-    equivalent_damping_ratio,
+    paper_damping_ratio,
     paper_studies,
     paper_values,
     run_paper_study,
@@ -109,12 +109,31 @@ def test_table2_and_damping_ratio(tiny):
     assert identified[2.0] == pytest.approx(1.92, rel=0.03)
     table2 = [r for r in tiny.comparison if str(r["table"]) == "2"]
     assert all(math.isfinite(r["ours"]) for r in table2)
-    # closed form: four dashpots of 3000 N / (2 pi 1 Hz 15 mm) on the 2621 kg pallet and four
-    # 25 kN/m springs (paper Table 3, §4.2): zeta = 4 c / (2 sqrt(4 k m)) = 3.93
-    c = 3000.0 / (2 * math.pi * 1.0 * 0.015)
-    zeta = 4 * c / (2 * math.sqrt(4 * 25_000.0 * 2621.0))
-    assert equivalent_damping_ratio(3000.0)["damping_ratio"] == pytest.approx(zeta, rel=1e-12)
-    assert zeta == pytest.approx(3.93, abs=0.005)
+    # One damping ratio for the report, the locking verdict and docs/design.md:
+    # zeta = c_eq / (2 sqrt(k m/4)), c_eq = E / (pi omega X^2) (equivalent viscous damping,
+    # Chopra, Dynamics of Structures, ch. 3) of the damper at 0 A on +-15 mm at the pallet's
+    # heave frequency; k = 25 kN/m one spring, m = 2621 kg the loaded pallet (paper Table 3).
+    # E here by Simpson's rule on the power F v over the last period, not the F-x loop.
+    from scipy.integrate import simpson
+
+    from cargoride.damper.spencer import harmonic_force
+    from cargoride.presets.paper import paper_configuration
+    from cargoride.vehicle.assembly import build_model
+    from cargoride.vehicle.locking import locking_at_zero_current
+
+    ratio = tiny.damper["damping_ratio"]
+    model = build_model(paper_configuration("A"))
+    assert ratio == paper_damping_ratio()
+    assert ratio["damping_ratio"] == locking_at_zero_current(model).damping_ratio
+    f, amplitude = ratio["frequency"], ratio["amplitude"]
+    assert amplitude == 0.015
+    t, _, v, force = harmonic_force(model.dampers[0], f, amplitude, 0.0, cycles=3.0)
+    last = t >= t[-1] - 1.0 / f
+    energy = simpson(force[last] * v[last], x=t[last])
+    c_eq = energy / (math.pi * 2 * math.pi * f * amplitude**2)
+    zeta = c_eq / (2 * math.sqrt(25_000.0 * 2621.0 / 4))
+    assert ratio["damping_ratio"] == pytest.approx(zeta, rel=2e-3)
+    assert f"{zeta:.2f}" == "8.05"  # the value docs/design.md and docs/paper_study.md state
 
 
 def test_study_results_saved_as_netcdf(tiny, tmp_path):

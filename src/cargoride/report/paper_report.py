@@ -618,9 +618,9 @@ def _sized_section(report: Document, study: PaperStudy, tables: Path) -> None:
         report.paragraph(
             f"The best is s = {scale:.3g} (geometric mean {chosen['score']:.3g}: "
             + ", ".join(f"{r} road {pct(float(chosen[r]) - 1.0)}" for r in roads)
-            + " against the paper's damper). As a dashpot its off-state force gives the loaded "
-            f"pallet a heave damping ratio of about {ratio * scale:.2g} (the paper's damper: "
-            f"{ratio:.2g}; the ratio scales with the force)."
+            + " against the paper's damper). At 0 A it gives the loaded pallet a heave damping "
+            f"ratio of {ratio * scale:.2g} (the paper's damper: {ratio:.3g}; the ratio scales "
+            "with the force)."
         )
     else:
         report.paragraph(f"The force scale was given: s = {scale:.3g}.")
@@ -732,11 +732,12 @@ def _discussion_section(report: Document, study: PaperStudy) -> None:
             f"strokes below {1e3 * effect.peak_stroke:.1f} mm (largest damper force "
             f"{effect.peak_force:.0f} N), so the pallet moves almost rigidly with the chassis at "
             "every current and the current has little left to change. "
-            f"As a dashpot, {ratio['dashpot'] / 1e3:.1f} kN s/m per corner "
-            f"(its {off:g} A design force over the test's peak speed) gives the "
-            f"{ratio['pallet_mass']:.0f} kg pallet on its four "
-            f"{ratio['spring_stiffness'] / 1e3:.0f} kN/m springs a heave "
-            f"damping ratio of {ratio['damping_ratio']:.1f}: far past "
+            f"As a dashpot, {ratio['dashpot'] / 1e3:.1f} kN s/m per corner (the viscous "
+            f"damping that dissipates what the damper does at {off:g} A on a "
+            f"+-{_mm(ratio['amplitude'])} stroke at the pallet's {ratio['frequency']:.2f} Hz "
+            f"heave, dampers removed) gives the {ratio['pallet_mass']:.0f} kg pallet on its four "
+            f"{ratio['spring_stiffness'] / 1e3:.0f} kN/m springs a heave damping ratio "
+            f"c / (2 sqrt(k m/4)) of {ratio['damping_ratio']:.2f}: far past "
             "critical, so it locks the pallet before any current is applied."
         )
     if found.locked is not None:

@@ -35,7 +35,6 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from cargoride.damper.sizing import DESIGN_AMPLITUDE, DESIGN_FREQUENCY
 from cargoride.presets.paper import (
     LAYOUT_CARGO_MASS,
     LAYOUTS,
@@ -352,7 +351,8 @@ def damper_table2(currents: tuple[float, ...] = TABLE2_CURRENTS) -> dict[str, An
         The identified Spencer damper's ratios (``identified``), the design model's
         (``design``, eqs. 1-13), the test's ``frequency`` [Hz] and ``amplitude`` [m], the design
         model's peak forces at 0 A and its largest current (``design_peaks`` [N]), its Fig. 2
-        test (``design_test``) and the equivalent ``damping_ratio`` of the off-state design force.
+        test (``design_test``) and the pallet's heave ``damping_ratio`` at 0 A
+        (:func:`paper_damping_ratio`).
     """
     from cargoride.damper.sizing import design_test, peak_forces
     from cargoride.damper.spencer import peak_force_ratio
@@ -366,10 +366,9 @@ def damper_table2(currents: tuple[float, ...] = TABLE2_CURRENTS) -> dict[str, An
         amplitude=TABLE2_AMPLITUDE,
     )
     design = peak_forces(geometry, [0.0, *currents], frequency=TABLE2_FREQUENCY)
-    off_state = float(peak_forces(geometry, [0.0])[0])
     design_currents = (0.0, geometry.max_current)
     return {
-        "damping_ratio": equivalent_damping_ratio(off_state),
+        "damping_ratio": paper_damping_ratio(),
         "currents": currents,
         "frequency": TABLE2_FREQUENCY,
         "amplitude": TABLE2_AMPLITUDE,
@@ -500,37 +499,32 @@ def model_facts(geometries: tuple[str, ...] = GEOMETRIES) -> list[ModelFacts]:
     return out
 
 
-def equivalent_damping_ratio(
-    peak_force: float,
-    speed: float = 2.0 * math.pi * DESIGN_FREQUENCY * DESIGN_AMPLITUDE,
-    layout: str = "A",
-) -> dict[str, float]:
-    """Damping ratio of the pallet's heave if each damper were a dashpot ``peak_force / speed``.
-
-    The paper's damper is sized for ``peak_force`` at the peak ``speed`` of its 1 Hz, +-15 mm
-    design test; as four dashpots on the loaded pallet on its four secondary springs this is
-    ``zeta = 4 c / (2 sqrt(4 k m))``.
+def paper_damping_ratio(layout: str = "A") -> dict[str, float]:
+    """The heave damping ratio the paper's damper gives the loaded pallet at 0 A: the one
+    definition of :func:`cargoride.vehicle.locking.locking_at_zero_current`,
+    ``zeta = c_eq / (2 sqrt(k m))`` with ``c_eq`` the damper's energy-equivalent viscous damping
+    at 0 A on a +-15 mm stroke at the pallet's heave frequency (dampers removed), ``k`` one
+    secondary spring and ``m`` a quarter of the loaded pallet.
 
     Parameters
     ----------
-    peak_force : damper force at ``speed``, one damper. [N]
-    speed : damper speed. [m/s]
     layout : cargo layout (the pallet mass). [-]
 
     Returns
     -------
-    ``dashpot`` [N s/m], ``pallet_mass`` [kg], ``spring_stiffness`` [N/m] and
-    ``damping_ratio`` [-].
+    ``dashpot`` (``c_eq``) [N s/m], ``pallet_mass`` [kg], ``spring_stiffness`` (one spring)
+    [N/m], the stroke's ``frequency`` [Hz] and ``amplitude`` [m] and ``damping_ratio`` [-].
     """
     from cargoride.presets.paper import paper_configuration
     from cargoride.vehicle.assembly import build_model
+    from cargoride.vehicle.locking import locking_at_zero_current
 
     model = build_model(paper_configuration(layout))
-    stiffness = float(sum(model.config.secondary.spring_stiffness))
-    c = peak_force / speed
-    zeta = 4.0 * c / (2.0 * math.sqrt(stiffness * model.pallet_mass.mass))
-    return {"dashpot": c, "pallet_mass": float(model.pallet_mass.mass),
-            "spring_stiffness": stiffness / 4.0, "damping_ratio": zeta}  # fmt: skip
+    verdict = locking_at_zero_current(model)
+    return {"dashpot": verdict.equivalent_damping, "pallet_mass": float(model.pallet_mass.mass),
+            "spring_stiffness": float(np.mean(model.config.secondary.spring_stiffness)),
+            "frequency": verdict.frequency, "amplitude": verdict.amplitude,
+            "damping_ratio": verdict.damping_ratio}  # fmt: skip
 
 
 @dataclass
@@ -701,9 +695,9 @@ __all__ = [
     "cargo_feel",
     "compare_with_paper",
     "damper_table2",
-    "equivalent_damping_ratio",
     "linear_transmissibility",
     "model_facts",
+    "paper_damping_ratio",
     "paper_studies",
     "paper_values",
     "road_grids",
