@@ -34,7 +34,7 @@ from cargoride.dashboard.design import (
     Evaluation,
     SearchOutcome,
     apply,
-    describe_design,
+    describe_scenario,
     design_search,
     evaluate,
     get_value,
@@ -375,13 +375,13 @@ class Dashboard:
             self.pinned_table.object = (
                 "" if self.pinned is None else _table_html(self.pinned, "pinned design")
             )
-            pinned = "" if self.pinned is None else describe_design(self.pinned.data)
+            pinned = "" if self.pinned is None else describe_scenario(self.pinned.data)
             self.pinned_label.object = pinned and f"pinned: {html.escape(pinned)} (dashed lines)"
             seconds = self.last.seconds
             self.renders += 1
             self.status.object = (
                 f'<span data-run="{self.runs}" data-render="{self.renders}">run {self.runs}: '
-                f"{describe_design(self.last.data)}"
+                f"{describe_scenario(self.last.data)}"
                 f" - simulated and analysed in {1e3 * seconds:.0f} ms</span>"
             )
 

@@ -321,8 +321,10 @@ def _p95(values: np.ndarray) -> float:
     return float(np.percentile(values, 95.0))
 
 
-def describe_design(data: Mapping[str, Any]) -> str:
-    """One line naming a design's road, current or law and cargo (for the pinned view)."""
+def describe_scenario(data: Mapping[str, Any]) -> str:
+    """One line naming a scenario dict's road and its current or control law (the pinned
+    and last designs of the dashboard; :func:`cargoride.design.truck.describe_design` names a
+    design's variables)."""
     road = data.get("road", {})
     control = data.get("control", {}).get("law", "constant")
     current = data.get("current", 0.0)
