@@ -255,9 +255,9 @@ def test_page_design_search_runs_in_the_background_and_applies_the_best():
         time.sleep(0.05)
     page.ds_generations.value = 2
     page.start_search()
-    assert page._ds_worker is not None
-    page._ds_worker.join(timeout=300)
-    assert "generation(s)" in page.ds_result.object
+    assert page.ds.worker is not None
+    page.ds.worker.join(timeout=300)
+    assert "generation(s)" in page.ds.result.object
     best = page._ds_best
     assert best is not None and set(best) == {
         "damper.force_scale",

@@ -504,68 +504,39 @@ class Dashboard:
         self.mc_seeds = pn.widgets.IntInput(
             name="seeds", value=200, start=1, width=100, css_classes=["cr-mc-seeds"]
         )
-        self.mc_start = pn.widgets.Button(name="run Monte Carlo", css_classes=["cr-mc-start"])
-        self.mc_cancel = pn.widgets.Button(
-            name="cancel", disabled=True, css_classes=["cr-mc-cancel"]
-        )
-        self.mc_progress = pn.indicators.Progress(
-            value=0, max=100, width=300, css_classes=["cr-mc-progress"]
-        )
-        self.mc_result = pn.pane.HTML("", css_classes=["cr-mc-result"])
-        self._cancel = threading.Event()
-        self._worker: threading.Thread | None = None
-        self.mc_start.on_click(lambda _: self.start_monte_carlo())
-        self.mc_cancel.on_click(lambda _: self._cancel.set())
+        self.mc = BackgroundPanel("mc", "run Monte Carlo", self.start_monte_carlo)
 
     def start_monte_carlo(self) -> None:
         """Run the last good design over ``seeds`` road seeds in a thread; the page stays live
         and shows the progress; cancel stops after the running chunk."""
-        if self.last is None or (self._worker is not None and self._worker.is_alive()):
+        if self.last is None or self.mc.busy():
             return
         scenario = self.last.scenario
         if scenario.road.type != "iso8608":
-            self.mc_result.object = (
+            self.mc.result.object = (
                 "a Monte Carlo varies the ISO 8608 road seed: choose road type iso8608"
             )
             return
         seeds = list(range(int(self.mc_seeds.value or 1)))
-        later = self._later(pn.state.curdoc)
-        self._cancel.clear()
-        self.mc_start.disabled, self.mc_cancel.disabled = True, False
-        self.mc_progress.value = 0
-        self.mc_result.object = f"running {len(seeds)} seeds ..."
-
-        def work() -> None:
-            try:
-                metrics = monte_carlo(
-                    scenario, seeds, lambda done, total: later(self._mc_progress, done, total),
-                    self._cancel.is_set,
-                )  # fmt: skip
-            except CargorideError as error:
-                later(self._mc_done, None, f"error: {html.escape(str(error))}")
-                return
-            later(self._mc_done, metrics, "")
-
-        self._worker = threading.Thread(target=work, daemon=True, name="monte-carlo")
-        self._worker.start()
-
-    def _mc_progress(self, done: int, total: int) -> None:
-        self.mc_progress.value = int(100 * done / total)
+        self.mc.run(
+            self._later(pn.state.curdoc), f"running {len(seeds)} seeds ...",
+            lambda progress, cancelled: monte_carlo(scenario, seeds, progress, cancelled),
+            self._mc_done,
+        )  # fmt: skip
 
     def _mc_done(self, metrics: Any, message: str) -> None:
-        self.mc_start.disabled, self.mc_cancel.disabled = False, True
         if metrics is None:
-            self.mc_result.object = message or "cancelled before the first chunk"
+            self.mc.result.object = message or "cancelled before the first chunk"
             return
         n = metrics.sizes["case"]
-        cancelled = " (cancelled)" if self._cancel.is_set() else ""
+        cancelled = " (cancelled)" if self.mc.cancelled.is_set() else ""
         rows = "".join(
             f'<tr><td>{name}</td><td>{unit}</td><td data-metric="{name}" data-stat="mean">'
             f'{mean:.4g}</td><td data-metric="{name}" data-stat="std">{std:.4g}</td>'
             f'<td data-metric="{name}" data-stat="p95">{p95:.4g}</td></tr>'
             for name, unit, mean, std, p95 in monte_carlo_table(metrics)
         )
-        self.mc_result.object = (
+        self.mc.result.object = (
             f'<p data-cases="{n}">{n} seeds done{cancelled}</p><table class="cr-mc-table">'
             "<tr><th>metric</th><th>unit</th><th>mean</th><th>std</th><th>95th pct</th></tr>"
             f"{rows}</table>"
@@ -578,64 +549,38 @@ class Dashboard:
             name="generations", value=8, start=1, end=200, width=100,
             css_classes=["cr-ds-generations"],
         )  # fmt: skip
-        self.ds_start = pn.widgets.Button(name="search design", css_classes=["cr-ds-start"])
-        self.ds_cancel = pn.widgets.Button(
-            name="cancel", disabled=True, css_classes=["cr-ds-cancel"]
-        )
+        self.ds = BackgroundPanel("ds", "search design", self.start_search)
         self.ds_apply = pn.widgets.Button(
             name="apply the best", disabled=True, css_classes=["cr-ds-apply"]
         )
-        self.ds_progress = pn.indicators.Progress(
-            value=0, max=100, width=300, css_classes=["cr-ds-progress"]
-        )
-        self.ds_result = pn.pane.HTML("", css_classes=["cr-ds-result"])
-        self._ds_cancel = threading.Event()
-        self._ds_worker: threading.Thread | None = None
         self._ds_best: dict[str, float] | None = None
-        self.ds_start.on_click(lambda _: self.start_search())
-        self.ds_cancel.on_click(lambda _: self._ds_cancel.set())
         self.ds_apply.on_click(lambda _: self.apply_best())
 
     def start_search(self) -> None:
         """Search the damper force scale and spring rate around the last good design in a
         thread (:func:`cargoride.dashboard.design.design_search`); cancel stops after the
         running generation and keeps the best so far."""
-        if self.last is None or (self._ds_worker is not None and self._ds_worker.is_alive()):
+        if self.last is None or self.ds.busy():
             return
         data, generations = dict(self.last.data), int(self.ds_generations.value or 1)
-        later = self._later(pn.state.curdoc)
-        self._ds_cancel.clear()
-        self.ds_start.disabled, self.ds_cancel.disabled, self.ds_apply.disabled = True, False, True
-        self.ds_progress.value = 0
-        self.ds_result.object = f"searching {generations} generations ..."
-
-        def work() -> None:
-            try:
-                outcome = design_search(
-                    data, self.source, self.base_dir, generations,
-                    progress=lambda done, total: later(self._ds_progress, done, total),
-                    cancelled=self._ds_cancel.is_set,
-                )  # fmt: skip
-            except CargorideError as error:
-                later(self._ds_done, None, f"error: {html.escape(str(error))}")
-                return
-            later(self._ds_done, outcome, "")
-
-        self._ds_worker = threading.Thread(target=work, daemon=True, name="design-search")
-        self._ds_worker.start()
-
-    def _ds_progress(self, done: int, total: int) -> None:
-        self.ds_progress.value = int(100 * done / total)
+        self.ds_apply.disabled = True
+        self.ds.run(
+            self._later(pn.state.curdoc), f"searching {generations} generations ...",
+            lambda progress, cancelled: design_search(
+                data, self.source, self.base_dir, generations, progress=progress,
+                cancelled=cancelled,
+            ),
+            self._ds_done,
+        )  # fmt: skip
 
     def _ds_done(self, outcome: SearchOutcome | None, message: str) -> None:
-        self.ds_start.disabled, self.ds_cancel.disabled = False, True
         if outcome is None:
-            self.ds_result.object = message
+            self.ds.result.object = message
             return
         stopped = " (cancelled)" if outcome.cancelled else ""
         head = f"<p>{outcome.generations} generation(s){stopped}; {outcome.objective}"
         if outcome.best is None:
-            self.ds_result.object = head + ": no design kept the limits</p>"
+            self.ds.result.object = head + ": no design kept the limits</p>"
             return
         self._ds_best = outcome.best
         better = outcome.best_value < outcome.start_value
@@ -646,7 +591,7 @@ class Dashboard:
             f"<td data-design='best'>{value:.4g}</td></tr>"
             for key, value in outcome.best.items()
         )
-        self.ds_result.object = (
+        self.ds.result.object = (
             f"{head}: best <b data-value='best'>{outcome.best_value:.4g}</b> {outcome.units}, "
             f"{verdict} the page's <span data-value='start'>{outcome.start_value:.4g}</span> "
             f"{outcome.units}</p><table class='cr-ds-table'><tr><th>control</th>"
@@ -714,15 +659,80 @@ class Dashboard:
                    sizing_mode="stretch_width"),
             pn.Row(pn.pane.Bokeh(plots["top"]), sizing_mode="stretch_width"),
             pn.pane.Markdown("#### Monte Carlo over road seeds (ISO 8608 road)"),
-            pn.Row(self.mc_seeds, self.mc_start, self.mc_cancel, self.mc_progress),
-            self.mc_result,
+            pn.Row(self.mc_seeds, self.mc.start, self.mc.cancel, self.mc.progress),
+            self.mc.result,
             pn.pane.Markdown("#### Design search (damper force scale, spring rate)"),
-            pn.Row(self.ds_generations, self.ds_start, self.ds_cancel, self.ds_apply,
-                   self.ds_progress),
-            self.ds_result,
+            pn.Row(self.ds_generations, self.ds.start, self.ds.cancel, self.ds_apply,
+                   self.ds.progress),
+            self.ds.result,
             sizing_mode="stretch_width",
         )  # fmt: skip
         return pn.Row(sidebar, main, sizing_mode="stretch_width")
+
+
+class BackgroundPanel:
+    """Start and cancel buttons, a progress bar and a result pane for work that runs in a
+    thread while the page stays live (the Monte Carlo and the design search).
+
+    Parameters
+    ----------
+    prefix : the CSS classes' middle part (``mc`` gives ``cr-mc-start``, ``cr-mc-cancel``,
+        ``cr-mc-progress``, ``cr-mc-result``).
+    label : the start button's text.
+    start : called when the start button is clicked.
+    """
+
+    def __init__(self, prefix: str, label: str, start: Callable[[], None]) -> None:
+        self.start = pn.widgets.Button(name=label, css_classes=[f"cr-{prefix}-start"])
+        self.cancel = pn.widgets.Button(
+            name="cancel", disabled=True, css_classes=[f"cr-{prefix}-cancel"]
+        )
+        self.progress = pn.indicators.Progress(
+            value=0, max=100, width=300, css_classes=[f"cr-{prefix}-progress"]
+        )
+        self.result = pn.pane.HTML("", css_classes=[f"cr-{prefix}-result"])
+        self.cancelled = threading.Event()
+        self.worker: threading.Thread | None = None
+        self.name = prefix
+        self.start.on_click(lambda _: start())
+        self.cancel.on_click(lambda _: self.cancelled.set())
+
+    def busy(self) -> bool:
+        """Whether the work of the last start still runs."""
+        return self.worker is not None and self.worker.is_alive()
+
+    def run(
+        self,
+        later: Callable[..., None],
+        message: str,
+        work: Callable[[Callable[[int, int], None], Callable[[], bool]], Any],
+        done: Callable[[Any, str], None],
+    ) -> None:
+        """Run ``work(progress, cancelled)`` in a thread, showing ``message`` until it ends;
+        then ``done(outcome, "")`` in the page's tick, or ``done(None, "error: ...")`` for a
+        :class:`CargorideError`. ``later`` schedules a call in the page's next tick."""
+        self.cancelled.clear()
+        self.start.disabled, self.cancel.disabled = True, False
+        self.progress.value = 0
+        self.result.object = message
+
+        def target() -> None:
+            try:
+                outcome = work(lambda n, total: later(self._show, n, total), self.cancelled.is_set)
+            except CargorideError as error:
+                later(self._finish, done, None, f"error: {html.escape(str(error))}")
+                return
+            later(self._finish, done, outcome, "")
+
+        self.worker = threading.Thread(target=target, daemon=True, name=f"dashboard-{self.name}")
+        self.worker.start()
+
+    def _show(self, done: int, total: int) -> None:
+        self.progress.value = int(100 * done / total)
+
+    def _finish(self, done: Callable[[Any, str], None], outcome: Any, message: str) -> None:
+        self.start.disabled, self.cancel.disabled = False, True
+        done(outcome, message)
 
 
 def _title(source: str) -> str:
