@@ -16,6 +16,7 @@ import resource
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -274,6 +275,32 @@ def pin_threads(cpus: set[int]) -> None:
     """Restrict every thread of this process (and the threads it starts later) to ``cpus``."""
     for task in os.listdir("/proc/self/task"):
         os.sched_setaffinity(int(task), cpus)
+
+
+def alternate_on_one_core(
+    variants: dict[str, Callable[[], Any]], repeats: int
+) -> tuple[dict[str, float], dict[str, Any]]:
+    """Run the ``variants`` in turn ``repeats`` times with every thread pinned to CPU 0 (the
+    load the other processes put on the machine then falls on all of them alike); the best
+    wall time of each [s] and each one's last output. Prints the machine line."""
+    pin_threads({0})
+    times: dict[str, list[float]] = {label: [] for label in variants}
+    outputs: dict[str, Any] = {}
+    for _ in range(repeats):
+        for label, run in variants.items():
+            start = time.perf_counter()
+            outputs[label] = run()
+            times[label].append(time.perf_counter() - start)
+    pin_threads(set(range(os.cpu_count() or 1)))
+    print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}")
+    return {label: min(t) for label, t in times.items()}, outputs
+
+
+def print_rates(best: dict[str, float], cases: int, repeats: int) -> None:
+    """One line a variant: ``cases`` per second of its best time."""
+    width = max(len(label) for label in best)
+    for label, t in best.items():
+        print(f"{label:>{width}}: {cases / t:7.1f} cases/s (best of {repeats}: {t:.2f} s)")
 
 
 def machine() -> str:

@@ -14,12 +14,10 @@ Run: ``.venv/bin/python benchmarks/bench_band_grms.py [n_cases] [repeats]``
 
 from __future__ import annotations
 
-import os
 import sys
-import time
 
 import numpy as np
-from _common import CURRENT, DURATION, machine, pin_threads
+from _common import CURRENT, DURATION, alternate_on_one_core, print_rates
 
 from cargoride.item_metrics import CargoOptions
 from cargoride.presets.paper import paper_configuration
@@ -47,21 +45,10 @@ def main() -> None:
 
     road_seed_monte_carlo(config, road, range(2), CURRENT, duration=1.0, workers=1)  # compile
     road_seed_psd_monte_carlo(config, road, range(2), CURRENT, duration=4.0, workers=1)
-    pin_threads({0})
     variants = {"metrics only (peak, RMS g)": metrics_only, "band Grms per item": band_grms}
-    times: dict[str, list[float]] = {label: [] for label in variants}
-    outputs = {}
-    for _ in range(repeats):
-        for label, run in variants.items():
-            start = time.perf_counter()
-            outputs[label] = run()
-            times[label].append(time.perf_counter() - start)
-    pin_threads(set(range(os.cpu_count() or 1)))
-    print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}")
+    best, outputs = alternate_on_one_core(variants, repeats)
     print(f"{n} ISO k=7 cases, {DURATION:g} s at 1 kHz, layout A (3 items), 1 core")
-    best = {label: min(t) for label, t in times.items()}
-    for label, t in best.items():
-        print(f"{label:>28}: {n / t:7.1f} cases/s (best of {repeats}: {t:.2f} s)")
+    print_rates(best, n, repeats)
     ratio = best["band Grms per item"] / best["metrics only (peak, RMS g)"]
     print(f"time ratio band Grms / metrics only: {ratio:.3f} (floor 1.5)")
     grms = outputs["band Grms per item"]["grms"].sel(statistic="mean").values

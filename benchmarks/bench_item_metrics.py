@@ -14,12 +14,10 @@ Run: ``.venv/bin/python benchmarks/bench_item_metrics.py [n_cases] [repeats]``
 
 from __future__ import annotations
 
-import os
 import sys
-import time
 
 import numpy as np
-from _common import CURRENT, DURATION, machine, pin_threads
+from _common import CURRENT, DURATION, alternate_on_one_core, print_rates
 
 from cargoride import batch
 from cargoride.batch import simulate_batch
@@ -45,27 +43,30 @@ def main() -> None:
     simulate_batch(config, roads[:2], CURRENT, **{**options, "duration": 1.0})  # compile
     for road in roads:
         road.compile(3.8, DURATION)
-    pin_threads({0})
     three_axis = batch._stacked
-    variants = (("vertical rows only", vertical_only), ("x, y, z rows", three_axis))
-    times: dict[str, list[float]] = {label: [] for label, _ in variants}
-    for _ in range(repeats):
-        for label, stacking in variants:
+
+    def stacked_by(stacking):  # type: ignore[no-untyped-def]
+        def run():  # type: ignore[no-untyped-def]
             batch._stacked = stacking
-            start = time.perf_counter()
-            out = simulate_batch(config, roads, CURRENT, **options)
-            times[label].append(time.perf_counter() - start)
+            try:
+                out = simulate_batch(config, roads, CURRENT, **options)
+            finally:
+                batch._stacked = three_axis
             assert out.ok.all()
-    batch._stacked = three_axis
-    pin_threads(set(range(os.cpu_count() or 1)))
-    print(f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}")
+            return out
+
+        return run
+
+    variants = {
+        "vertical rows only": stacked_by(vertical_only),
+        "x, y, z rows": stacked_by(three_axis),
+    }
+    best, outputs = alternate_on_one_core(variants, repeats)
     print(f"{n} ISO k=7 cases, {DURATION:g} s at 1 kHz, layout A (3 items), metrics only, 1 core")
-    best = {label: min(t) for label, t in times.items()}
-    for label, t in best.items():
-        print(f"{label:>20}: {n / t:7.1f} cases/s (best of {repeats}: {t:.2f} s)")
+    print_rates(best, n, repeats)
     ratio = best["x, y, z rows"] / best["vertical rows only"]
     print(f"time ratio x, y, z / vertical only: {ratio:.3f} (floor 1.5)")
-    rms = out.data["rms_g_z"].values
+    rms = outputs["x, y, z rows"].data["rms_g_z"].values
     print(f"worst item rms_g_z over the cases: {np.nanmax(rms):.4f} g")
 
 
