@@ -29,3 +29,19 @@ def paper_a():
 @pytest.fixture(scope="session")
 def paper_a_layout():
     return paper_configuration("A", "layout")
+
+
+@pytest.fixture(scope="session")
+def dask_scheduler():
+    """The address of one Dask LocalCluster of two single-threaded worker processes, shared by
+    the tests that only run chunks on a cluster (starting one takes about 30 s). Tests that
+    kill workers or test the local-cluster start itself make their own."""
+    pytest.importorskip("distributed", reason="the dask extra is not installed")
+    from distributed import LocalCluster
+
+    from cargoride.studies.cases import warm_up
+
+    warm_up()  # compile once here (cold cache) so that the workers only load it
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=40) as cluster:  # fmt: skip
+        yield cluster.scheduler_address

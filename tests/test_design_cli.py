@@ -152,15 +152,16 @@ def test_screen_writes_sobol_table(tmp_path):
 
 
 @pytest.mark.slow
-def test_optimise_on_dask_writes_the_same_front(tmp_path):
-    """``--dask`` runs every generation in chunks on a local cluster of two workers, and
-    writes its files while the cluster exists (xarray would take a cluster lock for them):
+def test_optimise_on_dask_writes_the_same_front(tmp_path, dask_scheduler):
+    """``--scheduler`` (the session's cluster of two workers, conftest; ``--dask`` starts the
+    same through the same executor) runs every generation in chunks on the cluster, and
+    writes its files while the client exists (xarray would take a cluster lock for them):
     the designs are those of the run without it, to the last digit."""
     path = design_file(tmp_path, 2)
     here, dask = tmp_path / "here", tmp_path / "dask"
     plain = runner.invoke(app, ["design", "optimise", str(path), "-o", str(here), "--workers", "1"])
     assert plain.exit_code == 0, plain.output
-    args = ["design", "optimise", str(path), "-o", str(dask), "--dask", "--workers", "2"]
+    args = ["design", "optimise", str(path), "-o", str(dask), "--scheduler", dask_scheduler]
     on_dask = runner.invoke(app, args)
     assert on_dask.exit_code == 0, on_dask.output
     assert (here / "designs.csv").read_bytes() == (dask / "designs.csv").read_bytes()

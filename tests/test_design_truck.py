@@ -237,13 +237,13 @@ def test_chunked_generation_on_an_executor_is_the_one_batch():
 
 
 @pytest.mark.slow
-def test_generation_on_a_dask_cluster_is_the_one_batch():
-    """The same on a Dask LocalCluster of two worker processes (about 30 s to start)."""
+def test_generation_on_a_dask_cluster_is_the_one_batch(dask_scheduler):
+    """The same on a Dask cluster of two worker processes (the session's, conftest)."""
     from cargoride.studies.executors import make_executor
 
     problem = design_from_dict(spec())
     designs = _executor_designs()
-    with make_executor("dask", 2) as executor:
+    with make_executor("dask", scheduler=dask_scheduler) as executor:
         _same_evaluations(
             problem.evaluate(designs, workers=1), problem.evaluate(designs, executor=executor)
         )
