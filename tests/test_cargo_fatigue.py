@@ -108,3 +108,47 @@ def test_time_spectra_of_a_sine_match_closed_forms() -> None:
 def test_input_errors(kwargs: dict, field: str) -> None:
     with pytest.raises(InputError, match=field):
         fatigue_spectra_from_psd(WIDE, np.ones(2), FN, 10.0, **kwargs)
+
+
+def test_variance_below_is_parsevals_share_of_the_low_sines() -> None:
+    """Two sines of whole cycles: the share below the cut is A^2 / (A^2 + B^2) (Parseval);
+    a noise record's share agrees with the integral of its Welch PSD (scipy.signal.welch)."""
+    import scipy.signal
+
+    from cargoride.cargo.fatigue import variance_below
+
+    t = np.arange(4001) / 200.0  # odd length: no Nyquist bin
+    low, high = 3.0 * np.sin(2 * np.pi * 0.5 * t[:4000]), 4.0 * np.sin(2 * np.pi * 7.0 * t[:4000])
+    both = np.stack([low + high + 2.0, low, high])  # an offset is no variance
+    np.testing.assert_allclose(variance_below(both, 200.0, 1.0), [9 / 25, 1.0, 0.0], atol=1e-12)
+    noise = np.random.default_rng(3).standard_normal(2**16)
+    f, psd = scipy.signal.welch(noise, fs=100.0, nperseg=4096)
+    share = psd[(f > 0) & (f < 10.0)].sum() / psd[f > 0].sum()
+    assert float(variance_below(noise, 100.0, 10.0)) == pytest.approx(share, abs=0.01)
+    assert np.isnan(variance_below(np.ones(10), 10.0, 1.0))
+
+
+def test_fds_figure_says_how_much_of_a_bump_lies_below_its_band() -> None:
+    """Issue 13: on the paper's bump the pallet heaves near 0.5 Hz, below the 1-200 Hz band of
+    the FDS. The items' vertical acceleration has most of its variance there (computed from
+    the run), and the figure's vertical panel names each such item with its share."""
+    from cargoride.cargo.fatigue import variance_below
+    from cargoride.presets.paper import paper_configuration
+    from cargoride.report.cargo_figures import plot_item_fds
+    from cargoride.road import BumpRoad
+    from cargoride.simulation import simulate
+
+    result = simulate(paper_configuration("A"), BumpRoad(), 0.5, duration=10.0,
+                      sample_rate=200.0)  # fmt: skip
+    fds = result.fds()
+    time = result.data["time"].values
+    below = variance_below(result.data["acc"].values, 1.0 / (time[1] - time[0]), 1.0)
+    z = list(fds["axis"].values).index("z")
+    assert np.all(below[:, z] > 0.5)
+    figure = plot_item_fds(fds, "bump", below)
+    notes = [t.get_text().replace("\n", " ") for t in figure.axes[z].texts]
+    assert len(notes) == 1 and "below 1 Hz" in notes[0]
+    for item, share in zip(fds["cargo_item"].values, below[:, z], strict=True):
+        assert f"{item} {100 * share:.0f} %" in notes[0]
+    quiet = [a for a in range(3) if np.all(below[:, a] <= 0.5)]
+    assert all(not figure.axes[a].texts for a in quiet)

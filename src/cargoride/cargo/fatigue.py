@@ -266,3 +266,39 @@ def fatigue_spectra_from_psd(
     fds = scale * n0 * duration * (np.sqrt(2.0) * sz) ** b * scipy.special.gamma(1.0 + b / 2.0)
     ers = (2.0 * np.pi * fn) ** 2 * sz * np.sqrt(2.0 * np.log(np.maximum(n0 * duration, 1.0)))
     return FatigueSpectra(fn, fds, ers / GRAVITY, float(b), float(q), float(duration))
+
+
+def variance_below(acceleration: np.ndarray, sample_rate: float, frequency: float) -> np.ndarray:
+    """The fraction of each record's variance that lies below ``frequency`` (its mean removed;
+    the periodogram's bins 0 < f < ``frequency`` over all f > 0, Parseval): how much of the
+    motion an FDS on natural frequencies from ``frequency`` up leaves out.
+
+    Parameters
+    ----------
+    acceleration : (..., n_time) records, time on the last axis.
+    sample_rate : samples per second. [Hz]
+    frequency : the band's lower edge. [Hz]
+
+    Returns
+    -------
+    numpy.ndarray
+        (...) fractions in 0 .. 1; NaN for a constant record.
+
+    Examples
+    --------
+    >>> t = np.arange(2000) / 100.0  # 20 s: 10 and 100 whole cycles
+    >>> x = 3.0 * np.sin(2 * np.pi * 0.5 * t) + 4.0 * np.sin(2 * np.pi * 5.0 * t)
+    >>> round(float(variance_below(x, 100.0, 1.0)), 6)  # 3^2 / (3^2 + 4^2)
+    0.36
+    """
+    check_positive("sample_rate", sample_rate)
+    x = np.asarray(acceleration, dtype=float)
+    power = np.abs(np.fft.rfft(x - x.mean(axis=-1, keepdims=True), axis=-1)) ** 2
+    f = np.fft.rfftfreq(x.shape[-1], 1.0 / sample_rate)
+    power[..., 0] = 0.0
+    if x.shape[-1] % 2 == 0:
+        power[..., -1] *= 0.5  # the Nyquist bin stands once in the two-sided sum, the rest twice
+    total = power.sum(axis=-1)
+    below = power[..., (f > 0.0) & (f < frequency)].sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 0.0, below / total, np.nan)

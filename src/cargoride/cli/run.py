@@ -273,6 +273,7 @@ def save_cargo_figures(
     """``psd.png`` (each item's PSD over the chosen profile), ``srs.png``, ``fds.png`` and
     ``cargo_lights.png`` (fragility and profile margins of ``cargo``, the run's cargo
     metrics); ``step`` is told what is being done (the console's status line)."""
+    from cargoride.cargo.fatigue import variance_below
     from cargoride.report.cargo_figures import (
         plot_item_fds,
         plot_item_psd,
@@ -286,7 +287,12 @@ def save_cargo_figures(
     step("computing the SRS, plotting srs.png")
     save_png(plot_item_srs(result.srs(q=options.q), title), out / "srs.png")
     step("computing the fatigue damage spectrum (rainflow), plotting fds.png")
-    save_png(plot_item_fds(result.fds(q=options.q), title), out / "fds.png")
+    fds = result.fds(q=options.q)
+    time = result.data["time"].values
+    below = variance_below(
+        result.data["acc"].values, 1.0 / float(time[1] - time[0]), float(fds.frequency.min())
+    )
+    save_png(plot_item_fds(fds, title, below), out / "fds.png")
     step("plotting cargo_lights.png")
     save_png(plot_traffic_light(cargo, title), out / "cargo_lights.png")
 

@@ -111,13 +111,25 @@ def plot_item_srs(srs: xr.Dataset, title: str = "") -> Figure:
     return fig
 
 
-def plot_item_fds(fds: xr.Dataset, title: str = "") -> Figure:
+MOSTLY_BELOW = 0.5
+"""An FDS panel notes the items with more than this fraction of their acceleration variance
+below the band's lowest natural frequency. [-]"""
+
+
+def plot_item_fds(fds: xr.Dataset, title: str = "", below: np.ndarray | None = None) -> Figure:
     """Each item's fatigue damage spectrum (Lalanne) on log-log axes, one panel per axis.
+
+    The band (1-200 Hz by default) is the product-fatigue convention; a pallet's heave near
+    0.5 Hz lies below it, so on a bump the curves can be low and sparse. With ``below`` each
+    panel says which items have most of their acceleration variance below the band, and how
+    much (:func:`cargoride.cargo.fatigue.variance_below`).
 
     Parameters
     ----------
     fds : :func:`cargoride.item_metrics.item_fds` of a result.
     title : the figure's title.
+    below : (n_items, 3) fraction of each item's acceleration variance on each axis below
+        the lowest natural frequency of ``fds``; None for no note. [-]
 
     Returns
     -------
@@ -136,6 +148,8 @@ def plot_item_fds(fds: xr.Dataset, title: str = "") -> Figure:
         ax.set_title(f"{axis}: {AXIS_LABELS[str(axis)]}")
         ax.set_xlabel("natural frequency [Hz]")
         ax.grid(True, which="both", alpha=0.3)
+        if below is not None:
+            _note_below(ax, fds, below[:, list(fds["axis"].values).index(axis)])
     if top > 0:  # twelve decades: the lateral axis of a centred item is far below the rest
         axes[0].set_ylim(top * 1e-12, top * 3.0)
     _legend(fig, axes)
@@ -144,6 +158,20 @@ def plot_item_fds(fds: xr.Dataset, title: str = "") -> Figure:
         f"{fds.attrs['duration']:.4g} s"
     )
     return fig
+
+
+def _note_below(ax: Any, fds: xr.Dataset, fractions: np.ndarray) -> None:
+    """A note in the panel naming the items with most of their variance below the band."""
+    names = [str(item) for item in fds["cargo_item"].values]
+    items = [(n, float(s)) for n, s in zip(names, fractions, strict=True) if s > MOSTLY_BELOW]
+    if not items:
+        return
+    low = float(fds["frequency"].values.min())
+    shares = ", ".join(f"{name} {100 * share:.0f} %" for name, share in items)
+    text = f"acceleration variance below {low:g} Hz, outside this band: {shares}"
+    ax.text(0.98, 0.98, fill(text, 40), transform=ax.transAxes, fontsize="small", ha="right",
+            va="top",
+            bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.6"})  # fmt: skip
 
 
 TRAFFIC_COLOURS = {"exceeded": "#d62728", "close": "#ffbf00", "within": "#2ca02c",
