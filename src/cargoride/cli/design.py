@@ -200,7 +200,8 @@ def hardware(
     quick: Annotated[
         bool,
         typer.Option(
-            help="Test at 0.5 Hz only; a short identification (population 6, 15 iterations)."
+            help="Test at 0.5 Hz only; a short identification (population 6, 15 iterations): "
+            "about 4 min instead of 19 min for examples/design.toml (2 shared cores, loaded)."
         ),
     ] = False,
     overwrite: Overwrite = False,
@@ -208,7 +209,11 @@ def hardware(
 ) -> None:
     """Take the recommended design of DESIGN_OUTPUT to hardware: size the damper's geometry
     for its force, test it on the virtual rig, identify a Spencer damper (written as
-    damper.toml) and confirm it on the truck (docs/design.md)."""
+    damper.toml) and confirm it on the truck (docs/design.md).
+
+    It takes minutes: for examples/design.toml (four 10 s roads) 19 min in full and 4 min
+    with --quick on 2 cores shared with other work (load average 5-6); the identification's
+    fits dominate, the truck runs scale with the design file's roads and durations."""
     from cargoride.design.hardware import (
         QUICK_FIT,
         QUICK_PROGRAMME,
