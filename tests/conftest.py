@@ -45,3 +45,31 @@ def dask_scheduler():
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=40) as cluster:  # fmt: skip
         yield cluster.scheduler_address
+
+
+@pytest.fixture(scope="session")
+def tiny_paper_run(tmp_path_factory):
+    """``cargoride study paper --serial`` once for the session with the tiny options of
+    ``tests/paper_tiny.py`` (the study, its report and its figures take the longest of the
+    default tests); the study object is the one the command wrote the report from."""
+    from typer.testing import CliRunner
+
+    from cargoride.cli import app
+    from cargoride.report import paper_report
+    from tests.paper_tiny import TINY, TinyPaperRun
+
+    out = tmp_path_factory.mktemp("tiny_paper") / "p"
+    studies = []
+    write = paper_report.write_paper_report
+
+    def keep(study, folder):  # type: ignore[no-untyped-def]
+        studies.append(study)
+        return write(study, folder)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr("cargoride.studies.paper.PaperStudyOptions", lambda: TINY)
+        patch.setattr(paper_report, "write_paper_report", keep)
+        result = CliRunner().invoke(app, ["study", "paper", "-o", str(out), "--serial"],
+                                    env={"COLUMNS": "200"})  # fmt: skip
+    assert result.exit_code == 0, result.output
+    return TinyPaperRun(out, studies[0], result.output)

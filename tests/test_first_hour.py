@@ -15,20 +15,15 @@ from cargoride.damper.spencer import CurrentLaw, SpencerDamper, parameter_units
 from cargoride.docfields import field_docs
 from cargoride.report.sweep_report import _without
 from cargoride.scenario import load_scenario
-from cargoride.studies.paper import PaperStudyOptions
 from cargoride.vehicle.assembly import build_model
 from cargoride.vehicle.locking import locking
 from tests.conftest import dashpot
 
 runner = CliRunner()
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
 # The paper report's test study (tests/test_paper_report.py), small enough for a CLI run.
-TINY = PaperStudyOptions(
-    duration=1.5, sample_rate=100.0, frequencies=(0.8, 3.0), settle_time=2.0, seeds=(1, 2),
-    inverse_scales=(0.01, 0.05, 0.25, 1.0),
-)  # fmt: skip
-
-
 def help_text(*command: str) -> str:
     result = runner.invoke(app, [*command, "--help"], env={"COLUMNS": "200"})
     assert result.exit_code == 0, result.output
@@ -90,11 +85,9 @@ def test_run_prints_the_described_title_and_solver_counts_only_when_verbose(tmp_
     assert "RHS calls" in verbose.output
 
 
-def test_study_paper_shows_every_phase(tmp_path, monkeypatch):
-    monkeypatch.setattr("cargoride.studies.paper.PaperStudyOptions", lambda: TINY)
-    result = runner.invoke(app, ["study", "paper", "-o", str(tmp_path / "p"), "--serial"],
-                           env={"COLUMNS": "200"})  # fmt: skip
-    assert result.exit_code == 0, result.output
+def test_study_paper_shows_every_phase(tiny_paper_run):
+    """The session's tiny ``cargoride study paper`` (conftest), shared with the report tests."""
+    result = tiny_paper_run
     phases = ["starting the paper study", "running the", "assembling and saving",
               "comparing with the paper", "writing the report"]  # fmt: skip
     positions = [result.output.index(f"{phase}") for phase in phases]

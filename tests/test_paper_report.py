@@ -13,16 +13,11 @@ import xarray as xr
 from typer.testing import CliRunner
 
 from cargoride.cli import app
-from cargoride.report.paper_report import SECTIONS, write_paper_report
+from cargoride.report.paper_report import SECTIONS
 from cargoride.report.sweep_report import SWEEP_SECTIONS
-from cargoride.studies.executors import SerialExecutor
-from cargoride.studies.paper import PaperStudyOptions, run_paper_study
+from tests.paper_tiny import TINY
 
 PNG = b"\x89PNG\r\n\x1a\n"
-TINY = PaperStudyOptions(
-    duration=1.5, sample_rate=100.0, frequencies=(0.8, 3.0), settle_time=2.0, seeds=(1, 2),
-    inverse_scales=(0.01, 0.05, 0.25, 1.0),
-)  # fmt: skip
 
 
 class _Collector(HTMLParser):
@@ -58,11 +53,9 @@ def check_report(folder: Path, sections: tuple[tuple[str, str], ...]) -> _Collec
 
 
 @pytest.fixture(scope="module")
-def paper_study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper_report")
-    study = run_paper_study(out, SerialExecutor(), progress=False, options=TINY)
-    write_paper_report(study, out)
-    return out, study
+def paper_study(tiny_paper_run):
+    """The session's tiny ``cargoride study paper`` (conftest): its folder and its study."""
+    return tiny_paper_run.folder, tiny_paper_run.study
 
 
 @pytest.fixture(scope="module")
