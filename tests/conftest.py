@@ -29,3 +29,47 @@ def paper_a():
 @pytest.fixture(scope="session")
 def paper_a_layout():
     return paper_configuration("A", "layout")
+
+
+@pytest.fixture(scope="session")
+def dask_scheduler():
+    """The address of one Dask LocalCluster of two single-threaded worker processes, shared by
+    the tests that only run chunks on a cluster (starting one takes about 30 s). Tests that
+    kill workers or test the local-cluster start itself make their own."""
+    pytest.importorskip("distributed", reason="the dask extra is not installed")
+    from distributed import LocalCluster
+
+    from cargoride.studies.cases import warm_up
+
+    warm_up()  # compile once here (cold cache) so that the workers only load it
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=40) as cluster:  # fmt: skip
+        yield cluster.scheduler_address
+
+
+@pytest.fixture(scope="session")
+def tiny_paper_run(tmp_path_factory):
+    """``cargoride study paper --serial`` once for the session with the tiny options of
+    ``tests/paper_tiny.py`` (the study, its report and its figures take the longest of the
+    default tests); the study object is the one the command wrote the report from."""
+    from typer.testing import CliRunner
+
+    from cargoride.cli import app
+    from cargoride.report import paper_report
+    from tests.paper_tiny import TINY, TinyPaperRun
+
+    out = tmp_path_factory.mktemp("tiny_paper") / "p"
+    studies = []
+    write = paper_report.write_paper_report
+
+    def keep(study, folder):  # type: ignore[no-untyped-def]
+        studies.append(study)
+        return write(study, folder)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr("cargoride.studies.paper.PaperStudyOptions", lambda: TINY)
+        patch.setattr(paper_report, "write_paper_report", keep)
+        result = CliRunner().invoke(app, ["study", "paper", "-o", str(out), "--serial"],
+                                    env={"COLUMNS": "200"})  # fmt: skip
+    assert result.exit_code == 0, result.output
+    return TinyPaperRun(out, studies[0], result.output)
