@@ -201,6 +201,7 @@ def test_monte_carlo_in_the_background_matches_simulate_batch(page):
     expect(page.locator(".cr-status span[data-run]")).to_have_attribute(
         "data-run", str(before + 1), timeout=UPDATE_TIMEOUT
     )
+    speed = float(page.locator(".cr-road-speed input").input_value())  # the page's, as it is
     page.locator(".cr-mc-seeds input").fill("20")
     page.locator(".cr-mc-seeds input").press("Enter")
     page.locator(".cr-mc-start button").click()
@@ -208,7 +209,7 @@ def test_monte_carlo_in_the_background_matches_simulate_batch(page):
     shown = float(
         page.locator('.cr-mc-result td[data-metric="rms_z_p"][data-stat="mean"]').text_content()
     )
-    roads = [ISO8608Road(speed=2.0, seed=seed) for seed in range(20)]
+    roads = [ISO8608Road(speed=speed, seed=seed) for seed in range(20)]
     direct = simulate_batch(
         paper_configuration("A", "paper-table3"), roads, 0.5, duration=10.0, channels="metrics"
     )
