@@ -306,22 +306,31 @@ def test_fixed_steps_end_at_the_stop_and_report_their_extremes(
     assert stats[5] == pytest.approx(max(h, shortest), rel=1e-12)
 
 
-@pytest.mark.parametrize("case", ["one", "two"])
+@pytest.mark.parametrize("case", ["one", "two", "after_one_at_the_limit"])
 def test_divergence_stops_the_run_and_names_the_state_beyond_the_limit(linear_truck, case):
     """A wheel displaced by 50 mm against a divergence limit of 40 mm: the run stops after its
     first step as diverged and names that state (index 2, the rear-left wheel's heave), the
-    only one beyond the limit (``solver_settings``: a state beyond the limit stops the run)."""
+    only one beyond the limit (``solver_settings``: a state beyond the limit stops the run).
+    A state exactly at the limit before it is not named: a dashpot's Bouc-Wen z has no rate,
+    and z of the front-left damper (state 24) at 40 mm, that of the front-right (25) at 50 mm,
+    name state 25."""
     system, _, _ = linear_truck
     x0 = np.zeros(32)
-    x0[2] = 0.05
-    x0[3] = 0.06 * (case == "two")  # two beyond the limit: the first is named
+    named = 2
+    if case == "after_one_at_the_limit":
+        x0[24], x0[25] = 0.04, 0.05
+        named = 25
+    else:
+        x0[2] = 0.05
+        x0[3] = 0.06 * (case == "two")  # two beyond the limit: the first is named
     settings = solver_settings(1.0, 1e-6, 0.01, 1e-4, divergence_limit=0.04)
     _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
-    assert stats[0] == dp.DIVERGED and stats[1] == 1 and stats[7] == 2
+    assert stats[0] == dp.DIVERGED and stats[1] == 1 and stats[7] == named
     assert stats[6] == pytest.approx(1e-4, rel=1e-12)
     # A state exactly at the limit is not beyond it: a dashpot's Bouc-Wen z (state 24) has no
     # rate and stays at 0.04; one step allowed, the run ends on its step budget.
-    x0[2], x0[3], x0[24] = 0.0, 0.0, 0.04
+    x0[:] = 0.0
+    x0[24] = 0.04
     settings = solver_settings(1.0, 1e-6, 0.01, 1e-4, divergence_limit=0.04, max_steps=1)
     _, stats, _ = integrate(system, x0, np.array([1.0]), settings, default_atol(), np.zeros(0))
     assert stats[0] == dp.TOO_MANY_STEPS and stats[1] == 1
@@ -418,7 +427,7 @@ def test_metrics_run_reduces_the_history(linear_truck):
     rows = np.zeros((1, 10))
     rows[0, 7:10] = (1.0, 0.3, -0.2)  # an item 0.3 m behind, 0.2 m right of the centre of mass
     item = acc @ rows[0]
-    for block in (7, 1000):
+    for block in (1, 7, 1000):  # 1: the block is full after the sample at t = 0
         metrics = new_metrics(1, 1)[0]
         stats, filled = integrate_metrics(
             system, x0, t_out, settings, default_atol(), np.zeros(0), rows, 1, metrics, block
@@ -524,6 +533,14 @@ def test_the_blamed_state_is_the_one_whose_tolerance_fails(linear_truck):
     with np.errstate(all="ignore"):
         _, longer, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
     assert longer[0] == dp.NON_FINITE and longer[1] == 0 and longer[2] == 13
+    # A tolerance of zero on state 12 fails every try whatever its error (inf, or NaN for an
+    # error of exactly 0). Run to 1 s from 2.5e-3 s the limit is 1e-14 s: 2.5e-3 s 0.2^16 =
+    # 1.64e-14 s is above it and tried, 0.2^17 below: 17 rejections.
+    atol[12] = 0.0
+    settings = solver_settings(1.0, 0.0, 0.01, 2.5e-3)
+    with np.errstate(all="ignore"):
+        _, short, _ = integrate(system, x0, np.array([1.0]), settings, atol, np.zeros(0))
+    assert short[0] == dp.NON_FINITE and short[1] == 0 and short[2] == 17 and short[7] == 12
 
 
 def test_fixed_steps_of_a_forced_vibration_converge_at_fifth_order():

@@ -198,7 +198,7 @@ TARGETS = {
     "dopri5": Target(
         "src/cargoride/solver/dopri5.py",
         ("*", "solver_settings", "integrate", "integrate_metrics", "_scaled_error", "_integrate"),
-        ("tests/test_dense_output.py",),
+        ("tests/test_dense_output.py", "tests/test_control_integrator.py"),
     ),
     "metrics": Target(
         "src/cargoride/metrics.py",
