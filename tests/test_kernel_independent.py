@@ -11,10 +11,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cargoride.control import ControlLaw, Sensor
 from cargoride.damper.spencer import CurrentLaw
 from cargoride.presets.spencer1997 import spencer1997
 from cargoride.road import BumpRoad, FourPostRig, HarmonicRoad, ISO8608Road, MeasuredRoad
 from cargoride.solver.kernel import (
+    IDEAL,
+    LAW_OUTPUT,
+    N_DAMPER,
     N_STATE,
     accumulate_metrics,
     coil_rate,
@@ -273,3 +277,31 @@ def test_metrics_of_hand_states_reduce_the_outputs():
     item = acc @ rows.T
     np.testing.assert_allclose(metrics[24::2], np.max(np.abs(item), axis=0), rtol=1e-12)
     np.testing.assert_allclose(metrics[25::2], np.sum(item**2, axis=0), rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("sensors", "ideal"),
+    [
+        ({}, True),
+        ({"v_s": Sensor(noise=0.01)}, False),  # the first sensor, noise below 1
+        ({"force": Sensor(cutoff=50.0)}, False),  # the last sensor, a low-pass
+        ({"a_s": Sensor(delay=0.001)}, False),  # a delay of one sample at 1 kHz
+        ({"stroke": Sensor(delay=0.002)}, False),
+        ({"v_rel": Sensor(noise=0.5)}, False),
+    ],
+)
+def test_new_work_holds_each_command_and_flags_the_dampers_with_ideal_sensors(
+    paper_a, sensors, ideal
+):
+    """``new_work`` (solver/kernel.py): until the first controller sample each damper's
+    recorded command is its own initial command (0.1, 0.2, 0.3, 0.4 A here); a damper whose
+    sensors have no noise, no low-pass and no delay is flagged ideal (its samples skip
+    ``sense``), one with any of them is not."""
+    model = build_model(paper_a)
+    road = BumpRoad().compile(model.wheelbase, 1.0)
+    commands = np.array([0.1, 0.2, 0.3, 0.4])
+    law = ControlLaw("skyhook", sensors=sensors)
+    work = new_work(pack_system(model, road, commands, control=law))
+    np.testing.assert_array_equal(work[LAW_OUTPUT : LAW_OUTPUT + N_DAMPER], commands)
+    flags = work[IDEAL : IDEAL + N_DAMPER]
+    assert (flags != 0.0).all() if ideal else (flags == 0.0).all()
