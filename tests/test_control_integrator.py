@@ -188,18 +188,19 @@ def test_a_sample_at_a_step_end_within_the_tolerance(rate, k, h, offset, sliver)
     (fixed steps of ``h``, ``t_k`` not a multiple of it): the sample is at that step's end if
     within ``1e-12 max(1, t)`` s of it, and no step is then shorter than a millionth of ``h``;
     otherwise a step of ``|offset|`` is taken between the two. Steps by hand: to the
-    breakpoint, the sliver if any, two of ``h`` to the end at ``t_k + 2 h``."""
+    breakpoint, the sliver if any, three to the end at ``t_k + 2.3 h`` (not a whole number of
+    steps from the sample, so that no sliver is left at the end either way)."""
     t_k = k * (1.0 / rate)  # the kernel's sample time
     schedule = ((0.0, 0.0), (t_k - 0.3 / rate, 0.0), (t_k - 0.2 / rate, 1.0))
     control = ControlLaw("schedule", rate=rate, schedule=schedule)
-    t_end = t_k + 2 * h
+    t_end = t_k + 2.3 * h
     settings = solver_settings(t_end, 1e-6, h, h, fixed_step=True)
     _, stats = resting_run(control, settings, [t_k + offset])
     if sliver:
         assert stats[4] == pytest.approx(abs(offset), rel=1e-3)
     else:
         assert stats[4] > 1e-6 * h
-    assert stats[1] == int(t_k / h) + 1 + sliver + 2
+    assert stats[1] == int(t_k / h) + 1 + sliver + 3
 
 
 def test_a_step_that_ends_within_the_tolerance_of_a_stop_near_2_s_is_stretched():
