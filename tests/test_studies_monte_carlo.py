@@ -5,6 +5,7 @@ form on an ISO 8608 road."""
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -18,6 +19,7 @@ from cargoride.road import ISO8608Road
 from cargoride.road_profile import ISO_BAND
 from cargoride.simulation import simulate
 from cargoride.studies.monte_carlo import (
+    nan_quantiles,
     percentile_standard_error,
     road_seed_monte_carlo,
     road_seed_psd_monte_carlo,
@@ -48,6 +50,76 @@ def test_seed_statistics_are_numpys() -> None:
         np.testing.assert_allclose(x.sel(statistic=f"p{q:g}"), np.percentile(values, q, axis=0))
     with pytest.raises(InputError, match="percentiles"):
         seed_statistics(data, percentiles=(101,))
+
+
+def metrics_with_gaps(n: int) -> xr.Dataset:
+    """Per-seed metrics of every layout seed_statistics meets: seed first, middle and last, a
+    column with some NaN, an all-NaN column (a tyre that never lifts off), integers, float32."""
+    rng = np.random.default_rng(7)
+    spread = rng.normal(0.0, 1.0, size=(4, n, 5))
+    spread[0, : n // 2, 1] = np.nan
+    spread[2, :, 3] = np.nan
+    return xr.Dataset(
+        {
+            "spread": (("cargo_item", "seed", "frequency"), spread, {"units": "g^2/Hz"}),
+            "lift_off_time": ("seed", np.full(n, np.nan), {"units": "s"}),
+            "counts": ("seed", rng.integers(0, 50, n)),
+            "peak": (("seed", "wheel"), rng.gamma(2.0, size=(n, 4)).astype(np.float32)),
+            "label": ("seed", ["a"] * n),
+        },
+        coords={"cargo_item": ("cargo_item", list("pqrs"), {"long_name": "item"})},
+    )
+
+
+@pytest.mark.parametrize("n", [2, 9, 48, 300])
+def test_seed_statistics_equal_numpy_per_variable(n: int) -> None:
+    # the reference is numpy's own reduction of each variable alone: nanmean, nanstd (ddof 1)
+    # and nanquantile ('linear', Hyndman & Fan 1996 definition 7)
+    data = metrics_with_gaps(n)
+    qs = (0.0, 5.0, 50.0, 95.0, 100.0)
+    stats = seed_statistics(data, "seed", qs)
+    assert set(stats.data_vars) == {"spread", "lift_off_time", "counts", "peak"}
+    assert stats.attrs == {"realisations": n}
+    for name in stats.data_vars:
+        variable = data[name]
+        values, axis = variable.values.astype(float), variable.dims.index("seed")
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            std = np.nanstd(values, axis=axis, ddof=1)
+            expected = [
+                np.nanmean(values, axis=axis),
+                std,
+                std / np.sqrt(np.sum(~np.isnan(values), axis=axis)),
+                *np.nanquantile(values, [q / 100 for q in qs], axis=axis),
+            ]
+        got = stats[name]
+        assert got.attrs == variable.attrs
+        assert got.dims == ("statistic", *(d for d in variable.dims if d != "seed"))
+        np.testing.assert_allclose(got.values, np.stack(expected), rtol=1e-15, atol=0)
+    assert np.isnan(stats["lift_off_time"]).all()
+    assert stats["cargo_item"].attrs == {"long_name": "item"}
+
+
+def test_seed_statistics_of_one_seed() -> None:
+    data = metrics_with_gaps(1)
+    stats = seed_statistics(data, "seed")
+    peak = data["peak"].values[0].astype(float)
+    np.testing.assert_array_equal(stats["peak"].sel(statistic="mean"), peak)
+    for label in ("p5", "p50", "p95"):  # every percentile of one value is that value
+        np.testing.assert_array_equal(stats["peak"].sel(statistic=label), peak)
+    assert np.isnan(stats["peak"].sel(statistic=["std", "sem"])).all()
+
+
+def test_nan_quantiles_are_numpys() -> None:
+    rng = np.random.default_rng(11)
+    values = rng.integers(0, 6, size=(200, 13)).astype(float)  # ties
+    values[rng.random(values.shape) < 0.3] = np.nan
+    values[0] = np.nan
+    quantiles = [0.0, 0.01, 0.25, 0.5, 0.7, 0.975, 1.0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        expected = np.nanquantile(values, quantiles, axis=-1)
+    np.testing.assert_array_equal(nan_quantiles(values, quantiles), expected)
 
 
 def test_percentile_standard_error_of_the_median() -> None:

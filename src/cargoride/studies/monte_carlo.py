@@ -29,8 +29,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -68,6 +69,42 @@ def percentile_label(q: float) -> str:
     return f"p{q:g}"
 
 
+def nan_quantiles(values: np.ndarray, quantiles: Sequence[float]) -> np.ndarray:
+    """Quantiles of each row of ``values`` over its last axis, NaN left out.
+
+    The 'linear' method of :func:`numpy.nanquantile` (Hyndman & Fan 1996, definition 7): in
+    the ``n`` sorted values that are not NaN, the virtual index ``(n - 1) q`` and the same
+    interpolation ``a + (b - a) g`` (``b - (b - a)(1 - g)`` for ``g >= 0.5``) between its
+    neighbours; NaN where a row has no value. Vectorised over the rows, where
+    :func:`numpy.nanquantile` takes one row at a time.
+
+    Parameters
+    ----------
+    values : (..., n) the samples, each row over the last axis.
+    quantiles : the quantiles, each in [0, 1].
+
+    Returns
+    -------
+    numpy.ndarray
+        (len(quantiles), ...) the quantiles of each row.
+    """
+    ordered = np.sort(values, axis=-1)  # NaN sorts last
+    count = np.count_nonzero(~np.isnan(ordered), axis=-1)
+    last = np.maximum(count - 1, 0)[..., np.newaxis]
+    out = np.empty((len(quantiles), *values.shape[:-1]))
+    for k, q in enumerate(quantiles):
+        virtual = (count - 1) * np.float64(q)
+        below = np.clip(np.floor(virtual), 0.0, None).astype(np.intp)[..., np.newaxis]
+        previous = np.minimum(below, last)
+        a = np.take_along_axis(ordered, previous, axis=-1)[..., 0]
+        b = np.take_along_axis(ordered, np.minimum(previous + 1, last), axis=-1)[..., 0]
+        gamma = virtual - previous[..., 0]
+        difference = b - a
+        out[k] = np.where(gamma >= 0.5, b - difference * (1.0 - gamma), a + difference * gamma)
+    out[:, count == 0] = np.nan
+    return out
+
+
 def seed_statistics(
     data: xr.Dataset, dim: str = "seed", percentiles: Iterable[float] = DEFAULT_PERCENTILES
 ) -> xr.Dataset:
@@ -96,27 +133,54 @@ def seed_statistics(
             "dim", dim, f"a dimension of the metrics: {', '.join(map(str, data.dims))}"
         )
     labels = ["mean", "std", "sem", *(percentile_label(q) for q in qs)]
-    out: dict[str, xr.DataArray] = {}
-    for name, variable in data.data_vars.items():
-        if dim not in variable.dims or not np.issubdtype(variable.dtype, np.number):
-            continue
-        values = variable.astype(float)
-        std = values.std(dim, ddof=1) if values.sizes[dim] > 1 else values.isel({dim: 0}) * np.nan
-        parts = [values.mean(dim), std, std / np.sqrt(values.count(dim))]
-        if qs:
-            # numpy's NaN-skipping quantile runs one slice at a time (a per-seed PSD has
-            # items x 3 x frequencies of them); without NaN both give the same numbers
-            skipna = bool(values.isnull().any())
-            with warnings.catch_warnings():  # all NaN (a tyre that never lifts off): NaN
-                warnings.simplefilter("ignore", RuntimeWarning)
-                quantiles = values.quantile([q / 100.0 for q in qs], dim, skipna=skipna)
-                quantiles = quantiles.drop_vars("quantile")
-            parts += [quantiles.isel(quantile=k) for k in range(len(qs))]
-        stacked = xr.concat(parts, dim=STATISTIC, coords="minimal", compat="override")
-        stacked.attrs = dict(variable.attrs)
-        out[str(name)] = stacked
-    result = xr.Dataset(out, attrs={"realisations": data.sizes[dim]})
-    return result.assign_coords({STATISTIC: (STATISTIC, labels)})
+    size = data.sizes[dim]
+    names = [
+        name
+        for name, variable in data.data_vars.items()
+        if dim in variable.dims and np.issubdtype(variable.dtype, np.number)
+    ]
+    # numpy sums a variable pairwise along its last axis and one row after another along any
+    # other: the values whose dim is last (pairwise) and the others are stacked apart and each
+    # block reduced the same way, so that every number equals numpy's for the variable alone
+    blocks: dict[bool, list[np.ndarray]] = {True: [], False: []}
+    places = []
+    for name in names:
+        values, axis = data[name].values, data[name].dims.index(dim)
+        pairwise = math.prod(values.shape[axis + 1 :]) == 1
+        start = sum(block.shape[1] for block in blocks[pairwise])
+        blocks[pairwise].append(np.moveaxis(values, axis, 0).reshape(size, -1))
+        places.append((pairwise, start, values.shape[:axis] + values.shape[axis + 1 :]))
+    tables = {
+        pairwise: _statistics(
+            np.concatenate(group, axis=1).astype(float) if group else np.empty((size, 0)),
+            pairwise,
+            [q / 100.0 for q in qs],
+        )
+        for pairwise, group in blocks.items()
+    }
+    out: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, Any]]] = {}
+    coords: dict[Hashable, xr.Variable] = {}
+    for name, (pairwise, start, shape) in zip(names, places, strict=True):
+        variable = data[name]
+        values = tables[pairwise][:, start : start + math.prod(shape)]
+        kept = tuple(str(d) for d in variable.dims if d != dim)
+        out[str(name)] = ((STATISTIC, *kept), values.reshape(-1, *shape), dict(variable.attrs))
+        coords.update({k: c.variable for k, c in variable.coords.items() if dim not in c.dims})
+    coords[STATISTIC] = xr.Variable(STATISTIC, labels)
+    return xr.Dataset(out, coords=coords, attrs={"realisations": size})
+
+
+def _statistics(values: np.ndarray, pairwise: bool, quantiles: list[float]) -> np.ndarray:
+    """(mean, std, sem, quantiles..., columns) of the columns of ``values`` (n, columns),
+    summed as numpy sums a contiguous axis (``pairwise``) or across rows."""
+    values, axis = (np.ascontiguousarray(values.T), -1) if pairwise else (values, 0)
+    with warnings.catch_warnings():  # all NaN (a tyre that never lifts off), one seed: NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(values, axis=axis)
+        std = np.nanstd(values, axis=axis, ddof=1) if values.shape[axis] > 1 else mean * np.nan
+        sem = std / np.sqrt(np.count_nonzero(~np.isnan(values), axis=axis))
+    ranked = values if pairwise else values.T
+    return np.concatenate([np.stack([mean, std, sem]), nan_quantiles(ranked, quantiles)])
 
 
 @dataclass
@@ -341,6 +405,7 @@ __all__ = [
     "DEFAULT_PERCENTILES",
     "STATISTIC",
     "MonteCarloResult",
+    "nan_quantiles",
     "percentile_label",
     "percentile_standard_error",
     "road_seed_monte_carlo",
