@@ -54,7 +54,8 @@ def test_seed_statistics_are_numpys() -> None:
 
 def metrics_with_gaps(n: int) -> xr.Dataset:
     """Per-seed metrics of every layout seed_statistics meets: seed first, middle and last, a
-    column with some NaN, an all-NaN column (a tyre that never lifts off), integers, float32."""
+    column with some NaN, an all-NaN column (a tyre that never lifts off), integers, float32, a
+    dimension of one."""
     rng = np.random.default_rng(7)
     spread = rng.normal(0.0, 1.0, size=(4, n, 5))
     spread[0, : n // 2, 1] = np.nan
@@ -65,6 +66,7 @@ def metrics_with_gaps(n: int) -> xr.Dataset:
             "lift_off_time": ("seed", np.full(n, np.nan), {"units": "s"}),
             "counts": ("seed", rng.integers(0, 50, n)),
             "peak": (("seed", "wheel"), rng.gamma(2.0, size=(n, 4)).astype(np.float32)),
+            "one_damper": (("seed", "damper"), rng.normal(size=(n, 1))),
             "label": ("seed", ["a"] * n),
         },
         coords={"cargo_item": ("cargo_item", list("pqrs"), {"long_name": "item"})},
@@ -78,7 +80,7 @@ def test_seed_statistics_equal_numpy_per_variable(n: int) -> None:
     data = metrics_with_gaps(n)
     qs = (0.0, 5.0, 50.0, 95.0, 100.0)
     stats = seed_statistics(data, "seed", qs)
-    assert set(stats.data_vars) == {"spread", "lift_off_time", "counts", "peak"}
+    assert set(stats.data_vars) == {"spread", "lift_off_time", "counts", "peak", "one_damper"}
     assert stats.attrs == {"realisations": n}
     for name in stats.data_vars:
         variable = data[name]
@@ -96,6 +98,7 @@ def test_seed_statistics_equal_numpy_per_variable(n: int) -> None:
         assert got.attrs == variable.attrs
         assert got.dims == ("statistic", *(d for d in variable.dims if d != "seed"))
         np.testing.assert_allclose(got.values, np.stack(expected), rtol=1e-15, atol=0)
+        np.testing.assert_array_equal(got.values, np.stack(expected))  # numpy's own sums
     assert np.isnan(stats["lift_off_time"]).all()
     assert stats["cargo_item"].attrs == {"long_name": "item"}
 

@@ -134,18 +134,19 @@ def seed_statistics(
         )
     labels = ["mean", "std", "sem", *(percentile_label(q) for q in qs)]
     size = data.sizes[dim]
-    names = [
-        name
-        for name, variable in data.data_vars.items()
-        if dim in variable.dims and np.issubdtype(variable.dtype, np.number)
-    ]
+    variables = {  # Variables, not DataArrays: no coordinates attached per variable
+        name: data.variables[name]
+        for name in data.data_vars
+        if dim in data.variables[name].dims and np.issubdtype(data.variables[name].dtype, np.number)
+    }
+    coordinates = {name: data.variables[name] for name in data.coords}
     # numpy sums a variable pairwise along its last axis and one row after another along any
     # other: the values whose dim is last (pairwise) and the others are stacked apart and each
     # block reduced the same way, so that every number equals numpy's for the variable alone
     blocks: dict[bool, list[np.ndarray]] = {True: [], False: []}
     places = []
-    for name in names:
-        values, axis = data[name].values, data[name].dims.index(dim)
+    for variable in variables.values():
+        values, axis = variable.values, variable.dims.index(dim)
         pairwise = math.prod(values.shape[axis + 1 :]) == 1
         start = sum(block.shape[1] for block in blocks[pairwise])
         blocks[pairwise].append(np.moveaxis(values, axis, 0).reshape(size, -1))
@@ -160,12 +161,11 @@ def seed_statistics(
     }
     out: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, Any]]] = {}
     coords: dict[Hashable, xr.Variable] = {}
-    for name, (pairwise, start, shape) in zip(names, places, strict=True):
-        variable = data[name]
+    for (name, variable), (pairwise, start, shape) in zip(variables.items(), places, strict=True):
         values = tables[pairwise][:, start : start + math.prod(shape)]
         kept = tuple(str(d) for d in variable.dims if d != dim)
         out[str(name)] = ((STATISTIC, *kept), values.reshape(-1, *shape), dict(variable.attrs))
-        coords.update({k: c.variable for k, c in variable.coords.items() if dim not in c.dims})
+        coords.update({k: c for k, c in coordinates.items() if set(c.dims) <= set(kept)})
     coords[STATISTIC] = xr.Variable(STATISTIC, labels)
     return xr.Dataset(out, coords=coords, attrs={"realisations": size})
 
