@@ -140,8 +140,8 @@ STEADY_STATE = "steady-state fit"
 
 def tyre_extension(data: xr.Dataset) -> np.ndarray:
     """Each tyre's extension from its static compression, ``z_wheel - h`` over (time, wheel). [m]"""
-    wheels = np.stack([data[f"z_{corner}"].values for corner in CORNERS], axis=1)
-    return np.asarray(wheels - data["road_height"].values)
+    wheels = np.stack([data.variables[f"z_{corner}"].values for corner in CORNERS], axis=1)
+    return np.asarray(wheels - data.variables["road_height"].values)
 
 
 def grms_of(
@@ -169,7 +169,7 @@ def _axis_channel(axis: str) -> Callable[[xr.Dataset], np.ndarray]:
     index = ITEM_AXES.index(axis)  # acc is over (cargo_item, axis, time)
 
     def channel(data: xr.Dataset) -> np.ndarray:
-        return np.asarray(data["acc"].values[:, index, :].T)
+        return np.asarray(data.variables["acc"].values[:, index, :].T)
 
     channel.__doc__ = f"Each item's acceleration along {axis} over (time, cargo_item). [m/s^2]"
     return channel
@@ -375,6 +375,8 @@ def summary(
     time = data["time"].values
     variables: dict[str, Any] = {}
     metrics = tuple(metrics)
+    channels: dict[str, tuple[np.ndarray, tuple[str, ...]]] = {}  # each channel read once
+    columns: dict[tuple[str, str], np.ndarray] = {}  # and split along a kept dimension once
     for metric in metrics:
         if metric.statistic == GRMS and metric.channel in ITEM_AXIS_CHANNELS and metric.keeps:
             if item_grms is None:
@@ -382,7 +384,9 @@ def summary(
             column = ITEM_AXIS_CHANNELS.index(metric.channel)
             variables[metric.name] = (metric.keeps, item_grms[..., column], metric.attrs)
             continue
-        values, dims = _channel(data, metric.channel)
+        if metric.channel not in channels:
+            channels[metric.channel] = _channel(data, metric.channel)
+        values, dims = channels[metric.channel]
         if metric.statistic == GRMS:  # one Welch call for every column (time last)
             along = np.moveaxis(values, dims.index("time"), -1)
             value = grms_of(along if metric.keeps else along.reshape(-1), time)
@@ -390,11 +394,12 @@ def summary(
         elif metric.keeps is None:
             variables[metric.name] = ((), _reduce(metric, values, time), metric.attrs)
         else:
-            column = dims.index(metric.keeps)
-            reduced = [
-                _reduce(metric, np.take(values, j, axis=column), time)
-                for j in range(values.shape[column])
-            ]
+            key = (metric.channel, metric.keeps)
+            if key not in columns:  # column j contiguous, as np.take(values, j, axis) gives it
+                columns[key] = np.ascontiguousarray(
+                    np.moveaxis(values, dims.index(metric.keeps), 0)
+                )
+            reduced = [_reduce(metric, column, time) for column in columns[key]]
             variables[metric.name] = (metric.keeps, np.array(reduced), metric.attrs)
     coords = {dim: data[dim] for dim in {m.keeps for m in metrics if m.keeps} if dim in data.coords}
     return xr.Dataset(variables, coords=coords)
