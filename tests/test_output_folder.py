@@ -66,6 +66,15 @@ def test_overwrite_replaces_only_a_folder_cargoride_wrote(home):
     assert check_target("out", overwrite=True) == (home / "work" / "out")
 
 
+def test_a_folder_cargoride_did_not_write_is_never_offered_overwrite(home):
+    """Without --overwrite, a folder of the user's own files must not be told that --overwrite
+    would replace it: --overwrite refuses it too (a new user's trial, issue 12)."""
+    with pytest.raises(InputError, match="delete it yourself") as refused:
+        check_target("mine")
+    assert "pass --overwrite" not in str(refused.value)
+    assert (Path("mine") / "notes.txt").read_text() == "the user's own file"
+
+
 def test_a_damaged_marker_is_not_taken_for_an_output(home):
     for text in ("", '{"format": "cargoride-outpu', "[1, 2]", '{"format": "other"}'):
         (Path("mine") / MARKER).write_text(text)

@@ -112,12 +112,6 @@ def check_target(
     if target.exists() and not target.is_dir():
         raise InputError("--output", text, "a folder (a file of that name exists)")
     if _has_content(target):
-        if not (overwrite or resume):
-            raise InputError(
-                "--output",
-                text,
-                "an empty or new folder; pass --overwrite to replace a previous cargoride output",
-            )
         if not is_output(target):
             raise InputError(
                 "--output",
@@ -125,6 +119,12 @@ def check_target(
                 f"an empty or new folder, or one cargoride wrote (it holds {MARKER}); this one "
                 "has other files, which --overwrite and --resume never touch: delete it "
                 "yourself or choose another folder",
+            )
+        if not (overwrite or resume):
+            raise InputError(
+                "--output",
+                text,
+                "an empty or new folder; pass --overwrite to replace a previous cargoride output",
             )
     return target
 
