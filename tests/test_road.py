@@ -12,6 +12,7 @@ from cargoride.road import (
     BumpRoad,
     FourPostRig,
     HarmonicRoad,
+    HaversineBumpRoad,
     ISO8608Road,
     MeasuredRoad,
     iso8608_gd0,
@@ -257,5 +258,10 @@ def test_road_parameters_validated():
         BumpRoad(speed=0.0)
     with pytest.raises(InputError, match="road.height"):
         HarmonicRoad(height=-1.0)
+    # a height in millimetres, 150 for 0.15 m, is refused before it runs into the step limit
+    for road in (BumpRoad, HaversineBumpRoad, HarmonicRoad):
+        refused = r"road.height = 150.0 is not allowed: a number in \(0, 1\] m"
+        with pytest.raises(InputError, match=refused):
+            road(height=150.0)
     with pytest.raises(InputError, match="road.k"):
         ISO8608Road(k=40.0)

@@ -65,11 +65,11 @@ KEY_NOTES: dict[str, Note] = {
     ),
     # [road], per type
     "road(harmonic).type": Note("A sinusoidal road on both tracks (paper eq. 27).", _NAMES),
-    "road(harmonic).height": Note("Amplitude of the sine.", "m", "> 0"),
+    "road(harmonic).height": Note("Amplitude of the sine.", "m", "(0, 1]"),
     "road(harmonic).wavelength": Note("Wavelength of the sine.", "m", "> 0"),
     "road(harmonic).speed": _SPEED,
     "road(bump).type": Note("A half-sine speed bump on both tracks (paper eq. 28).", _NAMES),
-    "road(bump).height": Note("Height of the bump.", "m", "> 0"),
+    "road(bump).height": Note("Height of the bump.", "m", "(0, 1]"),
     "road(bump).length": Note("Length of the bump along the road.", "m", "> 0"),
     "road(bump).speed": _SPEED,
     "road(bump).distance": Note(
@@ -80,7 +80,7 @@ KEY_NOTES: dict[str, Note] = {
         "benchmarks' discrete obstacle).",
         _NAMES,
     ),
-    "road(haversine).height": Note("Height of the bump.", "m", "> 0"),
+    "road(haversine).height": Note("Height of the bump.", "m", "(0, 1]"),
     "road(haversine).length": Note("Length of the bump along the road.", "m", "> 0"),
     "road(haversine).speed": _SPEED,
     "road(haversine).distance": Note(

@@ -44,6 +44,9 @@ ISO_CLASS_MEAN = {  # geometric-mean Gd(n0) [m^3] of the ISO 8608 classes
     letter: 16e-6 * 4**i for i, letter in enumerate("ABCDEFGH")
 }
 MAX_SPEED = 100.0  # [m/s]: 360 km/h, beyond any truck
+MAX_HEIGHT = 1.0
+"""Largest bump height or harmonic amplitude [m]: beyond any obstacle a truck drives over, so
+a height given in millimetres (150 for 0.15 m) is refused instead of run."""
 LEFT, RIGHT = 0, 1
 WHEEL_TRACKS = np.array([LEFT, RIGHT, LEFT, RIGHT], dtype=np.int64)  # fl, fr, rl, rr
 
@@ -101,7 +104,7 @@ class HarmonicRoad:
     speed: float = 4.0
 
     def __post_init__(self) -> None:
-        check_positive("road.height", self.height)
+        check_range("road.height", self.height, 0.0, MAX_HEIGHT, "m")
         check_positive("road.wavelength", self.wavelength)
         check_range("road.speed", self.speed, 0.0, MAX_SPEED, "m/s")
 
@@ -120,8 +123,9 @@ class HarmonicRoad:
 
 
 def _check_bump(bump: BumpRoad | HaversineBumpRoad) -> None:
-    """Refuse a bump's non-positive height or length, speed out of range, negative distance."""
-    check_positive("road.height", bump.height)
+    """Refuse a bump's height outside (0, MAX_HEIGHT], non-positive length, speed out of range,
+    negative distance."""
+    check_range("road.height", bump.height, 0.0, MAX_HEIGHT, "m")
     check_positive("road.length", bump.length)
     check_range("road.speed", bump.speed, 0.0, MAX_SPEED, "m/s")
     check_finite("road.distance", bump.distance)
