@@ -146,9 +146,11 @@ def test_fds_figure_says_how_much_of_a_bump_lies_below_its_band() -> None:
     z = list(fds["axis"].values).index("z")
     assert np.all(below[:, z] > 0.5)
     figure = plot_item_fds(fds, "bump", below)
-    notes = [t.get_text().replace("\n", " ") for t in figure.axes[z].texts]
-    assert len(notes) == 1 and "below 1 Hz" in notes[0]
+    notes = [t.get_text() for t in figure.axes[z].texts]
+    assert len(notes) == 1 and "below 1 Hz" in notes[0].replace("\n", " ")
+    lines = notes[0].splitlines()
     for item, share in zip(fds["cargo_item"].values, below[:, z], strict=True):
-        assert f"{item} {100 * share:.0f} %" in notes[0]
+        # each item and its share on one line of the wrapped note (joined by no-break spaces)
+        assert any(f"{item}\u00a0{100 * share:.0f}\u00a0%" in line for line in lines)
     quiet = [a for a in range(3) if np.all(below[:, a] <= 0.5)]
     assert all(not figure.axes[a].texts for a in quiet)

@@ -167,8 +167,12 @@ def _note_below(ax: Any, fds: xr.Dataset, fractions: np.ndarray) -> None:
     if not items:
         return
     low = float(fds["frequency"].values.min())
-    shares = ", ".join(f"{name} {100 * share:.0f} %" for name, share in items)
-    text = f"acceleration variance below {low:g} Hz, outside this band: {shares}"
+    # no-break spaces: the wrapped note keeps each item with its share
+    shares = ", ".join(f"{name}\u00a0{100 * share:.0f}\u00a0%" for name, share in items)
+    text = (
+        f"share of the item's acceleration variance below {low:g} Hz, left of this plot and "
+        f"not in its damage: {shares}"
+    )
     ax.text(0.98, 0.98, fill(text, 40), transform=ax.transAxes, fontsize="small", ha="right",
             va="top",
             bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.6"})  # fmt: skip
