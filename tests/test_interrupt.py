@@ -356,3 +356,31 @@ def test_one_handler_counts_raises_outside_and_sets_the_flag_inside():
         assert signal.getsignal(signal.SIGINT) is interrupt.on_sigint
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+FORKSERVER_CTRL_C = """\
+import multiprocessing, os, signal, sys, time
+from multiprocessing import forkserver
+from cargoride.studies.executors import FORKSERVER_PRELOAD
+context = multiprocessing.get_context("forkserver")
+context.set_forkserver_preload(FORKSERVER_PRELOAD if sys.argv[1] == "ours" else sys.argv[1:])
+forkserver.ensure_running()
+time.sleep(0.5)  # the server is importing its preload (cargoride's runner takes seconds)
+os.kill(forkserver._forkserver._forkserver_pid, signal.SIGINT)
+with context.Pool(1) as pool:
+    print(pool.apply(os.getpid) > 0)
+"""
+
+
+def test_ctrl_c_while_the_forkserver_imports_cargoride_prints_no_traceback():
+    """A Ctrl-C reaches every process of the terminal's group, the study's forkserver too: with
+    the runner alone as its preload, one landing during that import printed a KeyboardInterrupt
+    traceback (a new user's trial of ``cargoride study sweep``); the study's preload first makes
+    the server ignore it. The first run shows that the script does reach the import."""
+    script = [sys.executable, "-c", FORKSERVER_CTRL_C]
+    bare = subprocess.run([*script, "cargoride.studies.runner"], capture_output=True, text=True,
+                          timeout=120)  # fmt: skip
+    assert "KeyboardInterrupt" in bare.stderr
+    ours = subprocess.run([*script, "ours"], capture_output=True, text=True, timeout=120)
+    assert ours.returncode == 0 and ours.stdout.strip() == "True", ours.stderr
+    assert "Traceback" not in ours.stderr

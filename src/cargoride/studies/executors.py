@@ -83,6 +83,11 @@ def _warm_worker() -> None:
     warm_up()
 
 
+FORKSERVER_PRELOAD = ["cargoride.forkserver_signals", "cargoride.studies.runner"]
+"""What a study's forkserver imports before it forks workers: first the module that makes it
+ignore Ctrl-C (a Ctrl-C during the import printed a traceback), then cargoride's runner."""
+
+
 def _pool_worker(parent: int) -> None:
     """Pool initializer: leave Ctrl-C to the main process (no worker tracebacks), end with the
     main process ``parent`` (pid), then warm."""
@@ -151,7 +156,7 @@ class ProcessExecutor(_Closing):
             raise InputError("start_method", self.start_method, f"one of {', '.join(methods)}")
         context = multiprocessing.get_context(self.start_method)
         if self.start_method == "forkserver":
-            context.set_forkserver_preload(["cargoride.studies.runner"])
+            context.set_forkserver_preload(FORKSERVER_PRELOAD)
         self._pool = concurrent.futures.ProcessPoolExecutor(
             max_workers=self.workers,
             mp_context=context,
