@@ -31,6 +31,7 @@ def test_examples_load_and_run(name):
         ({"road": {"type": "bumpy"}}, "road.type", "harmonic"),
         ({"vehicle": {"truck": {"wheel_mas": 3}}}, "wheel_mas", "did you mean 'wheel_mass'"),
         ({"duration": "long"}, "duration", "valid number"),
+        ({"road": {"type": "bump", "height": "15 cm"}}, "road.height", "number, without a unit"),
         ({"vehicle": {"layout": "D"}}, "vehicle.layout", "A, B, C"),
         ({"damper": {"preset": "spencer"}}, "damper.preset", "spencer1997"),
         ({"current": 5.0}, "current", "0 .. 2"),

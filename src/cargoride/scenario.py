@@ -637,7 +637,16 @@ def _input_error(error: ValidationError, source: str) -> InputError:
     if first["type"] == "literal_error" and isinstance(value, str):
         allowed = re.findall(r"'([^']*)'", str(first.get("ctx", {}).get("expected", "")))
         return UnknownNameError(location, value, allowed, source)
+    if first["type"] == "float_type" and isinstance(value, str):  # "15 cm", "1 kHz"
+        return InputError(location, value, NUMBER_NOT_TEXT, source)
     return InputError(location, value, first["msg"], source)
+
+
+NUMBER_NOT_TEXT = (
+    "a valid number, without a unit: the value in the field's unit (SI, as "
+    "docs/reference/scenario.md lists them: 0.15 for a 15 cm bump)"
+)
+"""What a number field written as text (a value with its unit) is told."""
 
 
 def without_none(value: Any) -> Any:
