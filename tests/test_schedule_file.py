@@ -58,7 +58,7 @@ def test_a_schedule_file_runs_as_the_inline_table(tmp_path):
         ("0.0, nan\n", r"profile\.csv: line 1 = \[0\.0, nan\].*finite"),
         ("0.0, 0.0\n0.1, 1.0, 3.0\n", r"profile\.csv: line 2 .*two columns: t \[s\], I \[A\]"),
         ("0.0, 0.0\n0.1, one\n", r"profile\.csv: line 2 .*two numbers"),
-        ("t, I\n", r"control\.schedule_file .*profile\.csv.*a CSV with rows"),
+        ("t, I\n", r"profile\.csv.*one row of numbers \(t \[s\], I \[A\]\); this one has none"),
         # the separator of some locales' spreadsheets (RFC 4180 CSV separates with commas)
         (
             "t;I\n0.0;0.0\n0.1;1.0\n",

@@ -88,7 +88,10 @@ def read_csv_table(path: str | Path, field: str, columns: tuple[str, ...]) -> Cs
         rows.append(values)
         lines.append(number)
     if not rows:
-        raise InputError(field, str(path), f"a CSV with rows {', '.join(columns)}")
+        raise InputError(
+            field, str(path),
+            f"a CSV with at least one row of numbers ({', '.join(columns)}); this one has none",
+        )  # fmt: skip
     return CsvTable(np.array(rows), lines, header, header_line)
 
 
