@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import scipy.interpolate
@@ -121,6 +123,28 @@ def test_iso_road_spline_reproduces_profile():
     heights, _ = road_heights(compiled, t[(t >= 0) & (t <= 10)])
     expected = h[0, 10:-10][(t >= 0) & (t <= 10)]
     np.testing.assert_allclose(heights[:, 0], expected, atol=1e-12)
+
+
+def test_iso_road_starts_level_under_both_axles():
+    """The ISO road's docstring: the truck starts at rest on a level road, so every wheel is at
+    height zero at t = 0, the rear wheels until they reach the front axle's start, and the
+    profile is faded in ahead of the front axle by the half-cosine 0.5 (1 - cos(pi x / L)).
+    Before the fix the fade began at the rear axle and the front wheels started 86 % in."""
+    speed, fade = 12.0, 5.0
+    road = ISO8608Road(k=7, speed=speed, seed=19, fade_in=fade)
+    t = np.linspace(0.0, 0.999 * WHEELBASE / speed, 50)
+    h, _ = road_heights(road.compile(WHEELBASE, 10.0), t)
+    np.testing.assert_allclose(h[0], 0.0, atol=1e-15)  # all four wheels at t = 0
+    # the rear, up to the front's start: the knots are zero (below); between them the cubic
+    # spline rings from its couplings (the periodic closure of the profile's far end onto its
+    # start, the fade's start), decaying by 2 - sqrt(3) a knot: at most ~3e-5 m
+    np.testing.assert_allclose(h[:, 2:], 0.0, atol=1e-4)
+    s, faded = road.profile(40.0, level=WHEELBASE)
+    _, plain = replace(road, fade_in=0.0).profile(40.0)
+    x = s - WHEELBASE
+    ramp = np.where(x < 0.0, 0.0, np.where(x < fade, 0.5 * (1.0 - np.cos(np.pi * x / fade)), 1.0))
+    np.testing.assert_allclose(faded, plain * ramp, rtol=1e-12, atol=1e-15)
+    assert np.abs(faded[:, x >= fade]).max() > 0.01  # the road itself, after the fade
 
 
 @pytest.mark.parametrize("n", [3, 4, 7, 100, 6254])

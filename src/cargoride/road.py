@@ -271,9 +271,10 @@ class ISO8608Road:
     """A random road of ISO 8608 class ``road_class`` (A..H) or roughness index ``k``.
 
     Left and right tracks are independent realisations by default (``coherence``), drawn from
-    ``seed``. The profile is faded in with a half-cosine over the first ``fade_in`` metres that
-    the rear axle crosses, so that the truck starts at rest on a level road. Paper: k = 7,
-    12 m/s, 125 m.
+    ``seed``. The road is level under the whole truck at the start (from the rear axle to the
+    front axle), and the profile is faded in with a half-cosine over the first ``fade_in``
+    metres ahead of the front axle, so that the truck starts at rest on a level road. Paper:
+    k = 7, 12 m/s, 125 m.
 
     Parameters
     ----------
@@ -311,19 +312,22 @@ class ISO8608Road:
     def gd0(self) -> float:
         return iso8608_gd0(self.road_class, self.k if self.road_class is None else None)
 
-    def profile(self, length: float) -> tuple[np.ndarray, np.ndarray]:
-        """Distance [m] and (2, n) track heights [m], fade-in applied, starting at s = 0."""
+    def profile(self, length: float, level: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Distance [m] and (2, n) track heights [m] from s = 0: zero for ``s < level`` [m],
+        then faded in over ``fade_in``."""
         s, h = iso8608_profile(
             length, self.gd0, self.seed, self.spacing, self.band, 2, self.coherence
         )
+        start = int(np.searchsorted(s, level))  # the first point at s >= level
+        h[:, :start] = 0.0
         if self.fade_in > 0:
-            ramp = fade_in_ramp(s.size, self.spacing, self.fade_in)
-            h[:, : ramp.size] *= ramp
+            ramp = fade_in_ramp(s.size - start, self.spacing, self.fade_in)
+            h[:, start : start + ramp.size] *= ramp
         return s, h
 
     def compile(self, wheelbase: float, duration: float) -> CompiledRoad:
         needed = self.speed * duration + wheelbase + 4 * self.spacing
-        s, h = self.profile(needed)
+        s, h = self.profile(needed, level=wheelbase)  # s = 0 is under the rear axle at t = 0
         return CompiledRoad(
             SPLINE,
             np.array([-wheelbase, self.spacing]),
