@@ -243,6 +243,7 @@ def test_cargoride_run_interrupted_exits_130_with_the_partial_result(
     assert code == 130, err
     assert seconds < 15.0, seconds  # stops within a second; writing and exiting take longer
     assert "interrupted (Ctrl-C):" in err and "results.partial.nc" in err and "Traceback" not in err
+    assert "--resume" not in err  # run has no --resume to offer
     with xr.open_dataset(tmp_path / "out" / "results.partial.nc", engine="h5netcdf") as data:
         assert int(data["status"]) == Status.INTERRUPTED
         assert 1 < data.sizes["time"] < 200_001

@@ -130,6 +130,8 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
     """Run a command: every exception becomes one message and an exit code; ``--debug``
     re-raises it instead."""
 
+    resumable = "resume" in inspect.signature(function).parameters
+
     @functools.wraps(function)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         with _counting_sigint() as received:
@@ -140,13 +142,13 @@ def handle_errors(function: Callable[..., Any]) -> Callable[..., Any]:
             except KeyboardInterrupt as interrupt:
                 if STATE.debug:
                     raise
-                _interrupted(interrupt)
+                _interrupted(interrupt, resumable)
             except Exception as error:
                 if STATE.debug:
                     raise
                 raise typer.Exit(report_error(error)) from None
             if received():  # a Ctrl-C that Python swallowed on the way (in a callback)
-                _interrupted(None)
+                _interrupted(None, resumable)
             return result
 
     return wrapper
@@ -174,12 +176,14 @@ def _counting_sigint() -> Iterator[Callable[[], int]]:
             signal.signal(signal.SIGINT, previous)
 
 
-def _interrupted(interrupt: KeyboardInterrupt | None) -> NoReturn:
-    """The message of an interrupted command, then exit 130."""
+def _interrupted(interrupt: KeyboardInterrupt | None, resumable: bool) -> NoReturn:
+    """The message of an interrupted command, then exit 130; ``resumable``: the command has a
+    ``--resume`` option."""
     err_console.print(
         Text.assemble(
             ("interrupted (Ctrl-C):", "bold red"),
-            " files already finished are kept; a study continues with --resume",
+            " files already finished are kept",
+            "; run it again with --resume to continue" if resumable else "",
         )
     )
     if interrupt is not None:
