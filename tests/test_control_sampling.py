@@ -20,6 +20,7 @@ from cargoride.road import ISO8608Road
 from cargoride.simulation import simulate
 from cargoride.solver.case import output_times, prepare_case
 from cargoride.solver.dopri5 import integrate
+from cargoride.solver.kernel import N_STATE
 from cargoride.solver.options import SolverOptions
 from cargoride.solver.system import default_atol
 
@@ -63,7 +64,12 @@ def error(x, reference):
         # a time schedule: a new command at every sample, none depending on the state
         ("schedule", {"schedule": [[0.0, 0.0], [DURATION, 2.0]]}, 3e-6),
         ("skyhook", {}, 1e-5),
-        ("add", {}, 1e-5),  # reads the acceleration: a right-hand side at each sample
+        # reads the acceleration: a right-hand side at each sample. ADD chatters: on this road
+        # a burst of switching at t = 1.415 s lies within the integration error of its
+        # switching function, one decision there differs from the reference's (the commands
+        # differ at 17 of the 10 000 output samples) and the states by 6.7e-4 of their peak
+        # afterwards; at rtol = 1e-7 both agree to 1.7e-6 (below)
+        ("add", {}, 1e-3),
         ("skyhook_continuous", {}, 2e-5),
     ],
 )
@@ -71,7 +77,7 @@ def test_samples_inside_steps_agree_with_a_breakpoint_at_every_sample(
     paper, law, settings, tolerance
 ):
     """At the default ``rtol = 1e-6`` within ``tolerance`` of the reference (measured:
-    8e-7 schedule, 1.1e-6 skyhook, 5.6e-6 add, 5.6e-6 continuous skyhook; stopping at
+    8e-7 schedule, 1.1e-6 skyhook, 6.7e-4 add (see above), 5.6e-6 continuous skyhook; stopping at
     every sample at ``rtol = 1e-6`` gives 0.4-2.8e-6), and within 1e-8 at ``rtol = 1e-10``:
     the held command is the same law on the same samples, only the integration differs.
     A sample's interpolation at ``0.999 theta`` fails all four cases (3.5e-3 for skyhook)."""
@@ -79,6 +85,13 @@ def test_samples_inside_steps_agree_with_a_breakpoint_at_every_sample(
     reference, _ = run(paper, control, 1e-10, True)
     x, _ = run(paper, control, 1e-6, False)
     assert error(x, reference) < tolerance
+    if law != "skyhook_continuous":  # on-off and scheduled commands: equal but a few
+        commands = slice(N_STATE, N_STATE + 4)
+        differ = np.any(x[:, commands] != reference[:, commands], axis=1)
+        assert np.count_nonzero(differ) <= 0.005 * differ.size
+    if tolerance > 1e-5:
+        finer, _ = run(paper, control, 1e-7, False)
+        assert error(finer, reference) < 1e-5
     tight, _ = run(paper, control, 1e-10, False)
     assert error(tight, reference) < 1e-8
 

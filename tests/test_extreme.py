@@ -40,7 +40,8 @@ def test_extreme_scenarios_finish_within_tolerance(name):
 
 
 def test_roughest_road_warns_about_stroke_and_lift_off():
-    result = scenario_from_dict({**EXTREME["ISO class H at 30 m/s"], "duration": 5.0}).run()
+    # 10 s: the rear-left stroke passes the +-150 mm limit after 5 s (0.141 m in the first 5 s)
+    result = scenario_from_dict({**EXTREME["ISO class H at 30 m/s"], "duration": 10.0}).run()
     text = " ".join(result.warnings)
     assert "stroke" in text and "tensile" in text
 

@@ -364,24 +364,29 @@ import multiprocessing, os, signal, sys, time
 from multiprocessing import forkserver
 from cargoride.studies.executors import FORKSERVER_PRELOAD
 context = multiprocessing.get_context("forkserver")
-context.set_forkserver_preload(FORKSERVER_PRELOAD if sys.argv[1] == "ours" else sys.argv[1:])
+preload = FORKSERVER_PRELOAD if sys.argv[1] == "ours" else sys.argv[1:2]
+context.set_forkserver_preload([*preload, "slow_import"])
 forkserver.ensure_running()
-time.sleep(0.5)  # the server is importing its preload (cargoride's runner takes seconds)
+time.sleep(1.5)  # the server is importing its preload: slow_import sleeps 6 s in it
 os.kill(forkserver._forkserver._forkserver_pid, signal.SIGINT)
 with context.Pool(1) as pool:
     print(pool.apply(os.getpid) > 0)
 """
 
 
-def test_ctrl_c_while_the_forkserver_imports_cargoride_prints_no_traceback():
+def test_ctrl_c_while_the_forkserver_imports_cargoride_prints_no_traceback(tmp_path):
     """A Ctrl-C reaches every process of the terminal's group, the study's forkserver too: with
     the runner alone as its preload, one landing during that import printed a KeyboardInterrupt
     traceback (a new user's trial of ``cargoride study sweep``); the study's preload first makes
-    the server ignore it. The first run shows that the script does reach the import."""
+    the server ignore it. A module that takes 6 s to import, preloaded last, makes sure that the
+    Ctrl-C lands during the preload; the first run shows that it then prints the traceback."""
+    (tmp_path / "slow_import.py").write_text("import time\ntime.sleep(6.0)\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(tmp_path), *filter(None, [os.environ.get("PYTHONPATH")])])}  # fmt: skip
     script = [sys.executable, "-c", FORKSERVER_CTRL_C]
     bare = subprocess.run([*script, "cargoride.studies.runner"], capture_output=True, text=True,
-                          timeout=120)  # fmt: skip
+                          timeout=120, env=env)  # fmt: skip
     assert "KeyboardInterrupt" in bare.stderr
-    ours = subprocess.run([*script, "ours"], capture_output=True, text=True, timeout=120)
+    ours = subprocess.run([*script, "ours"], capture_output=True, text=True, timeout=120, env=env)
     assert ours.returncode == 0 and ours.stdout.strip() == "True", ours.stderr
     assert "Traceback" not in ours.stderr

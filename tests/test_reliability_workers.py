@@ -61,10 +61,13 @@ def test_exit_with_ends_the_process_when_its_parent_ends():
     parent = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     code = (
         "import time; from cargoride.studies.executors import exit_with; "
-        f"exit_with({parent.pid}); time.sleep(60)"
+        f"exit_with({parent.pid}); print('watching', flush=True); time.sleep(60)"
     )
-    child = subprocess.Popen([sys.executable, "-c", code], env=ENV)
-    time.sleep(1.5)  # the child imports cargoride and starts watching
+    child = subprocess.Popen(
+        [sys.executable, "-c", code], env=ENV, stdout=subprocess.PIPE, text=True
+    )
+    assert child.stdout is not None
+    assert child.stdout.readline().strip() == "watching"  # imported cargoride, watching
     assert child.poll() is None
     parent.kill()
     parent.wait()
@@ -72,6 +75,7 @@ def test_exit_with_ends_the_process_when_its_parent_ends():
     child.wait(timeout=10)
     assert time.monotonic() - start < 2.0
     assert child.returncode == 1
+    child.stdout.close()
 
 
 @pytest.mark.slow

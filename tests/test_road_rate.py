@@ -120,7 +120,7 @@ def test_iso_road_each_wheel_on_its_own_track():
     speed = 12.0
     iso = ISO8608Road(k=7, speed=speed, seed=4, fade_in=0.0)
     compiled = iso.compile(WHEELBASE, 3.0)
-    s, profile = iso.profile(speed * 3.0 + WHEELBASE + 4 * iso.spacing)
+    s, profile = iso.profile(speed * 3.0 + WHEELBASE + 4 * iso.spacing, level=WHEELBASE)
     front = (s - WHEELBASE) / speed
     rear = s / speed
     pick = slice(10, 1500)
@@ -195,11 +195,12 @@ def test_shortest_feature_of_each_road():
 
 def test_iso_road_table_is_the_periodic_spline_of_its_profile():
     """An ISO 8608 profile is a sum of harmonics of its length, so it is periodic; its table
-    must be scipy's ``CubicSpline(bc_type="periodic")`` through the faded profile (an
+    must be scipy's ``CubicSpline(bc_type="periodic")`` through the faded profile, level under
+    the truck (an
     independent implementation; a natural or not-a-knot spline differs at both ends)."""
     road = ISO8608Road(road_class="C", speed=5.0, seed=3, spacing=0.05, fade_in=1.0)
     compiled = road.compile(WHEELBASE, 2.0)
-    s, h = road.profile(5.0 * 2.0 + WHEELBASE + 4 * 0.05)
+    s, h = road.profile(5.0 * 2.0 + WHEELBASE + 4 * 0.05, level=WHEELBASE)
     closed = np.concatenate([h, h[:, :1]], axis=1)
     grid = np.arange(s.size + 1) * 0.05
     reference = scipy.interpolate.CubicSpline(grid, closed, axis=1, bc_type="periodic")
