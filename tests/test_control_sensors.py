@@ -58,6 +58,9 @@ def sensed(paper_a, law: ControlLaw, signal: np.ndarray, sensor: str = "v_s") ->
     )
 
 
+# Without the compiler (NUMBA_DISABLE_JIT=1, the mutation run) numpy warns of the uint64
+# products that wrap modulo 2^64, which is what splitmix64 means.
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 def test_the_noise_is_the_splitmix64_box_muller_normal():
     for seed, stream, sample in [(0, 0, 0), (1, 5, 17), (2**40 + 3, 23, 123_456)]:
         assert kernel.noise_normal(seed, stream, sample) == python_normal(seed, stream, sample)
@@ -88,6 +91,7 @@ def test_the_delay_shifts_by_whole_samples(paper_a):
     np.testing.assert_array_equal(sensed(paper_a, law, ramp, "v_u"), ramp)  # an ideal sensor
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # as above
 def test_noise_then_low_pass_then_delay(paper_a):
     std, cutoff, delay = 0.5, 50.0, 2
     sensor = Sensor(noise=std, cutoff=cutoff, delay=delay / RATE)

@@ -195,6 +195,37 @@ TARGETS = {
             "tests/test_control_sensors.py::test_the_delay_shifts_by_whole_samples",
         ),
     ),
+    # The control laws as they run in the kernel (cargoride.control holds only their
+    # parameters and packing), judged by the control tests that need no compiled simulation.
+    "kernel_control": Target(
+        "src/cargoride/solver/kernel.py",
+        (
+            "_mix",
+            "noise_normal",
+            "sense",
+            "law_command",
+            "scheduled",
+            "track_force",
+            "laws_need_rates",
+            "sample_laws",
+            "hold_commands",
+            "record_command",
+        ),
+        (
+            "tests/test_control_integrator.py",
+            "tests/test_control_laws.py::test_clipped_optimal_is_dyke_et_al_s_rule",
+            "tests/test_control_laws.py::"
+            "test_force_tracking_and_schedule_return_the_computed_current_within_limits",
+            "tests/test_control_laws.py::test_the_schedule_is_interpolated_at_the_controller_samples",
+            "tests/test_control_laws.py::test_the_inverse_damper_model_gives_the_desired_force",
+            "tests/test_control_sensors.py::test_the_noise_is_the_splitmix64_box_muller_normal",
+            "tests/test_control_sensors.py::test_noise_then_low_pass_then_delay",
+            "tests/test_control_sensors.py::test_new_work_layout_with_delay_buffers",
+            "tests/test_control_sensors.py::"
+            "test_the_low_pass_step_response_is_the_sampled_first_order_one",
+            "tests/test_control_sensors.py::test_the_delay_shifts_by_whole_samples",
+        ),
+    ),
     "dopri5": Target(
         "src/cargoride/solver/dopri5.py",
         ("*", "solver_settings", "integrate", "integrate_metrics", "_scaled_error", "_integrate"),
@@ -240,7 +271,7 @@ TARGETS = {
 
 # The cargo metrics: every function (less validation and messages), judged by the module's own
 # test file. control.py is not a target: it holds the laws' parameters and their packing; the
-# laws themselves run in solver/kernel.py, and its tests need the compiled kernel.
+# laws themselves run in solver/kernel.py (target kernel_control).
 CARGO_MODULES = ("comfort", "fatigue", "kinematics", "nonstationary", "packaging", "sdof", "shock",
                  "spectra")  # fmt: skip
 TARGETS.update(
