@@ -212,7 +212,9 @@ TARGETS = {
             "record_command",
         ),
         (
-            "tests/test_control_integrator.py",
+            "tests/test_control.py::test_law_at_hand_made_states",
+            "tests/test_control.py::test_hybrid_limits_at_hand_made_states",
+            "tests/test_control.py::test_command_within_limits",
             "tests/test_control_laws.py::test_clipped_optimal_is_dyke_et_al_s_rule",
             "tests/test_control_laws.py::"
             "test_force_tracking_and_schedule_return_the_computed_current_within_limits",
@@ -224,6 +226,7 @@ TARGETS = {
             "tests/test_control_sensors.py::"
             "test_the_low_pass_step_response_is_the_sampled_first_order_one",
             "tests/test_control_sensors.py::test_the_delay_shifts_by_whole_samples",
+            "tests/test_control_integrator.py",
         ),
     ),
     "dopri5": Target(
