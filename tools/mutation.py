@@ -215,6 +215,7 @@ TARGETS = {
             "tests/test_control.py::test_law_at_hand_made_states",
             "tests/test_control.py::test_hybrid_limits_at_hand_made_states",
             "tests/test_control.py::test_command_within_limits",
+            "tests/test_control_sample_laws.py",
             "tests/test_control_laws.py::test_clipped_optimal_is_dyke_et_al_s_rule",
             "tests/test_control_laws.py::"
             "test_force_tracking_and_schedule_return_the_computed_current_within_limits",
