@@ -20,7 +20,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cargoride.control import FEEDBACK_LAWS, ControlLaw
+from cargoride.control import FEEDBACK_LAWS, SENSORS, ControlLaw, Sensor
+from cargoride.damper.spencer import spencer_rates
 from cargoride.solver import kernel
 from cargoride.solver.system import lqr_gains
 from tests.test_control_integrator import C_OFF, C_ON, I_MAX, PALLET, RATE, system_of, truck
@@ -134,3 +135,50 @@ def test_the_rates_are_read_only_by_the_laws_that_need_them(law):
     for k in range(3):  # the law on the last damper only
         system[control + k * kernel.N_CONTROL] = kernel.LAW_CONSTANT
     assert kernel.laws_need_rates(system) == needs
+
+
+def test_a_delayed_sensor_of_the_last_damper_uses_its_own_buffer():
+    """A delay of 2 samples on the force sensor of damper 3 (the last buffer): its output is
+    the input two samples before (the first sample's before that), and no slot before the
+    delay buffers changes."""
+    control = ControlLaw("skyhook", rate=RATE, sensors={"force": Sensor(delay=2.0 / RATE)})
+    system = system_of(control)
+    work = kernel.new_work(system)
+    before = work[: kernel.RING].copy()
+    c = int(system[kernel.S_CONTROL]) + 3 * kernel.N_CONTROL
+    signal = np.arange(1.0, 11.0)
+    index = SENSORS.index("force")
+    out = [kernel.sense(system, c, work, 3, index, v, n) for n, v in enumerate(signal)]
+    np.testing.assert_array_equal(out, np.r_[signal[0], signal[0], signal[:-2]])
+    np.testing.assert_array_equal(work[: kernel.RING], before)
+
+
+def plain_bisection(p, desired, x, x_dot, y, z):
+    """The inverse of the damper's force in the current, written out: halve ``[0, I_max]``
+    until it is at most 1e-9 I_max wide, keeping the half whose ends' forces bracket the
+    desired one; its midpoint."""
+    low, high = 0.0, I_MAX
+    f_low = spencer_rates(p, x, x_dot, y, z, low)[0] - desired
+    while high - low > 1e-9 * I_MAX:
+        mid = 0.5 * (low + high)
+        f_mid = spencer_rates(p, x, x_dot, y, z, mid)[0] - desired
+        if (f_mid < 0.0) == (f_low < 0.0):
+            low, f_low = mid, f_mid
+        else:
+            high = mid
+    return 0.5 * (low + high)
+
+
+def test_the_inverse_model_stops_halving_at_its_tolerance():
+    """``track_force`` on the switched dashpot, desired forces inside its range: the
+    bisection's own midpoint, bit for bit, and within 1e-9 I_max of the closed-form current."""
+    model, _ = truck()
+    p = model.dampers[0].pack()
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x_dot = rng.uniform(0.05, 0.5) * rng.choice([-1.0, 1.0])
+        share = rng.uniform(0.05, 0.95)
+        desired = (C_OFF + share * (C_ON - C_OFF)) * x_dot
+        got = kernel.track_force(p, desired, I_MAX, 0.0, x_dot, 0.0, 0.0)
+        assert got == plain_bisection(p, desired, 0.0, x_dot, 0.0, 0.0)
+        assert got == pytest.approx(share * I_MAX, abs=1e-9 * I_MAX)
