@@ -137,11 +137,13 @@ def test_the_rates_are_read_only_by_the_laws_that_need_them(law):
     assert kernel.laws_need_rates(system) == needs
 
 
-def test_a_delayed_sensor_of_the_last_damper_uses_its_own_buffer():
-    """A delay of 2 samples on the force sensor of damper 3 (the last buffer): its output is
-    the input two samples before (the first sample's before that), and no slot before the
-    delay buffers changes."""
-    control = ControlLaw("skyhook", rate=RATE, sensors={"force": Sensor(delay=2.0 / RATE)})
+@pytest.mark.parametrize("delay", [1, 2])
+def test_a_delayed_sensor_of_the_last_damper_uses_its_own_buffer(delay):
+    """A delay of 1 or 2 samples on the force sensor of damper 3 (the last buffer): its output
+    is the input that many samples before (the first sample's before that), and no slot before
+    the delay buffers changes."""
+    sensor = Sensor(delay=delay / RATE)
+    control = ControlLaw("skyhook", rate=RATE, sensors={"force": sensor})
     system = system_of(control)
     work = kernel.new_work(system)
     before = work[: kernel.RING].copy()
@@ -149,7 +151,7 @@ def test_a_delayed_sensor_of_the_last_damper_uses_its_own_buffer():
     signal = np.arange(1.0, 11.0)
     index = SENSORS.index("force")
     out = [kernel.sense(system, c, work, 3, index, v, n) for n, v in enumerate(signal)]
-    np.testing.assert_array_equal(out, np.r_[signal[0], signal[0], signal[:-2]])
+    np.testing.assert_array_equal(out, np.r_[np.full(delay, signal[0]), signal[:-delay]])
     np.testing.assert_array_equal(work[: kernel.RING], before)
 
 
