@@ -296,31 +296,35 @@ def test_the_coil_follows_a_schedule_through_its_first_order_lag():
 
 
 @pytest.mark.parametrize(
-    ("breakpoints", "steps", "shortest"),
+    ("breakpoints", "h_first", "steps", "shortest"),
     [
         # the cap never bites: 4, 4, 2 ms in each of the six 10-ms intervals
-        ((), 18, 2e-3),
+        ((), 4e-3, 18, 2e-3),
         # the first step after the first switch is cut to 0.5 ms by a breakpoint: the first
         # step after each later switch is capped at twice the last one's, 1, 2 and 4 ms:
         # 4, 4, 2 | 0.5, 4, 4, 1.5 | 1, 4, 4, 1 | 2, 4, 4 | 4, 4, 2 | 4, 4, 2
-        ((0.0105,), 20, 0.5e-3),
+        ((0.0105,), 4e-3, 20, 0.5e-3),
+        # a first step of 0.5 ms at t = 0 sets no cap (no switch before it):
+        # 0.5, 4, 4, 1.5 | then 4, 4, 2 five times
+        ((), 0.5e-3, 19, 0.5e-3),
     ],
 )
 def test_the_first_step_after_a_switch_is_capped_by_the_last_ones_growth(
-    breakpoints, steps, shortest
+    breakpoints, h_first, steps, shortest
 ):
     """The truck at rest, adaptive steps of at most 4 ms, a schedule that switches every
     10 ms: the scaled error is 0, so the controller proposes ``h_max`` after every step, and
     the first step after a switch is at most ``RESTART_GROWTH`` = 2 times the first step
     after the switch before it (its own error's proposal, ``0.9 err^(-1/5)``, is larger).
     Steps counted by hand; without the cap the second case takes 19 steps, with a cap that
-    shrank instead (the last first step halved) 0.25 ms after the fifth switch."""
+    shrank instead (the last first step halved) 0.25 ms after the fifth switch; with a cap
+    set by the run's first step the third case takes 20."""
     schedule = [(0.0, 1.0)]
     for k in range(1, 6):  # 2, 1, 2, 1, 2 A from the samples at 10, 20, ..., 50 ms
         value = 2.0 if k % 2 else 1.0
         schedule += [(k * 0.01 - 0.0005, schedule[-1][1]), (k * 0.01 - 0.0004, value)]
     control = ControlLaw("schedule", rate=RATE, schedule=tuple(schedule))
-    settings = solver_settings(0.06, 1e-6, 0.004, 0.004)
+    settings = solver_settings(0.06, 1e-6, 0.004, h_first)
     x, stats = resting_run(control, settings, breakpoints, np.array([0.0, 0.015, 0.025, 0.06]))
     assert stats[1] == steps and stats[2] == 0
     assert stats[4] == pytest.approx(shortest, rel=1e-9)
