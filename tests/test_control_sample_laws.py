@@ -184,6 +184,9 @@ def test_the_inverse_model_stops_halving_at_its_tolerance():
         got = kernel.track_force(p, desired, I_MAX, 0.0, x_dot, 0.0, 0.0)
         assert got == plain_bisection(p, desired, 0.0, x_dot, 0.0, 0.0)
         assert got == pytest.approx(share * I_MAX, abs=1e-9 * I_MAX)
+    # no extension rate: the dashpot's force is 0 at every current, no current is nearer
+    # the desired force than another, and the inverse takes the least, 0 A
+    assert kernel.track_force(p, 500.0, I_MAX, 0.0, 0.0, 0.0, 0.0) == 0.0
     for x_dot in (0.2, -0.2):  # the desired force exactly at I_max: still the bisection's
         desired = spencer_rates(p, 0.0, x_dot, 0.0, 0.0, I_MAX)[0]
         got = kernel.track_force(p, desired, I_MAX, 0.0, x_dot, 0.0, 0.0)
