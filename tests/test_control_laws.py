@@ -91,6 +91,8 @@ def test_the_lqr_gains_are_kept_per_model_and_weights(paper_a):
         (250.0, 0.0, 0.0),  # zero desired force: passive-off, whatever the force
         (-250.0, 0.0, 0.0),
         (0.0, 0.0, 0.0),
+        (0.5, 1.5, I_MAX),  # (f_c - f) f = 0.5 N^2: any positive product, however small
+        (-0.5, -0.75, I_MAX),
     ],
 )
 def test_clipped_optimal_is_dyke_et_al_s_rule(force, desired, expected):
