@@ -42,8 +42,10 @@ def dask_scheduler():
     from cargoride.studies.cases import warm_up
 
     warm_up()  # compile once here (cold cache) so that the workers only load it
+    # dashboard_address=None still binds the scheduler's HTTP server to 8787, and a second
+    # cluster of a test beside this one then warns (an error here) that the port is taken
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=40) as cluster:  # fmt: skip
+                      dashboard_address=":0", silence_logs=40) as cluster:  # fmt: skip
         yield cluster.scheduler_address
 
 

@@ -196,7 +196,7 @@ def test_dask_worker_killed_mid_study_loses_and_duplicates_no_case(study, tmp_pa
     killed: list[int] = []
     in_flight: list[str] = []
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=50) as cluster, \
+                      dashboard_address=":0", silence_logs=50) as cluster, \
             Client(cluster) as client:  # fmt: skip
         pids = client.run(os.getpid)
 

@@ -97,7 +97,7 @@ def test_make_executor_names():
 def test_dask_existing_scheduler_is_identical_to_serial(serial):
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster:
         with make_executor("processes", scheduler=cluster.scheduler_address) as executor:
             assert executor.name == "dask"
             result = run_study(study(), executor, progress=False)
