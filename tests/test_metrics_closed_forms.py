@@ -11,6 +11,7 @@ import xarray as xr
 from cargoride.batch import simulate_batch
 from cargoride.metrics import (
     CARGO_ITEM,
+    COIL_POWER_METRICS,
     COMPILED_METRICS,
     GRMS,
     ITEM_AXIS_METRICS,
@@ -200,6 +201,16 @@ def test_item_axis_metrics_are_those_of_the_box_accelerations():
     names = {m.name for m in ITEM_AXIS_METRICS}
     assert names == {f"{s}_{axis}" for s in ("peak_g", "rms_g", "grms") for axis in "xyz"}
     assert all(m.channel.startswith("acc_") for m in ITEM_AXIS_METRICS)
+
+
+def test_coil_power_metrics_are_the_three_of_the_coil_channel():
+    """COIL_POWER_METRICS: the three coil metrics of docs/control.md's table (mean per damper,
+    total, energy), and no other (the CLI shows them apart from the run table)."""
+    assert {m.name for m in COIL_POWER_METRICS} == {
+        "mean_coil_power",
+        "total_coil_power",
+        "coil_energy",
+    }
 
 
 # The runs last: a mutant fails the hand-made signals' tests above without a compiled call.
