@@ -363,6 +363,9 @@ FORKSERVER_CTRL_C = """\
 import multiprocessing, os, signal, sys, time
 from multiprocessing import forkserver
 from cargoride.studies.executors import FORKSERVER_PRELOAD
+# a background job of a shell without job control starts with Ctrl-C ignored, and so would
+# the server (an ignored signal stays ignored across exec): give it Python's default
+signal.signal(signal.SIGINT, signal.default_int_handler)
 context = multiprocessing.get_context("forkserver")
 preload = FORKSERVER_PRELOAD if sys.argv[1] == "ours" else sys.argv[1:2]
 context.set_forkserver_preload([*preload, "slow_import"])
