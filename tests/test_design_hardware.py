@@ -77,7 +77,7 @@ QUICK_NRMSE = 0.035  # measured 1.5 to 2.9 % (docs/design.md)
 # The identified and the force-scaled damper are different dampers (the scaled one has a field
 # force at 0 A and 43 % more force in the 1 Hz design test), so their objectives differ by
 # more than the fit's error: measured within 5.6 % (full programme, an ISO road faded in from
-# the rear axle) and 6.5 % (quick programme, the road level under the whole truck).
+# the rear axle), 7.4 % (full) and 6.5 % (quick) on the road level under the whole truck.
 CONFIRMATION_TOLERANCE = 0.10
 # The full programme (0.25 and 0.5 Hz) at s = 0.15, largest NRMSE per current: measured
 # 1.8, 1.7, 2.4, 3.8, 6.5 % at 0, 0.5, 1, 1.5, 2 A (docs/design.md).
