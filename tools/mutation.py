@@ -290,7 +290,7 @@ TARGETS.update(
 
 # Issue 19's floor, the longest first: with --jobs 2 the others fill the second core while
 # dopri5 runs (docs/performance.md, "Mutation run", for the measured times).
-FLOOR = ("dopri5", "road", "spencer", "kernel", "metrics", "assembly")
+FLOOR = ("dopri5", "kernel_control", "road", "spencer", "kernel", "metrics", "assembly")
 
 
 def physics_lines(source: str, functions: tuple[str, ...]) -> set[int]:
@@ -563,7 +563,9 @@ def _continue_sample(name: str, target: Target, copy: Path, sample: int) -> dict
 
 
 def _rerun_survivors(name: str, target: Target, copy: Path) -> dict[str, object]:
-    """Forget the survivors' results, refresh the copy's tests and run those mutants again."""
+    """Forget the survivors' results, refresh the copy's tests and run those mutants again.
+    Mutants a stopped run never reached are marked not sampled first, so that only the
+    survivors run; ``--sample`` reaches them later."""
     started = time.monotonic()
     session = copy / "session.sqlite"
     with use_db(str(session), WorkDB.Mode.open) as db:
@@ -572,6 +574,9 @@ def _rerun_survivors(name: str, target: Target, copy: Path) -> dict[str, object]
             for item, result in db.completed_work_items
             if result.test_outcome == TestOutcome.SURVIVED
         ]
+        never_run = [item.job_id for item in db.pending_work_items]
+        skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED, output=NOT_SAMPLED)
+        db.set_multiple_results(never_run, skipped)
     with sqlite3.connect(session) as db:
         db.executemany("DELETE FROM work_results WHERE job_id = ?", [(j,) for j in survivors])
     _refresh(copy, target)
