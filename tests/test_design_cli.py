@@ -102,6 +102,21 @@ def test_optimise_writes_front_report_and_resumes(tmp_path):
         np.testing.assert_array_equal(whole[name].values, again[name].values)
 
 
+def test_resume_without_a_checkpoint_says_it_starts_afresh(tmp_path):
+    """--resume into a folder with no checkpoint (a new one, or a mistyped name) says so at
+    the start, so that a user who meant another folder can stop before the search runs."""
+    out = tmp_path / "new"
+    result = runner.invoke(
+        app, ["design", "optimise", str(design_file(tmp_path, 1)), "-o", str(out), "--resume"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "holds no checkpoint (checkpoint.npz); the search starts at generation 1" in " ".join(
+        result.output.split()
+    )
+    assert "0 of 1 generations came from the checkpoint, 1 ran" in result.output
+    assert (out / "checkpoint.npz").is_file()
+
+
 def test_bad_design_file_exit_code_two(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text(DESIGN.format(generations=2).replace("force_scale", "force_scal"))

@@ -13,9 +13,9 @@ import pytest
 from pydantic import BaseModel, ConfigDict, Field
 
 from cargoride.design.truck import DesignSpec
-from cargoride.errors import UnknownKeyError
+from cargoride.errors import InputError, UnknownKeyError
 from cargoride.scenario import Scenario, scenario_from_dict
-from cargoride.studies.sweep import SweepSpec
+from cargoride.studies.sweep import SweepSpec, sweep_from_dict
 from cargoride.toml_files import model_keys
 
 
@@ -72,3 +72,15 @@ def test_a_misspelt_sensor_key_gets_the_closest_key():
     data = {"control": {"law": "skyhook", "sensors": {"body_velocity": {"noize": 0.1}}}}
     with pytest.raises(UnknownKeyError, match="did you mean 'noise'"):
         scenario_from_dict(data, "s.toml")
+
+
+def test_a_sweep_number_written_with_its_unit_gets_the_scenario_hint():
+    """One error helper for every file kind (``toml_files.schema_error``): a sweep's number
+    given with its unit gets the scenario's hint, at the dotted location without pydantic's
+    union tags."""
+    data = {"axis": [{"name": "h", "field": "road.height",
+                      "linspace": {"start": "1 cm", "stop": 0.1, "num": 3}}]}  # fmt: skip
+    with pytest.raises(InputError, match="number, without a unit") as raised:
+        sweep_from_dict(data, "s.toml")
+    assert raised.value.field == "axis.0.linspace.start"
+    assert raised.value.value == "1 cm"

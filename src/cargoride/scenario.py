@@ -52,7 +52,6 @@ import contextlib
 import copy
 import dataclasses
 import hashlib
-import re
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal
@@ -88,7 +87,7 @@ from cargoride.road import (
     Road,
 )
 from cargoride.simulation import SolverOptions
-from cargoride.toml_files import model_keys, read_toml
+from cargoride.toml_files import model_keys, read_toml, schema_error
 from cargoride.vehicle.parameters import (
     CargoItem,
     Pallet,
@@ -613,40 +612,22 @@ _SCENARIO_KEYS = model_keys(Scenario)
 """The keys of a scenario table at a pydantic error location (``("road", "bump")``)."""
 
 
-def _is_type_tag(part: object) -> bool:
-    """Whether a pydantic error location part names a member of a union (``float``,
-    ``list[float]``, ``function-before[...]``) rather than a key."""
-    return isinstance(part, str) and (part in ("float", "int", "str", "bool") or "[" in part)
-
-
 def _input_error(error: ValidationError, source: str) -> InputError:
+    """The scenario's error: an unknown road kind lists the kinds; elsewhere
+    :func:`~cargoride.toml_files.schema_error`, with the road kind left out of the location
+    (``road.height``, as the file has it, not pydantic's ``road.bump.height``)."""
     first = error.errors()[0]
-    loc = list(first["loc"])
-    if len(loc) > 1 and loc[0] == "road" and loc[1] in ROAD_SPECS:
-        shown = ["road", *loc[2:]]
-    else:
-        shown = loc
-    location = ".".join(str(p) for p in shown if not _is_type_tag(p))
-    value = first.get("input")
-    if first["type"] == "extra_forbidden":
-        table = ".".join(str(p) for p in shown[:-1] if not _is_type_tag(p))
-        return UnknownKeyError(table, str(loc[-1]), _SCENARIO_KEYS(loc[:-1]), source)
     if first["type"] in ("union_tag_invalid", "union_tag_not_found"):
+        value = first.get("input")
         tag = value.get("type") if isinstance(value, dict) else value
         return UnknownNameError("road.type", str(tag), ROAD_SPECS, source)
-    if first["type"] == "literal_error" and isinstance(value, str):
-        allowed = re.findall(r"'([^']*)'", str(first.get("ctx", {}).get("expected", "")))
-        return UnknownNameError(location, value, allowed, source)
-    if first["type"] == "float_type" and isinstance(value, str):  # "15 cm", "1 kHz"
-        return InputError(location, value, NUMBER_NOT_TEXT, source)
-    return InputError(location, value, first["msg"], source)
+    return schema_error(error, source, "scenario", _SCENARIO_KEYS, shown=_road_location)
 
 
-NUMBER_NOT_TEXT = (
-    "a valid number, without a unit: the value in the field's unit (SI, as "
-    "docs/reference/scenario.md lists them: 0.15 for a 15 cm bump)"
-)
-"""What a number field written as text (a value with its unit) is told."""
+def _road_location(location: list[object]) -> list[object]:
+    if len(location) > 1 and location[0] == "road" and location[1] in ROAD_SPECS:
+        return ["road", *location[2:]]
+    return location
 
 
 def without_none(value: Any) -> Any:

@@ -9,6 +9,7 @@ raise it later in the code that copies, merges or hashes the data.
 
 from __future__ import annotations
 
+import re
 import tomllib
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -19,7 +20,7 @@ from pydantic import BaseModel, ValidationError
 from pydantic.fields import FieldInfo
 
 from cargoride.csv_files import read_text
-from cargoride.errors import InputError, UnknownKeyError
+from cargoride.errors import InputError, UnknownKeyError, UnknownNameError
 
 MAX_DEPTH = 32
 """Most levels of nested tables and arrays in a file. A scenario needs 4 (``vehicle.cargo``
@@ -145,6 +146,7 @@ def schema_error(
     source: str,
     what: str,
     table_keys: Callable[[Sequence[object]], list[str]] | None = None,
+    shown: Callable[[list[object]], list[object]] | None = None,
 ) -> InputError:
     """The :class:`InputError` of the first problem pydantic found in a file's tables.
 
@@ -155,19 +157,43 @@ def schema_error(
     what : the name shown when the problem is with the whole file (``"sweep"``).
     table_keys : the valid keys of the table at a location (``("axis", 0)``), for an unknown
         key's "did you mean" hint; ``None``: no hint.
+    shown : the location as the user wrote it, from pydantic's (the scenario drops the road
+        kind from ``road.bump.height``); pydantic's union member tags (``float``,
+        ``list[float]``) are dropped in any case.
 
     Returns
     -------
     InputError
-        Naming the dotted field, the value and pydantic's reason ("a value is required" for
-        a missing key).
+        Naming the dotted field, the value and the reason: "a value is required" for a missing
+        key, the allowed names for a misspelt one, a hint for a number written with its unit,
+        pydantic's message otherwise.
     """
     first = error.errors()[0]
-    where = ".".join(str(p) for p in first["loc"])
+    location: list[object] = list(first["loc"])
+    parts = [p for p in (shown(location) if shown else location) if not _is_type_tag(p)]
+    where = ".".join(str(p) for p in parts)
+    value = first.get("input")
     if first["type"] == "missing":
         return InputError(where, None, "a value is required", source)
     if first["type"] == "extra_forbidden" and table_keys is not None:
-        table = ".".join(str(p) for p in first["loc"][:-1])
-        valid = table_keys(first["loc"][:-1])
-        return UnknownKeyError(table, str(first["loc"][-1]), valid, source)
-    return InputError(where or what, first.get("input"), first["msg"], source)
+        table = ".".join(str(p) for p in parts[:-1])
+        return UnknownKeyError(table, str(location[-1]), table_keys(location[:-1]), source)
+    if first["type"] == "literal_error" and isinstance(value, str):
+        allowed = re.findall(r"'([^']*)'", str(first.get("ctx", {}).get("expected", "")))
+        return UnknownNameError(where, value, allowed, source)
+    if first["type"] == "float_type" and isinstance(value, str):  # "15 cm", "1 kHz"
+        return InputError(where, value, NUMBER_NOT_TEXT, source)
+    return InputError(where or what, value, first["msg"], source)
+
+
+NUMBER_NOT_TEXT = (
+    "a valid number, without a unit: the value in the field's SI unit, as "
+    "docs/reference/scenario.md lists them (0.15 for a 15 cm bump)"
+)
+"""What a number field written as text (a value with its unit) is told."""
+
+
+def _is_type_tag(part: object) -> bool:
+    """Whether a pydantic error location part names a member of a union (``float``,
+    ``list[float]``, ``function-before[...]``) rather than a key."""
+    return isinstance(part, str) and (part in ("float", "int", "str", "bool") or "[" in part)

@@ -80,7 +80,7 @@ def optimise(
 
     With --dask or --scheduler every generation runs in chunks on the Dask cluster (--workers:
     the local cluster's worker processes); the front is the same as without."""
-    from cargoride.design.search import run_design
+    from cargoride.design.search import CHECKPOINT, run_design
     from cargoride.design.truck import describe_design, load_design
     from cargoride.report.design_report import write_design_report
 
@@ -91,6 +91,12 @@ def optimise(
     with open_output(
         output, "design optimise", overwrite=overwrite, resume=resume, inputs=[design_file]
     ) as folder:
+        if resume and not (folder.path / CHECKPOINT).is_file():
+            console.print(
+                f"--resume: {output} holds no checkpoint ({CHECKPOINT}); the search starts at "
+                "generation 1",
+                highlight=False,
+            )
         announce_compiling()
         phases(
             f"{problem.generations} generations x {problem.population} designs x "
