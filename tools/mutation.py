@@ -436,12 +436,15 @@ CPU_LIMIT_FILE = "cpu-limit.txt"  # in the target's copy, written by the baselin
 
 
 def _cpu_limit(copy: Path) -> int:
-    """The CPU seconds a mutant's tests may take: three times the unmutated tests' in a plain
+    """The CPU seconds a mutant's tests may take: 1.5 times the unmutated tests' in a plain
     pytest (start-up included, which the fork server's children do not pay), at least 15 s.
-    A CPU limit, unlike a wall-time one, does not kill a slow survivor on a loaded machine."""
+    A CPU limit, unlike a wall-time one, does not kill a slow survivor on a loaded machine.
+    Measured (session 9): the unmutated children take 4.8-6.4 s, the slowest survivor 9.3 s;
+    a mutant that hangs costs the whole limit, and with three times the baseline (30 s for
+    dopri5) the one mutant in twelve that hangs took half of the target's CPU."""
     path = copy / CPU_LIMIT_FILE
     baseline = float(path.read_text()) if path.is_file() else 10.0
-    return max(15, math.ceil(3 * baseline))
+    return max(15, math.ceil(1.5 * baseline))
 
 
 def _filter(session: Path, copy: Path, target: Target) -> None:
