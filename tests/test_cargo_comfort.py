@@ -18,11 +18,14 @@ ISO8041 = [("Wk", 0, 0.4825), ("Wk", 8, 1.054), ("Wk", 12, 0.7743), ("Wd", 0, 1.
 
 @pytest.mark.parametrize(("name", "band", "factor"), ISO8041)
 def test_analog_weighting_matches_iso_8041_factors(name: str, band: int, factor: float) -> None:
+    # ISO 8041-1 Annex B tabulates four significant digits: half a unit of the last is 5e-4
     assert weighting_magnitude(name, 10 ** (band / 10)) == pytest.approx(factor, abs=5e-4)
 
 
 @pytest.mark.parametrize(("name", "band", "factor"), ISO8041)
 def test_digital_weighting_matches_iso_8041_factors(name: str, band: int, factor: float) -> None:
+    # ISO 8041-1 Annex B factors; 1e-3 = the table's rounding plus the bilinear filter's 2e-3
+    # relative departure from the analog weighting at fs = 1 kHz (next test)
     _, h = scipy.signal.sosfreqz(
         weighting_filter(name, 1000.0), worN=[10 ** (band / 10)], fs=1000.0
     )
@@ -31,6 +34,8 @@ def test_digital_weighting_matches_iso_8041_factors(name: str, band: int, factor
 
 @pytest.mark.parametrize("name", ["Wk", "Wd", "Wf"])
 def test_digital_follows_analog_to_a_fifth_of_a_percent(name: str) -> None:
+    """The digital filter against the analog ISO 2631-1 Annex A transfer functions (weighting_
+    magnitude); 0.2 % is the bilinear transform's frequency warping at f / fs <= 0.02."""
     f = np.geomspace(0.02, 2.0, 200) if name == "Wf" else np.geomspace(0.5, 20.0, 200)
     _, h = scipy.signal.sosfreqz(weighting_filter(name, 1000.0), worN=f, fs=1000.0)
     np.testing.assert_allclose(np.abs(h), weighting_magnitude(name, f), rtol=2e-3)
@@ -49,6 +54,7 @@ def test_a_w_vdv_crest_and_mtvv_of_a_sine() -> None:
     # A sine A sin(2 pi f t) through a weighting of gain W at f: a_w = W A / sqrt 2,
     # VDV = W A (3 T / 8)^(1/4) (the mean of sin^4 is 3/8), crest factor sqrt 2, and every
     # 1 s running RMS equals a_w once the start transient has passed (MTVV: see the burst).
+    # 2e-3: the digital filter's departure from the analog gain W (0.2 %, test above).
     fs, f, amplitude, duration = 1000.0, 10**0.8, 0.8, 120.0
     t = np.arange(int(duration * fs)) / fs
     gain = weighting_magnitude("Wk", f)
@@ -66,7 +72,9 @@ def test_mtvv_finds_a_burst() -> None:
     x = np.zeros(int(60 * fs))
     x[8000:8400] = 2.0 * np.sin(2 * np.pi * 5.0 * np.arange(400) / fs)  # one second of 5 Hz
     m = ride_metrics(x, fs, "Wd")
-    # the running 1 s RMS over the burst ~ W(5 Hz) * 2 / sqrt 2, far above the record's a_w
+    # ISO 2631-1 MTVV: the running 1 s RMS over the burst ~ W(5 Hz) * 2 / sqrt 2 (5 % for the
+    # filter's transient at the burst's ends); a_w spreads the burst over 60 s, so
+    # MTVV / a_w ~ sqrt(60 / 1) = 7.7 > 5
     assert m.mtvv == pytest.approx(weighting_magnitude("Wd", 5.0) * 2 / np.sqrt(2), rel=0.05)
     assert m.mtvv > 5 * m.a_w
 

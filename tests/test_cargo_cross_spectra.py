@@ -39,6 +39,8 @@ def test_quadratic_forms_are_welch_of_the_combined_records() -> None:
     basis[1] += 0.3 * basis[0]  # correlated records: the cross terms matter
     weights = rng.normal(size=(4, 2, 3))
     cross = real_cross_spectra(basis, fs, segment_duration=1.0)
+    # Welch with 500-sample segments at half overlap: 500 / 2 + 1 = 251 frequencies and
+    # (6000 - 500) / 250 + 1 = 23 averages; a real cross-spectral matrix is symmetric
     assert cross.density.shape == (251, 3, 3) and cross.averages == 23
     np.testing.assert_array_equal(cross.density, cross.density.transpose(0, 2, 1))
     records = weights @ basis
@@ -56,6 +58,8 @@ def test_quadratic_forms_are_welch_of_the_combined_records() -> None:
 
 
 def test_band_grms_monte_carlo_is_welch_of_each_items_record() -> None:
+    """The Monte Carlo's seed Grms and mean PSD against scipy.signal.welch of each seed's own
+    simulated record (same records, so only rounding differs: 1e-12)."""
     # layout A: three items off the pallet's centre line (x and y non-zero), so every item's
     # vertical acceleration mixes heave, pitch and roll
     config = paper_configuration("A", "layout")

@@ -27,13 +27,15 @@ def test_rainflow_counts_of_the_astm_e1049_sequence() -> None:
 
 
 def test_rainflow_ignores_points_between_reversals() -> None:
+    # the ASTM E1049-85 example again, sampled densely between its reversals: the same pairs
     dense = np.interp(np.linspace(0, 8, 81), np.arange(9), [-2, 1, -3, 5, -1, 3, -4, 4, -2.0])
     assert rainflow_cycles(dense).tolist() == [[3, 0.5], [4, 1.5], [6, 0.5], [8, 1.0], [9, 0.5]]
 
 
 def test_flat_psd_response_rms_matches_closed_form() -> None:
     # Lalanne (Mechanical Vibration and Shock Analysis, vol. 5): flat G gives
-    # sigma_z^2 = G Q / (4 wn^3) and n0+ = fn exactly.
+    # sigma_z^2 = G Q / (4 wn^3) and n0+ = fn exactly. 1e-3: the quadrature on the ratio grid
+    # of response_rms_from_psd (documented there to 1e-4 for flat PSDs).
     g, q = 0.02, 10.0
     sz, sv = response_rms_from_psd(WIDE, np.full(2, g), FN, q)
     wn = 2 * np.pi * FN
@@ -43,7 +45,8 @@ def test_flat_psd_response_rms_matches_closed_form() -> None:
 
 @pytest.mark.parametrize("b", [4.0, 8.0])
 def test_flat_psd_fds_and_ers_match_closed_forms(b: float) -> None:
-    # Lalanne (vol. 4 eq. 4.41, vol. 5 ch. 2): narrow band, Rayleigh peaks.
+    # Lalanne (vol. 4 eq. 4.41, vol. 5 ch. 2): narrow band, Rayleigh peaks. The FDS goes as
+    # sigma_z^b, so the 1e-3 quadrature error of sigma_z grows to ~b / 2 * 1e-3 (rtol 1e-3 b).
     g, q, duration = 0.01, 10.0, 1800.0
     s = fatigue_spectra_from_psd(WIDE, np.full(2, g), FN, duration, b=b, q=q)
     wn = 2 * np.pi * FN
@@ -61,7 +64,9 @@ def _quiet_fatigueds():  # type: ignore[no-untyped-def]
 
 def test_psd_spectra_agree_with_fatigueds() -> None:
     fatigueds, quiet = _quiet_fatigueds()
-    # fatigueds reads a PSD as flat strips around equally spaced points: give both a fine grid
+    # the FatigueDS package (an independent implementation of Lalanne's spectra) reads a
+    # PSD as flat strips around equally spaced points: give both a fine grid; the strips'
+    # discretisation is what the 0.2 % (ERS) and 1 % (FDS, ~ sigma^b) tolerances allow
     f = np.arange(1.0, 400.0, 0.25)
     g = np.interp(f, [1.0, 20.0, 80.0, 400.0], [0.001, 0.02, 0.02, 0.0005])  # g^2/Hz
     b, duration = 6.0, 3600.0
@@ -79,6 +84,7 @@ def test_time_fds_agrees_with_fatigueds() -> None:
     fatigueds, quiet = _quiet_fatigueds()
     fs = 2000.0
     x = np.random.default_rng(1).standard_normal(int(100 * fs))
+    # FatigueDS's time-domain FDS (convolution, rainflow) as the independent implementation
     fn = np.array([5.0, 10.0, 20.0])  # >= 100 samples a cycle: fatigueds' convolution is close
     ours = fatigue_spectra_from_time(x, fs, fn, b=5.0)
     theirs = fatigueds.Spectrum(freq_data=fn, Q=10)
@@ -99,6 +105,8 @@ def test_time_spectra_of_a_sine_match_closed_forms() -> None:
     h = f / fn
     pseudo = amplitude / np.sqrt((1 - h**2) ** 2 + (h / q) ** 2)
     z = pseudo / (2 * np.pi * fn) ** 2
+    # 2 %: room for the oscillators' start transient (below), whose extra cycles count in the
+    # damage; the closed form is for the steady state only
     np.testing.assert_allclose(s.fds, f * duration * z**b, rtol=2e-2)
     # the start transient can overshoot off resonance; at resonance the peak is Q A
     assert s.ers[1] * GRAVITY == pytest.approx(pseudo[1], rel=1e-3)
@@ -144,6 +152,8 @@ def test_fds_figure_says_how_much_of_a_bump_lies_below_its_band() -> None:
     time = result.data["time"].values
     below = variance_below(result.data["acc"].values, 1.0 / (time[1] - time[0]), 1.0)
     z = list(fds["axis"].values).index("z")
+    # consistency: the figure's note against variance_below of the run (the bound 0.5 is the
+    # claim "most of the variance"; variance_below itself is checked by Parseval above)
     assert np.all(below[:, z] > 0.5)
     figure = plot_item_fds(fds, "bump", below)
     notes = [t.get_text() for t in figure.axes[z].texts]

@@ -12,6 +12,8 @@ LON, LAT, VER = (AXES.index(a) for a in ("longitudinal", "lateral", "vertical"))
 
 
 def test_pure_pitch_gives_h_theta_ddot_forward() -> None:
+    """Small-angle rigid-body kinematics (docs/cargo_metrics.md): a_x = h theta'', a_z = -x
+    theta'' = 0 at x = 0."""
     t = np.linspace(0.0, 1.0, 101)
     theta_dd = np.sin(2 * np.pi * 3 * t)
     h = np.array([0.2, 0.5, -0.1])
@@ -40,11 +42,12 @@ def test_items_symmetric_about_the_centre_see_mirrored_accelerations() -> None:
 def test_roll_left_side_up_moves_a_high_point_right() -> None:
     # ISO 8855 (docs/model.md): phi about +x, left side up; a point above the axis moves to -y.
     a = point_acceleration(np.array([[0.0, 0.0, 0.5]]), [0.0], [0.0], [2.0])
-    assert a[0, LAT, 0] == pytest.approx(-1.0)
+    assert a[0, LAT, 0] == pytest.approx(-1.0)  # a_y = -h phi'' = -0.5 m * 2 rad/s^2
 
 
 def test_tilt_adds_the_gravity_component_along_the_deck() -> None:
-    # A static nose-down pitch theta: an accelerometer on the item reads -g theta forward
+    # Closed forms of the tilt term (docs/cargo_metrics.md). A static nose-down pitch theta:
+    # an accelerometer on the item reads -g theta forward
     # (the deck holds the item back), and +g phi to the left for a left-up roll.
     a = point_acceleration(
         np.array([[0.0, 0.0, 0.4]]),
@@ -91,4 +94,4 @@ def test_item_positions_follow_the_layout() -> None:
 
 
 def test_in_g_uses_standard_gravity() -> None:
-    assert in_g(np.array([9.80665]))[0] == 1.0
+    assert in_g(np.array([9.80665]))[0] == 1.0  # standard gravity, 9.80665 m/s^2 (CGPM 1901)

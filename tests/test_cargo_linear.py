@@ -63,6 +63,7 @@ def assert_srs_equal(fast, where: tuple[int, int], direct, only: str | None = No
 
 
 def test_basis_of_scalings_and_combinations() -> None:
+    # the weights are known by construction of the records; 1e-12 / 1e-13: double rounding
     rng = np.random.default_rng(1)
     a, b, c = rng.standard_normal((3, 2000))
     records = np.stack([a, -2.0 * a, b, np.zeros(2000), a - 3.0 * b, c, 0.5 * c + b])
@@ -150,6 +151,7 @@ def test_result_psd_grms_and_srs_equal_the_direct_ones(run) -> None:  # type: ig
             for name in ("maximax", "primary", "residual"):
                 assert_srs_equal(srs[name].values, (item, axis), one, name)
     band = (frequency >= 1.0) & (frequency <= 200.0)
+    # Grms = sqrt(sum of the Welch PSD over 1-200 Hz x df), df = 1 / (2 s segments) = 0.5 Hz
     direct_grms = np.sqrt(welch(acc, 1000.0)[1][..., band].sum(axis=-1) * 0.5)
     np.testing.assert_allclose(run.grms().values, direct_grms, rtol=1e-12)
     metrics = run.metrics()
@@ -167,6 +169,7 @@ def test_a_record_with_nan_is_its_own_basis_and_its_spectra_are_nan() -> None:
     psd = acceleration_psd(records, 1000.0)
     assert np.isnan(psd.density[0]).all() and np.isfinite(psd.density[1:]).all()
     srs = shock_response_spectrum_by_scaling(records, 1000.0)
+    # the SRS is linear in the record: twice the record, twice its maximax
     np.testing.assert_allclose(srs.maximax[2], 2.0 * srs.maximax[1], rtol=1e-15)
 
 
@@ -179,6 +182,7 @@ def test_all_zero_records_have_zero_spectra() -> None:
 
 
 def test_a_basis_found_before_gives_the_same_spectra_and_must_fit_the_records() -> None:
+    """Consistency: a given basis and a found one give bit-identical spectra."""
     rng = np.random.default_rng(7)
     acc = point_acceleration(POSITIONS, *rng.standard_normal((3, 4000)))
     fit = linear_basis(acc.reshape(-1, 4000) / GRAVITY)

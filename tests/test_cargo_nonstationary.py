@@ -27,8 +27,11 @@ def test_bursts_raise_the_kurtosis_and_widen_the_rms_distribution() -> None:
         assert m.rms.shape == (200,)
     mq = moving_rms(GRAVITY * quiet, fs)
     mb = moving_rms(GRAVITY * bursty, fs)
+    # a Gaussian mixture, 10 % at variance 16 and 90 % at 1: kurtosis 3 (0.1 * 256 + 0.9) /
+    # (0.1 * 16 + 0.9)^2 = 12.7, 4.2 times the Gaussian's 3
     assert kurtosis(bursty) > 2 * kurtosis(quiet)
-    # the bursts are 10 % of the time at 4x: the 95th percentile sits in them
+    # the bursts are 10 % of the time at 4x: the 95th percentile sits in them; 10 % is a few
+    # times the 1 / sqrt(2 n) = 3 % scatter of a 500-sample window's RMS (Gaussian noise)
     assert mb.distribution[-2] == pytest.approx(4.0, rel=0.1)
     assert mq.distribution[-2] == pytest.approx(1.0, rel=0.1)
 
@@ -37,7 +40,8 @@ def test_moving_rms_of_a_sine_windows_and_overlap() -> None:
     fs = 1000.0
     t = np.arange(10_000) / fs
     m = moving_rms(GRAVITY * 2.0 * np.sin(2 * np.pi * 4.0 * t), fs, window=0.5, overlap=0.5)
-    assert m.rms.size == 39  # 0.25 s steps over 10 s with 0.5 s windows
+    assert m.rms.size == 39  # (10 s - 0.5 s) / 0.25 s + 1 windows
+    # each window holds two whole cycles of 4 Hz: the RMS of A sin is A / sqrt 2 = sqrt 2 g
     np.testing.assert_allclose(m.rms, np.sqrt(2.0), rtol=1e-10)
     np.testing.assert_allclose(m.time[:2], [0.25, 0.5])
 

@@ -34,7 +34,9 @@ def test_per_axis_cushions_and_peaks() -> None:
     base = np.stack([GRAVITY * np.sin(2 * np.pi * f * t) for f in (4.0, 8.0, 12.0)])
     r = cushion_response(base[None], fs, Cushion(np.array([4.0, 8.0, 12.0]), 0.1))
     assert r.acceleration.shape == (1, 3, 20000)
-    # each axis at its own resonance: base-excitation closed form, T(1) = 5.099 at zeta = 0.1
+    # each axis at its own resonance: base-excitation closed form T(1) = sqrt(1 + (2 zeta)^2) /
+    # (2 zeta) = 5.099 at zeta = 0.1; 3e-3 allows the 1 kHz sampling of the peak (<= 7e-4 at
+    # 12 Hz) and the build-up from rest in the first second
     np.testing.assert_allclose(r.peak_g[0], 5.099, rtol=3e-3)
     # deflection amplitude at resonance: a / (2 zeta wn^2)
     wn = 2 * np.pi * np.array([4.0, 8.0, 12.0])
@@ -42,6 +44,7 @@ def test_per_axis_cushions_and_peaks() -> None:
 
 
 def test_cushion_from_stiffness() -> None:
+    # fn = sqrt(k / m) / (2 pi), zeta = c / (2 sqrt(k m)) of the linear oscillator
     c = Cushion.from_stiffness(stiffness=1.0e4, damping=200.0, mass=25.0)
     assert c.natural_frequency == pytest.approx(np.sqrt(1e4 / 25) / (2 * np.pi))
     assert c.damping_ratio == pytest.approx(200.0 / (2 * np.sqrt(1e4 * 25)))
@@ -66,12 +69,12 @@ def test_exceedances_say_which_when_and_by_how_much() -> None:
     assert len(found) == 1
     (e,) = found
     assert e.index == (1, 2)
-    assert e.peak_time == pytest.approx(0.055, abs=1e-5)
+    assert e.peak_time == pytest.approx(0.055, abs=1e-5)  # mid-pulse, to one sample (1e-5 s)
     assert 0.05 < e.start < e.peak_time < e.end < 0.06
     # |sin| > 15/20 between asin(0.75)/pi and 1 - that of the pulse
     assert e.end - e.start == pytest.approx(0.01 * (1 - 2 * np.arcsin(0.75) / np.pi), abs=2e-5)
     assert e.peak_g == pytest.approx(20.0, rel=1e-6)
-    assert e.excess_g == pytest.approx(5.0, rel=1e-5)
+    assert e.excess_g == pytest.approx(5.0, rel=1e-5)  # 20 g peak - 15 g critical
     # velocity change of a half-sine, 2 A T / pi
     assert e.velocity_change == pytest.approx(2 * 20 * GRAVITY * 0.01 / np.pi, rel=1e-6)
     assert e.damaging
@@ -83,6 +86,7 @@ def test_damage_boundary_needs_both_acceleration_and_velocity_change() -> None:
     long = half_sine(30.0, 0.02, fs, 0.01, 5000)  # dv = 3.75 m/s
     (s,) = exceedances(short, fs, 20.0, critical_velocity_change=1.0)
     (lo,) = exceedances(long, fs, 20.0, critical_velocity_change=1.0)
+    # half-sine velocity change 2 A T / pi; 1e-4: the sum over 200 samples of the pulse
     assert s.velocity_change == pytest.approx(2 * 30 * GRAVITY * 0.002 / np.pi, rel=1e-4)
     assert not s.damaging
     assert lo.damaging

@@ -69,6 +69,7 @@ def test_d4169_levels_are_one_shape() -> None:
     for level in (1, 3):
         other = standard_profile(f"astm_d4169_truck_level_{level}").axes["vertical"]
         np.testing.assert_array_equal(other.frequency, two.frequency)
+        # the printed levels' ratio squared, stored to six digits (1.97078 for level I): 1e-5
         np.testing.assert_allclose(
             other.density / two.density, (D4169[level] / 0.52) ** 2, rtol=1e-5
         )
@@ -98,7 +99,7 @@ def write(tmp_path: Path, text: str) -> Path:
 
 def test_user_profile_loads(tmp_path: Path) -> None:
     p = load_profile(write(tmp_path, GOOD))
-    assert p.axes["vertical"].grms == pytest.approx(np.sqrt(0.09))
+    assert p.axes["vertical"].grms == pytest.approx(np.sqrt(0.09))  # flat: G (f2 - f1) = 0.01 * 9
     assert p.axes["vertical"].duration is None and not p.verified
 
 
@@ -132,7 +133,8 @@ def test_band_margins_of_a_psd_10_db_below_the_profile() -> None:
     p = standard_profile("mil_std_810h_common_carrier").axes["longitudinal"]
     f = np.arange(0.0, 600.0, 0.125)
     m = band_margins(Psd(f, p.density_at(f) / 10.0, 0.125, 1), p)
-    assert m.centre[0] == pytest.approx(10**0.8)  # the first whole band above 5 Hz
+    # one-third-octave base-10 centres 10^(n/10) Hz (IEC 61260-1): the first whole band above 5 Hz
+    assert m.centre[0] == pytest.approx(10**0.8)
     # bins sample the profile at their centres: within a few hundredths of a dB, except the
     # band holding the 120-121 Hz step (a 0.125 Hz bin straddles it)
     step = (m.low < 121) & (m.high > 120)
@@ -140,6 +142,7 @@ def test_band_margins_of_a_psd_10_db_below_the_profile() -> None:
     assert m.worst_db == pytest.approx(np.min(m.margin_db))
     two = band_margins(Psd(f, np.stack([p.density_at(f), p.density_at(f) * 2]), 0.125, 1), p)
     assert two.margin_db.shape == (2, m.centre.size)
+    # twice the density is 10 log10(2) dB less margin, in every band
     np.testing.assert_allclose(two.margin_db[0] - two.margin_db[1], 10 * np.log10(2), atol=1e-9)
 
 
@@ -151,6 +154,7 @@ def test_equivalent_test_time_scales_with_route_and_level() -> None:
     hour = fatigue_spectra_from_psd(f, p.density_at(f), fn, 3600.0, b=b)
     same = equivalent_test_time(hour, 1609e3, 1609e3, p)
     assert same.duration == pytest.approx(3600.0, rel=1e-9)  # the test's own hour
+    # Miner's rule: damage is linear in exposure, so twice the route is twice the test time
     assert equivalent_test_time(hour, 1609e3, 2 * 1609e3, p).duration == pytest.approx(7200.0)
     # a trip 3 dB above the profile: damage grows as G^(b/2), the test time with it
     loud = fatigue_spectra_from_psd(f, 2 * p.density_at(f), fn, 3600.0, b=b)

@@ -27,7 +27,8 @@ def test_filters_equal_the_first_order_hold_solution(fn: float, zeta: float, dt:
 
 
 def test_steady_state_transmissibility_matches_closed_form() -> None:
-    # Base-excitation closed form: T(r = 1, zeta = 0.1) = 5.099; T(r = sqrt 2) = 1.
+    # Base-excitation closed form T = sqrt((1 + (2 zeta r)^2) / ((1 - r^2)^2 + (2 zeta r)^2)):
+    # T(r = 1, zeta = 0.1) = 5.099; T(r = sqrt 2) = 1. 2e-4: the last second's sampled peak.
     fs, fn, zeta = 2000.0, 10.0, 0.1
     t = np.arange(int(40 * fs)) / fs
     for r, expected in ((1.0, 5.099), (np.sqrt(2.0), 1.0)):

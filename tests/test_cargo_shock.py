@@ -28,6 +28,7 @@ def half_sine_srs(q: float):  # type: ignore[no-untyped-def]
 
 @pytest.mark.parametrize(("q", "table"), [(1e8, UNDAMPED), (10.0, Q10)])
 def test_half_sine_maximax_matches_published_table(q: float, table: np.ndarray) -> None:
+    # Smallwood 1981's table (above); 5e-3 leaves room for the sampled pulse
     np.testing.assert_allclose(half_sine_srs(q).maximax, table, rtol=5e-3)
 
 
@@ -58,11 +59,14 @@ def test_agrees_with_pyyeti_on_a_random_record() -> None:
         ("primary", ours.primary),
         ("residual", ours.residual),
     ):
+        # pyyeti.srs, an independent implementation of the same ramp-invariant filter:
+        # agreement to rounding (1e-9)
         theirs = srs_module.srs(signal, fs, freq, 10.0, rolloff=None, time=time)
         np.testing.assert_allclose(mine, theirs, rtol=1e-9, err_msg=time)
 
 
 def test_vectorised_over_leading_dimensions_and_equal_to_single_records() -> None:
+    """Consistency: a stack of records against one record on its own."""
     rng = np.random.default_rng(4)
     x = rng.standard_normal((2, 3, 2000))
     s = shock_response_spectrum(x, 1000.0)
@@ -73,6 +77,7 @@ def test_vectorised_over_leading_dimensions_and_equal_to_single_records() -> Non
 
 
 def test_octave_grid() -> None:
+    # fractional-octave spacing: each step is 2^(1/n), from the lower bound to the upper
     g = octave_grid(1.0, 200.0, 12)
     np.testing.assert_allclose(g[1:] / g[:-1], 2 ** (1 / 12))
     assert g[0] == 1.0 and g[-1] <= 200.0 < g[-1] * 2 ** (1 / 12)

@@ -61,6 +61,7 @@ def test_white_noise_level() -> None:
 def test_grms_over_a_band() -> None:
     f = np.arange(0.0, 500.5, 0.5)
     psd = Psd(f, np.where((f >= 10) & (f < 110), 0.01, 0.0), 0.5, 1)
+    # a flat G over a band B: Grms = sqrt(G B)
     assert grms(psd) == pytest.approx(np.sqrt(0.01 * 100))  # default 1-200 Hz holds the band
     assert grms(psd, (10.0, 59.5)) == pytest.approx(np.sqrt(0.01 * 50))
 
@@ -85,6 +86,8 @@ def test_numerical_integral_agrees_with_breakpoint_power() -> None:
     g = np.array([5e-5, 0.01, 0.01, 0.001, 0.001, 1e-5])
     dense = np.geomspace(1.0, 200.0, 200_001)
     values = np.exp(np.interp(np.log(dense), np.log(f), np.log(g)))
+    # log-log interpolation integrated independently by scipy.integrate.trapezoid on 200 001
+    # geometric points (its error ~1e-8 there): 1e-6
     assert breakpoint_power(f, g) == pytest.approx(
         scipy.integrate.trapezoid(values, dense), rel=1e-6
     )
@@ -105,6 +108,7 @@ def test_psd_input_errors(kwargs: dict, field: str) -> None:
 
 def test_record_duration_gives_the_asked_resolution_and_averages() -> None:
     fs = 1000.0
+    # Welch: resolution 1 / T_seg, and n segments at overlap o span T_seg (1 + (n - 1)(1 - o))
     duration = record_duration(0.5, averages=20, overlap=0.5)
     psd = acceleration_psd(np.zeros(round(duration * fs)), fs, segment_duration=2.0)
     assert (psd.resolution, psd.averages) == (0.5, 20)

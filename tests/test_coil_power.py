@@ -75,7 +75,8 @@ def test_corner_currents_give_their_own_power(paper_a):
 
 def test_batch_metrics_equal_single_run_metrics_under_a_law(paper_a):
     """Skyhook with a coil lag (the current takes every value between 0 and 2 A): the compiled
-    pass' mean I^2 times R equals the single run's mean of I^2 R."""
+    pass' mean I^2 times R equals the single run's mean of I^2 R (a consistency check; the
+    bound is 4 dampers at the 2 A ceiling, 4 A^2 x 6.77 ohm each)."""
     eta = 190.0  # Spencer et al. (1997)'s command filter [1/s]
     lagged = with_dampers(paper_a, replace(paper_prototype_damper(), eta=eta))
     law = ControlLaw("skyhook")
