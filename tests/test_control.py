@@ -85,10 +85,12 @@ def test_constant_law_is_passive_bit_for_bit(paper_a, current):
     ],
 )
 def test_law_at_hand_made_states(law, v_s, v_u, a_s, expected):
+    """Each law's switching rule as published (module docstring), worked by hand above."""
     assert command(law, v_s, v_u, a_s) == pytest.approx(expected, rel=1e-15)
 
 
 def test_hybrid_limits_at_hand_made_states():
+    """Goncalves & Ahmadian 2003: hybrid alpha = 1 is skyhook, alpha = 0 groundhook."""
     rng = np.random.default_rng(1)
     for v_s, v_u, a_s in rng.normal(size=(200, 3)):
         assert command("hybrid", v_s, v_u, a_s, 1.0) == command("skyhook", v_s, v_u, a_s)
@@ -97,6 +99,7 @@ def test_hybrid_limits_at_hand_made_states():
 
 @pytest.mark.parametrize("law", LAWS[1:])
 def test_command_within_limits(law):
+    """A semi-active command lies in [0, I_max] (the damper's input range)."""
     rng = np.random.default_rng(2)
     for v_s, v_u, a_s in rng.normal(scale=3.0, size=(500, 3)):
         assert 0.0 <= command(law, v_s, v_u, a_s) <= I_MAX
@@ -125,6 +128,7 @@ def test_simulated_current_within_limits_and_held(paper_a, law):
 
 
 def test_batch_equals_single(paper_a):
+    """Consistency: the batch paths against single runs; RMS = sqrt(mean z_p^2)."""
     roads = [ISO8608Road(seed=3), BumpRoad()]
     laws = [ControlLaw("skyhook"), ControlLaw("sh_add", crossover=15.0)]
     batch = simulate_batch(paper_a, roads, duration=DURATION, control=laws, workers=2)
@@ -211,12 +215,15 @@ def test_command_passes_through_the_coil_lag(paper_a):
     current = result.data["damper_current"].values
     rate = np.abs(np.diff(current, axis=0)) * 1000.0  # 1 kHz output
     assert np.all((current >= 0.0) & (current <= I_MAX))
+    # the lag's slope eta |I_cmd - u| is at most eta I_max; one 1 ms output step after a jump
+    # from 0 averages I_max (1 - exp(-0.19)) / 1 ms = 0.91 eta I_max, above the 0.1 floor
     assert 0.1 * eta * I_MAX < rate.max() <= eta * I_MAX
 
 
 def test_a_study_case_with_a_control_law_runs_that_law():
-    """A sweep case with ``[control]`` gives the metrics of the scenario run alone (before the
-    fix the study's metrics-only batch ran every case at constant current)."""
+    """Consistency: a sweep case with ``[control]`` gives the metrics of the scenario run
+    alone (before the fix the study's metrics-only batch ran every case at constant
+    current)."""
     from cargoride.scenario import scenario_from_dict
     from cargoride.studies.cases import run_chunk
     from cargoride.studies.grid import make_case
@@ -233,8 +240,9 @@ def test_a_study_case_with_a_control_law_runs_that_law():
 
 def test_a_sweep_over_a_control_gain_runs_each_case_with_its_gain():
     """examples/sweep_skyhook_gain.toml sweeps ``control.c_sky``: every case's law carries
-    its gain, and a case of the study is ``simulate()`` of that scenario (the same numbers);
-    between the smallest and the largest gain the pallet's RMS heave differs (the gain acts)."""
+    its gain, and a case of the study is ``simulate()`` of that scenario (the same numbers: a
+    consistency check); between the smallest and the largest gain the pallet's RMS heave
+    differs by more than 5 % (the gain acts; a behaviour bound, not a physics value)."""
     from pathlib import Path
 
     from cargoride.studies.runner import run_study

@@ -27,6 +27,7 @@ def lagged(configuration, eta: float):
 
 
 def test_constant_command_is_the_constant(paper_a):
+    """A constant current's command channel is that current, exactly."""
     result = simulate(paper_a, BumpRoad(), (0.5, 1.0, 1.5, 2.0), duration=0.5)
     command = result.data["damper_command"]
     assert command.attrs["units"] == "A" and "command" in command.attrs["long_name"]
@@ -62,6 +63,7 @@ def test_slew_limited_current_steps_towards_the_on_off_command(paper_a):
 
 
 def test_command_channel_in_a_batch_equals_single(paper_a):
+    """Consistency: the batch's command channel against a single run's, bit for bit."""
     law = ControlLaw("skyhook")
     single = simulate(paper_a, BumpRoad(), duration=0.5, control=law)
     batch = simulate_batch(paper_a, [BumpRoad()] * 2, duration=0.5, control=law, workers=1)
@@ -73,6 +75,8 @@ def test_command_channel_in_a_batch_equals_single(paper_a):
 
 @pytest.mark.parametrize("law", ["skyhook", "constant"])
 def test_quarter_car_command_channel(law):
+    """The quarter car's command: the constant itself, or skyhook's on-off values (Karnopp
+    et al. 1974) equal to the current without a coil lag."""
     from cargoride.presets.paper_damper import paper_prototype_damper
     from cargoride.quarter_car import simulate_quarter_car
     from cargoride.vehicle.quarter_car import QuarterCar

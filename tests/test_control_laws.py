@@ -39,13 +39,16 @@ def test_the_lqr_gain_of_a_double_integrator_is_the_closed_form(q1, q2, r):
     a = np.array([[0.0, 1.0], [0.0, 0.0]])
     b = np.array([[0.0], [1.0]])
     gain = lqr_gain(a, b, np.diag([q1, q2]), np.array([[r]]))
+    # Anderson & Moore 1990's double-integrator gain (module docstring); 1e-8: the Riccati
+    # solve's rounding at the weights' spread of up to 1e12
     expected = [math.sqrt(q1 / r), math.sqrt(q2 / r + 2.0 * math.sqrt(q1 / r))]
     np.testing.assert_allclose(gain[0], expected, rtol=1e-8)
 
 
 def test_the_truck_lqr_damps_the_pallet_and_no_weight_gives_no_feedback(paper_a):
-    """The closed loop of the linear model with the LQR forces is stable; with every weight
-    infinite (no cost on the state) the gain is zero."""
+    """The closed loop of the linear model with the LQR forces is stable (an LQR's closed loop
+    of a stabilisable, detectable pair is, Anderson & Moore 1990); with every weight infinite
+    (no cost on the state) the gain is zero."""
     model = build_model(paper_a)
     gains = lqr_gains(model, ControlLaw("clipped_optimal"))
     assert gains.shape == (4, 20) and np.all(np.isfinite(gains))
@@ -62,7 +65,9 @@ def test_the_truck_lqr_damps_the_pallet_and_no_weight_gives_no_feedback(paper_a)
 def test_the_lqr_gains_are_kept_per_model_and_weights(paper_a):
     """A second call with an equal model and weights returns the kept gains (no Riccati solve);
     a model changed in place (a stiffer suspension) or other weights get their own: the
-    closed loop of the changed model with its gains is stable, and they differ."""
+    closed loop of the changed model with its gains is stable (Anderson & Moore 1990), and
+    they differ; a heavier velocity weight gives a larger gain (a consistency check of the
+    cache key, not a physics value)."""
     model = build_model(paper_a)
     law = ControlLaw("clipped_optimal")
     first = lqr_gains(model, law)
@@ -96,10 +101,12 @@ def test_the_lqr_gains_are_kept_per_model_and_weights(paper_a):
     ],
 )
 def test_clipped_optimal_is_dyke_et_al_s_rule(force, desired, expected):
+    """Dyke et al. 1996: ``I = I_max H((f_c - f) f)``, worked by hand in the table."""
     assert command("clipped_optimal", force, desired) == expected
 
 
 def test_force_tracking_and_schedule_return_the_computed_current_within_limits():
+    # the computed current, clipped to the damper's input range [0, I_max]
     for law in ("force_tracking", "schedule"):
         assert command(law, 10.0, 20.0, computed=0.75) == 0.75
         assert command(law, 10.0, 20.0, computed=2.5) == I_MAX
@@ -114,6 +121,7 @@ def test_the_schedule_is_interpolated_at_the_controller_samples(paper_a):
     result = simulate(paper_a, ISO8608Road(seed=1), duration=0.8, control=law)
     current = result.data["damper_current"].values[:, 0]
     t = result.data.time.values
+    # the table interpolated independently (numpy.interp) at the sample 1 ms before
     held = np.interp(np.maximum(t - 1e-3, 0.0), *np.array(table).T)
     np.testing.assert_allclose(current[1:], held[1:], rtol=0, atol=1e-12)
     assert current[0] == 0.0
@@ -150,7 +158,7 @@ def test_the_inverse_damper_model_gives_the_desired_force(paper_a):
             assert got == pytest.approx(desired, rel=1e-6, abs=1e-6 * abs(high - low))
         else:
             assert current == (0.0 if abs(low - desired) <= abs(high - desired) else I_MAX)
-    assert 20 < bracketed < 280  # both branches were exercised
+    assert 20 < bracketed < 280  # both branches were exercised (coverage, not physics)
 
 
 def test_clipped_optimal_with_zero_desired_force_is_passive_off(paper_a):
@@ -167,6 +175,8 @@ def test_clipped_optimal_with_zero_desired_force_is_passive_off(paper_a):
 
 @pytest.mark.parametrize("law", ["clipped_optimal", "force_tracking"])
 def test_the_desired_force_laws_switch_on_a_rough_road(paper_a, law):
+    """Behaviour, not a physics value: within [0, I_max], off at times and above half I_max
+    at others."""
     damper = paper_a.with_damper_force_scale(0.1)
     result = simulate(damper, ISO8608Road(seed=2), duration=1.0, control=ControlLaw(law))
     current = result.data["damper_current"].values

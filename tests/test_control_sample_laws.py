@@ -92,12 +92,13 @@ def test_one_sample_gives_each_laws_definition(law):
         commands = np.full(8, np.nan)
         changed = kernel.sample_laws(x, dx, system, work, commands)
         expected = by_hand(law, control, model, x, dx, force)
+        # the published rules of the module docstring, by hand; the tolerance is rounding
         np.testing.assert_allclose(commands[4:], expected, rtol=1e-9, atol=1e-8 * I_MAX)
         np.testing.assert_array_equal(commands[:4], commands[4:])
         assert work[kernel.SAMPLE] == n + 1
         assert changed == bool(np.any(commands[:4] != 0.0))
         on += np.count_nonzero(commands[4:])
-    assert 0 < on < 32  # both outcomes were seen
+    assert 0 < on < 32  # both outcomes were seen (coverage, not physics)
 
 
 def test_the_slew_limit_clips_each_change_to_its_step():

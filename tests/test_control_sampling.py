@@ -102,7 +102,8 @@ def test_on_off_skyhook_costs_a_few_steps_per_switch(paper):
     sample (the truncated step and the steps that resolve the ringing the force's jump
     excites: 11 387 against 7 012 + 4 x 1478), at most 21 right-hand sides more per switching
     sample (20.7: 75 238 against 44 647), and under 0.7 of the steps of stopping at every one
-    of the 10 000 samples (17 367)."""
+    of the 10 000 samples (17 367). The counts are measured (a regression snapshot of the
+    integrator's cost on this road), the bounds a margin over them, not physics values."""
     control = ControlLaw("skyhook")
     constant = simulate(paper, ROAD, duration=DURATION)
     result = simulate(paper, ROAD, duration=DURATION, control=control)
@@ -110,7 +111,8 @@ def test_on_off_skyhook_costs_a_few_steps_per_switch(paper):
     # the samples where it changes are where the 1 kHz output's current changes
     current = result.data["damper_current"].values
     switches = int(np.count_nonzero(np.any(np.diff(current, axis=0) != 0.0, axis=1)))
-    assert 1000 < switches < 2000  # 1478 samples change the command of at least one damper
+    # snapshot: 1478 samples change the command of at least one damper on this road
+    assert 1000 < switches < 2000
     steps = result.data.attrs["steps"]
     assert steps <= constant.data.attrs["steps"] + 4 * switches
     assert result.data.attrs["rhs_calls"] <= constant.data.attrs["rhs_calls"] + 21 * switches
@@ -126,4 +128,4 @@ def test_a_law_that_never_switches_takes_fewer_steps_than_samples(paper):
     hybrid = simulate(paper, ROAD, duration=DURATION, control=control)
     on = simulate(paper, ROAD, I_MAX, duration=DURATION)
     assert hybrid.data.attrs["steps"] == on.data.attrs["steps"]
-    assert hybrid.data.attrs["steps"] < 0.5 * DURATION * control.rate
+    assert hybrid.data.attrs["steps"] < 0.5 * DURATION * control.rate  # 10 000 samples

@@ -66,6 +66,8 @@ def test_the_noise_is_the_splitmix64_box_muller_normal():
         assert kernel.noise_normal(seed, stream, sample) == python_normal(seed, stream, sample)
     draws = np.array([kernel.noise_normal(7, 3, n) for n in range(20_000)])
     assert abs(draws.mean()) < 4.0 / math.sqrt(draws.size)  # mean 0 within 4 sigma
+    # standard errors of n = 20 000 standard normals: 1 / sqrt(2 n) = 0.005 for the standard
+    # deviation (0.03 is 6 of them), 1 / sqrt(n) = 0.007 for a correlation (0.03 is 4)
     assert draws.std() == pytest.approx(1.0, abs=0.03)
     other = np.array([kernel.noise_normal(7, 4, n) for n in range(20_000)])
     assert abs(np.corrcoef(draws, other)[0, 1]) < 0.03  # streams independent
@@ -82,6 +84,7 @@ def test_the_low_pass_step_response_is_the_sampled_first_order_one(paper_a):
 
 
 def test_the_delay_shifts_by_whole_samples(paper_a):
+    """A delay of 3.4 ms at 1 kHz is floor(3.4) = 3 whole samples, the input held before."""
     law = ControlLaw("skyhook", sensors={"a_s": Sensor(delay=0.0034), "v_s": Sensor(delay=0.01)})
     ramp = np.arange(1.0, 51.0)
     out = sensed(paper_a, law, ramp, "a_s")
@@ -93,6 +96,8 @@ def test_the_delay_shifts_by_whole_samples(paper_a):
 
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # as above
 def test_noise_then_low_pass_then_delay(paper_a):
+    """The chain written out: the plain-Python splitmix64 noise, the ZOH first-order low-pass
+    (Franklin, Powell & Workman, module docstring) and the whole-sample delay."""
     std, cutoff, delay = 0.5, 50.0, 2
     sensor = Sensor(noise=std, cutoff=cutoff, delay=delay / RATE)
     law = ControlLaw("skyhook", sensors={"v_rel": sensor}, seed=11)
@@ -125,6 +130,7 @@ def test_noisy_sensors_are_bit_identical_across_runs_and_batch_and_single(paper_
     assert not np.array_equal(batch.data["z_p"].values[0], one.data["z_p"].values)  # no noise
     assert not np.array_equal(batch.data["z_p"].values[2], one.data["z_p"].values)  # seed 5
     metrics = simulate_batch(paper_a, road, duration=1.0, control=laws, channels="metrics")
+    # consistency: the metrics-only batch against the single run's metric
     assert float(metrics.data["rms_z_p"].values[1]) == pytest.approx(
         float(one.metrics()["rms_z_p"]), rel=1e-12
     )
@@ -138,7 +144,7 @@ def test_the_slew_rate_limits_the_held_command(paper_a):
     result = simulate(paper_a, ISO8608Road(seed=2), duration=2.0, control=law)
     current = result.data["damper_current"].values  # 1 kHz output: one sample per command
     assert np.abs(np.diff(current, axis=0)).max() <= slew / RATE * (1 + 1e-12)
-    assert current.max() == pytest.approx(2.0) and current.min() == 0.0
+    assert current.max() == pytest.approx(2.0) and current.min() == 0.0  # [0, I_max = 2 A]
     free = simulate(paper_a, ISO8608Road(seed=2), duration=2.0, control=ControlLaw("skyhook"))
     assert np.abs(np.diff(free.data["damper_current"].values, axis=0)).max() == 2.0
 

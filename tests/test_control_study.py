@@ -59,7 +59,7 @@ def test_the_grids_cover_every_law_road_seed_and_damper():
 
 def test_controlled_cases_of_a_chunk_run_as_one_batch(monkeypatch):
     """A chunk of cases under different laws runs in one metrics batch (not one by one), and
-    each case gets its own law's metrics: those of the scenario run alone."""
+    each case gets its own law's metrics: those of the scenario run alone (consistency)."""
     base = {"duration": 0.5, "sample_rate": 200.0, "road": {"type": "harmonic"},
             "damper": {"force_scale": 0.1}}  # fmt: skip
     laws = ("skyhook", "groundhook", "constant")

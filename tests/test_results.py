@@ -48,7 +48,8 @@ def test_every_channel_has_units(bump_result):
 
 
 def test_item_acceleration_is_the_pallet_point_acceleration(bump_result, paper_a):
-    """At an item at (x, y) from the pallet's centre of mass: z'' - x theta'' + y phi''."""
+    """At an item at (x, y) from the pallet's centre of mass: z'' - x theta'' + y phi''
+    (small-angle rigid-body kinematics, docs/cargo_metrics.md)."""
     from cargoride.vehicle import build_model
 
     model = build_model(paper_a)
@@ -61,6 +62,8 @@ def test_item_acceleration_is_the_pallet_point_acceleration(bump_result, paper_a
 def test_accelerations_are_derivatives_of_rates(bump_result):
     data = bump_result.data
     t = data.time.values
+    # consistency: central differences (numpy.gradient) of the rate output; 2e-2 m/s^2 is
+    # room for their O(h^2) error at h = 2 ms over the bump
     numeric = np.gradient(data.z_p_rate.values, t)
     np.testing.assert_allclose(numeric[5:-5], data.z_p_acc.values[5:-5], atol=2e-2)
 
@@ -70,6 +73,8 @@ def test_tyre_force_static_part(bump_result, paper_a):
 
     static = build_model(paper_a).static_tyre_load()
     np.testing.assert_allclose(bump_result.data.tyre_force.values[0], static)
+    # static equilibrium: the tyres carry the whole weight, chassis 1800 kg + 4 x 225 kg wheels
+    # (paper Table 3) + 2621 kg on the secondary springs (321 kg frame, 2300 kg cargo), at g_n
     assert static.sum() == pytest.approx((1800 + 2621 + 900) * 9.80665)
 
 
@@ -86,7 +91,7 @@ def test_netcdf_round_trip(bump_result, tmp_path):
 
 def test_metrics_peak_rms_spectrum():
     t = np.arange(0, 10, 1e-3)
-    x = 0.3 * np.sin(2 * np.pi * 2.0 * t)
+    x = 0.3 * np.sin(2 * np.pi * 2.0 * t)  # whole cycles: peak A, RMS A / sqrt 2, one line A
     assert peak(x) == pytest.approx(0.3, rel=1e-6)
     assert rms(x) == pytest.approx(0.3 / np.sqrt(2), rel=1e-6)
     f, a = amplitude_spectrum(x, 1000.0)
@@ -95,6 +100,7 @@ def test_metrics_peak_rms_spectrum():
 
 
 def test_summary_metrics(bump_result):
+    # the definitions max |x| and sqrt(mean x^2), recomputed with numpy
     m = bump_result.metrics()
     assert m["peak_z_p"] == pytest.approx(np.max(np.abs(bump_result.data.z_p.values)))
     assert m["rms_phi_p"] == pytest.approx(np.sqrt(np.mean(bump_result.data.phi_p.values**2)))

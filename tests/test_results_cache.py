@@ -101,6 +101,7 @@ def test_writing_into_a_returned_spectrum_leaves_the_kept_one(run: Result) -> No
 
 
 def test_spectra_do_not_leak_between_results(run: Result) -> None:
+    """Consistency: each Result's PSD is the uncached item_psd of its own data."""
     other = simulate(paper_configuration("A"), BumpRoad(), 1.0, duration=4.0)
     first, second = Result(run.data), Result(other.data)
     a, b = first.psd()["psd"].values, second.psd()["psd"].values
@@ -128,6 +129,7 @@ def test_a_replaced_dataset_or_acc_drops_the_kept_spectra(run: Result) -> None:
     expected = welch_of_items(result.data["acc"].values, 1000.0)
     scale = expected.max(axis=-1, keepdims=True)
     assert np.max(np.abs(after - expected) / np.where(scale > 0, scale, 1.0)) <= 1e-12
+    # a PSD is quadratic in its record: twice the acceleration, four times the density
     np.testing.assert_allclose(after, 4.0 * before, rtol=1e-12, atol=1e-12 * before.max())
     other = simulate(paper_configuration("A"), BumpRoad(), 1.0, duration=4.0)
     result.data = other.data

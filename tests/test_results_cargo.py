@@ -41,7 +41,7 @@ def test_item_longitudinal_acceleration_is_h_times_pitch_acceleration(layout_c) 
 
 
 def test_batch_with_histories_and_single_run_give_identical_cargo_metrics() -> None:
-    # Bit for bit: both reduce the same histories with the registry's definitions; the
+    # Consistency, bit for bit: both reduce the same histories with the registry's definitions; the
     # metrics-only batch leaves the history metrics (the band-limited Grms, which needs the
     # Welch PSD) out (cargoride.metrics, slot None).
     configs = [paper_configuration("A"), paper_configuration("C")]
@@ -113,7 +113,8 @@ def test_fragility_verdict_and_margin_against_the_peak() -> None:
 def test_a_stiff_cushion_transmits_the_base_motion() -> None:
     # Base-excited SDOF transmissibility -> 1 for forcing far below f_n (Harris' Shock and
     # Vibration Handbook, ch. 2): on a 400 Hz cushion the product moves with the pallet, whose
-    # bump response lies below 30 Hz; to 2 % at the peak.
+    # bump response lies below 30 Hz; to 2 % at the peak (T = sqrt((1 + (2 zeta r)^2) /
+    # ((1 - r^2)^2 + (2 zeta r)^2)) is 1.006 at r = 30 / 400, zeta = 0.1).
     m5 = dataclasses.replace(M5, cushion_frequency=400.0, cushion_damping=0.1)
     config = dataclasses.replace(paper_configuration("C"), cargo=(m5,))
     m = simulate(config, BumpRoad(), 0.5, duration=3.0).cargo_metrics()
@@ -237,7 +238,9 @@ def test_cargo_table_and_item_packaging_reach_the_metrics(tmp_path) -> None:  # 
 
 def test_resolution_warning_when_coarser_than_the_first_pallet_mode() -> None:
     # Layout A's lowest pallet-dominated mode (dampers removed) is its heave near 0.5 Hz: a 1 s
-    # segment (1 Hz bins) cannot resolve it, an 8 s segment (0.125 Hz) can.
+    # segment (1 Hz bins) cannot resolve it, an 8 s segment (0.125 Hz) can. The bounds: the
+    # three-mass heave chain of paper Table 3 (4 x 225 kg wheels on 4 x 75 kN/m, 1800 kg
+    # chassis on 4 x 25 kN/m, 2621 kg on 4 x 25 kN/m) has its lowest mode at 0.57 Hz.
     from cargoride.item_metrics import resolution_warning
     from cargoride.vehicle.assembly import build_model
 
