@@ -1,4 +1,9 @@
-"""The batch API: each case equals simulate(), metrics-only equals the metrics of full mode."""
+"""The batch API: each case equals simulate(), metrics-only equals the metrics of full mode.
+
+Consistency checks throughout: every expected number is another path of the package (a single
+``simulate()``, full mode, one chunk or one thread), not a physics value; the physics of the
+runs and metrics is checked in the tests of the solver, model and metrics.
+"""
 
 from __future__ import annotations
 
@@ -156,7 +161,7 @@ def test_a_failed_case_is_recorded_or_raised():
         config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics", throw=False
     )
     assert not out.ok.any()
-    assert (out.data["samples"].values < 501).all()
+    assert (out.data["samples"].values < 501).all()  # 0.5 s at 1 kHz has 501 samples
     kept = simulate_batch(
         config, roads, 0.0, duration=0.5, solver=tiny, channels="metrics", throw=False,
         accelerations=True,

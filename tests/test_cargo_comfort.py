@@ -24,8 +24,8 @@ def test_analog_weighting_matches_iso_8041_factors(name: str, band: int, factor:
 
 @pytest.mark.parametrize(("name", "band", "factor"), ISO8041)
 def test_digital_weighting_matches_iso_8041_factors(name: str, band: int, factor: float) -> None:
-    # ISO 8041-1 Annex B factors; 1e-3 = the table's rounding plus the bilinear filter's 2e-3
-    # relative departure from the analog weighting at fs = 1 kHz (next test)
+    # ISO 8041-1 Annex B factors; 1e-3 = the table's rounding (5e-4) plus the bilinear
+    # filter's departure from the analog weighting at these bands at fs = 1 kHz (< 2e-4)
     _, h = scipy.signal.sosfreqz(
         weighting_filter(name, 1000.0), worN=[10 ** (band / 10)], fs=1000.0
     )

@@ -30,8 +30,9 @@ def test_bursts_raise_the_kurtosis_and_widen_the_rms_distribution() -> None:
     # a Gaussian mixture, 10 % at variance 16 and 90 % at 1: kurtosis 3 (0.1 * 256 + 0.9) /
     # (0.1 * 16 + 0.9)^2 = 12.7, 4.2 times the Gaussian's 3
     assert kurtosis(bursty) > 2 * kurtosis(quiet)
-    # the bursts are 10 % of the time at 4x: the 95th percentile sits in them; 10 % is a few
-    # times the 1 / sqrt(2 n) = 3 % scatter of a 500-sample window's RMS (Gaussian noise)
+    # the bursts are 10 % of the time at 4x: the 95th percentile sits in them. A 500-sample
+    # window's RMS of Gaussian noise scatters by 1 / sqrt(2 n) = 3 %, so its 95th percentile
+    # lies ~1.645 x 3 % = 5 % above the level, inside the 10 %
     assert mb.distribution[-2] == pytest.approx(4.0, rel=0.1)
     assert mq.distribution[-2] == pytest.approx(1.0, rel=0.1)
 

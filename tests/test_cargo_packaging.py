@@ -35,8 +35,8 @@ def test_per_axis_cushions_and_peaks() -> None:
     r = cushion_response(base[None], fs, Cushion(np.array([4.0, 8.0, 12.0]), 0.1))
     assert r.acceleration.shape == (1, 3, 20000)
     # each axis at its own resonance: base-excitation closed form T(1) = sqrt(1 + (2 zeta)^2) /
-    # (2 zeta) = 5.099 at zeta = 0.1; 3e-3 allows the 1 kHz sampling of the peak (<= 7e-4 at
-    # 12 Hz) and the build-up from rest in the first second
+    # (2 zeta) = 5.099 at zeta = 0.1; 3e-3 is a margin over the 1 kHz sampling of the peak
+    # (at most 1 - cos(pi 12 / 1000) = 7e-4 at 12 Hz)
     np.testing.assert_allclose(r.peak_g[0], 5.099, rtol=3e-3)
     # deflection amplitude at resonance: a / (2 zeta wn^2)
     wn = 2 * np.pi * np.array([4.0, 8.0, 12.0])
@@ -72,6 +72,7 @@ def test_exceedances_say_which_when_and_by_how_much() -> None:
     assert e.peak_time == pytest.approx(0.055, abs=1e-5)  # mid-pulse, to one sample (1e-5 s)
     assert 0.05 < e.start < e.peak_time < e.end < 0.06
     # |sin| > 15/20 between asin(0.75)/pi and 1 - that of the pulse
+    # to two samples at 100 kHz (one at each end)
     assert e.end - e.start == pytest.approx(0.01 * (1 - 2 * np.arcsin(0.75) / np.pi), abs=2e-5)
     assert e.peak_g == pytest.approx(20.0, rel=1e-6)
     assert e.excess_g == pytest.approx(5.0, rel=1e-5)  # 20 g peak - 15 g critical

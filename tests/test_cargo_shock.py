@@ -28,8 +28,9 @@ def half_sine_srs(q: float):  # type: ignore[no-untyped-def]
 
 @pytest.mark.parametrize(("q", "table"), [(1e8, UNDAMPED), (10.0, Q10)])
 def test_half_sine_maximax_matches_published_table(q: float, table: np.ndarray) -> None:
-    # Smallwood 1981's table (above); 5e-3 leaves room for the sampled pulse
-    np.testing.assert_allclose(half_sine_srs(q).maximax, table, rtol=5e-3)
+    # Smallwood 1981's table (above), printed to four digits: half a unit in the last one is
+    # at most 1.4e-4 of the smallest entry (0.3691); the filter meets it to 9e-5
+    np.testing.assert_allclose(half_sine_srs(q).maximax, table, rtol=5e-4)
 
 
 def test_undamped_residual_closed_form() -> None:

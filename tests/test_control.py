@@ -215,8 +215,9 @@ def test_command_passes_through_the_coil_lag(paper_a):
     current = result.data["damper_current"].values
     rate = np.abs(np.diff(current, axis=0)) * 1000.0  # 1 kHz output
     assert np.all((current >= 0.0) & (current <= I_MAX))
-    # the lag's slope eta |I_cmd - u| is at most eta I_max; one 1 ms output step after a jump
-    # from 0 averages I_max (1 - exp(-0.19)) / 1 ms = 0.91 eta I_max, above the 0.1 floor
+    # the lag's slope eta |I_cmd - u| is at most eta I_max; the 1 ms output step after a jump
+    # from a settled 0 A averages I_max (1 - exp(-0.19)) / 1 ms = 0.91 eta I_max, so the
+    # 0.1 floor holds if the current ever settles before a switch
     assert 0.1 * eta * I_MAX < rate.max() <= eta * I_MAX
 
 

@@ -70,6 +70,8 @@ def test_evaluator_matches_miles_closed_form():
 
 @pytest.mark.parametrize("method", ["ga", "de"])
 def test_single_objective_finds_zeta_one_half(method):
+    # Miles' Q + 1/Q is least at Q = 1, zeta = 0.5 (module docstring); 1 %: the search's
+    # convergence in 40 generations of 20 (a margin, far below the optimum's neighbours' spread)
     space = DesignSpace((Continuous("zeta", 0.02, 3.0), Continuous("fn", 1.0, 1.0001)))
     result = optimise(space, isolator, [ACC], generations=40, population=20, seed=3, method=method)
     (best,) = result.designs()
@@ -77,6 +79,7 @@ def test_single_objective_finds_zeta_one_half(method):
 
 
 def test_comfort_and_road_holding_optima():
+    # Hrovat 1997's c_A and c_RH (module docstring); 1 %: the search's convergence
     space = DesignSpace((Continuous("c", 100.0, 6000.0),))
     for objective, target in ((ACC, C_A), (TYRE, C_RH)):
         result = optimise(space, quarter_car, [objective], generations=30, population=20, seed=1)
@@ -84,6 +87,7 @@ def test_comfort_and_road_holding_optima():
 
 
 def test_pareto_set_is_the_interval_between_the_optima():
+    # Hrovat 1997: the Pareto set over c is exactly [c_A, c_RH]; 1 %: the search's convergence
     space = DesignSpace((Continuous("c", 100.0, 6000.0),))
     result = optimise(space, quarter_car, [ACC, TYRE], generations=40, population=24, seed=2)
     c = np.array([d["c"] for d in result.designs()])
@@ -112,11 +116,13 @@ def test_constraint_is_kept():
         population=20,
         seed=5,
     )
+    # zeta = 1 / (2 Q) on the limit; 1 %: the search's convergence
     assert result.designs()[0]["zeta"] == pytest.approx(1 / (2 * q), rel=0.01)
     assert result.G[result.front[0], 0] <= 0.0
 
 
 def test_same_seed_same_front_other_seed_other_run():
+    """Consistency (reproducibility), not a physics value."""
     space = DesignSpace((Continuous("c", 100.0, 6000.0),))
     runs = [
         optimise(space, quarter_car, [ACC, TYRE], generations=5, population=12, seed=s)

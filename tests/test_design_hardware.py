@@ -45,9 +45,11 @@ def sampled_peak(geometry, current):
 
 @pytest.mark.parametrize("scale", [1.0, 0.5, 0.2, 0.1, 0.05])
 def test_solved_geometry_delivers_the_target_force(scale):
+    # seed paper §2's targets times s; the sizing solves them with brentq (xtol 1e-12) at the
+    # test's peak speed 2 pi f X, which the sampled test reaches at t = 0: to 1e-9
     geometry = geometry_for_force_scale(scale)
-    assert sampled_peak(geometry, 0.0) == pytest.approx(3000.0 * scale, rel=0.005)
-    assert sampled_peak(geometry, 2.0) == pytest.approx(6500.0 * scale, rel=0.005)
+    assert sampled_peak(geometry, 0.0) == pytest.approx(3000.0 * scale, rel=1e-9)
+    assert sampled_peak(geometry, 2.0) == pytest.approx(6500.0 * scale, rel=1e-9)
     assert geometry.active_length >= MIN_ACTIVE_LENGTH
     base = paper_geometry()
     assert geometry.bore_diameter == base.bore_diameter and geometry.turns == base.turns
@@ -65,6 +67,7 @@ def test_unreachable_force_is_refused():
 
 
 def test_design_model_on_the_rig_is_eq_1():
+    # consistency: the rig's force function is the design model's eq. 1, bit for bit
     geometry = geometry_for_force_scale(0.2)
     v = np.array([-0.1, 0.0, 0.05])
     force = design_model_force(geometry)(np.zeros(3), np.zeros(3), v, 1.0)
@@ -105,7 +108,7 @@ def test_clamped_law_compiled_reference_and_file_agree(tmp_path):
     damper = SpencerDamper(alpha=law, c0=CurrentLaw.constant(1e3), c1=CurrentLaw.constant(1e4))
     packed = damper.pack()
     for u in (0.0, 0.5, 0.86, 1.0, 2.0):
-        by_hand = max(0.0, -1000.0 + 400.0 * u + 900.0 * u * u)
+        by_hand = max(0.0, -1000.0 + 400.0 * u + 900.0 * u * u)  # the clamped quadratic
         assert law_value(packed, 0, u) == pytest.approx(by_hand, abs=1e-9)
         assert reference_law(packed, 0, u) == pytest.approx(by_hand, abs=1e-9)
         assert float(law(u)) == pytest.approx(by_hand, abs=1e-9)

@@ -44,6 +44,7 @@ def test_ishigami_indices():
 
     table = sobol_screening(space, evaluate, [Objective("f", lambda e: e)], samples=4096)
     assert calls == [4096 * 5]  # one call: N (D + 2) designs
+    # 0.03: the sampling error of Saltelli's estimators at N = 4096 (a few 1 / sqrt(N) = 0.016)
     np.testing.assert_allclose(table.loc["f"]["S1"].to_numpy(), s1, atol=0.03)
     np.testing.assert_allclose(table.loc["f"]["ST"].to_numpy(), st, atol=0.03)
 

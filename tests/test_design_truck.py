@@ -88,11 +88,13 @@ def test_bad_input_names_field_and_value(changes, match):
 def test_static_sag_is_weight_over_spring_rates():
     config = paper_configuration("A")
     mass = config.pallet.mass + sum(i.mass for i in config.cargo)
+    # static deflection m g / (4 k): 25 kN/m secondary springs (paper Table 3), g_n
     assert static_sag(config) == pytest.approx(mass * 9.80665 / (4 * 25_000.0), rel=1e-12)
 
 
 def test_generation_is_one_batch_equal_to_direct_runs():
-    """A design's metrics are those of its own truck run directly on the same roads."""
+    """Consistency: a design's metrics are those of its own truck run directly on the same
+    roads; its static sag m g / (4 k) with m = 321 + 2300 kg (paper Table 3, layout A)."""
     problem = design_from_dict(spec())
     designs = [
         {"spring_stiffness": 30_000.0, "force_scale": 0.1, "law": "constant"},
@@ -113,10 +115,11 @@ def test_generation_is_one_batch_equal_to_direct_runs():
         worst = direct.data["rms_acc"].max("cargo_item").values
         np.testing.assert_allclose(evaluation.values["worst_item_rms_acc"], worst, rtol=1e-12)
         assert evaluation.static_sag == pytest.approx(
-            2621.0 * 9.80665 / (4 * design["spring_stiffness"]), rel=0.01
+            2621.0 * 9.80665 / (4 * design["spring_stiffness"]), rel=1e-12
         )
     objective = problem.objectives[0]
     iso = evaluations[0].values["worst_item_rms_acc"][:2]
+    # the objective's definition: mean + k std over the road's seeds, k = 1 in spec()
     assert objective.function(evaluations[0]) == pytest.approx(iso.mean() + iso.std())
     assert set(ROAD_METRICS) >= {"worst_item_rms_acc", "peak_damper_stroke", "lift_off"}
 
@@ -168,7 +171,7 @@ def test_a_design_is_described_with_units_and_four_digits():
 
 def test_per_corner_spring_rates_reach_their_corners_and_exclude_the_common_rate():
     """A per-corner design variable sets that corner's spring alone (corner order fl, fr, rl,
-    rr); its run equals the hand-built truck's; the static sag is m g / sum k."""
+    rr); its run equals the hand-built truck's (consistency); the static sag is m g / sum k."""
     variables = {
         "spring_stiffness_fl": {"low": 20_000.0, "high": 60_000.0},
         "spring_stiffness_rr": {"low": 20_000.0, "high": 60_000.0},
@@ -224,8 +227,8 @@ def _same_evaluations(left, right):
 
 
 def test_chunked_generation_on_an_executor_is_the_one_batch():
-    """A generation split into chunks (two per worker) gives every design bit for bit the
-    numbers of the single batch: a case's run does not depend on its batch."""
+    """Consistency: a generation split into chunks (two per worker) gives every design bit for
+    bit the numbers of the single batch: a case's run does not depend on its batch."""
     from cargoride.studies.executors import SerialExecutor
 
     problem = design_from_dict(spec())

@@ -41,7 +41,7 @@ def test_every_channel_has_units(bump_result):
         assert "units" in data[name].attrs
     assert list(data.damper.values) == ["fl", "fr", "rl", "rr"]
     assert list(data.cargo_item.values) == ["m5", "m3", "m4"]
-    assert data.time.size == 2001
+    assert data.time.size == 2001  # 4 s at 500 Hz, both ends
     np.testing.assert_allclose(data.damper_current.values, 0.5)
     assert json.loads(data.attrs["scenario"]) == {"name": "test"}
     assert data.attrs["steps"] > 0 and data["status"] == Status.SUCCESS

@@ -234,6 +234,7 @@ def test_mean_item_psd_over_seeds_is_the_linear_closed_form() -> None:
 
 
 def test_per_seed_psd_and_grms_are_single_runs_and_percentiles_numpys() -> None:
+    """Consistency with single runs of each seed; the statistics against numpy.percentile."""
     config = paper_configuration("A", "layout")
     road, seeds, duration, fs = ISO8608Road(), [3, 7, 11], 6.0, 200.0
     mc = road_seed_psd_monte_carlo(

@@ -41,6 +41,8 @@ def test_full_study_grids_cover_the_paper():
     assert studies["table5"].shape == (3, 3, 2)  # road x layout x geometry
     assert studies["fig11"].shape == (3, 30, 2)  # current x frequency x geometry
     assert [a.name for a in studies["table4"].axes] == ["road", "current", "geometry"]
+    # paper Fig. 11: 0, 0.6 and 1.6 A from 0.3 to 20 Hz; the 10 mm rig amplitude is
+    # cargoride's assumption (the paper does not state it), the duration 15 s + 20 periods
     assert list(studies["fig11"].axes[0].values) == [0.0, 0.6, 1.6]
     frequencies = studies["fig11"].axes[1].values
     assert min(frequencies) == pytest.approx(0.3) and max(frequencies) == pytest.approx(20.0)
@@ -54,6 +56,7 @@ def test_paper_values_file_has_tables_2_4_5_with_rows_and_columns():
     tables = {str(r["table"]) for r in values}
     assert tables == {"2", "4", "5"}
     bump = [r for r in values if r["row"] == "Speed Bump / 0 A" and r["metric"] == "peak_z_p"]
+    # paper Table 4: speed bump at 0 A, peak pallet heave 0.16 m
     assert len(bump) == 1 and bump[0]["value"] == 0.16 and bump[0]["unit"] == "m"
     # Table 4/5 typos: an RMS value above its own peak
     assert any("0.16 rad exceeds its peak 0.042 rad" in r["note"] for r in values)
@@ -88,11 +91,13 @@ def test_comparison_is_computed_from_results_and_values(tiny):
     checked = {c["claim"]: c for c in check_claims(datasets, values)}
     assert checked[claim]["our_change"] == pytest.approx(-0.5)
     assert checked[claim]["holds"] is True
+    # paper Table 4: peak heave 0.16 m at 0 A, 0.091 m at 1.6 A on the speed bump
     assert checked[claim]["paper_change"] == pytest.approx((0.091 - 0.16) / 0.16)
     assert checked[claim]["paper_holds"] is True
 
 
 def test_every_claim_is_checked(tiny):
+    # consistency with the claims' own definitions (cargoride.studies.paper_claims)
     checked = check_claims(tiny.datasets, paper_values())
     assert len(checked) == len(CLAIMS) * len(TINY.geometries)
     claims = {c.text: c for c in CLAIMS}
@@ -107,6 +112,8 @@ def test_every_claim_is_checked(tiny):
 
 def test_table2_and_damping_ratio(tiny):
     identified = tiny.damper["identified"]
+    # paper Table 2: dynamic range 1.920 at 2 A (0.5 Hz, +-15 mm); 3 %: the identification's
+    # tolerance of tests/test_paper_damper.py (the shipped set meets it within 1 %)
     assert identified[2.0] == pytest.approx(1.92, rel=0.03)
     table2 = [r for r in tiny.comparison if str(r["table"]) == "2"]
     assert all(math.isfinite(r["ours"]) for r in table2)
@@ -133,6 +140,7 @@ def test_table2_and_damping_ratio(tiny):
     energy = simpson(force[last] * v[last], x=t[last])
     c_eq = energy / (math.pi * 2 * math.pi * f * amplitude**2)
     zeta = c_eq / (2 * math.sqrt(25_000.0 * 2621.0 / 4))
+    # 2e-3: Simpson's rule on F v against the package's loop integral of the same record
     assert ratio["damping_ratio"] == pytest.approx(zeta, rel=2e-3)
     assert f"{zeta:.2f}" == "8.05"  # the value docs/design.md and docs/paper_study.md state
 
@@ -146,6 +154,7 @@ def test_study_results_saved_as_netcdf(tiny, tmp_path):
 
 
 def test_seed_trend_counts_the_seeds(tiny):
+    # halving the 1.6 A RMS of every seed: a change of -0.5 on each, by construction
     data = tiny.datasets["seeds"].copy(deep=True)
     trend = seed_trend(data)["paper-table3"]
     assert trend["seeds"] == 2

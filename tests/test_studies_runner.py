@@ -126,17 +126,22 @@ def test_four_post_case_measures_steady_transmissibility():
     # The paper's damper locks the pallet to the chassis (docs/paper_study.md): the linear
     # response of the truck with rigid dampers, |(K - w^2 M + i w C)^-1 B| of the pallet heave
     model = build_model(paper_configuration("A", rig["coords"]["seed_like"]))
+    # consistency with the package's linear frequency response; 2 % is room for the locked MR
+    # damper against the 1e9 N s/m dashpot standing in for it (a margin, not derived)
     locked = abs(model.frequency_response(np.array([4.0]), damper_damping=1e9)[0, 7])
     assert output["metrics"]["transmissibility"] == pytest.approx(locked, rel=0.02)
 
 
 def test_steady_sine_recovers_amplitude_and_flags_transients():
     t = np.arange(0.0, 30.0, 0.01)
+    # a least-squares fit of an exact sine recovers its amplitude and phase to rounding
     amplitude, phase, change = steady_sine(t, 2.0 + 0.3 * np.sin(2 * np.pi * t + 0.5), 1.0)
     assert amplitude == pytest.approx(0.3, rel=1e-9)
     assert phase == pytest.approx(0.5, rel=1e-9)
     assert change == pytest.approx(0.0, abs=1e-9)
     decaying = np.exp(-t / 5.0) * np.sin(2 * np.pi * t)
+    # 10 periods (10 s) later the record is exp(-10 / 5) times itself, so the change
+    # |a_last - a_before| / a_last is exp(2) - 1 = 6.4
     assert steady_sine(t, decaying, 1.0)[2] > 0.5
     assert np.isnan(steady_sine(t[:50], decaying[:50], 1.0)[0])
 
@@ -169,7 +174,8 @@ def flatten_record(metrics: dict) -> list[float]:
 
 
 def test_batched_cases_give_run_case_outputs():
-    """Same keys, status, message and warnings; metrics to rounding (other order of sums)."""
+    """Consistency: same keys, status, message and warnings as run_case; metrics to
+    rounding (other order of sums)."""
     cases = metrics_only_cases()
     outputs = run_chunk(cases)
     assert [o["id"] for o in outputs] == [c["id"] for c in cases]
