@@ -76,6 +76,7 @@ def test_design_model_on_the_rig_is_eq_1():
 
 
 runner = CliRunner()
+# The three bounds below are regression snapshots: margins over measured values, not physics.
 QUICK_NRMSE = 0.035  # measured 1.5 to 2.9 % (docs/design.md)
 # The identified and the force-scaled damper are different dampers (the scaled one has a field
 # force at 0 A and 43 % more force in the 1 Hz design test), so their objectives differ by

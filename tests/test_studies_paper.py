@@ -142,7 +142,8 @@ def test_table2_and_damping_ratio(tiny):
     zeta = c_eq / (2 * math.sqrt(25_000.0 * 2621.0 / 4))
     # 2e-3: Simpson's rule on F v against the package's loop integral of the same record
     assert ratio["damping_ratio"] == pytest.approx(zeta, rel=2e-3)
-    assert f"{zeta:.2f}" == "8.05"  # the value docs/design.md and docs/paper_study.md state
+    # a snapshot of the number docs/design.md and docs/paper_study.md state: update them with it
+    assert f"{zeta:.2f}" == "8.05"
 
 
 def test_study_results_saved_as_netcdf(tiny, tmp_path):
