@@ -114,7 +114,8 @@ def test_a_stiff_cushion_transmits_the_base_motion() -> None:
     # Base-excited SDOF transmissibility -> 1 for forcing far below f_n (Harris' Shock and
     # Vibration Handbook, ch. 2): on a 400 Hz cushion the product moves with the pallet, whose
     # bump response lies below 30 Hz; to 2 % at the peak (T = sqrt((1 + (2 zeta r)^2) /
-    # ((1 - r^2)^2 + (2 zeta r)^2)) is 1.006 at r = 30 / 400, zeta = 0.1).
+    # ((1 - r^2)^2 + (2 zeta r)^2)) is 1.006 at r = 30 / 400, zeta = 0.1). A product without
+    # its cushion would pass too: the cushion's own closed forms are in test_cargo_packaging.
     m5 = dataclasses.replace(M5, cushion_frequency=400.0, cushion_damping=0.1)
     config = dataclasses.replace(paper_configuration("C"), cargo=(m5,))
     m = simulate(config, BumpRoad(), 0.5, duration=3.0).cargo_metrics()
