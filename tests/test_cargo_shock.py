@@ -28,7 +28,9 @@ def half_sine_srs(q: float):  # type: ignore[no-untyped-def]
 
 @pytest.mark.parametrize(("q", "table"), [(1e8, UNDAMPED), (10.0, Q10)])
 def test_half_sine_maximax_matches_published_table(q: float, table: np.ndarray) -> None:
-    np.testing.assert_allclose(half_sine_srs(q).maximax, table, rtol=5e-3)
+    # Smallwood 1981's table (above), printed to four digits: half a unit in the last one is
+    # at most 1.4e-4 of the smallest entry (0.3691); the filter meets it to 9e-5
+    np.testing.assert_allclose(half_sine_srs(q).maximax, table, rtol=5e-4)
 
 
 def test_undamped_residual_closed_form() -> None:
@@ -58,11 +60,14 @@ def test_agrees_with_pyyeti_on_a_random_record() -> None:
         ("primary", ours.primary),
         ("residual", ours.residual),
     ):
+        # pyyeti.srs, an independent implementation of the same ramp-invariant filter:
+        # agreement to rounding (1e-9)
         theirs = srs_module.srs(signal, fs, freq, 10.0, rolloff=None, time=time)
         np.testing.assert_allclose(mine, theirs, rtol=1e-9, err_msg=time)
 
 
 def test_vectorised_over_leading_dimensions_and_equal_to_single_records() -> None:
+    """Consistency: a stack of records against one record on its own."""
     rng = np.random.default_rng(4)
     x = rng.standard_normal((2, 3, 2000))
     s = shock_response_spectrum(x, 1000.0)
@@ -73,6 +78,7 @@ def test_vectorised_over_leading_dimensions_and_equal_to_single_records() -> Non
 
 
 def test_octave_grid() -> None:
+    # fractional-octave spacing: each step is 2^(1/n), from the lower bound to the upper
     g = octave_grid(1.0, 200.0, 12)
     np.testing.assert_allclose(g[1:] / g[:-1], 2 ** (1 / 12))
     assert g[0] == 1.0 and g[-1] <= 200.0 < g[-1] * 2 ** (1 / 12)
