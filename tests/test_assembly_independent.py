@@ -346,15 +346,18 @@ def test_modes_of_a_very_soft_pallet():
     soft = build_model(config.with_(secondary=config.secondary.with_(spring_stiffness=(50.0,) * 4)))
     omega2 = scipy.linalg.eigh(soft.K, soft.M)[0]
     modes = soft.modes("removed")
+    # scipy.linalg.eigh on the package's K and M: checks the modal solver (K, M by hand above)
     np.testing.assert_allclose(modes.frequencies, np.sqrt(omega2) / (2 * np.pi), rtol=1e-9)
     assert omega2[0] < 1.0
+    # arithmetic of the closed form only (no model value): the 0.1 Hz bound below has margin
     assert np.sqrt(4 * 50.0 / MP) / (2 * np.pi) == pytest.approx(0.0624, abs=1e-4)
     assert modes.frequencies[:2].max() < 0.1  # the pallet's heave and pitch
 
 
 def test_table3_geometry_is_noted_and_layout_geometry_is_not():
     """The "paper-table3" geometry moves the centre of mass away from the layout's, and says so
-    in the model's notes; the layout geometry adds no such note."""
+    in the model's notes; the layout geometry adds no such note. Consistency check: the model's
+    centre of mass against the configuration's own ``fixed_centre_of_mass``."""
     config = configuration()
     assert not any("paper-table3" in n for n in build_model(config).notes)
     fixed = build_model(config.with_(geometry="paper-table3"))

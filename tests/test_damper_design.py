@@ -41,6 +41,10 @@ def test_paper_geometry_meets_the_design_targets(geometry):
 
 
 def test_paper_geometry_keeps_table_1_and_plausible_assumptions(geometry):
+    """Seed paper Table 1 (bore 95 mm, piston 93 mm, gap 1 mm, 3 coils of 22 mm, 0.8 mm wire);
+    the bounds on the assumed rod (25 mm) and permeability (4; commercial fluids quote 3-5) are
+    the ranges argued in ``paper_geometry``'s docstring; piston area is the annulus
+    ``pi / 4 (D_p^2 - d_rod^2)`` of a double-ended damper."""
     assert (geometry.bore_diameter, geometry.piston_diameter, geometry.gap) == (
         0.095,
         0.093,
@@ -62,6 +66,8 @@ def test_solved_design_values_snapshot(geometry):
 
 
 def test_design_test_peak_matches_peak_forces(geometry):
+    """Consistency check: the virtual design test's peak force against ``peak_forces`` (two
+    paths through eq. 1); the physics targets are checked against the paper above."""
     dataset = design_test(geometry, sample_rate=400.0)
     measured = np.abs(dataset["force"]).max("time").to_numpy()
     np.testing.assert_allclose(measured, peak_forces(geometry, dataset["current"]), rtol=1e-9)
@@ -75,6 +81,8 @@ def test_design_test_peak_matches_peak_forces(geometry):
 
 
 def test_force_grows_with_current_and_speed(geometry):
+    """Eq. (1)-(4): the yield force grows with B (eq. 4 rises for B > 0) and so with I (eq. 6),
+    the viscous and minor-loss forces (eqs. 7-13) grow with speed."""
     currents = np.linspace(0.0, 2.0, 41)
     speeds = np.linspace(0.001, 1.0, 200)
     force = damper_force(speeds[np.newaxis, :], currents[:, np.newaxis], geometry)
@@ -84,6 +92,7 @@ def test_force_grows_with_current_and_speed(geometry):
 
 
 def test_force_is_odd_in_velocity_and_zero_at_rest(geometry):
+    """Eq. (1): ``F_D = (F_MR + F_V) sgn(v_p)`` of a symmetric double-ended damper is odd in v."""
     speeds = np.linspace(-1.0, 1.0, 101)
     for current in (0.0, 1.2, 2.0):
         force = damper_force(speeds, current, geometry)
@@ -111,6 +120,7 @@ def test_yield_stress_is_clamped_at_zero_at_small_field(geometry):
 
 
 def test_magnetic_induction_is_eq_6(geometry):
+    """Seed paper eq. (6), ``B = mu_0 mu_r N I / (2 h)``, written out."""
     g = geometry
     permeability = 4e-7 * math.pi * g.relative_permeability
     expected = permeability * g.turns * 1.5 / (2 * g.magnetic_path_width)
@@ -118,6 +128,8 @@ def test_magnetic_induction_is_eq_6(geometry):
 
 
 def test_friction_factor_is_continuous_across_the_regimes():
+    """Laminar Darcy factor ``64 / Re`` (Hagen-Poiseuille) and Blasius ``0.316 Re^-0.25``
+    (smooth pipe); the pressure drop ``f Re^2`` rises monotonically through the blend."""
     for reynolds in (design.LAMINAR_REYNOLDS, design.TURBULENT_REYNOLDS):
         below, above = darcy_friction_factor([reynolds * (1 - 1e-9), reynolds * (1 + 1e-9)])
         assert below == pytest.approx(above, rel=1e-6)
@@ -132,7 +144,10 @@ def test_minor_losses_and_viscous_force_are_laminar_at_the_design_speed(geometry
     opening = 1 - geometry.valve_area / geometry.coil_gap_area
     assert k.sudden_expansion == k.exit == pytest.approx(opening**2)
     assert k.sudden_contraction == k.entry == pytest.approx(0.42 * opening)
-    # Laminar passage: the channel friction grows linearly, the minor losses quadratically.
+    # Borda-Carnot expansion loss (1 - A_1/A_2)^2 and contraction 0.42 (1 - A_1/A_2), eq. (12).
+    # Laminar passage: the channel friction grows linearly, the minor losses quadratically:
+    # F = a v + b v^2 gives F(2v) / F(v) = 2 + 2 b v / (a + b v); the chosen upper bound 2.2
+    # says the minor losses are under 10 % of the viscous force at the design speed.
     rest, slow, fast = viscous_force(np.array([0.0, DESIGN_SPEED, 2 * DESIGN_SPEED]), geometry)
     assert rest == 0.0
     assert 2.0 * slow < fast < 2.2 * slow

@@ -1,8 +1,11 @@
-"""Identification round trips: known parameters -> noisy records -> fit -> recover (STYLE.md 3).
+"""Identification round trips: known parameters -> noisy records -> fit -> recover.
 
-The held-out record is at a frequency the fit did not see; the current laws are checked at
-currents between the tested ones too. The NRMSE is computed against the noisy measurement
-(1 % noise of the peak force sets a floor near 1.2 %).
+The source of every expected value is the known truth (``paper_reference_damper``) the
+records were simulated from. The held-out record is at a frequency the fit did not see; the
+current laws are checked at currents between the tested ones too. The NRMSE is computed
+against the noisy measurement (1 % noise of the peak force sets a floor near 1.2 %, so the
+2 % bound leaves 0.8 % for the fit); the 3 % bounds on the noise-free peak force and history
+against the truth are the chosen acceptance of a fit to noisy records.
 """
 
 import numpy as np
@@ -37,6 +40,7 @@ def _law_errors(fitted, truth, frequency=0.5):
 
 
 def test_fit_law_is_exact_on_its_own_family():
+    """Exact data of a law's own family (the coefficients written here) is fitted exactly."""
     currents = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
     law = CurrentLaw("exponential", (100.0, 80.0, 1.7))
     found = fit_law(currents, law(currents), "exponential")
@@ -109,6 +113,8 @@ def test_round_trip_full_programme():
 
 
 def test_simulate_record_starts_at_rest():
+    """Consistency check: the fit's record simulation against the rig's (two integrators of
+    Spencer et al. 1997 eqs. 2-4 from rest), to 0.1 % of the peak force."""
     truth = paper_reference_damper()
     r = run_test(truth, 0.5, PAPER_AMPLITUDE, 1.5)
     np.testing.assert_allclose(
@@ -117,6 +123,8 @@ def test_simulate_record_starts_at_rest():
 
 
 def test_offset_is_removed_only_when_asked():
+    """Consistency check: the truth against its own records; a 150 N load-cell offset is a
+    residual well above 3 % of the force's standard deviation unless the mean is removed."""
     truth = paper_reference_damper()
     clean = run_test(truth, 0.5, PAPER_AMPLITUDE, 1.0)
     shifted = run_test(truth, 0.5, PAPER_AMPLITUDE, 1.0, force_offset=150.0)

@@ -44,6 +44,8 @@ def test_csv_round_trip(tmp_path, record):
 
 
 def test_savitzky_golay_velocity_of_a_sine():
+    """The closed-form derivative ``A w cos(w t)`` of the sine, to 1e-4 of its peak (the
+    polynomial filter's bias on a slow, noise-free sine at 400 samples a cycle)."""
     t = np.arange(0, 6.0, 1 / 200)
     w = 2 * np.pi * 0.5
     v = smooth_velocity(t, 0.015 * np.sin(w * t), 0.5)

@@ -25,6 +25,7 @@ def damper():
 
 
 def test_a_test_is_the_prescribed_sinusoid(damper):
+    """The seed paper's (§2) test: ``x = A sin(2 pi f t)`` at 0.5 Hz, +-15 mm, written out."""
     r = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, cycles=3.0, sample_rate=200.0)
     assert r.time.size == 1201
     assert r.cycles == pytest.approx(3.0)
@@ -35,6 +36,8 @@ def test_a_test_is_the_prescribed_sinusoid(damper):
 
 
 def test_noise_free_force_matches_the_model(damper):
+    """Consistency check: the rig's force against ``harmonic_force`` (two integrations of
+    Spencer et al. 1997 eqs. 2-4), to 0.1 % of the peak."""
     r = run_test(damper, 0.5, PAPER_AMPLITUDE, 2.0, cycles=2.0, sample_rate=400.0)
     t, _, _, f = harmonic_force(damper, 0.5, 0.015, 2.0, cycles=2.0, sample_rate=400.0)
     # harmonic_force's fixed 4 substeps are coarse in the first samples; compare after them.
@@ -45,6 +48,8 @@ def test_noise_offset_and_delay(damper):
     clean = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0)
     noisy = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, relative_noise=0.01, noise_std=0.0, seed=1)
     residual = noisy.force - clean.force
+    # relative_noise is the std over the peak force by definition; 1200 samples: the sample
+    # std's relative error is 1/sqrt(2 N) = 2 % (rel=0.1 is 5 sigma), the mean's std/sqrt(N)
     assert np.std(residual) == pytest.approx(0.01 * np.max(np.abs(clean.force)), rel=0.1)
     assert abs(np.mean(residual)) < 0.1 * np.std(residual)
     again = run_test(damper, 0.5, PAPER_AMPLITUDE, 1.0, relative_noise=0.01, seed=1)
@@ -95,6 +100,7 @@ def test_any_force_model_runs_on_the_rig():
         return 1000.0 * velocity
 
     r = run_test(viscous, 0.5, PAPER_AMPLITUDE, 0.0)
+    # closed form: F = c A w cos(w t) with w = 2 pi 0.5 Hz
     np.testing.assert_allclose(r.force, 1000.0 * 0.015 * np.pi * np.cos(np.pi * r.time))
     assert r.metadata["damper"] == "A 1000 N s/m dashpot."
     with pytest.raises(InputError, match="damper model output"):

@@ -414,8 +414,9 @@ def test_run_stops_at_every_breakpoint(linear_truck):
 
 
 def test_metrics_run_reduces_the_history(linear_truck):
-    """integrate_metrics takes the same steps as integrate: its peaks and sums of squares are
-    those of the full history, reduced here with numpy, at any block size."""
+    """Consistency check: integrate_metrics takes the same steps as integrate: its peaks and
+    sums of squares are those of the full history, reduced here with numpy, at any block
+    size (the history itself is checked against expm(A t) x0 above)."""
     system, a, x0 = linear_truck
     t_out = np.arange(0.0, 1.0005, 0.01)
     settings = solver_settings(1.0, 1e-6, 5e-3)

@@ -26,7 +26,10 @@ EXTREME = {
 
 @pytest.mark.parametrize("name", list(EXTREME))
 def test_extreme_scenarios_finish_within_tolerance(name):
-    """Each runs to the end; a looser-tolerance run agrees with a tighter one."""
+    """Each runs to the end; a looser-tolerance run agrees with a tighter one. Convergence
+    check: the reference is the same integrator at rtol 1e-9; the default rtol 1e-6 run must
+    agree to 1e-3 of each channel's peak (a chosen bound: global error over 3 s of a rough or
+    stiff case can exceed the per-step rtol by orders, not by 1e3)."""
     scenario = scenario_from_dict({**EXTREME[name], "duration": 3.0, "sample_rate": 500.0})
     result = scenario.run()
     tight = simulate(scenario.configuration(), scenario.road_model(), scenario.current,

@@ -130,7 +130,8 @@ def test_each_damper_force_acts_at_its_corner():
     np.testing.assert_allclose(-work[8:12], C_DAMPER * rates, rtol=1e-12)
     generalised = -rows.T @ (C_DAMPER * rates) - model.C @ x[10:20]
     np.testing.assert_allclose(dx[10:20], np.linalg.solve(model.M, generalised), rtol=1e-10)
-    # each corner's own stroke rate: the left corners rise with the roll rate
+    # each corner's own stroke rate: the left corners rise with the roll rate; fl - fr is
+    # phi_dot times the corners' lateral spacing 0.5 + 0.7 m (rigid-body kinematics)
     assert rates[0] - rates[1] == pytest.approx(-0.08 * (0.5 + 0.7), rel=1e-12)
 
 
@@ -246,10 +247,10 @@ def test_each_corner_uses_its_own_damper():
 
 
 def test_metrics_of_hand_states_reduce_the_outputs():
-    """accumulate_metrics on given states: the peak force over the dampers (the fl dashpot, ten
-    times the others, carries it), a tyre lifting off at the very first sample, and the peak
-    and sum of squares of each of three item rows, all equal to numpy's reduction of
-    outputs() on the same states."""
+    """Consistency check: accumulate_metrics on given states: the peak force over the dampers
+    (the fl dashpot, ten times the others, carries it), a tyre lifting off at the very first
+    sample, and the peak and sum of squares of each of three item rows, all equal to numpy's
+    reduction of outputs() on the same states (outputs() is checked by hand above)."""
     config = configuration()
     dampers = tuple(dashpot(c) for c in (10 * C_DAMPER, C_DAMPER, C_DAMPER, C_DAMPER))
     model = build_model(config.with_(secondary=config.secondary.with_(dampers=dampers)))

@@ -16,6 +16,8 @@ from cargoride.vehicle.locking import locking_at_zero_current, locking_warning
 
 
 def test_paper_damper_locks_the_pallet_at_zero_current():
+    """A damping ratio ``c_eq / (2 sqrt(k m))`` above 1 (critical damping of one corner) is the
+    locked limit (``vehicle/locking.py``); only the side of 1 is checked, not a value."""
     verdict = locking_at_zero_current(build_model(paper_configuration("A")))
     assert verdict.limit == "locked" and verdict.damping_ratio > 1.0
     text = locking_warning(verdict)
@@ -24,6 +26,8 @@ def test_paper_damper_locks_the_pallet_at_zero_current():
 
 @pytest.mark.parametrize("scale", [0.5, 0.05])
 def test_damping_ratio_scales_with_the_force_scale(scale):
+    """``c_eq = E / (pi omega X^2)`` is linear in the force on the same stroke (module doc):
+    the ratio scales by the force scale exactly (to the loop-energy quadrature's rounding)."""
     base = locking_at_zero_current(build_model(paper_configuration("A")))
     scaled = locking_at_zero_current(
         build_model(paper_configuration("A").with_damper_force_scale(scale))

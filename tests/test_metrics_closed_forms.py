@@ -217,8 +217,9 @@ def test_coil_power_metrics_are_the_three_of_the_coil_channel():
 
 
 def test_summary_of_a_run():
-    """summary() holds max |x| and sqrt(mean x^2) of every pallet channel, item acceleration
-    and damper channel of the run (written here with numpy on the Dataset's arrays)."""
+    """Consistency check: summary() holds max |x| and sqrt(mean x^2) of every pallet channel,
+    item acceleration and damper channel of the run (written here with numpy on the Dataset's
+    arrays)."""
     result = simulate(paper_configuration("A"), BumpRoad(), 0.5, duration=3.0, sample_rate=200.0)
     data = result.data
     out = summary(data)
@@ -240,9 +241,10 @@ def test_summary_of_a_run():
 
 
 def test_compiled_slots_hold_the_metric_of_their_name():
-    """A metrics-only batch (the compiled pass, read back through each metric's slot) gives
-    every compiled metric as summary() reduces it from the same case's history (the closed
-    forms above), for a layout of three items whose accelerations differ along every axis."""
+    """Consistency check: a metrics-only batch (the compiled pass, read back through each
+    metric's slot) gives every compiled metric as summary() reduces it from the same case's
+    history (the closed forms above), for a layout of three items whose accelerations differ
+    along every axis."""
     configuration = paper_configuration("C", "layout")
     road, current = BumpRoad(distance=0.5), (0.2, 0.4, 0.6, 0.8)
     history = simulate(configuration, road, current, duration=1.0).data

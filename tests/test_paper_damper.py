@@ -19,16 +19,22 @@ def _peak(damper, current, frequency=0.5):
 
 @pytest.mark.parametrize("make", [paper_prototype_damper, paper_reference_damper])
 def test_table2_within_3_percent(make):
+    """Seed paper Table 2 (peak-force ratios at 0.5-2 A, 0.5 Hz, +-15 mm); both sets meet it
+    within about 1 % (presets/paper_damper.py), 3 % is the chosen acceptance."""
     ratios = peak_force_ratio(make(), TABLE2_CURRENTS)
     np.testing.assert_allclose(ratios, TABLE2, rtol=0.03)
 
 
 @pytest.mark.parametrize("make", [paper_prototype_damper, paper_reference_damper])
 def test_off_state_peak_about_3_kN(make):
+    """Seed paper §2's off-state target, 3000 N at 0 A; the sets give 3000-3002 N in the 0.5 Hz,
+    +-15 mm test (presets/paper_damper.py), 5 % is the chosen acceptance."""
     assert _peak(make(), 0.0) == pytest.approx(3000.0, rel=0.05)
 
 
 def test_prototype_is_the_identified_set():
+    """Consistency check: the identified set's peaks against the reference set it was fitted
+    to (1 %: the fit's 1.2 % NRMSE on 1 %-noise records, presets/paper_damper.py)."""
     damper = paper_prototype_damper()
     assert "identified" in damper.provenance
     assert "benchmarks/identify_paper_damper.py" in damper.provenance
@@ -44,6 +50,7 @@ def test_provisional_damper_is_gone():
 
 @pytest.mark.slow
 def test_prototype_literals_are_regenerated_by_the_script():
+    """Regression snapshot, not a physics check: the shipped literals are what the fit gives."""
     from cargoride.damper.identify import FitOptions, fit_records
     from cargoride.damper.rig import run_programme
 

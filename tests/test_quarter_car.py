@@ -66,7 +66,8 @@ def peer_run(name: str):  # type: ignore[no-untyped-def]
 @pytest.mark.parametrize("name", list(PEER_TABLE))
 def test_peer_bump_benchmark(name: str) -> None:
     """Baig's quarter-car bump table: RMS sprung acceleration and peak displacements within
-    1 % of the table, the RMS within 0.2 % of the independent reproduction."""
+    1 % of the table (its rounding to the printed digits is up to 0.6 %, for 8.5 mm), the RMS
+    within 0.2 % of the independent reproduction (given to three decimals)."""
     data = peer_run(name)
     assert int(data.status) == 0
     rms = float(np.sqrt(np.mean(data.a_s.values**2)))
@@ -211,7 +212,8 @@ def test_energy_balance_of_the_plumbing() -> None:
         + 0.5 * car.spring_stiffness * (zs - zu) ** 2
         + 0.5 * car.tyre_stiffness * (zu - h) ** 2
     )
-    assert damper_work > 0.0
+    assert damper_work > 0.0  # a passive-sign (semi-active) damper only dissipates
+    # 1e-4: the trapezoidal rule's error at 20 kHz on a 2 Hz input with switching kinks
     assert road_work == pytest.approx(damper_work + energy[-1] - energy[0], rel=1e-4)
 
 
@@ -330,7 +332,7 @@ def test_paper_corner_shares_out_the_truck() -> None:
     assert corner.damper == truck.secondary.dampers[0]
     assert paper_corner("A", 0.1).damper == truck.secondary.dampers[0].force_scaled(0.1)
     data = simulate_quarter_car(corner, BumpRoad(), 1.0, duration=3.0)
-    assert int(data.status) == 0 and float(np.max(data.z_p)) > 0.0
+    assert int(data.status) == 0 and float(np.max(data.z_p)) > 0.0  # smoke: the bump is felt
 
 
 def test_each_entry_point_names_the_other() -> None:

@@ -78,7 +78,8 @@ def test_iso_seed_reproducible_and_tracks_independent():
     c = iso8608_profile(300.0, 1e-3, seed=4)[1]
     np.testing.assert_array_equal(a, b)
     assert not np.allclose(a, c)
-    # slopes are nearly white (PSD ~ n^0), so their sample correlation is a sharp test
+    # slopes are nearly white (PSD ~ n^0), so their sample correlation is a sharp test: of
+    # 15000 independent samples (300 m at 0.02 m) it scatters by 1/sqrt(N) = 0.008; 0.05 is 6 sigma
     assert abs(np.corrcoef(np.diff(a[0]), np.diff(a[1]))[0, 1]) < 0.05
     same = iso8608_profile(300.0, 1e-3, seed=3, coherence="identical")[1]
     np.testing.assert_array_equal(same[0], same[1])
@@ -104,6 +105,8 @@ def test_rear_wheels_see_the_road_wheelbase_later():
 
 
 def test_harmonic_and_four_post():
+    """Closed forms: ``h = H sin(2 pi s / lambda)`` with the rear track ``wheelbase`` behind;
+    the four-post rig's ``R sin(2 pi f t)`` at its crest (rate 0)."""
     road = HarmonicRoad(height=0.1, wavelength=5.0, speed=4.0).compile(WHEELBASE, 5.0)
     t = np.array([0.3125])  # a quarter wavelength: 1.25 m at 4 m/s
     h, _ = road_heights(road, t)
@@ -116,6 +119,9 @@ def test_harmonic_and_four_post():
 
 
 def test_iso_road_spline_reproduces_profile():
+    """Consistency check: the compiled road at the grid points equals the generated profile
+    (a spline interpolates its knots); the profile's statistics are checked against ISO 8608
+    above."""
     iso = ISO8608Road(k=7, speed=12.0, seed=2, fade_in=0.0)
     compiled = iso.compile(WHEELBASE, 10.0)
     s, h = iso.profile(12.0 * 10 + WHEELBASE + 4 * iso.spacing)
@@ -249,6 +255,9 @@ def test_periodic_spline_table_equals_its_plain_algorithm(n):
 
 
 def test_measured_road_from_csv(tmp_path):
+    """The CSV's closed form ``0.01 sin(s)`` at the front (s = wheelbase + V t) and rear (s = V t)
+    wheels; a cubic spline's error at 0.1 m spacing is about (5/384) h^4 0.01 = 1e-9 m, so
+    1e-6 m has room."""
     path = tmp_path / "profile.csv"
     s = np.linspace(0, 50, 501)
     rows = ["distance,left,right"] + [f"{x},{0.01 * np.sin(x)},{-0.01 * np.sin(x)}" for x in s]

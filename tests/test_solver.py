@@ -61,7 +61,9 @@ def test_compiled_rhs_equals_numpy_rhs(road, paper_a):
     "road, duration", [(BumpRoad(), 5.0), (ISO8608Road(k=7, speed=12.0, seed=1), 3.0)]
 )
 def test_dopri5_matches_radau_reference(road, duration, paper_a):
-    """Default tolerances: relative error <= 1e-5 against scipy Radau at rtol 1e-10."""
+    """Default tolerances: relative error <= 1e-5 against scipy Radau at rtol 1e-10 (an
+    independent implicit integrator); the bound is a chosen 10 times the default rtol 1e-6,
+    room for the global error an error-per-step controller accumulates over the run."""
     reference = simulate(
         paper_a,
         road,
@@ -133,6 +135,8 @@ def test_steady_state_matches_frequency_response():
 
 
 def test_symmetric_layout_on_symmetric_road_gives_zero_roll():
+    """Mirror symmetry (layout C symmetric about x, left = right on a bump): roll stays at
+    rounding level (1e-12 rad); the bump does excite pitch (1e-3 rad: a sanity bound)."""
     config = paper_configuration("C", "layout")
     result = simulate(config, BumpRoad(), 1.0, duration=6.0)
     assert np.max(np.abs(result.data.phi_p.values)) < 1e-12
@@ -179,6 +183,8 @@ def test_non_finite_parameters_stop_cleanly(paper_a):
 
 
 def test_max_step_below_shortest_feature():
+    """SolverOptions caps the step at a quarter of the shortest feature (0.25 L / V for a bump,
+    ``SolverOptions.step_limit``); the run sees the 0.15 m bump (its default height)."""
     options = SolverOptions()
     road = BumpRoad(length=0.05, speed=10.0).compile(3.8, 2.0)
     assert options.step_limit(road.shortest_feature) <= 0.25 * 0.05 / 10.0

@@ -54,6 +54,8 @@ def test_z_saturates_at_published_value():
 
 @pytest.mark.parametrize("voltage", VOLTAGES)
 def test_every_loop_dissipates_energy(voltage):
+    """A passive damper dissipates: the loop energy ``integral F dx`` of each cycle of Spencer
+    et al.'s 1997 test is positive (Bouc-Wen hysteresis with A, beta + gamma > 0)."""
     t, x, _, f = harmonic_force(spencer1997(), FREQUENCY, AMPLITUDE, voltage, cycles=3.0)
     period = 1.0 / FREQUENCY
     for k in range(3):
@@ -80,6 +82,8 @@ def test_accumulator_offset_k1_x0():
     assert damper.k1 * damper.x0 == pytest.approx(71.5)
     t, _, _, f = harmonic_force(damper, FREQUENCY, AMPLITUDE, 0.0, cycles=6.0)
     last = _last_cycle(t, FREQUENCY)
+    # abs=2 N: the steady-cycle means of c1 y_dot and k1 x vanish only to the sampling of one
+    # cycle and the relaxation of y; the exact shift is checked against x0 = 0 just below
     assert np.mean(f[last][:-1]) == pytest.approx(-71.5, abs=2.0)
     without = damper.with_(x0=0.0)
     t, _, _, g = harmonic_force(without, FREQUENCY, AMPLITUDE, 0.0, cycles=6.0)
@@ -87,6 +91,7 @@ def test_accumulator_offset_k1_x0():
 
 
 def test_dashpot_kind_is_linear():
+    """Closed form of a dashpot with an accumulator spring: ``F = c0 x' + k1 x`` (x0 = 0)."""
     damper = SpencerDamper(c0=1000.0, kind="dashpot", k1=10.0)
     t = np.linspace(0.0, 1.0, 101)
     force = force_history(damper, t, 0.01 * t, np.full_like(t, 0.01), 0.0)
