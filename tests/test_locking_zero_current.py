@@ -8,11 +8,14 @@ scale by the same factor on the same stroke.
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from cargoride.presets.paper import paper_configuration
 from cargoride.vehicle.assembly import build_model
-from cargoride.vehicle.locking import locking_at_zero_current, locking_warning
+from cargoride.vehicle.locking import locking, locking_at_zero_current, locking_warning
+from tests.conftest import dashpot
 
 
 def test_paper_damper_locks_the_pallet_at_zero_current():
@@ -22,6 +25,21 @@ def test_paper_damper_locks_the_pallet_at_zero_current():
     assert verdict.limit == "locked" and verdict.damping_ratio > 1.0
     text = locking_warning(verdict)
     assert text is not None and "even at 0 A" in text
+
+
+def test_equivalent_damping_of_a_dashpot_is_its_rate():
+    """Closed form: a dashpot c on ``x = X sin(omega t)`` dissipates ``pi c omega X^2`` a cycle,
+    so ``c_eq = c`` (Chopra, *Dynamics of Structures*, ch. 3); the critical damping of a corner
+    is ``2 sqrt(k m / 4)`` with the paper's 25 kN/m springs and 2621 kg pallet (layout A). The
+    last cycle is cut on the 2 kHz grid of ``harmonic_force``, at most one sample short:
+    relative energy error below ``2 f dt`` = 1.3e-3 at 1.3 Hz."""
+    c = 2000.0
+    verdict = locking(build_model(paper_configuration("A", damper=dashpot(c))), 0.0, 1.3, 0.015)
+    critical = 2.0 * math.sqrt(25_000.0 * 2621.0 / 4.0)
+    assert verdict.critical_damping == pytest.approx(critical, rel=1e-12)
+    assert verdict.equivalent_damping == pytest.approx(c, rel=1.3e-3)
+    assert verdict.damping_ratio == pytest.approx(c / critical, rel=1.3e-3)
+    assert verdict.limit == "removed"  # 0.25 <= LIGHT = 0.3
 
 
 @pytest.mark.parametrize("scale", [0.5, 0.05])

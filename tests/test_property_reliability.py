@@ -129,7 +129,7 @@ def _check_runs(damper) -> None:  # type: ignore[no-untyped-def]
     for values in damper.at(np.linspace(0.0, damper.max_input, 9)).values():
         assert np.all(np.isfinite(values))
     substeps = stable_substeps(damper.pack(), damper.max_input, 0.01, 1.0)
-    assert 1 <= substeps <= 2000
+    assert 1 <= substeps <= 2000  # stable_substeps' own cap (max_substeps = 2000)
     try:
         record = run_test(damper, 2.0, min(0.01, damper.stroke), damper.max_input,
                           cycles=1.0, sample_rate=40.0)  # fmt: skip

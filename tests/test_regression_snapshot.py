@@ -1,9 +1,10 @@
-"""Results stay bit-identical: every numeric array (SHA-256 of its float64 bytes) and every
-metric value of a few paper-study cases, single runs, batches and a study, equal those of
-``tests/data/regression_snapshot_results.json``, written before the case path, the status
-type and the metrics registry were refactored (see ``tests/regression_snapshot.py``), and
-written again when the ISO 8608 road was made level under the whole truck at the start (only
-the random-road runs and the batches that hold them changed)."""
+"""Regression snapshot, not a physics check. Results stay bit-identical: every numeric array
+(SHA-256 of its float64 bytes) and every metric value of a few paper-study cases, single
+runs, batches and a study, equal those of ``tests/data/regression_snapshot_results.json``,
+written before the case path, the status type and the metrics registry were refactored (see
+``tests/regression_snapshot.py``), and written again when the ISO 8608 road was made level
+under the whole truck at the start (only the random-road runs and the batches that hold them
+changed)."""
 
 from __future__ import annotations
 

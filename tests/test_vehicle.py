@@ -16,6 +16,9 @@ GRAVITY = 9.80665  # standard acceleration of gravity [m/s^2], 3rd CGPM (1901)
 @pytest.mark.parametrize("geometry", ["layout", "paper-table3"])
 @pytest.mark.parametrize("layout", ["A", "B", "C"])
 def test_matrices_symmetric_positive(layout, geometry):
+    """M, K, C are the Hessians of the kinetic energy, potential energy and Rayleigh
+    dissipation (docs/model.md): symmetric and positive semi-definite; M and K (tyres ground
+    every mode) positive definite."""
     model = build_model(paper_configuration(layout, geometry))
     for matrix in (model.M, model.K, model.C):
         np.testing.assert_allclose(matrix, matrix.T, atol=1e-9)
@@ -29,6 +32,7 @@ def test_total_mass_configuration_a(paper_a):
     model = build_model(paper_a)
     assert model.pallet_mass.mass == pytest.approx(2621.0)
     total = -model.gravity_load().sum() / GRAVITY
+    # the paper's wheel (225 kg each) and chassis (1800 kg) masses plus the 2621 kg above
     assert total == pytest.approx(4 * 225 + 1800 + 2621)
 
 
@@ -45,6 +49,8 @@ def test_static_sag_hand_values(paper_a):
 
 
 def test_static_sag_symmetric_layout_equal_corners():
+    """Layout C is centred: each corner's 25 kN/m spring carries a quarter of the 1521 kg
+    pallet, sag ``m g / (4 k)``."""
     model = build_model(paper_configuration("C", "layout"))
     sag = model.static_sag()
     for corner in ("fl", "fr", "rl", "rr"):
