@@ -33,7 +33,8 @@ def geometry() -> DamperGeometry:
 
 
 def test_paper_geometry_meets_the_design_targets(geometry):
-    # seed paper §2: 3000 N at 0 A and 6500 N at 2 A, 1 Hz, +-15 mm.
+    # seed paper §2: 3000 N at 0 A and 6500 N at 2 A, 1 Hz, +-15 mm; peak speed 2 pi f X (the
+    # speed line is arithmetic of the test's constant only, no model value)
     assert DESIGN_SPEED == pytest.approx(0.0942, abs=5e-5)
     force = damper_force(DESIGN_SPEED, np.array([0.0, 2.0]), geometry)
     np.testing.assert_allclose(force, [3000.0, 6500.0], rtol=0.01)
@@ -102,6 +103,7 @@ def test_force_is_odd_in_velocity_and_zero_at_rest(geometry):
 
 
 def test_yield_stress_by_hand(geometry):
+    # Seed paper eq. (4), tau_y = a1 B^2 + a2 B + a3 (kPa, B in gauss), its Table 1 coefficients.
     # B = 0.2 T = 2000 G: 1.43e-6 * 2000^2 + 4.74e-4 * 2000 - 1
     #   = 5.72 + 0.948 - 1 = 5.668 kPa = 5668 Pa.
     assert yield_stress(0.2, geometry) == pytest.approx(5668.0, rel=1e-12)

@@ -267,9 +267,10 @@ def test_pi_controller_remembers_the_last_error(linear_truck, full_state_matrix)
 
 
 def test_blow_up_stops_as_non_finite_and_names_a_state(linear_truck):
-    """Fixed steps of 0.5 s, ten times the explicit method's stability limit for the wheel
-    hop (about 21 rad/s), and no divergence limit: the state overflows, the run stops as
-    non-finite and names the state of the first non-finite error."""
+    """Fixed steps of 0.5 s, about 3.5 times the explicit method's stability limit for the
+    wheel hop (eigenvalue -2.7 + 20.9i 1/s: DP5's stability function exceeds 1 from
+    h = 0.14 s; at 0.5 s |R(h lambda)| = 1.9e3), and no divergence limit: the state overflows,
+    the run stops as non-finite and names the state of the first non-finite error."""
     system, _, x0 = linear_truck
     settings = solver_settings(200.0, 1e-6, 0.5, 0.5, fixed_step=True, divergence_limit=1e308)
     with np.errstate(all="ignore"):  # the overflow is the point (run as Python, it warns)

@@ -13,6 +13,8 @@ from cargoride.studies.paper_inverse import _crossings, implied_force_range, inv
 
 
 def test_crossings_are_exact_for_a_value_linear_in_log_scale():
+    """Closed form: ``v = 2 ln s + 3`` crosses v at ``s = exp((v - 3) / 2)``; interpolation in
+    log s is exact for it."""
     scales = np.geomspace(0.01, 10.0, 7)
     values = 2.0 * np.log(scales) + 3.0  # crosses 3 at s = 1, 5 at s = e
     assert _crossings(scales, values, 3.0) == pytest.approx([1.0])

@@ -90,7 +90,9 @@ def test_peer_bump_order() -> None:
 
 
 def test_haversine_road_is_the_closed_form() -> None:
-    """The compiled haversine bump against ``H/2 (1 - cos 2 pi tau)`` and its rate."""
+    """The compiled haversine bump against ``H/2 (1 - cos 2 pi tau)`` and its rate, to the cubic
+    Hermite bounds of segments ds = L / 200 (as in test_road_rate): heights ds^4 / 384
+    max|h| = 6e-11 m, rates 2 ds^3 / 72 max|h| V = 1.7e-6 m/s."""
     from cargoride.solver.system import road_heights
 
     road = HaversineBumpRoad(height=0.05, length=1.0, speed=12.5, distance=6.25)

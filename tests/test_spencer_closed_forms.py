@@ -154,7 +154,8 @@ def test_dynamic_range_is_taken_over_the_last_cycle():
     """Paper Table 2's dynamic range is a steady-cycle ratio: peak |F| over the last period
     ``1 / f``. Started at rest, the Spencer et al. 1997 damper's internal displacement relaxes
     with ``(c0 + c1) / k0`` = 6.5 s, so at 5 Hz over 1.5 cycles the first half cycle differs
-    and the whole record's ratio (1.35) is not the last cycle's (1.25)."""
+    and the whole record's ratio (1.35) is not the last cycle's (1.25); those two values are
+    what the model gives (not asserted), the test asserts only that they differ by 0.05."""
     damper, frequency = spencer1997(), 5.0
     peaks, whole = [], []
     for current in (0.0, 1.0):
