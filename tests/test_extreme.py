@@ -28,8 +28,8 @@ EXTREME = {
 def test_extreme_scenarios_finish_within_tolerance(name):
     """Each runs to the end; a looser-tolerance run agrees with a tighter one. Convergence
     check: the reference is the same integrator at rtol 1e-9; the default rtol 1e-6 run must
-    agree to 1e-3 of each channel's peak (a chosen bound: global error over 3 s of a rough or
-    stiff case can exceed the per-step rtol by orders, not by 1e3)."""
+    agree to 1e-5 of each channel's peak, 10 times the default rtol as against scipy Radau in
+    test_solver (observed: 2e-9 to 3e-8 over these five cases)."""
     scenario = scenario_from_dict({**EXTREME[name], "duration": 3.0, "sample_rate": 500.0})
     result = scenario.run()
     tight = simulate(scenario.configuration(), scenario.road_model(), scenario.current,
@@ -37,7 +37,7 @@ def test_extreme_scenarios_finish_within_tolerance(name):
     for channel in ("z_p", "theta_p", "phi_p", "z_c"):
         scale = float(np.max(np.abs(tight.data[channel].values)))
         error = float(np.max(np.abs(result.data[channel].values - tight.data[channel].values)))
-        assert error <= 1e-3 * scale + 1e-12, channel
+        assert error <= 1e-5 * scale + 1e-12, channel
     stats = result.data.attrs
     assert stats["steps"] > 0 and stats["min_step"] > 0 and "rejected_steps" in stats
 

@@ -215,7 +215,8 @@ def test_energy_balance_of_the_plumbing() -> None:
         + 0.5 * car.tyre_stiffness * (zu - h) ** 2
     )
     assert damper_work > 0.0  # a passive-sign (semi-active) damper only dissipates
-    # 1e-4: the trapezoidal rule's error at 20 kHz on a 2 Hz input with switching kinks
+    # 1e-4 is a loose bound: the balance closes to about 2e-7 here (trapezoidal rule at
+    # 20 kHz, rtol 1e-6); a damper force of the wrong sign would miss it by order 1
     assert road_work == pytest.approx(damper_work + energy[-1] - energy[0], rel=1e-4)
 
 
