@@ -43,6 +43,9 @@ def test_iso_variance_matches_closed_form(letter, rms_mm):
     gd0 = iso8608_gd0(letter)
     expected = gd0 * ISO_N0**2 * (1 / ISO_BAND[0] - 1 / ISO_BAND[1])
     variances = [np.var(iso8608_profile(500.0, gd0, seed)[1], axis=1) for seed in range(8)]
+    # random phases over fixed band amplitudes: by Parseval's theorem each profile's variance
+    # is the sum of its bins' variances, which telescopes to the closed form (equal to 2e-16
+    # here), so 5 % is a loose bound
     assert np.mean(variances) == pytest.approx(expected, rel=0.05)
     assert np.sqrt(expected) * 1000 == pytest.approx(rms_mm, rel=2e-3)
 
@@ -78,8 +81,10 @@ def test_iso_seed_reproducible_and_tracks_independent():
     c = iso8608_profile(300.0, 1e-3, seed=4)[1]
     np.testing.assert_array_equal(a, b)
     assert not np.allclose(a, c)
-    # slopes are nearly white (PSD ~ n^0), so their sample correlation is a sharp test: of
-    # 15000 independent samples (300 m at 0.02 m) it scatters by 1/sqrt(N) = 0.008; 0.05 is 6 sigma
+    # slopes are nearly white (PSD ~ n^0), so their sample correlation is a sharp test: the
+    # N = 845 harmonics of the band over 300 m weigh about equally, so the correlation of two
+    # independent tracks scatters by 1/sqrt(2 N) = 0.024 (0.025 over 40 seeds); 0.05 is 2
+    # sigma, for the one fixed seed (-0.019), while identical tracks give 1
     assert abs(np.corrcoef(np.diff(a[0]), np.diff(a[1]))[0, 1]) < 0.05
     same = iso8608_profile(300.0, 1e-3, seed=3, coherence="identical")[1]
     np.testing.assert_array_equal(same[0], same[1])
