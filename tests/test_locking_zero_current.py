@@ -39,7 +39,7 @@ def test_equivalent_damping_of_a_dashpot_is_its_rate():
     assert verdict.critical_damping == pytest.approx(critical, rel=1e-12)
     assert verdict.equivalent_damping == pytest.approx(c, rel=1.3e-3)
     assert verdict.damping_ratio == pytest.approx(c / critical, rel=1.3e-3)
-    assert verdict.limit == "removed"  # 0.25 <= LIGHT = 0.3
+    assert verdict.limit == "removed"  # ratio 0.247 <= LIGHT = 0.3
 
 
 @pytest.mark.parametrize("scale", [0.5, 0.05])

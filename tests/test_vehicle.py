@@ -16,9 +16,9 @@ GRAVITY = 9.80665  # standard acceleration of gravity [m/s^2], 3rd CGPM (1901)
 @pytest.mark.parametrize("geometry", ["layout", "paper-table3"])
 @pytest.mark.parametrize("layout", ["A", "B", "C"])
 def test_matrices_symmetric_positive(layout, geometry):
-    """M, K, C are the Hessians of the kinetic energy, potential energy and Rayleigh
-    dissipation (docs/model.md): symmetric and positive semi-definite; M and K (tyres ground
-    every mode) positive definite."""
+    """``K = sum k J^T J`` and ``C = sum c J^T J`` (docs/model.md) and M, the kinetic energy's
+    Hessian, are symmetric and positive semi-definite; M and K (tyres ground every mode)
+    positive definite."""
     model = build_model(paper_configuration(layout, geometry))
     for matrix in (model.M, model.K, model.C):
         np.testing.assert_allclose(matrix, matrix.T, atol=1e-9)
