@@ -47,8 +47,8 @@ def test_scale_one_is_the_same_damper():
 
 
 def test_scenario_key_scales_every_damper():
-    """c0 and alpha scale by the key's 0.1, gamma (a shape parameter of Spencer et al. 1997,
-    eq. 3) does not: the scaling of the module doc."""
+    """c0 and alpha scale by the key's 0.1, gamma (a Bouc-Wen shape parameter of Spencer et
+    al. 1997) does not: the scaling of the module doc."""
     plain = scenario_from_dict({"road": {"type": "bump"}}).configuration()
     scaled = scenario_from_dict(
         {"road": {"type": "bump"}, "damper": {"force_scale": 0.1}}
@@ -88,5 +88,6 @@ def test_record_of_a_file_damper_keeps_its_scale_and_overrides(tmp_path):
     (damper, *_) = again.configuration().secondary.dampers
     expected = damper_preset("paper-prototype").with_(eta=50.0, k1=1000.0).force_scaled(0.1)
     assert float(damper.alpha(1.0)) == pytest.approx(float(expected.alpha(1.0)), rel=1e-15)
-    # k1 = 1000 N/m override times the scale 0.1; eta is not scaled (module doc)
+    # k1 = 1000 N/m override times the scale 0.1; eta, the coil filter, is not one of the five
+    # scaled parameters (module doc)
     assert damper.eta == 50.0 and damper.k1 == pytest.approx(100.0, rel=1e-15)
