@@ -43,6 +43,9 @@ def test_iso_variance_matches_closed_form(letter, rms_mm):
     gd0 = iso8608_gd0(letter)
     expected = gd0 * ISO_N0**2 * (1 / ISO_BAND[0] - 1 / ISO_BAND[1])
     variances = [np.var(iso8608_profile(500.0, gd0, seed)[1], axis=1) for seed in range(8)]
+    # random phases over fixed band amplitudes: by Parseval's theorem each profile's variance
+    # is the sum of its bins' variances, which telescopes to the closed form (equal to 2e-16
+    # here), so 5 % is a loose bound
     assert np.mean(variances) == pytest.approx(expected, rel=0.05)
     assert np.sqrt(expected) * 1000 == pytest.approx(rms_mm, rel=2e-3)
 
@@ -78,7 +81,10 @@ def test_iso_seed_reproducible_and_tracks_independent():
     c = iso8608_profile(300.0, 1e-3, seed=4)[1]
     np.testing.assert_array_equal(a, b)
     assert not np.allclose(a, c)
-    # slopes are nearly white (PSD ~ n^0), so their sample correlation is a sharp test
+    # slopes are nearly white (PSD ~ n^0), so their sample correlation is a sharp test: the
+    # N = 845 harmonics of the band over 300 m weigh about equally, so the correlation of two
+    # independent tracks scatters by 1/sqrt(2 N) = 0.024 (0.025 over 40 seeds); 0.05 is 2
+    # sigma, for the one fixed seed (-0.019), while identical tracks give 1
     assert abs(np.corrcoef(np.diff(a[0]), np.diff(a[1]))[0, 1]) < 0.05
     same = iso8608_profile(300.0, 1e-3, seed=3, coherence="identical")[1]
     np.testing.assert_array_equal(same[0], same[1])
@@ -104,6 +110,8 @@ def test_rear_wheels_see_the_road_wheelbase_later():
 
 
 def test_harmonic_and_four_post():
+    """Closed forms: ``h = H sin(2 pi s / lambda)`` with the rear track ``wheelbase`` behind;
+    the four-post rig's ``R sin(2 pi f t)`` at its crest (rate 0)."""
     road = HarmonicRoad(height=0.1, wavelength=5.0, speed=4.0).compile(WHEELBASE, 5.0)
     t = np.array([0.3125])  # a quarter wavelength: 1.25 m at 4 m/s
     h, _ = road_heights(road, t)
@@ -116,6 +124,9 @@ def test_harmonic_and_four_post():
 
 
 def test_iso_road_spline_reproduces_profile():
+    """Consistency check: the compiled road at the grid points equals the generated profile
+    (a spline interpolates its knots); the profile's statistics are checked against ISO 8608
+    above."""
     iso = ISO8608Road(k=7, speed=12.0, seed=2, fade_in=0.0)
     compiled = iso.compile(WHEELBASE, 10.0)
     s, h = iso.profile(12.0 * 10 + WHEELBASE + 4 * iso.spacing)
@@ -249,6 +260,9 @@ def test_periodic_spline_table_equals_its_plain_algorithm(n):
 
 
 def test_measured_road_from_csv(tmp_path):
+    """The CSV's closed form ``0.01 sin(s)`` at the front (s = wheelbase + V t) and rear (s = V t)
+    wheels; a cubic spline's error at 0.1 m spacing is about (5/384) h^4 0.01 = 1e-9 m, so
+    1e-6 m has room."""
     path = tmp_path / "profile.csv"
     s = np.linspace(0, 50, 501)
     rows = ["distance,left,right"] + [f"{x},{0.01 * np.sin(x)},{-0.01 * np.sin(x)}" for x in s]
