@@ -73,6 +73,7 @@ def test_constant_law_is_passive_bit_for_bit(paper_a, current):
         ("sh_add", 0.2, 0.1, -3.0, 0.0),  # 9 > 4: ADD, off
         ("sh_add", -0.2, -0.3, 3.0, I_MAX),  # ADD: a_s v_rel = 0.3 > 0
         ("sh_add", 0.25, 0.1, -2.5, I_MAX),  # 6.25 = 100 x 0.0625 exactly: skyhook, on
+        ("sh_add", 0.2, 0.1, -2.1, 0.0),  # 4.41 > 4, by 0.41 m^2/s^4: ADD, off (skyhook: on)
         # no relative motion (v_rel = 0): the product is 0, so the rules with >= are on and
         # ADD's strict one is off, whatever the sign of the other factor
         ("skyhook", -0.2, -0.2, 0.0, I_MAX),

@@ -22,8 +22,11 @@ import pytest
 
 from cargoride.control import FEEDBACK_LAWS, SENSORS, ControlLaw, Sensor
 from cargoride.damper.spencer import spencer_rates
+from cargoride.presets.paper import paper_configuration
+from cargoride.road import BumpRoad
 from cargoride.solver import kernel
-from cargoride.solver.system import lqr_gains
+from cargoride.solver.system import lqr_gains, pack_system
+from cargoride.vehicle.assembly import build_model
 from tests.test_control_integrator import C_OFF, C_ON, I_MAX, PALLET, RATE, system_of, truck
 
 N = kernel.N_DOF
@@ -156,13 +159,13 @@ def test_a_delayed_sensor_of_the_last_damper_uses_its_own_buffer(delay):
     np.testing.assert_array_equal(work[: kernel.RING], before)
 
 
-def plain_bisection(p, desired, x, x_dot, y, z):
+def plain_bisection(p, desired, x, x_dot, y, z, i_max=I_MAX):
     """The inverse of the damper's force in the current, written out: halve ``[0, I_max]``
     until it is at most 1e-9 I_max wide, keeping the half whose ends' forces bracket the
     desired one; its midpoint."""
-    low, high = 0.0, I_MAX
+    low, high = 0.0, i_max
     f_low = spencer_rates(p, x, x_dot, y, z, low)[0] - desired
-    while high - low > 1e-9 * I_MAX:
+    while high - low > 1e-9 * i_max:
         mid = 0.5 * (low + high)
         f_mid = spencer_rates(p, x, x_dot, y, z, mid)[0] - desired
         if (f_mid < 0.0) == (f_low < 0.0):
@@ -192,3 +195,99 @@ def test_the_inverse_model_stops_halving_at_its_tolerance():
         desired = spencer_rates(p, 0.0, x_dot, 0.0, 0.0, I_MAX)[0]
         got = kernel.track_force(p, desired, I_MAX, 0.0, x_dot, 0.0, 0.0)
         assert got == plain_bisection(p, desired, 0.0, x_dot, 0.0, 0.0)
+
+
+def test_the_inverse_model_at_its_bracket_ends():
+    """``track_force`` where the bisection has nothing to halve: a desired force equal to the
+    force at 0 A (0 A exactly), equal to the force at the first midpoint I_max / 2 (that
+    midpoint exactly), and desired forces outside the dashpot's range by less than 1 N, where
+    the product of the two ends' misses is below 1 N^2 (the nearer bound, exactly)."""
+    model, _ = truck()
+    p = model.dampers[0].pack()
+    for x_dot in (0.2, -0.2):
+        at_zero = spencer_rates(p, 0.0, x_dot, 0.0, 0.0, 0.0)[0]
+        assert kernel.track_force(p, at_zero, I_MAX, 0.0, x_dot, 0.0, 0.0) == 0.0
+        at_half = spencer_rates(p, 0.0, x_dot, 0.0, 0.0, 0.5 * I_MAX)[0]
+        assert kernel.track_force(p, at_half, I_MAX, 0.0, x_dot, 0.0, 0.0) == 0.5 * I_MAX
+    # 1e-4 m/s: the dashpot gives C_OFF 1e-4 = 0.03 N at 0 A and C_ON 1e-4 = 0.6 N at I_max
+    x_dot = 1e-4
+    assert kernel.track_force(p, 0.0, I_MAX, 0.0, x_dot, 0.0, 0.0) == 0.0  # misses 0.03, 0.6
+    assert kernel.track_force(p, 1.0, I_MAX, 0.0, x_dot, 0.0, 0.0) == I_MAX  # -0.97, -0.4
+
+
+def test_force_tracking_inverts_each_dampers_own_spencer_model():
+    """Force tracking on the paper's Spencer dampers (whose force depends on their internal
+    states y and z, Spencer et al. 1997 eqs. 1-3): each damper's current is the written-out
+    bisection of its own model at its own extension, rate, y and z, towards its own desired
+    force ``f_c = -K [q, v]`` (Dyke et al. 1996)."""
+    model = build_model(paper_configuration("A", "layout"))
+    control = ControlLaw("force_tracking", rate=RATE)
+    system = pack_system(model, BumpRoad(distance=1000.0).compile(model.wheelbase, 2.0),
+                         np.zeros(4), control=control)  # fmt: skip
+    i_max = system[int(system[kernel.S_CONTROL]) + 1]
+    rng = np.random.default_rng(5)
+    x = np.zeros(kernel.N_STATE)
+    x[: 2 * N] = rng.normal(0.0, 0.01, 2 * N)
+    x[kernel.Z0 : kernel.Z0 + 4] = rng.normal(0.0, 0.005, 4)  # a different z each
+    desired = -lqr_gains(model, control) @ x[: 2 * N]
+    stroke, rate = model.damper_rows @ x[:N], model.damper_rows @ x[N : 2 * N]
+    for k in range(4):  # y, on which the force is affine (eq. 1): f_c midway between the ends'
+        p = model.dampers[k].pack()
+        mean = [sum(spencer_rates(p, stroke[k], rate[k], y, x[kernel.Z0 + k], i)[0]
+                    for i in (0.0, i_max)) / 2 for y in (0.0, 1e-3)]  # fmt: skip
+        x[kernel.Y0 + k] = 1e-3 * (desired[k] - mean[0]) / (mean[1] - mean[0])
+    states = [(stroke[k], rate[k], x[kernel.Y0 + k], x[kernel.Z0 + k]) for k in range(4)]
+    for k in range(4):  # so each desired force lies inside its damper's range
+        ends = [spencer_rates(model.dampers[k].pack(), *states[k], i)[0] for i in (0.0, i_max)]
+        assert (ends[0] - desired[k]) * (ends[1] - desired[k]) < 0.0, k
+    work = kernel.new_work(system)
+    commands = np.empty(8)
+    kernel.sample_laws(x, np.zeros(kernel.N_STATE), system, work, commands)
+    for k in range(4):
+        expected = plain_bisection(model.dampers[k].pack(), desired[k], *states[k], i_max)
+        assert commands[4 + k] == expected, k
+    assert len(set(commands[4:])) == 4  # four different currents: each damper's own inverse
+
+
+def test_sensors_act_on_the_laws_inputs_at_each_sample():
+    """A one-sample delay on the pallet's velocity sensor (``v_s``) under continuous skyhook,
+    whose command ``clip(c_sky |v_s| / F_ref I_max, 0, I_max)`` if ``v_s v_rel >= 0`` shows
+    the sensed value itself (Karnopp et al. 1974): at the second sample each damper's law sees
+    the first sample's ``v_s`` and the second's ``v_rel``; with ideal sensors, the second's
+    own."""
+    model, _ = truck()
+    delayed = ControlLaw("skyhook_continuous", rate=RATE, c_sky=3000.0,
+                         sensors={"v_s": Sensor(delay=1.0 / RATE)})  # fmt: skip
+    ideal = ControlLaw("skyhook_continuous", rate=RATE, c_sky=3000.0)
+    rows = model.damper_rows
+    rng = np.random.default_rng(8)
+    first = second = None
+    while first is None or not (second[1] * second[2] >= 0.0).all():  # every damper on twice
+        x0, dx0, _ = random_state(rng, model)
+        x1, dx1, _ = random_state(rng, model)
+        first = (x0, rows[:, PALLET:] @ x0[N + PALLET : 2 * N], rows @ x0[N : 2 * N])
+        second = (x1, first[1], rows @ x1[N : 2 * N])
+        if not (first[1] * first[2] >= 0.0).all():
+            first = None
+    for control, v_s in ((delayed, first[1]), (ideal, rows[:, PALLET:] @ x1[N + PALLET : 2 * N])):
+        system = system_of(control)
+        work = kernel.new_work(system)
+        commands = np.empty(8)
+        for x, dx in ((x0, dx0), (x1, dx1)):
+            kernel.sample_laws(x, dx, system, work, commands)
+            kernel.hold_commands(x, system, work, commands)
+        v_rel = second[2]
+        expected = np.where(v_s * v_rel >= 0.0,
+                            np.clip(3000.0 * np.abs(v_s) / control.f_ref * I_MAX, 0.0, I_MAX),
+                            0.0)  # fmt: skip
+        np.testing.assert_allclose(commands[4:], expected, rtol=1e-12)
+
+
+def test_the_schedule_takes_each_points_value_at_its_time():
+    """A schedule passes through its points: at a point's time its value exactly, also where
+    interpolating from the neighbour, ``v_a + 1.0 (v_b - v_a)``, rounds off ``v_b``
+    (``1.8 + (0.06 - 1.8) = 0.06000000000000005``)."""
+    points = ((0.0, 1.8), (0.01, 0.06), (0.02, 1.87), (0.03, 0.84))
+    system = system_of(ControlLaw("schedule", rate=RATE, schedule=points))
+    for t, value in points:
+        assert kernel.scheduled(system, t) == value, t
