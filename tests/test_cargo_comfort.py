@@ -67,15 +67,31 @@ def test_a_w_vdv_crest_and_mtvv_of_a_sine() -> None:
     assert np.max(np.abs(aw)) / np.sqrt(np.mean(aw**2)) == pytest.approx(np.sqrt(2), rel=2e-3)
 
 
+def analog_wd(x: np.ndarray, fs: float) -> np.ndarray:
+    """``x`` through the analog Wd weighting of ISO 2631-1 Annex A (Table A.2: f1 = 0.4 Hz,
+    f2 = 100 Hz, f3 = f4 = 2 Hz, Q4 = 0.63, Q1 = Q2 = 1/sqrt 2, no upward step), written out
+    here and integrated by scipy.signal.lsim: H = s^2 / (s^2 + w1 s / Q1 + w1^2) *
+    w2^2 / (s^2 + w2 s / Q2 + w2^2) * (1 + s / w3) / (1 + s / (Q4 w4) + s^2 / w4^2)."""
+    w1, w2, w3, w4, q4, q = (*(2 * np.pi * np.array([0.4, 100.0, 2.0, 2.0])), 0.63, 2**-0.5)
+    num = np.polymul([w2**2, 0.0, 0.0], [1 / w3, 1.0])
+    den = np.polymul(np.polymul([1, w1 / q, w1**2], [1, w2 / q, w2**2]),
+                     [1 / w4**2, 1 / (q4 * w4), 1.0])  # fmt: skip
+    return scipy.signal.lsim((num, den), x, np.arange(x.size) / fs)[1]
+
+
 def test_mtvv_finds_a_burst() -> None:
+    """ISO 2631-1 MTVV, the largest running 1 s RMS, of a one-second 5 Hz burst in 60 s:
+    that of the analog weighting (``analog_wd``) with a rectangular 1 s window, to 1e-3 (the
+    digital filter's departure from the analog one; measured 9e-5). It is 5 % above
+    W(5 Hz) 2 / sqrt 2: the high-pass's transient at the burst's start is in the window.
+    a_w spreads the burst over 60 s, so MTVV / a_w ~ sqrt(60 / 1) = 7.7 > 5."""
     fs = 400.0
     x = np.zeros(int(60 * fs))
     x[8000:8400] = 2.0 * np.sin(2 * np.pi * 5.0 * np.arange(400) / fs)  # one second of 5 Hz
     m = ride_metrics(x, fs, "Wd")
-    # ISO 2631-1 MTVV: the running 1 s RMS over the burst ~ W(5 Hz) * 2 / sqrt 2 (5 % for the
-    # filter's transient at the burst's ends); a_w spreads the burst over 60 s, so
-    # MTVV / a_w ~ sqrt(60 / 1) = 7.7 > 5
-    assert m.mtvv == pytest.approx(weighting_magnitude("Wd", 5.0) * 2 / np.sqrt(2), rel=0.05)
+    energy = np.r_[0.0, np.cumsum(analog_wd(x, fs) ** 2)]
+    expected = np.sqrt(np.max(energy[400:] - energy[:-400]) / 400)
+    assert m.mtvv == pytest.approx(expected, rel=1e-3)
     assert m.mtvv > 5 * m.a_w
 
 
