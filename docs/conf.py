@@ -13,6 +13,7 @@ sys.path.insert(0, str(ROOT / "src"))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import file_reference  # noqa: E402
+import mutation_equivalents  # noqa: E402
 from sphinx_gallery.sorting import FileNameSortKey  # noqa: E402
 
 import cargoride  # noqa: E402
@@ -123,6 +124,10 @@ def _write_api_index() -> None:
 
 _write_api_index()
 file_reference.write_reference(HERE / "reference" / "_generated")
+mutation_equivalents.write_table(
+    HERE.parent / "tools" / "mutation_equivalent.toml",
+    HERE / "reference" / "_generated" / "mutation_equivalents.md",
+)
 
 autosummary_generate = True
 autosummary_imported_members = False
