@@ -276,8 +276,8 @@ TARGETS = {
 # The cargo metrics: every function (less validation and messages), judged by the module's own
 # test file. control.py is not a target: it holds the laws' parameters and their packing; the
 # laws themselves run in solver/kernel.py (target kernel_control).
-CARGO_MODULES = ("comfort", "fatigue", "kinematics", "nonstationary", "packaging", "sdof", "shock",
-                 "spectra")  # fmt: skip
+CARGO_MODULES = ("comfort", "cross_spectra", "fatigue", "kinematics", "nonstationary", "packaging",
+                 "sdof", "shock", "spectra")  # fmt: skip
 TARGETS.update(
     {
         f"cargo_{name}": Target(
