@@ -307,6 +307,11 @@ def test_the_coil_follows_a_schedule_through_its_first_order_lag():
         # a first step of 0.5 ms at t = 0 sets no cap (no switch before it):
         # 0.5, 4, 4, 1.5 | then 4, 4, 2 five times
         ((), 0.5e-3, 19, 0.5e-3),
+        # a breakpoint cuts the first step after the first switch to 0.1 ms (the next grows
+        # by FAC_MAX = 10 only): caps of 0.2, 0.4, 0.8 and 1.6 ms, 4, 4, 2 | 0.1, 1, 4, 4,
+        # 0.9 | 0.2, 2, 4, 3.8 | 0.4, 4, 4, 1.6 | 0.8, 4, 4, 1.2 | 1.6, 4, 4, 0.4; a growth
+        # of 3 (caps 0.3, 0.9, 2.7, 8.1 ms) would take 22 steps
+        ((0.0101,), 4e-3, 24, 0.1e-3),
     ],
 )
 def test_the_first_step_after_a_switch_is_capped_by_the_last_ones_growth(
@@ -330,3 +335,35 @@ def test_the_first_step_after_a_switch_is_capped_by_the_last_ones_growth(
     assert stats[4] == pytest.approx(shortest, rel=1e-9)
     assert stats[5] == pytest.approx(0.004, rel=1e-9)
     np.testing.assert_array_equal(x[:, N_STATE], [0.0, 2.0, 1.0, 2.0])  # 0 A before t = 0
+
+
+def test_the_first_switch_of_a_run_is_not_capped():
+    """Nothing caps the first step after a run's first switch: the truck at rest, steps of
+    up to 4 s (the scaled error is 0, so each step proposes ten times itself, FAC_MAX), a
+    100 Hz schedule from 1 to 2 A at the sample of 10 s, a 20 s run. Counted by hand:
+    0.001, 0.01, 0.1, 1, 4, 4, 0.889 (cut at 10 s) | 4, 4, 2: ten steps; a cap of 1 s
+    before any switch would take eleven (| 1, 4, 4, 1)."""
+    control = ControlLaw("schedule", rate=100.0, schedule=((9.995, 1.0), (9.996, 2.0)))
+    settings = solver_settings(20.0, 1e-6, 4.0, 1e-3)
+    x, stats = resting_run(control, settings, (), np.array([0.0, 9.0, 20.0]))
+    assert stats[1] == 10 and stats[2] == 0
+    assert stats[5] == pytest.approx(4.0, rel=1e-12)
+    np.testing.assert_array_equal(x[:, N_STATE], [0.0, 1.0, 2.0])
+
+
+@pytest.mark.parametrize("err", [0.0, 1e-12, 1e-3, 0.018, 0.05, 0.3, 1.0, 7.0, 1e4])
+def test_the_restart_cap_is_the_elementary_controllers_proposal(err):
+    """The cap on the first step after a switch from the last switch's first step ``h`` and
+    its scaled error ``err``: ``h min(2, max(0.2, 0.9 max(err, 1e-10)^(-1/5)))``, the
+    elementary step-size controller of Hairer, Norsett & Wanner (*Solving ODEs I*, §II.4,
+    eq. 4.13: safety factor 0.9, exponent 1/(q + 1) for the order q = 4 error estimate, at
+    most a fifth), its growth at most twice (docs/control.md). Written out here: 2 h up to
+    err = 0.45^5 = 0.018, 0.9 err^(-1/5) h above, 0.2 h from err = 4.5^5 = 1845."""
+    h = 1.5e-3
+    if err <= 0.45**5:
+        expected = 2.0 * h
+    elif err < 4.5**5:
+        expected = 0.9 * err**-0.2 * h
+    else:
+        expected = 0.2 * h
+    assert dp.restart_step(h, err) == pytest.approx(expected, rel=1e-14)

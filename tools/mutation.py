@@ -232,7 +232,17 @@ TARGETS = {
     ),
     "dopri5": Target(
         "src/cargoride/solver/dopri5.py",
-        ("*", "solver_settings", "integrate", "integrate_metrics", "_scaled_error", "_integrate"),
+        (
+            "*",
+            "solver_settings",
+            "integrate",
+            "integrate_metrics",
+            "_dense_coefficients",
+            "_dense_state",
+            "_scaled_error",
+            "restart_step",
+            "_integrate",
+        ),
         ("tests/test_dense_output.py", "tests/test_control_integrator.py"),
     ),
     "metrics": Target(

@@ -243,6 +243,15 @@ def _scaled_error(i, h, k1, k3, k4, k5, k6, k7, x, x_new, atol, rtol):
     return (e / (atol[i] + rtol * max(abs(x[i]), abs(x_new[i])))) ** 2
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def restart_step(h, err):
+    """The cap [s] on the first step after the next switch, from the first accepted step
+    after this one, of length ``h`` [s] and scaled error ``err``: the elementary controller's
+    proposal ``0.9 err^(-1/5) h`` (Hairer, Norsett & Wanner, *Solving ODEs I*, §II.4, eq.
+    4.13, for the order-4 error estimate), within ``[FAC_MIN h, RESTART_GROWTH h]``."""
+    return h * min(RESTART_GROWTH, max(FAC_MIN, SAFETY * max(err, 1e-10) ** -0.2))
+
+
 @njit(cache=True, error_model="numpy", pipeline_class=VectorisingCompiler)
 def _integrate(
     system,
@@ -425,8 +434,8 @@ def _integrate(
                     t_out[base:i_out], x_buffer, block, base, system, item_rows, n_items, metrics
                 )
                 base = i_out
-        if restarting:  # the elementary controller's next step, its growth capped
-            h_restart = h * min(RESTART_GROWTH, max(FAC_MIN, SAFETY * max(err, 1e-10) ** -0.2))
+        if restarting:
+            h_restart = restart_step(h, err)
             restarting = False
         steps += 1
         h_taken = t_new - t if switched else h
