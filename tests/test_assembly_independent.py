@@ -10,6 +10,8 @@ the package's element rows or mass properties.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -111,6 +113,19 @@ def test_mass_matrix_by_hand(model):
     np.testing.assert_allclose(model.M, expected, rtol=1e-12, atol=1e-12)
     assert model.M[TP, PP] > 0  # -I_xy with I_xy < 0
     assert model.pallet_centre_of_mass == pytest.approx((X_CM, Y_CM), rel=1e-12)
+
+
+@pytest.mark.parametrize(("pitch", "roll"), [(900.0, None), (None, 350.0), (900.0, 350.0)])
+def test_given_pallet_inertias_replace_the_layouts(pitch, roll):
+    """``pallet_pitch_inertia`` and ``pallet_roll_inertia`` given (a measured pallet) take the
+    place of I_yy and I_xx from the layout above, each on its own; the product of inertia
+    and the mass stay the layout's."""
+    given = dataclasses.replace(configuration(), pallet_pitch_inertia=pitch,
+                                pallet_roll_inertia=roll)  # fmt: skip
+    m = build_model(given).M
+    assert m[TP, TP] == pytest.approx(IYY if pitch is None else pitch, rel=1e-12)
+    assert m[PP, PP] == pytest.approx(IXX if roll is None else roll, rel=1e-12)
+    assert m[TP, PP] == pytest.approx(-IXY, rel=1e-12) and m[ZP, ZP] == MP
 
 
 def _stiffness_by_hand() -> np.ndarray:

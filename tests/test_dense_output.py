@@ -448,6 +448,13 @@ def test_metrics_run_reduces_the_history(linear_truck):
     again = new_metrics(1, 1)[0]
     accumulate_metrics(t_out, x, n, 0, system, rows, 1, again)
     np.testing.assert_array_equal(again, metrics)
+    # kept generalised accelerations, in two blocks: outputs()' acc (the same right-hand side)
+    kept, half = np.full((n, 10), np.nan), n // 2
+    for first, last in ((0, half), (half, n)):
+        block_metrics = new_metrics(1, 1)[0]
+        accumulate_metrics(t_out[first:last], x[first:last], last - first, first, system, rows,
+                           1, block_metrics, kept)  # fmt: skip
+    np.testing.assert_array_equal(kept, acc)
 
 
 def _four_post_truck(frequency: float, t_out: np.ndarray, amplitude: float = 0.01):

@@ -36,6 +36,26 @@ def test_current_laws_by_hand():
     assert float(exp(0.8)) == pytest.approx(100.0 + 40.0 * (1.0 - math.exp(-1.2)), rel=1e-14)
 
 
+def test_clamped_law_is_the_polynomial_above_zero():
+    """``clamped``: p(I) = max(0, c0 + c1 I + c2 I^2), zero below the polynomial's root, as a
+    yield stress is (docs/model.md); by hand, also where it lies between 0 and 1."""
+    law = CurrentLaw("clamped", (-0.5, 1.0, 0.25))
+    for i, expected in ((0.0, 0.0), (0.3, 0.0), (0.8, -0.5 + 0.8 + 0.25 * 0.64), (1.9, 2.3025)):
+        assert float(law(i)) == pytest.approx(expected, rel=1e-14, abs=1e-15), i
+
+
+@pytest.mark.parametrize("u", [0.0, 0.6])
+def test_compiled_clamped_law_equals_the_equations(u):
+    """A clamped ``alpha = max(0, -7000 + 35000 u)`` N/m in spencer_rates: 0 at u = 0 (the
+    polynomial is -7000 there), 14 000 N/m at u = 0.6, in eqs. 1-3 written out."""
+    damper = spencer1997().with_(alpha=CurrentLaw("clamped", (-7000.0, 35000.0)))
+    x, x_dot, y, z = 0.004, -0.13, 0.001, 0.003
+    alpha, c0, c1 = max(0.0, -7000.0 + 35000.0 * u), 2100.0 + 350.0 * u, 28300.0 + 295.0 * u
+    y_dot = (alpha * z + c0 * x_dot + 4690.0 * (x - y)) / (c0 + c1)
+    force = spencer_rates(damper.pack(), x, x_dot, y, z, u)[0]
+    assert force == pytest.approx(c1 * y_dot + 500.0 * (x - 0.143), rel=1e-12)
+
+
 @pytest.mark.parametrize("u", [0.0, 0.6, 1.7])
 def test_compiled_laws_and_rates_equal_the_equations(u):
     """spencer_rates at voltage u against eqs. 1-3 written out with Table 1's linear laws and an
