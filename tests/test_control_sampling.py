@@ -100,10 +100,11 @@ def test_on_off_skyhook_costs_a_few_steps_per_switch(paper):
     """A step ends at a sample only where the command changes: on-off skyhook (Karnopp,
     Crosby, Harwood 1974) takes at most the constant current's steps plus four per switching
     sample (the truncated step and the steps that resolve the ringing the force's jump
-    excites: 11 387 against 7 012 + 4 x 1478), at most 21 right-hand sides more per switching
-    sample (20.7: 75 238 against 44 647), and under 0.7 of the steps of stopping at every one
-    of the 10 000 samples (17 367). The counts are measured (a regression snapshot of the
-    integrator's cost on this road), the bounds a margin over them, not physics values."""
+    excites: 12 064 against 6 686 + 4 x 1 858), at most 21 right-hand sides more per switching
+    sample (20.0: 79 637 against 42 451), and under 0.7 of the steps of stopping at every one
+    of the 10 000 samples (18 061). The counts are measured (a regression snapshot of the
+    integrator's cost on this road, session 9), the bounds a margin over them, not physics
+    values."""
     control = ControlLaw("skyhook")
     constant = simulate(paper, ROAD, duration=DURATION)
     result = simulate(paper, ROAD, duration=DURATION, control=control)
@@ -111,7 +112,7 @@ def test_on_off_skyhook_costs_a_few_steps_per_switch(paper):
     # the samples where it changes are where the 1 kHz output's current changes
     current = result.data["damper_current"].values
     switches = int(np.count_nonzero(np.any(np.diff(current, axis=0) != 0.0, axis=1)))
-    # snapshot: 1478 samples change the command of at least one damper on this road
+    # snapshot: 1858 samples change the command of at least one damper on this road
     assert 1000 < switches < 2000
     steps = result.data.attrs["steps"]
     assert steps <= constant.data.attrs["steps"] + 4 * switches
