@@ -110,10 +110,9 @@ def test_resume_without_a_checkpoint_says_it_starts_afresh(tmp_path):
         app, ["design", "optimise", str(design_file(tmp_path, 1)), "-o", str(out), "--resume"]
     )
     assert result.exit_code == 0, result.output
-    assert "holds no checkpoint (checkpoint.npz); the search starts at generation 1" in " ".join(
-        result.output.split()
-    )
-    assert "0 of 1 generations came from the checkpoint, 1 ran" in result.output
+    assert "no checkpoint (checkpoint.npz) in" in " ".join(result.output.split())
+    assert "the search starts at generation 1" in " ".join(result.output.split())
+    assert "0 of 1 generation came from the checkpoint, 1 ran" in result.output
     assert (out / "checkpoint.npz").is_file()
 
 

@@ -696,15 +696,34 @@ def write_report(results: list[dict[str, object]], out: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "targets", nargs="*", help=f"some of {', '.join(TARGETS)}; 'all'; default the floor's"
+        "targets",
+        nargs="*",
+        help=f"some of {', '.join(TARGETS)}; 'all' for every one; default: the seven targets "
+        f"of the floor ({', '.join(FLOOR)}), what `make mutation` runs",
     )
     parser.add_argument("-j", "--jobs", type=int, default=2, help="targets run at once")
-    parser.add_argument("--work", type=Path, default=Path("/tmp/cargoride-mutation"))
-    parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
-    parser.add_argument("--count", action="store_true", help="only count the mutants")
-    parser.add_argument("--rerun", action="store_true", help="run the last survivors again")
     parser.add_argument(
-        "--sample", type=int, help="run at most this many more mutants (0: report the last run)"
+        "--work",
+        type=Path,
+        default=Path("/tmp/cargoride-mutation"),
+        help="folder of each target's copy and session (default %(default)s); --rerun and "
+        "--sample continue the sessions found there",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=ROOT / "out" / "mutation",
+        help="folder of report.md and report.json (default %(default)s)",
+    )
+    parser.add_argument("--count", action="store_true", help="only count the mutants in scope")
+    parser.add_argument(
+        "--rerun", action="store_true", help="run the last run's survivors again (tests as now)"
+    )
+    parser.add_argument(
+        "--sample",
+        type=int,
+        help="continue the last run with at most this many of its mutants not yet run; 0: "
+        "print the last run's report",
     )
     args = parser.parse_args()
     names = list(TARGETS) if args.targets == ["all"] else args.targets or list(FLOOR)
@@ -719,7 +738,8 @@ def main() -> None:
             )
         )
     if args.count:
-        print(results)
+        for r in results:
+            print(f"{r['target']}: {r['mutants']} mutants in scope")
         return
     write_report(results, args.out)
     if any(r["survived"] for r in results):

@@ -93,7 +93,7 @@ def optimise(
     ) as folder:
         if resume and not (folder.path / CHECKPOINT).is_file():
             console.print(
-                f"--resume: {output} holds no checkpoint ({CHECKPOINT}); the search starts at "
+                f"--resume: no checkpoint ({CHECKPOINT}) in {output}; the search starts at "
                 "generation 1",
                 highlight=False,
             )
@@ -131,10 +131,10 @@ def optimise(
         paths = write_design_report(run, folder.path)
         phases.end()
     if resume:
-        replayed = run.result.resumed
+        replayed, total = run.result.resumed, problem.generations
         console.print(
-            f"resumed: {replayed} of {problem.generations} generations came from the checkpoint, "
-            f"{problem.generations - replayed} ran",
+            f"resumed: {replayed} of {total} generation{'s' if total != 1 else ''} came from "
+            f"the checkpoint, {total - replayed} ran",
             highlight=False,
         )
     if run.recommended >= 0:
