@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from cargoride.cargo.kinematics import AXES, in_g, item_positions, point_acceleration
+from cargoride.cargo.kinematics import AXES, axis_rows, in_g, item_positions, point_acceleration
 from cargoride.errors import InputError
 from cargoride.presets.paper import paper_configuration
-from cargoride.vehicle.assembly import GRAVITY, build_model
+from cargoride.vehicle.assembly import build_model
 
+GRAVITY = 9.80665  # standard gravity [m/s^2] (3rd CGPM, 1901), not the code's constant
 LON, LAT, VER = (AXES.index(a) for a in ("longitudinal", "lateral", "vertical"))
 
 
@@ -95,3 +96,32 @@ def test_item_positions_follow_the_layout() -> None:
 
 def test_in_g_uses_standard_gravity() -> None:
     assert in_g(np.array([9.80665]))[0] == 1.0  # standard gravity, 9.80665 m/s^2 (CGPM 1901)
+
+
+def test_tilt_over_several_samples_follows_each_sample() -> None:
+    """The tilt term sample by sample (docs/cargo_metrics.md): a_x = h theta'' - g theta and
+    a_y = -h phi'' + g phi at each of three samples, with angles that differ per sample."""
+    theta_dd, phi_dd = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.0, -1.0])
+    pitch, roll = np.array([0.01, -0.02, 0.005]), np.array([-0.01, 0.03, 0.0])
+    h = 0.4
+    a = point_acceleration(np.array([[0.2, -0.1, h]]), np.zeros(3), theta_dd, phi_dd,
+                           pitch=pitch, roll=roll, include_tilt=True)  # fmt: skip
+    np.testing.assert_allclose(a[0, LON], h * theta_dd - GRAVITY * pitch, rtol=1e-14)
+    np.testing.assert_allclose(a[0, LAT], -h * phi_dd + GRAVITY * roll, rtol=1e-14)
+    np.testing.assert_allclose(a[0, 2], -0.2 * theta_dd - 0.1 * phi_dd, rtol=1e-14)
+
+
+def test_axis_rows_are_the_item_kinematics_by_hand() -> None:
+    """The rows the compiled metrics pass uses (q'' = [wheels 0-3, chassis 4-6, pallet heave 7,
+    pitch 8, roll 9]): along x only ``h theta_p''``, along y only ``-h phi_p''`` (ISO 8855,
+    docs/cargo_metrics.md), with h each box centre's height above the loaded pallet's centre
+    of mass, by hand as in the test above; along z the model's own item rows."""
+    model = build_model(paper_configuration("A", geometry="layout"))
+    rows = axis_rows(model)
+    cm_z = (1200 * 0.5 + 400 * 0.4 + 700 * 0.4) / (321 + 2300)
+    heights = np.array([0.5, 0.4, 0.4]) - cm_z
+    expected = np.zeros((3, 3, 10))
+    expected[:, 0, 8] = heights
+    expected[:, 1, 9] = -heights
+    expected[:, 2] = model.item_rows()
+    np.testing.assert_allclose(rows, expected, rtol=1e-12, atol=0.0)
