@@ -23,6 +23,7 @@ import argparse
 import ast
 import compileall
 import contextlib
+import hashlib
 import json
 import math
 import os
@@ -451,7 +452,7 @@ def _cpu_limit(copy: Path) -> int:
     A CPU limit, unlike a wall-time one, does not kill a slow survivor on a loaded machine.
     Measured (session 9): the unmutated children take 4.8-6.4 s, the slowest survivor 9.3 s;
     a mutant that hangs costs the whole limit, and with three times the baseline (30 s for
-    dopri5) the one mutant in twelve that hangs took half of the target's CPU."""
+    dopri5) the one mutant in fourteen that hangs took half of the target's CPU."""
     path = copy / CPU_LIMIT_FILE
     baseline = float(path.read_text()) if path.is_file() else 10.0
     return max(15, math.ceil(1.5 * baseline))
@@ -505,6 +506,7 @@ def run_target(
     if copy.exists():
         shutil.rmtree(copy)
     _copy_repository(copy)
+    (copy / MODULE_HASH_FILE).write_text(_module_hash(ROOT / target.module))
     env = _environment(copy, target)
     config = _write_config(copy, target)
     started = time.monotonic()
@@ -552,6 +554,25 @@ def _keep_sample(session: Path, sample: int) -> None:
         db.set_multiple_results([j for j in pending if j not in keep], skipped)
 
 
+MODULE_HASH_FILE = "module.sha256"  # in the target's copy: its module as the session listed it
+
+
+def _module_hash(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _check_unchanged(copy: Path, target: Target) -> None:
+    """Refuse to continue a session whose module changed since it listed its mutants: they
+    sit at that text's lines and columns and would be planted in the wrong places (the target
+    must run again in full). Checked before the session is touched."""
+    recorded = copy / MODULE_HASH_FILE
+    if recorded.is_file() and recorded.read_text() != _module_hash(ROOT / target.module):
+        raise SystemExit(
+            f"{target.module} changed since the session in {copy} listed its mutants: run "
+            f"the target again in full (without --rerun or --sample)"
+        )
+
+
 def _refresh(copy: Path, target: Target) -> None:
     """The copy's sources, tests and test command as they are in the repository now (a run
     that was stopped may have left a mutant in place)."""
@@ -563,6 +584,7 @@ def _refresh(copy: Path, target: Target) -> None:
 
 
 def _continue_sample(name: str, target: Target, copy: Path, sample: int) -> dict[str, object]:
+    _check_unchanged(copy, target)
     started = time.monotonic()
     session = copy / "session.sqlite"
     with sqlite3.connect(session) as db:  # forget an earlier sample's skips
@@ -579,6 +601,7 @@ def _rerun_survivors(name: str, target: Target, copy: Path) -> dict[str, object]
     """Forget the survivors' results, refresh the copy's tests and run those mutants again.
     Mutants a stopped run never reached are marked not sampled first, so that only the
     survivors run; ``--sample`` reaches them later."""
+    _check_unchanged(copy, target)
     started = time.monotonic()
     session = copy / "session.sqlite"
     with use_db(str(session), WorkDB.Mode.open) as db:
